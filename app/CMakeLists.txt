@@ -1,0 +1,31 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Non-widget Qt code: session files and importers, the CLI (and, later, device link and GUI).
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+
+add_library(imuwb_io STATIC
+  core/src/atomic_file.cpp
+  core/src/session_csv.cpp
+  core/src/broad_dataset.cpp
+  core/src/session_loader.cpp
+  core/src/truth_json.cpp
+  core/src/estimate_csv.cpp
+)
+target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
+target_link_libraries(imuwb_io
+  PUBLIC imuwb_estimator imuwb_simulation Qt6::Core
+  PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO imuwb_warnings)
+
+add_executable(imuwb_cli
+  cli/main.cpp
+  cli/cli_support.cpp
+  cli/command_simulate.cpp
+  cli/command_estimate.cpp
+  cli/command_evaluate.cpp
+  cli/command_bench.cpp
+  cli/command_demo.cpp
+)
+set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
+target_link_libraries(imuwb_cli PRIVATE imuwb_io nlohmann_json::nlohmann_json imuwb_warnings)

@@ -1,0 +1,139 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "cli_support.h"
+
+#include <cctype>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+
+namespace imuwb::cli {
+
+Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& value_options,
+           const std::set<std::string>& flag_options) {
+    for (std::size_t i = 0; i < argv.size(); ++i) {
+        const std::string& a = argv[i];
+        const bool short_option = a.size() == 2 && a[0] == '-' && std::isalpha(a[1]);
+        if (!short_option && (a.size() < 3 || a.rfind("--", 0) != 0)) {
+            positional_.push_back(a);
+            continue;
+        }
+        std::string name = a.substr(short_option ? 1 : 2), val;
+        const std::size_t eq = name.find('=');
+        const bool inline_value = eq != std::string::npos;
+        if (inline_value) {
+            val = name.substr(eq + 1);
+            name = name.substr(0, eq);
+        }
+        if (flag_options.count(name)) {
+            if (inline_value) throw UsageError("option --" + name + " takes no value");
+            flags_.insert(name);
+        } else if (value_options.count(name)) {
+            if (!inline_value) {
+                if (i + 1 >= argv.size()) throw UsageError("option --" + name + " needs a value");
+                val = argv[++i];
+            }
+            values_[name] = val;
+        } else {
+            throw UsageError("unknown option --" + name);
+        }
+    }
+}
+
+std::optional<std::string> Args::value(const std::string& name) const {
+    const auto it = values_.find(name);
+    if (it == values_.end()) return std::nullopt;
+    return it->second;
+}
+
+std::string Args::value(const std::string& name, const std::string& fallback) const {
+    return value(name).value_or(fallback);
+}
+
+double Args::number(const std::string& name, double fallback) const {
+    const auto v = value(name);
+    if (!v) return fallback;
+    std::size_t used = 0;
+    double x = 0.0;
+    try {
+        x = std::stod(*v, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != v->size()) throw UsageError("--" + name + ": '" + *v + "' is not a number");
+    return x;
+}
+
+long Args::integer(const std::string& name, long fallback) const {
+    const auto v = value(name);
+    if (!v) return fallback;
+    std::size_t used = 0;
+    long x = 0;
+    try {
+        x = std::stol(*v, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used != v->size()) throw UsageError("--" + name + ": '" + *v + "' is not an integer");
+    return x;
+}
+
+const std::string& Args::onePositional(const char* what) const {
+    if (positional_.size() != 1)
+        throw UsageError(std::string("expected exactly one ") + what + ", got " +
+                         std::to_string(positional_.size()));
+    return positional_.front();
+}
+
+namespace {
+std::string printf(const char* fmt, auto... args) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, fmt, args...);
+    return buf;
+}
+}  // namespace
+
+std::string formatEvaluation(const EvaluationResult& r) {
+    std::string s;
+    s += printf("filter               %s\n", r.filter.c_str());
+    s += printf("total RMSE           %8.3f deg\n", r.total_rmse_deg);
+    s += printf("heading RMSE         %8.3f deg\n", r.heading_rmse_deg);
+    s += printf("inclination RMSE     %8.3f deg\n", r.inclination_rmse_deg);
+    s += printf("inclination p99/max  %8.3f / %.3f deg\n", r.inclination_p99_deg,
+                r.inclination_max_deg);
+    s += printf("roll/pitch/yaw RMSE  %8.3f / %.3f / %.3f deg\n", r.roll_rmse_deg,
+                r.pitch_rmse_deg, r.yaw_rmse_deg);
+    s += printf("samples              %zu (scored %zu, rejected %zu)\n", r.samples, r.scored,
+                r.rejected);
+    s += printf("throughput           %.0f samples/s\n", r.samples_per_second);
+    return s;
+}
+
+std::string evaluationJson(const EvaluationResult& r) {
+    nlohmann::ordered_json j;
+    j["filter"] = r.filter;
+    j["total_rmse_deg"] = r.total_rmse_deg;
+    j["heading_rmse_deg"] = r.heading_rmse_deg;
+    j["inclination_rmse_deg"] = r.inclination_rmse_deg;
+    j["inclination_p99_deg"] = r.inclination_p99_deg;
+    j["inclination_max_deg"] = r.inclination_max_deg;
+    j["roll_rmse_deg"] = r.roll_rmse_deg;
+    j["pitch_rmse_deg"] = r.pitch_rmse_deg;
+    j["yaw_rmse_deg"] = r.yaw_rmse_deg;
+    j["samples"] = r.samples;
+    j["scored"] = r.scored;
+    j["rejected"] = r.rejected;
+    j["mag_disturbed"] = r.rejections.mag_disturbed;
+    j["samples_per_second"] = r.samples_per_second;
+    return j.dump();
+}
+
+std::string formatComparisonTable(const std::vector<EvaluationResult>& results) {
+    std::string s = printf("%-12s %9s %9s %9s %9s %9s\n", "filter", "total", "heading",
+                           "incl", "incl_p99", "incl_max");
+    for (const auto& r : results)
+        s += printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", r.filter.c_str(), r.total_rmse_deg,
+                    r.heading_rmse_deg, r.inclination_rmse_deg, r.inclination_p99_deg,
+                    r.inclination_max_deg);
+    return s;
+}
+
+}  // namespace imuwb::cli

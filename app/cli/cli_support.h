@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Argument parsing and report printing shared by the CLI's subcommands.
+
+#include <map>
+#include <optional>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "imuwb/evaluation.h"
+
+namespace imuwb::cli {
+
+// Wrong usage: printed with the subcommand's usage, exit code 2.
+class UsageError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// `--name value`, `--name=value`, `-x value` and `--flag`; everything else is positional.
+class Args {
+public:
+    Args(const std::vector<std::string>& argv, const std::set<std::string>& value_options,
+         const std::set<std::string>& flag_options);
+
+    std::optional<std::string> value(const std::string& name) const;
+    std::string value(const std::string& name, const std::string& fallback) const;
+    double number(const std::string& name, double fallback) const;
+    long integer(const std::string& name, long fallback) const;
+    bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+    const std::vector<std::string>& positional() const { return positional_; }
+    // The single positional argument; UsageError if there is not exactly one.
+    const std::string& onePositional(const char* what) const;
+
+private:
+    std::map<std::string, std::string> values_;
+    std::set<std::string> flags_;
+    std::vector<std::string> positional_;
+};
+
+struct Command {
+    const char* name;
+    const char* summary;
+    const char* usage;
+    int (*run)(const std::vector<std::string>& args);
+};
+
+// The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).
+std::string formatEvaluation(const EvaluationResult& r);
+std::string evaluationJson(const EvaluationResult& r);
+// A one-line-per-filter comparison table.
+std::string formatComparisonTable(const std::vector<EvaluationResult>& results);
+
+}  // namespace imuwb::cli

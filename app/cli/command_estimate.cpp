@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <cstdio>
+#include <numbers>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/io/estimate_csv.h"
+#include "imuwb/io/session_loader.h"
+
+namespace imuwb::cli {
+
+int runEstimate(const ArgList& argv) {
+    const Args args(argv, {"filter", "o", "output"}, {});
+    const std::string& input = args.onePositional("INPUT");
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    if (!out) throw UsageError("missing -o OUT.csv");
+    const std::string filter_name = args.value("filter", "robust");
+    std::unique_ptr<AttitudeFilter> filter;
+    try {
+        filter = makeFilter(filter_name);
+    } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+    }
+    const Session session = io::loadSession(input);
+    io::EstimateTrace trace;
+    trace.filter = filter->name();
+    trace.source = input;
+    trace.rows.reserve(session.samples.size());
+    for (const ImuSample& s : session.samples) {
+        const bool accepted = filter->update(s);
+        trace.rows.push_back({s.t_s, accepted && filter->initialised(), filter->attitude(),
+                              filter->gyroBias_radps()});
+    }
+    io::writeEstimateCsv(trace, *out);
+    const RejectionCounts& rej = filter->rejections();
+    std::printf("wrote %s: %zu samples through '%s', %zu rejected (non-finite %zu, bad time step "
+                "%zu)\n",
+                out->c_str(), session.samples.size(), trace.filter.c_str(), rej.samplesRejected(),
+                rej.non_finite, rej.bad_time_step);
+    return 0;
+}
+
+}  // namespace imuwb::cli

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <cstdio>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/session_csv.h"
+#include "imuwb/io/truth_json.h"
+#include "imuwb/sim/simulator.h"
+
+namespace imuwb::cli {
+
+int runSimulate(const ArgList& argv) {
+    const Args args(argv, {"scenario", "rate", "duration", "seed", "sensor", "o", "output"},
+                    {"quantise"});
+    if (!args.positional().empty())
+        throw UsageError("unexpected argument '" + args.positional().front() + "'");
+    sim::SimulationSpec spec;
+    spec.scenario = args.value("scenario", spec.scenario);
+    spec.rate_hz = args.number("rate", spec.rate_hz);
+    spec.duration_s = args.number("duration", spec.duration_s);
+    const long seed = args.integer("seed", static_cast<long>(spec.seed));
+    if (seed < 0) throw UsageError("--seed must not be negative");
+    spec.seed = static_cast<unsigned long>(seed);
+    spec.sensor_profile = args.value("sensor", spec.sensor_profile);
+    spec.quantise = args.flag("quantise");
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    if (!out) throw UsageError("missing -o FILE.csv");
+
+    const sim::SimulatedSession sim = sim::simulate(spec);
+    io::writeSessionCsv(sim.session, *out);
+    const std::string truth = io::truthPathFor(*out);
+    io::writeFileAtomically(truth, io::formatTruthJson(spec, sim.sensor));
+    std::printf("wrote %s (%zu samples, %.1f s at %g Hz) and %s\n", out->c_str(),
+                sim.session.samples.size(), sim.session.samples.back().t_s, spec.rate_hz,
+                truth.c_str());
+    return 0;
+}
+
+}  // namespace imuwb::cli

@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The CLI's subcommands; each takes the arguments after its name and returns the exit code
+// (0 done, 1 failed with a message on stderr, 2 wrong usage).
+
+#include <string>
+#include <vector>
+
+namespace imuwb::cli {
+
+using ArgList = std::vector<std::string>;
+
+int runSimulate(const ArgList& args);
+int runEstimate(const ArgList& args);
+int runEvaluate(const ArgList& args);
+int runBench(const ArgList& args);
+int runDemo(const ArgList& args);
+
+}  // namespace imuwb::cli

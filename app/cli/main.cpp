@@ -1,0 +1,68 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// imu-workbench-cli: git-style subcommands over the workbench's libraries.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+
+#include "cli_support.h"
+#include "commands.h"
+
+namespace {
+
+using imuwb::cli::Command;
+
+const Command kCommands[] = {
+    {"simulate", "make a simulated session with truth",
+     "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor ideal|calibrated|raw]"
+     " [--quantise] -o FILE.csv",
+     imuwb::cli::runSimulate},
+    {"estimate", "run a filter over a session and write the attitude",
+     "estimate INPUT [--filter paper|paper-naive|robust|gyro] -o OUT.csv",
+     imuwb::cli::runEstimate},
+    {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
+     "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference] [--json]",
+     imuwb::cli::runEvaluate},
+    {"bench", "filter throughput in samples per second on one core",
+     "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
+    {"demo", "simulate the paper's experiments and compare the filters",
+     "demo [--output DIR] [--seed N]", imuwb::cli::runDemo},
+};
+
+void printHelp(std::FILE* out) {
+    std::fprintf(out, "usage: imu-workbench-cli <command> [options]\n\ncommands:\n");
+    for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+    std::fprintf(out, "\n'imu-workbench-cli help <command>' shows a command's options.\n");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "help") || !std::strcmp(argv[1], "--help") ||
+        !std::strcmp(argv[1], "-h")) {
+        if (argc >= 3) {
+            for (const Command& c : kCommands)
+                if (!std::strcmp(argv[2], c.name)) {
+                    std::printf("usage: imu-workbench-cli %s\n  %s\n", c.usage, c.summary);
+                    return 0;
+                }
+        }
+        printHelp(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    for (const Command& c : kCommands) {
+        if (std::strcmp(argv[1], c.name) != 0) continue;
+        try {
+            return c.run(imuwb::cli::ArgList(argv + 2, argv + argc));
+        } catch (const imuwb::cli::UsageError& e) {
+            std::fprintf(stderr, "imu-workbench-cli %s: %s\nusage: imu-workbench-cli %s\n", c.name,
+                         e.what(), c.usage);
+            return 2;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "imu-workbench-cli %s: %s\n", c.name, e.what());
+            return 1;
+        }
+    }
+    std::fprintf(stderr, "imu-workbench-cli: unknown command '%s'\n\n", argv[1]);
+    printHelp(stderr);
+    return 2;
+}

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Session files: CSV with `# key: value` metadata lines, then a header row naming the columns
+// with SI units in the names, then one row per sample (docs/file-formats.md).
+//
+// Required columns: t_s, acc_{x,y,z}_mps2, gyro_{x,y,z}_radps, mag_{x,y,z}_uT.
+// Optional groups (all of a group or none): ref_q{w,x,y,z} (reference attitude, body to NED),
+// true_q{w,x,y,z} (true attitude), true_gyro_bias_{x,y,z}_radps, and `scored` (0/1).
+// An attitude group may leave all four fields of a row empty: no attitude for that sample.
+// Numbers are written in the shortest form that reads back to the same double, so a
+// write/read round trip is bit-exact.
+
+#include <stdexcept>
+#include <string>
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb::io {
+
+// A malformed file: where (file, line, column; 1-based) and what.
+class FileFormatError : public std::runtime_error {
+public:
+    FileFormatError(std::string file, std::size_t line, std::size_t column, std::string what);
+    const std::string& file() const { return file_; }
+    std::size_t line() const { return line_; }
+    std::size_t column() const { return column_; }
+    const std::string& reason() const { return reason_; }
+
+private:
+    std::string file_;
+    std::size_t line_;
+    std::size_t column_;
+    std::string reason_;
+};
+
+// Parses session text; `name` is used in error messages. Throws FileFormatError and returns
+// nothing on any error.
+Session parseSessionCsv(std::string_view text, const std::string& name);
+std::string formatSessionCsv(const Session& session);
+
+// File versions. Reading loads the whole file or nothing; writing is atomic
+// (atomic_file.h). Both throw FileFormatError or std::runtime_error.
+Session readSessionCsv(const std::string& path);
+void writeSessionCsv(const Session& session, const std::string& path);
+
+}  // namespace imuwb::io

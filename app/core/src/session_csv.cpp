@@ -1,0 +1,329 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/io/session_csv.h"
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <optional>
+
+#include "imuwb/io/atomic_file.h"
+
+namespace imuwb::io {
+
+FileFormatError::FileFormatError(std::string file, std::size_t line, std::size_t column,
+                                 std::string what)
+    : std::runtime_error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
+                         what),
+      file_(std::move(file)),
+      line_(line),
+      column_(column),
+      reason_(std::move(what)) {}
+
+namespace {
+
+// Column slots; a group's slots are consecutive.
+enum Slot : int {
+    kT = 0,
+    kAcc = 1,      // 3
+    kGyro = 4,     // 3
+    kMag = 7,      // 3
+    kRef = 10,     // 4
+    kTrue = 14,    // 4
+    kBias = 18,    // 3
+    kScored = 21,  // 1
+    kSlotCount = 22
+};
+
+const std::array<const char*, kSlotCount> kColumnNames = {
+    "t_s",          "acc_x_mps2",   "acc_y_mps2",   "acc_z_mps2",   "gyro_x_radps",
+    "gyro_y_radps", "gyro_z_radps", "mag_x_uT",     "mag_y_uT",     "mag_z_uT",
+    "ref_qw",       "ref_qx",       "ref_qy",       "ref_qz",       "true_qw",
+    "true_qx",      "true_qy",      "true_qz",      "true_gyro_bias_x_radps",
+    "true_gyro_bias_y_radps",       "true_gyro_bias_z_radps",       "scored"};
+
+struct Group {
+    int first;
+    int count;
+    bool required;
+};
+constexpr std::array<Group, 8> kGroups = {{{kT, 1, true},
+                                           {kAcc, 3, true},
+                                           {kGyro, 3, true},
+                                           {kMag, 3, true},
+                                           {kRef, 4, false},
+                                           {kTrue, 4, false},
+                                           {kBias, 3, false},
+                                           {kScored, 1, false}}};
+
+bool isAttitudeSlot(int slot) { return slot >= kRef && slot < kBias; }
+
+std::string_view trim(std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    return s;
+}
+
+// Splits on commas; `columns` receives each field's 1-based character column.
+void splitFields(std::string_view line, std::vector<std::string_view>& fields,
+                 std::vector<std::size_t>& columns) {
+    fields.clear();
+    columns.clear();
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = line.find(',', start);
+        const std::size_t end = comma == std::string_view::npos ? line.size() : comma;
+        fields.push_back(line.substr(start, end - start));
+        columns.push_back(start + 1);
+        if (comma == std::string_view::npos) break;
+        start = comma + 1;
+    }
+}
+
+class LineReader {
+public:
+    explicit LineReader(std::string_view text) : text_(text) {}
+    bool next(std::string_view& line) {
+        if (pos_ >= text_.size()) return false;
+        const std::size_t nl = text_.find('\n', pos_);
+        const std::size_t end = nl == std::string_view::npos ? text_.size() : nl;
+        line = text_.substr(pos_, end - pos_);
+        if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+        pos_ = end + 1;
+        ++number_;
+        return true;
+    }
+    std::size_t number() const { return number_; }
+
+private:
+    std::string_view text_;
+    std::size_t pos_ = 0;
+    std::size_t number_ = 0;
+};
+
+}  // namespace
+
+Session parseSessionCsv(std::string_view text, const std::string& name) {
+    Session session;
+    LineReader reader(text);
+    std::string_view line;
+    auto fail = [&](std::size_t column, const std::string& what) -> FileFormatError {
+        return FileFormatError(name, reader.number(), column, what);
+    };
+
+    // Metadata, then the header row.
+    bool have_header = false;
+    while (reader.next(line)) {
+        if (trim(line).empty()) continue;
+        if (line.front() == '#') {
+            const std::string_view body = trim(line.substr(1));
+            const std::size_t colon = body.find(':');
+            if (colon == std::string_view::npos || trim(body.substr(0, colon)).empty())
+                throw fail(1, "metadata line must read '# key: value'");
+            session.metadata.emplace_back(std::string(trim(body.substr(0, colon))),
+                                          std::string(trim(body.substr(colon + 1))));
+            continue;
+        }
+        have_header = true;
+        break;
+    }
+    if (!have_header) {
+        throw FileFormatError(name, std::max<std::size_t>(reader.number(), 1), 1,
+                              text.empty() ? "empty file: no header row"
+                                           : "no header row after the metadata");
+    }
+
+    std::vector<std::string_view> fields;
+    std::vector<std::size_t> columns;
+    splitFields(line, fields, columns);
+    std::vector<int> slot_of_field(fields.size(), -1);
+    std::array<int, kSlotCount> field_of_slot;
+    field_of_slot.fill(-1);
+    for (std::size_t f = 0; f < fields.size(); ++f) {
+        const std::string_view col = trim(fields[f]);
+        int slot = -1;
+        for (int s = 0; s < kSlotCount; ++s)
+            if (col == kColumnNames[s]) slot = s;
+        if (slot < 0) throw fail(columns[f], "unknown column '" + std::string(col) + "'");
+        if (field_of_slot[slot] >= 0)
+            throw fail(columns[f], "column '" + std::string(col) + "' appears twice");
+        slot_of_field[f] = slot;
+        field_of_slot[slot] = static_cast<int>(f);
+    }
+    for (const Group& g : kGroups) {
+        int present = 0;
+        for (int s = g.first; s < g.first + g.count; ++s) present += field_of_slot[s] >= 0;
+        for (int s = g.first; s < g.first + g.count; ++s) {
+            if (field_of_slot[s] >= 0) continue;
+            if (g.required || present > 0)
+                throw fail(1, std::string("missing column '") + kColumnNames[s] + "'" +
+                                  (g.required ? "" : " (its group is incomplete)"));
+        }
+    }
+    const bool has_ref = field_of_slot[kRef] >= 0, has_true = field_of_slot[kTrue] >= 0;
+    const bool has_bias = field_of_slot[kBias] >= 0, has_scored = field_of_slot[kScored] >= 0;
+
+    std::array<double, kSlotCount> values{};
+    std::array<bool, kSlotCount> empty{};
+    const std::size_t header_line = reader.number();
+    while (reader.next(line)) {
+        if (trim(line).empty()) continue;
+        splitFields(line, fields, columns);
+        if (fields.size() != slot_of_field.size()) {
+            throw fail(fields.size() > slot_of_field.size() ? columns[slot_of_field.size()]
+                                                            : line.size() + 1,
+                       "expected " + std::to_string(slot_of_field.size()) + " fields, found " +
+                           std::to_string(fields.size()));
+        }
+        for (std::size_t f = 0; f < fields.size(); ++f) {
+            const int slot = slot_of_field[f];
+            const std::string_view v = trim(fields[f]);
+            const std::string col_name = kColumnNames[slot];
+            empty[slot] = v.empty();
+            if (v.empty()) {
+                if (!isAttitudeSlot(slot))
+                    throw fail(columns[f], "empty field in column '" + col_name + "'");
+                continue;
+            }
+            double x = 0.0;
+            const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
+            if (ec != std::errc() || ptr != v.data() + v.size())
+                throw fail(columns[f], "column '" + col_name + "': '" + std::string(v) +
+                                           "' is not a number");
+            if (!std::isfinite(x))
+                throw fail(columns[f], "column '" + col_name + "': " + std::string(v) +
+                                           " is not allowed (leave an attitude empty instead)");
+            values[slot] = x;
+        }
+        const std::size_t column_t = columns[field_of_slot[kT]];
+        if (!session.samples.empty() && !(values[kT] > session.samples.back().t_s)) {
+            throw fail(column_t, "time does not increase: " + std::to_string(values[kT]) +
+                                     " s after " + std::to_string(session.samples.back().t_s) +
+                                     " s");
+        }
+        ImuSample s;
+        s.t_s = values[kT];
+        s.acc_mps2 = Vec3(values[kAcc], values[kAcc + 1], values[kAcc + 2]);
+        s.gyro_radps = Vec3(values[kGyro], values[kGyro + 1], values[kGyro + 2]);
+        s.mag_uT = Vec3(values[kMag], values[kMag + 1], values[kMag + 2]);
+        session.samples.push_back(s);
+
+        auto readAttitude = [&](int first, std::vector<Quat>& out) {
+            int n_empty = 0;
+            for (int s2 = first; s2 < first + 4; ++s2) n_empty += empty[s2];
+            if (n_empty == 4) {
+                out.push_back(missingAttitude());
+                return;
+            }
+            if (n_empty != 0)
+                throw fail(columns[field_of_slot[first]],
+                           std::string("attitude '") + kColumnNames[first] +
+                               "...' is partly empty: give all four components or none");
+            const Quat q(values[first], values[first + 1], values[first + 2], values[first + 3]);
+            if (std::abs(q.norm() - 1.0) > 1e-3)
+                throw fail(columns[field_of_slot[first]],
+                           std::string("attitude '") + kColumnNames[first] +
+                               "...' is not a unit quaternion (norm " + std::to_string(q.norm()) +
+                               ")");
+            out.push_back(q);
+        };
+        if (has_ref) readAttitude(kRef, session.reference);
+        if (has_true) readAttitude(kTrue, session.truth);
+        if (has_bias)
+            session.true_gyro_bias_radps.emplace_back(values[kBias], values[kBias + 1],
+                                                      values[kBias + 2]);
+        if (has_scored) {
+            const double v = values[kScored];
+            if (v != 0.0 && v != 1.0)
+                throw fail(columns[field_of_slot[kScored]], "column 'scored' must be 0 or 1");
+            session.scored.push_back(static_cast<std::uint8_t>(v));
+        }
+    }
+    if (session.samples.empty())
+        throw FileFormatError(name, header_line, 1, "no data rows after the header");
+    return session;
+}
+
+namespace {
+
+void appendNumber(std::string& out, double v) {
+    char buf[32];
+    const auto [ptr, ec] = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, ptr);
+}
+
+void appendAttitude(std::string& out, const Quat& q) {
+    if (isMissing(q)) {
+        out += ",,,,";
+        return;
+    }
+    for (double c : {q.w(), q.x(), q.y(), q.z()}) {
+        out += ',';
+        appendNumber(out, c);
+    }
+}
+
+void checkLength(std::size_t have, std::size_t want, const char* what) {
+    if (have != 0 && have != want)
+        throw std::invalid_argument(std::string("session has ") + std::to_string(have) + " " +
+                                    what + " entries for " + std::to_string(want) + " samples");
+}
+
+}  // namespace
+
+std::string formatSessionCsv(const Session& s) {
+    const std::size_t n = s.samples.size();
+    checkLength(s.reference.size(), n, "reference");
+    checkLength(s.truth.size(), n, "truth");
+    checkLength(s.true_gyro_bias_radps.size(), n, "true gyro bias");
+    checkLength(s.scored.size(), n, "scored");
+    std::string out;
+    out.reserve(64 + n * 200);
+    for (const auto& [k, v] : s.metadata) {
+        if (k.find_first_of(":\n\r") != std::string::npos || v.find_first_of("\n\r") != std::string::npos)
+            throw std::invalid_argument("metadata '" + k + "' cannot be written on one line");
+        out += "# " + k + ": " + v + "\n";
+    }
+    auto header = [&](int first, int count) {
+        for (int i = first; i < first + count; ++i) {
+            if (!out.empty() && out.back() != '\n') out += ',';
+            out += kColumnNames[i];
+        }
+    };
+    header(kT, 10);
+    if (!s.reference.empty()) header(kRef, 4);
+    if (!s.truth.empty()) header(kTrue, 4);
+    if (!s.true_gyro_bias_radps.empty()) header(kBias, 3);
+    if (!s.scored.empty()) header(kScored, 1);
+    out += '\n';
+    for (std::size_t i = 0; i < n; ++i) {
+        const ImuSample& smp = s.samples[i];
+        if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
+            !smp.mag_uT.allFinite())
+            throw std::invalid_argument("sample " + std::to_string(i) +
+                                        " has a non-finite value; it cannot be written");
+        appendNumber(out, smp.t_s);
+        for (const Vec3* v : {&smp.acc_mps2, &smp.gyro_radps, &smp.mag_uT})
+            for (int k = 0; k < 3; ++k) {
+                out += ',';
+                appendNumber(out, (*v)(k));
+            }
+        if (!s.reference.empty()) appendAttitude(out, s.reference[i]);
+        if (!s.truth.empty()) appendAttitude(out, s.truth[i]);
+        if (!s.true_gyro_bias_radps.empty())
+            for (int k = 0; k < 3; ++k) {
+                out += ',';
+                appendNumber(out, s.true_gyro_bias_radps[i](k));
+            }
+        if (!s.scored.empty()) out += s.scored[i] ? ",1" : ",0";
+        out += '\n';
+    }
+    return out;
+}
+
+Session readSessionCsv(const std::string& path) { return parseSessionCsv(readWholeFile(path), path); }
+
+void writeSessionCsv(const Session& session, const std::string& path) {
+    writeFileAtomically(path, formatSessionCsv(session));
+}
+
+}  // namespace imuwb::io

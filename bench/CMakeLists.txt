@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Benchmarks are executables, never tests; results and commands in docs/.
+find_package(benchmark REQUIRED)
+add_executable(bench_filters bench_filters.cpp)
+target_link_libraries(bench_filters PRIVATE imuwb_estimator imuwb_simulation benchmark::benchmark imuwb_warnings)

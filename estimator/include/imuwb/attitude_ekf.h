@@ -1,0 +1,153 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The attitude EKF of Ye, Du, Wang (2012) ("paper"), its fixed-noise comparison case
+// ("paper-naive") and the extended "robust" variant, as one class with switchable parts.
+// Models and Jacobians: ekf_model.h. Frames: frames.h.
+//
+// Noise parameters are given at the reference rate of 100 Hz and scaled with the actual step so
+// that the filter behaves the same at any rate: a per-sample measurement variance sigma^2 at
+// 100 Hz becomes sigma^2 * (0.01 s / dt).
+//
+// Kinetic acceleration as measurement noise (paper, section "measurement noise"): the
+// accelerometer's per-axis variance is
+//   R_acc = sigma_acc^2 + (lambda * e_norm)^2 + (mu * e_jerk)^2
+//   e_norm = peak-hold of | |f| - g | with exponential decay, time constant tau
+//   e_jerk = peak-hold of |f_k - f_{k-1}| / dt, same decay
+// so that R stays large during the whole of an acceleration manoeuvre, not just at its peaks
+// (| |f| - g | is second order in the kinetic acceleration and passes through zero twice per
+// push). Defaults: see AttitudeEkfConfig.
+
+#include <optional>
+#include <string>
+
+#include "imuwb/attitude_filter.h"
+#include "imuwb/ekf_model.h"
+#include "imuwb/sample_gate.h"
+
+namespace imuwb {
+
+struct KineticAccelerationNoise {
+    bool enabled = true;             // false: fixed R (the paper's naive comparison case)
+    double norm_gain = 8.0;          // lambda [-]: std per m/s^2 of | |f| - g |
+    double jerk_gain_s = 0.05;       // mu [s]: std per m/s^3 of |df/dt|
+    double memory_s = 1.0;           // tau [s]: decay of the peak holds
+};
+
+// Extensions of the robust filter. Each is switchable; docs/estimator.md gives the reason and
+// the measured effect of each.
+struct RobustExtensions {
+    // Magnetometer corrects heading only: a scalar heading measurement whose gain is projected
+    // onto rotations about the earth's vertical, so a disturbed field cannot tilt the estimate.
+    bool mag_heading_only = false;
+    double heading_noise_rad = 0.2;         // std at 100 Hz
+    // Magnetic disturbance gating against the learned reference field.
+    bool mag_disturbance_gate = false;
+    double mag_norm_tolerance = 0.10;       // |m|/|m_r| - 1 beyond this: gated
+    double mag_dip_tolerance_rad = 0.087;   // |dip - dip_r| beyond this (5 deg): gated
+    // A disturbance that stays steady this long becomes the new reference (an iron part mounted
+    // near the sensor changes the field for good).
+    double mag_new_reference_after_s = 20.0;
+    // Rest detection: gyro and accelerometer steady for rest_time_s -> the gyro reading is
+    // a direct measurement of the bias.
+    bool rest_bias_update = false;
+    double rest_gyro_threshold_radps = 0.035;   // 2 deg/s from the bias-corrected rate
+    double rest_acc_threshold_mps2 = 0.5;       // | |f| - g | and |f - mean f|
+    double rest_time_s = 1.5;
+    double rest_bias_noise_radps = 0.01;       // std of one gyro reading as a bias measurement
+    // Gyro saturation guard: while an axis is at its range the integrated rotation is wrong,
+    // so the attitude covariance is inflated and the accelerometer is trusted again.
+    bool gyro_saturation_guard = false;
+    double saturation_attitude_noise_rad = 0.05;  // added per saturated sample
+    // Accelerometer gating: beyond this | |f| - g | the accelerometer update is skipped.
+    bool acc_gate = false;
+    double acc_gate_mps2 = 3.0;
+};
+
+struct AttitudeEkfConfig {
+    std::string name = "paper";
+    SampleGateConfig gate;
+    // Process noise.
+    double gyro_noise_density_radps_sqrthz = 0.005;  // white noise of the rate input
+    Vec3 bias_beta_per_s = Vec3::Constant(0.01);     // Gauss-Markov inverse time constant
+    Vec3 bias_sigma_radps = Vec3::Constant(0.01);    // steady-state std of the bias
+    // Measurement noise, per axis, at 100 Hz.
+    double acc_noise_mps2 = 0.5;
+    double mag_noise_uT = 2.0;
+    KineticAccelerationNoise kinetic;
+    // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
+    std::optional<Vec3> mag_reference_ned_uT;
+    double learn_duration_s = 1.0;
+    // Initial covariance.
+    double initial_attitude_sigma_rad = 0.1;
+    double initial_bias_sigma_radps = 0.02;
+    RobustExtensions robust;
+};
+
+class AttitudeEkf final : public AttitudeFilter {
+public:
+    explicit AttitudeEkf(const AttitudeEkfConfig& config);
+
+    std::string name() const override { return config_.name; }
+    bool update(const ImuSample& sample) override;
+    Quat attitude() const override { return ekf::fromVector(x_.head<4>()); }
+    Vec3 gyroBias_radps() const override { return x_.tail<3>(); }
+    bool initialised() const override { return initialised_; }
+    const RejectionCounts& rejections() const override { return rejections_; }
+    void reset() override;
+
+    const AttitudeEkfConfig& config() const { return config_; }
+    // Changes the parameters in place, keeping the state (live tuning).
+    void setConfig(const AttitudeEkfConfig& config);
+    const ekf::Matrix7& covariance() const { return p_; }
+    // The earth field the magnetometer is compared with, once known.
+    std::optional<Vec3> magneticReference_uT() const;
+    // Whether the last sample was at rest / had a disturbed field (robust extensions).
+    bool atRest() const { return rest_duration_s_ >= config_.robust.rest_time_s; }
+    bool magDisturbed() const { return mag_disturbed_; }
+
+private:
+    void initialise(const ImuSample& s);
+    void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
+    void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
+    void updateMagnetometer(const Vec3& mag_uT, double dt_s);
+    void updateHeading(const Vec3& mag_uT, double dt_s);
+    void updateRest(const ImuSample& s, double dt_s);
+    void learnReference(const Vec3& mag_uT, double dt_s);
+    bool magneticallyDisturbed(const Vec3& mag_uT, double dt_s);
+    // Scalar update with a measurement row that has entries on the quaternion only.
+    template <bool kHeadingOnly>
+    void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r);
+    void scalarUpdateOnBias(int axis, double innovation, double r);
+    void renormalise();
+
+    AttitudeEkfConfig config_;
+    SampleGate gate_;
+    RejectionCounts rejections_;
+    bool initialised_ = false;
+    ekf::State x_;
+    ekf::Matrix7 p_;
+    double time_s_ = 0.0;
+    // Kinetic-acceleration noise state.
+    double norm_peak_mps2_ = 0.0;
+    double jerk_peak_mps3_ = 0.0;
+    Vec3 previous_acc_mps2_ = Vec3::Zero();
+    double gravity_mps2_ = kStandardGravity_mps2;
+    // Reference-field learning.
+    bool reference_known_ = false;
+    Vec3 mag_reference_uT_ = Vec3::Zero();
+    Vec3 learn_sum_uT_ = Vec3::Zero();
+    double learn_acc_norm_sum_ = 0.0;
+    double learn_time_s_ = 0.0;
+    int learn_count_ = 0;
+    // Disturbance tracking.
+    bool mag_disturbed_ = false;
+    double disturbed_time_s_ = 0.0;
+    Vec3 disturbed_mean_uT_ = Vec3::Zero();
+    double disturbed_norm_mean_ = 0.0;
+    double disturbed_norm_var_ = 0.0;
+    // Rest detection.
+    double rest_duration_s_ = 0.0;
+    Vec3 rest_acc_mean_mps2_ = Vec3::Zero();
+};
+
+}  // namespace imuwb

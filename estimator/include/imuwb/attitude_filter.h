@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The interface every attitude estimator implements. Frames: see frames.h.
+
+#include <cstddef>
+#include <string>
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb {
+
+// Why samples or single measurements never reached a filter's state.
+struct RejectionCounts {
+    std::size_t non_finite = 0;        // NaN or Inf anywhere in the sample: whole sample dropped
+    std::size_t bad_time_step = 0;     // dt <= 0 or dt > max_dt: whole sample dropped
+    std::size_t zero_acc = 0;          // |acc| ~ 0: accelerometer correction skipped
+    std::size_t zero_mag = 0;          // |mag| ~ 0: magnetometer correction skipped
+    std::size_t saturated_gyro = 0;    // a gyro axis at its range
+    std::size_t saturated_acc = 0;     // an accelerometer axis at its range: correction skipped
+    std::size_t mag_disturbed = 0;     // magnetometer gated as disturbed (robust filter)
+
+    // Samples dropped before reaching the state.
+    std::size_t samplesRejected() const { return non_finite + bad_time_step; }
+};
+
+class AttitudeFilter {
+public:
+    virtual ~AttitudeFilter() = default;
+
+    // The registered name ("paper", "robust", ...).
+    virtual std::string name() const = 0;
+    // Feeds one sample. Returns false when the sample was rejected as a whole.
+    virtual bool update(const ImuSample& sample) = 0;
+    // Current body-to-NED attitude; identity until the first accepted sample.
+    virtual Quat attitude() const = 0;
+    // Current gyro bias estimate [rad/s] (zero for filters that do not estimate it).
+    virtual Vec3 gyroBias_radps() const = 0;
+    virtual bool initialised() const = 0;
+    virtual const RejectionCounts& rejections() const = 0;
+    // Forgets all state; the next sample initialises again.
+    virtual void reset() = 0;
+};
+
+}  // namespace imuwb

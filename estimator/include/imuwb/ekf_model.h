@@ -1,0 +1,61 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Process and measurement models of the attitude EKF of Ye, Du, Wang (2012), as pure functions
+// with their analytic Jacobians (tests compare them with numeric ones). Frames: see frames.h.
+//
+// State x = [q_w, q_x, q_y, q_z, b_x, b_y, b_z]: body-to-NED quaternion and gyro bias [rad/s].
+//
+// Process, continuous (paper eq. for the kinematics and the Gauss-Markov bias):
+//   dq/dt = 1/2 q (x) [0, omega_m - b],   db/dt = -beta (.) b + w
+// Discretised exactly for a rate held constant over the step (zero-order hold on omega_m):
+//   q_{k+1} = q_k (x) dq(theta),  theta = (omega_m - b_k) dt,
+//   dq(theta) = [cos(|theta|/2), sin(|theta|/2) theta/|theta|]
+//   b_{k+1} = exp(-beta dt) (.) b_k
+// so F = [[M_R(dq), M_L(q) d(dq)/d(theta) (-dt)], [0, diag(exp(-beta dt))]], with M_R, M_L the
+// right / left quaternion-product matrices and d(dq)/d(theta) differentiated exactly.
+//
+// Measurement of an earth-frame vector v_e in the body frame: h(q) = C(q)^T v_e, with C(q) the
+// homogeneous (unnormalised) rotation matrix, quadratic in q, so H = dh/dq is linear in q and
+// has no bias columns. The accelerometer uses v_e = -g (specific force, frames.h), the
+// magnetometer v_e = m_r.
+
+#include <Eigen/Core>
+
+#include "imuwb/frames.h"
+
+namespace imuwb::ekf {
+
+using State = Eigen::Matrix<double, 7, 1>;
+using Matrix7 = Eigen::Matrix<double, 7, 7>;
+using Matrix34 = Eigen::Matrix<double, 3, 4>;
+using Matrix43 = Eigen::Matrix<double, 4, 3>;
+using Quat4 = Eigen::Vector4d;  // [w, x, y, z]
+
+inline Quat4 toVector(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
+inline Quat fromVector(const Quat4& v) { return Quat(v(0), v(1), v(2), v(3)); }
+
+// q (x) p = rightProductMatrix(p) q = leftProductMatrix(q) p.
+Eigen::Matrix4d rightProductMatrix(const Quat4& p);
+Eigen::Matrix4d leftProductMatrix(const Quat4& q);
+
+// dq(theta) above and its exact 4x3 derivative.
+Quat4 rotationIncrement(const Vec3& theta_rad);
+Matrix43 rotationIncrementJacobian(const Vec3& theta_rad);
+
+// x_{k+1} = f(x_k, omega_m, dt) and F = df/dx at x_k.
+State propagateState(const State& x, const Vec3& gyro_radps, double dt_s, const Vec3& beta_per_s);
+Matrix7 processJacobian(const State& x, const Vec3& gyro_radps, double dt_s,
+                        const Vec3& beta_per_s);
+
+// h(q) = C(q)^T v_earth and H = dh/dq (3x4).
+Vec3 bodyVector(const Quat4& q, const Vec3& v_earth);
+Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v_earth);
+
+// Heading of a body-frame field after rotating it to the earth frame with q:
+// psi(q) = atan2(e_y, e_x), e = C(q) m_body, and dpsi/dq (1x4). Used by the robust filter's
+// heading-only magnetometer update; psi is the yaw error of q when the field's reference
+// points along +X.
+double fieldHeading(const Quat4& q, const Vec3& m_body);
+Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body);
+
+}  // namespace imuwb::ekf

@@ -1,0 +1,350 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/attitude_ekf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace imuwb {
+
+using ekf::Matrix7;
+using ekf::Quat4;
+
+namespace {
+
+constexpr double kReferenceDt_s = 0.01;  // noise parameters are stated at 100 Hz
+
+// Per-sample variance at step dt for a standard deviation stated at 100 Hz.
+double scaledVariance(double sigma_at_100hz, double dt_s) {
+    return sigma_at_100hz * sigma_at_100hz * (kReferenceDt_s / dt_s);
+}
+
+double wrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
+
+// The quaternion-space covariance of a small rotation with isotropic angle variance
+// sigma^2: (sigma^2 / 4) (I - q q^T) for unit q.
+Eigen::Matrix4d attitudeCovariance(const Quat4& q, double angle_variance) {
+    return 0.25 * angle_variance * (Eigen::Matrix4d::Identity() - q * q.transpose());
+}
+
+// Rotation about the earth's vertical, applied on the earth side: q <- q_z(angle) (x) q.
+Eigen::Matrix4d earthYawMatrix(double angle_rad) {
+    return ekf::leftProductMatrix(
+        Quat4(std::cos(0.5 * angle_rad), 0.0, 0.0, std::sin(0.5 * angle_rad)));
+}
+
+}  // namespace
+
+AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config) : config_(config), gate_(config.gate) {
+    reset();
+}
+
+void AttitudeEkf::reset() {
+    gate_.reset();
+    rejections_ = {};
+    initialised_ = false;
+    x_.setZero();
+    x_(0) = 1.0;
+    p_.setZero();
+    time_s_ = 0.0;
+    norm_peak_mps2_ = 0.0;
+    jerk_peak_mps3_ = 0.0;
+    previous_acc_mps2_.setZero();
+    gravity_mps2_ = kStandardGravity_mps2;
+    reference_known_ = config_.mag_reference_ned_uT.has_value();
+    mag_reference_uT_ = config_.mag_reference_ned_uT.value_or(Vec3::Zero());
+    learn_sum_uT_.setZero();
+    learn_acc_norm_sum_ = 0.0;
+    learn_time_s_ = 0.0;
+    learn_count_ = 0;
+    mag_disturbed_ = false;
+    disturbed_time_s_ = 0.0;
+    disturbed_mean_uT_.setZero();
+    disturbed_norm_mean_ = 0.0;
+    disturbed_norm_var_ = 0.0;
+    rest_duration_s_ = 0.0;
+    rest_acc_mean_mps2_.setZero();
+}
+
+void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
+    const bool reference_changed = config.mag_reference_ned_uT != config_.mag_reference_ned_uT;
+    config_ = config;
+    gate_ = SampleGate(config.gate);
+    if (reference_changed && config.mag_reference_ned_uT) {
+        mag_reference_uT_ = *config.mag_reference_ned_uT;
+        reference_known_ = true;
+    }
+}
+
+std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
+    if (!reference_known_) return std::nullopt;
+    return mag_reference_uT_;
+}
+
+bool AttitudeEkf::update(const ImuSample& s) {
+    const GatedSample g = gate_.check(s, rejections_);
+    if (!g.accepted) return false;
+    if (!initialised_) {
+        if (g.acc_usable) {
+            initialise(s);
+            if (g.mag_usable && !reference_known_) learnReference(s.mag_uT, 0.0);
+        }
+        return true;
+    }
+    const double dt = g.dt_s;
+    predict(s.gyro_radps, dt, g.gyro_saturated && config_.robust.gyro_saturation_guard);
+    if (g.acc_usable) updateAccelerometer(s.acc_mps2, dt);
+    if (g.mag_usable) {
+        if (!reference_known_) {
+            learnReference(s.mag_uT, dt);
+        } else if (!config_.robust.mag_disturbance_gate || !magneticallyDisturbed(s.mag_uT, dt)) {
+            if (config_.robust.mag_heading_only) {
+                updateHeading(s.mag_uT, dt);
+            } else {
+                updateMagnetometer(s.mag_uT, dt);
+            }
+        }
+    }
+    if (config_.robust.rest_bias_update) updateRest(s, dt);
+    renormalise();
+    time_s_ += dt;
+    return true;
+}
+
+void AttitudeEkf::initialise(const ImuSample& s) {
+    Quat q = attitudeFromAcc(s.acc_mps2);
+    if (s.mag_uT.norm() > config_.gate.min_vector_norm &&
+        s.acc_mps2.normalized().cross(s.mag_uT.normalized()).norm() > 0.1) {
+        q = attitudeFromAccMag(s.acc_mps2, s.mag_uT);
+        // TRIAD puts the field's horizontal part on +X; a given reference may point elsewhere.
+        if (reference_known_) {
+            const double offset = std::atan2(mag_reference_uT_.y(), mag_reference_uT_.x());
+            q = Quat(Eigen::AngleAxisd(offset, Vec3::UnitZ())) * q;
+        }
+    }
+    x_.head<4>() = ekf::toVector(q.normalized());
+    x_.tail<3>().setZero();
+    p_.setZero();
+    p_.topLeftCorner<4, 4>() = attitudeCovariance(
+        x_.head<4>(), config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
+    p_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.initial_bias_sigma_radps *
+                                                        config_.initial_bias_sigma_radps);
+    previous_acc_mps2_ = s.acc_mps2;
+    rest_acc_mean_mps2_ = s.acc_mps2;
+    initialised_ = true;
+}
+
+void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
+    const Quat4 q = x_.head<4>();
+    const Vec3 theta = (gyro - x_.tail<3>()) * dt;
+    const Eigen::Matrix4d a = ekf::rightProductMatrix(ekf::rotationIncrement(theta));
+    const ekf::Matrix43 b =
+        -dt * ekf::leftProductMatrix(q) * ekf::rotationIncrementJacobian(theta);
+    const Vec3 d = (-config_.bias_beta_per_s * dt).array().exp().matrix();
+
+    x_.head<4>() = a * q;
+    x_.tail<3>() = d.cwiseProduct(x_.tail<3>());
+
+    // P <- F P F^T with F = [[A, B], [0, D]], D diagonal (block form of the same product).
+    const Eigen::Matrix4d pqq = p_.topLeftCorner<4, 4>();
+    const ekf::Matrix43 pqb = p_.topRightCorner<4, 3>();
+    const Eigen::Matrix3d pbb = p_.bottomRightCorner<3, 3>();
+    const Eigen::Matrix4d xq = a * pqq + b * pqb.transpose();
+    const ekf::Matrix43 yq = a * pqb + b * pbb;
+    p_.topLeftCorner<4, 4>().noalias() = xq * a.transpose() + yq * b.transpose();
+    p_.topRightCorner<4, 3>() = yq * d.asDiagonal();
+    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
+    p_.bottomRightCorner<3, 3>() = pbb.cwiseProduct(d * d.transpose());
+
+    // Q: the rate's white noise enters the quaternion through 1/2 q (x) [0, n] (angle variance
+    // N^2 dt), the bias noise through G = [0; I] with the exact Gauss-Markov discrete variance
+    // sigma^2 (1 - exp(-2 beta dt)).
+    const double n = config_.gyro_noise_density_radps_sqrthz;
+    double angle_variance = n * n * dt;
+    if (saturated) {
+        angle_variance += config_.robust.saturation_attitude_noise_rad *
+                          config_.robust.saturation_attitude_noise_rad;
+    }
+    const Quat4 qn = x_.head<4>().normalized();
+    p_.topLeftCorner<4, 4>() += attitudeCovariance(qn, angle_variance);
+    p_.bottomRightCorner<3, 3>().diagonal() +=
+        config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(
+            (Vec3::Ones() - d.cwiseAbs2()));
+}
+
+template <bool kHeadingOnly>
+void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation,
+                                         double r) {
+    const ekf::State a = p_.leftCols<4>() * h.transpose();
+    const double s = h.dot(a.head<4>()) + r;
+    ekf::State k = a / s;
+    if constexpr (kHeadingOnly) {
+        // Direction in quaternion space of a rotation about the earth's vertical:
+        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q.
+        const Quat4 q = x_.head<4>();
+        const Quat4 v(-q(3), -q(2), q(1), q(0));
+        k.head<4>() = v * (v.dot(k.head<4>()) / v.squaredNorm());
+    }
+    // Joseph form (I - K h) P (I - K h)^T + K r K^T, expanded for a rank-one update; valid for
+    // any gain K (the heading-only gain is not the optimal one).
+    p_.noalias() += (s * k) * k.transpose();
+    p_.noalias() -= k * a.transpose();
+    p_.noalias() -= a * k.transpose();
+    x_ += k * innovation;
+}
+
+void AttitudeEkf::scalarUpdateOnBias(int axis, double innovation, double r) {
+    const int i = 4 + axis;
+    const ekf::State a = p_.col(i);
+    const double s = p_(i, i) + r;
+    const ekf::State k = a / s;
+    p_.noalias() += (s * k) * k.transpose();
+    p_.noalias() -= k * a.transpose();
+    p_.noalias() -= a * k.transpose();
+    x_ += k * innovation;
+}
+
+void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
+    const double norm_error = std::abs(f.norm() - gravity_mps2_);
+    const double decay = std::exp(-dt / config_.kinetic.memory_s);
+    norm_peak_mps2_ = std::max(norm_error, norm_peak_mps2_ * decay);
+    jerk_peak_mps3_ = std::max((f - previous_acc_mps2_).norm() / dt, jerk_peak_mps3_ * decay);
+    previous_acc_mps2_ = f;
+
+    if (config_.robust.acc_gate && norm_error > config_.robust.acc_gate_mps2) return;
+
+    double sigma2 = config_.acc_noise_mps2 * config_.acc_noise_mps2;
+    if (config_.kinetic.enabled) {
+        const double en = config_.kinetic.norm_gain * norm_peak_mps2_;
+        const double ej = config_.kinetic.jerk_gain_s * jerk_peak_mps3_;
+        sigma2 += en * en + ej * ej;
+    }
+    const double r = sigma2 * (kReferenceDt_s / dt);
+
+    const Vec3 v_e(0.0, 0.0, -gravity_mps2_);
+    const Quat4 q0 = x_.head<4>();
+    const Vec3 innovation = f - ekf::bodyVector(q0, v_e);
+    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_e);
+    // Sequential scalar updates with h and H held at the prior: the same result as one batch
+    // update with diagonal R. Each innovation is corrected by the change already made.
+    for (int i = 0; i < 3; ++i) {
+        const double nu = innovation(i) - h.row(i).dot(x_.head<4>() - q0);
+        scalarUpdateOnAttitude<false>(h.row(i), nu, r);
+    }
+}
+
+void AttitudeEkf::updateMagnetometer(const Vec3& m, double dt) {
+    const double r = scaledVariance(config_.mag_noise_uT, dt);
+    const Quat4 q0 = x_.head<4>();
+    const Vec3 innovation = m - ekf::bodyVector(q0, mag_reference_uT_);
+    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, mag_reference_uT_);
+    for (int i = 0; i < 3; ++i) {
+        const double nu = innovation(i) - h.row(i).dot(x_.head<4>() - q0);
+        scalarUpdateOnAttitude<false>(h.row(i), nu, r);
+    }
+}
+
+void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
+    const Quat4 q = x_.head<4>();
+    const Vec3 e = ekf::fromVector(q).normalized() * m;
+    // A nearly vertical field has no usable heading.
+    if (e.head<2>().norm() < 0.15 * e.norm()) return;
+    const double reference_heading = std::atan2(mag_reference_uT_.y(), mag_reference_uT_.x());
+    const double psi = wrapAngle(ekf::fieldHeading(q, m) - reference_heading);
+    const double r = scaledVariance(config_.robust.heading_noise_rad, dt);
+    scalarUpdateOnAttitude<true>(ekf::fieldHeadingJacobian(q, m), -psi, r);
+}
+
+void AttitudeEkf::learnReference(const Vec3& m, double dt) {
+    const Quat q = attitude().normalized();
+    learn_sum_uT_ += q * m;
+    learn_acc_norm_sum_ += previous_acc_mps2_.norm();
+    learn_time_s_ += dt;
+    ++learn_count_;
+    if (learn_time_s_ < config_.learn_duration_s) return;
+
+    const Vec3 mean = learn_sum_uT_ / learn_count_;
+    // The field's horizontal direction defines magnetic north: turn the estimate so that it
+    // lies on +X and the reference has the paper's form (m_n, 0, m_d).
+    const double heading = std::atan2(mean.y(), mean.x());
+    const Eigen::Matrix4d turn = earthYawMatrix(-heading);
+    x_.head<4>() = turn * x_.head<4>();
+    p_.topLeftCorner<4, 4>() = turn * p_.topLeftCorner<4, 4>() * turn.transpose();
+    p_.topRightCorner<4, 3>() = turn * p_.topRightCorner<4, 3>();
+    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
+    mag_reference_uT_ = Vec3(mean.head<2>().norm(), 0.0, mean.z());
+    reference_known_ = true;
+
+    // The local |g| seen by this accelerometer (scale errors included), kept close to standard
+    // gravity so that a start in motion cannot teach a wrong value.
+    const double g = learn_acc_norm_sum_ / learn_count_;
+    gravity_mps2_ = std::clamp(g, 0.95 * kStandardGravity_mps2, 1.05 * kStandardGravity_mps2);
+}
+
+bool AttitudeEkf::magneticallyDisturbed(const Vec3& m, double dt) {
+    const RobustExtensions& cfg = config_.robust;
+    const Vec3 e = attitude().normalized() * m;
+    const double ref_norm = mag_reference_uT_.norm();
+    const double norm_error = e.norm() / ref_norm - 1.0;
+    const double dip = std::atan2(e.z(), e.head<2>().norm());
+    const double ref_dip = std::atan2(mag_reference_uT_.z(), mag_reference_uT_.head<2>().norm());
+    const bool disturbed = std::abs(norm_error) > cfg.mag_norm_tolerance ||
+                           std::abs(dip - ref_dip) > cfg.mag_dip_tolerance_rad;
+    mag_disturbed_ = disturbed;
+    if (!disturbed) {
+        disturbed_time_s_ = 0.0;
+        return false;
+    }
+    ++rejections_.mag_disturbed;
+    // Track the disturbed field; if it stays steady (norm within the tolerance of its own mean)
+    // long enough, it is the new normal and becomes the reference.
+    if (disturbed_time_s_ == 0.0) {
+        disturbed_mean_uT_ = e;
+        disturbed_norm_mean_ = e.norm();
+        disturbed_norm_var_ = 0.0;
+    }
+    disturbed_time_s_ += dt;
+    const double alpha = std::min(1.0, dt / 2.0);
+    disturbed_mean_uT_ += alpha * (e - disturbed_mean_uT_);
+    const double dn = e.norm() - disturbed_norm_mean_;
+    disturbed_norm_mean_ += alpha * dn;
+    disturbed_norm_var_ = (1.0 - alpha) * (disturbed_norm_var_ + alpha * dn * dn);
+    const bool steady =
+        std::sqrt(disturbed_norm_var_) < 0.5 * cfg.mag_norm_tolerance * disturbed_norm_mean_;
+    if (!steady) {
+        disturbed_time_s_ = dt;
+    } else if (disturbed_time_s_ >= cfg.mag_new_reference_after_s) {
+        mag_reference_uT_ = disturbed_mean_uT_;
+        disturbed_time_s_ = 0.0;
+        mag_disturbed_ = false;
+    }
+    return true;
+}
+
+void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
+    const RobustExtensions& cfg = config_.robust;
+    const double alpha = std::min(1.0, dt / 0.5);
+    rest_acc_mean_mps2_ += alpha * (s.acc_mps2 - rest_acc_mean_mps2_);
+    const Vec3 rate = s.gyro_radps - x_.tail<3>();
+    const bool still = rate.norm() < cfg.rest_gyro_threshold_radps &&
+                       std::abs(s.acc_mps2.norm() - gravity_mps2_) < cfg.rest_acc_threshold_mps2 &&
+                       (s.acc_mps2 - rest_acc_mean_mps2_).norm() < cfg.rest_acc_threshold_mps2;
+    rest_duration_s_ = still ? rest_duration_s_ + dt : 0.0;
+    if (!atRest()) return;
+    const double r = scaledVariance(cfg.rest_bias_noise_radps, dt);
+    for (int i = 0; i < 3; ++i) scalarUpdateOnBias(i, s.gyro_radps(i) - x_(4 + i), r);
+}
+
+void AttitudeEkf::renormalise() {
+    const double n = x_.head<4>().norm();
+    x_.head<4>() /= n;
+    // Covariance through the normalisation q / |q|: J = (I - q q^T) / |q|.
+    const Quat4 q = x_.head<4>();
+    const Eigen::Matrix4d j = (Eigen::Matrix4d::Identity() - q * q.transpose()) / n;
+    p_.topLeftCorner<4, 4>() = j * p_.topLeftCorner<4, 4>() * j.transpose();
+    p_.topRightCorner<4, 3>() = j * p_.topRightCorner<4, 3>();
+    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
+    p_ = 0.5 * (p_ + p_.transpose()).eval();
+}
+
+}  // namespace imuwb

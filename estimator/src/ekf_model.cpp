@@ -1,0 +1,127 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/ekf_model.h"
+
+#include <cmath>
+
+namespace imuwb::ekf {
+
+Eigen::Matrix4d rightProductMatrix(const Quat4& p) {
+    const double w = p(0), x = p(1), y = p(2), z = p(3);
+    Eigen::Matrix4d m;
+    m << w, -x, -y, -z,  //
+        x, w, z, -y,     //
+        y, -z, w, x,     //
+        z, y, -x, w;
+    return m;
+}
+
+Eigen::Matrix4d leftProductMatrix(const Quat4& q) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    Eigen::Matrix4d m;
+    m << w, -x, -y, -z,  //
+        x, w, -z, y,     //
+        y, z, w, -x,     //
+        z, -y, x, w;
+    return m;
+}
+
+namespace {
+// Below this angle the series expansions are exact to double precision.
+constexpr double kSmallAngle_rad = 1e-6;
+}  // namespace
+
+Quat4 rotationIncrement(const Vec3& theta) {
+    const double phi = theta.norm();
+    Quat4 dq;
+    if (phi < kSmallAngle_rad) {
+        dq << 1.0 - phi * phi / 8.0, 0.5 * theta;
+    } else {
+        dq << std::cos(0.5 * phi), (std::sin(0.5 * phi) / phi) * theta;
+    }
+    return dq;
+}
+
+Matrix43 rotationIncrementJacobian(const Vec3& theta) {
+    const double phi = theta.norm();
+    Matrix43 j;
+    if (phi < kSmallAngle_rad) {
+        j.row(0) = -0.25 * theta.transpose();
+        j.bottomRows<3>() = 0.5 * Eigen::Matrix3d::Identity();
+        return j;
+    }
+    const Vec3 u = theta / phi;
+    const double s = std::sin(0.5 * phi), c = std::cos(0.5 * phi);
+    j.row(0) = -0.5 * s * u.transpose();
+    j.bottomRows<3>() = (s / phi) * (Eigen::Matrix3d::Identity() - u * u.transpose()) +
+                        (0.5 * c) * (u * u.transpose());
+    return j;
+}
+
+State propagateState(const State& x, const Vec3& gyro, double dt, const Vec3& beta) {
+    const Vec3 theta = (gyro - x.tail<3>()) * dt;
+    State next;
+    next.head<4>() = rightProductMatrix(rotationIncrement(theta)) * x.head<4>();
+    next.tail<3>() = (-beta * dt).array().exp().matrix().cwiseProduct(x.tail<3>());
+    return next;
+}
+
+Matrix7 processJacobian(const State& x, const Vec3& gyro, double dt, const Vec3& beta) {
+    const Vec3 theta = (gyro - x.tail<3>()) * dt;
+    Matrix7 f = Matrix7::Zero();
+    f.topLeftCorner<4, 4>() = rightProductMatrix(rotationIncrement(theta));
+    f.topRightCorner<4, 3>() =
+        -dt * leftProductMatrix(x.head<4>()) * rotationIncrementJacobian(theta);
+    f.bottomRightCorner<3, 3>().diagonal() = (-beta * dt).array().exp().matrix();
+    return f;
+}
+
+Vec3 bodyVector(const Quat4& q, const Vec3& v) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    const double vx = v.x(), vy = v.y(), vz = v.z();
+    return {(w * w + x * x - y * y - z * z) * vx + 2 * (x * y + w * z) * vy +
+                2 * (x * z - w * y) * vz,
+            2 * (x * y - w * z) * vx + (w * w - x * x + y * y - z * z) * vy +
+                2 * (y * z + w * x) * vz,
+            2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy +
+                (w * w - x * x - y * y + z * z) * vz};
+}
+
+Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    const double vx = v.x(), vy = v.y(), vz = v.z();
+    // Each entry is d/dq of bodyVector(); the three rows share four distinct linear forms.
+    const double a = w * vx + z * vy - y * vz;
+    const double b = x * vx + y * vy + z * vz;
+    const double c = -y * vx + x * vy - w * vz;
+    const double d = -z * vx + w * vy + x * vz;
+    Matrix34 h;
+    h << a, b, c, d,   //
+        d, -c, b, -a,  //
+        -c, -d, a, b;
+    return 2.0 * h;
+}
+
+namespace {
+// e = C(q) m_body, the homogeneous rotation applied forwards (body to earth).
+Vec3 earthVector(const Quat4& q, const Vec3& m) {
+    const Quat4 conj(q(0), -q(1), -q(2), -q(3));
+    return bodyVector(conj, m);
+}
+}  // namespace
+
+double fieldHeading(const Quat4& q, const Vec3& m_body) {
+    const Vec3 e = earthVector(q, m_body);
+    return std::atan2(e.y(), e.x());
+}
+
+Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body) {
+    const Quat4 conj(q(0), -q(1), -q(2), -q(3));
+    const Vec3 e = bodyVector(conj, m_body);
+    // d(conj)/dq = diag(1, -1, -1, -1).
+    Matrix34 de = bodyVectorJacobian(conj, m_body);
+    de.rightCols<3>() *= -1.0;
+    const double n2 = e.x() * e.x() + e.y() * e.y();
+    return (e.x() * de.row(1) - e.y() * de.row(0)) / n2;
+}
+
+}  // namespace imuwb::ekf

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The simulated board's sensor errors. Each model is written in the calibration's own terms
+// (the correction that undoes it), so a fit can be compared with these numbers directly:
+//   accelerometer: a_cal = T K (a_raw - b)   =>  a_raw = (T K)^-1 f + b + noise
+//   gyroscope:     omega_raw = S omega + b_gm(t) + noise, b_gm first-order Gauss-Markov:
+//                  db/dt = -beta b + w, stationary std sigma, per axis
+//   magnetometer:  m_cal = W (m_raw - b)     =>  m_raw = W^-1 m + b + noise
+// with T lower unit-triangular (misalignment), K diagonal (scale), W symmetric positive definite.
+
+#include <string>
+
+#include "imuwb/frames.h"
+
+namespace imuwb::sim {
+
+struct AccelErrors {
+    Vec3 bias_mps2 = Vec3::Zero();
+    Vec3 scale = Vec3::Ones();                // K diagonal
+    Vec3 misalignment_rad = Vec3::Zero();     // T(1,0), T(2,0), T(2,1)
+    double noise_mps2 = 0.0;                  // white noise std per sample
+    Eigen::Matrix3d correction() const;       // T K
+};
+
+struct GyroErrors {
+    Vec3 scale = Vec3::Ones();
+    Vec3 beta_per_s = Vec3::Constant(1.0 / 300.0);
+    Vec3 bias_sigma_radps = Vec3::Zero();     // stationary std of the Gauss-Markov bias
+    Vec3 initial_bias_radps = Vec3::Zero();   // b_gm(0)
+    double noise_density_radps_sqrthz = 0.0;  // white (angle random walk)
+};
+
+struct MagErrors {
+    Vec3 hard_iron_uT = Vec3::Zero();
+    Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();  // W
+    double noise_uT = 0.0;
+};
+
+struct SensorModel {
+    std::string profile = "calibrated";
+    AccelErrors acc;
+    GyroErrors gyro;
+    MagErrors mag;
+    Vec3 earth_field_ned_uT = Vec3(25.0, 0.0, 43.3);  // 50 uT, 60 deg dip
+    double gravity_mps2 = kStandardGravity_mps2;
+    // 12-bit quantisation over each sensor's full scale (0 = off).
+    int quantisation_bits = 0;
+    double acc_range_mps2 = 8.0 * kStandardGravity_mps2;
+    double gyro_range_radps = 8.727;  // 500 deg/s
+    double mag_range_uT = 1200.0;
+};
+
+// "ideal": no error at all; "calibrated": a calibrated cheap MEMS board (noise and the gyro's
+// Gauss-Markov bias only); "raw": the same board before calibration (hard iron up to 3x the
+// field, soft iron up to 20 %, accelerometer bias up to 0.1 g, scale up to 5 %,
+// misalignment, gyro scale). The random parts are drawn from `seed`.
+SensorModel makeSensorModel(const std::string& profile, unsigned long seed);
+bool isSensorProfile(const std::string& profile);
+
+}  // namespace imuwb::sim

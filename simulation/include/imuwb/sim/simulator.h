@@ -1,0 +1,31 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Makes a session with truth from a trajectory and a sensor model, deterministically from a
+// seed.
+
+#include <string>
+
+#include "imuwb/imu_sample.h"
+#include "imuwb/sim/sensor_model.h"
+
+namespace imuwb::sim {
+
+struct SimulationSpec {
+    std::string scenario = "tumble";
+    double rate_hz = 100.0;        // 1 .. 1000 Hz
+    double duration_s = 0.0;       // 0: the scenario's default
+    unsigned long seed = 1;
+    std::string sensor_profile = "calibrated";
+    bool quantise = false;         // 12-bit quantisation
+};
+
+struct SimulatedSession {
+    Session session;     // samples, truth, true gyro bias, metadata
+    SensorModel sensor;  // the exact error model used
+};
+
+// Throws std::invalid_argument for an unknown scenario or profile, or a rate or duration out
+// of range.
+SimulatedSession simulate(const SimulationSpec& spec);
+
+}  // namespace imuwb::sim

@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Motion profiles of the simulator: the true attitude, body rate and specific force as
+// functions of time. Frames: see frames.h.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "imuwb/frames.h"
+
+namespace imuwb::sim {
+
+struct MotionState {
+    Quat attitude = Quat::Identity();   // body to NED
+    Vec3 rate_radps = Vec3::Zero();     // body rate, body axes
+    Vec3 specific_force_mps2 = Vec3::Zero();  // body axes (what an ideal accelerometer reads)
+};
+
+class Trajectory {
+public:
+    virtual ~Trajectory() = default;
+    virtual MotionState at(double t_s) const = 0;
+    // A suggested session length for the scenario [s].
+    virtual double defaultDuration_s() const = 0;
+};
+
+// The scenario names: static, static-long, tumble, six-pose, paper-linear-accel, hover.
+std::vector<std::string> scenarioNames();
+// Throws std::invalid_argument listing the known names for an unknown one. `seed` varies the
+// manoeuvre details where a scenario has random parts (gusts, push strengths).
+std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed);
+
+// Body rate implied by an attitude function, by central differences of q(t):
+// omega = 2 Im(conj(q) (x) dq/dt). Used by the analytic profiles.
+template <class AttitudeFn>
+Vec3 bodyRateOf(const AttitudeFn& attitude_at, double t_s) {
+    constexpr double h = 1e-5;
+    const Quat q = attitude_at(t_s);
+    Quat qa = attitude_at(t_s + h), qb = attitude_at(t_s - h);
+    if (qa.dot(q) < 0) qa.coeffs() *= -1.0;
+    if (qb.dot(q) < 0) qb.coeffs() *= -1.0;
+    const Quat dq((qa.coeffs() - qb.coeffs()) / (2.0 * h));
+    return 2.0 * (q.conjugate() * dq).vec();
+}
+
+}  // namespace imuwb::sim

@@ -1,0 +1,42 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Labels: unit (one library, fast), integration (several parts or real data), gui, fuzz.
+include(GoogleTest)
+
+function(imuwb_gtest name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main imuwb_warnings)
+  target_compile_definitions(${name} PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+imuwb_gtest(test_frames unit estimator/test_frames.cpp)
+target_link_libraries(test_frames PRIVATE imuwb_estimator)
+
+imuwb_gtest(test_ekf_model unit estimator/test_ekf_model.cpp)
+target_link_libraries(test_ekf_model PRIVATE imuwb_estimator)
+
+imuwb_gtest(test_filters unit estimator/test_filters.cpp estimator/test_bad_input.cpp)
+target_link_libraries(test_filters PRIVATE imuwb_estimator imuwb_simulation)
+
+imuwb_gtest(test_simulator unit estimator/test_simulator.cpp)
+target_link_libraries(test_simulator PRIVATE imuwb_simulation)
+
+imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
+target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
+
+if(IMUWB_BUILD_APP)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Test)
+  function(imuwb_qtest name label)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE Qt6::Test imuwb_io imuwb_warnings)
+    target_compile_definitions(${name} PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}"
+                               IMUWB_CLI="$<TARGET_FILE:imuwb_cli>")
+    set_target_properties(${name} PROPERTIES AUTOMOC ON)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES LABELS ${label})
+  endfunction()
+  imuwb_qtest(test_session_csv unit app/test_session_csv.cpp)
+  imuwb_qtest(test_broad_dataset integration app/test_broad_dataset.cpp)
+  imuwb_qtest(test_cli integration app/test_cli.cpp)
+  add_dependencies(test_cli imuwb_cli)
+endif()

@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Reads real BROAD trials from ../shared/datasets/broad (CC BY 4.0, not copied here).
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/broad_dataset.h"
+#include "imuwb/orientation_error.h"
+
+using namespace imuwb;
+
+namespace {
+std::string trialPath(const char* name) {
+    return std::string(IMUWB_SHARED_DIR) + "/datasets/broad/" + name;
+}
+}  // namespace
+
+class TestBroadDataset : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase() {
+        if (!QFile::exists(QString::fromStdString(trialPath("01_undisturbed_slow_rotation_A.mat"))))
+            QSKIP("BROAD trials not found beside the project (../shared/datasets/broad)");
+    }
+
+    void readsATrial() {
+        const Session s = io::readBroadTrial(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        QVERIFY(s.samples.size() > 10000);
+        QCOMPARE(s.truth.size(), s.samples.size());
+        QCOMPARE(s.scored.size(), s.samples.size());
+        QVERIFY(std::abs(s.samples[1].t_s - 1.0 / 285.714) < 1e-4);
+        // At rest at the start the accelerometer reads 1 g.
+        QVERIFY(std::abs(s.samples[10].acc_mps2.norm() - 9.81) < 0.2);
+        std::size_t scored = 0, missing = 0;
+        for (std::size_t i = 0; i < s.samples.size(); ++i) {
+            scored += s.scored[i];
+            missing += isMissing(s.truth[i]);
+        }
+        QVERIFY(scored > s.samples.size() / 2);
+        QVERIFY(missing < s.samples.size() / 10);
+    }
+
+    void truthIsNedAndAgreesWithGravity() {
+        // At rest, the truth (converted to NED) must predict what the accelerometer reads.
+        const Session s = io::readBroadTrial(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        std::size_t checked = 0;
+        for (std::size_t i = 0; i < 500; ++i) {
+            if (isMissing(s.truth[i])) continue;
+            const Vec3 predicted = specificForceAtRest_mps2(s.truth[i]).normalized();
+            const double angle = std::acos(std::clamp(predicted.dot(s.samples[i].acc_mps2.normalized()), -1.0, 1.0));
+            QVERIFY2(angle < 0.05, qPrintable(QString("sample %1: %2 rad").arg(i).arg(angle)));
+            ++checked;
+        }
+        QVERIFY(checked > 100);
+    }
+
+    void reportsWhatIsWrong() {
+        QTemporaryDir dir;
+        const std::string bad = dir.filePath("bad.mat").toStdString();
+        io::writeFileAtomically(bad, "this is not a MATLAB file at all, just some text padding");
+        try {
+            io::readBroadTrial(bad);
+            QFAIL("a text file was read as a trial");
+        } catch (const std::runtime_error& e) {
+            QVERIFY(std::string(e.what()).find(bad) != std::string::npos);
+        }
+        try {
+            io::readBroadTrial(dir.filePath("missing.mat").toStdString());
+            QFAIL("a missing file was read");
+        } catch (const std::runtime_error& e) {
+            QVERIFY(std::string(e.what()).find("missing.mat") != std::string::npos);
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestBroadDataset)
+#include "test_broad_dataset.moc"

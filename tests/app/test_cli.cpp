@@ -1,0 +1,96 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The CLI as a user runs it: a separate process, its exit codes and its output.
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+
+namespace {
+
+struct Run {
+    int code = -1;
+    QString out, err;
+};
+
+Run cli(const QStringList& args) {
+    QProcess p;
+    p.start(IMUWB_CLI, args);
+    p.waitForFinished(120000);
+    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1,
+            QString::fromUtf8(p.readAllStandardOutput()), QString::fromUtf8(p.readAllStandardError())};
+}
+
+}  // namespace
+
+class TestCli : public QObject {
+    Q_OBJECT
+private slots:
+    void simulateEstimateEvaluate() {
+        QTemporaryDir dir;
+        const QString session = dir.filePath("hover.csv");
+        Run r = cli({"simulate", "--scenario", "hover", "--duration", "20", "--seed", "4", "-o", session});
+        QCOMPARE(r.code, 0);
+        QVERIFY(QFile::exists(session));
+        QVERIFY(QFile::exists(dir.filePath("hover.truth.json")));
+        QFile truth(dir.filePath("hover.truth.json"));
+        QVERIFY(truth.open(QIODevice::ReadOnly));
+        const QJsonObject t = QJsonDocument::fromJson(truth.readAll()).object();
+        QCOMPARE(t["scenario"].toString(), QString("hover"));
+        QVERIFY(t["gyroscope"].toObject().contains("beta_per_s"));
+
+        r = cli({"estimate", session, "--filter", "paper", "-o", dir.filePath("est.csv")});
+        QCOMPARE(r.code, 0);
+        QFile est(dir.filePath("est.csv"));
+        QVERIFY(est.open(QIODevice::ReadOnly));
+        QCOMPARE(est.readAll().count('\n'), 4 + 2001);
+
+        r = cli({"evaluate", session, "--filter", "robust", "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject j = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        for (const char* key : {"total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg",
+                                "inclination_p99_deg", "inclination_max_deg", "samples",
+                                "rejected", "samples_per_second"})
+            QVERIFY2(j.contains(key), key);
+        QCOMPARE(j["samples"].toInt(), 2001);
+        QVERIFY(j["total_rmse_deg"].toDouble() > 0.0);
+        QVERIFY(j["total_rmse_deg"].toDouble() < 10.0);
+    }
+
+    void wrongUsageExitsTwo() {
+        QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
+        QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);
+        QCOMPARE(cli({"frobnicate"}).code, 2);
+        const Run r = cli({"simulate", "--bogus"});
+        QCOMPARE(r.code, 2);
+        QVERIFY(r.err.contains("unknown option --bogus"));
+    }
+
+    void badInputExitsOneWithWhereAndWhat() {
+        QTemporaryDir dir;
+        QFile f(dir.filePath("bad.csv"));
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
+                "mag_x_uT,mag_y_uT,mag_z_uT\n0,0,0,x,0,0,0,1,1,1\n");
+        f.close();
+        const Run r = cli({"evaluate", f.fileName()});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("bad.csv:2:7:"), qPrintable(r.err));
+        QCOMPARE(cli({"evaluate", dir.filePath("none.csv")}).code, 1);
+    }
+
+    void benchPrintsOneObjectPerFilter() {
+        const Run r = cli({"bench", "--seconds", "5", "--repeats", "1", "--json"});
+        QCOMPARE(r.code, 0);
+        const QStringList lines = r.out.trimmed().split('\n');
+        QCOMPARE(lines.size(), 4);
+        for (const QString& line : lines) {
+            const QJsonObject j = QJsonDocument::fromJson(line.toUtf8()).object();
+            QVERIFY(j.contains("filter"));
+            QVERIFY(j["samples_per_second"].toDouble() > 1000.0);
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCli)
+#include "test_cli.moc"

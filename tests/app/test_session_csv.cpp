@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <QTemporaryDir>
+#include <QtTest>
+#include <cstring>
+
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/session_csv.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+const char* kHeader =
+    "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,mag_x_uT,"
+    "mag_y_uT,mag_z_uT\n";
+
+bool bitEqual(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Parses `text` and returns the error, failing the test if it parses.
+io::FileFormatError parseError(const std::string& text) {
+    try {
+        io::parseSessionCsv(text, "bad.csv");
+    } catch (const io::FileFormatError& e) {
+        return e;
+    }
+    return io::FileFormatError("", 0, 0, "parsed without an error");
+}
+
+}  // namespace
+
+class TestSessionCsv : public QObject {
+    Q_OBJECT
+private slots:
+    void roundTripIsBitExact() {
+        sim::SimulationSpec spec;
+        spec.scenario = "tumble";
+        spec.duration_s = 10.0;
+        Session s = sim::simulate(spec).session;
+        s.reference = s.truth;
+        s.reference[5] = missingAttitude();
+        s.scored.assign(s.samples.size(), 1);
+        s.scored[3] = 0;
+        s.samples[7].acc_mps2.x() = -0.0;
+        s.samples[8].gyro_radps.y() = 5e-324;  // denormal
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("s.csv").toStdString();
+        io::writeSessionCsv(s, path);
+        const Session r = io::readSessionCsv(path);
+        QCOMPARE(r.metadata, s.metadata);
+        QCOMPARE(r.samples.size(), s.samples.size());
+        for (std::size_t i = 0; i < s.samples.size(); ++i) {
+            const ImuSample &a = s.samples[i], &b = r.samples[i];
+            QVERIFY(bitEqual(a.t_s, b.t_s));
+            for (int k = 0; k < 3; ++k) {
+                QVERIFY(bitEqual(a.acc_mps2(k), b.acc_mps2(k)));
+                QVERIFY(bitEqual(a.gyro_radps(k), b.gyro_radps(k)));
+                QVERIFY(bitEqual(a.mag_uT(k), b.mag_uT(k)));
+                QVERIFY(bitEqual(s.true_gyro_bias_radps[i](k), r.true_gyro_bias_radps[i](k)));
+            }
+            for (int k = 0; k < 4; ++k) QVERIFY(bitEqual(s.truth[i].coeffs()(k), r.truth[i].coeffs()(k)));
+            if (i != 5) {
+                for (int k = 0; k < 4; ++k)
+                    QVERIFY(bitEqual(s.reference[i].coeffs()(k), r.reference[i].coeffs()(k)));
+            }
+        }
+        QVERIFY(isMissing(r.reference[5]));
+        QCOMPARE(r.scored, s.scored);
+        // Writing what was read gives the same bytes.
+        QCOMPARE(io::formatSessionCsv(r), io::formatSessionCsv(s));
+    }
+
+    void readsMetadataAndCrlf() {
+        const std::string text = std::string("# rate_hz: 100\r\n# board: test: v2\r\n") +
+                                 "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"
+                                 "gyro_z_radps,mag_x_uT,mag_y_uT,mag_z_uT\r\n" +
+                                 "0,0,0,-9.8,0,0,0,20,0,40\r\n0.01,0,0,-9.8,0,0,0,20,0,40\r\n";
+        const Session s = io::parseSessionCsv(text, "ok.csv");
+        QCOMPARE(s.samples.size(), std::size_t(2));
+        QCOMPARE(*s.findMetadata("board"), std::string("test: v2"));
+        QCOMPARE(s.samples[1].t_s, 0.01);
+    }
+
+    void rejectsMissingColumn() {
+        const auto e = parseError("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"
+                                  "gyro_z_radps,mag_x_uT,mag_y_uT\n0,0,0,0,0,0,0,0,0\n");
+        QCOMPARE(e.line(), std::size_t(1));
+        QVERIFY(e.reason().find("missing column 'mag_z_uT'") != std::string::npos);
+    }
+
+    void rejectsNonNumber() {
+        const auto e = parseError(std::string("# rate_hz: 100\n") + kHeader +
+                                  "0,0,0,-9.8,0,0,0,20,0,40\n0.01,0,abc,-9.8,0,0,0,20,0,40\n");
+        QCOMPARE(e.line(), std::size_t(4));
+        QCOMPARE(e.column(), std::size_t(8));
+        QVERIFY(e.reason().find("'acc_y_mps2'") != std::string::npos);
+        QVERIFY(e.reason().find("not a number") != std::string::npos);
+        QVERIFY(std::string(e.what()).rfind("bad.csv:4:8: ", 0) == 0);
+    }
+
+    void rejectsNaN() {
+        const auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,nan,0,0,20,0,40\n");
+        QCOMPARE(e.line(), std::size_t(2));
+        QVERIFY(e.reason().find("'gyro_x_radps'") != std::string::npos);
+        QVERIFY(e.reason().find("not allowed") != std::string::npos);
+        const auto inf = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,inf\n");
+        QVERIFY(inf.reason().find("'mag_z_uT'") != std::string::npos);
+    }
+
+    void rejectsWrongColumnCount() {
+        auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40,7\n");
+        QCOMPARE(e.line(), std::size_t(2));
+        QVERIFY(e.reason().find("expected 10 fields, found 11") != std::string::npos);
+        e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0\n");
+        QVERIFY(e.reason().find("found 9") != std::string::npos);
+    }
+
+    void rejectsEmptyFile() {
+        QVERIFY(parseError("").reason().find("empty file") != std::string::npos);
+        QVERIFY(parseError("# rate_hz: 100\n").reason().find("no header") != std::string::npos);
+        QVERIFY(parseError(kHeader).reason().find("no data rows") != std::string::npos);
+    }
+
+    void rejectsNonMonotonicTime() {
+        const auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40\n" +
+                                  "0.02,0,0,-9.8,0,0,0,20,0,40\n0.01,0,0,-9.8,0,0,0,20,0,40\n");
+        QCOMPARE(e.line(), std::size_t(4));
+        QCOMPARE(e.column(), std::size_t(1));
+        QVERIFY(e.reason().find("time does not increase") != std::string::npos);
+        const auto same = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40\n" +
+                                     "0,0,0,-9.8,0,0,0,20,0,40\n");
+        QCOMPARE(same.line(), std::size_t(3));
+    }
+
+    void rejectsOtherMalformedInput() {
+        QVERIFY(parseError(std::string("t_s,foo\n")).reason().find("unknown column 'foo'") !=
+                std::string::npos);
+        QVERIFY(parseError(std::string("#nokey\n") + kHeader).reason().find("metadata") !=
+                std::string::npos);
+        const std::string with_ref = std::string(kHeader).insert(std::strlen(kHeader) - 1,
+                                                                 ",ref_qw,ref_qx,ref_qy,ref_qz");
+        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,1,0,,0\n").reason().find("partly empty") !=
+                std::string::npos);
+        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,2,0,0,0\n").reason().find("unit quaternion") !=
+                std::string::npos);
+        QVERIFY(parseError(std::string(kHeader) + "0,0,0,,0,0,0,20,0,40\n").reason().find("empty field") !=
+                std::string::npos);
+        QVERIFY(parseError(std::string("t_s,t_s\n")).reason().find("twice") != std::string::npos);
+    }
+
+    void failedWriteLeavesTheOldFile() {
+        QTemporaryDir dir;
+        const std::string path = dir.filePath("keep.csv").toStdString();
+        io::writeFileAtomically(path, "old contents\n");
+        Session bad;
+        bad.samples.resize(2);
+        bad.samples[1].t_s = 1.0;
+        bad.samples[1].acc_mps2.x() = std::numeric_limits<double>::quiet_NaN();
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, io::writeSessionCsv(bad, path));
+        QCOMPARE(io::readWholeFile(path), std::string("old contents\n"));
+        // Nothing else was left in the folder.
+        QCOMPARE(QDir(dir.path()).entryList(QDir::Files).size(), 1);
+        QVERIFY_THROWS_EXCEPTION(std::runtime_error,
+                                 io::writeFileAtomically(dir.filePath("no/such/dir/x").toStdString(), "x"));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestSessionCsv)
+#include "test_session_csv.moc"

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <numbers>
+
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/orientation_error.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+sim::SimulatedSession simulated(const std::string& scenario, double duration_s,
+                                unsigned long seed = 3) {
+    sim::SimulationSpec spec;
+    spec.scenario = scenario;
+    spec.duration_s = duration_s;
+    spec.seed = seed;
+    return sim::simulate(spec);
+}
+}  // namespace
+
+TEST(Filters, FactoryKnowsEveryNameAndRejectsOthers) {
+    for (const auto& name : filterNames()) EXPECT_EQ(makeFilter(name)->name(), name);
+    EXPECT_THROW(makeFilter("kalman"), std::invalid_argument);
+}
+
+TEST(Filters, StaticConvergenceFromAWrongStart) {
+    // The filter starts from a guess 40 deg off (first sample from another attitude), then
+    // sees the true static board.
+    const auto sim = simulated("static", 60.0);
+    Session s = sim.session;
+    const Quat wrong = quatFromEuler({0.5, -0.4, 1.5});
+    s.samples[0].acc_mps2 = specificForceAtRest_mps2(wrong);
+    s.samples[0].mag_uT = wrong.conjugate() * sim.sensor.earth_field_ned_uT;
+    for (const std::string name : {"paper", "paper-naive", "robust"}) {
+        const auto filter = makeFilter(name);
+        AttitudeEkfConfig cfg = defaultEkfConfig(name);
+        cfg.mag_reference_ned_uT = sim.sensor.earth_field_ned_uT;
+        AttitudeEkf ekf(cfg);
+        const std::vector<Quat> est = runFilter(ekf, s.samples);
+        EXPECT_GT(orientationError(est[1], s.truth[1]).total_rad, 20.0 * kDeg) << name;
+        const OrientationError e = orientationError(est.back(), s.truth.back());
+        EXPECT_LT(e.inclination_rad, 0.5 * kDeg) << name;
+        EXPECT_LT(e.heading_rad, 2.0 * kDeg) << name;
+    }
+}
+
+TEST(Filters, BiasConvergesWithinTumbleMinute) {
+    const auto sim = simulated("tumble", 60.0, 5);
+    for (const std::string name : {"paper", "robust"}) {
+        const auto filter = makeFilter(name);
+        runFilter(*filter, sim.session.samples);
+        const Vec3 err = filter->gyroBias_radps() - sim.session.true_gyro_bias_radps.back();
+        EXPECT_LT(err.cwiseAbs().maxCoeff(), 0.05 * kDeg)
+            << name << ": bias error " << (err / kDeg).transpose() << " deg/s, true "
+            << (sim.session.true_gyro_bias_radps.back() / kDeg).transpose();
+    }
+}
+
+TEST(Filters, CovarianceStaysSymmetricPositiveSemiDefinite) {
+    const auto sim = simulated("hover", 60.0);
+    AttitudeEkf ekf(defaultEkfConfig("robust"));
+    for (const ImuSample& s : sim.session.samples) {
+        ekf.update(s);
+        const ekf::Matrix7& p = ekf.covariance();
+        ASSERT_EQ((p - p.transpose()).cwiseAbs().maxCoeff(), 0.0);
+    }
+    const Eigen::SelfAdjointEigenSolver<ekf::Matrix7> eig(ekf.covariance());
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-15);
+}
+
+TEST(Filters, HeadingOnlyMagnetometerDoesNotTilt) {
+    // A field disturbed in its vertical direction only: the paper's 3-axis update tilts the
+    // estimate, the robust heading-only update must not.
+    const auto sim = simulated("static", 30.0);
+    Session s = sim.session;
+    for (std::size_t i = s.samples.size() / 3; i < s.samples.size(); ++i) {
+        const Quat& q = s.truth[i];
+        const Vec3 disturbed_ned = sim.sensor.earth_field_ned_uT + Vec3(0.0, 0.0, 2.0);
+        s.samples[i].mag_uT = q.conjugate() * disturbed_ned;
+    }
+    AttitudeEkfConfig cfg = defaultEkfConfig("robust");
+    cfg.robust.mag_disturbance_gate = false;  // small disturbance: must be harmless anyway
+    AttitudeEkf robust(cfg);
+    const auto est = runFilter(robust, s.samples);
+    EXPECT_LT(orientationError(est.back(), s.truth.back()).inclination_rad, 0.2 * kDeg);
+}
+
+TEST(Filters, GyroIntegrationDriftsWithTheBias) {
+    const auto sim = simulated("static", 60.0);
+    const auto gyro = makeFilter("gyro");
+    const auto est = runFilter(*gyro, sim.session.samples);
+    const double drift = orientationError(est.back(), sim.session.truth.back()).total_rad;
+    // 60 s of an uncorrected ~0.5 deg/s bias.
+    EXPECT_GT(drift, 5.0 * kDeg);
+    const auto ekf = makeFilter("paper");
+    const auto est2 = runFilter(*ekf, sim.session.samples);
+    EXPECT_LT(orientationError(est2.back(), sim.session.truth.back()).total_rad, 1.0 * kDeg);
+}
+
+TEST(Filters, LearnsTheEarthFieldFromTheFirstSecond) {
+    const auto sim = simulated("static", 5.0);
+    AttitudeEkf ekf(defaultEkfConfig("paper"));
+    runFilter(ekf, sim.session.samples);
+    ASSERT_TRUE(ekf.magneticReference_uT().has_value());
+    const Vec3 ref = *ekf.magneticReference_uT();
+    const Vec3 truth = sim.sensor.earth_field_ned_uT;
+    EXPECT_NEAR(ref.norm(), truth.norm(), 0.3);
+    EXPECT_NEAR(std::atan2(ref.z(), ref.head<2>().norm()),
+                std::atan2(truth.z(), truth.head<2>().norm()), 0.5 * kDeg);
+    EXPECT_EQ(ref.y(), 0.0);
+}
