@@ -8,6 +8,7 @@ add_library(imuwb_estimator STATIC
   src/attitude_ekf.cpp
   src/gyro_integrator.cpp
   src/filter_factory.cpp
+  src/ekf_parameters.cpp
   src/orientation_error.cpp
   src/evaluation.cpp
 )

@@ -5,6 +5,9 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "imuwb/ekf_parameters.h"
+#include "imuwb/filter_factory.h"
+
 namespace imuwb::cli {
 
 Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& value_options,
@@ -83,6 +86,24 @@ const std::string& Args::onePositional(const char* what) const {
     return positional_.front();
 }
 
+std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
+                                                     const std::optional<std::string>& sets) {
+    try {
+        if (!sets) return makeFilter(name);
+        if (!isEkfFilter(name)) throw UsageError("--set applies to the EKF filters only");
+        AttitudeEkfConfig config = defaultEkfConfig(name);
+        std::size_t start = 0;
+        while (start <= sets->size()) {
+            const std::size_t comma = std::min(sets->find(',', start), sets->size());
+            setEkfParameter(config, sets->substr(start, comma - start));
+            start = comma + 1;
+        }
+        return makeFilter(config);
+    } catch (const std::invalid_argument& e) {
+        throw UsageError(e.what());
+    }
+}
+
 namespace {
 std::string printf(const char* fmt, auto... args) {
     char buf[512];
@@ -121,7 +142,12 @@ std::string evaluationJson(const EvaluationResult& r) {
     j["samples"] = r.samples;
     j["scored"] = r.scored;
     j["rejected"] = r.rejected;
-    j["mag_disturbed"] = r.rejections.mag_disturbed;
+    const RejectionCounts& c = r.rejections;
+    j["rejections"] = {{"non_finite", c.non_finite},         {"implausible", c.implausible},
+                       {"bad_time_step", c.bad_time_step},   {"zero_acc", c.zero_acc},
+                       {"zero_mag", c.zero_mag},             {"saturated_gyro", c.saturated_gyro},
+                       {"saturated_acc", c.saturated_acc},   {"mag_disturbed", c.mag_disturbed},
+                       {"numeric_faults", c.numeric_faults}};
     j["samples_per_second"] = r.samples_per_second;
     return j.dump();
 }

@@ -3,6 +3,7 @@
 // Argument parsing and report printing shared by the CLI's subcommands.
 
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
@@ -46,6 +47,11 @@ struct Command {
     const char* usage;
     int (*run)(const std::vector<std::string>& args);
 };
+
+// A filter by name with `--set name=value[,name=value...]` applied (ekf_parameters.h);
+// UsageError for an unknown filter or parameter.
+std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
+                                                     const std::optional<std::string>& sets);
 
 // The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).
 std::string formatEvaluation(const EvaluationResult& r);

@@ -11,17 +11,13 @@
 namespace imuwb::cli {
 
 int runEstimate(const ArgList& argv) {
-    const Args args(argv, {"filter", "o", "output"}, {});
+    const Args args(argv, {"filter", "o", "output", "set"}, {});
     const std::string& input = args.onePositional("INPUT");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o OUT.csv");
     const std::string filter_name = args.value("filter", "robust");
-    std::unique_ptr<AttitudeFilter> filter;
-    try {
-        filter = makeFilter(filter_name);
-    } catch (const std::invalid_argument& e) {
-        throw UsageError(e.what());
-    }
+    const std::unique_ptr<AttitudeFilter> filter =
+        makeConfiguredFilter(filter_name, args.value("set"));
     const Session session = io::loadSession(input);
     io::EstimateTrace trace;
     trace.filter = filter->name();

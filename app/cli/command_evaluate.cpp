@@ -27,7 +27,7 @@ std::vector<std::string> parseFilterList(const std::string& spec) {
 }
 
 int runEvaluate(const ArgList& argv) {
-    const Args args(argv, {"filter", "reference"}, {"json"});
+    const Args args(argv, {"filter", "reference", "set"}, {"json"});
     const std::string& input = args.onePositional("INPUT");
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
@@ -39,7 +39,7 @@ int runEvaluate(const ArgList& argv) {
     const Session session = io::loadSession(input);
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
-        const auto filter = makeFilter(name);
+        const auto filter = makeConfiguredFilter(name, args.value("set"));
         results.push_back(evaluate(*filter, session, choice));
     }
     if (args.flag("json")) {

@@ -50,6 +50,7 @@ void AttitudeEkf::reset() {
     norm_peak_mps2_ = 0.0;
     jerk_peak_mps3_ = 0.0;
     previous_acc_mps2_.setZero();
+    lowpass_acc_mps2_.setZero();
     gravity_mps2_ = kStandardGravity_mps2;
     reference_known_ = config_.mag_reference_ned_uT.has_value();
     mag_reference_uT_ = config_.mag_reference_ned_uT.value_or(Vec3::Zero());
@@ -92,6 +93,9 @@ bool AttitudeEkf::update(const ImuSample& s) {
         return true;
     }
     const double dt = g.dt_s;
+    // A last line of defence: an update that would make the state non-finite is undone.
+    const ekf::State x_before = x_;
+    const Matrix7 p_before = p_;
     predict(s.gyro_radps, dt, g.gyro_saturated && config_.robust.gyro_saturation_guard);
     if (g.acc_usable) updateAccelerometer(s.acc_mps2, dt);
     if (g.mag_usable) {
@@ -107,6 +111,11 @@ bool AttitudeEkf::update(const ImuSample& s) {
     }
     if (config_.robust.rest_bias_update) updateRest(s, dt);
     renormalise();
+    if (!x_.allFinite() || !p_.allFinite()) {
+        x_ = x_before;
+        p_ = p_before;
+        ++rejections_.numeric_faults;
+    }
     time_s_ += dt;
     return true;
 }
@@ -130,6 +139,7 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     p_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.initial_bias_sigma_radps *
                                                         config_.initial_bias_sigma_radps);
     previous_acc_mps2_ = s.acc_mps2;
+    lowpass_acc_mps2_ = s.acc_mps2;
     rest_acc_mean_mps2_ = s.acc_mps2;
     initialised_ = true;
 }
@@ -206,9 +216,13 @@ void AttitudeEkf::scalarUpdateOnBias(int axis, double innovation, double r) {
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     const double norm_error = std::abs(f.norm() - gravity_mps2_);
+    const Vec3 previous_lowpass = lowpass_acc_mps2_;
+    lowpass_acc_mps2_ += (dt / (config_.kinetic.lowpass_s + dt)) * (f - lowpass_acc_mps2_);
     const double decay = std::exp(-dt / config_.kinetic.memory_s);
-    norm_peak_mps2_ = std::max(norm_error, norm_peak_mps2_ * decay);
-    jerk_peak_mps3_ = std::max((f - previous_acc_mps2_).norm() / dt, jerk_peak_mps3_ * decay);
+    norm_peak_mps2_ =
+        std::max(std::abs(lowpass_acc_mps2_.norm() - gravity_mps2_), norm_peak_mps2_ * decay);
+    jerk_peak_mps3_ =
+        std::max((lowpass_acc_mps2_ - previous_lowpass).norm() / dt, jerk_peak_mps3_ * decay);
     previous_acc_mps2_ = f;
 
     if (config_.robust.acc_gate && norm_error > config_.robust.acc_gate_mps2) return;

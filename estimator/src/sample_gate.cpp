@@ -18,6 +18,12 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
         ++counts.non_finite;
         return g;
     }
+    if (s.gyro_radps.cwiseAbs().maxCoeff() > config_.gyro_limit_radps ||
+        s.acc_mps2.cwiseAbs().maxCoeff() > config_.acc_limit_mps2 ||
+        s.mag_uT.cwiseAbs().maxCoeff() > config_.mag_limit_uT) {
+        ++counts.implausible;
+        return g;
+    }
     if (have_previous_) {
         const double dt = s.t_s - previous_t_s_;
         if (!(dt > 0.0) || dt > config_.max_dt_s) {

@@ -66,8 +66,9 @@ TEST_P(BadInput, ZeroAndSaturatedVectorsNeverCorruptTheState) {
     auto samples = staticSamples(5.0);
     for (std::size_t i = 100; i < 150; ++i) samples[i].acc_mps2.setZero();
     for (std::size_t i = 150; i < 200; ++i) samples[i].mag_uT.setZero();
-    for (std::size_t i = 200; i < 210; ++i) samples[i].acc_mps2.x() = 1e6;   // saturated
-    for (std::size_t i = 210; i < 220; ++i) samples[i].gyro_radps.y() = 1e3;  // saturated
+    for (std::size_t i = 200; i < 210; ++i) samples[i].acc_mps2.x() = 156.9;   // at full scale
+    for (std::size_t i = 210; i < 220; ++i) samples[i].gyro_radps.y() = -34.9;  // at full scale
+    for (std::size_t i = 220; i < 225; ++i) samples[i].gyro_radps.x() = 1e300;  // garbage
     const auto filter = makeFilter(GetParam());
     for (const auto& s : samples) {
         filter->update(s);
@@ -78,6 +79,7 @@ TEST_P(BadInput, ZeroAndSaturatedVectorsNeverCorruptTheState) {
     EXPECT_EQ(r.zero_mag, 50u);
     EXPECT_EQ(r.saturated_acc, 10u);
     EXPECT_EQ(r.saturated_gyro, 10u);
+    EXPECT_EQ(r.implausible, 5u);
 }
 
 TEST_P(BadInput, RandomGarbageKeepsTheEstimateFinite) {

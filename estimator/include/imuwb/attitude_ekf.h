@@ -13,6 +13,7 @@
 //   R_acc = sigma_acc^2 + (lambda * e_norm)^2 + (mu * e_jerk)^2
 //   e_norm = peak-hold of | |f| - g | with exponential decay, time constant tau
 //   e_jerk = peak-hold of |f_k - f_{k-1}| / dt, same decay
+// (f low-passed first, time constant kinetic.lowpass_s)
 // so that R stays large during the whole of an acceleration manoeuvre, not just at its peaks
 // (| |f| - g | is second order in the kinetic acceleration and passes through zero twice per
 // push). Defaults: see AttitudeEkfConfig.
@@ -31,6 +32,9 @@ struct KineticAccelerationNoise {
     double norm_gain = 8.0;          // lambda [-]: std per m/s^2 of | |f| - g |
     double jerk_gain_s = 0.05;       // mu [s]: std per m/s^3 of |df/dt|
     double memory_s = 1.0;           // tau [s]: decay of the peak holds
+    // e_norm and e_jerk are taken from the accelerometer low-passed with this time constant,
+    // so that zero-mean vibration does not count as kinetic acceleration.
+    double lowpass_s = 0.1;
 };
 
 // Extensions of the robust filter. Each is switchable; docs/estimator.md gives the reason and
@@ -131,6 +135,7 @@ private:
     double norm_peak_mps2_ = 0.0;
     double jerk_peak_mps3_ = 0.0;
     Vec3 previous_acc_mps2_ = Vec3::Zero();
+    Vec3 lowpass_acc_mps2_ = Vec3::Zero();
     double gravity_mps2_ = kStandardGravity_mps2;
     // Reference-field learning.
     bool reference_known_ = false;

@@ -11,6 +11,10 @@ struct SampleGateConfig {
     double min_vector_norm = 1e-6;     // |acc| [m/s^2] or |mag| [uT] below this counts as zero
     double gyro_range_radps = 34.9;    // full scale, 2000 deg/s; <= 0 disables the check
     double acc_range_mps2 = 156.9;     // full scale, 16 g; <= 0 disables the check
+    // Readings beyond these cannot come from a working sensor (garbage on the line).
+    double gyro_limit_radps = 200.0;
+    double acc_limit_mps2 = 2000.0;
+    double mag_limit_uT = 5000.0;
 };
 
 // What the gate decided about one sample.

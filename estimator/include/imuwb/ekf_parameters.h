@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The EKF's tunable parameters by name, with units, so that the CLI (`--set name=value`) and
+// the GUI's filter panel edit the same things. Meanings: attitude_ekf.h.
+
+#include <string>
+#include <vector>
+
+#include "imuwb/attitude_ekf.h"
+
+namespace imuwb {
+
+struct EkfParameter {
+    const char* name;
+    const char* unit;
+    const char* description;
+    double (*get)(const AttitudeEkfConfig&);
+    void (*set)(AttitudeEkfConfig&, double);
+};
+
+const std::vector<EkfParameter>& ekfParameters();
+// Applies "name=value"; throws std::invalid_argument naming the unknown parameter or the bad
+// value.
+void setEkfParameter(AttitudeEkfConfig& config, const std::string& assignment);
+
+}  // namespace imuwb
