@@ -13,15 +13,27 @@ option(IMUWB_BUILD_APP "Build the Qt application and CLI (needs Qt 6)" ON)
 option(IMUWB_BUILD_TESTS "Build the tests" ON)
 option(IMUWB_BUILD_BENCH "Build the benchmarks under bench/" ON)
 
+# The EKF's 8 x 8 covariance kernels run about twice as fast with AVX2 + FMA. The project is
+# built on the machine that runs it (./workbench setup), so use them when this CPU has them.
+# The flag applies to every target: Eigen's alignment must agree across the whole program.
+option(IMUWB_USE_HOST_SIMD "Build for x86-64-v3 (AVX2, FMA) when the build machine supports it" ON)
+if(IMUWB_USE_HOST_SIMD AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  include(CheckCXXSourceRuns)
+  set(CMAKE_REQUIRED_FLAGS "-march=x86-64-v3")
+  check_cxx_source_runs("int main() { return (__builtin_cpu_supports(\"avx2\") && __builtin_cpu_supports(\"fma\")) ? 0 : 1; }"
+                        IMUWB_HOST_HAS_X86_64_V3)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(IMUWB_HOST_HAS_X86_64_V3)
+    add_compile_options(-march=x86-64-v3)
+  endif()
+endif()
+
 # Where the read-only datasets live (beside the project root, see README).
 set(IMUWB_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared datasets folder")
 
 # Warnings apply to project targets only; third-party headers are included as SYSTEM.
 add_library(imuwb_warnings INTERFACE)
-# GCC 12 reports -Wmaybe-uninitialized / -Wdangling-pointer false positives inside Eigen's
-# inlined SSE code (GCC bug 105593 and relatives); they are not about project code.
-target_compile_options(imuwb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local
-  -Wno-maybe-uninitialized -Wno-dangling-pointer)
+target_compile_options(imuwb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 

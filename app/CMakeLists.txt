@@ -26,6 +26,7 @@ add_executable(imuwb_cli
   cli/command_evaluate.cpp
   cli/command_bench.cpp
   cli/command_demo.cpp
+  cli/command_convert.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
 target_link_libraries(imuwb_cli PRIVATE imuwb_io nlohmann_json::nlohmann_json imuwb_warnings)

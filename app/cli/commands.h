@@ -15,5 +15,6 @@ int runEstimate(const ArgList& args);
 int runEvaluate(const ArgList& args);
 int runBench(const ArgList& args);
 int runDemo(const ArgList& args);
+int runConvert(const ArgList& args);
 
 }  // namespace imuwb::cli

@@ -25,6 +25,8 @@ const Command kCommands[] = {
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
+    {"convert", "convert any supported input into a session CSV",
+     "convert INPUT -o SESSION.csv", imuwb::cli::runConvert},
     {"demo", "simulate the paper's experiments and compare the filters",
      "demo [--output DIR] [--seed N]", imuwb::cli::runDemo},
 };

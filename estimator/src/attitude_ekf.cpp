@@ -47,6 +47,7 @@ void AttitudeEkf::reset() {
     x_(0) = 1.0;
     p_.setZero();
     time_s_ = 0.0;
+    cached_dt_s_ = -1.0;
     norm_peak_mps2_ = 0.0;
     jerk_peak_mps3_ = 0.0;
     previous_acc_mps2_.setZero();
@@ -68,6 +69,7 @@ void AttitudeEkf::reset() {
 }
 
 void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
+    cached_dt_s_ = -1.0;
     const bool reference_changed = config.mag_reference_ned_uT != config_.mag_reference_ned_uT;
     config_ = config;
     gate_ = SampleGate(config.gate);
@@ -93,9 +95,9 @@ bool AttitudeEkf::update(const ImuSample& s) {
         return true;
     }
     const double dt = g.dt_s;
-    // A last line of defence: an update that would make the state non-finite is undone.
+    // A last line of defence: an update that would make the state non-finite is undone (the
+    // covariance restarts from its initial value; copying it every sample would cost more).
     const ekf::State x_before = x_;
-    const Matrix7 p_before = p_;
     predict(s.gyro_radps, dt, g.gyro_saturated && config_.robust.gyro_saturation_guard);
     if (g.acc_usable) updateAccelerometer(s.acc_mps2, dt);
     if (g.mag_usable) {
@@ -111,9 +113,10 @@ bool AttitudeEkf::update(const ImuSample& s) {
     }
     if (config_.robust.rest_bias_update) updateRest(s, dt);
     renormalise();
-    if (!x_.allFinite() || !p_.allFinite()) {
+    // A sum is NaN or Inf if any term is (or if it overflows, which is a fault as well).
+    if (!std::isfinite(x_.sum() + p_.sum())) {
         x_ = x_before;
-        p_ = p_before;
+        resetCovariance();
         ++rejections_.numeric_faults;
     }
     time_s_ += dt;
@@ -133,38 +136,50 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     }
     x_.head<4>() = ekf::toVector(q.normalized());
     x_.tail<3>().setZero();
-    p_.setZero();
-    p_.topLeftCorner<4, 4>() = attitudeCovariance(
-        x_.head<4>(), config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
-    p_.bottomRightCorner<3, 3>().diagonal().setConstant(config_.initial_bias_sigma_radps *
-                                                        config_.initial_bias_sigma_radps);
+    resetCovariance();
     previous_acc_mps2_ = s.acc_mps2;
     lowpass_acc_mps2_ = s.acc_mps2;
     rest_acc_mean_mps2_ = s.acc_mps2;
     initialised_ = true;
 }
 
+void AttitudeEkf::resetCovariance() {
+    p_.setZero();
+    p_.topLeftCorner<4, 4>() = attitudeCovariance(
+        x_.head<4>(), config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
+    p_.block<3, 3>(4, 4).diagonal().setConstant(config_.initial_bias_sigma_radps *
+                                                config_.initial_bias_sigma_radps);
+}
+
 void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Quat4 q = x_.head<4>();
     const Vec3 theta = (gyro - x_.tail<3>()) * dt;
-    const Eigen::Matrix4d a = ekf::rightProductMatrix(ekf::rotationIncrement(theta));
-    const ekf::Matrix43 b =
-        -dt * ekf::leftProductMatrix(q) * ekf::rotationIncrementJacobian(theta);
-    const Vec3 d = (-config_.bias_beta_per_s * dt).array().exp().matrix();
+    Quat4 dq;
+    ekf::Matrix43 ddq;
+    ekf::rotationIncrementWithJacobian(theta, dq, ddq);
+    const Eigen::Matrix4d a = ekf::rightProductMatrix(dq);
+    const ekf::Matrix43 b = -dt * ekf::leftProductMatrix(q) * ddq;
+    // exp(-beta dt) and the kinetic decay only change with dt (constant at a fixed rate).
+    if (dt != cached_dt_s_) {
+        cached_dt_s_ = dt;
+        cached_bias_decay_ = (-config_.bias_beta_per_s * dt).array().exp().matrix();
+        cached_kinetic_decay_ = std::exp(-dt / config_.kinetic.memory_s);
+    }
+    const Vec3& d = cached_bias_decay_;
 
     x_.head<4>() = a * q;
     x_.tail<3>() = d.cwiseProduct(x_.tail<3>());
 
     // P <- F P F^T with F = [[A, B], [0, D]], D diagonal (block form of the same product).
     const Eigen::Matrix4d pqq = p_.topLeftCorner<4, 4>();
-    const ekf::Matrix43 pqb = p_.topRightCorner<4, 3>();
-    const Eigen::Matrix3d pbb = p_.bottomRightCorner<3, 3>();
+    const ekf::Matrix43 pqb = p_.block<4, 3>(0, 4);
+    const Eigen::Matrix3d pbb = p_.block<3, 3>(4, 4);
     const Eigen::Matrix4d xq = a * pqq + b * pqb.transpose();
     const ekf::Matrix43 yq = a * pqb + b * pbb;
     p_.topLeftCorner<4, 4>().noalias() = xq * a.transpose() + yq * b.transpose();
-    p_.topRightCorner<4, 3>() = yq * d.asDiagonal();
-    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
-    p_.bottomRightCorner<3, 3>() = pbb.cwiseProduct(d * d.transpose());
+    p_.block<4, 3>(0, 4) = yq * d.asDiagonal();
+    p_.block<3, 4>(4, 0) = p_.block<4, 3>(0, 4).transpose();
+    p_.block<3, 3>(4, 4) = pbb.cwiseProduct(d * d.transpose());
 
     // Q: the rate's white noise enters the quaternion through 1/2 q (x) [0, n] (angle variance
     // N^2 dt), the bias noise through G = [0; I] with the exact Gauss-Markov discrete variance
@@ -177,17 +192,31 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     }
     const Quat4 qn = x_.head<4>().normalized();
     p_.topLeftCorner<4, 4>() += attitudeCovariance(qn, angle_variance);
-    p_.bottomRightCorner<3, 3>().diagonal() +=
+    p_.block<3, 3>(4, 4).diagonal() +=
         config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(
             (Vec3::Ones() - d.cwiseAbs2()));
+}
+
+// Joseph form (I - k h) P (I - k h)^T + k r k^T for a scalar measurement, expanded for the
+// rank-one case: P + s k k^T - k a^T - a k^T with a = P h^T and s = h P h^T + r. It is valid
+// for any gain k (the heading-only gain is not the optimal one) and first-order insensitive to
+// errors in k. Written as P + k (s k - a)^T - a k^T: two dense rank-one updates. P is made
+// exactly symmetric again once per sample (renormalise()).
+void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
+                               double s) {
+    // Two dense rank-one updates over whole SIMD registers (Eigen's outer-product kernels; a
+    // fused hand-written loop was measured slower, docs/estimator.md).
+    const PaddedVector b = s * k - a;
+    p.noalias() += k * b.transpose();
+    p.noalias() -= a * k.transpose();
 }
 
 template <bool kHeadingOnly>
 void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation,
                                          double r) {
-    const ekf::State a = p_.leftCols<4>() * h.transpose();
+    const PaddedVector a = p_.leftCols<4>() * h.transpose();
     const double s = h.dot(a.head<4>()) + r;
-    ekf::State k = a / s;
+    PaddedVector k = a / s;
     if constexpr (kHeadingOnly) {
         // Direction in quaternion space of a rotation about the earth's vertical:
         // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q.
@@ -195,30 +224,24 @@ void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double inn
         const Quat4 v(-q(3), -q(2), q(1), q(0));
         k.head<4>() = v * (v.dot(k.head<4>()) / v.squaredNorm());
     }
-    // Joseph form (I - K h) P (I - K h)^T + K r K^T, expanded for a rank-one update; valid for
-    // any gain K (the heading-only gain is not the optimal one).
-    p_.noalias() += (s * k) * k.transpose();
-    p_.noalias() -= k * a.transpose();
-    p_.noalias() -= a * k.transpose();
-    x_ += k * innovation;
+    josephUpdate(p_, k, a, s);
+    x_ += k.head<7>() * innovation;
 }
 
 void AttitudeEkf::scalarUpdateOnBias(int axis, double innovation, double r) {
     const int i = 4 + axis;
-    const ekf::State a = p_.col(i);
+    const PaddedVector a = p_.col(i);
     const double s = p_(i, i) + r;
-    const ekf::State k = a / s;
-    p_.noalias() += (s * k) * k.transpose();
-    p_.noalias() -= k * a.transpose();
-    p_.noalias() -= a * k.transpose();
-    x_ += k * innovation;
+    const PaddedVector k = a / s;
+    josephUpdate(p_, k, a, s);
+    x_ += k.head<7>() * innovation;
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     const double norm_error = std::abs(f.norm() - gravity_mps2_);
     const Vec3 previous_lowpass = lowpass_acc_mps2_;
     lowpass_acc_mps2_ += (dt / (config_.kinetic.lowpass_s + dt)) * (f - lowpass_acc_mps2_);
-    const double decay = std::exp(-dt / config_.kinetic.memory_s);
+    const double decay = cached_kinetic_decay_;
     norm_peak_mps2_ =
         std::max(std::abs(lowpass_acc_mps2_.norm() - gravity_mps2_), norm_peak_mps2_ * decay);
     jerk_peak_mps3_ =
@@ -235,27 +258,32 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     }
     const double r = sigma2 * (kReferenceDt_s / dt);
 
-    const Vec3 v_e(0.0, 0.0, -gravity_mps2_);
+    updateBodyVector(f, Vec3(0.0, 0.0, -gravity_mps2_), r);
+}
+
+void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r) {
     const Quat4 q0 = x_.head<4>();
-    const Vec3 innovation = f - ekf::bodyVector(q0, v_e);
-    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_e);
-    // Sequential scalar updates with h and H held at the prior: the same result as one batch
-    // update with diagonal R. Each innovation is corrected by the change already made.
-    for (int i = 0; i < 3; ++i) {
-        const double nu = innovation(i) - h.row(i).dot(x_.head<4>() - q0);
-        scalarUpdateOnAttitude<false>(h.row(i), nu, r);
+    const Vec3 predicted = ekf::bodyVector(q0, v_earth);
+    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_earth);
+    // The measurement is processed in the basis (u1, u2, p) with p along the prediction; R is
+    // isotropic (r I), so the rotated noise is still r I. The row along p is
+    // d|h|/dq = 2 |v| q^T, and P q = 0 holds exactly (Q, F and renormalise() keep the covariance
+    // orthogonal to q), so that row has zero gain: dropping it is exact and saves a third of the
+    // update. The two remaining rows are sequential scalar updates with H held at the prior,
+    // which equals one batch update; each innovation is corrected by the change already made.
+    const Vec3 p = predicted.normalized();
+    const Vec3 u1 = (std::abs(p.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(p).normalized();
+    const Vec3 u2 = p.cross(u1);
+    const Vec3 innovation = z - predicted;
+    for (const Vec3& u : {u1, u2}) {
+        const Eigen::RowVector4d hu = u.transpose() * h;
+        const double nu = u.dot(innovation) - hu.dot(x_.head<4>() - q0);
+        scalarUpdateOnAttitude<false>(hu, nu, r);
     }
 }
 
 void AttitudeEkf::updateMagnetometer(const Vec3& m, double dt) {
-    const double r = scaledVariance(config_.mag_noise_uT, dt);
-    const Quat4 q0 = x_.head<4>();
-    const Vec3 innovation = m - ekf::bodyVector(q0, mag_reference_uT_);
-    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, mag_reference_uT_);
-    for (int i = 0; i < 3; ++i) {
-        const double nu = innovation(i) - h.row(i).dot(x_.head<4>() - q0);
-        scalarUpdateOnAttitude<false>(h.row(i), nu, r);
-    }
+    updateBodyVector(m, mag_reference_uT_, scaledVariance(config_.mag_noise_uT, dt));
 }
 
 void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
@@ -284,8 +312,8 @@ void AttitudeEkf::learnReference(const Vec3& m, double dt) {
     const Eigen::Matrix4d turn = earthYawMatrix(-heading);
     x_.head<4>() = turn * x_.head<4>();
     p_.topLeftCorner<4, 4>() = turn * p_.topLeftCorner<4, 4>() * turn.transpose();
-    p_.topRightCorner<4, 3>() = turn * p_.topRightCorner<4, 3>();
-    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
+    p_.block<4, 3>(0, 4) = turn * p_.block<4, 3>(0, 4);
+    p_.block<3, 4>(4, 0) = p_.block<4, 3>(0, 4).transpose();
     mag_reference_uT_ = Vec3(mean.head<2>().norm(), 0.0, mean.z());
     reference_known_ = true;
 
@@ -352,13 +380,29 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
 void AttitudeEkf::renormalise() {
     const double n = x_.head<4>().norm();
     x_.head<4>() /= n;
-    // Covariance through the normalisation q / |q|: J = (I - q q^T) / |q|.
+    // Covariance through the normalisation q / |q|: J = (I - q q^T) / |q| with the unit q, as
+    // the symmetric rank-two form J P J^T = (P - w q^T - q w^T + (q^T w) q q^T) / |q|^2,
+    // w = P q, and J P_qb = (P_qb - q (q^T P_qb)) / |q|.
     const Quat4 q = x_.head<4>();
-    const Eigen::Matrix4d j = (Eigen::Matrix4d::Identity() - q * q.transpose()) / n;
-    p_.topLeftCorner<4, 4>() = j * p_.topLeftCorner<4, 4>() * j.transpose();
-    p_.topRightCorner<4, 3>() = j * p_.topRightCorner<4, 3>();
-    p_.bottomLeftCorner<3, 4>() = p_.topRightCorner<4, 3>().transpose();
-    p_ = 0.5 * (p_ + p_.transpose()).eval();
+    const Eigen::Matrix4d pqq =
+        0.5 * (p_.topLeftCorner<4, 4>() + p_.topLeftCorner<4, 4>().transpose());
+    const Quat4 w = pqq * q;
+    const double qw = q.dot(w), inv_n2 = 1.0 / (n * n);
+    for (int j = 0; j < 4; ++j)
+        for (int i = 0; i <= j; ++i) {
+            const double v =
+                (pqq(i, j) - w(i) * q(j) - q(i) * w(j) + qw * q(i) * q(j)) * inv_n2;
+            p_(i, j) = v;
+            p_(j, i) = v;
+        }
+    // The bias block and P_qb are symmetrised here (the updates keep them symmetric only up to
+    // rounding).
+    const ekf::Matrix43 pqb = 0.5 * (p_.block<4, 3>(0, 4) + p_.block<3, 4>(4, 0).transpose());
+    const Eigen::RowVector3d qtp = q.transpose() * pqb;
+    p_.block<4, 3>(0, 4) = (pqb - q * qtp) / n;
+    p_.block<3, 4>(4, 0) = p_.block<4, 3>(0, 4).transpose();
+    for (int j = 4; j < 7; ++j)
+        for (int i = 4; i < j; ++i) p_(i, j) = p_(j, i) = 0.5 * (p_(i, j) + p_(j, i));
 }
 
 }  // namespace imuwb

@@ -30,30 +30,33 @@ namespace {
 constexpr double kSmallAngle_rad = 1e-6;
 }  // namespace
 
-Quat4 rotationIncrement(const Vec3& theta) {
+void rotationIncrementWithJacobian(const Vec3& theta, Quat4& dq, Matrix43& j) {
     const double phi = theta.norm();
-    Quat4 dq;
     if (phi < kSmallAngle_rad) {
         dq << 1.0 - phi * phi / 8.0, 0.5 * theta;
-    } else {
-        dq << std::cos(0.5 * phi), (std::sin(0.5 * phi) / phi) * theta;
+        j.row(0) = -0.25 * theta.transpose();
+        j.bottomRows<3>() = 0.5 * Eigen::Matrix3d::Identity();
+        return;
     }
+    const Vec3 u = theta / phi;
+    const double s = std::sin(0.5 * phi), c = std::cos(0.5 * phi);
+    dq << c, s * u;
+    j.row(0) = -0.5 * s * u.transpose();
+    j.bottomRows<3>() = (s / phi) * (Eigen::Matrix3d::Identity() - u * u.transpose()) +
+                        (0.5 * c) * (u * u.transpose());
+}
+
+Quat4 rotationIncrement(const Vec3& theta) {
+    Quat4 dq;
+    Matrix43 j;
+    rotationIncrementWithJacobian(theta, dq, j);
     return dq;
 }
 
 Matrix43 rotationIncrementJacobian(const Vec3& theta) {
-    const double phi = theta.norm();
+    Quat4 dq;
     Matrix43 j;
-    if (phi < kSmallAngle_rad) {
-        j.row(0) = -0.25 * theta.transpose();
-        j.bottomRows<3>() = 0.5 * Eigen::Matrix3d::Identity();
-        return j;
-    }
-    const Vec3 u = theta / phi;
-    const double s = std::sin(0.5 * phi), c = std::cos(0.5 * phi);
-    j.row(0) = -0.5 * s * u.transpose();
-    j.bottomRows<3>() = (s / phi) * (Eigen::Matrix3d::Identity() - u * u.transpose()) +
-                        (0.5 * c) * (u * u.transpose());
+    rotationIncrementWithJacobian(theta, dq, j);
     return j;
 }
 

@@ -32,7 +32,7 @@ SensorModel makeSensorModel(const std::string& profile, unsigned long seed) {
     std::mt19937_64 rng(seed * 0x9E3779B97F4A7C15ULL + 7);
     std::normal_distribution<double> normal(0.0, 1.0);
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    auto uniformVec = [&](double half_width) {
+    auto uniformVec = [&](double half_width) -> Vec3 {
         return Vec3(unit(rng), unit(rng), unit(rng)) * half_width;
     };
 

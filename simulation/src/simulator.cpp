@@ -60,7 +60,7 @@ SimulatedSession simulate(const SimulationSpec& spec) {
 
     std::mt19937_64 rng(spec.seed * 1000003ULL + 17);
     std::normal_distribution<double> normal(0.0, 1.0);
-    auto noise = [&](double sigma) {
+    auto noise = [&](double sigma) -> Vec3 {
         return Vec3(normal(rng), normal(rng), normal(rng)) * sigma;
     };
 

@@ -29,8 +29,8 @@ namespace imuwb {
 
 struct KineticAccelerationNoise {
     bool enabled = true;             // false: fixed R (the paper's naive comparison case)
-    double norm_gain = 8.0;          // lambda [-]: std per m/s^2 of | |f| - g |
-    double jerk_gain_s = 0.05;       // mu [s]: std per m/s^3 of |df/dt|
+    double norm_gain = 10.0;         // lambda [-]: std per m/s^2 of | |f| - g |
+    double jerk_gain_s = 0.0;        // mu [s]: std per m/s^3 of |df/dt| (off by default)
     double memory_s = 1.0;           // tau [s]: decay of the peak holds
     // e_norm and e_jerk are taken from the accelerometer low-passed with this time constant,
     // so that zero-mean vibration does not count as kinetic acceleration.
@@ -75,7 +75,7 @@ struct AttitudeEkfConfig {
     Vec3 bias_beta_per_s = Vec3::Constant(0.01);     // Gauss-Markov inverse time constant
     Vec3 bias_sigma_radps = Vec3::Constant(0.01);    // steady-state std of the bias
     // Measurement noise, per axis, at 100 Hz.
-    double acc_noise_mps2 = 0.5;
+    double acc_noise_mps2 = 0.1;
     double mag_noise_uT = 2.0;
     KineticAccelerationNoise kinetic;
     // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
@@ -102,7 +102,7 @@ public:
     const AttitudeEkfConfig& config() const { return config_; }
     // Changes the parameters in place, keeping the state (live tuning).
     void setConfig(const AttitudeEkfConfig& config);
-    const ekf::Matrix7& covariance() const { return p_; }
+    ekf::Matrix7 covariance() const { return p_.topLeftCorner<7, 7>(); }
     // The earth field the magnetometer is compared with, once known.
     std::optional<Vec3> magneticReference_uT() const;
     // Whether the last sample was at rest / had a disturbed field (robust extensions).
@@ -111,10 +111,13 @@ public:
 
 private:
     void initialise(const ImuSample& s);
+    void resetCovariance();
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, double dt_s);
     void updateHeading(const Vec3& mag_uT, double dt_s);
+    // z = C(q)^T v_earth + noise, isotropic variance r.
+    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& mag_uT, double dt_s);
     bool magneticallyDisturbed(const Vec3& mag_uT, double dt_s);
@@ -122,6 +125,7 @@ private:
     template <bool kHeadingOnly>
     void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r);
     void scalarUpdateOnBias(int axis, double innovation, double r);
+
     void renormalise();
 
     AttitudeEkfConfig config_;
@@ -129,8 +133,17 @@ private:
     RejectionCounts rejections_;
     bool initialised_ = false;
     ekf::State x_;
-    ekf::Matrix7 p_;
+    // P, padded to 8 x 8 with a zero last row and column so that every column is a whole number
+    // of SIMD registers (the 7 x 7 kernels run at half the speed).
+    using PaddedCovariance = Eigen::Matrix<double, 8, 8>;
+    using PaddedVector = Eigen::Matrix<double, 8, 1>;
+    PaddedCovariance p_;
+    static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
+                             double s);
     double time_s_ = 0.0;
+    double cached_dt_s_ = -1.0;
+    Vec3 cached_bias_decay_ = Vec3::Ones();
+    double cached_kinetic_decay_ = 1.0;
     // Kinetic-acceleration noise state.
     double norm_peak_mps2_ = 0.0;
     double jerk_peak_mps3_ = 0.0;

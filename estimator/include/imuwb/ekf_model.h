@@ -41,6 +41,8 @@ Eigen::Matrix4d leftProductMatrix(const Quat4& q);
 // dq(theta) above and its exact 4x3 derivative.
 Quat4 rotationIncrement(const Vec3& theta_rad);
 Matrix43 rotationIncrementJacobian(const Vec3& theta_rad);
+// Both at once (one sine and cosine).
+void rotationIncrementWithJacobian(const Vec3& theta_rad, Quat4& dq, Matrix43& jacobian);
 
 // x_{k+1} = f(x_k, omega_m, dt) and F = df/dx at x_k.
 State propagateState(const State& x, const Vec3& gyro_radps, double dt_s, const Vec3& beta_per_s);
