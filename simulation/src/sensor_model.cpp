@@ -37,13 +37,17 @@ SensorModel makeSensorModel(const std::string& profile, unsigned long seed) {
     };
 
     // A calibrated cheap MEMS board (MPU-9250 class): accelerometer 300 ug/sqrt(Hz) at ~50 Hz
-    // bandwidth, gyro 0.01 deg/s/sqrt(Hz), gyro bias drifting as Gauss-Markov with 0.5 deg/s
+    // bandwidth, gyro 0.01 deg/s/sqrt(Hz), a turn-on gyro bias of 0.5 deg/s std (not removed by
+    // a calibration: it changes at every power-up) drifting as Gauss-Markov with 0.02 deg/s
     // stationary std and 200-400 s correlation times, magnetometer 0.3 uT.
     m.acc.noise_mps2 = 0.03;
     m.gyro.noise_density_radps_sqrthz = 0.01 * kDeg;
     m.gyro.beta_per_s = Vec3(1.0 / 200.0, 1.0 / 300.0, 1.0 / 400.0);
-    m.gyro.bias_sigma_radps = Vec3::Constant(0.5 * kDeg);
-    for (int i = 0; i < 3; ++i) m.gyro.initial_bias_radps(i) = m.gyro.bias_sigma_radps(i) * normal(rng);
+    m.gyro.bias_sigma_radps = Vec3::Constant(0.02 * kDeg);
+    for (int i = 0; i < 3; ++i) {
+        m.gyro.turn_on_bias_radps(i) = 0.5 * kDeg * normal(rng);
+        m.gyro.initial_bias_radps(i) = m.gyro.bias_sigma_radps(i) * normal(rng);
+    }
     m.mag.noise_uT = 0.3;
     if (profile == "calibrated") return m;
 

@@ -74,14 +74,22 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     const double gyro_sigma = m.gyro.noise_density_radps_sqrthz * std::sqrt(spec.rate_hz);
     Vec3 bias = m.gyro.initial_bias_radps;
 
+    Quat previous_attitude = trajectory->at(-dt).attitude;
     for (std::size_t k = 0; k < n; ++k) {
         const double t = static_cast<double>(k) * dt;
         const MotionState ms = trajectory->at(t);
+        // The gyro reports the mean rate over the interval that ends at the sample (a sensor
+        // whose output filter integrates over the sample period): the rotation from q_{k-1} to
+        // q_k divided by dt. The filters' zero-order hold then reproduces the truth exactly.
+        const Eigen::AngleAxisd step(previous_attitude.conjugate() * ms.attitude);
+        previous_attitude = ms.attitude;
+        const Vec3 mean_rate = step.axis() * (step.angle() / dt);
         ImuSample& smp = s.samples[k];
         smp.t_s = t;
         const Vec3 f = ms.specific_force_mps2 * (m.gravity_mps2 / kStandardGravity_mps2);
         smp.acc_mps2 = acc_distortion * f + m.acc.bias_mps2 + noise(m.acc.noise_mps2);
-        smp.gyro_radps = m.gyro.scale.cwiseProduct(ms.rate_radps) + bias + noise(gyro_sigma);
+        const Vec3 total_bias = m.gyro.turn_on_bias_radps + bias;
+        smp.gyro_radps = m.gyro.scale.cwiseProduct(mean_rate) + total_bias + noise(gyro_sigma);
         const Vec3 field_body = ms.attitude.conjugate() * m.earth_field_ned_uT;
         smp.mag_uT = mag_distortion * field_body + m.mag.hard_iron_uT + noise(m.mag.noise_uT);
         if (m.quantisation_bits > 0) {
@@ -90,7 +98,7 @@ SimulatedSession simulate(const SimulationSpec& spec) {
             smp.mag_uT = quantise(smp.mag_uT, m.mag_range_uT, m.quantisation_bits);
         }
         s.truth[k] = ms.attitude;
-        s.true_gyro_bias_radps[k] = bias;
+        s.true_gyro_bias_radps[k] = total_bias;
         for (int i = 0; i < 3; ++i) bias(i) = bias_decay(i) * bias(i) + bias_step_sigma(i) * normal(rng);
     }
     return out;

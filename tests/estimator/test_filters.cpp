@@ -51,9 +51,16 @@ TEST(Filters, StaticConvergenceFromAWrongStart) {
 }
 
 TEST(Filters, BiasConvergesWithinTumbleMinute) {
+    // The filters told the board's gyro noise and bias model, as a calibration provides them.
     const auto sim = simulated("tumble", 60.0, 5);
+    const sim::GyroErrors& gyro = sim.sensor.gyro;
     for (const std::string name : {"paper", "robust"}) {
-        const auto filter = makeFilter(name);
+        AttitudeEkfConfig cfg = defaultEkfConfig(name);
+        cfg.gyro_noise_density_radps_sqrthz = 2.0 * gyro.noise_density_radps_sqrthz;
+        cfg.bias_beta_per_s = gyro.beta_per_s;
+        cfg.bias_sigma_radps = gyro.bias_sigma_radps;
+        cfg.initial_bias_sigma_radps = 0.02;  // the turn-on bias is unknown
+        const auto filter = makeFilter(cfg);
         runFilter(*filter, sim.session.samples);
         const Vec3 err = filter->gyroBias_radps() - sim.session.true_gyro_bias_radps.back();
         EXPECT_LT(err.cwiseAbs().maxCoeff(), 0.05 * kDeg)
@@ -96,7 +103,7 @@ TEST(Filters, GyroIntegrationDriftsWithTheBias) {
     const auto gyro = makeFilter("gyro");
     const auto est = runFilter(*gyro, sim.session.samples);
     const double drift = orientationError(est.back(), sim.session.truth.back()).total_rad;
-    // 60 s of an uncorrected ~0.5 deg/s bias.
+    // 60 s of an uncorrected turn-on bias of 0.5 deg/s std (seed 3 draws about 0.4 deg/s).
     EXPECT_GT(drift, 5.0 * kDeg);
     const auto ekf = makeFilter("paper");
     const auto est2 = runFilter(*ekf, sim.session.samples);

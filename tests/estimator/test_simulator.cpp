@@ -93,7 +93,10 @@ TEST(Simulator, GaussMarkovBiasHasTheStationaryStatistics) {
     spec.rate_hz = 10.0;
     const auto out = sim::simulate(spec);
     double sum2 = 0.0;
-    for (const Vec3& b : out.session.true_gyro_bias_radps) sum2 += b.x() * b.x();
+    for (const Vec3& b : out.session.true_gyro_bias_radps) {
+        const double gm = b.x() - out.sensor.gyro.turn_on_bias_radps.x();
+        sum2 += gm * gm;
+    }
     const double sigma = std::sqrt(sum2 / out.session.true_gyro_bias_radps.size());
     // 20000 s is 100 correlation times of the x axis: the sample std is within ~20 %.
     EXPECT_NEAR(sigma / out.sensor.gyro.bias_sigma_radps.x(), 1.0, 0.3);

@@ -26,7 +26,7 @@ std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorMo
     j["rate_hz"] = spec.rate_hz;
     j["sensor_profile"] = m.profile;
     j["model"] =
-        "acc: a_cal = T K (a_raw - b); gyro: w_raw = S w + b_gm(t) + n; mag: m_cal = W (m_raw - b)";
+        "acc: a_cal = T K (a_raw - b); gyro: w_raw = S w + b_0 + b_gm(t) + n; mag: m_cal = W (m_raw - b)";
     j["earth_field_ned_uT"] = vec(m.earth_field_ned_uT);
     j["gravity_mps2"] = m.gravity_mps2;
     j["quantisation_bits"] = m.quantisation_bits;
@@ -36,6 +36,7 @@ std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorMo
                           {"noise_mps2", m.acc.noise_mps2}};
     j["gyroscope"] = {{"scale", vec(m.gyro.scale)},
                       {"beta_per_s", vec(m.gyro.beta_per_s)},
+                      {"turn_on_bias_radps", vec(m.gyro.turn_on_bias_radps)},
                       {"bias_sigma_radps", vec(m.gyro.bias_sigma_radps)},
                       {"initial_bias_radps", vec(m.gyro.initial_bias_radps)},
                       {"noise_density_radps_sqrthz", m.gyro.noise_density_radps_sqrthz}};

@@ -3,8 +3,9 @@
 // The simulated board's sensor errors. Each model is written in the calibration's own terms
 // (the correction that undoes it), so a fit can be compared with these numbers directly:
 //   accelerometer: a_cal = T K (a_raw - b)   =>  a_raw = (T K)^-1 f + b + noise
-//   gyroscope:     omega_raw = S omega + b_gm(t) + noise, b_gm first-order Gauss-Markov:
-//                  db/dt = -beta b + w, stationary std sigma, per axis
+//   gyroscope:     omega_raw = S omega + b_0 + b_gm(t) + noise, b_0 the turn-on bias (a random
+//                  constant), b_gm first-order Gauss-Markov: db/dt = -beta b + w, stationary
+//                  std sigma, per axis
 //   magnetometer:  m_cal = W (m_raw - b)     =>  m_raw = W^-1 m + b + noise
 // with T lower unit-triangular (misalignment), K diagonal (scale), W symmetric positive definite.
 
@@ -25,7 +26,8 @@ struct AccelErrors {
 struct GyroErrors {
     Vec3 scale = Vec3::Ones();
     Vec3 beta_per_s = Vec3::Constant(1.0 / 300.0);
-    Vec3 bias_sigma_radps = Vec3::Zero();     // stationary std of the Gauss-Markov bias
+    Vec3 turn_on_bias_radps = Vec3::Zero();   // b_0
+    Vec3 bias_sigma_radps = Vec3::Zero();     // stationary std of the Gauss-Markov part
     Vec3 initial_bias_radps = Vec3::Zero();   // b_gm(0)
     double noise_density_radps_sqrthz = 0.0;  // white (angle random walk)
 };
