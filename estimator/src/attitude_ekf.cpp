@@ -47,11 +47,15 @@ void AttitudeEkf::reset() {
     x_(0) = 1.0;
     p_.setZero();
     time_s_ = 0.0;
+    steps_since_projection_ = 0;
     cached_dt_s_ = -1.0;
     norm_peak_mps2_ = 0.0;
     jerk_peak_mps3_ = 0.0;
     previous_acc_mps2_.setZero();
     lowpass_acc_mps2_.setZero();
+    strapdown_q_ = Quat4(1.0, 0.0, 0.0, 0.0);
+    strapdown_acc_mps2_.setZero();
+    strapdown_started_ = false;
     gravity_mps2_ = kStandardGravity_mps2;
     reference_known_ = config_.mag_reference_ned_uT.has_value();
     mag_reference_uT_ = config_.mag_reference_ned_uT.value_or(Vec3::Zero());
@@ -99,7 +103,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
     // covariance restarts from its initial value; copying it every sample would cost more).
     const ekf::State x_before = x_;
     predict(s.gyro_radps, dt, g.gyro_saturated && config_.robust.gyro_saturation_guard);
-    if (g.acc_usable) updateAccelerometer(s.acc_mps2, dt);
+    if (g.acc_usable) updateAccelerometer(inertialLowpass(s.acc_mps2, dt), dt);
     if (g.mag_usable) {
         if (!reference_known_) {
             learnReference(s.mag_uT, dt);
@@ -160,7 +164,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Eigen::Matrix4d a = ekf::rightProductMatrix(dq);
     const ekf::Matrix43 b = -dt * ekf::leftProductMatrix(q) * ddq;
     // exp(-beta dt) and the kinetic decay only change with dt (constant at a fixed rate).
-    if (dt != cached_dt_s_) {
+    // Relative tolerance: t_k - t_{k-1} of a fixed-rate stream differs in the last bits.
+    if (std::abs(dt - cached_dt_s_) > 1e-9 * dt) {
         cached_dt_s_ = dt;
         cached_bias_decay_ = (-config_.bias_beta_per_s * dt).array().exp().matrix();
         cached_kinetic_decay_ = std::exp(-dt / config_.kinetic.memory_s);
@@ -168,6 +173,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Vec3& d = cached_bias_decay_;
 
     x_.head<4>() = a * q;
+    if (config_.robust.acc_inertial_lowpass_s > 0.0)
+        strapdown_q_ = (ekf::rightProductMatrix(dq) * strapdown_q_).normalized();
     x_.tail<3>() = d.cwiseProduct(x_.tail<3>());
 
     // P <- F P F^T with F = [[A, B], [0, D]], D diagonal (block form of the same product).
@@ -216,13 +223,19 @@ void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double inn
                                          double r) {
     const PaddedVector a = p_.leftCols<4>() * h.transpose();
     const double s = h.dot(a.head<4>()) + r;
-    PaddedVector k = a / s;
+    PaddedVector k = a * (1.0 / s);
     if constexpr (kHeadingOnly) {
         // Direction in quaternion space of a rotation about the earth's vertical:
         // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q.
         const Quat4 q = x_.head<4>();
         const Quat4 v(-q(3), -q(2), q(1), q(0));
         k.head<4>() = v * (v.dot(k.head<4>()) / v.squaredNorm());
+        // A heading observes the rate about the vertical only: the bias gain keeps just its
+        // component along the earth's vertical seen in the body frame, so a disturbed field
+        // cannot teach a roll or pitch rate bias (which would tilt the estimate later).
+        const Vec3 vertical_body = ekf::bodyVector(q, Vec3::UnitZ()).normalized();
+        const Vec3 kb = k.segment<3>(4);
+        k.segment<3>(4) = vertical_body * vertical_body.dot(kb);
     }
     josephUpdate(p_, k, a, s);
     x_ += k.head<7>() * innovation;
@@ -232,9 +245,22 @@ void AttitudeEkf::scalarUpdateOnBias(int axis, double innovation, double r) {
     const int i = 4 + axis;
     const PaddedVector a = p_.col(i);
     const double s = p_(i, i) + r;
-    const PaddedVector k = a / s;
+    const PaddedVector k = a * (1.0 / s);
     josephUpdate(p_, k, a, s);
     x_ += k.head<7>() * innovation;
+}
+
+Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
+    const double tau = config_.robust.acc_inertial_lowpass_s;
+    if (!(tau > 0.0)) return f;
+    const Quat q = ekf::fromVector(strapdown_q_);
+    const Vec3 f_inertial = q * f;
+    if (!strapdown_started_) {
+        strapdown_acc_mps2_ = f_inertial;
+        strapdown_started_ = true;
+    }
+    strapdown_acc_mps2_ += (dt / (tau + dt)) * (f_inertial - strapdown_acc_mps2_);
+    return q.conjugate() * strapdown_acc_mps2_;
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
@@ -380,6 +406,12 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
 void AttitudeEkf::renormalise() {
     const double n = x_.head<4>().norm();
     x_.head<4>() /= n;
+    // Each step changes |q| and breaks P q = 0 and the symmetry of P only at rounding level
+    // (F, Q and the Joseph updates preserve both exactly), so the covariance projection below
+    // runs every kCovarianceProjectionInterval samples; the quaternion is normalised every step.
+    constexpr int kCovarianceProjectionInterval = 16;
+    if (++steps_since_projection_ < kCovarianceProjectionInterval) return;
+    steps_since_projection_ = 0;
     // Covariance through the normalisation q / |q|: J = (I - q q^T) / |q| with the unit q, as
     // the symmetric rank-two form J P J^T = (P - w q^T - q w^T + (q^T w) q q^T) / |q|^2,
     // w = P q, and J P_qb = (P_qb - q (q^T P_qb)) / |q|.

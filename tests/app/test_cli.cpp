@@ -28,15 +28,15 @@ class TestCli : public QObject {
 private slots:
     void simulateEstimateEvaluate() {
         QTemporaryDir dir;
-        const QString session = dir.filePath("hover.csv");
-        Run r = cli({"simulate", "--scenario", "hover", "--duration", "20", "--seed", "4", "-o", session});
+        const QString session = dir.filePath("tumble.csv");
+        Run r = cli({"simulate", "--scenario", "tumble", "--duration", "20", "--seed", "4", "-o", session});
         QCOMPARE(r.code, 0);
         QVERIFY(QFile::exists(session));
-        QVERIFY(QFile::exists(dir.filePath("hover.truth.json")));
-        QFile truth(dir.filePath("hover.truth.json"));
+        QVERIFY(QFile::exists(dir.filePath("tumble.truth.json")));
+        QFile truth(dir.filePath("tumble.truth.json"));
         QVERIFY(truth.open(QIODevice::ReadOnly));
         const QJsonObject t = QJsonDocument::fromJson(truth.readAll()).object();
-        QCOMPARE(t["scenario"].toString(), QString("hover"));
+        QCOMPARE(t["scenario"].toString(), QString("tumble"));
         QVERIFY(t["gyroscope"].toObject().contains("beta_per_s"));
 
         r = cli({"estimate", session, "--filter", "paper", "-o", dir.filePath("est.csv")});
@@ -54,7 +54,8 @@ private slots:
             QVERIFY2(j.contains(key), key);
         QCOMPARE(j["samples"].toInt(), 2001);
         QVERIFY(j["total_rmse_deg"].toDouble() > 0.0);
-        QVERIFY(j["total_rmse_deg"].toDouble() < 10.0);
+        // A calibrated board tumbling slowly: well within a degree (gyro-only drifts by several).
+        QVERIFY(j["total_rmse_deg"].toDouble() < 1.0);
     }
 
     void wrongUsageExitsTwo() {

@@ -74,8 +74,9 @@ TEST(Filters, CovarianceStaysSymmetricPositiveSemiDefinite) {
     AttitudeEkf ekf(defaultEkfConfig("robust"));
     for (const ImuSample& s : sim.session.samples) {
         ekf.update(s);
-        const ekf::Matrix7& p = ekf.covariance();
-        ASSERT_EQ((p - p.transpose()).cwiseAbs().maxCoeff(), 0.0);
+        // Symmetry is restored exactly every few steps; in between it holds to rounding.
+        const ekf::Matrix7 p = ekf.covariance();
+        ASSERT_LE((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-12 * p.cwiseAbs().maxCoeff());
     }
     const Eigen::SelfAdjointEigenSolver<ekf::Matrix7> eig(ekf.covariance());
     EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-15);

@@ -65,6 +65,11 @@ struct RobustExtensions {
     // Accelerometer gating: beyond this | |f| - g | the accelerometer update is skipped.
     bool acc_gate = false;
     double acc_gate_mps2 = 3.0;
+    // Accelerometer low-passed in a strapdown-integrated (quasi-inertial) frame before it is used
+    // as the gravity measurement, the idea of VQF (Laidig & Seel 2023): kinetic acceleration is
+    // mostly zero-mean over a fraction of a second, and filtering in a frame that follows the
+    // gyro removes it without the lag a body-frame filter has under rotation. 0 = off.
+    double acc_inertial_lowpass_s = 0.0;
 };
 
 struct AttitudeEkfConfig {
@@ -114,6 +119,8 @@ private:
     void resetCovariance();
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
+    // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
+    Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, double dt_s);
     void updateHeading(const Vec3& mag_uT, double dt_s);
     // z = C(q)^T v_earth + noise, isotropic variance r.
@@ -141,6 +148,7 @@ private:
     static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
                              double s);
     double time_s_ = 0.0;
+    int steps_since_projection_ = 0;
     double cached_dt_s_ = -1.0;
     Vec3 cached_bias_decay_ = Vec3::Ones();
     double cached_kinetic_decay_ = 1.0;
@@ -149,6 +157,10 @@ private:
     double jerk_peak_mps3_ = 0.0;
     Vec3 previous_acc_mps2_ = Vec3::Zero();
     Vec3 lowpass_acc_mps2_ = Vec3::Zero();
+    // Strapdown frame of the inertial low-pass: body to that frame, and the filtered force in it.
+    ekf::Quat4 strapdown_q_ = ekf::Quat4(1.0, 0.0, 0.0, 0.0);
+    Vec3 strapdown_acc_mps2_ = Vec3::Zero();
+    bool strapdown_started_ = false;
     double gravity_mps2_ = kStandardGravity_mps2;
     // Reference-field learning.
     bool reference_known_ = false;
