@@ -24,18 +24,40 @@ std::string knownNames() {
 AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
     AttitudeEkfConfig c;
     c.name = name;
+    // The paper's filter: a small base R that the kinetic-acceleration term inflates (these
+    // defaults give the paper's experiment 2 result, docs/estimator.md).
+    c.mag_noise_uT = 10.0;
     if (name == "paper") return c;
     if (name == "paper-naive") {
         c.kinetic.enabled = false;
         return c;
     }
     if (name == "robust") {
+        // One parameter set for every data set, chosen once (docs/estimator.md, "How the
+        // robust defaults were chosen"): a local random search over the ten BROAD trials,
+        // minimising the mean total RMSE with a penalty on inclination above 0.75 deg, then
+        // rounded. Checked on the simulator's scenarios, which it was not tuned on.
+        c.gyro_noise_density_radps_sqrthz = 0.0085;  // covers scale and timing errors too
+        c.bias_beta_per_s = Vec3::Constant(0.0026);   // 380 s correlation time
+        c.bias_sigma_radps = Vec3::Constant(2.7e-4);  // 0.015 deg/s drift
+        c.initial_bias_sigma_radps = 0.034;           // 2 deg/s turn-on bias
+        c.acc_noise_mps2 = 1.5;
+        c.kinetic.norm_gain = 0.07;
+        c.kinetic.memory_s = 5.0;
+        c.kinetic.lowpass_s = 0.01;
         RobustExtensions& r = c.robust;
         r.mag_heading_only = true;
+        r.heading_noise_rad = 1.2;
         r.mag_disturbance_gate = true;
+        r.mag_norm_tolerance = 0.5;       // real fields vary +-10 % with orientation: gate by dip
+        r.mag_dip_tolerance_rad = 0.034;  // 2 deg
         r.rest_bias_update = true;
+        r.rest_gyro_threshold_radps = 0.0225;
+        r.rest_acc_threshold_mps2 = 1.35;
+        r.rest_bias_noise_radps = 0.002;
         r.gyro_saturation_guard = true;
-        r.acc_gate = true;
+        r.acc_gate = false;
+        r.acc_inertial_lowpass_s = 1.5;
         return c;
     }
     throw std::invalid_argument("'" + name + "' is not an EKF filter (EKF filters: paper, " +

@@ -4,6 +4,8 @@
 #include <QtTest>
 
 #include "imuwb/io/atomic_file.h"
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
 #include "imuwb/io/broad_dataset.h"
 #include "imuwb/orientation_error.h"
 
@@ -52,6 +54,31 @@ private slots:
             ++checked;
         }
         QVERIFY(checked > 100);
+    }
+
+    void robustFilterMeetsTheBroadTargets() {
+        // The targets on the ten trials with the one default parameter set: mean total
+        // RMSE <= 3.0 deg and mean inclination RMSE <= 0.8 deg (VQF: 3.03 / 0.76).
+        const QStringList trials = QDir(QString(IMUWB_SHARED_DIR) + "/datasets/broad")
+                                       .entryList({"*.mat"}, QDir::Files, QDir::Name);
+        QCOMPARE(trials.size(), 10);
+        double total = 0.0, inclination = 0.0;
+        for (const QString& t : trials) {
+            const Session s = io::readBroadTrial(trialPath(t.toUtf8().constData()));
+            const auto filter = makeFilter("robust");
+            const EvaluationResult r = evaluate(*filter, s);
+            QVERIFY(r.scored > 10000);
+            QCOMPARE(r.rejected, std::size_t(0));
+            qInfo("%s: total %.2f heading %.2f inclination %.2f deg", qPrintable(t), r.total_rmse_deg,
+                  r.heading_rmse_deg, r.inclination_rmse_deg);
+            total += r.total_rmse_deg;
+            inclination += r.inclination_rmse_deg;
+        }
+        total /= trials.size();
+        inclination /= trials.size();
+        qInfo("mean: total %.3f inclination %.3f deg", total, inclination);
+        QVERIFY2(total <= 3.0, qPrintable(QString("mean total RMSE %1 deg").arg(total)));
+        QVERIFY2(inclination <= 0.8, qPrintable(QString("mean inclination RMSE %1 deg").arg(inclination)));
     }
 
     void reportsWhatIsWrong() {
