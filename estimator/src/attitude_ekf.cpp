@@ -218,24 +218,31 @@ void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const
     p.noalias() -= a * k.transpose();
 }
 
-template <bool kHeadingOnly>
+template <AttitudeEkf::GainShape kShape>
 void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation,
                                          double r) {
     const PaddedVector a = p_.leftCols<4>() * h.transpose();
     const double s = h.dot(a.head<4>()) + r;
     PaddedVector k = a * (1.0 / s);
-    if constexpr (kHeadingOnly) {
-        // Direction in quaternion space of a rotation about the earth's vertical:
-        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q.
+    if constexpr (kShape != GainShape::Full) {
+        // v: direction in quaternion space of a rotation about the earth's vertical,
+        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q; vertical_body: the earth's
+        // vertical in body axes, the axis of the only rate a heading can observe.
         const Quat4 q = x_.head<4>();
         const Quat4 v(-q(3), -q(2), q(1), q(0));
-        k.head<4>() = v * (v.dot(k.head<4>()) / v.squaredNorm());
-        // A heading observes the rate about the vertical only: the bias gain keeps just its
-        // component along the earth's vertical seen in the body frame, so a disturbed field
-        // cannot teach a roll or pitch rate bias (which would tilt the estimate later).
         const Vec3 vertical_body = ekf::bodyVector(q, Vec3::UnitZ()).normalized();
         const Vec3 kb = k.segment<3>(4);
-        k.segment<3>(4) = vertical_body * vertical_body.dot(kb);
+        const Vec3 kb_vertical = vertical_body * vertical_body.dot(kb);
+        const Quat4 kq_heading = v * (v.dot(k.head<4>()) / v.squaredNorm());
+        if constexpr (kShape == GainShape::HeadingOnly) {
+            // A disturbed field can neither tilt the estimate nor teach a roll or pitch bias.
+            k.head<4>() = kq_heading;
+            k.segment<3>(4) = kb_vertical;
+        } else {
+            // Kinetic acceleration cannot leak into the heading or the vertical-rate bias.
+            k.head<4>() -= kq_heading;
+            k.segment<3>(4) = kb - kb_vertical;
+        }
     }
     josephUpdate(p_, k, a, s);
     x_ += k.head<7>() * innovation;
@@ -284,10 +291,10 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     }
     const double r = sigma2 * (kReferenceDt_s / dt);
 
-    updateBodyVector(f, Vec3(0.0, 0.0, -gravity_mps2_), r);
+    updateBodyVector(f, Vec3(0.0, 0.0, -gravity_mps2_), r, config_.robust.acc_tilt_only);
 }
 
-void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r) {
+void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only) {
     const Quat4 q0 = x_.head<4>();
     const Vec3 predicted = ekf::bodyVector(q0, v_earth);
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_earth);
@@ -304,12 +311,15 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r)
     for (const Vec3& u : {u1, u2}) {
         const Eigen::RowVector4d hu = u.transpose() * h;
         const double nu = u.dot(innovation) - hu.dot(x_.head<4>() - q0);
-        scalarUpdateOnAttitude<false>(hu, nu, r);
+        if (tilt_only)
+            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, r);
+        else
+            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, r);
     }
 }
 
 void AttitudeEkf::updateMagnetometer(const Vec3& m, double dt) {
-    updateBodyVector(m, mag_reference_uT_, scaledVariance(config_.mag_noise_uT, dt));
+    updateBodyVector(m, mag_reference_uT_, scaledVariance(config_.mag_noise_uT, dt), false);
 }
 
 void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
@@ -320,7 +330,7 @@ void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
     const double reference_heading = std::atan2(mag_reference_uT_.y(), mag_reference_uT_.x());
     const double psi = wrapAngle(ekf::fieldHeading(q, m) - reference_heading);
     const double r = scaledVariance(config_.robust.heading_noise_rad, dt);
-    scalarUpdateOnAttitude<true>(ekf::fieldHeadingJacobian(q, m), -psi, r);
+    scalarUpdateOnAttitude<GainShape::HeadingOnly>(ekf::fieldHeadingJacobian(q, m), -psi, r);
 }
 
 void AttitudeEkf::learnReference(const Vec3& m, double dt) {

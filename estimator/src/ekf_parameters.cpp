@@ -56,6 +56,7 @@ const std::vector<EkfParameter>& ekfParameters() {
         IMUWB_PARAM("acc_gate_enabled", "0/1", "skip the accelerometer beyond acc_gate", robust.acc_gate),
         IMUWB_PARAM("acc_inertial_lowpass", "s", "accelerometer low-pass in a strapdown frame (0 = off)",
                     robust.acc_inertial_lowpass_s),
+        IMUWB_PARAM("acc_tilt_only", "0/1", "accelerometer corrects tilt only", robust.acc_tilt_only),
         IMUWB_PARAM("learn_duration", "s", "start-up time over which the earth field is learned",
                     learn_duration_s),
         IMUWB_PARAM("initial_attitude_sigma", "rad", "initial attitude std", initial_attitude_sigma_rad),

@@ -58,6 +58,7 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         r.gyro_saturation_guard = true;
         r.acc_gate = false;
         r.acc_inertial_lowpass_s = 1.5;
+        r.acc_tilt_only = true;
         return c;
     }
     throw std::invalid_argument("'" + name + "' is not an EKF filter (EKF filters: paper, " +

@@ -65,6 +65,10 @@ struct RobustExtensions {
     // Accelerometer gating: beyond this | |f| - g | the accelerometer update is skipped.
     bool acc_gate = false;
     double acc_gate_mps2 = 3.0;
+    // Accelerometer corrects tilt only: the gain is projected away from rotations about the
+    // earth's vertical, so kinetic acceleration cannot leak into the heading through the
+    // covariance's tilt-heading correlations.
+    bool acc_tilt_only = false;
     // Accelerometer low-passed in a strapdown-integrated (quasi-inertial) frame before it is used
     // as the gravity measurement, the idea of VQF (Laidig & Seel 2023): kinetic acceleration is
     // mostly zero-mean over a fraction of a second, and filtering in a frame that follows the
@@ -124,12 +128,15 @@ private:
     void updateMagnetometer(const Vec3& mag_uT, double dt_s);
     void updateHeading(const Vec3& mag_uT, double dt_s);
     // z = C(q)^T v_earth + noise, isotropic variance r.
-    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r);
+    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& mag_uT, double dt_s);
     bool magneticallyDisturbed(const Vec3& mag_uT, double dt_s);
     // Scalar update with a measurement row that has entries on the quaternion only.
-    template <bool kHeadingOnly>
+    // Full: the Kalman gain. HeadingOnly / TiltOnly: the gain projected onto / away from
+    // rotations about the earth's vertical (and the matching bias components).
+    enum class GainShape { Full, HeadingOnly, TiltOnly };
+    template <GainShape kShape>
     void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r);
     void scalarUpdateOnBias(int axis, double innovation, double r);
 
