@@ -169,6 +169,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
         cached_dt_s_ = dt;
         cached_bias_decay_ = (-config_.bias_beta_per_s * dt).array().exp().matrix();
         cached_kinetic_decay_ = std::exp(-dt / config_.kinetic.memory_s);
+        cached_bias_noise_ = config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(
+            Vec3::Ones() - cached_bias_decay_.cwiseAbs2());
     }
     const Vec3& d = cached_bias_decay_;
 
@@ -197,11 +199,11 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
         angle_variance += config_.robust.saturation_attitude_noise_rad *
                           config_.robust.saturation_attitude_noise_rad;
     }
-    const Quat4 qn = x_.head<4>().normalized();
+    // |A q| = |q| = 1: A is the product with a unit quaternion.
+    const Quat4 qn = x_.head<4>();
     p_.topLeftCorner<4, 4>() += attitudeCovariance(qn, angle_variance);
     p_.block<3, 3>(4, 4).diagonal() +=
-        config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(
-            (Vec3::Ones() - d.cwiseAbs2()));
+        cached_bias_noise_;
 }
 
 // Joseph form (I - k h) P (I - k h)^T + k r k^T for a scalar measurement, expanded for the
@@ -221,7 +223,9 @@ void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const
 template <AttitudeEkf::GainShape kShape>
 void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation,
                                          double r) {
-    const PaddedVector a = p_.leftCols<4>() * h.transpose();
+    // a = P h^T with h non-zero on the quaternion only: four whole-column FMAs.
+    const PaddedVector a =
+        p_.col(0) * h(0) + p_.col(1) * h(1) + p_.col(2) * h(2) + p_.col(3) * h(3);
     const double s = h.dot(a.head<4>()) + r;
     PaddedVector k = a * (1.0 / s);
     if constexpr (kShape != GainShape::Full) {
@@ -277,8 +281,10 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     const double decay = cached_kinetic_decay_;
     norm_peak_mps2_ =
         std::max(std::abs(lowpass_acc_mps2_.norm() - gravity_mps2_), norm_peak_mps2_ * decay);
-    jerk_peak_mps3_ =
-        std::max((lowpass_acc_mps2_ - previous_lowpass).norm() / dt, jerk_peak_mps3_ * decay);
+    if (config_.kinetic.jerk_gain_s > 0.0) {
+        jerk_peak_mps3_ = std::max((lowpass_acc_mps2_ - previous_lowpass).norm() / dt,
+                                   jerk_peak_mps3_ * decay);
+    }
     previous_acc_mps2_ = f;
 
     if (config_.robust.acc_gate && norm_error > config_.robust.acc_gate_mps2) return;
@@ -296,8 +302,9 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
 
 void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only) {
     const Quat4 q0 = x_.head<4>();
-    const Vec3 predicted = ekf::bodyVector(q0, v_earth);
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_earth);
+    // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
+    const Vec3 predicted = 0.5 * (h * q0);
     // The measurement is processed in the basis (u1, u2, p) with p along the prediction; R is
     // isotropic (r I), so the rotated noise is still r I. The row along p is
     // d|h|/dq = 2 |v| q^T, and P q = 0 holds exactly (Q, F and renormalise() keep the covariance

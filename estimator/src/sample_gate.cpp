@@ -44,14 +44,15 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     g.gyro_saturated = atRange(s.gyro_radps, config_.gyro_range_radps);
     if (g.gyro_saturated) ++counts.saturated_gyro;
 
-    if (s.acc_mps2.norm() < config_.min_vector_norm) {
+    const double min_norm2 = config_.min_vector_norm * config_.min_vector_norm;
+    if (s.acc_mps2.squaredNorm() < min_norm2) {
         ++counts.zero_acc;
     } else if (atRange(s.acc_mps2, config_.acc_range_mps2)) {
         ++counts.saturated_acc;
     } else {
         g.acc_usable = true;
     }
-    if (s.mag_uT.norm() < config_.min_vector_norm) {
+    if (s.mag_uT.squaredNorm() < min_norm2) {
         ++counts.zero_mag;
     } else {
         g.mag_usable = true;

@@ -159,6 +159,7 @@ private:
     double cached_dt_s_ = -1.0;
     Vec3 cached_bias_decay_ = Vec3::Ones();
     double cached_kinetic_decay_ = 1.0;
+    Vec3 cached_bias_noise_ = Vec3::Zero();
     // Kinetic-acceleration noise state.
     double norm_peak_mps2_ = 0.0;
     double jerk_peak_mps3_ = 0.0;
