@@ -102,7 +102,10 @@ bool AttitudeEkf::update(const ImuSample& s) {
     // A last line of defence: an update that would make the state non-finite is undone (the
     // covariance restarts from its initial value; copying it every sample would cost more).
     const ekf::State x_before = x_;
-    predict(s.gyro_radps, dt, g.gyro_saturated && config_.robust.gyro_saturation_guard);
+    const bool guard = g.gyro_saturated && config_.robust.gyro_saturation_guard;
+    predict(s.gyro_radps, dt, guard);
+    // The strapdown frame of the accelerometer low-pass followed the clipped rate: restart it.
+    if (guard) strapdown_started_ = false;
     if (g.acc_usable) updateAccelerometer(inertialLowpass(s.acc_mps2, dt), dt);
     if (g.mag_usable) {
         if (!reference_known_) {

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <cstdio>
 #include <numbers>
 
 #include "imuwb/evaluation.h"
@@ -125,4 +126,30 @@ TEST(Filters, LearnsTheEarthFieldFromTheFirstSecond) {
     EXPECT_NEAR(std::atan2(ref.z(), ref.head<2>().norm()),
                 std::atan2(truth.z(), truth.head<2>().norm()), 0.5 * kDeg);
     EXPECT_EQ(ref.y(), 0.0);
+}
+
+TEST(Filters, SaturationGuardLimitsTheErrorOfAClippedGyro) {
+    // A gyro with a tiny range clips the tumble's rates; without the guard the filter trusts
+    // the clipped integration and falls behind, with it the accelerometer and magnetometer
+    // take over while the axis is at full scale.
+    auto sim = simulated("tumble", 60.0, 2);
+    constexpr double range = 0.35;
+    std::size_t clipped = 0;
+    for (ImuSample& s : sim.session.samples)
+        for (int k = 0; k < 3; ++k)
+            if (std::abs(s.gyro_radps(k)) > range) {
+                s.gyro_radps(k) = std::copysign(range, s.gyro_radps(k));
+                ++clipped;
+            }
+    ASSERT_GT(clipped, 500u);
+    double rmse[2];
+    for (int guard = 0; guard < 2; ++guard) {
+        AttitudeEkfConfig cfg = defaultEkfConfig("robust");
+        cfg.gate.gyro_range_radps = range;
+        cfg.robust.gyro_saturation_guard = guard == 1;
+        AttitudeEkf ekf(cfg);
+        rmse[guard] = evaluate(ekf, sim.session).total_rmse_deg;
+    }
+    std::printf("without guard %.2f deg, with %.2f deg\n", rmse[0], rmse[1]);
+    EXPECT_LT(rmse[1], 0.5 * rmse[0]) << "without guard " << rmse[0] << " deg, with " << rmse[1];
 }

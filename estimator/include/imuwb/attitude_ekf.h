@@ -61,7 +61,7 @@ struct RobustExtensions {
     // Gyro saturation guard: while an axis is at its range the integrated rotation is wrong,
     // so the attitude covariance is inflated and the accelerometer is trusted again.
     bool gyro_saturation_guard = false;
-    double saturation_attitude_noise_rad = 0.05;  // added per saturated sample
+    double saturation_attitude_noise_rad = 0.1;  // added per saturated sample
     // Accelerometer gating: beyond this | |f| - g | the accelerometer update is skipped.
     bool acc_gate = false;
     double acc_gate_mps2 = 3.0;
