@@ -314,17 +314,21 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
     // orthogonal to q), so that row has zero gain: dropping it is exact and saves a third of the
     // update. The two remaining rows are sequential scalar updates with H held at the prior,
     // which equals one batch update; each innovation is corrected by the change already made.
-    const Vec3 p = predicted.normalized();
-    const Vec3 u1 = (std::abs(p.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(p).normalized();
+    // u1, u2 are orthogonal to p but not normalised (no square root on the hot path): a row
+    // u^T (z - h) has variance |u|^2 r.
+    const Vec3& p = predicted;
+    const Vec3 axis = std::abs(p.x()) < 0.9 * p.norm() ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 u1 = axis.cross(p);
     const Vec3 u2 = p.cross(u1);
     const Vec3 innovation = z - predicted;
-    for (const Vec3& u : {u1, u2}) {
-        const Eigen::RowVector4d hu = u.transpose() * h;
-        const double nu = u.dot(innovation) - hu.dot(x_.head<4>() - q0);
+    for (const Vec3* u : {&u1, &u2}) {
+        const Eigen::RowVector4d hu = u->transpose() * h;
+        const double nu = u->dot(innovation) - hu.dot(x_.head<4>() - q0);
+        const double ru = r * u->squaredNorm();
         if (tilt_only)
-            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, r);
+            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, ru);
         else
-            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, r);
+            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, ru);
     }
 }
 
@@ -424,14 +428,21 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
 }
 
 void AttitudeEkf::renormalise() {
-    const double n = x_.head<4>().norm();
-    x_.head<4>() /= n;
+    // |q|^2 = 1 + e with e below 1e-6 after a normal update; one Newton step for 1/sqrt,
+    // (3 - |q|^2) / 2, leaves an error below 4e-13 and needs no square root or division.
+    const double n2 = x_.head<4>().squaredNorm();
+    if (std::abs(n2 - 1.0) < 1e-6) {
+        x_.head<4>() *= 0.5 * (3.0 - n2);
+    } else {
+        x_.head<4>() /= std::sqrt(n2);
+    }
     // Each step changes |q| and breaks P q = 0 and the symmetry of P only at rounding level
     // (F, Q and the Joseph updates preserve both exactly), so the covariance projection below
     // runs every kCovarianceProjectionInterval samples; the quaternion is normalised every step.
     constexpr int kCovarianceProjectionInterval = 16;
     if (++steps_since_projection_ < kCovarianceProjectionInterval) return;
     steps_since_projection_ = 0;
+    const double n = std::sqrt(n2);
     // Covariance through the normalisation q / |q|: J = (I - q q^T) / |q| with the unit q, as
     // the symmetric rank-two form J P J^T = (P - w q^T - q w^T + (q^T w) q q^T) / |q|^2,
     // w = P q, and J P_qb = (P_qb - q (q^T P_qb)) / |q|.

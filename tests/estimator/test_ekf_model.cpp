@@ -41,12 +41,26 @@ TEST(EkfModel, ProductMatricesMatchQuaternionProduct) {
 }
 
 TEST(EkfModel, RotationIncrementJacobianMatchesNumeric) {
-    for (const Vec3& theta : {Vec3(0.3, -0.1, 0.2), Vec3(1e-8, 2e-8, -1e-8), Vec3(2.0, 1.0, -1.5)}) {
+    for (const Vec3& theta : {Vec3(0.3, -0.1, 0.2), Vec3(1e-8, 2e-8, -1e-8), Vec3(2.0, 1.0, -1.5),
+                              Vec3(0.05, -0.03, 0.02), Vec3(0.0577, 0.0577, 0.0577)}) {
         const auto fn = [](const Vec3& t) { return rotationIncrement(t); };
         const Matrix43 numeric = numericJacobian<4, 3>(fn, theta);
         EXPECT_TRUE(rotationIncrementJacobian(theta).isApprox(numeric, 1e-6))
             << "theta " << theta.transpose();
     }
+}
+
+TEST(EkfModel, SeriesAndClosedFormAgreeAtTheSwitch) {
+    // Just below and above |theta| = 0.1 rad, where the power series hands over to sin/cos.
+    const Vec3 dir = Vec3(1.0, -2.0, 0.5).normalized();
+    const Vec3 below = dir * (0.1 - 1e-12), above = dir * (0.1 + 1e-12);
+    EXPECT_LT((rotationIncrement(below) - rotationIncrement(above)).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((rotationIncrementJacobian(below) - rotationIncrementJacobian(above)).cwiseAbs().maxCoeff(), 1e-12);
+    // And the series against the closed form at a mid angle.
+    const Vec3 t = dir * 0.07;
+    const double phi = t.norm();
+    EXPECT_NEAR(rotationIncrement(t)(0), std::cos(phi / 2), 1e-16);
+    EXPECT_NEAR(rotationIncrement(t)(1), std::sin(phi / 2) * t.x() / phi, 1e-16);
 }
 
 TEST(EkfModel, ProcessJacobianMatchesNumeric) {
