@@ -48,6 +48,7 @@ endif()
 
 add_subdirectory(estimator)
 add_subdirectory(simulation)
+add_subdirectory(calibration)
 
 if(IMUWB_BUILD_APP)
   add_subdirectory(app)

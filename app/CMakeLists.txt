@@ -12,11 +12,12 @@ add_library(imuwb_io STATIC
   core/src/session_loader.cpp
   core/src/truth_json.cpp
   core/src/estimate_csv.cpp
+  core/src/calibration_json.cpp
 )
 target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(imuwb_io
-  PUBLIC imuwb_estimator imuwb_simulation Qt6::Core
-  PRIVATE nlohmann_json::nlohmann_json PkgConfig::MATIO imuwb_warnings)
+  PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration Qt6::Core nlohmann_json::nlohmann_json
+  PRIVATE PkgConfig::MATIO imuwb_warnings)
 
 add_executable(imuwb_cli
   cli/main.cpp

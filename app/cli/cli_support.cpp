@@ -7,6 +7,7 @@
 
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
+#include "imuwb/io/calibration_json.h"
 
 namespace imuwb::cli {
 
@@ -102,6 +103,18 @@ std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
     } catch (const std::invalid_argument& e) {
         throw UsageError(e.what());
     }
+}
+
+std::string applyCalibrationOption(const Args& args, Session& session) {
+    const auto path = args.value("calibration");
+    if (!path) return {};
+    const calib::CalibrationProfile profile = io::readCalibrationProfile(*path);
+    for (ImuSample& s : session.samples) s = calib::applyCalibration(profile, s);
+    std::string parts;
+    if (profile.magnetometer) parts += " magnetometer";
+    if (profile.accelerometer) parts += " accelerometer";
+    if (profile.gyroscope) parts += " gyroscope";
+    return "calibrated with " + *path + ":" + parts;
 }
 
 namespace {

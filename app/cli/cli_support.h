@@ -53,6 +53,10 @@ struct Command {
 std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
                                                      const std::optional<std::string>& sets);
 
+// With `--calibration FILE.json`: the profile corrects every sample before a filter sees it.
+// Returns a line for the report, or "" without the option.
+std::string applyCalibrationOption(const Args& args, Session& session);
+
 // The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).
 std::string formatEvaluation(const EvaluationResult& r);
 std::string evaluationJson(const EvaluationResult& r);

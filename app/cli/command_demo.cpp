@@ -38,7 +38,7 @@ int runDemo(const ArgList& argv) {
         const sim::SimulatedSession sim = sim::simulate(spec);
         const std::string path = (dir / (std::string(sc.name) + ".csv")).string();
         io::writeSessionCsv(sim.session, path);
-        io::writeFileAtomically(io::truthPathFor(path), io::formatTruthJson(spec, sim.sensor));
+        io::writeFileAtomically(io::truthPathFor(path), io::formatTruthJson(spec, sim.sensor, sim.session));
 
         std::vector<EvaluationResult> results;
         for (const std::string& name : filterNames()) {

@@ -11,14 +11,16 @@
 namespace imuwb::cli {
 
 int runEstimate(const ArgList& argv) {
-    const Args args(argv, {"filter", "o", "output", "set"}, {});
+    const Args args(argv, {"filter", "o", "output", "set", "calibration"}, {});
     const std::string& input = args.onePositional("INPUT");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o OUT.csv");
     const std::string filter_name = args.value("filter", "robust");
     const std::unique_ptr<AttitudeFilter> filter =
         makeConfiguredFilter(filter_name, args.value("set"));
-    const Session session = io::loadSession(input);
+    Session session = io::loadSession(input);
+    const std::string calibrated = applyCalibrationOption(args, session);
+    if (!calibrated.empty()) std::printf("%s\n", calibrated.c_str());
     io::EstimateTrace trace;
     trace.filter = filter->name();
     trace.source = input;

@@ -27,7 +27,7 @@ std::vector<std::string> parseFilterList(const std::string& spec) {
 }
 
 int runEvaluate(const ArgList& argv) {
-    const Args args(argv, {"filter", "reference", "set"}, {"json"});
+    const Args args(argv, {"filter", "reference", "set", "calibration"}, {"json"});
     const std::string& input = args.onePositional("INPUT");
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
@@ -36,7 +36,9 @@ int runEvaluate(const ArgList& argv) {
     else if (ref == "reference") choice = ReferenceChoice::Reference;
     else if (ref != "auto") throw UsageError("--reference must be auto, truth or reference");
 
-    const Session session = io::loadSession(input);
+    Session session = io::loadSession(input);
+    const std::string calibrated = applyCalibrationOption(args, session);
+    if (!calibrated.empty() && !args.flag("json")) std::printf("%s\n", calibrated.c_str());
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
         const auto filter = makeConfiguredFilter(name, args.value("set"));

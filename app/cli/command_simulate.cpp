@@ -30,7 +30,7 @@ int runSimulate(const ArgList& argv) {
     const sim::SimulatedSession sim = sim::simulate(spec);
     io::writeSessionCsv(sim.session, *out);
     const std::string truth = io::truthPathFor(*out);
-    io::writeFileAtomically(truth, io::formatTruthJson(spec, sim.sensor));
+    io::writeFileAtomically(truth, io::formatTruthJson(spec, sim.sensor, sim.session));
     std::printf("wrote %s (%zu samples, %.1f s at %g Hz) and %s\n", out->c_str(),
                 sim.session.samples.size(), sim.session.samples.back().t_s, spec.rate_hz,
                 truth.c_str());

@@ -17,11 +17,12 @@ const Command kCommands[] = {
      " [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
-     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--set NAME=VALUE,...] -o OUT.csv",
+     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--calibration FILE.json]"
+     " [--set NAME=VALUE,...] -o OUT.csv",
      imuwb::cli::runEstimate},
     {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
      "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference]"
-     " [--set NAME=VALUE,...] [--json]",
+     " [--calibration FILE.json] [--set NAME=VALUE,...] [--json]",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},

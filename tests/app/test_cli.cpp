@@ -36,8 +36,10 @@ private slots:
         QFile truth(dir.filePath("tumble.truth.json"));
         QVERIFY(truth.open(QIODevice::ReadOnly));
         const QJsonObject t = QJsonDocument::fromJson(truth.readAll()).object();
-        QCOMPARE(t["scenario"].toString(), QString("tumble"));
-        QVERIFY(t["gyroscope"].toObject().contains("beta_per_s"));
+        QCOMPARE(t["schema"].toString(), QString("imu-workbench-calibration"));
+        QCOMPARE(t["simulation"].toObject()["scenario"].toString(), QString("tumble"));
+        QVERIFY(t["simulation"].toObject()["gyro_gauss_markov"].toObject().contains("beta_per_s"));
+        QVERIFY(t["gyroscope"].toObject().contains("bias_radps"));
 
         r = cli({"estimate", session, "--filter", "paper", "-o", dir.filePath("est.csv")});
         QCOMPARE(r.code, 0);
@@ -57,6 +59,28 @@ private slots:
         // A calibrated board tumbling slowly for 20 s: within 2 deg while the robust filter
         // learns the turn-on gyro bias (gyro-only integration drifts by 7 deg on this seed).
         QVERIFY(j["total_rmse_deg"].toDouble() < 2.0);
+    }
+
+    void calibrationProfileCorrectsARawBoard() {
+        QTemporaryDir dir;
+        const QString session = dir.filePath("raw.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "--duration", "60", "--seed", "7", "-o", session}).code, 0);
+        auto total = [&](const QStringList& extra) {
+            const Run r = cli(QStringList{"evaluate", session, "--filter", "paper", "--json"} + extra);
+            if (r.code != 0) qWarning("%s", qPrintable(r.err));
+            return QJsonDocument::fromJson(r.out.toUtf8()).object()["total_rmse_deg"].toDouble();
+        };
+        const double raw = total({});
+        const double calibrated = total({"--calibration", dir.filePath("raw.truth.json")});
+        QVERIFY2(raw > 10.0, qPrintable(QString::number(raw)));
+        QVERIFY2(calibrated < 0.5, qPrintable(QString::number(calibrated)));
+        QFile bad(dir.filePath("bad.json"));
+        QVERIFY(bad.open(QIODevice::WriteOnly));
+        bad.write("{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1, \"gyroscope\": {}}");
+        bad.close();
+        const Run r = cli({"evaluate", session, "--calibration", bad.fileName()});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("gyroscope.bias_radps: is missing"), qPrintable(r.err));
     }
 
     void wrongUsageExitsTwo() {

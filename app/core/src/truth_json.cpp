@@ -2,47 +2,63 @@
 #include "imuwb/io/truth_json.h"
 
 #include <filesystem>
-#include <nlohmann/json.hpp>
+
+#include "imuwb/io/calibration_json.h"
 
 namespace imuwb::io {
 
 namespace {
 using Json = nlohmann::ordered_json;
-
 Json vec(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
-Json mat(const Eigen::Matrix3d& m) {
-    Json rows = Json::array();
-    for (int r = 0; r < 3; ++r) rows.push_back(vec(m.row(r).transpose()));
-    return rows;
-}
 }  // namespace
 
-std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorModel& m) {
-    Json j;
-    j["schema"] = "imu-workbench-simulation-truth";
-    j["schema_version"] = 1;
-    j["scenario"] = spec.scenario;
-    j["seed"] = spec.seed;
-    j["rate_hz"] = spec.rate_hz;
-    j["sensor_profile"] = m.profile;
-    j["model"] =
-        "acc: a_cal = T K (a_raw - b); gyro: w_raw = S w + b_0 + b_gm(t) + n; mag: m_cal = W (m_raw - b)";
-    j["earth_field_ned_uT"] = vec(m.earth_field_ned_uT);
-    j["gravity_mps2"] = m.gravity_mps2;
-    j["quantisation_bits"] = m.quantisation_bits;
-    j["accelerometer"] = {{"bias_mps2", vec(m.acc.bias_mps2)},
-                          {"scale", vec(m.acc.scale)},
-                          {"misalignment_rad", vec(m.acc.misalignment_rad)},
-                          {"noise_mps2", m.acc.noise_mps2}};
-    j["gyroscope"] = {{"scale", vec(m.gyro.scale)},
-                      {"beta_per_s", vec(m.gyro.beta_per_s)},
-                      {"turn_on_bias_radps", vec(m.gyro.turn_on_bias_radps)},
-                      {"bias_sigma_radps", vec(m.gyro.bias_sigma_radps)},
-                      {"initial_bias_radps", vec(m.gyro.initial_bias_radps)},
-                      {"noise_density_radps_sqrthz", m.gyro.noise_density_radps_sqrthz}};
-    j["magnetometer"] = {{"hard_iron_uT", vec(m.mag.hard_iron_uT)},
-                         {"soft_iron", mat(m.mag.soft_iron)},
-                         {"noise_uT", m.mag.noise_uT}};
+calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const sim::SensorModel& m,
+                                       const Session& session) {
+    calib::CalibrationProfile p;
+    p.board = "simulated";
+    p.created_utc = utcNowIso8601();
+    p.source.file = "simulator scenario=" + spec.scenario + " seed=" + std::to_string(spec.seed);
+    p.source.samples = session.samples.size();
+    if (!session.samples.empty()) {
+        p.source.t_begin_s = session.samples.front().t_s;
+        p.source.t_end_s = session.samples.back().t_s;
+    }
+    calib::MagnetometerCalibration mag;
+    mag.hard_iron_uT = m.mag.hard_iron_uT;
+    mag.soft_iron = m.mag.soft_iron;
+    mag.field_norm_uT = m.earth_field_ned_uT.norm();
+    p.magnetometer = mag;
+    calib::AccelerometerCalibration acc;
+    acc.bias_mps2 = m.acc.bias_mps2;
+    acc.scale = m.acc.scale;
+    acc.misalignment_rad = m.acc.misalignment_rad;
+    p.accelerometer = acc;
+    calib::GyroCalibration gyro;
+    gyro.bias_radps = m.gyro.turn_on_bias_radps + m.gyro.initial_bias_radps;
+    gyro.scale = m.gyro.scale;
+    p.gyroscope = gyro;
+    return p;
+}
+
+std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorModel& m,
+                            const Session& session) {
+    Json j = calibrationToJson(truthProfile(spec, m, session));
+    j["simulation"] = {
+        {"scenario", spec.scenario},
+        {"seed", spec.seed},
+        {"rate_hz", spec.rate_hz},
+        {"sensor_profile", m.profile},
+        {"earth_field_ned_uT", vec(m.earth_field_ned_uT)},
+        {"gravity_mps2", m.gravity_mps2},
+        {"quantisation_bits", m.quantisation_bits},
+        {"accelerometer_noise_mps2", m.acc.noise_mps2},
+        {"magnetometer_noise_uT", m.mag.noise_uT},
+        {"gyro_noise_density_radps_sqrthz", m.gyro.noise_density_radps_sqrthz},
+        {"gyro_turn_on_bias_radps", vec(m.gyro.turn_on_bias_radps)},
+        {"gyro_gauss_markov", {{"model", "db/dt = -beta b + w, stationary std sigma"},
+                               {"beta_per_s", vec(m.gyro.beta_per_s)},
+                               {"sigma_radps", vec(m.gyro.bias_sigma_radps)},
+                               {"initial_radps", vec(m.gyro.initial_bias_radps)}}}};
     return j.dump(2) + "\n";
 }
 

@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Calibration profile files (JSON, docs in README "Calibration profile"): schema id and
+// version, units in the keys, every parameter as {"value": ..., "sigma": ...}, where the data
+// came from, the date, and optional further sections (the fit's quality, a simulator's
+// settings) kept as given.
+
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "imuwb/calib/calibration_profile.h"
+
+namespace imuwb::io {
+
+// A profile file that cannot be used: "<file>: <field>: <what is wrong>".
+class CalibrationFileError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+inline constexpr const char* kCalibrationSchema = "imu-workbench-calibration";
+
+nlohmann::ordered_json calibrationToJson(const calib::CalibrationProfile& profile);
+std::string formatCalibrationJson(const calib::CalibrationProfile& profile);
+// Parses and validates (calibration_profile.h validationError); throws CalibrationFileError.
+calib::CalibrationProfile parseCalibrationJson(std::string_view text, const std::string& name);
+
+calib::CalibrationProfile readCalibrationProfile(const std::string& path);
+// Atomic (atomic_file.h).
+void writeCalibrationProfile(const calib::CalibrationProfile& profile, const std::string& path);
+void writeCalibrationJson(const nlohmann::ordered_json& json, const std::string& path);
+
+// The current UTC time as ISO 8601, for created_utc.
+std::string utcNowIso8601();
+
+}  // namespace imuwb::io

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/io/calibration_json.h"
+
+#include <QDateTime>
+#include <cmath>
+
+#include "imuwb/io/atomic_file.h"
+
+namespace imuwb::io {
+
+using Json = nlohmann::ordered_json;
+using calib::CalibrationProfile;
+
+namespace {
+
+Json vec(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+Json mat(const Eigen::Matrix3d& m) {
+    Json rows = Json::array();
+    for (int r = 0; r < 3; ++r) rows.push_back(vec(m.row(r).transpose()));
+    return rows;
+}
+template <class V>
+Json param(const V& value, const V& sigma) {
+    return Json{{"value", value}, {"sigma", sigma}};
+}
+
+// Reading with the path of the field in every message.
+class Reader {
+public:
+    explicit Reader(std::string name) : name_(std::move(name)) {}
+
+    [[noreturn]] void fail(const std::string& field, const std::string& what) const {
+        throw CalibrationFileError(name_ + ": " + field + ": " + what);
+    }
+    const Json& member(const Json& j, const std::string& key, const std::string& field) const {
+        if (!j.is_object()) fail(field, "must be an object");
+        const auto it = j.find(key);
+        if (it == j.end()) fail(field.empty() ? key : field + "." + key, "is missing");
+        return *it;
+    }
+    double number(const Json& j, const std::string& field) const {
+        if (!j.is_number()) fail(field, "must be a number");
+        const double v = j.get<double>();
+        if (!std::isfinite(v)) fail(field, "must be finite");
+        return v;
+    }
+    Vec3 vec3(const Json& j, const std::string& field) const {
+        if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
+        return {number(j[0], field + "[0]"), number(j[1], field + "[1]"), number(j[2], field + "[2]")};
+    }
+    Eigen::Matrix3d mat3(const Json& j, const std::string& field) const {
+        if (!j.is_array() || j.size() != 3) fail(field, "must be a 3 x 3 array of numbers");
+        Eigen::Matrix3d m;
+        for (int r = 0; r < 3; ++r) m.row(r) = vec3(j[r], field + "[" + std::to_string(r) + "]").transpose();
+        return m;
+    }
+    // {"value": v, "sigma": s} read with `get`.
+    template <class T, class Get>
+    void param(const Json& section, const std::string& key, const std::string& field, T& value,
+               T& sigma, Get get) const {
+        const std::string f = field + "." + key;
+        const Json& p = member(section, key, field);
+        value = (this->*get)(member(p, "value", f), f + ".value");
+        sigma = (this->*get)(member(p, "sigma", f), f + ".sigma");
+    }
+    std::string text(const Json& j, const std::string& field) const {
+        if (!j.is_string()) fail(field, "must be a string");
+        return j.get<std::string>();
+    }
+
+private:
+    std::string name_;
+};
+
+}  // namespace
+
+Json calibrationToJson(const CalibrationProfile& p) {
+    Json j;
+    j["schema"] = kCalibrationSchema;
+    j["schema_version"] = CalibrationProfile::kSchemaVersion;
+    j["board"] = p.board;
+    j["created_utc"] = p.created_utc;
+    j["source"] = {{"file", p.source.file},
+                   {"samples", p.source.samples},
+                   {"t_begin_s", p.source.t_begin_s},
+                   {"t_end_s", p.source.t_end_s}};
+    if (p.magnetometer) {
+        const auto& m = *p.magnetometer;
+        j["magnetometer"] = {{"model", "m_cal = W (m_raw - b)"},
+                             {"hard_iron_uT", param(vec(m.hard_iron_uT), vec(m.hard_iron_sigma_uT))},
+                             {"soft_iron", param(mat(m.soft_iron), mat(m.soft_iron_sigma))},
+                             {"field_norm_uT", param(Json(m.field_norm_uT), Json(m.field_norm_sigma_uT))}};
+    }
+    if (p.accelerometer) {
+        const auto& a = *p.accelerometer;
+        j["accelerometer"] = {{"model", "a_cal = T K (a_raw - b), T lower unit-triangular"},
+                              {"bias_mps2", param(vec(a.bias_mps2), vec(a.bias_sigma_mps2))},
+                              {"scale", param(vec(a.scale), vec(a.scale_sigma))},
+                              {"misalignment_rad", param(vec(a.misalignment_rad), vec(a.misalignment_sigma_rad))}};
+    }
+    if (p.gyroscope) {
+        const auto& g = *p.gyroscope;
+        j["gyroscope"] = {{"model", "w_cal = S^-1 (w_raw - b)"},
+                          {"bias_radps", param(vec(g.bias_radps), vec(g.bias_sigma_radps))},
+                          {"scale", param(vec(g.scale), vec(g.scale_sigma))}};
+    }
+    return j;
+}
+
+std::string formatCalibrationJson(const CalibrationProfile& p) { return calibrationToJson(p).dump(2) + "\n"; }
+
+CalibrationProfile parseCalibrationJson(std::string_view text, const std::string& name) {
+    Json j;
+    try {
+        j = Json::parse(text.begin(), text.end());
+    } catch (const nlohmann::json::parse_error& e) {
+        throw CalibrationFileError(name + ": not valid JSON (byte " + std::to_string(e.byte) + "): " + e.what());
+    }
+    const Reader r(name);
+    if (!j.is_object()) r.fail("(top level)", "must be an object");
+    if (r.text(r.member(j, "schema", ""), "schema") != kCalibrationSchema)
+        r.fail("schema", std::string("must be \"") + kCalibrationSchema + "\"");
+    const double version = r.number(r.member(j, "schema_version", ""), "schema_version");
+    if (version != std::floor(version) || version < 1 || version > CalibrationProfile::kSchemaVersion)
+        r.fail("schema_version", "version " + r.member(j, "schema_version", "").dump() +
+                                     " is not supported (this build reads 1.." +
+                                     std::to_string(CalibrationProfile::kSchemaVersion) + ")");
+    CalibrationProfile p;
+    if (j.contains("board")) p.board = r.text(j["board"], "board");
+    if (j.contains("created_utc")) p.created_utc = r.text(j["created_utc"], "created_utc");
+    if (j.contains("source")) {
+        const Json& s = j["source"];
+        p.source.file = r.text(r.member(s, "file", "source"), "source.file");
+        const double n = r.number(r.member(s, "samples", "source"), "source.samples");
+        if (n < 0 || n != std::floor(n)) r.fail("source.samples", "must be a whole number");
+        p.source.samples = static_cast<std::size_t>(n);
+        p.source.t_begin_s = r.number(r.member(s, "t_begin_s", "source"), "source.t_begin_s");
+        p.source.t_end_s = r.number(r.member(s, "t_end_s", "source"), "source.t_end_s");
+    }
+    if (j.contains("magnetometer")) {
+        const Json& s = j["magnetometer"];
+        calib::MagnetometerCalibration m;
+        r.param(s, "hard_iron_uT", "magnetometer", m.hard_iron_uT, m.hard_iron_sigma_uT, &Reader::vec3);
+        r.param(s, "soft_iron", "magnetometer", m.soft_iron, m.soft_iron_sigma, &Reader::mat3);
+        r.param(s, "field_norm_uT", "magnetometer", m.field_norm_uT, m.field_norm_sigma_uT, &Reader::number);
+        p.magnetometer = m;
+    }
+    if (j.contains("accelerometer")) {
+        const Json& s = j["accelerometer"];
+        calib::AccelerometerCalibration a;
+        r.param(s, "bias_mps2", "accelerometer", a.bias_mps2, a.bias_sigma_mps2, &Reader::vec3);
+        r.param(s, "scale", "accelerometer", a.scale, a.scale_sigma, &Reader::vec3);
+        r.param(s, "misalignment_rad", "accelerometer", a.misalignment_rad, a.misalignment_sigma_rad, &Reader::vec3);
+        p.accelerometer = a;
+    }
+    if (j.contains("gyroscope")) {
+        const Json& s = j["gyroscope"];
+        calib::GyroCalibration g;
+        r.param(s, "bias_radps", "gyroscope", g.bias_radps, g.bias_sigma_radps, &Reader::vec3);
+        r.param(s, "scale", "gyroscope", g.scale, g.scale_sigma, &Reader::vec3);
+        p.gyroscope = g;
+    }
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope)
+        r.fail("(top level)", "has no magnetometer, accelerometer or gyroscope section");
+    const std::string invalid = calib::validationError(p);
+    if (!invalid.empty()) throw CalibrationFileError(name + ": " + invalid);
+    return p;
+}
+
+CalibrationProfile readCalibrationProfile(const std::string& path) {
+    return parseCalibrationJson(readWholeFile(path), path);
+}
+
+void writeCalibrationJson(const Json& json, const std::string& path) {
+    writeFileAtomically(path, json.dump(2) + "\n");
+}
+
+void writeCalibrationProfile(const CalibrationProfile& profile, const std::string& path) {
+    const std::string invalid = calib::validationError(profile);
+    if (!invalid.empty()) throw std::invalid_argument("refusing to write an invalid profile: " + invalid);
+    writeCalibrationJson(calibrationToJson(profile), path);
+}
+
+std::string utcNowIso8601() {
+    return QDateTime::currentDateTimeUtc().toString(Qt::ISODate).toStdString();
+}
+
+}  // namespace imuwb::io

@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Plain C++ (Eigen; Ceres for the fits): calibration models, profiles and, later, the fits.
+add_library(imuwb_calibration STATIC
+  src/calibration_profile.cpp
+)
+target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE imuwb_warnings)
