@@ -47,8 +47,8 @@ if(IMUWB_BUILD_TESTS)
 endif()
 
 add_subdirectory(estimator)
-add_subdirectory(simulation)
 add_subdirectory(calibration)
+add_subdirectory(simulation)
 
 if(IMUWB_BUILD_APP)
   add_subdirectory(app)

@@ -6,4 +6,4 @@ add_library(imuwb_simulation STATIC
   src/simulator.cpp
 )
 target_include_directories(imuwb_simulation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imuwb_simulation PUBLIC imuwb_estimator PRIVATE imuwb_warnings)
+target_link_libraries(imuwb_simulation PUBLIC imuwb_estimator PRIVATE imuwb_calibration imuwb_warnings)

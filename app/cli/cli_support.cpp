@@ -2,6 +2,7 @@
 #include "cli_support.h"
 
 #include <cctype>
+#include <charconv>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -52,32 +53,32 @@ std::string Args::value(const std::string& name, const std::string& fallback) co
     return value(name).value_or(fallback);
 }
 
-double Args::number(const std::string& name, double fallback) const {
+namespace {
+// The whole of `text` as a T (std::from_chars), or nothing.
+template <class T>
+std::optional<T> parseWhole(const std::string& text) {
+    T x{};
+    const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), x);
+    if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+    return x;
+}
+}  // namespace
+
+template <class T>
+T Args::parsedValue(const std::string& name, T fallback, const char* what) const {
     const auto v = value(name);
     if (!v) return fallback;
-    std::size_t used = 0;
-    double x = 0.0;
-    try {
-        x = std::stod(*v, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    if (used != v->size()) throw UsageError("--" + name + ": '" + *v + "' is not a number");
-    return x;
+    const auto x = parseWhole<T>(*v);
+    if (!x) throw UsageError("--" + name + ": '" + *v + "' is not " + what);
+    return *x;
+}
+
+double Args::number(const std::string& name, double fallback) const {
+    return parsedValue<double>(name, fallback, "a number");
 }
 
 long Args::integer(const std::string& name, long fallback) const {
-    const auto v = value(name);
-    if (!v) return fallback;
-    std::size_t used = 0;
-    long x = 0;
-    try {
-        x = std::stol(*v, &used);
-    } catch (const std::exception&) {
-        used = 0;
-    }
-    if (used != v->size()) throw UsageError("--" + name + ": '" + *v + "' is not an integer");
-    return x;
+    return parsedValue<long>(name, fallback, "an integer");
 }
 
 const std::string& Args::onePositional(const char* what) const {
@@ -133,8 +134,8 @@ std::string formatEvaluation(const EvaluationResult& r) {
     s += printf("inclination RMSE     %8.3f deg\n", r.inclination_rmse_deg);
     s += printf("inclination p99/max  %8.3f / %.3f deg\n", r.inclination_p99_deg,
                 r.inclination_max_deg);
-    s += printf("roll/pitch/yaw RMSE  %8.3f / %.3f / %.3f deg\n", r.roll_rmse_deg,
-                r.pitch_rmse_deg, r.yaw_rmse_deg);
+    s += printf("roll/pitch/yaw RMSE  %8.3f / %.3f / %.3f deg\n", r.roll_rmse_deg, r.pitch_rmse_deg,
+                r.yaw_rmse_deg);
     s += printf("samples              %zu (scored %zu, rejected %zu)\n", r.samples, r.scored,
                 r.rejected);
     s += printf("throughput           %.0f samples/s\n", r.samples_per_second);
@@ -156,18 +157,22 @@ std::string evaluationJson(const EvaluationResult& r) {
     j["scored"] = r.scored;
     j["rejected"] = r.rejected;
     const RejectionCounts& c = r.rejections;
-    j["rejections"] = {{"non_finite", c.non_finite},         {"implausible", c.implausible},
-                       {"bad_time_step", c.bad_time_step},   {"zero_acc", c.zero_acc},
-                       {"zero_mag", c.zero_mag},             {"saturated_gyro", c.saturated_gyro},
-                       {"saturated_acc", c.saturated_acc},   {"mag_disturbed", c.mag_disturbed},
+    j["rejections"] = {{"non_finite", c.non_finite},
+                       {"implausible", c.implausible},
+                       {"bad_time_step", c.bad_time_step},
+                       {"zero_acc", c.zero_acc},
+                       {"zero_mag", c.zero_mag},
+                       {"saturated_gyro", c.saturated_gyro},
+                       {"saturated_acc", c.saturated_acc},
+                       {"mag_disturbed", c.mag_disturbed},
                        {"numeric_faults", c.numeric_faults}};
     j["samples_per_second"] = r.samples_per_second;
     return j.dump();
 }
 
 std::string formatComparisonTable(const std::vector<EvaluationResult>& results) {
-    std::string s = printf("%-12s %9s %9s %9s %9s %9s\n", "filter", "total", "heading",
-                           "incl", "incl_p99", "incl_max");
+    std::string s = printf("%-12s %9s %9s %9s %9s %9s\n", "filter", "total", "heading", "incl",
+                           "incl_p99", "incl_max");
     for (const auto& r : results)
         s += printf("%-12s %9.3f %9.3f %9.3f %9.3f %9.3f\n", r.filter.c_str(), r.total_rmse_deg,
                     r.heading_rmse_deg, r.inclination_rmse_deg, r.inclination_p99_deg,

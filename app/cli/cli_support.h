@@ -16,13 +16,13 @@ namespace imuwb::cli {
 
 // Wrong usage: printed with the subcommand's usage, exit code 2.
 class UsageError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 
 // `--name value`, `--name=value`, `-x value` and `--flag`; everything else is positional.
 class Args {
-public:
+  public:
     Args(const std::vector<std::string>& argv, const std::set<std::string>& value_options,
          const std::set<std::string>& flag_options);
 
@@ -35,7 +35,10 @@ public:
     // The single positional argument; UsageError if there is not exactly one.
     const std::string& onePositional(const char* what) const;
 
-private:
+  private:
+    template <class T>
+    T parsedValue(const std::string& name, T fallback, const char* what) const;
+
     std::map<std::string, std::string> values_;
     std::set<std::string> flags_;
     std::vector<std::string> positional_;

@@ -29,8 +29,7 @@ int runDemo(const ArgList& argv) {
         {"hover", "multirotor: accelerating flight, then hover with gusts (paper Fig. 2)"},
         {"tumble", "slow rotation through all orientations"},
     };
-    std::printf("IMU Workbench demo: the simulated board through every filter (seed %ld)\n",
-                seed);
+    std::printf("IMU Workbench demo: the simulated board through every filter (seed %ld)\n", seed);
     for (const Scenario& sc : scenarios) {
         sim::SimulationSpec spec;
         spec.scenario = sc.name;
@@ -38,7 +37,8 @@ int runDemo(const ArgList& argv) {
         const sim::SimulatedSession sim = sim::simulate(spec);
         const std::string path = (dir / (std::string(sc.name) + ".csv")).string();
         io::writeSessionCsv(sim.session, path);
-        io::writeFileAtomically(io::truthPathFor(path), io::formatTruthJson(spec, sim.sensor, sim.session));
+        io::writeFileAtomically(io::truthPathFor(path),
+                                io::formatTruthJson(spec, sim.sensor, sim.session));
 
         std::vector<EvaluationResult> results;
         for (const std::string& name : filterNames()) {

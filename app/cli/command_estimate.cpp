@@ -32,10 +32,11 @@ int runEstimate(const ArgList& argv) {
     }
     io::writeEstimateCsv(trace, *out);
     const RejectionCounts& rej = filter->rejections();
-    std::printf("wrote %s: %zu samples through '%s', %zu rejected (non-finite %zu, bad time step "
-                "%zu)\n",
-                out->c_str(), session.samples.size(), trace.filter.c_str(), rej.samplesRejected(),
-                rej.non_finite, rej.bad_time_step);
+    std::printf(
+        "wrote %s: %zu samples through '%s', %zu rejected (non-finite %zu, bad time step "
+        "%zu)\n",
+        out->c_str(), session.samples.size(), trace.filter.c_str(), rej.samplesRejected(),
+        rej.non_finite, rej.bad_time_step);
     return 0;
 }
 

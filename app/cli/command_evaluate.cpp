@@ -32,9 +32,12 @@ int runEvaluate(const ArgList& argv) {
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
     ReferenceChoice choice = ReferenceChoice::Automatic;
-    if (ref == "truth") choice = ReferenceChoice::Truth;
-    else if (ref == "reference") choice = ReferenceChoice::Reference;
-    else if (ref != "auto") throw UsageError("--reference must be auto, truth or reference");
+    if (ref == "truth")
+        choice = ReferenceChoice::Truth;
+    else if (ref == "reference")
+        choice = ReferenceChoice::Reference;
+    else if (ref != "auto")
+        throw UsageError("--reference must be auto, truth or reference");
 
     Session session = io::loadSession(input);
     const std::string calibrated = applyCalibrationOption(args, session);

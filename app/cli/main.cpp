@@ -13,7 +13,8 @@ using imuwb::cli::Command;
 
 const Command kCommands[] = {
     {"simulate", "make a simulated session with truth",
-     "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor ideal|calibrated|raw]"
+     "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor "
+     "ideal|calibrated|raw]"
      " [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
@@ -26,8 +27,8 @@ const Command kCommands[] = {
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
-    {"convert", "convert any supported input into a session CSV",
-     "convert INPUT -o SESSION.csv", imuwb::cli::runConvert},
+    {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",
+     imuwb::cli::runConvert},
     {"demo", "simulate the paper's experiments and compare the filters",
      "demo [--output DIR] [--seed N]", imuwb::cli::runDemo},
 };

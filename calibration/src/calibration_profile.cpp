@@ -6,7 +6,7 @@
 
 namespace imuwb::calib {
 
-Eigen::Matrix3d AccelerometerCalibration::correctionMatrix() const {
+Eigen::Matrix3d accelerometerCorrection(const Vec3& scale, const Vec3& misalignment_rad) {
     Eigen::Matrix3d t = Eigen::Matrix3d::Identity();
     t(1, 0) = misalignment_rad(0);
     t(2, 0) = misalignment_rad(1);
@@ -14,11 +14,17 @@ Eigen::Matrix3d AccelerometerCalibration::correctionMatrix() const {
     return t * scale.asDiagonal();
 }
 
+Eigen::Matrix3d AccelerometerCalibration::correctionMatrix() const {
+    return accelerometerCorrection(scale, misalignment_rad);
+}
+
 ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {
     ImuSample s = raw;
-    if (p.magnetometer) s.mag_uT = p.magnetometer->soft_iron * (raw.mag_uT - p.magnetometer->hard_iron_uT);
+    if (p.magnetometer)
+        s.mag_uT = p.magnetometer->soft_iron * (raw.mag_uT - p.magnetometer->hard_iron_uT);
     if (p.accelerometer)
-        s.acc_mps2 = p.accelerometer->correctionMatrix() * (raw.acc_mps2 - p.accelerometer->bias_mps2);
+        s.acc_mps2 =
+            p.accelerometer->correctionMatrix() * (raw.acc_mps2 - p.accelerometer->bias_mps2);
     if (p.gyroscope)
         s.gyro_radps = (raw.gyro_radps - p.gyroscope->bias_radps).cwiseQuotient(p.gyroscope->scale);
     return s;
@@ -47,9 +53,11 @@ std::string validationError(const CalibrationProfile& p) {
         const MagnetometerCalibration& m = *p.magnetometer;
         if (!m.hard_iron_uT.allFinite()) return "magnetometer.hard_iron_uT: not finite";
         if (!m.soft_iron.allFinite()) return "magnetometer.soft_iron: not finite";
-        if ((m.soft_iron - m.soft_iron.transpose()).cwiseAbs().maxCoeff() > 1e-9 * m.soft_iron.norm())
+        if ((m.soft_iron - m.soft_iron.transpose()).cwiseAbs().maxCoeff() >
+            1e-9 * m.soft_iron.norm())
             return "magnetometer.soft_iron: not symmetric";
-        if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.soft_iron).eigenvalues().minCoeff() <= 0.0)
+        if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.soft_iron).eigenvalues().minCoeff() <=
+            0.0)
             return "magnetometer.soft_iron: not positive definite";
         if (!(m.field_norm_uT >= 0.0) || !std::isfinite(m.field_norm_uT))
             return "magnetometer.field_norm_uT: must be a finite, non-negative field strength";
@@ -65,7 +73,8 @@ std::string validationError(const CalibrationProfile& p) {
             return "accelerometer.misalignment_rad: must be finite and below 0.2 rad";
         if (!(e = checkSigma(a.bias_sigma_mps2, "accelerometer.bias_mps2")).empty()) return e;
         if (!(e = checkSigma(a.scale_sigma, "accelerometer.scale")).empty()) return e;
-        if (!(e = checkSigma(a.misalignment_sigma_rad, "accelerometer.misalignment_rad")).empty()) return e;
+        if (!(e = checkSigma(a.misalignment_sigma_rad, "accelerometer.misalignment_rad")).empty())
+            return e;
     }
     if (p.gyroscope) {
         const GyroCalibration& g = *p.gyroscope;

@@ -205,8 +205,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     // |A q| = |q| = 1: A is the product with a unit quaternion.
     const Quat4 qn = x_.head<4>();
     p_.topLeftCorner<4, 4>() += attitudeCovariance(qn, angle_variance);
-    p_.block<3, 3>(4, 4).diagonal() +=
-        cached_bias_noise_;
+    p_.block<3, 3>(4, 4).diagonal() += cached_bias_noise_;
 }
 
 // Joseph form (I - k h) P (I - k h)^T + k r k^T for a scalar measurement, expanded for the
@@ -224,8 +223,7 @@ void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const
 }
 
 template <AttitudeEkf::GainShape kShape>
-void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation,
-                                         double r) {
+void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r) {
     // a = P h^T with h non-zero on the quaternion only: four whole-column FMAs.
     const PaddedVector a =
         p_.col(0) * h(0) + p_.col(1) * h(1) + p_.col(2) * h(2) + p_.col(3) * h(3);
@@ -285,8 +283,8 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     norm_peak_mps2_ =
         std::max(std::abs(lowpass_acc_mps2_.norm() - gravity_mps2_), norm_peak_mps2_ * decay);
     if (config_.kinetic.jerk_gain_s > 0.0) {
-        jerk_peak_mps3_ = std::max((lowpass_acc_mps2_ - previous_lowpass).norm() / dt,
-                                   jerk_peak_mps3_ * decay);
+        jerk_peak_mps3_ =
+            std::max((lowpass_acc_mps2_ - previous_lowpass).norm() / dt, jerk_peak_mps3_ * decay);
     }
     previous_acc_mps2_ = f;
 
@@ -453,8 +451,7 @@ void AttitudeEkf::renormalise() {
     const double qw = q.dot(w), inv_n2 = 1.0 / (n * n);
     for (int j = 0; j < 4; ++j)
         for (int i = 0; i <= j; ++i) {
-            const double v =
-                (pqq(i, j) - w(i) * q(j) - q(i) * w(j) + qw * q(i) * q(j)) * inv_n2;
+            const double v = (pqq(i, j) - w(i) * q(j) - q(i) * w(j) + qw * q(i) * q(j)) * inv_n2;
             p_(i, j) = v;
             p_(j, i) = v;
         }

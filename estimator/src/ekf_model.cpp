@@ -39,10 +39,14 @@ void rotationIncrementWithJacobian(const Vec3& theta, Quat4& dq, Matrix43& j) {
         const double y = 0.25 * phi2;
         // c = cos(phi/2) = sum (-y)^n / (2n)!, s/phi = sin(phi/2)/phi = 1/2 sum (-y)^n / (2n+1)!,
         // g = (c/2 - s/phi) / phi^2 = 1/8 sum_{n>=1} (-1)^n y^(n-1) 2n / (2n+1)!.
-        c = 1.0 + y * (-1.0 / 2 + y * (1.0 / 24 + y * (-1.0 / 720 + y * (1.0 / 40320 + y * (-1.0 / 3628800)))));
+        c = 1.0 + y * (-1.0 / 2 + y * (1.0 / 24 + y * (-1.0 / 720 +
+                                                       y * (1.0 / 40320 + y * (-1.0 / 3628800)))));
         s_over_phi =
-            0.5 * (1.0 + y * (-1.0 / 6 + y * (1.0 / 120 + y * (-1.0 / 5040 + y * (1.0 / 362880 + y * (-1.0 / 39916800))))));
-        g = 0.125 * (-1.0 / 3 + y * (1.0 / 30 + y * (-1.0 / 840 + y * (1.0 / 45360 + y * (-1.0 / 3991680)))));
+            0.5 * (1.0 + y * (-1.0 / 6 +
+                              y * (1.0 / 120 + y * (-1.0 / 5040 +
+                                                    y * (1.0 / 362880 + y * (-1.0 / 39916800))))));
+        g = 0.125 * (-1.0 / 3 +
+                     y * (1.0 / 30 + y * (-1.0 / 840 + y * (1.0 / 45360 + y * (-1.0 / 3991680)))));
     } else {
         const double phi = std::sqrt(phi2);
         const double s = std::sin(0.5 * phi);
@@ -92,12 +96,10 @@ Matrix7 processJacobian(const State& x, const Vec3& gyro, double dt, const Vec3&
 Vec3 bodyVector(const Quat4& q, const Vec3& v) {
     const double w = q(0), x = q(1), y = q(2), z = q(3);
     const double vx = v.x(), vy = v.y(), vz = v.z();
-    return {(w * w + x * x - y * y - z * z) * vx + 2 * (x * y + w * z) * vy +
-                2 * (x * z - w * y) * vz,
-            2 * (x * y - w * z) * vx + (w * w - x * x + y * y - z * z) * vy +
-                2 * (y * z + w * x) * vz,
-            2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy +
-                (w * w - x * x - y * y + z * z) * vz};
+    return {
+        (w * w + x * x - y * y - z * z) * vx + 2 * (x * y + w * z) * vy + 2 * (x * z - w * y) * vz,
+        2 * (x * y - w * z) * vx + (w * w - x * x + y * y - z * z) * vy + 2 * (y * z + w * x) * vz,
+        2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy + (w * w - x * x - y * y + z * z) * vz};
 }
 
 Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v) {

@@ -7,10 +7,10 @@
 namespace imuwb {
 
 namespace {
-#define IMUWB_PARAM(NAME, UNIT, DESC, FIELD)                                   \
-    EkfParameter {                                                             \
-        NAME, UNIT, DESC, [](const AttitudeEkfConfig& c) { return double(c.FIELD); }, \
-            [](AttitudeEkfConfig& c, double v) { c.FIELD = static_cast<decltype(+c.FIELD)>(v); }                \
+#define IMUWB_PARAM(NAME, UNIT, DESC, FIELD)                                                     \
+    EkfParameter {                                                                               \
+        NAME, UNIT, DESC, [](const AttitudeEkfConfig& c) { return double(c.FIELD); },            \
+            [](AttitudeEkfConfig& c, double v) { c.FIELD = static_cast<decltype(+c.FIELD)>(v); } \
     }
 }  // namespace
 
@@ -18,9 +18,12 @@ const std::vector<EkfParameter>& ekfParameters() {
     static const std::vector<EkfParameter> params = {
         IMUWB_PARAM("gyro_noise_density", "rad/s/sqrt(Hz)", "white noise of the rate input",
                     gyro_noise_density_radps_sqrthz),
-        IMUWB_PARAM("bias_beta_x", "1/s", "Gauss-Markov inverse time constant, X", bias_beta_per_s.x()),
-        IMUWB_PARAM("bias_beta_y", "1/s", "Gauss-Markov inverse time constant, Y", bias_beta_per_s.y()),
-        IMUWB_PARAM("bias_beta_z", "1/s", "Gauss-Markov inverse time constant, Z", bias_beta_per_s.z()),
+        IMUWB_PARAM("bias_beta_x", "1/s", "Gauss-Markov inverse time constant, X",
+                    bias_beta_per_s.x()),
+        IMUWB_PARAM("bias_beta_y", "1/s", "Gauss-Markov inverse time constant, Y",
+                    bias_beta_per_s.y()),
+        IMUWB_PARAM("bias_beta_z", "1/s", "Gauss-Markov inverse time constant, Z",
+                    bias_beta_per_s.z()),
         IMUWB_PARAM("bias_sigma_x", "rad/s", "stationary bias std, X", bias_sigma_radps.x()),
         IMUWB_PARAM("bias_sigma_y", "rad/s", "stationary bias std, Y", bias_sigma_radps.y()),
         IMUWB_PARAM("bias_sigma_z", "rad/s", "stationary bias std, Z", bias_sigma_radps.z()),
@@ -28,11 +31,14 @@ const std::vector<EkfParameter>& ekfParameters() {
         IMUWB_PARAM("mag_noise", "uT", "magnetometer std per axis at 100 Hz", mag_noise_uT),
         IMUWB_PARAM("kinetic_norm_gain", "-", "R growth per m/s^2 of ||f|-g|", kinetic.norm_gain),
         IMUWB_PARAM("kinetic_jerk_gain", "s", "R growth per m/s^3 of |df/dt|", kinetic.jerk_gain_s),
-        IMUWB_PARAM("kinetic_memory", "s", "decay time of the kinetic peak holds", kinetic.memory_s),
+        IMUWB_PARAM("kinetic_memory", "s", "decay time of the kinetic peak holds",
+                    kinetic.memory_s),
         IMUWB_PARAM("kinetic_lowpass", "s", "low-pass time constant before the kinetic measures",
                     kinetic.lowpass_s),
-        IMUWB_PARAM("heading_noise", "rad", "heading measurement std at 100 Hz", robust.heading_noise_rad),
-        IMUWB_PARAM("mag_norm_tolerance", "-", "relative field-norm change that gates the magnetometer",
+        IMUWB_PARAM("heading_noise", "rad", "heading measurement std at 100 Hz",
+                    robust.heading_noise_rad),
+        IMUWB_PARAM("mag_norm_tolerance", "-",
+                    "relative field-norm change that gates the magnetometer",
                     robust.mag_norm_tolerance),
         IMUWB_PARAM("mag_dip_tolerance", "rad", "dip change that gates the magnetometer",
                     robust.mag_dip_tolerance_rad),
@@ -42,24 +48,34 @@ const std::vector<EkfParameter>& ekfParameters() {
                     robust.rest_gyro_threshold_radps),
         IMUWB_PARAM("rest_acc_threshold", "m/s^2", "accelerometer steadiness for rest",
                     robust.rest_acc_threshold_mps2),
-        IMUWB_PARAM("rest_time", "s", "steady time before the rest bias update", robust.rest_time_s),
-        IMUWB_PARAM("rest_bias_noise", "rad/s", "std of a gyro reading as a bias measurement at 100 Hz",
+        IMUWB_PARAM("rest_time", "s", "steady time before the rest bias update",
+                    robust.rest_time_s),
+        IMUWB_PARAM("rest_bias_noise", "rad/s",
+                    "std of a gyro reading as a bias measurement at 100 Hz",
                     robust.rest_bias_noise_radps),
         IMUWB_PARAM("acc_gate", "m/s^2", "||f|-g| beyond which the accelerometer is skipped",
                     robust.acc_gate_mps2),
-        IMUWB_PARAM("kinetic_enabled", "0/1", "kinetic acceleration as measurement noise", kinetic.enabled),
-        IMUWB_PARAM("mag_heading_only", "0/1", "magnetometer corrects heading only", robust.mag_heading_only),
-        IMUWB_PARAM("mag_disturbance_gate", "0/1", "gate a disturbed magnetometer", robust.mag_disturbance_gate),
-        IMUWB_PARAM("rest_bias_update", "0/1", "gyro reading measures the bias at rest", robust.rest_bias_update),
+        IMUWB_PARAM("kinetic_enabled", "0/1", "kinetic acceleration as measurement noise",
+                    kinetic.enabled),
+        IMUWB_PARAM("mag_heading_only", "0/1", "magnetometer corrects heading only",
+                    robust.mag_heading_only),
+        IMUWB_PARAM("mag_disturbance_gate", "0/1", "gate a disturbed magnetometer",
+                    robust.mag_disturbance_gate),
+        IMUWB_PARAM("rest_bias_update", "0/1", "gyro reading measures the bias at rest",
+                    robust.rest_bias_update),
         IMUWB_PARAM("gyro_saturation_guard", "0/1", "inflate the attitude covariance at saturation",
                     robust.gyro_saturation_guard),
-        IMUWB_PARAM("acc_gate_enabled", "0/1", "skip the accelerometer beyond acc_gate", robust.acc_gate),
-        IMUWB_PARAM("acc_inertial_lowpass", "s", "accelerometer low-pass in a strapdown frame (0 = off)",
+        IMUWB_PARAM("acc_gate_enabled", "0/1", "skip the accelerometer beyond acc_gate",
+                    robust.acc_gate),
+        IMUWB_PARAM("acc_inertial_lowpass", "s",
+                    "accelerometer low-pass in a strapdown frame (0 = off)",
                     robust.acc_inertial_lowpass_s),
-        IMUWB_PARAM("acc_tilt_only", "0/1", "accelerometer corrects tilt only", robust.acc_tilt_only),
+        IMUWB_PARAM("acc_tilt_only", "0/1", "accelerometer corrects tilt only",
+                    robust.acc_tilt_only),
         IMUWB_PARAM("learn_duration", "s", "start-up time over which the earth field is learned",
                     learn_duration_s),
-        IMUWB_PARAM("initial_attitude_sigma", "rad", "initial attitude std", initial_attitude_sigma_rad),
+        IMUWB_PARAM("initial_attitude_sigma", "rad", "initial attitude std",
+                    initial_attitude_sigma_rad),
         IMUWB_PARAM("initial_bias_sigma", "rad/s", "initial bias std", initial_bias_sigma_radps),
     };
     return params;

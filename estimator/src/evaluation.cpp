@@ -63,8 +63,7 @@ EvaluationResult scoreEstimates(const std::vector<Quat>& estimates,
     return r;
 }
 
-EvaluationResult evaluate(AttitudeFilter& filter, const Session& session,
-                          ReferenceChoice choice) {
+EvaluationResult evaluate(AttitudeFilter& filter, const Session& session, ReferenceChoice choice) {
     const std::vector<Quat>* reference = nullptr;
     if (choice != ReferenceChoice::Reference && !session.truth.empty()) reference = &session.truth;
     if (choice != ReferenceChoice::Truth && !reference && !session.reference.empty())

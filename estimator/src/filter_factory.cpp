@@ -37,7 +37,7 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // robust defaults were chosen"): a local random search over the ten BROAD trials,
         // minimising the mean total RMSE with a penalty on inclination above 0.75 deg, then
         // rounded. Checked on the simulator's scenarios, which it was not tuned on.
-        c.gyro_noise_density_radps_sqrthz = 0.0085;  // covers scale and timing errors too
+        c.gyro_noise_density_radps_sqrthz = 0.0085;   // covers scale and timing errors too
         c.bias_beta_per_s = Vec3::Constant(0.0026);   // 380 s correlation time
         c.bias_sigma_radps = Vec3::Constant(2.7e-4);  // 0.015 deg/s drift
         c.initial_bias_sigma_radps = 0.034;           // 2 deg/s turn-on bias

@@ -17,8 +17,8 @@ bool GyroIntegrator::update(const ImuSample& s) {
     if (!g.accepted) return false;
     if (!initialised_) {
         if (!g.acc_usable) return true;
-        const bool heading = g.mag_usable &&
-                             s.acc_mps2.normalized().cross(s.mag_uT.normalized()).norm() > 0.1;
+        const bool heading =
+            g.mag_usable && s.acc_mps2.normalized().cross(s.mag_uT.normalized()).norm() > 0.1;
         q_ = heading ? attitudeFromAccMag(s.acc_mps2, s.mag_uT) : attitudeFromAcc(s.acc_mps2);
         initialised_ = true;
         return true;

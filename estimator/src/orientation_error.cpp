@@ -12,8 +12,7 @@ OrientationError orientationError(const Quat& estimate, const Quat& truth) {
     OrientationError err;
     err.total_rad = 2.0 * std::acos(std::min(1.0, w));
     err.heading_rad = 2.0 * std::atan(std::abs(e.z()) / std::max(w, 1e-300));
-    err.inclination_rad =
-        2.0 * std::acos(std::min(1.0, std::sqrt(e.w() * e.w() + e.z() * e.z())));
+    err.inclination_rad = 2.0 * std::acos(std::min(1.0, std::sqrt(e.w() * e.w() + e.z() * e.z())));
     return err;
 }
 

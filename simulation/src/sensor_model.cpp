@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/sim/sensor_model.h"
 
+#include "imuwb/calib/calibration_profile.h"
+
 #include <Eigen/Eigenvalues>
 #include <numbers>
 #include <random>
@@ -9,11 +11,7 @@
 namespace imuwb::sim {
 
 Eigen::Matrix3d AccelErrors::correction() const {
-    Eigen::Matrix3d t = Eigen::Matrix3d::Identity();
-    t(1, 0) = misalignment_rad(0);
-    t(2, 0) = misalignment_rad(1);
-    t(2, 1) = misalignment_rad(2);
-    return t * scale.asDiagonal();
+    return calib::accelerometerCorrection(scale, misalignment_rad);
 }
 
 bool isSensorProfile(const std::string& p) {
@@ -66,7 +64,8 @@ SensorModel makeSensorModel(const std::string& profile, unsigned long seed) {
     w(1, 2) = w(2, 1) = 0.1 * unit(rng);
     // Symmetric by construction; keep it positive definite with some margin.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(w);
-    if (eig.eigenvalues().minCoeff() < 0.5) w += (0.5 - eig.eigenvalues().minCoeff()) * Eigen::Matrix3d::Identity();
+    if (eig.eigenvalues().minCoeff() < 0.5)
+        w += (0.5 - eig.eigenvalues().minCoeff()) * Eigen::Matrix3d::Identity();
     m.mag.soft_iron = w;
     return m;
 }

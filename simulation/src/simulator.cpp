@@ -43,7 +43,8 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     if (spec.quantise) out.sensor.quantisation_bits = 12;
     const SensorModel& m = out.sensor;
 
-    const double duration = spec.duration_s > 0.0 ? spec.duration_s : trajectory->defaultDuration_s();
+    const double duration =
+        spec.duration_s > 0.0 ? spec.duration_s : trajectory->defaultDuration_s();
     const double dt = 1.0 / spec.rate_hz;
     const auto n = static_cast<std::size_t>(std::floor(duration * spec.rate_hz + 1e-9)) + 1;
 
@@ -51,9 +52,9 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     s.setMetadata("rate_hz", formatDouble(spec.rate_hz));
     s.setMetadata("board", "simulated");
     s.setMetadata("frame", "earth NED, body FRD, Hamilton quaternion body to earth");
-    s.setMetadata("source", "simulator scenario=" + spec.scenario + " seed=" +
-                                std::to_string(spec.seed) + " sensor=" + spec.sensor_profile +
-                                (spec.quantise ? " quantised=12bit" : ""));
+    s.setMetadata("source",
+                  "simulator scenario=" + spec.scenario + " seed=" + std::to_string(spec.seed) +
+                      " sensor=" + spec.sensor_profile + (spec.quantise ? " quantised=12bit" : ""));
     s.samples.resize(n);
     s.truth.resize(n);
     s.true_gyro_bias_radps.resize(n);
@@ -67,7 +68,8 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     const Eigen::Matrix3d acc_distortion = m.acc.correction().inverse();
     const Eigen::Matrix3d mag_distortion = m.mag.soft_iron.inverse();
     const Vec3 bias_decay = (-m.gyro.beta_per_s * dt).array().exp().matrix();
-    // Exact discrete Gauss-Markov: b_{k+1} = e^{-beta dt} b_k + w, var(w) = sigma^2 (1 - e^{-2 beta dt}).
+    // Exact discrete Gauss-Markov: b_{k+1} = e^{-beta dt} b_k + w, var(w) = sigma^2 (1 - e^{-2 beta
+    // dt}).
     const Vec3 bias_step_sigma =
         (m.gyro.bias_sigma_radps.cwiseAbs2().cwiseProduct(Vec3::Ones() - bias_decay.cwiseAbs2()))
             .cwiseSqrt();
@@ -99,7 +101,8 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         }
         s.truth[k] = ms.attitude;
         s.true_gyro_bias_radps[k] = total_bias;
-        for (int i = 0; i < 3; ++i) bias(i) = bias_decay(i) * bias(i) + bias_step_sigma(i) * normal(rng);
+        for (int i = 0; i < 3; ++i)
+            bias(i) = bias_decay(i) * bias(i) + bias_step_sigma(i) * normal(rng);
     }
     return out;
 }

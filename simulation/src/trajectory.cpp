@@ -32,7 +32,7 @@ double warpedTime(double t, double start, double ramp) {
 
 // A smooth pseudo-random signal: a few sines with seeded frequencies and phases, unit RMS.
 class SmoothNoise {
-public:
+  public:
     SmoothNoise(std::mt19937_64& rng, double min_hz, double max_hz, int terms = 4) {
         std::uniform_real_distribution<double> f(min_hz, max_hz), p(0.0, 2.0 * kPi);
         for (int i = 0; i < terms; ++i) parts_.push_back({f(rng), p(rng)});
@@ -44,7 +44,7 @@ public:
         return scale_ * s;
     }
 
-private:
+  private:
     std::vector<std::pair<double, double>> parts_;
     double scale_ = 1.0;
 };
@@ -54,7 +54,7 @@ using AttitudeFn = std::function<Quat(double)>;
 using ForceFn = std::function<Vec3(double, const Quat&)>;
 
 class AnalyticTrajectory final : public Trajectory {
-public:
+  public:
     AnalyticTrajectory(AttitudeFn attitude, ForceFn force, double duration_s)
         : attitude_(std::move(attitude)), force_(std::move(force)), duration_s_(duration_s) {}
 
@@ -67,7 +67,7 @@ public:
     }
     double defaultDuration_s() const override { return duration_s_; }
 
-private:
+  private:
     AttitudeFn attitude_;
     ForceFn force_;
     double duration_s_;
@@ -100,12 +100,20 @@ std::unique_ptr<Trajectory> tumble(std::mt19937_64& rng) {
 // 2 s between them.
 std::unique_ptr<Trajectory> sixPose() {
     std::vector<Quat> poses = {
-        euler(0, 0, 0),           euler(kPi, 0, 0),          euler(0, 0.5 * kPi, 0),
-        euler(0, -0.5 * kPi, 0),  euler(0.5 * kPi, 0, 0),    euler(-0.5 * kPi, 0, 0),
-        euler(0.25 * kPi, 0.25 * kPi, 0.3),   euler(-0.25 * kPi, 0.25 * kPi, 1.1),
-        euler(0.25 * kPi, -0.25 * kPi, 2.0),  euler(-0.25 * kPi, -0.25 * kPi, -0.6),
-        euler(0.75 * kPi, 0.25 * kPi, 0.8),   euler(-0.75 * kPi, 0.25 * kPi, -1.5),
-        euler(0.75 * kPi, -0.25 * kPi, 2.6),  euler(-0.75 * kPi, -0.25 * kPi, -2.2),
+        euler(0, 0, 0),
+        euler(kPi, 0, 0),
+        euler(0, 0.5 * kPi, 0),
+        euler(0, -0.5 * kPi, 0),
+        euler(0.5 * kPi, 0, 0),
+        euler(-0.5 * kPi, 0, 0),
+        euler(0.25 * kPi, 0.25 * kPi, 0.3),
+        euler(-0.25 * kPi, 0.25 * kPi, 1.1),
+        euler(0.25 * kPi, -0.25 * kPi, 2.0),
+        euler(-0.25 * kPi, -0.25 * kPi, -0.6),
+        euler(0.75 * kPi, 0.25 * kPi, 0.8),
+        euler(-0.75 * kPi, 0.25 * kPi, -1.5),
+        euler(0.75 * kPi, -0.25 * kPi, 2.6),
+        euler(-0.75 * kPi, -0.25 * kPi, -2.2),
     };
     constexpr double hold = 4.0, move = 2.0;
     const double duration = poses.size() * hold + (poses.size() - 1) * move;
@@ -141,16 +149,17 @@ std::unique_ptr<Trajectory> paperLinearAccel(std::mt19937_64& rng) {
 // thrust is along -Z body and holds altitude, so the accelerometer reads thrust plus the
 // gusts' drag, not gravity's direction.
 std::unique_ptr<Trajectory> hover(std::mt19937_64& rng) {
-    const SmoothNoise roll_gust(rng, 0.2, 1.2), pitch_gust(rng, 0.2, 1.2), yaw_drift(rng, 0.02, 0.1);
+    const SmoothNoise roll_gust(rng, 0.2, 1.2), pitch_gust(rng, 0.2, 1.2),
+        yaw_drift(rng, 0.02, 0.1);
     const SmoothNoise wind_n(rng, 0.1, 0.8), wind_e(rng, 0.1, 0.8);
     auto attitude = [=](double t) {
         const double flight = smoothstep((t - 2.0) / 1.5) - smoothstep((t - 14.0) / 2.0);
         const double braking = smoothstep((t - 14.0) / 2.0) - smoothstep((t - 19.0) / 1.0);
         const double gusty = smoothstep((t - 20.0) / 2.0);
-        const double pitch = -12.0 * kDeg * flight + 8.0 * kDeg * braking +
-                             gusty * 3.0 * kDeg * pitch_gust(t);
-        const double roll = 2.0 * kDeg * std::sin(0.9 * t) * flight +
-                            gusty * 3.0 * kDeg * roll_gust(t);
+        const double pitch =
+            -12.0 * kDeg * flight + 8.0 * kDeg * braking + gusty * 3.0 * kDeg * pitch_gust(t);
+        const double roll =
+            2.0 * kDeg * std::sin(0.9 * t) * flight + gusty * 3.0 * kDeg * roll_gust(t);
         const double yaw = 40.0 * kDeg + 10.0 * kDeg * yaw_drift(t) * smoothstep((t - 2.0) / 2);
         return euler(roll, pitch, yaw);
     };

@@ -3,9 +3,9 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
-#include "imuwb/io/atomic_file.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
+#include "imuwb/io/atomic_file.h"
 #include "imuwb/io/broad_dataset.h"
 #include "imuwb/orientation_error.h"
 
@@ -19,7 +19,7 @@ std::string trialPath(const char* name) {
 
 class TestBroadDataset : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void initTestCase() {
         if (!QFile::exists(QString::fromStdString(trialPath("01_undisturbed_slow_rotation_A.mat"))))
             QSKIP("BROAD trials not found beside the project (../shared/datasets/broad)");
@@ -49,7 +49,8 @@ private slots:
         for (std::size_t i = 0; i < 500; ++i) {
             if (isMissing(s.truth[i])) continue;
             const Vec3 predicted = specificForceAtRest_mps2(s.truth[i]).normalized();
-            const double angle = std::acos(std::clamp(predicted.dot(s.samples[i].acc_mps2.normalized()), -1.0, 1.0));
+            const double angle =
+                std::acos(std::clamp(predicted.dot(s.samples[i].acc_mps2.normalized()), -1.0, 1.0));
             QVERIFY2(angle < 0.05, qPrintable(QString("sample %1: %2 rad").arg(i).arg(angle)));
             ++checked;
         }
@@ -69,8 +70,8 @@ private slots:
             const EvaluationResult r = evaluate(*filter, s);
             QVERIFY(r.scored > 10000);
             QCOMPARE(r.rejected, std::size_t(0));
-            qInfo("%s: total %.2f heading %.2f inclination %.2f deg", qPrintable(t), r.total_rmse_deg,
-                  r.heading_rmse_deg, r.inclination_rmse_deg);
+            qInfo("%s: total %.2f heading %.2f inclination %.2f deg", qPrintable(t),
+                  r.total_rmse_deg, r.heading_rmse_deg, r.inclination_rmse_deg);
             total += r.total_rmse_deg;
             inclination += r.inclination_rmse_deg;
         }
@@ -78,7 +79,8 @@ private slots:
         inclination /= trials.size();
         qInfo("mean: total %.3f inclination %.3f deg", total, inclination);
         QVERIFY2(total <= 3.0, qPrintable(QString("mean total RMSE %1 deg").arg(total)));
-        QVERIFY2(inclination <= 0.8, qPrintable(QString("mean inclination RMSE %1 deg").arg(inclination)));
+        QVERIFY2(inclination <= 0.8,
+                 qPrintable(QString("mean inclination RMSE %1 deg").arg(inclination)));
     }
 
     void reportsWhatIsWrong() {

@@ -50,7 +50,7 @@ std::string withReplaced(std::string text, const std::string& from, const std::s
 
 class TestCalibrationProfile : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void jsonRoundTrip() {
         const calib::CalibrationProfile p = someProfile();
         QTemporaryDir dir;
@@ -80,27 +80,34 @@ private slots:
             QVERIFY((c.mag_uT - q.conjugate() * s.sensor.earth_field_ned_uT).norm() < 2.0);
         }
         const ImuSample raw = s.session.samples[0];
-        QVERIFY((raw.mag_uT - s.session.truth[0].conjugate() * s.sensor.earth_field_ned_uT).norm() > 20.0);
+        QVERIFY((raw.mag_uT - s.session.truth[0].conjugate() * s.sensor.earth_field_ned_uT).norm() >
+                20.0);
     }
 
     void rejectsBadFilesSayingWhere() {
         const std::string good = io::formatCalibrationJson(someProfile());
         QVERIFY(parseError("{ not json").contains("not valid JSON"));
         QVERIFY(parseError("[1, 2]").contains("must be an object"));
-        QVERIFY(parseError(withReplaced(good, "imu-workbench-calibration", "other")).contains("schema: must be"));
-        QVERIFY(parseError(withReplaced(good, "\"schema_version\": 1", "\"schema_version\": 7")).contains("not supported"));
-        QVERIFY(parseError(withReplaced(good, "\"hard_iron_uT\"", "\"hard_iron\"")).contains("magnetometer.hard_iron_uT: is missing"));
-        const QString shape = parseError(withReplaced(good, "\"soft_iron\": {\n      \"value\": [", "\"soft_iron\": {\n      \"value\": [[1],"));
+        QVERIFY(parseError(withReplaced(good, "imu-workbench-calibration", "other"))
+                    .contains("schema: must be"));
+        QVERIFY(parseError(withReplaced(good, "\"schema_version\": 1", "\"schema_version\": 7"))
+                    .contains("not supported"));
+        QVERIFY(parseError(withReplaced(good, "\"hard_iron_uT\"", "\"hard_iron\""))
+                    .contains("magnetometer.hard_iron_uT: is missing"));
+        const QString shape = parseError(withReplaced(good, "\"soft_iron\": {\n      \"value\": [",
+                                                      "\"soft_iron\": {\n      \"value\": [[1],"));
         QVERIFY2(shape.contains("magnetometer.soft_iron.value"), qPrintable(shape));
         // A non-positive-definite soft iron matrix.
         calib::CalibrationProfile p = someProfile();
         p.magnetometer->soft_iron = -Eigen::Matrix3d::Identity();
         const std::string negative = io::calibrationToJson(p).dump();
-        QVERIFY(parseError(negative).contains("p.json: magnetometer.soft_iron: not positive definite"));
+        QVERIFY(
+            parseError(negative).contains("p.json: magnetometer.soft_iron: not positive definite"));
         p = someProfile();
         p.accelerometer->scale.x() = 3.0;
         QVERIFY(parseError(io::calibrationToJson(p).dump()).contains("accelerometer.scale"));
-        QVERIFY(parseError("{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1}").contains("no magnetometer"));
+        QVERIFY(parseError("{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1}")
+                    .contains("no magnetometer"));
     }
 
     void refusesToWriteAnInvalidProfileAndKeepsTheOldFile() {

@@ -18,18 +18,20 @@ Run cli(const QStringList& args) {
     p.start(IMUWB_CLI, args);
     p.waitForFinished(120000);
     return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1,
-            QString::fromUtf8(p.readAllStandardOutput()), QString::fromUtf8(p.readAllStandardError())};
+            QString::fromUtf8(p.readAllStandardOutput()),
+            QString::fromUtf8(p.readAllStandardError())};
 }
 
 }  // namespace
 
 class TestCli : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void simulateEstimateEvaluate() {
         QTemporaryDir dir;
         const QString session = dir.filePath("tumble.csv");
-        Run r = cli({"simulate", "--scenario", "tumble", "--duration", "20", "--seed", "4", "-o", session});
+        Run r = cli(
+            {"simulate", "--scenario", "tumble", "--duration", "20", "--seed", "4", "-o", session});
         QCOMPARE(r.code, 0);
         QVERIFY(QFile::exists(session));
         QVERIFY(QFile::exists(dir.filePath("tumble.truth.json")));
@@ -50,9 +52,9 @@ private slots:
         r = cli({"evaluate", session, "--filter", "robust", "--json"});
         QCOMPARE(r.code, 0);
         const QJsonObject j = QJsonDocument::fromJson(r.out.toUtf8()).object();
-        for (const char* key : {"total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg",
-                                "inclination_p99_deg", "inclination_max_deg", "samples",
-                                "rejected", "samples_per_second"})
+        for (const char* key :
+             {"total_rmse_deg", "heading_rmse_deg", "inclination_rmse_deg", "inclination_p99_deg",
+              "inclination_max_deg", "samples", "rejected", "samples_per_second"})
             QVERIFY2(j.contains(key), key);
         QCOMPARE(j["samples"].toInt(), 2001);
         QVERIFY(j["total_rmse_deg"].toDouble() > 0.0);
@@ -64,9 +66,13 @@ private slots:
     void calibrationProfileCorrectsARawBoard() {
         QTemporaryDir dir;
         const QString session = dir.filePath("raw.csv");
-        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "--duration", "60", "--seed", "7", "-o", session}).code, 0);
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "--duration", "60",
+                      "--seed", "7", "-o", session})
+                     .code,
+                 0);
         auto total = [&](const QStringList& extra) {
-            const Run r = cli(QStringList{"evaluate", session, "--filter", "paper", "--json"} + extra);
+            const Run r =
+                cli(QStringList{"evaluate", session, "--filter", "paper", "--json"} + extra);
             if (r.code != 0) qWarning("%s", qPrintable(r.err));
             return QJsonDocument::fromJson(r.out.toUtf8()).object()["total_rmse_deg"].toDouble();
         };
@@ -76,7 +82,9 @@ private slots:
         QVERIFY2(calibrated < 0.5, qPrintable(QString::number(calibrated)));
         QFile bad(dir.filePath("bad.json"));
         QVERIFY(bad.open(QIODevice::WriteOnly));
-        bad.write("{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1, \"gyroscope\": {}}");
+        bad.write(
+            "{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1, \"gyroscope\": "
+            "{}}");
         bad.close();
         const Run r = cli({"evaluate", session, "--calibration", bad.fileName()});
         QCOMPARE(r.code, 1);
@@ -96,8 +104,9 @@ private slots:
         QTemporaryDir dir;
         QFile f(dir.filePath("bad.csv"));
         QVERIFY(f.open(QIODevice::WriteOnly));
-        f.write("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
-                "mag_x_uT,mag_y_uT,mag_z_uT\n0,0,0,x,0,0,0,1,1,1\n");
+        f.write(
+            "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
+            "mag_x_uT,mag_y_uT,mag_z_uT\n0,0,0,x,0,0,0,1,1,1\n");
         f.close();
         const Run r = cli({"evaluate", f.fileName()});
         QCOMPARE(r.code, 1);

@@ -31,7 +31,7 @@ io::FileFormatError parseError(const std::string& text) {
 
 class TestSessionCsv : public QObject {
     Q_OBJECT
-private slots:
+  private slots:
     void roundTripIsBitExact() {
         sim::SimulationSpec spec;
         spec.scenario = "tumble";
@@ -58,7 +58,8 @@ private slots:
                 QVERIFY(bitEqual(a.mag_uT(k), b.mag_uT(k)));
                 QVERIFY(bitEqual(s.true_gyro_bias_radps[i](k), r.true_gyro_bias_radps[i](k)));
             }
-            for (int k = 0; k < 4; ++k) QVERIFY(bitEqual(s.truth[i].coeffs()(k), r.truth[i].coeffs()(k)));
+            for (int k = 0; k < 4; ++k)
+                QVERIFY(bitEqual(s.truth[i].coeffs()(k), r.truth[i].coeffs()(k)));
             if (i != 5) {
                 for (int k = 0; k < 4; ++k)
                     QVERIFY(bitEqual(s.reference[i].coeffs()(k), r.reference[i].coeffs()(k)));
@@ -82,8 +83,9 @@ private slots:
     }
 
     void rejectsMissingColumn() {
-        const auto e = parseError("t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"
-                                  "gyro_z_radps,mag_x_uT,mag_y_uT\n0,0,0,0,0,0,0,0,0\n");
+        const auto e = parseError(
+            "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"
+            "gyro_z_radps,mag_x_uT,mag_y_uT\n0,0,0,0,0,0,0,0,0\n");
         QCOMPARE(e.line(), std::size_t(1));
         QVERIFY(e.reason().find("missing column 'mag_z_uT'") != std::string::npos);
     }
@@ -137,14 +139,17 @@ private slots:
                 std::string::npos);
         QVERIFY(parseError(std::string("#nokey\n") + kHeader).reason().find("metadata") !=
                 std::string::npos);
-        const std::string with_ref = std::string(kHeader).insert(std::strlen(kHeader) - 1,
-                                                                 ",ref_qw,ref_qx,ref_qy,ref_qz");
-        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,1,0,,0\n").reason().find("partly empty") !=
-                std::string::npos);
-        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,2,0,0,0\n").reason().find("unit quaternion") !=
-                std::string::npos);
-        QVERIFY(parseError(std::string(kHeader) + "0,0,0,,0,0,0,20,0,40\n").reason().find("empty field") !=
-                std::string::npos);
+        const std::string with_ref =
+            std::string(kHeader).insert(std::strlen(kHeader) - 1, ",ref_qw,ref_qx,ref_qy,ref_qz");
+        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,1,0,,0\n")
+                    .reason()
+                    .find("partly empty") != std::string::npos);
+        QVERIFY(parseError(with_ref + "0,0,0,-9.8,0,0,0,20,0,40,2,0,0,0\n")
+                    .reason()
+                    .find("unit quaternion") != std::string::npos);
+        QVERIFY(parseError(std::string(kHeader) + "0,0,0,,0,0,0,20,0,40\n")
+                    .reason()
+                    .find("empty field") != std::string::npos);
         QVERIFY(parseError(std::string("t_s,t_s\n")).reason().find("twice") != std::string::npos);
     }
 
@@ -160,8 +165,9 @@ private slots:
         QCOMPARE(io::readWholeFile(path), std::string("old contents\n"));
         // Nothing else was left in the folder.
         QCOMPARE(QDir(dir.path()).entryList(QDir::Files).size(), 1);
-        QVERIFY_THROWS_EXCEPTION(std::runtime_error,
-                                 io::writeFileAtomically(dir.filePath("no/such/dir/x").toStdString(), "x"));
+        QVERIFY_THROWS_EXCEPTION(
+            std::runtime_error,
+            io::writeFileAtomically(dir.filePath("no/such/dir/x").toStdString(), "x"));
     }
 };
 

@@ -49,8 +49,8 @@ TEST_P(BadInput, NonFiniteSamplesAreRejectedAndCounted) {
 
 TEST_P(BadInput, BadTimeStepsAreRejectedAndTheStreamRecovers) {
     auto samples = staticSamples(5.0);
-    samples[100].t_s = samples[99].t_s;           // dt = 0
-    samples[200].t_s = samples[199].t_s - 0.5;    // negative
+    samples[100].t_s = samples[99].t_s;                                           // dt = 0
+    samples[200].t_s = samples[199].t_s - 0.5;                                    // negative
     for (std::size_t i = 300; i < samples.size(); ++i) samples[i].t_s += 1000.0;  // huge gap
     const auto filter = makeFilter(GetParam());
     std::size_t rejected = 0;
@@ -66,7 +66,7 @@ TEST_P(BadInput, ZeroAndSaturatedVectorsNeverCorruptTheState) {
     auto samples = staticSamples(5.0);
     for (std::size_t i = 100; i < 150; ++i) samples[i].acc_mps2.setZero();
     for (std::size_t i = 150; i < 200; ++i) samples[i].mag_uT.setZero();
-    for (std::size_t i = 200; i < 210; ++i) samples[i].acc_mps2.x() = 156.9;   // at full scale
+    for (std::size_t i = 200; i < 210; ++i) samples[i].acc_mps2.x() = 156.9;    // at full scale
     for (std::size_t i = 210; i < 220; ++i) samples[i].gyro_radps.y() = -34.9;  // at full scale
     for (std::size_t i = 220; i < 225; ++i) samples[i].gyro_radps.x() = 1e300;  // garbage
     const auto filter = makeFilter(GetParam());
@@ -85,7 +85,11 @@ TEST_P(BadInput, ZeroAndSaturatedVectorsNeverCorruptTheState) {
 TEST_P(BadInput, RandomGarbageKeepsTheEstimateFinite) {
     std::mt19937_64 rng(42);
     std::uniform_real_distribution<double> wide(-1e9, 1e9), pick(0.0, 1.0);
-    const double specials[] = {0.0, -0.0, 1e-300, -1e300, std::numeric_limits<double>::quiet_NaN(),
+    const double specials[] = {0.0,
+                               -0.0,
+                               1e-300,
+                               -1e300,
+                               std::numeric_limits<double>::quiet_NaN(),
                                std::numeric_limits<double>::infinity(),
                                std::numeric_limits<double>::denorm_min()};
     const auto filter = makeFilter(GetParam());
@@ -96,7 +100,8 @@ TEST_P(BadInput, RandomGarbageKeepsTheEstimateFinite) {
         s.t_s = t;
         for (Vec3* v : {&s.acc_mps2, &s.gyro_radps, &s.mag_uT})
             for (int k = 0; k < 3; ++k)
-                (*v)(k) = pick(rng) < 0.1 ? specials[static_cast<int>(pick(rng) * 7)] : wide(rng) * 1e-7;
+                (*v)(k) =
+                    pick(rng) < 0.1 ? specials[static_cast<int>(pick(rng) * 7)] : wide(rng) * 1e-7;
         filter->update(s);
         ASSERT_TRUE(finiteState(*filter)) << "after sample " << i;
     }

@@ -55,7 +55,9 @@ TEST(EkfModel, SeriesAndClosedFormAgreeAtTheSwitch) {
     const Vec3 dir = Vec3(1.0, -2.0, 0.5).normalized();
     const Vec3 below = dir * (0.1 - 1e-12), above = dir * (0.1 + 1e-12);
     EXPECT_LT((rotationIncrement(below) - rotationIncrement(above)).cwiseAbs().maxCoeff(), 1e-12);
-    EXPECT_LT((rotationIncrementJacobian(below) - rotationIncrementJacobian(above)).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT(
+        (rotationIncrementJacobian(below) - rotationIncrementJacobian(above)).cwiseAbs().maxCoeff(),
+        1e-12);
     // And the series against the closed form at a mid angle.
     const Vec3 t = dir * 0.07;
     const double phi = t.norm();

@@ -61,7 +61,7 @@ TEST(Filters, BiasConvergesWithinTumbleMinute) {
         cfg.bias_beta_per_s = gyro.beta_per_s;
         cfg.bias_sigma_radps = gyro.bias_sigma_radps;
         cfg.initial_bias_sigma_radps = 0.02;  // the turn-on bias is unknown
-        cfg.acc_noise_mps2 = 0.1;              // the board's noise with a margin
+        cfg.acc_noise_mps2 = 0.1;             // the board's noise with a margin
         cfg.mag_noise_uT = 1.0;
         cfg.robust.heading_noise_rad = 0.05;
         const auto filter = makeFilter(cfg);

@@ -24,7 +24,8 @@ double peakTiltError(const std::string& filter_name, const Session& s) {
     for (std::size_t i = 0; i < est.size(); ++i) {
         if (isMissing(est[i])) continue;
         const EulerZyx a = eulerFromQuat(est[i]), b = eulerFromQuat(s.truth[i]);
-        peak = std::max({peak, std::abs(a.roll_rad - b.roll_rad), std::abs(a.pitch_rad - b.pitch_rad)});
+        peak = std::max(
+            {peak, std::abs(a.roll_rad - b.roll_rad), std::abs(a.pitch_rad - b.pitch_rad)});
     }
     return peak / kDeg;
 }

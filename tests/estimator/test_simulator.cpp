@@ -51,9 +51,9 @@ TEST(Simulator, BodyRateIntegratesToTheTrueAttitude) {
         Quat q = traj->at(0.0).attitude;
         for (double t = 0.0; t < 20.0 - 1e-9; t += dt) {
             const Vec3 w = traj->at(t + 0.5 * dt).rate_radps;  // midpoint rule
-            q = (q * Quat(Eigen::AngleAxisd(w.norm() * dt, w.normalized().allFinite()
-                                                               ? w.normalized()
-                                                               : Vec3::UnitX())))
+            q = (q *
+                 Quat(Eigen::AngleAxisd(
+                     w.norm() * dt, w.normalized().allFinite() ? w.normalized() : Vec3::UnitX())))
                     .normalized();
         }
         EXPECT_LT(orientationError(q, traj->at(20.0).attitude).total_rad, 0.05 * kDeg) << name;
@@ -83,7 +83,8 @@ TEST(Simulator, TumbleCoversAllOrientationsOfGravity) {
             if (down(axis) < -0.8) seen[2 * axis + 1] = true;
         }
     }
-    for (int i = 0; i < 6; ++i) EXPECT_TRUE(seen[i]) << "axis " << i / 2 << (i % 2 ? " up" : " down");
+    for (int i = 0; i < 6; ++i)
+        EXPECT_TRUE(seen[i]) << "axis " << i / 2 << (i % 2 ? " up" : " down");
 }
 
 TEST(Simulator, GaussMarkovBiasHasTheStationaryStatistics) {

@@ -46,14 +46,30 @@ Matrix readMatrix(mat_t* mat, const std::string& path, const char* name) {
     if (n > 0 && !var->data)
         throw std::runtime_error(path + ": variable '" + name + "' has no data");
     switch (var->class_type) {
-        case MAT_C_DOUBLE: copyAs<double>(var->data, n, m.values); break;
-        case MAT_C_SINGLE: copyAs<float>(var->data, n, m.values); break;
-        case MAT_C_UINT8: copyAs<std::uint8_t>(var->data, n, m.values); break;
-        case MAT_C_INT8: copyAs<std::int8_t>(var->data, n, m.values); break;
-        case MAT_C_UINT16: copyAs<std::uint16_t>(var->data, n, m.values); break;
-        case MAT_C_INT16: copyAs<std::int16_t>(var->data, n, m.values); break;
-        case MAT_C_UINT32: copyAs<std::uint32_t>(var->data, n, m.values); break;
-        case MAT_C_INT32: copyAs<std::int32_t>(var->data, n, m.values); break;
+        case MAT_C_DOUBLE:
+            copyAs<double>(var->data, n, m.values);
+            break;
+        case MAT_C_SINGLE:
+            copyAs<float>(var->data, n, m.values);
+            break;
+        case MAT_C_UINT8:
+            copyAs<std::uint8_t>(var->data, n, m.values);
+            break;
+        case MAT_C_INT8:
+            copyAs<std::int8_t>(var->data, n, m.values);
+            break;
+        case MAT_C_UINT16:
+            copyAs<std::uint16_t>(var->data, n, m.values);
+            break;
+        case MAT_C_INT16:
+            copyAs<std::int16_t>(var->data, n, m.values);
+            break;
+        case MAT_C_UINT32:
+            copyAs<std::uint32_t>(var->data, n, m.values);
+            break;
+        case MAT_C_INT32:
+            copyAs<std::int32_t>(var->data, n, m.values);
+            break;
         default:
             throw std::runtime_error(path + ": variable '" + name + "' is not numeric");
     }

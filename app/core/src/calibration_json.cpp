@@ -26,7 +26,7 @@ Json param(const V& value, const V& sigma) {
 
 // Reading with the path of the field in every message.
 class Reader {
-public:
+  public:
     explicit Reader(std::string name) : name_(std::move(name)) {}
 
     [[noreturn]] void fail(const std::string& field, const std::string& what) const {
@@ -46,12 +46,14 @@ public:
     }
     Vec3 vec3(const Json& j, const std::string& field) const {
         if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
-        return {number(j[0], field + "[0]"), number(j[1], field + "[1]"), number(j[2], field + "[2]")};
+        return {number(j[0], field + "[0]"), number(j[1], field + "[1]"),
+                number(j[2], field + "[2]")};
     }
     Eigen::Matrix3d mat3(const Json& j, const std::string& field) const {
         if (!j.is_array() || j.size() != 3) fail(field, "must be a 3 x 3 array of numbers");
         Eigen::Matrix3d m;
-        for (int r = 0; r < 3; ++r) m.row(r) = vec3(j[r], field + "[" + std::to_string(r) + "]").transpose();
+        for (int r = 0; r < 3; ++r)
+            m.row(r) = vec3(j[r], field + "[" + std::to_string(r) + "]").transpose();
         return m;
     }
     // {"value": v, "sigma": s} read with `get`.
@@ -68,7 +70,7 @@ public:
         return j.get<std::string>();
     }
 
-private:
+  private:
     std::string name_;
 };
 
@@ -86,17 +88,19 @@ Json calibrationToJson(const CalibrationProfile& p) {
                    {"t_end_s", p.source.t_end_s}};
     if (p.magnetometer) {
         const auto& m = *p.magnetometer;
-        j["magnetometer"] = {{"model", "m_cal = W (m_raw - b)"},
-                             {"hard_iron_uT", param(vec(m.hard_iron_uT), vec(m.hard_iron_sigma_uT))},
-                             {"soft_iron", param(mat(m.soft_iron), mat(m.soft_iron_sigma))},
-                             {"field_norm_uT", param(Json(m.field_norm_uT), Json(m.field_norm_sigma_uT))}};
+        j["magnetometer"] = {
+            {"model", "m_cal = W (m_raw - b)"},
+            {"hard_iron_uT", param(vec(m.hard_iron_uT), vec(m.hard_iron_sigma_uT))},
+            {"soft_iron", param(mat(m.soft_iron), mat(m.soft_iron_sigma))},
+            {"field_norm_uT", param(Json(m.field_norm_uT), Json(m.field_norm_sigma_uT))}};
     }
     if (p.accelerometer) {
         const auto& a = *p.accelerometer;
-        j["accelerometer"] = {{"model", "a_cal = T K (a_raw - b), T lower unit-triangular"},
-                              {"bias_mps2", param(vec(a.bias_mps2), vec(a.bias_sigma_mps2))},
-                              {"scale", param(vec(a.scale), vec(a.scale_sigma))},
-                              {"misalignment_rad", param(vec(a.misalignment_rad), vec(a.misalignment_sigma_rad))}};
+        j["accelerometer"] = {
+            {"model", "a_cal = T K (a_raw - b), T lower unit-triangular"},
+            {"bias_mps2", param(vec(a.bias_mps2), vec(a.bias_sigma_mps2))},
+            {"scale", param(vec(a.scale), vec(a.scale_sigma))},
+            {"misalignment_rad", param(vec(a.misalignment_rad), vec(a.misalignment_sigma_rad))}};
     }
     if (p.gyroscope) {
         const auto& g = *p.gyroscope;
@@ -107,21 +111,25 @@ Json calibrationToJson(const CalibrationProfile& p) {
     return j;
 }
 
-std::string formatCalibrationJson(const CalibrationProfile& p) { return calibrationToJson(p).dump(2) + "\n"; }
+std::string formatCalibrationJson(const CalibrationProfile& p) {
+    return calibrationToJson(p).dump(2) + "\n";
+}
 
 CalibrationProfile parseCalibrationJson(std::string_view text, const std::string& name) {
     Json j;
     try {
         j = Json::parse(text.begin(), text.end());
     } catch (const nlohmann::json::parse_error& e) {
-        throw CalibrationFileError(name + ": not valid JSON (byte " + std::to_string(e.byte) + "): " + e.what());
+        throw CalibrationFileError(name + ": not valid JSON (byte " + std::to_string(e.byte) +
+                                   "): " + e.what());
     }
     const Reader r(name);
     if (!j.is_object()) r.fail("(top level)", "must be an object");
     if (r.text(r.member(j, "schema", ""), "schema") != kCalibrationSchema)
         r.fail("schema", std::string("must be \"") + kCalibrationSchema + "\"");
     const double version = r.number(r.member(j, "schema_version", ""), "schema_version");
-    if (version != std::floor(version) || version < 1 || version > CalibrationProfile::kSchemaVersion)
+    if (version != std::floor(version) || version < 1 ||
+        version > CalibrationProfile::kSchemaVersion)
         r.fail("schema_version", "version " + r.member(j, "schema_version", "").dump() +
                                      " is not supported (this build reads 1.." +
                                      std::to_string(CalibrationProfile::kSchemaVersion) + ")");
@@ -140,9 +148,11 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
     if (j.contains("magnetometer")) {
         const Json& s = j["magnetometer"];
         calib::MagnetometerCalibration m;
-        r.param(s, "hard_iron_uT", "magnetometer", m.hard_iron_uT, m.hard_iron_sigma_uT, &Reader::vec3);
+        r.param(s, "hard_iron_uT", "magnetometer", m.hard_iron_uT, m.hard_iron_sigma_uT,
+                &Reader::vec3);
         r.param(s, "soft_iron", "magnetometer", m.soft_iron, m.soft_iron_sigma, &Reader::mat3);
-        r.param(s, "field_norm_uT", "magnetometer", m.field_norm_uT, m.field_norm_sigma_uT, &Reader::number);
+        r.param(s, "field_norm_uT", "magnetometer", m.field_norm_uT, m.field_norm_sigma_uT,
+                &Reader::number);
         p.magnetometer = m;
     }
     if (j.contains("accelerometer")) {
@@ -150,7 +160,8 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
         calib::AccelerometerCalibration a;
         r.param(s, "bias_mps2", "accelerometer", a.bias_mps2, a.bias_sigma_mps2, &Reader::vec3);
         r.param(s, "scale", "accelerometer", a.scale, a.scale_sigma, &Reader::vec3);
-        r.param(s, "misalignment_rad", "accelerometer", a.misalignment_rad, a.misalignment_sigma_rad, &Reader::vec3);
+        r.param(s, "misalignment_rad", "accelerometer", a.misalignment_rad,
+                a.misalignment_sigma_rad, &Reader::vec3);
         p.accelerometer = a;
     }
     if (j.contains("gyroscope")) {
@@ -177,7 +188,8 @@ void writeCalibrationJson(const Json& json, const std::string& path) {
 
 void writeCalibrationProfile(const CalibrationProfile& profile, const std::string& path) {
     const std::string invalid = calib::validationError(profile);
-    if (!invalid.empty()) throw std::invalid_argument("refusing to write an invalid profile: " + invalid);
+    if (!invalid.empty())
+        throw std::invalid_argument("refusing to write an invalid profile: " + invalid);
     writeCalibrationJson(calibrationToJson(profile), path);
 }
 

@@ -17,8 +17,9 @@ std::string formatEstimateCsv(const EstimateTrace& trace) {
     char buf[384];
     for (const EstimateRow& r : trace.rows) {
         const EulerZyx e = eulerFromQuat(r.attitude);
-        std::snprintf(buf, sizeof buf, "%.9g,%d,%.9f,%.9f,%.9f,%.9f,%.5f,%.5f,%.5f,%.6e,%.6e,%.6e\n",
-                      r.t_s, r.valid ? 1 : 0, r.attitude.w(), r.attitude.x(), r.attitude.y(),
+        std::snprintf(buf, sizeof buf,
+                      "%.9g,%d,%.9f,%.9f,%.9f,%.9f,%.5f,%.5f,%.5f,%.6e,%.6e,%.6e\n", r.t_s,
+                      r.valid ? 1 : 0, r.attitude.w(), r.attitude.x(), r.attitude.y(),
                       r.attitude.z(), e.roll_rad * deg, e.pitch_rad * deg, e.yaw_rad * deg,
                       r.gyro_bias_radps.x(), r.gyro_bias_radps.y(), r.gyro_bias_radps.z());
         out += buf;

@@ -34,12 +34,28 @@ enum Slot : int {
     kSlotCount = 22
 };
 
-const std::array<const char*, kSlotCount> kColumnNames = {
-    "t_s",          "acc_x_mps2",   "acc_y_mps2",   "acc_z_mps2",   "gyro_x_radps",
-    "gyro_y_radps", "gyro_z_radps", "mag_x_uT",     "mag_y_uT",     "mag_z_uT",
-    "ref_qw",       "ref_qx",       "ref_qy",       "ref_qz",       "true_qw",
-    "true_qx",      "true_qy",      "true_qz",      "true_gyro_bias_x_radps",
-    "true_gyro_bias_y_radps",       "true_gyro_bias_z_radps",       "scored"};
+const std::array<const char*, kSlotCount> kColumnNames = {"t_s",
+                                                          "acc_x_mps2",
+                                                          "acc_y_mps2",
+                                                          "acc_z_mps2",
+                                                          "gyro_x_radps",
+                                                          "gyro_y_radps",
+                                                          "gyro_z_radps",
+                                                          "mag_x_uT",
+                                                          "mag_y_uT",
+                                                          "mag_z_uT",
+                                                          "ref_qw",
+                                                          "ref_qx",
+                                                          "ref_qy",
+                                                          "ref_qz",
+                                                          "true_qw",
+                                                          "true_qx",
+                                                          "true_qy",
+                                                          "true_qz",
+                                                          "true_gyro_bias_x_radps",
+                                                          "true_gyro_bias_y_radps",
+                                                          "true_gyro_bias_z_radps",
+                                                          "scored"};
 
 struct Group {
     int first;
@@ -80,7 +96,7 @@ void splitFields(std::string_view line, std::vector<std::string_view>& fields,
 }
 
 class LineReader {
-public:
+  public:
     explicit LineReader(std::string_view text) : text_(text) {}
     bool next(std::string_view& line) {
         if (pos_ >= text_.size()) return false;
@@ -94,7 +110,7 @@ public:
     }
     std::size_t number() const { return number_; }
 
-private:
+  private:
     std::string_view text_;
     std::size_t pos_ = 0;
     std::size_t number_ = 0;
@@ -127,9 +143,9 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         break;
     }
     if (!have_header) {
-        throw FileFormatError(name, std::max<std::size_t>(reader.number(), 1), 1,
-                              text.empty() ? "empty file: no header row"
-                                           : "no header row after the metadata");
+        throw FileFormatError(
+            name, std::max<std::size_t>(reader.number(), 1), 1,
+            text.empty() ? "empty file: no header row" : "no header row after the metadata");
     }
 
     std::vector<std::string_view> fields;
@@ -187,8 +203,8 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
             double x = 0.0;
             const auto [ptr, ec] = std::from_chars(v.data(), v.data() + v.size(), x);
             if (ec != std::errc() || ptr != v.data() + v.size())
-                throw fail(columns[f], "column '" + col_name + "': '" + std::string(v) +
-                                           "' is not a number");
+                throw fail(columns[f],
+                           "column '" + col_name + "': '" + std::string(v) + "' is not a number");
             if (!std::isfinite(x))
                 throw fail(columns[f], "column '" + col_name + "': " + std::string(v) +
                                            " is not allowed (leave an attitude empty instead)");
@@ -279,7 +295,8 @@ std::string formatSessionCsv(const Session& s) {
     std::string out;
     out.reserve(64 + n * 200);
     for (const auto& [k, v] : s.metadata) {
-        if (k.find_first_of(":\n\r") != std::string::npos || v.find_first_of("\n\r") != std::string::npos)
+        if (k.find_first_of(":\n\r") != std::string::npos ||
+            v.find_first_of("\n\r") != std::string::npos)
             throw std::invalid_argument("metadata '" + k + "' cannot be written on one line");
         out += "# " + k + ": " + v + "\n";
     }
@@ -320,7 +337,9 @@ std::string formatSessionCsv(const Session& s) {
     return out;
 }
 
-Session readSessionCsv(const std::string& path) { return parseSessionCsv(readWholeFile(path), path); }
+Session readSessionCsv(const std::string& path) {
+    return parseSessionCsv(readWholeFile(path), path);
+}
 
 void writeSessionCsv(const Session& session, const std::string& path) {
     writeFileAtomically(path, formatSessionCsv(session));

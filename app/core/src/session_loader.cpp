@@ -14,11 +14,12 @@ std::string supportedInputs() { return ".csv (session), .mat (BROAD trial)"; }
 
 Session loadSession(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     if (ext == ".csv") return readSessionCsv(path);
     if (ext == ".mat") return readBroadTrial(path);
-    throw std::runtime_error(path + ": unsupported input '" + ext + "' (supported: " +
-                             supportedInputs() + ")");
+    throw std::runtime_error(path + ": unsupported input '" + ext +
+                             "' (supported: " + supportedInputs() + ")");
 }
 
 }  // namespace imuwb::io

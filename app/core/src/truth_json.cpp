@@ -43,22 +43,22 @@ calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const si
 std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorModel& m,
                             const Session& session) {
     Json j = calibrationToJson(truthProfile(spec, m, session));
-    j["simulation"] = {
-        {"scenario", spec.scenario},
-        {"seed", spec.seed},
-        {"rate_hz", spec.rate_hz},
-        {"sensor_profile", m.profile},
-        {"earth_field_ned_uT", vec(m.earth_field_ned_uT)},
-        {"gravity_mps2", m.gravity_mps2},
-        {"quantisation_bits", m.quantisation_bits},
-        {"accelerometer_noise_mps2", m.acc.noise_mps2},
-        {"magnetometer_noise_uT", m.mag.noise_uT},
-        {"gyro_noise_density_radps_sqrthz", m.gyro.noise_density_radps_sqrthz},
-        {"gyro_turn_on_bias_radps", vec(m.gyro.turn_on_bias_radps)},
-        {"gyro_gauss_markov", {{"model", "db/dt = -beta b + w, stationary std sigma"},
-                               {"beta_per_s", vec(m.gyro.beta_per_s)},
-                               {"sigma_radps", vec(m.gyro.bias_sigma_radps)},
-                               {"initial_radps", vec(m.gyro.initial_bias_radps)}}}};
+    j["simulation"] = {{"scenario", spec.scenario},
+                       {"seed", spec.seed},
+                       {"rate_hz", spec.rate_hz},
+                       {"sensor_profile", m.profile},
+                       {"earth_field_ned_uT", vec(m.earth_field_ned_uT)},
+                       {"gravity_mps2", m.gravity_mps2},
+                       {"quantisation_bits", m.quantisation_bits},
+                       {"accelerometer_noise_mps2", m.acc.noise_mps2},
+                       {"magnetometer_noise_uT", m.mag.noise_uT},
+                       {"gyro_noise_density_radps_sqrthz", m.gyro.noise_density_radps_sqrthz},
+                       {"gyro_turn_on_bias_radps", vec(m.gyro.turn_on_bias_radps)},
+                       {"gyro_gauss_markov",
+                        {{"model", "db/dt = -beta b + w, stationary std sigma"},
+                         {"beta_per_s", vec(m.gyro.beta_per_s)},
+                         {"sigma_radps", vec(m.gyro.bias_sigma_radps)},
+                         {"initial_radps", vec(m.gyro.initial_bias_radps)}}}};
     return j.dump(2) + "\n";
 }
 

@@ -28,10 +28,10 @@
 namespace imuwb {
 
 struct KineticAccelerationNoise {
-    bool enabled = true;             // false: fixed R (the paper's naive comparison case)
-    double norm_gain = 10.0;         // lambda [-]: std per m/s^2 of | |f| - g |
-    double jerk_gain_s = 0.0;        // mu [s]: std per m/s^3 of |df/dt| (off by default)
-    double memory_s = 1.0;           // tau [s]: decay of the peak holds
+    bool enabled = true;       // false: fixed R (the paper's naive comparison case)
+    double norm_gain = 10.0;   // lambda [-]: std per m/s^2 of | |f| - g |
+    double jerk_gain_s = 0.0;  // mu [s]: std per m/s^3 of |df/dt| (off by default)
+    double memory_s = 1.0;     // tau [s]: decay of the peak holds
     // e_norm and e_jerk are taken from the accelerometer low-passed with this time constant,
     // so that zero-mean vibration does not count as kinetic acceleration.
     double lowpass_s = 0.1;
@@ -43,21 +43,21 @@ struct RobustExtensions {
     // Magnetometer corrects heading only: a scalar heading measurement whose gain is projected
     // onto rotations about the earth's vertical, so a disturbed field cannot tilt the estimate.
     bool mag_heading_only = false;
-    double heading_noise_rad = 0.2;         // std at 100 Hz
+    double heading_noise_rad = 0.2;  // std at 100 Hz
     // Magnetic disturbance gating against the learned reference field.
     bool mag_disturbance_gate = false;
-    double mag_norm_tolerance = 0.10;       // |m|/|m_r| - 1 beyond this: gated
-    double mag_dip_tolerance_rad = 0.087;   // |dip - dip_r| beyond this (5 deg): gated
+    double mag_norm_tolerance = 0.10;      // |m|/|m_r| - 1 beyond this: gated
+    double mag_dip_tolerance_rad = 0.087;  // |dip - dip_r| beyond this (5 deg): gated
     // A disturbance that stays steady this long becomes the new reference (an iron part mounted
     // near the sensor changes the field for good).
     double mag_new_reference_after_s = 20.0;
     // Rest detection: gyro and accelerometer steady for rest_time_s -> the gyro reading is
     // a direct measurement of the bias.
     bool rest_bias_update = false;
-    double rest_gyro_threshold_radps = 0.035;   // 2 deg/s from the bias-corrected rate
-    double rest_acc_threshold_mps2 = 0.5;       // | |f| - g | and |f - mean f|
+    double rest_gyro_threshold_radps = 0.035;  // 2 deg/s from the bias-corrected rate
+    double rest_acc_threshold_mps2 = 0.5;      // | |f| - g | and |f - mean f|
     double rest_time_s = 1.5;
-    double rest_bias_noise_radps = 0.01;       // std of one gyro reading as a bias measurement
+    double rest_bias_noise_radps = 0.01;  // std of one gyro reading as a bias measurement
     // Gyro saturation guard: while an axis is at its range the integrated rotation is wrong,
     // so the attitude covariance is inflated and the accelerometer is trusted again.
     bool gyro_saturation_guard = false;
@@ -97,7 +97,7 @@ struct AttitudeEkfConfig {
 };
 
 class AttitudeEkf final : public AttitudeFilter {
-public:
+  public:
     explicit AttitudeEkf(const AttitudeEkfConfig& config);
 
     std::string name() const override { return config_.name; }
@@ -118,7 +118,7 @@ public:
     bool atRest() const { return rest_duration_s_ >= config_.robust.rest_time_s; }
     bool magDisturbed() const { return mag_disturbed_; }
 
-private:
+  private:
     void initialise(const ImuSample& s);
     void resetCovariance();
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);

@@ -22,12 +22,12 @@ struct EvaluationResult {
     double roll_rmse_deg = 0.0;
     double pitch_rmse_deg = 0.0;
     double yaw_rmse_deg = 0.0;
-    std::size_t samples = 0;    // samples fed to the filter
-    std::size_t scored = 0;     // samples with a valid reference inside the scored part
-    std::size_t rejected = 0;   // samples the filter rejected (RejectionCounts::samplesRejected)
+    std::size_t samples = 0;   // samples fed to the filter
+    std::size_t scored = 0;    // samples with a valid reference inside the scored part
+    std::size_t rejected = 0;  // samples the filter rejected (RejectionCounts::samplesRejected)
     RejectionCounts rejections;
-    double filter_seconds = 0.0;       // wall time spent inside the filter
-    double samples_per_second = 0.0;   // samples / filter_seconds
+    double filter_seconds = 0.0;      // wall time spent inside the filter
+    double samples_per_second = 0.0;  // samples / filter_seconds
 };
 
 // The attitude a filter produced for each sample (missingAttitude() before initialisation or

@@ -9,7 +9,7 @@
 namespace imuwb {
 
 class GyroIntegrator final : public AttitudeFilter {
-public:
+  public:
     explicit GyroIntegrator(const SampleGateConfig& gate = {}) : gate_(gate) {}
 
     std::string name() const override { return "gyro"; }
@@ -20,7 +20,7 @@ public:
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
 
-private:
+  private:
     SampleGate gate_;
     RejectionCounts rejections_;
     bool initialised_ = false;

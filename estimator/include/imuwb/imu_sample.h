@@ -13,7 +13,7 @@ namespace imuwb {
 
 // One synchronous reading of the three sensors, in the body frame.
 struct ImuSample {
-    double t_s = 0.0;  // time since the session's start [s]
+    double t_s = 0.0;                // time since the session's start [s]
     Vec3 acc_mps2 = Vec3::Zero();    // specific force [m/s^2]
     Vec3 gyro_radps = Vec3::Zero();  // angular rate [rad/s]
     Vec3 mag_uT = Vec3::Zero();      // magnetic field [uT]
@@ -27,10 +27,10 @@ using SessionMetadata = std::vector<std::pair<std::string, std::string>>;
 struct Session {
     SessionMetadata metadata;
     std::vector<ImuSample> samples;
-    std::vector<Quat> reference;           // reference attitude, body to NED (another sensor)
-    std::vector<Quat> truth;               // true attitude, body to NED (simulated data)
+    std::vector<Quat> reference;             // reference attitude, body to NED (another sensor)
+    std::vector<Quat> truth;                 // true attitude, body to NED (simulated data)
     std::vector<Vec3> true_gyro_bias_radps;  // true gyro bias (simulated data)
-    std::vector<std::uint8_t> scored;      // 1 where the sample counts for scoring; empty = all
+    std::vector<std::uint8_t> scored;        // 1 where the sample counts for scoring; empty = all
 
     const std::string* findMetadata(const std::string& key) const;
     void setMetadata(const std::string& key, const std::string& value);

@@ -7,10 +7,10 @@
 namespace imuwb {
 
 struct SampleGateConfig {
-    double max_dt_s = 0.5;             // a longer gap restarts the time base (sample dropped)
-    double min_vector_norm = 1e-6;     // |acc| [m/s^2] or |mag| [uT] below this counts as zero
-    double gyro_range_radps = 34.9;    // full scale, 2000 deg/s; <= 0 disables the check
-    double acc_range_mps2 = 156.9;     // full scale, 16 g; <= 0 disables the check
+    double max_dt_s = 0.5;           // a longer gap restarts the time base (sample dropped)
+    double min_vector_norm = 1e-6;   // |acc| [m/s^2] or |mag| [uT] below this counts as zero
+    double gyro_range_radps = 34.9;  // full scale, 2000 deg/s; <= 0 disables the check
+    double acc_range_mps2 = 156.9;   // full scale, 16 g; <= 0 disables the check
     // Readings beyond these cannot come from a working sensor (garbage on the line).
     double gyro_limit_radps = 200.0;
     double acc_limit_mps2 = 2000.0;
@@ -20,22 +20,22 @@ struct SampleGateConfig {
 // What the gate decided about one sample.
 struct GatedSample {
     bool accepted = false;
-    bool first = false;        // first accepted sample (dt_s is 0)
+    bool first = false;  // first accepted sample (dt_s is 0)
     double dt_s = 0.0;
-    bool acc_usable = false;   // non-zero, not saturated
-    bool mag_usable = false;   // non-zero
+    bool acc_usable = false;  // non-zero, not saturated
+    bool mag_usable = false;  // non-zero
     bool gyro_saturated = false;
 };
 
 class SampleGate {
-public:
+  public:
     explicit SampleGate(const SampleGateConfig& config = {}) : config_(config) {}
 
     GatedSample check(const ImuSample& sample, RejectionCounts& counts);
     void reset() { have_previous_ = false; }
     const SampleGateConfig& config() const { return config_; }
 
-private:
+  private:
     SampleGateConfig config_;
     bool have_previous_ = false;
     double previous_t_s_ = 0.0;

@@ -17,6 +17,9 @@
 
 namespace imuwb::calib {
 
+// T K of the accelerometer model from the scale factors and the three misalignment angles.
+Eigen::Matrix3d accelerometerCorrection(const Vec3& scale, const Vec3& misalignment_rad);
+
 struct MagnetometerCalibration {
     Vec3 hard_iron_uT = Vec3::Zero();
     Vec3 hard_iron_sigma_uT = Vec3::Zero();

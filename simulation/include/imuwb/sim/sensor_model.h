@@ -17,10 +17,10 @@ namespace imuwb::sim {
 
 struct AccelErrors {
     Vec3 bias_mps2 = Vec3::Zero();
-    Vec3 scale = Vec3::Ones();                // K diagonal
-    Vec3 misalignment_rad = Vec3::Zero();     // T(1,0), T(2,0), T(2,1)
-    double noise_mps2 = 0.0;                  // white noise std per sample
-    Eigen::Matrix3d correction() const;       // T K
+    Vec3 scale = Vec3::Ones();             // K diagonal
+    Vec3 misalignment_rad = Vec3::Zero();  // T(1,0), T(2,0), T(2,1)
+    double noise_mps2 = 0.0;               // white noise std per sample
+    Eigen::Matrix3d correction() const;    // T K
 };
 
 struct GyroErrors {

@@ -12,11 +12,11 @@ namespace imuwb::sim {
 
 struct SimulationSpec {
     std::string scenario = "tumble";
-    double rate_hz = 100.0;        // 1 .. 1000 Hz
-    double duration_s = 0.0;       // 0: the scenario's default
+    double rate_hz = 100.0;   // 1 .. 1000 Hz
+    double duration_s = 0.0;  // 0: the scenario's default
     unsigned long seed = 1;
     std::string sensor_profile = "calibrated";
-    bool quantise = false;         // 12-bit quantisation
+    bool quantise = false;  // 12-bit quantisation
 };
 
 struct SimulatedSession {

@@ -12,13 +12,13 @@
 namespace imuwb::sim {
 
 struct MotionState {
-    Quat attitude = Quat::Identity();   // body to NED
-    Vec3 rate_radps = Vec3::Zero();     // body rate, body axes
+    Quat attitude = Quat::Identity();         // body to NED
+    Vec3 rate_radps = Vec3::Zero();           // body rate, body axes
     Vec3 specific_force_mps2 = Vec3::Zero();  // body axes (what an ideal accelerometer reads)
 };
 
 class Trajectory {
-public:
+  public:
     virtual ~Trajectory() = default;
     virtual MotionState at(double t_s) const = 0;
     // A suggested session length for the scenario [s].

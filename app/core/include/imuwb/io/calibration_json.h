@@ -15,7 +15,7 @@ namespace imuwb::io {
 
 // A profile file that cannot be used: "<file>: <field>: <what is wrong>".
 class CalibrationFileError : public std::runtime_error {
-public:
+  public:
     using std::runtime_error::runtime_error;
 };
 

@@ -19,14 +19,14 @@ namespace imuwb::io {
 
 // A malformed file: where (file, line, column; 1-based) and what.
 class FileFormatError : public std::runtime_error {
-public:
+  public:
     FileFormatError(std::string file, std::size_t line, std::size_t column, std::string what);
     const std::string& file() const { return file_; }
     std::size_t line() const { return line_; }
     std::size_t column() const { return column_; }
     const std::string& reason() const { return reason_; }
 
-private:
+  private:
     std::string file_;
     std::size_t line_;
     std::size_t column_;

@@ -12,8 +12,8 @@
 
 namespace imuwb::io {
 
-calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const sim::SensorModel& model,
-                                       const Session& session);
+calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec,
+                                       const sim::SensorModel& model, const Session& session);
 std::string formatTruthJson(const sim::SimulationSpec& spec, const sim::SensorModel& model,
                             const Session& session);
 // The truth file's path for a session path: NAME.csv -> NAME.truth.json.
