@@ -1,7 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Plain C++ (Eigen; Ceres for the fits): calibration models, profiles and, later, the fits.
+find_package(Ceres 2.1 REQUIRED)
 add_library(imuwb_calibration STATIC
   src/calibration_profile.cpp
+  src/sphere_coverage.cpp
+  src/magnetometer_fit.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE imuwb_warnings)
+target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

@@ -21,6 +21,9 @@ target_link_libraries(test_filters PRIVATE imuwb_estimator imuwb_simulation)
 imuwb_gtest(test_simulator unit estimator/test_simulator.cpp)
 target_link_libraries(test_simulator PRIVATE imuwb_simulation)
 
+imuwb_gtest(test_magnetometer_fit unit calibration/test_magnetometer_fit.cpp)
+target_link_libraries(test_magnetometer_fit PRIVATE imuwb_calibration imuwb_simulation)
+
 imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 
