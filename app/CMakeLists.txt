@@ -28,6 +28,7 @@ add_executable(imuwb_cli
   cli/command_bench.cpp
   cli/command_demo.cpp
   cli/command_convert.cpp
+  cli/command_calibrate.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
-target_link_libraries(imuwb_cli PRIVATE imuwb_io nlohmann_json::nlohmann_json imuwb_warnings)
+target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)

@@ -3,3 +3,6 @@
 find_package(benchmark REQUIRED)
 add_executable(bench_filters bench_filters.cpp)
 target_link_libraries(bench_filters PRIVATE imuwb_estimator imuwb_simulation benchmark::benchmark imuwb_warnings)
+
+add_executable(bench_calibration bench_calibration.cpp)
+target_link_libraries(bench_calibration PRIVATE imuwb_calibration imuwb_simulation benchmark::benchmark imuwb_warnings)

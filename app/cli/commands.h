@@ -16,5 +16,6 @@ int runEvaluate(const ArgList& args);
 int runBench(const ArgList& args);
 int runDemo(const ArgList& args);
 int runConvert(const ArgList& args);
+int runCalibrate(const ArgList& args);
 
 }  // namespace imuwb::cli

@@ -91,6 +91,39 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("gyroscope.bias_radps: is missing"), qPrintable(r.err));
     }
 
+    void calibrateMagnetometerWritesAUsableProfile() {
+        QTemporaryDir dir;
+        const QString session = dir.filePath("raw.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "--seed", "3", "-o",
+                      session})
+                     .code,
+                 0);
+        const QString profile = dir.filePath("mag.json");
+        Run r = cli({"calibrate", "mag", session, "-o", profile, "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject j = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        QVERIFY(j["quality"].toObject()["passed"].toBool());
+        QVERIFY(j["quality"].toObject()["residual_rms_pct_field"].toDouble() < 1.0);
+        QFile f(profile);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonObject p = QJsonDocument::fromJson(f.readAll()).object();
+        QCOMPARE(p["schema"].toString(), QString("imu-workbench-calibration"));
+        QVERIFY(p["magnetometer"].toObject()["hard_iron_uT"].toObject().contains("sigma"));
+        QVERIFY(p["quality"].toObject().contains("magnetometer"));
+        // The profile loads and corrects the stream.
+        r = cli({"evaluate", session, "--filter", "robust", "--calibration", profile, "--json"});
+        QCOMPARE(r.code, 0);
+        // A static board is refused with the reason, and nothing is written.
+        const QString still = dir.filePath("still.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "10", "-o", still}).code,
+                 0);
+        r = cli({"calibrate", "mag", still, "-o", dir.filePath("none.json")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("all orientations"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir.filePath("none.json")));
+        QCOMPARE(cli({"calibrate", "accel", session, "-o", profile}).code, 2);
+    }
+
     void wrongUsageExitsTwo() {
         QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
         QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);

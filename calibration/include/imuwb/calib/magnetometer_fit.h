@@ -42,7 +42,7 @@ struct MagnetometerQuality {
     double motioncal_variance_pct = 0.0;   // std of |m_cal| / B in percent, < 4.5
     double motioncal_wobble_pct = 0.0;     // centre of the calibrated cloud (sphere fit), < 4
     double motioncal_fit_error_pct = 0.0;  // residual RMS in percent, < 5
-    double condition_number = 0.0;         // of the Gauss-Newton matrix J^T J at the solution
+    double condition_number = 0.0;         // of J^T J at the solution, columns scaled to unit norm
     std::string loss = "huber(0.05)";
     std::vector<std::string> gaps;  // "no samples with the -Z axis ..."
     bool passed = false;
