@@ -5,6 +5,8 @@ add_library(imuwb_calibration STATIC
   src/calibration_profile.cpp
   src/sphere_coverage.cpp
   src/magnetometer_fit.cpp
+  src/still_detection.cpp
+  src/accelerometer_fit.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)
