@@ -1,9 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/calib/accelerometer_fit.h"
 #include "imuwb/calib/magnetometer_fit.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_loader.h"
@@ -32,6 +34,55 @@ Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
                 {"verdict", q.verdict}};
 }
 
+Json accelerometerQualityJson(const calib::AccelerometerQuality& q) {
+    return Json{{"poses", q.poses},
+                {"parameters", q.parameters},
+                {"aic_6", q.aic_6},
+                {"aic_9", q.aic_9},
+                {"model_choice", "AIC"},
+                {"residual_rms_mg", q.residual_rms_mg},
+                {"condition_number", q.condition_number},
+                {"gaps", q.gaps}};
+}
+
+void printMagnetometer(const calib::MagnetometerFit& fit) {
+    const calib::MagnetometerCalibration& c = fit.calibration;
+    const calib::MagnetometerQuality& q = fit.quality;
+    std::printf("magnetometer: %zu samples, %zu used after thinning, %zu held out (loss %s)\n",
+                q.samples_in, q.samples_used, q.samples_held_out, q.loss.c_str());
+    for (int i = 0; i < 3; ++i)
+        std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),
+                    c.hard_iron_sigma_uT(i));
+    for (int r = 0; r < 3; ++r)
+        std::printf("  soft iron     %8.5f %8.5f %8.5f   (+- %.5f %.5f %.5f)\n", c.soft_iron(r, 0),
+                    c.soft_iron(r, 1), c.soft_iron(r, 2), c.soft_iron_sigma(r, 0),
+                    c.soft_iron_sigma(r, 1), c.soft_iron_sigma(r, 2));
+    std::printf("  field         %9.3f +- %.3f uT\n", c.field_norm_uT, c.field_norm_sigma_uT);
+    std::printf(
+        "  residual %.2f %% of the field (hold-out %.2f %%), coverage %.0f %%, condition %.3g\n",
+        q.residual_rms_pct, q.holdout_rms_pct, q.coverage_percent, q.condition_number);
+    std::printf("  MotionCal: gaps %.2f, variance %.2f %%, wobble %.2f %%, fit error %.2f %%\n",
+                q.motioncal_gaps, q.motioncal_variance_pct, q.motioncal_wobble_pct,
+                q.motioncal_fit_error_pct);
+    for (const auto& g : q.gaps) std::printf("  hint: %s\n", g.c_str());
+    std::printf("  %s\n", q.verdict.c_str());
+}
+
+void printAccelerometer(const calib::AccelerometerFit& fit) {
+    const calib::AccelerometerCalibration& c = fit.calibration;
+    const calib::AccelerometerQuality& q = fit.quality;
+    constexpr double mg = kStandardGravity_mps2 / 1000.0, deg = 180.0 / 3.14159265358979323846;
+    std::printf("accelerometer: %zu still poses, %d-parameter model by AIC (6: %.1f, 9: %.1f)\n",
+                q.poses, q.parameters, q.aic_6, q.aic_9);
+    for (int i = 0; i < 3; ++i)
+        std::printf(
+            "  %c: bias %8.3f +- %.3f mg   scale %.5f +- %.5f   misalignment %7.4f +- %.4f deg\n",
+            "xyz"[i], c.bias_mps2(i) / mg, c.bias_sigma_mps2(i) / mg, c.scale(i), c.scale_sigma(i),
+            c.misalignment_rad(i) * deg, c.misalignment_sigma_rad(i) * deg);
+    std::printf("  residual %.3f mg RMS, condition %.3g\n", q.residual_rms_mg, q.condition_number);
+    for (const auto& g : q.gaps) std::printf("  hint: %s\n", g.c_str());
+}
+
 }  // namespace
 
 // Fits the calibration of the sensors named and writes the profile (calibration_json.h).
@@ -40,63 +91,60 @@ int runCalibrate(const ArgList& argv) {
     if (args.positional().size() != 2) throw UsageError("expected the sensor (mag) and one INPUT");
     const std::string& sensor = args.positional()[0];
     const std::string& input = args.positional()[1];
-    if (sensor != "mag")
-        throw UsageError("'" + sensor + "': only 'mag' can be calibrated in this version");
+    if (sensor != "mag" && sensor != "accel" && sensor != "all")
+        throw UsageError("'" + sensor +
+                         "': this version calibrates mag, accel or all (mag + accel)");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o PROFILE.json");
 
     const Session session = io::loadSession(input);
-    std::vector<Vec3> mag;
-    mag.reserve(session.samples.size());
-    for (const ImuSample& s : session.samples) mag.push_back(s.mag_uT);
-    const calib::MagnetometerFit fit = calib::fitMagnetometer(mag);
-
     calib::CalibrationProfile profile;
     profile.board =
         args.value("board", session.findMetadata("board") ? *session.findMetadata("board") : "");
     profile.created_utc = io::utcNowIso8601();
     profile.source = {std::filesystem::absolute(input).string(), session.samples.size(),
                       session.samples.front().t_s, session.samples.back().t_s};
-    profile.magnetometer = fit.calibration;
+    Json quality = Json::object();
+    bool passed = true;
+    std::optional<calib::MagnetometerFit> mag_fit;
+    std::optional<calib::AccelerometerFit> acc_fit;
+    if (sensor == "mag" || sensor == "all") {
+        std::vector<Vec3> mag;
+        mag.reserve(session.samples.size());
+        for (const ImuSample& s : session.samples) mag.push_back(s.mag_uT);
+        mag_fit = calib::fitMagnetometer(mag);
+        profile.magnetometer = mag_fit->calibration;
+        quality["magnetometer"] = magnetometerQualityJson(mag_fit->quality);
+        passed = passed && mag_fit->quality.passed;
+    }
+    if (sensor == "accel" || sensor == "all") {
+        acc_fit = calib::fitAccelerometer(calib::detectStillIntervals(session.samples));
+        profile.accelerometer = acc_fit->calibration;
+        quality["accelerometer"] = accelerometerQualityJson(acc_fit->quality);
+    }
     const std::string invalid = calib::validationError(profile);
     if (!invalid.empty())
         throw std::runtime_error("the fit produced an invalid profile: " + invalid);
     Json j = io::calibrationToJson(profile);
-    j["quality"] = {{"magnetometer", magnetometerQualityJson(fit.quality)}};
+    j["quality"] = quality;
     io::writeCalibrationJson(j, *out);
 
-    const calib::MagnetometerCalibration& c = fit.calibration;
-    const calib::MagnetometerQuality& q = fit.quality;
     if (args.flag("json")) {
-        Json r{{"profile", *out},
-               {"hard_iron_uT", {c.hard_iron_uT.x(), c.hard_iron_uT.y(), c.hard_iron_uT.z()}},
-               {"hard_iron_sigma_uT",
-                {c.hard_iron_sigma_uT.x(), c.hard_iron_sigma_uT.y(), c.hard_iron_sigma_uT.z()}},
-               {"field_norm_uT", c.field_norm_uT},
-               {"quality", magnetometerQualityJson(q)}};
+        Json r{{"profile", *out}, {"passed", passed}, {"quality", quality}};
+        if (mag_fit) {
+            const Vec3& b = mag_fit->calibration.hard_iron_uT;
+            const Vec3& bs = mag_fit->calibration.hard_iron_sigma_uT;
+            r["hard_iron_uT"] = {b.x(), b.y(), b.z()};
+            r["hard_iron_sigma_uT"] = {bs.x(), bs.y(), bs.z()};
+            r["field_norm_uT"] = mag_fit->calibration.field_norm_uT;
+        }
         std::printf("%s\n", r.dump().c_str());
     } else {
-        std::printf("magnetometer: %zu samples, %zu used after thinning, %zu held out (loss %s)\n",
-                    q.samples_in, q.samples_used, q.samples_held_out, q.loss.c_str());
-        for (int i = 0; i < 3; ++i)
-            std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),
-                        c.hard_iron_sigma_uT(i));
-        for (int r = 0; r < 3; ++r)
-            std::printf("  soft iron     %8.5f %8.5f %8.5f   (+- %.5f %.5f %.5f)\n",
-                        c.soft_iron(r, 0), c.soft_iron(r, 1), c.soft_iron(r, 2),
-                        c.soft_iron_sigma(r, 0), c.soft_iron_sigma(r, 1), c.soft_iron_sigma(r, 2));
-        std::printf("  field         %9.3f +- %.3f uT\n", c.field_norm_uT, c.field_norm_sigma_uT);
-        std::printf(
-            "  residual %.2f %% of the field (hold-out %.2f %%), coverage %.0f %%, condition "
-            "%.3g\n",
-            q.residual_rms_pct, q.holdout_rms_pct, q.coverage_percent, q.condition_number);
-        std::printf("  MotionCal: gaps %.2f, variance %.2f %%, wobble %.2f %%, fit error %.2f %%\n",
-                    q.motioncal_gaps, q.motioncal_variance_pct, q.motioncal_wobble_pct,
-                    q.motioncal_fit_error_pct);
-        for (const auto& g : q.gaps) std::printf("  hint: %s\n", g.c_str());
-        std::printf("  %s\nwrote %s\n", q.verdict.c_str(), out->c_str());
+        if (mag_fit) printMagnetometer(*mag_fit);
+        if (acc_fit) printAccelerometer(*acc_fit);
+        std::printf("wrote %s\n", out->c_str());
     }
-    return q.passed ? 0 : 3;
+    return passed ? 0 : 3;
 }
 
 }  // namespace imuwb::cli

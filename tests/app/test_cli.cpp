@@ -102,8 +102,10 @@ class TestCli : public QObject {
         Run r = cli({"calibrate", "mag", session, "-o", profile, "--json"});
         QCOMPARE(r.code, 0);
         const QJsonObject j = QJsonDocument::fromJson(r.out.toUtf8()).object();
-        QVERIFY(j["quality"].toObject()["passed"].toBool());
-        QVERIFY(j["quality"].toObject()["residual_rms_pct_field"].toDouble() < 1.0);
+        QVERIFY(j["passed"].toBool());
+        const QJsonObject mq = j["quality"].toObject()["magnetometer"].toObject();
+        QVERIFY(mq["passed"].toBool());
+        QVERIFY(mq["residual_rms_pct_field"].toDouble() < 1.0);
         QFile f(profile);
         QVERIFY(f.open(QIODevice::ReadOnly));
         const QJsonObject p = QJsonDocument::fromJson(f.readAll()).object();
@@ -121,7 +123,11 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("all orientations"), qPrintable(r.err));
         QVERIFY(!QFile::exists(dir.filePath("none.json")));
-        QCOMPARE(cli({"calibrate", "accel", session, "-o", profile}).code, 2);
+        QCOMPARE(cli({"calibrate", "gyro", session, "-o", profile}).code, 2);
+        // A tumble has one still pose (the start): the accelerometer fit is refused.
+        r = cli({"calibrate", "accel", session, "-o", dir.filePath("acc.json")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("distinct still poses"), qPrintable(r.err));
     }
 
     void wrongUsageExitsTwo() {
