@@ -27,6 +27,9 @@ target_link_libraries(test_magnetometer_fit PRIVATE imuwb_calibration imuwb_simu
 imuwb_gtest(test_accelerometer_fit unit calibration/test_accelerometer_fit.cpp)
 target_link_libraries(test_accelerometer_fit PRIVATE imuwb_calibration imuwb_simulation)
 
+imuwb_gtest(test_gyro_noise unit calibration/test_gyro_noise.cpp)
+target_link_libraries(test_gyro_noise PRIVATE imuwb_calibration imuwb_simulation)
+
 imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 

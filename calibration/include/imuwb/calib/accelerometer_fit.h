@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "imuwb/calib/calibration_profile.h"
-#include "imuwb/calib/magnetometer_fit.h"  // CalibrationRefused
+#include "imuwb/calib/calibration_refused.h"
 #include "imuwb/calib/still_detection.h"
 
 namespace imuwb::calib {

@@ -14,15 +14,10 @@
 #include <vector>
 
 #include "imuwb/calib/calibration_profile.h"
+#include "imuwb/calib/calibration_refused.h"
 #include "imuwb/calib/sphere_coverage.h"
 
 namespace imuwb::calib {
-
-// Degenerate or unusable data: the message says what is missing.
-class CalibrationRefused : public std::runtime_error {
-  public:
-    using std::runtime_error::runtime_error;
-};
 
 struct MagnetometerFitOptions {
     std::size_t min_samples = 100;

@@ -1,0 +1,54 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "imuwb/calib/gyro_noise_fit.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+using namespace imuwb::calib;
+
+TEST(AllanDeviation, WhiteNoiseFallsWithTheSquareRootOfTau) {
+    // White rate noise of density N sampled at 100 Hz: ADEV(tau) = N / sqrt(tau).
+    std::mt19937_64 rng(3);
+    const double fs = 100.0, n_density = 0.002;
+    std::normal_distribution<double> noise(0.0, n_density * std::sqrt(fs));
+    std::vector<double> x(400000);
+    for (double& v : x) v = noise(rng);
+    const auto adev = overlappingAllanDeviation(x, 1.0 / fs);
+    ASSERT_GE(adev.size(), 12u);
+    for (const AllanPoint& a : adev) {
+        if (a.tau_s > 100.0) break;
+        EXPECT_NEAR(a.adev * std::sqrt(a.tau_s) / n_density, 1.0, 0.06) << "tau " << a.tau_s;
+    }
+    EXPECT_DOUBLE_EQ(adev[1].tau_s, 2.0 * adev[0].tau_s);
+}
+
+TEST(GyroNoiseFit, RecoversWhiteNoiseAndTheGaussMarkovBetaFromTwoHoursStill) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static-long";
+    spec.duration_s = 7200.0;
+    spec.seed = 5;
+    const auto sim = sim::simulate(spec);
+    std::vector<double> x;
+    x.reserve(sim.session.samples.size());
+    for (const auto& s : sim.session.samples) x.push_back(s.gyro_radps.x());
+    const GyroNoiseModel m = fitGyroNoise(overlappingAllanDeviation(x, 0.01));
+    const sim::GyroErrors& g = sim.sensor.gyro;
+    EXPECT_NEAR(m.white_noise_radps_sqrthz / g.noise_density_radps_sqrthz, 1.0, 0.05);
+    // One 2 h realisation holds 36 correlation times of a 200 s process: over 24 fits (8 seeds,
+    // 3 axes) the median beta error was 19 % and the worst a factor 2.6 (docs/calibration.md),
+    // the Allan variance's own scatter near tau ~ T; this seed's error is 38 %.
+    EXPECT_NEAR(m.gm_beta_per_s / g.beta_per_s.x(), 1.0, 0.5) << "beta " << m.gm_beta_per_s;
+    EXPECT_NEAR(m.gm_sigma_radps / g.bias_sigma_radps.x(), 1.0, 0.25)
+        << "sigma " << m.gm_sigma_radps;
+    EXPECT_LT(m.fit_rms_log10, 0.1);
+    EXPECT_GT(m.discrete_bias_variance(0.01), 0.0);
+}
+
+TEST(GyroNoiseFit, RefusesAShortRecording) {
+    std::vector<double> x(40, 0.001);
+    EXPECT_THROW(fitGyroNoise(overlappingAllanDeviation(x, 0.01)), CalibrationRefused);
+}
