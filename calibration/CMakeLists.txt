@@ -9,6 +9,7 @@ add_library(imuwb_calibration STATIC
   src/accelerometer_fit.cpp
   src/allan_deviation.cpp
   src/gyro_noise_fit.cpp
+  src/gyro_bias_fit.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

@@ -6,6 +6,7 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "imuwb/calib/accelerometer_fit.h"
+#include "imuwb/calib/gyro_bias_fit.h"
 #include "imuwb/calib/magnetometer_fit.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_loader.h"
@@ -43,6 +44,32 @@ Json accelerometerQualityJson(const calib::AccelerometerQuality& q) {
                 {"residual_rms_mg", q.residual_rms_mg},
                 {"condition_number", q.condition_number},
                 {"gaps", q.gaps}};
+}
+
+Json gyroQualityJson(const calib::GyroBiasFit& fit, double dt_s) {
+    Json q{{"still_samples", fit.still_samples}, {"still_seconds", fit.still_seconds}};
+    if (fit.noise) {
+        Json axes = Json::array();
+        for (const calib::GyroNoiseModel& m : *fit.noise)
+            axes.push_back(
+                {{"white_noise_radps_sqrthz", m.white_noise_radps_sqrthz},
+                 {"bias_instability_radps", m.bias_instability_radps},
+                 {"rate_random_walk_radps_sqrts", m.rate_random_walk_radps_sqrts},
+                 {"gauss_markov_sigma_radps", m.gm_sigma_radps},
+                 {"gauss_markov_beta_per_s", m.gm_beta_per_s},
+                 {"fit_rms_log10_avar", m.fit_rms_log10},
+                 {"ekf_continuous",
+                  {{"gyro_noise_density_radps_sqrthz", m.white_noise_radps_sqrthz},
+                   {"bias_driving_psd_radps2_per_hz", m.bias_driving_psd_radps2_per_hz()}}},
+                 {"ekf_discrete",
+                  {{"dt_s", dt_s},
+                   {"gyro_noise_variance_radps2", m.discrete_white_variance(dt_s)},
+                   {"bias_step_variance_radps2", m.discrete_bias_variance(dt_s)}}}});
+        q["noise_per_axis"] = axes;
+    } else {
+        q["noise_per_axis"] = "not estimated: no still stretch of 600 s";
+    }
+    return q;
 }
 
 void printMagnetometer(const calib::MagnetometerFit& fit) {
@@ -91,9 +118,8 @@ int runCalibrate(const ArgList& argv) {
     if (args.positional().size() != 2) throw UsageError("expected the sensor (mag) and one INPUT");
     const std::string& sensor = args.positional()[0];
     const std::string& input = args.positional()[1];
-    if (sensor != "mag" && sensor != "accel" && sensor != "all")
-        throw UsageError("'" + sensor +
-                         "': this version calibrates mag, accel or all (mag + accel)");
+    if (sensor != "mag" && sensor != "accel" && sensor != "gyro" && sensor != "all")
+        throw UsageError("'" + sensor + "': calibrate mag, accel, gyro or all");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o PROFILE.json");
 
@@ -117,10 +143,21 @@ int runCalibrate(const ArgList& argv) {
         quality["magnetometer"] = magnetometerQualityJson(mag_fit->quality);
         passed = passed && mag_fit->quality.passed;
     }
+    const std::vector<calib::StillInterval> still =
+        sensor == "mag" ? std::vector<calib::StillInterval>{}
+                        : calib::detectStillIntervals(session.samples);
     if (sensor == "accel" || sensor == "all") {
-        acc_fit = calib::fitAccelerometer(calib::detectStillIntervals(session.samples));
+        acc_fit = calib::fitAccelerometer(still);
         profile.accelerometer = acc_fit->calibration;
         quality["accelerometer"] = accelerometerQualityJson(acc_fit->quality);
+    }
+    std::optional<calib::GyroBiasFit> gyro_fit;
+    if (sensor == "gyro" || sensor == "all") {
+        gyro_fit = calib::fitGyroBias(session.samples, still);
+        profile.gyroscope = gyro_fit->calibration;
+        const double dt = (session.samples.back().t_s - session.samples.front().t_s) /
+                          static_cast<double>(std::max<std::size_t>(1, session.samples.size() - 1));
+        quality["gyroscope"] = gyroQualityJson(*gyro_fit, dt);
     }
     const std::string invalid = calib::validationError(profile);
     if (!invalid.empty())
@@ -142,6 +179,23 @@ int runCalibrate(const ArgList& argv) {
     } else {
         if (mag_fit) printMagnetometer(*mag_fit);
         if (acc_fit) printAccelerometer(*acc_fit);
+        if (gyro_fit) {
+            const calib::GyroCalibration& g = gyro_fit->calibration;
+            std::printf("gyroscope: %.1f s still (%zu samples)\n", gyro_fit->still_seconds,
+                        gyro_fit->still_samples);
+            for (int i = 0; i < 3; ++i)
+                std::printf("  %c: bias %9.5f +- %.5f deg/s\n", "xyz"[i],
+                            g.bias_radps(i) * 57.29577951308232,
+                            g.bias_sigma_radps(i) * 57.29577951308232);
+            if (gyro_fit->noise)
+                for (int i = 0; i < 3; ++i) {
+                    const calib::GyroNoiseModel& m = (*gyro_fit->noise)[i];
+                    std::printf(
+                        "  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s beta %.3g "
+                        "1/s\n",
+                        "xyz"[i], m.white_noise_radps_sqrthz, m.gm_sigma_radps, m.gm_beta_per_s);
+                }
+        }
         std::printf("wrote %s\n", out->c_str());
     }
     return passed ? 0 : 3;

@@ -27,8 +27,9 @@ const Command kCommands[] = {
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
-    {"calibrate", "fit a calibration profile (magnetometer, accelerometer) with Ceres",
-     "calibrate mag INPUT -o PROFILE.json [--board NAME] [--json]   (exit 3: fitted but failed the "
+    {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
+     "calibrate mag|accel|gyro|all INPUT -o PROFILE.json [--board NAME] [--json]   (exit 3: fitted "
+     "but failed the "
      "quality gate)",
      imuwb::cli::runCalibrate},
     {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",

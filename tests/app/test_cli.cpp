@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The CLI as a user runs it: a separate process, its exit codes and its output.
+#include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
@@ -115,6 +116,31 @@ class TestCli : public QObject {
         // The profile loads and corrects the stream.
         r = cli({"evaluate", session, "--filter", "robust", "--calibration", profile, "--json"});
         QCOMPARE(r.code, 0);
+        // Gyro bias from a still recording.
+        const QString bench = dir.filePath("bench.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "30", "--seed", "2", "-o",
+                      bench})
+                     .code,
+                 0);
+        r = cli({"calibrate", "gyro", bench, "-o", dir.filePath("gyro.json"), "--json"});
+        QCOMPARE(r.code, 0);
+        QFile truth(dir.filePath("bench.truth.json"));
+        QVERIFY(truth.open(QIODevice::ReadOnly));
+        const QJsonArray true_bias = QJsonDocument::fromJson(truth.readAll())
+                                         .object()["gyroscope"]
+                                         .toObject()["bias_radps"]
+                                         .toObject()["value"]
+                                         .toArray();
+        QFile gyro(dir.filePath("gyro.json"));
+        QVERIFY(gyro.open(QIODevice::ReadOnly));
+        const QJsonArray fit_bias = QJsonDocument::fromJson(gyro.readAll())
+                                        .object()["gyroscope"]
+                                        .toObject()["bias_radps"]
+                                        .toObject()["value"]
+                                        .toArray();
+        for (int i = 0; i < 3; ++i)  // within 0.01 deg/s (the Gauss-Markov drift is 0.02 deg/s)
+            QVERIFY2(std::abs(fit_bias[i].toDouble() - true_bias[i].toDouble()) < 1.75e-4,
+                     qPrintable(QString::number(i)));
         // A static board is refused with the reason, and nothing is written.
         const QString still = dir.filePath("still.csv");
         QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "10", "-o", still}).code,
@@ -123,7 +149,7 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("all orientations"), qPrintable(r.err));
         QVERIFY(!QFile::exists(dir.filePath("none.json")));
-        QCOMPARE(cli({"calibrate", "gyro", session, "-o", profile}).code, 2);
+        QCOMPARE(cli({"calibrate", "compass", session, "-o", profile}).code, 2);
         // A tumble has one still pose (the start): the accelerometer fit is refused.
         r = cli({"calibrate", "accel", session, "-o", dir.filePath("acc.json")});
         QCOMPARE(r.code, 1);

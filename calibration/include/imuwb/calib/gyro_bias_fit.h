@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Gyro bias from still data: the sample-weighted mean rate over the still intervals
+// (still_detection.h), its standard deviation from the scatter of the samples, and, when one
+// still stretch is long enough, the noise model of its Allan deviation (gyro_noise_fit.h).
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "imuwb/calib/calibration_profile.h"
+#include "imuwb/calib/calibration_refused.h"
+#include "imuwb/calib/gyro_noise_fit.h"
+#include "imuwb/calib/still_detection.h"
+
+namespace imuwb::calib {
+
+struct GyroBiasFit {
+    GyroCalibration calibration;  // bias with sigma; scale 1 (not estimated from still data)
+    std::size_t still_samples = 0;
+    double still_seconds = 0.0;
+    // Per axis, from the longest still interval when it lasts at least min_noise_seconds.
+    std::optional<std::array<GyroNoiseModel, 3>> noise;
+};
+
+// Throws CalibrationRefused when no still interval is found.
+GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
+                        const std::vector<StillInterval>& still, double min_noise_seconds = 600.0);
+
+}  // namespace imuwb::calib

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/calib/gyro_bias_fit.h"
+
+#include <cmath>
+
+namespace imuwb::calib {
+
+GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
+                        const std::vector<StillInterval>& still, double min_noise_seconds) {
+    if (still.empty())
+        throw CalibrationRefused(
+            "no still interval of 2 s or more: leave the board untouched on the bench");
+    GyroBiasFit out;
+    Vec3 sum = Vec3::Zero(), sum2 = Vec3::Zero();
+    const StillInterval* longest = &still.front();
+    for (const StillInterval& iv : still) {
+        for (std::size_t i = iv.first; i <= iv.last; ++i) {
+            sum += samples[i].gyro_radps;
+            sum2 += samples[i].gyro_radps.cwiseAbs2();
+        }
+        out.still_samples += iv.last - iv.first + 1;
+        out.still_seconds += iv.t_end_s - iv.t_begin_s;
+        if (iv.t_end_s - iv.t_begin_s > longest->t_end_s - longest->t_begin_s) longest = &iv;
+    }
+    const double n = static_cast<double>(out.still_samples);
+    const Vec3 mean = sum / n;
+    const Vec3 variance = (sum2 / n - mean.cwiseAbs2()).cwiseMax(0.0);
+    out.calibration.bias_radps = mean;
+    // White-noise standard error of the mean; the Gauss-Markov drift during the recording is
+    // not in it (the noise model says how fast the bias wanders).
+    out.calibration.bias_sigma_radps = (variance / n).cwiseSqrt();
+    if (longest->t_end_s - longest->t_begin_s >= min_noise_seconds) {
+        const double dt = (longest->t_end_s - longest->t_begin_s) /
+                          static_cast<double>(longest->last - longest->first);
+        std::array<GyroNoiseModel, 3> models;
+        for (int axis = 0; axis < 3; ++axis) {
+            std::vector<double> x;
+            x.reserve(longest->last - longest->first + 1);
+            for (std::size_t i = longest->first; i <= longest->last; ++i)
+                x.push_back(samples[i].gyro_radps(axis));
+            models[axis] = fitGyroNoise(overlappingAllanDeviation(x, dt));
+        }
+        out.noise = models;
+    }
+    return out;
+}
+
+}  // namespace imuwb::calib
