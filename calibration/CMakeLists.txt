@@ -10,6 +10,7 @@ add_library(imuwb_calibration STATIC
   src/allan_deviation.cpp
   src/gyro_noise_fit.cpp
   src/gyro_bias_fit.cpp
+  src/condition_number.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <cstdio>
 #include <filesystem>
+#include <numbers>
 #include <optional>
 
 #include "cli_support.h"
@@ -16,6 +17,8 @@ namespace imuwb::cli {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 
 Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
     return Json{{"samples_in", q.samples_in},
@@ -98,7 +101,7 @@ void printMagnetometer(const calib::MagnetometerFit& fit) {
 void printAccelerometer(const calib::AccelerometerFit& fit) {
     const calib::AccelerometerCalibration& c = fit.calibration;
     const calib::AccelerometerQuality& q = fit.quality;
-    constexpr double mg = kStandardGravity_mps2 / 1000.0, deg = 180.0 / 3.14159265358979323846;
+    constexpr double mg = kStandardGravity_mps2 / 1000.0, deg = kDegPerRad;
     std::printf("accelerometer: %zu still poses, %d-parameter model by AIC (6: %.1f, 9: %.1f)\n",
                 q.poses, q.parameters, q.aic_6, q.aic_9);
     for (int i = 0; i < 3; ++i)
@@ -185,8 +188,7 @@ int runCalibrate(const ArgList& argv) {
                         gyro_fit->still_samples);
             for (int i = 0; i < 3; ++i)
                 std::printf("  %c: bias %9.5f +- %.5f deg/s\n", "xyz"[i],
-                            g.bias_radps(i) * 57.29577951308232,
-                            g.bias_sigma_radps(i) * 57.29577951308232);
+                            g.bias_radps(i) * kDegPerRad, g.bias_sigma_radps(i) * kDegPerRad);
             if (gyro_fit->noise)
                 for (int i = 0; i < 3; ++i) {
                     const calib::GyroNoiseModel& m = (*gyro_fit->noise)[i];

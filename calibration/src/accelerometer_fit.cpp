@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 
+#include "condition_number.h"
 #include "imuwb/calib/sphere_coverage.h"
 
 namespace imuwb::calib {
@@ -70,16 +71,7 @@ ModelFit fitModel(const std::vector<Vec3>& means, double g, bool misalignment) {
         cov.GetCovarianceMatrix(blocks, c.data());
         f.covariance.topLeftCorner(size, size) = c * s2;
     }
-    ceres::CRSMatrix jac;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jac);
-    Eigen::MatrixXd jd = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
-    for (int r = 0; r < jac.num_rows; ++r)
-        for (int c = jac.rows[r]; c < jac.rows[r + 1]; ++c) jd(r, jac.cols[c]) = jac.values[c];
-    for (Eigen::Index c = 0; c < jd.cols(); ++c)
-        if (jd.col(c).norm() > 0.0) jd.col(c).normalize();
-    const Eigen::VectorXd ev =
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(jd.transpose() * jd).eigenvalues();
-    f.condition = ev.minCoeff() > 0.0 ? ev.maxCoeff() / ev.minCoeff() : INFINITY;
+    f.condition = scaledConditionNumber(problem);
     return f;
 }
 

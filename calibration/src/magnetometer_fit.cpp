@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/calib/magnetometer_fit.h"
 
+#include "condition_number.h"
+
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
@@ -190,20 +192,8 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
         c.field_norm_sigma_uT = std::sqrt(std::max(0.0, (jb * cw * jb.transpose())(0, 0)));
     }
 
-    // Condition number of J^T J at the solution, column-scaled.
-    ceres::CRSMatrix jac;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jac);
-    Eigen::MatrixXd jd = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
-    for (int r = 0; r < jac.num_rows; ++r)
-        for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) jd(r, jac.cols[k]) = jac.values[k];
-    // Columns scaled to unit norm first (Jacobi scaling): W' is in 1/uT and b in uT, and the
-    // figure should speak of the geometry of the data, not of the units.
-    for (Eigen::Index k = 0; k < jd.cols(); ++k)
-        if (jd.col(k).norm() > 0.0) jd.col(k).normalize();
-    const Eigen::VectorXd ev =
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(jd.transpose() * jd).eigenvalues();
     MagnetometerQuality& q = out.quality;
-    q.condition_number = ev.minCoeff() > 0.0 ? ev.maxCoeff() / ev.minCoeff() : INFINITY;
+    q.condition_number = scaledConditionNumber(problem);
 
     // Quality on every input sample (calibrated directions), the fit set and the hold-out.
     std::vector<Vec3> directions;
