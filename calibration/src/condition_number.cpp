@@ -5,12 +5,20 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <vector>
 
 namespace imuwb::calib {
 
 double scaledConditionNumber(ceres::Problem& problem) {
+    // Only the free parameters: a block held constant (the 6-parameter accelerometer model's
+    // misalignment) has an all-zero column that would make every condition number infinite.
+    ceres::Problem::EvaluateOptions options;
+    std::vector<double*> blocks;
+    problem.GetParameterBlocks(&blocks);
+    for (double* b : blocks)
+        if (!problem.IsParameterBlockConstant(b)) options.parameter_blocks.push_back(b);
     ceres::CRSMatrix jac;
-    problem.Evaluate(ceres::Problem::EvaluateOptions(), nullptr, nullptr, nullptr, &jac);
+    problem.Evaluate(options, nullptr, nullptr, nullptr, &jac);
     Eigen::MatrixXd jd = Eigen::MatrixXd::Zero(jac.num_rows, jac.num_cols);
     for (int r = 0; r < jac.num_rows; ++r)
         for (int k = jac.rows[r]; k < jac.rows[r + 1]; ++k) jd(r, jac.cols[k]) = jac.values[k];

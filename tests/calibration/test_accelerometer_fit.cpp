@@ -68,6 +68,9 @@ TEST(AccelerometerFit, ChoosesSixParametersWithoutMisalignment) {
     EXPECT_EQ(fit.quality.parameters, 6)
         << "AIC 6: " << fit.quality.aic_6 << ", 9: " << fit.quality.aic_9;
     EXPECT_LT((fit.calibration.bias_mps2 - bias).norm(), 1e-3);
+    // The misalignment held constant is not part of the problem's conditioning.
+    EXPECT_TRUE(std::isfinite(fit.quality.condition_number));
+    EXPECT_LT(fit.quality.condition_number, 100.0);
 }
 
 TEST(AccelerometerFit, RefusesTooFewPosesNamingTheMissingAxes) {
