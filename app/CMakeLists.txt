@@ -13,6 +13,8 @@ add_library(imuwb_io STATIC
   core/src/truth_json.cpp
   core/src/estimate_csv.cpp
   core/src/calibration_json.cpp
+  core/src/checksums.cpp
+  core/src/calibration_exports.cpp
 )
 target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(imuwb_io
@@ -29,6 +31,9 @@ add_executable(imuwb_cli
   cli/command_demo.cpp
   cli/command_convert.cpp
   cli/command_calibrate.cpp
+  cli/calibration_report.cpp
+  cli/command_compare.cpp
+  cli/command_export.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
 target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)

@@ -10,7 +10,12 @@ add_library(imuwb_calibration STATIC
   src/allan_deviation.cpp
   src/gyro_noise_fit.cpp
   src/gyro_bias_fit.cpp
-  src/condition_number.cpp
+  src/fit_statistics.cpp
+  src/gyro_scale_fit.cpp
+  src/magnetometer_alignment.cpp
+  src/bias_autocorrelation.cpp
+  src/profile_comparison.cpp
+  src/calibration_run.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

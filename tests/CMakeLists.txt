@@ -30,6 +30,18 @@ target_link_libraries(test_accelerometer_fit PRIVATE imuwb_calibration imuwb_sim
 imuwb_gtest(test_gyro_noise unit calibration/test_gyro_noise.cpp)
 target_link_libraries(test_gyro_noise PRIVATE imuwb_calibration imuwb_simulation)
 
+imuwb_gtest(test_gyro_scale_fit unit calibration/test_gyro_scale_fit.cpp)
+target_link_libraries(test_gyro_scale_fit PRIVATE imuwb_calibration imuwb_simulation)
+
+imuwb_gtest(test_magnetometer_alignment unit calibration/test_magnetometer_alignment.cpp)
+target_link_libraries(test_magnetometer_alignment PRIVATE imuwb_calibration imuwb_simulation)
+
+imuwb_gtest(test_bias_autocorrelation unit calibration/test_bias_autocorrelation.cpp)
+target_link_libraries(test_bias_autocorrelation PRIVATE imuwb_calibration)
+
+imuwb_gtest(test_profile_comparison unit calibration/test_profile_comparison.cpp)
+target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
+
 imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 

@@ -17,5 +17,7 @@ int runBench(const ArgList& args);
 int runDemo(const ArgList& args);
 int runConvert(const ArgList& args);
 int runCalibrate(const ArgList& args);
+int runCompare(const ArgList& args);
+int runExport(const ArgList& args);
 
 }  // namespace imuwb::cli

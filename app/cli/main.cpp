@@ -28,10 +28,15 @@ const Command kCommands[] = {
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
     {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
-     "calibrate mag|accel|gyro|all INPUT -o PROFILE.json [--board NAME] [--json]   (exit 3: fitted "
-     "but failed the "
+     "calibrate mag|accel|gyro|all INPUT -o PROFILE.json [--calibration BASE.json] [--board NAME]"
+     " [--json]   (BASE: start from this profile, its accelerometer corrects the directions for the"
+     " magnetometer alignment and the gyro scale; exit 1: refused, 3: fitted but failed the "
      "quality gate)",
      imuwb::cli::runCalibrate},
+    {"compare", "how profile A differs from profile B (the reference), in user units",
+     "compare A.json B.json [--dip-deg D] [--max-tilt-deg T] [--json]", imuwb::cli::runCompare},
+    {"export", "a profile as a firmware C header, ArduPilot parameters or MotionCal's packet",
+     "export PROFILE.json --format c-header|ardupilot|motioncal -o FILE", imuwb::cli::runExport},
     {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",
      imuwb::cli::runConvert},
     {"demo", "simulate the paper's experiments and compare the filters",

@@ -7,7 +7,7 @@
 #include <array>
 #include <cmath>
 
-#include "condition_number.h"
+#include "fit_statistics.h"
 #include "imuwb/calib/sphere_coverage.h"
 
 namespace imuwb::calib {
@@ -59,18 +59,10 @@ ModelFit fitModel(const std::vector<Vec3>& means, double g, bool misalignment) {
     const double s2 = means.size() > static_cast<std::size_t>(p)
                           ? f.rss / static_cast<double>(means.size() - p)
                           : 0.0;
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.null_space_rank = -1;
-    ceres::Covariance cov(copt);
     std::vector<const double*> blocks = {f.b.data(), f.k.data()};
     if (misalignment) blocks.push_back(f.m.data());
-    if (cov.Compute(blocks, &problem)) {
-        const auto size = static_cast<Eigen::Index>(3 * blocks.size());
-        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
-        cov.GetCovarianceMatrix(blocks, c.data());
-        f.covariance.topLeftCorner(size, size) = c * s2;
-    }
+    if (const auto c = scaledCovariance(problem, blocks, s2))
+        f.covariance.topLeftCorner(c->rows(), c->cols()) = *c;
     f.condition = scaledConditionNumber(problem);
     return f;
 }

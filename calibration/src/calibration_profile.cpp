@@ -14,19 +14,39 @@ Eigen::Matrix3d accelerometerCorrection(const Vec3& scale, const Vec3& misalignm
     return t * scale.asDiagonal();
 }
 
+Eigen::Matrix3d gyroCorrection(const Vec3& scale, const Vec6& m) {
+    Eigen::Matrix3d t;
+    t << 1.0, m(0), m(1), m(2), 1.0, m(3), m(4), m(5), 1.0;
+    return t * scale.asDiagonal();
+}
+
+Eigen::Matrix3d magnetometerAlignment(const Vec3& r) {
+    const double angle = r.norm();
+    if (angle == 0.0) return Eigen::Matrix3d::Identity();
+    return Eigen::AngleAxisd(angle, r / angle).toRotationMatrix();
+}
+
 Eigen::Matrix3d AccelerometerCalibration::correctionMatrix() const {
     return accelerometerCorrection(scale, misalignment_rad);
+}
+
+Eigen::Matrix3d GyroCalibration::correctionMatrix() const {
+    return gyroCorrection(scale, misalignment_rad);
+}
+
+Eigen::Matrix3d MagnetometerCalibration::correctionMatrix() const {
+    return magnetometerAlignment(alignment_rad) * soft_iron;
 }
 
 ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {
     ImuSample s = raw;
     if (p.magnetometer)
-        s.mag_uT = p.magnetometer->soft_iron * (raw.mag_uT - p.magnetometer->hard_iron_uT);
+        s.mag_uT = p.magnetometer->correctionMatrix() * (raw.mag_uT - p.magnetometer->hard_iron_uT);
     if (p.accelerometer)
         s.acc_mps2 =
             p.accelerometer->correctionMatrix() * (raw.acc_mps2 - p.accelerometer->bias_mps2);
     if (p.gyroscope)
-        s.gyro_radps = (raw.gyro_radps - p.gyroscope->bias_radps).cwiseQuotient(p.gyroscope->scale);
+        s.gyro_radps = p.gyroscope->correctionMatrix() * (raw.gyro_radps - p.gyroscope->bias_radps);
     return s;
 }
 
@@ -42,6 +62,13 @@ std::string checkSigma(const M& sigma, const std::string& field) {
 std::string checkScale(const Vec3& scale, const std::string& field) {
     if (!scale.allFinite() || (scale.array() < 0.5).any() || (scale.array() > 2.0).any())
         return field + ": scale factors must lie within 0.5 .. 2";
+    return {};
+}
+
+template <class V>
+std::string checkSmallAngles(const V& angles, const std::string& field) {
+    if (!angles.allFinite() || (angles.cwiseAbs().array() > 0.2).any())
+        return field + ": must be finite and below 0.2 rad";
     return {};
 }
 
@@ -64,13 +91,17 @@ std::string validationError(const CalibrationProfile& p) {
         if (!(e = checkSigma(m.hard_iron_sigma_uT, "magnetometer.hard_iron_uT")).empty()) return e;
         if (!(e = checkSigma(m.soft_iron_sigma, "magnetometer.soft_iron")).empty()) return e;
         if (!(m.field_norm_sigma_uT >= 0.0)) return "magnetometer.field_norm_uT: negative sigma";
+        if (!(e = checkSmallAngles(m.alignment_rad, "magnetometer.alignment_rad")).empty())
+            return e;
+        if (!(e = checkSigma(m.alignment_sigma_rad, "magnetometer.alignment_rad")).empty())
+            return e;
     }
     if (p.accelerometer) {
         const AccelerometerCalibration& a = *p.accelerometer;
         if (!a.bias_mps2.allFinite()) return "accelerometer.bias_mps2: not finite";
         if (!(e = checkScale(a.scale, "accelerometer.scale")).empty()) return e;
-        if (!a.misalignment_rad.allFinite() || (a.misalignment_rad.cwiseAbs().array() > 0.2).any())
-            return "accelerometer.misalignment_rad: must be finite and below 0.2 rad";
+        if (!(e = checkSmallAngles(a.misalignment_rad, "accelerometer.misalignment_rad")).empty())
+            return e;
         if (!(e = checkSigma(a.bias_sigma_mps2, "accelerometer.bias_mps2")).empty()) return e;
         if (!(e = checkSigma(a.scale_sigma, "accelerometer.scale")).empty()) return e;
         if (!(e = checkSigma(a.misalignment_sigma_rad, "accelerometer.misalignment_rad")).empty())
@@ -82,6 +113,27 @@ std::string validationError(const CalibrationProfile& p) {
         if (!(e = checkScale(g.scale, "gyroscope.scale")).empty()) return e;
         if (!(e = checkSigma(g.bias_sigma_radps, "gyroscope.bias_radps")).empty()) return e;
         if (!(e = checkSigma(g.scale_sigma, "gyroscope.scale")).empty()) return e;
+        if (!(e = checkSmallAngles(g.misalignment_rad, "gyroscope.misalignment_rad")).empty())
+            return e;
+        if (!(e = checkSigma(g.misalignment_sigma_rad, "gyroscope.misalignment_rad")).empty())
+            return e;
+    }
+    if (p.gyroscope_noise) {
+        const GyroNoiseCalibration& n = *p.gyroscope_noise;
+        const std::pair<const Vec3*, const char*> values[] = {
+            {&n.white_noise_radps_sqrthz, "white_noise_radps_sqrthz"},
+            {&n.white_noise_sigma, "white_noise_radps_sqrthz (sigma)"},
+            {&n.bias_instability_radps, "bias_instability_radps"},
+            {&n.bias_instability_sigma, "bias_instability_radps (sigma)"},
+            {&n.rate_random_walk_radps_sqrts, "rate_random_walk_radps_sqrts"},
+            {&n.rate_random_walk_sigma, "rate_random_walk_radps_sqrts (sigma)"},
+            {&n.gm_sigma_radps, "gauss_markov_sigma_radps"},
+            {&n.gm_sigma_sigma, "gauss_markov_sigma_radps (sigma)"},
+            {&n.gm_beta_per_s, "gauss_markov_beta_per_s"},
+            {&n.gm_beta_sigma, "gauss_markov_beta_per_s (sigma)"}};
+        for (const auto& [v, name] : values)
+            if (!v->allFinite() || (v->array() < 0.0).any())
+                return std::string("gyroscope_noise.") + name + ": must be finite and not negative";
     }
     return {};
 }

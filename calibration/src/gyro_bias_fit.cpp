@@ -33,16 +33,43 @@ GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
         const double dt = (longest->t_end_s - longest->t_begin_s) /
                           static_cast<double>(longest->last - longest->first);
         std::array<GyroNoiseModel, 3> models;
+        std::array<BiasAutocorrelationFit, 3> checks;
+        bool checked = true;
         for (int axis = 0; axis < 3; ++axis) {
             std::vector<double> x;
             x.reserve(longest->last - longest->first + 1);
             for (std::size_t i = longest->first; i <= longest->last; ++i)
                 x.push_back(samples[i].gyro_radps(axis));
             models[axis] = fitGyroNoise(overlappingAllanDeviation(x, dt));
+            try {
+                checks[axis] = fitBiasAutocorrelation(x, dt, models[axis].gm_beta_per_s);
+            } catch (const CalibrationRefused&) {
+                checked = false;  // a record too short for it: the Allan fit stands alone
+            }
         }
         out.noise = models;
+        if (checked) out.beta_cross_check = checks;
     }
     return out;
+}
+
+std::optional<GyroNoiseCalibration> GyroBiasFit::noiseCalibration() const {
+    if (!noise) return std::nullopt;
+    GyroNoiseCalibration c;
+    for (int i = 0; i < 3; ++i) {
+        const GyroNoiseModel& m = (*noise)[static_cast<std::size_t>(i)];
+        c.white_noise_radps_sqrthz(i) = m.white_noise_radps_sqrthz;
+        c.white_noise_sigma(i) = m.white_noise_sigma;
+        c.bias_instability_radps(i) = m.bias_instability_radps;
+        c.bias_instability_sigma(i) = m.bias_instability_sigma;
+        c.rate_random_walk_radps_sqrts(i) = m.rate_random_walk_radps_sqrts;
+        c.rate_random_walk_sigma(i) = m.rate_random_walk_sigma;
+        c.gm_sigma_radps(i) = m.gm_sigma_radps;
+        c.gm_sigma_sigma(i) = m.gm_sigma_sigma;
+        c.gm_beta_per_s(i) = m.gm_beta_per_s;
+        c.gm_beta_sigma(i) = m.gm_beta_sigma;
+    }
+    return c;
 }
 
 }  // namespace imuwb::calib

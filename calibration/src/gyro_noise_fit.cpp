@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "fit_statistics.h"
+
 namespace imuwb::calib {
 
 namespace {
@@ -100,6 +102,15 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
         ss += d * d;
     }
     m.fit_rms_log10 = std::sqrt(ss / static_cast<double>(pts.size()));
+    // sigma(x) = x sigma(ln x) to first order.
+    if (const auto c = scaledCovariance(problem, {p}, 1.0)) {
+        const Eigen::VectorXd sd = c->diagonal().cwiseMax(0.0).cwiseSqrt();
+        m.white_noise_sigma = m.white_noise_radps_sqrthz * sd(0);
+        m.bias_instability_sigma = m.bias_instability_radps * sd(1);
+        m.rate_random_walk_sigma = m.rate_random_walk_radps_sqrts * sd(2);
+        m.gm_sigma_sigma = m.gm_sigma_radps * sd(3);
+        m.gm_beta_sigma = m.gm_beta_per_s * sd(4);
+    }
     return m;
 }
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/calib/magnetometer_fit.h"
 
-#include "condition_number.h"
+#include "fit_statistics.h"
 
 #include <ceres/ceres.h>
 
@@ -159,21 +159,10 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     const double rms_fit = rmsResidual(fit_set, w_fit, b_fit);
     const double dof = std::max(1.0, static_cast<double>(fit_set.size()) - 9.0);
     const double s2 = rms_fit * rms_fit * static_cast<double>(fit_set.size()) / dof;
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::DENSE_SVD;
-    copt.null_space_rank = -1;
-    ceres::Covariance covariance(copt);
-    std::vector<std::pair<const double*, const double*>> blocks = {{w.data(), w.data()},
-                                                                   {b.data(), b.data()}};
-    if (covariance.Compute(blocks, &problem)) {
-        Eigen::Matrix<double, 6, 6, Eigen::RowMajor> cw;
-        Eigen::Matrix<double, 3, 3, Eigen::RowMajor> cb;
-        covariance.GetCovarianceBlock(w.data(), w.data(), cw.data());
-        covariance.GetCovarianceBlock(b.data(), b.data(), cb.data());
-        // The Huber loss leaves inliers unweighted, so Ceres' covariance assumes unit residual
-        // variance: scale it by s^2.
-        cw *= s2;
-        cb *= s2;
+    // The Huber loss leaves inliers unweighted, so the unit-variance covariance is scaled by s^2.
+    if (const auto joint = scaledCovariance(problem, {w.data(), b.data()}, s2)) {
+        const Eigen::Matrix<double, 6, 6> cw = joint->topLeftCorner<6, 6>();
+        const Eigen::Matrix3d cb = joint->bottomRightCorner<3, 3>();
         c.hard_iron_sigma_uT = cb.diagonal().cwiseSqrt();
         const std::array<std::pair<int, int>, 6> idx = {
             {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};

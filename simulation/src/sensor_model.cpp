@@ -14,6 +14,14 @@ Eigen::Matrix3d AccelErrors::correction() const {
     return calib::accelerometerCorrection(scale, misalignment_rad);
 }
 
+Eigen::Matrix3d GyroErrors::correction() const {
+    return calib::gyroCorrection(scale, misalignment_rad);
+}
+
+Eigen::Matrix3d MagErrors::correction() const {
+    return calib::magnetometerAlignment(alignment_rad) * soft_iron;
+}
+
 bool isSensorProfile(const std::string& p) {
     return p == "ideal" || p == "calibrated" || p == "raw";
 }
@@ -67,6 +75,9 @@ SensorModel makeSensorModel(const std::string& profile, unsigned long seed) {
     if (eig.eigenvalues().minCoeff() < 0.5)
         w += (0.5 - eig.eigenvalues().minCoeff()) * Eigen::Matrix3d::Identity();
     m.mag.soft_iron = w;
+    // Drawn last so that the errors above stay what they were before these were modelled.
+    for (int i = 0; i < 6; ++i) m.gyro.misalignment_rad(i) = 1.0 * kDeg * unit(rng);
+    m.mag.alignment_rad = uniformVec(2.0 * kDeg);
     return m;
 }
 

@@ -66,7 +66,8 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     };
 
     const Eigen::Matrix3d acc_distortion = m.acc.correction().inverse();
-    const Eigen::Matrix3d mag_distortion = m.mag.soft_iron.inverse();
+    const Eigen::Matrix3d mag_distortion = m.mag.correction().inverse();
+    const Eigen::Matrix3d gyro_distortion = m.gyro.correction().inverse();
     const Vec3 bias_decay = (-m.gyro.beta_per_s * dt).array().exp().matrix();
     // Exact discrete Gauss-Markov: b_{k+1} = e^{-beta dt} b_k + w, var(w) = sigma^2 (1 - e^{-2 beta
     // dt}).
@@ -91,7 +92,7 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         const Vec3 f = ms.specific_force_mps2 * (m.gravity_mps2 / kStandardGravity_mps2);
         smp.acc_mps2 = acc_distortion * f + m.acc.bias_mps2 + noise(m.acc.noise_mps2);
         const Vec3 total_bias = m.gyro.turn_on_bias_radps + bias;
-        smp.gyro_radps = m.gyro.scale.cwiseProduct(mean_rate) + total_bias + noise(gyro_sigma);
+        smp.gyro_radps = gyro_distortion * mean_rate + total_bias + noise(gyro_sigma);
         const Vec3 field_body = ms.attitude.conjugate() * m.earth_field_ned_uT;
         smp.mag_uT = mag_distortion * field_body + m.mag.hard_iron_uT + noise(m.mag.noise_uT);
         if (m.quantisation_bits > 0) {

@@ -90,7 +90,7 @@ class TestCalibrationProfile : public QObject {
         QVERIFY(parseError("[1, 2]").contains("must be an object"));
         QVERIFY(parseError(withReplaced(good, "imu-workbench-calibration", "other"))
                     .contains("schema: must be"));
-        QVERIFY(parseError(withReplaced(good, "\"schema_version\": 1", "\"schema_version\": 7"))
+        QVERIFY(parseError(withReplaced(good, "\"schema_version\": 2", "\"schema_version\": 7"))
                     .contains("not supported"));
         QVERIFY(parseError(withReplaced(good, "\"hard_iron_uT\"", "\"hard_iron\""))
                     .contains("magnetometer.hard_iron_uT: is missing"));

@@ -13,10 +13,15 @@ using calib::CalibrationProfile;
 
 namespace {
 
-Json vec(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+template <int N>
+Json vec(const Eigen::Matrix<double, N, 1>& v) {
+    Json a = Json::array();
+    for (int i = 0; i < N; ++i) a.push_back(v(i));
+    return a;
+}
 Json mat(const Eigen::Matrix3d& m) {
     Json rows = Json::array();
-    for (int r = 0; r < 3; ++r) rows.push_back(vec(m.row(r).transpose()));
+    for (int r = 0; r < 3; ++r) rows.push_back(vec<3>(m.row(r).transpose()));
     return rows;
 }
 template <class V>
@@ -44,11 +49,16 @@ class Reader {
         if (!std::isfinite(v)) fail(field, "must be finite");
         return v;
     }
-    Vec3 vec3(const Json& j, const std::string& field) const {
-        if (!j.is_array() || j.size() != 3) fail(field, "must be an array of 3 numbers");
-        return {number(j[0], field + "[0]"), number(j[1], field + "[1]"),
-                number(j[2], field + "[2]")};
+    template <int N>
+    Eigen::Matrix<double, N, 1> vector(const Json& j, const std::string& field) const {
+        if (!j.is_array() || j.size() != N)
+            fail(field, "must be an array of " + std::to_string(N) + " numbers");
+        Eigen::Matrix<double, N, 1> v;
+        for (int i = 0; i < N; ++i) v(i) = number(j[i], field + "[" + std::to_string(i) + "]");
+        return v;
     }
+    Vec3 vec3(const Json& j, const std::string& field) const { return vector<3>(j, field); }
+    calib::Vec6 vec6(const Json& j, const std::string& field) const { return vector<6>(j, field); }
     Eigen::Matrix3d mat3(const Json& j, const std::string& field) const {
         if (!j.is_array() || j.size() != 3) fail(field, "must be a 3 x 3 array of numbers");
         Eigen::Matrix3d m;
@@ -89,10 +99,11 @@ Json calibrationToJson(const CalibrationProfile& p) {
     if (p.magnetometer) {
         const auto& m = *p.magnetometer;
         j["magnetometer"] = {
-            {"model", "m_cal = W (m_raw - b)"},
+            {"model", "m_cal = R W (m_raw - b), R = exp([alignment_rad]x)"},
             {"hard_iron_uT", param(vec(m.hard_iron_uT), vec(m.hard_iron_sigma_uT))},
             {"soft_iron", param(mat(m.soft_iron), mat(m.soft_iron_sigma))},
-            {"field_norm_uT", param(Json(m.field_norm_uT), Json(m.field_norm_sigma_uT))}};
+            {"field_norm_uT", param(Json(m.field_norm_uT), Json(m.field_norm_sigma_uT))},
+            {"alignment_rad", param(vec(m.alignment_rad), vec(m.alignment_sigma_rad))}};
     }
     if (p.accelerometer) {
         const auto& a = *p.accelerometer;
@@ -104,9 +115,26 @@ Json calibrationToJson(const CalibrationProfile& p) {
     }
     if (p.gyroscope) {
         const auto& g = *p.gyroscope;
-        j["gyroscope"] = {{"model", "w_cal = S^-1 (w_raw - b)"},
-                          {"bias_radps", param(vec(g.bias_radps), vec(g.bias_sigma_radps))},
-                          {"scale", param(vec(g.scale), vec(g.scale_sigma))}};
+        j["gyroscope"] = {
+            {"model",
+             "w_cal = T K (w_raw - b), T unit-diagonal, misalignment = T01 T02 T10 T12 T20 T21"},
+            {"bias_radps", param(vec(g.bias_radps), vec(g.bias_sigma_radps))},
+            {"scale", param(vec(g.scale), vec(g.scale_sigma))},
+            {"misalignment_rad", param(vec(g.misalignment_rad), vec(g.misalignment_sigma_rad))}};
+    }
+    if (p.gyroscope_noise) {
+        const auto& n = *p.gyroscope_noise;
+        j["gyroscope_noise"] = {
+            {"model",
+             "AVAR(tau) = N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + Gauss-Markov(sigma, beta), per axis"},
+            {"white_noise_radps_sqrthz",
+             param(vec(n.white_noise_radps_sqrthz), vec(n.white_noise_sigma))},
+            {"bias_instability_radps",
+             param(vec(n.bias_instability_radps), vec(n.bias_instability_sigma))},
+            {"rate_random_walk_radps_sqrts",
+             param(vec(n.rate_random_walk_radps_sqrts), vec(n.rate_random_walk_sigma))},
+            {"gauss_markov_sigma_radps", param(vec(n.gm_sigma_radps), vec(n.gm_sigma_sigma))},
+            {"gauss_markov_beta_per_s", param(vec(n.gm_beta_per_s), vec(n.gm_beta_sigma))}};
     }
     return j;
 }
@@ -153,6 +181,9 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
         r.param(s, "soft_iron", "magnetometer", m.soft_iron, m.soft_iron_sigma, &Reader::mat3);
         r.param(s, "field_norm_uT", "magnetometer", m.field_norm_uT, m.field_norm_sigma_uT,
                 &Reader::number);
+        if (version >= 2)
+            r.param(s, "alignment_rad", "magnetometer", m.alignment_rad, m.alignment_sigma_rad,
+                    &Reader::vec3);
         p.magnetometer = m;
     }
     if (j.contains("accelerometer")) {
@@ -169,10 +200,34 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
         calib::GyroCalibration g;
         r.param(s, "bias_radps", "gyroscope", g.bias_radps, g.bias_sigma_radps, &Reader::vec3);
         r.param(s, "scale", "gyroscope", g.scale, g.scale_sigma, &Reader::vec3);
+        if (version >= 2) {
+            r.param(s, "misalignment_rad", "gyroscope", g.misalignment_rad,
+                    g.misalignment_sigma_rad, &Reader::vec6);
+        } else if ((g.scale.array() > 0.0).all()) {
+            // Version 1 stored S of w_cal = S^-1 (w_raw - b): K = 1 / S, sigma_K = sigma_S / S^2.
+            g.scale_sigma = g.scale_sigma.cwiseQuotient(g.scale.cwiseAbs2());
+            g.scale = g.scale.cwiseInverse();
+        }
         p.gyroscope = g;
     }
-    if (!p.magnetometer && !p.accelerometer && !p.gyroscope)
-        r.fail("(top level)", "has no magnetometer, accelerometer or gyroscope section");
+    if (j.contains("gyroscope_noise")) {
+        const Json& s = j["gyroscope_noise"];
+        const std::string f = "gyroscope_noise";
+        calib::GyroNoiseCalibration n;
+        r.param(s, "white_noise_radps_sqrthz", f, n.white_noise_radps_sqrthz, n.white_noise_sigma,
+                &Reader::vec3);
+        r.param(s, "bias_instability_radps", f, n.bias_instability_radps, n.bias_instability_sigma,
+                &Reader::vec3);
+        r.param(s, "rate_random_walk_radps_sqrts", f, n.rate_random_walk_radps_sqrts,
+                n.rate_random_walk_sigma, &Reader::vec3);
+        r.param(s, "gauss_markov_sigma_radps", f, n.gm_sigma_radps, n.gm_sigma_sigma,
+                &Reader::vec3);
+        r.param(s, "gauss_markov_beta_per_s", f, n.gm_beta_per_s, n.gm_beta_sigma, &Reader::vec3);
+        p.gyroscope_noise = n;
+    }
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.gyroscope_noise)
+        r.fail("(top level)",
+               "has no magnetometer, accelerometer, gyroscope or gyroscope_noise section");
     const std::string invalid = calib::validationError(p);
     if (!invalid.empty()) throw CalibrationFileError(name + ": " + invalid);
     return p;

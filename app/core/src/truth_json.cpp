@@ -27,6 +27,7 @@ calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const si
     mag.hard_iron_uT = m.mag.hard_iron_uT;
     mag.soft_iron = m.mag.soft_iron;
     mag.field_norm_uT = m.earth_field_ned_uT.norm();
+    mag.alignment_rad = m.mag.alignment_rad;
     p.magnetometer = mag;
     calib::AccelerometerCalibration acc;
     acc.bias_mps2 = m.acc.bias_mps2;
@@ -36,7 +37,13 @@ calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const si
     calib::GyroCalibration gyro;
     gyro.bias_radps = m.gyro.turn_on_bias_radps + m.gyro.initial_bias_radps;
     gyro.scale = m.gyro.scale;
+    gyro.misalignment_rad = m.gyro.misalignment_rad;
     p.gyroscope = gyro;
+    calib::GyroNoiseCalibration noise;
+    noise.white_noise_radps_sqrthz = Vec3::Constant(m.gyro.noise_density_radps_sqrthz);
+    noise.gm_sigma_radps = m.gyro.bias_sigma_radps;
+    noise.gm_beta_per_s = m.gyro.beta_per_s;
+    p.gyroscope_noise = noise;
     return p;
 }
 

@@ -3,12 +3,20 @@
 // A board's calibration: the corrections applied to raw readings before any filter sees them,
 // every parameter with its standard deviation (0 where it is exact, e.g. a simulator's truth).
 // Models (frames: see frames.h):
-//   magnetometer:  m_cal = W (m_raw - b)     b hard iron [uT], W soft iron (symmetric positive
-//                                            definite, dimensionless), B field norm [uT]
+//   magnetometer:  m_cal = R W (m_raw - b)   b hard iron [uT], W soft iron (symmetric positive
+//                                            definite, dimensionless), B field norm [uT],
+//                                            R = exp([r]x) the rotation from the magnetometer's
+//                                            axes to the accelerometer's (body) axes, r the
+//                                            rotation vector [rad] (identity when not fitted)
 //   accelerometer: a_cal = T K (a_raw - b)   b bias [m/s^2], K = diag(scale), T lower
 //                                            unit-triangular with T(1,0), T(2,0), T(2,1) =
 //                                            misalignment [rad]
-//   gyroscope:     w_cal = S^-1 (w_raw - b)  b bias [rad/s], S = diag(scale)
+//   gyroscope:     w_cal = T K (w_raw - b)   b bias [rad/s], K = diag(scale), T unit-diagonal
+//                                            with the six off-diagonal entries (0,1), (0,2),
+//                                            (1,0), (1,2), (2,0), (2,1) = misalignment [rad] of
+//                                            the gyro axes against the accelerometer's (the
+//                                            body frame), as in imu_tk (Tedaldi, Pretto,
+//                                            Menegatti, ICRA 2014)
 
 #include <optional>
 #include <string>
@@ -17,8 +25,14 @@
 
 namespace imuwb::calib {
 
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+
 // T K of the accelerometer model from the scale factors and the three misalignment angles.
 Eigen::Matrix3d accelerometerCorrection(const Vec3& scale, const Vec3& misalignment_rad);
+// T K of the gyro model from the scale factors and the six misalignment angles.
+Eigen::Matrix3d gyroCorrection(const Vec3& scale, const Vec6& misalignment_rad);
+// R of the magnetometer model from its rotation vector.
+Eigen::Matrix3d magnetometerAlignment(const Vec3& rotation_vector_rad);
 
 struct MagnetometerCalibration {
     Vec3 hard_iron_uT = Vec3::Zero();
@@ -27,6 +41,10 @@ struct MagnetometerCalibration {
     Eigen::Matrix3d soft_iron_sigma = Eigen::Matrix3d::Zero();
     double field_norm_uT = 0.0;
     double field_norm_sigma_uT = 0.0;
+    Vec3 alignment_rad = Vec3::Zero();
+    Vec3 alignment_sigma_rad = Vec3::Zero();
+    // R W.
+    Eigen::Matrix3d correctionMatrix() const;
 };
 
 struct AccelerometerCalibration {
@@ -45,6 +63,24 @@ struct GyroCalibration {
     Vec3 bias_sigma_radps = Vec3::Zero();
     Vec3 scale = Vec3::Ones();
     Vec3 scale_sigma = Vec3::Zero();
+    Vec6 misalignment_rad = Vec6::Zero();
+    Vec6 misalignment_sigma_rad = Vec6::Zero();
+    // T K.
+    Eigen::Matrix3d correctionMatrix() const;
+};
+
+// The gyro's noise per axis (gyro_noise_fit.h): what the EKF's process noise is made of.
+struct GyroNoiseCalibration {
+    Vec3 white_noise_radps_sqrthz = Vec3::Zero();  // angle random walk
+    Vec3 white_noise_sigma = Vec3::Zero();
+    Vec3 bias_instability_radps = Vec3::Zero();
+    Vec3 bias_instability_sigma = Vec3::Zero();
+    Vec3 rate_random_walk_radps_sqrts = Vec3::Zero();
+    Vec3 rate_random_walk_sigma = Vec3::Zero();
+    Vec3 gm_sigma_radps = Vec3::Zero();  // stationary std of the Gauss-Markov bias
+    Vec3 gm_sigma_sigma = Vec3::Zero();
+    Vec3 gm_beta_per_s = Vec3::Zero();  // its inverse correlation time
+    Vec3 gm_beta_sigma = Vec3::Zero();
 };
 
 // Where the calibration's data came from.
@@ -56,20 +92,23 @@ struct CalibrationSource {
 };
 
 struct CalibrationProfile {
-    static constexpr int kSchemaVersion = 1;
+    // 2: gyro model T K (w_raw - b) (version 1 had S^-1 (w_raw - b), read as K = S^-1) and the
+    // magnetometer's alignment.
+    static constexpr int kSchemaVersion = 2;
     std::string board;
     std::string created_utc;  // ISO 8601
     CalibrationSource source;
     std::optional<MagnetometerCalibration> magnetometer;
     std::optional<AccelerometerCalibration> accelerometer;
     std::optional<GyroCalibration> gyroscope;
+    std::optional<GyroNoiseCalibration> gyroscope_noise;
 };
 
 // Corrects one raw sample with whatever parts the profile has.
 ImuSample applyCalibration(const CalibrationProfile& profile, const ImuSample& raw);
 
 // Checks the physical sanity of a profile (finite numbers, W symmetric positive definite,
-// scales within 0.5..2, sigmas non-negative). Returns an empty string when valid, otherwise
+// scales within 0.5..2, misalignments below 0.2 rad, sigmas non-negative). Returns an empty string when valid, otherwise
 // "<field>: <what is wrong>" for the first problem.
 std::string validationError(const CalibrationProfile& profile);
 

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "imuwb/calib/bias_autocorrelation.h"
 #include "imuwb/calib/calibration_profile.h"
 #include "imuwb/calib/calibration_refused.h"
 #include "imuwb/calib/gyro_noise_fit.h"
@@ -21,6 +22,10 @@ struct GyroBiasFit {
     double still_seconds = 0.0;
     // Per axis, from the longest still interval when it lasts at least min_noise_seconds.
     std::optional<std::array<GyroNoiseModel, 3>> noise;
+    // The cross-check of each axis's beta (bias_autocorrelation.h), when the record allows it.
+    std::optional<std::array<BiasAutocorrelationFit, 3>> beta_cross_check;
+    // The noise models in the profile's form.
+    std::optional<GyroNoiseCalibration> noiseCalibration() const;
 };
 
 // Throws CalibrationRefused when no still interval is found.

@@ -25,6 +25,10 @@ struct GyroNoiseModel {
     double gm_sigma_radps = 0.0;                // stationary std of the Gauss-Markov bias
     double gm_beta_per_s = 0.0;                 // its inverse correlation time
     double fit_rms_log10 = 0.0;                 // residual of the fit, decades of AVAR
+    // Standard deviations, from the covariance of the weighted log-AVAR fit (each point's weight
+    // is its expected relative error, so the residuals have unit variance by construction).
+    double white_noise_sigma = 0.0, bias_instability_sigma = 0.0, rate_random_walk_sigma = 0.0;
+    double gm_sigma_sigma = 0.0, gm_beta_sigma = 0.0;
     // The EKF's process noise in continuous and discrete (at dt) form.
     double bias_driving_psd_radps2_per_hz() const {
         return 2.0 * gm_sigma_radps * gm_sigma_radps * gm_beta_per_s;

@@ -3,11 +3,12 @@
 // The simulated board's sensor errors. Each model is written in the calibration's own terms
 // (the correction that undoes it), so a fit can be compared with these numbers directly:
 //   accelerometer: a_cal = T K (a_raw - b)   =>  a_raw = (T K)^-1 f + b + noise
-//   gyroscope:     omega_raw = S omega + b_0 + b_gm(t) + noise, b_0 the turn-on bias (a random
-//                  constant), b_gm first-order Gauss-Markov: db/dt = -beta b + w, stationary
-//                  std sigma, per axis
-//   magnetometer:  m_cal = W (m_raw - b)     =>  m_raw = W^-1 m + b + noise
-// with T lower unit-triangular (misalignment), K diagonal (scale), W symmetric positive definite.
+//   gyroscope:     w_cal = T_g K_g (w_raw - b)  =>  w_raw = (T_g K_g)^-1 omega + b_0 + b_gm(t) +
+//                  noise, b_0 the turn-on bias (a random constant), b_gm first-order
+//                  Gauss-Markov: db/dt = -beta b + w, stationary std sigma, per axis
+//   magnetometer:  m_cal = R W (m_raw - b)   =>  m_raw = W^-1 R^T m + b + noise
+// with T lower unit-triangular (misalignment), K diagonal (scale), T_g unit-diagonal (six
+// misalignment angles), W symmetric positive definite, R a rotation (calibration_profile.h).
 
 #include <string>
 
@@ -24,18 +25,22 @@ struct AccelErrors {
 };
 
 struct GyroErrors {
-    Vec3 scale = Vec3::Ones();
+    Vec3 scale = Vec3::Ones();  // K_g diagonal
+    Eigen::Matrix<double, 6, 1> misalignment_rad = Eigen::Matrix<double, 6, 1>::Zero();
     Vec3 beta_per_s = Vec3::Constant(1.0 / 300.0);
     Vec3 turn_on_bias_radps = Vec3::Zero();   // b_0
     Vec3 bias_sigma_radps = Vec3::Zero();     // stationary std of the Gauss-Markov part
     Vec3 initial_bias_radps = Vec3::Zero();   // b_gm(0)
     double noise_density_radps_sqrthz = 0.0;  // white (angle random walk)
+    Eigen::Matrix3d correction() const;       // T_g K_g
 };
 
 struct MagErrors {
     Vec3 hard_iron_uT = Vec3::Zero();
     Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();  // W
+    Vec3 alignment_rad = Vec3::Zero();                        // R as a rotation vector
     double noise_uT = 0.0;
+    Eigen::Matrix3d correction() const;  // R W
 };
 
 struct SensorModel {
@@ -55,7 +60,8 @@ struct SensorModel {
 // "ideal": no error at all; "calibrated": a calibrated cheap MEMS board (noise and the gyro's
 // Gauss-Markov bias only); "raw": the same board before calibration (hard iron up to 3x the
 // field, soft iron up to 20 %, accelerometer bias up to 0.1 g, scale up to 5 %,
-// misalignment, gyro scale). The random parts are drawn from `seed`.
+// misalignment, gyro scale and misalignment up to 2 % and 1 deg, the magnetometer turned up to
+// 2 deg against the accelerometer). The random parts are drawn from `seed`.
 SensorModel makeSensorModel(const std::string& profile, unsigned long seed);
 bool isSensorProfile(const std::string& profile);
 

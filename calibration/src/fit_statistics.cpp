@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-#include "condition_number.h"
+#include "fit_statistics.h"
 
 #include <ceres/ceres.h>
 
@@ -27,6 +27,21 @@ double scaledConditionNumber(ceres::Problem& problem) {
     const Eigen::VectorXd ev =
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(jd.transpose() * jd).eigenvalues();
     return ev.minCoeff() > 0.0 ? ev.maxCoeff() / ev.minCoeff() : INFINITY;
+}
+
+std::optional<Eigen::MatrixXd> scaledCovariance(ceres::Problem& problem,
+                                                const std::vector<const double*>& blocks,
+                                                double residual_variance) {
+    ceres::Covariance::Options options;
+    options.algorithm_type = ceres::DENSE_SVD;
+    options.null_space_rank = -1;
+    ceres::Covariance covariance(options);
+    if (!covariance.Compute(blocks, &problem)) return std::nullopt;
+    Eigen::Index size = 0;
+    for (const double* b : blocks) size += problem.ParameterBlockSize(b);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(size, size);
+    if (!covariance.GetCovarianceMatrix(blocks, c.data())) return std::nullopt;
+    return Eigen::MatrixXd(c * residual_variance);
 }
 
 }  // namespace imuwb::calib

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <cstdio>
+#include <filesystem>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/calibration_exports.h"
+#include "imuwb/io/calibration_json.h"
+
+namespace imuwb::cli {
+
+// A profile as a firmware header, ArduPilot parameters or MotionCal's packet
+// (calibration_exports.h).
+int runExport(const ArgList& argv) {
+    const Args args(argv, {"o", "output", "format"}, {});
+    const std::string& input = args.onePositional("PROFILE.json");
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    if (!out) throw UsageError("missing -o FILE");
+    const std::string format = args.value("format", "");
+    const calib::CalibrationProfile profile = io::readCalibrationProfile(input);
+    const std::string stem = std::filesystem::path(*out).stem().string();
+    if (format == "c-header") {
+        io::writeFileAtomically(*out, io::firmwareHeader(profile, stem));
+    } else if (format == "ardupilot") {
+        io::writeFileAtomically(*out, io::ardupilotParameters(profile, input));
+    } else if (format == "motioncal") {
+        const auto packet = io::motionCalPacket(profile);
+        io::writeFileAtomically(
+            *out, std::string_view(reinterpret_cast<const char*>(packet.data()), packet.size()));
+        std::printf("MotionCal packet (%zu bytes):", packet.size());
+        for (const std::uint8_t b : packet) std::printf(" %02x", b);
+        std::printf("\n");
+        if (profile.magnetometer && profile.magnetometer->alignment_rad.norm() > 0.0)
+            std::printf("note: the magnetometer's alignment to the accelerometer is not in the "
+                        "packet (MotionCal's matrix is symmetric)\n");
+    } else {
+        throw UsageError("--format must be c-header, ardupilot or motioncal");
+    }
+    std::printf("wrote %s\n", out->c_str());
+    return 0;
+}
+
+}  // namespace imuwb::cli

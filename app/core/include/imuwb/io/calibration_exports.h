@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// A calibration profile in the forms other software takes. What a target cannot represent is
+// left out and said so in the output (a comment), never silently dropped:
+//  - a C99 header for firmware: each sensor's bias and full correction matrix as in
+//    calibration_profile.h, and an inline function that applies them;
+//  - an ArduPilot parameter file (Mission Planner's NAME,VALUE lines): COMPASS_OFS_* = -b in
+//    milligauss (ArduPilot adds the offsets, then multiplies by the DIA/ODI matrix, AP_Compass
+//    correct_field), COMPASS_DIA_* and COMPASS_ODI_* = W (symmetric; the alignment R is not
+//    representable), INS_ACCOFFS_* = b in m/s^2 and INS_ACCSCAL_* = K (ArduPilot subtracts, then
+//    scales per axis; the misalignment T is not representable);
+//  - MotionCal's 68-byte calibration packet (../shared/notes/serial-formats.md): bytes 117, 84,
+//    16 little-endian float32 (accelerometer and gyro offsets sent as 0, hard iron [uT], field
+//    [uT], W diagonal 00 11 22, W off-diagonal 01 02 12), CRC-16/MODBUS of the first 66 bytes,
+//    low byte first.
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "imuwb/calib/calibration_profile.h"
+
+namespace imuwb::io {
+
+// A profile that lacks what the export needs (e.g. no magnetometer for MotionCal).
+class ExportError : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+std::string firmwareHeader(const calib::CalibrationProfile& profile, const std::string& name);
+std::string ardupilotParameters(const calib::CalibrationProfile& profile, const std::string& name);
+
+inline constexpr std::size_t kMotionCalPacketBytes = 68;
+std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
+    const calib::CalibrationProfile& profile);
+
+}  // namespace imuwb::io

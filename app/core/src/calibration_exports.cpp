@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/io/calibration_exports.h"
+
+#include <bit>
+#include <cstdio>
+#include <cctype>
+
+#include "imuwb/io/checksums.h"
+
+namespace imuwb::io {
+
+namespace {
+
+// Nine significant digits: a float survives the round trip through text.
+std::string cFloat(double v) {
+    char b[40];
+    std::snprintf(b, sizeof b, "%.9g", static_cast<double>(static_cast<float>(v)));
+    std::string s = b;
+    if (s.find_first_of(".e") == std::string::npos) s += ".0";  // "0f" is not a C literal
+    return s + "f";
+}
+
+std::string cVector(const Vec3& v) {
+    return "{" + cFloat(v.x()) + ", " + cFloat(v.y()) + ", " + cFloat(v.z()) + "}";
+}
+
+std::string cMatrix(const Eigen::Matrix3d& m) {
+    return "{" + cVector(m.row(0).transpose()) + ", " + cVector(m.row(1).transpose()) + ", " +
+           cVector(m.row(2).transpose()) + "}";
+}
+
+std::string sanitisedGuard(const std::string& name) {
+    std::string g = "IMUWB_CALIBRATION_";
+    for (const char c : name)
+        g += std::isalnum(static_cast<unsigned char>(c))
+                 ? static_cast<char>(std::toupper(static_cast<unsigned char>(c)))
+                 : '_';
+    return g + "_H";
+}
+
+std::string parameterLine(const char* name, double value) {
+    char b[80];
+    std::snprintf(b, sizeof b, "%s,%.7g\n", name, value);
+    return b;
+}
+
+}  // namespace
+
+std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string& name) {
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope)
+        throw ExportError("the profile has no sensor calibration to export");
+    const std::string guard = sanitisedGuard(name);
+    std::string h;
+    h += "/* Calibration of board '" + p.board + "', made " + p.created_utc +
+         " by IMU Workbench from " + p.source.file + ".\n";
+    h += " * corrected = M (raw - b) for each sensor, units: uT, m/s^2, rad/s.\n";
+    h += " * Generated file: regenerate it rather than editing it. C99, no dependencies. */\n";
+    h += "#ifndef " + guard + "\n#define " + guard + "\n\n";
+    auto sensor = [&](const std::string& prefix, const char* unit, const Vec3& b,
+                      const Eigen::Matrix3d& m) {
+        std::string upper = prefix;
+        for (char& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        h += "#define IMUWB_HAVE_" + upper + " 1\n";
+        h += std::string("static const float imuwb_") + prefix + "_bias_" + unit +
+             "[3] = " + cVector(b) + ";\n";
+        h += std::string("static const float imuwb_") + prefix + "_matrix[3][3] = " + cMatrix(m) +
+             ";\n\n";
+    };
+    if (p.magnetometer) {
+        h += "/* Magnetometer: hard iron, and soft iron times the alignment to the accelerometer. */\n";
+        sensor("mag", "uT", p.magnetometer->hard_iron_uT, p.magnetometer->correctionMatrix());
+        h += "static const float imuwb_mag_field_uT = " + cFloat(p.magnetometer->field_norm_uT) +
+             ";\n\n";
+    }
+    if (p.accelerometer) {
+        h += "/* Accelerometer: bias; misalignment times scale. */\n";
+        sensor("acc", "mps2", p.accelerometer->bias_mps2, p.accelerometer->correctionMatrix());
+    }
+    if (p.gyroscope) {
+        h += "/* Gyro: bias at calibration time (it changes at every power-up: re-measure it at\n"
+             " * rest if the firmware can); misalignment times scale. */\n";
+        sensor("gyro", "radps", p.gyroscope->bias_radps, p.gyroscope->correctionMatrix());
+    }
+    h += "/* out = matrix (raw - bias) */\n";
+    h += "static inline void imuwb_correct(const float matrix[3][3], const float bias[3],\n"
+         "                                 const float raw[3], float out[3]) {\n"
+         "    const float d[3] = {raw[0] - bias[0], raw[1] - bias[1], raw[2] - bias[2]};\n"
+         "    int i;\n"
+         "    for (i = 0; i < 3; ++i)\n"
+         "        out[i] = matrix[i][0] * d[0] + matrix[i][1] * d[1] + matrix[i][2] * d[2];\n"
+         "}\n\n";
+    h += "#endif /* " + guard + " */\n";
+    return h;
+}
+
+std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::string& name) {
+    if (!p.magnetometer && !p.accelerometer)
+        throw ExportError(
+            "the profile has no magnetometer or accelerometer calibration (ArduPilot measures "
+            "its gyro offsets itself at every boot)");
+    std::string s;
+    s += "# ArduPilot parameters from IMU Workbench profile " + name + " (board '" + p.board +
+         "', " + p.created_utc + ")\n";
+    s += "# Sensor frame as recorded; check COMPASS_ORIENT and AHRS_ORIENTATION on the vehicle.\n";
+    if (p.magnetometer) {
+        const calib::MagnetometerCalibration& m = *p.magnetometer;
+        const Vec3 ofs_mgauss = -10.0 * m.hard_iron_uT;  // 1 uT = 10 mGauss
+        s += parameterLine("COMPASS_OFS_X", ofs_mgauss.x());
+        s += parameterLine("COMPASS_OFS_Y", ofs_mgauss.y());
+        s += parameterLine("COMPASS_OFS_Z", ofs_mgauss.z());
+        s += parameterLine("COMPASS_DIA_X", m.soft_iron(0, 0));
+        s += parameterLine("COMPASS_DIA_Y", m.soft_iron(1, 1));
+        s += parameterLine("COMPASS_DIA_Z", m.soft_iron(2, 2));
+        s += parameterLine("COMPASS_ODI_X", m.soft_iron(0, 1));
+        s += parameterLine("COMPASS_ODI_Y", m.soft_iron(0, 2));
+        s += parameterLine("COMPASS_ODI_Z", m.soft_iron(1, 2));
+        if (m.alignment_rad.norm() > 0.0) {
+            char b[160];
+            std::snprintf(b, sizeof b,
+                          "# not exported: the magnetometer's %.2f deg rotation to the "
+                          "accelerometer (ArduPilot has no parameter for it)\n",
+                          m.alignment_rad.norm() * 180.0 / 3.14159265358979);
+            s += b;
+        }
+    }
+    if (p.accelerometer) {
+        const calib::AccelerometerCalibration& a = *p.accelerometer;
+        s += parameterLine("INS_ACCOFFS_X", a.bias_mps2.x());
+        s += parameterLine("INS_ACCOFFS_Y", a.bias_mps2.y());
+        s += parameterLine("INS_ACCOFFS_Z", a.bias_mps2.z());
+        s += parameterLine("INS_ACCSCAL_X", a.scale.x());
+        s += parameterLine("INS_ACCSCAL_Y", a.scale.y());
+        s += parameterLine("INS_ACCSCAL_Z", a.scale.z());
+        if (a.misalignment_rad.norm() > 0.0)
+            s += "# not exported: the accelerometer's misalignment (ArduPilot scales per axis "
+                 "only)\n";
+    }
+    return s;
+}
+
+std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(const calib::CalibrationProfile& p) {
+    if (!p.magnetometer)
+        throw ExportError("the profile has no magnetometer calibration for MotionCal");
+    const calib::MagnetometerCalibration& m = *p.magnetometer;
+    const double values[16] = {0.0,
+                               0.0,
+                               0.0,
+                               0.0,
+                               0.0,
+                               0.0,
+                               m.hard_iron_uT.x(),
+                               m.hard_iron_uT.y(),
+                               m.hard_iron_uT.z(),
+                               m.field_norm_uT,
+                               m.soft_iron(0, 0),
+                               m.soft_iron(1, 1),
+                               m.soft_iron(2, 2),
+                               m.soft_iron(0, 1),
+                               m.soft_iron(0, 2),
+                               m.soft_iron(1, 2)};
+    std::array<std::uint8_t, kMotionCalPacketBytes> packet{};
+    packet[0] = 117;
+    packet[1] = 84;
+    for (int i = 0; i < 16; ++i) {
+        const auto bits = std::bit_cast<std::uint32_t>(static_cast<float>(values[i]));
+        for (int k = 0; k < 4; ++k)
+            packet[static_cast<std::size_t>(2 + 4 * i + k)] =
+                static_cast<std::uint8_t>(bits >> (8 * k));
+    }
+    const std::uint16_t crc = crc16Modbus(std::span(packet.data(), 66));
+    packet[66] = static_cast<std::uint8_t>(crc & 0xFF);
+    packet[67] = static_cast<std::uint8_t>(crc >> 8);
+    return packet;
+}
+
+}  // namespace imuwb::io

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// One calibration of a recorded session: which fits run, in which order, and what each uses.
+// The CLI's `calibrate` and the GUI's wizard both go through here.
+//   accelerometer  still poses -> bias, scale, misalignment (accelerometer_fit.h)
+//   magnetometer   every sample -> hard and soft iron (magnetometer_fit.h); then, when an
+//                  accelerometer calibration is at hand (this run's or the base profile's),
+//                  the rotation to the accelerometer's axes (magnetometer_alignment.h)
+//   gyroscope      still intervals -> bias and, from a long still stretch, the noise model
+//                  (gyro_bias_fit.h); then, with an accelerometer calibration and turns between
+//                  still poses, scale and misalignment (gyro_scale_fit.h)
+// A refusal of a requested main fit is thrown (CalibrationRefused); the optional refinements
+// (alignment, gyro scale) are skipped with the reason recorded, and the base profile's values
+// for them are kept.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/calib/accelerometer_fit.h"
+#include "imuwb/calib/gyro_bias_fit.h"
+#include "imuwb/calib/gyro_scale_fit.h"
+#include "imuwb/calib/magnetometer_alignment.h"
+#include "imuwb/calib/magnetometer_fit.h"
+
+namespace imuwb::calib {
+
+struct CalibrationRequest {
+    bool magnetometer = false, accelerometer = false, gyroscope = false;
+};
+
+struct CalibrationRun {
+    CalibrationProfile profile;  // the base with the fitted sections replaced
+    std::optional<MagnetometerFit> magnetometer;
+    std::optional<MagnetometerAlignmentFit> magnetometer_alignment;
+    std::string magnetometer_alignment_skipped;  // why not, when requested but not fitted
+    std::optional<AccelerometerFit> accelerometer;
+    std::optional<GyroBiasFit> gyroscope;
+    std::optional<GyroScaleFit> gyroscope_scale;
+    std::string gyroscope_scale_skipped;
+    std::size_t still_intervals = 0;
+    bool passed = true;  // the magnetometer's quality gate (the one fit with a named gate)
+};
+
+CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
+                              const CalibrationRequest& request,
+                              const CalibrationProfile& base = {});
+
+}  // namespace imuwb::calib

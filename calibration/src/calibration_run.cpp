@@ -1,0 +1,78 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/calib/calibration_run.h"
+
+namespace imuwb::calib {
+
+CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
+                              const CalibrationRequest& request, const CalibrationProfile& base) {
+    CalibrationRun run;
+    run.profile = base;
+    if (samples.empty()) throw CalibrationRefused("the session has no samples");
+    const bool needs_still = request.accelerometer || request.gyroscope;
+    const std::vector<StillInterval> still =
+        needs_still ? detectStillIntervals(samples) : std::vector<StillInterval>{};
+    run.still_intervals = still.size();
+
+    if (request.accelerometer) {
+        run.accelerometer = fitAccelerometer(still);
+        run.profile.accelerometer = run.accelerometer->calibration;
+    }
+    const std::optional<AccelerometerCalibration>& accelerometer = run.profile.accelerometer;
+    const char* no_accelerometer =
+        "needs an accelerometer calibration (fit it in the same run, or give a profile that has "
+        "one)";
+
+    if (request.magnetometer) {
+        std::vector<Vec3> mag;
+        mag.reserve(samples.size());
+        for (const ImuSample& s : samples) mag.push_back(s.mag_uT);
+        run.magnetometer = fitMagnetometer(mag);
+        run.passed = run.magnetometer->quality.passed;
+        MagnetometerCalibration m = run.magnetometer->calibration;
+        if (base.magnetometer) {
+            m.alignment_rad = base.magnetometer->alignment_rad;
+            m.alignment_sigma_rad = base.magnetometer->alignment_sigma_rad;
+        }
+        if (accelerometer) {
+            try {
+                run.magnetometer_alignment = fitMagnetometerAlignment(samples, m, *accelerometer);
+                m.alignment_rad = run.magnetometer_alignment->alignment_rad;
+                m.alignment_sigma_rad = run.magnetometer_alignment->alignment_sigma_rad;
+            } catch (const CalibrationRefused& e) {
+                run.magnetometer_alignment_skipped = e.what();
+            }
+        } else {
+            run.magnetometer_alignment_skipped = no_accelerometer;
+        }
+        run.profile.magnetometer = m;
+    }
+
+    if (request.gyroscope) {
+        run.gyroscope = fitGyroBias(samples, still);
+        GyroCalibration g = run.gyroscope->calibration;
+        if (base.gyroscope) {
+            g.scale = base.gyroscope->scale;
+            g.scale_sigma = base.gyroscope->scale_sigma;
+            g.misalignment_rad = base.gyroscope->misalignment_rad;
+            g.misalignment_sigma_rad = base.gyroscope->misalignment_sigma_rad;
+        }
+        if (accelerometer) {
+            try {
+                run.gyroscope_scale = fitGyroScale(samples, still, *accelerometer);
+                g.scale = run.gyroscope_scale->scale;
+                g.scale_sigma = run.gyroscope_scale->scale_sigma;
+                g.misalignment_rad = run.gyroscope_scale->misalignment_rad;
+                g.misalignment_sigma_rad = run.gyroscope_scale->misalignment_sigma_rad;
+            } catch (const CalibrationRefused& e) {
+                run.gyroscope_scale_skipped = e.what();
+            }
+        } else {
+            run.gyroscope_scale_skipped = no_accelerometer;
+        }
+        run.profile.gyroscope = g;
+        if (const auto noise = run.gyroscope->noiseCalibration()) run.profile.gyroscope_noise = noise;
+    }
+    return run;
+}
+
+}  // namespace imuwb::calib
