@@ -16,6 +16,7 @@ Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
     return Json{{"samples_in", q.samples_in},
                 {"samples_used", q.samples_used},
                 {"samples_held_out", q.samples_held_out},
+                {"samples_rejected_as_outliers", q.samples_rejected},
                 {"loss", q.loss},
                 {"residual_rms_pct_field", q.residual_rms_pct},
                 {"holdout_rms_pct_field", q.holdout_rms_pct},
@@ -84,8 +85,10 @@ Json gyroQualityJson(const calib::GyroBiasFit& fit, double dt_s) {
 void printMagnetometer(const calib::MagnetometerFit& fit) {
     const calib::MagnetometerCalibration& c = fit.calibration;
     const calib::MagnetometerQuality& q = fit.quality;
-    std::printf("magnetometer: %zu samples, %zu used after thinning, %zu held out (loss %s)\n",
-                q.samples_in, q.samples_used, q.samples_held_out, q.loss.c_str());
+    std::printf(
+        "magnetometer: %zu samples, %zu used after thinning, %zu held out, %zu outliers dropped "
+        "(loss %s)\n",
+        q.samples_in, q.samples_used, q.samples_held_out, q.samples_rejected, q.loss.c_str());
     for (int i = 0; i < 3; ++i)
         std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),
                     c.hard_iron_sigma_uT(i));

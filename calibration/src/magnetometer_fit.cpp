@@ -100,6 +100,8 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
             " uT in their thinnest direction: the board was turned about one axis "
             "only, or not at all; turn it through all orientations");
     const std::vector<Vec3> kept = thin(raw, centre, o.thinning_angle_rad);
+    std::size_t rejected = 0;
+    double outlier_limit = 0.0;
     std::vector<Vec3> fit_set, holdout;
     const auto every =
         static_cast<std::size_t>(std::max(2.0, std::round(1.0 / o.holdout_fraction)));
@@ -118,10 +120,11 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     std::array<double, 3> b = {centre.x(), centre.y(), centre.z()};
 
     ceres::Problem problem;
+    std::vector<ceres::ResidualBlockId> blocks;
     for (const Vec3& m : fit_set) {
-        problem.AddResidualBlock(
+        blocks.push_back(problem.AddResidualBlock(
             new ceres::AutoDiffCostFunction<SphereResidual, 1, 6, 3>(new SphereResidual(m)),
-            new ceres::HuberLoss(o.huber_delta), w.data(), b.data());
+            new ceres::HuberLoss(o.huber_delta), w.data(), b.data()));
     }
     ceres::Solver::Options options;
     options.linear_solver_type = ceres::DENSE_QR;
@@ -130,9 +133,47 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     options.parameter_tolerance = 1e-12;
     options.num_threads = 1;
     ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
-        throw CalibrationRefused("the magnetometer fit did not converge: " + summary.message);
+    auto solve = [&] {
+        ceres::Solve(options, &problem, &summary);
+        if (!summary.IsSolutionUsable() || summary.termination_type == ceres::NO_CONVERGENCE)
+            throw CalibrationRefused("the magnetometer fit did not converge: " + summary.message);
+    };
+    solve();
+    // Outliers (a spike, a sample taken next to a magnet): the Huber loss only bounds their
+    // pull, so samples beyond max(5 robust sigmas, 2 % of the field) go and the fit is redone.
+    // Robust sigma = 1.4826 median |r| (the MAD of a normal distribution).
+    {
+        const Eigen::Matrix3d w_first = symmetric(w.data());
+        const Vec3 b_first(b[0], b[1], b[2]);
+        std::vector<double> abs_r(fit_set.size());
+        for (std::size_t i = 0; i < fit_set.size(); ++i)
+            abs_r[i] = std::abs((w_first * (fit_set[i] - b_first)).norm() - 1.0);
+        std::vector<double> sorted = abs_r;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        outlier_limit = std::max(5.0 * 1.4826 * sorted[sorted.size() / 2], 0.02);
+        std::vector<Vec3> inliers;
+        for (std::size_t i = 0; i < fit_set.size(); ++i) {
+            if (abs_r[i] <= outlier_limit) {
+                inliers.push_back(fit_set[i]);
+            } else {
+                problem.RemoveResidualBlock(blocks[i]);
+                ++rejected;
+            }
+        }
+        if (rejected > 0) {
+            fit_set = std::move(inliers);
+            solve();
+        }
+        // The same limit on the hold-out, so one spike there cannot fail a good fit.
+        std::vector<Vec3> kept_out;
+        for (const Vec3& m : holdout) {
+            if (std::abs((w_first * (m - b_first)).norm() - 1.0) <= outlier_limit)
+                kept_out.push_back(m);
+            else
+                ++rejected;
+        }
+        holdout = std::move(kept_out);
+    }
 
     const Eigen::Matrix3d w_fit = symmetric(w.data());
     const Vec3 b_fit(b[0], b[1], b[2]);
@@ -211,6 +252,7 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     q.samples_in = raw.size();
     q.samples_used = fit_set.size();
     q.samples_held_out = holdout.size();
+    q.samples_rejected = rejected;
     q.residual_rms_pct = 100.0 * rms_fit;
     q.holdout_rms_pct = 100.0 * rmsResidual(holdout, w_fit, b_fit);
     q.coverage_percent = coverage.percentHit();

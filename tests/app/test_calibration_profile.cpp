@@ -65,7 +65,31 @@ class TestCalibrationProfile : public QObject {
         QVERIFY(r.accelerometer->misalignment_rad == p.accelerometer->misalignment_rad);
         QVERIFY(r.accelerometer->scale_sigma == p.accelerometer->scale_sigma);
         QVERIFY(r.gyroscope->bias_radps == p.gyroscope->bias_radps);
+        QVERIFY(r.gyroscope->misalignment_rad == p.gyroscope->misalignment_rad);
+        QVERIFY(r.gyroscope->misalignment_rad.norm() > 0.0);
+        QVERIFY(r.magnetometer->alignment_rad == p.magnetometer->alignment_rad);
+        QVERIFY(r.magnetometer->alignment_rad.norm() > 0.0);
+        QVERIFY(r.gyroscope_noise->gm_beta_per_s == p.gyroscope_noise->gm_beta_per_s);
         QCOMPARE(io::formatCalibrationJson(r), io::formatCalibrationJson(p));
+    }
+
+    // Version 1 had w_cal = S^-1 (w_raw - b) and no alignment: it still reads, as K = 1 / S.
+    void readsSchemaVersionOne() {
+        const std::string v1 =
+            "{\"schema\": \"imu-workbench-calibration\", \"schema_version\": 1, \"gyroscope\": "
+            "{\"bias_radps\": {\"value\": [0.1, 0.2, 0.3], \"sigma\": [0, 0, 0]}, "
+            "\"scale\": {\"value\": [1.25, 0.8, 1.0], \"sigma\": [0.0125, 0, 0]}}, "
+            "\"magnetometer\": {\"hard_iron_uT\": {\"value\": [1, 2, 3], \"sigma\": [0, 0, 0]}, "
+            "\"soft_iron\": {\"value\": [[1, 0, 0], [0, 1, 0], [0, 0, 1]], \"sigma\": [[0, 0, 0], "
+            "[0, 0, 0], [0, 0, 0]]}, \"field_norm_uT\": {\"value\": 50, \"sigma\": 0}}}";
+        const calib::CalibrationProfile p = io::parseCalibrationJson(v1, "v1.json");
+        QVERIFY((p.gyroscope->scale - Vec3(0.8, 1.25, 1.0)).norm() < 1e-12);
+        QVERIFY(std::abs(p.gyroscope->scale_sigma.x() - 0.0125 / (1.25 * 1.25)) < 1e-12);
+        QVERIFY(p.gyroscope->misalignment_rad.isZero());
+        QVERIFY(p.magnetometer->alignment_rad.isZero());
+        // Version 2 requires the new fields.
+        QVERIFY(parseError(withReplaced(v1, "\"schema_version\": 1", "\"schema_version\": 2"))
+                    .contains("magnetometer.alignment_rad: is missing"));
     }
 
     void truthProfileUndoesTheSimulatedErrors() {

@@ -156,6 +156,65 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("distinct still poses"), qPrintable(r.err));
     }
 
+    // The bench workflow: accelerometer and gyro from still poses, magnetometer from a tumble
+    // with the accelerometer's profile as the base, then the result against the simulator's
+    // truth with `compare --json`, and the exports.
+    void calibrateABoardAndCompareWithTheTruth() {
+        QTemporaryDir dir;
+        const QString six = dir.filePath("six.csv"), tumble = dir.filePath("tumble.csv");
+        for (const auto& [scenario, path] : {std::pair{"six-pose", six}, {"tumble", tumble}})
+            QCOMPARE(cli({"simulate", "--scenario", scenario, "--sensor", "raw", "--seed", "2",
+                          "-o", path})
+                         .code,
+                     0);
+        const QString acc = dir.filePath("acc.json"), gyro = dir.filePath("gyro.json"),
+                      board = dir.filePath("board.json");
+        QCOMPARE(cli({"calibrate", "accel", six, "-o", acc}).code, 0);
+        Run r = cli({"calibrate", "gyro", six, "--calibration", acc, "-o", gyro, "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject gq = QJsonDocument::fromJson(r.out.toUtf8())
+                                   .object()["quality"]
+                                   .toObject()["gyroscope"]
+                                   .toObject()["scale_misalignment"]
+                                   .toObject();
+        QCOMPARE(gq["transitions"].toInt(), 13);
+        r = cli({"calibrate", "mag", tumble, "--calibration", gyro, "-o", board});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.out.contains("alignment to the accelerometer"), qPrintable(r.out));
+
+        r = cli({"compare", board, dir.filePath("six.truth.json"), "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject c = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        const std::pair<const char*, double> limits[] = {
+            {"mag_hard_iron_err_pct_field", 0.3}, {"mag_soft_iron_max_err_pct", 0.3},
+            {"accel_bias_max_err_mg", 1.0},       {"accel_scale_max_err_pct", 0.05},
+            {"accel_misalignment_max_err_deg", 0.05}, {"gyro_scale_max_err_pct", 0.05},
+            {"gyro_misalignment_max_err_deg", 0.05},  {"mag_heading_err_rms_deg", 0.5}};
+        for (const auto& [key, limit] : limits) {
+            QVERIFY2(c.contains(key), key);
+            QVERIFY2(c[key].toDouble() < limit,
+                     qPrintable(QString("%1 = %2").arg(key).arg(c[key].toDouble())));
+        }
+        // No noise model without a long still stretch: its keys are absent, not made up.
+        QVERIFY(!c.contains("gyro_beta_max_err_pct"));
+
+        r = cli({"compare", board, board});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.out.contains("heading error RMS"), qPrintable(r.out));
+
+        const QString packet = dir.filePath("cal.bin");
+        QCOMPARE(cli({"export", board, "--format", "motioncal", "-o", packet}).code, 0);
+        QCOMPARE(QFileInfo(packet).size(), 68);
+        QCOMPARE(cli({"export", board, "--format", "ardupilot", "-o", dir.filePath("p.param")}).code,
+                 0);
+        QCOMPARE(cli({"export", board, "--format", "c-header", "-o", dir.filePath("cal.h")}).code, 0);
+        QCOMPARE(cli({"export", board, "--format", "excel", "-o", dir.filePath("x")}).code, 2);
+        // A profile without a magnetometer cannot become a MotionCal packet.
+        r = cli({"export", acc, "--format", "motioncal", "-o", dir.filePath("none.bin")});
+        QCOMPARE(r.code, 1);
+        QVERIFY(!QFile::exists(dir.filePath("none.bin")));
+    }
+
     void wrongUsageExitsTwo() {
         QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
         QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);

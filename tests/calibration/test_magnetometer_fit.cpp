@@ -57,6 +57,26 @@ TEST_P(MagnetometerRecovery, RecoversHardAndSoftIronOfASimulatedTumble) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, MagnetometerRecovery, ::testing::Values(1ul, 2ul, 3ul, 4ul));
 
+// One sample in a hundred is a spike of 20-60 uT (a motor starting, a screwdriver nearby): the
+// fit drops them and still meets the targets.
+TEST(MagnetometerFit, DropsSpikesAndStillMeetsTheTargets) {
+    const auto sim = rawSession("tumble", 2);
+    std::vector<Vec3> m = mags(sim.session);
+    for (std::size_t i = 50; i < m.size(); i += 100)
+        m[i] += Vec3(20.0 + static_cast<double>(i % 41), -15.0, 10.0);
+    const MagnetometerFit fit = fitMagnetometer(m);
+    EXPECT_GT(fit.quality.samples_rejected, 10u);
+    const double field = sim.sensor.earth_field_ned_uT.norm();
+    EXPECT_LT((fit.calibration.hard_iron_uT - sim.sensor.mag.hard_iron_uT).norm() / field, 0.003);
+    EXPECT_LT((fit.calibration.soft_iron - unitDeterminant(sim.sensor.mag.soft_iron))
+                  .cwiseAbs()
+                  .maxCoeff(),
+              0.003);
+    EXPECT_LT(fit.quality.holdout_rms_pct, 1.0);
+    // A clean tumble loses nothing to the rejection.
+    EXPECT_EQ(fitMagnetometer(mags(sim.session)).quality.samples_rejected, 0u);
+}
+
 TEST(MagnetometerFit, RefusesNaN) {
     auto m = mags(rawSession("tumble", 1).session);
     m[17].y() = std::numeric_limits<double>::quiet_NaN();

@@ -6,7 +6,8 @@
 // is the geometric-mean radius of the raw ellipsoid.
 // Fit: Ceres, residual r_i = |W' (m_i - b)| - 1 with W' = W / B (dimensionless: a fraction of
 // the field), Huber loss with delta 0.05 (5 % of the field), so that a few disturbed samples
-// cannot pull the fit. Standard deviations from ceres::Covariance, scaled by the residual
+// cannot pull the fit; then samples beyond max(5 robust sigmas, 2 %) are dropped and the fit
+// redone. Standard deviations from ceres::Covariance, scaled by the residual
 // variance.
 
 #include <stdexcept>
@@ -30,6 +31,7 @@ struct MagnetometerFitOptions {
 
 struct MagnetometerQuality {
     std::size_t samples_in = 0, samples_used = 0, samples_held_out = 0;
+    std::size_t samples_rejected = 0;  // outliers beyond max(5 robust sigmas, 2 % of the field)
     double residual_rms_pct = 0.0;         // of the field, on the samples used
     double holdout_rms_pct = 0.0;          // on the held-out samples
     double coverage_percent = 0.0;         // cells hit, of 100

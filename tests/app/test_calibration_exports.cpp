@@ -1,0 +1,133 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <bit>
+#include <cstring>
+
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/calibration_exports.h"
+#include "imuwb/io/checksums.h"
+#include "imuwb/io/truth_json.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+calib::CalibrationProfile rawBoardTruth() {
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.duration_s = 1.0;
+    spec.sensor_profile = "raw";
+    spec.seed = 5;
+    const auto s = sim::simulate(spec);
+    calib::CalibrationProfile p = io::truthProfile(spec, s.sensor, s.session);
+    p.board = "bench-7";
+    return p;
+}
+
+float floatAt(const std::uint8_t* bytes) {
+    std::uint32_t bits = 0;
+    for (int k = 0; k < 4; ++k) bits |= static_cast<std::uint32_t>(bytes[k]) << (8 * k);
+    return std::bit_cast<float>(bits);
+}
+
+}  // namespace
+
+class TestCalibrationExports : public QObject {
+    Q_OBJECT
+  private slots:
+    void crc16ModbusCheckValue() {
+        const char* check = "123456789";
+        QCOMPARE(io::crc16Modbus(std::span(reinterpret_cast<const std::uint8_t*>(check), 9)),
+                 std::uint16_t{0x4B37});
+    }
+
+    void motionCalPacket() {
+        const calib::CalibrationProfile p = rawBoardTruth();
+        const auto packet = io::motionCalPacket(p);
+        QCOMPARE(packet.size(), std::size_t{68});
+        QCOMPARE(packet[0], std::uint8_t{117});
+        QCOMPARE(packet[1], std::uint8_t{84});
+        // The board's check: the CRC over all 68 bytes (CRC appended low byte first) is 0.
+        QCOMPARE(io::crc16Modbus(packet), std::uint16_t{0});
+        for (int i = 0; i < 6; ++i) QCOMPARE(floatAt(&packet[2 + 4 * i]), 0.0f);
+        const calib::MagnetometerCalibration& m = *p.magnetometer;
+        for (int i = 0; i < 3; ++i)
+            QCOMPARE(floatAt(&packet[26 + 4 * i]), static_cast<float>(m.hard_iron_uT(i)));
+        QCOMPARE(floatAt(&packet[38]), static_cast<float>(m.field_norm_uT));
+        QCOMPARE(floatAt(&packet[42]), static_cast<float>(m.soft_iron(0, 0)));
+        QCOMPARE(floatAt(&packet[54]), static_cast<float>(m.soft_iron(0, 1)));
+        QCOMPARE(floatAt(&packet[62]), static_cast<float>(m.soft_iron(1, 2)));
+        // A flipped bit breaks the check.
+        auto broken = packet;
+        broken[30] ^= 0x04;
+        QVERIFY(io::crc16Modbus(broken) != 0);
+    }
+
+    void motionCalNeedsAMagnetometer() {
+        calib::CalibrationProfile p = rawBoardTruth();
+        p.magnetometer.reset();
+        QVERIFY_THROWS_EXCEPTION(io::ExportError, io::motionCalPacket(p));
+    }
+
+    void ardupilotParameters() {
+        const calib::CalibrationProfile p = rawBoardTruth();
+        const QString text = QString::fromStdString(io::ardupilotParameters(p, "p.json"));
+        QMap<QString, double> values;
+        for (const QString& line : text.split('\n', Qt::SkipEmptyParts)) {
+            if (line.startsWith('#')) continue;
+            const QStringList f = line.split(',');
+            QCOMPARE(f.size(), 2);
+            values[f[0]] = f[1].toDouble();
+        }
+        QCOMPARE(values.size(), 15);
+        QVERIFY(std::abs(values["COMPASS_OFS_X"] + 10.0 * p.magnetometer->hard_iron_uT.x()) < 1e-3);
+        QVERIFY(std::abs(values["COMPASS_ODI_Z"] - p.magnetometer->soft_iron(1, 2)) < 1e-6);
+        QVERIFY(std::abs(values["INS_ACCOFFS_Y"] - p.accelerometer->bias_mps2.y()) < 1e-6);
+        QVERIFY(std::abs(values["INS_ACCSCAL_Z"] - p.accelerometer->scale.z()) < 1e-6);
+        // What ArduPilot cannot hold is said, not dropped silently.
+        QVERIFY(text.contains("not exported: the magnetometer's"));
+        QVERIFY(text.contains("not exported: the accelerometer's misalignment"));
+    }
+
+    // The header compiles as strict C99 and corrects a reading as applyCalibration does.
+    void firmwareHeaderCompilesAndAgrees() {
+        const calib::CalibrationProfile p = rawBoardTruth();
+        QTemporaryDir dir;
+        io::writeFileAtomically(dir.filePath("board_cal.h").toStdString(),
+                                io::firmwareHeader(p, "board_cal"));
+        io::writeFileAtomically(
+            dir.filePath("main.c").toStdString(),
+            "#include <stdio.h>\n#include \"board_cal.h\"\n"
+            "int main(void) {\n"
+            "  const float raw[3] = {12.5f, -40.25f, 3.0f};\n  float o[3];\n"
+            "  imuwb_correct(imuwb_mag_matrix, imuwb_mag_bias_uT, raw, o);\n"
+            "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n"
+            "  imuwb_correct(imuwb_gyro_matrix, imuwb_gyro_bias_radps, raw, o);\n"
+            "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n  return 0;\n}\n");
+        QProcess cc;
+        cc.setWorkingDirectory(dir.path());
+        cc.start(IMUWB_C_COMPILER, {"-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror",
+                                    "main.c", "-o", "main"});
+        QVERIFY(cc.waitForFinished(60000));
+        QVERIFY2(cc.exitCode() == 0, cc.readAllStandardError().constData());
+        QProcess run;
+        run.start(dir.filePath("main"), {});
+        QVERIFY(run.waitForFinished(10000));
+        const QStringList lines = QString(run.readAllStandardOutput()).split('\n');
+        ImuSample raw;
+        raw.mag_uT = raw.gyro_radps = Vec3(12.5, -40.25, 3.0);
+        const ImuSample c = calib::applyCalibration(p, raw);
+        const QStringList mag = lines[0].split(' '), gyro = lines[1].split(' ');
+        for (int i = 0; i < 3; ++i) {
+            QVERIFY(std::abs(mag[i].toDouble() - c.mag_uT(i)) < 1e-3 * std::abs(c.mag_uT(i)) + 1e-4);
+            QVERIFY(std::abs(gyro[i].toDouble() - c.gyro_radps(i)) <
+                    1e-4 * std::abs(c.gyro_radps(i)) + 1e-5);
+        }
+    }
+};
+
+QTEST_GUILESS_MAIN(TestCalibrationExports)
+#include "test_calibration_exports.moc"
