@@ -6,3 +6,8 @@ target_link_libraries(bench_filters PRIVATE imuwb_estimator imuwb_simulation ben
 
 add_executable(bench_calibration bench_calibration.cpp)
 target_link_libraries(bench_calibration PRIVATE imuwb_calibration imuwb_simulation benchmark::benchmark imuwb_warnings)
+
+if(IMUWB_BUILD_APP)
+  add_executable(calibration_accuracy calibration_accuracy.cpp)
+  target_link_libraries(calibration_accuracy PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
+endif()

@@ -65,6 +65,8 @@ Json gyroQualityJson(const calib::GyroBiasFit& fit, double dt_s) {
                  {"rate_random_walk_radps_sqrts", m.rate_random_walk_radps_sqrts},
                  {"gauss_markov_sigma_radps", m.gm_sigma_radps},
                  {"gauss_markov_beta_per_s", m.gm_beta_per_s},
+                 {"gauss_markov_beta_sigma_per_s", m.gm_beta_sigma},
+                 {"gauss_markov_resolved", m.gm_resolved},
                  {"fit_rms_log10_avar", m.fit_rms_log10},
                  {"ekf_continuous",
                   {{"gyro_noise_density_radps_sqrthz", m.white_noise_radps_sqrthz},

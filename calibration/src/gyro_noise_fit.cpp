@@ -64,31 +64,68 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
             " Allan deviation points (need 6): record the still board for longer");
     const auto min_it = std::min_element(
         pts.begin(), pts.end(), [](const auto& a, const auto& b) { return a.adev < b.adev; });
-    double p[5] = {
-        std::log(pts.front().adev * std::sqrt(pts.front().tau_s)), std::log(0.1 * min_it->adev),
-        std::log(1e-3 * min_it->adev / std::sqrt(pts.back().tau_s)), std::log(1.5 * min_it->adev),
-        std::log(1.0 / std::max(min_it->tau_s, pts.front().tau_s))};
-    ceres::Problem problem;
     const double tau0 = pts.front().tau_s;
-    for (const AllanPoint& a : pts) {
-        // Independent clusters ~ N tau0 / tau; the relative error of AVAR ~ sqrt(2 / clusters).
-        const double independent = std::max(1.0, static_cast<double>(a.clusters) * tau0 / a.tau_s);
-        const double weight = std::sqrt(independent / 2.0);
-        problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LogAvarResidual, 1, 5>(
-                                     new LogAvarResidual(a.tau_s, a.adev * a.adev, weight)),
-                                 nullptr, p);
+    auto addResiduals = [&](ceres::Problem& problem, double* q) {
+        for (const AllanPoint& a : pts) {
+            // Independent clusters ~ N tau0 / tau; the relative error of AVAR ~ sqrt(2 /
+            // clusters).
+            const double independent =
+                std::max(1.0, static_cast<double>(a.clusters) * tau0 / a.tau_s);
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LogAvarResidual, 1, 5>(
+                                         new LogAvarResidual(a.tau_s, a.adev * a.adev,
+                                                             std::sqrt(independent / 2.0))),
+                                     nullptr, q);
+        }
+    };
+    const double tau_first = pts.front().tau_s, tau_last = pts.back().tau_s;
+    auto resolved = [&](const double* q) {
+        const double correlation_time = std::exp(-q[4]);
+        return correlation_time >= 2.0 * tau_first && correlation_time <= 0.5 * tau_last;
+    };
+    // One fit from a start whose Gauss-Markov correlation time is `start_tau`; its cost.
+    auto fitFrom = [&](double start_tau, double start_adev, double* q) {
+        q[0] = std::log(pts.front().adev * std::sqrt(tau_first));
+        q[1] = std::log(0.1 * min_it->adev);
+        q[2] = std::log(1e-3 * min_it->adev / std::sqrt(tau_last));
+        q[3] = std::log(1.5 * start_adev);
+        q[4] = std::log(1.0 / start_tau);
+        ceres::Problem problem;
+        addResiduals(problem, q);
+        // Each term must stay physically possible but may vanish.
+        for (int i = 0; i < 4; ++i) problem.SetParameterLowerBound(q, i, std::log(1e-12));
+        problem.SetParameterLowerBound(q, 4, std::log(1e-7));
+        problem.SetParameterUpperBound(q, 4, std::log(10.0 / tau0));
+        ceres::Solver::Options options;
+        options.linear_solver_type = ceres::DENSE_QR;
+        options.max_num_iterations = 500;
+        ceres::Solver::Summary summary;
+        ceres::Solve(options, &problem, &summary);
+        return summary.IsSolutionUsable() ? summary.final_cost : INFINITY;
+    };
+    // Start at the Allan minimum, where a Gauss-Markov bias usually shows. A start on the wrong
+    // side of the hump can end where the term mimics white noise (its correlation time outside
+    // the record's tau range); then every octave inside the range is tried as a start and the
+    // cheapest resolved solution kept. (Always taking the cheapest of all starts is worse on
+    // 2 h records: it trades the Gauss-Markov term for bias instability and rate random walk.)
+    double p[5];
+    double cost = fitFrom(std::max(min_it->tau_s, tau_first), min_it->adev, p);
+    if (!std::isfinite(cost) || !resolved(p)) {
+        double best = INFINITY;
+        for (const AllanPoint& a : pts) {
+            if (a.tau_s < 4.0 * tau_first || a.tau_s > 0.5 * tau_last) continue;
+            double q[5];
+            const double c = fitFrom(a.tau_s, a.adev, q);
+            if (c < best && resolved(q)) {
+                best = c;
+                std::copy(q, q + 5, p);
+            }
+        }
+        if (std::isfinite(best)) cost = best;
     }
-    // Each term must stay physically possible but may vanish.
-    for (int i = 0; i < 4; ++i) problem.SetParameterLowerBound(p, i, std::log(1e-12));
-    problem.SetParameterLowerBound(p, 4, std::log(1e-7));
-    problem.SetParameterUpperBound(p, 4, std::log(10.0 / tau0));
-    ceres::Solver::Options options;
-    options.linear_solver_type = ceres::DENSE_QR;
-    options.max_num_iterations = 500;
-    ceres::Solver::Summary summary;
-    ceres::Solve(options, &problem, &summary);
-    if (!summary.IsSolutionUsable())
-        throw CalibrationRefused("the gyro noise fit did not converge: " + summary.message);
+    if (!std::isfinite(cost)) throw CalibrationRefused("the gyro noise fit did not converge");
+    // The covariance at the chosen solution.
+    ceres::Problem problem;
+    addResiduals(problem, p);
     GyroNoiseModel m;
     m.white_noise_radps_sqrthz = std::exp(p[0]);
     m.bias_instability_radps = std::exp(p[1]);
@@ -102,6 +139,7 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
         ss += d * d;
     }
     m.fit_rms_log10 = std::sqrt(ss / static_cast<double>(pts.size()));
+    m.gm_resolved = resolved(p);
     // sigma(x) = x sigma(ln x) to first order.
     if (const auto c = scaledCovariance(problem, {p}, 1.0)) {
         const Eigen::VectorXd sd = c->diagonal().cwiseMax(0.0).cwiseSqrt();

@@ -39,7 +39,7 @@ TEST(GyroNoiseFit, RecoversWhiteNoiseAndTheGaussMarkovBetaFromTwoHoursStill) {
     const sim::GyroErrors& g = sim.sensor.gyro;
     EXPECT_NEAR(m.white_noise_radps_sqrthz / g.noise_density_radps_sqrthz, 1.0, 0.05);
     // One 2 h realisation holds 36 correlation times of a 200 s process: over 24 fits (8 seeds,
-    // 3 axes) the median beta error was 19 % and the worst a factor 2.6 (docs/calibration.md),
+    // 3 axes) the median beta error was 20 % (docs/calibration.md: the Cramer-Rao limit),
     // the Allan variance's own scatter near tau ~ T; this seed's error is 38 %.
     EXPECT_NEAR(m.gm_beta_per_s / g.beta_per_s.x(), 1.0, 0.5) << "beta " << m.gm_beta_per_s;
     EXPECT_NEAR(m.gm_sigma_radps / g.bias_sigma_radps.x(), 1.0, 0.25)

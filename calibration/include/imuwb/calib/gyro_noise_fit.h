@@ -25,6 +25,9 @@ struct GyroNoiseModel {
     double gm_sigma_radps = 0.0;                // stationary std of the Gauss-Markov bias
     double gm_beta_per_s = 0.0;                 // its inverse correlation time
     double fit_rms_log10 = 0.0;                 // residual of the fit, decades of AVAR
+    // 1 / beta lies inside the Allan points' tau range (halved at both ends): otherwise the
+    // Gauss-Markov term is not resolved by the record and beta means little.
+    bool gm_resolved = false;
     // Standard deviations, from the covariance of the weighted log-AVAR fit (each point's weight
     // is its expected relative error, so the residuals have unit variance by construction).
     double white_noise_sigma = 0.0, bias_instability_sigma = 0.0, rate_random_walk_sigma = 0.0;
