@@ -35,8 +35,7 @@ void allanDeviationTwoHoursAt1kHz(benchmark::State& state) {
     std::normal_distribution<double> n(0.0, 1.7e-4 * std::sqrt(1000.0));
     std::vector<double> x(7'200'000);
     for (double& v : x) v = n(rng);
-    for (auto _ : state)
-        benchmark::DoNotOptimize(imuwb::calib::overlappingAllanDeviation(x, 1e-3));
+    for (auto _ : state) benchmark::DoNotOptimize(imuwb::calib::overlappingAllanDeviation(x, 1e-3));
     state.counters["samples"] = static_cast<double>(x.size());
 }
 

@@ -78,10 +78,10 @@ int main(int argc, char** argv) {
             double worst = 0.0;
             for (int i = 0; i < 3; ++i) {
                 const double truth = still.sensor.gyro.beta_per_s(i);
-                worst = std::max(worst, 100.0 * std::abs((*noise.gyroscope->beta_cross_check)[i]
-                                                             .beta_per_s -
-                                                         truth) /
-                                            truth);
+                worst = std::max(
+                    worst,
+                    100.0 * std::abs((*noise.gyroscope->beta_cross_check)[i].beta_per_s - truth) /
+                        truth);
             }
             figures["gyro_beta_autocorrelation_max_err_pct"].push_back(worst);
         }

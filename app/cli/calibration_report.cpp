@@ -159,20 +159,22 @@ void printGyro(const calib::CalibrationRun& run) {
         const calib::GyroScaleQuality& q = run.gyroscope_scale->quality;
         std::printf("  misalignment (T01 T02 T10 T12 T20 T21) deg:");
         for (int i = 0; i < 6; ++i) std::printf(" %.4f", g.misalignment_rad(i) * kDegPerRad);
-        std::printf("\n  from %zu turns between still poses: gravity residual %.3f deg (%.3f "
-                    "uncalibrated), condition %.3g\n",
-                    q.transitions, q.residual_rms_deg, q.residual_uncalibrated_deg,
-                    q.condition_number);
+        std::printf(
+            "\n  from %zu turns between still poses: gravity residual %.3f deg (%.3f "
+            "uncalibrated), condition %.3g\n",
+            q.transitions, q.residual_rms_deg, q.residual_uncalibrated_deg, q.condition_number);
     } else {
-        std::printf("  scale and misalignment not fitted: %s\n", run.gyroscope_scale_skipped.c_str());
+        std::printf("  scale and misalignment not fitted: %s\n",
+                    run.gyroscope_scale_skipped.c_str());
     }
     if (fit.noise)
         for (std::size_t i = 0; i < 3; ++i) {
             const calib::GyroNoiseModel& m = (*fit.noise)[i];
-            std::printf("  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s, beta %.3g "
-                        "+- %.2g 1/s",
-                        "xyz"[i], m.white_noise_radps_sqrthz, m.gm_sigma_radps, m.gm_beta_per_s,
-                        m.gm_beta_sigma);
+            std::printf(
+                "  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s, beta %.3g "
+                "+- %.2g 1/s",
+                "xyz"[i], m.white_noise_radps_sqrthz, m.gm_sigma_radps, m.gm_beta_per_s,
+                m.gm_beta_sigma);
             if (fit.beta_cross_check)
                 std::printf(" (autocorrelation: %.3g)", (*fit.beta_cross_check)[i].beta_per_s);
             std::printf("\n");
@@ -186,9 +188,8 @@ Json calibrationQualityJson(const calib::CalibrationRun& run, double dt_s) {
     if (run.magnetometer) {
         quality["magnetometer"] = magnetometerQualityJson(run.magnetometer->quality);
         quality["magnetometer"]["alignment"] =
-            run.magnetometer_alignment
-                ? alignmentQualityJson(run.magnetometer_alignment->quality)
-                : Json("not fitted: " + run.magnetometer_alignment_skipped);
+            run.magnetometer_alignment ? alignmentQualityJson(run.magnetometer_alignment->quality)
+                                       : Json("not fitted: " + run.magnetometer_alignment_skipped);
     }
     if (run.accelerometer)
         quality["accelerometer"] = accelerometerQualityJson(run.accelerometer->quality);
@@ -206,13 +207,14 @@ void printCalibrationRun(const calib::CalibrationRun& run) {
         printMagnetometer(*run.magnetometer);
         if (run.magnetometer_alignment) {
             const calib::MagnetometerAlignmentFit& a = *run.magnetometer_alignment;
-            std::printf("  alignment to the accelerometer %.3f %.3f %.3f deg (+- %.3f %.3f %.3f), "
-                        "dip %.2f deg, dip residual %.3f deg (%.3f unaligned)\n",
-                        a.alignment_rad.x() * kDegPerRad, a.alignment_rad.y() * kDegPerRad,
-                        a.alignment_rad.z() * kDegPerRad, a.alignment_sigma_rad.x() * kDegPerRad,
-                        a.alignment_sigma_rad.y() * kDegPerRad,
-                        a.alignment_sigma_rad.z() * kDegPerRad, a.quality.dip_deg,
-                        a.quality.residual_rms_deg, a.quality.residual_unaligned_rms_deg);
+            std::printf(
+                "  alignment to the accelerometer %.3f %.3f %.3f deg (+- %.3f %.3f %.3f), "
+                "dip %.2f deg, dip residual %.3f deg (%.3f unaligned)\n",
+                a.alignment_rad.x() * kDegPerRad, a.alignment_rad.y() * kDegPerRad,
+                a.alignment_rad.z() * kDegPerRad, a.alignment_sigma_rad.x() * kDegPerRad,
+                a.alignment_sigma_rad.y() * kDegPerRad, a.alignment_sigma_rad.z() * kDegPerRad,
+                a.quality.dip_deg, a.quality.residual_rms_deg,
+                a.quality.residual_unaligned_rms_deg);
         } else {
             std::printf("  alignment to the accelerometer not fitted: %s\n",
                         run.magnetometer_alignment_skipped.c_str());

@@ -32,9 +32,8 @@ int runCalibrate(const ArgList& argv) {
     calib::CalibrationRun run = calib::runCalibration(session.samples, request, base);
 
     calib::CalibrationProfile& profile = run.profile;
-    profile.board =
-        args.value("board", session.findMetadata("board") ? *session.findMetadata("board")
-                                                           : base.board);
+    profile.board = args.value(
+        "board", session.findMetadata("board") ? *session.findMetadata("board") : base.board);
     profile.created_utc = io::utcNowIso8601();
     profile.source = {std::filesystem::absolute(input).string(), session.samples.size(),
                       session.samples.front().t_s, session.samples.back().t_s};
@@ -48,7 +47,8 @@ int runCalibrate(const ArgList& argv) {
     io::writeCalibrationJson(j, *out);
 
     if (args.flag("json")) {
-        nlohmann::ordered_json r{{"profile", *out}, {"passed", run.passed}, {"quality", j["quality"]}};
+        nlohmann::ordered_json r{
+            {"profile", *out}, {"passed", run.passed}, {"quality", j["quality"]}};
         if (run.magnetometer) {
             const Vec3& b = run.magnetometer->calibration.hard_iron_uT;
             const Vec3& bs = run.magnetometer->calibration.hard_iron_sigma_uT;

@@ -32,8 +32,9 @@ int runExport(const ArgList& argv) {
         for (const std::uint8_t b : packet) std::printf(" %02x", b);
         std::printf("\n");
         if (profile.magnetometer && profile.magnetometer->alignment_rad.norm() > 0.0)
-            std::printf("note: the magnetometer's alignment to the accelerometer is not in the "
-                        "packet (MotionCal's matrix is symmetric)\n");
+            std::printf(
+                "note: the magnetometer's alignment to the accelerometer is not in the "
+                "packet (MotionCal's matrix is symmetric)\n");
     } else {
         throw UsageError("--format must be c-header, ardupilot or motioncal");
     }

@@ -32,8 +32,8 @@ std::vector<AllanPoint> overlappingAllanDeviation(const std::vector<double>& val
             sum[0] += d * d;
         }
         const double tau = static_cast<double>(m) * tau0;
-        const double avar = (sum[0] + sum[1] + sum[2] + sum[3]) /
-                            (2.0 * tau * tau * static_cast<double>(terms));
+        const double avar =
+            (sum[0] + sum[1] + sum[2] + sum[3]) / (2.0 * tau * tau * static_cast<double>(terms));
         out.push_back({tau, std::sqrt(avar), terms});
     }
     return out;

@@ -46,8 +46,7 @@ BiasAutocorrelationFit fitBiasAutocorrelation(const std::vector<double>& rate, d
     for (double& v : y) v -= mean;
     const std::size_t max_lag =
         std::min(y.size() / 4, static_cast<std::size_t>(3.0 / beta_guess / out.block_s));
-    if (max_lag < 4)
-        throw CalibrationRefused("too few blocks for the bias autocorrelation");
+    if (max_lag < 4) throw CalibrationRefused("too few blocks for the bias autocorrelation");
     std::vector<double> c(max_lag + 1, 0.0);
     for (std::size_t lag = 0; lag <= max_lag; ++lag) {
         double s = 0.0;

@@ -70,7 +70,8 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
             run.gyroscope_scale_skipped = no_accelerometer;
         }
         run.profile.gyroscope = g;
-        if (const auto noise = run.gyroscope->noiseCalibration()) run.profile.gyroscope_noise = noise;
+        if (const auto noise = run.gyroscope->noiseCalibration())
+            run.profile.gyroscope_noise = noise;
     }
     return run;
 }

@@ -71,10 +71,10 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
             // clusters).
             const double independent =
                 std::max(1.0, static_cast<double>(a.clusters) * tau0 / a.tau_s);
-            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<LogAvarResidual, 1, 5>(
-                                         new LogAvarResidual(a.tau_s, a.adev * a.adev,
-                                                             std::sqrt(independent / 2.0))),
-                                     nullptr, q);
+            problem.AddResidualBlock(
+                new ceres::AutoDiffCostFunction<LogAvarResidual, 1, 5>(
+                    new LogAvarResidual(a.tau_s, a.adev * a.adev, std::sqrt(independent / 2.0))),
+                nullptr, q);
         }
     };
     const double tau_first = pts.front().tau_s, tau_last = pts.back().tau_s;

@@ -107,9 +107,10 @@ GyroScaleFit fitGyroScale(const std::vector<ImuSample>& samples,
     ceres::Problem problem;
     std::vector<ceres::ResidualBlockId> ids;
     for (const Transition& t : transitions)
-        ids.push_back(problem.AddResidualBlock(
-            new ceres::AutoDiffCostFunction<TransitionResidual, 3, 3, 6>(new TransitionResidual(&t)),
-            new ceres::HuberLoss(o.huber_delta_rad), k.data(), m.data()));
+        ids.push_back(
+            problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TransitionResidual, 3, 3, 6>(
+                                         new TransitionResidual(&t)),
+                                     new ceres::HuberLoss(o.huber_delta_rad), k.data(), m.data()));
     auto rmsResidualDeg = [&]() {
         double sum = 0.0;
         for (const ceres::ResidualBlockId id : ids) {

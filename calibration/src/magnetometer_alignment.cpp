@@ -41,8 +41,7 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
     std::unordered_map<int, std::size_t> per_cell;
     std::vector<Vec3> all_downs;
     for (const ImuSample& s : samples) {
-        if (!s.acc_mps2.allFinite() || !s.mag_uT.allFinite() || !s.gyro_radps.allFinite())
-            continue;
+        if (!s.acc_mps2.allFinite() || !s.mag_uT.allFinite() || !s.gyro_radps.allFinite()) continue;
         const Vec3 f = acc_correction * (s.acc_mps2 - acc.bias_mps2);
         if (std::abs(f.norm() / o.gravity_mps2 - 1.0) > o.max_acc_norm_error) continue;
         if (s.gyro_radps.norm() > o.max_rate_radps) continue;

@@ -27,8 +27,7 @@ Eigen::Matrix3d unitDeterminant(const Eigen::Matrix3d& w) { return w / std::cbrt
 HeadingError magnetometerHeadingError(const MagnetometerCalibration& a,
                                       const MagnetometerCalibration& b,
                                       const HeadingCheckOptions& o) {
-    const Vec3 field_ned =
-        b.field_norm_uT * Vec3(std::cos(o.dip_rad), 0.0, std::sin(o.dip_rad));
+    const Vec3 field_ned = b.field_norm_uT * Vec3(std::cos(o.dip_rad), 0.0, std::sin(o.dip_rad));
     const Eigen::Matrix3d to_raw = b.correctionMatrix().inverse();
     const Eigen::Matrix3d a_correction = a.correctionMatrix();
     HeadingError out;
@@ -70,8 +69,9 @@ ProfileComparison compareProfiles(const CalibrationProfile& a, const Calibration
         const double norm_a = ma.field_norm_uT / std::cbrt(ma.soft_iron.determinant());
         const double norm_b = mb.field_norm_uT / std::cbrt(mb.soft_iron.determinant());
         c.mag_field_norm_err_pct = 100.0 * std::abs(norm_a - norm_b) / norm_b;
-        const Eigen::AngleAxisd d(Eigen::Matrix3d(magnetometerAlignment(ma.alignment_rad) *
-                                                  magnetometerAlignment(mb.alignment_rad).transpose()));
+        const Eigen::AngleAxisd d(
+            Eigen::Matrix3d(magnetometerAlignment(ma.alignment_rad) *
+                            magnetometerAlignment(mb.alignment_rad).transpose()));
         c.mag_alignment_err_deg = std::abs(d.angle()) * kDegPerRad;
         const HeadingError h = magnetometerHeadingError(ma, mb, heading);
         c.mag_heading_err_rms_deg = h.rms_rad * kDegPerRad;

@@ -109,8 +109,8 @@ class TestCalibrationExports : public QObject {
             "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n  return 0;\n}\n");
         QProcess cc;
         cc.setWorkingDirectory(dir.path());
-        cc.start(IMUWB_C_COMPILER, {"-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror",
-                                    "main.c", "-o", "main"});
+        cc.start(IMUWB_C_COMPILER,
+                 {"-std=c99", "-Wall", "-Wextra", "-pedantic", "-Werror", "main.c", "-o", "main"});
         QVERIFY(cc.waitForFinished(60000));
         QVERIFY2(cc.exitCode() == 0, cc.readAllStandardError().constData());
         QProcess run;
@@ -122,7 +122,8 @@ class TestCalibrationExports : public QObject {
         const ImuSample c = calib::applyCalibration(p, raw);
         const QStringList mag = lines[0].split(' '), gyro = lines[1].split(' ');
         for (int i = 0; i < 3; ++i) {
-            QVERIFY(std::abs(mag[i].toDouble() - c.mag_uT(i)) < 1e-3 * std::abs(c.mag_uT(i)) + 1e-4);
+            QVERIFY(std::abs(mag[i].toDouble() - c.mag_uT(i)) <
+                    1e-3 * std::abs(c.mag_uT(i)) + 1e-4);
             QVERIFY(std::abs(gyro[i].toDouble() - c.gyro_radps(i)) <
                     1e-4 * std::abs(c.gyro_radps(i)) + 1e-5);
         }

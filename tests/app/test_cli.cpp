@@ -186,8 +186,8 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 0);
         const QJsonObject c = QJsonDocument::fromJson(r.out.toUtf8()).object();
         const std::pair<const char*, double> limits[] = {
-            {"mag_hard_iron_err_pct_field", 0.3}, {"mag_soft_iron_max_err_pct", 0.3},
-            {"accel_bias_max_err_mg", 1.0},       {"accel_scale_max_err_pct", 0.05},
+            {"mag_hard_iron_err_pct_field", 0.3},     {"mag_soft_iron_max_err_pct", 0.3},
+            {"accel_bias_max_err_mg", 1.0},           {"accel_scale_max_err_pct", 0.05},
             {"accel_misalignment_max_err_deg", 0.05}, {"gyro_scale_max_err_pct", 0.05},
             {"gyro_misalignment_max_err_deg", 0.05},  {"mag_heading_err_rms_deg", 0.5}};
         for (const auto& [key, limit] : limits) {
@@ -205,9 +205,10 @@ class TestCli : public QObject {
         const QString packet = dir.filePath("cal.bin");
         QCOMPARE(cli({"export", board, "--format", "motioncal", "-o", packet}).code, 0);
         QCOMPARE(QFileInfo(packet).size(), 68);
-        QCOMPARE(cli({"export", board, "--format", "ardupilot", "-o", dir.filePath("p.param")}).code,
+        QCOMPARE(
+            cli({"export", board, "--format", "ardupilot", "-o", dir.filePath("p.param")}).code, 0);
+        QCOMPARE(cli({"export", board, "--format", "c-header", "-o", dir.filePath("cal.h")}).code,
                  0);
-        QCOMPARE(cli({"export", board, "--format", "c-header", "-o", dir.filePath("cal.h")}).code, 0);
         QCOMPARE(cli({"export", board, "--format", "excel", "-o", dir.filePath("x")}).code, 2);
         // A profile without a magnetometer cannot become a MotionCal packet.
         r = cli({"export", acc, "--format", "motioncal", "-o", dir.filePath("none.bin")});

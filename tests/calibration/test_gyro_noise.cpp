@@ -48,6 +48,24 @@ TEST(GyroNoiseFit, RecoversWhiteNoiseAndTheGaussMarkovBetaFromTwoHoursStill) {
     EXPECT_GT(m.discrete_bias_variance(0.01), 0.0);
 }
 
+// Bug: on 12 h of seed 1 the fit started at the Allan minimum ended with the Gauss-Markov term
+// mimicking white noise (beta at its upper bound, 2e5 times the truth). Now it restarts and
+// reports whether the term is resolved.
+TEST(GyroNoiseFit, ResolvesTheGaussMarkovTermOnTwelveHours) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static-long";
+    spec.duration_s = 12.0 * 3600.0;
+    spec.seed = 1;
+    const auto sim = sim::simulate(spec);
+    std::vector<double> x;
+    x.reserve(sim.session.samples.size());
+    for (const auto& s : sim.session.samples) x.push_back(s.gyro_radps.x());
+    const GyroNoiseModel m = fitGyroNoise(overlappingAllanDeviation(x, 0.01));
+    EXPECT_TRUE(m.gm_resolved);
+    // 144 correlation times: the Cramer-Rao limit is 12 %.
+    EXPECT_NEAR(m.gm_beta_per_s / sim.sensor.gyro.beta_per_s.x(), 1.0, 0.36);
+}
+
 TEST(GyroNoiseFit, RefusesAShortRecording) {
     std::vector<double> x(40, 0.001);
     EXPECT_THROW(fitGyroNoise(overlappingAllanDeviation(x, 0.01)), CalibrationRefused);

@@ -33,7 +33,8 @@ CalibrationProfile reference() {
 
 TEST(ProfileComparison, IdenticalProfilesDifferByNothing) {
     const ProfileComparison c = compareProfiles(reference(), reference());
-    ASSERT_TRUE(c.mag_hard_iron_err_pct_field && c.accel_bias_max_err_mg && c.gyro_beta_max_err_pct);
+    ASSERT_TRUE(c.mag_hard_iron_err_pct_field && c.accel_bias_max_err_mg &&
+                c.gyro_beta_max_err_pct);
     EXPECT_NEAR(*c.mag_hard_iron_err_pct_field, 0.0, 1e-12);
     EXPECT_NEAR(*c.mag_soft_iron_max_err_pct, 0.0, 1e-12);
     EXPECT_NEAR(*c.mag_heading_err_rms_deg, 0.0, 1e-9);
@@ -44,11 +45,11 @@ TEST(ProfileComparison, IdenticalProfilesDifferByNothing) {
 
 TEST(ProfileComparison, ReportsInUserUnits) {
     CalibrationProfile a = reference();
-    a.magnetometer->hard_iron_uT.x() += 0.5;       // 1 % of 50 uT
-    a.accelerometer->bias_mps2.y() += 0.0098066;   // 1 mg
-    a.accelerometer->scale.z() *= 1.001;           // 0.1 %
-    a.gyroscope_noise->gm_beta_per_s.z() *= 1.2;   // 20 %
-    a.magnetometer->soft_iron *= 2.0;              // same shape: no soft-iron difference
+    a.magnetometer->hard_iron_uT.x() += 0.5;      // 1 % of 50 uT
+    a.accelerometer->bias_mps2.y() += 0.0098066;  // 1 mg
+    a.accelerometer->scale.z() *= 1.001;          // 0.1 %
+    a.gyroscope_noise->gm_beta_per_s.z() *= 1.2;  // 20 %
+    a.magnetometer->soft_iron *= 2.0;             // same shape: no soft-iron difference
     a.magnetometer->field_norm_uT *= 2.0;
     const ProfileComparison c = compareProfiles(a, reference());
     EXPECT_NEAR(*c.mag_hard_iron_err_pct_field, 1.0, 1e-9);

@@ -2,8 +2,8 @@
 #include "imuwb/io/calibration_exports.h"
 
 #include <bit>
-#include <cstdio>
 #include <cctype>
+#include <cstdio>
 
 #include "imuwb/io/checksums.h"
 
@@ -67,7 +67,8 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
              ";\n\n";
     };
     if (p.magnetometer) {
-        h += "/* Magnetometer: hard iron, and soft iron times the alignment to the accelerometer. */\n";
+        h += "/* Magnetometer: hard iron, and soft iron times the alignment to the accelerometer. "
+             "*/\n";
         sensor("mag", "uT", p.magnetometer->hard_iron_uT, p.magnetometer->correctionMatrix());
         h += "static const float imuwb_mag_field_uT = " + cFloat(p.magnetometer->field_norm_uT) +
              ";\n\n";
@@ -138,7 +139,8 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
     return s;
 }
 
-std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(const calib::CalibrationProfile& p) {
+std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
+    const calib::CalibrationProfile& p) {
     if (!p.magnetometer)
         throw ExportError("the profile has no magnetometer calibration for MotionCal");
     const calib::MagnetometerCalibration& m = *p.magnetometer;

@@ -126,7 +126,8 @@ Json calibrationToJson(const CalibrationProfile& p) {
         const auto& n = *p.gyroscope_noise;
         j["gyroscope_noise"] = {
             {"model",
-             "AVAR(tau) = N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + Gauss-Markov(sigma, beta), per axis"},
+             "AVAR(tau) = N^2/tau + (2 ln2/pi) B^2 + K^2 tau/3 + Gauss-Markov(sigma, beta), per "
+             "axis"},
             {"white_noise_radps_sqrthz",
              param(vec(n.white_noise_radps_sqrthz), vec(n.white_noise_sigma))},
             {"bias_instability_radps",

@@ -108,7 +108,8 @@ struct CalibrationProfile {
 ImuSample applyCalibration(const CalibrationProfile& profile, const ImuSample& raw);
 
 // Checks the physical sanity of a profile (finite numbers, W symmetric positive definite,
-// scales within 0.5..2, misalignments below 0.2 rad, sigmas non-negative). Returns an empty string when valid, otherwise
+// scales within 0.5..2, misalignments below 0.2 rad, sigmas non-negative). Returns an empty string
+// when valid, otherwise
 // "<field>: <what is wrong>" for the first problem.
 std::string validationError(const CalibrationProfile& profile);
 

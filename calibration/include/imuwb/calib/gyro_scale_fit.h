@@ -29,7 +29,7 @@ struct GyroScaleFitOptions {
 
 struct GyroScaleQuality {
     std::size_t transitions = 0;
-    double residual_rms_deg = 0.0;          // gravity direction, after the fit
+    double residual_rms_deg = 0.0;           // gravity direction, after the fit
     double residual_uncalibrated_deg = 0.0;  // the same with K = 1, T = 1
     double condition_number = 0.0;
     Vec3 rotation_per_axis_deg = Vec3::Zero();

@@ -31,7 +31,7 @@ struct MagnetometerFitOptions {
 
 struct MagnetometerQuality {
     std::size_t samples_in = 0, samples_used = 0, samples_held_out = 0;
-    std::size_t samples_rejected = 0;  // outliers beyond max(5 robust sigmas, 2 % of the field)
+    std::size_t samples_rejected = 0;      // outliers beyond max(5 robust sigmas, 2 % of the field)
     double residual_rms_pct = 0.0;         // of the field, on the samples used
     double holdout_rms_pct = 0.0;          // on the held-out samples
     double coverage_percent = 0.0;         // cells hit, of 100
