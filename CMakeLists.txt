@@ -49,6 +49,7 @@ endif()
 add_subdirectory(estimator)
 add_subdirectory(calibration)
 add_subdirectory(simulation)
+add_subdirectory(app/protocol)
 
 if(IMUWB_BUILD_APP)
   add_subdirectory(app)

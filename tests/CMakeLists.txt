@@ -42,6 +42,9 @@ target_link_libraries(test_bias_autocorrelation PRIVATE imuwb_calibration)
 imuwb_gtest(test_profile_comparison unit calibration/test_profile_comparison.cpp)
 target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 
+imuwb_gtest(test_decoders unit protocol/test_decoders.cpp)
+target_link_libraries(test_decoders PRIVATE imuwb_protocol imuwb_simulation)
+
 imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 

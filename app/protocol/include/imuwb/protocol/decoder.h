@@ -1,0 +1,81 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The decoders of the wire formats boards speak (docs/protocol.md). A decoder is a pure
+// function of the bytes fed to it so far: no I/O, no clock, no Qt, so the same code serves a
+// live port, a replay and a fuzzer. Every decoder resynchronises after garbage, never accepts a
+// frame that fails its check, and counts what it drops. Units and frames on output are the
+// session model's (imu_sample.h, frames.h); a board's own axes are taken as the body axes.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb::protocol {
+
+struct DecodedSample {
+    ImuSample sample;                // t_s = the board's clock [s], NaN when the format has none
+    std::optional<Quat> reference;   // a reference attitude sent with the sample
+    std::optional<std::uint32_t> sequence;
+};
+
+struct ReferenceAttitude {
+    double board_time_s = 0.0;  // NaN when unknown
+    Quat attitude = Quat::Identity();  // body to NED
+};
+
+// What a chunk of bytes decoded to, in arrival order within each list.
+struct DecodedBatch {
+    std::vector<DecodedSample> samples;
+    std::vector<ReferenceAttitude> references;
+    std::vector<std::string> messages;  // text a board sent: MotionCal's Cal1:/Cal2: echo lines
+    void clear() {
+        samples.clear();
+        references.clear();
+        messages.clear();
+    }
+    bool empty() const { return samples.empty() && references.empty() && messages.empty(); }
+};
+
+struct DecoderStats {
+    std::uint64_t frames_accepted = 0;
+    std::uint64_t frames_bad_checksum = 0;
+    std::uint64_t frames_bad_length = 0;  // or a malformed frame: wrong size, bad field
+    std::uint64_t garbage_bytes = 0;      // bytes skipped while resynchronising
+    std::uint64_t samples_lost = 0;       // sequence gaps (formats that number their frames)
+    std::uint64_t rejected() const { return frames_bad_checksum + frames_bad_length; }
+};
+
+class Decoder {
+  public:
+    virtual ~Decoder() = default;
+    virtual std::string name() const = 0;
+    // Appends what the bytes complete to `out`; keeps an incomplete frame for the next call.
+    virtual void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) = 0;
+    const DecoderStats& stats() const { return stats_; }
+
+  protected:
+    DecoderStats stats_;
+    // Counts the samples a jump from the last sequence number to `sequence` skipped (modulo
+    // 2^bits); the first frame and a restart (a jump back) count nothing.
+    void countSequence(std::uint32_t sequence, int bits);
+
+  private:
+    std::optional<std::uint32_t> last_sequence_;
+};
+
+// The formats, by name: "native", "ascii", "motioncal", "mavlink". A new format is a new file
+// with a Decoder and one line in decoder_registry.cpp.
+std::vector<std::string> decoderNames();
+// nullptr for an unknown name. `options` is the format's own (ascii: a column mapping).
+std::unique_ptr<Decoder> makeDecoder(const std::string& name, const std::string& options = {});
+
+// Which format the first bytes of a stream are in: each decoder is fed them and the one that
+// accepts the most frames (and at least two) wins; nullopt when none does.
+std::optional<std::string> detectProtocol(std::span<const std::uint8_t> first_bytes);
+
+}  // namespace imuwb::protocol

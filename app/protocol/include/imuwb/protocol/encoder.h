@@ -1,0 +1,29 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// A sample on the wire in each format the decoders read: what the simulated board sends, and
+// what the tests check the decoders against. The native frame is the firmware's own encoder
+// (resources/firmware/imuwb_frame.c).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb::protocol {
+
+struct WireSample {
+    ImuSample sample;              // t_s: the board's clock [s]
+    std::optional<Quat> reference;  // sent where the format can carry it
+    std::uint32_t sequence = 0;
+};
+
+// Throws std::invalid_argument for an unknown format. mavlink: HIGHRES_IMU and, with a
+// reference, ATTITUDE_QUATERNION, v2, plus a HEARTBEAT every 100th sample; motioncal: a Raw:
+// line (CR LF); ascii: "t_s,ax,...,mz" lines (LF) after a header the first time.
+std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSample& sample);
+// The ascii format's header line.
+std::string asciiHeaderLine();
+
+}  // namespace imuwb::protocol

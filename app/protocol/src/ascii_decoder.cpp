@@ -1,0 +1,231 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "ascii_decoder.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+namespace imuwb::protocol {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The factor from `unit` to the session model's unit of sensor 0 (acc), 1 (gyro), 2 (mag) or
+// 3 (time); nullopt when unknown.
+std::optional<double> unitScale(int sensor, const std::string& unit) {
+    struct U {
+        int sensor;
+        const char* name;
+        double scale;
+    };
+    static const U units[] = {
+        {0, "m/s2", 1.0},          {0, "mps2", 1.0},        {0, "g", kStandardGravity_mps2},
+        {0, "mg", kStandardGravity_mps2 / 1000.0},          {1, "rad/s", 1.0},
+        {1, "radps", 1.0},         {1, "rads", 1.0},        {1, "deg/s", kDeg},
+        {1, "dps", kDeg},          {1, "degps", kDeg},      {1, "mrad/s", 1e-3},
+        {1, "mradps", 1e-3},       {2, "ut", 1.0},          {2, "nt", 1e-3},
+        {2, "gauss", 100.0},       {2, "ga", 100.0},        {2, "mgauss", 0.1},
+        {2, "mga", 0.1},           {3, "s", 1.0},           {3, "ms", 1e-3},
+        {3, "us", 1e-6}};
+    std::string u = unit;
+    std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return std::tolower(c); });
+    for (const U& x : units)
+        if (x.sensor == sensor && u == x.name) return x.scale;
+    return std::nullopt;
+}
+
+int sensorIndex(const std::string& name) {
+    if (name == "acc" || name == "accel" || name == "a") return 0;
+    if (name == "gyro" || name == "gyr" || name == "g") return 1;
+    if (name == "mag" || name == "m") return 2;
+    return -1;
+}
+
+}  // namespace
+
+AsciiColumns parseColumnMapping(const std::string& mapping) {
+    AsciiColumns c;
+    std::array<bool, 3> seen{};
+    int max_column = -1;
+    std::stringstream groups(mapping);
+    std::string group;
+    while (std::getline(groups, group, ';')) {
+        const auto eq = group.find('=');
+        if (eq == std::string::npos)
+            throw std::invalid_argument("column mapping '" + group + "': expected NAME=COLUMNS@UNIT");
+        const std::string name = group.substr(0, eq);
+        std::string rest = group.substr(eq + 1), unit;
+        if (const auto at = rest.find('@'); at != std::string::npos) {
+            unit = rest.substr(at + 1);
+            rest = rest.substr(0, at);
+        }
+        std::vector<int> cols;
+        std::stringstream cs(rest);
+        std::string col;
+        while (std::getline(cs, col, ',')) {
+            try {
+                std::size_t used = 0;
+                const int v = std::stoi(col, &used);
+                if (used != col.size() || v < 0 || v > 63) throw std::invalid_argument(col);
+                cols.push_back(v);
+            } catch (const std::exception&) {
+                throw std::invalid_argument("column mapping '" + group + "': '" + col +
+                                            "' is not a column number 0..63");
+            }
+            max_column = std::max(max_column, cols.back());
+        }
+        const int sensor = name == "t" ? 3 : sensorIndex(name);
+        if (sensor < 0)
+            throw std::invalid_argument("column mapping '" + group +
+                                        "': the name must be t, acc, gyro or mag");
+        if (cols.size() != (sensor == 3 ? 1u : 3u))
+            throw std::invalid_argument("column mapping '" + group + "': " +
+                                        (sensor == 3 ? "t takes one column" : "takes three columns"));
+        double scale = 1.0;
+        if (!unit.empty()) {
+            const auto s = unitScale(sensor, unit);
+            if (!s) throw std::invalid_argument("column mapping '" + group + "': unknown unit '" + unit + "'");
+            scale = *s;
+        }
+        if (sensor == 3) {
+            c.t = cols[0];
+            c.t_scale = scale;
+        } else {
+            for (int i = 0; i < 3; ++i) c.sensor[static_cast<std::size_t>(3 * sensor + i)] = cols[i];
+            c.scale[static_cast<std::size_t>(sensor)] = scale;
+            seen[static_cast<std::size_t>(sensor)] = true;
+        }
+    }
+    if (!seen[0] || !seen[1] || !seen[2])
+        throw std::invalid_argument("column mapping '" + mapping + "': needs acc, gyro and mag");
+    c.fields = static_cast<std::size_t>(max_column + 1);
+    return c;
+}
+
+std::optional<AsciiColumns> parseHeaderLine(const std::string& line) {
+    std::vector<std::string> names;
+    std::string token;
+    for (std::size_t i = 0; i <= line.size(); ++i) {
+        const char ch = i < line.size() ? line[i] : ',';
+        if (ch == ',' || ch == '\t' || ch == ' ') {
+            if (!token.empty()) names.push_back(token);
+            token.clear();
+        } else {
+            token.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(ch))));
+        }
+    }
+    AsciiColumns c;
+    std::array<int, 9> found;
+    found.fill(-1);
+    for (std::size_t col = 0; col < names.size(); ++col) {
+        const std::string& n = names[col];
+        const int ci = static_cast<int>(col);
+        // Time: t, t_s, time, time_ms, timestamp_us ...
+        for (const char* base : {"timestamp", "time", "t"}) {
+            const std::string b = base;
+            if (n.rfind(b, 0) != 0) continue;
+            const std::string rest = n.substr(b.size());
+            if (rest.empty()) {
+                c.t = ci;
+            } else if (rest[0] == '_') {
+                if (const auto s = unitScale(3, rest.substr(1))) {
+                    c.t = ci;
+                    c.t_scale = *s;
+                }
+            }
+            break;
+        }
+        // Sensors: ax | acc_x | accx | acc_x_unit.
+        std::string sensor, unit;
+        char axis = 0;
+        if (n.size() == 2 && std::string("agm").find(n[0]) != std::string::npos &&
+            std::string("xyz").find(n[1]) != std::string::npos) {
+            sensor = n.substr(0, 1);
+            axis = n[1];
+        } else {
+            const auto us = n.find('_');
+            std::string head = us == std::string::npos ? n : n.substr(0, us);
+            std::string tail = us == std::string::npos ? "" : n.substr(us + 1);
+            if (!head.empty() && std::string("xyz").find(head.back()) != std::string::npos &&
+                sensorIndex(head.substr(0, head.size() - 1)) >= 0) {
+                axis = head.back();
+                sensor = head.substr(0, head.size() - 1);
+                unit = tail;
+            } else if (!tail.empty() && std::string("xyz").find(tail[0]) != std::string::npos &&
+                       (tail.size() == 1 || tail[1] == '_')) {
+                sensor = head;
+                axis = tail[0];
+                unit = tail.size() > 2 ? tail.substr(2) : "";
+            }
+        }
+        const int s = sensor.empty() ? -1 : sensorIndex(sensor);
+        if (s < 0 || !axis) continue;
+        if (!unit.empty()) {
+            const auto scale = unitScale(s, unit);
+            if (!scale) continue;
+            c.scale[static_cast<std::size_t>(s)] = *scale;
+        }
+        found[static_cast<std::size_t>(3 * s + (axis - 'x'))] = ci;
+    }
+    if (std::find(found.begin(), found.end(), -1) != found.end()) return std::nullopt;
+    c.sensor = found;
+    c.fields = names.size();
+    return c;
+}
+
+AsciiDecoder::AsciiDecoder(const std::string& mapping) {
+    if (!mapping.empty()) {
+        columns_ = parseColumnMapping(mapping);
+        fixed_ = true;
+    }
+}
+
+void AsciiDecoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) {
+    lines_.feed(bytes, stats_, [&](const std::string& l) { line(l, out); });
+}
+
+void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
+    if (!parseNumberFields(text, fields_)) {
+        if (!fixed_) {
+            if (auto header = parseHeaderLine(text)) {
+                columns_ = header;
+                return;
+            }
+        }
+        if (!text.empty() && text[0] == '#') return;  // a comment
+        ++stats_.frames_bad_length;
+        return;
+    }
+    if (!columns_) {
+        if (fields_.size() != 9 && fields_.size() != 10) {
+            ++stats_.frames_bad_length;
+            return;
+        }
+        AsciiColumns c;
+        if (fields_.size() == 10) {
+            c.t = 0;
+            for (int i = 0; i < 9; ++i) c.sensor[static_cast<std::size_t>(i)] = i + 1;
+        }
+        c.fields = fields_.size();
+        columns_ = c;
+    }
+    const AsciiColumns& c = *columns_;
+    if (fixed_ ? fields_.size() < c.fields : fields_.size() != c.fields) {
+        ++stats_.frames_bad_length;
+        return;
+    }
+    DecodedSample d;
+    d.sample.t_s = c.t ? fields_[static_cast<std::size_t>(*c.t)] * c.t_scale : NAN;
+    auto at = [&](int k) { return fields_[static_cast<std::size_t>(c.sensor[static_cast<std::size_t>(k)])]; };
+    d.sample.acc_mps2 = Vec3(at(0), at(1), at(2)) * c.scale[0];
+    d.sample.gyro_radps = Vec3(at(3), at(4), at(5)) * c.scale[1];
+    d.sample.mag_uT = Vec3(at(6), at(7), at(8)) * c.scale[2];
+    ++stats_.frames_accepted;
+    out.samples.push_back(d);
+}
+
+}  // namespace imuwb::protocol

@@ -1,0 +1,49 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Generic ASCII lines: numbers separated by commas, tabs or spaces, one sample per line.
+// Which column is what comes from, in order of precedence:
+//  1. a column mapping (the decoder's option string), e.g.
+//       "t=0@ms;acc=1,2,3@g;gyro=4,5,6@deg/s;mag=7,8,9@uT"
+//     units: t s|ms|us; acc m/s2|g|mg; gyro rad/s|deg/s|mrad/s; mag uT|nT|gauss|mgauss;
+//  2. a header line of names: t, t_s, time, time_ms, timestamp_us, ...; ax, acc_x, accel_x,
+//     acc_x_mps2, acc_x_g, ...; gx, gyro_x, gyr_x_dps, ...; mx, mag_x, mag_x_gauss, ...
+//     (a unit suffix after the axis; none means the session model's unit);
+//  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time [s] first.
+// A line of the wrong field count or with a non-number is a rejected frame.
+
+#include <array>
+#include <optional>
+
+#include "imuwb/protocol/decoder.h"
+#include "line_splitter.h"
+
+namespace imuwb::protocol {
+
+struct AsciiColumns {
+    std::optional<int> t;
+    double t_scale = 1.0;  // to s
+    std::array<int, 9> sensor{0, 1, 2, 3, 4, 5, 6, 7, 8};  // acc xyz, gyro xyz, mag xyz
+    std::array<double, 3> scale{1.0, 1.0, 1.0};             // to m/s^2, rad/s, uT
+    std::size_t fields = 9;
+};
+
+// Throws std::invalid_argument naming the part of the mapping that is wrong.
+AsciiColumns parseColumnMapping(const std::string& mapping);
+// nullopt when the line is not a header this decoder understands.
+std::optional<AsciiColumns> parseHeaderLine(const std::string& line);
+
+class AsciiDecoder final : public Decoder {
+  public:
+    explicit AsciiDecoder(const std::string& mapping);
+    std::string name() const override { return "ascii"; }
+    void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) override;
+
+  private:
+    void line(const std::string& text, DecodedBatch& out);
+    LineSplitter lines_;
+    std::vector<double> fields_;
+    std::optional<AsciiColumns> columns_;
+    bool fixed_ = false;  // from a mapping: headers are not looked for
+};
+
+}  // namespace imuwb::protocol

@@ -1,0 +1,16 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/protocol/decoder.h"
+
+namespace imuwb::protocol {
+
+void Decoder::countSequence(std::uint32_t sequence, int bits) {
+    const std::uint64_t modulus = std::uint64_t{1} << bits;
+    if (last_sequence_) {
+        const std::uint64_t step = (sequence + modulus - *last_sequence_) % modulus;
+        // A step of more than half the range is a restart or reordering, not a gap.
+        if (step > 1 && step < modulus / 2) stats_.samples_lost += step - 1;
+    }
+    last_sequence_ = sequence;
+}
+
+}  // namespace imuwb::protocol

@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/protocol/encoder.h"
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <stdexcept>
+
+#include "imuwb/protocol/mavlink.h"
+#include "imuwb_frame.h"
+#include "motioncal_decoder.h"
+
+namespace imuwb::protocol {
+
+namespace {
+
+std::vector<std::uint8_t> bytesOf(const std::string& s) { return {s.begin(), s.end()}; }
+
+std::vector<std::uint8_t> nativeFrame(const WireSample& w) {
+    imuwb_frame_sample f{};
+    f.sequence = w.sequence;
+    f.time_us = static_cast<std::uint64_t>(std::llround(std::max(0.0, w.sample.t_s) * 1e6));
+    for (int i = 0; i < 3; ++i) {
+        f.acc_mps2[i] = static_cast<float>(w.sample.acc_mps2(i));
+        f.gyro_radps[i] = static_cast<float>(w.sample.gyro_radps(i));
+        f.mag_uT[i] = static_cast<float>(w.sample.mag_uT(i));
+    }
+    if (w.reference) {
+        f.has_quat = 1;
+        f.quat_wxyz[0] = static_cast<float>(w.reference->w());
+        f.quat_wxyz[1] = static_cast<float>(w.reference->x());
+        f.quat_wxyz[2] = static_cast<float>(w.reference->y());
+        f.quat_wxyz[3] = static_cast<float>(w.reference->z());
+    }
+    std::vector<std::uint8_t> out(IMUWB_FRAME_MAX_ENCODED);
+    out.resize(imuwb_frame_encode(&f, out.data()));
+    return out;
+}
+
+std::vector<std::uint8_t> motionCalLine(const WireSample& w) {
+    auto counts = [](double v) {
+        return static_cast<long>(std::clamp(std::round(v), -32768.0, 32767.0));
+    };
+    const Vec3 a = w.sample.acc_mps2 * (kMotionCalAccCountsPerG / kStandardGravity_mps2);
+    const Vec3 g = w.sample.gyro_radps * (180.0 / std::numbers::pi * kMotionCalGyroCountsPerDps);
+    const Vec3 m = w.sample.mag_uT * kMotionCalMagCountsPerUT;
+    char line[160];
+    std::snprintf(line, sizeof line, "Raw:%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld,%ld\r\n", counts(a.x()),
+                  counts(a.y()), counts(a.z()), counts(g.x()), counts(g.y()), counts(g.z()),
+                  counts(m.x()), counts(m.y()), counts(m.z()));
+    return bytesOf(line);
+}
+
+std::vector<std::uint8_t> asciiLine(const WireSample& w) {
+    const ImuSample& s = w.sample;
+    char line[320];
+    std::snprintf(line, sizeof line, "%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", s.t_s,
+                  s.acc_mps2.x(), s.acc_mps2.y(), s.acc_mps2.z(), s.gyro_radps.x(),
+                  s.gyro_radps.y(), s.gyro_radps.z(), s.mag_uT.x(), s.mag_uT.y(), s.mag_uT.z());
+    std::string text = line;
+    if (w.sequence == 0) text = asciiHeaderLine() + text;
+    return bytesOf(text);
+}
+
+std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
+    namespace mv = mavlink;
+    std::vector<std::uint8_t> out;
+    const auto seq = static_cast<std::uint8_t>(w.sequence * (w.reference ? 2 : 1));
+    if (w.sequence % 100 == 0) {
+        mv::Frame hb;
+        hb.message = mv::kHeartbeat;
+        hb.payload.assign(9, 0);
+        hb.payload[4] = 2;  // MAV_TYPE_QUADROTOR
+        hb.payload[8] = 3;  // mavlink_version
+        hb.sequence = seq;
+        const auto bytes = mv::encode(hb);
+        out.insert(out.end(), bytes.begin(), bytes.end());
+    }
+    mv::Frame imu;
+    imu.message = mv::kHighresImu;
+    imu.sequence = seq;
+    const ImuSample& s = w.sample;
+    mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(std::llround(std::max(0.0, s.t_s) * 1e6)));
+    for (int i = 0; i < 3; ++i) {
+        mv::putF32(imu.payload, 8 + 4 * i, static_cast<float>(s.acc_mps2(i)));
+        mv::putF32(imu.payload, 20 + 4 * i, static_cast<float>(s.gyro_radps(i)));
+        mv::putF32(imu.payload, 32 + 4 * i, static_cast<float>(s.mag_uT(i) / 100.0));  // gauss
+    }
+    mv::putU16(imu.payload, 60, 0x01FF);  // fields_updated: acc, gyro, mag
+    auto bytes = mv::encode(imu);
+    out.insert(out.end(), bytes.begin(), bytes.end());
+    if (w.reference) {
+        mv::Frame att;
+        att.message = mv::kAttitudeQuaternion;
+        att.sequence = static_cast<std::uint8_t>(seq + 1);
+        mv::putU32(att.payload, 0, static_cast<std::uint32_t>(std::llround(s.t_s * 1e3)));
+        mv::putF32(att.payload, 4, static_cast<float>(w.reference->w()));
+        mv::putF32(att.payload, 8, static_cast<float>(w.reference->x()));
+        mv::putF32(att.payload, 12, static_cast<float>(w.reference->y()));
+        mv::putF32(att.payload, 16, static_cast<float>(w.reference->z()));
+        bytes = mv::encode(att);
+        out.insert(out.end(), bytes.begin(), bytes.end());
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string asciiHeaderLine() {
+    return "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,mag_x_uT,"
+           "mag_y_uT,mag_z_uT\n";
+}
+
+std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSample& w) {
+    if (format == "native") return nativeFrame(w);
+    if (format == "motioncal") return motionCalLine(w);
+    if (format == "ascii") return asciiLine(w);
+    if (format == "mavlink") return mavlinkFrames(w);
+    throw std::invalid_argument("no encoder for format '" + format +
+                                "' (native, ascii, motioncal, mavlink)");
+}
+
+}  // namespace imuwb::protocol

@@ -1,0 +1,316 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Every decoder against the encoders: round trip, byte-at-a-time, garbage, corruption,
+// sequence gaps, and each format's own cases.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "imuwb/protocol/decoder.h"
+#include "imuwb/protocol/encoder.h"
+#include "imuwb/protocol/mavlink.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+using namespace imuwb::protocol;
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+std::vector<WireSample> simulatedStream(std::size_t n, bool with_reference) {
+    sim::SimulationSpec spec;
+    spec.scenario = "tumble";
+    spec.duration_s = static_cast<double>(n - 1) / 100.0;
+    const auto sim = sim::simulate(spec);
+    std::vector<WireSample> out;
+    for (std::size_t i = 0; i < sim.session.samples.size(); ++i) {
+        WireSample w;
+        w.sample = sim.session.samples[i];
+        w.sequence = static_cast<std::uint32_t>(i);
+        if (with_reference) w.reference = sim.session.truth[i];
+        out.push_back(w);
+    }
+    return out;
+}
+
+// Encoded frames, one per sample (a MAVLink "frame" may be several messages).
+std::vector<Bytes> encodeAll(const std::string& format, const std::vector<WireSample>& stream) {
+    std::vector<Bytes> frames;
+    for (const WireSample& w : stream) frames.push_back(encodeSample(format, w));
+    return frames;
+}
+
+Bytes concat(const std::vector<Bytes>& frames) {
+    Bytes all;
+    for (const Bytes& f : frames) all.insert(all.end(), f.begin(), f.end());
+    return all;
+}
+
+DecodedBatch decodeAll(Decoder& d, const Bytes& bytes, std::size_t chunk = 0) {
+    DecodedBatch out;
+    if (chunk == 0) {
+        d.feed(bytes, out);
+    } else {
+        for (std::size_t i = 0; i < bytes.size(); i += chunk)
+            d.feed(std::span(bytes).subspan(i, std::min(chunk, bytes.size() - i)), out);
+    }
+    return out;
+}
+
+// How close a decoded sample must be to the original: float32 on the wire for native and
+// MAVLink, 9 digits for ascii, MotionCal's integer counts.
+struct Tolerance {
+    double acc, gyro, mag;
+};
+Tolerance toleranceOf(const std::string& format) {
+    if (format == "motioncal") return {kStandardGravity_mps2 / 8192.0, 0.0011, 0.051};
+    return {1e-5, 1e-6, 1e-4};
+}
+
+bool close(const ImuSample& a, const ImuSample& b, const Tolerance& t) {
+    return (a.acc_mps2 - b.acc_mps2).cwiseAbs().maxCoeff() <= t.acc &&
+           (a.gyro_radps - b.gyro_radps).cwiseAbs().maxCoeff() <= t.gyro &&
+           (a.mag_uT - b.mag_uT).cwiseAbs().maxCoeff() <= t.mag;
+}
+
+const std::vector<std::string> kFormats = {"native", "mavlink", "motioncal", "ascii"};
+
+}  // namespace
+
+class EveryFormat : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EveryFormat, RoundTripsWholeAndByteAtATime) {
+    const std::string format = GetParam();
+    const auto stream = simulatedStream(500, true);
+    const Bytes bytes = concat(encodeAll(format, stream));
+    for (const std::size_t chunk : {std::size_t{0}, std::size_t{1}, std::size_t{7}}) {
+        const auto decoder = makeDecoder(format);
+        const DecodedBatch out = decodeAll(*decoder, bytes, chunk);
+        ASSERT_EQ(out.samples.size(), stream.size()) << format << " chunk " << chunk;
+        for (std::size_t i = 0; i < stream.size(); ++i)
+            ASSERT_TRUE(close(out.samples[i].sample, stream[i].sample, toleranceOf(format)))
+                << format << " sample " << i;
+        EXPECT_EQ(decoder->stats().rejected(), 0u);
+        EXPECT_EQ(decoder->stats().garbage_bytes, 0u);
+        EXPECT_EQ(decoder->stats().samples_lost, 0u);
+    }
+}
+
+TEST_P(EveryFormat, ResynchronisesAfterGarbage) {
+    const std::string format = GetParam();
+    const auto stream = simulatedStream(200, false);
+    const auto frames = encodeAll(format, stream);
+    std::mt19937 rng(7);
+    std::uniform_int_distribution<int> byte(0, 255);
+    Bytes bytes;
+    for (int i = 0; i < 300; ++i) bytes.push_back(static_cast<std::uint8_t>(byte(rng)));
+    // Text formats resynchronise at a line end, the native frame at a zero: end the garbage so.
+    bytes.push_back(format == "native" ? 0 : '\n');
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+        bytes.insert(bytes.end(), frames[i].begin(), frames[i].end());
+        if (i == 100)
+            for (int k = 0; k < 40; ++k) bytes.push_back(static_cast<std::uint8_t>('A' + k % 26));
+        if (i == 100 && format == "native") bytes.push_back(0);
+        if (i == 100 && (format == "ascii" || format == "motioncal")) bytes.push_back('\n');
+    }
+    const auto decoder = makeDecoder(format);
+    const DecodedBatch out = decodeAll(*decoder, bytes);
+    // Every frame after the garbage decodes; the header line of ascii may be lost with it.
+    EXPECT_GE(out.samples.size(), stream.size() - 1) << format;
+    EXPECT_GT(decoder->stats().garbage_bytes + decoder->stats().rejected(), 0u);
+}
+
+// One byte in a hundred replaced by a random value: no corrupted sample is accepted by the
+// formats with a checksum, and at least 95 % of the frames that were not hit still decode.
+TEST_P(EveryFormat, SurvivesOneCorruptByteInAHundred) {
+    const std::string format = GetParam();
+    const auto stream = simulatedStream(3000, false);
+    const auto frames = encodeAll(format, stream);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::uniform_int_distribution<int> byte(1, 255);
+    Bytes bytes;
+    std::vector<bool> intact(frames.size(), true);
+    for (std::size_t i = 0; i < frames.size(); ++i)
+        for (std::uint8_t b : frames[i]) {
+            if (u(rng) < 0.01) {
+                b = static_cast<std::uint8_t>(b ^ byte(rng));
+                intact[i] = false;
+            }
+            bytes.push_back(b);
+        }
+    const auto decoder = makeDecoder(format);
+    const DecodedBatch out = decodeAll(*decoder, bytes);
+    std::size_t intact_count = 0, intact_decoded = 0, corrupt_accepted = 0;
+    for (bool ok : intact) intact_count += ok;
+    // Match decoded samples to the stream by their time stamp (every format here sends one;
+    // MotionCal does not: it is matched by value).
+    std::size_t next = 0;
+    for (const DecodedSample& d : out.samples) {
+        bool matched = false;
+        for (std::size_t j = next; j < stream.size() && j < next + 50; ++j)
+            if (close(d.sample, stream[j].sample, toleranceOf(format))) {
+                intact_decoded += intact[j];
+                next = j + 1;
+                matched = true;
+                break;
+            }
+        corrupt_accepted += !matched;
+    }
+    const double fraction = static_cast<double>(intact_decoded) / static_cast<double>(intact_count);
+    std::printf("%s: %zu of %zu frames hit, %.2f %% of the intact decoded, %zu corrupted accepted\n",
+                format.c_str(), frames.size() - intact_count, frames.size(), 100.0 * fraction,
+                corrupt_accepted);
+    EXPECT_GE(fraction, 0.95) << format;
+    if (format == "native" || format == "mavlink") {
+        EXPECT_EQ(corrupt_accepted, 0u) << format;
+    } else {
+        // Text without a checksum cannot see a digit turned into another digit: measured, not
+        // zero (docs/protocol.md).
+        EXPECT_LT(static_cast<double>(corrupt_accepted), 0.05 * static_cast<double>(frames.size()))
+            << format;
+    }
+    EXPECT_GT(decoder->stats().rejected() + decoder->stats().garbage_bytes, 0u);
+}
+
+TEST_P(EveryFormat, IsDetectedFromItsFirstBytes) {
+    const std::string format = GetParam();
+    const Bytes bytes = concat(encodeAll(format, simulatedStream(20, false)));
+    EXPECT_EQ(detectProtocol(bytes), format);
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, EveryFormat, ::testing::ValuesIn(kFormats));
+
+TEST(Detection, NothingInNoise) {
+    std::mt19937 rng(3);
+    Bytes noise(2000);
+    for (auto& b : noise) b = static_cast<std::uint8_t>(rng());
+    EXPECT_FALSE(detectProtocol(noise).has_value());
+    EXPECT_EQ(makeDecoder("nonsense"), nullptr);
+}
+
+TEST(NativeDecoder, CountsSequenceGapsAsLostSamples) {
+    const auto stream = simulatedStream(100, false);
+    auto frames = encodeAll("native", stream);
+    frames.erase(frames.begin() + 40, frames.begin() + 45);
+    const auto decoder = makeDecoder("native");
+    const DecodedBatch out = decodeAll(*decoder, concat(frames));
+    EXPECT_EQ(out.samples.size(), 95u);
+    EXPECT_EQ(decoder->stats().samples_lost, 5u);
+    EXPECT_EQ(*out.samples[40].sequence, 45u);
+}
+
+TEST(NativeDecoder, CarriesTheReferenceQuaternionAndTheBoardClock) {
+    const auto stream = simulatedStream(10, true);
+    const auto decoder = makeDecoder("native");
+    const DecodedBatch out = decodeAll(*decoder, concat(encodeAll("native", stream)));
+    ASSERT_EQ(out.samples.size(), 10u);
+    ASSERT_TRUE(out.samples[5].reference);
+    EXPECT_LT(out.samples[5].reference->angularDistance(*stream[5].reference), 1e-6);
+    EXPECT_NEAR(out.samples[5].sample.t_s, stream[5].sample.t_s, 1e-6);
+}
+
+TEST(MotionCalDecoder, AcceptsCrLfAndCrlfAndTheCalibrationEcho) {
+    const std::string text =
+        "Raw:0,0,8192,16,-16,0,250,0,-400\r"
+        "Raw:1,2,3,4,5,6,7,8,9\n"
+        "Raw:-1,-2,-3,-4,-5,-6,-7,-8,-9\r\n"
+        "Cal1:0,0,0,0,0,0,10.5,-3.2,40.0,48.9\r\n"
+        "Cal2:1,0,0,0,1,0,0,0,1\r\n"
+        "Raw:1,2,three,4,5,6,7,8,9\r\n"
+        "Raw:1,2,3\r\n"
+        "hello from the sketch\r\n";
+    const auto decoder = makeDecoder("motioncal");
+    DecodedBatch out;
+    decoder->feed(Bytes(text.begin(), text.end()), out);
+    ASSERT_EQ(out.samples.size(), 3u);
+    EXPECT_NEAR(out.samples[0].sample.acc_mps2.z(), kStandardGravity_mps2, 1e-12);
+    EXPECT_NEAR(out.samples[0].sample.gyro_radps.x(), 1.0 * std::numbers::pi / 180.0, 1e-12);
+    EXPECT_NEAR(out.samples[0].sample.mag_uT.z(), -40.0, 1e-12);
+    EXPECT_TRUE(std::isnan(out.samples[0].sample.t_s));
+    ASSERT_EQ(out.messages.size(), 2u);
+    EXPECT_EQ(out.messages[0].rfind("Cal1:", 0), 0u);
+    EXPECT_EQ(decoder->stats().frames_bad_length, 2u);
+    EXPECT_GT(decoder->stats().garbage_bytes, 0u);
+}
+
+TEST(AsciiDecoder, ReadsAHeaderWithUnits) {
+    const std::string text =
+        "time_ms\tax_g\tay_g\taz_g\tgx_dps\tgy_dps\tgz_dps\tmx_gauss\tmy_gauss\tmz_gauss\n"
+        "1000\t0\t0\t-1\t90\t0\t0\t0.25\t0\t0.433\n";
+    const auto decoder = makeDecoder("ascii");
+    DecodedBatch out;
+    decoder->feed(Bytes(text.begin(), text.end()), out);
+    ASSERT_EQ(out.samples.size(), 1u);
+    const ImuSample& s = out.samples[0].sample;
+    EXPECT_NEAR(s.t_s, 1.0, 1e-12);
+    EXPECT_NEAR(s.acc_mps2.z(), -kStandardGravity_mps2, 1e-12);
+    EXPECT_NEAR(s.gyro_radps.x(), std::numbers::pi / 2.0, 1e-12);
+    EXPECT_NEAR(s.mag_uT.x(), 25.0, 1e-12);
+}
+
+TEST(AsciiDecoder, UsesAColumnMappingAndRefusesABadOne) {
+    const auto decoder = makeDecoder("ascii", "mag=0,1,2@uT;acc=3,4,5@mg;gyro=6,7,8@deg/s;t=9@us");
+    DecodedBatch out;
+    const std::string text = "1 2 3 0 0 -1000 0 0 180 2500000\n";
+    decoder->feed(Bytes(text.begin(), text.end()), out);
+    ASSERT_EQ(out.samples.size(), 1u);
+    EXPECT_NEAR(out.samples[0].sample.acc_mps2.z(), -kStandardGravity_mps2, 1e-9);
+    EXPECT_NEAR(out.samples[0].sample.gyro_radps.z(), std::numbers::pi, 1e-12);
+    EXPECT_NEAR(out.samples[0].sample.t_s, 2.5, 1e-12);
+    EXPECT_EQ(out.samples[0].sample.mag_uT, Vec3(1, 2, 3));
+    EXPECT_THROW(makeDecoder("ascii", "acc=0,1@g;gyro=2,3,4;mag=5,6,7"), std::invalid_argument);
+    EXPECT_THROW(makeDecoder("ascii", "acc=0,1,2@furlongs;gyro=3,4,5;mag=6,7,8"),
+                 std::invalid_argument);
+}
+
+TEST(Mavlink, CrcCheckValue) {
+    const std::string check = "123456789";
+    EXPECT_EQ(mavlink::crcMcrf4xx(Bytes(check.begin(), check.end())), 0x6F91);
+}
+
+TEST(Mavlink, ReadsVersionOneSignedVersionTwoAndSkipsUnknownMessagesInStep) {
+    namespace mv = mavlink;
+    Bytes bytes;
+    // v1 SCALED_IMU: level board at rest, 1000 mG up is -Z in FRD.
+    mv::Frame scaled;
+    scaled.version = 1;
+    scaled.message = mv::kScaledImu;
+    mv::putU32(scaled.payload, 0, 1500);
+    mv::putI16(scaled.payload, 8, -1000);
+    mv::putI16(scaled.payload, 10, 100);  // xgyro 0.1 rad/s
+    mv::putI16(scaled.payload, 16, 250);  // xmag 25 uT
+    auto f = mv::encode(scaled);
+    bytes.insert(bytes.end(), f.begin(), f.end());
+    // An unknown message in step (id 253, STATUSTEXT-sized), skipped by its length.
+    Bytes unknown = {0xFD, 4, 0, 0, 1, 1, 1, 253, 0, 0, 0xFE, 0xFD, 0xFE, 0xFD, 0x12, 0x34};
+    bytes.insert(bytes.end(), unknown.begin(), unknown.end());
+    // v2 ATTITUDE, signed (incompat flag 1, 13 signature bytes).
+    mv::Frame att;
+    att.message = mv::kAttitude;
+    mv::putU32(att.payload, 0, 1500);
+    mv::putF32(att.payload, 12, static_cast<float>(std::numbers::pi / 2.0));  // yaw 90 deg
+    f = mv::encode(att);
+    f[2] = 0x01;
+    // Re-checksum with the flag set (the flag is inside the CRC).
+    f.resize(f.size() - 2);
+    std::uint16_t crc = mv::crcMcrf4xx(std::span(f).subspan(1));
+    const std::uint8_t extra = mv::messageInfo(mv::kAttitude)->crc_extra;
+    crc = mv::crcMcrf4xx(std::span(&extra, 1), crc);
+    f.push_back(static_cast<std::uint8_t>(crc));
+    f.push_back(static_cast<std::uint8_t>(crc >> 8));
+    for (int i = 0; i < 13; ++i) f.push_back(static_cast<std::uint8_t>(i));
+    bytes.insert(bytes.end(), f.begin(), f.end());
+    const auto decoder = makeDecoder("mavlink");
+    DecodedBatch out;
+    decoder->feed(bytes, out);
+    ASSERT_EQ(out.samples.size(), 1u);
+    EXPECT_NEAR(out.samples[0].sample.acc_mps2.z(), -kStandardGravity_mps2, 1e-9);
+    EXPECT_NEAR(out.samples[0].sample.gyro_radps.x(), 0.1, 1e-12);
+    EXPECT_NEAR(out.samples[0].sample.mag_uT.x(), 25.0, 1e-12);
+    EXPECT_NEAR(out.samples[0].sample.t_s, 1.5, 1e-12);
+    ASSERT_EQ(out.references.size(), 1u);
+    EXPECT_NEAR(eulerFromQuat(out.references[0].attitude).yaw_rad, std::numbers::pi / 2.0, 1e-6);
+    EXPECT_EQ(decoder->stats().rejected(), 0u);
+    EXPECT_EQ(decoder->stats().garbage_bytes, 0u);
+}
