@@ -34,6 +34,7 @@ add_executable(imuwb_cli
   cli/calibration_report.cpp
   cli/command_compare.cpp
   cli/command_export.cpp
+  cli/command_board.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
-target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)
+target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)

@@ -19,5 +19,6 @@ int runConvert(const ArgList& args);
 int runCalibrate(const ArgList& args);
 int runCompare(const ArgList& args);
 int runExport(const ArgList& args);
+int runBoard(const ArgList& args);
 
 }  // namespace imuwb::cli

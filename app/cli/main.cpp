@@ -35,6 +35,12 @@ const Command kCommands[] = {
      imuwb::cli::runCalibrate},
     {"compare", "how profile A differs from profile B (the reference), in user units",
      "compare A.json B.json [--dip-deg D] [--max-tilt-deg T] [--json]", imuwb::cli::runCompare},
+    {"board", "the simulated board: a simulated session streamed in real time over a pty",
+     "board [--pty | --port PATH] [--link PATH] [--protocol native|ascii|motioncal|mavlink]"
+     " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
+     " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--no-reference]"
+     "   (prints the port's path on the first line of stdout)",
+     imuwb::cli::runBoard},
     {"export", "a profile as a firmware C header, ArduPilot parameters or MotionCal's packet",
      "export PROFILE.json --format c-header|ardupilot|motioncal -o FILE", imuwb::cli::runExport},
     {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",

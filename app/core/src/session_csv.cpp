@@ -286,53 +286,74 @@ void checkLength(std::size_t have, std::size_t want, const char* what) {
 
 }  // namespace
 
+std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& c) {
+    std::string out;
+    for (const auto& [k, v] : metadata) {
+        if (k.find_first_of(":\n\r") != std::string::npos ||
+            v.find_first_of("\n\r") != std::string::npos)
+            throw std::invalid_argument("metadata '" + k + "' cannot be written on one line");
+        out += "# " + k + ": " + v + "\n";
+    }
+    bool first = true;
+    auto header = [&](int from, int count) {
+        for (int i = from; i < from + count; ++i) {
+            if (!first) out += ',';
+            first = false;
+            out += kColumnNames[i];
+        }
+    };
+    header(kT, 10);
+    if (c.reference) header(kRef, 4);
+    if (c.truth) header(kTrue, 4);
+    if (c.true_gyro_bias) header(kBias, 3);
+    if (c.scored) header(kScored, 1);
+    out += '\n';
+    return out;
+}
+
+void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* reference,
+                         const Quat* truth, const Vec3* true_gyro_bias, const std::uint8_t* scored) {
+    if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
+        !smp.mag_uT.allFinite())
+        throw std::invalid_argument("a sample at t = " + std::to_string(smp.t_s) +
+                                    " s has a non-finite value; it cannot be written");
+    appendNumber(out, smp.t_s);
+    for (const Vec3* v : {&smp.acc_mps2, &smp.gyro_radps, &smp.mag_uT})
+        for (int k = 0; k < 3; ++k) {
+            out += ',';
+            appendNumber(out, (*v)(k));
+        }
+    if (reference) appendAttitude(out, *reference);
+    if (truth) appendAttitude(out, *truth);
+    if (true_gyro_bias)
+        for (int k = 0; k < 3; ++k) {
+            out += ',';
+            appendNumber(out, (*true_gyro_bias)(k));
+        }
+    if (scored) out += *scored ? ",1" : ",0";
+    out += '\n';
+}
+
 std::string formatSessionCsv(const Session& s) {
     const std::size_t n = s.samples.size();
     checkLength(s.reference.size(), n, "reference");
     checkLength(s.truth.size(), n, "truth");
     checkLength(s.true_gyro_bias_radps.size(), n, "true gyro bias");
     checkLength(s.scored.size(), n, "scored");
-    std::string out;
-    out.reserve(64 + n * 200);
-    for (const auto& [k, v] : s.metadata) {
-        if (k.find_first_of(":\n\r") != std::string::npos ||
-            v.find_first_of("\n\r") != std::string::npos)
-            throw std::invalid_argument("metadata '" + k + "' cannot be written on one line");
-        out += "# " + k + ": " + v + "\n";
-    }
-    auto header = [&](int first, int count) {
-        for (int i = first; i < first + count; ++i) {
-            if (!out.empty() && out.back() != '\n') out += ',';
-            out += kColumnNames[i];
-        }
-    };
-    header(kT, 10);
-    if (!s.reference.empty()) header(kRef, 4);
-    if (!s.truth.empty()) header(kTrue, 4);
-    if (!s.true_gyro_bias_radps.empty()) header(kBias, 3);
-    if (!s.scored.empty()) header(kScored, 1);
-    out += '\n';
+    const SessionCsvColumns columns{!s.reference.empty(), !s.truth.empty(),
+                                    !s.true_gyro_bias_radps.empty(), !s.scored.empty()};
+    std::string out = sessionCsvHeader(s.metadata, columns);
+    out.reserve(out.size() + n * 200);
     for (std::size_t i = 0; i < n; ++i) {
-        const ImuSample& smp = s.samples[i];
-        if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
-            !smp.mag_uT.allFinite())
+        try {
+            appendSessionCsvRow(out, s.samples[i], columns.reference ? &s.reference[i] : nullptr,
+                                columns.truth ? &s.truth[i] : nullptr,
+                                columns.true_gyro_bias ? &s.true_gyro_bias_radps[i] : nullptr,
+                                columns.scored ? &s.scored[i] : nullptr);
+        } catch (const std::invalid_argument&) {
             throw std::invalid_argument("sample " + std::to_string(i) +
                                         " has a non-finite value; it cannot be written");
-        appendNumber(out, smp.t_s);
-        for (const Vec3* v : {&smp.acc_mps2, &smp.gyro_radps, &smp.mag_uT})
-            for (int k = 0; k < 3; ++k) {
-                out += ',';
-                appendNumber(out, (*v)(k));
-            }
-        if (!s.reference.empty()) appendAttitude(out, s.reference[i]);
-        if (!s.truth.empty()) appendAttitude(out, s.truth[i]);
-        if (!s.true_gyro_bias_radps.empty())
-            for (int k = 0; k < 3; ++k) {
-                out += ',';
-                appendNumber(out, s.true_gyro_bias_radps[i](k));
-            }
-        if (!s.scored.empty()) out += s.scored[i] ? ",1" : ",0";
-        out += '\n';
+        }
     }
     return out;
 }

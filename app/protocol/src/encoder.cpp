@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/protocol/encoder.h"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -32,9 +33,9 @@ std::vector<std::uint8_t> nativeFrame(const WireSample& w) {
         f.quat_wxyz[2] = static_cast<float>(w.reference->y());
         f.quat_wxyz[3] = static_cast<float>(w.reference->z());
     }
-    std::vector<std::uint8_t> out(IMUWB_FRAME_MAX_ENCODED);
-    out.resize(imuwb_frame_encode(&f, out.data()));
-    return out;
+    std::array<std::uint8_t, IMUWB_FRAME_MAX_ENCODED> buffer{};
+    const std::size_t n = imuwb_frame_encode(&f, buffer.data());
+    return {buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n)};
 }
 
 std::vector<std::uint8_t> motionCalLine(const WireSample& w) {

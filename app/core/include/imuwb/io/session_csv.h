@@ -38,6 +38,17 @@ class FileFormatError : public std::runtime_error {
 Session parseSessionCsv(std::string_view text, const std::string& name);
 std::string formatSessionCsv(const Session& session);
 
+// The same format written a row at a time (a recording): the header for the optional columns
+// present, then one line per sample; nullptr leaves a column out (it must match the header).
+struct SessionCsvColumns {
+    bool reference = false, truth = false, true_gyro_bias = false, scored = false;
+};
+std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& columns);
+// Throws std::invalid_argument for a non-finite sample.
+void appendSessionCsvRow(std::string& out, const ImuSample& sample, const Quat* reference,
+                         const Quat* truth = nullptr, const Vec3* true_gyro_bias = nullptr,
+                         const std::uint8_t* scored = nullptr);
+
 // File versions. Reading loads the whole file or nothing; writing is atomic
 // (atomic_file.h). Both throw FileFormatError or std::runtime_error.
 Session readSessionCsv(const std::string& path);

@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The simulated board: a simulated session streamed in real time over a pseudo-terminal (or
+// a given port) in any of the wire formats, throttled to the baud rate, with fault injection.
+#include <fcntl.h>
+#include <pty.h>
+#include <termios.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "imuwb/protocol/encoder.h"
+#include "imuwb/sim/simulator.h"
+
+namespace imuwb::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void onSignal(int) { g_stop = true; }
+
+void makeRaw(int fd, long baud) {
+    termios t{};
+    if (tcgetattr(fd, &t) != 0) return;  // not a terminal: nothing to set
+    cfmakeraw(&t);
+    const speed_t speed = baud >= 921600 ? B921600
+                          : baud >= 460800 ? B460800
+                          : baud >= 230400 ? B230400
+                          : baud >= 115200 ? B115200
+                                           : B57600;
+    cfsetispeed(&t, speed);
+    cfsetospeed(&t, speed);
+    tcsetattr(fd, TCSANOW, &t);
+}
+
+}  // namespace
+
+int runBoard(const ArgList& argv) {
+    const Args args(argv,
+                    {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
+                     "drop", "disconnect-after", "duration", "seed"},
+                    {"pty", "no-reference"});
+    const std::string protocol = args.value("protocol", "native");
+    const double rate = args.number("rate", 100.0);
+    const long baud = args.integer("baud", 921600);
+    const double corrupt = args.number("corrupt", 0.0), drop = args.number("drop", 0.0);
+    const double disconnect_after = args.number("disconnect-after", 0.0);
+    const double duration = args.number("duration", 0.0);
+    if (!(corrupt >= 0.0 && corrupt <= 1.0) || !(drop >= 0.0 && drop <= 1.0))
+        throw UsageError("--corrupt and --drop are probabilities within 0..1");
+    if (baud < 1200) throw UsageError("--baud must be at least 1200");
+    // Fails early for an unknown format.
+    (void)protocol::encodeSample(protocol, protocol::WireSample{});
+
+    sim::SimulationSpec spec;
+    spec.scenario = args.value("scenario", "tumble");
+    spec.sensor_profile = args.value("sensor", "calibrated");
+    spec.rate_hz = rate;
+    spec.seed = static_cast<unsigned long>(args.integer("seed", 1));
+    const sim::SimulatedSession sim = sim::simulate(spec);
+    const std::vector<ImuSample>& samples = sim.session.samples;
+
+    int fd = -1;
+    std::string path;
+    if (const auto port = args.value("port")) {
+        fd = ::open(port->c_str(), O_WRONLY | O_NOCTTY | O_NONBLOCK);
+        if (fd < 0) throw std::runtime_error(*port + ": " + std::strerror(errno));
+        path = *port;
+    } else {
+        int slave = -1;
+        char name[256] = {};
+        if (openpty(&fd, &slave, name, nullptr, nullptr) != 0)
+            throw std::runtime_error(std::string("openpty: ") + std::strerror(errno));
+        makeRaw(slave, baud);
+        ::close(slave);  // the reader opens it by name
+        path = name;
+        fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) | O_NONBLOCK);
+    }
+    makeRaw(fd, baud);
+    const auto link = args.value("link");
+    if (link) {
+        std::error_code ec;
+        std::filesystem::remove(*link, ec);
+        std::filesystem::create_symlink(path, *link);
+    }
+    std::printf("%s\n", path.c_str());
+    std::fflush(stdout);
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+
+    std::mt19937_64 rng(spec.seed * 7919 + 3);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    std::uniform_int_distribution<int> flip(1, 255);
+    const auto start = std::chrono::steady_clock::now();
+    double byte_time = 0.0;  // when the line is free again [s]
+    std::uint64_t frames = 0, dropped = 0, corrupted = 0, bytes_written = 0, bytes_discarded = 0;
+    const bool reference = !args.flag("no-reference");
+    for (std::uint64_t k = 0; !g_stop; ++k) {
+        const double t = static_cast<double>(k) / rate;
+        if (duration > 0.0 && t > duration) break;
+        if (disconnect_after > 0.0 && t >= disconnect_after) break;
+        const std::size_t i = k % samples.size();
+        protocol::WireSample w;
+        w.sample = samples[i];
+        w.sample.t_s = t;
+        w.sequence = static_cast<std::uint32_t>(k);
+        if (reference && !sim.session.truth.empty()) w.reference = sim.session.truth[i];
+        std::vector<std::uint8_t> bytes = protocol::encodeSample(protocol, w);
+        ++frames;
+        if (drop > 0.0 && u(rng) < drop) {
+            ++dropped;
+            continue;
+        }
+        for (auto& b : bytes)
+            if (corrupt > 0.0 && u(rng) < corrupt) {
+                b = static_cast<std::uint8_t>(b ^ flip(rng));
+                ++corrupted;
+            }
+        // Real time, and no faster than the baud rate allows (10 bits per byte).
+        const double send_at = std::max(t, byte_time);
+        std::this_thread::sleep_until(start + std::chrono::duration<double>(send_at));
+        byte_time = send_at + static_cast<double>(bytes.size()) * 10.0 / static_cast<double>(baud);
+        std::size_t off = 0;
+        while (off < bytes.size()) {
+            const ssize_t n = ::write(fd, bytes.data() + off, bytes.size() - off);
+            if (n > 0) {
+                off += static_cast<std::size_t>(n);
+                continue;
+            }
+            if (n < 0 && errno == EINTR) continue;
+            // Nobody reads (the buffer is full) or the line is gone: the board keeps sampling
+            // and these bytes are lost, as on a real UART.
+            bytes_discarded += bytes.size() - off;
+            break;
+        }
+        bytes_written += off;
+    }
+    ::close(fd);
+    if (link) {
+        std::error_code ec;
+        std::filesystem::remove(*link, ec);
+    }
+    std::fprintf(stderr,
+                 "board: %llu frames, %llu dropped, %llu bytes corrupted, %llu bytes written, %llu "
+                 "discarded (no reader)\n",
+                 static_cast<unsigned long long>(frames), static_cast<unsigned long long>(dropped),
+                 static_cast<unsigned long long>(corrupted),
+                 static_cast<unsigned long long>(bytes_written),
+                 static_cast<unsigned long long>(bytes_discarded));
+    return 0;
+}
+
+}  // namespace imuwb::cli
