@@ -21,6 +21,8 @@ target_link_libraries(imuwb_io
   PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration Qt6::Core nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::MATIO imuwb_warnings)
 
+add_subdirectory(device)
+
 add_executable(imuwb_cli
   cli/main.cpp
   cli/cli_support.cpp
@@ -35,6 +37,7 @@ add_executable(imuwb_cli
   cli/command_compare.cpp
   cli/command_export.cpp
   cli/command_board.cpp
+  cli/command_record.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
-target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)
+target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_device imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)

@@ -2,6 +2,7 @@
 // The simulated board: a simulated session streamed in real time over a pseudo-terminal (or
 // a given port) in any of the wire formats, throttled to the baud rate, with fault injection.
 #include <fcntl.h>
+#include <poll.h>
 #include <pty.h>
 #include <termios.h>
 #include <unistd.h>
@@ -49,7 +50,7 @@ int runBoard(const ArgList& argv) {
     const Args args(argv,
                     {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
                      "drop", "disconnect-after", "duration", "seed"},
-                    {"pty", "no-reference"});
+                    {"pty", "no-reference", "wait-for-reader"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0);
     const long baud = args.integer("baud", 921600);
@@ -99,12 +100,20 @@ int runBoard(const ArgList& argv) {
     std::signal(SIGTERM, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
 
+    if (args.flag("wait-for-reader") && !args.value("port")) {
+        // Linux reports POLLHUP on the master while no one has the slave open.
+        for (int i = 0; i < 1000 && !g_stop; ++i) {
+            pollfd p{fd, POLLIN, 0};
+            if (::poll(&p, 1, 10) >= 0 && !(p.revents & POLLHUP)) break;
+        }
+    }
     std::mt19937_64 rng(spec.seed * 7919 + 3);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::uniform_int_distribution<int> flip(1, 255);
     const auto start = std::chrono::steady_clock::now();
     double byte_time = 0.0;  // when the line is free again [s]
     std::uint64_t frames = 0, dropped = 0, corrupted = 0, bytes_written = 0, bytes_discarded = 0;
+    std::uint64_t intact_written = 0;  // frames sent whole and unharmed
     const bool reference = !args.flag("no-reference");
     for (std::uint64_t k = 0; !g_stop; ++k) {
         const double t = static_cast<double>(k) / rate;
@@ -122,10 +131,12 @@ int runBoard(const ArgList& argv) {
             ++dropped;
             continue;
         }
+        bool intact = true;
         for (auto& b : bytes)
             if (corrupt > 0.0 && u(rng) < corrupt) {
                 b = static_cast<std::uint8_t>(b ^ flip(rng));
                 ++corrupted;
+                intact = false;
             }
         // Real time, and no faster than the baud rate allows (10 bits per byte).
         const double send_at = std::max(t, byte_time);
@@ -145,6 +156,7 @@ int runBoard(const ArgList& argv) {
             break;
         }
         bytes_written += off;
+        intact_written += intact && off == bytes.size();
     }
     ::close(fd);
     if (link) {
@@ -152,10 +164,11 @@ int runBoard(const ArgList& argv) {
         std::filesystem::remove(*link, ec);
     }
     std::fprintf(stderr,
-                 "board: %llu frames, %llu dropped, %llu bytes corrupted, %llu bytes written, %llu "
-                 "discarded (no reader)\n",
+                 "board: %llu frames, %llu dropped, %llu bytes corrupted, %llu frames sent intact, "
+                 "%llu bytes written, %llu discarded (no reader)\n",
                  static_cast<unsigned long long>(frames), static_cast<unsigned long long>(dropped),
                  static_cast<unsigned long long>(corrupted),
+                 static_cast<unsigned long long>(intact_written),
                  static_cast<unsigned long long>(bytes_written),
                  static_cast<unsigned long long>(bytes_discarded));
     return 0;

@@ -20,5 +20,7 @@ int runCalibrate(const ArgList& args);
 int runCompare(const ArgList& args);
 int runExport(const ArgList& args);
 int runBoard(const ArgList& args);
+int runRecord(const ArgList& args);
+int runReplay(const ArgList& args);
 
 }  // namespace imuwb::cli

@@ -39,8 +39,17 @@ const Command kCommands[] = {
      "board [--pty | --port PATH] [--link PATH] [--protocol native|ascii|motioncal|mavlink]"
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--no-reference]"
+     " [--wait-for-reader]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
+    {"record", "record a serial port: raw bytes and the decoded session, crash-safe",
+     "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink] [--columns MAPPING]"
+     " [--baud N] [--seconds S] -o NAME [--json]   (writes NAME.raw and NAME.csv)",
+     imuwb::cli::runRecord},
+    {"replay", "a raw recording through the same decoders and pipeline",
+     "replay NAME[.raw] [--speed FACTOR|max] [--protocol ...] [--columns MAPPING]"
+     " [-o SESSION.csv] [--json]",
+     imuwb::cli::runReplay},
     {"export", "a profile as a firmware C header, ArduPilot parameters or MotionCal's packet",
      "export PROFILE.json --format c-header|ardupilot|motioncal -o FILE", imuwb::cli::runExport},
     {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",

@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// record: a serial port to NAME.raw + NAME.csv (recorder.h) through the live pipeline;
+// replay: NAME.raw through the same pipeline again.
+#include <QCoreApplication>
+#include <QTimer>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <thread>
+
+#include "cli_support.h"
+#include "commands.h"
+#include "imuwb/device/link_pipeline.h"
+#include "imuwb/device/recorder.h"
+#include "imuwb/device/serial_link.h"
+#include "imuwb/io/calibration_json.h"
+#include "imuwb/io/session_csv.h"
+
+namespace imuwb::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+void onInterrupt(int) { g_interrupted = true; }
+
+void printStatistics(const device::LinkStatistics& s, double seconds, bool json) {
+    if (json) {
+        std::printf(
+            "{\"samples\": %llu, \"lost\": %llu, \"rejected_frames\": %llu, \"seconds\": %.3f, "
+            "\"protocol\": \"%s\", \"bytes\": %llu, \"garbage_bytes\": %llu, "
+            "\"latency_ms_max\": %.3f}\n",
+            static_cast<unsigned long long>(s.samples),
+            static_cast<unsigned long long>(s.samples_lost),
+            static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
+            static_cast<unsigned long long>(s.bytes),
+            static_cast<unsigned long long>(s.garbage_bytes), s.latency_ms_max);
+        return;
+    }
+    std::printf(
+        "%s: %llu samples in %.1f s (%.0f /s), %llu lost, %llu frames rejected, %llu garbage "
+        "bytes, %llu bytes; decode latency max %.2f ms\n",
+        s.protocol.empty() ? "(protocol not detected)" : s.protocol.c_str(),
+        static_cast<unsigned long long>(s.samples), seconds,
+        seconds > 0 ? static_cast<double>(s.samples) / seconds : 0.0,
+        static_cast<unsigned long long>(s.samples_lost),
+        static_cast<unsigned long long>(s.rejected_frames),
+        static_cast<unsigned long long>(s.garbage_bytes),
+        static_cast<unsigned long long>(s.bytes), s.latency_ms_max);
+}
+
+std::string outputName(const Args& args) {
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    if (!out) throw UsageError("missing -o NAME");
+    std::string name = *out;
+    for (const char* ext : {".csv", ".raw"})
+        if (name.size() > 4 && name.compare(name.size() - 4, 4, ext) == 0)
+            name.resize(name.size() - 4);
+    return name;
+}
+
+}  // namespace
+
+int runRecord(const ArgList& argv) {
+    const Args args(argv, {"port", "protocol", "columns", "baud", "seconds", "o", "output"},
+                    {"json"});
+    const auto port = args.value("port");
+    if (!port) throw UsageError("missing --port PATH");
+    const std::string name = outputName(args);
+    const double seconds = args.number("seconds", 0.0);
+    device::LinkPipeline pipeline(args.value("protocol", "auto"), args.value("columns", ""));
+
+    int argc = 1;
+    char arg0[] = "imu-workbench-cli";
+    char* qargv[] = {arg0, nullptr};
+    QCoreApplication app(argc, qargv);
+    SessionMetadata metadata = {{"board", "serial " + *port},
+                                {"source", "record port=" + *port + " protocol=" +
+                                               args.value("protocol", "auto")},
+                                {"recorded_utc", io::utcNowIso8601()},
+                                {"frame", "board axes as the body (FRD if the board's are)"}};
+    device::Recorder recorder(name, metadata);
+    device::SerialSettings settings;
+    settings.port = QString::fromStdString(*port);
+    settings.baud = static_cast<qint32>(args.integer("baud", 921600));
+    device::SerialLinkThread link(settings);
+    std::vector<device::StampedSample> decoded;
+    std::optional<qint64> t0;
+    const auto started = std::chrono::steady_clock::now();
+    QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
+                     [&](const QByteArray& b, qint64 host_ns) {
+                         if (!t0) t0 = host_ns;
+                         const std::span bytes(reinterpret_cast<const std::uint8_t*>(b.data()),
+                                               static_cast<std::size_t>(b.size()));
+                         recorder.rawBytes(host_ns - *t0, bytes);
+                         pipeline.feed(host_ns, bytes, decoded);
+                         for (const auto& s : decoded)
+                             recorder.sample(s.sample, s.reference ? &*s.reference : nullptr);
+                         decoded.clear();
+                     });
+    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
+                     [&](bool connected, const QString& reason) {
+                         recorder.flush();
+                         std::fprintf(stderr, "%s%s%s\n", connected ? "connected to " : "disconnected: ",
+                                      connected ? port->c_str() : "",
+                                      connected ? "" : reason.toStdString().c_str());
+                     });
+    QTimer flush;
+    QObject::connect(&flush, &QTimer::timeout, &app, [&] {
+        recorder.flush();
+        if (g_interrupted) app.quit();
+    });
+    flush.start(50);  // at most 100 ms lost after a kill -9 (recorder.h)
+    if (seconds > 0.0) QTimer::singleShot(static_cast<int>(seconds * 1000.0), &app, &QCoreApplication::quit);
+    std::signal(SIGINT, onInterrupt);
+    std::signal(SIGTERM, onInterrupt);
+    link.start();
+    app.exec();
+    recorder.close();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    printStatistics(pipeline.statistics(), elapsed, args.flag("json"));
+    if (!args.flag("json"))
+        std::printf("wrote %s and %s\n", recorder.rawPath().c_str(), recorder.csvPath().c_str());
+    return 0;
+}
+
+int runReplay(const ArgList& argv) {
+    const Args args(argv, {"protocol", "columns", "speed", "o", "output"}, {"json"});
+    std::string input = args.onePositional("NAME");
+    if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";
+    const std::string speed = args.value("speed", "max");
+    double factor = 0.0;  // 0: as fast as possible
+    if (speed != "max") {
+        factor = args.number("speed", 1.0);
+        if (!(factor > 0.0)) throw UsageError("--speed must be a positive factor or max");
+    }
+    const device::RawRecording raw = device::readRawRecording(input);
+    device::LinkPipeline pipeline(args.value("protocol", "auto"), args.value("columns", ""), false);
+    Session session;
+    session.setMetadata("source", "replay of " + input);
+    std::vector<device::StampedSample> decoded;
+    bool any_reference = false;
+    const auto start = std::chrono::steady_clock::now();
+    for (const device::RawRecord& r : raw.records) {
+        if (factor > 0.0)
+            std::this_thread::sleep_until(
+                start + std::chrono::nanoseconds(static_cast<std::int64_t>(r.host_ns / factor)));
+        pipeline.feed(r.host_ns, r.bytes, decoded);
+        for (const auto& s : decoded) {
+            session.samples.push_back(s.sample);
+            session.reference.push_back(s.reference ? *s.reference : missingAttitude());
+            any_reference = any_reference || s.reference.has_value();
+        }
+        decoded.clear();
+    }
+    if (!any_reference) session.reference.clear();
+    const double seconds = raw.records.empty() ? 0.0 : raw.records.back().host_ns * 1e-9;
+    if (raw.truncated_tail_bytes > 0)
+        std::fprintf(stderr, "%s: the last %zu bytes are a cut-off record (a recorder killed "
+                             "mid-write) and were not replayed\n",
+                     input.c_str(), raw.truncated_tail_bytes);
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    if (out) {
+        if (session.samples.empty()) throw std::runtime_error(input + ": no samples decoded");
+        io::writeSessionCsv(session, *out);
+    }
+    printStatistics(pipeline.statistics(), seconds, args.flag("json"));
+    if (out && !args.flag("json")) std::printf("wrote %s\n", out->c_str());
+    return 0;
+}
+
+}  // namespace imuwb::cli

@@ -1,0 +1,15 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# The device link: the serial port in its own thread (Qt), the pipeline every byte source goes
+# through, recording. No widgets.
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core SerialPort)
+add_library(imuwb_device STATIC
+  src/sample_clock.cpp
+  src/link_pipeline.cpp
+  src/recorder.cpp
+  src/serial_link.cpp
+  include/imuwb/device/serial_link.h
+)
+set_target_properties(imuwb_device PROPERTIES AUTOMOC ON)
+target_include_directories(imuwb_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(imuwb_device PUBLIC imuwb_protocol imuwb_io Qt6::Core Qt6::SerialPort
+  PRIVATE imuwb_warnings)

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What every byte source goes through (a live port, a replay): protocol detection from the
+// first bytes (or the one named), the decoder, the session clock (sample_clock.h), the
+// reference attitude held from the last one received, and the link's statistics. Plain C++:
+// the Qt side only delivers bytes with their arrival time.
+
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/device/sample_clock.h"
+#include "imuwb/protocol/decoder.h"
+
+namespace imuwb::device {
+
+struct StampedSample {
+    ImuSample sample;  // t_s: session time [s]
+    std::optional<Quat> reference;
+};
+
+struct LinkStatistics {
+    std::string protocol;  // empty while still detecting
+    std::uint64_t bytes = 0, samples = 0;
+    std::uint64_t rejected_frames = 0, garbage_bytes = 0, samples_lost = 0;
+    double samples_per_s = 0.0, bytes_per_s = 0.0;  // over the last second or so
+    double latency_ms_last = 0.0, latency_ms_max = 0.0;  // arrival to decode
+};
+
+class LinkPipeline {
+  public:
+    // `protocol` "auto" or a decoder name (decoder.h); throws std::invalid_argument otherwise.
+    // `live`: host times are steady_clock (nowNs), so the decode latency is measured; a
+    // replay's recorded times are not.
+    explicit LinkPipeline(const std::string& protocol, const std::string& options = {},
+                          bool live = true);
+    // `host_ns` the arrival time on a monotonic clock; decoded samples are appended to `out`.
+    void feed(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
+              std::vector<StampedSample>& out);
+    LinkStatistics statistics() const;
+    // The messages a board sent (MotionCal's Cal1:/Cal2: echo), oldest first; taken out.
+    std::vector<std::string> takeMessages();
+
+    static std::int64_t nowNs() {
+        return std::chrono::duration_cast<std::chrono::nanoseconds>(
+                   std::chrono::steady_clock::now().time_since_epoch())
+            .count();
+    }
+
+  private:
+    void decode(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
+                std::vector<StampedSample>& out);
+    std::string options_;
+    bool live_ = true;
+    std::unique_ptr<protocol::Decoder> decoder_;
+    std::vector<std::uint8_t> detection_;
+    std::optional<std::int64_t> detection_start_ns_, origin_ns_;
+    SampleClock clock_;
+    std::optional<Quat> reference_;
+    protocol::DecodedBatch batch_;
+    std::vector<std::string> messages_;
+    LinkStatistics stats_;
+    std::deque<std::tuple<std::int64_t, std::uint64_t, std::uint64_t>> window_;
+};
+
+}  // namespace imuwb::device

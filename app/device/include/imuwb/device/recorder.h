@@ -1,0 +1,65 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// A recording, written side by side:
+//   NAME.raw  the bytes as they arrived, with host timestamps, so a replay goes through the
+//             same decoders: the line "IMUWB-RAW 1", one line of JSON metadata, then records
+//             of u64 host time [ns since the recording started], u32 length, the bytes (LE);
+//   NAME.csv  the decoded session (session CSV, README), with the reference column.
+// Crash-safe: the owner calls flush() at least every 100 ms; a flush writes only whole records
+// and whole lines in one write each, so after a kill -9 both files end at a boundary and at
+// most the last 100 ms are lost. No temporary file + rename: a recording grows while it runs.
+
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb::device {
+
+class RecorderError : public std::runtime_error {
+  public:
+    using std::runtime_error::runtime_error;
+};
+
+class Recorder {
+  public:
+    // Creates NAME.raw and NAME.csv (throws RecorderError naming the file).
+    Recorder(const std::string& name, const SessionMetadata& metadata);
+    ~Recorder();
+    Recorder(const Recorder&) = delete;
+    Recorder& operator=(const Recorder&) = delete;
+
+    void rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> bytes);
+    void sample(const ImuSample& sample, const Quat* reference);
+    void flush();
+    void close();
+
+    std::uint64_t samples() const { return samples_; }
+    const std::string& rawPath() const { return raw_path_; }
+    const std::string& csvPath() const { return csv_path_; }
+
+  private:
+    void writeAll(int fd, std::string& buffer, const std::string& path);
+    std::string raw_path_, csv_path_;
+    int raw_fd_ = -1, csv_fd_ = -1;
+    std::string raw_buffer_, csv_buffer_;
+    std::uint64_t samples_ = 0;
+};
+
+// Reading NAME.raw back: the metadata and the records. A truncated last record (the recorder
+// was killed mid-write of a buffer) is dropped and reported in `truncated_tail_bytes`.
+struct RawRecord {
+    std::int64_t host_ns = 0;
+    std::vector<std::uint8_t> bytes;
+};
+struct RawRecording {
+    std::string metadata_json;
+    std::vector<RawRecord> records;
+    std::size_t truncated_tail_bytes = 0;
+};
+// Throws RecorderError for a file that is not a raw recording.
+RawRecording readRawRecording(const std::string& path);
+
+}  // namespace imuwb::device

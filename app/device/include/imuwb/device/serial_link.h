@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// A serial port in its own thread (QSerialPort): opens the port, delivers the bytes with their
+// arrival time (LinkPipeline::nowNs), and on unplug or a read error reports "disconnected"
+// with the reason and retries every second until the device is back. DTR is switched on
+// (some boards wait for it); on a pseudo-terminal that fails with UnsupportedOperationError,
+// which is not fatal. Pseudo-terminals are not in QSerialPortInfo's list: a typed path works.
+
+#include <QByteArray>
+#include <QObject>
+#include <QSerialPort>
+#include <QString>
+#include <QThread>
+#include <memory>
+
+class QTimer;
+
+namespace imuwb::device {
+
+struct SerialSettings {
+    QString port;
+    qint32 baud = 921600;
+    QSerialPort::DataBits data_bits = QSerialPort::Data8;
+    QSerialPort::Parity parity = QSerialPort::NoParity;
+    bool dtr = true;
+};
+
+// Lives in the thread SerialLinkThread gives it; talk to it through signals and queued calls.
+class SerialLink : public QObject {
+    Q_OBJECT
+  public:
+    explicit SerialLink(SerialSettings settings);
+    ~SerialLink() override;
+
+  public slots:
+    void start();
+    void stop();
+
+  signals:
+    void bytesReceived(QByteArray bytes, qint64 host_ns);
+    // connected, and why not when not ("cannot open /dev/ttyUSB0: ...", "device removed").
+    void stateChanged(bool connected, QString reason);
+
+  private:
+    void tryOpen();
+    void lost(const QString& reason);
+    SerialSettings settings_;
+    QSerialPort* port_ = nullptr;
+    QTimer* retry_ = nullptr;
+    bool connected_ = false;
+};
+
+// The link and its thread, started and stopped together.
+class SerialLinkThread {
+  public:
+    explicit SerialLinkThread(SerialSettings settings);
+    ~SerialLinkThread();
+    SerialLink* link() const { return link_; }
+    void start();
+
+  private:
+    QThread thread_;
+    SerialLink* link_;
+};
+
+}  // namespace imuwb::device

@@ -1,0 +1,95 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/device/link_pipeline.h"
+
+#include <stdexcept>
+
+namespace imuwb::device {
+
+namespace {
+constexpr std::size_t kDetectionBytes = 2048;
+constexpr std::int64_t kDetectionNs = 1'000'000'000;
+}  // namespace
+
+LinkPipeline::LinkPipeline(const std::string& protocol, const std::string& options, bool live)
+    : options_(options), live_(live) {
+    if (protocol != "auto") {
+        decoder_ = protocol::makeDecoder(protocol, options);
+        if (!decoder_) {
+            std::string known;
+            for (const auto& n : protocol::decoderNames()) known += " " + n;
+            throw std::invalid_argument("unknown protocol '" + protocol + "' (auto," + known + ")");
+        }
+        stats_.protocol = protocol;
+    }
+}
+
+void LinkPipeline::feed(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
+                        std::vector<StampedSample>& out) {
+    if (!origin_ns_) origin_ns_ = host_ns;
+    stats_.bytes += bytes.size();
+    if (!decoder_) {
+        if (!detection_start_ns_) detection_start_ns_ = host_ns;
+        detection_.insert(detection_.end(), bytes.begin(), bytes.end());
+        const auto found = protocol::detectProtocol(detection_);
+        const bool enough = detection_.size() >= kDetectionBytes ||
+                            host_ns - *detection_start_ns_ >= kDetectionNs;
+        if (!found || (!enough && detection_.size() < 256)) {
+            if (enough) detection_.erase(detection_.begin(), detection_.end() - 256);
+            return;
+        }
+        decoder_ = protocol::makeDecoder(*found, options_);
+        stats_.protocol = *found;
+        const std::vector<std::uint8_t> first = std::move(detection_);
+        detection_.clear();
+        decode(host_ns, first, out);
+    } else {
+        decode(host_ns, bytes, out);
+    }
+    // Rates over the last second.
+    window_.emplace_back(host_ns, stats_.samples, stats_.bytes);
+    while (window_.size() > 2 && host_ns - std::get<0>(window_.front()) > 1'000'000'000)
+        window_.pop_front();
+    const auto& [t0, s0, b0] = window_.front();
+    const double span = static_cast<double>(host_ns - t0) * 1e-9;
+    if (span > 0.1) {
+        stats_.samples_per_s = static_cast<double>(stats_.samples - s0) / span;
+        stats_.bytes_per_s = static_cast<double>(stats_.bytes - b0) / span;
+    }
+}
+
+void LinkPipeline::decode(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
+                          std::vector<StampedSample>& out) {
+    batch_.clear();
+    decoder_->feed(bytes, batch_);
+    // References first: a MAVLink ATTITUDE arriving with the IMU message applies to it.
+    if (!batch_.references.empty()) reference_ = batch_.references.back().attitude;
+    const double host_s = static_cast<double>(host_ns - *origin_ns_) * 1e-9;
+    for (std::size_t i = 0; i < batch_.samples.size(); ++i) {
+        const protocol::DecodedSample& d = batch_.samples[i];
+        StampedSample s;
+        s.sample = d.sample;
+        s.sample.t_s = clock_.stamp(d.sample.t_s, host_s, i, batch_.samples.size());
+        s.reference = d.reference ? d.reference : reference_;
+        out.push_back(s);
+    }
+    messages_.insert(messages_.end(), batch_.messages.begin(), batch_.messages.end());
+    stats_.samples += batch_.samples.size();
+    const protocol::DecoderStats& d = decoder_->stats();
+    stats_.rejected_frames = d.rejected();
+    stats_.garbage_bytes = d.garbage_bytes;
+    stats_.samples_lost = d.samples_lost;
+    if (live_ && !batch_.samples.empty()) {
+        stats_.latency_ms_last = static_cast<double>(nowNs() - host_ns) * 1e-6;
+        stats_.latency_ms_max = std::max(stats_.latency_ms_max, stats_.latency_ms_last);
+    }
+}
+
+LinkStatistics LinkPipeline::statistics() const { return stats_; }
+
+std::vector<std::string> LinkPipeline::takeMessages() {
+    std::vector<std::string> m = std::move(messages_);
+    messages_.clear();
+    return m;
+}
+
+}  // namespace imuwb::device

@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/device/recorder.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/session_csv.h"
+
+namespace imuwb::device {
+
+namespace {
+
+int createFile(const std::string& path) {
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw RecorderError(path + ": " + std::strerror(errno));
+    return fd;
+}
+
+std::string jsonEscaped(const std::string& s) {
+    std::string out;
+    for (const char c : s) {
+        if (c == '"' || c == '\\') out += '\\';
+        if (static_cast<unsigned char>(c) < 0x20) continue;
+        out += c;
+    }
+    return out;
+}
+
+}  // namespace
+
+Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
+    : raw_path_(name + ".raw"), csv_path_(name + ".csv") {
+    raw_fd_ = createFile(raw_path_);
+    csv_fd_ = createFile(csv_path_);
+    std::string json = "{";
+    for (std::size_t i = 0; i < metadata.size(); ++i)
+        json += (i ? ", \"" : "\"") + jsonEscaped(metadata[i].first) + "\": \"" +
+                jsonEscaped(metadata[i].second) + "\"";
+    raw_buffer_ = "IMUWB-RAW 1\n" + json + "}\n";
+    io::SessionCsvColumns columns;
+    columns.reference = true;
+    csv_buffer_ = io::sessionCsvHeader(metadata, columns);
+    flush();
+}
+
+Recorder::~Recorder() {
+    try {
+        close();
+    } catch (const RecorderError&) {
+        // A destructor cannot report; close() is the place to see the error.
+    }
+}
+
+void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> bytes) {
+    char head[12];
+    const auto t = static_cast<std::uint64_t>(host_ns);
+    const auto n = static_cast<std::uint32_t>(bytes.size());
+    for (int i = 0; i < 8; ++i) head[i] = static_cast<char>(t >> (8 * i));
+    for (int i = 0; i < 4; ++i) head[8 + i] = static_cast<char>(n >> (8 * i));
+    raw_buffer_.append(head, sizeof head);
+    raw_buffer_.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+}
+
+void Recorder::sample(const ImuSample& s, const Quat* reference) {
+    const Quat missing = missingAttitude();
+    io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing);
+    ++samples_;
+}
+
+void Recorder::writeAll(int fd, std::string& buffer, const std::string& path) {
+    std::size_t off = 0;
+    while (off < buffer.size()) {
+        const ssize_t n = ::write(fd, buffer.data() + off, buffer.size() - off);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw RecorderError(path + ": " + std::strerror(errno));
+        off += static_cast<std::size_t>(n);
+    }
+    buffer.clear();
+}
+
+void Recorder::flush() {
+    if (raw_fd_ >= 0) writeAll(raw_fd_, raw_buffer_, raw_path_);
+    if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_);
+}
+
+void Recorder::close() {
+    if (raw_fd_ < 0) return;
+    flush();
+    ::fsync(raw_fd_);
+    ::fsync(csv_fd_);
+    ::close(raw_fd_);
+    ::close(csv_fd_);
+    raw_fd_ = csv_fd_ = -1;
+}
+
+RawRecording readRawRecording(const std::string& path) {
+    const std::string text = io::readWholeFile(path);
+    RawRecording r;
+    const std::string magic = "IMUWB-RAW 1\n";
+    if (text.compare(0, magic.size(), magic) != 0)
+        throw RecorderError(path + ": not a raw recording (no \"IMUWB-RAW 1\" first line)");
+    const auto end = text.find('\n', magic.size());
+    if (end == std::string::npos) throw RecorderError(path + ": the metadata line is cut off");
+    r.metadata_json = text.substr(magic.size(), end - magic.size());
+    std::size_t at = end + 1;
+    auto byte = [&](std::size_t i) { return static_cast<std::uint8_t>(text[i]); };
+    while (at < text.size()) {
+        if (text.size() - at < 12) break;
+        std::uint64_t t = 0;
+        std::uint32_t n = 0;
+        for (int i = 0; i < 8; ++i) t |= static_cast<std::uint64_t>(byte(at + i)) << (8 * i);
+        for (int i = 0; i < 4; ++i) n |= static_cast<std::uint32_t>(byte(at + 8 + i)) << (8 * i);
+        if (text.size() - at - 12 < n) break;
+        RawRecord rec;
+        rec.host_ns = static_cast<std::int64_t>(t);
+        rec.bytes.assign(text.begin() + static_cast<std::ptrdiff_t>(at + 12),
+                         text.begin() + static_cast<std::ptrdiff_t>(at + 12 + n));
+        r.records.push_back(std::move(rec));
+        at += 12 + n;
+    }
+    r.truncated_tail_bytes = text.size() - at;
+    return r;
+}
+
+}  // namespace imuwb::device

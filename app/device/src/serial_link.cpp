@@ -1,0 +1,91 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/device/serial_link.h"
+
+#include <QMetaObject>
+#include <QTimer>
+
+#include "imuwb/device/link_pipeline.h"
+
+namespace imuwb::device {
+
+SerialLink::SerialLink(SerialSettings settings) : settings_(std::move(settings)) {}
+
+SerialLink::~SerialLink() = default;
+
+void SerialLink::start() {
+    port_ = new QSerialPort(this);
+    retry_ = new QTimer(this);
+    retry_->setInterval(1000);
+    connect(retry_, &QTimer::timeout, this, &SerialLink::tryOpen);
+    connect(port_, &QSerialPort::readyRead, this, [this] {
+        const qint64 now = LinkPipeline::nowNs();
+        const QByteArray bytes = port_->readAll();
+        if (!bytes.isEmpty()) emit bytesReceived(bytes, now);
+    });
+    connect(port_, &QSerialPort::errorOccurred, this, [this](QSerialPort::SerialPortError e) {
+        if (e == QSerialPort::NoError || e == QSerialPort::UnsupportedOperationError ||
+            e == QSerialPort::TimeoutError)
+            return;
+        if (connected_) lost(port_->errorString());
+    });
+    tryOpen();
+}
+
+void SerialLink::stop() {
+    if (retry_) retry_->stop();
+    if (port_ && port_->isOpen()) port_->close();
+    if (connected_) {
+        connected_ = false;
+        emit stateChanged(false, "closed");
+    }
+}
+
+void SerialLink::tryOpen() {
+    port_->setPortName(settings_.port);
+    port_->setBaudRate(settings_.baud);
+    port_->setDataBits(settings_.data_bits);
+    port_->setParity(settings_.parity);
+    port_->setStopBits(QSerialPort::OneStop);
+    port_->setFlowControl(QSerialPort::NoFlowControl);
+    if (!port_->open(QIODevice::ReadOnly)) {
+        const QString why = "cannot open " + settings_.port + ": " + port_->errorString();
+        port_->clearError();
+        if (!retry_->isActive()) {
+            retry_->start();
+            emit stateChanged(false, why);
+        }
+        return;
+    }
+    if (settings_.dtr) port_->setDataTerminalReady(true);  // a pty says "unsupported": fine
+    port_->clearError();
+    retry_->stop();
+    connected_ = true;
+    emit stateChanged(true, {});
+}
+
+void SerialLink::lost(const QString& reason) {
+    connected_ = false;
+    port_->close();
+    port_->clearError();
+    emit stateChanged(false, reason);
+    retry_->start();
+}
+
+SerialLinkThread::SerialLinkThread(SerialSettings settings)
+    : link_(new SerialLink(std::move(settings))) {
+    link_->moveToThread(&thread_);
+    QObject::connect(&thread_, &QThread::finished, link_, &QObject::deleteLater);
+}
+
+void SerialLinkThread::start() {
+    thread_.start();
+    QMetaObject::invokeMethod(link_, &SerialLink::start, Qt::QueuedConnection);
+}
+
+SerialLinkThread::~SerialLinkThread() {
+    QMetaObject::invokeMethod(link_, &SerialLink::stop, Qt::BlockingQueuedConnection);
+    thread_.quit();
+    thread_.wait();
+}
+
+}  // namespace imuwb::device

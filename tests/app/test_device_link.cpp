@@ -1,0 +1,180 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The device link end to end on real pseudo-terminals: the simulated board (`board`) streams,
+// `record` reads through QSerialPort, and the recordings are read back and replayed.
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QRegularExpression>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <csignal>
+
+#include "imuwb/device/recorder.h"
+#include "imuwb/io/session_csv.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+// A board process and the path of its pty.
+struct Board {
+    QProcess process;
+    QString path;
+};
+
+std::unique_ptr<Board> startBoard(const QStringList& args) {
+    auto b = std::make_unique<Board>();
+    b->process.start(IMUWB_CLI, QStringList{"board"} + args);
+    if (!b->process.waitForReadyRead(10000)) qFatal("the board printed no path");
+    b->path = QString::fromUtf8(b->process.readLine()).trimmed();
+    return b;
+}
+
+QJsonObject record(const QString& port, const QString& name, double seconds,
+                   const QStringList& extra = {}, QString* err = nullptr) {
+    QProcess p;
+    p.start(IMUWB_CLI, QStringList{"record", "--port", port, "--seconds", QString::number(seconds),
+                                   "-o", name, "--json"} +
+                           extra);
+    p.waitForFinished(static_cast<int>(seconds * 1000) + 20000);
+    if (err) *err = QString::fromUtf8(p.readAllStandardError());
+    if (p.exitCode() != 0) qWarning("record failed: %s", p.readAllStandardError().constData());
+    return QJsonDocument::fromJson(p.readAllStandardOutput()).object();
+}
+
+// Every decoded sample must be one of the simulated ones (float32 on the wire), in order.
+int matchesSimulation(const Session& recorded, const std::string& scenario, double rate,
+                      double acc_tol) {
+    sim::SimulationSpec spec;
+    spec.scenario = scenario;
+    spec.rate_hz = rate;
+    const auto sim = sim::simulate(spec);
+    std::size_t next = 0, mismatches = 0;
+    for (const ImuSample& s : recorded.samples) {
+        bool found = false;
+        for (std::size_t k = 0; k < 200 && !found; ++k) {
+            const std::size_t j = (next + k) % sim.session.samples.size();
+            const ImuSample& t = sim.session.samples[j];
+            if ((s.acc_mps2 - t.acc_mps2).cwiseAbs().maxCoeff() < acc_tol &&
+                (s.mag_uT - t.mag_uT).cwiseAbs().maxCoeff() < 1e-3) {
+                found = true;
+                next = j + 1;
+            }
+        }
+        mismatches += !found;
+    }
+    return static_cast<int>(mismatches);
+}
+
+}  // namespace
+
+class TestDeviceLink : public QObject {
+    Q_OBJECT
+  private slots:
+    // The target at a test's length: 1 kHz native frames through a pty, nothing lost
+    // or corrupted, and the replay of the raw bytes gives the same session.
+    void nativeAt1kHzLosesNothing() {
+        QTemporaryDir dir;
+        auto board = startBoard({"--protocol", "native", "--rate", "1000", "--duration", "6"});
+        const QString name = dir.filePath("rec");
+        const QJsonObject r = record(board->path, name, 3.0);
+        QCOMPARE(r["protocol"].toString(), QString("native"));
+        QVERIFY2(r["samples"].toInt() > 2500, qPrintable(QString::number(r["samples"].toInt())));
+        QCOMPARE(r["lost"].toInt(), 0);
+        QCOMPARE(r["rejected_frames"].toInt(), 0);
+        const Session s = io::readSessionCsv((name + ".csv").toStdString());
+        QCOMPARE(static_cast<int>(s.samples.size()), r["samples"].toInt());
+        QCOMPARE(matchesSimulation(s, "tumble", 1000.0, 1e-5), 0);
+        for (std::size_t i = 1; i < s.samples.size(); ++i)
+            QVERIFY(std::abs(s.samples[i].t_s - s.samples[i - 1].t_s - 1e-3) < 1e-6);
+        QVERIFY(!s.reference.empty() && !isMissing(s.reference[10]));
+        // Replay through the same pipeline.
+        QProcess replay;
+        replay.start(IMUWB_CLI, {"replay", name, "-o", dir.filePath("replay.csv"), "--json"});
+        QVERIFY(replay.waitForFinished(30000));
+        QCOMPARE(replay.exitCode(), 0);
+        const Session again = io::readSessionCsv(dir.filePath("replay.csv").toStdString());
+        QCOMPARE(again.samples.size(), s.samples.size());
+        QCOMPARE(again.samples.back().acc_mps2, s.samples.back().acc_mps2);
+        board->process.kill();
+        board->process.waitForFinished();
+    }
+
+    // One byte in a hundred flipped: no corrupted sample accepted, at least 95 % of the frames
+    // the board sent intact decoded (the board waits for the reader, so it sends nothing the
+    // recording does not see).
+    void corruptedBytesAreRejectedNotAccepted() {
+        for (const QString protocol : {"native", "mavlink"}) {
+            QTemporaryDir dir;
+            auto board = startBoard({"--protocol", protocol, "--rate", "200", "--corrupt", "0.01",
+                                     "--duration", "2", "--wait-for-reader"});
+            const QString name = dir.filePath("rec");
+            const QJsonObject r = record(board->path, name, 3.5);
+            QVERIFY(board->process.waitForFinished(5000));
+            const QString report = QString::fromUtf8(board->process.readAllStandardError());
+            const QRegularExpressionMatch m =
+                QRegularExpression("(\\d+) frames sent intact").match(report);
+            QVERIFY2(m.hasMatch(), qPrintable(report));
+            const int intact = m.captured(1).toInt();
+            QCOMPARE(r["protocol"].toString(), protocol);
+            QVERIFY(r["rejected_frames"].toInt() > 0);
+            const Session s = io::readSessionCsv((name + ".csv").toStdString());
+            QVERIFY2(static_cast<double>(s.samples.size()) >= 0.95 * intact,
+                     qPrintable(QString("%1: %2 of %3").arg(protocol).arg(s.samples.size()).arg(intact)));
+            QCOMPARE(matchesSimulation(s, "tumble", 200.0, 1e-5), 0);
+        }
+    }
+
+    void detectsEveryProtocol() {
+        for (const QString protocol : {"native", "ascii", "motioncal", "mavlink"}) {
+            QTemporaryDir dir;
+            auto board = startBoard({"--protocol", protocol, "--rate", "100", "--duration", "4"});
+            const QJsonObject r = record(board->path, dir.filePath("rec"), 1.5);
+            QCOMPARE(r["protocol"].toString(), protocol);
+            QVERIFY2(r["samples"].toInt() > 50, qPrintable(protocol));
+            board->process.kill();
+            board->process.waitForFinished();
+        }
+    }
+
+    // Crash safety: a recorder killed with SIGKILL leaves files that read, missing at most the
+    // last 100 ms.
+    void recordingSurvivesKillDashNine() {
+        QTemporaryDir dir;
+        auto board = startBoard({"--protocol", "native", "--rate", "1000", "--duration", "8"});
+        const QString name = dir.filePath("killed");
+        QProcess rec;
+        rec.start(IMUWB_CLI, {"record", "--port", board->path, "-o", name});
+        QVERIFY(rec.waitForStarted());
+        QTest::qWait(2000);
+        QVERIFY(QFileInfo(name + ".csv").size() > 0);
+        const qint64 size_before_kill = QFileInfo(name + ".csv").size();
+        ::kill(static_cast<pid_t>(rec.processId()), SIGKILL);
+        QVERIFY(rec.waitForFinished(5000));
+        QCOMPARE(rec.exitStatus(), QProcess::CrashExit);
+        const Session s = io::readSessionCsv((name + ".csv").toStdString());
+        QVERIFY2(s.samples.size() > 1000, qPrintable(QString::number(s.samples.size())));
+        QVERIFY(QFileInfo(name + ".csv").size() >= size_before_kill);
+        const device::RawRecording raw = device::readRawRecording((name + ".raw").toStdString());
+        QCOMPARE(raw.truncated_tail_bytes, std::size_t{0});
+        QVERIFY(!raw.records.empty());
+        board->process.kill();
+        board->process.waitForFinished();
+    }
+
+    void unpluggedBoardIsReportedAndTheRecordingStaysValid() {
+        QTemporaryDir dir;
+        auto board = startBoard({"--protocol", "native", "--rate", "200", "--disconnect-after", "1"});
+        QString err;
+        const QJsonObject r = record(board->path, dir.filePath("rec"), 2.5, {}, &err);
+        QVERIFY2(err.contains("disconnected"), qPrintable(err));
+        QVERIFY(r["samples"].toInt() > 100);
+        const Session s = io::readSessionCsv(dir.filePath("rec.csv").toStdString());
+        QCOMPARE(static_cast<int>(s.samples.size()), r["samples"].toInt());
+        board->process.waitForFinished();
+    }
+};
+
+QTEST_GUILESS_MAIN(TestDeviceLink)
+#include "test_device_link.moc"
