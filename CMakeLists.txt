@@ -16,6 +16,8 @@ endif()
 option(IMUWB_BUILD_APP "Build the Qt application and CLI (needs Qt 6)" ON)
 option(IMUWB_BUILD_TESTS "Build the tests" ON)
 option(IMUWB_BUILD_BENCH "Build the benchmarks under bench/" ON)
+# The fuzz build (preset `fuzz`, clang): the decoders and their libFuzzer targets only.
+option(IMUWB_FUZZ "Build only the protocol decoders and their libFuzzer targets (clang)" OFF)
 
 # The EKF's 8 x 8 covariance kernels run about twice as fast with AVX2 + FMA. The project is
 # built on the machine that runs it (./workbench setup), so use them when this CPU has them.
@@ -37,7 +39,8 @@ set(IMUWB_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "Shared datase
 
 # Warnings apply to project targets only; third-party headers are included as SYSTEM.
 add_library(imuwb_warnings INTERFACE)
-target_compile_options(imuwb_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local)
+target_compile_options(imuwb_warnings INTERFACE -Wall -Wextra -Wpedantic
+  $<$<CXX_COMPILER_ID:GNU>:-Wshadow=local> $<$<CXX_COMPILER_ID:Clang>:-Wshadow-uncaptured-local>)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -47,6 +50,12 @@ if(IMUWB_BUILD_TESTS)
 endif()
 
 add_subdirectory(estimator)
+if(IMUWB_FUZZ)
+  enable_testing()
+  add_subdirectory(app/protocol)
+  add_subdirectory(fuzz)
+  return()
+endif()
 add_subdirectory(calibration)
 add_subdirectory(simulation)
 add_subdirectory(app/protocol)

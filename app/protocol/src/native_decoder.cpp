@@ -87,6 +87,11 @@ void NativeDecoder::frameEnded(DecodedBatch& out) {
     for (int i = 0; i < 3; ++i) d.sample.mag_uT(i) = f32(q + 24 + 4 * i);
     if (p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT)
         d.reference = Quat(f32(q + 36), f32(q + 40), f32(q + 44), f32(q + 48));
+    if (!d.sample.acc_mps2.allFinite() || !d.sample.gyro_radps.allFinite() ||
+        !d.sample.mag_uT.allFinite() || (d.reference && !d.reference->coeffs().allFinite())) {
+        ++stats_.frames_bad_length;  // a board that sends NaN: a bad field, not a sample
+        return;
+    }
     ++stats_.frames_accepted;
     countSequence(*d.sequence, 32);
     out.samples.push_back(d);

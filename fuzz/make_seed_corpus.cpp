@@ -1,0 +1,37 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Writes a seed corpus for each fuzz target: short streams from the encoders, so the fuzzer
+// starts from valid frames instead of having to find a CRC by chance.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+
+#include "imuwb/protocol/encoder.h"
+
+int main(int argc, char** argv) {
+    if (argc != 2) {
+        std::fprintf(stderr, "usage: make_seed_corpus DIR\n");
+        return 2;
+    }
+    using namespace imuwb;
+    for (const char* format : {"native", "ascii", "motioncal", "mavlink"}) {
+        const std::filesystem::path dir = std::filesystem::path(argv[1]) / format;
+        std::filesystem::create_directories(dir);
+        for (int seed = 0; seed < 4; ++seed) {
+            std::string stream(1, static_cast<char>(seed * 37));  // the split byte
+            for (int k = 0; k < 3 + seed; ++k) {
+                protocol::WireSample w;
+                w.sequence = static_cast<std::uint32_t>(k);
+                w.sample.t_s = 0.01 * k;
+                w.sample.acc_mps2 = Vec3(0.1 * k, -0.2, -9.8);
+                w.sample.gyro_radps = Vec3(0.01, 0.02 * seed, -0.03);
+                w.sample.mag_uT = Vec3(20.0, -5.0, 40.0 + k);
+                if (seed % 2) w.reference = Quat(Eigen::AngleAxisd(0.1 * k, Vec3::UnitZ()));
+                const auto bytes = protocol::encodeSample(format, w);
+                stream.append(bytes.begin(), bytes.end());
+            }
+            std::ofstream(dir / ("seed" + std::to_string(seed)), std::ios::binary) << stream;
+        }
+    }
+    return 0;
+}
