@@ -19,6 +19,7 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/io/calibration_exports.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
 
@@ -29,6 +30,32 @@ namespace {
 std::atomic<bool> g_stop{false};
 
 void onSignal(int) { g_stop = true; }
+
+// A MotionCal-compatible board stores a calibration packet it receives and echoes it as
+// Cal1:/Cal2: lines (serial-formats.md). Returns the echo for a valid packet in `rx`.
+std::string takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
+    for (std::size_t i = 0; i + 1 < rx.size(); ++i) {
+        if (rx[i] != 117 || rx[i + 1] != 84) continue;
+        if (rx.size() - i < io::kMotionCalPacketBytes) {
+            rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i));
+            return {};
+        }
+        const auto v = io::decodeMotionCalPacket(std::span(rx).subspan(i, io::kMotionCalPacketBytes));
+        if (!v) continue;
+        rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i + io::kMotionCalPacketBytes));
+        char line[512];
+        std::snprintf(line, sizeof line,
+                      "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,%.3f,%.3f,%.3f,%.3f\r\n"
+                      "Cal2:%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\r\n",
+                      v->hard_iron_uT.x(), v->hard_iron_uT.y(), v->hard_iron_uT.z(), v->field_uT,
+                      v->soft_iron(0, 0), v->soft_iron(0, 1), v->soft_iron(0, 2), v->soft_iron(1, 0),
+                      v->soft_iron(1, 1), v->soft_iron(1, 2), v->soft_iron(2, 0), v->soft_iron(2, 1),
+                      v->soft_iron(2, 2));
+        return line;
+    }
+    if (rx.size() > 4096) rx.clear();
+    return {};
+}
 
 void makeRaw(int fd, long baud) {
     termios t{};
@@ -115,6 +142,7 @@ int runBoard(const ArgList& argv) {
     std::uint64_t frames = 0, dropped = 0, corrupted = 0, bytes_written = 0, bytes_discarded = 0;
     std::uint64_t intact_written = 0;  // frames sent whole and unharmed
     const bool reference = !args.flag("no-reference");
+    std::vector<std::uint8_t> rx;
     for (std::uint64_t k = 0; !g_stop; ++k) {
         const double t = static_cast<double>(k) / rate;
         if (duration > 0.0 && t > duration) break;
@@ -127,6 +155,12 @@ int runBoard(const ArgList& argv) {
         if (reference && !sim.session.truth.empty()) w.reference = sim.session.truth[i];
         std::vector<std::uint8_t> bytes = protocol::encodeSample(protocol, w);
         ++frames;
+        if (protocol == "motioncal") {
+            std::uint8_t in[256];
+            for (ssize_t n; (n = ::read(fd, in, sizeof in)) > 0;) rx.insert(rx.end(), in, in + n);
+            const std::string echo = takeCalibrationPacket(rx);
+            bytes.insert(bytes.begin(), echo.begin(), echo.end());
+        }
         if (drop > 0.0 && u(rng) < drop) {
             ++dropped;
             continue;

@@ -15,6 +15,7 @@
 #include "imuwb/device/link_pipeline.h"
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/serial_link.h"
+#include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_csv.h"
 
@@ -169,6 +170,72 @@ int runReplay(const ArgList& argv) {
     printStatistics(pipeline.statistics(), seconds, args.flag("json"));
     if (out && !args.flag("json")) std::printf("wrote %s\n", out->c_str());
     return 0;
+}
+
+}  // namespace imuwb::cli
+
+namespace imuwb::cli {
+
+// Sends a profile's magnetometer calibration as MotionCal's packet and checks the board's
+// Cal1:/Cal2: echo against what was sent.
+int runSendCalibration(const ArgList& argv) {
+    const Args args(argv, {"port", "baud", "timeout"}, {});
+    const auto port = args.value("port");
+    if (!port) throw UsageError("missing --port PATH");
+    const calib::CalibrationProfile profile =
+        io::readCalibrationProfile(args.onePositional("PROFILE.json"));
+    const auto packet = io::motionCalPacket(profile);
+    const io::MotionCalValues sent = *io::decodeMotionCalPacket(packet);
+    int argc = 1;
+    char arg0[] = "imu-workbench-cli";
+    char* qargv[] = {arg0, nullptr};
+    QCoreApplication app(argc, qargv);
+    device::SerialSettings settings;
+    settings.port = QString::fromStdString(*port);
+    settings.baud = static_cast<qint32>(args.integer("baud", 115200));
+    device::SerialLinkThread link(settings);
+    device::LinkPipeline pipeline("motioncal");
+    std::vector<device::StampedSample> ignored;
+    std::string cal1, result = "no Cal1:/Cal2: echo from the board";
+    int code = 1;
+    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
+                     [&](bool connected, const QString& reason) {
+                         if (!connected) {
+                             std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
+                             return;
+                         }
+                         QMetaObject::invokeMethod(
+                             link.link(), "send", Qt::QueuedConnection,
+                             Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(packet.data()),
+                                                          static_cast<qsizetype>(packet.size()))));
+                     });
+    QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
+                     [&](const QByteArray& b, qint64 host_ns) {
+                         pipeline.feed(host_ns,
+                                       std::span(reinterpret_cast<const std::uint8_t*>(b.data()),
+                                                 static_cast<std::size_t>(b.size())),
+                                       ignored);
+                         ignored.clear();
+                         for (const std::string& m : pipeline.takeMessages()) {
+                             if (m.rfind("Cal1:", 0) == 0) {
+                                 cal1 = m;
+                             } else if (!cal1.empty()) {
+                                 const auto echo = io::parseMotionCalEcho(cal1, m);
+                                 const std::string why =
+                                     echo ? io::motionCalEchoMismatch(sent, *echo) : "malformed echo";
+                                 result = why.empty() ? "the board echoed the calibration: verified"
+                                                      : "the echo does not match: " + why;
+                                 code = why.empty() ? 0 : 1;
+                                 app.quit();
+                             }
+                         }
+                     });
+    QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0) * 1000.0), &app,
+                       &QCoreApplication::quit);
+    link.start();
+    app.exec();
+    std::printf("%s\n", result.c_str());
+    return code;
 }
 
 }  // namespace imuwb::cli

@@ -50,6 +50,10 @@ const Command kCommands[] = {
      "replay NAME[.raw] [--speed FACTOR|max] [--protocol ...] [--columns MAPPING]"
      " [-o SESSION.csv] [--json]",
      imuwb::cli::runReplay},
+    {"send-calibration",
+     "send a profile's magnetometer calibration to a MotionCal-compatible board, verify the echo",
+     "send-calibration --port PATH PROFILE.json [--baud N] [--timeout S]",
+     imuwb::cli::runSendCalibration},
     {"export", "a profile as a firmware C header, ArduPilot parameters or MotionCal's packet",
      "export PROFILE.json --format c-header|ardupilot|motioncal -o FILE", imuwb::cli::runExport},
     {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",

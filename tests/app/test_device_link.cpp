@@ -163,6 +163,36 @@ class TestDeviceLink : public QObject {
         board->process.waitForFinished();
     }
 
+    // MotionCal's packet to a MotionCal-compatible board, and its Cal1:/Cal2: echo checked; a
+    // board that does not echo is reported, not taken as verified.
+    void calibrationSentToTheBoardIsVerifiedByItsEcho() {
+        QTemporaryDir dir;
+        const QString session = dir.filePath("tumble.csv"), profile = dir.filePath("mag.json");
+        QProcess sim;
+        sim.start(IMUWB_CLI, {"simulate", "--scenario", "tumble", "--sensor", "raw", "-o", session});
+        QVERIFY(sim.waitForFinished(60000));
+        QProcess cal;
+        cal.start(IMUWB_CLI, {"calibrate", "mag", session, "-o", profile});
+        QVERIFY(cal.waitForFinished(60000));
+        QCOMPARE(cal.exitCode(), 0);
+        for (const QString protocol : {"motioncal", "native"}) {
+            auto board = startBoard({"--protocol", protocol, "--rate", "100", "--duration", "5"});
+            QProcess send;
+            send.start(IMUWB_CLI, {"send-calibration", "--port", board->path, profile, "--timeout", "2"});
+            QVERIFY(send.waitForFinished(20000));
+            const QString out = QString::fromUtf8(send.readAllStandardOutput());
+            if (protocol == "motioncal") {
+                QCOMPARE(send.exitCode(), 0);
+                QVERIFY2(out.contains("verified"), qPrintable(out));
+            } else {
+                QCOMPARE(send.exitCode(), 1);
+                QVERIFY2(out.contains("no Cal1:/Cal2: echo"), qPrintable(out));
+            }
+            board->process.kill();
+            board->process.waitForFinished();
+        }
+    }
+
     void unpluggedBoardIsReportedAndTheRecordingStaysValid() {
         QTemporaryDir dir;
         auto board = startBoard({"--protocol", "native", "--rate", "200", "--disconnect-after", "1"});

@@ -3,6 +3,8 @@
 
 #include <bit>
 #include <cctype>
+#include <cstring>
+#include <sstream>
 #include <cstdio>
 
 #include "imuwb/io/checksums.h"
@@ -173,6 +175,57 @@ std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
     packet[66] = static_cast<std::uint8_t>(crc & 0xFF);
     packet[67] = static_cast<std::uint8_t>(crc >> 8);
     return packet;
+}
+
+std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_t> p) {
+    if (p.size() != kMotionCalPacketBytes || p[0] != 117 || p[1] != 84 || crc16Modbus(p) != 0)
+        return std::nullopt;
+    float v[16];
+    for (int i = 0; i < 16; ++i) {
+        std::uint32_t bits = 0;
+        for (int k = 0; k < 4; ++k)
+            bits |= static_cast<std::uint32_t>(p[static_cast<std::size_t>(2 + 4 * i + k)]) << (8 * k);
+        v[i] = std::bit_cast<float>(bits);
+    }
+    MotionCalValues m;
+    m.hard_iron_uT = Vec3(v[6], v[7], v[8]);
+    m.field_uT = v[9];
+    m.soft_iron << v[10], v[13], v[14], v[13], v[11], v[15], v[14], v[15], v[12];
+    return m;
+}
+
+std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1, const std::string& cal2) {
+    auto numbers = [](const std::string& line, const char* prefix, std::size_t count) {
+        std::vector<double> out;
+        if (line.rfind(prefix, 0) != 0) return out;
+        std::string rest = line.substr(std::strlen(prefix));
+        for (char& c : rest)
+            if (c == ',') c = ' ';
+        std::istringstream in(rest);
+        double x;
+        while (in >> x) out.push_back(x);
+        if (out.size() != count || !in.eof()) out.clear();
+        return out;
+    };
+    const std::vector<double> a = numbers(cal1, "Cal1:", 10), b = numbers(cal2, "Cal2:", 9);
+    if (a.empty() || b.empty()) return std::nullopt;
+    MotionCalValues m;
+    m.hard_iron_uT = Vec3(a[6], a[7], a[8]);
+    m.field_uT = a[9];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m.soft_iron(r, c) = b[static_cast<std::size_t>(3 * r + c)];
+    return m;
+}
+
+std::string motionCalEchoMismatch(const MotionCalValues& sent, const MotionCalValues& echo) {
+    std::string why;
+    if ((sent.hard_iron_uT - echo.hard_iron_uT).cwiseAbs().maxCoeff() > 0.01)
+        why += "hard iron differs; ";
+    if (std::abs(sent.field_uT - echo.field_uT) > 0.01) why += "field strength differs; ";
+    if ((sent.soft_iron - echo.soft_iron).cwiseAbs().maxCoeff() > 1e-4)
+        why += "soft iron differs; ";
+    if (!why.empty()) why.resize(why.size() - 2);
+    return why;
 }
 
 }  // namespace imuwb::io

@@ -40,6 +40,13 @@ void SerialLink::stop() {
     }
 }
 
+void SerialLink::send(QByteArray bytes) {
+    if (connected_ && port_->isOpen()) {
+        port_->write(bytes);
+        port_->flush();
+    }
+}
+
 void SerialLink::tryOpen() {
     port_->setPortName(settings_.port);
     port_->setBaudRate(settings_.baud);
@@ -47,7 +54,7 @@ void SerialLink::tryOpen() {
     port_->setParity(settings_.parity);
     port_->setStopBits(QSerialPort::OneStop);
     port_->setFlowControl(QSerialPort::NoFlowControl);
-    if (!port_->open(QIODevice::ReadOnly)) {
+    if (!port_->open(QIODevice::ReadWrite)) {
         const QString why = "cannot open " + settings_.port + ": " + port_->errorString();
         port_->clearError();
         if (!retry_->isActive()) {

@@ -16,6 +16,8 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -35,5 +37,19 @@ std::string ardupilotParameters(const calib::CalibrationProfile& profile, const 
 inline constexpr std::size_t kMotionCalPacketBytes = 68;
 std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
     const calib::CalibrationProfile& profile);
+
+// The magnetometer part of a MotionCal packet or of a board's Cal1:/Cal2: echo.
+struct MotionCalValues {
+    Vec3 hard_iron_uT = Vec3::Zero();
+    double field_uT = 0.0;
+    Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();
+};
+// nullopt unless the 68 bytes carry the signature and a CRC over all of them of 0.
+std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_t> packet);
+// From the `Cal1:` (ten numbers) and `Cal2:` (nine) lines; nullopt when either is malformed.
+std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1, const std::string& cal2);
+// "" when the echo matches what was sent (hard iron and field within 0.01 uT, the matrix
+// within 1e-4: boards print a few decimals), else what differs.
+std::string motionCalEchoMismatch(const MotionCalValues& sent, const MotionCalValues& echo);
 
 }  // namespace imuwb::io

@@ -35,6 +35,8 @@ class SerialLink : public QObject {
   public slots:
     void start();
     void stop();
+    // Bytes to the board (MotionCal's calibration packet); dropped when not connected.
+    void send(QByteArray bytes);
 
   signals:
     void bytesReceived(QByteArray bytes, qint64 host_ns);
