@@ -40,17 +40,19 @@ std::string takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
             rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i));
             return {};
         }
-        const auto v = io::decodeMotionCalPacket(std::span(rx).subspan(i, io::kMotionCalPacketBytes));
+        const auto v =
+            io::decodeMotionCalPacket(std::span(rx).subspan(i, io::kMotionCalPacketBytes));
         if (!v) continue;
-        rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i + io::kMotionCalPacketBytes));
+        rx.erase(rx.begin(),
+                 rx.begin() + static_cast<std::ptrdiff_t>(i + io::kMotionCalPacketBytes));
         char line[512];
         std::snprintf(line, sizeof line,
                       "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,%.3f,%.3f,%.3f,%.3f\r\n"
                       "Cal2:%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\r\n",
                       v->hard_iron_uT.x(), v->hard_iron_uT.y(), v->hard_iron_uT.z(), v->field_uT,
-                      v->soft_iron(0, 0), v->soft_iron(0, 1), v->soft_iron(0, 2), v->soft_iron(1, 0),
-                      v->soft_iron(1, 1), v->soft_iron(1, 2), v->soft_iron(2, 0), v->soft_iron(2, 1),
-                      v->soft_iron(2, 2));
+                      v->soft_iron(0, 0), v->soft_iron(0, 1), v->soft_iron(0, 2),
+                      v->soft_iron(1, 0), v->soft_iron(1, 1), v->soft_iron(1, 2),
+                      v->soft_iron(2, 0), v->soft_iron(2, 1), v->soft_iron(2, 2));
         return line;
     }
     if (rx.size() > 4096) rx.clear();
@@ -61,7 +63,7 @@ void makeRaw(int fd, long baud) {
     termios t{};
     if (tcgetattr(fd, &t) != 0) return;  // not a terminal: nothing to set
     cfmakeraw(&t);
-    const speed_t speed = baud >= 921600 ? B921600
+    const speed_t speed = baud >= 921600   ? B921600
                           : baud >= 460800 ? B460800
                           : baud >= 230400 ? B230400
                           : baud >= 115200 ? B115200

@@ -2,6 +2,7 @@
 // record: a serial port to NAME.raw + NAME.csv (recorder.h) through the live pipeline;
 // replay: NAME.raw through the same pipeline again.
 #include <QCoreApplication>
+#include <QSerialPortInfo>
 #include <QTimer>
 #include <atomic>
 #include <chrono>
@@ -47,8 +48,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         seconds > 0 ? static_cast<double>(s.samples) / seconds : 0.0,
         static_cast<unsigned long long>(s.samples_lost),
         static_cast<unsigned long long>(s.rejected_frames),
-        static_cast<unsigned long long>(s.garbage_bytes),
-        static_cast<unsigned long long>(s.bytes), s.latency_ms_max);
+        static_cast<unsigned long long>(s.garbage_bytes), static_cast<unsigned long long>(s.bytes),
+        s.latency_ms_max);
 }
 
 std::string outputName(const Args& args) {
@@ -64,8 +65,10 @@ std::string outputName(const Args& args) {
 }  // namespace
 
 int runRecord(const ArgList& argv) {
-    const Args args(argv, {"port", "protocol", "columns", "baud", "seconds", "o", "output"},
-                    {"json"});
+    const Args args(
+        argv,
+        {"port", "protocol", "columns", "baud", "data-bits", "parity", "seconds", "o", "output"},
+        {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
     const std::string name = outputName(args);
@@ -76,15 +79,28 @@ int runRecord(const ArgList& argv) {
     char arg0[] = "imu-workbench-cli";
     char* qargv[] = {arg0, nullptr};
     QCoreApplication app(argc, qargv);
-    SessionMetadata metadata = {{"board", "serial " + *port},
-                                {"source", "record port=" + *port + " protocol=" +
-                                               args.value("protocol", "auto")},
-                                {"recorded_utc", io::utcNowIso8601()},
-                                {"frame", "board axes as the body (FRD if the board's are)"}};
+    SessionMetadata metadata = {
+        {"board", "serial " + *port},
+        {"source", "record port=" + *port + " protocol=" + args.value("protocol", "auto")},
+        {"recorded_utc", io::utcNowIso8601()},
+        {"frame", "board axes as the body (FRD if the board's are)"}};
     device::Recorder recorder(name, metadata);
     device::SerialSettings settings;
     settings.port = QString::fromStdString(*port);
     settings.baud = static_cast<qint32>(args.integer("baud", 921600));
+    const long data_bits = args.integer("data-bits", 8);
+    if (data_bits < 5 || data_bits > 8) throw UsageError("--data-bits must be 5..8");
+    settings.data_bits = static_cast<QSerialPort::DataBits>(data_bits);
+    const std::string parity = args.value("parity", "none");
+    if (parity == "none")
+        settings.parity = QSerialPort::NoParity;
+    else if (parity == "even")
+        settings.parity = QSerialPort::EvenParity;
+    else if (parity == "odd")
+        settings.parity = QSerialPort::OddParity;
+    else
+        throw UsageError("--parity must be none, even or odd");
+    settings.dtr = !args.flag("no-dtr");
     device::SerialLinkThread link(settings);
     std::vector<device::StampedSample> decoded;
     std::optional<qint64> t0;
@@ -103,7 +119,8 @@ int runRecord(const ArgList& argv) {
     QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
                      [&](bool connected, const QString& reason) {
                          recorder.flush();
-                         std::fprintf(stderr, "%s%s%s\n", connected ? "connected to " : "disconnected: ",
+                         std::fprintf(stderr, "%s%s%s\n",
+                                      connected ? "connected to " : "disconnected: ",
                                       connected ? port->c_str() : "",
                                       connected ? "" : reason.toStdString().c_str());
                      });
@@ -113,7 +130,8 @@ int runRecord(const ArgList& argv) {
         if (g_interrupted) app.quit();
     });
     flush.start(50);  // at most 100 ms lost after a kill -9 (recorder.h)
-    if (seconds > 0.0) QTimer::singleShot(static_cast<int>(seconds * 1000.0), &app, &QCoreApplication::quit);
+    if (seconds > 0.0)
+        QTimer::singleShot(static_cast<int>(seconds * 1000.0), &app, &QCoreApplication::quit);
     std::signal(SIGINT, onInterrupt);
     std::signal(SIGTERM, onInterrupt);
     link.start();
@@ -124,6 +142,23 @@ int runRecord(const ArgList& argv) {
     printStatistics(pipeline.statistics(), elapsed, args.flag("json"));
     if (!args.flag("json"))
         std::printf("wrote %s and %s\n", recorder.rawPath().c_str(), recorder.csvPath().c_str());
+    return 0;
+}
+
+// The serial ports the system lists (pseudo-terminals are not listed: give their path).
+int runPorts(const ArgList& argv) {
+    const Args args(argv, {}, {});
+    const auto ports = QSerialPortInfo::availablePorts();
+    if (ports.isEmpty()) std::printf("no serial ports listed (a pseudo-terminal works by path)\n");
+    for (const QSerialPortInfo& p : ports)
+        std::printf("%-20s %s %s%s\n", p.systemLocation().toStdString().c_str(),
+                    p.description().toStdString().c_str(), p.manufacturer().toStdString().c_str(),
+                    p.hasVendorIdentifier() ? QString(" [%1:%2]")
+                                                  .arg(p.vendorIdentifier(), 4, 16, QChar('0'))
+                                                  .arg(p.productIdentifier(), 4, 16, QChar('0'))
+                                                  .toStdString()
+                                                  .c_str()
+                                            : "");
     return 0;
 }
 
@@ -159,8 +194,9 @@ int runReplay(const ArgList& argv) {
     if (!any_reference) session.reference.clear();
     const double seconds = raw.records.empty() ? 0.0 : raw.records.back().host_ns * 1e-9;
     if (raw.truncated_tail_bytes > 0)
-        std::fprintf(stderr, "%s: the last %zu bytes are a cut-off record (a recorder killed "
-                             "mid-write) and were not replayed\n",
+        std::fprintf(stderr,
+                     "%s: the last %zu bytes are a cut-off record (a recorder killed "
+                     "mid-write) and were not replayed\n",
                      input.c_str(), raw.truncated_tail_bytes);
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (out) {
@@ -198,17 +234,18 @@ int runSendCalibration(const ArgList& argv) {
     std::vector<device::StampedSample> ignored;
     std::string cal1, result = "no Cal1:/Cal2: echo from the board";
     int code = 1;
-    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
-                     [&](bool connected, const QString& reason) {
-                         if (!connected) {
-                             std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
-                             return;
-                         }
-                         QMetaObject::invokeMethod(
-                             link.link(), "send", Qt::QueuedConnection,
-                             Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(packet.data()),
-                                                          static_cast<qsizetype>(packet.size()))));
-                     });
+    QObject::connect(
+        link.link(), &device::SerialLink::stateChanged, &app,
+        [&](bool connected, const QString& reason) {
+            if (!connected) {
+                std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
+                return;
+            }
+            QMetaObject::invokeMethod(
+                link.link(), "send", Qt::QueuedConnection,
+                Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(packet.data()),
+                                             static_cast<qsizetype>(packet.size()))));
+        });
     QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
                      [&](const QByteArray& b, qint64 host_ns) {
                          pipeline.feed(host_ns,
@@ -222,7 +259,8 @@ int runSendCalibration(const ArgList& argv) {
                              } else if (!cal1.empty()) {
                                  const auto echo = io::parseMotionCalEcho(cal1, m);
                                  const std::string why =
-                                     echo ? io::motionCalEchoMismatch(sent, *echo) : "malformed echo";
+                                     echo ? io::motionCalEchoMismatch(sent, *echo)
+                                          : "malformed echo";
                                  result = why.empty() ? "the board echoed the calibration: verified"
                                                       : "the echo does not match: " + why;
                                  code = why.empty() ? 0 : 1;

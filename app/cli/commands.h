@@ -22,6 +22,7 @@ int runExport(const ArgList& args);
 int runBoard(const ArgList& args);
 int runRecord(const ArgList& args);
 int runReplay(const ArgList& args);
+int runPorts(const ArgList& args);
 int runSendCalibration(const ArgList& args);
 
 }  // namespace imuwb::cli

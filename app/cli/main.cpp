@@ -44,8 +44,10 @@ const Command kCommands[] = {
      imuwb::cli::runBoard},
     {"record", "record a serial port: raw bytes and the decoded session, crash-safe",
      "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink] [--columns MAPPING]"
-     " [--baud N] [--seconds S] -o NAME [--json]   (writes NAME.raw and NAME.csv)",
+     " [--baud N] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr] [--seconds S] -o NAME"
+     " [--json]   (writes NAME.raw and NAME.csv)",
      imuwb::cli::runRecord},
+    {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
      "replay NAME[.raw] [--speed FACTOR|max] [--protocol ...] [--columns MAPPING]"
      " [-o SESSION.csv] [--json]",

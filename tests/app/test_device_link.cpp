@@ -121,7 +121,8 @@ class TestDeviceLink : public QObject {
             QVERIFY(r["rejected_frames"].toInt() > 0);
             const Session s = io::readSessionCsv((name + ".csv").toStdString());
             QVERIFY2(static_cast<double>(s.samples.size()) >= 0.95 * intact,
-                     qPrintable(QString("%1: %2 of %3").arg(protocol).arg(s.samples.size()).arg(intact)));
+                     qPrintable(
+                         QString("%1: %2 of %3").arg(protocol).arg(s.samples.size()).arg(intact)));
             QCOMPARE(matchesSimulation(s, "tumble", 200.0, 1e-5), 0);
         }
     }
@@ -169,7 +170,8 @@ class TestDeviceLink : public QObject {
         QTemporaryDir dir;
         const QString session = dir.filePath("tumble.csv"), profile = dir.filePath("mag.json");
         QProcess sim;
-        sim.start(IMUWB_CLI, {"simulate", "--scenario", "tumble", "--sensor", "raw", "-o", session});
+        sim.start(IMUWB_CLI,
+                  {"simulate", "--scenario", "tumble", "--sensor", "raw", "-o", session});
         QVERIFY(sim.waitForFinished(60000));
         QProcess cal;
         cal.start(IMUWB_CLI, {"calibrate", "mag", session, "-o", profile});
@@ -178,7 +180,8 @@ class TestDeviceLink : public QObject {
         for (const QString protocol : {"motioncal", "native"}) {
             auto board = startBoard({"--protocol", protocol, "--rate", "100", "--duration", "5"});
             QProcess send;
-            send.start(IMUWB_CLI, {"send-calibration", "--port", board->path, profile, "--timeout", "2"});
+            send.start(IMUWB_CLI,
+                       {"send-calibration", "--port", board->path, profile, "--timeout", "2"});
             QVERIFY(send.waitForFinished(20000));
             const QString out = QString::fromUtf8(send.readAllStandardOutput());
             if (protocol == "motioncal") {
@@ -193,9 +196,49 @@ class TestDeviceLink : public QObject {
         }
     }
 
+    // Unplug and plug back in: a board behind a fixed path (a symlink, like a udev name) goes
+    // away and a new one appears; the link reports it, retries and records both.
+    void reconnectsWhenTheBoardComesBack() {
+        QTemporaryDir dir;
+        const QString path = dir.filePath("ttyIMU");
+        auto first = startBoard({"--link", path, "--rate", "200", "--disconnect-after", "1.5"});
+        QProcess rec;
+        rec.start(IMUWB_CLI, {"record", "--port", path, "--seconds", "5", "-o", dir.filePath("rec"),
+                              "--json"});
+        QVERIFY(first->process.waitForFinished(10000));
+        QTest::qWait(500);
+        auto second = startBoard({"--link", path, "--rate", "200", "--duration", "10"});
+        QVERIFY(rec.waitForFinished(20000));
+        const QString err = QString::fromUtf8(rec.readAllStandardError());
+        QCOMPARE(err.count("connected to"), 2);
+        QVERIFY2(err.contains("disconnected"), qPrintable(err));
+        const QJsonObject r = QJsonDocument::fromJson(rec.readAllStandardOutput()).object();
+        QVERIFY2(r["samples"].toInt() > 500, qPrintable(QString::number(r["samples"].toInt())));
+        const Session s = io::readSessionCsv(dir.filePath("rec.csv").toStdString());
+        QCOMPARE(static_cast<int>(s.samples.size()), r["samples"].toInt());
+        for (std::size_t i = 1; i < s.samples.size(); ++i)
+            QVERIFY(s.samples[i].t_s > s.samples[i - 1].t_s);
+        second->process.kill();
+        second->process.waitForFinished();
+    }
+
+    void droppedFramesAreCountedAsLost() {
+        QTemporaryDir dir;
+        auto board =
+            startBoard({"--rate", "500", "--drop", "0.05", "--duration", "4", "--wait-for-reader"});
+        const QJsonObject r = record(board->path, dir.filePath("rec"), 2.0);
+        const double lost = r["lost"].toDouble(), samples = r["samples"].toDouble();
+        QVERIFY2(lost > 0.02 * (lost + samples) && lost < 0.09 * (lost + samples),
+                 qPrintable(QString("%1 lost of %2").arg(lost).arg(lost + samples)));
+        QCOMPARE(r["rejected_frames"].toInt(), 0);
+        board->process.kill();
+        board->process.waitForFinished();
+    }
+
     void unpluggedBoardIsReportedAndTheRecordingStaysValid() {
         QTemporaryDir dir;
-        auto board = startBoard({"--protocol", "native", "--rate", "200", "--disconnect-after", "1"});
+        auto board =
+            startBoard({"--protocol", "native", "--rate", "200", "--disconnect-after", "1"});
         QString err;
         const QJsonObject r = record(board->path, dir.filePath("rec"), 2.5, {}, &err);
         QVERIFY2(err.contains("disconnected"), qPrintable(err));

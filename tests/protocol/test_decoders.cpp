@@ -158,9 +158,10 @@ TEST_P(EveryFormat, SurvivesOneCorruptByteInAHundred) {
         corrupt_accepted += !matched;
     }
     const double fraction = static_cast<double>(intact_decoded) / static_cast<double>(intact_count);
-    std::printf("%s: %zu of %zu frames hit, %.2f %% of the intact decoded, %zu corrupted accepted\n",
-                format.c_str(), frames.size() - intact_count, frames.size(), 100.0 * fraction,
-                corrupt_accepted);
+    std::printf(
+        "%s: %zu of %zu frames hit, %.2f %% of the intact decoded, %zu corrupted accepted\n",
+        format.c_str(), frames.size() - intact_count, frames.size(), 100.0 * fraction,
+        corrupt_accepted);
     EXPECT_GE(fraction, 0.95) << format;
     if (format == "native" || format == "mavlink") {
         EXPECT_EQ(corrupt_accepted, 0u) << format;

@@ -3,9 +3,9 @@
 
 #include <bit>
 #include <cctype>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
-#include <cstdio>
 
 #include "imuwb/io/checksums.h"
 
@@ -184,7 +184,8 @@ std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_
     for (int i = 0; i < 16; ++i) {
         std::uint32_t bits = 0;
         for (int k = 0; k < 4; ++k)
-            bits |= static_cast<std::uint32_t>(p[static_cast<std::size_t>(2 + 4 * i + k)]) << (8 * k);
+            bits |= static_cast<std::uint32_t>(p[static_cast<std::size_t>(2 + 4 * i + k)])
+                    << (8 * k);
         v[i] = std::bit_cast<float>(bits);
     }
     MotionCalValues m;
@@ -194,7 +195,8 @@ std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_
     return m;
 }
 
-std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1, const std::string& cal2) {
+std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1,
+                                                  const std::string& cal2) {
     auto numbers = [](const std::string& line, const char* prefix, std::size_t count) {
         std::vector<double> out;
         if (line.rfind(prefix, 0) != 0) return out;

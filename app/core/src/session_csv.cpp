@@ -312,7 +312,8 @@ std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvCo
 }
 
 void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* reference,
-                         const Quat* truth, const Vec3* true_gyro_bias, const std::uint8_t* scored) {
+                         const Quat* truth, const Vec3* true_gyro_bias,
+                         const std::uint8_t* scored) {
     if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
         !smp.mag_uT.allFinite())
         throw std::invalid_argument("a sample at t = " + std::to_string(smp.t_s) +

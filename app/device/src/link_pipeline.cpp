@@ -31,8 +31,8 @@ void LinkPipeline::feed(std::int64_t host_ns, std::span<const std::uint8_t> byte
         if (!detection_start_ns_) detection_start_ns_ = host_ns;
         detection_.insert(detection_.end(), bytes.begin(), bytes.end());
         const auto found = protocol::detectProtocol(detection_);
-        const bool enough = detection_.size() >= kDetectionBytes ||
-                            host_ns - *detection_start_ns_ >= kDetectionNs;
+        const bool enough =
+            detection_.size() >= kDetectionBytes || host_ns - *detection_start_ns_ >= kDetectionNs;
         if (!found || (!enough && detection_.size() < 256)) {
             if (enough) detection_.erase(detection_.begin(), detection_.end() - 256);
             return;

@@ -22,15 +22,27 @@ std::optional<double> unitScale(int sensor, const std::string& unit) {
         const char* name;
         double scale;
     };
-    static const U units[] = {
-        {0, "m/s2", 1.0},          {0, "mps2", 1.0},        {0, "g", kStandardGravity_mps2},
-        {0, "mg", kStandardGravity_mps2 / 1000.0},          {1, "rad/s", 1.0},
-        {1, "radps", 1.0},         {1, "rads", 1.0},        {1, "deg/s", kDeg},
-        {1, "dps", kDeg},          {1, "degps", kDeg},      {1, "mrad/s", 1e-3},
-        {1, "mradps", 1e-3},       {2, "ut", 1.0},          {2, "nt", 1e-3},
-        {2, "gauss", 100.0},       {2, "ga", 100.0},        {2, "mgauss", 0.1},
-        {2, "mga", 0.1},           {3, "s", 1.0},           {3, "ms", 1e-3},
-        {3, "us", 1e-6}};
+    static const U units[] = {{0, "m/s2", 1.0},
+                              {0, "mps2", 1.0},
+                              {0, "g", kStandardGravity_mps2},
+                              {0, "mg", kStandardGravity_mps2 / 1000.0},
+                              {1, "rad/s", 1.0},
+                              {1, "radps", 1.0},
+                              {1, "rads", 1.0},
+                              {1, "deg/s", kDeg},
+                              {1, "dps", kDeg},
+                              {1, "degps", kDeg},
+                              {1, "mrad/s", 1e-3},
+                              {1, "mradps", 1e-3},
+                              {2, "ut", 1.0},
+                              {2, "nt", 1e-3},
+                              {2, "gauss", 100.0},
+                              {2, "ga", 100.0},
+                              {2, "mgauss", 0.1},
+                              {2, "mga", 0.1},
+                              {3, "s", 1.0},
+                              {3, "ms", 1e-3},
+                              {3, "us", 1e-6}};
     std::string u = unit;
     std::transform(u.begin(), u.end(), u.begin(), [](unsigned char c) { return std::tolower(c); });
     for (const U& x : units)
@@ -56,7 +68,8 @@ AsciiColumns parseColumnMapping(const std::string& mapping) {
     while (std::getline(groups, group, ';')) {
         const auto eq = group.find('=');
         if (eq == std::string::npos)
-            throw std::invalid_argument("column mapping '" + group + "': expected NAME=COLUMNS@UNIT");
+            throw std::invalid_argument("column mapping '" + group +
+                                        "': expected NAME=COLUMNS@UNIT");
         const std::string name = group.substr(0, eq);
         std::string rest = group.substr(eq + 1), unit;
         if (const auto at = rest.find('@'); at != std::string::npos) {
@@ -83,19 +96,23 @@ AsciiColumns parseColumnMapping(const std::string& mapping) {
             throw std::invalid_argument("column mapping '" + group +
                                         "': the name must be t, acc, gyro or mag");
         if (cols.size() != (sensor == 3 ? 1u : 3u))
-            throw std::invalid_argument("column mapping '" + group + "': " +
-                                        (sensor == 3 ? "t takes one column" : "takes three columns"));
+            throw std::invalid_argument(
+                "column mapping '" + group +
+                "': " + (sensor == 3 ? "t takes one column" : "takes three columns"));
         double scale = 1.0;
         if (!unit.empty()) {
             const auto s = unitScale(sensor, unit);
-            if (!s) throw std::invalid_argument("column mapping '" + group + "': unknown unit '" + unit + "'");
+            if (!s)
+                throw std::invalid_argument("column mapping '" + group + "': unknown unit '" +
+                                            unit + "'");
             scale = *s;
         }
         if (sensor == 3) {
             c.t = cols[0];
             c.t_scale = scale;
         } else {
-            for (int i = 0; i < 3; ++i) c.sensor[static_cast<std::size_t>(3 * sensor + i)] = cols[i];
+            for (int i = 0; i < 3; ++i)
+                c.sensor[static_cast<std::size_t>(3 * sensor + i)] = cols[i];
             c.scale[static_cast<std::size_t>(sensor)] = scale;
             seen[static_cast<std::size_t>(sensor)] = true;
         }
@@ -220,7 +237,9 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
     }
     DecodedSample d;
     d.sample.t_s = c.t ? fields_[static_cast<std::size_t>(*c.t)] * c.t_scale : NAN;
-    auto at = [&](int k) { return fields_[static_cast<std::size_t>(c.sensor[static_cast<std::size_t>(k)])]; };
+    auto at = [&](int k) {
+        return fields_[static_cast<std::size_t>(c.sensor[static_cast<std::size_t>(k)])];
+    };
     d.sample.acc_mps2 = Vec3(at(0), at(1), at(2)) * c.scale[0];
     d.sample.gyro_radps = Vec3(at(3), at(4), at(5)) * c.scale[1];
     d.sample.mag_uT = Vec3(at(6), at(7), at(8)) * c.scale[2];

@@ -21,9 +21,9 @@ namespace imuwb::protocol {
 
 struct AsciiColumns {
     std::optional<int> t;
-    double t_scale = 1.0;  // to s
+    double t_scale = 1.0;                                  // to s
     std::array<int, 9> sensor{0, 1, 2, 3, 4, 5, 6, 7, 8};  // acc xyz, gyro xyz, mag xyz
-    std::array<double, 3> scale{1.0, 1.0, 1.0};             // to m/s^2, rad/s, uT
+    std::array<double, 3> scale{1.0, 1.0, 1.0};            // to m/s^2, rad/s, uT
     std::size_t fields = 9;
 };
 

@@ -16,16 +16,20 @@ struct Format {
 };
 
 const Format kFormats[] = {
-    {"native", [](const std::string&) -> std::unique_ptr<Decoder> {
+    {"native",
+     [](const std::string&) -> std::unique_ptr<Decoder> {
          return std::make_unique<NativeDecoder>();
      }},
-    {"mavlink", [](const std::string&) -> std::unique_ptr<Decoder> {
+    {"mavlink",
+     [](const std::string&) -> std::unique_ptr<Decoder> {
          return std::make_unique<MavlinkDecoder>();
      }},
-    {"motioncal", [](const std::string&) -> std::unique_ptr<Decoder> {
+    {"motioncal",
+     [](const std::string&) -> std::unique_ptr<Decoder> {
          return std::make_unique<MotionCalDecoder>();
      }},
-    {"ascii", [](const std::string& options) -> std::unique_ptr<Decoder> {
+    {"ascii",
+     [](const std::string& options) -> std::unique_ptr<Decoder> {
          return std::make_unique<AsciiDecoder>(options);
      }},
 };

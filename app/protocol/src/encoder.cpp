@@ -81,7 +81,8 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
     imu.message = mv::kHighresImu;
     imu.sequence = seq;
     const ImuSample& s = w.sample;
-    mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(std::llround(std::max(0.0, s.t_s) * 1e6)));
+    mv::putU64(imu.payload, 0,
+               static_cast<std::uint64_t>(std::llround(std::max(0.0, s.t_s) * 1e6)));
     for (int i = 0; i < 3; ++i) {
         mv::putF32(imu.payload, 8 + 4 * i, static_cast<float>(s.acc_mps2(i)));
         mv::putF32(imu.payload, 20 + 4 * i, static_cast<float>(s.gyro_radps(i)));

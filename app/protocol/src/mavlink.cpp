@@ -10,9 +10,8 @@ namespace {
 
 // CRC_EXTRA and lengths from the MAVLink common message set (serial-formats.md's table).
 constexpr MessageInfo kMessages[] = {
-    {kHeartbeat, 50, 9, 9},           {kScaledImu, 170, 22, 24},
-    {kRawImu, 144, 26, 29},           {kAttitude, 39, 28, 28},
-    {kAttitudeQuaternion, 246, 32, 48}, {kHighresImu, 93, 62, 63},
+    {kHeartbeat, 50, 9, 9},    {kScaledImu, 170, 22, 24},          {kRawImu, 144, 26, 29},
+    {kAttitude, 39, 28, 28},   {kAttitudeQuaternion, 246, 32, 48}, {kHighresImu, 93, 62, 63},
     {kScaledImu2, 76, 22, 24},
 };
 
@@ -35,8 +34,9 @@ std::uint16_t crcMcrf4xx(std::span<const std::uint8_t> bytes, std::uint16_t crc)
 
 std::vector<std::uint8_t> encode(const Frame& f) {
     const MessageInfo* info = messageInfo(f.message);
-    if (!info) throw std::invalid_argument("MAVLink message " + std::to_string(f.message) +
-                                           " is not known to this encoder");
+    if (!info)
+        throw std::invalid_argument("MAVLink message " + std::to_string(f.message) +
+                                    " is not known to this encoder");
     std::vector<std::uint8_t> payload = f.payload;
     const std::size_t full = f.version == 1 ? info->base_length : info->max_length;
     payload.resize(full, 0);
@@ -44,8 +44,8 @@ std::vector<std::uint8_t> encode(const Frame& f) {
         while (payload.size() > 1 && payload.back() == 0) payload.pop_back();
     std::vector<std::uint8_t> out;
     if (f.version == 1) {
-        out = {0xFE, static_cast<std::uint8_t>(payload.size()), f.sequence, f.system, f.component,
-               static_cast<std::uint8_t>(f.message)};
+        out = {0xFE,        static_cast<std::uint8_t>(payload.size()), f.sequence, f.system,
+               f.component, static_cast<std::uint8_t>(f.message)};
     } else {
         out = {0xFD,
                static_cast<std::uint8_t>(payload.size()),
@@ -88,7 +88,8 @@ void putF32(std::vector<std::uint8_t>& p, std::size_t at, float v) {
 }
 std::uint32_t getU32(const std::vector<std::uint8_t>& p, std::size_t at) {
     return static_cast<std::uint32_t>(p[at]) | static_cast<std::uint32_t>(p[at + 1]) << 8 |
-           static_cast<std::uint32_t>(p[at + 2]) << 16 | static_cast<std::uint32_t>(p[at + 3]) << 24;
+           static_cast<std::uint32_t>(p[at + 2]) << 16 |
+           static_cast<std::uint32_t>(p[at + 3]) << 24;
 }
 std::uint64_t getU64(const std::vector<std::uint8_t>& p, std::size_t at) {
     return getU32(p, at) | static_cast<std::uint64_t>(getU32(p, at + 4)) << 32;

@@ -63,7 +63,8 @@ bool MavlinkDecoder::step(DecodedBatch& out) {
         return skipStart();
     }
     const std::uint8_t sequence = v2 ? f[4] : f[2];
-    const std::uint16_t source = static_cast<std::uint16_t>((v2 ? f[5] : f[3]) << 8 | (v2 ? f[6] : f[4]));
+    const std::uint16_t source =
+        static_cast<std::uint16_t>((v2 ? f[5] : f[3]) << 8 | (v2 ? f[6] : f[4]));
     if (const auto it = last_sequence_.find(source); it != last_sequence_.end()) {
         const std::uint8_t step = static_cast<std::uint8_t>(sequence - it->second);
         if (step > 1 && step < 128) stats_.samples_lost += step - 1u;

@@ -26,7 +26,7 @@ struct LinkStatistics {
     std::string protocol;  // empty while still detecting
     std::uint64_t bytes = 0, samples = 0;
     std::uint64_t rejected_frames = 0, garbage_bytes = 0, samples_lost = 0;
-    double samples_per_s = 0.0, bytes_per_s = 0.0;  // over the last second or so
+    double samples_per_s = 0.0, bytes_per_s = 0.0;       // over the last second or so
     double latency_ms_last = 0.0, latency_ms_max = 0.0;  // arrival to decode
 };
 

@@ -18,13 +18,13 @@
 namespace imuwb::protocol {
 
 struct DecodedSample {
-    ImuSample sample;                // t_s = the board's clock [s], NaN when the format has none
-    std::optional<Quat> reference;   // a reference attitude sent with the sample
+    ImuSample sample;               // t_s = the board's clock [s], NaN when the format has none
+    std::optional<Quat> reference;  // a reference attitude sent with the sample
     std::optional<std::uint32_t> sequence;
 };
 
 struct ReferenceAttitude {
-    double board_time_s = 0.0;  // NaN when unknown
+    double board_time_s = 0.0;         // NaN when unknown
     Quat attitude = Quat::Identity();  // body to NED
 };
 

@@ -14,7 +14,7 @@
 namespace imuwb::protocol {
 
 struct WireSample {
-    ImuSample sample;              // t_s: the board's clock [s]
+    ImuSample sample;               // t_s: the board's clock [s]
     std::optional<Quat> reference;  // sent where the format can carry it
     std::uint32_t sequence = 0;
 };
