@@ -59,6 +59,7 @@ endif()
 add_subdirectory(calibration)
 add_subdirectory(simulation)
 add_subdirectory(app/protocol)
+add_subdirectory(app/flightlog)
 
 if(IMUWB_BUILD_APP)
   add_subdirectory(app)

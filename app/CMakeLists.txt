@@ -18,7 +18,8 @@ add_library(imuwb_io STATIC
 )
 target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(imuwb_io
-  PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration Qt6::Core nlohmann_json::nlohmann_json
+  PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration imuwb_flightlog Qt6::Core
+         nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::MATIO imuwb_warnings)
 
 add_subdirectory(device)
@@ -38,6 +39,7 @@ add_executable(imuwb_cli
   cli/command_export.cpp
   cli/command_board.cpp
   cli/command_record.cpp
+  cli/command_info.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
 target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_device imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)

@@ -11,3 +11,7 @@ if(IMUWB_BUILD_APP)
   add_executable(calibration_accuracy calibration_accuracy.cpp)
   target_link_libraries(calibration_accuracy PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
 endif()
+
+add_executable(bench_flightlog bench_flightlog.cpp)
+target_link_libraries(bench_flightlog PRIVATE imuwb_flightlog benchmark::benchmark imuwb_warnings)
+target_compile_definitions(bench_flightlog PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}")

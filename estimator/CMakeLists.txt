@@ -11,6 +11,7 @@ add_library(imuwb_estimator STATIC
   src/ekf_parameters.cpp
   src/orientation_error.cpp
   src/evaluation.cpp
+  src/reference_alignment.cpp
 )
 target_include_directories(imuwb_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_estimator PUBLIC Eigen3::Eigen PRIVATE imuwb_warnings)

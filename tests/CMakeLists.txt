@@ -45,6 +45,12 @@ target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 imuwb_gtest(test_decoders unit protocol/test_decoders.cpp)
 target_link_libraries(test_decoders PRIVATE imuwb_protocol imuwb_simulation)
 
+imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
+target_link_libraries(test_ulog PRIVATE imuwb_flightlog)
+
+imuwb_gtest(test_reference_alignment unit estimator/test_reference_alignment.cpp)
+target_link_libraries(test_reference_alignment PRIVATE imuwb_estimator imuwb_simulation)
+
 imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 

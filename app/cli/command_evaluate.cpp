@@ -6,6 +6,7 @@
 #include "commands.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/session_loader.h"
+#include "imuwb/reference_alignment.h"
 
 namespace imuwb::cli {
 
@@ -27,25 +28,49 @@ std::vector<std::string> parseFilterList(const std::string& spec) {
 }
 
 int runEvaluate(const ArgList& argv) {
-    const Args args(argv, {"filter", "reference", "set", "calibration"}, {"json"});
+    const Args args(argv, {"filter", "reference", "set", "calibration", "align-reference"},
+                    {"json"});
     const std::string& input = args.onePositional("INPUT");
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
     ReferenceChoice choice = ReferenceChoice::Automatic;
     if (ref == "truth")
         choice = ReferenceChoice::Truth;
-    else if (ref == "reference")
+    else if (ref == "reference" || ref == "autopilot")
         choice = ReferenceChoice::Reference;
     else if (ref != "auto")
-        throw UsageError("--reference must be auto, truth or reference");
+        throw UsageError("--reference must be auto, truth, reference or autopilot");
 
     Session session = io::loadSession(input);
+    // A reference from another clock: estimate its offset (auto) or take the user's.
+    if (const auto align = args.value("align-reference")) {
+        double offset = 0.0;
+        if (*align == "auto") {
+            const ReferenceOffset r = estimateReferenceOffset(session);
+            offset = r.offset_s;
+            if (!args.flag("json"))
+                std::printf("reference offset %.4f s (correlation %.3f over %zu samples)\n",
+                            r.offset_s, r.correlation, r.samples);
+        } else {
+            offset = args.number("align-reference", 0.0);
+        }
+        shiftReference(session, offset);
+    }
     const std::string calibrated = applyCalibrationOption(args, session);
     if (!calibrated.empty() && !args.flag("json")) std::printf("%s\n", calibrated.c_str());
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
         const auto filter = makeConfiguredFilter(name, args.value("set"));
         results.push_back(evaluate(*filter, session, choice));
+    }
+    // Scored against the truth, a session's own reference (a flight log's autopilot estimate,
+    // e.g. PX4's EKF2) is one more row: the workbench's filters side by side with it.
+    const bool against_truth = choice == ReferenceChoice::Truth ||
+                               (choice == ReferenceChoice::Automatic && !session.truth.empty());
+    if (against_truth && !session.truth.empty() && !session.reference.empty()) {
+        EvaluationResult autopilot = scoreEstimates(session.reference, session.truth, session.scored);
+        autopilot.filter = "autopilot";
+        results.push_back(autopilot);
     }
     if (args.flag("json")) {
         for (const auto& r : results) std::printf("%s\n", evaluationJson(r).c_str());

@@ -23,6 +23,7 @@ int runBoard(const ArgList& args);
 int runRecord(const ArgList& args);
 int runReplay(const ArgList& args);
 int runPorts(const ArgList& args);
+int runInfo(const ArgList& args);
 int runSendCalibration(const ArgList& args);
 
 }  // namespace imuwb::cli

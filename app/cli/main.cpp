@@ -22,8 +22,9 @@ const Command kCommands[] = {
      " [--set NAME=VALUE,...] -o OUT.csv",
      imuwb::cli::runEstimate},
     {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
-     "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference]"
-     " [--calibration FILE.json] [--set NAME=VALUE,...] [--json]",
+     "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference|autopilot]"
+     " [--align-reference auto|SECONDS] [--calibration FILE.json] [--set NAME=VALUE,...] [--json]"
+     "   (scored against the truth, a log's own reference is the row 'autopilot')",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
@@ -47,6 +48,8 @@ const Command kCommands[] = {
      " [--baud N] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr] [--seconds S] -o NAME"
      " [--json]   (writes NAME.raw and NAME.csv)",
      imuwb::cli::runRecord},
+    {"info", "what a PX4 ULog holds: topics, rates, duration, stored calibration, damage",
+     "info LOG.ulg", imuwb::cli::runInfo},
     {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
      "replay NAME[.raw] [--speed FACTOR|max] [--protocol ...] [--columns MAPPING]"

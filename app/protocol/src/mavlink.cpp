@@ -68,7 +68,7 @@ std::vector<std::uint8_t> encode(const Frame& f) {
 }
 
 void putU16(std::vector<std::uint8_t>& p, std::size_t at, std::uint16_t v) {
-    if (p.size() < at + 2) p.resize(at + 2, 0);
+    while (p.size() < at + 2) p.push_back(0);  // (resize trips a GCC 12 false warning)
     p[at] = static_cast<std::uint8_t>(v);
     p[at + 1] = static_cast<std::uint8_t>(v >> 8);
 }

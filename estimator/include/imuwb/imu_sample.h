@@ -15,7 +15,8 @@ namespace imuwb {
 struct ImuSample {
     double t_s = 0.0;                // time since the session's start [s]
     Vec3 acc_mps2 = Vec3::Zero();    // specific force [m/s^2]
-    Vec3 gyro_radps = Vec3::Zero();  // angular rate [rad/s]
+    Vec3 gyro_radps = Vec3::Zero();  // angular rate [rad/s]: the mean over the interval that
+                                     // ends at t_s (what integrating sensor filters report)
     Vec3 mag_uT = Vec3::Zero();      // magnetic field [uT]
 };
 

@@ -1,0 +1,40 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Flight logs as sessions (imu_sample.h). PX4 ULog:
+//   samples    sensor_combined (instance 0): gyro_rad [rad/s], accelerometer_m_s2 [m/s^2],
+//              on its own time base; the magnetometer from vehicle_magnetometer
+//              (magnetometer_ga, instance 0) or, in older logs, sensor_combined's
+//              magnetometer_ga; gauss -> uT (x 100), linearly interpolated onto the IMU times
+//              (held before the first and after the last reading)
+//   reference  vehicle_attitude.q (PX4's EKF2), slerped onto the IMU times
+//   truth      vehicle_attitude_groundtruth.q when a simulator wrote it, slerped
+// Attitudes outside the span of their topic are missing (frames.h). PX4's frames are the
+// workbench's: NED, FRD, q = [w x y z] body to earth.
+// MAVLink telemetry logs (.tlog: each frame preceded by a u64 big-endian microsecond time):
+// through the device link's MAVLink decoder; samples from RAW_IMU/SCALED_IMU/HIGHRES_IMU, the
+// reference from ATTITUDE/ATTITUDE_QUATERNION held from the last one.
+
+#include <string>
+#include <vector>
+
+#include "imuwb/flightlog/ulog.h"
+#include "imuwb/imu_sample.h"
+
+namespace imuwb::flightlog {
+
+struct FlightLogReport {
+    std::vector<std::string> notes;     // what was used, and how
+    std::vector<UlogProblem> problems;  // damage found while reading
+};
+
+// Throws UlogError when the log has no sensor_combined data.
+Session ulogSession(const UlogLog& log, FlightLogReport* report = nullptr);
+
+// The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*), by name.
+std::vector<std::pair<std::string, double>> calibrationParameters(const UlogLog& log);
+
+// Throws UlogError for a file with no IMU message.
+Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
+                    FlightLogReport* report = nullptr);
+
+}  // namespace imuwb::flightlog

@@ -1,0 +1,210 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/flightlog/flight_log_session.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "imuwb/protocol/decoder.h"
+
+namespace imuwb::flightlog {
+
+namespace {
+
+// One topic's samples of a few fields, in time order.
+struct Series {
+    std::vector<double> t_s;
+    std::vector<std::vector<double>> values;  // per sample
+};
+
+std::optional<Series> readSeries(const UlogLog& log, const std::string& topic,
+                                 const std::vector<std::string>& fields) {
+    const auto subs = log.topic(topic);
+    if (subs.empty() || subs.front()->data.empty()) return std::nullopt;
+    const UlogSubscription& s = *subs.front();
+    std::vector<UlogFieldRef> refs;
+    for (const std::string& f : fields) {
+        const auto r = log.field(*s.format, f);
+        if (!r) return std::nullopt;
+        refs.push_back(*r);
+    }
+    Series out;
+    for (const std::size_t p : s.data) {
+        const double t = static_cast<double>(log.timestamp(p)) * 1e-6;
+        if (!out.t_s.empty() && t <= out.t_s.back()) continue;  // out of order: keep it monotonic
+        std::vector<double> v;
+        for (const UlogFieldRef& r : refs) v.push_back(log.value(p, r));
+        out.t_s.push_back(t);
+        out.values.push_back(std::move(v));
+    }
+    return out;
+}
+
+std::vector<std::string> indexed(const std::string& name, int n) {
+    std::vector<std::string> out;
+    for (int i = 0; i < n; ++i) out.push_back(name + "[" + std::to_string(i) + "]");
+    return out;
+}
+
+// Index of the last sample at or before t (or nullopt before the first).
+std::optional<std::size_t> before(const Series& s, double t, std::size_t& hint) {
+    while (hint + 1 < s.t_s.size() && s.t_s[hint + 1] <= t) ++hint;
+    if (s.t_s.empty() || s.t_s[hint] > t) return std::nullopt;
+    return hint;
+}
+
+std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& samples) {
+    std::vector<Quat> out;
+    out.reserve(samples.size());
+    std::size_t hint = 0;
+    for (const ImuSample& s : samples) {
+        const auto i = before(q, s.t_s, hint);
+        if (!i || *i + 1 >= q.t_s.size()) {
+            out.push_back(i && s.t_s == q.t_s[*i] ? Quat(q.values[*i][0], q.values[*i][1],
+                                                          q.values[*i][2], q.values[*i][3])
+                                                    : missingAttitude());
+            continue;
+        }
+        const auto& a = q.values[*i];
+        const auto& b = q.values[*i + 1];
+        const Quat qa(a[0], a[1], a[2], a[3]), qb(b[0], b[1], b[2], b[3]);
+        const double x = (s.t_s - q.t_s[*i]) / (q.t_s[*i + 1] - q.t_s[*i]);
+        out.push_back(qa.normalized().slerp(x, qb.normalized()));
+    }
+    return out;
+}
+
+}  // namespace
+
+Session ulogSession(const UlogLog& log, FlightLogReport* report) {
+    FlightLogReport local;
+    FlightLogReport& r = report ? *report : local;
+    r.problems = log.problems;
+    const auto imu = readSeries(log, "sensor_combined",
+                                [] {
+                                    auto f = indexed("gyro_rad", 3);
+                                    const auto a = indexed("accelerometer_m_s2", 3);
+                                    f.insert(f.end(), a.begin(), a.end());
+                                    return f;
+                                }());
+    if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
+    std::optional<Series> mag = readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3));
+    if (mag) {
+        r.notes.push_back("magnetometer: vehicle_magnetometer.magnetometer_ga, linearly "
+                          "interpolated onto sensor_combined's times");
+    } else if ((mag = readSeries(log, "sensor_combined", indexed("magnetometer_ga", 3)))) {
+        r.notes.push_back("magnetometer: sensor_combined.magnetometer_ga (an older log)");
+    } else {
+        r.notes.push_back("no magnetometer in the log: mag is zero");
+    }
+    Session s;
+    s.setMetadata("source", "PX4 ULog");
+    if (const auto it = log.info.find("sys_name"); it != log.info.end())
+        s.setMetadata("board", it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
+    const double t0 = imu->t_s.front();
+    std::size_t hint = 0;
+    for (std::size_t k = 0; k < imu->t_s.size(); ++k) {
+        ImuSample smp;
+        smp.t_s = imu->t_s[k];
+        const auto& v = imu->values[k];
+        smp.gyro_radps = Vec3(v[0], v[1], v[2]);
+        smp.acc_mps2 = Vec3(v[3], v[4], v[5]);
+        if (mag && !mag->t_s.empty()) {
+            const auto i = before(*mag, smp.t_s, hint);
+            const std::size_t a = i ? *i : 0;
+            const std::size_t b = std::min(a + 1, mag->t_s.size() - 1);
+            const double x = !i || a == b ? 0.0
+                                          : (smp.t_s - mag->t_s[a]) / (mag->t_s[b] - mag->t_s[a]);
+            for (int c = 0; c < 3; ++c)
+                smp.mag_uT(c) = 100.0 * (mag->values[a][c] + std::clamp(x, 0.0, 1.0) *
+                                                                 (mag->values[b][c] - mag->values[a][c]));
+        }
+        if (!smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() || !smp.mag_uT.allFinite())
+            continue;  // a NaN sample (a sensor timeout) is not a reading
+        s.samples.push_back(smp);
+    }
+    if (const auto att = readSeries(log, "vehicle_attitude", indexed("q", 4))) {
+        s.reference = attitudeOnto(*att, s.samples);
+        r.notes.push_back("reference: vehicle_attitude.q (PX4's EKF2), slerped onto the IMU times");
+    }
+    if (const auto truth = readSeries(log, "vehicle_attitude_groundtruth", indexed("q", 4))) {
+        s.truth = attitudeOnto(*truth, s.samples);
+        r.notes.push_back("truth: vehicle_attitude_groundtruth.q, slerped onto the IMU times");
+    }
+    // PX4 references its yaw to true north (EKF2_MAG_DECL, the declination it used); the
+    // workbench's filters to magnetic north. Turn the log's attitudes into the magnetic frame:
+    // q_mag = Rz(-declination) q_true, so that both are scored alike.
+    if (const auto it = log.parameters.find("EKF2_MAG_DECL"); it != log.parameters.end()) {
+        const double decl_rad = it->second * 3.14159265358979323846 / 180.0;
+        const Quat to_magnetic(Eigen::AngleAxisd(-decl_rad, Vec3::UnitZ()));
+        for (auto* attitudes : {&s.reference, &s.truth})
+            for (Quat& q : *attitudes)
+                if (!isMissing(q)) q = to_magnetic * q;
+        char note[160];
+        std::snprintf(note, sizeof note,
+                      "reference and truth turned by -EKF2_MAG_DECL = %.2f deg about down into "
+                      "the magnetic frame of the workbench's filters",
+                      -it->second);
+        r.notes.push_back(note);
+        s.setMetadata("declination_deg", std::to_string(it->second));
+    }
+    for (ImuSample& smp : s.samples) smp.t_s -= t0;
+    if (s.samples.empty()) throw UlogError("sensor_combined has no finite sample");
+    return s;
+}
+
+std::vector<std::pair<std::string, double>> calibrationParameters(const UlogLog& log) {
+    std::vector<std::pair<std::string, double>> out;
+    for (const auto& [name, value] : log.parameters)
+        if (name.rfind("CAL_MAG", 0) == 0 || name.rfind("CAL_ACC", 0) == 0 ||
+            name.rfind("CAL_GYRO", 0) == 0)
+            out.emplace_back(name, value);
+    return out;
+}
+
+Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
+                    FlightLogReport* report) {
+    auto decoder = protocol::makeDecoder("mavlink");
+    protocol::DecodedBatch batch;
+    Session s;
+    s.setMetadata("source", "MAVLink telemetry log " + name);
+    std::optional<Quat> reference;
+    bool any_reference = false;
+    std::size_t at = 0;
+    // Records: u64 big-endian time [us], then one frame; the frame's length from its header.
+    while (at + 8 + 2 <= bytes.size()) {
+        const std::uint8_t start = bytes[at + 8];
+        const std::size_t header = start == 0xFD ? 10 : 6;
+        if ((start != 0xFE && start != 0xFD) || at + 8 + header > bytes.size()) {
+            ++at;  // damage: step until a record lines up again
+            continue;
+        }
+        const std::size_t length = bytes[at + 9];
+        const bool signed_v2 = start == 0xFD && (bytes[at + 10] & 0x01);
+        const std::size_t total = header + length + 2 + (signed_v2 ? 13 : 0);
+        const std::size_t end = std::min(bytes.size(), at + 8 + total);
+        batch.clear();
+        decoder->feed(std::span(bytes).subspan(at + 8, end - at - 8), batch);
+        if (!batch.references.empty()) reference = batch.references.back().attitude;
+        for (const auto& d : batch.samples) {
+            if (!s.samples.empty() && d.sample.t_s <= s.samples.back().t_s) continue;
+            s.samples.push_back(d.sample);
+            s.reference.push_back(reference ? *reference : missingAttitude());
+            any_reference = any_reference || reference.has_value();
+        }
+        at = end;
+    }
+    if (s.samples.empty()) throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
+    if (!any_reference) s.reference.clear();
+    const double t0 = s.samples.front().t_s;
+    for (ImuSample& smp : s.samples) smp.t_s -= t0;
+    if (report) {
+        const auto& st = decoder->stats();
+        report->notes.push_back("MAVLink: " + std::to_string(st.frames_accepted) + " frames, " +
+                                std::to_string(st.rejected()) + " rejected, " +
+                                std::to_string(st.samples_lost) + " lost by sequence");
+    }
+    return s;
+}
+
+}  // namespace imuwb::flightlog

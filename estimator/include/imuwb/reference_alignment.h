@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Time alignment of a reference attitude that comes from another clock (a second board, an
+// imported file): the offset that best lines up the gyro's rate magnitude |w| with the rate the
+// reference implies, |w_ref(t)| = |2 log(q(t)^-1 q(t + dt))| / dt, by normalised
+// cross-correlation over lags within +-max_offset, refined to a fraction of a sample by a
+// parabola through the peak. A positive offset means the reference lags the IMU: its attitude
+// at session time t belongs to t - offset.
+
+#include "imuwb/imu_sample.h"
+
+namespace imuwb {
+
+struct ReferenceOffset {
+    double offset_s = 0.0;
+    double correlation = 0.0;  // normalised, at the peak (1 = identical shapes)
+    std::size_t samples = 0;   // used
+};
+
+// Throws std::invalid_argument when the session has no reference or too little motion.
+ReferenceOffset estimateReferenceOffset(const Session& session, double max_offset_s = 2.0);
+
+// The reference resampled at t - offset (slerp; missing outside its span).
+void shiftReference(Session& session, double offset_s);
+
+}  // namespace imuwb

@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <gtest/gtest.h>
+
+#include "imuwb/evaluation.h"
+#include "imuwb/reference_alignment.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+// A tumble whose reference is the truth seen `lag_s` late (another board's clock).
+Session laggingReference(double lag_s) {
+    sim::SimulationSpec spec;
+    spec.scenario = "tumble";
+    spec.duration_s = 40.0;
+    Session s = sim::simulate(spec).session;
+    s.reference = s.truth;
+    shiftReference(s, -lag_s);
+    return s;
+}
+
+}  // namespace
+
+TEST(ReferenceAlignment, FindsTheLagOfAReferenceOnAnotherClock) {
+    for (const double lag : {0.0, 0.153, -0.4, 1.2}) {
+        Session s = laggingReference(lag);
+        const ReferenceOffset r = estimateReferenceOffset(s);
+        EXPECT_NEAR(r.offset_s, lag, 0.005) << "lag " << lag;
+        EXPECT_GT(r.correlation, 0.9);
+        shiftReference(s, r.offset_s);
+        // Aligned, the reference is the truth again (to the interpolation and the estimate).
+        const EvaluationResult e = scoreEstimates(s.reference, s.truth, {});
+        EXPECT_LT(e.total_rmse_deg, 0.3) << "lag " << lag;
+    }
+}
+
+TEST(ReferenceAlignment, RefusesAStillSession) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.duration_s = 20.0;
+    Session s = sim::simulate(spec).session;
+    s.reference = s.truth;
+    EXPECT_THROW(estimateReferenceOffset(s), std::invalid_argument);
+    Session none = s;
+    none.reference.clear();
+    EXPECT_THROW(estimateReferenceOffset(none), std::invalid_argument);
+}
