@@ -5,6 +5,7 @@
 #include "calibration_report.h"
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_loader.h"
 
@@ -44,6 +45,15 @@ int runCalibrate(const ArgList& argv) {
                       static_cast<double>(std::max<std::size_t>(1, session.samples.size() - 1));
     nlohmann::ordered_json j = io::calibrationToJson(profile);
     j["quality"] = calibrationQualityJson(run, dt);
+    // A PX4 log carries the board's own calibration: kept next to the workbench's fit.
+    std::vector<std::pair<std::string, double>> stored;
+    if (std::filesystem::path(input).extension() == ".ulg")
+        stored = flightlog::calibrationParameters(flightlog::readUlog(input));
+    if (!stored.empty()) {
+        nlohmann::ordered_json px4 = nlohmann::ordered_json::object();
+        for (const auto& [name, value] : stored) px4[name] = value;
+        j["quality"]["board_stored_calibration"] = px4;
+    }
     io::writeCalibrationJson(j, *out);
 
     if (args.flag("json")) {
@@ -59,6 +69,12 @@ int runCalibrate(const ArgList& argv) {
         std::printf("%s\n", r.dump().c_str());
     } else {
         printCalibrationRun(run);
+        if (!stored.empty()) {
+            std::printf("the board's own stored calibration (PX4 parameters; the log's "
+                        "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
+            for (const auto& [name, value] : stored)
+                std::printf("  %-20s %.6g\n", name.c_str(), value);
+        }
         std::printf("wrote %s\n", out->c_str());
     }
     return run.passed ? 0 : 3;

@@ -49,6 +49,16 @@ int runInfo(const ArgList& argv) {
     }
     for (const auto& p : log.problems)
         std::printf("  damage at byte %zu: %s\n", p.offset, p.what.c_str());
+    try {
+        flightlog::FlightLogReport report;
+        const Session s = flightlog::ulogSession(log, &report);
+        std::printf("  as a session: %zu samples over %.1f s%s%s\n", s.samples.size(),
+                    s.samples.back().t_s, s.reference.empty() ? "" : ", reference",
+                    s.truth.empty() ? "" : ", truth");
+        for (const std::string& n : report.notes) std::printf("    %s\n", n.c_str());
+    } catch (const flightlog::UlogError& e) {
+        std::printf("  not usable as a session: %s\n", e.what());
+    }
     return 0;
 }
 

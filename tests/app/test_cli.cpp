@@ -216,6 +216,38 @@ class TestCli : public QObject {
         QVERIFY(!QFile::exists(dir.filePath("none.bin")));
     }
 
+    // A PX4 log as a session: info, evaluate against the simulator's truth with PX4's own
+    // estimate as a row, convert; a file that is not ULog is an error saying so.
+    void flightLogsAreSessions() {
+        const QString log = QString(IMUWB_SHARED_DIR) +
+                            "/datasets/px4-ulog/sample_logging_tagged_and_default_params.ulg";
+        Run r = cli({"info", log});
+        QCOMPARE(r.code, 0);
+        QVERIFY(r.out.contains("vehicle_attitude_groundtruth"));
+        QVERIFY(r.out.contains("CAL_MAG0"));
+        r = cli({"evaluate", log, "--filter", "robust,paper", "--reference", "truth", "--json"});
+        QCOMPARE(r.code, 0);
+        const QStringList lines = r.out.trimmed().split('\n');
+        QCOMPARE(lines.size(), 3);
+        const QJsonObject autopilot = QJsonDocument::fromJson(lines[2].toUtf8()).object();
+        QCOMPARE(autopilot["filter"].toString(), QString("autopilot"));
+        QVERIFY(autopilot["total_rmse_deg"].toDouble() < 1.0);
+        const QJsonObject robust = QJsonDocument::fromJson(lines[0].toUtf8()).object();
+        QVERIFY(robust["total_rmse_deg"].toDouble() < 1.0);
+        QTemporaryDir dir;
+        QCOMPARE(cli({"convert", log, "-o", dir.filePath("px4.csv")}).code, 0);
+        QFile csv(dir.filePath("px4.csv"));
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        QVERIFY(csv.readLine().startsWith("# source: PX4 ULog"));
+        QFile fake(dir.filePath("fake.ulg"));
+        QVERIFY(fake.open(QIODevice::WriteOnly));
+        fake.write("t_s,acc_x\n");
+        fake.close();
+        r = cli({"info", fake.fileName()});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("not a ULog file"), qPrintable(r.err));
+    }
+
     void wrongUsageExitsTwo() {
         QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
         QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);

@@ -150,6 +150,14 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     }
     for (ImuSample& smp : s.samples) smp.t_s -= t0;
     if (s.samples.empty()) throw UlogError("sensor_combined has no finite sample");
+    std::string notes;
+    for (const std::string& n : r.notes) notes += (notes.empty() ? "" : "; ") + n;
+    s.setMetadata("import", notes);
+    if (!log.problems.empty())
+        s.setMetadata("damage", std::to_string(log.problems.size()) +
+                                    " damaged places, the first at byte " +
+                                    std::to_string(log.problems.front().offset) + ": " +
+                                    log.problems.front().what);
     return s;
 }
 
