@@ -63,6 +63,7 @@ add_subdirectory(app/flightlog)
 
 if(IMUWB_BUILD_APP)
   add_subdirectory(app)
+  add_subdirectory(views)
 endif()
 
 if(IMUWB_BUILD_TESTS)

@@ -1,0 +1,119 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The 3-D attitude view under a real X server (xvfb-run): it renders the model (not a blank
+// frame), its orientation follows the input, the reference ghost shows, and a model that cannot
+// be read is an error. Screenshots go to the build folder.
+#include <QApplication>
+#include <QDir>
+#include <QtTest>
+#include <numbers>
+
+#include "imuwb/views/attitude_view.h"
+
+using namespace imuwb;
+
+namespace {
+
+// Pixels close to the solid model's green (shading varies: a loose test on the hue).
+struct GreenPixels {
+    int count = 0;
+    QPointF centroid;
+};
+
+GreenPixels green(const QImage& img) {
+    GreenPixels g;
+    double sx = 0, sy = 0;
+    for (int y = 0; y < img.height(); ++y)
+        for (int x = 0; x < img.width(); ++x) {
+            const QColor c = img.pixelColor(x, y);
+            if (c.green() > 60 && c.green() > c.red() * 1.6 && c.green() > c.blue() * 1.3) {
+                ++g.count;
+                sx += x;
+                sy += y;
+            }
+        }
+    if (g.count) g.centroid = QPointF(sx / g.count, sy / g.count);
+    return g;
+}
+
+int differingPixels(const QImage& a, const QImage& b) {
+    int n = 0;
+    for (int y = 0; y < a.height(); ++y)
+        for (int x = 0; x < a.width(); ++x) n += a.pixel(x, y) != b.pixel(x, y);
+    return n;
+}
+
+QString screenshotPath(const QString& name) {
+    QDir().mkpath(IMUWB_SCREENSHOT_DIR);
+    return QString(IMUWB_SCREENSHOT_DIR) + "/" + name;
+}
+
+}  // namespace
+
+class TestAttitudeView : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        const QString platform = QGuiApplication::platformName();
+        if (platform == "offscreen" || platform == "minimal")
+            QSKIP("OpenGL widgets need an X server: run under xvfb-run");
+    }
+
+    void rendersTheModelAndFollowsTheAttitude() {
+        views::AttitudeView view(views::AttitudeView::defaultModelPath());
+        view.resize(640, 480);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        QTest::qWait(100);
+        const QImage level = view.grabFramebuffer();
+        QVERIFY(level.save(screenshotPath("attitude_level.png")));
+        const GreenPixels g0 = green(level);
+        QVERIFY2(g0.count > 0.01 * level.width() * level.height(),
+                 qPrintable(QString("only %1 model pixels").arg(g0.count)));
+
+        view.setAttitude(Quat(Eigen::AngleAxisd(std::numbers::pi / 2, Vec3::UnitZ())) *
+                         Quat(Eigen::AngleAxisd(0.5, Vec3::UnitX())));
+        QTest::qWait(100);
+        const QImage turned = view.grabFramebuffer();
+        QVERIFY(turned.save(screenshotPath("attitude_yaw90_roll30.png")));
+        const GreenPixels g1 = green(turned);
+        QVERIFY(g1.count > 0.005 * turned.width() * turned.height());
+        QVERIFY2(differingPixels(level, turned) > 0.01 * level.width() * level.height(),
+                 "the view did not change with the attitude");
+        QVERIFY(g0.centroid != g1.centroid);
+
+        // The same attitude renders the same frame.
+        view.setAttitude(Quat::Identity());
+        QTest::qWait(100);
+        QCOMPARE(differingPixels(level, view.grabFramebuffer()), 0);
+    }
+
+    void showsTheReferenceAsAGhost() {
+        views::AttitudeView view(views::AttitudeView::defaultModelPath());
+        view.resize(640, 480);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        QTest::qWait(100);
+        const QImage alone = view.grabFramebuffer();
+        view.setReference(Quat(Eigen::AngleAxisd(0.6, Vec3::UnitY())));
+        QTest::qWait(100);
+        const QImage ghost = view.grabFramebuffer();
+        QVERIFY(ghost.save(screenshotPath("attitude_with_reference.png")));
+        QVERIFY(differingPixels(alone, ghost) > 1000);
+        view.setReference(std::nullopt);
+        QTest::qWait(100);
+        QCOMPARE(differingPixels(alone, view.grabFramebuffer()), 0);
+    }
+
+    void refusesAModelItCannotRead() {
+        QVERIFY_THROWS_EXCEPTION(std::runtime_error, views::AttitudeView("/nonexistent/board.obj"));
+    }
+};
+
+int main(int argc, char** argv) {
+    views::VtkView::configureDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    TestAttitudeView test;
+    return QTest::qExec(&test, argc, argv);
+}
+
+#include "test_attitude_view.moc"

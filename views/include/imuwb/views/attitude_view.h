@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The live 3-D attitude: the board model (resources/models/board.obj, body frame FRD) turned by
+// the estimate as a solid, by the reference as a translucent ghost, over NED world axes, a
+// ground grid and heading marks, with roll / pitch / yaw written in a corner. The scene's
+// coordinates are NED themselves (frames.h), the camera's up is -D. set*() only store: the
+// widget redraws at the display rate (redrawTimer, 60 Hz at most), never per sample.
+
+#include <QTimer>
+#include <optional>
+
+#include "imuwb/frames.h"
+#include "imuwb/views/vtk_view.h"
+
+class vtkActor;
+class vtkTextActor;
+
+namespace imuwb::views {
+
+class AttitudeView : public VtkView {
+    Q_OBJECT
+  public:
+    // `model_path` an OBJ or STL file; throws std::runtime_error when it cannot be read.
+    explicit AttitudeView(const QString& model_path, QWidget* parent = nullptr);
+    ~AttitudeView() override;
+
+    void setAttitude(const Quat& body_to_ned);
+    void setReference(const std::optional<Quat>& body_to_ned);
+    Quat attitude() const { return attitude_; }
+    // The default model in the source tree's resources/.
+    static QString defaultModelPath();
+
+  private:
+    void applyPending();
+    QTimer redraw_;
+    Quat attitude_ = Quat::Identity();
+    std::optional<Quat> reference_;
+    bool dirty_ = true;
+    vtkActor* solid_ = nullptr;
+    vtkActor* ghost_ = nullptr;
+    vtkTextActor* overlay_ = nullptr;
+};
+
+}  // namespace imuwb::views

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/views/attitude_view.h"
+
+#include <vtkActor.h>
+#include <vtkAxesActor.h>
+#include <vtkBillboardTextActor3D.h>
+#include <vtkCamera.h>
+#include <vtkCaptionActor2D.h>
+#include <vtkMatrix4x4.h>
+#include <vtkNew.h>
+#include <vtkOBJReader.h>
+#include <vtkPlaneSource.h>
+#include <vtkPolyData.h>
+#include <vtkPolyDataMapper.h>
+#include <vtkPolyDataNormals.h>
+#include <vtkProperty.h>
+#include <vtkRenderer.h>
+#include <vtkSTLReader.h>
+#include <vtkTextActor.h>
+#include <vtkTextProperty.h>
+
+#include <QFileInfo>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace imuwb::views {
+
+namespace {
+
+vtkSmartPointer<vtkPolyData> readModel(const QString& path) {
+    const std::string file = path.toStdString();
+    if (!QFileInfo(path).isReadable())
+        throw std::runtime_error(file + ": the 3-D model cannot be read");
+    vtkSmartPointer<vtkPolyData> data;
+    if (path.endsWith(".stl", Qt::CaseInsensitive)) {
+        vtkNew<vtkSTLReader> r;
+        r->SetFileName(file.c_str());
+        r->Update();
+        data = r->GetOutput();
+    } else {
+        vtkNew<vtkOBJReader> r;
+        r->SetFileName(file.c_str());
+        r->Update();
+        data = r->GetOutput();
+    }
+    if (!data || data->GetNumberOfPoints() == 0)
+        throw std::runtime_error(file + ": no geometry in the 3-D model");
+    vtkNew<vtkPolyDataNormals> normals;  // flat-shaded faces need their own normals
+    normals->SetInputData(data);
+    normals->SetFeatureAngle(30.0);
+    normals->Update();
+    return normals->GetOutput();
+}
+
+vtkSmartPointer<vtkActor> modelActor(vtkPolyData* model, double r, double g, double b,
+                                     double opacity) {
+    vtkNew<vtkPolyDataMapper> mapper;
+    mapper->SetInputData(model);
+    auto actor = vtkSmartPointer<vtkActor>::New();
+    actor->SetMapper(mapper);
+    actor->GetProperty()->SetColor(r, g, b);
+    actor->GetProperty()->SetOpacity(opacity);
+    actor->GetProperty()->SetSpecular(0.3);
+    return actor;
+}
+
+void setOrientation(vtkActor* actor, const Quat& q) {
+    const Eigen::Matrix3d c = q.toRotationMatrix();  // body to NED: the scene's coordinates
+    vtkNew<vtkMatrix4x4> m;
+    for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) m->SetElement(i, j, c(i, j));
+    actor->SetUserMatrix(m);
+}
+
+}  // namespace
+
+QString AttitudeView::defaultModelPath() {
+    return QStringLiteral(IMUWB_RESOURCES_DIR) + "/models/board.obj";
+}
+
+AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView(parent) {
+    const auto model = readModel(model_path);
+    vtkRenderer* ren = renderer();
+    ren->SetBackground(0.13, 0.15, 0.18);
+    auto solid = modelActor(model, 0.15, 0.55, 0.3, 1.0);
+    auto ghost = modelActor(model, 0.9, 0.9, 0.95, 0.3);
+    ghost->VisibilityOff();
+    ren->AddActor(solid);
+    ren->AddActor(ghost);
+    solid_ = solid;
+    ghost_ = ghost;
+
+    // World axes: N, E, D.
+    vtkNew<vtkAxesActor> axes;
+    axes->SetTotalLength(0.9, 0.9, 0.9);
+    axes->SetXAxisLabelText("N");
+    axes->SetYAxisLabelText("E");
+    axes->SetZAxisLabelText("D");
+    axes->SetShaftTypeToCylinder();
+    axes->SetCylinderRadius(0.01);
+    for (vtkCaptionActor2D* c :
+         {axes->GetXAxisCaptionActor2D(), axes->GetYAxisCaptionActor2D(), axes->GetZAxisCaptionActor2D()})
+        c->GetCaptionTextProperty()->SetFontSize(14);
+    ren->AddActor(axes);
+
+    // The ground, 0.5 below the board (down is +z), as a grid.
+    vtkNew<vtkPlaneSource> plane;
+    plane->SetOrigin(-2.0, -2.0, 0.5);
+    plane->SetPoint1(2.0, -2.0, 0.5);
+    plane->SetPoint2(-2.0, 2.0, 0.5);
+    plane->SetResolution(16, 16);
+    vtkNew<vtkPolyDataMapper> grid_mapper;
+    grid_mapper->SetInputConnection(plane->GetOutputPort());
+    vtkNew<vtkActor> grid;
+    grid->SetMapper(grid_mapper);
+    grid->GetProperty()->SetRepresentationToWireframe();
+    grid->GetProperty()->SetColor(0.4, 0.45, 0.5);
+    grid->GetProperty()->LightingOff();
+    ren->AddActor(grid);
+
+    // Heading marks on the ground.
+    const std::pair<const char*, double> marks[] = {{"N", 0.0}, {"E", 90.0}, {"S", 180.0}, {"W", 270.0}};
+    for (const auto& [label, deg] : marks) {
+        vtkNew<vtkBillboardTextActor3D> t;
+        t->SetInput(label);
+        const double a = deg * std::numbers::pi / 180.0;
+        t->SetPosition(1.8 * std::cos(a), 1.8 * std::sin(a), 0.5);
+        t->GetTextProperty()->SetFontSize(20);
+        t->GetTextProperty()->SetColor(0.95, 0.8, 0.3);
+        t->GetTextProperty()->SetJustificationToCentered();
+        ren->AddActor(t);
+    }
+
+    vtkNew<vtkTextActor> overlay;
+    overlay->GetTextProperty()->SetFontSize(16);
+    overlay->GetTextProperty()->SetFontFamilyToCourier();
+    overlay->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
+    overlay->SetPosition(10, 10);
+    ren->AddActor2D(overlay);
+    overlay_ = overlay;
+
+    // Behind the board and above it, looking forward and down; up is -D.
+    vtkCamera* cam = ren->GetActiveCamera();
+    cam->SetPosition(-2.6, -1.6, -1.5);
+    cam->SetFocalPoint(0.0, 0.0, 0.15);
+    cam->SetViewUp(0.0, 0.0, -1.0);
+    ren->ResetCameraClippingRange();
+
+    redraw_.setInterval(16);
+    connect(&redraw_, &QTimer::timeout, this, [this] {
+        if (dirty_) {
+            applyPending();
+            update();
+        }
+    });
+    redraw_.start();
+    applyPending();
+}
+
+AttitudeView::~AttitudeView() = default;
+
+void AttitudeView::setAttitude(const Quat& q) {
+    if (!q.coeffs().allFinite() || isMissing(q)) return;
+    attitude_ = q.normalized();
+    dirty_ = true;
+}
+
+void AttitudeView::setReference(const std::optional<Quat>& q) {
+    reference_ = q && q->coeffs().allFinite() && !isMissing(*q) ? std::optional(q->normalized())
+                                                                : std::nullopt;
+    dirty_ = true;
+}
+
+void AttitudeView::applyPending() {
+    dirty_ = false;
+    setOrientation(solid_, attitude_);
+    ghost_->SetVisibility(reference_.has_value());
+    if (reference_) setOrientation(ghost_, *reference_);
+    const EulerZyx e = eulerFromQuat(attitude_);
+    constexpr double deg = 180.0 / std::numbers::pi;
+    char text[96];
+    std::snprintf(text, sizeof text, "roll  %7.2f deg\npitch %7.2f deg\nyaw   %7.2f deg",
+                  e.roll_rad * deg, e.pitch_rad * deg, e.yaw_rad * deg);
+    overlay_->SetInput(text);
+}
+
+}  // namespace imuwb::views
