@@ -62,8 +62,8 @@ add_subdirectory(app/protocol)
 add_subdirectory(app/flightlog)
 
 if(IMUWB_BUILD_APP)
-  add_subdirectory(app)
   add_subdirectory(views)
+  add_subdirectory(app)
 endif()
 
 if(IMUWB_BUILD_TESTS)

@@ -7,9 +7,11 @@ add_library(imuwb_device STATIC
   src/link_pipeline.cpp
   src/recorder.cpp
   src/serial_link.cpp
+  src/live_session.cpp
   include/imuwb/device/serial_link.h
+  include/imuwb/device/live_session.h
 )
 set_target_properties(imuwb_device PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imuwb_device PUBLIC imuwb_protocol imuwb_io Qt6::Core Qt6::SerialPort
+target_link_libraries(imuwb_device PUBLIC imuwb_protocol imuwb_io imuwb_estimator imuwb_calibration Qt6::Core Qt6::SerialPort
   PRIVATE imuwb_warnings)

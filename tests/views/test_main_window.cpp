@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
+// connects, and shows the data; its screenshot is a real frame.
+#include <QImage>
+#include <algorithm>
+#include <vector>
+#include <QProcess>
+#include <QRegularExpression>
+#include <QtTest>
+
+class TestMainWindow : public QObject {
+    Q_OBJECT
+  private slots:
+    void demoConnectsToTheSimulatedBoardAndShowsData() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QDir().mkpath(IMUWB_SCREENSHOT_DIR);
+        const QString shot = QString(IMUWB_SCREENSHOT_DIR) + "/main_window_demo.png";
+        QFile::remove(shot);
+        QProcess gui;
+        gui.start(IMUWB_GUI, {"--demo", "--quit-after", "5", "--screenshot", shot});
+        QVERIFY(gui.waitForFinished(60000));
+        const QString err = QString::fromUtf8(gui.readAllStandardError());
+        QCOMPARE(gui.exitCode(), 0);
+        const auto m = QRegularExpression("(\\d+) samples shown").match(err);
+        QVERIFY2(m.hasMatch(), qPrintable(err));
+        QVERIFY2(m.captured(1).toInt() > 300, qPrintable(err));  // 200 Hz for about 4 s
+        const auto first = QRegularExpression("first frame after (\\d+) ms").match(err);
+        QVERIFY(first.hasMatch());
+        QImage img(shot);
+        QVERIFY(!img.isNull());
+        QVERIFY(img.width() >= 800 && img.height() >= 600);
+        // Not a blank frame: many distinct colours.
+        std::vector<QRgb> colours;
+        for (int y = 0; y < img.height(); y += 4)
+            for (int x = 0; x < img.width(); x += 4) colours.push_back(img.pixel(x, y));
+        std::sort(colours.begin(), colours.end());
+        const auto distinct = std::unique(colours.begin(), colours.end()) - colours.begin();
+        QVERIFY2(distinct > 50, qPrintable(QString::number(distinct)));
+    }
+};
+
+QTEST_GUILESS_MAIN(TestMainWindow)
+#include "test_main_window.moc"

@@ -1,0 +1,42 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// Time plots of the attitude (QCustomPlot): roll, pitch and yaw of the estimate (solid) against
+// the reference (dashed), the total angle error under them (orientation_error.h), and the RMSE
+// over the window. A sliding window of `windowSeconds`; pause freezes it (zoom and pan with
+// the mouse then); redrawn at 20 Hz, never per sample.
+
+#include <QTimer>
+#include <QWidget>
+#include <optional>
+
+#include "imuwb/frames.h"
+
+class QCustomPlot;
+class QLabel;
+
+namespace imuwb::views {
+
+class AttitudePlots : public QWidget {
+    Q_OBJECT
+  public:
+    explicit AttitudePlots(QWidget* parent = nullptr);
+    void append(double t_s, const Quat& estimate, const std::optional<Quat>& reference);
+    void clear();
+    void setWindowSeconds(double seconds);
+    void setPaused(bool paused);
+    bool paused() const { return paused_; }
+    // Over the samples in the window that have a reference; nullopt without any.
+    std::optional<double> windowRmseDeg() const;
+
+  private:
+    void redraw();
+    QCustomPlot* angles_;
+    QCustomPlot* error_;
+    QLabel* rmse_;
+    QTimer timer_;
+    double window_s_ = 20.0;
+    double last_t_ = 0.0;
+    bool paused_ = false, dirty_ = false;
+};
+
+}  // namespace imuwb::views

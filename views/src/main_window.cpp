@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/views/main_window.h"
+
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDateTime>
+#include <QDockWidget>
+#include <QFormLayout>
+#include <QLabel>
+#include <QMessageBox>
+#include <QPushButton>
+#include <QSerialPortInfo>
+#include <QSettings>
+#include <QShortcut>
+#include <QSplitter>
+#include <QStandardPaths>
+#include <QStatusBar>
+#include <QVBoxLayout>
+
+#include "imuwb/device/live_session.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/views/attitude_plots.h"
+#include "imuwb/views/attitude_view.h"
+
+namespace imuwb::views {
+
+MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
+    : QMainWindow(parent), session_(session) {
+    setWindowTitle("IMU Workbench");
+    setObjectName("MainWindow");
+    auto* split = new QSplitter(Qt::Vertical, this);
+    split->setObjectName("attitudeSplit");
+    view_ = new AttitudeView(AttitudeView::defaultModelPath(), split);
+    view_->setToolTip("the estimate (solid) and the reference (ghost); drag to orbit, wheel to zoom");
+    plots_ = new AttitudePlots(split);
+    split->addWidget(view_);
+    split->addWidget(plots_);
+    split->setStretchFactor(0, 3);
+    split->setStretchFactor(1, 2);
+    split->setSizes({460, 340});
+    setCentralWidget(split);
+    buildConnectionPanel();
+    state_ = new QLabel("not connected", this);
+    statusBar()->addWidget(state_, 1);
+
+    connect(&session_, &device::LiveSession::batch, this, &MainWindow::onBatch);
+    connect(&session_, &device::LiveSession::connectionChanged, this,
+            [this](bool up, const QString& why) {
+                state_->setText(up ? "connected to " + port_->currentText()
+                                   : "disconnected" + (why.isEmpty() ? "" : ": " + why));
+                connect_->setText(session_.isOpen() ? "Disconnect" : "Connect");
+            });
+    stats_timer_.setInterval(500);
+    connect(&stats_timer_, &QTimer::timeout, this, &MainWindow::updateStatistics);
+    stats_timer_.start();
+    auto* pause = new QShortcut(QKeySequence(Qt::Key_Space), this);
+    connect(pause, &QShortcut::activated, this, [this] { plots_->setPaused(!plots_->paused()); });
+
+    QSettings settings;
+    restoreGeometry(settings.value("window/geometry").toByteArray());
+    restoreState(settings.value("window/state").toByteArray());
+    if (!settings.value("window/geometry").isValid()) resize(1200, 800);
+}
+
+MainWindow::~MainWindow() = default;
+
+void MainWindow::buildConnectionPanel() {
+    auto* dock = new QDockWidget("Connection", this);
+    dock->setObjectName("connectionDock");
+    auto* panel = new QWidget(dock);
+    auto* form = new QFormLayout(panel);
+    QSettings settings;
+    port_ = new QComboBox(panel);
+    port_->setEditable(true);
+    port_->setToolTip("a listed serial port, or type a path (pseudo-terminals are not listed)");
+    refreshPorts();
+    port_->setCurrentText(settings.value("link/port", port_->currentText()).toString());
+    baud_ = new QComboBox(panel);
+    for (const int b : {9600, 57600, 115200, 230400, 460800, 921600}) baud_->addItem(QString::number(b));
+    baud_->setCurrentText(settings.value("link/baud", "921600").toString());
+    baud_->setToolTip("baud rate [bit/s]");
+    protocol_ = new QComboBox(panel);
+    protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii"});
+    protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
+    protocol_->setToolTip("auto: detected from the first bytes");
+    filter_ = new QComboBox(panel);
+    for (const std::string& n : filterNames()) filter_->addItem(QString::fromStdString(n));
+    filter_->setCurrentText(settings.value("filter/name", "robust").toString());
+    filter_->setToolTip("paper: the EKF of Ye, Du, Wang (2012); robust: extended for real data");
+    connect(filter_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+        session_.setFilter(name.toStdString());
+        plots_->clear();
+    });
+    session_.setFilter(filter_->currentText().toStdString());
+    connect_ = new QPushButton("Connect", panel);
+    connect_->setShortcut(QKeySequence("Ctrl+K"));
+    connect_->setToolTip("connect or disconnect (Ctrl+K)");
+    connect(connect_, &QPushButton::clicked, this, &MainWindow::toggleConnection);
+    record_ = new QPushButton("Record", panel);
+    record_->setShortcut(QKeySequence("Ctrl+R"));
+    record_->setToolTip("record the raw bytes and the decoded session (Ctrl+R)");
+    connect(record_, &QPushButton::clicked, this, &MainWindow::toggleRecording);
+    rate_ = new QLabel("-", panel);
+    rate_->setToolTip("decoded samples per second and bytes per second");
+    lost_ = new QLabel("-", panel);
+    lost_->setToolTip("samples lost: gaps in the board's sequence numbers");
+    rejected_ = new QLabel("-", panel);
+    rejected_->setToolTip("frames rejected: bad checksum, bad length, garbage");
+    recording_ = new QLabel("not recording", panel);
+    form->addRow("Port", port_);
+    form->addRow("Baud", baud_);
+    form->addRow("Protocol", protocol_);
+    form->addRow(connect_);
+    form->addRow("Filter", filter_);
+    form->addRow("Rate", rate_);
+    form->addRow("Lost", lost_);
+    form->addRow("Rejected", rejected_);
+    form->addRow(record_);
+    form->addRow(recording_);
+    dock->setWidget(panel);
+    addDockWidget(Qt::LeftDockWidgetArea, dock);
+}
+
+void MainWindow::refreshPorts() {
+    const QString typed = port_->currentText();
+    port_->clear();
+    for (const QSerialPortInfo& p : QSerialPortInfo::availablePorts())
+        port_->addItem(p.systemLocation());
+    port_->setCurrentText(typed);
+}
+
+void MainWindow::connectTo(const QString& port, const QString& protocol) {
+    port_->setCurrentText(port);
+    protocol_->setCurrentText(protocol);
+    if (session_.isOpen()) session_.close();
+    toggleConnection();
+}
+
+void MainWindow::toggleConnection() {
+    if (session_.isOpen()) {
+        session_.close();
+        connect_->setText("Connect");
+        return;
+    }
+    device::SerialSettings s;
+    s.port = port_->currentText();
+    s.baud = baud_->currentText().toInt();
+    try {
+        session_.open(s, protocol_->currentText().toStdString());
+    } catch (const std::exception& e) {
+        QMessageBox::warning(this, "Connection", e.what());
+        return;
+    }
+    plots_->clear();
+    connect_->setText("Disconnect");
+    state_->setText("connecting to " + s.port + " ...");
+}
+
+void MainWindow::toggleRecording() {
+    if (session_.recording()) {
+        session_.stopRecording();
+        record_->setText("Record");
+        recording_->setText("saved " + record_name_ + ".raw / .csv");
+        return;
+    }
+    const QString dir = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
+    record_name_ = dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+    try {
+        session_.startRecording(record_name_.toStdString());
+    } catch (const std::exception& e) {
+        QMessageBox::warning(this, "Recording", e.what());
+        return;
+    }
+    record_clock_.start();
+    record_->setText("Stop recording");
+}
+
+void MainWindow::onBatch(const device::LiveBatch& b) {
+    for (std::size_t i = 0; i < b.samples.size(); ++i)
+        plots_->append(b.samples[i].t_s, b.estimates[i], b.references[i]);
+    if (!b.estimates.empty()) {
+        view_->setAttitude(b.estimates.back());
+        view_->setReference(b.references.back());
+    }
+    samples_shown_ += b.samples.size();
+}
+
+void MainWindow::updateStatistics() {
+    const device::LinkStatistics s = session_.statistics();
+    rate_->setText(QString("%1 /s, %2 kB/s%3")
+                       .arg(s.samples_per_s, 0, 'f', 0)
+                       .arg(s.bytes_per_s / 1000.0, 0, 'f', 1)
+                       .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
+    lost_->setText(QString::number(s.samples_lost));
+    rejected_->setText(QString::number(s.rejected_frames));
+    if (session_.recording())
+        recording_->setText(QString("recording %1 s: %2")
+                                .arg(record_clock_.elapsed() / 1000.0, 0, 'f', 1)
+                                .arg(record_name_.section('/', -1)));
+}
+
+void MainWindow::closeEvent(QCloseEvent* e) {
+    QSettings settings;
+    settings.setValue("window/geometry", saveGeometry());
+    settings.setValue("window/state", saveState());
+    settings.setValue("link/port", port_->currentText());
+    settings.setValue("link/baud", baud_->currentText());
+    settings.setValue("link/protocol", protocol_->currentText());
+    settings.setValue("filter/name", filter_->currentText());
+    session_.stopRecording();
+    session_.close();
+    QMainWindow::closeEvent(e);
+}
+
+}  // namespace imuwb::views
