@@ -12,7 +12,8 @@
 namespace {
 
 std::vector<std::uint8_t> logBytes(const char* name) {
-    std::ifstream in(std::string(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/" + name, std::ios::binary);
+    std::ifstream in(std::string(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/" + name,
+                     std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 

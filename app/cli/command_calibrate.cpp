@@ -70,8 +70,9 @@ int runCalibrate(const ArgList& argv) {
     } else {
         printCalibrationRun(run);
         if (!stored.empty()) {
-            std::printf("the board's own stored calibration (PX4 parameters; the log's "
-                        "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
+            std::printf(
+                "the board's own stored calibration (PX4 parameters; the log's "
+                "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
             for (const auto& [name, value] : stored)
                 std::printf("  %-20s %.6g\n", name.c_str(), value);
         }

@@ -68,7 +68,8 @@ int runEvaluate(const ArgList& argv) {
     const bool against_truth = choice == ReferenceChoice::Truth ||
                                (choice == ReferenceChoice::Automatic && !session.truth.empty());
     if (against_truth && !session.truth.empty() && !session.reference.empty()) {
-        EvaluationResult autopilot = scoreEstimates(session.reference, session.truth, session.scored);
+        EvaluationResult autopilot =
+            scoreEstimates(session.reference, session.truth, session.scored);
         autopilot.filter = "autopilot";
         results.push_back(autopilot);
     }

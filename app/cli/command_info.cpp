@@ -27,8 +27,7 @@ int runInfo(const ArgList& argv) {
         const double t1 = static_cast<double>(log.timestamp(s.data.back())) * 1e-6;
         first = std::min(first, t0);
         last = std::max(last, t1);
-        const double rate =
-            t1 > t0 ? static_cast<double>(s.data.size() - 1) / (t1 - t0) : 0.0;
+        const double rate = t1 > t0 ? static_cast<double>(s.data.size() - 1) / (t1 - t0) : 0.0;
         std::printf("  %-36s %5d %9zu %9.1f\n", s.name.c_str(), s.multi_id, s.data.size(), rate);
     }
     // The IMU's span: some topics carry absolute times, which would make a nonsense duration.

@@ -28,9 +28,11 @@ int main(int argc, char** argv) {
     cli.setApplicationDescription("IMU Workbench: calibration and live attitude for IMU boards");
     cli.addHelpOption();
     const QCommandLineOption demo("demo", "connect to the built-in simulated board");
-    const QCommandLineOption scenario("scenario", "the simulated board's scenario", "NAME", "tumble");
+    const QCommandLineOption scenario("scenario", "the simulated board's scenario", "NAME",
+                                      "tumble");
     const QCommandLineOption rate("rate", "the simulated board's rate [Hz]", "HZ", "200");
-    const QCommandLineOption screenshot("screenshot", "save the window as a PNG before quitting", "FILE");
+    const QCommandLineOption screenshot("screenshot", "save the window as a PNG before quitting",
+                                        "FILE");
     const QCommandLineOption quit_after("quit-after", "quit after S seconds", "S");
     cli.addOptions({demo, scenario, rate, screenshot, quit_after});
     cli.process(app);
@@ -41,7 +43,8 @@ int main(int argc, char** argv) {
 
     QProcess board;
     if (cli.isSet(demo)) {
-        const QString program = QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli");
+        const QString program =
+            QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli");
         board.start(program, {"board", "--protocol", "native", "--scenario", cli.value(scenario),
                               "--rate", cli.value(rate)});
         if (!board.waitForReadyRead(10000)) {

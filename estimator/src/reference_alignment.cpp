@@ -36,7 +36,8 @@ ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
         // Reference lagging by `lag` samples: ref[i + lag] belongs with gyro[i].
         double sg = 0, sr = 0, sgg = 0, srr = 0, sgr = 0;
         std::size_t m = 0;
-        for (long i = std::max(0L, -lag); i < static_cast<long>(n) && i + lag < static_cast<long>(n); ++i) {
+        for (long i = std::max(0L, -lag);
+             i < static_cast<long>(n) && i + lag < static_cast<long>(n); ++i) {
             const double r = ref[static_cast<std::size_t>(i + lag)];
             if (std::isnan(r)) continue;
             const double g = gyro[static_cast<std::size_t>(i)];
@@ -57,12 +58,12 @@ ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
     }
     const auto best = std::max_element(score.begin(), score.end());
     if (*best <= 0.3)
-        throw std::invalid_argument(
-            "too little motion to align the reference (best correlation " +
-            std::to_string(*best).substr(0, 4) + "): record some turns");
+        throw std::invalid_argument("too little motion to align the reference (best correlation " +
+                                    std::to_string(*best).substr(0, 4) + "): record some turns");
     const auto k = best - score.begin();
     double fraction = 0.0;
-    if (k > 0 && k + 1 < static_cast<long>(score.size()) && score[static_cast<std::size_t>(k - 1)] > -2.0 &&
+    if (k > 0 && k + 1 < static_cast<long>(score.size()) &&
+        score[static_cast<std::size_t>(k - 1)] > -2.0 &&
         score[static_cast<std::size_t>(k + 1)] > -2.0) {
         const double a = score[static_cast<std::size_t>(k - 1)], b = *best,
                      c = score[static_cast<std::size_t>(k + 1)];

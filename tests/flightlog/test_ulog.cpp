@@ -75,8 +75,8 @@ Bytes syntheticLog(bool old_layout) {
     w.message('B', flags);
     w.text('F', "vec3:float x;float y;float z;");
     w.text('F', std::string("sensor_combined:uint64_t timestamp;float[3] gyro_rad;") +
-                    "float[3] accelerometer_m_s2;" + (old_layout ? "float[3] magnetometer_ga;" : "") +
-                    "uint8_t[3] _padding0;");
+                    "float[3] accelerometer_m_s2;" +
+                    (old_layout ? "float[3] magnetometer_ga;" : "") + "uint8_t[3] _padding0;");
     w.text('F', "vehicle_magnetometer:uint64_t timestamp;float[3] magnetometer_ga;");
     w.text('F', "vehicle_attitude:uint64_t timestamp;float[4] q;");
     w.text('F', "nested_example:uint64_t timestamp;vec3 v;vec3[2] pair;");
@@ -100,7 +100,8 @@ Bytes syntheticLog(bool old_layout) {
         const std::uint64_t us = 5'000'000 + static_cast<std::uint64_t>(k) * 10'000;
         const double yaw = 0.1 * t;
         // The field in body axes for a level board at this yaw.
-        const float mx = static_cast<float>(0.2 * std::cos(yaw)), my = static_cast<float>(-0.2 * std::sin(yaw));
+        const float mx = static_cast<float>(0.2 * std::cos(yaw)),
+                    my = static_cast<float>(-0.2 * std::sin(yaw));
         Bytes d;
         UlogWriter::put64(d, us);
         for (const float f : {0.0f, 0.0f, 0.1f, 0.0f, 0.0f, -9.81f}) UlogWriter::putF(d, f);
@@ -220,7 +221,8 @@ TEST(Ulog, RealLogsMapToSessions) {
         EXPECT_GT(s.samples[10].mag_uT.norm(), 15.0) << name;
         EXPECT_FALSE(calibrationParameters(log).empty()) << name;
     }
-    const Session sil = ulogSession(readUlog(kShared + "sample_logging_tagged_and_default_params.ulg"));
+    const Session sil =
+        ulogSession(readUlog(kShared + "sample_logging_tagged_and_default_params.ulg"));
     EXPECT_EQ(sil.truth.size(), sil.samples.size());  // vehicle_attitude_groundtruth
 }
 
@@ -230,7 +232,8 @@ TEST(Ulog, TruncatedAtEvery997thByte) {
     ASSERT_GT(full.size(), 100000u);
     std::size_t previous_data = 0;
     for (std::size_t cut = 16; cut < full.size(); cut += 997) {
-        const UlogLog log = parseUlog(Bytes(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)));
+        const UlogLog log =
+            parseUlog(Bytes(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(cut)));
         std::size_t data = 0;
         for (const auto& [id, s] : log.subscriptions) data += s.data.size();
         EXPECT_GE(data, previous_data);  // what was valid up to the damage is kept
@@ -270,9 +273,9 @@ TEST(Tlog, RoundTripsThroughTheProjectsMavlinkEncoder) {
         imu.message = mv::kRawImu;
         imu.sequence = static_cast<std::uint8_t>(2 * k);
         mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
-        mv::putI16(imu.payload, 12, -1000);         // zacc -1000 mG
+        mv::putI16(imu.payload, 12, -1000);                         // zacc -1000 mG
         mv::putI16(imu.payload, 14, static_cast<std::int16_t>(k));  // xgyro mrad/s
-        mv::putI16(imu.payload, 20, 200);           // xmag 20 uT
+        mv::putI16(imu.payload, 20, 200);                           // xmag 20 uT
         stamp();
         const auto a = mv::encode(imu);
         tlog.insert(tlog.end(), a.begin(), a.end());

@@ -2,11 +2,11 @@
 // The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
 // connects, and shows the data; its screenshot is a real frame.
 #include <QImage>
-#include <algorithm>
-#include <vector>
 #include <QProcess>
 #include <QRegularExpression>
 #include <QtTest>
+#include <algorithm>
+#include <vector>
 
 class TestMainWindow : public QObject {
     Q_OBJECT

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/views/attitude_plots.h"
 
+#include <qcustomplot.h>
 #include <QLabel>
 #include <QVBoxLayout>
 #include <cmath>
 #include <numbers>
-#include <qcustomplot.h>
 
 #include "imuwb/orientation_error.h"
 
@@ -35,7 +35,9 @@ void stylePlot(QCustomPlot* p, const QString& y_label) {
 }  // namespace
 
 AttitudePlots::AttitudePlots(QWidget* parent)
-    : QWidget(parent), angles_(new QCustomPlot(this)), error_(new QCustomPlot(this)),
+    : QWidget(parent),
+      angles_(new QCustomPlot(this)),
+      error_(new QCustomPlot(this)),
       rmse_(new QLabel(this)) {
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
@@ -69,17 +71,28 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     redraw();
 }
 
+namespace {
+// An angle that wraps from +180 to -180 would draw a line across the plot: a NaN breaks it.
+void addAngle(QCPGraph* g, double t, double deg) {
+    if (!g->data()->isEmpty()) {
+        const double last = (g->data()->constEnd() - 1)->value;
+        if (std::isfinite(last) && std::abs(deg - last) > 180.0) g->addData(t, qQNaN());
+    }
+    g->addData(t, deg);
+}
+}  // namespace
+
 void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Quat>& reference) {
     if (paused_) return;
     const EulerZyx a = eulerFromQuat(estimate);
-    angles_->graph(0)->addData(t, a.roll_rad * kDeg);
-    angles_->graph(1)->addData(t, a.pitch_rad * kDeg);
-    angles_->graph(2)->addData(t, a.yaw_rad * kDeg);
+    addAngle(angles_->graph(0), t, a.roll_rad * kDeg);
+    addAngle(angles_->graph(1), t, a.pitch_rad * kDeg);
+    addAngle(angles_->graph(2), t, a.yaw_rad * kDeg);
     if (reference) {
         const EulerZyx r = eulerFromQuat(*reference);
-        angles_->graph(3)->addData(t, r.roll_rad * kDeg);
-        angles_->graph(4)->addData(t, r.pitch_rad * kDeg);
-        angles_->graph(5)->addData(t, r.yaw_rad * kDeg);
+        addAngle(angles_->graph(3), t, r.roll_rad * kDeg);
+        addAngle(angles_->graph(4), t, r.pitch_rad * kDeg);
+        addAngle(angles_->graph(5), t, r.yaw_rad * kDeg);
         error_->graph(0)->addData(t, orientationError(estimate, *reference).total_rad * kDeg);
     }
     last_t_ = t;

@@ -99,8 +99,8 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     axes->SetZAxisLabelText("D");
     axes->SetShaftTypeToCylinder();
     axes->SetCylinderRadius(0.01);
-    for (vtkCaptionActor2D* c :
-         {axes->GetXAxisCaptionActor2D(), axes->GetYAxisCaptionActor2D(), axes->GetZAxisCaptionActor2D()})
+    for (vtkCaptionActor2D* c : {axes->GetXAxisCaptionActor2D(), axes->GetYAxisCaptionActor2D(),
+                                 axes->GetZAxisCaptionActor2D()})
         c->GetCaptionTextProperty()->SetFontSize(14);
     ren->AddActor(axes);
 
@@ -120,7 +120,8 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     ren->AddActor(grid);
 
     // Heading marks on the ground.
-    const std::pair<const char*, double> marks[] = {{"N", 0.0}, {"E", 90.0}, {"S", 180.0}, {"W", 270.0}};
+    const std::pair<const char*, double> marks[] = {
+        {"N", 0.0}, {"E", 90.0}, {"S", 180.0}, {"W", 270.0}};
     for (const auto& [label, deg] : marks) {
         vtkNew<vtkBillboardTextActor3D> t;
         t->SetInput(label);

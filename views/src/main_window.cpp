@@ -31,7 +31,8 @@ MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
     auto* split = new QSplitter(Qt::Vertical, this);
     split->setObjectName("attitudeSplit");
     view_ = new AttitudeView(AttitudeView::defaultModelPath(), split);
-    view_->setToolTip("the estimate (solid) and the reference (ghost); drag to orbit, wheel to zoom");
+    view_->setToolTip(
+        "the estimate (solid) and the reference (ghost); drag to orbit, wheel to zoom");
     plots_ = new AttitudePlots(split);
     split->addWidget(view_);
     split->addWidget(plots_);
@@ -76,7 +77,8 @@ void MainWindow::buildConnectionPanel() {
     refreshPorts();
     port_->setCurrentText(settings.value("link/port", port_->currentText()).toString());
     baud_ = new QComboBox(panel);
-    for (const int b : {9600, 57600, 115200, 230400, 460800, 921600}) baud_->addItem(QString::number(b));
+    for (const int b : {9600, 57600, 115200, 230400, 460800, 921600})
+        baud_->addItem(QString::number(b));
     baud_->setCurrentText(settings.value("link/baud", "921600").toString());
     baud_->setToolTip("baud rate [bit/s]");
     protocol_ = new QComboBox(panel);
@@ -164,7 +166,8 @@ void MainWindow::toggleRecording() {
         return;
     }
     const QString dir = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
-    record_name_ = dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+    record_name_ =
+        dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
     try {
         session_.startRecording(record_name_.toStdString());
     } catch (const std::exception& e) {
@@ -187,10 +190,11 @@ void MainWindow::onBatch(const device::LiveBatch& b) {
 
 void MainWindow::updateStatistics() {
     const device::LinkStatistics s = session_.statistics();
-    rate_->setText(QString("%1 /s, %2 kB/s%3")
-                       .arg(s.samples_per_s, 0, 'f', 0)
-                       .arg(s.bytes_per_s / 1000.0, 0, 'f', 1)
-                       .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
+    rate_->setText(
+        QString("%1 /s, %2 kB/s%3")
+            .arg(s.samples_per_s, 0, 'f', 0)
+            .arg(s.bytes_per_s / 1000.0, 0, 'f', 1)
+            .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
     lost_->setText(QString::number(s.samples_lost));
     rejected_->setText(QString::number(s.rejected_frames));
     if (session_.recording())

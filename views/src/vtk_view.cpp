@@ -1,12 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/views/vtk_view.h"
 
-#include <QElapsedTimer>
-#include <QMouseEvent>
-#include <QOpenGLContext>
-#include <QOpenGLExtraFunctions>
-#include <QSurfaceFormat>
-#include <QWheelEvent>
 #include <vtkCallbackCommand.h>
 #include <vtkCommand.h>
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -14,6 +8,12 @@
 #include <vtkInteractorStyleTrackballCamera.h>
 #include <vtkOpenGLState.h>
 #include <vtkRenderer.h>
+#include <QElapsedTimer>
+#include <QMouseEvent>
+#include <QOpenGLContext>
+#include <QOpenGLExtraFunctions>
+#include <QSurfaceFormat>
+#include <QWheelEvent>
 
 namespace imuwb::views {
 
@@ -50,8 +50,9 @@ VtkView::VtkView(QWidget* parent) : QOpenGLWidget(parent) {
     isCurrent->SetClientData(this);
     isCurrent->SetCallback([](vtkObject*, unsigned long, void* self, void* answer) {
         auto* v = static_cast<VtkView*>(self);
-        *static_cast<bool*>(answer) = v->context() && QOpenGLContext::currentContext() == v->context() &&
-                                      v->context()->surface() == QOpenGLContext::currentContext()->surface();
+        *static_cast<bool*>(answer) =
+            v->context() && QOpenGLContext::currentContext() == v->context() &&
+            v->context()->surface() == QOpenGLContext::currentContext()->surface();
     });
     window_->AddObserver(vtkCommand::WindowIsCurrentEvent, isCurrent);
     auto frame = vtkSmartPointer<vtkCallbackCommand>::New();
@@ -116,9 +117,9 @@ void VtkView::paintGL() {
     if (gl->glIsEnabled(GL_SCISSOR_TEST)) gl->glDisable(GL_SCISSOR_TEST);
     const int* size = window_->GetSize();
     const double dpr = devicePixelRatioF();
-    window_->BlitDisplayFramebuffer(0, 0, 0, size[0], size[1], 0, 0,
-                                    static_cast<int>(width() * dpr), static_cast<int>(height() * dpr),
-                                    GL_COLOR_BUFFER_BIT, GL_LINEAR);
+    window_->BlitDisplayFramebuffer(
+        0, 0, 0, size[0], size[1], 0, 0, static_cast<int>(width() * dpr),
+        static_cast<int>(height() * dpr), GL_COLOR_BUFFER_BIT, GL_LINEAR);
     // Qt composes the widget with its alpha: make it opaque.
     gl->glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_TRUE);
     gl->glClearColor(0.0f, 0.0f, 0.0f, 1.0f);
@@ -163,8 +164,10 @@ void VtkView::mouseReleaseEvent(QMouseEvent* e) {
 
 void VtkView::wheelEvent(QWheelEvent* e) {
     setPosition(interactor_, e->position(), height(), devicePixelRatioF(), e);
-    if (e->angleDelta().y() > 0) interactor_->MouseWheelForwardEvent();
-    else if (e->angleDelta().y() < 0) interactor_->MouseWheelBackwardEvent();
+    if (e->angleDelta().y() > 0)
+        interactor_->MouseWheelForwardEvent();
+    else if (e->angleDelta().y() < 0)
+        interactor_->MouseWheelBackwardEvent();
     update();
 }
 

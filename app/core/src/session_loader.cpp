@@ -26,7 +26,8 @@ Session loadSession(const std::string& path) {
         try {
             if (ext == ".ulg") return flightlog::ulogSession(flightlog::readUlog(path));
             const std::string text = readWholeFile(path);
-            return flightlog::tlogSession(std::vector<std::uint8_t>(text.begin(), text.end()), path);
+            return flightlog::tlogSession(std::vector<std::uint8_t>(text.begin(), text.end()),
+                                          path);
         } catch (const flightlog::UlogError& e) {
             const std::string what = e.what();
             throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what);

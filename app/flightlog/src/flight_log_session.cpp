@@ -61,8 +61,8 @@ std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& sa
         const auto i = before(q, s.t_s, hint);
         if (!i || *i + 1 >= q.t_s.size()) {
             out.push_back(i && s.t_s == q.t_s[*i] ? Quat(q.values[*i][0], q.values[*i][1],
-                                                          q.values[*i][2], q.values[*i][3])
-                                                    : missingAttitude());
+                                                         q.values[*i][2], q.values[*i][3])
+                                                  : missingAttitude());
             continue;
         }
         const auto& a = q.values[*i];
@@ -80,18 +80,19 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     FlightLogReport local;
     FlightLogReport& r = report ? *report : local;
     r.problems = log.problems;
-    const auto imu = readSeries(log, "sensor_combined",
-                                [] {
-                                    auto f = indexed("gyro_rad", 3);
-                                    const auto a = indexed("accelerometer_m_s2", 3);
-                                    f.insert(f.end(), a.begin(), a.end());
-                                    return f;
-                                }());
+    const auto imu = readSeries(log, "sensor_combined", [] {
+        auto f = indexed("gyro_rad", 3);
+        const auto a = indexed("accelerometer_m_s2", 3);
+        f.insert(f.end(), a.begin(), a.end());
+        return f;
+    }());
     if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
-    std::optional<Series> mag = readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3));
+    std::optional<Series> mag =
+        readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3));
     if (mag) {
-        r.notes.push_back("magnetometer: vehicle_magnetometer.magnetometer_ga, linearly "
-                          "interpolated onto sensor_combined's times");
+        r.notes.push_back(
+            "magnetometer: vehicle_magnetometer.magnetometer_ga, linearly "
+            "interpolated onto sensor_combined's times");
     } else if ((mag = readSeries(log, "sensor_combined", indexed("magnetometer_ga", 3)))) {
         r.notes.push_back("magnetometer: sensor_combined.magnetometer_ga (an older log)");
     } else {
@@ -100,7 +101,8 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     Session s;
     s.setMetadata("source", "PX4 ULog");
     if (const auto it = log.info.find("sys_name"); it != log.info.end())
-        s.setMetadata("board", it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
+        s.setMetadata("board",
+                      it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
     const double t0 = imu->t_s.front();
     std::size_t hint = 0;
     for (std::size_t k = 0; k < imu->t_s.size(); ++k) {
@@ -113,11 +115,12 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
             const auto i = before(*mag, smp.t_s, hint);
             const std::size_t a = i ? *i : 0;
             const std::size_t b = std::min(a + 1, mag->t_s.size() - 1);
-            const double x = !i || a == b ? 0.0
-                                          : (smp.t_s - mag->t_s[a]) / (mag->t_s[b] - mag->t_s[a]);
+            const double x =
+                !i || a == b ? 0.0 : (smp.t_s - mag->t_s[a]) / (mag->t_s[b] - mag->t_s[a]);
             for (int c = 0; c < 3; ++c)
-                smp.mag_uT(c) = 100.0 * (mag->values[a][c] + std::clamp(x, 0.0, 1.0) *
-                                                                 (mag->values[b][c] - mag->values[a][c]));
+                smp.mag_uT(c) =
+                    100.0 * (mag->values[a][c] +
+                             std::clamp(x, 0.0, 1.0) * (mag->values[b][c] - mag->values[a][c]));
         }
         if (!smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() || !smp.mag_uT.allFinite())
             continue;  // a NaN sample (a sensor timeout) is not a reading
@@ -202,7 +205,8 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         }
         at = end;
     }
-    if (s.samples.empty()) throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
+    if (s.samples.empty())
+        throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
     if (!any_reference) s.reference.clear();
     const double t0 = s.samples.front().t_s;
     for (ImuSample& smp : s.samples) smp.t_s -= t0;

@@ -19,9 +19,9 @@ constexpr std::size_t kHeaderSize = 16;
 
 int baseTypeSize(const std::string& t) {
     static const std::pair<const char*, int> sizes[] = {
-        {"int8_t", 1},  {"uint8_t", 1},  {"int16_t", 2}, {"uint16_t", 2}, {"int32_t", 4},
-        {"uint32_t", 4}, {"int64_t", 8}, {"uint64_t", 8}, {"float", 4},    {"double", 8},
-        {"bool", 1},    {"char", 1}};
+        {"int8_t", 1},  {"uint8_t", 1},  {"int16_t", 2}, {"uint16_t", 2},
+        {"int32_t", 4}, {"uint32_t", 4}, {"int64_t", 8}, {"uint64_t", 8},
+        {"float", 4},   {"double", 8},   {"bool", 1},    {"char", 1}};
     for (const auto& [name, size] : sizes)
         if (t == name) return size;
     return 0;
@@ -143,8 +143,8 @@ class Parser {
     std::size_t resync(std::size_t from, std::size_t appended) {
         const auto it = std::search(b_.begin() + static_cast<std::ptrdiff_t>(from), b_.end(),
                                     std::begin(kSyncMagic), std::end(kSyncMagic));
-        std::size_t next = it == b_.end() ? b_.size()
-                                          : static_cast<std::size_t>(it - b_.begin()) - 3;
+        std::size_t next =
+            it == b_.end() ? b_.size() : static_cast<std::size_t>(it - b_.begin()) - 3;
         if (appended > from && appended < next) next = appended;
         if (next < from) next = it == b_.end() ? b_.size() : next + 11;
         return next;
@@ -163,7 +163,8 @@ class Parser {
                     if (log_.incompat_flags[static_cast<std::size_t>(i)] & (i == 0 ? 0xFE : 0xFF))
                         problem(at, "unknown incompatible flag bits: the log may not read right");
                 return true;
-            case 'F': return format(std::string(reinterpret_cast<const char*>(d), n), at);
+            case 'F':
+                return format(std::string(reinterpret_cast<const char*>(d), n), at);
             case 'I':
             case 'P':
             case 'M':
@@ -172,16 +173,18 @@ class Parser {
                 if (n < skip + 1 || d[skip] > n - skip - 1)
                     return bad(at, std::string("'") + type + "' message with a bad key length");
                 const std::size_t key_len = d[skip];
-                const auto [t, key] = typedKey(
-                    std::string(reinterpret_cast<const char*>(d + skip + 1), key_len));
+                const auto [t, key] =
+                    typedKey(std::string(reinterpret_cast<const char*>(d + skip + 1), key_len));
                 const std::uint8_t* v = d + skip + 1 + key_len;
                 const std::size_t vn = n - skip - 1 - key_len;
                 const std::string text = valueText(t, v, vn);
                 if (type == 'I') log_.info[key] = text;
                 if (type == 'M') {
                     auto& values = log_.multi_info[key];
-                    if (d[0] && !values.empty()) values.back() += text;  // is_continued
-                    else values.push_back(text);
+                    if (d[0] && !values.empty())
+                        values.back() += text;  // is_continued
+                    else
+                        values.push_back(text);
                 }
                 if (type == 'P' || type == 'Q') {
                     const int size = baseTypeSize(t);
@@ -322,13 +325,15 @@ std::vector<const UlogSubscription*> UlogLog::topic(const std::string& name) con
     return out;
 }
 
-std::optional<UlogFieldRef> UlogLog::field(const UlogFormat& format, const std::string& path) const {
+std::optional<UlogFieldRef> UlogLog::field(const UlogFormat& format,
+                                           const std::string& path) const {
     const UlogFormat* f = &format;
     int offset = 0;
     std::size_t start = 0;
     while (true) {
         const auto dot = path.find('.', start);
-        std::string part = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+        std::string part =
+            path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
         int index = -1;
         if (const auto open = part.find('['); open != std::string::npos) {
             try {
@@ -355,7 +360,8 @@ std::optional<UlogFieldRef> UlogLog::field(const UlogFormat& format, const std::
 }
 
 double UlogLog::value(std::size_t payload_offset, const UlogFieldRef& ref) const {
-    return readBase(bytes.data() + payload_offset + static_cast<std::size_t>(ref.offset), ref.base_type);
+    return readBase(bytes.data() + payload_offset + static_cast<std::size_t>(ref.offset),
+                    ref.base_type);
 }
 
 std::uint64_t UlogLog::timestamp(std::size_t payload_offset) const {

@@ -6,9 +6,9 @@
 // configureDefaultSurfaceFormat() before the QApplication exists. Redraws come from update(),
 // never from Render() in application code.
 
-#include <QOpenGLWidget>
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
+#include <QOpenGLWidget>
 
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;

@@ -19,9 +19,9 @@ namespace imuwb::device {
 
 // What one read of the port decoded to, after calibration and the filter.
 struct LiveBatch {
-    std::vector<ImuSample> samples;                // calibrated
-    std::vector<Quat> estimates;                   // the filter's attitude after each
-    std::vector<std::optional<Quat>> references;   // the board's reference, when it sends one
+    std::vector<ImuSample> samples;               // calibrated
+    std::vector<Quat> estimates;                  // the filter's attitude after each
+    std::vector<std::optional<Quat>> references;  // the board's reference, when it sends one
 };
 
 class LiveSession : public QObject {

@@ -32,11 +32,11 @@ class UlogError : public std::runtime_error {
 };
 
 struct UlogField {
-    std::string type;       // a base type (float, uint64_t, ...) or a nested format's name
+    std::string type;  // a base type (float, uint64_t, ...) or a nested format's name
     std::string name;
-    int array_size = 0;     // 0 for a scalar
-    int offset = 0;         // in the message, bytes
-    int element_size = 0;   // bytes of one element
+    int array_size = 0;    // 0 for a scalar
+    int offset = 0;        // in the message, bytes
+    int element_size = 0;  // bytes of one element
 };
 
 struct UlogFormat {
