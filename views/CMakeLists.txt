@@ -10,6 +10,9 @@ add_library(imuwb_views STATIC
   src/vtk_view.cpp
   src/attitude_view.cpp
   src/attitude_plots.cpp
+  src/plot_style.cpp
+  src/sensor_plots.cpp
+  include/imuwb/views/sensor_plots.h
   src/main_window.cpp
   include/imuwb/views/main_window.h
   include/imuwb/views/attitude_plots.h

@@ -34,11 +34,14 @@ int main(int argc, char** argv) {
     const QCommandLineOption screenshot("screenshot", "save the window as a PNG before quitting",
                                         "FILE");
     const QCommandLineOption quit_after("quit-after", "quit after S seconds", "S");
-    cli.addOptions({demo, scenario, rate, screenshot, quit_after});
+    const QCommandLineOption plots("plots", "the plots in front: attitude or sensors", "WHICH",
+                                   "attitude");
+    cli.addOptions({demo, scenario, rate, screenshot, quit_after, plots});
     cli.process(app);
 
     imuwb::device::LiveSession session;
     imuwb::views::MainWindow window(session);
+    window.showPlots(cli.value(plots));
     window.show();
 
     QProcess board;

@@ -8,30 +8,12 @@
 #include <numbers>
 
 #include "imuwb/orientation_error.h"
+#include "imuwb/views/plot_style.h"
 
 namespace imuwb::views {
 
 namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
-const QColor kColours[3] = {QColor(230, 90, 80), QColor(90, 190, 100), QColor(90, 140, 230)};
-
-void stylePlot(QCustomPlot* p, const QString& y_label) {
-    p->setBackground(QColor(34, 38, 46));
-    for (QCPAxis* a : {p->xAxis, p->yAxis}) {
-        a->setBasePen(QPen(Qt::lightGray));
-        a->setTickPen(QPen(Qt::lightGray));
-        a->setSubTickPen(QPen(Qt::gray));
-        a->setTickLabelColor(Qt::lightGray);
-        a->setLabelColor(Qt::lightGray);
-        a->grid()->setPen(QPen(QColor(70, 75, 85), 1, Qt::DotLine));
-    }
-    p->xAxis->setLabel("time [s]");
-    p->yAxis->setLabel(y_label);
-    p->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
-    p->legend->setBrush(QColor(34, 38, 46, 200));
-    p->legend->setTextColor(Qt::lightGray);
-    p->legend->setBorderPen(QPen(Qt::gray));
-}
 }  // namespace
 
 AttitudePlots::AttitudePlots(QWidget* parent)
@@ -50,12 +32,12 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     for (int i = 0; i < 3; ++i) {
         QCPGraph* g = angles_->addGraph();
         g->setName(QString("%1 estimate").arg(names[i]));
-        g->setPen(QPen(kColours[i], 1.5));
+        g->setPen(QPen(axisColour(i), 1.5));
     }
     for (int i = 0; i < 3; ++i) {
         QCPGraph* g = angles_->addGraph();
         g->setName(QString("%1 reference").arg(names[i]));
-        g->setPen(QPen(kColours[i], 1.2, Qt::DashLine));
+        g->setPen(QPen(axisColour(i), 1.2, Qt::DashLine));
     }
     angles_->legend->setVisible(true);
     angles_->yAxis->setRange(-180, 180);

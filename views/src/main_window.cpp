@@ -15,12 +15,14 @@
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QTabWidget>
 #include <QVBoxLayout>
 
 #include "imuwb/device/live_session.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
+#include "imuwb/views/sensor_plots.h"
 
 namespace imuwb::views {
 
@@ -33,9 +35,15 @@ MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
     view_ = new AttitudeView(AttitudeView::defaultModelPath(), split);
     view_->setToolTip(
         "the estimate (solid) and the reference (ghost); drag to orbit, wheel to zoom");
-    plots_ = new AttitudePlots(split);
+    auto* tabs = tabs_ = new QTabWidget(split);
+    plots_ = new AttitudePlots(tabs);
+    sensors_ = new SensorPlots(tabs);
+    tabs->addTab(plots_, "Attitude");
+    tabs->addTab(sensors_, "Sensors");
+    tabs->setTabToolTip(0, "roll, pitch, yaw of the estimate against the reference, and the error");
+    tabs->setTabToolTip(1, "accelerometer, gyro and magnetometer as the filter sees them");
     split->addWidget(view_);
-    split->addWidget(plots_);
+    split->addWidget(tabs);
     split->setStretchFactor(0, 3);
     split->setStretchFactor(1, 2);
     split->setSizes({460, 340});
@@ -55,7 +63,10 @@ MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
     connect(&stats_timer_, &QTimer::timeout, this, &MainWindow::updateStatistics);
     stats_timer_.start();
     auto* pause = new QShortcut(QKeySequence(Qt::Key_Space), this);
-    connect(pause, &QShortcut::activated, this, [this] { plots_->setPaused(!plots_->paused()); });
+    connect(pause, &QShortcut::activated, this, [this] {
+        plots_->setPaused(!plots_->paused());
+        sensors_->setPaused(plots_->paused());
+    });
 
     QSettings settings;
     restoreGeometry(settings.value("window/geometry").toByteArray());
@@ -123,6 +134,10 @@ void MainWindow::buildConnectionPanel() {
     addDockWidget(Qt::LeftDockWidgetArea, dock);
 }
 
+void MainWindow::showPlots(const QString& which) {
+    tabs_->setCurrentIndex(which == "sensors" ? 1 : 0);
+}
+
 void MainWindow::refreshPorts() {
     const QString typed = port_->currentText();
     port_->clear();
@@ -154,6 +169,7 @@ void MainWindow::toggleConnection() {
         return;
     }
     plots_->clear();
+    sensors_->clear();
     connect_->setText("Disconnect");
     state_->setText("connecting to " + s.port + " ...");
 }
@@ -179,8 +195,10 @@ void MainWindow::toggleRecording() {
 }
 
 void MainWindow::onBatch(const device::LiveBatch& b) {
-    for (std::size_t i = 0; i < b.samples.size(); ++i)
+    for (std::size_t i = 0; i < b.samples.size(); ++i) {
         plots_->append(b.samples[i].t_s, b.estimates[i], b.references[i]);
+        sensors_->append(b.samples[i]);
+    }
     if (!b.estimates.empty()) {
         view_->setAttitude(b.estimates.back());
         view_->setReference(b.references.back());

@@ -22,6 +22,7 @@ namespace imuwb::views {
 
 class AttitudeView;
 class AttitudePlots;
+class SensorPlots;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -33,6 +34,8 @@ class MainWindow : public QMainWindow {
     AttitudeView* attitudeView() const { return view_; }
     AttitudePlots* plots() const { return plots_; }
     std::uint64_t samplesShown() const { return samples_shown_; }
+    // "attitude" or "sensors": which plots are in front.
+    void showPlots(const QString& which);
 
   protected:
     void closeEvent(QCloseEvent* e) override;
@@ -48,6 +51,8 @@ class MainWindow : public QMainWindow {
     device::LiveSession& session_;
     AttitudeView* view_ = nullptr;
     AttitudePlots* plots_ = nullptr;
+    SensorPlots* sensors_ = nullptr;
+    class QTabWidget* tabs_ = nullptr;
     QComboBox *port_ = nullptr, *baud_ = nullptr, *protocol_ = nullptr, *filter_ = nullptr;
     QPushButton *connect_ = nullptr, *record_ = nullptr;
     QLabel *rate_ = nullptr, *lost_ = nullptr, *rejected_ = nullptr, *recording_ = nullptr;

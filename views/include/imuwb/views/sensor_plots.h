@@ -1,0 +1,32 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The raw (calibrated, when a profile is applied) sensor streams: accelerometer [m/s^2], gyro
+// [deg/s] and magnetometer [uT], x y z each, over a sliding window; redrawn at 20 Hz.
+
+#include <QTimer>
+#include <QWidget>
+
+#include "imuwb/imu_sample.h"
+
+class QCustomPlot;
+
+namespace imuwb::views {
+
+class SensorPlots : public QWidget {
+    Q_OBJECT
+  public:
+    explicit SensorPlots(QWidget* parent = nullptr);
+    void append(const ImuSample& sample);
+    void clear();
+    void setWindowSeconds(double seconds) { window_s_ = std::max(1.0, seconds); }
+    void setPaused(bool paused) { paused_ = paused; }
+
+  private:
+    void redraw();
+    QCustomPlot* plots_[3];
+    QTimer timer_;
+    double window_s_ = 10.0, last_t_ = 0.0;
+    bool paused_ = false, dirty_ = false;
+};
+
+}  // namespace imuwb::views

@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/views/sensor_plots.h"
+
+#include <qcustomplot.h>
+#include <QVBoxLayout>
+#include <numbers>
+
+#include "imuwb/views/plot_style.h"
+
+namespace imuwb::views {
+
+SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent) {
+    auto* layout = new QVBoxLayout(this);
+    layout->setContentsMargins(0, 0, 0, 0);
+    const char* labels[3] = {"acc [m/s^2]", "gyro [deg/s]", "mag [uT]"};
+    for (int k = 0; k < 3; ++k) {
+        plots_[k] = new QCustomPlot(this);
+        stylePlot(plots_[k], labels[k]);
+        for (int i = 0; i < 3; ++i) {
+            QCPGraph* g = plots_[k]->addGraph();
+            g->setName(QString("xyz").mid(i, 1));
+            g->setPen(QPen(axisColour(i), 1.2));
+        }
+        plots_[k]->legend->setVisible(k == 0);
+        layout->addWidget(plots_[k]);
+    }
+    timer_.setInterval(50);
+    connect(&timer_, &QTimer::timeout, this, &SensorPlots::redraw);
+    timer_.start();
+}
+
+void SensorPlots::append(const ImuSample& s) {
+    if (paused_) return;
+    const Vec3 values[3] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi), s.mag_uT};
+    for (int k = 0; k < 3; ++k)
+        for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(s.t_s, values[k](i));
+    last_t_ = s.t_s;
+    dirty_ = true;
+}
+
+void SensorPlots::clear() {
+    for (QCustomPlot* p : plots_)
+        for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->data()->clear();
+    dirty_ = true;
+}
+
+void SensorPlots::redraw() {
+    if (!dirty_ || paused_ || !isVisible()) return;
+    dirty_ = false;
+    for (QCustomPlot* p : plots_) {
+        for (int i = 0; i < p->graphCount(); ++i)
+            p->graph(i)->data()->removeBefore(last_t_ - 3.0 * window_s_);
+        p->xAxis->setRange(last_t_ - window_s_, last_t_);
+        bool found = false;
+        QCPRange all;
+        for (int i = 0; i < p->graphCount(); ++i) {
+            const QCPRange r = p->graph(i)->getValueRange(found, QCP::sdBoth, p->xAxis->range());
+            if (found)
+                all = i == 0 ? r
+                             : QCPRange(std::min(all.lower, r.lower), std::max(all.upper, r.upper));
+        }
+        if (found)
+            p->yAxis->setRange(all.lower - 0.1 * all.size() - 0.1,
+                               all.upper + 0.1 * all.size() + 0.1);
+        p->replot(QCustomPlot::rpQueuedReplot);
+    }
+}
+
+}  // namespace imuwb::views
