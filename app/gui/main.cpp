@@ -9,9 +9,12 @@
 #include <QProcess>
 #include <QScreen>
 #include <QTimer>
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 
 #include "imuwb/device/live_session.h"
+#include "imuwb/views/attitude_view.h"
 #include "imuwb/views/main_window.h"
 #include "imuwb/views/vtk_view.h"
 
@@ -36,11 +39,35 @@ int main(int argc, char** argv) {
     const QCommandLineOption quit_after("quit-after", "quit after S seconds", "S");
     const QCommandLineOption plots("plots", "the plots in front: attitude or sensors", "WHICH",
                                    "attitude");
-    cli.addOptions({demo, scenario, rate, screenshot, quit_after, plots});
+    const QCommandLineOption measure(
+        "measure", "write frame times and event-loop latency (JSON) when quitting", "FILE");
+    cli.addOptions({demo, scenario, rate, screenshot, quit_after, plots, measure});
     cli.process(app);
 
     imuwb::device::LiveSession session;
     imuwb::views::MainWindow window(session);
+    // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, and how late
+    // a 10 ms timer fires (how long the GUI thread was busy).
+    std::vector<double> frame_intervals_ms, draw_ms, timer_late_ms;
+    QElapsedTimer frame_clock, tick_clock;
+    QTimer tick;
+    if (cli.isSet(measure)) {
+        QObject::connect(window.attitudeView(), &imuwb::views::VtkView::frameDrawn, &app,
+                         [&](double ms) {
+                             if (frame_clock.isValid())
+                                 frame_intervals_ms.push_back(frame_clock.nsecsElapsed() * 1e-6);
+                             frame_clock.restart();
+                             draw_ms.push_back(ms);
+                         });
+        tick.setTimerType(Qt::PreciseTimer);
+        tick.setInterval(10);
+        QObject::connect(&tick, &QTimer::timeout, &app, [&] {
+            if (tick_clock.isValid())
+                timer_late_ms.push_back(std::max(0.0, tick_clock.nsecsElapsed() * 1e-6 - 10.0));
+            tick_clock.restart();
+        });
+        tick.start();
+    }
     window.showPlots(cli.value(plots));
     window.show();
 
@@ -72,6 +99,35 @@ int main(int argc, char** argv) {
             }
             std::fprintf(stderr, "imu-workbench: %llu samples shown\n",
                          static_cast<unsigned long long>(window.samplesShown()));
+            if (cli.isSet(measure)) {
+                auto quantile = [](std::vector<double> v, double q) {
+                    if (v.empty()) return 0.0;
+                    std::sort(v.begin(), v.end());
+                    return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+                };
+                const auto stats = session.statistics();
+                const double seconds = cli.value(quit_after).toDouble();
+                std::FILE* f = std::fopen(cli.value(measure).toStdString().c_str(), "w");
+                if (f) {
+                    std::fprintf(
+                        f,
+                        "{\"seconds\": %.1f, \"samples_shown\": %llu, \"samples_lost\": %llu, "
+                        "\"rejected_frames\": %llu, \"frames\": %zu, \"fps\": %.1f, "
+                        "\"frame_interval_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f}, "
+                        "\"draw_ms\": {\"median\": %.2f, \"p99\": %.2f}, "
+                        "\"gui_thread_busy_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": "
+                        "%.2f}}\n",
+                        seconds, static_cast<unsigned long long>(window.samplesShown()),
+                        static_cast<unsigned long long>(stats.samples_lost),
+                        static_cast<unsigned long long>(stats.rejected_frames), draw_ms.size(),
+                        static_cast<double>(draw_ms.size()) / seconds,
+                        quantile(frame_intervals_ms, 0.5), quantile(frame_intervals_ms, 0.99),
+                        quantile(frame_intervals_ms, 1.0), quantile(draw_ms, 0.5),
+                        quantile(draw_ms, 0.99), quantile(timer_late_ms, 0.5),
+                        quantile(timer_late_ms, 0.99), quantile(timer_late_ms, 1.0));
+                    std::fclose(f);
+                }
+            }
             window.close();
             app.quit();
         });

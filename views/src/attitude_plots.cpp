@@ -66,6 +66,8 @@ void addAngle(QCPGraph* g, double t, double deg) {
 
 void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Quat>& reference) {
     if (paused_) return;
+    // Thinned to kPlotPointsPerSecond; a time that goes back (a new stream) is always taken.
+    if (t >= last_t_ && t - last_t_ < 1.0 / kPlotPointsPerSecond) return;
     const EulerZyx a = eulerFromQuat(estimate);
     addAngle(angles_->graph(0), t, a.roll_rad * kDeg);
     addAngle(angles_->graph(1), t, a.pitch_rad * kDeg);
@@ -107,7 +109,7 @@ std::optional<double> AttitudePlots::windowRmseDeg() const {
 }
 
 void AttitudePlots::redraw() {
-    if (!dirty_ || paused_) return;
+    if (!dirty_ || paused_ || !std::isfinite(last_t_)) return;
     dirty_ = false;
     // Keep a little more than the window so panning back a bit still has data.
     const double keep = last_t_ - 3.0 * window_s_;

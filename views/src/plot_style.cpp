@@ -24,6 +24,9 @@ void stylePlot(QCustomPlot* p, const QString& y_label) {
     p->xAxis->setLabel("time [s]");
     p->yAxis->setLabel(y_label);
     p->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
+    // Software GL and a 2-core machine: antialiased polylines cost more than the rest together.
+    p->setNotAntialiasedElements(QCP::aeAll);
+    p->setPlottingHint(QCP::phFastPolylines, true);
     p->legend->setBrush(QColor(34, 38, 46, 200));
     p->legend->setTextColor(Qt::lightGray);
     p->legend->setBorderPen(QPen(Qt::gray));

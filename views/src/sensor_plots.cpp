@@ -3,6 +3,7 @@
 
 #include <qcustomplot.h>
 #include <QVBoxLayout>
+#include <cmath>
 #include <numbers>
 
 #include "imuwb/views/plot_style.h"
@@ -31,6 +32,8 @@ SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent) {
 
 void SensorPlots::append(const ImuSample& s) {
     if (paused_) return;
+    // Thinned to kPlotPointsPerSecond; a time that goes back (a new stream) is always taken.
+    if (s.t_s >= last_t_ && s.t_s - last_t_ < 1.0 / kPlotPointsPerSecond) return;
     const Vec3 values[3] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi), s.mag_uT};
     for (int k = 0; k < 3; ++k)
         for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(s.t_s, values[k](i));
@@ -45,7 +48,7 @@ void SensorPlots::clear() {
 }
 
 void SensorPlots::redraw() {
-    if (!dirty_ || paused_ || !isVisible()) return;
+    if (!dirty_ || paused_ || !isVisible() || !std::isfinite(last_t_)) return;
     dirty_ = false;
     for (QCustomPlot* p : plots_) {
         for (int i = 0; i < p->graphCount(); ++i)

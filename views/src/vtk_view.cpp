@@ -128,6 +128,7 @@ void VtkView::paintGL() {
     state->Pop();
     painting_ = false;
     last_render_ms_ = static_cast<double>(timer.nsecsElapsed()) * 1e-6;
+    emit frameDrawn(last_render_ms_);
 }
 
 namespace {

@@ -7,6 +7,7 @@
 
 #include <QTimer>
 #include <QWidget>
+#include <limits>
 #include <optional>
 
 #include "imuwb/frames.h"
@@ -35,7 +36,7 @@ class AttitudePlots : public QWidget {
     QLabel* rmse_;
     QTimer timer_;
     double window_s_ = 20.0;
-    double last_t_ = 0.0;
+    double last_t_ = -std::numeric_limits<double>::infinity();
     bool paused_ = false, dirty_ = false;
 };
 

@@ -5,6 +5,7 @@
 
 #include <QTimer>
 #include <QWidget>
+#include <limits>
 
 #include "imuwb/imu_sample.h"
 
@@ -25,7 +26,7 @@ class SensorPlots : public QWidget {
     void redraw();
     QCustomPlot* plots_[3];
     QTimer timer_;
-    double window_s_ = 10.0, last_t_ = 0.0;
+    double window_s_ = 10.0, last_t_ = -std::numeric_limits<double>::infinity();
     bool paused_ = false, dirty_ = false;
 };
 

@@ -28,6 +28,10 @@ class VtkView : public QOpenGLWidget {
     vtkGenericOpenGLRenderWindow* renderWindow() const { return window_; }
     double lastRenderMs() const { return last_render_ms_; }
 
+  signals:
+    // After each frame: how long it took to draw [ms].
+    void frameDrawn(double draw_ms);
+
   protected:
     void initializeGL() override;
     void resizeGL(int w, int h) override;
