@@ -110,6 +110,9 @@ class TestAttitudeView : public QObject {
 };
 
 int main(int argc, char** argv) {
+    // Without an X server QApplication would abort: start offscreen so the test can skip.
+    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
+        qputenv("QT_QPA_PLATFORM", "offscreen");
     views::VtkView::configureDefaultSurfaceFormat();
     QApplication app(argc, argv);
     TestAttitudeView test;
