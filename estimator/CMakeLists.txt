@@ -12,6 +12,7 @@ add_library(imuwb_estimator STATIC
   src/orientation_error.cpp
   src/evaluation.cpp
   src/reference_alignment.cpp
+  src/attitude_resampling.cpp
 )
 target_include_directories(imuwb_estimator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_estimator PUBLIC Eigen3::Eigen PRIVATE imuwb_warnings)

@@ -110,7 +110,8 @@ std::string applyCalibrationOption(const Args& args, Session& session) {
     const auto path = args.value("calibration");
     if (!path) return {};
     const calib::CalibrationProfile profile = io::readCalibrationProfile(*path);
-    for (ImuSample& s : session.samples) s = calib::applyCalibration(profile, s);
+    const calib::Corrector correct(profile);
+    for (ImuSample& s : session.samples) s = correct(s);
     std::string parts;
     if (profile.magnetometer) parts += " magnetometer";
     if (profile.accelerometer) parts += " accelerometer";

@@ -38,16 +38,24 @@ Eigen::Matrix3d MagnetometerCalibration::correctionMatrix() const {
     return magnetometerAlignment(alignment_rad) * soft_iron;
 }
 
-ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {
-    ImuSample s = raw;
+Corrector::Corrector(const CalibrationProfile& p) {
     if (p.magnetometer)
-        s.mag_uT = p.magnetometer->correctionMatrix() * (raw.mag_uT - p.magnetometer->hard_iron_uT);
+        mag_.emplace(p.magnetometer->correctionMatrix(), p.magnetometer->hard_iron_uT);
     if (p.accelerometer)
-        s.acc_mps2 =
-            p.accelerometer->correctionMatrix() * (raw.acc_mps2 - p.accelerometer->bias_mps2);
-    if (p.gyroscope)
-        s.gyro_radps = p.gyroscope->correctionMatrix() * (raw.gyro_radps - p.gyroscope->bias_radps);
+        acc_.emplace(p.accelerometer->correctionMatrix(), p.accelerometer->bias_mps2);
+    if (p.gyroscope) gyro_.emplace(p.gyroscope->correctionMatrix(), p.gyroscope->bias_radps);
+}
+
+ImuSample Corrector::operator()(const ImuSample& raw) const {
+    ImuSample s = raw;
+    if (mag_) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
+    if (acc_) s.acc_mps2 = acc_->first * (raw.acc_mps2 - acc_->second);
+    if (gyro_) s.gyro_radps = gyro_->first * (raw.gyro_radps - gyro_->second);
     return s;
+}
+
+ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {
+    return Corrector(p)(raw);
 }
 
 namespace {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/reference_alignment.h"
 
+#include "imuwb/attitude_resampling.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -79,20 +81,15 @@ ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
 
 void shiftReference(Session& s, double offset_s) {
     if (s.reference.size() != s.samples.size()) return;
-    const std::vector<Quat> original = s.reference;
-    std::size_t j = 0;
-    for (std::size_t i = 0; i < s.samples.size(); ++i) {
-        // The reference's attitude at session time t is the one it logged at t + offset.
-        const double t = s.samples[i].t_s + offset_s;
-        while (j + 1 < s.samples.size() && s.samples[j + 1].t_s <= t) ++j;
-        if (t < s.samples.front().t_s || j + 1 >= s.samples.size() || isMissing(original[j]) ||
-            isMissing(original[j + 1])) {
-            s.reference[i] = missingAttitude();
-            continue;
-        }
-        const double x = (t - s.samples[j].t_s) / (s.samples[j + 1].t_s - s.samples[j].t_s);
-        s.reference[i] = original[j].slerp(std::clamp(x, 0.0, 1.0), original[j + 1]);
+    // The reference's attitude at session time t is the one it logged at t + offset.
+    std::vector<double> times, at;
+    times.reserve(s.samples.size());
+    at.reserve(s.samples.size());
+    for (const ImuSample& smp : s.samples) {
+        times.push_back(smp.t_s);
+        at.push_back(smp.t_s + offset_s);
     }
+    s.reference = resampleAttitudes(times, s.reference, at);
 }
 
 }  // namespace imuwb

@@ -43,7 +43,8 @@ void LiveSession::setFilter(const std::string& name) { filter_ = makeFilter(name
 std::string LiveSession::filterName() const { return filter_->name(); }
 
 void LiveSession::setCalibration(std::optional<calib::CalibrationProfile> profile) {
-    calibration_ = std::move(profile);
+    calibration_.reset();
+    if (profile) calibration_.emplace(*profile);
     filter_->reset();
 }
 
@@ -81,8 +82,7 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
     LiveBatch out;
     for (const StampedSample& s : decoded_) {
         if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr);
-        const ImuSample c =
-            calibration_ ? calib::applyCalibration(*calibration_, s.sample) : s.sample;
+        const ImuSample c = calibration_ ? (*calibration_)(s.sample) : s.sample;
         filter_->update(c);
         out.samples.push_back(c);
         out.estimates.push_back(filter_->attitude());

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "imuwb/attitude_resampling.h"
 #include "imuwb/protocol/decoder.h"
 
 namespace imuwb::flightlog {
@@ -54,24 +55,13 @@ std::optional<std::size_t> before(const Series& s, double t, std::size_t& hint) 
 }
 
 std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& samples) {
-    std::vector<Quat> out;
-    out.reserve(samples.size());
-    std::size_t hint = 0;
-    for (const ImuSample& s : samples) {
-        const auto i = before(q, s.t_s, hint);
-        if (!i || *i + 1 >= q.t_s.size()) {
-            out.push_back(i && s.t_s == q.t_s[*i] ? Quat(q.values[*i][0], q.values[*i][1],
-                                                         q.values[*i][2], q.values[*i][3])
-                                                  : missingAttitude());
-            continue;
-        }
-        const auto& a = q.values[*i];
-        const auto& b = q.values[*i + 1];
-        const Quat qa(a[0], a[1], a[2], a[3]), qb(b[0], b[1], b[2], b[3]);
-        const double x = (s.t_s - q.t_s[*i]) / (q.t_s[*i + 1] - q.t_s[*i]);
-        out.push_back(qa.normalized().slerp(x, qb.normalized()));
-    }
-    return out;
+    std::vector<Quat> attitudes;
+    attitudes.reserve(q.values.size());
+    for (const auto& v : q.values) attitudes.emplace_back(v[0], v[1], v[2], v[3]);
+    std::vector<double> at;
+    at.reserve(samples.size());
+    for (const ImuSample& s : samples) at.push_back(s.t_s);
+    return resampleAttitudes(q.t_s, attitudes, at);
 }
 
 }  // namespace

@@ -65,11 +65,7 @@ bool MavlinkDecoder::step(DecodedBatch& out) {
     const std::uint8_t sequence = v2 ? f[4] : f[2];
     const std::uint16_t source =
         static_cast<std::uint16_t>((v2 ? f[5] : f[3]) << 8 | (v2 ? f[6] : f[4]));
-    if (const auto it = last_sequence_.find(source); it != last_sequence_.end()) {
-        const std::uint8_t step = static_cast<std::uint8_t>(sequence - it->second);
-        if (step > 1 && step < 128) stats_.samples_lost += step - 1u;
-    }
-    last_sequence_[source] = sequence;
+    countSequence(sequence, 8, source);
     std::vector<std::uint8_t> payload(f + header, f + header + length);
     payload.resize(info->max_length, 0);  // v2 trimmed trailing zeros
     read_ += total;

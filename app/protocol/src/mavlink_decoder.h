@@ -9,8 +9,6 @@
 // their start byte is, so that garbage cannot swallow the good frames after it. Sequence gaps
 // per (system, component) count as lost messages.
 
-#include <map>
-
 #include "imuwb/protocol/decoder.h"
 
 namespace imuwb::protocol {
@@ -28,7 +26,6 @@ class MavlinkDecoder final : public Decoder {
     std::size_t read_ = 0;
     bool in_sync_ = false;
     std::optional<std::uint32_t> sample_source_;
-    std::map<std::uint16_t, std::uint8_t> last_sequence_;
 };
 
 }  // namespace imuwb::protocol

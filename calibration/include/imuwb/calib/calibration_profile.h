@@ -104,7 +104,17 @@ struct CalibrationProfile {
     std::optional<GyroNoiseCalibration> gyroscope_noise;
 };
 
-// Corrects one raw sample with whatever parts the profile has.
+// A profile's corrections with their matrices formed once, for the per-sample path.
+class Corrector {
+  public:
+    explicit Corrector(const CalibrationProfile& profile);
+    ImuSample operator()(const ImuSample& raw) const;
+
+  private:
+    std::optional<std::pair<Eigen::Matrix3d, Vec3>> mag_, acc_, gyro_;  // matrix, offset
+};
+
+// Corrects one raw sample with whatever parts the profile has (a Corrector made once).
 ImuSample applyCalibration(const CalibrationProfile& profile, const ImuSample& raw);
 
 // Checks the physical sanity of a profile (finite numbers, W symmetric positive definite,

@@ -54,7 +54,7 @@ class LiveSession : public QObject {
     std::unique_ptr<SerialLinkThread> link_;
     std::unique_ptr<LinkPipeline> pipeline_;
     std::unique_ptr<AttitudeFilter> filter_;
-    std::optional<calib::CalibrationProfile> calibration_;
+    std::optional<calib::Corrector> calibration_;
     std::unique_ptr<Recorder> recorder_;
     std::optional<qint64> record_t0_;
     QTimer flush_;

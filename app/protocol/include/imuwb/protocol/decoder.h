@@ -7,6 +7,7 @@
 // session model's (imu_sample.h, frames.h); a board's own axes are taken as the body axes.
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <span>
@@ -60,12 +61,13 @@ class Decoder {
 
   protected:
     DecoderStats stats_;
-    // Counts the samples a jump from the last sequence number to `sequence` skipped (modulo
-    // 2^bits); the first frame and a restart (a jump back) count nothing.
-    void countSequence(std::uint32_t sequence, int bits);
+    // Counts the frames a jump from the last sequence number of `source` to `sequence` skipped
+    // (modulo 2^bits); the first frame and a restart (a jump of more than half the range) count
+    // nothing. `source` tells apart senders that number their frames separately.
+    void countSequence(std::uint32_t sequence, int bits, std::uint32_t source = 0);
 
   private:
-    std::optional<std::uint32_t> last_sequence_;
+    std::map<std::uint32_t, std::uint32_t> last_sequence_;
 };
 
 // The formats, by name: "native", "ascii", "motioncal", "mavlink". A new format is a new file
