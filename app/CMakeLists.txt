@@ -23,6 +23,7 @@ target_link_libraries(imuwb_io
   PRIVATE PkgConfig::MATIO imuwb_warnings)
 
 add_subdirectory(device)
+add_subdirectory(wizard)
 
 add_executable(imuwb_cli
   cli/main.cpp

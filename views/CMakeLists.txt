@@ -1,11 +1,12 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Widgets only, no algorithms: the 3-D attitude view (VTK in a QOpenGLWidget, see
-# ../shared/notes/vtk-in-qt6.md) and, later, the plots and the calibration wizard.
+# ../shared/notes/vtk-in-qt6.md), the plots, the filter panel, the replay bar and the
+# calibration wizard (its collecting and fitting is app/wizard's).
 find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets PrintSupport)
 find_package(QCustomPlotQt6 REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   RenderingOpenGL2 RenderingCore RenderingFreeType RenderingAnnotation FiltersSources
-  FiltersCore InteractionStyle CommonCore IOGeometry)
+  FiltersCore FiltersGeneral InteractionStyle CommonCore IOGeometry)
 add_library(imuwb_views STATIC
   src/vtk_view.cpp
   src/attitude_view.cpp
@@ -18,11 +19,23 @@ add_library(imuwb_views STATIC
   include/imuwb/views/attitude_plots.h
   include/imuwb/views/vtk_view.h
   include/imuwb/views/attitude_view.h
+  src/filter_panel.cpp
+  include/imuwb/views/filter_panel.h
+  src/replay_bar.cpp
+  include/imuwb/views/replay_bar.h
+  src/magnetometer_cloud_view.cpp
+  include/imuwb/views/magnetometer_cloud_view.h
+  src/pose_guide.cpp
+  include/imuwb/views/pose_guide.h
+  src/allan_plot.cpp
+  include/imuwb/views/allan_plot.h
+  src/calibration_wizard.cpp
+  include/imuwb/views/calibration_wizard.h
 )
 set_target_properties(imuwb_views PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
-target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device Qt6::Widgets Qt6::OpenGLWidgets
+target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets
   QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
   PRIVATE imuwb_warnings)
 vtk_module_autoinit(TARGETS imuwb_views MODULES ${VTK_LIBRARIES})

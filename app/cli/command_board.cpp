@@ -78,7 +78,7 @@ void makeRaw(int fd, long baud) {
 int runBoard(const ArgList& argv) {
     const Args args(argv,
                     {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
-                     "drop", "disconnect-after", "duration", "seed"},
+                     "drop", "disconnect-after", "duration", "seed", "speed"},
                     {"pty", "no-reference", "wait-for-reader"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0);
@@ -86,6 +86,10 @@ int runBoard(const ArgList& argv) {
     const double corrupt = args.number("corrupt", 0.0), drop = args.number("drop", 0.0);
     const double disconnect_after = args.number("disconnect-after", 0.0);
     const double duration = args.number("duration", 0.0);
+    // Faster than real time, for tests of what takes minutes on a bench (the wizard); the
+    // samples keep their board times, so only formats with a board clock stay exact.
+    const double speed = args.number("speed", 1.0);
+    if (!(speed > 0.0 && speed <= 100.0)) throw UsageError("--speed must be within (0, 100]");
     if (!(corrupt >= 0.0 && corrupt <= 1.0) || !(drop >= 0.0 && drop <= 1.0))
         throw UsageError("--corrupt and --drop are probabilities within 0..1");
     if (baud < 1200) throw UsageError("--baud must be at least 1200");
@@ -175,7 +179,7 @@ int runBoard(const ArgList& argv) {
                 intact = false;
             }
         // Real time, and no faster than the baud rate allows (10 bits per byte).
-        const double send_at = std::max(t, byte_time);
+        const double send_at = std::max(t / speed, byte_time);
         std::this_thread::sleep_until(start + std::chrono::duration<double>(send_at));
         byte_time = send_at + static_cast<double>(bytes.size()) * 10.0 / static_cast<double>(baud);
         std::size_t off = 0;

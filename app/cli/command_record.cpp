@@ -13,7 +13,9 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/device/calibration_echo.h"
 #include "imuwb/device/link_pipeline.h"
+#include "imuwb/device/raw_replay.h"
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/serial_link.h"
 #include "imuwb/io/calibration_exports.h"
@@ -174,24 +176,13 @@ int runReplay(const ArgList& argv) {
     }
     const device::RawRecording raw = device::readRawRecording(input);
     device::LinkPipeline pipeline(args.value("protocol", "auto"), args.value("columns", ""), false);
-    Session session;
-    session.setMetadata("source", "replay of " + input);
-    std::vector<device::StampedSample> decoded;
-    bool any_reference = false;
     const auto start = std::chrono::steady_clock::now();
-    for (const device::RawRecord& r : raw.records) {
+    Session session = device::decodeRawRecording(raw, pipeline, [&](std::int64_t host_ns) {
         if (factor > 0.0)
             std::this_thread::sleep_until(
-                start + std::chrono::nanoseconds(static_cast<std::int64_t>(r.host_ns / factor)));
-        pipeline.feed(r.host_ns, r.bytes, decoded);
-        for (const auto& s : decoded) {
-            session.samples.push_back(s.sample);
-            session.reference.push_back(s.reference ? *s.reference : missingAttitude());
-            any_reference = any_reference || s.reference.has_value();
-        }
-        decoded.clear();
-    }
-    if (!any_reference) session.reference.clear();
+                start + std::chrono::nanoseconds(static_cast<std::int64_t>(host_ns / factor)));
+    });
+    session.setMetadata("source", "replay of " + input);
     const double seconds = raw.records.empty() ? 0.0 : raw.records.back().host_ns * 1e-9;
     if (raw.truncated_tail_bytes > 0)
         std::fprintf(stderr,
@@ -220,8 +211,7 @@ int runSendCalibration(const ArgList& argv) {
     if (!port) throw UsageError("missing --port PATH");
     const calib::CalibrationProfile profile =
         io::readCalibrationProfile(args.onePositional("PROFILE.json"));
-    const auto packet = io::motionCalPacket(profile);
-    const io::MotionCalValues sent = *io::decodeMotionCalPacket(packet);
+    device::CalibrationEchoCheck check(profile);
     int argc = 1;
     char arg0[] = "imu-workbench-cli";
     char* qargv[] = {arg0, nullptr};
@@ -232,7 +222,7 @@ int runSendCalibration(const ArgList& argv) {
     device::SerialLinkThread link(settings);
     device::LinkPipeline pipeline("motioncal");
     std::vector<device::StampedSample> ignored;
-    std::string cal1, result = "no Cal1:/Cal2: echo from the board";
+    std::string result = "no Cal1:/Cal2: echo from the board";
     int code = 1;
     QObject::connect(
         link.link(), &device::SerialLink::stateChanged, &app,
@@ -243,8 +233,8 @@ int runSendCalibration(const ArgList& argv) {
             }
             QMetaObject::invokeMethod(
                 link.link(), "send", Qt::QueuedConnection,
-                Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(packet.data()),
-                                             static_cast<qsizetype>(packet.size()))));
+                Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(check.packet().data()),
+                                             static_cast<qsizetype>(check.packet().size()))));
         });
     QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
                      [&](const QByteArray& b, qint64 host_ns) {
@@ -254,18 +244,12 @@ int runSendCalibration(const ArgList& argv) {
                                        ignored);
                          ignored.clear();
                          for (const std::string& m : pipeline.takeMessages()) {
-                             if (m.rfind("Cal1:", 0) == 0) {
-                                 cal1 = m;
-                             } else if (!cal1.empty()) {
-                                 const auto echo = io::parseMotionCalEcho(cal1, m);
-                                 const std::string why =
-                                     echo ? io::motionCalEchoMismatch(sent, *echo)
-                                          : "malformed echo";
-                                 result = why.empty() ? "the board echoed the calibration: verified"
-                                                      : "the echo does not match: " + why;
-                                 code = why.empty() ? 0 : 1;
-                                 app.quit();
-                             }
+                             const auto why = check.feed(m);
+                             if (!why) continue;
+                             result = why->empty() ? "the board echoed the calibration: verified"
+                                                   : "the echo does not match: " + *why;
+                             code = why->empty() ? 0 : 1;
+                             app.quit();
                          }
                      });
     QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0) * 1000.0), &app,

@@ -39,7 +39,7 @@ const Command kCommands[] = {
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
      "board [--pty | --port PATH] [--link PATH] [--protocol native|ascii|motioncal|mavlink]"
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
-     " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--no-reference]"
+     " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--wait-for-reader]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},

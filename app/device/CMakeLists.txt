@@ -8,6 +8,12 @@ add_library(imuwb_device STATIC
   src/recorder.cpp
   src/serial_link.cpp
   src/live_session.cpp
+  src/filter_bank.cpp
+  src/calibration_echo.cpp
+  src/raw_replay.cpp
+  src/replay_session.cpp
+  include/imuwb/device/replay_session.h
+  include/imuwb/device/filter_bank.h
   include/imuwb/device/serial_link.h
   include/imuwb/device/live_session.h
 )

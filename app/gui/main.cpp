@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // imu-workbench: the GUI. With --demo it starts the simulated board (imu-workbench-cli board,
-// on a pseudo-terminal) and connects to it; --screenshot and --quit-after are for docs and
-// tests.
+// on a pseudo-terminal) and connects to it; --open replays a file; --screenshot and
+// --quit-after are for docs and tests.
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QDir>
@@ -11,11 +11,16 @@
 #include <QTimer>
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <vector>
 
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/replay_session.h"
 #include "imuwb/views/attitude_view.h"
+#include "imuwb/views/calibration_wizard.h"
+#include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
+#include "imuwb/views/replay_bar.h"
 #include "imuwb/views/vtk_view.h"
 
 int main(int argc, char** argv) {
@@ -32,7 +37,19 @@ int main(int argc, char** argv) {
     cli.addHelpOption();
     const QCommandLineOption demo("demo", "connect to the built-in simulated board");
     const QCommandLineOption scenario("scenario", "the simulated board's scenario", "NAME",
-                                      "tumble");
+                                      "workbench-demo");
+    const QCommandLineOption sensor(
+        "sensor", "the simulated board's sensors: raw (to calibrate), calibrated or ideal", "NAME",
+        "raw");
+    const QCommandLineOption board_speed(
+        "board-speed", "the simulated board plays its scenario this many times faster", "F", "1");
+    const QCommandLineOption open("open", "replay a file (.raw .csv .mat .ulg .tlog)", "FILE");
+    const QCommandLineOption play("play", "start the replay at once");
+    const QCommandLineOption seek("seek", "move the replay's playhead to S seconds", "S");
+    const QCommandLineOption wizard("wizard", "open the calibration wizard at STEP (1-4)", "STEP");
+    const QCommandLineOption compare("compare", "run a second filter beside the main one", "NAME");
+    const QCommandLineOption calibration("calibration", "correct the samples with a profile",
+                                         "PROFILE.json");
     const QCommandLineOption rate("rate", "the simulated board's rate [Hz]", "HZ", "200");
     const QCommandLineOption screenshot("screenshot", "save the window as a PNG before quitting",
                                         "FILE");
@@ -41,11 +58,15 @@ int main(int argc, char** argv) {
                                    "attitude");
     const QCommandLineOption measure(
         "measure", "write frame times and event-loop latency (JSON) when quitting", "FILE");
-    cli.addOptions({demo, scenario, rate, screenshot, quit_after, plots, measure});
+    cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
+                    measure, open, play, seek, wizard, compare, calibration});
     cli.process(app);
 
     imuwb::device::LiveSession session;
-    imuwb::views::MainWindow window(session);
+    imuwb::device::ReplaySession replay;
+    imuwb::views::MainWindow window(session, replay);
+    if (cli.isSet(compare)) window.filterPanel()->setFilter(1, cli.value(compare));
+    if (cli.isSet(calibration) && !window.loadCalibration(cli.value(calibration))) return 1;
     // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, and how late
     // a 10 ms timer fires (how long the GUI thread was busy).
     std::vector<double> frame_intervals_ms, draw_ms, timer_late_ms;
@@ -76,7 +97,8 @@ int main(int argc, char** argv) {
         const QString program =
             QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli");
         board.start(program, {"board", "--protocol", "native", "--scenario", cli.value(scenario),
-                              "--rate", cli.value(rate)});
+                              "--sensor", cli.value(sensor), "--rate", cli.value(rate), "--speed",
+                              cli.value(board_speed)});
         if (!board.waitForReadyRead(10000)) {
             std::fprintf(stderr, "imu-workbench: the simulated board did not start (%s)\n",
                          program.toStdString().c_str());
@@ -85,6 +107,20 @@ int main(int argc, char** argv) {
         const QString pty = QString::fromUtf8(board.readLine()).trimmed();
         window.connectTo(pty, "native");
     }
+    if (cli.isSet(open)) {
+        QString error;
+        if (!window.replayBar()->open(cli.value(open), &error)) {
+            std::fprintf(stderr, "imu-workbench: %s\n", error.toStdString().c_str());
+            return 1;
+        }
+        if (cli.isSet(seek)) replay.seek(replay.startSeconds() + cli.value(seek).toDouble());
+        if (cli.isSet(play)) replay.play();
+    }
+    if (cli.isSet(wizard)) {
+        auto* w = window.showCalibrationWizard();
+        w->setStep(static_cast<imuwb::views::CalibrationWizard::Step>(
+            std::clamp(cli.value(wizard).toInt() - 1, 0, 3)));
+    }
     QTimer::singleShot(0, &app, [&] {
         std::fprintf(stderr, "imu-workbench: first frame after %lld ms\n",
                      static_cast<long long>(started.elapsed()));
@@ -92,7 +128,11 @@ int main(int argc, char** argv) {
     if (cli.isSet(quit_after)) {
         QTimer::singleShot(static_cast<int>(cli.value(quit_after).toDouble() * 1000.0), &app, [&] {
             if (cli.isSet(screenshot)) {
-                const QPixmap shot = window.grab();
+                // The wizard is a window of its own: it is what the screenshot shows when open.
+                QWidget* shown = cli.isSet(wizard)
+                                     ? static_cast<QWidget*>(window.showCalibrationWizard())
+                                     : &window;
+                const QPixmap shot = shown->grab();
                 if (!shot.save(cli.value(screenshot)))
                     std::fprintf(stderr, "imu-workbench: cannot write %s\n",
                                  cli.value(screenshot).toStdString().c_str());

@@ -48,7 +48,7 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
     }
 
     if (request.gyroscope) {
-        run.gyroscope = fitGyroBias(samples, still);
+        run.gyroscope = fitGyroBias(samples, still, request.gyro_noise_min_seconds);
         GyroCalibration g = run.gyroscope->calibration;
         if (base.gyroscope) {
             g.scale = base.gyroscope->scale;

@@ -22,8 +22,13 @@ T modelAvar(const T* p, double tau_s) {
     const T t = T(1.0) / beta;
     const T q = T(2.0) * sigma * sigma / t;
     const T x = tau / t;
-    const T gm =
-        q * t * t / tau * (T(1.0) - (T(3.0) - T(4.0) * exp(-x) + exp(-T(2.0) * x)) / (T(2.0) * x));
+    // For tau << T the bracket cancels to x^2 / 3 - x^3 / 4 + 7 x^4 / 60 - ... (its Taylor
+    // series): evaluated as written it loses every digit and gives 0/0 for a long correlation
+    // time, so the series is used there (relative error below x^3).
+    const T gm = x < T(1e-2)
+                     ? q * tau * (T(1.0 / 3.0) - x / T(4.0) + T(7.0 / 60.0) * x * x)
+                     : q * t * t / tau *
+                           (T(1.0) - (T(3.0) - T(4.0) * exp(-x) + exp(-T(2.0) * x)) / (T(2.0) * x));
     return n * n / tau + T(2.0 * std::numbers::ln2 / std::numbers::pi) * b * b +
            k * k * tau / T(3.0) + gm;
 }
@@ -78,6 +83,10 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
         }
     };
     const double tau_first = pts.front().tau_s, tau_last = pts.back().tau_s;
+    const double max_adev =
+        std::max_element(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
+            return a.adev < b.adev;
+        })->adev;
     auto resolved = [&](const double* q) {
         const double correlation_time = std::exp(-q[4]);
         return correlation_time >= 2.0 * tau_first && correlation_time <= 0.5 * tau_last;
@@ -91,8 +100,15 @@ GyroNoiseModel fitGyroNoise(const std::vector<AllanPoint>& adev) {
         q[4] = std::log(1.0 / start_tau);
         ceres::Problem problem;
         addResiduals(problem, q);
-        // Each term must stay physically possible but may vanish.
+        // Each term must stay physically possible but may vanish; and none may exceed the
+        // measured deviation a hundredfold anywhere in the record (without upper bounds a term
+        // the data do not constrain can run to exp(500) and overflow the residuals).
         for (int i = 0; i < 4; ++i) problem.SetParameterLowerBound(q, i, std::log(1e-12));
+        const double cap = std::log(100.0 * max_adev);
+        problem.SetParameterUpperBound(q, 0, cap + 0.5 * std::log(tau_last));
+        problem.SetParameterUpperBound(q, 1, cap);
+        problem.SetParameterUpperBound(q, 2, cap - 0.5 * std::log(tau_first));
+        problem.SetParameterUpperBound(q, 3, cap);
         problem.SetParameterLowerBound(q, 4, std::log(1e-7));
         problem.SetParameterUpperBound(q, 4, std::log(10.0 / tau0));
         ceres::Solver::Options options;

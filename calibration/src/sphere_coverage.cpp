@@ -14,6 +14,13 @@ int sphereCell(const Vec3& d) {
     return band * 10 + sector;
 }
 
+SphereCellBounds sphereCellBounds(int cell) {
+    const int band = cell / 10, sector = cell % 10;
+    const double step = 2.0 * std::numbers::pi / 10.0;
+    return {band * 0.2 - 1.0, band * 0.2 - 0.8, -std::numbers::pi + sector * step,
+            -std::numbers::pi + (sector + 1) * step};
+}
+
 int SphereCoverage::cellsHit() const {
     return static_cast<int>(
         std::count_if(counts.begin(), counts.end(), [](int c) { return c > 0; }));

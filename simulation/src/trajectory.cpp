@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/sim/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <numbers>
@@ -174,10 +175,69 @@ std::unique_ptr<Trajectory> hover(std::mt19937_64& rng) {
     return std::make_unique<AnalyticTrajectory>(attitude, force, 60.0);
 }
 
+// Scenarios played one after another, joined by smooth turns of `kTurn` seconds (at rest:
+// the turns are slow); after the last, the board turns back to the first one's start, so a
+// board that plays the scenario in a loop does not jump.
+class SequenceTrajectory final : public Trajectory {
+  public:
+    static constexpr double kTurn = 3.0;
+    explicit SequenceTrajectory(std::vector<std::unique_ptr<Trajectory>> parts) {
+        double t = 0.0;
+        for (auto& p : parts) {
+            const double d = p->defaultDuration_s();
+            parts_.push_back({std::move(p), t, d});
+            t += d + kTurn;
+        }
+        duration_s_ = t;
+    }
+    MotionState at(double t) const override {
+        t = std::clamp(t, 0.0, duration_s_);
+        for (std::size_t i = 0; i < parts_.size(); ++i) {
+            const Part& p = parts_[i];
+            if (t > p.start + p.duration + kTurn) continue;
+            if (t <= p.start + p.duration) return p.trajectory->at(t - p.start);
+            const Quat from = p.trajectory->at(p.duration).attitude;
+            const Part& next = parts_[(i + 1) % parts_.size()];
+            Quat to = next.trajectory->at(0.0).attitude;
+            if (to.dot(from) < 0) to.coeffs() *= -1.0;
+            const double t0 = p.start + p.duration;
+            auto turn = [&](double u) { return from.slerp(smoothstep((u - t0) / kTurn), to); };
+            MotionState m;
+            m.attitude = turn(t).normalized();
+            m.rate_radps = bodyRateOf(turn, t);
+            m.specific_force_mps2 = restForce(t, m.attitude);
+            return m;
+        }
+        return parts_.back().trajectory->at(parts_.back().duration);
+    }
+    double defaultDuration_s() const override { return duration_s_; }
+
+  private:
+    struct Part {
+        std::unique_ptr<Trajectory> trajectory;
+        double start, duration;
+    };
+    std::vector<Part> parts_;
+    double duration_s_ = 0.0;
+};
+
+// What `imu-workbench --demo` shows, in the calibration wizard's order: a tumble for the
+// magnetometer, the still poses for the accelerometer, a still minute for the gyro, then a
+// flight.
+std::unique_ptr<Trajectory> workbenchDemo(std::mt19937_64& rng) {
+    std::vector<std::unique_ptr<Trajectory>> parts;
+    parts.push_back(tumble(rng));
+    parts.push_back(sixPose());
+    parts.push_back(staticBoard(60.0));
+    parts.push_back(hover(rng));
+    return std::make_unique<SequenceTrajectory>(std::move(parts));
+}
+
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-    return {"static", "static-long", "tumble", "six-pose", "paper-linear-accel", "hover"};
+    return {"static", "static-long",   "tumble", "six-pose", "paper-linear-accel",
+            "hover",  "workbench-demo"};
 }
 
 std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed) {
@@ -188,6 +248,7 @@ std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned
     if (scenario == "six-pose") return sixPose();
     if (scenario == "paper-linear-accel") return paperLinearAccel(rng);
     if (scenario == "hover") return hover(rng);
+    if (scenario == "workbench-demo") return workbenchDemo(rng);
     std::string known;
     for (const auto& n : scenarioNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown scenario '" + scenario + "' (known: " + known + ")");

@@ -70,3 +70,47 @@ TEST(GyroNoiseFit, RefusesAShortRecording) {
     std::vector<double> x(40, 0.001);
     EXPECT_THROW(fitGyroNoise(overlappingAllanDeviation(x, 0.01)), CalibrationRefused);
 }
+
+// Bug: for a correlation time far beyond tau the Gauss-Markov term was evaluated as
+// 1 - (3 - 4 e^-x + e^-2x) / 2x, which cancels to 0/0; the fit then logged non-finite
+// residuals on every short record.
+TEST(GyroNoiseModelTerms, LongCorrelationTimeIsFiniteAndLooksLikeARandomWalk) {
+    GyroNoiseModel m;
+    m.white_noise_radps_sqrthz = 1e-30;
+    m.gm_sigma_radps = 1e-3;
+    for (const double beta : {1e-7, 1e-5, 1e-3}) {
+        m.gm_beta_per_s = beta;
+        for (const double tau : {0.01, 1.0, 10.0}) {
+            const double avar = gyroNoiseAllanVariance(m, tau);
+            ASSERT_TRUE(std::isfinite(avar)) << beta << " " << tau;
+            // tau << 1/beta: the driving noise q = 2 sigma^2 beta integrates to q tau / 3.
+            const double q = 2.0 * m.gm_sigma_radps * m.gm_sigma_radps * beta;
+            if (tau * beta < 1e-3) {
+                EXPECT_NEAR(avar / (q * tau / 3.0), 1.0, 1e-3);
+            }
+        }
+    }
+    // Continuous where the series takes over (x = tau beta = 1e-2).
+    m.gm_beta_per_s = 1.0;
+    const double below = gyroNoiseAllanVariance(m, 1e-2 * (1.0 - 1e-9));
+    const double above = gyroNoiseAllanVariance(m, 1e-2 * (1.0 + 1e-9));
+    EXPECT_NEAR(below / above, 1.0, 1e-6);
+}
+
+// Bug: with no upper bounds a term that a short record does not constrain ran to exp(500).
+TEST(GyroNoiseFit, ShortRecordGivesBoundedFiniteTerms) {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> noise(0.0, 0.003 * std::sqrt(200.0));
+    std::vector<double> x(8000);  // 40 s at 200 Hz
+    for (double& v : x) v = noise(rng);
+    const auto adev = overlappingAllanDeviation(x, 1.0 / 200.0);
+    const GyroNoiseModel m = fitGyroNoise(adev);
+    double max_adev = 0.0;
+    for (const AllanPoint& a : adev) max_adev = std::max(max_adev, a.adev);
+    for (const double v : {m.white_noise_radps_sqrthz, m.bias_instability_radps,
+                           m.rate_random_walk_radps_sqrts, m.gm_sigma_radps, m.gm_beta_per_s})
+        EXPECT_TRUE(std::isfinite(v));
+    EXPECT_LE(m.bias_instability_radps, 100.0 * max_adev * 1.0001);
+    EXPECT_LE(m.gm_sigma_radps, 100.0 * max_adev * 1.0001);
+    EXPECT_NEAR(m.white_noise_radps_sqrthz / 0.003, 1.0, 0.15);
+}

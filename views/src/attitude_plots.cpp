@@ -39,14 +39,30 @@ AttitudePlots::AttitudePlots(QWidget* parent)
         g->setName(QString("%1 reference").arg(names[i]));
         g->setPen(QPen(axisColour(i), 1.2, Qt::DashLine));
     }
+    for (int i = 0; i < 3; ++i) {
+        QCPGraph* g = angles_->addGraph();
+        g->setPen(QPen(axisColour(i).lighter(130), 1.2, Qt::DotLine));
+    }
+    // One row per trace kind (estimate, reference, comparison), roll / pitch / yaw across,
+    // so the legend covers little of the plot.
+    angles_->legend->setFillOrder(QCPLayoutGrid::foRowsFirst, false);
+    angles_->legend->setWrap(3);
+    QFont small = angles_->legend->font();
+    small.setPointSizeF(small.pointSizeF() * 0.8);
+    angles_->legend->setFont(small);
+    error_->legend->setFont(small);
     angles_->legend->setVisible(true);
     angles_->yAxis->setRange(-180, 180);
     QCPGraph* e = error_->addGraph();
     e->setName("total angle error");
     e->setPen(QPen(QColor(240, 200, 80), 1.5));
+    QCPGraph* e2 = error_->addGraph();
+    e2->setPen(QPen(QColor(200, 140, 240), 1.2, Qt::DotLine));
+    error_->legend->setVisible(true);
     error_->yAxis->setRange(0, 5);
     rmse_->setToolTip("RMSE of the total angle error over the plot window [deg]");
     angles_->setToolTip("roll, pitch, yaw [deg]: the estimate solid, the reference dashed");
+    setFilterNames("estimate", "");
     timer_.setInterval(50);
     connect(&timer_, &QTimer::timeout, this, &AttitudePlots::redraw);
     timer_.start();
@@ -64,7 +80,34 @@ void addAngle(QCPGraph* g, double t, double deg) {
 }
 }  // namespace
 
-void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Quat>& reference) {
+void AttitudePlots::setFilterNames(const QString& main, const QString& comparison) {
+    main_name_ = main;
+    comparison_name_ = comparison;
+    const char* names[3] = {"roll", "pitch", "yaw"};
+    for (int i = 0; i < 3; ++i) {
+        angles_->graph(i)->setName(QString("%1 %2").arg(names[i], main));
+        angles_->graph(6 + i)->setName(QString("%1 %2").arg(names[i], comparison));
+        angles_->graph(6 + i)->setVisible(!comparison.isEmpty());
+        if (comparison.isEmpty())
+            angles_->graph(6 + i)->removeFromLegend();
+        else
+            angles_->graph(6 + i)->addToLegend();
+    }
+    error_->graph(0)->setName("error " + main);
+    error_->graph(1)->setName("error " + comparison);
+    error_->graph(1)->setVisible(!comparison.isEmpty());
+    if (comparison.isEmpty())
+        error_->graph(1)->removeFromLegend();
+    else
+        error_->graph(1)->addToLegend();
+    dirty_ = true;
+}
+
+int AttitudePlots::estimatePoints() const { return angles_->graph(0)->dataCount(); }
+int AttitudePlots::referencePoints() const { return angles_->graph(3)->dataCount(); }
+
+void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Quat>& reference,
+                           const std::optional<Quat>& comparison) {
     if (paused_) return;
     // Thinned to kPlotPointsPerSecond; a time that goes back (a new stream) is always taken.
     if (t >= last_t_ && t - last_t_ < 1.0 / kPlotPointsPerSecond) return;
@@ -78,6 +121,15 @@ void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Q
         addAngle(angles_->graph(4), t, r.pitch_rad * kDeg);
         addAngle(angles_->graph(5), t, r.yaw_rad * kDeg);
         error_->graph(0)->addData(t, orientationError(estimate, *reference).total_rad * kDeg);
+        if (comparison)
+            error_->graph(1)->addData(t,
+                                      orientationError(*comparison, *reference).total_rad * kDeg);
+    }
+    if (comparison) {
+        const EulerZyx c = eulerFromQuat(*comparison);
+        addAngle(angles_->graph(6), t, c.roll_rad * kDeg);
+        addAngle(angles_->graph(7), t, c.pitch_rad * kDeg);
+        addAngle(angles_->graph(8), t, c.yaw_rad * kDeg);
     }
     last_t_ = t;
     dirty_ = true;
@@ -85,7 +137,8 @@ void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Q
 
 void AttitudePlots::clear() {
     for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->data()->clear();
-    error_->graph(0)->data()->clear();
+    for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->clear();
+    last_t_ = -std::numeric_limits<double>::infinity();
     dirty_ = true;
 }
 
@@ -96,8 +149,8 @@ void AttitudePlots::setWindowSeconds(double s) {
 
 void AttitudePlots::setPaused(bool paused) { paused_ = paused; }
 
-std::optional<double> AttitudePlots::windowRmseDeg() const {
-    const auto data = error_->graph(0)->data();
+std::optional<double> AttitudePlots::windowRmseDeg(int filter) const {
+    const auto data = error_->graph(filter)->data();
     double sum = 0.0;
     int n = 0;
     for (auto it = data->findBegin(last_t_ - window_s_, false); it != data->constEnd(); ++it) {
@@ -114,20 +167,25 @@ void AttitudePlots::redraw() {
     // Keep a little more than the window so panning back a bit still has data.
     const double keep = last_t_ - 3.0 * window_s_;
     for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->data()->removeBefore(keep);
-    error_->graph(0)->data()->removeBefore(keep);
+    for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->removeBefore(keep);
     for (QCustomPlot* p : {angles_, error_}) p->xAxis->setRange(last_t_ - window_s_, last_t_);
     const auto rmse = windowRmseDeg();
     if (rmse) {
         double top = 1.0;
-        for (auto it = error_->graph(0)->data()->findBegin(last_t_ - window_s_, false);
-             it != error_->graph(0)->data()->constEnd(); ++it)
-            top = std::max(top, it->value * 1.2);
+        for (int i = 0; i < error_->graphCount(); ++i)
+            for (auto it = error_->graph(i)->data()->findBegin(last_t_ - window_s_, false);
+                 it != error_->graph(i)->data()->constEnd(); ++it)
+                top = std::max(top, it->value * 1.2);
         error_->yAxis->setRange(0, top);
     }
-    rmse_->setText(rmse ? QString("RMSE against the reference over %1 s: %2 deg")
+    QString text = rmse ? QString("RMSE against the reference over %1 s: %2 %3 deg")
                               .arg(window_s_, 0, 'f', 0)
+                              .arg(main_name_)
                               .arg(*rmse, 0, 'f', 2)
-                        : QString("no reference attitude in the stream"));
+                        : QString("no reference attitude in the stream");
+    if (const auto second = windowRmseDeg(1); rmse && second && !comparison_name_.isEmpty())
+        text += QString(", %1 %2 deg").arg(comparison_name_).arg(*second, 0, 'f', 2);
+    rmse_->setText(text);
     angles_->replot(QCustomPlot::rpQueuedReplot);
     error_->replot(QCustomPlot::rpQueuedReplot);
 }

@@ -5,8 +5,11 @@
 #include <QComboBox>
 #include <QDateTime>
 #include <QDockWidget>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QLabel>
+#include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSerialPortInfo>
@@ -16,18 +19,23 @@
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QTabWidget>
+#include <QToolBar>
 #include <QVBoxLayout>
 
 #include "imuwb/device/live_session.h"
-#include "imuwb/filter_factory.h"
+#include "imuwb/device/replay_session.h"
+#include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
+#include "imuwb/views/calibration_wizard.h"
+#include "imuwb/views/filter_panel.h"
+#include "imuwb/views/replay_bar.h"
 #include "imuwb/views/sensor_plots.h"
 
 namespace imuwb::views {
 
-MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
-    : QMainWindow(parent), session_(session) {
+MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& replay, QWidget* parent)
+    : QMainWindow(parent), session_(session), replay_(replay) {
     setWindowTitle("IMU Workbench");
     setObjectName("MainWindow");
     auto* split = new QSplitter(Qt::Vertical, this);
@@ -51,6 +59,47 @@ MainWindow::MainWindow(device::LiveSession& session, QWidget* parent)
     buildConnectionPanel();
     state_ = new QLabel("not connected", this);
     statusBar()->addWidget(state_, 1);
+    calibration_ = new QLabel(this);
+    calibration_->setToolTip(
+        "the calibration profile that corrects the samples before the filters");
+    statusBar()->addPermanentWidget(calibration_);
+    showCalibrationState("none");
+
+    auto* filters_dock = new QDockWidget("Filters", this);
+    filters_dock->setObjectName("filterDock");
+    filter_panel_ = new FilterPanel({&session_.filters(), &replay_.filters()}, filters_dock);
+    filters_dock->setWidget(filter_panel_);
+    addDockWidget(Qt::LeftDockWidgetArea, filters_dock);
+    {
+        QSettings settings;
+        try {
+            filter_panel_->setFilter(0, settings.value("filter/name", "robust").toString());
+            filter_panel_->setFilter(1, settings.value("filter/comparison", "").toString());
+        } catch (const std::exception&) {
+            filter_panel_->setFilter(0, "robust");  // a name from an older version
+        }
+    }
+    connect(filter_panel_, &FilterPanel::changed, this, &MainWindow::filtersChanged);
+    filtersChanged();
+
+    auto* replay_tools = new QToolBar("Replay", this);
+    replay_tools->setObjectName("replayToolBar");
+    replay_bar_ = new ReplayBar(replay_, replay_tools);
+    replay_tools->addWidget(replay_bar_);
+    addToolBar(Qt::BottomToolBarArea, replay_tools);
+    connect(replay_bar_, &ReplayBar::opened, this, [this](const QString& path) {
+        if (session_.isOpen()) toggleConnection();
+        state_->setText(QString("replaying %1 (reference: %2)")
+                            .arg(path, replay_.referenceKind().empty()
+                                           ? QString("none")
+                                           : QString::fromStdString(replay_.referenceKind())));
+    });
+    connect(&replay_, &device::ReplaySession::restarted, this, [this] {
+        plots_->clear();
+        sensors_->clear();
+    });
+    connect(&replay_, &device::ReplaySession::batch, this, &MainWindow::onBatch);
+    buildMenus();
 
     connect(&session_, &device::LiveSession::batch, this, &MainWindow::onBatch);
     connect(&session_, &device::LiveSession::connectionChanged, this,
@@ -96,15 +145,6 @@ void MainWindow::buildConnectionPanel() {
     protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii"});
     protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
     protocol_->setToolTip("auto: detected from the first bytes");
-    filter_ = new QComboBox(panel);
-    for (const std::string& n : filterNames()) filter_->addItem(QString::fromStdString(n));
-    filter_->setCurrentText(settings.value("filter/name", "robust").toString());
-    filter_->setToolTip("paper: the EKF of Ye, Du, Wang (2012); robust: extended for real data");
-    connect(filter_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
-        session_.setFilter(name.toStdString());
-        plots_->clear();
-    });
-    session_.setFilter(filter_->currentText().toStdString());
     connect_ = new QPushButton("Connect", panel);
     connect_->setShortcut(QKeySequence("Ctrl+K"));
     connect_->setToolTip("connect or disconnect (Ctrl+K)");
@@ -124,7 +164,6 @@ void MainWindow::buildConnectionPanel() {
     form->addRow("Baud", baud_);
     form->addRow("Protocol", protocol_);
     form->addRow(connect_);
-    form->addRow("Filter", filter_);
     form->addRow("Rate", rate_);
     form->addRow("Lost", lost_);
     form->addRow("Rejected", rejected_);
@@ -159,6 +198,7 @@ void MainWindow::toggleConnection() {
         connect_->setText("Connect");
         return;
     }
+    replay_.close();
     device::SerialSettings s;
     s.port = port_->currentText();
     s.baud = baud_->currentText().toInt();
@@ -195,8 +235,10 @@ void MainWindow::toggleRecording() {
 }
 
 void MainWindow::onBatch(const device::LiveBatch& b) {
+    const bool compared = b.comparison.size() == b.samples.size();
     for (std::size_t i = 0; i < b.samples.size(); ++i) {
-        plots_->append(b.samples[i].t_s, b.estimates[i], b.references[i]);
+        plots_->append(b.samples[i].t_s, b.estimates[i], b.references[i],
+                       compared ? std::optional(b.comparison[i]) : std::nullopt);
         sensors_->append(b.samples[i]);
     }
     if (!b.estimates.empty()) {
@@ -204,6 +246,68 @@ void MainWindow::onBatch(const device::LiveBatch& b) {
         view_->setReference(b.references.back());
     }
     samples_shown_ += b.samples.size();
+}
+
+void MainWindow::filtersChanged() {
+    plots_->setFilterNames(filter_panel_->filterName(0), filter_panel_->filterName(1));
+    if (replay_.isOpen()) replay_.refilter();
+}
+
+void MainWindow::buildMenus() {
+    QMenu* file = menuBar()->addMenu("&File");
+    QAction* open =
+        file->addAction("&Open session to replay...", replay_bar_, &ReplayBar::chooseFile);
+    open->setShortcut(QKeySequence::Open);
+    file->addAction("Load &calibration profile...", this, [this] {
+        const QString path =
+            QFileDialog::getOpenFileName(this, "Load calibration profile", {}, "Profile (*.json)");
+        if (!path.isEmpty()) loadCalibration(path);
+    });
+    file->addAction("C&lear calibration", this, [this] {
+        session_.filters().setCalibration(std::nullopt);
+        replay_.filters().setCalibration(std::nullopt);
+        if (replay_.isOpen()) replay_.refilter();
+        showCalibrationState("none");
+    });
+    file->addSeparator();
+    QAction* quit = file->addAction("&Quit", this, &QWidget::close);
+    quit->setShortcut(QKeySequence::Quit);
+    QMenu* tools = menuBar()->addMenu("&Tools");
+    QAction* wizard =
+        tools->addAction("Calibration &wizard...", this, [this] { showCalibrationWizard(); });
+    wizard->setShortcut(QKeySequence("Ctrl+Shift+C"));
+    QMenu* view = menuBar()->addMenu("&View");
+    for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
+    for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
+}
+
+CalibrationWizard* MainWindow::showCalibrationWizard() {
+    if (!wizard_) {
+        wizard_ = new CalibrationWizard(session_, this);
+        connect(wizard_, &CalibrationWizard::profileApplied, this,
+                [this](const QString& what) { showCalibrationState(what + " (live stream)"); });
+    }
+    wizard_->show();
+    wizard_->raise();
+    return wizard_;
+}
+
+bool MainWindow::loadCalibration(const QString& path) {
+    try {
+        const calib::CalibrationProfile profile = io::readCalibrationProfile(path.toStdString());
+        session_.filters().setCalibration(profile);
+        replay_.filters().setCalibration(profile);
+    } catch (const std::exception& e) {
+        QMessageBox::warning(this, "Calibration profile", e.what());
+        return false;
+    }
+    if (replay_.isOpen()) replay_.refilter();
+    showCalibrationState(QFileInfo(path).fileName());
+    return true;
+}
+
+void MainWindow::showCalibrationState(const QString& what) {
+    calibration_->setText("calibration: " + what);
 }
 
 void MainWindow::updateStatistics() {
@@ -228,9 +332,12 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     settings.setValue("link/port", port_->currentText());
     settings.setValue("link/baud", baud_->currentText());
     settings.setValue("link/protocol", protocol_->currentText());
-    settings.setValue("filter/name", filter_->currentText());
+    settings.setValue("filter/name", filter_panel_->filterName(0));
+    settings.setValue("filter/comparison", filter_panel_->filterName(1));
     session_.stopRecording();
     session_.close();
+    replay_.pause();
+    if (wizard_) wizard_->close();
     QMainWindow::closeEvent(e);
 }
 

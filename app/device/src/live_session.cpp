@@ -1,15 +1,24 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/live_session.h"
 
-#include "imuwb/filter_factory.h"
+#include <stdexcept>
+
 #include "imuwb/io/calibration_json.h"
 
 namespace imuwb::device {
 
-LiveSession::LiveSession(QObject* parent) : QObject(parent), filter_(makeFilter("robust")) {
+LiveSession::LiveSession(QObject* parent) : QObject(parent) {
     flush_.setInterval(50);  // the recorder's crash-safety promise (recorder.h)
     connect(&flush_, &QTimer::timeout, this, [this] {
         if (recorder_) recorder_->flush();
+    });
+    echo_timeout_.setSingleShot(true);
+    connect(&echo_timeout_, &QTimer::timeout, this, [this] {
+        if (!echo_) return;
+        echo_.reset();
+        emit calibrationEcho(false,
+                             "no Cal1:/Cal2: echo from the board (boards that speak MotionCal's "
+                             "protocol echo the packet; this one may not)");
     });
 }
 
@@ -21,7 +30,7 @@ LiveSession::~LiveSession() {
 void LiveSession::open(const SerialSettings& settings, const std::string& protocol) {
     close();
     pipeline_ = std::make_unique<LinkPipeline>(protocol);
-    filter_->reset();
+    filters_.reset();
     port_ = settings.port.toStdString();
     link_ = std::make_unique<SerialLinkThread>(settings);
     connect(link_->link(), &SerialLink::bytesReceived, this, &LiveSession::bytes);
@@ -36,16 +45,6 @@ void LiveSession::close() {
     if (!link_) return;
     link_.reset();
     emit connectionChanged(false, "closed");
-}
-
-void LiveSession::setFilter(const std::string& name) { filter_ = makeFilter(name); }
-
-std::string LiveSession::filterName() const { return filter_->name(); }
-
-void LiveSession::setCalibration(std::optional<calib::CalibrationProfile> profile) {
-    calibration_.reset();
-    if (profile) calibration_.emplace(*profile);
-    filter_->reset();
 }
 
 void LiveSession::startRecording(const std::string& name) {
@@ -68,6 +67,16 @@ LinkStatistics LiveSession::statistics() const {
     return pipeline_ ? pipeline_->statistics() : LinkStatistics{};
 }
 
+void LiveSession::sendCalibration(const calib::CalibrationProfile& profile, int timeout_ms) {
+    if (!link_) throw std::logic_error("not connected to a board");
+    echo_.emplace(profile);
+    const auto& p = echo_->packet();
+    QMetaObject::invokeMethod(link_->link(), "send", Qt::QueuedConnection,
+                              Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(p.data()),
+                                                           static_cast<qsizetype>(p.size()))));
+    echo_timeout_.start(timeout_ms);
+}
+
 void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
     if (!pipeline_) return;
     const std::span bytes(reinterpret_cast<const std::uint8_t*>(b.data()),
@@ -78,15 +87,22 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
     }
     decoded_.clear();
     pipeline_->feed(host_ns, bytes, decoded_);
+    for (const std::string& m : pipeline_->takeMessages()) {
+        if (!echo_) continue;
+        if (const auto why = echo_->feed(m)) {
+            echo_.reset();
+            echo_timeout_.stop();
+            emit calibrationEcho(why->empty(),
+                                 why->empty()
+                                     ? "the board echoed the calibration: verified"
+                                     : "the echo does not match: " + QString::fromStdString(*why));
+        }
+    }
     if (decoded_.empty()) return;
     LiveBatch out;
     for (const StampedSample& s : decoded_) {
         if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr);
-        const ImuSample c = calibration_ ? (*calibration_)(s.sample) : s.sample;
-        filter_->update(c);
-        out.samples.push_back(c);
-        out.estimates.push_back(filter_->attitude());
-        out.references.push_back(s.reference);
+        filters_.process(s.sample, s.reference, out);
     }
     emit batch(out);
 }

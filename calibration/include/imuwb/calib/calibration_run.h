@@ -27,6 +27,10 @@ namespace imuwb::calib {
 
 struct CalibrationRequest {
     bool magnetometer = false, accelerometer = false, gyroscope = false;
+    // The shortest still stretch the gyro noise model is fitted from (fitGyroBias). Ten
+    // minutes by default, so that beta has a chance; the wizard's timed still asks for less
+    // and says that beta is then not resolved.
+    double gyro_noise_min_seconds = 600.0;
 };
 
 struct CalibrationRun {

@@ -25,6 +25,11 @@ struct SphereCoverage {
 };
 
 int sphereCell(const Vec3& unit_direction);
+// The cell's extent: z from z_low to z_high, longitude atan2(y, x) from lon_low to lon_high.
+struct SphereCellBounds {
+    double z_low = 0.0, z_high = 0.0, lon_low_rad = 0.0, lon_high_rad = 0.0;
+};
+SphereCellBounds sphereCellBounds(int cell);
 SphereCoverage sphereCoverage(const std::vector<Vec3>& directions);
 
 }  // namespace imuwb::calib

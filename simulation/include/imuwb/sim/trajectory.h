@@ -25,7 +25,9 @@ class Trajectory {
     virtual double defaultDuration_s() const = 0;
 };
 
-// The scenario names: static, static-long, tumble, six-pose, paper-linear-accel, hover.
+// The scenario names: static, static-long, tumble, six-pose, paper-linear-accel, hover,
+// workbench-demo (tumble, six-pose, a still minute, hover: the calibration wizard's order,
+// then a flight).
 std::vector<std::string> scenarioNames();
 // Throws std::invalid_argument listing the known names for an unknown one. `seed` varies the
 // manoeuvre details where a scenario has random parts (gusts, push strengths).

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Time plots of the attitude (QCustomPlot): roll, pitch and yaw of the estimate (solid) against
-// the reference (dashed), the total angle error under them (orientation_error.h), and the RMSE
-// over the window. A sliding window of `windowSeconds`; pause freezes it (zoom and pan with
-// the mouse then); redrawn at 20 Hz, never per sample.
+// the reference (dashed) and, when a second filter runs, its estimate (dotted); the total angle
+// error of each under them (orientation_error.h), and the RMSE over the window. A sliding window of
+// `windowSeconds`; pause freezes it (zoom and pan with the mouse then); redrawn at 20 Hz, never per
+// sample.
 
 #include <QTimer>
 #include <QWidget>
@@ -21,13 +22,19 @@ class AttitudePlots : public QWidget {
     Q_OBJECT
   public:
     explicit AttitudePlots(QWidget* parent = nullptr);
-    void append(double t_s, const Quat& estimate, const std::optional<Quat>& reference);
+    void append(double t_s, const Quat& estimate, const std::optional<Quat>& reference,
+                const std::optional<Quat>& comparison = std::nullopt);
+    // Names in the legend and the RMSE line ("robust", "paper"); "" hides the comparison.
+    void setFilterNames(const QString& main, const QString& comparison);
     void clear();
     void setWindowSeconds(double seconds);
     void setPaused(bool paused);
     bool paused() const { return paused_; }
     // Over the samples in the window that have a reference; nullopt without any.
-    std::optional<double> windowRmseDeg() const;
+    std::optional<double> windowRmseDeg(int filter = 0) const;
+    // Points held by the estimate's and the reference's roll graph (for tests).
+    int estimatePoints() const;
+    int referencePoints() const;
 
   private:
     void redraw();
@@ -35,6 +42,7 @@ class AttitudePlots : public QWidget {
     QCustomPlot* error_;
     QLabel* rmse_;
     QTimer timer_;
+    QString main_name_ = "estimate", comparison_name_;
     double window_s_ = 20.0;
     double last_t_ = -std::numeric_limits<double>::infinity();
     bool paused_ = false, dirty_ = false;

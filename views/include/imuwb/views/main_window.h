@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The workbench's main window: the connection panel (port list and typed path, baud, protocol,
-// connect, live statistics, record), the filter choice, the 3-D attitude and the attitude
-// plots. The data comes from a LiveSession (app/device): the window only shows it. Layout and
-// settings are remembered (QSettings, saveState).
+// connect, live statistics, record), the filter panel, the replay bar, the 3-D attitude, the
+// attitude and sensor plots, and the calibration wizard. The data comes from a LiveSession or
+// a ReplaySession (app/device), one at a time: the window only shows it. Layout and settings
+// are remembered (QSettings, saveState).
 
 #include <QElapsedTimer>
 #include <QMainWindow>
@@ -11,6 +12,7 @@
 
 namespace imuwb::device {
 class LiveSession;
+class ReplaySession;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -23,16 +25,27 @@ namespace imuwb::views {
 class AttitudeView;
 class AttitudePlots;
 class SensorPlots;
+class FilterPanel;
+class ReplayBar;
+class CalibrationWizard;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
   public:
-    explicit MainWindow(device::LiveSession& session, QWidget* parent = nullptr);
+    MainWindow(device::LiveSession& session, device::ReplaySession& replay,
+               QWidget* parent = nullptr);
     ~MainWindow() override;
     // Fills in the port and connects (the demo's simulated board).
     void connectTo(const QString& port, const QString& protocol = "auto");
     AttitudeView* attitudeView() const { return view_; }
     AttitudePlots* plots() const { return plots_; }
+    FilterPanel* filterPanel() const { return filter_panel_; }
+    ReplayBar* replayBar() const { return replay_bar_; }
+    // Opens (once) and shows the calibration wizard.
+    CalibrationWizard* showCalibrationWizard();
+    // Loads a profile that corrects the live stream and the replay; false with the reason
+    // shown when it cannot be read.
+    bool loadCalibration(const QString& path);
     std::uint64_t samplesShown() const { return samples_shown_; }
     // "attitude" or "sensors": which plots are in front.
     void showPlots(const QString& which);
@@ -42,18 +55,26 @@ class MainWindow : public QMainWindow {
 
   private:
     void buildConnectionPanel();
+    void buildMenus();
+    void showCalibrationState(const QString& what);
     void toggleConnection();
     void toggleRecording();
     void refreshPorts();
     void onBatch(const device::LiveBatch& batch);
+    void filtersChanged();
     void updateStatistics();
 
     device::LiveSession& session_;
+    device::ReplaySession& replay_;
+    FilterPanel* filter_panel_ = nullptr;
+    ReplayBar* replay_bar_ = nullptr;
+    CalibrationWizard* wizard_ = nullptr;
+    QLabel* calibration_ = nullptr;
     AttitudeView* view_ = nullptr;
     AttitudePlots* plots_ = nullptr;
     SensorPlots* sensors_ = nullptr;
     class QTabWidget* tabs_ = nullptr;
-    QComboBox *port_ = nullptr, *baud_ = nullptr, *protocol_ = nullptr, *filter_ = nullptr;
+    QComboBox *port_ = nullptr, *baud_ = nullptr, *protocol_ = nullptr;
     QPushButton *connect_ = nullptr, *record_ = nullptr;
     QLabel *rate_ = nullptr, *lost_ = nullptr, *rejected_ = nullptr, *recording_ = nullptr;
     QLabel* state_ = nullptr;

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What runs on every sample of a stream, live or replayed: the calibration profile (when one
+// is applied), then the main filter and, optionally, a second one on the same samples (the
+// paper's experiment 2: two configurations compared on one flight). Parameters can be changed
+// while running: the filter keeps its state and uses the new ones from the next sample on.
+
+#include <QMetaType>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/attitude_ekf.h"
+#include "imuwb/calib/calibration_profile.h"
+
+namespace imuwb::device {
+
+// What a run of samples produced; every vector has one entry per sample, except `comparison`,
+// which is empty when no second filter runs.
+struct LiveBatch {
+    std::vector<ImuSample> raw;                   // as decoded
+    std::vector<ImuSample> samples;               // calibrated: what the filters saw
+    std::vector<Quat> estimates;                  // the main filter's attitude after each
+    std::vector<Quat> comparison;                 // the second filter's
+    std::vector<std::optional<Quat>> references;  // the reference attitude, when there is one
+
+    std::size_t size() const { return samples.size(); }
+    void clear();
+    // Appends entries [first, last) of `from`.
+    void append(const LiveBatch& from, std::size_t first, std::size_t last);
+};
+
+class FilterBank {
+  public:
+    static constexpr int kMain = 0, kComparison = 1;
+    FilterBank();
+    // Throws std::invalid_argument for an unknown name; "" switches the comparison off (the
+    // main filter cannot be off). The new filter starts afresh.
+    void setFilter(int slot, const std::string& name);
+    // "" when the slot is off.
+    std::string filterName(int slot) const;
+    // The EKF configuration of the slot; nullopt for the gyro integrator or an empty slot.
+    std::optional<AttitudeEkfConfig> config(int slot) const;
+    // Throws std::logic_error when the slot holds no EKF.
+    void setConfig(int slot, const AttitudeEkfConfig& config);
+    void setCalibration(std::optional<calib::CalibrationProfile> profile);
+    bool calibrated() const { return corrector_.has_value(); }
+    // Every filter starts afresh.
+    void reset();
+    void process(const ImuSample& raw, const std::optional<Quat>& reference, LiveBatch& out);
+
+  private:
+    std::unique_ptr<AttitudeFilter> filters_[2];
+    std::optional<calib::Corrector> corrector_;
+};
+
+}  // namespace imuwb::device
+
+Q_DECLARE_METATYPE(imuwb::device::LiveBatch)

@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/device/raw_replay.h"
+
+namespace imuwb::device {
+
+Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
+                           const std::function<void(std::int64_t)>& before_record) {
+    Session session;
+    std::vector<StampedSample> decoded;
+    bool any_reference = false;
+    for (const RawRecord& r : raw.records) {
+        if (before_record) before_record(r.host_ns);
+        pipeline.feed(r.host_ns, r.bytes, decoded);
+        for (const auto& s : decoded) {
+            session.samples.push_back(s.sample);
+            session.reference.push_back(s.reference ? *s.reference : missingAttitude());
+            any_reference = any_reference || s.reference.has_value();
+        }
+        decoded.clear();
+    }
+    if (!any_reference) session.reference.clear();
+    return session;
+}
+
+}  // namespace imuwb::device

@@ -1,0 +1,36 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The calibration wizard's result: each finished step's data through calibration_run.h, one
+// after another so that each can use the one before:
+//   accelerometer step  -> accelerometer; gyro bias, scale and misalignment (the turns
+//                          between the poses)
+//   magnetometer step   -> hard and soft iron; their alignment to the accelerometer
+//   gyro step           -> gyro bias (replacing the poses' one) and, from ten minutes or
+//                          more, the noise model
+// A step that was not done leaves its sections as they are in the base profile.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/calib/calibration_run.h"
+#include "imuwb/wizard/accelerometer_step.h"
+#include "imuwb/wizard/gyroscope_step.h"
+#include "imuwb/wizard/magnetometer_step.h"
+
+namespace imuwb::wizard {
+
+struct WizardResult {
+    calib::CalibrationProfile profile;
+    std::optional<calib::CalibrationRun> accelerometer, magnetometer, gyroscope;
+    // What was refused or skipped, for the user.
+    std::vector<std::string> notes;
+};
+
+// Throws calib::CalibrationRefused when no step has data to fit.
+WizardResult finishCalibration(const MagnetometerStep& magnetometer,
+                               const AccelerometerStep& accelerometer,
+                               const GyroscopeStep& gyroscope,
+                               const calib::CalibrationProfile& base, const std::string& board);
+
+}  // namespace imuwb::wizard

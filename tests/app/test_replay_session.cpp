@@ -1,0 +1,152 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Replaying files in the GUI's data path (replay_session.h): a BROAD trial with its optical
+// truth, a raw recording decoded as it was live, seeking, re-filtering after a parameter
+// change, a second filter beside the first, and files that cannot be replayed.
+#include <QSignalSpy>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "imuwb/device/recorder.h"
+#include "imuwb/device/replay_session.h"
+#include "imuwb/protocol/encoder.h"
+#include "imuwb/sim/simulator.h"
+
+using imuwb::device::LiveBatch;
+using imuwb::device::ReplaySession;
+
+namespace {
+QString broadTrial() {
+    return QString(IMUWB_SHARED_DIR) + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+}
+
+// Everything emitted after a restart, as one batch.
+struct Collector {
+    LiveBatch all;
+    int restarts = 0;
+    explicit Collector(ReplaySession& r) {
+        QObject::connect(&r, &ReplaySession::restarted, [this] {
+            all.clear();
+            ++restarts;
+        });
+        QObject::connect(&r, &ReplaySession::batch,
+                         [this](const LiveBatch& b) { all.append(b, 0, b.size()); });
+    }
+};
+}  // namespace
+
+class TestReplaySession : public QObject {
+    Q_OBJECT
+  private slots:
+    void broadTrialReplaysWithItsTruthAndSeeks() {
+        ReplaySession replay;
+        Collector got(replay);
+        replay.open(broadTrial());
+        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("truth"));
+        QVERIFY(replay.endSeconds() - replay.startSeconds() > 60.0);
+        QVERIFY(got.all.size() <= 1);  // at the start: the first sample at most
+
+        replay.seek(replay.startSeconds() + 90.0);
+        QVERIFY(got.all.size() > 1000);
+        // The context before the playhead, not the whole trial.
+        const double span = got.all.samples.back().t_s - got.all.samples.front().t_s;
+        QVERIFY2(span <= ReplaySession::kContextSeconds + 0.1, qPrintable(QString::number(span)));
+        QVERIFY(std::abs(got.all.samples.back().t_s - replay.positionSeconds()) < 0.05);
+        std::size_t with_reference = 0;
+        for (const auto& r : got.all.references) with_reference += r.has_value();
+        QVERIFY(with_reference > got.all.size() / 2);
+        QCOMPARE(got.all.estimates.size(), got.all.size());
+        QVERIFY(got.all.comparison.empty());
+
+        // Back and forth again: the filters run from the start, so the result is the same.
+        const imuwb::Quat at_90 = got.all.estimates.back();
+        replay.seek(replay.startSeconds() + 10.0);
+        replay.seek(replay.startSeconds() + 90.0);
+        QVERIFY(got.all.estimates.back().angularDistance(at_90) < 1e-12);
+    }
+
+    void aParameterChangeRefiltersAndASecondFilterRunsBeside() {
+        ReplaySession replay;
+        Collector got(replay);
+        replay.open(broadTrial());
+        replay.seek(replay.startSeconds() + 60.0);
+        const imuwb::Quat before = got.all.estimates.back();
+        auto config = *replay.filters().config(0);
+        config.acc_noise_mps2 *= 50.0;  // trust the accelerometer far less
+        replay.filters().setConfig(0, config);
+        replay.filters().setFilter(1, "gyro");
+        replay.refilter();
+        QCOMPARE(got.all.comparison.size(), got.all.size());
+        QVERIFY(got.all.estimates.back().angularDistance(before) > 1e-6);
+        QVERIFY(got.all.comparison.back().angularDistance(got.all.estimates.back()) > 1e-6);
+    }
+
+    void playsToTheEndAndStops() {
+        ReplaySession replay;
+        replay.open(broadTrial());
+        replay.seek(replay.endSeconds() - 20.0);
+        replay.setSpeed(50.0);
+        QSignalSpy playing(&replay, &ReplaySession::playingChanged);
+        QSignalSpy position(&replay, &ReplaySession::positionChanged);
+        replay.play();
+        QTRY_VERIFY_WITH_TIMEOUT(!replay.playing(), 10000);
+        QCOMPARE(replay.positionSeconds(), replay.endSeconds());
+        QVERIFY(position.count() > 3);
+        QCOMPARE(playing.count(), 2);
+    }
+
+    void rawRecordingReplaysThroughTheDecoders() {
+        QTemporaryDir dir;
+        const std::string name = dir.filePath("rec").toStdString();
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "tumble";
+        spec.duration_s = 5.0;
+        spec.rate_hz = 100.0;
+        const auto sim = imuwb::sim::simulate(spec);
+        {
+            imuwb::device::Recorder rec(name, {{"board", "test"}});
+            for (std::size_t i = 0; i < sim.session.samples.size(); ++i) {
+                imuwb::protocol::WireSample w;
+                w.sample = sim.session.samples[i];
+                w.sequence = static_cast<std::uint32_t>(i);
+                w.reference = sim.session.truth[i];
+                rec.rawBytes(static_cast<std::int64_t>(w.sample.t_s * 1e9),
+                             imuwb::protocol::encodeSample("native", w));
+            }
+            rec.close();
+        }
+        ReplaySession replay;
+        Collector got(replay);
+        replay.open(QString::fromStdString(name + ".raw"));
+        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
+        QCOMPARE(replay.session().samples.size(), sim.session.samples.size());
+        replay.seek(replay.endSeconds());
+        QCOMPARE(got.all.size(), sim.session.samples.size());
+        // The reference came through the native frame.
+        QVERIFY(got.all.references.back()->angularDistance(sim.session.truth.back()) < 1e-3);
+    }
+
+    void filesThatCannotBeReplayedSayWhyAndKeepTheOpenOne() {
+        ReplaySession replay;
+        replay.open(broadTrial());
+        const std::size_t n = replay.session().samples.size();
+        QTemporaryDir dir;
+        const QString garbage = dir.filePath("garbage.csv");
+        QFile f(garbage);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("this is not,a session\n1,2\n");
+        f.close();
+        for (const QString& path : {garbage, dir.filePath("missing.mat"), dir.filePath("x.txt")}) {
+            try {
+                replay.open(path);
+                QFAIL(qPrintable(path + " was accepted"));
+            } catch (const std::exception& e) {
+                QVERIFY2(QString(e.what()).contains(QFileInfo(path).fileName()), e.what());
+            }
+        }
+        QCOMPARE(replay.session().samples.size(), n);
+        QVERIFY(replay.isOpen());
+    }
+};
+
+QTEST_GUILESS_MAIN(TestReplaySession)
+#include "test_replay_session.moc"

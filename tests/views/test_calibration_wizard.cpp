@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The calibration wizard end to end, as a technician would use it: the simulated board (an
+// uncalibrated sensor, the workbench-demo scenario played 10 times faster) on a real
+// pseudo-terminal, the wizard's three steps collecting the live stream, the results saved as a
+// profile that must be within the calibration issue's tolerances of the simulator's truth, and
+// applied to the live stream. Screenshots of every page go to the build folder.
+#include <QApplication>
+#include <QProcess>
+#include <QTemporaryDir>
+#include <QtTest>
+#include <algorithm>
+
+#include "imuwb/calib/profile_comparison.h"
+#include "imuwb/device/live_session.h"
+#include "imuwb/io/calibration_json.h"
+#include "imuwb/io/truth_json.h"
+#include "imuwb/sim/simulator.h"
+#include "imuwb/views/allan_plot.h"
+#include "imuwb/views/calibration_wizard.h"
+#include "imuwb/views/magnetometer_cloud_view.h"
+#include "imuwb/views/vtk_view.h"
+
+using imuwb::views::CalibrationWizard;
+
+namespace {
+int distinctColours(const QImage& img) {
+    std::vector<QRgb> colours;
+    for (int y = 0; y < img.height(); y += 3)
+        for (int x = 0; x < img.width(); x += 3) colours.push_back(img.pixel(x, y));
+    std::sort(colours.begin(), colours.end());
+    return static_cast<int>(std::unique(colours.begin(), colours.end()) - colours.begin());
+}
+
+void screenshot(QWidget* w, const QString& name) {
+    QDir().mkpath(IMUWB_SCREENSHOT_DIR);
+    QVERIFY(w->grab().save(QString(IMUWB_SCREENSHOT_DIR) + "/" + name));
+}
+}  // namespace
+
+class TestCalibrationWizard : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+    }
+
+    void wizardCalibratesTheSimulatedBoardWithinTolerances() {
+        QProcess board;
+        board.start(IMUWB_CLI,
+                    {"board", "--protocol", "native", "--scenario", "workbench-demo", "--sensor",
+                     "raw", "--rate", "200", "--speed", "10", "--wait-for-reader"});
+        QVERIFY(board.waitForReadyRead(10000));
+        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        imuwb::device::LiveSession session;
+        imuwb::device::SerialSettings link;
+        link.port = pty;
+        session.open(link, "native");
+        CalibrationWizard wizard(session);
+        wizard.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&wizard));
+
+        // 1: the tumble (120 s of board time, 12 s here).
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 60000);
+        QTest::qWait(400);  // the page's refresh and the cloud's redraw
+        auto* cloud = wizard.findChild<imuwb::views::MagnetometerCloudView*>();
+        QVERIFY(cloud && cloud->pointsShown() > 300);
+        QVERIFY(distinctColours(cloud->grabFramebuffer()) > 20);
+        screenshot(&wizard, "wizard_1_magnetometer.png");
+
+        // 2: the still poses.
+        wizard.setStep(CalibrationWizard::kAccelerometer);
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.accelerometer().done(), 60000);
+        QTest::qWait(400);
+        screenshot(&wizard, "wizard_2_accelerometer.png");
+
+        // 3: a 40 s still recording, started while the board still turns into the still part.
+        wizard.setStep(CalibrationWizard::kGyroscope);
+        wizard.startGyroRecording(40.0);
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.gyroscope().done(), 60000);
+        QTest::qWait(400);
+        auto* allan = wizard.findChild<imuwb::views::AllanPlot*>();
+        QVERIFY(allan && allan->pointCount() >= 24);
+        screenshot(&wizard, "wizard_3_gyro.png");
+
+        // 4: results, saved, compared with the truth, applied.
+        wizard.setStep(CalibrationWizard::kResults);
+        QVERIFY(wizard.result().has_value());
+        QTemporaryDir dir;
+        const QString path = dir.filePath("board.json");
+        QCOMPARE(wizard.saveProfile(path), QString());
+        const auto saved = imuwb::io::readCalibrationProfile(path.toStdString());
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "workbench-demo";
+        spec.sensor_profile = "raw";
+        spec.rate_hz = 200.0;
+        const auto sim = imuwb::sim::simulate(spec);
+        const auto truth = imuwb::io::truthProfile(spec, sim.sensor, sim.session);
+        const auto c = imuwb::calib::compareProfiles(saved, truth);
+        QVERIFY2(c.mag_hard_iron_err_pct_field.value() < 0.3,
+                 qPrintable(QString::number(*c.mag_hard_iron_err_pct_field)));
+        QVERIFY(c.mag_soft_iron_max_err_pct.value() < 0.3);
+        QVERIFY(c.mag_heading_err_rms_deg.value() < 0.5);
+        QVERIFY2(c.accel_bias_max_err_mg.value() < 1.0,
+                 qPrintable(QString::number(*c.accel_bias_max_err_mg)));
+        QVERIFY(c.accel_scale_max_err_pct.value() < 0.05);
+        QVERIFY(c.accel_misalignment_max_err_deg.value() < 0.05);
+        QVERIFY(saved.gyroscope.has_value());
+        QVERIFY(!saved.gyroscope_noise.has_value());  // 40 s: too short for the noise model
+        screenshot(&wizard, "wizard_4_results.png");
+
+        QVERIFY(!session.filters().calibrated());
+        wizard.applyToLiveStream();
+        QVERIFY(session.filters().calibrated());
+        // A native board does not echo: the wizard says so instead of claiming success.
+        QSignalSpy echo(&session, &imuwb::device::LiveSession::calibrationEcho);
+        wizard.sendToBoard();
+        QVERIFY(echo.wait(8000));
+        QCOMPARE(echo.front().at(0).toBool(), false);
+
+        session.close();
+        board.terminate();
+        board.waitForFinished(3000);
+    }
+
+    void motionCalBoardEchoesTheWizardsProfile() {
+        QProcess board;
+        board.start(IMUWB_CLI, {"board", "--protocol", "motioncal", "--scenario", "tumble",
+                                "--sensor", "raw", "--rate", "100", "--wait-for-reader"});
+        QVERIFY(board.waitForReadyRead(10000));
+        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        imuwb::device::LiveSession session;
+        imuwb::device::SerialSettings link;
+        link.port = pty;
+        session.open(link, "motioncal");
+        imuwb::calib::CalibrationProfile profile;
+        imuwb::calib::MagnetometerCalibration m;
+        m.hard_iron_uT = imuwb::Vec3(12.5, -3.25, 40.0);
+        m.field_norm_uT = 48.5;
+        profile.magnetometer = m;
+        QSignalSpy echo(&session, &imuwb::device::LiveSession::calibrationEcho);
+        QTest::qWait(300);
+        session.sendCalibration(profile);
+        QVERIFY(echo.wait(8000));
+        QVERIFY2(echo.front().at(0).toBool(), qPrintable(echo.front().at(1).toString()));
+        session.close();
+        board.terminate();
+        board.waitForFinished(3000);
+    }
+};
+
+int main(int argc, char** argv) {
+    // Without an X server QApplication would abort: start offscreen so the test can skip.
+    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
+        qputenv("QT_QPA_PLATFORM", "offscreen");
+    imuwb::views::VtkView::configureDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    qRegisterMetaType<imuwb::device::LiveBatch>();
+    TestCalibrationWizard test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "test_calibration_wizard.moc"

@@ -1,0 +1,99 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A reviewer's replay in the main window: a BROAD trial opened from the replay bar shows the
+// EKF and the optical reference in the attitude plots, a second filter runs beside the first,
+// and a parameter edited in the filter panel re-runs the trial. A screenshot goes to the build
+// folder.
+#include <QApplication>
+#include <QLabel>
+#include <QtTest>
+#include <algorithm>
+
+#include "imuwb/device/live_session.h"
+#include "imuwb/device/replay_session.h"
+#include "imuwb/views/attitude_plots.h"
+#include "imuwb/views/filter_panel.h"
+#include "imuwb/views/main_window.h"
+#include "imuwb/views/replay_bar.h"
+#include "imuwb/views/vtk_view.h"
+
+using namespace imuwb;
+
+class TestReplayWindow : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QStandardPaths::setTestModeEnabled(true);  // QSettings of a test, not the user's
+    }
+
+    void broadTrialShowsTheEstimateAgainstItsReference() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.resize(1280, 900);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.filterPanel()->setFilter(0, "robust");
+        window.filterPanel()->setFilter(1, "");
+        QString error;
+        const QString trial =
+            QString(IMUWB_SHARED_DIR) + "/datasets/broad/06_undisturbed_fast_rotation_A.mat";
+        QVERIFY2(window.replayBar()->open(trial, &error), qPrintable(error));
+        replay.seek(replay.startSeconds() + 45.0);
+        QTest::qWait(200);
+        views::AttitudePlots* plots = window.plots();
+        QVERIFY(plots->estimatePoints() > 1000);  // 20 s window and more at 250 points/s
+        QVERIFY(plots->referencePoints() > 1000);
+        const auto rmse = plots->windowRmseDeg(0);
+        QVERIFY(rmse.has_value());
+        QVERIFY2(*rmse < 10.0, qPrintable(QString::number(*rmse)));
+
+        // The paper's experiment 2 on this trial: a second filter beside the first.
+        window.filterPanel()->setFilter(1, "gyro");
+        QTest::qWait(200);
+        QVERIFY(plots->windowRmseDeg(1).has_value());
+        QVERIFY(*plots->windowRmseDeg(1) != *plots->windowRmseDeg(0));
+
+        // An edit re-runs the trial to the playhead with the new value.
+        QVERIFY(window.filterPanel()->setParameter(0, "acc_noise", 5.0));
+        QCOMPARE(window.filterPanel()->parameter(0, "acc_noise"), 5.0);
+        QCOMPARE(replay.filters().config(0)->acc_noise_mps2, 5.0);
+        QCOMPARE(live.filters().config(0)->acc_noise_mps2, 5.0);
+        QVERIFY(!window.filterPanel()->setParameter(0, "no_such_parameter", 1.0));
+        QVERIFY(!window.filterPanel()->setParameter(1, "acc_noise", 1.0));  // gyro: no EKF
+        QTest::qWait(300);
+        QVERIFY(plots->estimatePoints() > 1000);
+        QVERIFY(plots->windowRmseDeg(0).has_value());
+
+        QDir().mkpath(IMUWB_SCREENSHOT_DIR);
+        const QImage shot = window.grab().toImage();
+        QVERIFY(shot.save(QString(IMUWB_SCREENSHOT_DIR) + "/replay_broad.png"));
+        std::vector<QRgb> colours;
+        for (int y = 0; y < shot.height(); y += 4)
+            for (int x = 0; x < shot.width(); x += 4) colours.push_back(shot.pixel(x, y));
+        std::sort(colours.begin(), colours.end());
+        QVERIFY(std::unique(colours.begin(), colours.end()) - colours.begin() > 50);
+        window.filterPanel()->setFilter(1, "");
+    }
+
+    void unreadableFileIsRefusedWithItsName() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        QString error;
+        QVERIFY(!window.replayBar()->open("/nonexistent/trial.mat", &error));
+        QVERIFY2(error.contains("trial.mat"), qPrintable(error));
+        QVERIFY(!replay.isOpen());
+    }
+};
+
+int main(int argc, char** argv) {
+    if (qEnvironmentVariableIsEmpty("DISPLAY") && qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM"))
+        qputenv("QT_QPA_PLATFORM", "offscreen");
+    views::VtkView::configureDefaultSurfaceFormat();
+    QApplication app(argc, argv);
+    qRegisterMetaType<device::LiveBatch>();
+    TestReplayWindow test;
+    return QTest::qExec(&test, argc, argv);
+}
+#include "test_replay_window.moc"

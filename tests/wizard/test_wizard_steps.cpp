@@ -1,0 +1,181 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The calibration wizard's steps on the simulated board's workbench-demo scenario (an
+// uncalibrated "raw" sensor): fed in live-sized batches, each step must finish where its part
+// of the scenario is, and the profile must land within the calibration issue's tolerances of
+// the simulator's truth.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "imuwb/calib/profile_comparison.h"
+#include "imuwb/io/truth_json.h"
+#include "imuwb/sim/simulator.h"
+#include "imuwb/wizard/wizard_result.h"
+
+using namespace imuwb;
+
+namespace {
+
+// The scenario's parts (trajectory.cpp, SequenceTrajectory with 3 s turns).
+constexpr double kTumbleEnd = 120.0, kPosesBegin = 123.0, kPosesEnd = 205.0;
+constexpr double kStillBegin = 208.0, kStillEnd = 268.0;
+
+struct Demo {
+    sim::SimulationSpec spec;
+    sim::SimulatedSession sim;
+    Demo() {
+        spec.scenario = "workbench-demo";
+        spec.sensor_profile = "raw";
+        spec.rate_hz = 200.0;
+        sim = sim::simulate(spec);
+    }
+    // Feeds samples with t in [begin, end) in batches of 10 (one serial read at 200 Hz) until
+    // `stop` says so; returns the time reached.
+    template <class Step, class Stop>
+    double feed(Step& step, double begin, double end, Stop stop) const {
+        std::vector<ImuSample> batch;
+        for (const ImuSample& s : sim.session.samples) {
+            if (s.t_s < begin || s.t_s >= end) continue;
+            batch.push_back(s);
+            if (batch.size() < 10) continue;
+            step.add(batch);
+            batch.clear();
+            if (stop()) return s.t_s;
+        }
+        step.add(batch);
+        return end;
+    }
+};
+
+const Demo& demo() {
+    static const Demo d;
+    return d;
+}
+
+}  // namespace
+
+TEST(WizardSteps, MagnetometerStepFinishesDuringTheTumble) {
+    wizard::MagnetometerStep mag;
+    EXPECT_FALSE(mag.hints().empty());
+    const double t = demo().feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
+    EXPECT_TRUE(mag.done()) << "coverage " << mag.coverage().cellsHit() << " %, "
+                            << (mag.fit() ? mag.fit()->quality.verdict : mag.refusal());
+    EXPECT_LT(t, kTumbleEnd);
+    EXPECT_GE(mag.progress(), 1.0);
+    // Thinned: far fewer than the 200 Hz samples, but enough for the fit.
+    EXPECT_LT(mag.samples().size(), static_cast<std::size_t>(t * 200.0));
+    EXPECT_GT(mag.samples().size(), 300u);
+    // A passing fit puts the corrected points on the unit sphere.
+    double worst = 0.0;
+    for (const Vec3& p : mag.correctedPoints()) worst = std::max(worst, std::abs(p.norm() - 1.0));
+    EXPECT_LT(worst, 0.05);
+    EXPECT_EQ(mag.hints().size(), 1u);
+}
+
+TEST(WizardSteps, MagnetometerStepNamesWhatIsMissingAfterOneOrientation) {
+    wizard::MagnetometerStep mag;
+    demo().feed(mag, 0.0, 2.0, [] { return false; });  // the still start: one direction only
+    EXPECT_FALSE(mag.done());
+    EXPECT_FALSE(mag.fit().has_value());
+    bool names_an_axis = false;
+    for (const std::string& h : mag.hints())
+        names_an_axis = names_an_axis || h.find("axis pointing along") != std::string::npos;
+    EXPECT_TRUE(names_an_axis);
+}
+
+TEST(WizardSteps, AccelerometerStepTakesEveryPoseWithCountdown) {
+    wizard::AccelerometerStep acc;
+    bool counted_down = false;
+    demo().feed(acc, kPosesBegin, kPosesEnd, [&] {
+        if (const auto c = acc.countdownSeconds(); c && *c > 0.0 && *c < 3.0) counted_down = true;
+        return false;
+    });
+    EXPECT_TRUE(counted_down);
+    EXPECT_TRUE(acc.done()) << acc.poses().size() << " poses";
+    for (const bool f : acc.facesDone()) EXPECT_TRUE(f);
+    EXPECT_GE(acc.tiltedPoses(), 6u);
+    ASSERT_TRUE(acc.fit().has_value());
+    for (const auto& p : acc.poses()) EXPECT_LT(std::abs(p.residual_mg), 2.0);
+}
+
+TEST(WizardSteps, AccelerometerStepCountsARepeatedOrientationOnce) {
+    wizard::AccelerometerStep acc;
+    // The first pose (level) for 4 s, then the same data again later in time.
+    std::vector<ImuSample> first;
+    for (const ImuSample& s : demo().sim.session.samples)
+        if (s.t_s >= kPosesBegin && s.t_s < kPosesBegin + 4.0) first.push_back(s);
+    acc.add(first);
+    for (ImuSample& s : first) s.t_s += 10.0;
+    acc.add(first);
+    EXPECT_EQ(acc.poses().size(), 1u);
+    EXPECT_FALSE(acc.countdownSeconds().has_value());  // already taken
+}
+
+TEST(WizardSteps, GyroStepRestartsWhenTheBoardMovesAndFitsTheStill) {
+    wizard::GyroscopeStep gyro;
+    gyro.start(30.0);
+    // Started during the turn into the still minute: the turn restarts it.
+    demo().feed(gyro, kPosesEnd - 1.0, kStillEnd, [&] { return gyro.done(); });
+    EXPECT_GE(gyro.restarts(), 1);
+    EXPECT_NE(gyro.lastRestartReason().find("turned"), std::string::npos);
+    ASSERT_TRUE(gyro.done()) << gyro.refusal();
+    EXPECT_NEAR(gyro.recordedSeconds(), 30.0, 0.1);
+    for (const auto& axis : gyro.allan()) EXPECT_GE(axis.size(), 8u);
+    ASSERT_TRUE(gyro.fit()->noise.has_value());
+    const Vec3 true_bias = demo().sim.session.true_gyro_bias_radps[static_cast<std::size_t>(
+        (kStillBegin + 15.0) * 200.0)];
+    // The raw sensor's gyro also has scale errors, but still its reading is the bias.
+    EXPECT_LT((gyro.fit()->calibration.bias_radps - true_bias).cwiseAbs().maxCoeff(), 2e-3);
+}
+
+TEST(WizardSteps, StepsSkipNonFiniteSamples) {
+    ImuSample bad;
+    bad.t_s = 1.0;
+    bad.mag_uT = Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    bad.acc_mps2 = bad.mag_uT;
+    bad.gyro_radps = bad.mag_uT;
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    gyro.start(10.0);
+    mag.add({bad});
+    acc.add({bad});
+    gyro.add({bad});
+    EXPECT_TRUE(mag.samples().empty());
+    EXPECT_TRUE(acc.samples().empty());
+    EXPECT_TRUE(gyro.samples().empty());
+}
+
+TEST(WizardSteps, NothingToFitIsRefused) {
+    const wizard::MagnetometerStep mag;
+    const wizard::AccelerometerStep acc;
+    const wizard::GyroscopeStep gyro;
+    EXPECT_THROW(wizard::finishCalibration(mag, acc, gyro, {}, "board"), calib::CalibrationRefused);
+}
+
+TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    demo().feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
+    demo().feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
+    gyro.start(40.0);
+    demo().feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.done(); });
+    ASSERT_TRUE(mag.done() && acc.done() && gyro.done());
+    const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "sim board");
+    ASSERT_TRUE(r.accelerometer && r.magnetometer && r.gyroscope);
+    EXPECT_EQ(r.profile.board, "sim board");
+    // 40 s still: the bias, but no noise model in the profile (gyroscope_step.h).
+    EXPECT_FALSE(r.profile.gyroscope_noise.has_value());
+    EXPECT_FALSE(gyro.noiseModelForProfile());
+    const auto truth = io::truthProfile(demo().spec, demo().sim.sensor, demo().sim.session);
+    const calib::ProfileComparison c = calib::compareProfiles(r.profile, truth);
+    EXPECT_LT(c.mag_hard_iron_err_pct_field.value(), 0.3);
+    EXPECT_LT(c.mag_soft_iron_max_err_pct.value(), 0.3);
+    EXPECT_LT(c.accel_bias_max_err_mg.value(), 1.0);
+    EXPECT_LT(c.accel_scale_max_err_pct.value(), 0.05);
+    EXPECT_LT(c.accel_misalignment_max_err_deg.value(), 0.05);
+    EXPECT_LT(c.mag_heading_err_rms_deg.value(), 0.5);
+    EXPECT_LT(c.gyro_scale_max_err_pct.value(), 0.5);
+}

@@ -1,0 +1,106 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The guided calibration: magnetometer (a tumble, with the live cloud, coverage and refit),
+// accelerometer (still poses with a countdown), gyro (a timed still recording and its Allan
+// deviation), then the results with every parameter's standard deviation, saving, the
+// exports, sending to the board and applying the profile to the live stream. The step being
+// shown takes the live stream's raw samples; all collecting and fitting is app/wizard's
+// (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, wizard_result.h).
+
+#include <QDialog>
+#include <QTimer>
+#include <optional>
+
+#include "imuwb/wizard/wizard_result.h"
+
+class QLabel;
+class QListWidget;
+class QProgressBar;
+class QPushButton;
+class QStackedWidget;
+class QTableWidget;
+class QDoubleSpinBox;
+
+namespace imuwb::device {
+class LiveSession;
+struct LiveBatch;
+}  // namespace imuwb::device
+
+namespace imuwb::views {
+
+class MagnetometerCloudView;
+class PoseGuide;
+class AllanPlot;
+
+class CalibrationWizard : public QDialog {
+    Q_OBJECT
+  public:
+    enum Step { kMagnetometer = 0, kAccelerometer = 1, kGyroscope = 2, kResults = 3 };
+    explicit CalibrationWizard(device::LiveSession& session, QWidget* parent = nullptr);
+    ~CalibrationWizard() override;
+
+    Step step() const;
+    void setStep(Step step);
+    const wizard::MagnetometerStep& magnetometer() const { return magnetometer_; }
+    const wizard::AccelerometerStep& accelerometer() const { return accelerometer_; }
+    const wizard::GyroscopeStep& gyroscope() const { return gyroscope_; }
+    void startGyroRecording(double seconds);
+    // Fits what the steps collected (wizard_result.h); false with the reason shown when no
+    // step has data.
+    bool computeResults();
+    const std::optional<wizard::WizardResult>& result() const { return result_; }
+    // Writes the profile (atomically); "" on success, else the error, which is also shown.
+    QString saveProfile(const QString& path);
+    void applyToLiveStream();
+    void sendToBoard();
+
+  signals:
+    // The profile now corrects the live stream.
+    void profileApplied(const QString& description);
+
+  private:
+    QWidget* buildMagnetometerPage();
+    QWidget* buildAccelerometerPage();
+    QWidget* buildGyroscopePage();
+    QWidget* buildResultsPage();
+    void onBatch(const device::LiveBatch& batch);
+    void refresh();
+    void refreshMagnetometer();
+    void refreshAccelerometer();
+    void refreshGyroscope();
+    void showResults();
+    void exportAs(const QString& kind);
+
+    device::LiveSession& session_;
+    wizard::MagnetometerStep magnetometer_;
+    wizard::AccelerometerStep accelerometer_;
+    wizard::GyroscopeStep gyroscope_;
+    std::optional<wizard::WizardResult> result_;
+    QTimer refresh_;
+    bool dirty_ = false;
+
+    QListWidget* steps_ = nullptr;
+    QStackedWidget* pages_ = nullptr;
+    QPushButton *back_ = nullptr, *next_ = nullptr;
+    // Magnetometer page.
+    MagnetometerCloudView* cloud_ = nullptr;
+    QProgressBar* mag_progress_ = nullptr;
+    QLabel *mag_quality_ = nullptr, *mag_hints_ = nullptr;
+    // Accelerometer page.
+    PoseGuide* poses_ = nullptr;
+    QProgressBar* acc_progress_ = nullptr;
+    QLabel *countdown_ = nullptr, *acc_fit_ = nullptr, *acc_hints_ = nullptr;
+    QTableWidget* acc_residuals_ = nullptr;
+    // Gyro page.
+    QDoubleSpinBox* gyro_seconds_ = nullptr;
+    QPushButton* gyro_start_ = nullptr;
+    QProgressBar* gyro_progress_ = nullptr;
+    QLabel *gyro_status_ = nullptr, *gyro_hints_ = nullptr;
+    AllanPlot* allan_ = nullptr;
+    bool gyro_plotted_ = false;
+    // Results page.
+    QTableWidget* parameters_ = nullptr;
+    QLabel *notes_ = nullptr, *action_status_ = nullptr;
+};
+
+}  // namespace imuwb::views

@@ -1,0 +1,576 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/views/calibration_wizard.h"
+
+#include <QApplication>
+#include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QListWidget>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QStackedWidget>
+#include <QTableWidget>
+#include <QVBoxLayout>
+#include <numbers>
+
+#include "imuwb/device/live_session.h"
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/calibration_exports.h"
+#include "imuwb/io/calibration_json.h"
+#include "imuwb/views/allan_plot.h"
+#include "imuwb/views/magnetometer_cloud_view.h"
+#include "imuwb/views/pose_guide.h"
+
+namespace imuwb::views {
+
+namespace {
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+QLabel* wrappingLabel(QWidget* parent) {
+    auto* l = new QLabel(parent);
+    l->setWordWrap(true);
+    l->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    return l;
+}
+
+QString bullets(const std::vector<std::string>& lines) {
+    QString out;
+    for (const std::string& l : lines) out += "\u2022 " + QString::fromStdString(l) + "\n";
+    return out.trimmed();
+}
+
+QString passFail(bool pass) {
+    return pass ? "<span style='color:#5c5'>pass</span>" : "<span style='color:#e66'>fail</span>";
+}
+
+QString number(double v, int precision = 4) { return QString::number(v, 'g', precision); }
+}  // namespace
+
+CalibrationWizard::CalibrationWizard(device::LiveSession& session, QWidget* parent)
+    : QDialog(parent), session_(session) {
+    setWindowTitle("Calibration wizard");
+    setObjectName("CalibrationWizard");
+    resize(1100, 760);
+    auto* layout = new QHBoxLayout(this);
+    steps_ = new QListWidget(this);
+    steps_->addItems({"1  Magnetometer", "2  Accelerometer", "3  Gyro", "4  Results"});
+    steps_->setFixedWidth(170);
+    steps_->setToolTip("the steps; each collects the live stream while it is shown");
+    pages_ = new QStackedWidget(this);
+    pages_->addWidget(buildMagnetometerPage());
+    pages_->addWidget(buildAccelerometerPage());
+    pages_->addWidget(buildGyroscopePage());
+    pages_->addWidget(buildResultsPage());
+    auto* right = new QVBoxLayout;
+    right->addWidget(pages_, 1);
+    auto* buttons = new QHBoxLayout;
+    back_ = new QPushButton("< Back", this);
+    next_ = new QPushButton("Next >", this);
+    auto* close = new QPushButton("Close", this);
+    buttons->addStretch();
+    buttons->addWidget(back_);
+    buttons->addWidget(next_);
+    buttons->addWidget(close);
+    right->addLayout(buttons);
+    layout->addWidget(steps_);
+    layout->addLayout(right, 1);
+
+    connect(steps_, &QListWidget::currentRowChanged, this,
+            [this](int row) { setStep(static_cast<Step>(row)); });
+    connect(back_, &QPushButton::clicked, this,
+            [this] { setStep(static_cast<Step>(std::max(0, pages_->currentIndex() - 1))); });
+    connect(next_, &QPushButton::clicked, this,
+            [this] { setStep(static_cast<Step>(std::min(3, pages_->currentIndex() + 1))); });
+    connect(close, &QPushButton::clicked, this, &QDialog::close);
+    connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
+    connect(&session_, &device::LiveSession::calibrationEcho, this,
+            [this](bool verified, const QString& message) {
+                action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
+            });
+    refresh_.setInterval(200);
+    connect(&refresh_, &QTimer::timeout, this, [this] {
+        if (dirty_) refresh();
+    });
+    refresh_.start();
+    setStep(kMagnetometer);
+}
+
+CalibrationWizard::~CalibrationWizard() = default;
+
+CalibrationWizard::Step CalibrationWizard::step() const {
+    return static_cast<Step>(pages_->currentIndex());
+}
+
+void CalibrationWizard::setStep(Step s) {
+    pages_->setCurrentIndex(s);
+    if (steps_->currentRow() != s) steps_->setCurrentRow(s);
+    back_->setEnabled(s > kMagnetometer);
+    next_->setEnabled(s < kResults);
+    if (s == kResults) computeResults();
+    dirty_ = true;
+}
+
+QWidget* CalibrationWizard::buildMagnetometerPage() {
+    auto* page = new QWidget(this);
+    auto* layout = new QHBoxLayout(page);
+    cloud_ = new MagnetometerCloudView(page);
+    cloud_->setToolTip(
+        "the field corrected by the current fit, divided by its strength: on the sphere when "
+        "the fit is good; cells turn green as samples fill them. Drag to orbit, wheel to zoom");
+    auto* side = new QVBoxLayout;
+    auto* intro = wrappingLabel(page);
+    intro->setText(
+        "<b>Magnetometer</b><br>Turn the board slowly through every orientation, away from "
+        "steel and cables, until the coverage bar is full and the fit passes.");
+    mag_progress_ = new QProgressBar(page);
+    mag_progress_->setFormat("coverage %p % of the goal");
+    mag_progress_->setToolTip("cells of the sphere with samples, toward the goal");
+    mag_quality_ = wrappingLabel(page);
+    mag_quality_->setTextFormat(Qt::RichText);
+    mag_hints_ = wrappingLabel(page);
+    auto* restart = new QPushButton("Restart this step", page);
+    connect(restart, &QPushButton::clicked, this, [this] {
+        magnetometer_.clear();
+        dirty_ = true;
+    });
+    side->addWidget(intro);
+    side->addWidget(mag_progress_);
+    side->addWidget(mag_quality_);
+    side->addWidget(mag_hints_, 1);
+    side->addWidget(restart);
+    layout->addWidget(cloud_, 3);
+    layout->addLayout(side, 2);
+    return page;
+}
+
+QWidget* CalibrationWizard::buildAccelerometerPage() {
+    auto* page = new QWidget(this);
+    auto* layout = new QVBoxLayout(page);
+    auto* intro = wrappingLabel(page);
+    intro->setText(
+        "<b>Accelerometer</b><br>Lay the board on each of its six faces and in tilted poses "
+        "between them. Hold each one still until the countdown ends; a pose counts once.");
+    poses_ = new PoseGuide(page);
+    countdown_ = new QLabel(page);
+    QFont big = countdown_->font();
+    big.setPointSize(big.pointSize() * 2);
+    countdown_->setFont(big);
+    acc_progress_ = new QProgressBar(page);
+    acc_progress_->setFormat("poses %p %");
+    acc_fit_ = wrappingLabel(page);
+    acc_residuals_ = new QTableWidget(0, 3, page);
+    acc_residuals_->setHorizontalHeaderLabels({"pose", "down axis", "|a| - g after the fit [mg]"});
+    acc_residuals_->horizontalHeader()->setStretchLastSection(true);
+    acc_residuals_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    acc_hints_ = wrappingLabel(page);
+    auto* restart = new QPushButton("Restart this step", page);
+    connect(restart, &QPushButton::clicked, this, [this] {
+        accelerometer_.clear();
+        dirty_ = true;
+    });
+    auto* row = new QHBoxLayout;
+    auto* left = new QVBoxLayout;
+    left->addWidget(countdown_);
+    left->addWidget(acc_progress_);
+    left->addWidget(acc_fit_);
+    left->addWidget(acc_hints_, 1);
+    left->addWidget(restart);
+    row->addLayout(left, 1);
+    row->addWidget(acc_residuals_, 1);
+    layout->addWidget(intro);
+    layout->addWidget(poses_);
+    layout->addLayout(row, 1);
+    return page;
+}
+
+QWidget* CalibrationWizard::buildGyroscopePage() {
+    auto* page = new QWidget(this);
+    auto* layout = new QVBoxLayout(page);
+    auto* intro = wrappingLabel(page);
+    intro->setText(
+        "<b>Gyro</b><br>Lay the board down where nothing shakes it and record it still. A "
+        "minute gives the bias and the white noise; the bias's correlation time (beta) needs "
+        "an hour or more. The recording starts again if the board moves.");
+    auto* controls = new QHBoxLayout;
+    gyro_seconds_ = new QDoubleSpinBox(page);
+    gyro_seconds_->setRange(10.0, 24 * 3600.0);
+    gyro_seconds_->setValue(60.0);
+    gyro_seconds_->setSuffix(" s");
+    gyro_seconds_->setToolTip("length of the still recording [s]");
+    gyro_start_ = new QPushButton("Start still recording", page);
+    connect(gyro_start_, &QPushButton::clicked, this,
+            [this] { startGyroRecording(gyro_seconds_->value()); });
+    controls->addWidget(new QLabel("Duration", page));
+    controls->addWidget(gyro_seconds_);
+    controls->addWidget(gyro_start_);
+    controls->addStretch();
+    gyro_progress_ = new QProgressBar(page);
+    gyro_progress_->setFormat("%p %");
+    gyro_status_ = wrappingLabel(page);
+    gyro_hints_ = wrappingLabel(page);
+    allan_ = new AllanPlot(page);
+    layout->addWidget(intro);
+    layout->addLayout(controls);
+    layout->addWidget(gyro_progress_);
+    layout->addWidget(allan_, 1);
+    layout->addWidget(gyro_status_);
+    layout->addWidget(gyro_hints_);
+    return page;
+}
+
+QWidget* CalibrationWizard::buildResultsPage() {
+    auto* page = new QWidget(this);
+    auto* layout = new QVBoxLayout(page);
+    auto* intro = wrappingLabel(page);
+    intro->setText(
+        "<b>Results</b><br>Every fitted parameter with its standard deviation (1 sigma). "
+        "Save the profile, export it, send it to the board, or apply it to the live stream.");
+    parameters_ = new QTableWidget(0, 4, page);
+    parameters_->setHorizontalHeaderLabels({"parameter", "value", "sigma", "unit"});
+    parameters_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    parameters_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    notes_ = wrappingLabel(page);
+    action_status_ = wrappingLabel(page);
+    auto* buttons = new QHBoxLayout;
+    auto* recompute = new QPushButton("Fit again", page);
+    auto* save = new QPushButton("Save profile...", page);
+    auto* header = new QPushButton("Export C header...", page);
+    auto* ardupilot = new QPushButton("Export ArduPilot...", page);
+    auto* send = new QPushButton("Send to board", page);
+    send->setToolTip(
+        "MotionCal's calibration packet; a MotionCal board echoes it back, which is "
+        "checked");
+    auto* apply = new QPushButton("Apply to live stream", page);
+    apply->setToolTip("the profile corrects the live samples before the filters from now on");
+    connect(recompute, &QPushButton::clicked, this, &CalibrationWizard::computeResults);
+    connect(save, &QPushButton::clicked, this, [this] {
+        const QString path = QFileDialog::getSaveFileName(this, "Save calibration profile",
+                                                          "calibration.json", "Profile (*.json)");
+        if (!path.isEmpty()) saveProfile(path);
+    });
+    connect(header, &QPushButton::clicked, this, [this] { exportAs("header"); });
+    connect(ardupilot, &QPushButton::clicked, this, [this] { exportAs("ardupilot"); });
+    connect(send, &QPushButton::clicked, this, &CalibrationWizard::sendToBoard);
+    connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyToLiveStream);
+    for (QPushButton* b : {recompute, save, header, ardupilot, send, apply}) buttons->addWidget(b);
+    layout->addWidget(intro);
+    layout->addWidget(parameters_, 1);
+    layout->addWidget(notes_);
+    layout->addLayout(buttons);
+    layout->addWidget(action_status_);
+    return page;
+}
+
+void CalibrationWizard::onBatch(const device::LiveBatch& b) {
+    switch (step()) {
+        case kMagnetometer:
+            magnetometer_.add(b.raw);
+            break;
+        case kAccelerometer:
+            accelerometer_.add(b.raw);
+            break;
+        case kGyroscope:
+            gyroscope_.add(b.raw);
+            break;
+        case kResults:
+            return;
+    }
+    dirty_ = true;
+}
+
+void CalibrationWizard::refresh() {
+    dirty_ = false;
+    switch (step()) {
+        case kMagnetometer:
+            refreshMagnetometer();
+            break;
+        case kAccelerometer:
+            refreshAccelerometer();
+            break;
+        case kGyroscope:
+            refreshGyroscope();
+            break;
+        case kResults:
+            break;
+    }
+    for (int i = 0; i < 3; ++i) {
+        const bool done = i == 0   ? magnetometer_.done()
+                          : i == 1 ? accelerometer_.done()
+                                   : gyroscope_.done();
+        steps_->item(i)->setIcon(QApplication::style()->standardIcon(
+            done ? QStyle::SP_DialogApplyButton : QStyle::SP_MediaPlay));
+    }
+}
+
+void CalibrationWizard::refreshMagnetometer() {
+    cloud_->setCloud(magnetometer_.correctedPoints(), magnetometer_.coverage());
+    mag_progress_->setValue(static_cast<int>(100.0 * magnetometer_.progress()));
+    QString q = QString("%1 samples kept, %2 % of the sphere covered")
+                    .arg(magnetometer_.samples().size())
+                    .arg(magnetometer_.coverage().cellsHit());
+    if (const auto& fit = magnetometer_.fit()) {
+        const calib::MagnetometerQuality& m = fit->quality;
+        const Vec3& b = fit->calibration.hard_iron_uT;
+        q += QString("<br>field %1 uT, hard iron (%2, %3, %4) uT")
+                 .arg(fit->calibration.field_norm_uT, 0, 'f', 2)
+                 .arg(b.x(), 0, 'f', 2)
+                 .arg(b.y(), 0, 'f', 2)
+                 .arg(b.z(), 0, 'f', 2);
+        q += QString("<br>residual %1 % of the field (held out %2 %) %3")
+                 .arg(m.residual_rms_pct, 0, 'f', 2)
+                 .arg(m.holdout_rms_pct, 0, 'f', 2)
+                 .arg(passFail(m.residual_rms_pct < 1.0));
+        q += QString(
+                 "<br>MotionCal figures: gaps %1 (&lt; 15) %2, variance %3 % (&lt; 4.5) %4, "
+                 "wobble %5 % (&lt; 4) %6, fit error %7 % (&lt; 5) %8")
+                 .arg(m.motioncal_gaps, 0, 'f', 1)
+                 .arg(passFail(m.motioncal_gaps < 15.0))
+                 .arg(m.motioncal_variance_pct, 0, 'f', 2)
+                 .arg(passFail(m.motioncal_variance_pct < 4.5))
+                 .arg(m.motioncal_wobble_pct, 0, 'f', 2)
+                 .arg(passFail(m.motioncal_wobble_pct < 4.0))
+                 .arg(m.motioncal_fit_error_pct, 0, 'f', 2)
+                 .arg(passFail(m.motioncal_fit_error_pct < 5.0));
+        q += QString("<br>verdict: <b>%1</b>")
+                 .arg(QString::fromStdString(m.verdict).toHtmlEscaped());
+    }
+    mag_quality_->setText(q);
+    mag_hints_->setText(bullets(magnetometer_.hints()));
+}
+
+void CalibrationWizard::refreshAccelerometer() {
+    const auto faces = accelerometer_.facesDone();
+    poses_->setPoses(faces, accelerometer_.tiltedPoses(), 6);
+    acc_progress_->setValue(static_cast<int>(100.0 * accelerometer_.progress()));
+    const auto c = accelerometer_.countdownSeconds();
+    countdown_->setText(c ? QString("hold still: %1 s").arg(*c, 0, 'f', 1)
+                        : accelerometer_.stillForSeconds() > 0.0 ? QString("pose taken")
+                                                                 : QString("moving"));
+    const auto& poses = accelerometer_.poses();
+    acc_residuals_->setRowCount(static_cast<int>(poses.size()));
+    for (std::size_t i = 0; i < poses.size(); ++i) {
+        const int r = static_cast<int>(i);
+        acc_residuals_->setItem(r, 0, new QTableWidgetItem(QString::number(i + 1)));
+        acc_residuals_->setItem(
+            r, 1,
+            new QTableWidgetItem(poses[i].face >= 0
+                                     ? wizard::kFaceNames[static_cast<std::size_t>(poses[i].face)]
+                                     : "tilted"));
+        acc_residuals_->setItem(
+            r, 2,
+            new QTableWidgetItem(accelerometer_.fit()
+                                     ? QString::number(poses[i].residual_mg, 'f', 2)
+                                     : QString("-")));
+    }
+    if (const auto& fit = accelerometer_.fit()) {
+        const auto& a = fit->calibration;
+        acc_fit_->setText(QString("fit (%1 parameters, by AIC): residual %2 mg RMS over %3 poses\n"
+                                  "bias (%4, %5, %6) m/s^2, scale (%7, %8, %9)")
+                              .arg(fit->quality.parameters)
+                              .arg(fit->quality.residual_rms_mg, 0, 'f', 2)
+                              .arg(fit->quality.poses)
+                              .arg(a.bias_mps2.x(), 0, 'f', 4)
+                              .arg(a.bias_mps2.y(), 0, 'f', 4)
+                              .arg(a.bias_mps2.z(), 0, 'f', 4)
+                              .arg(a.scale.x(), 0, 'f', 5)
+                              .arg(a.scale.y(), 0, 'f', 5)
+                              .arg(a.scale.z(), 0, 'f', 5));
+    } else {
+        acc_fit_->setText(QString("%1 poses: the fit needs six distinct ones")
+                              .arg(accelerometer_.poses().size()));
+    }
+    acc_hints_->setText(bullets(accelerometer_.hints()));
+}
+
+void CalibrationWizard::startGyroRecording(double seconds) {
+    gyroscope_.start(seconds);
+    allan_->clear();
+    gyro_plotted_ = false;
+    gyro_start_->setText("Restart still recording");
+    dirty_ = true;
+}
+
+void CalibrationWizard::refreshGyroscope() {
+    gyro_progress_->setValue(static_cast<int>(100.0 * gyroscope_.progress()));
+    QString status = gyroscope_.recording() ? QString("recording: %1 of %2 s still")
+                                                  .arg(gyroscope_.recordedSeconds(), 0, 'f', 1)
+                                                  .arg(gyroscope_.durationSeconds(), 0, 'f', 0)
+                                            : QString("not recording");
+    if (gyroscope_.restarts() > 0)
+        status += QString(" (restarted %1 times)").arg(gyroscope_.restarts());
+    if (const auto& fit = gyroscope_.fit()) {
+        const Vec3 b = fit->calibration.bias_radps * kDeg;
+        status = QString("recorded %1 s: bias (%2, %3, %4) deg/s")
+                     .arg(fit->still_seconds, 0, 'f', 1)
+                     .arg(b.x(), 0, 'f', 4)
+                     .arg(b.y(), 0, 'f', 4)
+                     .arg(b.z(), 0, 'f', 4);
+        if (fit->noise) {
+            const auto& n = *fit->noise;
+            status += QString("\nwhite noise (%1, %2, %3) rad/s/sqrt(Hz)")
+                          .arg(number(n[0].white_noise_radps_sqrthz, 3))
+                          .arg(number(n[1].white_noise_radps_sqrthz, 3))
+                          .arg(number(n[2].white_noise_radps_sqrthz, 3));
+            if (gyroscope_.noiseModelForProfile())
+                status += QString("; beta (%1, %2, %3) 1/s%4")
+                              .arg(number(n[0].gm_beta_per_s, 3))
+                              .arg(number(n[1].gm_beta_per_s, 3))
+                              .arg(number(n[2].gm_beta_per_s, 3))
+                              .arg(n[0].gm_resolved && n[1].gm_resolved && n[2].gm_resolved
+                                       ? ""
+                                       : " (not resolved by this record)");
+        }
+        if (!gyro_plotted_) {
+            allan_->setData(gyroscope_.allan(), fit->noise);
+            gyro_plotted_ = true;
+        }
+    }
+    gyro_status_->setText(status);
+    gyro_hints_->setText(bullets(gyroscope_.hints()));
+}
+
+bool CalibrationWizard::computeResults() {
+    QApplication::setOverrideCursor(Qt::WaitCursor);
+    try {
+        result_ = wizard::finishCalibration(magnetometer_, accelerometer_, gyroscope_, {},
+                                            "calibrated with the imu-workbench wizard");
+    } catch (const std::exception& e) {
+        result_.reset();
+        notes_->setText(QString("Nothing to fit yet: ") + e.what());
+        parameters_->setRowCount(0);
+        QApplication::restoreOverrideCursor();
+        return false;
+    }
+    QApplication::restoreOverrideCursor();
+    showResults();
+    return true;
+}
+
+void CalibrationWizard::showResults() {
+    parameters_->setRowCount(0);
+    auto row = [&](const QString& name, double value, double sigma, const QString& unit,
+                   int precision = 5) {
+        const int r = parameters_->rowCount();
+        parameters_->insertRow(r);
+        parameters_->setItem(r, 0, new QTableWidgetItem(name));
+        parameters_->setItem(r, 1, new QTableWidgetItem(QString::number(value, 'g', precision)));
+        parameters_->setItem(r, 2, new QTableWidgetItem(QString::number(sigma, 'g', 2)));
+        parameters_->setItem(r, 3, new QTableWidgetItem(unit));
+    };
+    const char* xyz[3] = {"x", "y", "z"};
+    const calib::CalibrationProfile& p = result_->profile;
+    if (p.magnetometer) {
+        const auto& m = *p.magnetometer;
+        for (int i = 0; i < 3; ++i)
+            row(QString("magnetometer hard iron %1").arg(xyz[i]), m.hard_iron_uT(i),
+                m.hard_iron_sigma_uT(i), "uT");
+        for (int i = 0; i < 3; ++i)
+            for (int j = i; j < 3; ++j)
+                row(QString("magnetometer soft iron W%1%2").arg(i + 1).arg(j + 1),
+                    m.soft_iron(i, j), m.soft_iron_sigma(i, j), "-");
+        row("magnetometer field", m.field_norm_uT, m.field_norm_sigma_uT, "uT");
+        for (int i = 0; i < 3; ++i)
+            row(QString("magnetometer alignment %1").arg(xyz[i]), m.alignment_rad(i) * kDeg,
+                m.alignment_sigma_rad(i) * kDeg, "deg");
+    }
+    if (p.accelerometer) {
+        const auto& a = *p.accelerometer;
+        for (int i = 0; i < 3; ++i)
+            row(QString("accelerometer bias %1").arg(xyz[i]), a.bias_mps2(i), a.bias_sigma_mps2(i),
+                "m/s^2");
+        for (int i = 0; i < 3; ++i)
+            row(QString("accelerometer scale %1").arg(xyz[i]), a.scale(i), a.scale_sigma(i), "-",
+                7);
+        for (int i = 0; i < 3; ++i)
+            row(QString("accelerometer misalignment %1").arg(i + 1), a.misalignment_rad(i) * kDeg,
+                a.misalignment_sigma_rad(i) * kDeg, "deg");
+    }
+    if (p.gyroscope) {
+        const auto& g = *p.gyroscope;
+        for (int i = 0; i < 3; ++i)
+            row(QString("gyro bias %1").arg(xyz[i]), g.bias_radps(i) * kDeg,
+                g.bias_sigma_radps(i) * kDeg, "deg/s");
+        for (int i = 0; i < 3; ++i)
+            row(QString("gyro scale %1").arg(xyz[i]), g.scale(i), g.scale_sigma(i), "-", 7);
+        for (int i = 0; i < 6; ++i)
+            row(QString("gyro misalignment %1").arg(i + 1), g.misalignment_rad(i) * kDeg,
+                g.misalignment_sigma_rad(i) * kDeg, "deg");
+    }
+    if (p.gyroscope_noise) {
+        const auto& n = *p.gyroscope_noise;
+        for (int i = 0; i < 3; ++i)
+            row(QString("gyro white noise %1").arg(xyz[i]), n.white_noise_radps_sqrthz(i),
+                n.white_noise_sigma(i), "rad/s/sqrt(Hz)", 4);
+        for (int i = 0; i < 3; ++i)
+            row(QString("gyro bias beta %1").arg(xyz[i]), n.gm_beta_per_s(i), n.gm_beta_sigma(i),
+                "1/s", 4);
+        for (int i = 0; i < 3; ++i)
+            row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i), n.gm_sigma_sigma(i),
+                "rad/s", 4);
+    }
+    QString notes;
+    if (result_->magnetometer && result_->magnetometer->magnetometer)
+        notes +=
+            QString("Magnetometer quality: %1. ")
+                .arg(QString::fromStdString(result_->magnetometer->magnetometer->quality.verdict));
+    notes += bullets(result_->notes);
+    notes_->setText(notes);
+}
+
+QString CalibrationWizard::saveProfile(const QString& path) {
+    if (!result_) {
+        action_status_->setText("nothing to save: no step has been fitted");
+        return action_status_->text();
+    }
+    try {
+        io::writeCalibrationProfile(result_->profile, path.toStdString());
+    } catch (const std::exception& e) {
+        action_status_->setText(QString("not saved: ") + e.what());
+        return action_status_->text();
+    }
+    action_status_->setText("saved " + path);
+    return {};
+}
+
+void CalibrationWizard::exportAs(const QString& kind) {
+    if (!result_) return;
+    const bool header = kind == "header";
+    const QString path = QFileDialog::getSaveFileName(
+        this, header ? "Export C header" : "Export ArduPilot parameters",
+        header ? "imu_calibration.h" : "calibration.param",
+        header ? "C header (*.h)" : "Parameters (*.param *.parm)");
+    if (path.isEmpty()) return;
+    try {
+        const std::string name = QFileInfo(path).completeBaseName().toStdString();
+        io::writeFileAtomically(path.toStdString(),
+                                header ? io::firmwareHeader(result_->profile, name)
+                                       : io::ardupilotParameters(result_->profile, name));
+        action_status_->setText("exported " + path);
+    } catch (const std::exception& e) {
+        action_status_->setText(QString("not exported: ") + e.what());
+    }
+}
+
+void CalibrationWizard::sendToBoard() {
+    if (!result_) return;
+    try {
+        session_.sendCalibration(result_->profile);
+        action_status_->setText("sent; waiting for the board's echo ...");
+    } catch (const std::exception& e) {
+        action_status_->setText(QString("not sent: ") + e.what());
+    }
+}
+
+void CalibrationWizard::applyToLiveStream() {
+    if (!result_) return;
+    session_.filters().setCalibration(result_->profile);
+    action_status_->setText("applied: the live stream is corrected by this profile");
+    emit profileApplied("wizard profile of " +
+                        QString::fromStdString(result_->profile.created_utc));
+}
+
+}  // namespace imuwb::views

@@ -1,0 +1,164 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/views/filter_panel.h"
+
+#include <QButtonGroup>
+#include <QComboBox>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QPushButton>
+#include <QRadioButton>
+#include <QTableWidget>
+#include <QVBoxLayout>
+#include <stdexcept>
+
+#include "imuwb/device/filter_bank.h"
+#include "imuwb/ekf_parameters.h"
+#include "imuwb/filter_factory.h"
+
+namespace imuwb::views {
+
+namespace {
+const EkfParameter* findParameter(const QString& name) {
+    for (const EkfParameter& p : ekfParameters())
+        if (name == p.name) return &p;
+    return nullptr;
+}
+}  // namespace
+
+FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent)
+    : QWidget(parent), banks_(std::move(banks)) {
+    auto* layout = new QVBoxLayout(this);
+    auto* form = new QFormLayout;
+    main_ = new QComboBox(this);
+    comparison_ = new QComboBox(this);
+    comparison_->addItem("none");
+    for (const std::string& n : filterNames()) {
+        main_->addItem(QString::fromStdString(n));
+        comparison_->addItem(QString::fromStdString(n));
+    }
+    main_->setCurrentText(QString::fromStdString(banks_.front()->filterName(0)));
+    main_->setToolTip(
+        "paper: the EKF of Ye, Du, Wang (2012), kinetic acceleration as measurement noise; "
+        "paper-naive: without that; robust: extended for real data; gyro: integration only");
+    comparison_->setToolTip("a second filter on the same samples, drawn dotted in the plots");
+    form->addRow("Filter", main_);
+    form->addRow("Compare with", comparison_);
+    layout->addLayout(form);
+    auto* which = new QHBoxLayout;
+    edited_ = new QButtonGroup(this);
+    auto* edit_main = new QRadioButton("edit main", this);
+    auto* edit_comparison = new QRadioButton("edit comparison", this);
+    edit_main->setChecked(true);
+    edited_->addButton(edit_main, 0);
+    edited_->addButton(edit_comparison, 1);
+    which->addWidget(edit_main);
+    which->addWidget(edit_comparison);
+    layout->addLayout(which);
+    table_ = new QTableWidget(0, 3, this);
+    table_->setHorizontalHeaderLabels({"parameter", "value", "unit"});
+    table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
+    table_->horizontalHeader()->setStretchLastSection(true);
+    table_->verticalHeader()->hide();
+    table_->setToolTip("double-click a value to change it; it applies from the next sample");
+    layout->addWidget(table_, 1);
+    auto* defaults = new QPushButton("Defaults", this);
+    defaults->setToolTip("the selected filter's default parameters (docs/estimator.md)");
+    layout->addWidget(defaults);
+    status_ = new QLabel(this);
+    status_->setWordWrap(true);
+    layout->addWidget(status_);
+
+    connect(main_, &QComboBox::currentTextChanged, this,
+            [this](const QString& n) { setFilter(0, n); });
+    connect(comparison_, &QComboBox::currentTextChanged, this,
+            [this](const QString& n) { setFilter(1, n == "none" ? QString() : n); });
+    connect(edited_, &QButtonGroup::idClicked, this, [this] { fillTable(); });
+    connect(defaults, &QPushButton::clicked, this, [this] {
+        const int slot = editedSlot();
+        setFilter(slot, filterName(slot));
+    });
+    connect(table_, &QTableWidget::cellChanged, this, [this](int row, int column) {
+        if (filling_ || column != 1) return;
+        bool ok = false;
+        const double v = table_->item(row, 1)->text().toDouble(&ok);
+        const QString name = table_->item(row, 0)->text();
+        if (!ok) {
+            status_->setText(name + ": '" + table_->item(row, 1)->text() + "' is not a number");
+            fillTable();
+            return;
+        }
+        setParameter(editedSlot(), name, v);
+    });
+    fillTable();
+}
+
+int FilterPanel::editedSlot() const { return edited_->checkedId() == 1 ? 1 : 0; }
+
+QString FilterPanel::filterName(int slot) const {
+    return QString::fromStdString(banks_.front()->filterName(slot));
+}
+
+void FilterPanel::setFilter(int slot, const QString& name) {
+    for (device::FilterBank* b : banks_) b->setFilter(slot, name.toStdString());
+    QComboBox* combo = slot == 0 ? main_ : comparison_;
+    const QString shown = name.isEmpty() ? QString("none") : name;
+    if (combo->currentText() != shown) {
+        const QSignalBlocker block(combo);
+        combo->setCurrentText(shown);
+    }
+    status_->setText(name.isEmpty() ? "no comparison filter" : name + ": default parameters");
+    fillTable();
+    emit changed();
+}
+
+bool FilterPanel::setParameter(int slot, const QString& name, double value) {
+    const EkfParameter* p = findParameter(name);
+    auto config = banks_.front()->config(slot);
+    if (!p || !config) {
+        status_->setText(!p ? "no parameter " + name
+                            : filterName(slot) + " has no parameters to edit");
+        return false;
+    }
+    p->set(*config, value);
+    for (device::FilterBank* b : banks_) b->setConfig(slot, *config);
+    status_->setText(
+        QString("%1 %2 = %3 %4 from now on").arg(filterName(slot), name).arg(value).arg(p->unit));
+    fillTable();
+    emit changed();
+    return true;
+}
+
+double FilterPanel::parameter(int slot, const QString& name) const {
+    const EkfParameter* p = findParameter(name);
+    const auto config = banks_.front()->config(slot);
+    if (!p || !config) throw std::invalid_argument("no parameter " + name.toStdString());
+    return p->get(*config);
+}
+
+void FilterPanel::fillTable() {
+    filling_ = true;
+    const auto config = banks_.front()->config(editedSlot());
+    table_->setRowCount(0);
+    if (config) {
+        for (const EkfParameter& p : ekfParameters()) {
+            const int r = table_->rowCount();
+            table_->insertRow(r);
+            auto* name = new QTableWidgetItem(p.name);
+            name->setFlags(name->flags() & ~Qt::ItemIsEditable);
+            name->setToolTip(p.description);
+            auto* value = new QTableWidgetItem(QString::number(p.get(*config), 'g', 6));
+            value->setToolTip(QString("%1 [%2]").arg(p.description, p.unit));
+            auto* unit = new QTableWidgetItem(p.unit);
+            unit->setFlags(unit->flags() & ~Qt::ItemIsEditable);
+            table_->setItem(r, 0, name);
+            table_->setItem(r, 1, value);
+            table_->setItem(r, 2, unit);
+        }
+    }
+    table_->setEnabled(config.has_value());
+    filling_ = false;
+}
+
+}  // namespace imuwb::views
