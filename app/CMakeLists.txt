@@ -46,7 +46,7 @@ set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
 target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_device imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)
 
 # The GUI (widgets from views/).
-add_executable(imuwb_gui gui/main.cpp)
+add_executable(imuwb_gui gui/main.cpp gui/event_timing.cpp)
 set_target_properties(imuwb_gui PROPERTIES OUTPUT_NAME imu-workbench)
 target_link_libraries(imuwb_gui PRIVATE imuwb_views imuwb_device imuwb_warnings)
 add_dependencies(imuwb_gui imuwb_cli)

@@ -21,13 +21,14 @@
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
 #include "imuwb/views/replay_bar.h"
+#include "event_timing.h"
 #include "imuwb/views/vtk_view.h"
 
 int main(int argc, char** argv) {
     QElapsedTimer started;
     started.start();
     imuwb::views::VtkView::configureDefaultSurfaceFormat();
-    QApplication app(argc, argv);
+    EventTimingApplication app(argc, argv);
     QApplication::setOrganizationName("imu-workbench");
     QApplication::setApplicationName("imu-workbench");
     qRegisterMetaType<imuwb::device::LiveBatch>();
@@ -67,15 +68,19 @@ int main(int argc, char** argv) {
     imuwb::views::MainWindow window(session, replay);
     if (cli.isSet(compare)) window.filterPanel()->setFilter(1, cli.value(compare));
     if (cli.isSet(calibration) && !window.loadCalibration(cli.value(calibration))) return 1;
-    // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, and how late
-    // a 10 ms timer fires (how long the GUI thread was busy).
+    // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, how late a
+    // 10 ms timer fires (how long the GUI thread was busy) from the end of start-up on, and
+    // the slowest events before and after it.
+    constexpr double kStartupSeconds = 2.0;
     std::vector<double> frame_intervals_ms, draw_ms, timer_late_ms;
     QElapsedTimer frame_clock, tick_clock;
     QTimer tick;
     if (cli.isSet(measure)) {
+        app.setTiming(true, kStartupSeconds);
         QObject::connect(window.attitudeView(), &imuwb::views::VtkView::frameDrawn, &app,
                          [&](double ms) {
-                             if (frame_clock.isValid())
+                             if (frame_clock.isValid() &&
+                                 started.elapsed() > kStartupSeconds * 1000.0)
                                  frame_intervals_ms.push_back(frame_clock.nsecsElapsed() * 1e-6);
                              frame_clock.restart();
                              draw_ms.push_back(ms);
@@ -87,7 +92,7 @@ int main(int argc, char** argv) {
                 timer_late_ms.push_back(std::max(0.0, tick_clock.nsecsElapsed() * 1e-6 - 10.0));
             tick_clock.restart();
         });
-        tick.start();
+        QTimer::singleShot(static_cast<int>(kStartupSeconds * 1000), &app, [&] { tick.start(); });
     }
     window.showPlots(cli.value(plots));
     window.show();
@@ -153,10 +158,10 @@ int main(int argc, char** argv) {
                         f,
                         "{\"seconds\": %.1f, \"samples_shown\": %llu, \"samples_lost\": %llu, "
                         "\"rejected_frames\": %llu, \"frames\": %zu, \"fps\": %.1f, "
-                        "\"frame_interval_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f}, "
+                        "\"frame_interval_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f}, "
                         "\"draw_ms\": {\"median\": %.2f, \"p99\": %.2f}, "
-                        "\"gui_thread_busy_ms\": {\"median\": %.2f, \"p99\": %.2f, \"max\": "
-                        "%.2f}}\n",
+                        "\"gui_thread_busy_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, \"max\": "
+                        "%.2f},\n \"slowest_events\": [",
                         seconds, static_cast<unsigned long long>(window.samplesShown()),
                         static_cast<unsigned long long>(stats.samples_lost),
                         static_cast<unsigned long long>(stats.rejected_frames), draw_ms.size(),
@@ -165,6 +170,18 @@ int main(int argc, char** argv) {
                         quantile(frame_intervals_ms, 1.0), quantile(draw_ms, 0.5),
                         quantile(draw_ms, 0.99), quantile(timer_late_ms, 0.5),
                         quantile(timer_late_ms, 0.99), quantile(timer_late_ms, 1.0));
+                    auto events = [f](const std::vector<SlowEvent>& slow) {
+                        for (std::size_t i = 0; i < slow.size(); ++i)
+                            std::fprintf(f,
+                                         "%s\n  {\"ms\": %.1f, \"at_s\": %.2f, \"event\": "
+                                         "\"%s\", \"receiver\": \"%s\"}",
+                                         i ? "," : "", slow[i].ms, slow[i].at_s,
+                                         slow[i].event.c_str(), slow[i].receiver.c_str());
+                    };
+                    events(app.slowest());
+                    std::fprintf(f, "],\n \"slowest_startup_events\": [");
+                    events(app.slowestAtStartup());
+                    std::fprintf(f, "]}\n");
                     std::fclose(f);
                 }
             }
