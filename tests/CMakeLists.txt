@@ -39,6 +39,9 @@ target_link_libraries(test_magnetometer_alignment PRIVATE imuwb_calibration imuw
 imuwb_gtest(test_bias_autocorrelation unit calibration/test_bias_autocorrelation.cpp)
 target_link_libraries(test_bias_autocorrelation PRIVATE imuwb_calibration)
 
+imuwb_gtest(test_ekf_gyro_noise unit calibration/test_ekf_gyro_noise.cpp)
+target_link_libraries(test_ekf_gyro_noise PRIVATE imuwb_calibration)
+
 imuwb_gtest(test_profile_comparison unit calibration/test_profile_comparison.cpp)
 target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
+#include "imuwb/calib/ekf_gyro_noise.h"
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/calibration_json.h"
@@ -88,14 +89,19 @@ const std::string& Args::onePositional(const char* what) const {
     return positional_.front();
 }
 
-std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
-                                                     const std::optional<std::string>& sets) {
+std::unique_ptr<AttitudeFilter> makeConfiguredFilter(
+    const std::string& name, const std::optional<std::string>& sets,
+    const std::optional<calib::GyroNoiseCalibration>& gyro_noise) {
     try {
-        if (!sets) return makeFilter(name);
-        if (!isEkfFilter(name)) throw UsageError("--set applies to the EKF filters only");
+        if (!sets && !gyro_noise) return makeFilter(name);
+        if (!isEkfFilter(name)) {
+            if (sets) throw UsageError("--set applies to the EKF filters only");
+            return makeFilter(name);  // the gyro integrator has no noise model to take
+        }
         AttitudeEkfConfig config = defaultEkfConfig(name);
+        if (gyro_noise) calib::applyGyroNoiseModel(*gyro_noise, config);
         std::size_t start = 0;
-        while (start <= sets->size()) {
+        while (sets && start <= sets->size()) {
             const std::size_t comma = std::min(sets->find(',', start), sets->size());
             setEkfParameter(config, sets->substr(start, comma - start));
             start = comma + 1;
@@ -106,9 +112,13 @@ std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
     }
 }
 
-std::string applyCalibrationOption(const Args& args, Session& session) {
+CalibrationOption applyCalibrationOption(const Args& args, Session& session) {
     const auto path = args.value("calibration");
-    if (!path) return {};
+    const bool noise = args.flag("gyro-noise-from-profile");
+    if (!path) {
+        if (noise) throw UsageError("--gyro-noise-from-profile needs --calibration PROFILE.json");
+        return {};
+    }
     const calib::CalibrationProfile profile = io::readCalibrationProfile(*path);
     const calib::Corrector correct(profile);
     for (ImuSample& s : session.samples) s = correct(s);
@@ -116,7 +126,17 @@ std::string applyCalibrationOption(const Args& args, Session& session) {
     if (profile.magnetometer) parts += " magnetometer";
     if (profile.accelerometer) parts += " accelerometer";
     if (profile.gyroscope) parts += " gyroscope";
-    return "calibrated with " + *path + ":" + parts;
+    CalibrationOption out;
+    out.report = "calibrated with " + *path + ":" + parts;
+    if (noise) {
+        if (!profile.gyroscope_noise)
+            throw UsageError(*path +
+                             ": no gyroscope_noise section for --gyro-noise-from-profile (fit "
+                             "it from a still recording of 600 s or more)");
+        out.gyro_noise = profile.gyroscope_noise;
+        out.report += "; the EKF's gyro noise from its noise model";
+    }
+    return out;
 }
 
 namespace {

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "imuwb/calib/calibration_profile.h"
 #include "imuwb/evaluation.h"
 
 namespace imuwb::cli {
@@ -51,14 +52,23 @@ struct Command {
     int (*run)(const std::vector<std::string>& args);
 };
 
-// A filter by name with `--set name=value[,name=value...]` applied (ekf_parameters.h);
-// UsageError for an unknown filter or parameter.
-std::unique_ptr<AttitudeFilter> makeConfiguredFilter(const std::string& name,
-                                                     const std::optional<std::string>& sets);
+struct CalibrationOption {
+    std::string report;  // a line for the report, "" without --calibration
+    // With --gyro-noise-from-profile: the profile's gyro noise model for the EKF.
+    std::optional<calib::GyroNoiseCalibration> gyro_noise;
+};
 
-// With `--calibration FILE.json`: the profile corrects every sample before a filter sees it.
-// Returns a line for the report, or "" without the option.
-std::string applyCalibrationOption(const Args& args, Session& session);
+// A filter by name with, for an EKF, the profile's gyro noise model (ekf_gyro_noise.h) and
+// then `--set name=value[,name=value...]` applied (ekf_parameters.h); UsageError for an
+// unknown filter or parameter, or --set for a filter that is no EKF (the gyro integrator
+// ignores the noise model).
+std::unique_ptr<AttitudeFilter> makeConfiguredFilter(
+    const std::string& name, const std::optional<std::string>& sets,
+    const std::optional<calib::GyroNoiseCalibration>& gyro_noise = std::nullopt);
+
+// With `--calibration FILE.json`: the profile corrects every sample before a filter sees it;
+// with `--gyro-noise-from-profile` as well, its noise model is taken (UsageError without one).
+CalibrationOption applyCalibrationOption(const Args& args, Session& session);
 
 // The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).
 std::string formatEvaluation(const EvaluationResult& r);

@@ -11,16 +11,17 @@
 namespace imuwb::cli {
 
 int runEstimate(const ArgList& argv) {
-    const Args args(argv, {"filter", "o", "output", "set", "calibration"}, {});
+    const Args args(argv, {"filter", "o", "output", "set", "calibration"},
+                    {"gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o OUT.csv");
     const std::string filter_name = args.value("filter", "robust");
-    const std::unique_ptr<AttitudeFilter> filter =
-        makeConfiguredFilter(filter_name, args.value("set"));
     Session session = io::loadSession(input);
-    const std::string calibrated = applyCalibrationOption(args, session);
-    if (!calibrated.empty()) std::printf("%s\n", calibrated.c_str());
+    const CalibrationOption calibrated = applyCalibrationOption(args, session);
+    const std::unique_ptr<AttitudeFilter> filter =
+        makeConfiguredFilter(filter_name, args.value("set"), calibrated.gyro_noise);
+    if (!calibrated.report.empty()) std::printf("%s\n", calibrated.report.c_str());
     io::EstimateTrace trace;
     trace.filter = filter->name();
     trace.source = input;

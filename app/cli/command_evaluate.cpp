@@ -29,7 +29,7 @@ std::vector<std::string> parseFilterList(const std::string& spec) {
 
 int runEvaluate(const ArgList& argv) {
     const Args args(argv, {"filter", "reference", "set", "calibration", "align-reference"},
-                    {"json"});
+                    {"json", "gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
@@ -56,11 +56,12 @@ int runEvaluate(const ArgList& argv) {
         }
         shiftReference(session, offset);
     }
-    const std::string calibrated = applyCalibrationOption(args, session);
-    if (!calibrated.empty() && !args.flag("json")) std::printf("%s\n", calibrated.c_str());
+    const CalibrationOption calibrated = applyCalibrationOption(args, session);
+    if (!calibrated.report.empty() && !args.flag("json"))
+        std::printf("%s\n", calibrated.report.c_str());
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
-        const auto filter = makeConfiguredFilter(name, args.value("set"));
+        const auto filter = makeConfiguredFilter(name, args.value("set"), calibrated.gyro_noise);
         results.push_back(evaluate(*filter, session, choice));
     }
     // Scored against the truth, a session's own reference (a flight log's autopilot estimate,

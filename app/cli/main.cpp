@@ -18,12 +18,13 @@ const Command kCommands[] = {
      " [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
-     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--calibration FILE.json]"
-     " [--set NAME=VALUE,...] -o OUT.csv",
+     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--calibration FILE.json"
+     " [--gyro-noise-from-profile]] [--set NAME=VALUE,...] -o OUT.csv",
      imuwb::cli::runEstimate},
     {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
      "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference|autopilot]"
-     " [--align-reference auto|SECONDS] [--calibration FILE.json] [--set NAME=VALUE,...] [--json]"
+     " [--align-reference auto|SECONDS] [--calibration FILE.json [--gyro-noise-from-profile]]"
+     " [--set NAME=VALUE,...] [--json]"
      "   (scored against the truth, a log's own reference is the row 'autopilot')",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",

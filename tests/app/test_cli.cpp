@@ -81,6 +81,13 @@ class TestCli : public QObject {
         const double calibrated = total({"--calibration", dir.filePath("raw.truth.json")});
         QVERIFY2(raw > 10.0, qPrintable(QString::number(raw)));
         QVERIFY2(calibrated < 0.5, qPrintable(QString::number(calibrated)));
+        // The truth's noise model as the EKF's process noise.
+        const double with_noise =
+            total({"--calibration", dir.filePath("raw.truth.json"), "--gyro-noise-from-profile"});
+        QVERIFY2(with_noise > 0.0 && with_noise < 0.5, qPrintable(QString::number(with_noise)));
+        const Run no_profile = cli({"evaluate", session, "--gyro-noise-from-profile"});
+        QCOMPARE(no_profile.code, 2);
+        QVERIFY2(no_profile.err.contains("needs --calibration"), qPrintable(no_profile.err));
         QFile bad(dir.filePath("bad.json"));
         QVERIFY(bad.open(QIODevice::WriteOnly));
         bad.write(

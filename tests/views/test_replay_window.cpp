@@ -5,11 +5,13 @@
 // folder.
 #include <QApplication>
 #include <QLabel>
+#include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
 
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
+#include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
@@ -74,6 +76,30 @@ class TestReplayWindow : public QObject {
         std::sort(colours.begin(), colours.end());
         QVERIFY(std::unique(colours.begin(), colours.end()) - colours.begin() > 50);
         window.filterPanel()->setFilter(1, "");
+    }
+
+    void profileNoiseModelBecomesTheEkfsProcessNoise() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.filterPanel()->setFilter(0, "paper");
+        QVERIFY(!window.filterPanel()->useProfileGyroNoise(0));  // no profile applied yet
+        calib::CalibrationProfile profile;
+        calib::GyroNoiseCalibration noise;
+        noise.white_noise_radps_sqrthz = Vec3::Constant(0.004);
+        noise.gm_beta_per_s = Vec3(0.005, 0.004, 0.003);
+        noise.gm_sigma_radps = Vec3::Constant(0.002);
+        profile.gyroscope_noise = noise;
+        QTemporaryDir dir;
+        const QString path = dir.filePath("noise.json");
+        io::writeCalibrationProfile(profile, path.toStdString());
+        QVERIFY(window.loadCalibration(path));
+        QVERIFY(replay.filters().calibrated() && live.filters().calibrated());
+        QVERIFY(window.filterPanel()->useProfileGyroNoise(0));
+        QCOMPARE(window.filterPanel()->parameter(0, "bias_beta_z"), 0.003);
+        QCOMPARE(live.filters().config(0)->gyro_noise_density_radps_sqrthz, 0.004);
+        QCOMPARE(replay.filters().config(0)->bias_sigma_radps.x(), 0.002);
+        window.filterPanel()->setFilter(0, "robust");
     }
 
     void unreadableFileIsRefusedWithItsName() {

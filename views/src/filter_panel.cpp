@@ -13,6 +13,7 @@
 #include <QVBoxLayout>
 #include <stdexcept>
 
+#include "imuwb/calib/ekf_gyro_noise.h"
 #include "imuwb/device/filter_bank.h"
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
@@ -65,7 +66,14 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
     layout->addWidget(table_, 1);
     auto* defaults = new QPushButton("Defaults", this);
     defaults->setToolTip("the selected filter's default parameters (docs/estimator.md)");
-    layout->addWidget(defaults);
+    profile_noise_ = new QPushButton("Gyro noise from profile", this);
+    profile_noise_->setToolTip(
+        "the applied profile's fitted gyro noise model as the EKF's white rate noise and its "
+        "bias beta and sigma per axis (needs a profile with a gyroscope_noise section)");
+    auto* buttons = new QHBoxLayout;
+    buttons->addWidget(defaults);
+    buttons->addWidget(profile_noise_);
+    layout->addLayout(buttons);
     status_ = new QLabel(this);
     status_->setWordWrap(true);
     layout->addWidget(status_);
@@ -79,6 +87,8 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
         const int slot = editedSlot();
         setFilter(slot, filterName(slot));
     });
+    connect(profile_noise_, &QPushButton::clicked, this,
+            [this] { useProfileGyroNoise(editedSlot()); });
     connect(table_, &QTableWidget::cellChanged, this, [this](int row, int column) {
         if (filling_ || column != 1) return;
         bool ok = false;
@@ -92,6 +102,33 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
         setParameter(editedSlot(), name, v);
     });
     fillTable();
+    calibrationChanged();
+}
+
+void FilterPanel::calibrationChanged() {
+    const auto& profile = banks_.front()->calibration();
+    profile_noise_->setEnabled(profile && profile->gyroscope_noise);
+}
+
+bool FilterPanel::useProfileGyroNoise(int slot) {
+    const auto& profile = banks_.front()->calibration();
+    auto config = banks_.front()->config(slot);
+    if (!profile || !profile->gyroscope_noise || !config) {
+        status_->setText(!config ? filterName(slot) + " has no parameters to set"
+                                 : QString("the applied profile has no gyro noise model"));
+        return false;
+    }
+    const std::vector<std::string> names =
+        calib::applyGyroNoiseModel(*profile->gyroscope_noise, *config);
+    for (device::FilterBank* b : banks_) b->setConfig(slot, *config);
+    QString list;
+    for (const std::string& n : names)
+        list += (list.isEmpty() ? "" : ", ") + QString::fromStdString(n);
+    status_->setText(filterName(slot) + ": " + (list.isEmpty() ? "nothing usable" : list) +
+                     " from the profile");
+    fillTable();
+    emit changed();
+    return !names.empty();
 }
 
 int FilterPanel::editedSlot() const { return edited_->checkedId() == 1 ? 1 : 0; }

@@ -63,12 +63,12 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     calibration_->setToolTip(
         "the calibration profile that corrects the samples before the filters");
     statusBar()->addPermanentWidget(calibration_);
-    showCalibrationState("none");
 
     auto* filters_dock = new QDockWidget("Filters", this);
     filters_dock->setObjectName("filterDock");
     filter_panel_ = new FilterPanel({&session_.filters(), &replay_.filters()}, filters_dock);
     filters_dock->setWidget(filter_panel_);
+    showCalibrationState("none");
     addDockWidget(Qt::LeftDockWidgetArea, filters_dock);
     {
         QSettings settings;
@@ -308,6 +308,7 @@ bool MainWindow::loadCalibration(const QString& path) {
 
 void MainWindow::showCalibrationState(const QString& what) {
     calibration_->setText("calibration: " + what);
+    filter_panel_->calibrationChanged();
 }
 
 void MainWindow::updateStatistics() {

@@ -56,6 +56,7 @@ void FilterBank::setConfig(int slot, const AttitudeEkfConfig& config) {
 
 void FilterBank::setCalibration(std::optional<calib::CalibrationProfile> profile) {
     corrector_.reset();
+    profile_ = profile;
     if (profile) corrector_.emplace(*profile);
     reset();
 }

@@ -13,6 +13,7 @@ class QComboBox;
 class QTableWidget;
 class QButtonGroup;
 class QLabel;
+class QPushButton;
 
 namespace imuwb::device {
 class FilterBank;
@@ -31,6 +32,11 @@ class FilterPanel : public QWidget {
     // reason shown when the slot holds no EKF or the name is unknown.
     bool setParameter(int slot, const QString& name, double value);
     double parameter(int slot, const QString& name) const;
+    // Sets the slot's gyro noise and bias parameters from the applied calibration profile's
+    // noise model (ekf_gyro_noise.h); false with the reason shown without one.
+    bool useProfileGyroNoise(int slot);
+    // After the calibration profile changed: whether there is a noise model to use.
+    void calibrationChanged();
 
   signals:
     // After any change: a replay runs its filters again.
@@ -44,6 +50,7 @@ class FilterPanel : public QWidget {
     QButtonGroup* edited_ = nullptr;
     QTableWidget* table_ = nullptr;
     QLabel* status_ = nullptr;
+    QPushButton* profile_noise_ = nullptr;
     bool filling_ = false;
 };
 

@@ -46,12 +46,14 @@ class FilterBank {
     void setConfig(int slot, const AttitudeEkfConfig& config);
     void setCalibration(std::optional<calib::CalibrationProfile> profile);
     bool calibrated() const { return corrector_.has_value(); }
+    const std::optional<calib::CalibrationProfile>& calibration() const { return profile_; }
     // Every filter starts afresh.
     void reset();
     void process(const ImuSample& raw, const std::optional<Quat>& reference, LiveBatch& out);
 
   private:
     std::unique_ptr<AttitudeFilter> filters_[2];
+    std::optional<calib::CalibrationProfile> profile_;
     std::optional<calib::Corrector> corrector_;
 };
 
