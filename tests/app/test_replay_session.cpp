@@ -125,6 +125,18 @@ class TestReplaySession : public QObject {
         QVERIFY(got.all.references.back()->angularDistance(sim.session.truth.back()) < 1e-3);
     }
 
+    void flightLogReplaysWithTheAutopilotsAttitude() {
+        ReplaySession replay;
+        Collector got(replay);
+        replay.open(QString(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/sample_log_small.ulg");
+        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
+        replay.seek(replay.endSeconds());
+        QVERIFY(got.all.size() > 100);
+        std::size_t with_reference = 0;
+        for (const auto& r : got.all.references) with_reference += r.has_value();
+        QVERIFY(with_reference > got.all.size() / 2);
+    }
+
     void filesThatCannotBeReplayedSayWhyAndKeepTheOpenOne() {
         ReplaySession replay;
         replay.open(broadTrial());

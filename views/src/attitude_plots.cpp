@@ -20,12 +20,17 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     : QWidget(parent),
       angles_(new QCustomPlot(this)),
       error_(new QCustomPlot(this)),
-      rmse_(new QLabel(this)) {
+      rmse_(new QLabel(this)),
+      cursor_(new QLabel(this)) {
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addWidget(angles_, 3);
     layout->addWidget(error_, 2);
     layout->addWidget(rmse_);
+    layout->addWidget(cursor_);
+    cursor_->setText("move the mouse over a plot for its values");
+    addCursorReadout(angles_, cursor_);
+    addCursorReadout(error_, cursor_);
     stylePlot(angles_, "angle [deg]");
     stylePlot(error_, "error [deg]");
     const char* names[3] = {"roll", "pitch", "yaw"};

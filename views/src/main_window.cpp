@@ -5,9 +5,11 @@
 #include <QComboBox>
 #include <QDateTime>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
+#include <QHBoxLayout>
 #include <QLabel>
 #include <QMenuBar>
 #include <QMessageBox>
@@ -111,11 +113,34 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     stats_timer_.setInterval(500);
     connect(&stats_timer_, &QTimer::timeout, this, &MainWindow::updateStatistics);
     stats_timer_.start();
-    auto* pause = new QShortcut(QKeySequence(Qt::Key_Space), this);
-    connect(pause, &QShortcut::activated, this, [this] {
-        plots_->setPaused(!plots_->paused());
-        sensors_->setPaused(plots_->paused());
+    // The plots' window length and pause, in the tabs' corner.
+    auto* corner = new QWidget(tabs);
+    auto* corner_layout = new QHBoxLayout(corner);
+    corner_layout->setContentsMargins(0, 0, 4, 0);
+    auto* window_length = new QDoubleSpinBox(corner);
+    window_length->setRange(1.0, 600.0);
+    window_length->setDecimals(0);
+    window_length->setSuffix(" s");
+    window_length->setToolTip("the plots' time window [s]");
+    auto* pause = new QPushButton("Pause", corner);
+    pause->setCheckable(true);
+    pause->setToolTip("freeze the plots (Space); drag and wheel then pan and zoom");
+    corner_layout->addWidget(new QLabel("window", corner));
+    corner_layout->addWidget(window_length);
+    corner_layout->addWidget(pause);
+    tabs->setCornerWidget(corner, Qt::TopRightCorner);
+    connect(window_length, &QDoubleSpinBox::valueChanged, this, [this](double v) {
+        plots_->setWindowSeconds(v);
+        sensors_->setWindowSeconds(v);
+        QSettings().setValue("plots/window_s", v);
     });
+    window_length->setValue(QSettings().value("plots/window_s", 20.0).toDouble());
+    connect(pause, &QPushButton::toggled, this, [this](bool paused) {
+        plots_->setPaused(paused);
+        sensors_->setPaused(paused);
+    });
+    auto* pause_key = new QShortcut(QKeySequence(Qt::Key_Space), this);
+    connect(pause_key, &QShortcut::activated, pause, &QPushButton::toggle);
 
     QSettings settings;
     restoreGeometry(settings.value("window/geometry").toByteArray());

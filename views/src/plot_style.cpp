@@ -2,6 +2,8 @@
 #include "imuwb/views/plot_style.h"
 
 #include <qcustomplot.h>
+#include <QLabel>
+#include <cmath>
 
 namespace imuwb::views {
 
@@ -9,6 +11,21 @@ QColor axisColour(int axis) {
     static const QColor colours[3] = {QColor(230, 90, 80), QColor(90, 190, 100),
                                       QColor(90, 140, 230)};
     return colours[std::clamp(axis, 0, 2)];
+}
+
+void addCursorReadout(QCustomPlot* plot, QLabel* readout) {
+    QObject::connect(plot, &QCustomPlot::mouseMove, readout, [plot, readout](QMouseEvent* e) {
+        const double t = plot->xAxis->pixelToCoord(e->pos().x());
+        QString text = QString("cursor t = %1 s (%2)").arg(t, 0, 'f', 3).arg(plot->yAxis->label());
+        for (int i = 0; i < plot->graphCount(); ++i) {
+            QCPGraph* g = plot->graph(i);
+            if (!g->visible() || g->data()->isEmpty()) continue;
+            const auto it = g->data()->findBegin(t, false);
+            if (it == g->data()->constEnd() || !std::isfinite(it->value)) continue;
+            text += QString("  %1 %2").arg(g->name()).arg(it->value, 0, 'f', 2);
+        }
+        readout->setText(text);
+    });
 }
 
 void stylePlot(QCustomPlot* p, const QString& y_label) {

@@ -2,6 +2,7 @@
 #include "imuwb/views/sensor_plots.h"
 
 #include <qcustomplot.h>
+#include <QLabel>
 #include <QVBoxLayout>
 #include <cmath>
 #include <numbers>
@@ -10,7 +11,7 @@
 
 namespace imuwb::views {
 
-SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent) {
+SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent), cursor_(new QLabel(this)) {
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     const char* labels[3] = {"acc [m/s^2]", "gyro [deg/s]", "mag [uT]"};
@@ -23,8 +24,18 @@ SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent) {
             g->setPen(QPen(axisColour(i), 1.2));
         }
         plots_[k]->legend->setVisible(k == 0);
-        layout->addWidget(plots_[k]);
+        // Three plots share the height: one time label, at the bottom, and a small legend.
+        if (k < 2) plots_[k]->xAxis->setLabel("");
+        QFont small = plots_[k]->legend->font();
+        small.setPointSizeF(small.pointSizeF() * 0.8);
+        plots_[k]->legend->setFont(small);
+        plots_[k]->legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, false);
+        plots_[k]->legend->setWrap(1);
+        layout->addWidget(plots_[k], 1);
+        addCursorReadout(plots_[k], cursor_);
     }
+    cursor_->setText("move the mouse over a plot for its values");
+    layout->addWidget(cursor_);
     timer_.setInterval(50);
     connect(&timer_, &QTimer::timeout, this, &SensorPlots::redraw);
     timer_.start();

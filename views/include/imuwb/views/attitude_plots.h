@@ -28,6 +28,7 @@ class AttitudePlots : public QWidget {
     void setFilterNames(const QString& main, const QString& comparison);
     void clear();
     void setWindowSeconds(double seconds);
+    double windowSeconds() const { return window_s_; }
     void setPaused(bool paused);
     bool paused() const { return paused_; }
     // Over the samples in the window that have a reference; nullopt without any.
@@ -41,6 +42,7 @@ class AttitudePlots : public QWidget {
     QCustomPlot* angles_;
     QCustomPlot* error_;
     QLabel* rmse_;
+    QLabel* cursor_;
     QTimer timer_;
     QString main_name_ = "estimate", comparison_name_;
     double window_s_ = 20.0;

@@ -10,6 +10,7 @@
 #include "imuwb/imu_sample.h"
 
 class QCustomPlot;
+class QLabel;
 
 namespace imuwb::views {
 
@@ -25,6 +26,7 @@ class SensorPlots : public QWidget {
   private:
     void redraw();
     QCustomPlot* plots_[3];
+    QLabel* cursor_;
     QTimer timer_;
     double window_s_ = 10.0, last_t_ = -std::numeric_limits<double>::infinity();
     bool paused_ = false, dirty_ = false;
