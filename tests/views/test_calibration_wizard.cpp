@@ -12,7 +12,9 @@
 
 #include "imuwb/calib/profile_comparison.h"
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/io/session_csv.h"
 #include "imuwb/io/truth_json.h"
 #include "imuwb/sim/simulator.h"
 #include "imuwb/views/allan_plot.h"
@@ -120,6 +122,40 @@ class TestCalibrationWizard : public QObject {
         session.close();
         board.terminate();
         board.waitForFinished(3000);
+    }
+
+    void wizardCalibratesFromAReplayedRecording() {
+        // A bench session recorded first and calibrated afterwards: the replay, 20x faster.
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "workbench-demo";
+        spec.sensor_profile = "raw";
+        spec.rate_hz = 200.0;
+        spec.seed = 5;
+        const auto sim = imuwb::sim::simulate(spec);
+        QTemporaryDir dir;
+        const QString recording = dir.filePath("bench.csv");
+        imuwb::io::writeSessionCsv(sim.session, recording.toStdString());
+        imuwb::device::LiveSession live;
+        imuwb::device::ReplaySession replay;
+        replay.open(recording);
+        CalibrationWizard wizard(live, &replay);
+        wizard.show();
+        replay.setSpeed(20.0);
+        replay.play();
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 30000);
+        wizard.setStep(CalibrationWizard::kAccelerometer);
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.accelerometer().done(), 30000);
+        wizard.setStep(CalibrationWizard::kGyroscope);
+        wizard.startGyroRecording(40.0);
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.gyroscope().done(), 30000);
+        replay.pause();
+        wizard.setStep(CalibrationWizard::kResults);
+        QVERIFY(wizard.result().has_value());
+        const auto truth = imuwb::io::truthProfile(spec, sim.sensor, sim.session);
+        const auto c = imuwb::calib::compareProfiles(wizard.result()->profile, truth);
+        QVERIFY(c.mag_hard_iron_err_pct_field.value() < 0.3);
+        QVERIFY(c.accel_bias_max_err_mg.value() < 1.0);
+        QVERIFY(c.accel_misalignment_max_err_deg.value() < 0.05);
     }
 
     void motionCalBoardEchoesTheWizardsProfile() {

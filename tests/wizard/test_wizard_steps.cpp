@@ -129,6 +129,30 @@ TEST(WizardSteps, GyroStepRestartsWhenTheBoardMovesAndFitsTheStill) {
     EXPECT_LT((gyro.fit()->calibration.bias_radps - true_bias).cwiseAbs().maxCoeff(), 2e-3);
 }
 
+TEST(WizardSteps, SamplesPlayedAgainAreTakenOnce) {
+    std::vector<ImuSample> part;
+    for (const ImuSample& s : demo().sim.session.samples)
+        if (s.t_s >= 10.0 && s.t_s < 20.0) part.push_back(s);
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    gyro.start(100.0);
+    for (int pass = 0; pass < 2; ++pass) {  // a replay seeked back and played again
+        mag.add(part);
+        acc.add(part);
+    }
+    EXPECT_EQ(acc.samples().size(), part.size());
+    const std::size_t kept = mag.samples().size();
+    mag.add(part);
+    EXPECT_EQ(mag.samples().size(), kept);
+    std::vector<ImuSample> still;
+    for (const ImuSample& s : demo().sim.session.samples)
+        if (s.t_s >= kStillBegin && s.t_s < kStillBegin + 5.0) still.push_back(s);
+    gyro.add(still);
+    gyro.add(still);
+    EXPECT_EQ(gyro.samples().size(), still.size());
+}
+
 TEST(WizardSteps, StepsSkipNonFiniteSamples) {
     ImuSample bad;
     bad.t_s = 1.0;

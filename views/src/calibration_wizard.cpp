@@ -18,6 +18,7 @@
 #include <numbers>
 
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/replay_session.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/calibration_json.h"
@@ -50,7 +51,8 @@ QString passFail(bool pass) {
 QString number(double v, int precision = 4) { return QString::number(v, 'g', precision); }
 }  // namespace
 
-CalibrationWizard::CalibrationWizard(device::LiveSession& session, QWidget* parent)
+CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::ReplaySession* replay,
+                                     QWidget* parent)
     : QDialog(parent), session_(session) {
     setWindowTitle("Calibration wizard");
     setObjectName("CalibrationWizard");
@@ -87,6 +89,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, QWidget* pare
             [this] { setStep(static_cast<Step>(std::min(3, pages_->currentIndex() + 1))); });
     connect(close, &QPushButton::clicked, this, &QDialog::close);
     connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
+    if (replay) connect(replay, &device::ReplaySession::played, this, &CalibrationWizard::onBatch);
     connect(&session_, &device::LiveSession::calibrationEcho, this,
             [this](bool verified, const QString& message) {
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);

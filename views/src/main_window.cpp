@@ -308,7 +308,7 @@ void MainWindow::buildMenus() {
 
 CalibrationWizard* MainWindow::showCalibrationWizard() {
     if (!wizard_) {
-        wizard_ = new CalibrationWizard(session_, this);
+        wizard_ = new CalibrationWizard(session_, &replay_, this);
         connect(wizard_, &CalibrationWizard::profileApplied, this,
                 [this](const QString& what) { showCalibrationState(what + " (live stream)"); });
     }

@@ -132,7 +132,9 @@ void ReplaySession::advanceTo(std::size_t end, bool context_only) {
         }
         filters_.process(session_.samples[i], reference_[i], out);
     }
-    if (out.size() > 0) emit batch(out);
+    if (out.size() == 0) return;
+    emit batch(out);
+    if (!context_only) emit played(out);
 }
 
 }  // namespace imuwb::device

@@ -33,7 +33,9 @@ void AccelerometerStep::clear() {
 
 void AccelerometerStep::add(const std::vector<ImuSample>& raw) {
     for (const ImuSample& s : raw)
-        if (s.acc_mps2.allFinite() && s.gyro_radps.allFinite()) samples_.push_back(s);
+        if (s.acc_mps2.allFinite() && s.gyro_radps.allFinite() &&
+            (samples_.empty() || s.t_s > samples_.back().t_s))  // a replay played again
+            samples_.push_back(s);
     if (samples_.empty()) return;
     if (std::abs(samples_.back().t_s - last_detect_t_) < options_.redetect_interval_s) return;
     last_detect_t_ = samples_.back().t_s;

@@ -37,6 +37,7 @@ void GyroscopeStep::add(const std::vector<ImuSample>& raw) {
     if (!recording_) return;
     for (const ImuSample& s : raw) {
         if (!s.gyro_radps.allFinite() || !s.acc_mps2.allFinite()) continue;
+        if (!samples_.empty() && !(s.t_s > samples_.back().t_s)) continue;  // replayed again
         std::string moved;
         char text[96];
         const double rate = s.gyro_radps.cwiseAbs().maxCoeff();

@@ -19,6 +19,7 @@ void MagnetometerStep::add(const std::vector<ImuSample>& raw) {
     bool changed = false;
     for (const ImuSample& s : raw) {
         if (!s.mag_uT.allFinite() || !s.acc_mps2.allFinite()) continue;
+        if (!kept_.empty() && !(s.t_s > kept_.back().t_s)) continue;  // replayed again
         if (!kept_.empty() && (s.mag_uT - kept_.back().mag_uT).norm() < options_.keep_change_uT)
             continue;
         kept_.push_back(s);

@@ -4,7 +4,8 @@
 // accelerometer (still poses with a countdown), gyro (a timed still recording and its Allan
 // deviation), then the results with every parameter's standard deviation, saving, the
 // exports, sending to the board and applying the profile to the live stream. The step being
-// shown takes the live stream's raw samples; all collecting and fitting is app/wizard's
+// shown takes the raw samples of the live stream and of a replay as it plays (a bench
+// recording calibrated afterwards); all collecting and fitting is app/wizard's
 // (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, wizard_result.h).
 
 #include <QDialog>
@@ -23,6 +24,7 @@ class QDoubleSpinBox;
 
 namespace imuwb::device {
 class LiveSession;
+class ReplaySession;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -36,7 +38,9 @@ class CalibrationWizard : public QDialog {
     Q_OBJECT
   public:
     enum Step { kMagnetometer = 0, kAccelerometer = 1, kGyroscope = 2, kResults = 3 };
-    explicit CalibrationWizard(device::LiveSession& session, QWidget* parent = nullptr);
+    // Send and apply go to the live session; `replay`, when given, is a second source.
+    explicit CalibrationWizard(device::LiveSession& session,
+                               device::ReplaySession* replay = nullptr, QWidget* parent = nullptr);
     ~CalibrationWizard() override;
 
     Step step() const;

@@ -52,6 +52,9 @@ class ReplaySession : public QObject {
     // the context before the playhead follows.
     void restarted();
     void batch(const imuwb::device::LiveBatch& batch);
+    // Only the samples played (not the context a seek or a refilter sends again): what a
+    // consumer that must see every sample once, such as the calibration wizard, listens to.
+    void played(const imuwb::device::LiveBatch& batch);
     void positionChanged(double t_s);
     void playingChanged(bool playing);
 

@@ -35,6 +35,8 @@ struct AccelerometerPose {
 class AccelerometerStep {
   public:
     explicit AccelerometerStep(const AccelerometerStepOptions& options = {});
+    // Raw samples; non-finite ones are skipped, and so are samples not later than the last
+    // one taken (a replay played over again).
     void add(const std::vector<ImuSample>& raw);
     void clear();
 

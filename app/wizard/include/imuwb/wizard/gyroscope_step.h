@@ -22,6 +22,7 @@ class GyroscopeStep {
     static constexpr double kMaxTilt_rad = 0.035;  // 2 deg
     // Starts (or restarts) a still recording of `duration_s` seconds of sample time.
     void start(double duration_s);
+    // Raw samples; non-finite ones and ones not later than the last taken are skipped.
     void add(const std::vector<ImuSample>& raw);
     void clear();
 

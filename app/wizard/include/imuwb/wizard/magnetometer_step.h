@@ -23,7 +23,8 @@ struct MagnetometerStepOptions {
 class MagnetometerStep {
   public:
     explicit MagnetometerStep(const MagnetometerStepOptions& options = {});
-    // Raw samples, as decoded (no calibration applied); non-finite ones are skipped.
+    // Raw samples, as decoded (no calibration applied); non-finite ones are skipped, and so
+    // are samples not later than the last one taken (a replay played over again).
     void add(const std::vector<ImuSample>& raw);
     void clear();
 
