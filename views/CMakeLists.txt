@@ -2,7 +2,7 @@
 # Widgets only, no algorithms: the 3-D attitude view (VTK in a QOpenGLWidget, see
 # ../shared/notes/vtk-in-qt6.md), the plots, the filter panel, the replay bar and the
 # calibration wizard (its collecting and fitting is app/wizard's).
-find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets PrintSupport)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets PrintSupport Concurrent)
 find_package(QCustomPlotQt6 REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   RenderingOpenGL2 RenderingCore RenderingFreeType RenderingAnnotation FiltersSources
@@ -35,7 +35,7 @@ add_library(imuwb_views STATIC
 set_target_properties(imuwb_views PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
-target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets
+target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
   QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
   PRIVATE imuwb_warnings)
 vtk_module_autoinit(TARGETS imuwb_views MODULES ${VTK_LIBRARIES})

@@ -116,7 +116,10 @@ TEST(WizardSteps, GyroStepRestartsWhenTheBoardMovesAndFitsTheStill) {
     wizard::GyroscopeStep gyro;
     gyro.start(30.0);
     // Started during the turn into the still minute: the turn restarts it.
-    demo().feed(gyro, kPosesEnd - 1.0, kStillEnd, [&] { return gyro.done(); });
+    demo().feed(gyro, kPosesEnd - 1.0, kStillEnd, [&] { return gyro.readyToFit(); });
+    EXPECT_FALSE(gyro.recording());
+    EXPECT_FALSE(gyro.done());
+    gyro.finish();
     EXPECT_GE(gyro.restarts(), 1);
     EXPECT_NE(gyro.lastRestartReason().find("turned"), std::string::npos);
     ASSERT_TRUE(gyro.done()) << gyro.refusal();
@@ -185,7 +188,8 @@ TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
     demo().feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
     demo().feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
     gyro.start(40.0);
-    demo().feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.done(); });
+    demo().feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
+    gyro.finish();
     ASSERT_TRUE(mag.done() && acc.done() && gyro.done());
     const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "sim board");
     ASSERT_TRUE(r.accelerometer && r.magnetometer && r.gyroscope);

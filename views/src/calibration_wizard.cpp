@@ -15,6 +15,7 @@
 #include <QStackedWidget>
 #include <QTableWidget>
 #include <QVBoxLayout>
+#include <QtConcurrent/QtConcurrentRun>
 #include <numbers>
 
 #include "imuwb/device/live_session.h"
@@ -94,6 +95,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
             [this](bool verified, const QString& message) {
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
             });
+    connect(&gyro_fit_, &QFutureWatcher<void>::finished, this, [this] { dirty_ = true; });
     refresh_.setInterval(200);
     connect(&refresh_, &QTimer::timeout, this, [this] {
         if (dirty_) refresh();
@@ -102,7 +104,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     setStep(kMagnetometer);
 }
 
-CalibrationWizard::~CalibrationWizard() = default;
+CalibrationWizard::~CalibrationWizard() { gyro_fit_.waitForFinished(); }
 
 CalibrationWizard::Step CalibrationWizard::step() const {
     return static_cast<Step>(pages_->currentIndex());
@@ -200,10 +202,11 @@ QWidget* CalibrationWizard::buildGyroscopePage() {
         "an hour or more. The recording starts again if the board moves.");
     auto* controls = new QHBoxLayout;
     gyro_seconds_ = new QDoubleSpinBox(page);
-    gyro_seconds_->setRange(10.0, 24 * 3600.0);
+    gyro_seconds_->setRange(10.0, wizard::GyroscopeStep::kMaxDuration_s);
     gyro_seconds_->setValue(60.0);
     gyro_seconds_->setSuffix(" s");
-    gyro_seconds_->setToolTip("length of the still recording [s]");
+    gyro_seconds_->setToolTip(
+        "length of the still recording [s], up to 4 h (every sample is kept: 80 bytes each)");
     gyro_start_ = new QPushButton("Start still recording", page);
     connect(gyro_start_, &QPushButton::clicked, this,
             [this] { startGyroRecording(gyro_seconds_->value()); });
@@ -277,7 +280,12 @@ void CalibrationWizard::onBatch(const device::LiveBatch& b) {
             accelerometer_.add(b.raw);
             break;
         case kGyroscope:
+            if (gyro_fit_.isRunning()) break;
             gyroscope_.add(b.raw);
+            if (gyroscope_.readyToFit()) {
+                gyro_status_->setText("fitting the noise model ...");
+                gyro_fit_.setFuture(QtConcurrent::run([this] { gyroscope_.finish(); }));
+            }
             break;
         case kResults:
             return;
@@ -295,7 +303,8 @@ void CalibrationWizard::refresh() {
             refreshAccelerometer();
             break;
         case kGyroscope:
-            refreshGyroscope();
+            // While the worker fits, the step is its: nothing here reads it.
+            if (!gyro_fit_.isRunning()) refreshGyroscope();
             break;
         case kResults:
             break;
@@ -303,7 +312,7 @@ void CalibrationWizard::refresh() {
     for (int i = 0; i < 3; ++i) {
         const bool done = i == 0   ? magnetometer_.done()
                           : i == 1 ? accelerometer_.done()
-                                   : gyroscope_.done();
+                                   : !gyro_fit_.isRunning() && gyroscope_.done();
         steps_->item(i)->setIcon(QApplication::style()->standardIcon(
             done ? QStyle::SP_DialogApplyButton : QStyle::SP_MediaPlay));
     }
@@ -390,6 +399,7 @@ void CalibrationWizard::refreshAccelerometer() {
 }
 
 void CalibrationWizard::startGyroRecording(double seconds) {
+    gyro_fit_.waitForFinished();  // a fit still running uses the step
     gyroscope_.start(seconds);
     allan_->clear();
     gyro_plotted_ = false;
@@ -437,6 +447,7 @@ void CalibrationWizard::refreshGyroscope() {
 }
 
 bool CalibrationWizard::computeResults() {
+    gyro_fit_.waitForFinished();
     QApplication::setOverrideCursor(Qt::WaitCursor);
     try {
         result_ = wizard::finishCalibration(magnetometer_, accelerometer_, gyroscope_, {},

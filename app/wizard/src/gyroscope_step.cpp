@@ -10,13 +10,13 @@ namespace imuwb::wizard {
 
 void GyroscopeStep::start(double duration_s) {
     clear();
-    duration_s_ = std::max(1.0, duration_s);
+    duration_s_ = std::clamp(duration_s, 1.0, kMaxDuration_s);
     recording_ = true;
 }
 
 void GyroscopeStep::clear() {
     samples_.clear();
-    recording_ = false;
+    recording_ = complete_ = false;
     restarts_ = 0;
     restart_reason_.clear();
     refusal_.clear();
@@ -63,14 +63,15 @@ void GyroscopeStep::add(const std::vector<ImuSample>& raw) {
         }
         samples_.push_back(s);
         if (recordedSeconds() >= duration_s_) {
-            finish();
+            recording_ = false;
+            complete_ = true;
             return;
         }
     }
 }
 
 void GyroscopeStep::finish() {
-    recording_ = false;
+    if (!readyToFit()) return;
     calib::StillInterval whole;
     whole.first = 0;
     whole.last = samples_.size() - 1;

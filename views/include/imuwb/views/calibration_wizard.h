@@ -9,6 +9,7 @@
 // (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, wizard_result.h).
 
 #include <QDialog>
+#include <QFutureWatcher>
 #include <QTimer>
 #include <optional>
 
@@ -47,7 +48,11 @@ class CalibrationWizard : public QDialog {
     void setStep(Step step);
     const wizard::MagnetometerStep& magnetometer() const { return magnetometer_; }
     const wizard::AccelerometerStep& accelerometer() const { return accelerometer_; }
-    const wizard::GyroscopeStep& gyroscope() const { return gyroscope_; }
+    // Waits for a gyro fit that is running.
+    const wizard::GyroscopeStep& gyroscope() const {
+        gyro_fit_.waitForFinished();
+        return gyroscope_;
+    }
     void startGyroRecording(double seconds);
     // Fits what the steps collected (wizard_result.h); false with the reason shown when no
     // step has data.
@@ -102,6 +107,8 @@ class CalibrationWizard : public QDialog {
     QLabel *gyro_status_ = nullptr, *gyro_hints_ = nullptr;
     AllanPlot* allan_ = nullptr;
     bool gyro_plotted_ = false;
+    // The gyro fit runs on a worker thread (hours of data take seconds).
+    mutable QFutureWatcher<void> gyro_fit_;
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;

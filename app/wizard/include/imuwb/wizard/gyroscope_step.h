@@ -5,6 +5,8 @@
 // its starting direction by more than 2 deg), and when the time is up gives the bias, the
 // overlapping Allan deviation of each axis (allan_deviation.h) and the noise model fitted to it
 // (gyro_noise_fit.h, through gyro_bias_fit.h), with beta and whether the record resolves it.
+// The recording stops by itself when the time is up; the fit is a separate call, finish(),
+// because for hours of data it takes seconds and the GUI runs it on a worker thread.
 
 #include <array>
 #include <optional>
@@ -20,6 +22,9 @@ class GyroscopeStep {
   public:
     static constexpr double kMaxRate_radps = 0.1;
     static constexpr double kMaxTilt_rad = 0.035;  // 2 deg
+    // The longest recording: all its samples are kept (80 bytes each: 1.2 GB for 4 h at
+    // 1 kHz).
+    static constexpr double kMaxDuration_s = 4.0 * 3600.0;
     // Starts (or restarts) a still recording of `duration_s` seconds of sample time.
     void start(double duration_s);
     // Raw samples; non-finite ones and ones not later than the last taken are skipped.
@@ -27,6 +32,11 @@ class GyroscopeStep {
     void clear();
 
     bool recording() const { return recording_; }
+    // The time is up and the fit has not run yet.
+    bool readyToFit() const { return complete_ && !fit_ && refusal_.empty(); }
+    // Fits the recording (readyToFit() must hold); touches nothing add() reads while
+    // recording() is false.
+    void finish();
     double durationSeconds() const { return duration_s_; }
     double recordedSeconds() const;
     double progress() const;
@@ -48,9 +58,8 @@ class GyroscopeStep {
     std::vector<std::string> hints() const;
 
   private:
-    void finish();
     std::vector<ImuSample> samples_;
-    bool recording_ = false;
+    bool recording_ = false, complete_ = false;
     double duration_s_ = 60.0;
     int restarts_ = 0;
     std::string restart_reason_, refusal_;
