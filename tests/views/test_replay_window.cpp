@@ -5,6 +5,7 @@
 // folder.
 #include <QApplication>
 #include <QLabel>
+#include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
@@ -100,6 +101,25 @@ class TestReplayWindow : public QObject {
         QCOMPARE(live.filters().config(0)->gyro_noise_density_radps_sqrthz, 0.004);
         QCOMPARE(replay.filters().config(0)->bias_sigma_radps.x(), 0.002);
         window.filterPanel()->setFilter(0, "robust");
+    }
+
+    void connectingToABoardEndsTheReplay() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        QVERIFY(window.replayBar()->open(QString(IMUWB_SHARED_DIR) +
+                                         "/datasets/broad/01_undisturbed_slow_rotation_A.mat"));
+        QVERIFY(replay.isOpen());
+        window.connectTo("/nonexistent/ttyUSB9", "native");  // retried until it appears
+        QVERIFY(live.isOpen());
+        QVERIFY(!replay.isOpen());
+        auto* play = window.replayBar()->findChild<QPushButton*>();
+        QVERIFY(play);
+        bool any_enabled = false;
+        for (auto* b : window.replayBar()->findChildren<QPushButton*>())
+            if (b->text() == "Play" || b->text() == "Pause") any_enabled = b->isEnabled();
+        QVERIFY(!any_enabled);
+        live.close();
     }
 
     void unreadableFileIsRefusedWithItsName() {

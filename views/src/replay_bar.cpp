@@ -58,6 +58,12 @@ ReplayBar::ReplayBar(device::ReplaySession& replay, QWidget* parent)
     connect(&replay_, &device::ReplaySession::playingChanged, this,
             [this](bool playing) { play_->setText(playing ? "Pause" : "Play"); });
     connect(&replay_, &device::ReplaySession::positionChanged, this, &ReplayBar::showPosition);
+    connect(&replay_, &device::ReplaySession::restarted, this, [this] {
+        if (replay_.isOpen()) return;  // closed (a live connection took over)
+        play_->setEnabled(false);
+        timeline_->setEnabled(false);
+        time_->setText("no file");
+    });
     connect(timeline_, &QSlider::sliderPressed, this, [this] { dragging_ = true; });
     connect(timeline_, &QSlider::sliderReleased, this, [this] {
         dragging_ = false;
