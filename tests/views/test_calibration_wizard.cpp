@@ -85,7 +85,11 @@ class TestCalibrationWizard : public QObject {
         screenshot(&wizard, "wizard_3_gyro.png");
 
         // 4: results, saved, compared with the truth, applied.
-        wizard.setStep(CalibrationWizard::kResults);
+        QSignalSpy ready(&wizard, &CalibrationWizard::resultsReady);
+        wizard.setStep(CalibrationWizard::kResults);  // fits on a worker thread
+        QVERIFY(wizard.computingResults());
+        QVERIFY(ready.wait(30000));
+        QVERIFY(ready.front().at(0).toBool());
         QVERIFY(wizard.result().has_value());
         QTemporaryDir dir;
         const QString path = dir.filePath("board.json");
@@ -149,7 +153,7 @@ class TestCalibrationWizard : public QObject {
         wizard.startGyroRecording(40.0);
         QTRY_VERIFY_WITH_TIMEOUT(wizard.gyroscope().done(), 30000);
         replay.pause();
-        wizard.setStep(CalibrationWizard::kResults);
+        QVERIFY(wizard.computeResults());  // the synchronous form
         QVERIFY(wizard.result().has_value());
         const auto truth = imuwb::io::truthProfile(spec, sim.sensor, sim.session);
         const auto c = imuwb::calib::compareProfiles(wizard.result()->profile, truth);

@@ -96,6 +96,8 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
             });
     connect(&gyro_fit_, &QFutureWatcher<void>::finished, this, [this] { dirty_ = true; });
+    connect(&results_fit_, &QFutureWatcher<void>::finished, this,
+            [this] { takeResult(std::move(pending_result_), pending_error_); });
     refresh_.setInterval(200);
     connect(&refresh_, &QTimer::timeout, this, [this] {
         if (dirty_) refresh();
@@ -104,7 +106,10 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     setStep(kMagnetometer);
 }
 
-CalibrationWizard::~CalibrationWizard() { gyro_fit_.waitForFinished(); }
+CalibrationWizard::~CalibrationWizard() {
+    gyro_fit_.waitForFinished();
+    results_fit_.waitForFinished();
+}
 
 CalibrationWizard::Step CalibrationWizard::step() const {
     return static_cast<Step>(pages_->currentIndex());
@@ -115,7 +120,7 @@ void CalibrationWizard::setStep(Step s) {
     if (steps_->currentRow() != s) steps_->setCurrentRow(s);
     back_->setEnabled(s > kMagnetometer);
     next_->setEnabled(s < kResults);
-    if (s == kResults) computeResults();
+    if (s == kResults) startResults();
     dirty_ = true;
 }
 
@@ -252,7 +257,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
         "checked");
     auto* apply = new QPushButton("Apply to live stream", page);
     apply->setToolTip("the profile corrects the live samples before the filters from now on");
-    connect(recompute, &QPushButton::clicked, this, &CalibrationWizard::computeResults);
+    connect(recompute, &QPushButton::clicked, this, &CalibrationWizard::startResults);
     connect(save, &QPushButton::clicked, this, [this] {
         const QString path = QFileDialog::getSaveFileName(this, "Save calibration profile",
                                                           "calibration.json", "Profile (*.json)");
@@ -272,6 +277,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
 }
 
 void CalibrationWizard::onBatch(const device::LiveBatch& b) {
+    if (results_fit_.isRunning()) return;  // the worker reads the steps
     switch (step()) {
         case kMagnetometer:
             magnetometer_.add(b.raw);
@@ -446,22 +452,51 @@ void CalibrationWizard::refreshGyroscope() {
     gyro_hints_->setText(bullets(gyroscope_.hints()));
 }
 
+namespace {
+// The wizard's fit, with the reason when there is nothing to fit.
+std::optional<wizard::WizardResult> fitSteps(const wizard::MagnetometerStep& m,
+                                             const wizard::AccelerometerStep& a,
+                                             const wizard::GyroscopeStep& g, QString& error) {
+    try {
+        return wizard::finishCalibration(m, a, g, {}, "calibrated with the imu-workbench wizard");
+    } catch (const std::exception& e) {
+        error = e.what();
+        return std::nullopt;
+    }
+}
+}  // namespace
+
 bool CalibrationWizard::computeResults() {
+    results_fit_.waitForFinished();
     gyro_fit_.waitForFinished();
     QApplication::setOverrideCursor(Qt::WaitCursor);
-    try {
-        result_ = wizard::finishCalibration(magnetometer_, accelerometer_, gyroscope_, {},
-                                            "calibrated with the imu-workbench wizard");
-    } catch (const std::exception& e) {
-        result_.reset();
-        notes_->setText(QString("Nothing to fit yet: ") + e.what());
-        parameters_->setRowCount(0);
-        QApplication::restoreOverrideCursor();
-        return false;
-    }
+    QString error;
+    auto result = fitSteps(magnetometer_, accelerometer_, gyroscope_, error);
     QApplication::restoreOverrideCursor();
-    showResults();
-    return true;
+    takeResult(std::move(result), error);
+    return result_.has_value();
+}
+
+void CalibrationWizard::startResults() {
+    if (results_fit_.isRunning()) return;
+    gyro_fit_.waitForFinished();
+    notes_->setText("fitting ...");
+    results_fit_.setFuture(QtConcurrent::run([this] {
+        pending_error_.clear();
+        pending_result_ = fitSteps(magnetometer_, accelerometer_, gyroscope_, pending_error_);
+    }));
+}
+
+void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,
+                                   const QString& error) {
+    result_ = std::move(result);
+    if (result_) {
+        showResults();
+    } else {
+        notes_->setText("Nothing to fit yet: " + error);
+        parameters_->setRowCount(0);
+    }
+    emit resultsReady(result_.has_value());
 }
 
 void CalibrationWizard::showResults() {

@@ -54,9 +54,13 @@ class CalibrationWizard : public QDialog {
         return gyroscope_;
     }
     void startGyroRecording(double seconds);
-    // Fits what the steps collected (wizard_result.h); false with the reason shown when no
-    // step has data.
+    // Fits what the steps collected (wizard_result.h) and waits; false with the reason shown
+    // when no step has data.
     bool computeResults();
+    // The same on a worker thread (what the Results page and "Fit again" do); resultsReady()
+    // follows. While it runs the steps take no samples.
+    void startResults();
+    bool computingResults() const { return results_fit_.isRunning(); }
     const std::optional<wizard::WizardResult>& result() const { return result_; }
     // Writes the profile (atomically); "" on success, else the error, which is also shown.
     QString saveProfile(const QString& path);
@@ -66,6 +70,7 @@ class CalibrationWizard : public QDialog {
   signals:
     // The profile now corrects the live stream.
     void profileApplied(const QString& description);
+    void resultsReady(bool fitted);
 
   private:
     QWidget* buildMagnetometerPage();
@@ -78,6 +83,8 @@ class CalibrationWizard : public QDialog {
     void refreshAccelerometer();
     void refreshGyroscope();
     void showResults();
+    // Takes a finished fit's outcome into result_ and the page.
+    void takeResult(std::optional<wizard::WizardResult> result, const QString& error);
     void exportAs(const QString& kind);
 
     device::LiveSession& session_;
@@ -109,6 +116,10 @@ class CalibrationWizard : public QDialog {
     bool gyro_plotted_ = false;
     // The gyro fit runs on a worker thread (hours of data take seconds).
     mutable QFutureWatcher<void> gyro_fit_;
+    // The results fit on a worker thread, and what it gave (read only after it finished).
+    QFutureWatcher<void> results_fit_;
+    std::optional<wizard::WizardResult> pending_result_;
+    QString pending_error_;
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;
