@@ -332,7 +332,8 @@ bool MainWindow::loadCalibration(const QString& path) {
 }
 
 void MainWindow::showCalibrationState(const QString& what) {
-    calibration_->setText("calibration: " + what);
+    calibration_->setText(what == "none" ? QString("calibration: none (Tools > Calibration wizard)")
+                                         : "calibration: " + what);
     filter_panel_->calibrationChanged();
 }
 
