@@ -14,6 +14,7 @@
 #include <memory>
 #include <vector>
 
+#include "event_timing.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/views/attitude_view.h"
@@ -21,7 +22,6 @@
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
 #include "imuwb/views/replay_bar.h"
-#include "event_timing.h"
 #include "imuwb/views/vtk_view.h"
 
 int main(int argc, char** argv) {
@@ -77,14 +77,13 @@ int main(int argc, char** argv) {
     QTimer tick;
     if (cli.isSet(measure)) {
         app.setTiming(true, kStartupSeconds);
-        QObject::connect(window.attitudeView(), &imuwb::views::VtkView::frameDrawn, &app,
-                         [&](double ms) {
-                             if (frame_clock.isValid() &&
-                                 started.elapsed() > kStartupSeconds * 1000.0)
-                                 frame_intervals_ms.push_back(frame_clock.nsecsElapsed() * 1e-6);
-                             frame_clock.restart();
-                             draw_ms.push_back(ms);
-                         });
+        QObject::connect(
+            window.attitudeView(), &imuwb::views::VtkView::frameDrawn, &app, [&](double ms) {
+                if (frame_clock.isValid() && started.elapsed() > kStartupSeconds * 1000.0)
+                    frame_intervals_ms.push_back(frame_clock.nsecsElapsed() * 1e-6);
+                frame_clock.restart();
+                draw_ms.push_back(ms);
+            });
         tick.setTimerType(Qt::PreciseTimer);
         tick.setInterval(10);
         QObject::connect(&tick, &QTimer::timeout, &app, [&] {
@@ -158,9 +157,11 @@ int main(int argc, char** argv) {
                         f,
                         "{\"seconds\": %.1f, \"samples_shown\": %llu, \"samples_lost\": %llu, "
                         "\"rejected_frames\": %llu, \"frames\": %zu, \"fps\": %.1f, "
-                        "\"frame_interval_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, \"max\": %.2f}, "
+                        "\"frame_interval_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, "
+                        "\"max\": %.2f}, "
                         "\"draw_ms\": {\"median\": %.2f, \"p99\": %.2f}, "
-                        "\"gui_thread_busy_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, \"max\": "
+                        "\"gui_thread_busy_ms_after_startup\": {\"median\": %.2f, \"p99\": %.2f, "
+                        "\"max\": "
                         "%.2f},\n \"slowest_events\": [",
                         seconds, static_cast<unsigned long long>(window.samplesShown()),
                         static_cast<unsigned long long>(stats.samples_lost),

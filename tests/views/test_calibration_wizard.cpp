@@ -33,6 +33,26 @@ int distinctColours(const QImage& img) {
     return static_cast<int>(std::unique(colours.begin(), colours.end()) - colours.begin());
 }
 
+// The simulated board on a pty with the live session connected to it; stopped when it goes.
+struct SimulatedBoard {
+    QProcess process;
+    imuwb::device::LiveSession session;
+    bool start(const QString& protocol, const QStringList& options) {
+        process.start(IMUWB_CLI,
+                      QStringList{"board", "--protocol", protocol, "--wait-for-reader"} + options);
+        if (!process.waitForReadyRead(10000)) return false;
+        imuwb::device::SerialSettings link;
+        link.port = QString::fromUtf8(process.readLine()).trimmed();
+        session.open(link, protocol.toStdString());
+        return true;
+    }
+    ~SimulatedBoard() {
+        session.close();
+        process.terminate();
+        process.waitForFinished(3000);
+    }
+};
+
 void screenshot(QWidget* w, const QString& name) {
     QDir().mkpath(IMUWB_SCREENSHOT_DIR);
     QVERIFY(w->grab().save(QString(IMUWB_SCREENSHOT_DIR) + "/" + name));
@@ -47,16 +67,10 @@ class TestCalibrationWizard : public QObject {
     }
 
     void wizardCalibratesTheSimulatedBoardWithinTolerances() {
-        QProcess board;
-        board.start(IMUWB_CLI,
-                    {"board", "--protocol", "native", "--scenario", "workbench-demo", "--sensor",
-                     "raw", "--rate", "200", "--speed", "10", "--wait-for-reader"});
-        QVERIFY(board.waitForReadyRead(10000));
-        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
-        imuwb::device::LiveSession session;
-        imuwb::device::SerialSettings link;
-        link.port = pty;
-        session.open(link, "native");
+        SimulatedBoard board;
+        QVERIFY(board.start("native", {"--scenario", "workbench-demo", "--sensor", "raw", "--rate",
+                                       "200", "--speed", "10"}));
+        imuwb::device::LiveSession& session = board.session;
         CalibrationWizard wizard(session);
         wizard.show();
         QVERIFY(QTest::qWaitForWindowExposed(&wizard));
@@ -122,10 +136,6 @@ class TestCalibrationWizard : public QObject {
         wizard.sendToBoard();
         QVERIFY(echo.wait(8000));
         QCOMPARE(echo.front().at(0).toBool(), false);
-
-        session.close();
-        board.terminate();
-        board.waitForFinished(3000);
     }
 
     void wizardCalibratesFromAReplayedRecording() {
@@ -163,15 +173,10 @@ class TestCalibrationWizard : public QObject {
     }
 
     void motionCalBoardEchoesTheWizardsProfile() {
-        QProcess board;
-        board.start(IMUWB_CLI, {"board", "--protocol", "motioncal", "--scenario", "tumble",
-                                "--sensor", "raw", "--rate", "100", "--wait-for-reader"});
-        QVERIFY(board.waitForReadyRead(10000));
-        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
-        imuwb::device::LiveSession session;
-        imuwb::device::SerialSettings link;
-        link.port = pty;
-        session.open(link, "motioncal");
+        SimulatedBoard board;
+        QVERIFY(
+            board.start("motioncal", {"--scenario", "tumble", "--sensor", "raw", "--rate", "100"}));
+        imuwb::device::LiveSession& session = board.session;
         imuwb::calib::CalibrationProfile profile;
         imuwb::calib::MagnetometerCalibration m;
         m.hard_iron_uT = imuwb::Vec3(12.5, -3.25, 40.0);
@@ -182,9 +187,6 @@ class TestCalibrationWizard : public QObject {
         session.sendCalibration(profile);
         QVERIFY(echo.wait(8000));
         QVERIFY2(echo.front().at(0).toBool(), qPrintable(echo.front().at(1).toString()));
-        session.close();
-        board.terminate();
-        board.waitForFinished(3000);
     }
 };
 

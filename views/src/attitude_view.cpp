@@ -148,14 +148,7 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     cam->SetViewUp(0.0, 0.0, -1.0);
     ren->ResetCameraClippingRange();
 
-    redraw_.setInterval(16);
-    connect(&redraw_, &QTimer::timeout, this, [this] {
-        if (dirty_) {
-            applyPending();
-            update();
-        }
-    });
-    redraw_.start();
+    startRedrawTimer(16);
     applyPending();
 }
 
@@ -164,17 +157,16 @@ AttitudeView::~AttitudeView() = default;
 void AttitudeView::setAttitude(const Quat& q) {
     if (!q.coeffs().allFinite() || isMissing(q)) return;
     attitude_ = q.normalized();
-    dirty_ = true;
+    markDirty();
 }
 
 void AttitudeView::setReference(const std::optional<Quat>& q) {
     reference_ = q && q->coeffs().allFinite() && !isMissing(*q) ? std::optional(q->normalized())
                                                                 : std::nullopt;
-    dirty_ = true;
+    markDirty();
 }
 
 void AttitudeView::applyPending() {
-    dirty_ = false;
     setOrientation(solid_, attitude_);
     ghost_->SetVisibility(reference_.has_value());
     if (reference_) setOrientation(ghost_, *reference_);

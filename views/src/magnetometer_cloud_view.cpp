@@ -96,13 +96,7 @@ MagnetometerCloudView::MagnetometerCloudView(QWidget* parent) : VtkView(parent) 
     cam->SetViewUp(0.0, 0.0, -1.0);
     ren->ResetCameraClippingRange();
 
-    redraw_.setInterval(100);
-    connect(&redraw_, &QTimer::timeout, this, [this] {
-        if (!dirty_) return;
-        applyPending();
-        update();
-    });
-    redraw_.start();
+    startRedrawTimer(100);
     applyPending();
 }
 
@@ -115,11 +109,10 @@ void MagnetometerCloudView::setCloud(const std::vector<Vec3>& points,
                                      const calib::SphereCoverage& coverage) {
     points_ = points;
     coverage_ = coverage;
-    dirty_ = true;
+    markDirty();
 }
 
 void MagnetometerCloudView::applyPending() {
-    dirty_ = false;
     vtkNew<vtkPoints> p;
     p->SetNumberOfPoints(static_cast<vtkIdType>(points_.size()));
     for (std::size_t i = 0; i < points_.size(); ++i)

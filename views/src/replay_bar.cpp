@@ -67,21 +67,18 @@ ReplayBar::ReplayBar(device::ReplaySession& replay, QWidget* parent)
     connect(timeline_, &QSlider::sliderPressed, this, [this] { dragging_ = true; });
     connect(timeline_, &QSlider::sliderReleased, this, [this] {
         dragging_ = false;
-        const double f = timeline_->value() / double(kSliderSteps);
-        replay_.seek(replay_.startSeconds() + f * (replay_.endSeconds() - replay_.startSeconds()));
+        seekToSlider();
     });
     connect(timeline_, &QSlider::actionTriggered, this, [this](int action) {
-        // Clicks and keys on the slider (not drags) seek at once.
-        if (action == QSlider::SliderMove) return;
-        QMetaObject::invokeMethod(
-            this,
-            [this] {
-                const double f = timeline_->sliderPosition() / double(kSliderSteps);
-                replay_.seek(replay_.startSeconds() +
-                             f * (replay_.endSeconds() - replay_.startSeconds()));
-            },
-            Qt::QueuedConnection);
+        // Clicks and keys on the slider (not drags) seek at once, once the slider has moved.
+        if (action != QSlider::SliderMove)
+            QMetaObject::invokeMethod(this, &ReplayBar::seekToSlider, Qt::QueuedConnection);
     });
+}
+
+void ReplayBar::seekToSlider() {
+    const double f = timeline_->sliderPosition() / double(kSliderSteps);
+    replay_.seek(replay_.startSeconds() + f * (replay_.endSeconds() - replay_.startSeconds()));
 }
 
 void ReplayBar::chooseFile() {

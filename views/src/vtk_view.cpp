@@ -79,6 +79,17 @@ void VtkView::finalize() {
     window_->SetReadyForRendering(false);
 }
 
+void VtkView::startRedrawTimer(int interval_ms) {
+    redraw_.setInterval(interval_ms);
+    connect(&redraw_, &QTimer::timeout, this, [this] {
+        if (!dirty_) return;
+        dirty_ = false;
+        applyPending();
+        update();
+    });
+    redraw_.start();
+}
+
 void VtkView::initializeGL() {
     destroy_connection_ = connect(context(), &QOpenGLContext::aboutToBeDestroyed, this, [this] {
         QOpenGLWidget::makeCurrent();

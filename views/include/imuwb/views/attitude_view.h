@@ -4,9 +4,9 @@
 // the estimate as a solid, by the reference as a translucent ghost, over NED world axes, a
 // ground grid and heading marks, with roll / pitch / yaw written in a corner. The scene's
 // coordinates are NED themselves (frames.h), the camera's up is -D. set*() only store: the
-// widget redraws at the display rate (redrawTimer, 60 Hz at most), never per sample.
+// widget redraws at the display rate (vtk_view.h's redraw timer, 60 Hz at most), never per
+// sample.
 
-#include <QTimer>
 #include <optional>
 
 #include "imuwb/frames.h"
@@ -31,11 +31,9 @@ class AttitudeView : public VtkView {
     static QString defaultModelPath();
 
   private:
-    void applyPending();
-    QTimer redraw_;
+    void applyPending() override;
     Quat attitude_ = Quat::Identity();
     std::optional<Quat> reference_;
-    bool dirty_ = true;
     vtkActor* solid_ = nullptr;
     vtkActor* ghost_ = nullptr;
     vtkTextActor* overlay_ = nullptr;

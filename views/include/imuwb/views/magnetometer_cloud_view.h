@@ -6,7 +6,6 @@
 // (empty) to green (three samples or more) as they fill. Axes in the board's frame. Redrawn at
 // most 10 times a second.
 
-#include <QTimer>
 #include <array>
 #include <vector>
 
@@ -29,11 +28,9 @@ class MagnetometerCloudView : public VtkView {
     std::size_t pointsShown() const { return points_shown_; }
 
   private:
-    void applyPending();
-    QTimer redraw_;
+    void applyPending() override;
     std::vector<Vec3> points_;
     calib::SphereCoverage coverage_;
-    bool dirty_ = false;
     std::size_t points_shown_ = 0;
     vtkPolyData* cloud_ = nullptr;
     vtkUnsignedCharArray* cell_colours_ = nullptr;

@@ -30,6 +30,7 @@ class ReplayBar : public QWidget {
 
   private:
     void showPosition(double t_s);
+    void seekToSlider();
     device::ReplaySession& replay_;
     QPushButton *open_ = nullptr, *play_ = nullptr;
     QComboBox* speed_ = nullptr;

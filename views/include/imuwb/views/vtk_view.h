@@ -9,6 +9,7 @@
 #include <vtkNew.h>
 #include <vtkSmartPointer.h>
 #include <QOpenGLWidget>
+#include <QTimer>
 
 class vtkGenericOpenGLRenderWindow;
 class vtkGenericRenderWindowInteractor;
@@ -33,6 +34,12 @@ class VtkView : public QOpenGLWidget {
     void frameDrawn(double draw_ms);
 
   protected:
+    // Redraws at most every `interval_ms` after markDirty(): applyPending() first (the
+    // subclass turns what its setters stored into the scene), then update(); so a stream of
+    // samples never draws per sample.
+    void startRedrawTimer(int interval_ms);
+    void markDirty() { dirty_ = true; }
+    virtual void applyPending() {}
     void initializeGL() override;
     void resizeGL(int w, int h) override;
     void paintGL() override;
@@ -49,6 +56,8 @@ class VtkView : public QOpenGLWidget {
     QMetaObject::Connection destroy_connection_;
     bool painting_ = false;
     double last_render_ms_ = 0.0;
+    QTimer redraw_;
+    bool dirty_ = false;
 };
 
 }  // namespace imuwb::views
