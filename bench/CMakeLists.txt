@@ -10,6 +10,8 @@ target_link_libraries(bench_calibration PRIVATE imuwb_calibration imuwb_simulati
 if(IMUWB_BUILD_APP)
   add_executable(calibration_accuracy calibration_accuracy.cpp)
   target_link_libraries(calibration_accuracy PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
+  add_executable(wizard_accuracy wizard_accuracy.cpp)
+  target_link_libraries(wizard_accuracy PRIVATE imuwb_wizard imuwb_io imuwb_simulation imuwb_warnings)
 endif()
 
 add_executable(bench_flightlog bench_flightlog.cpp)

@@ -35,8 +35,8 @@ struct SphereResidual {
     Vec3 m_;
 };
 
-// At most one sample per equal-area cell of about 6 deg (33 x 33 cells), so that one region of
-// the sphere cannot dominate; O(N), unlike comparing every pair.
+// At most one sample per equal-area cell of about angle_rad (203 x 203 cells at 1 deg), so that
+// one region of the sphere cannot dominate; O(N), unlike comparing every pair.
 std::vector<Vec3> thin(const std::vector<Vec3>& raw, const Vec3& centre, double angle_rad) {
     const int n =
         std::max(4, static_cast<int>(std::round(std::sqrt(4.0 * std::numbers::pi) / angle_rad)));
@@ -110,8 +110,8 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     if (fit_set.size() < 20)
         throw CalibrationRefused(
             "the samples cover too few directions: " + std::to_string(kept.size()) +
-            " distinct 6-deg directions (need at least 25); turn the board through "
-            "all orientations");
+            " distinct directions (need at least 25); turn the board through all "
+            "orientations");
 
     double radius = 0.0;
     for (const Vec3& m : fit_set) radius += (m - centre).norm();

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <utility>
 
 namespace imuwb::sim {
 
@@ -181,11 +182,12 @@ std::unique_ptr<Trajectory> hover(std::mt19937_64& rng) {
 class SequenceTrajectory final : public Trajectory {
   public:
     static constexpr double kTurn = 3.0;
-    explicit SequenceTrajectory(std::vector<std::unique_ptr<Trajectory>> parts) {
+    explicit SequenceTrajectory(
+        std::vector<std::pair<std::string, std::unique_ptr<Trajectory>>> parts) {
         double t = 0.0;
-        for (auto& p : parts) {
+        for (auto& [name, p] : parts) {
             const double d = p->defaultDuration_s();
-            parts_.push_back({std::move(p), t, d});
+            parts_.push_back({name, std::move(p), t, d});
             t += d + kTurn;
         }
         duration_s_ = t;
@@ -211,9 +213,15 @@ class SequenceTrajectory final : public Trajectory {
         return parts_.back().trajectory->at(parts_.back().duration);
     }
     double defaultDuration_s() const override { return duration_s_; }
+    std::vector<ScenarioPart> parts() const override {
+        std::vector<ScenarioPart> out;
+        for (const Part& p : parts_) out.push_back({p.scenario, p.start, p.start + p.duration});
+        return out;
+    }
 
   private:
     struct Part {
+        std::string scenario;
         std::unique_ptr<Trajectory> trajectory;
         double start, duration;
     };
@@ -225,11 +233,11 @@ class SequenceTrajectory final : public Trajectory {
 // magnetometer, the still poses for the accelerometer, a still minute for the gyro, then a
 // flight.
 std::unique_ptr<Trajectory> workbenchDemo(std::mt19937_64& rng) {
-    std::vector<std::unique_ptr<Trajectory>> parts;
-    parts.push_back(tumble(rng));
-    parts.push_back(sixPose());
-    parts.push_back(staticBoard(60.0));
-    parts.push_back(hover(rng));
+    std::vector<std::pair<std::string, std::unique_ptr<Trajectory>>> parts;
+    parts.emplace_back("tumble", tumble(rng));
+    parts.emplace_back("six-pose", sixPose());
+    parts.emplace_back("static", staticBoard(60.0));
+    parts.emplace_back("hover", hover(rng));
     return std::make_unique<SequenceTrajectory>(std::move(parts));
 }
 
@@ -252,6 +260,12 @@ std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned
     std::string known;
     for (const auto& n : scenarioNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown scenario '" + scenario + "' (known: " + known + ")");
+}
+
+ScenarioPart scenarioPart(const Trajectory& trajectory, const std::string& scenario) {
+    for (const ScenarioPart& p : trajectory.parts())
+        if (p.scenario == scenario) return p;
+    throw std::invalid_argument("the trajectory has no '" + scenario + "' part");
 }
 
 }  // namespace imuwb::sim

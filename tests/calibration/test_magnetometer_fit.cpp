@@ -48,6 +48,9 @@ TEST_P(MagnetometerRecovery, RecoversHardAndSoftIronOfASimulatedTumble) {
     EXPECT_LT(fit.quality.holdout_rms_pct, 1.0);
     EXPECT_TRUE(fit.quality.passed) << fit.quality.verdict;
     EXPECT_GT(fit.quality.coverage_percent, 80.0);
+    // The 1-deg thinning fits enough samples for a hard iron known to 0.05 % of the field
+    // (6-deg cells, as ArduPilot, gave 0.06-0.09 %).
+    EXPECT_LT(100.0 * fit.calibration.hard_iron_sigma_uT.maxCoeff() / field, 0.05);
     // The reported sigmas are of the right size: the errors lie within 5 sigma.
     for (int i = 0; i < 3; ++i) {
         EXPECT_GT(fit.calibration.hard_iron_sigma_uT(i), 0.0);

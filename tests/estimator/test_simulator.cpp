@@ -124,3 +124,27 @@ TEST(Simulator, RawProfileHasCalibrationSizedErrors) {
     EXPECT_LE((m.acc.scale - Vec3::Ones()).cwiseAbs().maxCoeff(), 0.05);
     EXPECT_TRUE(m.mag.soft_iron.isApprox(m.mag.soft_iron.transpose()));
 }
+
+TEST(Simulator, WorkbenchDemoPlaysItsPartsInTheWizardsOrder) {
+    const auto demo = sim::makeTrajectory("workbench-demo", 1);
+    const auto parts = demo->parts();
+    ASSERT_EQ(parts.size(), 4u);
+    const char* order[] = {"tumble", "six-pose", "static", "hover"};
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        EXPECT_EQ(parts[i].scenario, order[i]);
+        // Each part keeps its own length; 3 s turns join them.
+        const auto alone = sim::makeTrajectory(order[i], 1);
+        EXPECT_NEAR(parts[i].end_s - parts[i].begin_s, alone->defaultDuration_s(), 1e-9);
+        if (i > 0) {
+            EXPECT_NEAR(parts[i].begin_s, parts[i - 1].end_s + 3.0, 1e-9);
+        }
+    }
+    EXPECT_NEAR(demo->defaultDuration_s(), parts.back().end_s + 3.0, 1e-9);
+    const sim::ScenarioPart still = sim::scenarioPart(*demo, "static");
+    EXPECT_LT(demo->at(0.5 * (still.begin_s + still.end_s)).rate_radps.norm(), 1e-9);
+
+    const auto tumble = sim::makeTrajectory("tumble", 1);
+    ASSERT_EQ(tumble->parts().size(), 1u);
+    EXPECT_EQ(tumble->parts()[0].scenario, "");
+    EXPECT_THROW(sim::scenarioPart(*tumble, "hover"), std::invalid_argument);
+}

@@ -116,6 +116,13 @@ class TestCalibrationWizard : public QObject {
         const auto sim = imuwb::sim::simulate(spec);
         const auto truth = imuwb::io::truthProfile(spec, sim.sensor, sim.session);
         const auto c = imuwb::calib::compareProfiles(saved, truth);
+        qInfo(
+            "against the truth: hard iron %.3f %% of the field, soft iron %.3f %%, heading "
+            "%.3f deg RMS, accelerometer bias %.3f mg, scale %.4f %%, misalignment %.4f deg",
+            c.mag_hard_iron_err_pct_field.value_or(-1.0),
+            c.mag_soft_iron_max_err_pct.value_or(-1.0), c.mag_heading_err_rms_deg.value_or(-1.0),
+            c.accel_bias_max_err_mg.value_or(-1.0), c.accel_scale_max_err_pct.value_or(-1.0),
+            c.accel_misalignment_max_err_deg.value_or(-1.0));
         QVERIFY2(c.mag_hard_iron_err_pct_field.value() < 0.3,
                  qPrintable(QString::number(*c.mag_hard_iron_err_pct_field)));
         QVERIFY(c.mag_soft_iron_max_err_pct.value() < 0.3);

@@ -11,15 +11,20 @@
 #include "imuwb/calib/profile_comparison.h"
 #include "imuwb/io/truth_json.h"
 #include "imuwb/sim/simulator.h"
+#include "imuwb/sim/trajectory.h"
 #include "imuwb/wizard/wizard_result.h"
 
 using namespace imuwb;
 
 namespace {
 
-// The scenario's parts (trajectory.cpp, SequenceTrajectory with 3 s turns).
-constexpr double kTumbleEnd = 120.0, kPosesBegin = 123.0, kPosesEnd = 205.0;
-constexpr double kStillBegin = 208.0, kStillEnd = 268.0;
+// When the scenario's parts play (the simulator's sequence, trajectory.h).
+const std::unique_ptr<sim::Trajectory> kDemo = sim::makeTrajectory("workbench-demo", 1);
+const double kTumbleEnd = sim::scenarioPart(*kDemo, "tumble").end_s;
+const double kPosesBegin = sim::scenarioPart(*kDemo, "six-pose").begin_s;
+const double kPosesEnd = sim::scenarioPart(*kDemo, "six-pose").end_s;
+const double kStillBegin = sim::scenarioPart(*kDemo, "static").begin_s;
+const double kStillEnd = sim::scenarioPart(*kDemo, "static").end_s;
 
 struct Demo {
     sim::SimulationSpec spec;
@@ -71,6 +76,50 @@ TEST(WizardSteps, MagnetometerStepFinishesDuringTheTumble) {
     for (const Vec3& p : mag.correctedPoints()) worst = std::max(worst, std::abs(p.norm() - 1.0));
     EXPECT_LT(worst, 0.05);
     EXPECT_EQ(mag.hints().size(), 1u);
+    ASSERT_TRUE(mag.hardIronSigmaPercent().has_value());
+    EXPECT_LE(*mag.hardIronSigmaPercent(), mag.options().hard_iron_sigma_goal_pct);
+}
+
+// Fixed bug: the step kept a sample when the field had moved 0.8 uT from the last one kept,
+// which, while the board rests, keeps the samples with the largest noise (the kept samples'
+// spread was well above the sensor's). Decimation in time keeps the noise what it is.
+TEST(WizardSteps, MagnetometerStepKeepsTheNoiseOfARestingBoard) {
+    wizard::MagnetometerStep mag;
+    std::vector<ImuSample> stream;
+    for (const ImuSample& s : demo().sim.session.samples)
+        if (s.t_s >= kStillBegin + 2.0 && s.t_s < kStillEnd - 2.0) stream.push_back(s);
+    ASSERT_GT(stream.size(), 5000u);
+    auto spread = [](const std::vector<ImuSample>& samples) {
+        Vec3 mean = Vec3::Zero();
+        for (const ImuSample& s : samples) mean += s.mag_uT;
+        mean /= static_cast<double>(samples.size());
+        double sum = 0.0;
+        for (const ImuSample& s : samples) sum += (s.mag_uT - mean).squaredNorm();
+        return std::sqrt(sum / static_cast<double>(samples.size()));
+    };
+    for (std::size_t i = 0; i < stream.size(); i += 10)
+        mag.add({stream.begin() + static_cast<std::ptrdiff_t>(i),
+                 stream.begin() + static_cast<std::ptrdiff_t>(std::min(i + 10, stream.size()))});
+    ASSERT_GT(mag.samples().size(), 1000u);
+    EXPECT_NEAR(spread(mag.samples()) / spread(stream), 1.0, 0.1);
+}
+
+// The step ends only on a precise fit: with an unreachable precision goal it keeps asking
+// for more turning, and says how precise the fit is.
+TEST(WizardSteps, MagnetometerStepWaitsForAPreciseFit) {
+    wizard::MagnetometerStepOptions strict;
+    strict.hard_iron_sigma_goal_pct = 1e-4;
+    wizard::MagnetometerStep mag(strict);
+    demo().feed(mag, 0.0, kTumbleEnd, [] { return false; });
+    ASSERT_TRUE(mag.fit() && mag.fit()->quality.passed);
+    EXPECT_GE(mag.progress(), 1.0);
+    EXPECT_FALSE(mag.precise());
+    EXPECT_FALSE(mag.done());
+    bool says_precision = false;
+    for (const std::string& h : mag.hints())
+        says_precision =
+            says_precision || h.find("refine the fit: hard iron +/- 0.0") != std::string::npos;
+    EXPECT_TRUE(says_precision);
 }
 
 TEST(WizardSteps, MagnetometerStepNamesWhatIsMissingAfterOneOrientation) {

@@ -338,6 +338,11 @@ void CalibrationWizard::refreshMagnetometer() {
                  .arg(b.x(), 0, 'f', 2)
                  .arg(b.y(), 0, 'f', 2)
                  .arg(b.z(), 0, 'f', 2);
+        if (const auto sigma = magnetometer_.hardIronSigmaPercent())
+            q += QString("<br>hard iron known to ±%1 % of the field (goal %2 %) %3")
+                     .arg(*sigma, 0, 'f', 3)
+                     .arg(magnetometer_.options().hard_iron_sigma_goal_pct, 0, 'f', 2)
+                     .arg(passFail(magnetometer_.precise()));
         q += QString("<br>residual %1 % of the field (held out %2 %) %3")
                  .arg(m.residual_rms_pct, 0, 'f', 2)
                  .arg(m.holdout_rms_pct, 0, 'f', 2)

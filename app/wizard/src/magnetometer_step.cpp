@@ -2,6 +2,8 @@
 #include "imuwb/wizard/magnetometer_step.h"
 
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
 namespace imuwb::wizard {
 
@@ -20,8 +22,7 @@ void MagnetometerStep::add(const std::vector<ImuSample>& raw) {
     for (const ImuSample& s : raw) {
         if (!s.mag_uT.allFinite() || !s.acc_mps2.allFinite()) continue;
         if (!kept_.empty() && !(s.t_s > kept_.back().t_s)) continue;  // replayed again
-        if (!kept_.empty() && (s.mag_uT - kept_.back().mag_uT).norm() < options_.keep_change_uT)
-            continue;
+        if (!kept_.empty() && s.t_s - kept_.back().t_s < options_.keep_interval_s) continue;
         kept_.push_back(s);
         changed = true;
     }
@@ -89,8 +90,21 @@ double MagnetometerStep::progress() const {
     return std::min(1.0, coverage_.percentHit() / options_.coverage_goal_percent);
 }
 
+std::optional<double> MagnetometerStep::hardIronSigmaPercent() const {
+    if (!fit_) return std::nullopt;
+    const double sigma = fit_->calibration.hard_iron_sigma_uT.maxCoeff();
+    if (!(sigma > 0.0)) return std::nullopt;
+    return 100.0 * sigma / fit_->calibration.field_norm_uT;
+}
+
+bool MagnetometerStep::precise() const {
+    const auto sigma = hardIronSigmaPercent();
+    return sigma && *sigma <= options_.hard_iron_sigma_goal_pct;
+}
+
 bool MagnetometerStep::done() const {
-    return coverage_.percentHit() >= options_.coverage_goal_percent && fit_ && fit_->quality.passed;
+    return coverage_.percentHit() >= options_.coverage_goal_percent && fit_ &&
+           fit_->quality.passed && precise();
 }
 
 std::vector<std::string> MagnetometerStep::hints() const {
@@ -104,6 +118,16 @@ std::vector<std::string> MagnetometerStep::hints() const {
                       std::to_string(static_cast<int>(options_.coverage_goal_percent)) + " %");
     if (!refusal_.empty()) out.push_back("fit: " + refusal_);
     if (fit_ && !fit_->quality.passed) out.push_back("fit quality: " + fit_->quality.verdict);
+    if (fit_ && !precise()) {
+        char buf[160];
+        const auto sigma = hardIronSigmaPercent();
+        std::snprintf(buf, sizeof buf,
+                      "keep turning to refine the fit: hard iron +/- %.2f %% of the field, the "
+                      "goal is %.2f %%",
+                      sigma.value_or(std::numeric_limits<double>::infinity()),
+                      options_.hard_iron_sigma_goal_pct);
+        out.push_back(buf);
+    }
     return out;
 }
 

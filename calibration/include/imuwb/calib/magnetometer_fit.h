@@ -23,9 +23,12 @@ namespace imuwb::calib {
 struct MagnetometerFitOptions {
     std::size_t min_samples = 100;
     double min_coverage_percent = 25.0;  // of the 100 equal-area cells
-    double thinning_angle_rad = 0.105;   // 6 deg between kept samples, as ArduPilot
-    double huber_delta = 0.05;           // fraction of the field
-    double holdout_fraction = 0.2;       // every 5th kept sample is held out
+    // Cells of about 1 deg, one sample each. ArduPilot keeps samples 6 deg apart; on the
+    // wizard's 85 s tumble that fits about 310 samples and leaves the hard iron's sigma at
+    // 0.06-0.09 % of the field; 1 deg fits about 1700, 0.03 %, in 5 ms (docs/calibration.md).
+    double thinning_angle_rad = 0.0175;
+    double huber_delta = 0.05;      // fraction of the field
+    double holdout_fraction = 0.2;  // every 5th kept sample is held out
     double min_field_uT = 15.0, max_field_uT = 100.0;
 };
 

@@ -17,12 +17,21 @@ struct MotionState {
     Vec3 specific_force_mps2 = Vec3::Zero();  // body axes (what an ideal accelerometer reads)
 };
 
+// One scenario of a sequence (workbench-demo) and when it plays [s].
+struct ScenarioPart {
+    std::string scenario;
+    double begin_s = 0.0, end_s = 0.0;
+};
+
 class Trajectory {
   public:
     virtual ~Trajectory() = default;
     virtual MotionState at(double t_s) const = 0;
     // A suggested session length for the scenario [s].
     virtual double defaultDuration_s() const = 0;
+    // The scenarios it plays one after another, without the turns between them; a single
+    // scenario is one part that has no name.
+    virtual std::vector<ScenarioPart> parts() const { return {{"", 0.0, defaultDuration_s()}}; }
 };
 
 // The scenario names: static, static-long, tumble, six-pose, paper-linear-accel, hover,
@@ -32,6 +41,8 @@ std::vector<std::string> scenarioNames();
 // Throws std::invalid_argument listing the known names for an unknown one. `seed` varies the
 // manoeuvre details where a scenario has random parts (gusts, push strengths).
 std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed);
+// The part of `trajectory` that plays `scenario`; throws std::invalid_argument when none does.
+ScenarioPart scenarioPart(const Trajectory& trajectory, const std::string& scenario);
 
 // Body rate implied by an attitude function, by central differences of q(t):
 // omega = 2 Im(conj(q) (x) dq/dt). Used by the analytic profiles.

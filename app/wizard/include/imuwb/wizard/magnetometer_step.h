@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The calibration wizard's magnetometer step, without widgets: it keeps the raw samples of a
-// tumble (thinned: one per 1 deg or so of change), the coverage of the sphere of field
+// tumble (decimated in time to 50 Hz), the coverage of the sphere of field
 // directions, and refits hard and soft iron (magnetometer_fit.h) once per second of data, so
 // the user sees the fit and its quality improve while turning the board.
 
@@ -15,9 +15,16 @@ namespace imuwb::wizard {
 
 struct MagnetometerStepOptions {
     double coverage_goal_percent = 70.0;  // of the 100 equal-area cells
-    double refit_interval_s = 1.0;        // of sample time
-    double keep_change_uT = 0.8;          // a sample is kept when the field moved this much
-    std::size_t max_samples = 20000;      // beyond: every second one is dropped
+    // The largest standard deviation of the hard iron, in % of the field: a third of the
+    // 0.3 % accuracy target, so that the step does not end on a fit that meets the target only
+    // by luck (a noisy sensor needs more turning for the same precision).
+    double hard_iron_sigma_goal_pct = 0.1;
+    double refit_interval_s = 1.0;  // of sample time
+    // One sample per interval, whatever it reads. Keeping a sample when the field had moved
+    // some distance from the last one kept picks, while the board rests, the samples whose
+    // noise is largest: that raised the residual from 0.62 to 0.71 % of the field.
+    double keep_interval_s = 0.02;
+    std::size_t max_samples = 20000;  // beyond: every second one is dropped
 };
 
 class MagnetometerStep {
@@ -42,7 +49,11 @@ class MagnetometerStep {
     const std::string& refusal() const { return refusal_; }
     // What to do next, for the user: turn which axis where, or that the step is done.
     std::vector<std::string> hints() const;
-    // The coverage goal is reached and the fit passes its quality gate.
+    // The largest hard-iron standard deviation of the current fit in % of the field; empty
+    // before a fit, or when its covariance could not be computed.
+    std::optional<double> hardIronSigmaPercent() const;
+    bool precise() const;
+    // The coverage goal is reached, the fit passes its quality gate and is precise.
     bool done() const;
     const MagnetometerStepOptions& options() const { return options_; }
 
