@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The device link: the serial port in its own thread (Qt), the pipeline every byte source goes
 # through, recording. No widgets.
-find_package(Qt6 6.4 REQUIRED COMPONENTS Core SerialPort)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Core SerialPort Concurrent)
 add_library(imuwb_device STATIC
   src/sample_clock.cpp
   src/link_pipeline.cpp
@@ -19,5 +19,5 @@ add_library(imuwb_device STATIC
 )
 set_target_properties(imuwb_device PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_device PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imuwb_device PUBLIC imuwb_protocol imuwb_io imuwb_estimator imuwb_calibration Qt6::Core Qt6::SerialPort
+target_link_libraries(imuwb_device PUBLIC imuwb_protocol imuwb_io imuwb_estimator imuwb_calibration Qt6::Core Qt6::SerialPort Qt6::Concurrent
   PRIVATE imuwb_warnings)

@@ -16,6 +16,11 @@ bool EventTimingApplication::notify(QObject* receiver, QEvent* event) {
         --depth_;
         return r;
     }
+    // The receiver may be gone after its event: a deferred delete, or a single-shot timer,
+    // which deletes itself in its timer event. So its names are taken before (the class name
+    // is the meta-object's static string; the object name is implicitly shared, no copy).
+    const char* receiver_class = receiver->metaObject()->className();
+    const QString receiver_name = receiver->objectName();
     const qint64 start = clock_.nsecsElapsed();
     const QEvent::Type type = event->type();
     ++depth_;
@@ -24,12 +29,8 @@ bool EventTimingApplication::notify(QObject* receiver, QEvent* event) {
     const double ms = (clock_.nsecsElapsed() - start) * 1e-6;
     std::vector<SlowEvent>& slowest = start * 1e-9 < steady_from_s_ ? startup_ : steady_;
     if (slowest.size() < kKept || ms > slowest.back().ms) {
-        // The receiver may be gone after its event (a deferred delete): its name is taken
-        // only for events that are not deletions.
-        std::string who = type == QEvent::DeferredDelete ? std::string("(deleted object)")
-                                                         : receiver->metaObject()->className();
-        if (type != QEvent::DeferredDelete && !receiver->objectName().isEmpty())
-            who += " " + receiver->objectName().toStdString();
+        std::string who = receiver_class;
+        if (!receiver_name.isEmpty()) who += " " + receiver_name.toStdString();
         const char* name = QMetaEnum::fromType<QEvent::Type>().valueToKey(type);
         slowest.push_back({ms, start * 1e-9, who, name ? name : std::to_string(int(type))});
         std::sort(slowest.begin(), slowest.end(),

@@ -5,6 +5,7 @@
 #include <QSignalSpy>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/replay_session.h"
@@ -17,6 +18,11 @@ using imuwb::device::ReplaySession;
 namespace {
 QString broadTrial() {
     return QString(IMUWB_SHARED_DIR) + "/datasets/broad/01_undisturbed_slow_rotation_A.mat";
+}
+
+// Seeks and refilters run on a worker thread: wait until the views have the result.
+bool settled(const ReplaySession& r) {
+    return QTest::qWaitFor([&] { return !r.busy(); }, 20000);
 }
 
 // Everything emitted after a restart, as one batch.
@@ -41,11 +47,13 @@ class TestReplaySession : public QObject {
         ReplaySession replay;
         Collector got(replay);
         replay.open(broadTrial());
+        QVERIFY(settled(replay));
         QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("truth"));
         QVERIFY(replay.endSeconds() - replay.startSeconds() > 60.0);
         QVERIFY(got.all.size() <= 1);  // at the start: the first sample at most
 
         replay.seek(replay.startSeconds() + 90.0);
+        QVERIFY(settled(replay));
         QVERIFY(got.all.size() > 1000);
         // The context before the playhead, not the whole trial.
         const double span = got.all.samples.back().t_s - got.all.samples.front().t_s;
@@ -60,7 +68,9 @@ class TestReplaySession : public QObject {
         // Back and forth again: the filters run from the start, so the result is the same.
         const imuwb::Quat at_90 = got.all.estimates.back();
         replay.seek(replay.startSeconds() + 10.0);
+        QVERIFY(settled(replay));
         replay.seek(replay.startSeconds() + 90.0);
+        QVERIFY(settled(replay));
         QVERIFY(got.all.estimates.back().angularDistance(at_90) < 1e-12);
     }
 
@@ -68,22 +78,109 @@ class TestReplaySession : public QObject {
         ReplaySession replay;
         Collector got(replay);
         replay.open(broadTrial());
+        QVERIFY(settled(replay));
         replay.seek(replay.startSeconds() + 60.0);
+        QVERIFY(settled(replay));
         const imuwb::Quat before = got.all.estimates.back();
         auto config = *replay.filters().config(0);
         config.acc_noise_mps2 *= 50.0;  // trust the accelerometer far less
         replay.filters().setConfig(0, config);
         replay.filters().setFilter(1, "gyro");
         replay.refilter();
+        QVERIFY(settled(replay));
         QCOMPARE(got.all.comparison.size(), got.all.size());
         QVERIFY(got.all.estimates.back().angularDistance(before) > 1e-6);
         QVERIFY(got.all.comparison.back().angularDistance(got.all.estimates.back()) > 1e-6);
     }
 
-    void playsToTheEndAndStops() {
+    // Fixed: the catch-up ran on the GUI thread (50-170 ms at the end of a BROAD trial).
+    void catchUpRunsOnAWorkerAndOnlyTheLastOneIsShown() {
+        ReplaySession direct;
+        direct.open(broadTrial());
+        QVERIFY(settled(direct));
+        Collector expected(direct);
+        direct.seek(direct.startSeconds() + 90.0);
+        QVERIFY(settled(direct));
+        const imuwb::Quat at_90 = expected.all.estimates.back();
+
+        ReplaySession replay;
+        replay.open(broadTrial());
+        QVERIFY(settled(replay));
+        Collector got(replay);
+        replay.seek(replay.startSeconds() + 90.0);
+        // Nothing has reached the views yet: they keep what they show until it is done.
+        QVERIFY(replay.busy());
+        QCOMPARE(got.restarts, 0);
+        QCOMPARE(replay.positionSeconds(), replay.startSeconds() + 90.0);
+        // Seeks while it runs cancel it; only the last one reaches the views.
+        replay.seek(replay.startSeconds() + 10.0);
+        replay.seek(replay.startSeconds() + 90.0);
+        QVERIFY(settled(replay));
+        QCOMPARE(got.restarts, 1);
+        QVERIFY(got.all.estimates.back().angularDistance(at_90) < 1e-12);
+    }
+
+    // A refilter after an edit, cancelled by a seek forward, must still start from the start:
+    // going on from the old filters' state would mix the old parameters into the new run.
+    void aCancelledRefilterStillRunsFromTheStart() {
+        auto edit = [](ReplaySession& r) {
+            auto config = *r.filters().config(0);
+            config.acc_noise_mps2 *= 50.0;
+            r.filters().setConfig(0, config);
+        };
+        ReplaySession direct;
+        direct.open(broadTrial());
+        QVERIFY(settled(direct));
+        edit(direct);
+        direct.refilter();
+        Collector expected(direct);
+        direct.seek(direct.startSeconds() + 200.0);
+        QVERIFY(settled(direct));
+
+        ReplaySession replay;
+        replay.open(broadTrial());
+        replay.seek(replay.startSeconds() + 60.0);
+        QVERIFY(settled(replay));
+        Collector got(replay);
+        edit(replay);
+        replay.refilter();
+        replay.seek(replay.startSeconds() + 200.0);  // forward, past the context
+        QVERIFY(settled(replay));
+        QVERIFY(got.all.estimates.back().angularDistance(expected.all.estimates.back()) < 1e-12);
+    }
+
+    // Playing on while a refilter runs: every sample after the playhead's start is played
+    // once, in order (what the calibration wizard relies on).
+    void playingThroughARefilterPlaysEverySampleOnce() {
         ReplaySession replay;
         replay.open(broadTrial());
         replay.seek(replay.endSeconds() - 20.0);
+        QVERIFY(settled(replay));
+        const double from = replay.positionSeconds();
+        std::vector<double> played;
+        QObject::connect(&replay, &ReplaySession::played, [&](const LiveBatch& b) {
+            for (const auto& x : b.samples) played.push_back(x.t_s);
+        });
+        replay.setSpeed(20.0);
+        replay.play();
+        QTest::qWait(300);
+        replay.refilter();
+        QVERIFY(replay.busy());
+        QTRY_VERIFY_WITH_TIMEOUT(!replay.playing(), 20000);
+        QVERIFY(settled(replay));
+        std::size_t expected = 0;
+        for (const auto& x : replay.session().samples) expected += x.t_s > from;
+        QCOMPARE(played.size(), expected);
+        QVERIFY(std::is_sorted(played.begin(), played.end()));
+        QVERIFY(std::adjacent_find(played.begin(), played.end()) == played.end());
+    }
+
+    void playsToTheEndAndStops() {
+        ReplaySession replay;
+        replay.open(broadTrial());
+        QVERIFY(settled(replay));
+        replay.seek(replay.endSeconds() - 20.0);
+        QVERIFY(settled(replay));
         replay.setSpeed(50.0);
         QSignalSpy playing(&replay, &ReplaySession::playingChanged);
         QSignalSpy position(&replay, &ReplaySession::positionChanged);
@@ -117,9 +214,11 @@ class TestReplaySession : public QObject {
         ReplaySession replay;
         Collector got(replay);
         replay.open(QString::fromStdString(name + ".raw"));
+        QVERIFY(settled(replay));
         QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
         QCOMPARE(replay.session().samples.size(), sim.session.samples.size());
         replay.seek(replay.endSeconds());
+        QVERIFY(settled(replay));
         QCOMPARE(got.all.size(), sim.session.samples.size());
         // The reference came through the native frame.
         QVERIFY(got.all.references.back()->angularDistance(sim.session.truth.back()) < 1e-3);
@@ -129,8 +228,10 @@ class TestReplaySession : public QObject {
         ReplaySession replay;
         Collector got(replay);
         replay.open(QString(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/sample_log_small.ulg");
+        QVERIFY(settled(replay));
         QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
         replay.seek(replay.endSeconds());
+        QVERIFY(settled(replay));
         QVERIFY(got.all.size() > 100);
         std::size_t with_reference = 0;
         for (const auto& r : got.all.references) with_reference += r.has_value();
@@ -140,6 +241,7 @@ class TestReplaySession : public QObject {
     void filesThatCannotBeReplayedSayWhyAndKeepTheOpenOne() {
         ReplaySession replay;
         replay.open(broadTrial());
+        QVERIFY(settled(replay));
         const std::size_t n = replay.session().samples.size();
         QTemporaryDir dir;
         const QString garbage = dir.filePath("garbage.csv");

@@ -153,3 +153,24 @@ TEST(Filters, SaturationGuardLimitsTheErrorOfAClippedGyro) {
     std::printf("without guard %.2f deg, with %.2f deg\n", rmse[0], rmse[1]);
     EXPECT_LT(rmse[1], 0.5 * rmse[0]) << "without guard " << rmse[0] << " deg, with " << rmse[1];
 }
+
+// A replay runs a copy of the filters forward on a worker thread (replay_session.h): the copy
+// must go on exactly as the original would, and leave the original alone.
+TEST(Filters, CloneGoesOnAsTheOriginalWould) {
+    const auto sim = simulated("tumble", 20.0);
+    const auto& samples = sim.session.samples;
+    const std::size_t half = samples.size() / 2;
+    for (const auto& name : filterNames()) {
+        const auto original = makeFilter(name);
+        for (std::size_t i = 0; i < half; ++i) original->update(samples[i]);
+        const auto copy = original->clone();
+        EXPECT_EQ(copy->name(), name);
+        const Quat at_half = original->attitude();
+        for (std::size_t i = half; i < samples.size(); ++i) copy->update(samples[i]);
+        EXPECT_LT(original->attitude().angularDistance(at_half), 1e-15) << name;
+        for (std::size_t i = half; i < samples.size(); ++i) original->update(samples[i]);
+        EXPECT_LT(copy->attitude().angularDistance(original->attitude()), 1e-15) << name;
+        EXPECT_LT((copy->gyroBias_radps() - original->gyroBias_radps()).norm(), 1e-15) << name;
+        EXPECT_GT(copy->attitude().angularDistance(at_half), 1e-3) << name;
+    }
+}

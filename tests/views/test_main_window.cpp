@@ -2,8 +2,12 @@
 // The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
 // connects, and shows the data; its screenshot is a real frame.
 #include <QImage>
+#include <QJsonArray>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QProcess>
 #include <QRegularExpression>
+#include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
 #include <vector>
@@ -16,11 +20,22 @@ class TestMainWindow : public QObject {
         QDir().mkpath(IMUWB_SCREENSHOT_DIR);
         const QString shot = QString(IMUWB_SCREENSHOT_DIR) + "/main_window_demo.png";
         QFile::remove(shot);
+        // With --measure too: its event timing read the name of a single-shot timer that had
+        // deleted itself in its own event, and the GUI crashed when --screenshot's timer fired.
+        QTemporaryDir dir;
+        const QString measured = dir.filePath("measure.json");
         QProcess gui;
-        gui.start(IMUWB_GUI, {"--demo", "--quit-after", "5", "--screenshot", shot});
+        gui.start(IMUWB_GUI,
+                  {"--demo", "--quit-after", "5", "--screenshot", shot, "--measure", measured});
         QVERIFY(gui.waitForFinished(60000));
         const QString err = QString::fromUtf8(gui.readAllStandardError());
+        QCOMPARE(gui.exitStatus(), QProcess::NormalExit);
         QCOMPARE(gui.exitCode(), 0);
+        QFile json(measured);
+        QVERIFY(json.open(QIODevice::ReadOnly));
+        const QJsonObject report = QJsonDocument::fromJson(json.readAll()).object();
+        QVERIFY(report.value("frames").toInt() > 0);
+        QVERIFY(!report.value("slowest_events").toArray().isEmpty());
         const auto m = QRegularExpression("(\\d+) samples shown").match(err);
         QVERIFY2(m.hasMatch(), qPrintable(err));
         QVERIFY2(m.captured(1).toInt() > 300, qPrintable(err));  // 200 Hz for about 4 s

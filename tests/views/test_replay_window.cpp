@@ -21,6 +21,12 @@
 
 using namespace imuwb;
 
+namespace {
+bool settled(const device::ReplaySession& r) {
+    return QTest::qWaitFor([&] { return !r.busy(); }, 20000);
+}
+}  // namespace
+
 class TestReplayWindow : public QObject {
     Q_OBJECT
   private slots:
@@ -43,6 +49,7 @@ class TestReplayWindow : public QObject {
             QString(IMUWB_SHARED_DIR) + "/datasets/broad/06_undisturbed_fast_rotation_A.mat";
         QVERIFY2(window.replayBar()->open(trial, &error), qPrintable(error));
         replay.seek(replay.startSeconds() + 45.0);
+        QVERIFY(settled(replay));  // the filters run to the playhead on a worker thread
         QTest::qWait(200);
         views::AttitudePlots* plots = window.plots();
         QVERIFY(plots->estimatePoints() > 1000);  // 20 s window and more at 250 points/s
@@ -53,6 +60,7 @@ class TestReplayWindow : public QObject {
 
         // The paper's experiment 2 on this trial: a second filter beside the first.
         window.filterPanel()->setFilter(1, "gyro");
+        QVERIFY(settled(replay));
         QTest::qWait(200);
         QVERIFY(plots->windowRmseDeg(1).has_value());
         QVERIFY(*plots->windowRmseDeg(1) != *plots->windowRmseDeg(0));
@@ -64,6 +72,7 @@ class TestReplayWindow : public QObject {
         QCOMPARE(live.filters().config(0)->acc_noise_mps2, 5.0);
         QVERIFY(!window.filterPanel()->setParameter(0, "no_such_parameter", 1.0));
         QVERIFY(!window.filterPanel()->setParameter(1, "acc_noise", 1.0));  // gyro: no EKF
+        QVERIFY(settled(replay));
         QTest::qWait(300);
         QVERIFY(plots->estimatePoints() > 1000);
         QVERIFY(plots->windowRmseDeg(0).has_value());

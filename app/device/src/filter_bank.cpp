@@ -28,6 +28,17 @@ void LiveBatch::append(const LiveBatch& from, std::size_t first, std::size_t las
 
 FilterBank::FilterBank() { filters_[kMain] = makeFilter("robust"); }
 
+FilterBank::FilterBank(const FilterBank& other)
+    : profile_(other.profile_), corrector_(other.corrector_) {
+    for (int i = 0; i < 2; ++i)
+        if (other.filters_[i]) filters_[i] = other.filters_[i]->clone();
+}
+
+FilterBank& FilterBank::operator=(const FilterBank& other) {
+    if (this != &other) *this = FilterBank(other);
+    return *this;
+}
+
 void FilterBank::setFilter(int slot, const std::string& name) {
     if (slot != kMain && slot != kComparison) throw std::invalid_argument("no filter slot");
     if (name.empty()) {

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/replay_session.h"
 
+#include <QtConcurrent/QtConcurrentRun>
 #include <algorithm>
 #include <filesystem>
 #include <limits>
@@ -25,16 +26,25 @@ Session loadAny(const std::string& path) {
 }
 }  // namespace
 
+struct ReplaySession::CatchUp {
+    FilterBank bank;
+    LiveBatch context;
+    std::size_t end = 0;
+};
+
 ReplaySession::ReplaySession(QObject* parent) : QObject(parent) {
     timer_.setTimerType(Qt::PreciseTimer);
     timer_.setInterval(20);
     connect(&timer_, &QTimer::timeout, this, &ReplaySession::tick);
 }
 
+ReplaySession::~ReplaySession() { cancelCatchUp(); }
+
 void ReplaySession::open(const QString& path) {
     Session loaded = loadAny(path.toStdString());
     if (loaded.samples.empty()) throw std::runtime_error(path.toStdString() + ": no samples");
     pause();
+    cancelCatchUp();  // the worker reads session_
     session_ = std::move(loaded);
     path_ = path;
     const std::vector<Quat>* ref = !session_.truth.empty()       ? &session_.truth
@@ -51,6 +61,7 @@ void ReplaySession::open(const QString& path) {
 
 void ReplaySession::close() {
     pause();
+    cancelCatchUp();
     session_ = Session{};
     reference_.clear();
     path_.clear();
@@ -73,10 +84,7 @@ std::size_t ReplaySession::indexAfter(double t_s) const {
 }
 
 void ReplaySession::refilter() {
-    filters_.reset();
-    processed_ = 0;
-    emit restarted();
-    advanceTo(indexAfter(position_s_), true);
+    if (isOpen()) startCatchUp(indexAfter(position_s_), true);
 }
 
 void ReplaySession::seek(double t_s) {
@@ -84,13 +92,55 @@ void ReplaySession::seek(double t_s) {
     position_s_ = std::clamp(t_s, startSeconds(), endSeconds());
     // The views get the context before the playhead; what of it was played already is not
     // kept, so then the filters run again from the start.
-    if (indexAfter(position_s_ - kContextSeconds) < processed_) {
-        refilter();
-    } else {
-        emit restarted();
-        advanceTo(indexAfter(position_s_), true);
-    }
+    startCatchUp(indexAfter(position_s_), indexAfter(position_s_ - kContextSeconds) < processed_);
     emit positionChanged(position_s_);
+}
+
+void ReplaySession::startCatchUp(std::size_t end, bool from_start) {
+    // A cancelled catch-up from the start leaves processed_ and the bank where they were, but
+    // they were meant to be thrown away: the next one starts from the start too.
+    from_start = from_start || (pending_ && pending_from_start_);
+    cancelCatchUp();
+    auto bank = std::make_shared<FilterBank>(filters_);
+    std::size_t begin = processed_;
+    if (from_start) {
+        bank->reset();
+        begin = 0;
+    }
+    pending_ = true;
+    pending_from_start_ = from_start;
+    const std::uint64_t generation = ++generation_;
+    auto cancel = std::make_shared<std::atomic<bool>>(false);
+    cancel_ = cancel;
+    worker_ = QtConcurrent::run([this, bank, begin, end, generation, cancel] {
+        auto result = std::make_shared<CatchUp>();
+        result->end = end;
+        const double keep_from = end > 0 ? session_.samples[end - 1].t_s - kContextSeconds : 0.0;
+        runFilters(*bank, begin, end, keep_from, result->context, cancel.get());
+        if (cancel->load()) return;
+        result->bank = std::move(*bank);
+        // Queued to the GUI thread; dropped if this session is gone by then.
+        QMetaObject::invokeMethod(
+            this, [this, generation, result] { finishCatchUp(generation, result); },
+            Qt::QueuedConnection);
+    });
+}
+
+void ReplaySession::finishCatchUp(std::uint64_t generation, const std::shared_ptr<CatchUp>& r) {
+    if (!pending_ || generation != generation_) return;  // superseded
+    pending_ = false;
+    filters_ = std::move(r->bank);
+    processed_ = r->end;
+    emit restarted();
+    if (r->context.size() > 0) emit batch(r->context);
+    advanceTo(indexAfter(position_s_));  // what the playhead passed meanwhile
+}
+
+void ReplaySession::cancelCatchUp() {
+    if (cancel_) cancel_->store(true);
+    worker_.waitForFinished();
+    cancel_.reset();
+    pending_ = false;
 }
 
 void ReplaySession::setSpeed(double factor) { speed_ = std::clamp(factor, 0.1, 100.0); }
@@ -112,29 +162,34 @@ void ReplaySession::pause() {
 void ReplaySession::tick() {
     position_s_ = std::min(endSeconds(), position_s_ + speed_ * wall_.nsecsElapsed() * 1e-9);
     wall_.restart();
-    advanceTo(indexAfter(position_s_), false);
+    if (!pending_) advanceTo(indexAfter(position_s_));
     emit positionChanged(position_s_);
     if (position_s_ >= endSeconds()) pause();
 }
 
-void ReplaySession::advanceTo(std::size_t end, bool context_only) {
+void ReplaySession::advanceTo(std::size_t end) {
     if (end <= processed_) return;
-    const double keep_from = context_only ? session_.samples[end - 1].t_s - kContextSeconds
-                                          : -std::numeric_limits<double>::infinity();
-    LiveBatch out, scratch;
-    for (; processed_ < end; ++processed_) {
-        const std::size_t i = processed_;
-        if (session_.samples[i].t_s < keep_from) {
+    LiveBatch out;
+    runFilters(filters_, processed_, end, -std::numeric_limits<double>::infinity(), out, nullptr);
+    processed_ = end;
+    emit batch(out);
+    emit played(out);
+}
+
+void ReplaySession::runFilters(FilterBank& bank, std::size_t begin, std::size_t end,
+                               double keep_from_s, LiveBatch& out,
+                               const std::atomic<bool>* cancel) const {
+    LiveBatch scratch;
+    for (std::size_t i = begin; i < end; ++i) {
+        if (cancel && (i - begin) % 1024 == 0 && cancel->load(std::memory_order_relaxed)) return;
+        if (session_.samples[i].t_s < keep_from_s) {
             // Run, so the filters' state is right, but not shown.
             scratch.clear();
-            filters_.process(session_.samples[i], reference_[i], scratch);
+            bank.process(session_.samples[i], reference_[i], scratch);
             continue;
         }
-        filters_.process(session_.samples[i], reference_[i], out);
+        bank.process(session_.samples[i], reference_[i], out);
     }
-    if (out.size() == 0) return;
-    emit batch(out);
-    if (!context_only) emit played(out);
 }
 
 }  // namespace imuwb::device

@@ -107,6 +107,9 @@ class AttitudeEkf final : public AttitudeFilter {
     bool initialised() const override { return initialised_; }
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
+    std::unique_ptr<AttitudeFilter> clone() const override {
+        return std::make_unique<AttitudeEkf>(*this);
+    }
 
     const AttitudeEkfConfig& config() const { return config_; }
     // Changes the parameters in place, keeping the state (live tuning).

@@ -3,6 +3,7 @@
 // The interface every attitude estimator implements. Frames: see frames.h.
 
 #include <cstddef>
+#include <memory>
 #include <string>
 
 #include "imuwb/imu_sample.h"
@@ -41,6 +42,9 @@ class AttitudeFilter {
     virtual const RejectionCounts& rejections() const = 0;
     // Forgets all state; the next sample initialises again.
     virtual void reset() = 0;
+    // A copy with the same configuration and state, which goes on as this one would (so a
+    // replay can run a filter forward on another thread).
+    virtual std::unique_ptr<AttitudeFilter> clone() const = 0;
 };
 
 }  // namespace imuwb

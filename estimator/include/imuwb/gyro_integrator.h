@@ -19,6 +19,9 @@ class GyroIntegrator final : public AttitudeFilter {
     bool initialised() const override { return initialised_; }
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
+    std::unique_ptr<AttitudeFilter> clone() const override {
+        return std::make_unique<GyroIntegrator>(*this);
+    }
 
   private:
     SampleGate gate_;

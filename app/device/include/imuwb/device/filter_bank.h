@@ -35,6 +35,12 @@ class FilterBank {
   public:
     static constexpr int kMain = 0, kComparison = 1;
     FilterBank();
+    // Copies carry the filters' state (AttitudeFilter::clone): a copy goes on as the
+    // original would.
+    FilterBank(const FilterBank& other);
+    FilterBank& operator=(const FilterBank& other);
+    FilterBank(FilterBank&&) = default;
+    FilterBank& operator=(FilterBank&&) = default;
     // Throws std::invalid_argument for an unknown name; "" switches the comparison off (the
     // main filter cannot be off). The new filter starts afresh.
     void setFilter(int slot, const std::string& name);

@@ -7,10 +7,20 @@
 // again from the start up to the playhead, so what is shown is always what the current
 // filters make of the whole trial so far. The reference is the file's truth (simulated data,
 // BROAD's optical system) or else its reference attitude (an autopilot's).
+//
+// That catch-up (after a seek or a refilter) runs on a worker thread on a copy of the filter
+// bank: at the end of a BROAD trial it takes 50-170 ms (bench/replay_refilter.cpp), more than
+// the GUI may be blocked. Until it is done the views keep what they show and the playhead
+// moves on; then they get `restarted`, the context batch, and what was played meanwhile. A
+// new seek or refilter cancels the running one.
 
 #include <QElapsedTimer>
+#include <QFuture>
 #include <QObject>
 #include <QTimer>
+#include <atomic>
+#include <cstdint>
+#include <memory>
 
 #include "imuwb/device/filter_bank.h"
 
@@ -20,6 +30,7 @@ class ReplaySession : public QObject {
     Q_OBJECT
   public:
     explicit ReplaySession(QObject* parent = nullptr);
+    ~ReplaySession() override;
     // Throws std::runtime_error naming the file and what is wrong with it. Starts paused at
     // the beginning.
     void open(const QString& path);
@@ -33,9 +44,13 @@ class ReplaySession : public QObject {
     double endSeconds() const;
     double positionSeconds() const { return position_s_; }
 
+    // Changes take effect at the next refilter(); a running catch-up replaces the bank with
+    // its copy when it is done.
     FilterBank& filters() { return filters_; }
     // After a change of the filter bank: runs it again from the start to the playhead.
     void refilter();
+    // A catch-up is running on the worker thread.
+    bool busy() const { return pending_; }
 
     void play();
     void pause();
@@ -59,10 +74,20 @@ class ReplaySession : public QObject {
     void playingChanged(bool playing);
 
   private:
+    struct CatchUp;
     void tick();
-    // Runs the filters over samples [processed_, end) and emits them, the last
-    // kContextSeconds of them when `context_only`.
-    void advanceTo(std::size_t end, bool context_only);
+    // Runs the filters over samples [processed_, end) and emits them as played.
+    void advanceTo(std::size_t end);
+    // Runs `bank` over samples [begin, end) into `out`, the ones from `keep_from_s` on (the
+    // others only update the filters); stops early when `cancel` is set.
+    void runFilters(FilterBank& bank, std::size_t begin, std::size_t end, double keep_from_s,
+                    LiveBatch& out, const std::atomic<bool>* cancel) const;
+    // Brings the filters to sample `end` on the worker thread, from the start or from
+    // processed_, and sends the views the context before it.
+    void startCatchUp(std::size_t end, bool from_start);
+    void finishCatchUp(std::uint64_t generation, const std::shared_ptr<CatchUp>& result);
+    // Stops a running catch-up and waits for the worker (it checks every 1024 samples).
+    void cancelCatchUp();
     std::size_t indexAfter(double t_s) const;
     Session session_;
     std::vector<std::optional<Quat>> reference_;
@@ -73,6 +98,10 @@ class ReplaySession : public QObject {
     double position_s_ = 0.0, speed_ = 1.0;
     QTimer timer_;
     QElapsedTimer wall_;
+    bool pending_ = false, pending_from_start_ = false;
+    std::uint64_t generation_ = 0;
+    std::shared_ptr<std::atomic<bool>> cancel_;
+    QFuture<void> worker_;
 };
 
 }  // namespace imuwb::device
