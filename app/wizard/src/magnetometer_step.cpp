@@ -3,7 +3,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 namespace imuwb::wizard {
 
@@ -120,12 +119,16 @@ std::vector<std::string> MagnetometerStep::hints() const {
     if (fit_ && !fit_->quality.passed) out.push_back("fit quality: " + fit_->quality.verdict);
     if (fit_ && !precise()) {
         char buf[160];
-        const auto sigma = hardIronSigmaPercent();
-        std::snprintf(buf, sizeof buf,
-                      "keep turning to refine the fit: hard iron +/- %.2f %% of the field, the "
-                      "goal is %.2f %%",
-                      sigma.value_or(std::numeric_limits<double>::infinity()),
-                      options_.hard_iron_sigma_goal_pct);
+        if (const auto sigma = hardIronSigmaPercent())
+            std::snprintf(buf, sizeof buf,
+                          "keep turning to refine the fit: hard iron +/- %.2f %% of the field, "
+                          "the goal is %.2f %%",
+                          *sigma, options_.hard_iron_sigma_goal_pct);
+        else
+            std::snprintf(buf, sizeof buf,
+                          "keep turning: the fit's precision cannot be computed yet (the goal is "
+                          "+/- %.2f %% of the field)",
+                          options_.hard_iron_sigma_goal_pct);
         out.push_back(buf);
     }
     return out;
