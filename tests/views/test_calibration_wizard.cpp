@@ -133,6 +133,7 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(c.accel_misalignment_max_err_deg.value() < 0.05);
         QVERIFY(saved.gyroscope.has_value());
         QVERIFY(!saved.gyroscope_noise.has_value());  // 40 s: too short for the noise model
+        QTest::qWait(200);                            // the layout, for the notes' new lines
         screenshot(&wizard, "wizard_4_results.png");
 
         QVERIFY(!session.filters().calibrated());

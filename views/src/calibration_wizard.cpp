@@ -566,13 +566,11 @@ void CalibrationWizard::showResults() {
             row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i), n.gm_sigma_sigma(i),
                 "rad/s", 4);
     }
-    QString notes;
+    std::vector<std::string> notes = result_->notes;
     if (result_->magnetometer && result_->magnetometer->magnetometer)
-        notes +=
-            QString("Magnetometer quality: %1. ")
-                .arg(QString::fromStdString(result_->magnetometer->magnetometer->quality.verdict));
-    notes += bullets(result_->notes);
-    notes_->setText(notes);
+        notes.insert(notes.begin(), "magnetometer quality: " +
+                                        result_->magnetometer->magnetometer->quality.verdict);
+    notes_->setText(bullets(notes));
 }
 
 QString CalibrationWizard::saveProfile(const QString& path) {
