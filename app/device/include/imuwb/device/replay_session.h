@@ -9,10 +9,11 @@
 // BROAD's optical system) or else its reference attitude (an autopilot's).
 //
 // That catch-up (after a seek or a refilter) runs on a worker thread on a copy of the filter
-// bank: at the end of a BROAD trial it takes 50-170 ms (bench/replay_refilter.cpp), more than
-// the GUI may be blocked. Until it is done the views keep what they show and the playhead
-// moves on; then they get `restarted`, the context batch, and what was played meanwhile. A
-// new seek or refilter cancels the running one.
+// bank: at the end of a BROAD trial it takes 50-85 ms on a quiet machine and up to 190 ms on a
+// busy one (bench/replay_refilter.cpp, docs/gui.md), more than the GUI may be blocked. Until
+// it is done the views keep what they show and the playhead moves on; then they get
+// `restarted`, the context batch, and what was played meanwhile. A new seek or refilter
+// cancels the running one.
 
 #include <QElapsedTimer>
 #include <QFuture>
