@@ -148,6 +148,34 @@ TEST(WizardSteps, AccelerometerStepTakesEveryPoseWithCountdown) {
     for (const auto& p : acc.poses()) EXPECT_LT(std::abs(p.residual_mg), 2.0);
 }
 
+// Fixed: the step's still detection ran over every sample four times a second of data, so on
+// a 1 kHz board it soon took longer than the GUI thread may be blocked. It now sees at most
+// 200 samples per second; the fit at the end still takes every sample.
+TEST(WizardSteps, AccelerometerStepOnA1kHzBoardDetectsOn200Hz) {
+    sim::SimulationSpec spec;
+    spec.scenario = "six-pose";
+    spec.sensor_profile = "raw";
+    spec.rate_hz = 1000.0;
+    const sim::SimulatedSession board = sim::simulate(spec);
+    wizard::AccelerometerStep acc;
+    const auto& samples = board.session.samples;
+    for (std::size_t i = 0; i < samples.size(); i += 50)
+        acc.add({samples.begin() + static_cast<std::ptrdiff_t>(i),
+                 samples.begin() + static_cast<std::ptrdiff_t>(std::min(i + 50, samples.size()))});
+    EXPECT_EQ(acc.samples().size(), samples.size());
+    EXPECT_NEAR(static_cast<double>(acc.detectionSamples().size()),
+                static_cast<double>(samples.size()) / 5.0, 2.0);
+    EXPECT_TRUE(acc.done()) << acc.poses().size() << " poses";
+    const wizard::MagnetometerStep mag;
+    const wizard::GyroscopeStep gyro;
+    const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "1 kHz board");
+    const calib::ProfileComparison c =
+        calib::compareProfiles(r.profile, io::truthProfile(spec, board.sensor, board.session));
+    EXPECT_LT(c.accel_bias_max_err_mg.value(), 1.0);
+    EXPECT_LT(c.accel_scale_max_err_pct.value(), 0.05);
+    EXPECT_LT(c.accel_misalignment_max_err_deg.value(), 0.05);
+}
+
 TEST(WizardSteps, AccelerometerStepCountsARepeatedOrientationOnce) {
     wizard::AccelerometerStep acc;
     // The first pose (level) for 4 s, then the same data again later in time.

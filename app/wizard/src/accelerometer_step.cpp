@@ -23,6 +23,7 @@ AccelerometerStep::AccelerometerStep(const AccelerometerStepOptions& options) : 
 
 void AccelerometerStep::clear() {
     samples_.clear();
+    detection_.clear();
     poses_.clear();
     fit_.reset();
     refusal_.clear();
@@ -32,13 +33,18 @@ void AccelerometerStep::clear() {
 }
 
 void AccelerometerStep::add(const std::vector<ImuSample>& raw) {
-    for (const ImuSample& s : raw)
-        if (s.acc_mps2.allFinite() && s.gyro_radps.allFinite() &&
-            (samples_.empty() || s.t_s > samples_.back().t_s))  // a replay played again
-            samples_.push_back(s);
-    if (samples_.empty()) return;
-    if (std::abs(samples_.back().t_s - last_detect_t_) < options_.redetect_interval_s) return;
-    last_detect_t_ = samples_.back().t_s;
+    for (const ImuSample& s : raw) {
+        if (!s.acc_mps2.allFinite() || !s.gyro_radps.allFinite()) continue;
+        if (!samples_.empty() && !(s.t_s > samples_.back().t_s)) continue;  // replayed again
+        samples_.push_back(s);
+        // 0.9: a 200 Hz stream's steps of 4.9999 ms keep every sample.
+        if (detection_.empty() ||
+            s.t_s - detection_.back().t_s >= 0.9 * options_.detection_interval_s)
+            detection_.push_back(s);
+    }
+    if (detection_.empty()) return;
+    if (std::abs(detection_.back().t_s - last_detect_t_) < options_.redetect_interval_s) return;
+    last_detect_t_ = detection_.back().t_s;
     redetect();
 }
 
@@ -57,7 +63,7 @@ void AccelerometerStep::redetect() {
     detection.window_s = kStillWindow_s;
     detection.min_duration_s = kStillWindow_s;
     const std::vector<calib::StillInterval> still =
-        calib::detectStillIntervals(samples_, detection);
+        calib::detectStillIntervals(detection_, detection);
     const std::size_t poses_before = poses_.size();
     poses_.clear();
     still_for_s_ = 0.0;
@@ -65,7 +71,7 @@ void AccelerometerStep::redetect() {
     for (std::size_t i = 0; i < still.size(); ++i) {
         const calib::StillInterval& s = still[i];
         const bool ongoing =
-            i + 1 == still.size() && samples_.back().t_s - s.t_end_s < kStillWindow_s;
+            i + 1 == still.size() && detection_.back().t_s - s.t_end_s < kStillWindow_s;
         const bool is_new = isNewPose(s.mean_acc_mps2);
         if (ongoing) {
             still_for_s_ = s.t_end_s - s.t_begin_s;

@@ -20,6 +20,10 @@ struct AccelerometerStepOptions {
     std::size_t pose_goal = 12;    // the six faces and six tilted poses
     double face_angle_rad = 0.35;  // within 20 deg of an axis counts as that face
     double redetect_interval_s = 0.25;
+    // Still detection runs over all the step's samples at every redetect, so it sees at most
+    // one sample per this interval: 300 000 samples (5 min at 1 kHz) took 136 ms, too long for
+    // the GUI thread. The fit at the end takes every sample (samples()).
+    double detection_interval_s = 0.005;
 };
 
 // The six faces, by the body axis that points down (along gravity): +X, -X, +Y, -Y, +Z, -Z.
@@ -41,6 +45,8 @@ class AccelerometerStep {
     void clear();
 
     const std::vector<ImuSample>& samples() const { return samples_; }
+    // What the still detection sees: samples() thinned to one per detection_interval_s.
+    const std::vector<ImuSample>& detectionSamples() const { return detection_; }
     const std::vector<AccelerometerPose>& poses() const { return poses_; }
     std::array<bool, 6> facesDone() const;
     std::size_t tiltedPoses() const;
@@ -58,7 +64,7 @@ class AccelerometerStep {
     void redetect();
     bool isNewPose(const Vec3& mean_acc) const;
     AccelerometerStepOptions options_;
-    std::vector<ImuSample> samples_;
+    std::vector<ImuSample> samples_, detection_;
     std::vector<AccelerometerPose> poses_;
     std::optional<calib::AccelerometerFit> fit_;
     std::string refusal_;
