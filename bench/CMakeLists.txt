@@ -12,6 +12,7 @@ if(IMUWB_BUILD_APP)
   target_link_libraries(calibration_accuracy PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
   add_executable(wizard_accuracy wizard_accuracy.cpp)
   target_link_libraries(wizard_accuracy PRIVATE imuwb_wizard imuwb_io imuwb_simulation imuwb_warnings)
+  target_include_directories(wizard_accuracy PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 endif()
 
 add_executable(bench_flightlog bench_flightlog.cpp)

@@ -18,36 +18,11 @@
 #include "imuwb/sim/simulator.h"
 #include "imuwb/sim/trajectory.h"
 #include "imuwb/wizard/wizard_result.h"
+#include "wizard_demo.h"
 
 using namespace imuwb;
 
 namespace {
-
-// When the scenario's parts play (the simulator's sequence, trajectory.h).
-const std::unique_ptr<sim::Trajectory> kDemo = sim::makeTrajectory("workbench-demo", 1);
-const double kTumbleEnd = sim::scenarioPart(*kDemo, "tumble").end_s;
-const double kPosesBegin = sim::scenarioPart(*kDemo, "six-pose").begin_s;
-const double kPosesEnd = sim::scenarioPart(*kDemo, "six-pose").end_s;
-const double kStillBegin = sim::scenarioPart(*kDemo, "static").begin_s;
-const double kStillEnd = sim::scenarioPart(*kDemo, "static").end_s;
-
-// Feeds the samples with t in [begin, end) in batches of `batch`, until `stop` says so;
-// returns the time reached.
-template <class Step, class Stop>
-double feed(const Session& session, Step& step, double begin, double end, std::size_t batch,
-            Stop stop) {
-    std::vector<ImuSample> pending;
-    for (const ImuSample& s : session.samples) {
-        if (s.t_s < begin || s.t_s >= end) continue;
-        pending.push_back(s);
-        if (pending.size() < batch) continue;
-        step.add(pending);
-        pending.clear();
-        if (stop()) return s.t_s;
-    }
-    step.add(pending);
-    return end;
-}
 
 struct Tolerance {
     const char* name;
@@ -65,6 +40,7 @@ int main(int argc, char** argv) {
     const int seeds = argc > 1 ? std::atoi(argv[1]) : 8;
     std::map<int, std::vector<double>> fractions;
     std::vector<double> mag_done_s;
+    const wizard_demo::WorkbenchDemoParts parts = wizard_demo::workbenchDemoParts();
     for (int seed = 1; seed <= seeds; ++seed) {
         sim::SimulationSpec spec;
         spec.scenario = "workbench-demo";
@@ -78,15 +54,18 @@ int main(int argc, char** argv) {
                 wizard::MagnetometerStep mag;
                 wizard::AccelerometerStep acc;
                 wizard::GyroscopeStep gyro;
-                const double done_s =
-                    feed(sim.session, mag, 0.0, kTumbleEnd, batch, [&] { return mag.done(); });
+                const double done_s = wizard_demo::feedInBatches(
+                    sim.session, mag, 0.0, parts.tumble_end_s, batch, [&] { return mag.done(); });
                 mag_done_s.push_back(done_s);
-                feed(sim.session, mag, done_s, std::min(kTumbleEnd, done_s + reading_s), batch,
-                     [] { return false; });
-                feed(sim.session, acc, kPosesBegin, kPosesEnd, batch, [] { return false; });
+                wizard_demo::feedInBatches(sim.session, mag, done_s,
+                                           std::min(parts.tumble_end_s, done_s + reading_s), batch,
+                                           [] { return false; });
+                wizard_demo::feedInBatches(sim.session, acc, parts.poses_begin_s, parts.poses_end_s,
+                                           batch, [] { return false; });
                 gyro.start(40.0);
-                feed(sim.session, gyro, kStillBegin, kStillEnd, batch,
-                     [&] { return gyro.readyToFit(); });
+                wizard_demo::feedInBatches(sim.session, gyro, parts.still_begin_s,
+                                           parts.still_end_s, batch,
+                                           [&] { return gyro.readyToFit(); });
                 gyro.finish();
                 const auto result = wizard::finishCalibration(mag, acc, gyro, {}, "bench");
                 const auto c = calib::compareProfiles(result.profile, truth);

@@ -13,18 +13,16 @@
 #include "imuwb/sim/simulator.h"
 #include "imuwb/sim/trajectory.h"
 #include "imuwb/wizard/wizard_result.h"
+#include "wizard_demo.h"
 
 using namespace imuwb;
 
 namespace {
 
-// When the scenario's parts play (the simulator's sequence, trajectory.h).
-const std::unique_ptr<sim::Trajectory> kDemo = sim::makeTrajectory("workbench-demo", 1);
-const double kTumbleEnd = sim::scenarioPart(*kDemo, "tumble").end_s;
-const double kPosesBegin = sim::scenarioPart(*kDemo, "six-pose").begin_s;
-const double kPosesEnd = sim::scenarioPart(*kDemo, "six-pose").end_s;
-const double kStillBegin = sim::scenarioPart(*kDemo, "static").begin_s;
-const double kStillEnd = sim::scenarioPart(*kDemo, "static").end_s;
+const wizard_demo::WorkbenchDemoParts kParts = wizard_demo::workbenchDemoParts();
+const double kTumbleEnd = kParts.tumble_end_s, kPosesBegin = kParts.poses_begin_s;
+const double kPosesEnd = kParts.poses_end_s, kStillBegin = kParts.still_begin_s;
+const double kStillEnd = kParts.still_end_s;
 
 struct Demo {
     sim::SimulationSpec spec;
@@ -35,21 +33,10 @@ struct Demo {
         spec.rate_hz = 200.0;
         sim = sim::simulate(spec);
     }
-    // Feeds samples with t in [begin, end) in batches of 10 (one serial read at 200 Hz) until
-    // `stop` says so; returns the time reached.
+    // In batches of 10: one serial read at 200 Hz.
     template <class Step, class Stop>
     double feed(Step& step, double begin, double end, Stop stop) const {
-        std::vector<ImuSample> batch;
-        for (const ImuSample& s : sim.session.samples) {
-            if (s.t_s < begin || s.t_s >= end) continue;
-            batch.push_back(s);
-            if (batch.size() < 10) continue;
-            step.add(batch);
-            batch.clear();
-            if (stop()) return s.t_s;
-        }
-        step.add(batch);
-        return end;
+        return wizard_demo::feedInBatches(sim.session, step, begin, end, 10, stop);
     }
 };
 
