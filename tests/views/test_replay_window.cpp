@@ -9,6 +9,8 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
@@ -16,8 +18,10 @@
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
+#include "imuwb/views/plot_style.h"
 #include "imuwb/views/replay_bar.h"
 #include "imuwb/views/vtk_view.h"
+#include "qcustomplot.h"
 
 using namespace imuwb;
 
@@ -86,6 +90,52 @@ class TestReplayWindow : public QObject {
         std::sort(colours.begin(), colours.end());
         QVERIFY(std::unique(colours.begin(), colours.end()) - colours.begin() > 50);
         window.filterPanel()->setFilter(1, "");
+    }
+
+    // Fixed: a roll near 180 deg, wrapping between +180 and -180, was drawn as a row of
+    // vertical lines across the plot (adaptive sampling joined each pixel column's extremes
+    // across the NaN that breaks the wrap).
+    void aRollNearAHalfTurnDrawsNoLinesAcrossThePlot() {
+        views::AttitudePlots plots;
+        plots.resize(900, 500);
+        plots.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&plots));
+        constexpr double kDeg = std::numbers::pi / 180.0;
+        for (double t = 0.0; t < 20.0; t += 0.004) {
+            EulerZyx e;
+            e.roll_rad = (180.0 + 5.0 * std::sin(2.0 * std::numbers::pi * 0.5 * t)) * kDeg;
+            e.pitch_rad = 60.0 * kDeg;
+            e.yaw_rad = 90.0 * kDeg;
+            plots.append(t, quatFromEuler(e), std::nullopt);
+        }
+        QTest::qWait(300);  // redrawn at 20 Hz
+        QCustomPlot* angles = plots.findChildren<QCustomPlot*>().front();
+        const QImage img = angles->toPixmap().toImage();
+        const QColor roll = views::axisColour(0);
+        // The left half of the plot (the legend is on the right), between -150 and 150 deg:
+        // the roll stays within 5 deg of +-180, so none of its colour may be there.
+        const QRect area = angles->axisRect()->rect();
+        const int top = static_cast<int>(angles->yAxis->coordToPixel(150.0));
+        const int bottom = static_cast<int>(angles->yAxis->coordToPixel(-150.0));
+        int roll_pixels = 0;
+        for (int y = top; y <= bottom; ++y)
+            for (int x = area.left(); x < area.center().x(); ++x) {
+                const QColor c = img.pixelColor(x, y);
+                roll_pixels += std::abs(c.red() - roll.red()) < 40 &&
+                               std::abs(c.green() - roll.green()) < 40 &&
+                               std::abs(c.blue() - roll.blue()) < 40;
+            }
+        QCOMPARE(roll_pixels, 0);
+        // And the roll is drawn: near the top and bottom edges.
+        int near_edges = 0;
+        for (int x = area.left(); x < area.center().x(); ++x)
+            for (int y = area.top(); y < top; ++y) {
+                const QColor c = img.pixelColor(x, y);
+                near_edges += std::abs(c.red() - roll.red()) < 40 &&
+                              std::abs(c.green() - roll.green()) < 40 &&
+                              std::abs(c.blue() - roll.blue()) < 40;
+            }
+        QVERIFY(near_edges > 100);
     }
 
     void profileNoiseModelBecomesTheEkfsProcessNoise() {

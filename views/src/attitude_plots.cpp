@@ -57,6 +57,10 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     angles_->legend->setFont(small);
     error_->legend->setFont(small);
     angles_->legend->setVisible(true);
+    // Adaptive sampling draws each pixel column from its minimum to its maximum, across the
+    // NaN that breaks a wrap from +180 to -180 (addAngle): a roll near 180 deg became a row of
+    // vertical lines.
+    for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->setAdaptiveSampling(false);
     angles_->yAxis->setRange(-180, 180);
     QCPGraph* e = error_->addGraph();
     e->setName("total angle error");
