@@ -15,6 +15,9 @@ target_link_libraries(test_frames PRIVATE imuwb_estimator)
 imuwb_gtest(test_ekf_model unit estimator/test_ekf_model.cpp)
 target_link_libraries(test_ekf_model PRIVATE imuwb_estimator)
 
+imuwb_gtest(test_ekf_reference unit estimator/test_ekf_reference.cpp)
+target_link_libraries(test_ekf_reference PRIVATE imuwb_estimator imuwb_simulation)
+
 imuwb_gtest(test_filters unit estimator/test_filters.cpp estimator/test_bad_input.cpp)
 target_link_libraries(test_filters PRIVATE imuwb_estimator imuwb_simulation)
 

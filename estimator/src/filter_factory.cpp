@@ -22,11 +22,11 @@ std::string knownNames() {
 }  // namespace
 
 AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
+    // The paper's filter is AttitudeEkfConfig's defaults: a small base R that the
+    // kinetic-acceleration term inflates (they give the paper's experiment 2 result,
+    // docs/estimator.md). The others change only what differs.
     AttitudeEkfConfig c;
     c.name = name;
-    // The paper's filter: a small base R that the kinetic-acceleration term inflates (these
-    // defaults give the paper's experiment 2 result, docs/estimator.md).
-    c.mag_noise_uT = 10.0;
     if (name == "paper") return c;
     if (name == "paper-naive") {
         c.kinetic.enabled = false;

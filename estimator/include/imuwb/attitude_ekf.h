@@ -16,11 +16,15 @@
 // (f low-passed first, time constant kinetic.lowpass_s)
 // so that R stays large during the whole of an acceleration manoeuvre, not just at its peaks
 // (| |f| - g | is second order in the kinetic acceleration and passes through zero twice per
-// push). Defaults: see AttitudeEkfConfig.
+// push).
+//
+// The defaults written here are the paper's filter ("paper"); filter_factory.cpp derives
+// "paper-naive" and "robust" from them, changing only what differs.
 
 #include <optional>
 #include <string>
 
+#include "imuwb/attitude_ekf_state.h"
 #include "imuwb/attitude_filter.h"
 #include "imuwb/ekf_model.h"
 #include "imuwb/sample_gate.h"
@@ -85,7 +89,7 @@ struct AttitudeEkfConfig {
     Vec3 bias_sigma_radps = Vec3::Constant(0.01);    // steady-state std of the bias
     // Measurement noise, per axis, at 100 Hz.
     double acc_noise_mps2 = 0.1;
-    double mag_noise_uT = 2.0;
+    double mag_noise_uT = 10.0;
     KineticAccelerationNoise kinetic;
     // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
     std::optional<Vec3> mag_reference_ned_uT;
@@ -102,9 +106,9 @@ class AttitudeEkf final : public AttitudeFilter {
 
     std::string name() const override { return config_.name; }
     bool update(const ImuSample& sample) override;
-    Quat attitude() const override { return ekf::fromVector(x_.head<4>()); }
-    Vec3 gyroBias_radps() const override { return x_.tail<3>(); }
-    bool initialised() const override { return initialised_; }
+    Quat attitude() const override { return ekf::fromVector(state_.x.head<4>()); }
+    Vec3 gyroBias_radps() const override { return state_.x.tail<3>(); }
+    bool initialised() const override { return state_.initialised; }
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
     std::unique_ptr<AttitudeFilter> clone() const override {
@@ -114,16 +118,17 @@ class AttitudeEkf final : public AttitudeFilter {
     const AttitudeEkfConfig& config() const { return config_; }
     // Changes the parameters in place, keeping the state (live tuning).
     void setConfig(const AttitudeEkfConfig& config);
-    ekf::Matrix7 covariance() const { return p_.topLeftCorner<7, 7>(); }
+    ekf::Matrix7 covariance() const { return state_.p.topLeftCorner<7, 7>(); }
     // The earth field the magnetometer is compared with, once known.
     std::optional<Vec3> magneticReference_uT() const;
     // Whether the last sample was at rest / had a disturbed field (robust extensions).
-    bool atRest() const { return rest_duration_s_ >= config_.robust.rest_time_s; }
-    bool magDisturbed() const { return mag_disturbed_; }
+    bool atRest() const { return state_.rest.duration_s >= config_.robust.rest_time_s; }
+    bool magDisturbed() const { return state_.disturbance.disturbed; }
 
   private:
     void initialise(const ImuSample& s);
     void resetCovariance();
+    void updateStepConstants(double dt_s);
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
@@ -142,53 +147,17 @@ class AttitudeEkf final : public AttitudeFilter {
     template <GainShape kShape>
     void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r);
     void scalarUpdateOnBias(int axis, double innovation, double r);
-
-    void renormalise();
+    static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
+                             double s);
+    // q / |q|, and P through the normalisation's Jacobian: restores |q| = 1 and P q = 0 after
+    // every update that moved q (the two-row vector update relies on P q = 0).
+    void normaliseQuaternion();
+    void symmetrise();
 
     AttitudeEkfConfig config_;
     SampleGate gate_;
     RejectionCounts rejections_;
-    bool initialised_ = false;
-    ekf::State x_;
-    // P, padded to 8 x 8 with a zero last row and column so that every column is a whole number
-    // of SIMD registers (the 7 x 7 kernels run at half the speed).
-    using PaddedCovariance = Eigen::Matrix<double, 8, 8>;
-    using PaddedVector = Eigen::Matrix<double, 8, 1>;
-    PaddedCovariance p_;
-    static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
-                             double s);
-    double time_s_ = 0.0;
-    int steps_since_projection_ = 0;
-    double cached_dt_s_ = -1.0;
-    Vec3 cached_bias_decay_ = Vec3::Ones();
-    double cached_kinetic_decay_ = 1.0;
-    Vec3 cached_bias_noise_ = Vec3::Zero();
-    // Kinetic-acceleration noise state.
-    double norm_peak_mps2_ = 0.0;
-    double jerk_peak_mps3_ = 0.0;
-    Vec3 previous_acc_mps2_ = Vec3::Zero();
-    Vec3 lowpass_acc_mps2_ = Vec3::Zero();
-    // Strapdown frame of the inertial low-pass: body to that frame, and the filtered force in it.
-    ekf::Quat4 strapdown_q_ = ekf::Quat4(1.0, 0.0, 0.0, 0.0);
-    Vec3 strapdown_acc_mps2_ = Vec3::Zero();
-    bool strapdown_started_ = false;
-    double gravity_mps2_ = kStandardGravity_mps2;
-    // Reference-field learning.
-    bool reference_known_ = false;
-    Vec3 mag_reference_uT_ = Vec3::Zero();
-    Vec3 learn_sum_uT_ = Vec3::Zero();
-    double learn_acc_norm_sum_ = 0.0;
-    double learn_time_s_ = 0.0;
-    int learn_count_ = 0;
-    // Disturbance tracking.
-    bool mag_disturbed_ = false;
-    double disturbed_time_s_ = 0.0;
-    Vec3 disturbed_mean_uT_ = Vec3::Zero();
-    double disturbed_norm_mean_ = 0.0;
-    double disturbed_norm_var_ = 0.0;
-    // Rest detection.
-    double rest_duration_s_ = 0.0;
-    Vec3 rest_acc_mean_mps2_ = Vec3::Zero();
+    AttitudeEkfState state_;
 };
 
 }  // namespace imuwb

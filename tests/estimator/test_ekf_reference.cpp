@@ -1,0 +1,158 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// AttitudeEkf against a plain dense EKF written from the model functions of ekf_model.h (which
+// test_ekf_model checks against numeric derivatives): the same filter in textbook form, with a
+// dense 7 x 7 P, F from processJacobian(), batch 3-row vector updates with S^-1, the Joseph
+// form, and q / |q| with P through its Jacobian after each vector update. AttitudeEkf's block
+// products, two-row updates, padded covariance and rank-one projections must give the same
+// numbers.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstdio>
+
+#include "imuwb/attitude_ekf.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+class DenseReferenceEkf {
+  public:
+    DenseReferenceEkf(const AttitudeEkfConfig& c, const ekf::State& x0, const ekf::Matrix7& p0,
+                      const Vec3& first_acc)
+        : c_(c), x_(x0), p_(p0), lowpass_acc_(first_acc) {}
+
+    void step(const ImuSample& s, double dt) {
+        predict(s.gyro_radps, dt);
+        accelerometer(s.acc_mps2, dt);
+        vectorUpdate(s.mag_uT, *c_.mag_reference_ned_uT,
+                     c_.mag_noise_uT * c_.mag_noise_uT * 0.01 / dt);
+    }
+    const ekf::State& x() const { return x_; }
+    const ekf::Matrix7& p() const { return p_; }
+
+  private:
+    void predict(const Vec3& gyro, double dt) {
+        const ekf::Matrix7 f = ekf::processJacobian(x_, gyro, dt, c_.bias_beta_per_s);
+        x_ = ekf::propagateState(x_, gyro, dt, c_.bias_beta_per_s);
+        const Eigen::Vector4d q = x_.head<4>();
+        ekf::Matrix7 q_noise = ekf::Matrix7::Zero();
+        const double n = c_.gyro_noise_density_radps_sqrthz;
+        // Rate white noise through dq/dt = 1/2 q (x) [0, n]: (N^2 dt / 4)(I - q q^T).
+        q_noise.topLeftCorner<4, 4>() =
+            0.25 * n * n * dt * (Eigen::Matrix4d::Identity() - q * q.transpose());
+        for (int i = 0; i < 3; ++i) {
+            const double decay = std::exp(-c_.bias_beta_per_s(i) * dt);
+            q_noise(4 + i, 4 + i) = c_.bias_sigma_radps(i) * c_.bias_sigma_radps(i) *
+                                    (1.0 - decay * decay);
+        }
+        p_ = f * p_ * f.transpose() + q_noise;
+    }
+
+    // The paper's kinetic-acceleration noise: R = sigma^2 + (lambda e_norm)^2 (+ jerk term).
+    void accelerometer(const Vec3& f, double dt) {
+        const Vec3 previous = lowpass_acc_;
+        lowpass_acc_ += dt / (c_.kinetic.lowpass_s + dt) * (f - lowpass_acc_);
+        const double decay = std::exp(-dt / c_.kinetic.memory_s);
+        norm_peak_ = std::max(std::abs(lowpass_acc_.norm() - kStandardGravity_mps2),
+                              norm_peak_ * decay);
+        jerk_peak_ = std::max((lowpass_acc_ - previous).norm() / dt, jerk_peak_ * decay);
+        double sigma2 = c_.acc_noise_mps2 * c_.acc_noise_mps2;
+        if (c_.kinetic.enabled) {
+            const double en = c_.kinetic.norm_gain * norm_peak_;
+            const double ej = c_.kinetic.jerk_gain_s * jerk_peak_;
+            sigma2 += en * en + ej * ej;
+        }
+        vectorUpdate(f, Vec3(0.0, 0.0, -kStandardGravity_mps2), sigma2 * 0.01 / dt);
+    }
+
+    void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r) {
+        Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
+        h.leftCols<4>() = ekf::bodyVectorJacobian(x_.head<4>(), v_earth);
+        const Vec3 innovation = z - ekf::bodyVector(x_.head<4>(), v_earth);
+        const Eigen::Matrix3d s = h * p_ * h.transpose() + r * Eigen::Matrix3d::Identity();
+        const Eigen::Matrix<double, 7, 3> k = p_ * h.transpose() * s.inverse();
+        x_ += k * innovation;
+        const ekf::Matrix7 i_kh = ekf::Matrix7::Identity() - k * h;
+        p_ = i_kh * p_ * i_kh.transpose() + r * k * k.transpose();
+        normalise();
+    }
+
+    void normalise() {
+        const double n = x_.head<4>().norm();
+        x_.head<4>() /= n;
+        const Eigen::Vector4d q = x_.head<4>();
+        ekf::Matrix7 j = ekf::Matrix7::Identity();
+        j.topLeftCorner<4, 4>() = (Eigen::Matrix4d::Identity() - q * q.transpose()) / n;
+        p_ = j * p_ * j.transpose();
+    }
+
+    AttitudeEkfConfig c_;
+    ekf::State x_;
+    ekf::Matrix7 p_;
+    Vec3 lowpass_acc_;
+    double norm_peak_ = 0.0, jerk_peak_ = 0.0;
+};
+
+struct Divergence {
+    double attitude_rad = 0.0, bias_radps = 0.0, covariance_relative = 0.0;
+};
+
+Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenario,
+                             const std::string& sensor) {
+    sim::SimulationSpec spec;
+    spec.scenario = scenario;
+    spec.duration_s = 40.0;
+    spec.seed = 7;
+    spec.sensor_profile = sensor;
+    const sim::SimulatedSession sim = sim::simulate(spec);
+    config.mag_reference_ned_uT = sim.sensor.earth_field_ned_uT;
+    AttitudeEkf filter(config);
+    const auto& samples = sim.session.samples;
+    filter.update(samples[0]);
+    ekf::State x0;
+    x0 << ekf::toVector(filter.attitude()), filter.gyroBias_radps();
+    DenseReferenceEkf reference(config, x0, filter.covariance(), samples[0].acc_mps2);
+    Divergence worst;
+    for (std::size_t i = 1; i < samples.size(); ++i) {
+        filter.update(samples[i]);
+        reference.step(samples[i], samples[i].t_s - samples[i - 1].t_s);
+        const Quat qr = ekf::fromVector(reference.x().head<4>());
+        worst.attitude_rad =
+            std::max(worst.attitude_rad, filter.attitude().angularDistance(qr));
+        worst.bias_radps = std::max(
+            worst.bias_radps, (filter.gyroBias_radps() - reference.x().tail<3>()).norm());
+        worst.covariance_relative =
+            std::max(worst.covariance_relative, (filter.covariance() - reference.p()).norm() /
+                                                    reference.p().norm());
+    }
+    std::printf("%s on %s (%s): attitude %.1e rad, bias %.1e rad/s, covariance %.1e\n",
+                config.name.c_str(), scenario.c_str(), sensor.c_str(), worst.attitude_rad,
+                worst.bias_radps, worst.covariance_relative);
+    return worst;
+}
+
+}  // namespace
+
+TEST(EkfAgainstDenseReference, PaperOnATumbleAndAFlight) {
+    for (const char* scenario : {"tumble", "hover", "paper-linear-accel"}) {
+        const Divergence d = compareStepByStep(defaultEkfConfig("paper"), scenario, "calibrated");
+        EXPECT_LT(d.attitude_rad, 1e-11) << scenario;
+        EXPECT_LT(d.bias_radps, 1e-12) << scenario;
+        EXPECT_LT(d.covariance_relative, 1e-10) << scenario;
+    }
+}
+
+TEST(EkfAgainstDenseReference, NaiveAndJerkTermsOnAnUncalibratedBoard) {
+    AttitudeEkfConfig with_jerk = defaultEkfConfig("paper");
+    with_jerk.kinetic.jerk_gain_s = 0.05;
+    for (const AttitudeEkfConfig& config : {defaultEkfConfig("paper-naive"), with_jerk}) {
+        const Divergence d = compareStepByStep(config, "paper-linear-accel", "raw");
+        EXPECT_LT(d.attitude_rad, 1e-11) << config.name;
+        EXPECT_LT(d.bias_radps, 1e-12) << config.name;
+        EXPECT_LT(d.covariance_relative, 1e-10) << config.name;
+    }
+}
