@@ -11,6 +11,7 @@ add_library(imuwb_estimator STATIC
   src/ekf_parameters.cpp
   src/orientation_error.cpp
   src/evaluation.cpp
+  src/magnetometer_check.cpp
   src/reference_alignment.cpp
   src/attitude_resampling.cpp
 )

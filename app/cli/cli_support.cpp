@@ -150,6 +150,9 @@ std::string printf(const char* fmt, auto... args) {
 std::string formatEvaluation(const EvaluationResult& r) {
     std::string s;
     s += printf("filter               %s\n", r.filter.c_str());
+    s += printf("scored against       the %s, %.3f-%.3f s%s\n", r.reference.c_str(),
+                r.scored_from_s, r.scored_to_s,
+                r.heading_aligned ? " (heading from the reference's at the start)" : "");
     s += printf("total RMSE           %8.3f deg\n", r.total_rmse_deg);
     s += printf("heading RMSE         %8.3f deg\n", r.heading_rmse_deg);
     s += printf("inclination RMSE     %8.3f deg\n", r.inclination_rmse_deg);
@@ -163,9 +166,14 @@ std::string formatEvaluation(const EvaluationResult& r) {
     return s;
 }
 
-std::string evaluationJson(const EvaluationResult& r) {
+std::string evaluationJson(const EvaluationResult& r, const char* magnetometer) {
     nlohmann::ordered_json j;
     j["filter"] = r.filter;
+    j["reference"] = r.reference;
+    if (magnetometer) j["magnetometer"] = magnetometer;
+    j["scored_from_s"] = r.scored_from_s;
+    j["scored_to_s"] = r.scored_to_s;
+    j["heading_aligned"] = r.heading_aligned;
     j["total_rmse_deg"] = r.total_rmse_deg;
     j["heading_rmse_deg"] = r.heading_rmse_deg;
     j["inclination_rmse_deg"] = r.inclination_rmse_deg;

@@ -72,7 +72,8 @@ CalibrationOption applyCalibrationOption(const Args& args, Session& session);
 
 // The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).
 std::string formatEvaluation(const EvaluationResult& r);
-std::string evaluationJson(const EvaluationResult& r);
+// `magnetometer`: "present" or "absent" (6D), or nullptr to leave the key out.
+std::string evaluationJson(const EvaluationResult& r, const char* magnetometer = nullptr);
 // A one-line-per-filter comparison table.
 std::string formatComparisonTable(const std::vector<EvaluationResult>& results);
 

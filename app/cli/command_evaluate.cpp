@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 
@@ -6,6 +7,7 @@
 #include "commands.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/session_loader.h"
+#include "imuwb/magnetometer_check.h"
 #include "imuwb/reference_alignment.h"
 
 namespace imuwb::cli {
@@ -27,19 +29,39 @@ std::vector<std::string> parseFilterList(const std::string& spec) {
     return names;
 }
 
+namespace {
+
+// --from / --to: seconds from the session's start; --from >= 0, --to > --from.
+void parseScoredWindow(const Args& args, EvaluationOptions& options) {
+    if (args.value("from")) {
+        options.from_s = args.number("from", 0.0);
+        if (!(options.from_s >= 0.0))
+            throw UsageError("--from must be a time >= 0 s from the session's start");
+    }
+    if (args.value("to")) {
+        options.to_s = args.number("to", 0.0);
+        if (!(options.to_s > std::max(options.from_s, 0.0)))
+            throw UsageError("--to must be a time after --from (and after 0 s)");
+    }
+}
+
+}  // namespace
+
 int runEvaluate(const ArgList& argv) {
-    const Args args(argv, {"filter", "reference", "set", "calibration", "align-reference"},
+    const Args args(argv,
+                    {"filter", "reference", "set", "calibration", "align-reference", "from", "to"},
                     {"json", "gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
-    const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
+    std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
-    ReferenceChoice choice = ReferenceChoice::Automatic;
+    EvaluationOptions options;
     if (ref == "truth")
-        choice = ReferenceChoice::Truth;
+        options.reference = ReferenceChoice::Truth;
     else if (ref == "reference" || ref == "autopilot")
-        choice = ReferenceChoice::Reference;
+        options.reference = ReferenceChoice::Reference;
     else if (ref != "auto")
         throw UsageError("--reference must be auto, truth, reference or autopilot");
+    parseScoredWindow(args, options);
 
     Session session = io::loadSession(input);
     // A reference from another clock: estimate its offset (auto) or take the user's.
@@ -59,27 +81,53 @@ int runEvaluate(const ArgList& argv) {
     const CalibrationOption calibrated = applyCalibrationOption(args, session);
     if (!calibrated.report.empty() && !args.flag("json"))
         std::printf("%s\n", calibrated.report.c_str());
+    // No usable magnetometer: every filter runs in 6D, and a 6D heading is only relative.
+    const MagnetometerCheck magnetometer = checkMagnetometer(session.samples);
+    if (!magnetometer.usable) {
+        removeMagnetometer(session.samples);
+        options.align_initial_heading = true;
+        std::fprintf(stderr,
+                     "%s: no usable magnetometer (%s): the filters run in 6D, without heading "
+                     "correction, and the heading is scored from the reference's at the first "
+                     "scored sample\n",
+                     input.c_str(), magnetometer.reason.c_str());
+    }
+    // Scored against another estimator's output (an autopilot's EKF, a reference device), the
+    // gyro alone shows whether aiding did better or worse than no aiding.
+    const std::vector<Quat>& reference = scoringReference(session, options.reference);
+    const bool against_estimate = &reference == &session.reference;
+    if (against_estimate && std::find(names.begin(), names.end(), "gyro") == names.end())
+        names.push_back("gyro");
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
         const auto filter = makeConfiguredFilter(name, args.value("set"), calibrated.gyro_noise);
-        results.push_back(evaluate(*filter, session, choice));
+        results.push_back(evaluate(*filter, session, options));
     }
     // Scored against the truth, a session's own reference (a flight log's autopilot estimate,
     // e.g. PX4's EKF2) is one more row: the workbench's filters side by side with it.
-    const bool against_truth = choice == ReferenceChoice::Truth ||
-                               (choice == ReferenceChoice::Automatic && !session.truth.empty());
-    if (against_truth && !session.truth.empty() && !session.reference.empty()) {
-        EvaluationResult autopilot =
-            scoreEstimates(session.reference, session.truth, session.scored);
-        autopilot.filter = "autopilot";
-        results.push_back(autopilot);
+    if (!against_estimate && !session.reference.empty()) {
+        EvaluationOptions autopilot_options = options;
+        autopilot_options.align_initial_heading = false;
+        try {
+            EvaluationResult autopilot =
+                scoreEstimates(session.reference, session.truth, session, autopilot_options);
+            autopilot.filter = "autopilot";
+            autopilot.reference = "truth";
+            results.push_back(autopilot);
+        } catch (const NothingScored&) {
+            // The autopilot's estimate does not cover the scored part: no row for it.
+        }
     }
+    const char* presence = magnetometer.usable ? "present" : "absent";
     if (args.flag("json")) {
-        for (const auto& r : results) std::printf("%s\n", evaluationJson(r).c_str());
+        for (const auto& r : results)
+            std::printf("%s\n", evaluationJson(r, presence).c_str());
     } else if (results.size() == 1) {
         std::printf("%s: %s", input.c_str(), formatEvaluation(results.front()).c_str());
     } else {
-        std::printf("%s (RMSE in deg, BROAD definitions)\n%s", input.c_str(),
+        std::printf("%s (RMSE in deg, BROAD definitions, against the %s, %.3f-%.3f s)\n%s",
+                    input.c_str(), results.front().reference.c_str(),
+                    results.front().scored_from_s, results.front().scored_to_s,
                     formatComparisonTable(results).c_str());
     }
     return 0;

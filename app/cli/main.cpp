@@ -24,8 +24,12 @@ const Command kCommands[] = {
     {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
      "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference|autopilot]"
      " [--align-reference auto|SECONDS] [--calibration FILE.json [--gyro-noise-from-profile]]"
-     " [--set NAME=VALUE,...] [--json]"
-     "   (scored against the truth, a log's own reference is the row 'autopilot')",
+     " [--set NAME=VALUE,...] [--from SECONDS] [--to SECONDS] [--json]"
+     "   (scores the samples with --from <= t <= --to, t from the session's start, --from >= 0,"
+     " --to > --from; scored against the truth, a log's own reference is the row 'autopilot';"
+     " against a reference, the gyro alone is the row 'gyro'; without a usable magnetometer the"
+     " filters run in 6D and the heading is scored from the reference's at the first scored"
+     " sample)",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},

@@ -255,6 +255,77 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("not a ULog file"), qPrintable(r.err));
     }
 
+    // Scored against an autopilot's own estimate, the gyro alone is the yardstick: the report
+    // shows it beside the filters, so a reader sees whether aiding helped or hurt.
+    void evaluateAgainstAnAutopilotShowsTheGyroAlone() {
+        const QString log = QString(IMUWB_SHARED_DIR) + "/datasets/px4-flights/ekf_failure.ulg";
+        Run r = cli({"evaluate", log, "--filter", "paper", "--to", "60", "--json"});
+        QCOMPARE(r.code, 0);
+        const QStringList lines = r.out.trimmed().split('\n');
+        QCOMPARE(lines.size(), 2);
+        const QJsonObject paper = QJsonDocument::fromJson(lines[0].toUtf8()).object();
+        const QJsonObject gyro = QJsonDocument::fromJson(lines[1].toUtf8()).object();
+        QCOMPARE(paper["filter"].toString(), QString("paper"));
+        QCOMPARE(gyro["filter"].toString(), QString("gyro"));
+        QCOMPARE(gyro["reference"].toString(), QString("reference"));
+        QVERIFY(paper["scored_to_s"].toDouble() <= 60.0 && paper["scored_to_s"].toDouble() > 59.9);
+        // 0-60 s of a 79.5 s log at 199 Hz.
+        QVERIFY(paper["scored"].toInt() > 11000 && paper["scored"].toInt() < 12100);
+        r = cli({"evaluate", log, "--filter", "paper"});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.out.contains("\ngyro "), qPrintable(r.out));
+    }
+
+    void evaluateRefusesWhenNothingIsScored() {
+        const QString log = QString(IMUWB_SHARED_DIR) + "/datasets/px4-flights/ekf_failure.ulg";
+        Run r = cli({"evaluate", log, "--from", "100", "--json"});
+        QCOMPARE(r.code, 1);
+        QVERIFY(r.out.isEmpty());
+        QVERIFY2(r.err.contains("nothing to score") && r.err.contains("100"), qPrintable(r.err));
+        r = cli({"evaluate", log, "--from", "30", "--to", "20"});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("--to"), qPrintable(r.err));
+        r = cli({"evaluate", log, "--from", "-1"});
+        QCOMPARE(r.code, 2);
+    }
+
+    // Without a magnetometer the filters run in 6D and the heading is scored relative to the
+    // reference's at the start (a 6D filter has no absolute heading).
+    void sessionWithoutMagnetometerRunsInSixD() {
+        QTemporaryDir dir;
+        const QString session = dir.filePath("static.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "30", "-o", session}).code,
+                 0);
+        QFile in(session);
+        QVERIFY(in.open(QIODevice::ReadOnly));
+        QByteArray zeroed;
+        while (!in.atEnd()) {
+            QByteArray line = in.readLine();
+            if (!line.startsWith('#') && !line.startsWith("t_s")) {
+                QList<QByteArray> cells = line.split(',');
+                for (int c = 7; c < 10; ++c) cells[c] = "0";
+                line = cells.join(',');
+            }
+            zeroed += line;
+        }
+        in.close();
+        const QString nomag = dir.filePath("nomag.csv");
+        QFile out(nomag);
+        QVERIFY(out.open(QIODevice::WriteOnly));
+        out.write(zeroed);
+        out.close();
+        Run r = cli({"evaluate", nomag, "--filter", "robust", "--json"});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.err.contains("no usable magnetometer"), qPrintable(r.err));
+        const QJsonObject j = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        QCOMPARE(j["magnetometer"].toString(), QString("absent"));
+        // The board sits at 30 deg of yaw; scored from its start the heading only drifts.
+        QVERIFY2(j["heading_rmse_deg"].toDouble() < 1.0, qPrintable(r.out));
+        r = cli({"evaluate", session, "--filter", "robust", "--json"});
+        QCOMPARE(QJsonDocument::fromJson(r.out.toUtf8()).object()["magnetometer"].toString(),
+                 QString("present"));
+    }
+
     void wrongUsageExitsTwo() {
         QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
         QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);

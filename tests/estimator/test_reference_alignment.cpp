@@ -30,7 +30,7 @@ TEST(ReferenceAlignment, FindsTheLagOfAReferenceOnAnotherClock) {
         EXPECT_GT(r.correlation, 0.9);
         shiftReference(s, r.offset_s);
         // Aligned, the reference is the truth again (to the interpolation and the estimate).
-        const EvaluationResult e = scoreEstimates(s.reference, s.truth, {});
+        const EvaluationResult e = scoreEstimates(s.reference, s.truth, s, {});
         EXPECT_LT(e.total_rmse_deg, 0.3) << "lag " << lag;
     }
 }
