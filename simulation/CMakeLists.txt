@@ -2,6 +2,7 @@
 # Plain C++ (Eigen only): trajectories, sensor error models and the session simulator.
 add_library(imuwb_simulation STATIC
   src/trajectory.cpp
+  src/multirotor_flight.cpp
   src/sensor_model.cpp
   src/simulator.cpp
 )

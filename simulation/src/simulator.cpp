@@ -12,8 +12,10 @@ namespace imuwb::sim {
 
 namespace {
 
-Vec3 quantise(const Vec3& v, double range, int bits) {
-    if (bits <= 0) return v;
+// The reading of a sensor with full scale `range`: saturated there, then quantised to `bits`
+// over [-range, range) (bits <= 0: not quantised).
+Vec3 digitise(const Vec3& v, double range, int bits) {
+    if (bits <= 0) return v.cwiseMax(-range).cwiseMin(range);
     const double step = 2.0 * range / std::ldexp(1.0, bits);
     Vec3 q;
     for (int i = 0; i < 3; ++i) {
@@ -95,11 +97,9 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         smp.gyro_radps = gyro_distortion * mean_rate + total_bias + noise(gyro_sigma);
         const Vec3 field_body = ms.attitude.conjugate() * m.earth_field_ned_uT;
         smp.mag_uT = mag_distortion * field_body + m.mag.hard_iron_uT + noise(m.mag.noise_uT);
-        if (m.quantisation_bits > 0) {
-            smp.acc_mps2 = quantise(smp.acc_mps2, m.acc_range_mps2, m.quantisation_bits);
-            smp.gyro_radps = quantise(smp.gyro_radps, m.gyro_range_radps, m.quantisation_bits);
-            smp.mag_uT = quantise(smp.mag_uT, m.mag_range_uT, m.quantisation_bits);
-        }
+        smp.acc_mps2 = digitise(smp.acc_mps2, m.acc_range_mps2, m.quantisation_bits);
+        smp.gyro_radps = digitise(smp.gyro_radps, m.gyro_range_radps, m.quantisation_bits);
+        smp.mag_uT = digitise(smp.mag_uT, m.mag_range_uT, m.quantisation_bits);
         s.truth[k] = ms.attitude;
         s.true_gyro_bias_radps[k] = total_bias;
         for (int i = 0; i < 3; ++i)

@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "multirotor_flight.h"
+
 namespace imuwb::sim {
 
 namespace {
@@ -244,8 +246,8 @@ std::unique_ptr<Trajectory> workbenchDemo(std::mt19937_64& rng) {
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-    return {"static", "static-long",   "tumble", "six-pose", "paper-linear-accel",
-            "hover",  "workbench-demo"};
+    return {"static", "static-long",    "tumble",         "six-pose", "paper-linear-accel",
+            "hover",  "vibrating-hover", "workbench-demo"};
 }
 
 std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed) {
@@ -256,6 +258,7 @@ std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned
     if (scenario == "six-pose") return sixPose();
     if (scenario == "paper-linear-accel") return paperLinearAccel(rng);
     if (scenario == "hover") return hover(rng);
+    if (scenario == "vibrating-hover") return vibratingHover(rng);
     if (scenario == "workbench-demo") return workbenchDemo(rng);
     std::string known;
     for (const auto& n : scenarioNames()) known += (known.empty() ? "" : ", ") + n;

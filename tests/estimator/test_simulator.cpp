@@ -148,3 +148,53 @@ TEST(Simulator, WorkbenchDemoPlaysItsPartsInTheWizardsOrder) {
     EXPECT_EQ(tumble->parts()[0].scenario, "");
     EXPECT_THROW(sim::scenarioPart(*tumble, "hover"), std::invalid_argument);
 }
+
+TEST(Simulator, VibratingHoverFliesManoeuvresWithVibrationAndClipping) {
+    sim::SimulationSpec spec;
+    spec.scenario = "vibrating-hover";
+    spec.rate_hz = 500.0;
+    const sim::SimulatedSession s = sim::simulate(spec);
+    const auto traj = sim::makeTrajectory("vibrating-hover", spec.seed);
+    // Sustained kinetic acceleration: the 2 s mean of the horizontal acceleration exceeds
+    // 2 m/s^2 somewhere (what no accelerometer-only tilt can tell from gravity).
+    double sustained = 0.0, max_tilt = 0.0;
+    for (double t0 = 10.0; t0 < 75.0; t0 += 1.0) {
+        Vec3 mean = Vec3::Zero();
+        for (int k = 0; k < 200; ++k) {
+            const sim::MotionState m = traj->at(t0 + 0.01 * k);
+            mean += (m.attitude * m.specific_force_mps2 + gravityNed_mps2()) / 200.0;
+            max_tilt = std::max(max_tilt, std::acos((m.attitude * Vec3::UnitZ()).z()));
+        }
+        sustained = std::max(sustained, mean.head<2>().norm());
+    }
+    EXPECT_GT(sustained, 2.0);
+    EXPECT_GT(max_tilt, 15.0 * kDeg);
+    EXPECT_LT(max_tilt, 60.0 * kDeg);
+    // Vibration of a few m/s^2 in the air, none on the ground before the motors start, and
+    // three bursts that saturate the 16 g accelerometer.
+    double on_ground = 0.0;
+    std::size_t saturated = 0;
+    for (std::size_t i = 1; i < s.session.samples.size(); ++i) {
+        const ImuSample& smp = s.session.samples[i];
+        const Vec3 clean = specificForceAtRest_mps2(s.session.truth[i]);
+        if (smp.t_s < 2.5) on_ground = std::max(on_ground, (smp.acc_mps2 - clean).norm());
+        if (smp.acc_mps2.cwiseAbs().maxCoeff() >= s.sensor.acc_range_mps2) ++saturated;
+    }
+    EXPECT_LT(on_ground, 0.2);
+    EXPECT_GT(saturated, 50u);
+    // The difference of two readings 20 ms apart: the motion itself changes little in that
+    // time, the vibration (85-250 Hz) is as good as independent.
+    double flight_vibration = 0.0;
+    std::size_t n = 0;
+    for (double t = 30.0; t < 35.0; t += 1e-3, ++n) {
+        const sim::MotionState m = traj->at(t);
+        const Vec3 kinetic = m.attitude * m.specific_force_mps2 + gravityNed_mps2();
+        const sim::MotionState later = traj->at(t + 0.02);  // 50 Hz: the motion's own change
+        flight_vibration += (kinetic - (later.attitude * later.specific_force_mps2 +
+                                        gravityNed_mps2()))
+                                .squaredNorm();
+    }
+    flight_vibration = std::sqrt(flight_vibration / n);
+    EXPECT_GT(flight_vibration, 2.0);
+    EXPECT_LT(flight_vibration, 12.0);
+}

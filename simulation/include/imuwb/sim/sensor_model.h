@@ -50,10 +50,11 @@ struct SensorModel {
     MagErrors mag;
     Vec3 earth_field_ned_uT = Vec3(25.0, 0.0, 43.3);  // 50 uT, 60 deg dip
     double gravity_mps2 = kStandardGravity_mps2;
-    // 12-bit quantisation over each sensor's full scale (0 = off).
+    // 12-bit quantisation over each sensor's full scale (0 = off). Every reading saturates at
+    // its sensor's full scale, as a real sensor's does.
     int quantisation_bits = 0;
-    double acc_range_mps2 = 8.0 * kStandardGravity_mps2;
-    double gyro_range_radps = 8.727;  // 500 deg/s
+    double acc_range_mps2 = 16.0 * kStandardGravity_mps2;  // a flight controller's IMU
+    double gyro_range_radps = 8.727;                       // 500 deg/s
     double mag_range_uT = 1200.0;
 };
 

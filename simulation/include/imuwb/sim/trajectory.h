@@ -35,6 +35,8 @@ class Trajectory {
 };
 
 // The scenario names: static, static-long, tumble, six-pose, paper-linear-accel, hover,
+// vibrating-hover (a multirotor flight with manoeuvres, linear rotor drag, motor vibration
+// at 85-250 Hz that aliases at any sample rate, and three resonance bursts past 16 g),
 // workbench-demo (tumble, six-pose, a still minute, hover: the calibration wizard's order,
 // then a flight).
 std::vector<std::string> scenarioNames();
