@@ -52,7 +52,7 @@ int runEvaluate(const ArgList& argv) {
                     {"filter", "reference", "set", "calibration", "align-reference", "from", "to"},
                     {"json", "gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
-    std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
+    const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
     const std::string ref = args.value("reference", "auto");
     EvaluationOptions options;
     if (ref == "truth")
@@ -96,12 +96,14 @@ int runEvaluate(const ArgList& argv) {
     // gyro alone shows whether aiding did better or worse than no aiding.
     const std::vector<Quat>& reference = scoringReference(session, options.reference);
     const bool against_estimate = &reference == &session.reference;
-    if (against_estimate && std::find(names.begin(), names.end(), "gyro") == names.end())
-        names.push_back("gyro");
     std::vector<EvaluationResult> results;
     for (const std::string& name : names) {
         const auto filter = makeConfiguredFilter(name, args.value("set"), calibrated.gyro_noise);
         results.push_back(evaluate(*filter, session, options));
+    }
+    if (against_estimate && std::find(names.begin(), names.end(), "gyro") == names.end()) {
+        const auto gyro = makeFilter("gyro");
+        results.push_back(evaluate(*gyro, session, options));
     }
     // Scored against the truth, a session's own reference (a flight log's autopilot estimate,
     // e.g. PX4's EKF2) is one more row: the workbench's filters side by side with it.

@@ -271,7 +271,7 @@ class TestCli : public QObject {
         QVERIFY(paper["scored_to_s"].toDouble() <= 60.0 && paper["scored_to_s"].toDouble() > 59.9);
         // 0-60 s of a 79.5 s log at 199 Hz.
         QVERIFY(paper["scored"].toInt() > 11000 && paper["scored"].toInt() < 12100);
-        r = cli({"evaluate", log, "--filter", "paper"});
+        r = cli({"evaluate", log, "--filter", "paper", "--set", "acc_noise=0.2"});
         QCOMPARE(r.code, 0);
         QVERIFY2(r.out.contains("\ngyro "), qPrintable(r.out));
     }
