@@ -8,6 +8,8 @@
 //   robust_cross_validation cv [--evaluations N] [--tune NAME:LOW:HIGH,...] [--threads T]
 //       for each trial: tune on all the others, score the trial it never saw; then tune on
 //       everything (the defaults) and score in-sample. Prints both, side by side.
+//   robust_cross_validation trace --trial NAME [--set ...] [--every SECONDS]
+//       one trial's error and the filter's own uncertainty over time
 //
 // The search: a (1+1) evolution strategy with the 1/5 success rule over the logarithms of the
 // tuned parameters (every one is a positive physical quantity), started from the current
@@ -28,6 +30,7 @@
 #include "development_data.h"
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
+#include "imuwb/orientation_error.h"
 
 using namespace imuwb;
 using namespace imuwb::bench;
@@ -221,6 +224,55 @@ int runEvaluate(const std::vector<DevelopmentTrial>& trials,
     return 0;
 }
 
+// One trial's run, every `every` seconds: the inclination error, the filter's own tilt and
+// bias sigma, and how it weighed the accelerometer since the last line.
+int runTrace(const std::vector<DevelopmentTrial>& trials,
+             const std::map<std::string, std::string>& opts) {
+    const AttitudeEkfConfig c = configFromArgs(opts);
+    const std::string name = opts.count("trial") ? opts.at("trial") : "";
+    const double every = opts.count("every") ? std::stod(opts.at("every")) : 1.0;
+    for (const DevelopmentTrial& t : trials) {
+        if (t.name != name) continue;
+        AttitudeEkf f(c);
+        const std::vector<Quat>& ref = scoringReference(t.session, t.options.reference);
+        double next = 0.0, sum2 = 0.0, max_innovation = 0.0, max_inflation = 0.0;
+        std::size_t n = 0, doubted = 0, mag_disturbed = 0;
+        std::printf("%7s %6s %6s %7s %7s %7s %9s %6s %7s %6s %s\n", "t_s", "incl", "rms",
+                    "tilt_sd", "bias_sd", "innov", "inflation", "doubt", "heading", "magdis",
+                    "bias [deg/s]");
+        for (std::size_t i = 0; i < t.session.samples.size(); ++i) {
+            f.update(t.session.samples[i]);
+            if (!f.initialised() || isMissing(ref[i])) continue;
+            const double incl = orientationError(f.attitude(), ref[i]).inclination_rad;
+            sum2 += incl * incl;
+            ++n;
+            const AttitudeEkfState& st = f.state();
+            max_innovation = std::max(max_innovation, st.acc_weight.last_innovation_rad);
+            max_inflation = std::max(max_inflation, st.acc_weight.noise_inflation);
+            doubted += st.acc_weight.doubted;
+            mag_disturbed += f.magDisturbed();
+            if (t.session.samples[i].t_s < next) continue;
+            next += every;
+            // Earth-frame angle covariance of q: dq = 1/2 M_R(q) [0, theta].
+            const Eigen::Matrix<double, 4, 3> xi =
+                ekf::rightProductMatrix(st.x.head<4>()).rightCols<3>();
+            const Eigen::Matrix3d angle = xi.transpose() * st.p.topLeftCorner<4, 4>() * xi * 4.0;
+            constexpr double deg = 180.0 / 3.14159265358979323846;
+            const double heading = orientationError(f.attitude(), ref[i]).heading_rad;
+            std::printf(
+                "%7.1f %6.2f %6.2f %7.2f %7.3f %7.2f %9.1f %6zu %7.2f %6zu %6.2f %6.2f %6.2f\n",
+                t.session.samples[i].t_s, incl * deg, std::sqrt(sum2 / n) * deg,
+                std::sqrt(angle(0, 0) + angle(1, 1)) * deg, std::sqrt(st.p(4, 4)) * deg,
+                max_innovation * deg, max_inflation, doubted, heading * deg, mag_disturbed,
+                st.x(4) * deg, st.x(5) * deg, st.x(6) * deg);
+            max_innovation = max_inflation = 0.0;
+            doubted = mag_disturbed = 0;
+        }
+        return 0;
+    }
+    throw std::invalid_argument("no trial named '" + name + "'");
+}
+
 int runCrossValidation(const std::vector<DevelopmentTrial>& trials,
                        const std::map<std::string, std::string>& opts, int threads) {
     const AttitudeEkfConfig start = configFromArgs(opts);
@@ -302,6 +354,7 @@ int main(int argc, char** argv) {
             opts.count("shared") ? opts.at("shared") : std::string(IMUWB_SHARED_DIR));
         if (mode == "evaluate") return runEvaluate(trials, opts, threads);
         if (mode == "cv") return runCrossValidation(trials, opts, threads);
+        if (mode == "trace") return runTrace(trials, opts);
         throw std::invalid_argument("unknown mode '" + mode + "' (evaluate, cv)");
     } catch (const std::exception& e) {
         std::fprintf(stderr, "robust_cross_validation: %s\n", e.what());

@@ -48,7 +48,8 @@ Corrector::Corrector(const CalibrationProfile& p) {
 
 ImuSample Corrector::operator()(const ImuSample& raw) const {
     ImuSample s = raw;
-    if (mag_) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
+    // A zero field is no reading (sample_gate.h): it stays none.
+    if (mag_ && raw.mag_uT != Vec3::Zero()) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
     if (acc_) s.acc_mps2 = acc_->first * (raw.acc_mps2 - acc_->second);
     if (gyro_) s.gyro_radps = gyro_->first * (raw.gyro_radps - gyro_->second);
     return s;

@@ -25,7 +25,8 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
     if (request.magnetometer) {
         std::vector<Vec3> mag;
         mag.reserve(samples.size());
-        for (const ImuSample& s : samples) mag.push_back(s.mag_uT);
+        for (const ImuSample& s : samples)
+            if (s.mag_uT != Vec3::Zero()) mag.push_back(s.mag_uT);  // zero: no reading
         run.magnetometer = fitMagnetometer(mag);
         run.passed = run.magnetometer->quality.passed;
         MagnetometerCalibration m = run.magnetometer->calibration;

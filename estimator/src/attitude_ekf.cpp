@@ -25,13 +25,24 @@ constexpr double kMinHorizontalFieldShare = 0.15;
 constexpr double kGravityLearningMargin = 0.05;
 // The disturbed field's mean and norm variance are tracked with this time constant [s].
 constexpr double kDisturbanceTrackingTau_s = 2.0;
-// A disturbed field is "steady" when its norm's std is below this share of the norm
-// tolerance.
+// A field is "steady" when its earth-frame vector's spread is below this share of the norm
+// tolerance (times its norm).
 constexpr double kSteadyShareOfNormTolerance = 0.5;
+// The earth field is learned from at least this many readings (a slow magnetometer's window
+// holds only a few, and two readings that happen to agree show no steadiness).
+constexpr int kMinLearningReadings = 10;
+// A magnetometer reading after a longer gap counts as this long a time of readings [s].
+constexpr double kMaxMagInterval_s = 1.0;
 // The rest detector's mean of the specific force follows with this time constant [s].
 constexpr double kRestMeanTau_s = 0.5;
 // After a normal update |q|^2 - 1 is below this; one Newton step then normalises to 4e-13.
 constexpr double kNewtonNormalisationRange = 1e-6;
+// The vibration variance is averaged over this window [s].
+constexpr double kVibrationWindow_s = 1.0;
+// An accelerometer with R beyond this multiple of the still sensor's is doubted
+// (AccelerometerTrust::doubted_teaches_no_bias): more than half of its variance is not the
+// sensor's own.
+constexpr double kDoubtedInflation = 2.0;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
@@ -98,15 +109,39 @@ bool AttitudeEkf::update(const ImuSample& s) {
     predict(s.gyro_radps, dt, guard);
     // The strapdown frame of the accelerometer low-pass followed the clipped rate: restart it.
     if (guard) state_.strapdown.started = false;
-    if (g.acc_usable) updateAccelerometer(inertialLowpass(s.acc_mps2, dt), dt);
+    AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
+    if (g.acc_saturated) {
+        // What the low-pass and the vibration measure hold is clipped and rectified.
+        w.clipping_holdoff_s = config_.trust.clipping_holdoff_s;
+        w.history = 0;
+        state_.strapdown.started = false;
+    }
+    if (g.acc_usable) {
+        if (config_.trust.vibration_noise) trackVibration(s.acc_mps2, dt);
+        const Vec3 f = inertialLowpass(s.acc_mps2, dt);
+        if (w.clipping_holdoff_s > 0.0)
+            w.clipping_holdoff_s -= dt;
+        else
+            updateAccelerometer(f, dt);
+    }
+    // A magnetometer slower than the IMU (a flight log's, a board's) has readings on some
+    // samples only: its noise is scaled by the time since its last reading, not the IMU's step,
+    // so that it corrects as much per second at any rate.
+    state_.mag_interval_s += dt;
     if (g.mag_usable) {
+        const double mag_dt = std::min(state_.mag_interval_s, kMaxMagInterval_s);
+        state_.mag_interval_s = 0.0;
+        // Started before the first magnetometer reading: the heading comes from this one, as
+        // TRIAD would have given it.
+        if (!state_.heading_set) alignHeading(s.mag_uT);
         if (!magneticReference_uT()) {
-            learnReference(s.mag_uT, dt);
-        } else if (!config_.robust.mag_disturbance_gate || !magneticallyDisturbed(s.mag_uT, dt)) {
+            learnReference(s.mag_uT, mag_dt);
+        } else if (!config_.robust.mag_disturbance_gate ||
+                   !magneticallyDisturbed(s.mag_uT, mag_dt)) {
             if (config_.robust.mag_heading_only) {
-                updateHeading(s.mag_uT, dt);
+                updateHeading(s.mag_uT, mag_dt);
             } else {
-                updateMagnetometer(s.mag_uT, dt);
+                updateMagnetometer(s.mag_uT, mag_dt);
             }
         }
     }
@@ -133,6 +168,7 @@ void AttitudeEkf::initialise(const ImuSample& s) {
             q = Quat(Eigen::AngleAxisd(offset, Vec3::UnitZ())) * q;
         }
     }
+    state_.heading_set = s.mag_uT.norm() > config_.gate.min_vector_norm;
     state_.x.head<4>() = ekf::toVector(q.normalized());
     state_.x.tail<3>().setZero();
     resetCovariance();
@@ -194,8 +230,10 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
 
     // Q: the rate's white noise enters the quaternion through 1/2 q (x) [0, n] (angle variance
     // N^2 dt), the bias noise through G = [0; I] (updateStepConstants()).
+    // The angle random walk, with the rate-proportional part (scale-factor errors).
     const double n = config_.gyro_noise_density_radps_sqrthz;
-    double angle_variance = n * n * dt;
+    const double kappa = config_.gyro_rate_noise_per_sqrthz;
+    double angle_variance = (n * n * dt) + kappa * kappa * theta.squaredNorm() / dt;
     if (saturated) {
         angle_variance += config_.robust.saturation_attitude_noise_rad *
                           config_.robust.saturation_attitude_noise_rad;
@@ -221,7 +259,8 @@ void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const
 }
 
 template <AttitudeEkf::GainShape kShape>
-void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r) {
+void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r,
+                                         bool learn_bias) {
     PaddedCovariance& p = state_.p;
     // a = P h^T with h non-zero on the quaternion only: four whole-column FMAs.
     const PaddedVector a = p.col(0) * h(0) + p.col(1) * h(1) + p.col(2) * h(2) + p.col(3) * h(3);
@@ -247,6 +286,7 @@ void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double inn
             k.segment<3>(4) = kb - kb_vertical;
         }
     }
+    if (!learn_bias) k.segment<3>(4).setZero();
     josephUpdate(p, k, a, s);
     state_.x += k.head<7>() * innovation;
 }
@@ -268,10 +308,15 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
     const Quat q = ekf::fromVector(sd.q);
     const Vec3 f_inertial = q * f;
     if (!sd.started) {
-        sd.acc_mps2 = f_inertial;
+        sd.samples = 0;
         sd.started = true;
     }
-    sd.acc_mps2 += (dt / (tau + dt)) * (f_inertial - sd.acc_mps2);
+    // After a (re)start the mean of all samples so far, until the exponential window holds as
+    // many: a restart from one sample would give that one sample most of the weight for a
+    // whole time constant.
+    ++sd.samples;
+    const double alpha = std::max(dt / (tau + dt), 1.0 / sd.samples);
+    sd.acc_mps2 += alpha * (f_inertial - sd.acc_mps2);
     return q.conjugate() * sd.acc_mps2;
 }
 
@@ -298,12 +343,29 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
         const double ej = config_.kinetic.jerk_gain_s * kin.jerk_peak_mps3;
         sigma2 += en * en + ej * ej;
     }
-    const double r = sigma2 * (kReferenceDt_s / dt);
-
-    updateBodyVector(f, Vec3(0.0, 0.0, -g), r, config_.robust.acc_tilt_only);
+    double r = sigma2 * (kReferenceDt_s / dt);
+    if (config_.trust.vibration_noise) r += state_.acc_weight.vibration_variance_mps2;
+    updateBodyVector(f, Vec3(0.0, 0.0, -g), r, config_.robust.acc_tilt_only,
+                     scaledVariance(config_.acc_noise_mps2, dt), dt);
 }
 
-void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only) {
+void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
+    AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
+    if (w.history == 2) {
+        const Vec3 second_difference = f - 2.0 * w.previous_mps2 + w.before_previous_mps2;
+        // Per axis: |d|^2 / 3 is 6 sigma^2 for white noise.
+        const double sample = second_difference.squaredNorm() / 18.0;
+        const double alpha = std::min(1.0, dt / kVibrationWindow_s);
+        w.vibration_variance_mps2 += alpha * (sample - w.vibration_variance_mps2);
+    } else {
+        ++w.history;
+    }
+    w.before_previous_mps2 = w.previous_mps2;
+    w.previous_mps2 = f;
+}
+
+void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
+                                   double still_r, double dt) {
     const Quat4 q0 = state_.x.head<4>();
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_earth);
     // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
@@ -324,14 +386,41 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
     const Vec3 u1 = axis.cross(p);
     const Vec3 u2 = p.cross(u1);
     const Vec3 innovation = z - predicted;
-    for (const Vec3* u : {&u1, &u2}) {
-        const Eigen::RowVector4d hu = u->transpose() * h;
-        const double nu = u->dot(innovation) - hu.dot(state_.x.head<4>() - q0);
-        const double ru = r * u->squaredNorm();
+    const Eigen::RowVector4d h1 = u1.transpose() * h, h2 = u2.transpose() * h;
+    bool learn_bias = true;
+    if (still_r > 0.0) {
+        AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
+        const AccelerometerTrust& trust = config_.trust;
+        // The innovation's angle and the filter's own tilt variance, from the two rows: a row
+        // u^T (z - h) is |u| |p| times an angle.
+        const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm(), np = p.squaredNorm();
+        const double nu1 = u1.dot(innovation), nu2 = u2.dot(innovation);
+        w.last_innovation_rad = std::sqrt((nu1 * nu1 / n1 + nu2 * nu2 / n2) / np);
+        if (trust.sustained_window_s > 0.0) {
+            const Eigen::Matrix4d pqq = state_.p.topLeftCorner<4, 4>();
+            const double tilt_variance =
+                (h1.dot(pqq * h1.transpose()) / n1 + h2.dot(pqq * h2.transpose()) / n2) / np;
+            const double alpha = std::min(1.0, dt / trust.sustained_window_s);
+            w.innovation_level_rad2 +=
+                alpha * (w.last_innovation_rad * w.last_innovation_rad - w.innovation_level_rad2);
+            const double excess = std::max(0.0, w.innovation_level_rad2 - tilt_variance);
+            const double a = trust.gravity_direction_accuracy_rad;
+            const double grow = 1.0 + excess / (a * a);
+            r *= grow * grow;
+        }
+        w.noise_inflation = r / still_r;
+        w.doubted = trust.doubted_teaches_no_bias && w.noise_inflation > kDoubtedInflation;
+        learn_bias = !w.doubted;
+    }
+    for (int row = 0; row < 2; ++row) {
+        const Vec3& u = row == 0 ? u1 : u2;
+        const Eigen::RowVector4d& hu = row == 0 ? h1 : h2;
+        const double nu = u.dot(innovation) - hu.dot(state_.x.head<4>() - q0);
+        const double ru = r * u.squaredNorm();
         if (tilt_only)
-            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, ru);
+            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, ru, learn_bias);
         else
-            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, ru);
+            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, ru, learn_bias);
     }
     normaliseQuaternion();
 }
@@ -355,28 +444,56 @@ void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
 void AttitudeEkf::learnReference(const Vec3& m, double dt) {
     AttitudeEkfState::FieldLearning& l = state_.learning;
     const Quat q = attitude().normalized();
-    l.field_sum_uT += q * m;
+    const Vec3 e = q * m;
+    l.field_sum_uT += e;
+    l.field_square_sum_uT2 += e.squaredNorm();
     l.acc_norm_sum_mps2 += state_.kinetic.last_acc_mps2.norm();
     l.time_s += dt;
     ++l.count;
     if (l.time_s < config_.learn_duration_s) return;
 
+    if (l.count < kMinLearningReadings) return;
     const Vec3 mean = l.field_sum_uT / l.count;
+    // With the disturbance gate, the earth field is learned only from a field that was steady
+    // (in the earth frame) over the whole window; otherwise learning starts again. A board
+    // whose motors disturb the magnetometer from the start never gets a reference and keeps
+    // the heading its first sample gave.
+    if (config_.robust.mag_disturbance_gate) {
+        const double spread2 = l.field_square_sum_uT2 / l.count - mean.squaredNorm();
+        const double limit = kSteadyShareOfNormTolerance * config_.robust.mag_norm_tolerance;
+        if (spread2 > limit * limit * mean.squaredNorm()) {
+            l = {};
+            return;
+        }
+    }
     // The field's horizontal direction defines magnetic north: turn the estimate so that it
     // lies on +X and the reference has the paper's form (m_n, 0, m_d).
-    const double heading = std::atan2(mean.y(), mean.x());
-    const Eigen::Matrix4d turn = earthYawMatrix(-heading);
-    PaddedCovariance& p = state_.p;
-    state_.x.head<4>() = turn * state_.x.head<4>();
-    p.topLeftCorner<4, 4>() = turn * p.topLeftCorner<4, 4>() * turn.transpose();
-    p.block<4, 3>(0, 4) = turn * p.block<4, 3>(0, 4);
-    p.block<3, 4>(4, 0) = p.block<4, 3>(0, 4).transpose();
+    turnAboutVertical(-std::atan2(mean.y(), mean.x()));
     state_.mag_reference_uT = Vec3(mean.head<2>().norm(), 0.0, mean.z());
 
     // The local |g| seen by this accelerometer (scale errors included).
     const double g = l.acc_norm_sum_mps2 / l.count;
     state_.gravity_mps2 = std::clamp(g, (1.0 - kGravityLearningMargin) * kStandardGravity_mps2,
                                      (1.0 + kGravityLearningMargin) * kStandardGravity_mps2);
+}
+
+void AttitudeEkf::turnAboutVertical(double angle_rad) {
+    const Eigen::Matrix4d turn = earthYawMatrix(angle_rad);
+    PaddedCovariance& p = state_.p;
+    state_.x.head<4>() = turn * state_.x.head<4>();
+    p.topLeftCorner<4, 4>() = turn * p.topLeftCorner<4, 4>() * turn.transpose();
+    p.block<4, 3>(0, 4) = turn * p.block<4, 3>(0, 4);
+    p.block<3, 4>(4, 0) = p.block<4, 3>(0, 4).transpose();
+}
+
+void AttitudeEkf::alignHeading(const Vec3& m) {
+    const Vec3 e = attitude().normalized() * m;
+    state_.heading_set = true;
+    if (e.head<2>().norm() < kMinHorizontalFieldShare * e.norm()) return;
+    double reference_heading = 0.0;
+    if (const auto reference = magneticReference_uT())
+        reference_heading = std::atan2(reference->y(), reference->x());
+    turnAboutVertical(reference_heading - std::atan2(e.y(), e.x()));
 }
 
 bool AttitudeEkf::magneticallyDisturbed(const Vec3& m, double dt) {
@@ -392,25 +509,27 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& m, double dt) {
     d.disturbed = disturbed;
     if (!disturbed) {
         d.time_s = 0.0;
-        return false;
+        d.undisturbed_s += dt;
+        // A field that only now passes the gate may be a disturbance passing through the
+        // reference's values: it is used once it has passed for a while.
+        return d.undisturbed_s < cfg.mag_min_undisturbed_s;
     }
     ++rejections_.mag_disturbed;
-    // Track the disturbed field; if it stays steady (norm within the tolerance of its own mean)
-    // long enough, it is the new normal and becomes the reference.
+    d.undisturbed_s = 0.0;
+    // Track the disturbed field in the earth frame; if it stays steady there (its vector within
+    // half the norm tolerance of its own mean: an earth-fixed field, not one that turns with the
+    // board) long enough, it is the new normal and becomes the reference.
     if (d.time_s == 0.0) {
         d.mean_uT = e;
-        d.norm_mean_uT = e.norm();
-        d.norm_variance_uT2 = 0.0;
+        d.variance_uT2 = 0.0;
     }
     d.time_s += dt;
     const double alpha = std::min(1.0, dt / kDisturbanceTrackingTau_s);
-    d.mean_uT += alpha * (e - d.mean_uT);
-    const double dn = e.norm() - d.norm_mean_uT;
-    d.norm_mean_uT += alpha * dn;
-    d.norm_variance_uT2 = (1.0 - alpha) * (d.norm_variance_uT2 + alpha * dn * dn);
-    const bool steady = std::sqrt(d.norm_variance_uT2) <
-                        kSteadyShareOfNormTolerance * cfg.mag_norm_tolerance * d.norm_mean_uT;
-    if (!steady) {
+    const Vec3 de = e - d.mean_uT;
+    d.mean_uT += alpha * de;
+    d.variance_uT2 = (1.0 - alpha) * (d.variance_uT2 + alpha * de.squaredNorm());
+    const double limit = kSteadyShareOfNormTolerance * cfg.mag_norm_tolerance * d.mean_uT.norm();
+    if (d.variance_uT2 > limit * limit) {
         d.time_s = dt;
     } else if (d.time_s >= cfg.mag_new_reference_after_s) {
         state_.mag_reference_uT = d.mean_uT;

@@ -29,7 +29,10 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
     c.name = name;
     if (name == "paper") return c;
     if (name == "paper-naive") {
+        // The comparison case: R fixed whatever the accelerometer sees.
         c.kinetic.enabled = false;
+        c.trust.vibration_noise = false;
+        c.trust.doubted_teaches_no_bias = false;
         return c;
     }
     if (name == "robust") {

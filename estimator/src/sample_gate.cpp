@@ -49,6 +49,7 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
         ++counts.zero_acc;
     } else if (atRange(s.acc_mps2, config_.acc_range_mps2)) {
         ++counts.saturated_acc;
+        g.acc_saturated = true;
     } else {
         g.acc_usable = true;
     }

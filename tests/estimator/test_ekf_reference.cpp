@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
+#include <vector>
 
 #include "imuwb/attitude_ekf.h"
 #include "imuwb/filter_factory.h"
@@ -23,7 +24,10 @@ class DenseReferenceEkf {
   public:
     DenseReferenceEkf(const AttitudeEkfConfig& c, const ekf::State& x0, const ekf::Matrix7& p0,
                       const Vec3& first_acc)
-        : c_(c), x_(x0), p_(p0), lowpass_acc_(first_acc) {}
+        : c_(c), x_(x0), p_(p0), lowpass_acc_(first_acc) {
+        // The filter's vibration measure starts after its first sample.
+        (void)first_acc;
+    }
 
     void step(const ImuSample& s, double dt) {
         predict(s.gyro_radps, dt);
@@ -52,8 +56,26 @@ class DenseReferenceEkf {
         p_ = f * p_ * f.transpose() + q_noise;
     }
 
-    // The paper's kinetic-acceleration noise: R = sigma^2 + (lambda e_norm)^2 (+ jerk term).
+    // The paper's kinetic-acceleration noise: R = sigma^2 + (lambda e_norm)^2 (+ jerk term),
+    // per sample, plus the vibration variance from second differences; an R beyond twice the
+    // still sensor's teaches no bias.
     void accelerometer(const Vec3& f, double dt) {
+        // At the range (16 g): no update for clipping_holdoff_s, the vibration measure restarts.
+        if (f.cwiseAbs().maxCoeff() >= 0.999 * c_.gate.acc_range_mps2) {
+            holdoff_ = c_.trust.clipping_holdoff_s;
+            history_.clear();
+            return;
+        }
+        if (history_.size() == 2) {
+            const double v = (f - 2.0 * history_[1] + history_[0]).squaredNorm() / 18.0;
+            vibration_ += std::min(1.0, dt / 1.0) * (v - vibration_);
+            history_.erase(history_.begin());
+        }
+        history_.push_back(f);
+        if (holdoff_ > 0.0) {
+            holdoff_ -= dt;
+            return;
+        }
         const Vec3 previous = lowpass_acc_;
         lowpass_acc_ += dt / (c_.kinetic.lowpass_s + dt) * (f - lowpass_acc_);
         const double decay = std::exp(-dt / c_.kinetic.memory_s);
@@ -66,15 +88,20 @@ class DenseReferenceEkf {
             const double ej = c_.kinetic.jerk_gain_s * jerk_peak_;
             sigma2 += en * en + ej * ej;
         }
-        vectorUpdate(f, Vec3(0.0, 0.0, -kStandardGravity_mps2), sigma2 * 0.01 / dt);
+        double r = sigma2 * 0.01 / dt;
+        if (c_.trust.vibration_noise) r += vibration_;
+        const double still = c_.acc_noise_mps2 * c_.acc_noise_mps2 * 0.01 / dt;
+        vectorUpdate(f, Vec3(0.0, 0.0, -kStandardGravity_mps2), r,
+                     !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still));
     }
 
-    void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r) {
+    void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r, bool learn_bias = true) {
         Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
         h.leftCols<4>() = ekf::bodyVectorJacobian(x_.head<4>(), v_earth);
         const Vec3 innovation = z - ekf::bodyVector(x_.head<4>(), v_earth);
         const Eigen::Matrix3d s = h * p_ * h.transpose() + r * Eigen::Matrix3d::Identity();
-        const Eigen::Matrix<double, 7, 3> k = p_ * h.transpose() * s.inverse();
+        Eigen::Matrix<double, 7, 3> k = p_ * h.transpose() * s.inverse();
+        if (!learn_bias) k.bottomRows<3>().setZero();
         x_ += k * innovation;
         const ekf::Matrix7 i_kh = ekf::Matrix7::Identity() - k * h;
         p_ = i_kh * p_ * i_kh.transpose() + r * k * k.transpose();
@@ -95,6 +122,9 @@ class DenseReferenceEkf {
     ekf::Matrix7 p_;
     Vec3 lowpass_acc_;
     double norm_peak_ = 0.0, jerk_peak_ = 0.0;
+    std::vector<Vec3> history_;  // the last two raw specific forces
+    double vibration_ = 0.0;
+    double holdoff_ = 0.0;
 };
 
 struct Divergence {
@@ -102,10 +132,11 @@ struct Divergence {
 };
 
 Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenario,
-                             const std::string& sensor) {
+                             const std::string& sensor, double rate_hz = 100.0) {
     sim::SimulationSpec spec;
     spec.scenario = scenario;
-    spec.duration_s = 40.0;
+    spec.rate_hz = rate_hz;
+    spec.duration_s = scenario == "vibrating-hover" ? 0.0 : 40.0;
     spec.seed = 7;
     spec.sensor_profile = sensor;
     const sim::SimulatedSession sim = sim::simulate(spec);
@@ -129,8 +160,8 @@ Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenar
             std::max(worst.covariance_relative, (filter.covariance() - reference.p()).norm() /
                                                     reference.p().norm());
     }
-    std::printf("%s on %s (%s): attitude %.1e rad, bias %.1e rad/s, covariance %.1e\n",
-                config.name.c_str(), scenario.c_str(), sensor.c_str(), worst.attitude_rad,
+    std::printf("%s on %s at %g Hz (%s): attitude %.1e rad, bias %.1e rad/s, covariance %.1e\n",
+                config.name.c_str(), scenario.c_str(), rate_hz, sensor.c_str(), worst.attitude_rad,
                 worst.bias_radps, worst.covariance_relative);
     return worst;
 }
@@ -155,4 +186,14 @@ TEST(EkfAgainstDenseReference, NaiveAndJerkTermsOnAnUncalibratedBoard) {
         EXPECT_LT(d.bias_radps, 1e-12) << config.name;
         EXPECT_LT(d.covariance_relative, 1e-10) << config.name;
     }
+}
+
+// A vibrating multirotor with clipping bursts: the vibration noise, the doubted updates that
+// teach no bias and the hold-off after clipping, step by step.
+TEST(EkfAgainstDenseReference, PaperOnAVibratingClippingFlight) {
+    const Divergence d =
+        compareStepByStep(defaultEkfConfig("paper"), "vibrating-hover", "calibrated", 250.0);
+    EXPECT_LT(d.attitude_rad, 1e-11);
+    EXPECT_LT(d.bias_radps, 1e-12);
+    EXPECT_LT(d.covariance_relative, 1e-10);
 }

@@ -188,17 +188,24 @@ TEST(Ulog, ReadsEveryRecordType) {
     EXPECT_EQ(mags[0]->data.size(), mags[1]->data.size());
 }
 
-TEST(Ulog, BothMagnetometerLayoutsGiveTheSameSession) {
+// vehicle_magnetometer runs slower than the IMU (25 Hz here, 2 Hz in real logs): each reading
+// goes on one sample, the samples between have none (zero), nothing is made up between them.
+TEST(Ulog, MagnetometerReadingsStayOnTheirOwnSamples) {
     FlightLogReport report_new, report_old;
     const Session a = ulogSession(parseUlog(syntheticLog(false)), &report_new);
     const Session b = ulogSession(parseUlog(syntheticLog(true)), &report_old);
     ASSERT_EQ(a.samples.size(), 201u);
     ASSERT_EQ(b.samples.size(), 201u);
-    for (std::size_t i = 0; i < a.samples.size(); i += 7) {
-        EXPECT_NEAR(a.samples[i].mag_uT.z(), 40.0, 1e-4);
-        // Linear interpolation between 25 Hz readings of a slowly turning field.
-        EXPECT_NEAR((a.samples[i].mag_uT - b.samples[i].mag_uT).norm(), 0.0, 0.01);
+    for (std::size_t i = 0; i < a.samples.size(); ++i) {
+        // The old layout has the field in every sensor_combined message.
+        EXPECT_NEAR(b.samples[i].mag_uT.z(), 40.0, 1e-4);
+        if (i % 4 == 0) {
+            EXPECT_NEAR((a.samples[i].mag_uT - b.samples[i].mag_uT).norm(), 0.0, 1e-4) << i;
+        } else {
+            EXPECT_EQ(a.samples[i].mag_uT, Vec3::Zero()) << i;
+        }
     }
+    EXPECT_NE(report_new.notes[0].find("51 readings"), std::string::npos) << report_new.notes[0];
     EXPECT_NEAR(a.samples[200].t_s, 2.0, 1e-9);
     EXPECT_NE(report_new.notes[0].find("vehicle_magnetometer"), std::string::npos);
     EXPECT_NE(report_old.notes[0].find("sensor_combined.magnetometer_ga"), std::string::npos);
@@ -218,7 +225,12 @@ TEST(Ulog, RealLogsMapToSessions) {
         EXPECT_EQ(s.reference.size(), s.samples.size()) << name;
         // A PX4 board at rest on the ground reads about -9.8 m/s^2 on z (FRD).
         EXPECT_NEAR(s.samples[10].acc_mps2.z(), -9.8, 0.6) << name;
-        EXPECT_GT(s.samples[10].mag_uT.norm(), 15.0) << name;
+        std::size_t readings = 0;
+        for (const ImuSample& smp : s.samples) readings += smp.mag_uT.norm() > 15.0;
+        // Every reading once; one before the first or after the last IMU sample has no sample.
+        const std::size_t logged = log.topic("vehicle_magnetometer").front()->data.size();
+        EXPECT_LE(readings, logged) << name;
+        EXPECT_GE(readings + 2, logged) << name;
         EXPECT_FALSE(calibrationParameters(log).empty()) << name;
     }
     const Session sil =

@@ -12,6 +12,10 @@ namespace imuwb::flightlog {
 
 namespace {
 
+// A magnetometer reading more than this older than the IMU sample it would go on belongs to a
+// gap in the IMU log [s]: it is dropped rather than put on the wrong sample.
+constexpr double kMagLate_s = 0.05;
+
 // One topic's samples of a few fields, in time order.
 struct Series {
     std::vector<double> t_s;
@@ -47,13 +51,6 @@ std::vector<std::string> indexed(const std::string& name, int n) {
     return out;
 }
 
-// Index of the last sample at or before t (or nullopt before the first).
-std::optional<std::size_t> before(const Series& s, double t, std::size_t& hint) {
-    while (hint + 1 < s.t_s.size() && s.t_s[hint + 1] <= t) ++hint;
-    if (s.t_s.empty() || s.t_s[hint] > t) return std::nullopt;
-    return hint;
-}
-
 std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& samples) {
     std::vector<Quat> attitudes;
     attitudes.reserve(q.values.size());
@@ -79,11 +76,16 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
     std::optional<Series> mag =
         readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3));
+    bool mag_at_imu_rate = false;
     if (mag) {
-        r.notes.push_back(
-            "magnetometer: vehicle_magnetometer.magnetometer_ga, linearly "
-            "interpolated onto sensor_combined's times");
+        char note[200];
+        std::snprintf(note, sizeof note,
+                      "magnetometer: vehicle_magnetometer.magnetometer_ga, %zu readings, each on "
+                      "the first sensor_combined sample at or after it (zero between readings)",
+                      mag->t_s.size());
+        r.notes.push_back(note);
     } else if ((mag = readSeries(log, "sensor_combined", indexed("magnetometer_ga", 3)))) {
+        mag_at_imu_rate = true;
         r.notes.push_back("magnetometer: sensor_combined.magnetometer_ga (an older log)");
     } else {
         r.notes.push_back("no magnetometer in the log: mag is zero");
@@ -94,23 +96,27 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
         s.setMetadata("board",
                       it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
     const double t0 = imu->t_s.front();
-    std::size_t hint = 0;
+    std::size_t next_mag = 0;
     for (std::size_t k = 0; k < imu->t_s.size(); ++k) {
         ImuSample smp;
         smp.t_s = imu->t_s[k];
         const auto& v = imu->values[k];
         smp.gyro_radps = Vec3(v[0], v[1], v[2]);
         smp.acc_mps2 = Vec3(v[3], v[4], v[5]);
-        if (mag && !mag->t_s.empty()) {
-            const auto i = before(*mag, smp.t_s, hint);
-            const std::size_t a = i ? *i : 0;
-            const std::size_t b = std::min(a + 1, mag->t_s.size() - 1);
-            const double x =
-                !i || a == b ? 0.0 : (smp.t_s - mag->t_s[a]) / (mag->t_s[b] - mag->t_s[a]);
-            for (int c = 0; c < 3; ++c)
-                smp.mag_uT(c) =
-                    100.0 * (mag->values[a][c] +
-                             std::clamp(x, 0.0, 1.0) * (mag->values[b][c] - mag->values[a][c]));
+        if (mag && mag_at_imu_rate) {
+            // The same messages as the IMU's: one reading per sample.
+            for (int c = 0; c < 3; ++c) smp.mag_uT(c) = 100.0 * mag->values[k][c];
+        } else if (mag) {
+            // Each reading once, on the first IMU sample at or after it; the samples between
+            // readings have none (zero, which every filter takes as "no reading"). Interpolated
+            // between readings 0.5 s apart, a turning board's field would be made up, and a
+            // disturbed one would look steady.
+            while (next_mag < mag->t_s.size() && mag->t_s[next_mag] < smp.t_s - kMagLate_s)
+                ++next_mag;  // readings older than one IMU step: the IMU log has a gap there
+            if (next_mag < mag->t_s.size() && mag->t_s[next_mag] <= smp.t_s) {
+                for (int c = 0; c < 3; ++c) smp.mag_uT(c) = 100.0 * mag->values[next_mag][c];
+                ++next_mag;
+            }
         }
         if (!smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() || !smp.mag_uT.allFinite())
             continue;  // a NaN sample (a sensor timeout) is not a reading

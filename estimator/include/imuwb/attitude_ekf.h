@@ -41,6 +41,29 @@ struct KineticAccelerationNoise {
     double lowpass_s = 0.1;
 };
 
+// When the accelerometer cannot be measuring gravity (docs/estimator.md, "Accelerometer
+// trust"), for the paper's filter and the robust one alike: R grows with what is measured, and
+// an accelerometer that is doubted teaches no gyro bias. The kinetic-acceleration noise above
+// is the paper's own part of this; these are what a vibrating, clipping multirotor adds.
+struct AccelerometerTrust {
+    // Vibration is measurement noise: its variance per axis, from the specific force's second
+    // differences (which a hand's or a vehicle's own motion hardly reaches: var(f_k - 2 f_{k-1} +
+    // f_{k-2}) = 6 sigma^2 for white noise), averaged over a second, is added to R per sample.
+    bool vibration_noise = true;
+    // After a sample at the accelerometer's range, what follows carries the clipped and rectified
+    // force: the accelerometer is not used for this long [s] and its low-pass restarts.
+    double clipping_holdoff_s = 1.0;
+    // Sustained kinetic acceleration: the mean square of the accelerometer's innovation angle
+    // over this window [s] beyond the filter's own tilt variance, `excess`, multiplies R by
+    // (1 + excess / accuracy^2)^2, accuracy being how well the averaged force gives gravity's
+    // direction while the board does not accelerate for long. 0 = off.
+    double sustained_window_s = 0.0;
+    double gravity_direction_accuracy_rad = 0.035;  // 2 deg
+    // An accelerometer whose R is more than twice the still sensor's is doubted: its update
+    // teaches no gyro bias (a sustained acceleration looks like a tilt drift).
+    bool doubted_teaches_no_bias = true;
+};
+
 // Extensions of the robust filter. Each is switchable; docs/estimator.md gives the reason and
 // the measured effect of each.
 struct RobustExtensions {
@@ -55,6 +78,10 @@ struct RobustExtensions {
     // A disturbance that stays steady this long becomes the new reference (an iron part mounted
     // near the sensor changes the field for good).
     double mag_new_reference_after_s = 20.0;
+    // After a disturbance the field must pass the gate this long before it is used again [s]
+    // (a disturbance passing through the reference's values is not the reference; VQF,
+    // Laidig & Seel 2023, waits 0.5 s).
+    double mag_min_undisturbed_s = 0.0;
     // Rest detection: gyro and accelerometer steady for rest_time_s -> the gyro reading is
     // a direct measurement of the bias.
     bool rest_bias_update = false;
@@ -85,12 +112,16 @@ struct AttitudeEkfConfig {
     SampleGateConfig gate;
     // Process noise.
     double gyro_noise_density_radps_sqrthz = 0.005;  // white noise of the rate input
+    // Noise that grows with the rate (scale-factor and misalignment errors): the angle random
+    // walk's density is sqrt(N^2 + (kappa |omega|)^2) [kappa: 1/sqrt(Hz)]. 0 = off.
+    double gyro_rate_noise_per_sqrthz = 0.0;
     Vec3 bias_beta_per_s = Vec3::Constant(0.01);     // Gauss-Markov inverse time constant
     Vec3 bias_sigma_radps = Vec3::Constant(0.01);    // steady-state std of the bias
     // Measurement noise, per axis, at 100 Hz.
     double acc_noise_mps2 = 0.1;
     double mag_noise_uT = 10.0;
     KineticAccelerationNoise kinetic;
+    AccelerometerTrust trust;
     // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
     std::optional<Vec3> mag_reference_ned_uT;
     double learn_duration_s = 1.0;
@@ -116,6 +147,8 @@ class AttitudeEkf final : public AttitudeFilter {
     }
 
     const AttitudeEkfConfig& config() const { return config_; }
+    // Everything it has learned, for inspection (attitude_ekf_state.h).
+    const AttitudeEkfState& state() const { return state_; }
     // Changes the parameters in place, keeping the state (live tuning).
     void setConfig(const AttitudeEkfConfig& config);
     ekf::Matrix7 covariance() const { return state_.p.topLeftCorner<7, 7>(); }
@@ -131,21 +164,32 @@ class AttitudeEkf final : public AttitudeFilter {
     void updateStepConstants(double dt_s);
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
+    // The raw specific force's vibration variance (AccelerometerTrust::vibration_noise).
+    void trackVibration(const Vec3& acc_mps2, double dt_s);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, double dt_s);
     void updateHeading(const Vec3& mag_uT, double dt_s);
-    // z = C(q)^T v_earth + noise, isotropic variance r.
-    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only);
+    // z = C(q)^T v_earth + noise, isotropic variance r. For the accelerometer, `still_r` is the
+    // still sensor's variance: r then grows with the sustained-acceleration level and a doubted
+    // update teaches no bias (AccelerometerTrust).
+    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
+                          double still_r = 0.0, double dt_s = 0.0);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& mag_uT, double dt_s);
+    // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
+    void turnAboutVertical(double angle_rad);
+    // The heading from one field reading, for a start without one.
+    void alignHeading(const Vec3& mag_uT);
     bool magneticallyDisturbed(const Vec3& mag_uT, double dt_s);
     // Scalar update with a measurement row that has entries on the quaternion only.
     // Full: the Kalman gain. HeadingOnly / TiltOnly: the gain projected onto / away from
     // rotations about the earth's vertical (and the matching bias components).
     enum class GainShape { Full, HeadingOnly, TiltOnly };
+    // learn_bias false: the gain's bias part is zero (valid with the Joseph form).
     template <GainShape kShape>
-    void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r);
+    void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r,
+                                bool learn_bias = true);
     void scalarUpdateOnBias(int axis, double innovation, double r);
     static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
                              double s);

@@ -17,11 +17,13 @@ using PaddedVector = Eigen::Matrix<double, 8, 1>;
 
 struct AttitudeEkfState {
     bool initialised = false;
+    bool heading_set = false;  // from a field reading (TRIAD at the start, or the first one)
     // x = [q, b] (ekf_model.h) and its covariance.
     ekf::State x = (ekf::State() << 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).finished();
     PaddedCovariance p = PaddedCovariance::Zero();
     double time_s = 0.0;
     int steps_since_symmetrisation = 0;
+    double mag_interval_s = 0.0;  // since the last magnetometer reading
 
     // Constants of the process model that change only with dt (a fixed-rate stream computes
     // them once).
@@ -46,6 +48,7 @@ struct AttitudeEkfState {
         ekf::Quat4 q = ekf::Quat4(1.0, 0.0, 0.0, 0.0);
         Vec3 acc_mps2 = Vec3::Zero();
         bool started = false;
+        long samples = 0;  // since the (re)start
     } strapdown;
 
     // |g| as this accelerometer sees it (learned with the earth field).
@@ -56,6 +59,7 @@ struct AttitudeEkfState {
     std::optional<Vec3> mag_reference_uT;
     struct FieldLearning {
         Vec3 field_sum_uT = Vec3::Zero();
+        double field_square_sum_uT2 = 0.0;  // sum of |e|^2 (the spread of the learned field)
         double acc_norm_sum_mps2 = 0.0;
         double time_s = 0.0;
         int count = 0;
@@ -64,11 +68,23 @@ struct AttitudeEkfState {
     // The magnetic disturbance gate's tracking of a disturbed field.
     struct Disturbance {
         bool disturbed = false;
-        double time_s = 0.0;
-        Vec3 mean_uT = Vec3::Zero();
-        double norm_mean_uT = 0.0;
-        double norm_variance_uT2 = 0.0;
+        double time_s = 0.0;              // how long the disturbed field has been steady
+        double undisturbed_s = 1e9;       // how long the field has passed the gate
+        Vec3 mean_uT = Vec3::Zero();      // the disturbed field, earth frame
+        double variance_uT2 = 0.0;        // of the disturbed field about its mean
     } disturbance;
+
+    // How the accelerometer was weighed (AccelerometerTrust).
+    struct AccelerometerWeight {
+        Vec3 previous_mps2 = Vec3::Zero(), before_previous_mps2 = Vec3::Zero();
+        int history = 0;                       // raw samples in the two above (0..2)
+        double vibration_variance_mps2 = 0.0;  // per axis, per sample
+        double clipping_holdoff_s = 0.0;       // time left without the accelerometer
+        double innovation_level_rad2 = 0.0;    // mean square of the innovation angle
+        double last_innovation_rad = 0.0;
+        double noise_inflation = 1.0;  // the last update's R over the still sensor's
+        bool doubted = false;          // the last update taught no bias
+    } acc_weight;
 
     // Rest detection.
     struct Rest {

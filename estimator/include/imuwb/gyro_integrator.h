@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // "gyro": attitude from the rates alone, initialised once from the accelerometer and
-// magnetometer. The drift baseline every other filter is compared with.
+// magnetometer (the heading from the first field reading, when that comes after the start:
+// a slow magnetometer's). The drift baseline every other filter is compared with.
 
 #include "imuwb/attitude_filter.h"
 #include "imuwb/sample_gate.h"
@@ -27,6 +28,7 @@ class GyroIntegrator final : public AttitudeFilter {
     SampleGate gate_;
     RejectionCounts rejections_;
     bool initialised_ = false;
+    bool heading_set_ = false;
     Quat q_ = Quat::Identity();
 };
 

@@ -23,6 +23,7 @@ struct GatedSample {
     bool first = false;  // first accepted sample (dt_s is 0)
     double dt_s = 0.0;
     bool acc_usable = false;  // non-zero, not saturated
+    bool acc_saturated = false;
     bool mag_usable = false;  // non-zero
     bool gyro_saturated = false;
 };
