@@ -45,10 +45,13 @@ struct Tuned {
 // The parameters the search may move (each with a physical meaning, attitude_ekf.h) and the
 // ranges a user could have guessed for them.
 const std::vector<Tuned> kDefaultTuned = {
-    {"gyro_noise_density", 0.001, 0.05},  {"bias_sigma_x", 1e-5, 0.01},
-    {"acc_noise", 0.1, 10.0},             {"acc_inertial_lowpass", 0.2, 20.0},
-    {"heading_noise", 0.05, 10.0},        {"kinetic_norm_gain", 0.01, 10.0},
-    {"initial_bias_sigma", 0.002, 0.2},
+    {"gyro_noise_density", 0.0005, 0.03},   {"gyro_rate_noise", 0.0005, 0.05},
+    {"bias_sigma_x", 1e-5, 0.005},          {"initial_bias_sigma", 0.001, 0.1},
+    {"acc_noise", 0.2, 10.0},               {"acc_inertial_lowpass", 0.3, 10.0},
+    {"heading_noise", 0.05, 10.0},          {"sustained_window", 0.5, 20.0},
+    {"gravity_direction_accuracy", 0.005, 0.2}, {"mag_dip_tolerance", 0.01, 0.35},
+    {"mag_norm_tolerance", 0.05, 1.0},      {"mag_min_undisturbed", 0.01, 3.0},
+    {"rest_gyro_threshold", 0.005, 0.1},    {"rest_acc_threshold", 0.1, 3.0},
 };
 
 std::vector<Tuned> parseTuned(const std::string& spec) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "batch_update.h"
+
 namespace imuwb {
 
 using ekf::Matrix7;
@@ -35,8 +37,6 @@ constexpr int kMinLearningReadings = 10;
 constexpr double kMaxMagInterval_s = 1.0;
 // The rest detector's mean of the specific force follows with this time constant [s].
 constexpr double kRestMeanTau_s = 0.5;
-// After a normal update |q|^2 - 1 is below this; one Newton step then normalises to 4e-13.
-constexpr double kNewtonNormalisationRange = 1e-6;
 // The vibration variance is averaged over this window [s].
 constexpr double kVibrationWindow_s = 1.0;
 // An accelerometer with R beyond this multiple of the still sensor's is doubted
@@ -51,7 +51,6 @@ double scaledVariance(double sigma_at_100hz, double dt_s) {
     return sigma_at_100hz * sigma_at_100hz * (kReferenceDt_s / dt_s);
 }
 
-double wrapAngle(double a) { return std::remainder(a, 2.0 * std::numbers::pi); }
 
 // The quaternion-space covariance of a small rotation with isotropic angle variance
 // sigma^2: (sigma^2 / 4) (I - q q^T) for unit q.
@@ -81,14 +80,31 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     // A newly given earth field replaces what was learned; otherwise the state keeps its own.
     if (config.mag_reference_ned_uT != config_.mag_reference_ned_uT &&
         config.mag_reference_ned_uT)
-        state_.mag_reference_uT = config.mag_reference_ned_uT;
+        setReference(*config.mag_reference_ned_uT);
     config_ = config;
     gate_ = SampleGate(config.gate);
     state_.step.dt_s = -1.0;  // the process constants depend on the parameters
 }
 
 std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
-    return state_.mag_reference_uT ? state_.mag_reference_uT : config_.mag_reference_ned_uT;
+    if (state_.mag_reference) return state_.mag_reference->ned_uT;
+    return config_.mag_reference_ned_uT;
+}
+
+void AttitudeEkf::setReference(const Vec3& ned_uT) {
+    AttitudeEkfState::ReferenceField r;
+    r.ned_uT = ned_uT;
+    r.norm_uT = ned_uT.norm();
+    const double horizontal = ned_uT.head<2>().norm();
+    if (r.norm_uT > 0.0) {
+        r.dip_sin = ned_uT.z() / r.norm_uT;
+        r.dip_cos = horizontal / r.norm_uT;
+    }
+    if (horizontal > 0.0) {
+        r.heading_cos = ned_uT.x() / horizontal;
+        r.heading_sin = ned_uT.y() / horizontal;
+    }
+    state_.mag_reference = r;
 }
 
 bool AttitudeEkf::update(const ImuSample& s) {
@@ -96,8 +112,10 @@ bool AttitudeEkf::update(const ImuSample& s) {
     if (!g.accepted) return false;
     if (!state_.initialised) {
         if (g.acc_usable) {
+            if (config_.mag_reference_ned_uT) setReference(*config_.mag_reference_ned_uT);
             initialise(s);
-            if (g.mag_usable && !magneticReference_uT()) learnReference(s.mag_uT, 0.0);
+            if (g.mag_usable && !state_.mag_reference)
+                learnReference(attitude() * s.mag_uT, 0.0);
         }
         return true;
     }
@@ -131,15 +149,25 @@ bool AttitudeEkf::update(const ImuSample& s) {
     if (g.mag_usable) {
         const double mag_dt = std::min(state_.mag_interval_s, kMaxMagInterval_s);
         state_.mag_interval_s = 0.0;
+        // The field in the earth frame by the current estimate: e = C(q) m (ekf_model.h); the
+        // paper's three-axis update alone does not need it.
+        const bool three_axis = state_.heading_set && state_.mag_reference &&
+                                !config_.robust.mag_disturbance_gate &&
+                                !config_.robust.mag_heading_only;
+        const Quat4 q = state_.x.head<4>();
+        Vec3 e = three_axis ? Vec3::Zero()
+                            : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
         // Started before the first magnetometer reading: the heading comes from this one, as
         // TRIAD would have given it.
-        if (!state_.heading_set) alignHeading(s.mag_uT);
-        if (!magneticReference_uT()) {
-            learnReference(s.mag_uT, mag_dt);
-        } else if (!config_.robust.mag_disturbance_gate ||
-                   !magneticallyDisturbed(s.mag_uT, mag_dt)) {
+        if (!state_.heading_set) {
+            alignHeading(e);
+            e = attitude() * s.mag_uT;
+        }
+        if (!state_.mag_reference) {
+            learnReference(e, mag_dt);
+        } else if (!config_.robust.mag_disturbance_gate || !magneticallyDisturbed(e, mag_dt)) {
             if (config_.robust.mag_heading_only) {
-                updateHeading(s.mag_uT, mag_dt);
+                updateHeading(s.mag_uT, e, mag_dt);
             } else {
                 updateMagnetometer(s.mag_uT, mag_dt);
             }
@@ -244,63 +272,6 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     p.block<3, 3>(4, 4).diagonal() += state_.step.bias_noise;
 }
 
-// Joseph form (I - k h) P (I - k h)^T + k r k^T for a scalar measurement, expanded for the
-// rank-one case: P + s k k^T - k a^T - a k^T with a = P h^T and s = h P h^T + r. It is valid
-// for any gain k (the heading-only gain is not the optimal one) and first-order insensitive to
-// errors in k. Written as P + k (s k - a)^T - a k^T: two dense rank-one updates. P is made
-// exactly symmetric again every few samples (symmetrise()).
-void AttitudeEkf::josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
-                               double s) {
-    // Two dense rank-one updates over whole SIMD registers (Eigen's outer-product kernels; a
-    // fused hand-written loop was measured slower, docs/estimator.md).
-    const PaddedVector b = s * k - a;
-    p.noalias() += k * b.transpose();
-    p.noalias() -= a * k.transpose();
-}
-
-template <AttitudeEkf::GainShape kShape>
-void AttitudeEkf::scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r,
-                                         bool learn_bias) {
-    PaddedCovariance& p = state_.p;
-    // a = P h^T with h non-zero on the quaternion only: four whole-column FMAs.
-    const PaddedVector a = p.col(0) * h(0) + p.col(1) * h(1) + p.col(2) * h(2) + p.col(3) * h(3);
-    const double s = h.dot(a.head<4>()) + r;
-    PaddedVector k = a * (1.0 / s);
-    if constexpr (kShape != GainShape::Full) {
-        // v: direction in quaternion space of a rotation about the earth's vertical,
-        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q; vertical_body: the earth's
-        // vertical in body axes, the axis of the only rate a heading can observe.
-        const Quat4 q = state_.x.head<4>();
-        const Quat4 v(-q(3), -q(2), q(1), q(0));
-        const Vec3 vertical_body = ekf::bodyVector(q, Vec3::UnitZ()).normalized();
-        const Vec3 kb = k.segment<3>(4);
-        const Vec3 kb_vertical = vertical_body * vertical_body.dot(kb);
-        const Quat4 kq_heading = v * (v.dot(k.head<4>()) / v.squaredNorm());
-        if constexpr (kShape == GainShape::HeadingOnly) {
-            // A disturbed field can neither tilt the estimate nor teach a roll or pitch bias.
-            k.head<4>() = kq_heading;
-            k.segment<3>(4) = kb_vertical;
-        } else {
-            // Kinetic acceleration cannot leak into the heading or the vertical-rate bias.
-            k.head<4>() -= kq_heading;
-            k.segment<3>(4) = kb - kb_vertical;
-        }
-    }
-    if (!learn_bias) k.segment<3>(4).setZero();
-    josephUpdate(p, k, a, s);
-    state_.x += k.head<7>() * innovation;
-}
-
-void AttitudeEkf::scalarUpdateOnBias(int axis, double innovation, double r) {
-    PaddedCovariance& p = state_.p;
-    const int i = 4 + axis;
-    const PaddedVector a = p.col(i);
-    const double s = p(i, i) + r;
-    const PaddedVector k = a * (1.0 / s);
-    josephUpdate(p, k, a, s);
-    state_.x += k.head<7>() * innovation;
-}
-
 Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
     const double tau = config_.robust.acc_inertial_lowpass_s;
     if (!(tau > 0.0)) return f;
@@ -366,18 +337,17 @@ void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
 
 void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
                                    double still_r, double dt) {
-    const Quat4 q0 = state_.x.head<4>();
-    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q0, v_earth);
+    const Quat4 q = state_.x.head<4>();
+    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q, v_earth);
     // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
-    const Vec3 predicted = 0.5 * (h * q0);
+    const Vec3 predicted = 0.5 * (h * q);
     // The measurement is processed in the basis (u1, u2, p) with p along the prediction; R is
     // isotropic (r I), so the rotated noise is still r I. The row along p is
     // d|h|/dq = 2 |v| q^T, and P q = 0 holds exactly (Q and F keep the covariance orthogonal to
-    // q, and normaliseQuaternion() restores it after every update that moved q), so that row has
-    // zero gain: dropping it is exact and saves a third of the update. The two remaining rows are sequential scalar updates with H held at the prior,
-    // which equals one batch update; each innovation is corrected by the change already made.
-    // u1, u2 are orthogonal to p but not normalised (no square root on the hot path): a row
-    // u^T (z - h) has variance |u|^2 r.
+    // q, and every update ends with the normalisation's projection, batch_update.h), so that
+    // row has zero gain: dropping it is exact and saves a third of the update. u1, u2 are
+    // orthogonal to p but not normalised (no square root on the hot path): a row u^T (z - h)
+    // has variance |u|^2 r.
     const Vec3& p = predicted;
     // The helper axis must not be near p, or u1 = axis x p is short and inaccurate.
     constexpr double kMaxHelperAxisShare = 0.9;
@@ -386,65 +356,63 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
     const Vec3 u1 = axis.cross(p);
     const Vec3 u2 = p.cross(u1);
     const Vec3 innovation = z - predicted;
-    const Eigen::RowVector4d h1 = u1.transpose() * h, h2 = u2.transpose() * h;
+    Eigen::Matrix<double, 4, 2> ht;
+    ht.col(0) = h.transpose() * u1;
+    ht.col(1) = h.transpose() * u2;
+    const Eigen::Matrix<double, 8, 2> a = state_.p.leftCols<4>() * ht;
+    const Eigen::Vector2d nu(u1.dot(innovation), u2.dot(innovation));
+    const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm();
+    Eigen::Matrix2d s = ht.transpose() * a.topRows<4>();
     bool learn_bias = true;
     if (still_r > 0.0) {
         AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
         const AccelerometerTrust& trust = config_.trust;
         // The innovation's angle and the filter's own tilt variance, from the two rows: a row
         // u^T (z - h) is |u| |p| times an angle.
-        const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm(), np = p.squaredNorm();
-        const double nu1 = u1.dot(innovation), nu2 = u2.dot(innovation);
-        w.last_innovation_rad = std::sqrt((nu1 * nu1 / n1 + nu2 * nu2 / n2) / np);
+        const double np = p.squaredNorm();
+        w.last_innovation_rad = std::sqrt((nu(0) * nu(0) / n1 + nu(1) * nu(1) / n2) / np);
         if (trust.sustained_window_s > 0.0) {
-            const Eigen::Matrix4d pqq = state_.p.topLeftCorner<4, 4>();
-            const double tilt_variance =
-                (h1.dot(pqq * h1.transpose()) / n1 + h2.dot(pqq * h2.transpose()) / n2) / np;
+            const double tilt_variance = (s(0, 0) / n1 + s(1, 1) / n2) / np;
             const double alpha = std::min(1.0, dt / trust.sustained_window_s);
             w.innovation_level_rad2 +=
                 alpha * (w.last_innovation_rad * w.last_innovation_rad - w.innovation_level_rad2);
             const double excess = std::max(0.0, w.innovation_level_rad2 - tilt_variance);
-            const double a = trust.gravity_direction_accuracy_rad;
-            const double grow = 1.0 + excess / (a * a);
+            const double accuracy = trust.gravity_direction_accuracy_rad;
+            const double grow = 1.0 + excess / (accuracy * accuracy);
             r *= grow * grow;
         }
         w.noise_inflation = r / still_r;
         w.doubted = trust.doubted_teaches_no_bias && w.noise_inflation > kDoubtedInflation;
         learn_bias = !w.doubted;
     }
-    for (int row = 0; row < 2; ++row) {
-        const Vec3& u = row == 0 ? u1 : u2;
-        const Eigen::RowVector4d& hu = row == 0 ? h1 : h2;
-        const double nu = u.dot(innovation) - hu.dot(state_.x.head<4>() - q0);
-        const double ru = r * u.squaredNorm();
-        if (tilt_only)
-            scalarUpdateOnAttitude<GainShape::TiltOnly>(hu, nu, ru, learn_bias);
-        else
-            scalarUpdateOnAttitude<GainShape::Full>(hu, nu, ru, learn_bias);
-    }
-    normaliseQuaternion();
+    s(0, 0) += r * n1;
+    s(1, 1) += r * n2;
+    ekf::batchUpdate<2>(state_.x, state_.p, a, s, nu,
+                        tilt_only ? ekf::GainShape::TiltOnly : ekf::GainShape::Full, learn_bias);
 }
 
 void AttitudeEkf::updateMagnetometer(const Vec3& m, double dt) {
-    updateBodyVector(m, *magneticReference_uT(), scaledVariance(config_.mag_noise_uT, dt), false);
+    updateBodyVector(m, state_.mag_reference->ned_uT, scaledVariance(config_.mag_noise_uT, dt),
+                     false);
 }
 
-void AttitudeEkf::updateHeading(const Vec3& m, double dt) {
-    const Quat4 q = state_.x.head<4>();
-    const Vec3 e = ekf::fromVector(q).normalized() * m;
-    if (e.head<2>().norm() < kMinHorizontalFieldShare * e.norm()) return;
-    const Vec3 reference = *magneticReference_uT();
-    const double reference_heading = std::atan2(reference.y(), reference.x());
-    const double psi = wrapAngle(ekf::fieldHeading(q, m) - reference_heading);
+void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
+    const double horizontal2 = e.x() * e.x() + e.y() * e.y();
+    if (horizontal2 < kMinHorizontalFieldShare * kMinHorizontalFieldShare * e.squaredNorm())
+        return;
+    // The heading of e against the reference's: psi = atan2(e_h x r_h, e_h . r_h), r_h unit.
+    const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
+    const double psi = std::atan2(e.y() * ref.heading_cos - e.x() * ref.heading_sin,
+                                  e.x() * ref.heading_cos + e.y() * ref.heading_sin);
     const double r = scaledVariance(config_.robust.heading_noise_rad, dt);
-    scalarUpdateOnAttitude<GainShape::HeadingOnly>(ekf::fieldHeadingJacobian(q, m), -psi, r);
-    normaliseQuaternion();
+    const Eigen::Vector4d h = ekf::fieldHeadingJacobian(state_.x.head<4>(), m, e).transpose();
+    const Eigen::Matrix<double, 8, 1> a = state_.p.leftCols<4>() * h;
+    const Eigen::Matrix<double, 1, 1> s(h.dot(a.head<4>()) + r), nu(-psi);
+    ekf::batchUpdate<1>(state_.x, state_.p, a, s, nu, ekf::GainShape::HeadingOnly, true);
 }
 
-void AttitudeEkf::learnReference(const Vec3& m, double dt) {
+void AttitudeEkf::learnReference(const Vec3& e, double dt) {
     AttitudeEkfState::FieldLearning& l = state_.learning;
-    const Quat q = attitude().normalized();
-    const Vec3 e = q * m;
     l.field_sum_uT += e;
     l.field_square_sum_uT2 += e.squaredNorm();
     l.acc_norm_sum_mps2 += state_.kinetic.last_acc_mps2.norm();
@@ -469,7 +437,7 @@ void AttitudeEkf::learnReference(const Vec3& m, double dt) {
     // The field's horizontal direction defines magnetic north: turn the estimate so that it
     // lies on +X and the reference has the paper's form (m_n, 0, m_d).
     turnAboutVertical(-std::atan2(mean.y(), mean.x()));
-    state_.mag_reference_uT = Vec3(mean.head<2>().norm(), 0.0, mean.z());
+    setReference(Vec3(mean.head<2>().norm(), 0.0, mean.z()));
 
     // The local |g| seen by this accelerometer (scale errors included).
     const double g = l.acc_norm_sum_mps2 / l.count;
@@ -486,26 +454,29 @@ void AttitudeEkf::turnAboutVertical(double angle_rad) {
     p.block<3, 4>(4, 0) = p.block<4, 3>(0, 4).transpose();
 }
 
-void AttitudeEkf::alignHeading(const Vec3& m) {
-    const Vec3 e = attitude().normalized() * m;
+void AttitudeEkf::alignHeading(const Vec3& e) {
     state_.heading_set = true;
     if (e.head<2>().norm() < kMinHorizontalFieldShare * e.norm()) return;
     double reference_heading = 0.0;
-    if (const auto reference = magneticReference_uT())
-        reference_heading = std::atan2(reference->y(), reference->x());
+    if (state_.mag_reference)
+        reference_heading =
+            std::atan2(state_.mag_reference->heading_sin, state_.mag_reference->heading_cos);
     turnAboutVertical(reference_heading - std::atan2(e.y(), e.x()));
 }
 
-bool AttitudeEkf::magneticallyDisturbed(const Vec3& m, double dt) {
+bool AttitudeEkf::magneticallyDisturbed(const Vec3& e, double dt) {
     const RobustExtensions& cfg = config_.robust;
     AttitudeEkfState::Disturbance& d = state_.disturbance;
-    const Vec3 reference = *magneticReference_uT();
-    const Vec3 e = attitude().normalized() * m;
-    const double norm_error = e.norm() / reference.norm() - 1.0;
-    const double dip = std::atan2(e.z(), e.head<2>().norm());
-    const double ref_dip = std::atan2(reference.z(), reference.head<2>().norm());
-    const bool disturbed = std::abs(norm_error) > cfg.mag_norm_tolerance ||
-                           std::abs(dip - ref_dip) > cfg.mag_dip_tolerance_rad;
+    const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
+    // Norm: | |e| / |m_r| - 1 | > tolerance. Dip: |dip - dip_r| > tolerance, from
+    // sin(dip - dip_r) = (e_z cos dip_r - |e_h| sin dip_r) / |e| and the cosine's sign (no
+    // arc tangent on the path of every reading).
+    const double norm = e.norm(), horizontal = e.head<2>().norm();
+    const double sin_difference = (e.z() * ref.dip_cos - horizontal * ref.dip_sin) / norm;
+    const double cos_difference = (horizontal * ref.dip_cos + e.z() * ref.dip_sin) / norm;
+    const bool disturbed =
+        std::abs(norm / ref.norm_uT - 1.0) > cfg.mag_norm_tolerance ||
+        cos_difference < 0.0 || std::abs(sin_difference) > std::sin(cfg.mag_dip_tolerance_rad);
     d.disturbed = disturbed;
     if (!disturbed) {
         d.time_s = 0.0;
@@ -532,7 +503,7 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& m, double dt) {
     if (d.variance_uT2 > limit * limit) {
         d.time_s = dt;
     } else if (d.time_s >= cfg.mag_new_reference_after_s) {
-        state_.mag_reference_uT = d.mean_uT;
+        setReference(d.mean_uT);
         d.time_s = 0.0;
         d.disturbed = false;
     }
@@ -551,31 +522,13 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
         (s.acc_mps2 - rest.acc_mean_mps2).norm() < cfg.rest_acc_threshold_mps2;
     rest.duration_s = still ? rest.duration_s + dt : 0.0;
     if (!atRest()) return;
-    const double r = scaledVariance(cfg.rest_bias_noise_radps, dt);
-    for (int i = 0; i < 3; ++i) scalarUpdateOnBias(i, s.gyro_radps(i) - state_.x(4 + i), r);
-    normaliseQuaternion();
-}
-
-void AttitudeEkf::normaliseQuaternion() {
-    ekf::State& x = state_.x;
-    PaddedCovariance& p = state_.p;
-    // |q|^2 = 1 + e with e small after a normal update; one Newton step for 1/sqrt,
-    // (3 - |q|^2) / 2, needs no square root or division.
-    const double n2 = x.head<4>().squaredNorm();
-    const double inv_n =
-        std::abs(n2 - 1.0) < kNewtonNormalisationRange ? 0.5 * (3.0 - n2) : 1.0 / std::sqrt(n2);
-    x.head<4>() *= inv_n;
-    // P through the Jacobian of q / |q|, J = (I - u u^T) / |q| on the quaternion rows (u the unit
-    // q): with u padded to e = [u; 0], w = P e, (I - e e^T) P (I - e e^T) = P - e c^T - c e^T,
-    // c = w - (e^T w / 2) e, then the quaternion rows and columns times 1/|q|.
-    PaddedVector e = PaddedVector::Zero();
-    e.head<4>() = x.head<4>();
-    const PaddedVector w = p.leftCols<4>() * x.head<4>();
-    const PaddedVector c = w - (0.5 * e.dot(w)) * e;
-    p.noalias() -= e * c.transpose();
-    p.noalias() -= c * e.transpose();
-    p.topRows<4>() *= inv_n;
-    p.leftCols<4>() *= inv_n;
+    // The gyro reading measures the bias: H = [0, I], three rows at once.
+    const Eigen::Matrix<double, 8, 3> a = state_.p.middleCols<3>(4);
+    const Eigen::Matrix3d gram = state_.p.block<3, 3>(4, 4) +
+                                 scaledVariance(cfg.rest_bias_noise_radps, dt) *
+                                     Eigen::Matrix3d::Identity();
+    const Vec3 nu = s.gyro_radps - state_.x.tail<3>();
+    ekf::batchUpdate<3>(state_.x, state_.p, a, gram, nu, ekf::GainShape::Full, true);
 }
 
 void AttitudeEkf::symmetrise() {

@@ -132,7 +132,11 @@ double fieldHeading(const Quat4& q, const Vec3& m_body) {
 
 Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body) {
     const Quat4 conj(q(0), -q(1), -q(2), -q(3));
-    const Vec3 e = bodyVector(conj, m_body);
+    return fieldHeadingJacobian(q, m_body, bodyVector(conj, m_body));
+}
+
+Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body, const Vec3& e) {
+    const Quat4 conj(q(0), -q(1), -q(2), -q(3));
     // d(conj)/dq = diag(1, -1, -1, -1).
     Matrix34 de = bodyVectorJacobian(conj, m_body);
     de.rightCols<3>() *= -1.0;

@@ -36,24 +36,27 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         return c;
     }
     if (name == "robust") {
-        // One parameter set for every data set, chosen once (docs/estimator.md, "How the
-        // robust defaults were chosen"): a local random search over the ten BROAD trials,
-        // minimising the mean total RMSE with a penalty on inclination above 0.75 deg, then
-        // rounded. Checked on the simulator's scenarios, which it was not tuned on.
-        c.gyro_noise_density_radps_sqrthz = 0.0085;   // covers scale and timing errors too
-        c.bias_beta_per_s = Vec3::Constant(0.0026);   // 380 s correlation time
-        c.bias_sigma_radps = Vec3::Constant(2.7e-4);  // 0.015 deg/s drift
-        c.initial_bias_sigma_radps = 0.034;           // 2 deg/s turn-on bias
+        // One parameter set for every data set (docs/estimator.md, "How the robust defaults
+        // were chosen": leave-one-trial-out cross-validation over all development data,
+        // bench/robust_cross_validation.cpp). Each value has a physical meaning.
+        c.gyro_noise_density_radps_sqrthz = 0.004;   // covers timing errors too
+        c.gyro_rate_noise_per_sqrthz = 0.005;        // scale-factor and misalignment errors
+        c.bias_beta_per_s = Vec3::Constant(0.0026);  // 380 s correlation time
+        c.bias_sigma_radps = Vec3::Constant(2.7e-4);
+        c.initial_bias_sigma_radps = 0.005;
         c.acc_noise_mps2 = 1.5;
-        c.kinetic.norm_gain = 0.07;
-        c.kinetic.memory_s = 5.0;
-        c.kinetic.lowpass_s = 0.01;
+        // The paper's kinetic-acceleration noise is replaced by the sustained-acceleration
+        // level below, which sees the tilt-relevant part of the kinetic acceleration (the
+        // innovation) instead of the norm's.
+        c.kinetic.enabled = false;
+        c.trust.sustained_window_s = 3.0;
+        c.trust.gravity_direction_accuracy_rad = 0.035;
         RobustExtensions& r = c.robust;
         r.mag_heading_only = true;
         r.heading_noise_rad = 1.2;
         r.mag_disturbance_gate = true;
-        r.mag_norm_tolerance = 0.5;       // real fields vary +-10 % with orientation: gate by dip
-        r.mag_dip_tolerance_rad = 0.034;  // 2 deg
+        r.mag_norm_tolerance = 0.5;
+        r.mag_dip_tolerance_rad = 0.034;
         r.rest_bias_update = true;
         r.rest_gyro_threshold_radps = 0.0225;
         r.rest_acc_threshold_mps2 = 1.35;

@@ -169,33 +169,21 @@ class AttitudeEkf final : public AttitudeFilter {
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, double dt_s);
-    void updateHeading(const Vec3& mag_uT, double dt_s);
+    // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
+    void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
+    void setReference(const Vec3& ned_uT);
     // z = C(q)^T v_earth + noise, isotropic variance r. For the accelerometer, `still_r` is the
     // still sensor's variance: r then grows with the sustained-acceleration level and a doubted
     // update teaches no bias (AccelerometerTrust).
     void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
                           double still_r = 0.0, double dt_s = 0.0);
     void updateRest(const ImuSample& s, double dt_s);
-    void learnReference(const Vec3& mag_uT, double dt_s);
+    void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
     void turnAboutVertical(double angle_rad);
     // The heading from one field reading, for a start without one.
-    void alignHeading(const Vec3& mag_uT);
-    bool magneticallyDisturbed(const Vec3& mag_uT, double dt_s);
-    // Scalar update with a measurement row that has entries on the quaternion only.
-    // Full: the Kalman gain. HeadingOnly / TiltOnly: the gain projected onto / away from
-    // rotations about the earth's vertical (and the matching bias components).
-    enum class GainShape { Full, HeadingOnly, TiltOnly };
-    // learn_bias false: the gain's bias part is zero (valid with the Joseph form).
-    template <GainShape kShape>
-    void scalarUpdateOnAttitude(const Eigen::RowVector4d& h, double innovation, double r,
-                                bool learn_bias = true);
-    void scalarUpdateOnBias(int axis, double innovation, double r);
-    static void josephUpdate(PaddedCovariance& p, const PaddedVector& k, const PaddedVector& a,
-                             double s);
-    // q / |q|, and P through the normalisation's Jacobian: restores |q| = 1 and P q = 0 after
-    // every update that moved q (the two-row vector update relies on P q = 0).
-    void normaliseQuaternion();
+    void alignHeading(const Vec3& earth_uT);
+    bool magneticallyDisturbed(const Vec3& earth_uT, double dt_s);
     void symmetrise();
 
     AttitudeEkfConfig config_;

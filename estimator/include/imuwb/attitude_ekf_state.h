@@ -54,9 +54,15 @@ struct AttitudeEkfState {
     // |g| as this accelerometer sees it (learned with the earth field).
     double gravity_mps2 = kStandardGravity_mps2;
 
-    // The earth field m_r in NED [uT] once learned or adopted; while empty the configured one
-    // (if any) applies.
-    std::optional<Vec3> mag_reference_uT;
+    // The earth field m_r in NED once learned, adopted or taken from the configuration, with
+    // what the magnetometer updates compare with, computed once.
+    struct ReferenceField {
+        Vec3 ned_uT = Vec3::Zero();
+        double norm_uT = 0.0;
+        double dip_sin = 0.0, dip_cos = 1.0;          // dip = atan2(m_d, |m_h|)
+        double heading_cos = 1.0, heading_sin = 0.0;  // direction of m_h (north: 1, 0)
+    };
+    std::optional<ReferenceField> mag_reference;
     struct FieldLearning {
         Vec3 field_sum_uT = Vec3::Zero();
         double field_square_sum_uT2 = 0.0;  // sum of |e|^2 (the spread of the learned field)

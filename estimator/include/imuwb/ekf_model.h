@@ -59,5 +59,7 @@ Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v_earth);
 // points along +X.
 double fieldHeading(const Quat4& q, const Vec3& m_body);
 Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body);
+// The same with e = C(q) m_body already known.
+Eigen::RowVector4d fieldHeadingJacobian(const Quat4& q, const Vec3& m_body, const Vec3& e);
 
 }  // namespace imuwb::ekf
