@@ -153,7 +153,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
         // paper's three-axis update alone does not need it.
         const bool three_axis = state_.heading_set && state_.mag_reference &&
                                 !config_.robust.mag_disturbance_gate &&
-                                !config_.robust.mag_heading_only;
+                                !config_.robust.mag_heading_only && !config_.trust.vibration_noise;
         const Quat4 q = state_.x.head<4>();
         Vec3 e = three_axis ? Vec3::Zero()
                             : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
@@ -169,7 +169,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
             if (config_.robust.mag_heading_only) {
                 updateHeading(s.mag_uT, e, mag_dt);
             } else {
-                updateMagnetometer(s.mag_uT, mag_dt);
+                updateMagnetometer(s.mag_uT, e, mag_dt);
             }
         }
     }
@@ -336,7 +336,7 @@ void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
 }
 
 void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
-                                   double still_r, double dt) {
+                                   double still_r, double dt, bool learn_bias) {
     const Quat4 q = state_.x.head<4>();
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q, v_earth);
     // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
@@ -363,7 +363,6 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
     const Eigen::Vector2d nu(u1.dot(innovation), u2.dot(innovation));
     const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm();
     Eigen::Matrix2d s = ht.transpose() * a.topRows<4>();
-    bool learn_bias = true;
     if (still_r > 0.0) {
         AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
         const AccelerometerTrust& trust = config_.trust;
@@ -391,9 +390,25 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
                         tilt_only ? ekf::GainShape::TiltOnly : ekf::GainShape::Full, learn_bias);
 }
 
-void AttitudeEkf::updateMagnetometer(const Vec3& m, double dt) {
-    updateBodyVector(m, state_.mag_reference->ned_uT, scaledVariance(config_.mag_noise_uT, dt),
-                     false);
+void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
+    // A disturbed field as measurement noise (the paper's idea for kinetic acceleration, on the
+    // magnetometer): its norm's and dip's departures from the reference's, which no rotation
+    // explains, add to R; a field whose R is more than twice the still sensor's teaches no
+    // gyro bias.
+    const double still = scaledVariance(config_.mag_noise_uT, dt);
+    double r = still;
+    bool learn_bias = true;
+    if (config_.trust.vibration_noise) {
+        const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
+        const double norm = e.norm(), horizontal = e.head<2>().norm();
+        const double dip_sin_difference =
+            norm > 0.0 ? (e.z() * ref.dip_cos - horizontal * ref.dip_sin) / norm : 0.0;
+        const double norm_difference = norm - ref.norm_uT;
+        const double dip_difference = ref.norm_uT * dip_sin_difference;
+        r += norm_difference * norm_difference + dip_difference * dip_difference;
+        learn_bias = !(config_.trust.doubted_teaches_no_bias && r > kDoubtedInflation * still);
+    }
+    updateBodyVector(m, state_.mag_reference->ned_uT, r, false, 0.0, dt, learn_bias);
 }
 
 void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {

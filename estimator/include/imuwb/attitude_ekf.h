@@ -168,7 +168,7 @@ class AttitudeEkf final : public AttitudeFilter {
     void trackVibration(const Vec3& acc_mps2, double dt_s);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
-    void updateMagnetometer(const Vec3& mag_uT, double dt_s);
+    void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     void setReference(const Vec3& ned_uT);
@@ -176,7 +176,7 @@ class AttitudeEkf final : public AttitudeFilter {
     // still sensor's variance: r then grows with the sustained-acceleration level and a doubted
     // update teaches no bias (AccelerometerTrust).
     void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
-                          double still_r = 0.0, double dt_s = 0.0);
+                          double still_r = 0.0, double dt_s = 0.0, bool learn_bias = true);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
