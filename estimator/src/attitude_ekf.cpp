@@ -153,7 +153,8 @@ bool AttitudeEkf::update(const ImuSample& s) {
         // paper's three-axis update alone does not need it.
         const bool three_axis = state_.heading_set && state_.mag_reference &&
                                 !config_.robust.mag_disturbance_gate &&
-                                !config_.robust.mag_heading_only && !config_.trust.vibration_noise;
+                                !config_.robust.mag_heading_only &&
+                                !config_.trust.magnetic_disturbance_noise;
         const Quat4 q = state_.x.head<4>();
         Vec3 e = three_axis ? Vec3::Zero()
                             : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
@@ -398,7 +399,7 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
     const double still = scaledVariance(config_.mag_noise_uT, dt);
     double r = still;
     bool learn_bias = true;
-    if (config_.trust.vibration_noise) {
+    if (config_.trust.magnetic_disturbance_noise) {
         const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
         const double norm = e.norm(), horizontal = e.head<2>().norm();
         const double dip_sin_difference =

@@ -32,6 +32,7 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // The comparison case: R fixed whatever the accelerometer sees.
         c.kinetic.enabled = false;
         c.trust.vibration_noise = false;
+        c.trust.magnetic_disturbance_noise = false;
         c.trust.doubted_teaches_no_bias = false;
         return c;
     }

@@ -32,8 +32,7 @@ class DenseReferenceEkf {
     void step(const ImuSample& s, double dt) {
         predict(s.gyro_radps, dt);
         accelerometer(s.acc_mps2, dt);
-        vectorUpdate(s.mag_uT, *c_.mag_reference_ned_uT,
-                     c_.mag_noise_uT * c_.mag_noise_uT * 0.01 / dt);
+        magnetometer(s.mag_uT, dt);
     }
     const ekf::State& x() const { return x_; }
     const ekf::Matrix7& p() const { return p_; }
@@ -54,6 +53,25 @@ class DenseReferenceEkf {
                                     (1.0 - decay * decay);
         }
         p_ = f * p_ * f.transpose() + q_noise;
+    }
+
+    // The field's norm and dip departures from the reference add to R; twice the still
+    // sensor's R teaches no bias.
+    void magnetometer(const Vec3& m, double dt) {
+        const Vec3 reference = *c_.mag_reference_ned_uT;
+        const double still = c_.mag_noise_uT * c_.mag_noise_uT * 0.01 / dt;
+        double r = still;
+        bool learn_bias = true;
+        if (c_.trust.magnetic_disturbance_noise) {
+            const Vec3 e = ekf::fromVector(x_.head<4>()) * m;
+            const double dip = std::atan2(e.z(), e.head<2>().norm());
+            const double reference_dip = std::atan2(reference.z(), reference.head<2>().norm());
+            const double norm_difference = e.norm() - reference.norm();
+            const double dip_difference = reference.norm() * std::sin(dip - reference_dip);
+            r += norm_difference * norm_difference + dip_difference * dip_difference;
+            learn_bias = !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still);
+        }
+        vectorUpdate(m, reference, r, learn_bias);
     }
 
     // The paper's kinetic-acceleration noise: R = sigma^2 + (lambda e_norm)^2 (+ jerk term),

@@ -50,6 +50,9 @@ struct AccelerometerTrust {
     // differences (which a hand's or a vehicle's own motion hardly reaches: var(f_k - 2 f_{k-1} +
     // f_{k-2}) = 6 sigma^2 for white noise), averaged over a second, is added to R per sample.
     bool vibration_noise = true;
+    // A disturbed magnetic field is measurement noise too: the departures of its norm and dip
+    // from the reference's, which no rotation explains, add to the three-axis update's R.
+    bool magnetic_disturbance_noise = true;
     // After a sample at the accelerometer's range, what follows carries the clipped and rectified
     // force: the accelerometer is not used for this long [s] and its low-pass restarts.
     double clipping_holdoff_s = 1.0;
