@@ -12,6 +12,7 @@ void GyroIntegrator::reset() {
     rejections_ = {};
     initialised_ = false;
     heading_set_ = false;
+    time_s_ = 0.0;
     q_ = Quat::Identity();
 }
 
@@ -30,6 +31,7 @@ bool GyroIntegrator::update(const ImuSample& s) {
     // The same exact zero-order-hold increment as the EKF (ekf_model.h).
     const ekf::Quat4 dq = ekf::rotationIncrement(s.gyro_radps * g.dt_s);
     q_ = (q_ * ekf::fromVector(dq)).normalized();
+    time_s_ += g.dt_s;
     if (g.mag_usable && !heading_set_) {
         // The first field reading after the start: turn about the vertical so that its
         // horizontal part points north, as TRIAD would have.

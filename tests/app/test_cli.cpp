@@ -59,9 +59,11 @@ class TestCli : public QObject {
             QVERIFY2(j.contains(key), key);
         QCOMPARE(j["samples"].toInt(), 2001);
         QVERIFY(j["total_rmse_deg"].toDouble() > 0.0);
-        // A calibrated board tumbling slowly for 20 s: within 2 deg while the robust filter
-        // learns the turn-on gyro bias (gyro-only integration drifts by 7 deg on this seed).
-        QVERIFY(j["total_rmse_deg"].toDouble() < 2.0);
+        // A calibrated board tumbling slowly for 20 s with a turn-on gyro bias of about
+        // 0.5 deg/s (gyro-only integration drifts by 7 deg on this seed). The robust filter
+        // expects 0.3 deg/s (filter_factory.cpp: a larger prior taught wrong biases on a real
+        // vibrating flight) and learns it within 2.5 deg.
+        QVERIFY2(j["total_rmse_deg"].toDouble() < 2.5, qPrintable(r.out));
     }
 
     void calibrationProfileCorrectsARawBoard() {

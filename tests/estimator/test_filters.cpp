@@ -4,6 +4,7 @@
 #include <Eigen/Eigenvalues>
 #include <cstdio>
 #include <numbers>
+#include <random>
 
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
@@ -173,4 +174,139 @@ TEST(Filters, CloneGoesOnAsTheOriginalWould) {
         EXPECT_LT((copy->gyroBias_radps() - original->gyroBias_radps()).norm(), 1e-15) << name;
         EXPECT_GT(copy->attitude().angularDistance(at_half), 1e-3) << name;
     }
+}
+
+// A vibrating board whose accelerometer also carries a sustained error (a flying frame's
+// acceleration, or rectified vibration): 15 s of 4 m/s^2 of white vibration and a steady
+// 1 m/s^2 along X. The measured vibration enters R and the accelerometer is doubted.
+TEST(Filters, VibrationIsNoise) {
+    auto sim = simulated("static", 30.0, 2);
+    std::mt19937_64 rng(9);
+    std::normal_distribution<double> vibration(0.0, 4.0);
+    for (ImuSample& s : sim.session.samples)
+        if (s.t_s > 10.0 && s.t_s < 25.0)
+            s.acc_mps2 += Vec3(1.0 + vibration(rng), vibration(rng), vibration(rng));
+    double inclination[2];
+    for (int trust = 0; trust < 2; ++trust) {
+        AttitudeEkfConfig cfg = defaultEkfConfig("robust");
+        cfg.trust.vibration_noise = trust == 1;
+        cfg.trust.doubted_teaches_no_bias = trust == 1;
+        AttitudeEkf ekf(cfg);
+        std::size_t doubted = 0, vibrating = 0;
+        for (const ImuSample& s : sim.session.samples) {
+            ekf.update(s);
+            if (s.t_s > 12.0 && s.t_s < 25.0) {
+                ++vibrating;
+                doubted += ekf.state().acc_weight.doubted;
+            }
+            if (s.t_s < 25.0)
+                inclination[trust] =
+                    orientationError(ekf.attitude(), sim.session.truth.front()).inclination_rad;
+        }
+        if (trust == 1) {
+            EXPECT_EQ(doubted, vibrating);
+        }
+    }
+    // At the end of the disturbance: the steady 1 m/s^2 (6 deg if taken as gravity) costs
+    // a third as much.
+    EXPECT_LT(inclination[1], 0.4 * inclination[0])
+        << inclination[0] / kDeg << " -> " << inclination[1] / kDeg << " deg";
+}
+
+// A doubted accelerometer teaches no gyro bias: with nothing else to teach it (no magnetometer,
+// no rest detection) the bias estimate only decays, b(t) = exp(-beta t) b(0), exactly.
+TEST(Filters, DoubtedAccelerometerTeachesNoBias) {
+    auto sim = simulated("static", 20.0, 2);
+    std::mt19937_64 rng(9);
+    std::normal_distribution<double> vibration(0.0, 4.0);
+    for (ImuSample& s : sim.session.samples) {
+        s.mag_uT.setZero();
+        if (s.t_s > 10.0) s.acc_mps2 += Vec3(1.0 + vibration(rng), vibration(rng), vibration(rng));
+    }
+    AttitudeEkfConfig cfg = defaultEkfConfig("paper");
+    cfg.initial_bias_sigma_radps = 0.05;  // so that the first 10 s learn a bias to keep
+    AttitudeEkf ekf(cfg);
+    Vec3 bias_at_11s = Vec3::Zero();
+    double t_11 = 0.0;
+    for (const ImuSample& s : sim.session.samples) {
+        ekf.update(s);
+        if (s.t_s <= 11.0) {
+            bias_at_11s = ekf.gyroBias_radps();
+            t_11 = s.t_s;
+        } else {
+            ASSERT_TRUE(ekf.state().acc_weight.doubted) << s.t_s;
+        }
+    }
+    ASSERT_GT(bias_at_11s.norm(), 0.1 * kDeg);
+    const double t = sim.session.samples.back().t_s - t_11;
+    const Vec3 decayed =
+        (-cfg.bias_beta_per_s * t).array().exp().matrix().cwiseProduct(bias_at_11s);
+    EXPECT_LT((ekf.gyroBias_radps() - decayed).norm(), 1e-9);
+}
+
+// Samples at the accelerometer's range carry clipped, rectified force: the accelerometer is not
+// used for clipping_holdoff_s after the last of them. During the hold-off the filter runs as if
+// the accelerometer had sent nothing.
+TEST(Filters, ClippingHoldsOffTheAccelerometer) {
+    const auto clean = simulated("static", 20.0, 2);
+    const double range = SampleGateConfig{}.acc_range_mps2;
+    for (const std::string name : {"paper", "robust"}) {
+        const AttitudeEkfConfig cfg = defaultEkfConfig(name);
+        Session clipped = clean.session, silent = clean.session;
+        for (std::size_t i = 0; i < clipped.samples.size(); ++i) {
+            const double t = clipped.samples[i].t_s;
+            if (t > 10.0 && t < 10.05) clipped.samples[i].acc_mps2 = Vec3(0.0, range, -range);
+            if (t > 10.0 && t < 10.05 + cfg.trust.clipping_holdoff_s - 0.011)
+                silent.samples[i].acc_mps2.setZero();  // no reading
+        }
+        AttitudeEkf a(cfg), b(cfg);
+        double holdoff_seen = 0.0, apart = 0.0;
+        for (std::size_t i = 0; i < clipped.samples.size(); ++i) {
+            a.update(clipped.samples[i]);
+            b.update(silent.samples[i]);
+            holdoff_seen = std::max(holdoff_seen, a.state().acc_weight.clipping_holdoff_s);
+            if (clipped.samples[i].t_s < 11.0)
+                apart = std::max(apart, a.attitude().angularDistance(b.attitude()));
+        }
+        EXPECT_GT(holdoff_seen, 0.9) << name;
+        EXPECT_LT(apart, 1e-9) << name;
+    }
+}
+
+// A magnetometer slower than the IMU: the first samples have no reading. The heading comes from
+// the first reading, and until then the filter reports no attitude.
+TEST(Filters, HeadingFromTheFirstFieldReading) {
+    auto sim = simulated("static", 10.0, 2);  // the board sits at 30 deg of yaw
+    for (ImuSample& s : sim.session.samples)
+        if (s.t_s < 0.5 || std::fmod(s.t_s, 0.5) > 0.011) s.mag_uT.setZero();  // 2 Hz readings
+    for (const auto& name : filterNames()) {
+        const auto filter = makeFilter(name);
+        const std::vector<Quat> est = runFilter(*filter, sim.session.samples);
+        for (std::size_t i = 0; i < est.size(); ++i) {
+            const double t = sim.session.samples[i].t_s;
+            if (t < 0.49) {
+                EXPECT_TRUE(isMissing(est[i])) << name << " at " << t;
+            }
+            if (t > 0.5 && t < 0.6) {
+                ASSERT_FALSE(isMissing(est[i])) << name << " at " << t;
+                EXPECT_LT(orientationError(est[i], sim.session.truth[i]).heading_rad, 1.0 * kDeg)
+                    << name << " at " << t;
+            }
+        }
+    }
+}
+
+// The simulated vibrating multirotor (seconds-long accelerations, motor vibration, clipping
+// bursts): the robust filter had 5.6 deg of inclination RMSE on it.
+TEST(Filters, VibratingHoverKeepsTheTilt) {
+    sim::SimulationSpec spec;
+    spec.scenario = "vibrating-hover";
+    spec.rate_hz = 250.0;
+    const auto sim = sim::simulate(spec);
+    const auto robust = makeFilter("robust");
+    const EvaluationResult r = evaluate(*robust, sim.session);
+    std::printf("robust on vibrating-hover: inclination %.2f deg (p99 %.2f)\n",
+                r.inclination_rmse_deg, r.inclination_p99_deg);
+    EXPECT_LT(r.inclination_rmse_deg, 2.5);
+    EXPECT_LT(r.inclination_p99_deg, 5.0);
 }

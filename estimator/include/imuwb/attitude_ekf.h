@@ -142,7 +142,11 @@ class AttitudeEkf final : public AttitudeFilter {
     bool update(const ImuSample& sample) override;
     Quat attitude() const override { return ekf::fromVector(state_.x.head<4>()); }
     Vec3 gyroBias_radps() const override { return state_.x.tail<3>(); }
-    bool initialised() const override { return state_.initialised; }
+    // Until a first field reading gives the heading, at most kHeadingWait_s (attitude_filter.h),
+    // the attitude is not reported: its heading would be arbitrary.
+    bool initialised() const override {
+        return state_.initialised && (state_.heading_set || state_.time_s >= kHeadingWait_s);
+    }
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
     std::unique_ptr<AttitudeFilter> clone() const override {

@@ -26,6 +26,10 @@ struct RejectionCounts {
     std::size_t samplesRejected() const { return non_finite + implausible + bad_time_step; }
 };
 
+// A filter that starts before its first magnetometer reading (a slow magnetometer's) waits this
+// long for one before it reports an attitude whose heading is arbitrary (a 6D session) [s].
+inline constexpr double kHeadingWait_s = 1.0;
+
 class AttitudeFilter {
   public:
     virtual ~AttitudeFilter() = default;
@@ -38,6 +42,7 @@ class AttitudeFilter {
     virtual Quat attitude() const = 0;
     // Current gyro bias estimate [rad/s] (zero for filters that do not estimate it).
     virtual Vec3 gyroBias_radps() const = 0;
+    // Whether attitude() is an estimate yet (see kHeadingWait_s).
     virtual bool initialised() const = 0;
     virtual const RejectionCounts& rejections() const = 0;
     // Forgets all state; the next sample initialises again.

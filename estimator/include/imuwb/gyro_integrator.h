@@ -17,7 +17,9 @@ class GyroIntegrator final : public AttitudeFilter {
     bool update(const ImuSample& sample) override;
     Quat attitude() const override { return q_; }
     Vec3 gyroBias_radps() const override { return Vec3::Zero(); }
-    bool initialised() const override { return initialised_; }
+    bool initialised() const override {
+        return initialised_ && (heading_set_ || time_s_ >= kHeadingWait_s);
+    }
     const RejectionCounts& rejections() const override { return rejections_; }
     void reset() override;
     std::unique_ptr<AttitudeFilter> clone() const override {
@@ -29,6 +31,7 @@ class GyroIntegrator final : public AttitudeFilter {
     RejectionCounts rejections_;
     bool initialised_ = false;
     bool heading_set_ = false;
+    double time_s_ = 0.0;
     Quat q_ = Quat::Identity();
 };
 
