@@ -295,19 +295,20 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     AttitudeEkfState::Kinetic& kin = state_.kinetic;
     const double g = state_.gravity_mps2;
-    const double norm_error = std::abs(f.norm() - g);
-    const Vec3 previous_lowpass = kin.lowpass_acc_mps2;
-    kin.lowpass_acc_mps2 += (dt / (config_.kinetic.lowpass_s + dt)) * (f - kin.lowpass_acc_mps2);
-    const double decay = state_.step.kinetic_decay;
-    kin.norm_peak_mps2 =
-        std::max(std::abs(kin.lowpass_acc_mps2.norm() - g), kin.norm_peak_mps2 * decay);
-    if (config_.kinetic.jerk_gain_s > 0.0) {
-        kin.jerk_peak_mps3 = std::max((kin.lowpass_acc_mps2 - previous_lowpass).norm() / dt,
-                                      kin.jerk_peak_mps3 * decay);
-    }
     kin.last_acc_mps2 = f;
-
-    if (config_.robust.acc_gate && norm_error > config_.robust.acc_gate_mps2) return;
+    if (config_.kinetic.enabled) {
+        const Vec3 previous_lowpass = kin.lowpass_acc_mps2;
+        kin.lowpass_acc_mps2 +=
+            (dt / (config_.kinetic.lowpass_s + dt)) * (f - kin.lowpass_acc_mps2);
+        const double decay = state_.step.kinetic_decay;
+        kin.norm_peak_mps2 =
+            std::max(std::abs(kin.lowpass_acc_mps2.norm() - g), kin.norm_peak_mps2 * decay);
+        if (config_.kinetic.jerk_gain_s > 0.0) {
+            kin.jerk_peak_mps3 = std::max((kin.lowpass_acc_mps2 - previous_lowpass).norm() / dt,
+                                          kin.jerk_peak_mps3 * decay);
+        }
+    }
+    if (config_.robust.acc_gate && std::abs(f.norm() - g) > config_.robust.acc_gate_mps2) return;
 
     double sigma2 = config_.acc_noise_mps2 * config_.acc_noise_mps2;
     if (config_.kinetic.enabled) {

@@ -37,16 +37,23 @@ void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K
                  const Eigen::Matrix<double, K, K>& s, const Eigen::Matrix<double, K, 1>& nu,
                  GainShape shape, bool learn_bias) {
     using Gain = Eigen::Matrix<double, 8, K>;
-    Gain k = a * s.inverse();
+    Gain k;
+    if constexpr (K == 1) {
+        k = a * (1.0 / s(0, 0));
+    } else {
+        k = a * s.inverse();
+    }
     if (shape != GainShape::Full) {
         // v: the direction in quaternion space of a rotation about the earth's vertical,
-        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q; vertical_body: the earth's
-        // vertical in body axes, the axis of the only rate a heading can observe.
+        // d/d(angle) of q_z(angle) (x) q = 1/2 [0,0,0,1] (x) q, of length |q|/2 (|q| = 1: the
+        // last update normalised it); vertical_body: the earth's vertical in body axes (the
+        // third row of C(q), unit for unit q), the axis of the only rate a heading can observe.
         const Quat4 q = x.head<4>();
         const Quat4 v(-q(3), -q(2), q(1), q(0));
-        const Vec3 vertical_body = bodyVector(q, Vec3::UnitZ()).normalized();
+        const Vec3 vertical_body(2.0 * (q(1) * q(3) - q(0) * q(2)), 2.0 * (q(2) * q(3) + q(0) * q(1)),
+                                 q(0) * q(0) - q(1) * q(1) - q(2) * q(2) + q(3) * q(3));
         for (int j = 0; j < K; ++j) {
-            const Quat4 kq_heading = v * (v.dot(k.col(j).template head<4>()) / v.squaredNorm());
+            const Quat4 kq_heading = v * v.dot(k.col(j).template head<4>());
             const Vec3 kb = k.col(j).template segment<3>(4);
             const Vec3 kb_vertical = vertical_body * vertical_body.dot(kb);
             if (shape == GainShape::HeadingOnly) {

@@ -6,21 +6,25 @@
 namespace imuwb {
 
 namespace {
-bool atRange(const Vec3& v, double range) {
-    return range > 0.0 && v.cwiseAbs().maxCoeff() >= 0.999 * range;
+bool atRange(double largest_magnitude, double range) {
+    return range > 0.0 && largest_magnitude >= 0.999 * range;
 }
 }  // namespace
 
 GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     GatedSample g;
+    // One pass over each vector: its largest magnitude answers finiteness (NaN compares false,
+    // Inf is beyond every limit), plausibility and the range check alike.
+    const double acc_max = s.acc_mps2.cwiseAbs().maxCoeff();
+    const double gyro_max = s.gyro_radps.cwiseAbs().maxCoeff();
+    const double mag_max = s.mag_uT.cwiseAbs().maxCoeff();
     if (!std::isfinite(s.t_s) || !s.acc_mps2.allFinite() || !s.gyro_radps.allFinite() ||
         !s.mag_uT.allFinite()) {
         ++counts.non_finite;
         return g;
     }
-    if (s.gyro_radps.cwiseAbs().maxCoeff() > config_.gyro_limit_radps ||
-        s.acc_mps2.cwiseAbs().maxCoeff() > config_.acc_limit_mps2 ||
-        s.mag_uT.cwiseAbs().maxCoeff() > config_.mag_limit_uT) {
+    if (gyro_max > config_.gyro_limit_radps || acc_max > config_.acc_limit_mps2 ||
+        mag_max > config_.mag_limit_uT) {
         ++counts.implausible;
         return g;
     }
@@ -41,13 +45,13 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     previous_t_s_ = s.t_s;
     g.accepted = true;
 
-    g.gyro_saturated = atRange(s.gyro_radps, config_.gyro_range_radps);
+    g.gyro_saturated = atRange(gyro_max, config_.gyro_range_radps);
     if (g.gyro_saturated) ++counts.saturated_gyro;
 
     const double min_norm2 = config_.min_vector_norm * config_.min_vector_norm;
     if (s.acc_mps2.squaredNorm() < min_norm2) {
         ++counts.zero_acc;
-    } else if (atRange(s.acc_mps2, config_.acc_range_mps2)) {
+    } else if (atRange(acc_max, config_.acc_range_mps2)) {
         ++counts.saturated_acc;
         g.acc_saturated = true;
     } else {
