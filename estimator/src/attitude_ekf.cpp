@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "batch_update.h"
+#include "imuwb/fast_atan2.h"
 
 namespace imuwb {
 
@@ -242,8 +243,12 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Vec3& d = state_.step.bias_decay;
 
     x.head<4>() = a * q;
-    if (config_.robust.acc_inertial_lowpass_s > 0.0)
-        state_.strapdown.q = (ekf::rightProductMatrix(dq) * state_.strapdown.q).normalized();
+    if (config_.robust.acc_inertial_lowpass_s > 0.0) {
+        // dq is a unit quaternion, so |q| stays 1 to rounding: one Newton step keeps it there.
+        Quat4& sq = state_.strapdown.q;
+        sq = a * sq;
+        sq *= 0.5 * (3.0 - sq.squaredNorm());
+    }
     x.tail<3>() = d.cwiseProduct(x.tail<3>());
 
     // P <- F P F^T with F = [[A, B], [0, D]], D diagonal (block form of the same product).
@@ -277,8 +282,9 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
     const double tau = config_.robust.acc_inertial_lowpass_s;
     if (!(tau > 0.0)) return f;
     AttitudeEkfState::Strapdown& sd = state_.strapdown;
-    const Quat q = ekf::fromVector(sd.q);
-    const Vec3 f_inertial = q * f;
+    // The rotation body -> strapdown frame as a matrix, once, for both directions.
+    const Eigen::Matrix3d r = ekf::fromVector(sd.q).toRotationMatrix();
+    const Vec3 f_inertial = r * f;
     if (!sd.started) {
         sd.samples = 0;
         sd.started = true;
@@ -289,7 +295,7 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
     ++sd.samples;
     const double alpha = std::max(dt / (tau + dt), 1.0 / sd.samples);
     sd.acc_mps2 += alpha * (f_inertial - sd.acc_mps2);
-    return q.conjugate() * sd.acc_mps2;
+    return r.transpose() * sd.acc_mps2;
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
@@ -419,8 +425,8 @@ void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
         return;
     // The heading of e against the reference's: psi = atan2(e_h x r_h, e_h . r_h), r_h unit.
     const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
-    const double psi = std::atan2(e.y() * ref.heading_cos - e.x() * ref.heading_sin,
-                                  e.x() * ref.heading_cos + e.y() * ref.heading_sin);
+    const double psi = fastAtan2(e.y() * ref.heading_cos - e.x() * ref.heading_sin,
+                                 e.x() * ref.heading_cos + e.y() * ref.heading_sin);
     const double r = scaledVariance(config_.robust.heading_noise_rad, dt);
     const Eigen::Vector4d h = ekf::fieldHeadingJacobian(state_.x.head<4>(), m, e).transpose();
     const Eigen::Matrix<double, 8, 1> a = state_.p.leftCols<4>() * h;

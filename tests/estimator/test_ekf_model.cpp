@@ -2,6 +2,8 @@
 // Analytic Jacobians of ekf_model.h against central differences.
 #include <gtest/gtest.h>
 
+#include "imuwb/fast_atan2.h"
+
 #include "imuwb/ekf_model.h"
 
 using namespace imuwb;
@@ -98,4 +100,21 @@ TEST(EkfModel, FieldHeadingJacobianMatchesNumeric) {
     // A field that points along the estimated north has zero heading.
     const Vec3 north_field = q.conjugate() * Vec3(20.0, 0.0, 40.0);
     EXPECT_NEAR(fieldHeading(toVector(q), north_field), 0.0, 1e-12);
+}
+
+TEST(FastAtan2, AgreesWithTheLibraryEverywhere) {
+    double worst = 0.0;
+    for (int i = -400; i <= 400; ++i)
+        for (int j = -400; j <= 400; ++j) {
+            const double y = i * 0.0137, x = j * 0.0091;
+            if (x == 0.0 && y == 0.0) continue;
+            worst = std::max(worst, std::abs(imuwb::fastAtan2(y, x) - std::atan2(y, x)));
+        }
+    for (const double big : {1e-300, 1.0, 1e300})
+        for (const double a : {0.0, 0.5, 1.0, 2.0, 3.14159}) {
+            const double y = big * std::sin(a), x = big * std::cos(a);
+            worst = std::max(worst, std::abs(imuwb::fastAtan2(y, x) - std::atan2(y, x)));
+        }
+    EXPECT_LT(worst, 6e-9);
+    EXPECT_EQ(imuwb::fastAtan2(0.0, 0.0), 0.0);
 }
