@@ -6,6 +6,7 @@
 #include <numbers>
 #include <random>
 
+#include "imuwb/ekf_parameters.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/orientation_error.h"
@@ -309,4 +310,34 @@ TEST(Filters, VibratingHoverKeepsTheTilt) {
                 r.inclination_rmse_deg, r.inclination_p99_deg);
     EXPECT_LT(r.inclination_rmse_deg, 2.5);
     EXPECT_LT(r.inclination_p99_deg, 5.0);
+}
+
+// Every parameter a user can set has a stated range; outside it the value is refused with the
+// parameter's name and range, and the configuration is unchanged.
+TEST(Filters, ParametersOutsideTheirRangeAreRefused) {
+    AttitudeEkfConfig c = defaultEkfConfig("robust");
+    const AttitudeEkfConfig before = c;
+    for (const char* bad : {"gyro_noise_density=-5", "gyro_noise_density=0", "acc_noise=1e9",
+                            "mag_heading_only=0.5", "mag_dip_tolerance=2", "rest_time=nan",
+                            "gravity_direction_accuracy=0"}) {
+        try {
+            setEkfParameter(c, bad);
+            ADD_FAILURE() << bad << " was accepted";
+        } catch (const std::invalid_argument& e) {
+            const std::string name = std::string(bad).substr(0, std::string(bad).find('='));
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+        }
+    }
+    EXPECT_EQ(c.gyro_noise_density_radps_sqrthz, before.gyro_noise_density_radps_sqrthz);
+    EXPECT_EQ(c.robust.mag_heading_only, before.robust.mag_heading_only);
+    setEkfParameter(c, "gyro_noise_density=0.01");
+    EXPECT_EQ(c.gyro_noise_density_radps_sqrthz, 0.01);
+    for (const EkfParameter& p : ekfParameters()) {
+        EXPECT_LE(p.min, p.max) << p.name;
+        // The defaults of every filter lie inside the ranges.
+        for (const char* name : {"paper", "paper-naive", "robust"}) {
+            const double v = p.get(defaultEkfConfig(name));
+            EXPECT_TRUE(v >= p.min && v <= p.max) << name << " " << p.name << " = " << v;
+        }
+    }
 }

@@ -75,6 +75,11 @@ class TestReplayWindow : public QObject {
         QCOMPARE(replay.filters().config(0)->acc_noise_mps2, 5.0);
         QCOMPARE(live.filters().config(0)->acc_noise_mps2, 5.0);
         QVERIFY(!window.filterPanel()->setParameter(0, "no_such_parameter", 1.0));
+        // Outside its stated range a value is refused and the filter keeps the last one (a
+        // negative noise density once sent the error to 175 deg).
+        QVERIFY(!window.filterPanel()->setParameter(0, "gyro_noise_density", -5.0));
+        QVERIFY(replay.filters().config(0)->gyro_noise_density_radps_sqrthz > 0.0);
+        QVERIFY(!window.filterPanel()->setParameter(0, "mag_heading_only", 0.5));
         QVERIFY(!window.filterPanel()->setParameter(1, "acc_noise", 1.0));  // gyro: no EKF
         QVERIFY(settled(replay));
         QTest::qWait(300);

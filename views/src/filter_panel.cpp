@@ -158,6 +158,13 @@ bool FilterPanel::setParameter(int slot, const QString& name, double value) {
                             : filterName(slot) + " has no parameters to edit");
         return false;
     }
+    try {
+        checkEkfParameter(*p, value);
+    } catch (const std::invalid_argument& e) {
+        status_->setText(QString::fromStdString(e.what()) + ": not applied");
+        fillTable();
+        return false;
+    }
     p->set(*config, value);
     for (device::FilterBank* b : banks_) b->setConfig(slot, *config);
     status_->setText(
