@@ -33,6 +33,9 @@ target_link_libraries(test_accelerometer_fit PRIVATE imuwb_calibration imuwb_sim
 imuwb_gtest(test_gyro_noise unit calibration/test_gyro_noise.cpp)
 target_link_libraries(test_gyro_noise PRIVATE imuwb_calibration imuwb_simulation)
 
+imuwb_gtest(test_turn_on_bias unit calibration/test_turn_on_bias.cpp)
+target_link_libraries(test_turn_on_bias PRIVATE imuwb_calibration imuwb_simulation)
+
 imuwb_gtest(test_gyro_scale_fit unit calibration/test_gyro_scale_fit.cpp)
 target_link_libraries(test_gyro_scale_fit PRIVATE imuwb_calibration imuwb_simulation)
 

@@ -11,7 +11,8 @@
 namespace imuwb::cli {
 
 int runSimulate(const ArgList& argv) {
-    const Args args(argv, {"scenario", "rate", "duration", "seed", "sensor", "o", "output"},
+    const Args args(argv,
+                    {"scenario", "rate", "duration", "seed", "sensor", "gyro-bias", "o", "output"},
                     {"quantise"});
     if (!args.positional().empty())
         throw UsageError("unexpected argument '" + args.positional().front() + "'");
@@ -24,6 +25,7 @@ int runSimulate(const ArgList& argv) {
     spec.seed = static_cast<unsigned long>(seed);
     spec.sensor_profile = args.value("sensor", spec.sensor_profile);
     spec.quantise = args.flag("quantise");
+    if (args.value("gyro-bias")) spec.gyro_turn_on_bias_dps = args.number("gyro-bias", 0.0);
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o FILE.csv");
 

@@ -15,7 +15,7 @@ const Command kCommands[] = {
     {"simulate", "make a simulated session with truth",
      "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor "
      "ideal|calibrated|raw]"
-     " [--quantise] -o FILE.csv",
+     " [--gyro-bias DEG_PER_S (0..100)] [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
      "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--calibration FILE.json"

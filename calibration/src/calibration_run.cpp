@@ -8,10 +8,16 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
     CalibrationRun run;
     run.profile = base;
     if (samples.empty()) throw CalibrationRefused("the session has no samples");
-    const bool needs_still = request.accelerometer || request.gyroscope;
-    const std::vector<StillInterval> still =
-        needs_still ? detectStillIntervals(samples) : std::vector<StillInterval>{};
+    const StillDetection detection = detectStill(samples);
+    const std::vector<StillInterval>& still =
+        request.still_intervals ? *request.still_intervals : detection.intervals;
+    for (const StillInterval& iv : still)
+        if (iv.first > iv.last || iv.last >= samples.size())
+            throw CalibrationRefused("a given still interval (samples " + std::to_string(iv.first) +
+                                     ".." + std::to_string(iv.last) + ") lies outside the " +
+                                     std::to_string(samples.size()) + " samples");
     run.still_intervals = still.size();
+    run.turn_on_bias_radps = detection.turn_on_bias_radps;
 
     if (request.accelerometer) {
         run.accelerometer = fitAccelerometer(still);
@@ -36,7 +42,13 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
         }
         if (accelerometer) {
             try {
-                run.magnetometer_alignment = fitMagnetometerAlignment(samples, m, *accelerometer);
+                MagnetometerAlignmentOptions options;
+                if (base.gyroscope)
+                    options.gyro_bias_radps = base.gyroscope->bias_radps;
+                else if (detection.turn_on_bias_radps)
+                    options.gyro_bias_radps = *detection.turn_on_bias_radps;
+                run.magnetometer_alignment =
+                    fitMagnetometerAlignment(samples, m, *accelerometer, options);
                 m.alignment_rad = run.magnetometer_alignment->alignment_rad;
                 m.alignment_sigma_rad = run.magnetometer_alignment->alignment_sigma_rad;
             } catch (const CalibrationRefused& e) {

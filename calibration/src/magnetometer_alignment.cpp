@@ -44,7 +44,7 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
         if (!s.acc_mps2.allFinite() || !s.mag_uT.allFinite() || !s.gyro_radps.allFinite()) continue;
         const Vec3 f = acc_correction * (s.acc_mps2 - acc.bias_mps2);
         if (std::abs(f.norm() / o.gravity_mps2 - 1.0) > o.max_acc_norm_error) continue;
-        if (s.gyro_radps.norm() > o.max_rate_radps) continue;
+        if ((s.gyro_radps - o.gyro_bias_radps).norm() > o.max_rate_radps) continue;
         const Vec3 m = mag.soft_iron * (s.mag_uT - mag.hard_iron_uT);
         if (m.norm() <= 0.0) continue;
         const Vec3 down = -f.normalized(), field = m.normalized();

@@ -6,64 +6,157 @@
 
 namespace imuwb::calib {
 
-std::vector<StillInterval> detectStillIntervals(const std::vector<ImuSample>& s,
-                                                const StillDetectionOptions& o) {
-    std::vector<StillInterval> out;
+namespace {
+
+// At most this many quiet windows vote for the turn-on bias (the vote is quadratic in them).
+constexpr std::size_t kMaxBiasVoters = 2000;
+
+// Mean and mean per-axis variance of one quantity over windows, O(N) with prefix sums.
+class WindowStatistics {
+  public:
+    void add(const Vec3& v) {
+        sum_.push_back(sum_.back() + v);
+        sum2_.push_back(sum2_.back() + v.cwiseAbs2());
+    }
+    Vec3 mean(std::size_t a, std::size_t b) const {
+        return (sum_[b] - sum_[a]) / static_cast<double>(b - a);
+    }
+    double variance(std::size_t a, std::size_t b) const {
+        const Vec3 m = mean(a, b);
+        return ((sum2_[b] - sum2_[a]) / static_cast<double>(b - a) - m.cwiseAbs2())
+            .cwiseMax(0.0)
+            .mean();
+    }
+
+  private:
+    std::vector<Vec3> sum_{Vec3::Zero()}, sum2_{Vec3::Zero()};
+};
+
+double adaptiveThreshold(std::vector<double> variance, double factor, double floor) {
+    const auto p10 = variance.begin() + static_cast<std::ptrdiff_t>(variance.size() / 10);
+    std::nth_element(variance.begin(), p10, variance.end());
+    return std::max(floor, factor * *p10);
+}
+
+// The rate most quiet windows agree on (see the header).
+std::optional<Vec3> turnOnBias(const std::vector<Vec3>& quiet_rates, double tolerance) {
+    if (quiet_rates.empty()) return std::nullopt;
+    std::size_t best = 0, best_votes = 0;
+    for (std::size_t i = 0; i < quiet_rates.size(); ++i) {
+        std::size_t votes = 0;
+        for (const Vec3& r : quiet_rates) votes += (r - quiet_rates[i]).norm() <= tolerance;
+        if (votes > best_votes) best = i, best_votes = votes;
+    }
+    Vec3 median;
+    std::vector<double> axis;
+    for (int k = 0; k < 3; ++k) {
+        axis.clear();
+        for (const Vec3& r : quiet_rates)
+            if ((r - quiet_rates[best]).norm() <= tolerance) axis.push_back(r(k));
+        const auto mid = axis.begin() + static_cast<std::ptrdiff_t>(axis.size() / 2);
+        std::nth_element(axis.begin(), mid, axis.end());
+        median(k) = *mid;
+    }
+    return median;
+}
+
+}  // namespace
+
+StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetectionOptions& o) {
+    StillDetection out;
     const std::size_t n = s.size();
     if (n < 3) return out;
     const double dt = (s.back().t_s - s.front().t_s) / static_cast<double>(n - 1);
     if (!(dt > 0.0)) return out;
     const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.5 * o.window_s / dt)));
+    const auto half_rate =
+        static_cast<std::size_t>(std::max(0.0, std::round(0.5 * o.rate_window_s / dt)));
 
-    // Windowed per-axis variance of the accelerometer, O(N) with prefix sums.
-    std::vector<Vec3> sum(n + 1, Vec3::Zero()), sum2(n + 1, Vec3::Zero());
+    WindowStatistics acc, gyro;
+    std::vector<std::size_t> bad(n + 1, 0);  // prefix count of non-finite samples
     for (std::size_t i = 0; i < n; ++i) {
-        sum[i + 1] = sum[i] + s[i].acc_mps2;
-        sum2[i + 1] = sum2[i] + s[i].acc_mps2.cwiseAbs2();
+        const bool finite = s[i].acc_mps2.allFinite() && s[i].gyro_radps.allFinite();
+        acc.add(finite ? s[i].acc_mps2 : Vec3::Zero());
+        gyro.add(finite ? s[i].gyro_radps : Vec3::Zero());
+        bad[i + 1] = bad[i] + !finite;
     }
-    std::vector<double> variance(n);
+    std::vector<double> acc_variance(n), gyro_variance(n);
+    std::vector<Vec3> gyro_mean(n), rate(n);
+    std::vector<bool> finite_window(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t a = i > half ? i - half : 0, b = std::min(n, i + half + 1);
-        const double k = static_cast<double>(b - a);
-        const Vec3 mean = (sum[b] - sum[a]) / k;
-        variance[i] = ((sum2[b] - sum2[a]) / k - mean.cwiseAbs2()).cwiseMax(0.0).mean();
+        finite_window[i] = bad[b] == bad[a];
+        acc_variance[i] = acc.variance(a, b);
+        gyro_variance[i] = gyro.variance(a, b);
+        gyro_mean[i] = gyro.mean(a, b);
+        rate[i] = gyro.mean(i > half_rate ? i - half_rate : 0, std::min(n, i + half_rate + 1));
     }
-    std::vector<double> sorted = variance;
-    const auto p10 = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 10);
-    std::nth_element(sorted.begin(), p10, sorted.end());
-    const double threshold = std::max(o.variance_floor_mps2sq, o.threshold_factor * *p10);
+    const double acc_threshold =
+        adaptiveThreshold(acc_variance, o.threshold_factor, o.variance_floor_mps2sq);
+    const double gyro_threshold =
+        adaptiveThreshold(gyro_variance, o.threshold_factor, o.gyro_variance_floor_radps_sq);
+    auto quiet = [&](std::size_t i) {
+        return finite_window[i] && acc_variance[i] <= acc_threshold &&
+               gyro_variance[i] <= gyro_threshold;
+    };
+
+    std::vector<std::size_t> quiet_windows;
+    for (std::size_t i = 0; i < n; i += half)
+        if (quiet(i)) quiet_windows.push_back(i);
+    const std::size_t stride = quiet_windows.size() / kMaxBiasVoters + 1;
+    std::vector<Vec3> voters;
+    for (std::size_t k = 0; k < quiet_windows.size(); k += stride)
+        voters.push_back(gyro_mean[quiet_windows[k]]);
+    out.turn_on_bias_radps = turnOnBias(voters, o.max_rate_departure_radps);
+    if (!out.turn_on_bias_radps) return out;
+    const Vec3 bias = *out.turn_on_bias_radps;
+    auto still = [&](std::size_t i) {
+        return finite_window[i] && acc_variance[i] <= acc_threshold &&
+               (rate[i] - bias).norm() <= o.max_rate_departure_radps;
+    };
 
     std::size_t i = 0;
     while (i < n) {
-        if (variance[i] > threshold || s[i].gyro_radps.norm() > o.max_gyro_radps) {
+        if (!still(i)) {
             ++i;
             continue;
         }
         std::size_t j = i;
-        while (j + 1 < n && variance[j + 1] <= threshold &&
-               s[j + 1].gyro_radps.norm() <= o.max_gyro_radps)
-            ++j;
-        if (s[j].t_s - s[i].t_s >= o.min_duration_s) {
-            StillInterval iv;
-            iv.first = i;
-            iv.last = j;
-            iv.t_begin_s = s[i].t_s;
-            iv.t_end_s = s[j].t_s;
-            const double k = static_cast<double>(j - i + 1);
-            double var = 0.0;
-            for (std::size_t m = i; m <= j; ++m) {
-                iv.mean_acc_mps2 += s[m].acc_mps2 / k;
-                iv.mean_gyro_radps += s[m].gyro_radps / k;
-                iv.mean_mag_uT += s[m].mag_uT / k;
-            }
-            for (std::size_t m = i; m <= j; ++m)
-                var += (s[m].acc_mps2 - iv.mean_acc_mps2).squaredNorm() / (3.0 * k);
-            iv.acc_variance_mps2sq = var;
-            out.push_back(iv);
-        }
+        while (j + 1 < n && still(j + 1)) ++j;
+        if (s[j].t_s - s[i].t_s >= o.min_duration_s)
+            out.intervals.push_back(summariseStill(s, i, j));
         i = j + 1;
     }
     return out;
+}
+
+StillInterval summariseStill(const std::vector<ImuSample>& s, std::size_t first, std::size_t last) {
+    StillInterval iv;
+    iv.first = first;
+    iv.last = last;
+    iv.t_begin_s = s[first].t_s;
+    iv.t_end_s = s[last].t_s;
+    const double k = static_cast<double>(last - first + 1);
+    for (std::size_t m = first; m <= last; ++m) {
+        iv.mean_acc_mps2 += s[m].acc_mps2 / k;
+        iv.mean_gyro_radps += s[m].gyro_radps / k;
+        iv.mean_mag_uT += s[m].mag_uT / k;
+    }
+    double var = 0.0;
+    for (std::size_t m = first; m <= last; ++m)
+        var += (s[m].acc_mps2 - iv.mean_acc_mps2).squaredNorm() / (3.0 * k);
+    iv.acc_variance_mps2sq = var;
+    return iv;
+}
+
+std::vector<StillInterval> detectStillIntervals(const std::vector<ImuSample>& samples,
+                                                const StillDetectionOptions& options) {
+    return detectStill(samples, options).intervals;
+}
+
+std::optional<Vec3> estimateTurnOnBias(const std::vector<ImuSample>& samples,
+                                       const StillDetectionOptions& options) {
+    return detectStill(samples, options).turn_on_bias_radps;
 }
 
 }  // namespace imuwb::calib

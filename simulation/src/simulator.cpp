@@ -12,6 +12,8 @@ namespace imuwb::sim {
 
 namespace {
 
+constexpr double kMaxGyroTurnOnBias_dps = 100.0;
+
 // The reading of a sensor with full scale `range`: saturated there, then quantised to `bits`
 // over [-range, range) (bits <= 0: not quantised).
 Vec3 digitise(const Vec3& v, double range, int bits) {
@@ -43,6 +45,12 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     SimulatedSession out;
     out.sensor = makeSensorModel(spec.sensor_profile, spec.seed);
     if (spec.quantise) out.sensor.quantisation_bits = 12;
+    if (const auto& b = spec.gyro_turn_on_bias_dps) {
+        if (!(*b >= 0.0 && *b <= kMaxGyroTurnOnBias_dps))
+            throw std::invalid_argument("gyro turn-on bias must be within 0..100 deg/s, got " +
+                                        formatDouble(*b));
+        out.sensor.gyro.turn_on_bias_radps = Vec3(1.0, -1.0, 1.0) * (*b * kRadPerDeg);
+    }
     const SensorModel& m = out.sensor;
 
     const double duration =
@@ -56,7 +64,10 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     s.setMetadata("frame", "earth NED, body FRD, Hamilton quaternion body to earth");
     s.setMetadata("source",
                   "simulator scenario=" + spec.scenario + " seed=" + std::to_string(spec.seed) +
-                      " sensor=" + spec.sensor_profile + (spec.quantise ? " quantised=12bit" : ""));
+                      " sensor=" + spec.sensor_profile + (spec.quantise ? " quantised=12bit" : "") +
+                      (spec.gyro_turn_on_bias_dps
+                           ? " gyro_bias_dps=" + formatDouble(*spec.gyro_turn_on_bias_dps)
+                           : std::string()));
     s.samples.resize(n);
     s.truth.resize(n);
     s.true_gyro_bias_radps.resize(n);

@@ -6,6 +6,8 @@
 // applied to the live stream. Screenshots of every page go to the build folder.
 #include <QApplication>
 #include <QProcess>
+#include <QPushButton>
+#include <QStackedWidget>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
@@ -53,6 +55,15 @@ struct SimulatedBoard {
     }
 };
 
+// The "Restart this step" button on the wizard's page `page`.
+QPushButton* restartButtonOf(QWidget& wizard, int page) {
+    auto* pages = wizard.findChild<QStackedWidget*>();
+    if (!pages) return nullptr;
+    for (QPushButton* b : pages->widget(page)->findChildren<QPushButton*>())
+        if (b->text() == "Restart this step") return b;
+    return nullptr;
+}
+
 void screenshot(QWidget* w, const QString& name) {
     QDir().mkpath(IMUWB_SCREENSHOT_DIR);
     QVERIFY(w->grab().save(QString(IMUWB_SCREENSHOT_DIR) + "/" + name));
@@ -83,16 +94,26 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(distinctColours(cloud->grabFramebuffer()) > 20);
         screenshot(&wizard, "wizard_1_magnetometer.png");
 
-        // 2: the still poses.
+        // 2: the still poses; the step restarted while the board still tumbles (the board plays
+        // its poses once, so a restart after one would lose it: tests/wizard restarts part-way
+        // through the poses), and Next pressed late: the board already lies still for the gyro.
         wizard.setStep(CalibrationWizard::kAccelerometer);
+        QTest::qWait(300);
+        QVERIFY(!wizard.accelerometer().samples().empty());
+        QPushButton* restart_poses = restartButtonOf(wizard, 1);
+        QVERIFY(restart_poses && restart_poses->isEnabled());
+        restart_poses->click();
+        QCOMPARE(wizard.accelerometer().poses().size(), std::size_t{0});
         QTRY_VERIFY_WITH_TIMEOUT(wizard.accelerometer().done(), 60000);
         QTest::qWait(400);
         screenshot(&wizard, "wizard_2_accelerometer.png");
+        QTest::qWait(1500);  // late Next: 15 s of board time
+        const auto shown = wizard.accelerometer().fit()->calibration;
 
         // 3: a 40 s still recording, started while the board still turns into the still part.
         wizard.setStep(CalibrationWizard::kGyroscope);
         wizard.startGyroRecording(40.0);
-        QTRY_VERIFY_WITH_TIMEOUT(wizard.gyroscope().done(), 60000);
+        QTRY_VERIFY_WITH_TIMEOUT(!wizard.gyroFitRunning() && wizard.gyroscope().done(), 60000);
         QTest::qWait(400);
         auto* allan = wizard.findChild<imuwb::views::AllanPlot*>();
         QVERIFY(allan && allan->pointCount() >= 24);
@@ -102,6 +123,9 @@ class TestCalibrationWizard : public QObject {
         QSignalSpy ready(&wizard, &CalibrationWizard::resultsReady);
         wizard.setStep(CalibrationWizard::kResults);  // fits on a worker thread
         QVERIFY(wizard.computingResults());
+        // Nothing may change the steps the worker reads.
+        QVERIFY(!restartButtonOf(wizard, 0)->isEnabled());
+        QVERIFY(!restartButtonOf(wizard, 1)->isEnabled());
         QVERIFY(ready.wait(30000));
         QVERIFY(ready.front().at(0).toBool());
         QVERIFY(wizard.result().has_value());
@@ -115,6 +139,10 @@ class TestCalibrationWizard : public QObject {
         spec.rate_hz = 200.0;
         const auto sim = imuwb::sim::simulate(spec);
         const auto truth = imuwb::io::truthProfile(spec, sim.sensor, sim.session);
+        // Exactly the fit the accelerometer step showed.
+        QVERIFY(saved.accelerometer.has_value());
+        QVERIFY((saved.accelerometer->bias_mps2 - shown.bias_mps2).norm() < 1e-9);
+        QVERIFY((saved.accelerometer->scale - shown.scale).norm() < 1e-9);
         const auto c = imuwb::calib::compareProfiles(saved, truth);
         qInfo(
             "against the truth: hard iron %.3f %% of the field, soft iron %.3f %%, heading "
@@ -169,7 +197,7 @@ class TestCalibrationWizard : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(wizard.accelerometer().done(), 30000);
         wizard.setStep(CalibrationWizard::kGyroscope);
         wizard.startGyroRecording(40.0);
-        QTRY_VERIFY_WITH_TIMEOUT(wizard.gyroscope().done(), 30000);
+        QTRY_VERIFY_WITH_TIMEOUT(!wizard.gyroFitRunning() && wizard.gyroscope().done(), 30000);
         replay.pause();
         QVERIFY(wizard.computeResults());  // the synchronous form
         QVERIFY(wizard.result().has_value());

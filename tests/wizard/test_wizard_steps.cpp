@@ -271,3 +271,83 @@ TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
     EXPECT_LT(c.mag_heading_err_rms_deg.value(), 0.5);
     EXPECT_LT(c.gyro_scale_max_err_pct.value(), 0.5);
 }
+
+// Issue 13, point 1, as a new user ran it: the accelerometer step restarted part-way, its poses
+// taken again in full, Next pressed late (15 s into the still part that follows: the flat pose
+// once more), then the gyro's still recording. The Results replaced the step's 9-parameter fit
+// by a refit on a fresh still detection (3.3 mg, 0.52 %, 0.44 deg from the truth). The profile
+// must hold the step's own fit and be within the README's tolerances, on ten seeds.
+TEST(WizardSteps, ResultsKeepWhatTheStepsShowedOnALateRestartedRun) {
+    for (unsigned long seed = 1; seed <= 10; ++seed) {
+        sim::SimulationSpec spec = demo().spec;
+        spec.seed = seed;
+        const sim::SimulatedSession sim = sim::simulate(spec);
+        auto feed = [&](auto& step, double begin, double end, auto stop) {
+            return wizard_demo::feedInBatches(sim.session, step, begin, end, 10, stop);
+        };
+        wizard::MagnetometerStep mag;
+        wizard::AccelerometerStep acc;
+        wizard::GyroscopeStep gyro;
+        feed(acc, kPosesBegin, kPosesBegin + 0.4 * (kPosesEnd - kPosesBegin), [] { return false; });
+        acc.clear();  // "Restart this step"
+        feed(acc, kPosesBegin, kPosesEnd + 15.0, [] { return false; });
+        ASSERT_TRUE(acc.done()) << "seed " << seed;
+        gyro.start(40.0);
+        feed(gyro, kPosesEnd + 15.0, kStillEnd, [&] { return gyro.readyToFit(); });
+        gyro.finish();
+        ASSERT_TRUE(gyro.done()) << "seed " << seed;
+        const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "late run");
+        ASSERT_TRUE(r.profile.accelerometer.has_value());
+        const calib::AccelerometerCalibration& shown = acc.fit()->calibration;
+        EXPECT_EQ(r.profile.accelerometer->bias_mps2, shown.bias_mps2) << "seed " << seed;
+        EXPECT_EQ(r.profile.accelerometer->scale, shown.scale) << "seed " << seed;
+        EXPECT_EQ(r.profile.accelerometer->misalignment_rad, shown.misalignment_rad);
+        const auto truth = io::truthProfile(spec, sim.sensor, sim.session);
+        const calib::ProfileComparison c = calib::compareProfiles(r.profile, truth);
+        EXPECT_LT(c.accel_bias_max_err_mg.value(), 1.0) << "seed " << seed;
+        EXPECT_LT(c.accel_scale_max_err_pct.value(), 0.05) << "seed " << seed;
+        EXPECT_LT(c.accel_misalignment_max_err_deg.value(), 0.05) << "seed " << seed;
+        EXPECT_LT(c.gyro_scale_max_err_pct.value(), 0.5) << "seed " << seed;
+    }
+}
+
+// Issue 13, point 2: a gyro that turns on with 25 deg/s of bias per axis (the step compared the
+// raw rate with 0.1 rad/s and restarted its recording at every sample).
+TEST(WizardSteps, WholeWizardWorksWithA25DegPerSecondTurnOnBias) {
+    sim::SimulationSpec spec = demo().spec;
+    spec.gyro_turn_on_bias_dps = 25.0;
+    const sim::SimulatedSession sim = sim::simulate(spec);
+    auto feed = [&](auto& step, double begin, double end, auto stop) {
+        return wizard_demo::feedInBatches(sim.session, step, begin, end, 10, stop);
+    };
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
+    feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
+    gyro.start(40.0);
+    feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
+    gyro.finish();
+    ASSERT_TRUE(mag.done() && acc.done());
+    ASSERT_TRUE(gyro.done()) << gyro.lastRestartReason();
+    EXPECT_EQ(gyro.restarts(), 0) << gyro.lastRestartReason();
+    const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "biased board");
+    ASSERT_TRUE(r.accelerometer && r.magnetometer && r.gyroscope);
+    const auto truth = io::truthProfile(spec, sim.sensor, sim.session);
+    const calib::ProfileComparison c = calib::compareProfiles(r.profile, truth);
+    EXPECT_LT(c.accel_bias_max_err_mg.value(), 1.0);
+    EXPECT_LT(c.accel_scale_max_err_pct.value(), 0.05);
+    EXPECT_LT(c.accel_misalignment_max_err_deg.value(), 0.05);
+    EXPECT_LT(c.mag_heading_err_rms_deg.value(), 0.5);
+    EXPECT_LT(c.gyro_scale_max_err_pct.value(), 0.5);
+    ASSERT_TRUE(r.profile.gyroscope.has_value());
+    // The true bias over the still recording.
+    Vec3 bias_truth = Vec3::Zero();
+    for (const ImuSample& g : gyro.samples())
+        bias_truth +=
+            sim.session
+                .true_gyro_bias_radps[static_cast<std::size_t>(std::lround(g.t_s * spec.rate_hz))] /
+            static_cast<double>(gyro.samples().size());
+    EXPECT_LT((r.profile.gyroscope->bias_radps - bias_truth).cwiseAbs().maxCoeff(),
+              0.05 * kRadPerDeg);
+}

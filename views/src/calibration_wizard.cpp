@@ -95,14 +95,25 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
             [this](bool verified, const QString& message) {
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
             });
-    connect(&gyro_fit_, &QFutureWatcher<void>::finished, this, [this] { dirty_ = true; });
-    connect(&results_fit_, &QFutureWatcher<void>::finished, this,
-            [this] { takeResult(std::move(pending_result_), pending_error_); });
+    connect(&gyro_fit_, &QFutureWatcher<void>::finished, this, [this] {
+        dirty_ = true;
+        updateControls();
+        if (results_after_gyro_fit_) {
+            results_after_gyro_fit_ = false;
+            startResults();
+        }
+    });
+    connect(&results_fit_, &QFutureWatcher<ResultsOutcome>::finished, this, [this] {
+        ResultsOutcome outcome = results_fit_.result();
+        updateControls();
+        takeResult(std::move(outcome.result), outcome.error);
+    });
     refresh_.setInterval(200);
     connect(&refresh_, &QTimer::timeout, this, [this] {
         if (dirty_) refresh();
     });
     refresh_.start();
+    updateControls();
     setStep(kMagnetometer);
 }
 
@@ -142,7 +153,7 @@ QWidget* CalibrationWizard::buildMagnetometerPage() {
     mag_quality_ = wrappingLabel(page);
     mag_quality_->setTextFormat(Qt::RichText);
     mag_hints_ = wrappingLabel(page);
-    auto* restart = new QPushButton("Restart this step", page);
+    auto* restart = mag_restart_ = new QPushButton("Restart this step", page);
     connect(restart, &QPushButton::clicked, this, [this] {
         magnetometer_.clear();
         dirty_ = true;
@@ -177,7 +188,7 @@ QWidget* CalibrationWizard::buildAccelerometerPage() {
     acc_residuals_->horizontalHeader()->setStretchLastSection(true);
     acc_residuals_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     acc_hints_ = wrappingLabel(page);
-    auto* restart = new QPushButton("Restart this step", page);
+    auto* restart = acc_restart_ = new QPushButton("Restart this step", page);
     connect(restart, &QPushButton::clicked, this, [this] {
         accelerometer_.clear();
         dirty_ = true;
@@ -247,7 +258,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
     notes_ = wrappingLabel(page);
     action_status_ = wrappingLabel(page);
     auto* buttons = new QHBoxLayout;
-    auto* recompute = new QPushButton("Fit again", page);
+    auto* recompute = fit_again_ = new QPushButton("Fit again", page);
     auto* save = new QPushButton("Save profile...", page);
     auto* header = new QPushButton("Export C header...", page);
     auto* ardupilot = new QPushButton("Export ArduPilot...", page);
@@ -287,10 +298,11 @@ void CalibrationWizard::onBatch(const device::LiveBatch& b) {
             break;
         case kGyroscope:
             if (gyro_fit_.isRunning()) break;
-            gyroscope_.add(b.raw);
-            if (gyroscope_.readyToFit()) {
+            gyroscope_->add(b.raw);
+            if (gyroscope_->readyToFit()) {
                 gyro_status_->setText("fitting the noise model ...");
-                gyro_fit_.setFuture(QtConcurrent::run([this] { gyroscope_.finish(); }));
+                gyro_fit_.setFuture(QtConcurrent::run([step = gyroscope_] { step->finish(); }));
+                updateControls();
             }
             break;
         case kResults:
@@ -318,7 +330,7 @@ void CalibrationWizard::refresh() {
     for (int i = 0; i < 3; ++i) {
         const bool done = i == 0   ? magnetometer_.done()
                           : i == 1 ? accelerometer_.done()
-                                   : !gyro_fit_.isRunning() && gyroscope_.done();
+                                   : !gyro_fit_.isRunning() && gyroscope_->done();
         steps_->item(i)->setIcon(QApplication::style()->standardIcon(
             done ? QStyle::SP_DialogApplyButton : QStyle::SP_MediaPlay));
     }
@@ -410,8 +422,8 @@ void CalibrationWizard::refreshAccelerometer() {
 }
 
 void CalibrationWizard::startGyroRecording(double seconds) {
-    gyro_fit_.waitForFinished();  // a fit still running uses the step
-    gyroscope_.start(seconds);
+    gyroscope_ = std::make_shared<wizard::GyroscopeStep>();
+    gyroscope_->start(seconds);
     allan_->clear();
     gyro_plotted_ = false;
     gyro_start_->setText("Restart still recording");
@@ -419,14 +431,14 @@ void CalibrationWizard::startGyroRecording(double seconds) {
 }
 
 void CalibrationWizard::refreshGyroscope() {
-    gyro_progress_->setValue(static_cast<int>(100.0 * gyroscope_.progress()));
-    QString status = gyroscope_.recording() ? QString("recording: %1 of %2 s still")
-                                                  .arg(gyroscope_.recordedSeconds(), 0, 'f', 1)
-                                                  .arg(gyroscope_.durationSeconds(), 0, 'f', 0)
-                                            : QString("not recording");
-    if (gyroscope_.restarts() > 0)
-        status += QString(" (restarted %1 times)").arg(gyroscope_.restarts());
-    if (const auto& fit = gyroscope_.fit()) {
+    gyro_progress_->setValue(static_cast<int>(100.0 * gyroscope_->progress()));
+    QString status = gyroscope_->recording() ? QString("recording: %1 of %2 s still")
+                                                   .arg(gyroscope_->recordedSeconds(), 0, 'f', 1)
+                                                   .arg(gyroscope_->durationSeconds(), 0, 'f', 0)
+                                             : QString("not recording");
+    if (gyroscope_->restarts() > 0)
+        status += QString(" (restarted %1 times)").arg(gyroscope_->restarts());
+    if (const auto& fit = gyroscope_->fit()) {
         const Vec3 b = fit->calibration.bias_radps * kDeg;
         status = QString("recorded %1 s: bias (%2, %3, %4) deg/s")
                      .arg(fit->still_seconds, 0, 'f', 1)
@@ -439,7 +451,7 @@ void CalibrationWizard::refreshGyroscope() {
                           .arg(number(n[0].white_noise_radps_sqrthz, 3))
                           .arg(number(n[1].white_noise_radps_sqrthz, 3))
                           .arg(number(n[2].white_noise_radps_sqrthz, 3));
-            if (gyroscope_.noiseModelForProfile())
+            if (gyroscope_->noiseModelForProfile())
                 status += QString("; beta (%1, %2, %3) 1/s%4")
                               .arg(number(n[0].gm_beta_per_s, 3))
                               .arg(number(n[1].gm_beta_per_s, 3))
@@ -449,12 +461,12 @@ void CalibrationWizard::refreshGyroscope() {
                                        : " (not resolved by this record)");
         }
         if (!gyro_plotted_) {
-            allan_->setData(gyroscope_.allan(), fit->noise);
+            allan_->setData(gyroscope_->allan(), fit->noise);
             gyro_plotted_ = true;
         }
     }
     gyro_status_->setText(status);
-    gyro_hints_->setText(bullets(gyroscope_.hints()));
+    gyro_hints_->setText(bullets(gyroscope_->hints()));
 }
 
 namespace {
@@ -472,11 +484,12 @@ std::optional<wizard::WizardResult> fitSteps(const wizard::MagnetometerStep& m,
 }  // namespace
 
 bool CalibrationWizard::computeResults() {
-    results_fit_.waitForFinished();
+    results_fit_.waitForFinished();  // the synchronous form waits, by its contract
     gyro_fit_.waitForFinished();
+    results_after_gyro_fit_ = false;
     QApplication::setOverrideCursor(Qt::WaitCursor);
     QString error;
-    auto result = fitSteps(magnetometer_, accelerometer_, gyroscope_, error);
+    auto result = fitSteps(magnetometer_, accelerometer_, *gyroscope_, error);
     QApplication::restoreOverrideCursor();
     takeResult(std::move(result), error);
     return result_.has_value();
@@ -484,12 +497,32 @@ bool CalibrationWizard::computeResults() {
 
 void CalibrationWizard::startResults() {
     if (results_fit_.isRunning()) return;
-    gyro_fit_.waitForFinished();
+    if (gyro_fit_.isRunning()) {
+        results_after_gyro_fit_ = true;
+        notes_->setText("waiting for the gyro fit to finish ...");
+        return;
+    }
     notes_->setText("fitting ...");
-    results_fit_.setFuture(QtConcurrent::run([this] {
-        pending_error_.clear();
-        pending_result_ = fitSteps(magnetometer_, accelerometer_, gyroscope_, pending_error_);
-    }));
+    // A snapshot of the steps: what the fit reads cannot change under it.
+    results_fit_.setFuture(QtConcurrent::run(
+        [magnetometer = magnetometer_, accelerometer = accelerometer_, gyroscope = gyroscope_] {
+            ResultsOutcome outcome;
+            outcome.result = fitSteps(magnetometer, accelerometer, *gyroscope, outcome.error);
+            return outcome;
+        }));
+    updateControls();
+}
+
+void CalibrationWizard::updateControls() {
+    const bool results = results_fit_.isRunning(), gyro = gyro_fit_.isRunning();
+    const QString busy = "disabled while a fit reads the steps";
+    for (QPushButton* b : {mag_restart_, acc_restart_}) {
+        b->setEnabled(!results);
+        b->setToolTip(results ? busy : "clear this step's samples and start it again");
+    }
+    gyro_start_->setEnabled(!results && !gyro);
+    gyro_start_->setToolTip(results || gyro ? busy : "record the board still for the duration");
+    fit_again_->setEnabled(!results && !gyro);
 }
 
 void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/wizard/accelerometer_step.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace imuwb::wizard {
@@ -58,6 +59,15 @@ bool AccelerometerStep::isNewPose(const Vec3& mean_acc) const {
     return true;
 }
 
+calib::StillInterval AccelerometerStep::atFullRate(const calib::StillInterval& thinned) const {
+    auto time = [](const ImuSample& s, double t) { return s.t_s < t; };
+    const auto first = std::lower_bound(samples_.begin(), samples_.end(), thinned.t_begin_s, time);
+    auto last = std::lower_bound(first, samples_.end(), thinned.t_end_s, time);
+    if (last == samples_.end()) --last;
+    return calib::summariseStill(samples_, static_cast<std::size_t>(first - samples_.begin()),
+                                 static_cast<std::size_t>(last - samples_.begin()));
+}
+
 void AccelerometerStep::redetect() {
     calib::StillDetectionOptions detection;
     detection.window_s = kStillWindow_s;
@@ -79,7 +89,7 @@ void AccelerometerStep::redetect() {
         }
         if (s.t_end_s - s.t_begin_s < options_.hold_s) continue;
         if (!is_new) continue;
-        poses_.push_back({s, faceOf(s.mean_acc_mps2, options_.face_angle_rad), 0.0});
+        poses_.push_back({atFullRate(s), faceOf(s.mean_acc_mps2, options_.face_angle_rad), 0.0});
         if (ongoing) current_is_new_ = false;
     }
     if (poses_.size() < calib::AccelerometerFitOptions{}.min_poses) {

@@ -16,6 +16,7 @@ void GyroscopeStep::start(double duration_s) {
 
 void GyroscopeStep::clear() {
     samples_.clear();
+    gyro_sum_.setZero();
     recording_ = complete_ = false;
     restarts_ = 0;
     restart_reason_.clear();
@@ -40,7 +41,13 @@ void GyroscopeStep::add(const std::vector<ImuSample>& raw) {
         if (!samples_.empty() && !(s.t_s > samples_.back().t_s)) continue;  // replayed again
         std::string moved;
         char text[96];
-        const double rate = s.gyro_radps.cwiseAbs().maxCoeff();
+        // The rate against the recording's own mean, not against zero: the mean is the bias,
+        // and a cheap gyro turns on with up to +-20 deg/s of it (still_detection.h).
+        const double rate = samples_.empty()
+                                ? 0.0
+                                : (s.gyro_radps - gyro_sum_ / static_cast<double>(samples_.size()))
+                                      .cwiseAbs()
+                                      .maxCoeff();
         if (rate > kMaxRate_radps) {
             std::snprintf(text, sizeof text, "the board turned (%.2f rad/s)", rate);
             moved = text;
@@ -59,9 +66,11 @@ void GyroscopeStep::add(const std::vector<ImuSample>& raw) {
                 restart_reason_ = moved + ": the recording started again";
             }
             samples_.clear();
+            gyro_sum_.setZero();
             continue;
         }
         samples_.push_back(s);
+        gyro_sum_ += s.gyro_radps;
         if (recordedSeconds() >= duration_s_) {
             recording_ = false;
             complete_ = true;

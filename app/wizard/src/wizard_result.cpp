@@ -1,6 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/wizard/wizard_result.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
 #include "imuwb/io/calibration_json.h"
 
 namespace imuwb::wizard {
@@ -12,6 +16,25 @@ void addSource(calib::CalibrationSource& source, const std::vector<ImuSample>& s
     if (source.t_end_s <= source.t_begin_s) source.t_begin_s = samples.front().t_s;
     source.t_end_s = samples.back().t_s;
 }
+// An angle smaller than its own sigma is not determined by the turns that were made.
+void noteUnresolvedMisalignment(const calib::GyroScaleFit& fit, std::vector<std::string>& notes) {
+    int unresolved = 0;
+    double worst_sigma_deg = 0.0;
+    for (int i = 0; i < 6; ++i)
+        if (fit.misalignment_sigma_rad(i) >= std::abs(fit.misalignment_rad(i))) {
+            ++unresolved;
+            worst_sigma_deg = std::max(worst_sigma_deg, fit.misalignment_sigma_rad(i) / kRadPerDeg);
+        }
+    if (unresolved == 0) return;
+    char text[256];
+    std::snprintf(text, sizeof text,
+                  "gyro misalignment: %d of 6 angles are smaller than their sigma (up to %.2f "
+                  "deg), so the turns between poses do not resolve them; turn the board about "
+                  "each of its axes, both ways, between poses",
+                  unresolved, worst_sigma_deg);
+    notes.push_back(text);
+}
+
 }  // namespace
 
 WizardResult finishCalibration(const MagnetometerStep& magnetometer,
@@ -29,7 +52,7 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
             if (!r.magnetometer_alignment_skipped.empty())
                 result.notes.push_back(std::string(step) + ": magnetometer alignment not fitted: " +
                                        r.magnetometer_alignment_skipped);
-            if (!r.gyroscope_scale_skipped.empty() && request.accelerometer)
+            if (!r.gyroscope_scale_skipped.empty() && request.still_intervals)
                 result.notes.push_back(std::string(step) +
                                        ": gyro scale not fitted: " + r.gyroscope_scale_skipped);
             return r;
@@ -40,10 +63,27 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
     };
     result.profile.source = {};
     result.profile.source.file = "imu-workbench calibration wizard";
-    if (accelerometer.fit()) {
+    if (const auto& fit = accelerometer.fit()) {
+        // The step's own fit, as it showed it: refitting here from a fresh still detection
+        // took other intervals (a pose held too briefly, the moment before Next) and replaced
+        // a 9-parameter fit by a worse 6-parameter one, silently. The gyro's bias, scale and
+        // misalignment come from the same poses and the turns between them.
+        result.profile.accelerometer = fit->calibration;
         calib::CalibrationRequest request;
-        request.accelerometer = request.gyroscope = true;
+        request.gyroscope = true;
+        request.still_intervals.emplace();
+        for (const AccelerometerPose& p : accelerometer.poses())
+            request.still_intervals->push_back(p.still);
         result.accelerometer = run(accelerometer.samples(), request, "accelerometer");
+        if (result.accelerometer) result.accelerometer->accelerometer = *fit;
+        char text[160];
+        std::snprintf(text, sizeof text,
+                      "accelerometer: the step's fit, %zu poses, %d parameters by AIC, "
+                      "residual %.2f mg RMS",
+                      fit->quality.poses, fit->quality.parameters, fit->quality.residual_rms_mg);
+        result.notes.push_back(text);
+        if (result.accelerometer && result.accelerometer->gyroscope_scale)
+            noteUnresolvedMisalignment(*result.accelerometer->gyroscope_scale, result.notes);
     } else {
         result.notes.push_back("accelerometer: step not done, kept from the base profile");
     }

@@ -18,6 +18,8 @@
 // Magnetometer: field in body axes [uT]; the earth field in NED is m_r = (m_n, 0, m_d),
 //              m_d > 0 in the northern hemisphere.
 
+#include <numbers>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -28,6 +30,7 @@ using Vec3 = Eigen::Vector3d;
 
 // Standard gravity [m/s^2] (CGPM 1901), the default magnitude of g.
 inline constexpr double kStandardGravity_mps2 = 9.80665;
+inline constexpr double kRadPerDeg = std::numbers::pi / 180.0;
 
 // Gravity as an acceleration in NED [m/s^2].
 inline Vec3 gravityNed_mps2(double g_mps2 = kStandardGravity_mps2) { return {0.0, 0.0, g_mps2}; }

@@ -31,6 +31,9 @@ struct CalibrationRequest {
     // minutes by default, so that beta has a chance; the wizard's timed still asks for less
     // and says that beta is then not resolved.
     double gyro_noise_min_seconds = 600.0;
+    // The still poses to fit from, instead of those still_detection.h finds (the wizard's
+    // poses, which its accelerometer step showed); indices into the samples.
+    std::optional<std::vector<StillInterval>> still_intervals;
 };
 
 struct CalibrationRun {
@@ -43,6 +46,7 @@ struct CalibrationRun {
     std::optional<GyroScaleFit> gyroscope_scale;
     std::string gyroscope_scale_skipped;
     std::size_t still_intervals = 0;
+    std::optional<Vec3> turn_on_bias_radps;  // still_detection.h; nullopt: nothing was quiet
     bool passed = true;  // the magnetometer's quality gate (the one fit with a named gate)
 };
 

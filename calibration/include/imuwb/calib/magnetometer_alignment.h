@@ -24,6 +24,9 @@ struct MagnetometerAlignmentOptions {
     double gravity_mps2 = kStandardGravity_mps2;
     double max_acc_norm_error = 0.02;  // fraction of g: more means the board is accelerating
     double max_rate_radps = 1.0;       // faster turns carry centripetal acceleration
+    // Subtracted from the raw rate before it is compared with max_rate_radps: a turn-on bias
+    // of 25 deg/s per axis is 0.76 rad/s (runCalibration passes the best estimate it has).
+    Vec3 gyro_bias_radps = Vec3::Zero();
     std::size_t min_samples = 30;
     std::size_t samples_per_cell = 8;
     double min_gravity_coverage_pct = 20.0;  // of the 100 cells

@@ -1,9 +1,21 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
-// Automatic still-interval detection: the variance of the accelerometer over a sliding window,
-// with the threshold chosen from the data (a multiple of the quietest windows' variance, so it
-// adapts to the sensor's noise), and the gyro rate bounded.
+// Automatic still-interval detection, independent of the gyro's bias. A sample is still when
+//   - the accelerometer's per-axis variance over the window around it is small: at most a
+//     multiple of the quietest windows' variance (the 10th percentile, so the threshold adapts
+//     to the sensor's noise);
+//   - the gyro's rate, averaged over rate_window_s around it, lies within
+//     max_rate_departure_radps of the turn-on bias estimate.
+// The turn-on bias estimate is the rate the quiet windows (the accelerometer's and the gyro's
+// windowed variance both small, by the same adaptive rule) agree on: the mode of their mean
+// rates, refined by the per-axis median of the windows within max_rate_departure_radps of it.
+// Comparing the raw rate with a fixed bound instead rejected every pose of a gyro that turns on
+// with more than a few deg/s of bias, when cheap MEMS gyros turn on with up to +-20 deg/s
+// (MPU-6050 data sheet, ZRO tolerance). The rate condition keeps a slow turn about the vertical
+// out (it leaves the accelerometer unchanged). Valid while the board is still, in whatever
+// orientations, for more of the quiet time than it turns at any one constant rate.
 
+#include <optional>
 #include <vector>
 
 #include "imuwb/imu_sample.h"
@@ -13,10 +25,17 @@ namespace imuwb::calib {
 struct StillDetectionOptions {
     double window_s = 1.0;
     double min_duration_s = 2.0;
-    // Threshold = factor * the 10th percentile of the windowed variance (at least floor).
+    // Threshold = factor * the 10th percentile of the windowed variance (at least the floor),
+    // for the accelerometer and the gyro alike.
     double threshold_factor = 4.0;
     double variance_floor_mps2sq = 1e-6;
-    double max_gyro_radps = 0.1;  // 5.7 deg/s: a board turning slowly is not still
+    double gyro_variance_floor_radps_sq = 1e-8;
+    // 2.9 deg/s: a turn slower than this about the vertical cannot be told from a bias that
+    // drifts (a warming MEMS gyro moves by 0.1-0.2 deg/s per kelvin).
+    double max_rate_departure_radps = 0.05;
+    // 0.1 s: long enough to average a 1 kHz gyro's sample noise well below the departure
+    // bound, short enough not to cut the still intervals.
+    double rate_window_s = 0.1;
 };
 
 struct StillInterval {
@@ -28,7 +47,22 @@ struct StillInterval {
     double acc_variance_mps2sq = 0.0;  // mean per-axis variance inside the interval
 };
 
+struct StillDetection {
+    std::vector<StillInterval> intervals;  // in time order
+    // nullopt when no window was quiet (no interval then either).
+    std::optional<Vec3> turn_on_bias_radps;
+};
+
+// Samples in time order at a roughly constant rate; non-finite samples are never still.
+StillDetection detectStill(const std::vector<ImuSample>& samples,
+                           const StillDetectionOptions& options = {});
 std::vector<StillInterval> detectStillIntervals(const std::vector<ImuSample>& samples,
                                                 const StillDetectionOptions& options = {});
+// The interval samples[first..last] (inclusive, first <= last < samples.size()) with its
+// means and variance.
+StillInterval summariseStill(const std::vector<ImuSample>& samples, std::size_t first,
+                             std::size_t last);
+std::optional<Vec3> estimateTurnOnBias(const std::vector<ImuSample>& samples,
+                                       const StillDetectionOptions& options = {});
 
 }  // namespace imuwb::calib

@@ -3,6 +3,7 @@
 // Makes a session with truth from a trajectory and a sensor model, deterministically from a
 // seed.
 
+#include <optional>
 #include <string>
 
 #include "imuwb/imu_sample.h"
@@ -17,6 +18,10 @@ struct SimulationSpec {
     unsigned long seed = 1;
     std::string sensor_profile = "calibrated";
     bool quantise = false;  // 12-bit quantisation
+    // Replaces the profile's gyro turn-on bias b_0 by this magnitude on every axis, signs
+    // (+, -, +) [deg/s], 0 .. 100: cheap MEMS gyros turn on with up to +-20 deg/s (MPU-6050
+    // data sheet, ZRO tolerance).
+    std::optional<double> gyro_turn_on_bias_dps;
 };
 
 struct SimulatedSession {

@@ -11,6 +11,7 @@
 #include <QDialog>
 #include <QFutureWatcher>
 #include <QTimer>
+#include <memory>
 #include <optional>
 
 #include "imuwb/wizard/wizard_result.h"
@@ -48,19 +49,19 @@ class CalibrationWizard : public QDialog {
     void setStep(Step step);
     const wizard::MagnetometerStep& magnetometer() const { return magnetometer_; }
     const wizard::AccelerometerStep& accelerometer() const { return accelerometer_; }
-    // Waits for a gyro fit that is running.
-    const wizard::GyroscopeStep& gyroscope() const {
-        gyro_fit_.waitForFinished();
-        return gyroscope_;
-    }
+    // The gyro step. While gyroFitRunning() a worker thread writes its fit: read it after.
+    const wizard::GyroscopeStep& gyroscope() const { return *gyroscope_; }
+    bool gyroFitRunning() const { return gyro_fit_.isRunning(); }
+    // A new recording; a fit still running keeps the recording it fits.
     void startGyroRecording(double seconds);
     // Fits what the steps collected (wizard_result.h) and waits; false with the reason shown
     // when no step has data.
     bool computeResults();
-    // The same on a worker thread (what the Results page and "Fit again" do); resultsReady()
-    // follows. While it runs the steps take no samples.
+    // The same on a worker thread (what the Results page and "Fit again" do), from a snapshot
+    // of the steps; after a running gyro fit when there is one. resultsReady() follows. While
+    // it runs the steps take no samples and their restart controls are disabled.
     void startResults();
-    bool computingResults() const { return results_fit_.isRunning(); }
+    bool computingResults() const { return results_fit_.isRunning() || results_after_gyro_fit_; }
     const std::optional<wizard::WizardResult>& result() const { return result_; }
     // Writes the profile (atomically); "" on success, else the error, which is also shown.
     QString saveProfile(const QString& path);
@@ -86,11 +87,15 @@ class CalibrationWizard : public QDialog {
     // Takes a finished fit's outcome into result_ and the page.
     void takeResult(std::optional<wizard::WizardResult> result, const QString& error);
     void exportAs(const QString& kind);
+    // Enables the controls that change a step only while no fit reads it.
+    void updateControls();
 
     device::LiveSession& session_;
     wizard::MagnetometerStep magnetometer_;
     wizard::AccelerometerStep accelerometer_;
-    wizard::GyroscopeStep gyroscope_;
+    // Shared with the worker that fits it and with a results snapshot; a new recording is a
+    // new object, so neither ever sees it change.
+    std::shared_ptr<wizard::GyroscopeStep> gyroscope_ = std::make_shared<wizard::GyroscopeStep>();
     std::optional<wizard::WizardResult> result_;
     QTimer refresh_;
     bool dirty_ = false;
@@ -110,16 +115,20 @@ class CalibrationWizard : public QDialog {
     // Gyro page.
     QDoubleSpinBox* gyro_seconds_ = nullptr;
     QPushButton* gyro_start_ = nullptr;
+    QPushButton *mag_restart_ = nullptr, *acc_restart_ = nullptr, *fit_again_ = nullptr;
     QProgressBar* gyro_progress_ = nullptr;
     QLabel *gyro_status_ = nullptr, *gyro_hints_ = nullptr;
     AllanPlot* allan_ = nullptr;
     bool gyro_plotted_ = false;
     // The gyro fit runs on a worker thread (hours of data take seconds).
-    mutable QFutureWatcher<void> gyro_fit_;
-    // The results fit on a worker thread, and what it gave (read only after it finished).
-    QFutureWatcher<void> results_fit_;
-    std::optional<wizard::WizardResult> pending_result_;
-    QString pending_error_;
+    QFutureWatcher<void> gyro_fit_;
+    // The results fit on a worker thread: the result, or the reason there is none.
+    struct ResultsOutcome {
+        std::optional<wizard::WizardResult> result;
+        QString error;
+    };
+    QFutureWatcher<ResultsOutcome> results_fit_;
+    bool results_after_gyro_fit_ = false;
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;

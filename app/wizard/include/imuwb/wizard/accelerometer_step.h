@@ -31,6 +31,8 @@ inline constexpr std::array<const char*, 6> kFaceNames = {"+X down", "-X down", 
                                                           "-Y down", "+Z down", "-Z down"};
 
 struct AccelerometerPose {
+    // Found on detectionSamples(), its means and indices over every sample (samples()): the
+    // fit the step shows is the one the results keep (wizard_result.h).
     calib::StillInterval still;
     int face = -1;             // index into kFaceNames, -1 for a tilted pose
     double residual_mg = 0.0;  // |a_cal| - g with the current fit [mg]
@@ -63,6 +65,7 @@ class AccelerometerStep {
   private:
     void redetect();
     bool isNewPose(const Vec3& mean_acc) const;
+    calib::StillInterval atFullRate(const calib::StillInterval& thinned) const;
     AccelerometerStepOptions options_;
     std::vector<ImuSample> samples_, detection_;
     std::vector<AccelerometerPose> poses_;

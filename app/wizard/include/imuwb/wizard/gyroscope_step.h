@@ -1,12 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The calibration wizard's gyro step, without widgets: a timed still recording. It starts when
-// asked, restarts when the board moves (a rate above 0.1 rad/s, or the accelerometer leaving
-// its starting direction by more than 2 deg), and when the time is up gives the bias, the
-// overlapping Allan deviation of each axis (allan_deviation.h) and the noise model fitted to it
-// (gyro_noise_fit.h, through gyro_bias_fit.h), with beta and whether the record resolves it.
-// The recording stops by itself when the time is up; the fit is a separate call, finish(),
-// because for hours of data it takes seconds and the GUI runs it on a worker thread.
+// asked, restarts when the board moves (a rate 0.1 rad/s away from the recording's mean rate,
+// which is the bias, or the accelerometer leaving its starting direction by more than 2 deg), and
+// when the time is up gives the bias, the overlapping Allan deviation of each axis
+// (allan_deviation.h) and the noise model fitted to it (gyro_noise_fit.h, through gyro_bias_fit.h),
+// with beta and whether the record resolves it. The recording stops by itself when the time is up;
+// the fit is a separate call, finish(), because for hours of data it takes seconds and the GUI runs
+// it on a worker thread.
 
 #include <array>
 #include <optional>
@@ -59,6 +60,7 @@ class GyroscopeStep {
 
   private:
     std::vector<ImuSample> samples_;
+    Vec3 gyro_sum_ = Vec3::Zero();  // of samples_
     bool recording_ = false, complete_ = false;
     double duration_s_ = 60.0;
     int restarts_ = 0;

@@ -1,0 +1,117 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Issue 13, point 2: a cheap MEMS gyro turns on with a bias of up to +-20 deg/s (MPU-6050),
+// and the still detection compared the raw rate, bias included, with 0.1 rad/s: at 7 deg/s it
+// found no still pose at all. Every fit that needs stillness must work up to 25 deg/s per axis.
+#include <gtest/gtest.h>
+
+#include "imuwb/calib/calibration_run.h"
+#include "imuwb/calib/still_detection.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+using namespace imuwb::calib;
+
+namespace {
+
+constexpr double kMg = kStandardGravity_mps2 / 1000.0;
+
+sim::SimulatedSession rawSession(const std::string& scenario, double bias_dps,
+                                 unsigned long seed = 1) {
+    sim::SimulationSpec spec;
+    spec.scenario = scenario;
+    spec.sensor_profile = "raw";
+    spec.seed = seed;
+    spec.gyro_turn_on_bias_dps = bias_dps;
+    return sim::simulate(spec);
+}
+
+// The true bias (turn-on and Gauss-Markov) averaged over the session.
+Vec3 meanTrueBias(const Session& session) {
+    Vec3 sum = Vec3::Zero();
+    for (const Vec3& b : session.true_gyro_bias_radps) sum += b;
+    return sum / static_cast<double>(session.true_gyro_bias_radps.size());
+}
+
+AccelerometerCalibration trueAccelerometer(const sim::SensorModel& m) {
+    AccelerometerCalibration a;
+    a.bias_mps2 = m.acc.bias_mps2;
+    a.scale = m.acc.scale;
+    a.misalignment_rad = m.acc.misalignment_rad;
+    return a;
+}
+
+}  // namespace
+
+class TurnOnBias : public ::testing::TestWithParam<double> {};
+
+TEST_P(TurnOnBias, SixPoseFindsEveryPoseAndTheBias) {
+    const auto sim = rawSession("six-pose", GetParam());
+    const auto still = detectStillIntervals(sim.session.samples);
+    EXPECT_EQ(still.size(), 14u);
+    const auto bias = estimateTurnOnBias(sim.session.samples);
+    ASSERT_TRUE(bias.has_value());
+    const Vec3 truth = meanTrueBias(sim.session);
+    EXPECT_LT((*bias - truth).cwiseAbs().maxCoeff(), 0.05 * kRadPerDeg);
+}
+
+TEST_P(TurnOnBias, SixPoseCalibratesWithinTheReadmeTolerances) {
+    const auto sim = rawSession("six-pose", GetParam());
+    CalibrationRequest request;
+    request.accelerometer = request.gyroscope = true;
+    const CalibrationRun run = runCalibration(sim.session.samples, request);
+    ASSERT_TRUE(run.accelerometer.has_value());
+    const AccelerometerCalibration& a = run.accelerometer->calibration;
+    EXPECT_LT((a.bias_mps2 - sim.sensor.acc.bias_mps2).cwiseAbs().maxCoeff(), 1.0 * kMg);
+    EXPECT_LT((a.scale - sim.sensor.acc.scale).cwiseAbs().maxCoeff(), 0.0005);
+    ASSERT_TRUE(run.gyroscope_scale.has_value()) << run.gyroscope_scale_skipped;
+    EXPECT_LT((run.gyroscope_scale->scale - sim.sensor.gyro.scale).cwiseAbs().maxCoeff(), 0.0005);
+    const Vec3 bias_truth = meanTrueBias(sim.session);
+    EXPECT_LT((run.gyroscope->calibration.bias_radps - bias_truth).cwiseAbs().maxCoeff(),
+              0.05 * kRadPerDeg);
+}
+
+TEST_P(TurnOnBias, TumbleAlignsTheMagnetometer) {
+    const auto sim = rawSession("tumble", GetParam());
+    CalibrationProfile base;
+    base.accelerometer = trueAccelerometer(sim.sensor);
+    CalibrationRequest request;
+    request.magnetometer = true;
+    const CalibrationRun run = runCalibration(sim.session.samples, request, base);
+    ASSERT_TRUE(run.magnetometer_alignment.has_value()) << run.magnetometer_alignment_skipped;
+    EXPECT_LT((run.magnetometer_alignment->alignment_rad - sim.sensor.mag.alignment_rad).norm(),
+              0.1 * kRadPerDeg);
+}
+
+INSTANTIATE_TEST_SUITE_P(DegPerSecond, TurnOnBias, ::testing::Values(0.0, 5.0, 12.0, 25.0));
+
+// Stillness is the absence of change, not a small rate: a slow turn about the vertical leaves
+// the accelerometer unchanged and the gyro's spread small, and still is not still.
+TEST(TurnOnBias, SlowTurnAboutTheVerticalIsNotStill) {
+    std::vector<ImuSample> samples;
+    const Vec3 bias = Vec3(1.0, -1.0, 1.0) * 20.0 * kRadPerDeg;
+    const double dt = 0.01;
+    double t = 0.0;
+    auto segment = [&](double seconds, double yaw_rate_dps) {
+        for (int k = 0; k < static_cast<int>(seconds / dt); ++k) {
+            ImuSample s;
+            s.t_s = t;
+            t += dt;
+            s.acc_mps2 = Vec3(0.0, 0.0, -kStandardGravity_mps2);
+            s.gyro_radps = bias + Vec3(0.0, 0.0, yaw_rate_dps * kRadPerDeg);
+            samples.push_back(s);
+        }
+    };
+    segment(10.0, 0.0);
+    segment(10.0, 4.0);  // a turntable's slow turn
+    segment(10.0, 0.0);
+    const auto still = detectStillIntervals(samples);
+    ASSERT_EQ(still.size(), 2u);
+    EXPECT_LE(still[0].t_end_s, 10.5);
+    EXPECT_GE(still[1].t_begin_s, 19.5);
+}
+
+TEST(TurnOnBias, OutOfRangeBiasIsRefusedBySimulator) {
+    sim::SimulationSpec spec;
+    spec.gyro_turn_on_bias_dps = 150.0;
+    EXPECT_THROW(sim::simulate(spec), std::invalid_argument);
+}
