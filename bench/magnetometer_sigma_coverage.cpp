@@ -18,7 +18,7 @@
 using namespace imuwb;
 
 int main(int argc, char** argv) {
-    const int seeds = argc > 1 ? std::atoi(argv[1]) : 25;
+    const int seeds = argc > 1 ? std::atoi(argv[1]) : 30;
     // Cap half-angles [deg]: about 25 % of the sphere at 60 deg, all of it at 180.
     const double caps_deg[] = {60.0, 70.0, 80.0, 90.0, 105.0, 120.0, 140.0, 180.0};
     struct Bin {

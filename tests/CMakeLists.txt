@@ -26,6 +26,7 @@ target_link_libraries(test_simulator PRIVATE imuwb_simulation)
 
 imuwb_gtest(test_magnetometer_fit unit calibration/test_magnetometer_fit.cpp)
 target_link_libraries(test_magnetometer_fit PRIVATE imuwb_calibration imuwb_simulation)
+target_include_directories(test_magnetometer_fit PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 imuwb_gtest(test_accelerometer_fit unit calibration/test_accelerometer_fit.cpp)
 target_link_libraries(test_accelerometer_fit PRIVATE imuwb_calibration imuwb_simulation)

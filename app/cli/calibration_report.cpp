@@ -18,6 +18,7 @@ Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
                 {"samples_held_out", q.samples_held_out},
                 {"samples_rejected_as_outliers", q.samples_rejected},
                 {"loss", q.loss},
+                {"uncertainty", q.uncertainty},
                 {"residual_rms_pct_field", q.residual_rms_pct},
                 {"holdout_rms_pct_field", q.holdout_rms_pct},
                 {"coverage_pct", q.coverage_percent},
@@ -99,6 +100,7 @@ void printMagnetometer(const calib::MagnetometerFit& fit) {
                     c.soft_iron(r, 1), c.soft_iron(r, 2), c.soft_iron_sigma(r, 0),
                     c.soft_iron_sigma(r, 1), c.soft_iron_sigma(r, 2));
     std::printf("  field         %9.3f +- %.3f uT\n", c.field_norm_uT, c.field_norm_sigma_uT);
+    std::printf("  sigmas from the %s\n", q.uncertainty.c_str());
     std::printf(
         "  residual %.2f %% of the field (hold-out %.2f %%), coverage %.0f %%, condition %.3g\n",
         q.residual_rms_pct, q.holdout_rms_pct, q.coverage_percent, q.condition_number);
@@ -151,6 +153,11 @@ void printGyro(const calib::CalibrationRun& run) {
     const calib::GyroBiasFit& fit = *run.gyroscope;
     const calib::GyroCalibration& g = *run.profile.gyroscope;
     std::printf("gyroscope: %.1f s still (%zu samples)\n", fit.still_seconds, fit.still_samples);
+    if (run.turn_on_bias_radps)
+        std::printf("  still detection: turn-on bias estimate (%.3f, %.3f, %.3f) deg/s\n",
+                    run.turn_on_bias_radps->x() * kDegPerRad,
+                    run.turn_on_bias_radps->y() * kDegPerRad,
+                    run.turn_on_bias_radps->z() * kDegPerRad);
     for (int i = 0; i < 3; ++i)
         std::printf("  %c: bias %9.5f +- %.5f deg/s   scale %.5f +- %.5f\n", "xyz"[i],
                     g.bias_radps(i) * kDegPerRad, g.bias_sigma_radps(i) * kDegPerRad, g.scale(i),

@@ -3,8 +3,12 @@
 
 #include <chrono>
 
+#include <numbers>
+#include <random>
+
 #include "imuwb/calib/magnetometer_fit.h"
 #include "imuwb/sim/simulator.h"
+#include "partial_coverage.h"
 
 using namespace imuwb;
 using namespace imuwb::calib;
@@ -102,7 +106,7 @@ TEST(MagnetometerFit, RefusesAStaticBoardSayingWhatIsMissing) {
         fitMagnetometer(mags(rawSession("static", 1, 20.0).session));
         FAIL() << "fitted a static board";
     } catch (const CalibrationRefused& e) {
-        EXPECT_NE(std::string(e.what()).find("or not at all"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("was not turned"), std::string::npos) << e.what();
     }
 }
 
@@ -144,6 +148,79 @@ TEST(MagnetometerFit, RefusesHalfASphereNamingTheMissingAxes) {
                   std::string::npos)
             << what;
     }
+}
+
+// Issue 13, point 3: every kind of partial data gets one refusal that names what is missing,
+// never the solver's words: a 60-deg cap failed with "did not converge: Maximum number of
+// iterations reached", a 45-deg cap and the first 10 s of a tumble were told "turned about one
+// axis only", which is not what happened.
+std::string refusalOf(const std::vector<Vec3>& m) {
+    try {
+        fitMagnetometer(m);
+    } catch (const CalibrationRefused& e) {
+        return e.what();
+    }
+    return {};
+}
+
+void expectCoverageRefusal(const std::string& what, bool one_axis = false) {
+    EXPECT_FALSE(what.empty()) << "accepted";
+    EXPECT_EQ(what.find("converge"), std::string::npos) << what;
+    EXPECT_EQ(what.find("iterations"), std::string::npos) << what;
+    EXPECT_EQ(what.find("one axis") != std::string::npos, one_axis) << what;
+    EXPECT_NE(what.find("% of the sphere"), std::string::npos) << what;
+    EXPECT_NE(what.find("no samples with the"), std::string::npos) << what;
+}
+
+TEST(MagnetometerPartialCoverage, CapsAreRefusedNamingTheMissingDirections) {
+    for (unsigned long seed = 1; seed <= 4; ++seed) {
+        const auto sim = rawSession("tumble", seed);
+        for (const double cap_deg : {45.0, 60.0}) {
+            const Vec3 centre = Vec3(0.3, -0.5, 0.8).normalized();
+            SCOPED_TRACE("seed " + std::to_string(seed) + ", cap " + std::to_string(cap_deg));
+            expectCoverageRefusal(refusalOf(
+                partial_coverage::capOf(sim, centre, cap_deg * std::numbers::pi / 180.0)));
+        }
+    }
+}
+
+// The simulated tumble's first 10 s are a turn about body X with the rest still small (the
+// field's cloud 1.5-3.5 uT thin and on a circle within 0.3-1.7 uT): the refusal may say so,
+// and must say how much is covered and what is missing.
+TEST(MagnetometerPartialCoverage, AShortTumbleIsRefusedNamingTheMissingDirections) {
+    for (unsigned long seed = 1; seed <= 4; ++seed) {
+        SCOPED_TRACE("seed " + std::to_string(seed));
+        expectCoverageRefusal(
+            refusalOf(partial_coverage::firstSecondsOf(rawSession("tumble", seed), 10.0)), true);
+    }
+}
+
+// When a fit with partial coverage is accepted its sigma must be honest: the true hard-iron
+// error within 3 sigma on every axis in nearly all fits (bench/magnetometer_sigma_coverage
+// runs 200 fits for docs/calibration.md; this is 48 of them). The covariance alone held the
+// truth in 8 % of the fits at 25-40 % coverage and in 33 % at 40-60 %.
+TEST(MagnetometerPartialCoverage, SigmaIsHonestOnPartialCoverage) {
+    int accepted = 0, within = 0;
+    for (unsigned long seed = 1; seed <= 8; ++seed) {
+        const auto sim = rawSession("tumble", seed);
+        std::mt19937_64 rng(seed * 7919ULL);
+        std::normal_distribution<double> normal;
+        for (const double cap_deg : {70.0, 80.0, 90.0, 105.0, 120.0, 180.0}) {
+            const Vec3 centre = Vec3(normal(rng), normal(rng), normal(rng)).normalized();
+            try {
+                const MagnetometerFit fit = fitMagnetometer(
+                    partial_coverage::capOf(sim, centre, cap_deg * std::numbers::pi / 180.0));
+                ++accepted;
+                const Vec3 error = fit.calibration.hard_iron_uT - sim.sensor.mag.hard_iron_uT;
+                within +=
+                    (error.cwiseAbs().array() <= 3.0 * fit.calibration.hard_iron_sigma_uT.array())
+                        .all();
+            } catch (const CalibrationRefused&) {
+            }
+        }
+    }
+    ASSERT_GE(accepted, 36);
+    EXPECT_GE(within, static_cast<int>(0.92 * accepted)) << within << " of " << accepted;
 }
 
 TEST(MagnetometerFit, RefusesAFieldThatIsNotTheEarths) {

@@ -47,8 +47,14 @@ void MagnetometerStep::refit() {
     std::vector<Vec3> mag;
     mag.reserve(kept_.size());
     for (const ImuSample& s : kept_) mag.push_back(s.mag_uT);
+    // The bootstrap (about 150 ms, magnetometer_fit.h) is for fits below 60 % coverage; a
+    // step that cannot finish there needs none for its live refits, which run on the GUI
+    // thread every second.
+    calib::MagnetometerFitOptions fit_options;
+    if (options_.coverage_goal_percent >= fit_options.bootstrap_below_coverage_percent)
+        fit_options.bootstrap_runs = 0;
     try {
-        fit_ = calib::fitMagnetometer(mag);
+        fit_ = calib::fitMagnetometer(mag, fit_options);
         refusal_.clear();
     } catch (const calib::CalibrationRefused& e) {
         refusal_ = e.what();

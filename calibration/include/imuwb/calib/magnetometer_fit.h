@@ -7,8 +7,11 @@
 // Fit: Ceres, residual r_i = |W' (m_i - b)| - 1 with W' = W / B (dimensionless: a fraction of
 // the field), Huber loss with delta 0.05 (5 % of the field), so that a few disturbed samples
 // cannot pull the fit; then samples beyond max(5 robust sigmas, 2 %) are dropped and the fit
-// redone. Standard deviations from ceres::Covariance, scaled by the residual
-// variance.
+// redone. Standard deviations from ceres::Covariance, scaled by the residual variance; where
+// the samples cover less than bootstrap_below_coverage_percent of the sphere, a parametric
+// bootstrap corrects the estimate's bias and gives the sigmas. Data that cannot determine the
+// ellipsoid (a board not turned, turned about one axis, or through too little of the sphere)
+// are refused before any fit, naming what is missing.
 
 #include <stdexcept>
 #include <string>
@@ -30,6 +33,11 @@ struct MagnetometerFitOptions {
     double huber_delta = 0.05;      // fraction of the field
     double holdout_fraction = 0.2;  // every 5th kept sample is held out
     double min_field_uT = 15.0, max_field_uT = 100.0;
+    // Below this coverage the estimate is bias-corrected and its sigmas come from a parametric
+    // bootstrap of this many refits (magnetometer_fit.cpp); above it the covariance is honest
+    // (bench/magnetometer_sigma_coverage, docs/calibration.md). 0 runs: the covariance always.
+    double bootstrap_below_coverage_percent = 60.0;
+    int bootstrap_runs = 30;
 };
 
 struct MagnetometerQuality {
@@ -44,7 +52,8 @@ struct MagnetometerQuality {
     double motioncal_fit_error_pct = 0.0;  // residual RMS in percent, < 5
     double condition_number = 0.0;         // of J^T J at the solution, columns scaled to unit norm
     std::string loss = "huber(0.05)";
-    std::vector<std::string> gaps;  // "no samples with the -Z axis ..."
+    std::string uncertainty = "covariance";  // or "bootstrap (N runs, bias-corrected)"
+    std::vector<std::string> gaps;           // "no samples with the -Z axis ..."
     bool passed = false;
     std::string verdict;  // which thresholds failed, or "pass"
 };
