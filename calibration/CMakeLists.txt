@@ -17,6 +17,7 @@ add_library(imuwb_calibration STATIC
   src/profile_comparison.cpp
   src/calibration_run.cpp
   src/ekf_gyro_noise.cpp
+  src/board_rotation.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

@@ -112,14 +112,44 @@ std::unique_ptr<AttitudeFilter> makeConfiguredFilter(
     }
 }
 
+calib::BoardRotation applyBoardRotation(const Args& args, Session& session,
+                                        const calib::BoardRotation& profile_rotation) {
+    calib::BoardRotation rotation = profile_rotation;
+    if (const auto spec = args.value("board-rotation")) {
+        try {
+            rotation = calib::parseBoardRotation(*spec);
+        } catch (const std::invalid_argument& e) {
+            throw UsageError(std::string("--board-rotation: ") + e.what());
+        }
+        if (!profile_rotation.isIdentity() &&
+            !rotation.sensor_to_body.isApprox(profile_rotation.sensor_to_body, 1e-9))
+            throw UsageError("--board-rotation " + *spec + " contradicts the profile's '" +
+                             profile_rotation.spec + "' (its sections were fitted under it)");
+    }
+    if (const auto applied = session.findMetadata("board_rotation")) {
+        const calib::BoardRotation recorded = calib::parseBoardRotation(*applied);
+        if (!rotation.isIdentity() &&
+            !rotation.sensor_to_body.isApprox(recorded.sensor_to_body, 1e-9))
+            throw UsageError("the session was recorded with the board rotation '" + *applied +
+                             "' already applied, not '" + rotation.spec + "'");
+        return recorded;
+    }
+    if (rotation.isIdentity()) return rotation;
+    for (ImuSample& s : session.samples) s = rotation.apply(s);
+    session.setMetadata("board_rotation", rotation.spec);
+    return rotation;
+}
+
 CalibrationOption applyCalibrationOption(const Args& args, Session& session) {
     const auto path = args.value("calibration");
     const bool noise = args.flag("gyro-noise-from-profile");
     if (!path) {
         if (noise) throw UsageError("--gyro-noise-from-profile needs --calibration PROFILE.json");
+        applyBoardRotation(args, session, {});
         return {};
     }
     const calib::CalibrationProfile profile = io::readCalibrationProfile(*path);
+    const calib::BoardRotation rotation = applyBoardRotation(args, session, profile.board_rotation);
     const calib::Corrector correct(profile);
     for (ImuSample& s : session.samples) s = correct(s);
     std::string parts;
@@ -128,6 +158,8 @@ CalibrationOption applyCalibrationOption(const Args& args, Session& session) {
     if (profile.gyroscope) parts += " gyroscope";
     CalibrationOption out;
     out.report = "calibrated with " + *path + ":" + parts;
+    if (!rotation.isIdentity())
+        out.report += "; board rotation " + rotation.spec + " (" + rotation.description + ")";
     if (noise) {
         if (!profile.gyroscope_noise)
             throw UsageError(*path +

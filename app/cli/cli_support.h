@@ -52,6 +52,13 @@ struct Command {
     int (*run)(const std::vector<std::string>& args);
 };
 
+// With `--board-rotation SPEC` (board_rotation.h), or else `profile_rotation` (the profile's):
+// turns every sample from the sensor's axes into the body's, once. A session that was recorded
+// with a rotation applied says so in its metadata ("board_rotation") and is not turned again;
+// a rotation that contradicts the profile's or the session's is refused (UsageError).
+calib::BoardRotation applyBoardRotation(const Args& args, Session& session,
+                                        const calib::BoardRotation& profile_rotation);
+
 struct CalibrationOption {
     std::string report;  // a line for the report, "" without --calibration
     // With --gyro-noise-from-profile: the profile's gyro noise model for the EKF.

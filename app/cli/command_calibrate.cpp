@@ -13,7 +13,7 @@ namespace imuwb::cli {
 
 // Fits the calibration of the sensors named and writes the profile (calibration_json.h).
 int runCalibrate(const ArgList& argv) {
-    const Args args(argv, {"o", "output", "board", "calibration"}, {"json"});
+    const Args args(argv, {"o", "output", "board", "calibration", "board-rotation"}, {"json"});
     if (args.positional().size() != 2)
         throw UsageError("expected the sensor (mag, accel, gyro or all) and one INPUT");
     const std::string& sensor = args.positional()[0];
@@ -25,7 +25,8 @@ int runCalibrate(const ArgList& argv) {
 
     calib::CalibrationProfile base;
     if (const auto path = args.value("calibration")) base = io::readCalibrationProfile(*path);
-    const Session session = io::loadSession(input);
+    Session session = io::loadSession(input);
+    const calib::BoardRotation rotation = applyBoardRotation(args, session, base.board_rotation);
     calib::CalibrationRequest request;
     request.magnetometer = sensor == "mag" || sensor == "all";
     request.accelerometer = sensor == "accel" || sensor == "all";
@@ -33,6 +34,7 @@ int runCalibrate(const ArgList& argv) {
     calib::CalibrationRun run = calib::runCalibration(session.samples, request, base);
 
     calib::CalibrationProfile& profile = run.profile;
+    profile.board_rotation = rotation;
     profile.board = args.value(
         "board", session.findMetadata("board") ? *session.findMetadata("board") : base.board);
     profile.created_utc = io::utcNowIso8601();

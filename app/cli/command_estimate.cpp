@@ -11,7 +11,7 @@
 namespace imuwb::cli {
 
 int runEstimate(const ArgList& argv) {
-    const Args args(argv, {"filter", "o", "output", "set", "calibration"},
+    const Args args(argv, {"filter", "o", "output", "set", "calibration", "board-rotation"},
                     {"gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
     const auto out = args.value("o") ? args.value("o") : args.value("output");

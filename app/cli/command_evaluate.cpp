@@ -49,7 +49,8 @@ void parseScoredWindow(const Args& args, EvaluationOptions& options) {
 
 int runEvaluate(const ArgList& argv) {
     const Args args(argv,
-                    {"filter", "reference", "set", "calibration", "align-reference", "from", "to"},
+                    {"filter", "reference", "set", "calibration", "board-rotation",
+                     "align-reference", "from", "to"},
                     {"json", "gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
     const std::vector<std::string> names = parseFilterList(args.value("filter", "robust"));
@@ -122,15 +123,13 @@ int runEvaluate(const ArgList& argv) {
     }
     const char* presence = magnetometer.usable ? "present" : "absent";
     if (args.flag("json")) {
-        for (const auto& r : results)
-            std::printf("%s\n", evaluationJson(r, presence).c_str());
+        for (const auto& r : results) std::printf("%s\n", evaluationJson(r, presence).c_str());
     } else if (results.size() == 1) {
         std::printf("%s: %s", input.c_str(), formatEvaluation(results.front()).c_str());
     } else {
         std::printf("%s (RMSE in deg, BROAD definitions, against the %s, %.3f-%.3f s)\n%s",
-                    input.c_str(), results.front().reference.c_str(),
-                    results.front().scored_from_s, results.front().scored_to_s,
-                    formatComparisonTable(results).c_str());
+                    input.c_str(), results.front().reference.c_str(), results.front().scored_from_s,
+                    results.front().scored_to_s, formatComparisonTable(results).c_str());
     }
     return 0;
 }

@@ -12,7 +12,8 @@ namespace imuwb::cli {
 
 int runSimulate(const ArgList& argv) {
     const Args args(argv,
-                    {"scenario", "rate", "duration", "seed", "sensor", "gyro-bias", "o", "output"},
+                    {"scenario", "rate", "duration", "seed", "sensor", "gyro-bias",
+                     "board-rotation", "o", "output"},
                     {"quantise"});
     if (!args.positional().empty())
         throw UsageError("unexpected argument '" + args.positional().front() + "'");
@@ -26,6 +27,7 @@ int runSimulate(const ArgList& argv) {
     spec.sensor_profile = args.value("sensor", spec.sensor_profile);
     spec.quantise = args.flag("quantise");
     if (args.value("gyro-bias")) spec.gyro_turn_on_bias_dps = args.number("gyro-bias", 0.0);
+    spec.board_rotation = args.value("board-rotation", spec.board_rotation);
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o FILE.csv");
 

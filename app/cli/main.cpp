@@ -15,14 +15,17 @@ const Command kCommands[] = {
     {"simulate", "make a simulated session with truth",
      "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor "
      "ideal|calibrated|raw]"
-     " [--gyro-bias DEG_PER_S (0..100)] [--quantise] -o FILE.csv",
+     " [--gyro-bias DEG_PER_S (0..100)] [--board-rotation SPEC (the sensor mounted so)]"
+     " [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
-     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--calibration FILE.json"
+     "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--board-rotation SPEC]"
+     " [--calibration FILE.json"
      " [--gyro-noise-from-profile]] [--set NAME=VALUE,...] -o OUT.csv",
      imuwb::cli::runEstimate},
     {"evaluate", "score filters against a session's truth or reference (BROAD definitions)",
-     "evaluate INPUT [--filter NAME[,NAME...]|all] [--reference auto|truth|reference|autopilot]"
+     "evaluate INPUT [--filter NAME[,NAME...]|all] [--board-rotation SPEC]"
+     " [--reference auto|truth|reference|autopilot]"
      " [--align-reference auto|SECONDS] [--calibration FILE.json [--gyro-noise-from-profile]]"
      " [--set NAME=VALUE,...] [--from SECONDS] [--to SECONDS] [--json]"
      "   (scores the samples with --from <= t <= --to, t from the session's start, --from >= 0,"
@@ -35,6 +38,7 @@ const Command kCommands[] = {
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
     {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
      "calibrate mag|accel|gyro|all INPUT -o PROFILE.json [--calibration BASE.json] [--board NAME]"
+     " [--board-rotation none|px4:0..47|ardupilot:0..41|rpy:R,P,Y|matrix:9 NUMBERS]"
      " [--json]   (BASE: start from this profile, its accelerometer corrects the directions for the"
      " magnetometer alignment and the gyro scale; exit 1: refused, 3: fitted but failed the "
      "quality gate)",

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "imuwb/calib/board_rotation.h"
 #include "imuwb/sim/trajectory.h"
 
 namespace imuwb::sim {
@@ -67,7 +68,9 @@ SimulatedSession simulate(const SimulationSpec& spec) {
                       " sensor=" + spec.sensor_profile + (spec.quantise ? " quantised=12bit" : "") +
                       (spec.gyro_turn_on_bias_dps
                            ? " gyro_bias_dps=" + formatDouble(*spec.gyro_turn_on_bias_dps)
-                           : std::string()));
+                           : std::string()) +
+                      (spec.board_rotation != "none" ? " board_rotation=" + spec.board_rotation
+                                                     : std::string()));
     s.samples.resize(n);
     s.truth.resize(n);
     s.true_gyro_bias_radps.resize(n);
@@ -78,6 +81,8 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         return Vec3(normal(rng), normal(rng), normal(rng)) * sigma;
     };
 
+    const Eigen::Matrix3d body_to_sensor =
+        calib::parseBoardRotation(spec.board_rotation).sensor_to_body.transpose();
     const Eigen::Matrix3d acc_distortion = m.acc.correction().inverse();
     const Eigen::Matrix3d mag_distortion = m.mag.correction().inverse();
     const Eigen::Matrix3d gyro_distortion = m.gyro.correction().inverse();
@@ -108,6 +113,9 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         smp.gyro_radps = gyro_distortion * mean_rate + total_bias + noise(gyro_sigma);
         const Vec3 field_body = ms.attitude.conjugate() * m.earth_field_ned_uT;
         smp.mag_uT = mag_distortion * field_body + m.mag.hard_iron_uT + noise(m.mag.noise_uT);
+        smp.acc_mps2 = body_to_sensor * smp.acc_mps2;
+        smp.gyro_radps = body_to_sensor * smp.gyro_radps;
+        smp.mag_uT = body_to_sensor * smp.mag_uT;
         smp.acc_mps2 = digitise(smp.acc_mps2, m.acc_range_mps2, m.quantisation_bits);
         smp.gyro_radps = digitise(smp.gyro_radps, m.gyro_range_radps, m.quantisation_bits);
         smp.mag_uT = digitise(smp.mag_uT, m.mag_range_uT, m.quantisation_bits);

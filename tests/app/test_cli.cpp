@@ -225,6 +225,48 @@ class TestCli : public QObject {
         QVERIFY(!QFile::exists(dir.filePath("none.bin")));
     }
 
+    // Issue 13, point 5: a sensor mounted upside down (a Z-up board, roll 180). Calibrated as
+    // it reads, its bias lands in the wrong axes; with --board-rotation it is in the body's,
+    // the profile remembers the rotation, estimate applies it, and a contradicting rotation
+    // is refused.
+    void boardRotationTurnsTheSensorIntoTheBody() {
+        QTemporaryDir dir;
+        const QString six = dir.filePath("six.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "six-pose", "--sensor", "raw", "--board-rotation",
+                      "px4:8", "-o", six})
+                     .code,
+                 0);
+        const QString plain = dir.filePath("plain.json"), turned = dir.filePath("turned.json");
+        QCOMPARE(cli({"calibrate", "accel", six, "-o", plain}).code, 0);
+        QCOMPARE(cli({"calibrate", "accel", six, "--board-rotation", "px4:8", "-o", turned}).code,
+                 0);
+        auto biasError = [&](const QString& profile) {
+            const Run r = cli({"compare", profile, dir.filePath("six.truth.json"), "--json"});
+            return QJsonDocument::fromJson(r.out.toUtf8())
+                .object()["accel_bias_max_err_mg"]
+                .toDouble();
+        };
+        QVERIFY2(biasError(plain) > 10.0, qPrintable(QString::number(biasError(plain))));
+        QVERIFY2(biasError(turned) < 1.0, qPrintable(QString::number(biasError(turned))));
+        QFile f(turned);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonObject rotation =
+            QJsonDocument::fromJson(f.readAll()).object()["board_rotation"].toObject();
+        QCOMPARE(rotation["spec"].toString(), QString("px4:8"));
+        Run r = cli({"estimate", six, "--calibration", turned, "-o", dir.filePath("e.csv")});
+        QCOMPARE(r.code, 0);
+        QVERIFY2(r.out.contains("board rotation px4:8 (roll 180)"), qPrintable(r.out));
+        r = cli({"estimate", six, "--calibration", turned, "--board-rotation", "px4:2", "-o",
+                 dir.filePath("x.csv")});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("contradicts the profile's 'px4:8'"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir.filePath("x.csv")));
+        r = cli({"calibrate", "accel", six, "--board-rotation", "px4:99", "-o",
+                 dir.filePath("y.json")});
+        QCOMPARE(r.code, 2);
+        QVERIFY2(r.err.contains("outside 0..47"), qPrintable(r.err));
+    }
+
     // A PX4 log as a session: info, evaluate against the simulator's truth with PX4's own
     // estimate as a row, convert; a file that is not ULog is an error saying so.
     void flightLogsAreSessions() {

@@ -490,6 +490,7 @@ bool CalibrationWizard::computeResults() {
     QApplication::setOverrideCursor(Qt::WaitCursor);
     QString error;
     auto result = fitSteps(magnetometer_, accelerometer_, *gyroscope_, error);
+    if (result) result->profile.board_rotation = session_.boardRotation();
     QApplication::restoreOverrideCursor();
     takeResult(std::move(result), error);
     return result_.has_value();
@@ -504,10 +505,13 @@ void CalibrationWizard::startResults() {
     }
     notes_->setText("fitting ...");
     // A snapshot of the steps: what the fit reads cannot change under it.
-    results_fit_.setFuture(QtConcurrent::run(
-        [magnetometer = magnetometer_, accelerometer = accelerometer_, gyroscope = gyroscope_] {
+    results_fit_.setFuture(
+        QtConcurrent::run([magnetometer = magnetometer_, accelerometer = accelerometer_,
+                           gyroscope = gyroscope_, rotation = session_.boardRotation()] {
             ResultsOutcome outcome;
             outcome.result = fitSteps(magnetometer, accelerometer, *gyroscope, outcome.error);
+            // The steps' samples were turned by the live session's board rotation.
+            if (outcome.result) outcome.result->profile.board_rotation = rotation;
             return outcome;
         }));
     updateControls();

@@ -170,6 +170,25 @@ void MainWindow::buildConnectionPanel() {
     protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii"});
     protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
     protocol_->setToolTip("auto: detected from the first bytes");
+    board_rotation_ = new QComboBox(panel);
+    board_rotation_->setEditable(true);
+    board_rotation_->addItem("none");
+    for (const std::string& spec : calib::namedBoardRotations("px4"))
+        if (spec != "px4:0")
+            board_rotation_->addItem(QString::fromStdString(
+                spec + "  (" + calib::parseBoardRotation(spec).description + ")"));
+    for (const char* spec : {"ardupilot:38", "ardupilot:41"})
+        board_rotation_->addItem(
+            QString(spec) + "  (" +
+            QString::fromStdString(calib::parseBoardRotation(spec).description) + ")");
+    board_rotation_->setToolTip(
+        "how the sensor sits on the board, turned into body axes (front, right, down) before "
+        "recording, calibration and the filters: PX4's SENS_BOARD_ROT (px4:N), ArduPilot's "
+        "AHRS_ORIENTATION (ardupilot:N, the same up to 40), or type rpy:ROLL,PITCH,YAW [deg] or "
+        "matrix:9 numbers. A Z-up MotionCal board is px4:8 (roll 180)");
+    board_rotation_->setCurrentText(settings.value("link/board_rotation", "none").toString());
+    applyBoardRotation(board_rotation_->currentText());
+    connect(board_rotation_, &QComboBox::textActivated, this, &MainWindow::applyBoardRotation);
     connect_ = new QPushButton("Connect", panel);
     connect_->setShortcut(QKeySequence("Ctrl+K"));
     connect_->setToolTip("connect or disconnect (Ctrl+K)");
@@ -188,6 +207,7 @@ void MainWindow::buildConnectionPanel() {
     form->addRow("Port", port_);
     form->addRow("Baud", baud_);
     form->addRow("Protocol", protocol_);
+    form->addRow("Board rotation", board_rotation_);
     form->addRow(connect_);
     form->addRow("Rate", rate_);
     form->addRow("Lost", lost_);
@@ -196,6 +216,18 @@ void MainWindow::buildConnectionPanel() {
     form->addRow(recording_);
     dock->setWidget(panel);
     addDockWidget(Qt::LeftDockWidgetArea, dock);
+}
+
+void MainWindow::applyBoardRotation(const QString& text) {
+    const std::string spec = text.section(' ', 0, 0).trimmed().toStdString();
+    try {
+        session_.setBoardRotation(calib::parseBoardRotation(spec));
+    } catch (const std::invalid_argument& e) {
+        QMessageBox::warning(this, "Board rotation", e.what());
+        board_rotation_->setCurrentText(QString::fromStdString(session_.boardRotation().spec));
+        return;
+    }
+    QSettings().setValue("link/board_rotation", QString::fromStdString(spec));
 }
 
 void MainWindow::showPlots(const QString& which) {
@@ -320,6 +352,20 @@ CalibrationWizard* MainWindow::showCalibrationWizard() {
 bool MainWindow::loadCalibration(const QString& path) {
     try {
         const calib::CalibrationProfile profile = io::readCalibrationProfile(path.toStdString());
+        // The profile's sections are in the body axes of its board rotation: the live stream
+        // must be turned the same way.
+        if (!profile.board_rotation.sensor_to_body.isApprox(session_.boardRotation().sensor_to_body,
+                                                            1e-9)) {
+            session_.setBoardRotation(profile.board_rotation);
+            board_rotation_->setCurrentText(QString::fromStdString(profile.board_rotation.spec));
+            QSettings().setValue("link/board_rotation",
+                                 QString::fromStdString(profile.board_rotation.spec));
+            statusBar()->showMessage(
+                "board rotation set to the profile's: " +
+                    QString::fromStdString(profile.board_rotation.spec + " (" +
+                                           profile.board_rotation.description + ")"),
+                8000);
+        }
         session_.filters().setCalibration(profile);
         replay_.filters().setCalibration(profile);
     } catch (const std::exception& e) {

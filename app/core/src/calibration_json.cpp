@@ -122,6 +122,11 @@ Json calibrationToJson(const CalibrationProfile& p) {
             {"scale", param(vec(g.scale), vec(g.scale_sigma))},
             {"misalignment_rad", param(vec(g.misalignment_rad), vec(g.misalignment_sigma_rad))}};
     }
+    if (!p.board_rotation.isIdentity())
+        j["board_rotation"] = {{"model", "v_body = R v_sensor, applied before every section"},
+                               {"spec", p.board_rotation.spec},
+                               {"description", p.board_rotation.description},
+                               {"sensor_to_body", mat(p.board_rotation.sensor_to_body)}};
     if (p.gyroscope_noise) {
         const auto& n = *p.gyroscope_noise;
         j["gyroscope_noise"] = {
@@ -225,6 +230,21 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
                 &Reader::vec3);
         r.param(s, "gauss_markov_beta_per_s", f, n.gm_beta_per_s, n.gm_beta_sigma, &Reader::vec3);
         p.gyroscope_noise = n;
+    }
+    if (j.contains("board_rotation")) {
+        const Json& s = j["board_rotation"];
+        const std::string spec =
+            r.text(r.member(s, "spec", "board_rotation"), "board_rotation.spec");
+        try {
+            p.board_rotation = calib::parseBoardRotation(spec);
+        } catch (const std::invalid_argument& e) {
+            r.fail("board_rotation.spec", e.what());
+        }
+        if (s.contains("sensor_to_body")) {
+            const Eigen::Matrix3d m = r.mat3(s["sensor_to_body"], "board_rotation.sensor_to_body");
+            if (!m.isApprox(p.board_rotation.sensor_to_body, 1e-9))
+                r.fail("board_rotation.sensor_to_body", "is not the rotation '" + spec + "' names");
+        }
     }
     if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.gyroscope_noise)
         r.fail("(top level)",

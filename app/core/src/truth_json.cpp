@@ -16,6 +16,7 @@ calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const si
                                        const Session& session) {
     calib::CalibrationProfile p;
     p.board = "simulated";
+    p.board_rotation = calib::parseBoardRotation(spec.board_rotation);
     p.created_utc = utcNowIso8601();
     p.source.file = "simulator scenario=" + spec.scenario + " seed=" + std::to_string(spec.seed);
     p.source.samples = session.samples.size();

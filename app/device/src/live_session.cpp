@@ -49,10 +49,12 @@ void LiveSession::close() {
 
 void LiveSession::startRecording(const std::string& name) {
     stopRecording();
-    recorder_ = std::make_unique<Recorder>(
-        name, SessionMetadata{{"board", "serial " + port_},
-                              {"source", "imu-workbench live recording, port " + port_},
-                              {"recorded_utc", io::utcNowIso8601()}});
+    SessionMetadata metadata{{"board", "serial " + port_},
+                             {"source", "imu-workbench live recording, port " + port_},
+                             {"recorded_utc", io::utcNowIso8601()}};
+    if (!board_rotation_.isIdentity())
+        metadata.emplace_back("board_rotation", board_rotation_.spec);
+    recorder_ = std::make_unique<Recorder>(name, metadata);
     record_t0_.reset();
     flush_.start();
 }
@@ -99,6 +101,8 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
         }
     }
     if (decoded_.empty()) return;
+    if (!board_rotation_.isIdentity())
+        for (StampedSample& s : decoded_) s.sample = board_rotation_.apply(s.sample);
     LiveBatch out;
     for (const StampedSample& s : decoded_) {
         if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr);

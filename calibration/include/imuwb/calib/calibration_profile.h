@@ -21,6 +21,7 @@
 #include <optional>
 #include <string>
 
+#include "imuwb/calib/board_rotation.h"
 #include "imuwb/imu_sample.h"
 
 namespace imuwb::calib {
@@ -102,6 +103,9 @@ struct CalibrationProfile {
     std::optional<AccelerometerCalibration> accelerometer;
     std::optional<GyroCalibration> gyroscope;
     std::optional<GyroNoiseCalibration> gyroscope_noise;
+    // The sensor's rotation on the board under which the sections were fitted (they are in
+    // body axes): applied to the samples before the Corrector, never by it.
+    BoardRotation board_rotation;
 };
 
 // A profile's corrections with their matrices formed once, for the per-sample path.

@@ -22,6 +22,9 @@ struct SimulationSpec {
     // (+, -, +) [deg/s], 0 .. 100: cheap MEMS gyros turn on with up to +-20 deg/s (MPU-6050
     // data sheet, ZRO tolerance).
     std::optional<double> gyro_turn_on_bias_dps;
+    // How the simulated sensor sits on its board (board_rotation.h): its readings are the
+    // body's turned by R^T, as a real board's sensor mounted so would read them.
+    std::string board_rotation = "none";
 };
 
 struct SimulatedSession {

@@ -75,6 +75,9 @@ class MainWindow : public QMainWindow {
     SensorPlots* sensors_ = nullptr;
     class QTabWidget* tabs_ = nullptr;
     QComboBox *port_ = nullptr, *baud_ = nullptr, *protocol_ = nullptr;
+    // The sensor's rotation on the board: a spec of board_rotation.h, listed or typed.
+    QComboBox* board_rotation_ = nullptr;
+    void applyBoardRotation(const QString& spec);
     QPushButton *connect_ = nullptr, *record_ = nullptr;
     QLabel *rate_ = nullptr, *lost_ = nullptr, *rejected_ = nullptr, *recording_ = nullptr;
     QLabel* state_ = nullptr;

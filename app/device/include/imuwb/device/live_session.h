@@ -36,6 +36,11 @@ class LiveSession : public QObject {
     bool recording() const { return recorder_ != nullptr; }
     std::uint64_t recordedSamples() const { return recorder_ ? recorder_->samples() : 0; }
     LinkStatistics statistics() const;
+    // How the sensor sits on the board (board_rotation.h): every decoded sample is turned into
+    // body axes before the recorder, the calibration and the filters see it; a recording says
+    // so in its metadata ("board_rotation").
+    void setBoardRotation(const calib::BoardRotation& rotation) { board_rotation_ = rotation; }
+    const calib::BoardRotation& boardRotation() const { return board_rotation_; }
     // Sends the profile as MotionCal's calibration packet; calibrationEcho() reports the
     // board's echo, or its absence after `timeout_ms`. Throws io::ExportError for a profile
     // the packet cannot carry, std::logic_error when not connected.
@@ -58,6 +63,7 @@ class LiveSession : public QObject {
     std::optional<CalibrationEchoCheck> echo_;
     std::vector<StampedSample> decoded_;
     std::string port_;
+    calib::BoardRotation board_rotation_;
 };
 
 }  // namespace imuwb::device
