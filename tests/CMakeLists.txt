@@ -34,6 +34,9 @@ target_link_libraries(test_accelerometer_fit PRIVATE imuwb_calibration imuwb_sim
 imuwb_gtest(test_gyro_noise unit calibration/test_gyro_noise.cpp)
 target_link_libraries(test_gyro_noise PRIVATE imuwb_calibration imuwb_simulation)
 
+imuwb_gtest(test_thermal_fit unit calibration/test_thermal_fit.cpp)
+target_link_libraries(test_thermal_fit PRIVATE imuwb_calibration imuwb_simulation)
+
 imuwb_gtest(test_board_rotation unit calibration/test_board_rotation.cpp)
 target_link_libraries(test_board_rotation PRIVATE imuwb_calibration imuwb_simulation)
 

@@ -156,6 +156,7 @@ CalibrationOption applyCalibrationOption(const Args& args, Session& session) {
     if (profile.magnetometer) parts += " magnetometer";
     if (profile.accelerometer) parts += " accelerometer";
     if (profile.gyroscope) parts += " gyroscope";
+    if (profile.thermal) parts += " thermal";
     CalibrationOption out;
     out.report = "calibrated with " + *path + ":" + parts;
     if (!rotation.isIdentity())

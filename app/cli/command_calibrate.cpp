@@ -5,11 +5,71 @@
 #include "calibration_report.h"
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/calib/thermal_fit.h"
 #include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_loader.h"
 
 namespace imuwb::cli {
+
+namespace {
+
+// `calibrate thermal`: a still board warming through 10 K or more (thermal_fit.h); the base
+// profile's sections are kept and the thermal section is added.
+int calibrateThermal(const Args& args, const std::string& input, const std::string& out,
+                     const Session& session, calib::CalibrationProfile profile,
+                     const calib::BoardRotation& rotation) {
+    const calib::ThermalFit fit = calib::fitThermal(session.samples);
+    profile.thermal = fit.calibration;
+    profile.board_rotation = rotation;
+    profile.board = args.value(
+        "board", session.findMetadata("board") ? *session.findMetadata("board") : profile.board);
+    profile.created_utc = io::utcNowIso8601();
+    profile.source = {std::filesystem::absolute(input).string(), session.samples.size(),
+                      session.samples.front().t_s, session.samples.back().t_s};
+    nlohmann::ordered_json j = io::calibrationToJson(profile);
+    const calib::ThermalQuality& q = fit.quality;
+    nlohmann::ordered_json axes = nlohmann::ordered_json::array();
+    for (int i = 0; i < 3; ++i)
+        axes.push_back(
+            {{"gyro_order", fit.calibration.gyro_radps[i].order},
+             {"gyro_residual_rms_dps", q.gyro[i].residual_rms / kRadPerDeg},
+             {"gyro_aic_by_order", q.gyro[i].aic},
+             {"accel_order", fit.calibration.accel_mps2[i].order},
+             {"accel_residual_rms_mg", q.accel[i].residual_rms / kStandardGravity_mps2 * 1000.0},
+             {"accel_aic_by_order", q.accel[i].aic}});
+    j["quality"]["thermal"] = {{"samples_in", q.samples_in},
+                               {"still_samples", q.still_samples},
+                               {"bins", q.bins},
+                               {"span_K", q.span_K},
+                               {"model_choice", "AIC"},
+                               {"axes", axes}};
+    io::writeCalibrationJson(j, out);
+    if (args.flag("json")) {
+        std::printf(
+            "%s\n",
+            nlohmann::ordered_json{{"profile", out}, {"quality", j["quality"]}}.dump().c_str());
+        return 0;
+    }
+    const calib::ThermalCalibration& c = fit.calibration;
+    std::printf("thermal: %zu still samples in %zu bins, %.1f to %.1f deg C (reference %.1f)\n",
+                q.still_samples, q.bins, c.min_C, c.max_C, c.reference_C);
+    for (int i = 0; i < 3; ++i) {
+        const calib::ThermalPolynomial& g = c.gyro_radps[i];
+        const calib::ThermalPolynomial& a = c.accel_mps2[i];
+        std::printf(
+            "  %c: gyro order %d, bias %.4f deg/s at the reference, %.5f deg/s/K (residual "
+            "%.4f deg/s); accel order %d, %.4f mg/K (residual %.3f mg)\n",
+            "xyz"[i], g.order, g.coefficients(0) / kRadPerDeg, g.coefficients(1) / kRadPerDeg,
+            q.gyro[i].residual_rms / kRadPerDeg, a.order,
+            a.coefficients(1) / kStandardGravity_mps2 * 1000.0,
+            q.accel[i].residual_rms / kStandardGravity_mps2 * 1000.0);
+    }
+    std::printf("wrote %s\n", out.c_str());
+    return 0;
+}
+
+}  // namespace
 
 // Fits the calibration of the sensors named and writes the profile (calibration_json.h).
 int runCalibrate(const ArgList& argv) {
@@ -18,8 +78,9 @@ int runCalibrate(const ArgList& argv) {
         throw UsageError("expected the sensor (mag, accel, gyro or all) and one INPUT");
     const std::string& sensor = args.positional()[0];
     const std::string& input = args.positional()[1];
-    if (sensor != "mag" && sensor != "accel" && sensor != "gyro" && sensor != "all")
-        throw UsageError("'" + sensor + "': calibrate mag, accel, gyro or all");
+    if (sensor != "mag" && sensor != "accel" && sensor != "gyro" && sensor != "all" &&
+        sensor != "thermal")
+        throw UsageError("'" + sensor + "': calibrate mag, accel, gyro, all or thermal");
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o PROFILE.json");
 
@@ -27,6 +88,7 @@ int runCalibrate(const ArgList& argv) {
     if (const auto path = args.value("calibration")) base = io::readCalibrationProfile(*path);
     Session session = io::loadSession(input);
     const calib::BoardRotation rotation = applyBoardRotation(args, session, base.board_rotation);
+    if (sensor == "thermal") return calibrateThermal(args, input, *out, session, base, rotation);
     calib::CalibrationRequest request;
     request.magnetometer = sensor == "mag" || sensor == "all";
     request.accelerometer = sensor == "accel" || sensor == "all";

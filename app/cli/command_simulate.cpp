@@ -13,7 +13,7 @@ namespace imuwb::cli {
 int runSimulate(const ArgList& argv) {
     const Args args(argv,
                     {"scenario", "rate", "duration", "seed", "sensor", "gyro-bias",
-                     "board-rotation", "o", "output"},
+                     "board-rotation", "temperature", "o", "output"},
                     {"quantise"});
     if (!args.positional().empty())
         throw UsageError("unexpected argument '" + args.positional().front() + "'");
@@ -28,6 +28,16 @@ int runSimulate(const ArgList& argv) {
     spec.quantise = args.flag("quantise");
     if (args.value("gyro-bias")) spec.gyro_turn_on_bias_dps = args.number("gyro-bias", 0.0);
     spec.board_rotation = args.value("board-rotation", spec.board_rotation);
+    if (const auto t = args.value("temperature")) {
+        const auto colon = t->find(':');
+        try {
+            if (colon == std::string::npos) throw std::invalid_argument(*t);
+            spec.temperature_C =
+                std::pair{std::stod(t->substr(0, colon)), std::stod(t->substr(colon + 1))};
+        } catch (const std::exception&) {
+            throw UsageError("--temperature " + *t + ": give FROM:TO in deg C, each in -40..125");
+        }
+    }
     const auto out = args.value("o") ? args.value("o") : args.value("output");
     if (!out) throw UsageError("missing -o FILE.csv");
 

@@ -16,7 +16,7 @@ const Command kCommands[] = {
      "simulate --scenario NAME [--rate HZ] [--duration S] [--seed N] [--sensor "
      "ideal|calibrated|raw]"
      " [--gyro-bias DEG_PER_S (0..100)] [--board-rotation SPEC (the sensor mounted so)]"
-     " [--quantise] -o FILE.csv",
+     " [--temperature FROM:TO (deg C, -40..125)] [--quantise] -o FILE.csv",
      imuwb::cli::runSimulate},
     {"estimate", "run a filter over a session and write the attitude",
      "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--board-rotation SPEC]"
@@ -37,7 +37,8 @@ const Command kCommands[] = {
     {"bench", "filter throughput in samples per second on one core",
      "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
     {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
-     "calibrate mag|accel|gyro|all INPUT -o PROFILE.json [--calibration BASE.json] [--board NAME]"
+     "calibrate mag|accel|gyro|all|thermal INPUT -o PROFILE.json [--calibration BASE.json] "
+     "[--board NAME]"
      " [--board-rotation none|px4:0..47|ardupilot:0..41|rpy:R,P,Y|matrix:9 NUMBERS]"
      " [--json]   (BASE: start from this profile, its accelerometer corrects the directions for the"
      " magnetometer alignment and the gyro scale; exit 1: refused, 3: fitted but failed the "

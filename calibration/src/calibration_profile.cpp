@@ -44,15 +44,35 @@ Corrector::Corrector(const CalibrationProfile& p) {
     if (p.accelerometer)
         acc_.emplace(p.accelerometer->correctionMatrix(), p.accelerometer->bias_mps2);
     if (p.gyroscope) gyro_.emplace(p.gyroscope->correctionMatrix(), p.gyroscope->bias_radps);
+    thermal_ = p.thermal;
 }
 
 ImuSample Corrector::operator()(const ImuSample& raw) const {
     ImuSample s = raw;
     // A zero field is no reading (sample_gate.h): it stays none.
     if (mag_ && raw.mag_uT != Vec3::Zero()) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
-    if (acc_) s.acc_mps2 = acc_->first * (raw.acc_mps2 - acc_->second);
-    if (gyro_) s.gyro_radps = gyro_->first * (raw.gyro_radps - gyro_->second);
+    const bool thermal = thermal_ && raw.hasTemperature();
+    Vec3 acc_bias = acc_ ? acc_->second : Vec3::Zero();
+    if (thermal && thermal_->has_accel) acc_bias += thermal_->accelerometerShift(raw.temp_C);
+    if (acc_ || (thermal && thermal_->has_accel))
+        s.acc_mps2 = (acc_ ? acc_->first : Eigen::Matrix3d::Identity()) * (raw.acc_mps2 - acc_bias);
+    const Vec3 gyro_bias = thermal && thermal_->has_gyro ? thermal_->gyroBias(raw.temp_C)
+                           : gyro_                       ? gyro_->second
+                                                         : Vec3::Zero();
+    if (gyro_ || (thermal && thermal_->has_gyro))
+        s.gyro_radps =
+            (gyro_ ? gyro_->first : Eigen::Matrix3d::Identity()) * (raw.gyro_radps - gyro_bias);
     return s;
+}
+
+Vec3 ThermalCalibration::gyroBias(double t_C) const {
+    const double d = clamp(t_C) - reference_C;
+    return {gyro_radps[0](d), gyro_radps[1](d), gyro_radps[2](d)};
+}
+
+Vec3 ThermalCalibration::accelerometerShift(double t_C) const {
+    const double d = clamp(t_C) - reference_C;
+    return {accel_mps2[0](d), accel_mps2[1](d), accel_mps2[2](d)};
 }
 
 ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {

@@ -78,6 +78,13 @@ SensorModel makeSensorModel(const std::string& profile, unsigned long seed) {
     // Drawn last so that the errors above stay what they were before these were modelled.
     for (int i = 0; i < 6; ++i) m.gyro.misalignment_rad(i) = 1.0 * kDeg * unit(rng);
     m.mag.alignment_rad = uniformVec(2.0 * kDeg);
+    constexpr double kMg = kStandardGravity_mps2 / 1000.0;
+    for (int i = 0; i < 3; ++i) {
+        m.thermal.gyro_radps.row(i) =
+            Vec3(0.02 * kDeg * unit(rng), 2e-4 * kDeg * unit(rng), 5e-6 * kDeg * unit(rng));
+        m.thermal.accel_mps2.row(i) =
+            Vec3(0.3 * kMg * unit(rng), 3e-3 * kMg * unit(rng), 5e-5 * kMg * unit(rng));
+    }
     return m;
 }
 

@@ -46,6 +46,10 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     SimulatedSession out;
     out.sensor = makeSensorModel(spec.sensor_profile, spec.seed);
     if (spec.quantise) out.sensor.quantisation_bits = 12;
+    if (!spec.gyro_bias_wander) {
+        out.sensor.gyro.bias_sigma_radps.setZero();
+        out.sensor.gyro.initial_bias_radps.setZero();
+    }
     if (const auto& b = spec.gyro_turn_on_bias_dps) {
         if (!(*b >= 0.0 && *b <= kMaxGyroTurnOnBias_dps))
             throw std::invalid_argument("gyro turn-on bias must be within 0..100 deg/s, got " +
@@ -81,6 +85,13 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         return Vec3(normal(rng), normal(rng), normal(rng)) * sigma;
     };
 
+    std::optional<std::pair<double, double>> temperature = spec.temperature_C;
+    if (!temperature && spec.scenario == "thermal-soak") temperature = std::pair{5.0, 55.0};
+    if (temperature)
+        for (const double t : {temperature->first, temperature->second})
+            if (!(t >= -40.0 && t <= 125.0))
+                throw std::invalid_argument("temperature must be within -40..125 deg C, got " +
+                                            formatDouble(t));
     const Eigen::Matrix3d body_to_sensor =
         calib::parseBoardRotation(spec.board_rotation).sensor_to_body.transpose();
     const Eigen::Matrix3d acc_distortion = m.acc.correction().inverse();
@@ -113,6 +124,12 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         smp.gyro_radps = gyro_distortion * mean_rate + total_bias + noise(gyro_sigma);
         const Vec3 field_body = ms.attitude.conjugate() * m.earth_field_ned_uT;
         smp.mag_uT = mag_distortion * field_body + m.mag.hard_iron_uT + noise(m.mag.noise_uT);
+        if (temperature) {
+            const double x = (1.0 - std::exp(-3.0 * t / duration)) / (1.0 - std::exp(-3.0));
+            smp.temp_C = temperature->first + (temperature->second - temperature->first) * x;
+            smp.acc_mps2 += m.thermal.accelerometerBias(smp.temp_C);
+            smp.gyro_radps += m.thermal.gyroBias(smp.temp_C);
+        }
         smp.acc_mps2 = body_to_sensor * smp.acc_mps2;
         smp.gyro_radps = body_to_sensor * smp.gyro_radps;
         smp.mag_uT = body_to_sensor * smp.mag_uT;
@@ -121,6 +138,7 @@ SimulatedSession simulate(const SimulationSpec& spec) {
         smp.mag_uT = digitise(smp.mag_uT, m.mag_range_uT, m.quantisation_bits);
         s.truth[k] = ms.attitude;
         s.true_gyro_bias_radps[k] = total_bias;
+        if (temperature) s.true_gyro_bias_radps[k] += m.thermal.gyroBias(smp.temp_C);
         for (int i = 0; i < 3; ++i)
             bias(i) = bias_decay(i) * bias(i) + bias_step_sigma(i) * normal(rng);
     }

@@ -246,14 +246,16 @@ std::unique_ptr<Trajectory> workbenchDemo(std::mt19937_64& rng) {
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-    return {"static", "static-long",    "tumble",         "six-pose", "paper-linear-accel",
-            "hover",  "vibrating-hover", "workbench-demo"};
+    return {"static", "static-long",     "tumble",         "six-pose",    "paper-linear-accel",
+            "hover",  "vibrating-hover", "workbench-demo", "thermal-soak"};
 }
 
 std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed) {
     std::mt19937_64 rng(seed ^ 0x5bd1e995ULL);
     if (scenario == "static") return staticBoard(60.0);
     if (scenario == "static-long") return staticBoard(7200.0);
+    // A still board warming from 5 to 55 deg C over 40 min (the temperature: simulator.h).
+    if (scenario == "thermal-soak") return staticBoard(2400.0);
     if (scenario == "tumble") return tumble(rng);
     if (scenario == "six-pose") return sixPose();
     if (scenario == "paper-linear-accel") return paperLinearAccel(rng);

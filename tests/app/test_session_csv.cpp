@@ -82,6 +82,26 @@ class TestSessionCsv : public QObject {
         QCOMPARE(s.samples[1].t_s, 0.01);
     }
 
+    // Issue 13, point 4: the IMU's temperature as an optional column, empty where not read,
+    // refused outside -60..150 deg C with where and what.
+    void temperatureColumnIsOptionalAndRanged() {
+        const std::string header =
+            std::string(kHeader).substr(0, std::strlen(kHeader) - 1) + ",temp_C\n";
+        const Session s = io::parseSessionCsv(
+            header + "0,0,0,-9.8,0,0,0,20,0,40,25.5\n0.01,0,0,-9.8,0,0,0,20,0,40,\n", "t.csv");
+        QCOMPARE(s.samples[0].temp_C, 25.5);
+        QVERIFY(!s.samples[1].hasTemperature());
+        const Session again = io::parseSessionCsv(io::formatSessionCsv(s), "again.csv");
+        QCOMPARE(again.samples[0].temp_C, 25.5);
+        QVERIFY(!again.samples[1].hasTemperature());
+        const Session none =
+            io::parseSessionCsv(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40\n", "n.csv");
+        QVERIFY(io::formatSessionCsv(none).find("temp_C") == std::string::npos);
+        const auto e = parseError(header + "0,0,0,-9.8,0,0,0,20,0,40,151\n");
+        QCOMPARE(e.line(), std::size_t(2));
+        QVERIFY2(e.reason().find("outside -60..150 deg C") != std::string::npos, e.what());
+    }
+
     void rejectsMissingColumn() {
         const auto e = parseError(
             "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"

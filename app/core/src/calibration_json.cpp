@@ -122,6 +122,25 @@ Json calibrationToJson(const CalibrationProfile& p) {
             {"scale", param(vec(g.scale), vec(g.scale_sigma))},
             {"misalignment_rad", param(vec(g.misalignment_rad), vec(g.misalignment_sigma_rad))}};
     }
+    if (p.thermal) {
+        const calib::ThermalCalibration& t = *p.thermal;
+        auto axes = [](const std::array<calib::ThermalPolynomial, 3>& polys) {
+            Json a = Json::array();
+            for (const calib::ThermalPolynomial& q : polys)
+                a.push_back({{"order", q.order},
+                             {"coefficients", param(vec<4>(q.coefficients), vec<4>(q.sigma))}});
+            return a;
+        };
+        j["thermal"] = {{"model",
+                         "bias(T) = sum_k c_k (T - reference_C)^k, T clamped to min_C..max_C; "
+                         "gyro absolute [rad/s], accelerometer the change from reference_C "
+                         "[m/s^2]"},
+                        {"reference_C", t.reference_C},
+                        {"min_C", t.min_C},
+                        {"max_C", t.max_C}};
+        if (t.has_gyro) j["thermal"]["gyro_radps"] = axes(t.gyro_radps);
+        if (t.has_accel) j["thermal"]["accel_mps2"] = axes(t.accel_mps2);
+    }
     if (!p.board_rotation.isIdentity())
         j["board_rotation"] = {{"model", "v_body = R v_sensor, applied before every section"},
                                {"spec", p.board_rotation.spec},
@@ -231,6 +250,34 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
         r.param(s, "gauss_markov_beta_per_s", f, n.gm_beta_per_s, n.gm_beta_sigma, &Reader::vec3);
         p.gyroscope_noise = n;
     }
+    if (j.contains("thermal")) {
+        const Json& s = j["thermal"];
+        calib::ThermalCalibration t;
+        t.reference_C = r.number(r.member(s, "reference_C", "thermal"), "thermal.reference_C");
+        t.min_C = r.number(r.member(s, "min_C", "thermal"), "thermal.min_C");
+        t.max_C = r.number(r.member(s, "max_C", "thermal"), "thermal.max_C");
+        if (!(t.min_C >= kMinTemperature_C && t.max_C <= kMaxTemperature_C && t.min_C < t.max_C))
+            r.fail("thermal.min_C", "the range must lie within -60..150 deg C, min below max");
+        if (!(t.reference_C >= t.min_C && t.reference_C <= t.max_C))
+            r.fail("thermal.reference_C", "must lie within min_C..max_C");
+        auto axes = [&](const char* key, std::array<calib::ThermalPolynomial, 3>& polys) {
+            const std::string f = std::string("thermal.") + key;
+            const Json& a = s[key];
+            if (!a.is_array() || a.size() != 3) r.fail(f, "must be an array of three axes");
+            for (std::size_t i = 0; i < 3; ++i) {
+                const std::string fi = f + "[" + std::to_string(i) + "]";
+                const double order = r.number(r.member(a[i], "order", fi), fi + ".order");
+                if (order != std::floor(order) || order < 0 || order > 3)
+                    r.fail(fi + ".order", "must be 0, 1, 2 or 3");
+                polys[i].order = static_cast<int>(order);
+                r.param(a[i], "coefficients", fi, polys[i].coefficients, polys[i].sigma,
+                        &Reader::vector<4>);
+            }
+        };
+        if ((t.has_gyro = s.contains("gyro_radps"))) axes("gyro_radps", t.gyro_radps);
+        if ((t.has_accel = s.contains("accel_mps2"))) axes("accel_mps2", t.accel_mps2);
+        p.thermal = t;
+    }
     if (j.contains("board_rotation")) {
         const Json& s = j["board_rotation"];
         const std::string spec =
@@ -246,9 +293,9 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
                 r.fail("board_rotation.sensor_to_body", "is not the rotation '" + spec + "' names");
         }
     }
-    if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.gyroscope_noise)
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.gyroscope_noise && !p.thermal)
         r.fail("(top level)",
-               "has no magnetometer, accelerometer, gyroscope or gyroscope_noise section");
+               "has no magnetometer, accelerometer, gyroscope, gyroscope_noise or thermal section");
     const std::string invalid = calib::validationError(p);
     if (!invalid.empty()) throw CalibrationFileError(name + ": " + invalid);
     return p;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/io/session_csv.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -31,7 +32,8 @@ enum Slot : int {
     kTrue = 14,    // 4
     kBias = 18,    // 3
     kScored = 21,  // 1
-    kSlotCount = 22
+    kTemp = 22,    // 1
+    kSlotCount = 23
 };
 
 const std::array<const char*, kSlotCount> kColumnNames = {"t_s",
@@ -55,23 +57,27 @@ const std::array<const char*, kSlotCount> kColumnNames = {"t_s",
                                                           "true_gyro_bias_x_radps",
                                                           "true_gyro_bias_y_radps",
                                                           "true_gyro_bias_z_radps",
-                                                          "scored"};
+                                                          "scored",
+                                                          "temp_C"};
 
 struct Group {
     int first;
     int count;
     bool required;
 };
-constexpr std::array<Group, 8> kGroups = {{{kT, 1, true},
+constexpr std::array<Group, 9> kGroups = {{{kT, 1, true},
                                            {kAcc, 3, true},
                                            {kGyro, 3, true},
                                            {kMag, 3, true},
                                            {kRef, 4, false},
                                            {kTrue, 4, false},
                                            {kBias, 3, false},
-                                           {kScored, 1, false}}};
+                                           {kScored, 1, false},
+                                           {kTemp, 1, false}}};
 
 bool isAttitudeSlot(int slot) { return slot >= kRef && slot < kBias; }
+// Fields that may be left empty: an attitude that is missing, a temperature not read.
+bool mayBeEmpty(int slot) { return isAttitudeSlot(slot) || slot == kTemp; }
 
 std::string_view trim(std::string_view s) {
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -177,6 +183,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
     }
     const bool has_ref = field_of_slot[kRef] >= 0, has_true = field_of_slot[kTrue] >= 0;
     const bool has_bias = field_of_slot[kBias] >= 0, has_scored = field_of_slot[kScored] >= 0;
+    const bool has_temp = field_of_slot[kTemp] >= 0;
 
     std::array<double, kSlotCount> values{};
     std::array<bool, kSlotCount> empty{};
@@ -196,7 +203,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
             const std::string col_name = kColumnNames[slot];
             empty[slot] = v.empty();
             if (v.empty()) {
-                if (!isAttitudeSlot(slot))
+                if (!mayBeEmpty(slot))
                     throw fail(columns[f], "empty field in column '" + col_name + "'");
                 continue;
             }
@@ -221,6 +228,13 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         s.acc_mps2 = Vec3(values[kAcc], values[kAcc + 1], values[kAcc + 2]);
         s.gyro_radps = Vec3(values[kGyro], values[kGyro + 1], values[kGyro + 2]);
         s.mag_uT = Vec3(values[kMag], values[kMag + 1], values[kMag + 2]);
+        if (has_temp && !empty[kTemp]) {
+            if (values[kTemp] < kMinTemperature_C || values[kTemp] > kMaxTemperature_C)
+                throw fail(columns[field_of_slot[kTemp]],
+                           "column 'temp_C': " + std::to_string(values[kTemp]) +
+                               " is outside -60..150 deg C");
+            s.temp_C = values[kTemp];
+        }
         session.samples.push_back(s);
 
         auto readAttitude = [&](int first, std::vector<Quat>& out) {
@@ -307,13 +321,14 @@ std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvCo
     if (c.truth) header(kTrue, 4);
     if (c.true_gyro_bias) header(kBias, 3);
     if (c.scored) header(kScored, 1);
+    if (c.temperature) header(kTemp, 1);
     out += '\n';
     return out;
 }
 
 void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* reference,
-                         const Quat* truth, const Vec3* true_gyro_bias,
-                         const std::uint8_t* scored) {
+                         const Quat* truth, const Vec3* true_gyro_bias, const std::uint8_t* scored,
+                         bool with_temperature) {
     if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
         !smp.mag_uT.allFinite())
         throw std::invalid_argument("a sample at t = " + std::to_string(smp.t_s) +
@@ -332,6 +347,10 @@ void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* ref
             appendNumber(out, (*true_gyro_bias)(k));
         }
     if (scored) out += *scored ? ",1" : ",0";
+    if (with_temperature) {
+        out += ',';
+        if (smp.hasTemperature()) appendNumber(out, smp.temp_C);
+    }
     out += '\n';
 }
 
@@ -341,8 +360,11 @@ std::string formatSessionCsv(const Session& s) {
     checkLength(s.truth.size(), n, "truth");
     checkLength(s.true_gyro_bias_radps.size(), n, "true gyro bias");
     checkLength(s.scored.size(), n, "scored");
+    const bool temperature = std::any_of(s.samples.begin(), s.samples.end(),
+                                         [](const ImuSample& x) { return x.hasTemperature(); });
     const SessionCsvColumns columns{!s.reference.empty(), !s.truth.empty(),
-                                    !s.true_gyro_bias_radps.empty(), !s.scored.empty()};
+                                    !s.true_gyro_bias_radps.empty(), !s.scored.empty(),
+                                    temperature};
     std::string out = sessionCsvHeader(s.metadata, columns);
     out.reserve(out.size() + n * 200);
     for (std::size_t i = 0; i < n; ++i) {
@@ -350,7 +372,7 @@ std::string formatSessionCsv(const Session& s) {
             appendSessionCsvRow(out, s.samples[i], columns.reference ? &s.reference[i] : nullptr,
                                 columns.truth ? &s.truth[i] : nullptr,
                                 columns.true_gyro_bias ? &s.true_gyro_bias_radps[i] : nullptr,
-                                columns.scored ? &s.scored[i] : nullptr);
+                                columns.scored ? &s.scored[i] : nullptr, columns.temperature);
         } catch (const std::invalid_argument&) {
             throw std::invalid_argument("sample " + std::to_string(i) +
                                         " has a non-finite value; it cannot be written");

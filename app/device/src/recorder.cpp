@@ -43,6 +43,7 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     raw_buffer_ = "IMUWB-RAW 1\n" + json + "}\n";
     io::SessionCsvColumns columns;
     columns.reference = true;
+    columns.temperature = true;  // empty fields where the board sends none
     csv_buffer_ = io::sessionCsvHeader(metadata, columns);
     flush();
 }
@@ -67,7 +68,8 @@ void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> byte
 
 void Recorder::sample(const ImuSample& s, const Quat* reference) {
     const Quat missing = missingAttitude();
-    io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing);
+    io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing, nullptr, nullptr,
+                            nullptr, true);
     ++samples_;
 }
 

@@ -2,7 +2,9 @@
 #pragma once
 // The session data model shared by every part of the workbench. Frames: see frames.h.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,7 +20,12 @@ struct ImuSample {
     Vec3 gyro_radps = Vec3::Zero();  // angular rate [rad/s]: the mean over the interval that
                                      // ends at t_s (what integrating sensor filters report)
     Vec3 mag_uT = Vec3::Zero();      // magnetic field [uT]
+    // The IMU's temperature [deg C], -60 .. 150 where a source reports it; NaN where not.
+    double temp_C = std::numeric_limits<double>::quiet_NaN();
+    bool hasTemperature() const { return std::isfinite(temp_C); }
 };
+
+inline constexpr double kMinTemperature_C = -60.0, kMaxTemperature_C = 150.0;
 
 // Ordered `key: value` metadata (rate, board, frame convention, source, ...).
 using SessionMetadata = std::vector<std::pair<std::string, std::string>>;

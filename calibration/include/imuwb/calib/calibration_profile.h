@@ -18,6 +18,8 @@
 //                                            body frame), as in imu_tk (Tedaldi, Pretto,
 //                                            Menegatti, ICRA 2014)
 
+#include <algorithm>
+#include <array>
 #include <optional>
 #include <string>
 
@@ -92,6 +94,28 @@ struct CalibrationSource {
     double t_end_s = 0.0;
 };
 
+// One axis's bias against temperature: sum_k coefficients[k] (T - T_ref)^k (thermal_fit.h).
+struct ThermalPolynomial {
+    int order = 0;  // 0..3, the highest power fitted
+    Eigen::Vector4d coefficients = Eigen::Vector4d::Zero();
+    Eigen::Vector4d sigma = Eigen::Vector4d::Zero();
+    double operator()(double d) const {
+        return coefficients(0) +
+               d * (coefficients(1) + d * (coefficients(2) + d * coefficients(3)));
+    }
+};
+
+// Bias against temperature (thermal_fit.h), in body axes like the rest of the profile.
+struct ThermalCalibration {
+    double reference_C = 25.0, min_C = 0.0, max_C = 0.0;  // T_ref and the calibrated range
+    std::array<ThermalPolynomial, 3> gyro_radps;          // absolute bias
+    std::array<ThermalPolynomial, 3> accel_mps2;          // change from T_ref (c0 = 0)
+    bool has_gyro = false, has_accel = false;
+    double clamp(double t_C) const { return std::clamp(t_C, min_C, max_C); }
+    Vec3 gyroBias(double t_C) const;            // at clamp(T)
+    Vec3 accelerometerShift(double t_C) const;  // at clamp(T)
+};
+
 struct CalibrationProfile {
     // 2: gyro model T K (w_raw - b) (version 1 had S^-1 (w_raw - b), read as K = S^-1) and the
     // magnetometer's alignment.
@@ -103,6 +127,9 @@ struct CalibrationProfile {
     std::optional<AccelerometerCalibration> accelerometer;
     std::optional<GyroCalibration> gyroscope;
     std::optional<GyroNoiseCalibration> gyroscope_noise;
+    // Where present and a sample has a temperature, the gyro's bias is its polynomial's and the
+    // accelerometer's bias moves by its shift (both at the temperature clamped to the range).
+    std::optional<ThermalCalibration> thermal;
     // The sensor's rotation on the board under which the sections were fitted (they are in
     // body axes): applied to the samples before the Corrector, never by it.
     BoardRotation board_rotation;
@@ -116,6 +143,7 @@ class Corrector {
 
   private:
     std::optional<std::pair<Eigen::Matrix3d, Vec3>> mag_, acc_, gyro_;  // matrix, offset
+    std::optional<ThermalCalibration> thermal_;
 };
 
 // Corrects one raw sample with whatever parts the profile has (a Corrector made once).

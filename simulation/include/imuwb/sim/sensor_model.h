@@ -43,11 +43,26 @@ struct MagErrors {
     Eigen::Matrix3d correction() const;  // R W
 };
 
+// Bias against temperature, added to the readings when the session has a temperature:
+//   b(T) = sum_k c_k (T - reference_C)^k, k = 1..3, per axis (row = axis, column = k - 1).
+struct ThermalErrors {
+    double reference_C = 25.0;
+    Eigen::Matrix3d gyro_radps = Eigen::Matrix3d::Zero();  // [rad/s / K^k]
+    Eigen::Matrix3d accel_mps2 = Eigen::Matrix3d::Zero();  // [m/s^2 / K^k]
+    Vec3 gyroBias(double t_C) const { return gyro_radps * powers(t_C); }
+    Vec3 accelerometerBias(double t_C) const { return accel_mps2 * powers(t_C); }
+    Vec3 powers(double t_C) const {
+        const double d = t_C - reference_C;
+        return {d, d * d, d * d * d};
+    }
+};
+
 struct SensorModel {
     std::string profile = "calibrated";
     AccelErrors acc;
     GyroErrors gyro;
     MagErrors mag;
+    ThermalErrors thermal;
     Vec3 earth_field_ned_uT = Vec3(25.0, 0.0, 43.3);  // 50 uT, 60 deg dip
     double gravity_mps2 = kStandardGravity_mps2;
     // 12-bit quantisation over each sensor's full scale (0 = off). Every reading saturates at
@@ -62,7 +77,9 @@ struct SensorModel {
 // Gauss-Markov bias only); "raw": the same board before calibration (hard iron up to 3x the
 // field, soft iron up to 20 %, accelerometer bias up to 0.1 g, scale up to 5 %,
 // misalignment, gyro scale and misalignment up to 2 % and 1 deg, the magnetometer turned up to
-// 2 deg against the accelerometer). The random parts are drawn from `seed`.
+// 2 deg against the accelerometer; a cubic bias against temperature, about 0.02 deg/s and
+// 0.3 mg per kelvin with curvature, as MEMS parts drift). The random parts are drawn from
+// `seed`.
 SensorModel makeSensorModel(const std::string& profile, unsigned long seed);
 bool isSensorProfile(const std::string& profile);
 

@@ -25,6 +25,13 @@ struct SimulationSpec {
     // How the simulated sensor sits on its board (board_rotation.h): its readings are the
     // body's turned by R^T, as a real board's sensor mounted so would read them.
     std::string board_rotation = "none";
+    // The board's temperature [deg C] warming from the first to the second value over the
+    // session, as a soak does (T = a + (b - a) (1 - e^(-3 t / D)) / (1 - e^-3)); each within
+    // -40..125 deg C. Unset: no temperature, except "thermal-soak" (5 to 55 deg C).
+    std::optional<std::pair<double, double>> temperature_C;
+    // false: the gyro bias's Gauss-Markov wander held at zero (the turn-on and thermal parts
+    // stay), to tell what a fit gets wrong from what the wander hides.
+    bool gyro_bias_wander = true;
 };
 
 struct SimulatedSession {

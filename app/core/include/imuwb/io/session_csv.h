@@ -42,12 +42,13 @@ std::string formatSessionCsv(const Session& session);
 // present, then one line per sample; nullptr leaves a column out (it must match the header).
 struct SessionCsvColumns {
     bool reference = false, truth = false, true_gyro_bias = false, scored = false;
+    bool temperature = false;  // temp_C [deg C], -60..150, empty where not read
 };
 std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& columns);
 // Throws std::invalid_argument for a non-finite sample.
 void appendSessionCsvRow(std::string& out, const ImuSample& sample, const Quat* reference,
                          const Quat* truth = nullptr, const Vec3* true_gyro_bias = nullptr,
-                         const std::uint8_t* scored = nullptr);
+                         const std::uint8_t* scored = nullptr, bool with_temperature = false);
 
 // File versions. Reading loads the whole file or nothing; writing is atomic
 // (atomic_file.h). Both throw FileFormatError or std::runtime_error.
