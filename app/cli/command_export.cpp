@@ -24,6 +24,8 @@ int runExport(const ArgList& argv) {
         io::writeFileAtomically(*out, io::firmwareHeader(profile, stem));
     } else if (format == "ardupilot") {
         io::writeFileAtomically(*out, io::ardupilotParameters(profile, input));
+    } else if (format == "px4") {
+        io::writeFileAtomically(*out, io::px4Parameters(profile, input));
     } else if (format == "motioncal") {
         const auto packet = io::motionCalPacket(profile);
         io::writeFileAtomically(
@@ -36,7 +38,7 @@ int runExport(const ArgList& argv) {
                 "note: the magnetometer's alignment to the accelerometer is not in the "
                 "packet (MotionCal's matrix is symmetric)\n");
     } else {
-        throw UsageError("--format must be c-header, ardupilot or motioncal");
+        throw UsageError("--format must be c-header, ardupilot, px4 or motioncal");
     }
     std::printf("wrote %s\n", out->c_str());
     return 0;

@@ -3,7 +3,10 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <bit>
+#include <cmath>
 #include <cstring>
+#include <map>
+#include <sstream>
 
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
@@ -31,6 +34,40 @@ float floatAt(const std::uint8_t* bytes) {
     std::uint32_t bits = 0;
     for (int k = 0; k < 4; ++k) bits |= static_cast<std::uint32_t>(bytes[k]) << (8 * k);
     return std::bit_cast<float>(bits);
+}
+
+// A thermal section by hand: cubic curves about 30 deg C over 5..55 deg C.
+calib::ThermalCalibration thermalSection() {
+    calib::ThermalCalibration t;
+    t.reference_C = 30.0;
+    t.min_C = 5.0;
+    t.max_C = 55.0;
+    t.has_gyro = t.has_accel = true;
+    for (int a = 0; a < 3; ++a) {
+        t.gyro_radps[a].order = t.accel_mps2[a].order = 3;
+        t.gyro_radps[a].coefficients = Eigen::Vector4d(0.01 * (a + 1), 3e-4, -2e-6 * (a - 1), 4e-8);
+        t.accel_mps2[a].coefficients = Eigen::Vector4d(0.0, 3e-3 * (a - 1), 2e-5, -1e-7 * a);
+    }
+    return t;
+}
+
+// name,value lines of an ArduPilot parameter file.
+std::map<std::string, double> parameterValues(const std::string& text, char separator) {
+    std::map<std::string, double> out;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::vector<std::string> fields;
+        std::istringstream l(line);
+        std::string f;
+        while (std::getline(l, f, separator)) fields.push_back(f);
+        if (separator == ',')
+            out[fields.at(0)] = std::stod(fields.at(1));
+        else
+            out[fields.at(2)] = std::stod(fields.at(3));
+    }
+    return out;
 }
 
 }  // namespace
@@ -93,8 +130,51 @@ class TestCalibrationExports : public QObject {
     }
 
     // The header compiles as strict C99 and corrects a reading as applyCalibration does.
+    // Issue 13, point 4: the thermal section as PX4's TC_* and ArduPilot's INS_TCAL1_*, each
+    // evaluated the way its firmware does (../shared/notes/thermal-calibration.md) and checked
+    // against the profile's own curves.
+    void thermalExportsAgreeWithTheProfile() {
+        calib::CalibrationProfile p;
+        p.board = "soak";
+        p.thermal = thermalSection();
+        const calib::ThermalCalibration& t = *p.thermal;
+        const auto px4 = parameterValues(io::px4Parameters(p, "soak"), '\t');
+        const auto ap = parameterValues(io::ardupilotParameters(p, "soak"), ',');
+        QCOMPARE(px4.at("TC_G_ENABLE"), 1.0);
+        QCOMPARE(px4.at("TC_A0_TREF"), 30.0);
+        QCOMPARE(ap.at("INS_TCAL1_TMAX"), 55.0);
+        for (const double temp : {5.0, 17.0, 30.0, 48.5, 55.0}) {
+            const Vec3 gyro = t.gyroBias(temp), shift = t.accelerometerShift(temp);
+            for (int a = 0; a < 3; ++a) {
+                // PX4: offset = sum_n X_n d^n, d = T - TREF.
+                const double d = temp - px4.at("TC_G0_TREF");
+                double g = 0.0, d_n = 1.0;
+                for (int n = 0; n < 4; ++n, d_n *= d)
+                    g += px4.at("TC_G0_X" + std::to_string(n) + "_" + std::to_string(a)) * d_n;
+                QVERIFY(std::abs(g - gyro(a)) < 1e-7 * (1.0 + std::abs(gyro(a))));
+                // ArduPilot: v - P(T - 35) + P(Tcal - 35), P without a constant, x 1e-6;
+                // with Tcal = TREF the accelerometer's shift is ours.
+                auto poly = [&](double x) {
+                    double v = 0.0;
+                    for (int k = 1; k <= 3; ++k)
+                        v += ap.at(std::string("INS_TCAL1_ACC") + std::to_string(k) + "_" +
+                                   "XYZ"[a]) *
+                             1e-6 * std::pow(x, k);
+                    return v;
+                };
+                const double ap_shift = poly(temp - 35.0) - poly(t.reference_C - 35.0);
+                QVERIFY2(std::abs(ap_shift - shift(a)) < 1e-6,
+                         qPrintable(QString("%1 vs %2").arg(ap_shift).arg(shift(a))));
+            }
+        }
+        calib::CalibrationProfile none;
+        none.accelerometer = calib::AccelerometerCalibration{};
+        QVERIFY_THROWS_EXCEPTION(io::ExportError, io::px4Parameters(none, "x"));
+    }
+
     void firmwareHeaderCompilesAndAgrees() {
-        const calib::CalibrationProfile p = rawBoardTruth();
+        calib::CalibrationProfile p = rawBoardTruth();
+        p.thermal = thermalSection();
         QTemporaryDir dir;
         io::writeFileAtomically(dir.filePath("board_cal.h").toStdString(),
                                 io::firmwareHeader(p, "board_cal"));
@@ -106,7 +186,9 @@ class TestCalibrationExports : public QObject {
             "  imuwb_correct(imuwb_mag_matrix, imuwb_mag_bias_uT, raw, o);\n"
             "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n"
             "  imuwb_correct(imuwb_gyro_matrix, imuwb_gyro_bias_radps, raw, o);\n"
-            "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n  return 0;\n}\n");
+            "  printf(\"%.6f %.6f %.6f\\n\", o[0], o[1], o[2]);\n"
+            "  imuwb_thermal_bias(imuwb_thermal_gyro_radps, 70.0f, o);\n"
+            "  printf(\"%.9f %.9f %.9f\\n\", o[0], o[1], o[2]);\n  return 0;\n}\n");
         QProcess cc;
         cc.setWorkingDirectory(dir.path());
         cc.start(IMUWB_C_COMPILER,
@@ -119,8 +201,14 @@ class TestCalibrationExports : public QObject {
         const QStringList lines = QString(run.readAllStandardOutput()).split('\n');
         ImuSample raw;
         raw.mag_uT = raw.gyro_radps = Vec3(12.5, -40.25, 3.0);
-        const ImuSample c = calib::applyCalibration(p, raw);
+        calib::CalibrationProfile without_thermal = p;
+        without_thermal.thermal.reset();
+        const ImuSample c = calib::applyCalibration(without_thermal, raw);
         const QStringList mag = lines[0].split(' '), gyro = lines[1].split(' ');
+        // 70 deg C lies above the range: clamped to 55, as the profile's own curve.
+        const QStringList thermal = lines[2].split(' ');
+        const Vec3 hot = p.thermal->gyroBias(70.0);
+        for (int i = 0; i < 3; ++i) QVERIFY(std::abs(thermal[i].toDouble() - hot(i)) < 1e-6);
         for (int i = 0; i < 3; ++i) {
             QVERIFY(std::abs(mag[i].toDouble() - c.mag_uT(i)) <
                     1e-3 * std::abs(c.mag_uT(i)) + 1e-4);

@@ -3,6 +3,7 @@
 
 #include <bit>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <sstream>
@@ -46,10 +47,76 @@ std::string parameterLine(const char* name, double value) {
     return b;
 }
 
+// The polynomials' coefficient vectors (one per power, over the three axes) in the sensor's
+// axes: both autopilots subtract the thermal offset before their board rotation
+// (../shared/notes/thermal-calibration.md), the profile is in body axes (board_rotation.h).
+std::array<Vec3, 4> sensorFrameCoefficients(const std::array<calib::ThermalPolynomial, 3>& polys,
+                                            const calib::BoardRotation& rotation) {
+    std::array<Vec3, 4> out;
+    for (int k = 0; k < 4; ++k)
+        out[static_cast<std::size_t>(k)] =
+            rotation.sensor_to_body.transpose() *
+            Vec3(polys[0].coefficients(k), polys[1].coefficients(k), polys[2].coefficients(k));
+    return out;
+}
+
+// The same polynomial about another reference: with d = x + delta (delta = new - old
+// reference), c'_j = sum_{k >= j} c_k binom(k, j) delta^(k - j).
+std::array<Vec3, 4> aboutReference(const std::array<Vec3, 4>& c, double delta) {
+    static constexpr double kBinomial[4][4] = {
+        {1, 0, 0, 0}, {1, 1, 0, 0}, {1, 2, 1, 0}, {1, 3, 3, 1}};
+    std::array<Vec3, 4> out;
+    for (int j = 0; j < 4; ++j) {
+        out[static_cast<std::size_t>(j)] = Vec3::Zero();
+        for (int k = j; k < 4; ++k)
+            out[static_cast<std::size_t>(j)] +=
+                c[static_cast<std::size_t>(k)] * kBinomial[k][j] * std::pow(delta, k - j);
+    }
+    return out;
+}
+
+std::string px4Line(const std::string& name, double value, bool integer = false) {
+    char b[96];
+    if (integer)
+        std::snprintf(b, sizeof b, "1\t1\t%s\t%d\t6\n", name.c_str(), static_cast<int>(value));
+    else
+        std::snprintf(b, sizeof b, "1\t1\t%s\t%.9g\t9\n", name.c_str(), value);
+    return b;
+}
+
 }  // namespace
 
+std::string px4Parameters(const calib::CalibrationProfile& p, const std::string& name) {
+    if (!p.thermal)
+        throw ExportError(
+            "the profile has no thermal section for PX4's TC_* parameters (calibrate thermal "
+            "from a still board warming through 10 K or more)");
+    const calib::ThermalCalibration& t = *p.thermal;
+    std::string s = "# PX4 parameters from IMU Workbench profile " + name + " (board '" + p.board +
+                    "', " + p.created_utc +
+                    "): thermal compensation of instance 0.\n"
+                    "# Set TC_G0_ID and TC_A0_ID to the sensors' device_id before loading; the "
+                    "offsets are in the sensor's axes.\n";
+    auto sensor = [&](const char* type, const std::array<calib::ThermalPolynomial, 3>& polys) {
+        const std::array<Vec3, 4> c = sensorFrameCoefficients(polys, p.board_rotation);
+        s += px4Line(std::string("TC_") + type + "_ENABLE", 1, true);
+        s += px4Line(std::string("TC_") + type + "0_ID", 0, true);
+        for (int k = 0; k < 4; ++k)
+            for (int a = 0; a < 3; ++a)
+                s += px4Line(
+                    "TC_" + std::string(type) + "0_X" + std::to_string(k) + "_" + std::to_string(a),
+                    c[static_cast<std::size_t>(k)](a));
+        s += px4Line(std::string("TC_") + type + "0_TREF", t.reference_C);
+        s += px4Line(std::string("TC_") + type + "0_TMIN", t.min_C);
+        s += px4Line(std::string("TC_") + type + "0_TMAX", t.max_C);
+    };
+    if (t.has_gyro) sensor("G", t.gyro_radps);
+    if (t.has_accel) sensor("A", t.accel_mps2);
+    return s;
+}
+
 std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string& name) {
-    if (!p.magnetometer && !p.accelerometer && !p.gyroscope)
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.thermal)
         throw ExportError("the profile has no sensor calibration to export");
     const std::string guard = sanitisedGuard(name);
     std::string h;
@@ -84,6 +151,38 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
              " * rest if the firmware can); misalignment times scale. */\n";
         sensor("gyro", "radps", p.gyroscope->bias_radps, p.gyroscope->correctionMatrix());
     }
+    if (p.thermal) {
+        const calib::ThermalCalibration& t = *p.thermal;
+        h += "/* Bias against temperature: bias[a] = sum_k c[a][k] (T - ref)^k, T clamped to\n"
+             " * [min, max]; the gyro's replaces imuwb_gyro_bias_radps, the accelerometer's is "
+             "added to\n * imuwb_acc_bias_mps2 (it is the change from ref). Body axes. */\n";
+        h += "#define IMUWB_HAVE_THERMAL 1\n";
+        h += "static const float imuwb_thermal_ref_C = " + cFloat(t.reference_C) + ";\n";
+        h += "static const float imuwb_thermal_min_C = " + cFloat(t.min_C) + ";\n";
+        h += "static const float imuwb_thermal_max_C = " + cFloat(t.max_C) + ";\n";
+        auto table = [&](const char* what, const std::array<calib::ThermalPolynomial, 3>& polys) {
+            h += std::string("static const float imuwb_thermal_") + what + "[3][4] = {";
+            for (int a = 0; a < 3; ++a) {
+                h += a ? ", {" : "{";
+                for (int k = 0; k < 4; ++k)
+                    h += (k ? ", " : "") +
+                         cFloat(polys[static_cast<std::size_t>(a)].coefficients(k));
+                h += "}";
+            }
+            h += "};\n";
+        };
+        table(t.has_gyro ? "gyro_radps" : "gyro_radps_unused", t.gyro_radps);
+        table(t.has_accel ? "acc_mps2" : "acc_mps2_unused", t.accel_mps2);
+        h += "static inline void imuwb_thermal_bias(const float c[3][4], float t_C, float out[3]) "
+             "{\n"
+             "    const float d = (t_C < imuwb_thermal_min_C   ? imuwb_thermal_min_C\n"
+             "                     : t_C > imuwb_thermal_max_C ? imuwb_thermal_max_C\n"
+             "                                                 : t_C) - imuwb_thermal_ref_C;\n"
+             "    int a;\n"
+             "    for (a = 0; a < 3; ++a) out[a] = c[a][0] + d * (c[a][1] + d * (c[a][2] + d * "
+             "c[a][3]));\n"
+             "}\n\n";
+    }
     h += "/* out = matrix (raw - bias) */\n";
     h += "static inline void imuwb_correct(const float matrix[3][3], const float bias[3],\n"
          "                                 const float raw[3], float out[3]) {\n"
@@ -97,10 +196,10 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
 }
 
 std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::string& name) {
-    if (!p.magnetometer && !p.accelerometer)
+    if (!p.magnetometer && !p.accelerometer && !p.thermal)
         throw ExportError(
-            "the profile has no magnetometer or accelerometer calibration (ArduPilot measures "
-            "its gyro offsets itself at every boot)");
+            "the profile has no magnetometer, accelerometer or thermal calibration (ArduPilot "
+            "measures its gyro offsets itself at every boot)");
     std::string s;
     s += "# ArduPilot parameters from IMU Workbench profile " + name + " (board '" + p.board +
          "', " + p.created_utc + ")\n";
@@ -137,6 +236,31 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
         if (a.misalignment_rad.norm() > 0.0)
             s += "# not exported: the accelerometer's misalignment (ArduPilot scales per axis "
                  "only)\n";
+    }
+    if (p.thermal) {
+        // ArduPilot's INS_TCAL: a fixed reference of 35 deg C, no constant term, coefficients
+        // times 1e6, in the sensor's axes (AP_InertialSensor_tempcal.cpp).
+        const calib::ThermalCalibration& t = *p.thermal;
+        constexpr double kArduPilotReference_C = 35.0;
+        s += "# thermal compensation (INS_TCAL1, firmware with the fixed 35 deg C reference); set "
+             "INS_ACC1_CALTEMP and INS_GYR1_CALTEMP to the temperature of the offsets' "
+             "calibration\n";
+        s += parameterLine("INS_TCAL1_ENABLE", 1);
+        s += parameterLine("INS_TCAL1_TMIN", t.min_C);
+        s += parameterLine("INS_TCAL1_TMAX", t.max_C);
+        auto sensor = [&](const char* type, const std::array<calib::ThermalPolynomial, 3>& polys) {
+            const std::array<Vec3, 4> c =
+                aboutReference(sensorFrameCoefficients(polys, p.board_rotation),
+                               kArduPilotReference_C - t.reference_C);
+            for (int k = 1; k <= 3; ++k)
+                for (int axis = 0; axis < 3; ++axis) {
+                    const std::string n =
+                        std::string("INS_TCAL1_") + type + std::to_string(k) + "_" + "XYZ"[axis];
+                    s += parameterLine(n.c_str(), c[static_cast<std::size_t>(k)](axis) * 1e6);
+                }
+        };
+        if (t.has_accel) sensor("ACC", t.accel_mps2);
+        if (t.has_gyro) sensor("GYR", t.gyro_radps);
     }
     return s;
 }

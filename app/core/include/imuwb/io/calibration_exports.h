@@ -9,6 +9,9 @@
 //    correct_field), COMPASS_DIA_* and COMPASS_ODI_* = W (symmetric; the alignment R is not
 //    representable), INS_ACCOFFS_* = b in m/s^2 and INS_ACCSCAL_* = K (ArduPilot subtracts, then
 //    scales per axis; the misalignment T is not representable);
+//  - with a thermal section: INS_TCAL1_* in the ArduPilot file (the polynomial re-expanded
+//    about ArduPilot's fixed 35 deg C, constant dropped, times 1e6), PX4's TC_* parameters,
+//    and the polynomials with an evaluating function in the header;
 //  - MotionCal's 68-byte calibration packet (../shared/notes/serial-formats.md): bytes 117, 84,
 //    16 little-endian float32 (accelerometer and gyro offsets sent as 0, hard iron [uT], field
 //    [uT], W diagonal 00 11 22, W off-diagonal 01 02 12), CRC-16/MODBUS of the first 66 bytes,
@@ -33,6 +36,10 @@ class ExportError : public std::runtime_error {
 
 std::string firmwareHeader(const calib::CalibrationProfile& profile, const std::string& name);
 std::string ardupilotParameters(const calib::CalibrationProfile& profile, const std::string& name);
+// PX4's thermal compensation (TC_G*, TC_A* of instance 0, a .params file of QGroundControl's
+// "1 1 NAME VALUE TYPE" lines) from the profile's thermal section, in the sensor's axes;
+// ExportError without one.
+std::string px4Parameters(const calib::CalibrationProfile& profile, const std::string& name);
 
 inline constexpr std::size_t kMotionCalPacketBytes = 68;
 std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
