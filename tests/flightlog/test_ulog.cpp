@@ -238,6 +238,21 @@ TEST(Ulog, RealLogsMapToSessions) {
     EXPECT_EQ(sil.truth.size(), sil.samples.size());  // vehicle_attitude_groundtruth
 }
 
+// Issue 13, point 4: the IMU's temperature from sensor_gyro (a real board on the bench reads
+// 40.0-40.4 deg C), held onto the samples after the first reading.
+TEST(Ulog, TemperatureFromSensorGyro) {
+    const Session s = ulogSession(readUlog(kShared + "sample_log_small.ulg"));
+    std::size_t with = 0;
+    for (const ImuSample& smp : s.samples)
+        if (smp.hasTemperature()) {
+            ++with;
+            EXPECT_GT(smp.temp_C, 39.5);
+            EXPECT_LT(smp.temp_C, 41.0);
+        }
+    EXPECT_GT(with, s.samples.size() * 8 / 10);
+    EXPECT_FALSE(s.samples.front().hasTemperature());  // before the first reading
+}
+
 // Truncated at every 997th byte: never a crash, the samples up to the cut, and a report.
 TEST(Ulog, TruncatedAtEvery997thByte) {
     const Bytes full = fileBytes(kShared + "sample_log_small.ulg");

@@ -265,6 +265,44 @@ TEST(AsciiDecoder, UsesAColumnMappingAndRefusesABadOne) {
                  std::invalid_argument);
 }
 
+// Issue 13, point 4: the IMU messages' temperature. RAW_IMU and SCALED_IMU carry it as an
+// extension in cdegC (0: not provided), HIGHRES_IMU as a float with bit 12 of fields_updated.
+TEST(Mavlink, ReadsTheImuTemperature) {
+    namespace mv = mavlink;
+    Bytes bytes;
+    mv::Frame raw;
+    raw.message = mv::kRawImu;
+    mv::putU64(raw.payload, 0, 1000000);
+    mv::putI16(raw.payload, 12, -1000);
+    raw.payload.resize(29, 0);
+    mv::putI16(raw.payload, 27, 3215);  // 32.15 deg C
+    auto f = mv::encode(raw);
+    bytes.insert(bytes.end(), f.begin(), f.end());
+    mv::putU64(raw.payload, 0, 1010000);
+    mv::putI16(raw.payload, 27, 0);  // not provided
+    f = mv::encode(raw);
+    bytes.insert(bytes.end(), f.begin(), f.end());
+    const auto decoder = makeDecoder("mavlink");
+    DecodedBatch out;
+    decoder->feed(bytes, out);
+    ASSERT_EQ(out.samples.size(), 2u);
+    EXPECT_NEAR(out.samples[0].sample.temp_C, 32.15, 1e-9);
+    EXPECT_FALSE(out.samples[1].sample.hasTemperature());
+
+    // HIGHRES_IMU through the workbench's own encoder, with and without a temperature.
+    std::vector<WireSample> samples(2);
+    samples[0].sample.acc_mps2 = Vec3(0, 0, -kStandardGravity_mps2);
+    samples[0].sample.temp_C = 41.5;
+    samples[1].sample.t_s = 0.01;
+    samples[1].sequence = 1;
+    const auto highres = makeDecoder("mavlink");
+    DecodedBatch hr;
+    for (const WireSample& s : samples) highres->feed(encodeSample("mavlink", s), hr);
+    ASSERT_EQ(hr.samples.size(), 2u);
+    EXPECT_NEAR(hr.samples[0].sample.temp_C, 41.5, 1e-5);
+    EXPECT_FALSE(hr.samples[1].sample.hasTemperature());
+}
+
 TEST(Mavlink, CrcCheckValue) {
     const std::string check = "123456789";
     EXPECT_EQ(mavlink::crcMcrf4xx(Bytes(check.begin(), check.end())), 0x6F91);

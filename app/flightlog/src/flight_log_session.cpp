@@ -90,6 +90,18 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     } else {
         r.notes.push_back("no magnetometer in the log: mag is zero");
     }
+    // The IMU's temperature (issue 13): sensor_gyro's, else sensor_accel's, held from each
+    // reading to the next (it changes over seconds; the topics come at the sensor's own rate).
+    std::optional<Series> temperature = readSeries(log, "sensor_gyro", {"temperature"});
+    const char* temperature_topic = "sensor_gyro";
+    if (!temperature) {
+        temperature = readSeries(log, "sensor_accel", {"temperature"});
+        temperature_topic = "sensor_accel";
+    }
+    if (temperature)
+        r.notes.push_back(std::string("temperature: ") + temperature_topic +
+                          ".temperature, held from each reading to the next");
+    std::size_t next_temperature = 0;
     Session s;
     s.setMetadata("source", "PX4 ULog");
     if (const auto it = log.info.find("sys_name"); it != log.info.end())
@@ -117,6 +129,15 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
                 for (int c = 0; c < 3; ++c) smp.mag_uT(c) = 100.0 * mag->values[next_mag][c];
                 ++next_mag;
             }
+        }
+        if (temperature) {
+            while (next_temperature + 1 < temperature->t_s.size() &&
+                   temperature->t_s[next_temperature + 1] <= smp.t_s)
+                ++next_temperature;
+            const double t_C = temperature->values[next_temperature][0];
+            if (temperature->t_s[next_temperature] <= smp.t_s && t_C >= kMinTemperature_C &&
+                t_C <= kMaxTemperature_C)
+                smp.temp_C = t_C;
         }
         if (!smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() || !smp.mag_uT.allFinite())
             continue;  // a NaN sample (a sensor timeout) is not a reading

@@ -88,7 +88,9 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         mv::putF32(imu.payload, 20 + 4 * i, static_cast<float>(s.gyro_radps(i)));
         mv::putF32(imu.payload, 32 + 4 * i, static_cast<float>(s.mag_uT(i) / 100.0));  // gauss
     }
-    mv::putU16(imu.payload, 60, 0x01FF);  // fields_updated: acc, gyro, mag
+    // fields_updated: acc, gyro, mag, and bit 12 with the temperature [deg C] at 56.
+    mv::putF32(imu.payload, 56, s.hasTemperature() ? static_cast<float>(s.temp_C) : 0.0f);
+    mv::putU16(imu.payload, 60, s.hasTemperature() ? 0x11FF : 0x01FF);
     auto bytes = mv::encode(imu);
     out.insert(out.end(), bytes.begin(), bytes.end());
     if (w.reference) {

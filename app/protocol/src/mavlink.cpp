@@ -86,6 +86,9 @@ void putI16(std::vector<std::uint8_t>& p, std::size_t at, std::int16_t v) {
 void putF32(std::vector<std::uint8_t>& p, std::size_t at, float v) {
     putU32(p, at, std::bit_cast<std::uint32_t>(v));
 }
+std::uint16_t getU16(const std::vector<std::uint8_t>& p, std::size_t at) {
+    return static_cast<std::uint16_t>(p[at] | p[at + 1] << 8);
+}
 std::uint32_t getU32(const std::vector<std::uint8_t>& p, std::size_t at) {
     return static_cast<std::uint32_t>(p[at]) | static_cast<std::uint32_t>(p[at + 1]) << 8 |
            static_cast<std::uint32_t>(p[at + 2]) << 16 |

@@ -2,6 +2,7 @@
 #include "mavlink_decoder.h"
 
 #include <cmath>
+#include <limits>
 
 #include "imuwb/protocol/mavlink.h"
 
@@ -87,6 +88,8 @@ void MavlinkDecoder::message(std::uint32_t id, std::vector<std::uint8_t>& p, Dec
             d.sample.acc_mps2 = Vec3(getF32(p, 8), getF32(p, 12), getF32(p, 16));
             d.sample.gyro_radps = Vec3(getF32(p, 20), getF32(p, 24), getF32(p, 28));
             d.sample.mag_uT = Vec3(getF32(p, 32), getF32(p, 36), getF32(p, 40)) * 100.0;  // gauss
+            // temperature [deg C] at 56, valid when fields_updated (60) has bit 12.
+            if (getU16(p, 60) & 0x1000u) d.sample.temp_C = getF32(p, 56);
         } else {
             const std::size_t at = id == kRawImu ? 8 : 4;
             d.sample.t_s = id == kRawImu ? static_cast<double>(getU64(p, 0)) * 1e-6
@@ -98,7 +101,15 @@ void MavlinkDecoder::message(std::uint32_t id, std::vector<std::uint8_t>& p, Dec
             d.sample.acc_mps2 = v(0) * (kStandardGravity_mps2 / 1000.0);  // mG
             d.sample.gyro_radps = v(3) * 1e-3;                            // mrad/s
             d.sample.mag_uT = v(6) * 0.1;                                 // mgauss
+            // The extension field temperature [cdegC] (RAW_IMU at 27, SCALED_IMU* at 22);
+            // 0 means "not provided" (a sensor at 0 deg C sends 1), as does a v1 frame.
+            const std::int16_t centi = getI16(p, id == kRawImu ? 27 : 22);
+            if (centi != 0) d.sample.temp_C = centi * 0.01;
         }
+        // Outside the session model's range it is not a reading (imu_sample.h).
+        if (d.sample.hasTemperature() &&
+            (d.sample.temp_C < kMinTemperature_C || d.sample.temp_C > kMaxTemperature_C))
+            d.sample.temp_C = std::numeric_limits<double>::quiet_NaN();
         if (!d.sample.acc_mps2.allFinite() || !d.sample.gyro_radps.allFinite() ||
             !d.sample.mag_uT.allFinite()) {
             --stats_.frames_accepted;

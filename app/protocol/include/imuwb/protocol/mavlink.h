@@ -54,6 +54,7 @@ void putU32(std::vector<std::uint8_t>& p, std::size_t at, std::uint32_t v);
 void putU64(std::vector<std::uint8_t>& p, std::size_t at, std::uint64_t v);
 void putI16(std::vector<std::uint8_t>& p, std::size_t at, std::int16_t v);
 void putF32(std::vector<std::uint8_t>& p, std::size_t at, float v);
+std::uint16_t getU16(const std::vector<std::uint8_t>& p, std::size_t at);
 std::uint32_t getU32(const std::vector<std::uint8_t>& p, std::size_t at);
 std::uint64_t getU64(const std::vector<std::uint8_t>& p, std::size_t at);
 std::int16_t getI16(const std::vector<std::uint8_t>& p, std::size_t at);
