@@ -22,6 +22,9 @@ add_executable(magnetometer_sigma_coverage magnetometer_sigma_coverage.cpp)
 target_link_libraries(magnetometer_sigma_coverage PRIVATE imuwb_calibration imuwb_simulation imuwb_warnings)
 target_include_directories(magnetometer_sigma_coverage PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 
+add_executable(beta_interval_coverage beta_interval_coverage.cpp)
+target_link_libraries(beta_interval_coverage PRIVATE imuwb_calibration imuwb_simulation imuwb_warnings)
+
 add_executable(bench_flightlog bench_flightlog.cpp)
 target_link_libraries(bench_flightlog PRIVATE imuwb_flightlog benchmark::benchmark imuwb_warnings)
 target_compile_definitions(bench_flightlog PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}")
