@@ -54,11 +54,15 @@ static size_t cobs_encode(const uint8_t* in, size_t length, uint8_t* out) {
 }
 
 size_t imuwb_frame_encode(const imuwb_frame_sample* s, uint8_t* out) {
-    uint8_t payload[IMUWB_FRAME_PAYLOAD_SAMPLE_QUAT];
+    uint8_t payload[IMUWB_FRAME_PAYLOAD_SAMPLE_QUAT_TEMP];
     size_t n = 0;
     int i;
     uint16_t crc;
-    payload[n++] = (uint8_t)(s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT : IMUWB_FRAME_TYPE_SAMPLE);
+    payload[n++] = (uint8_t)(s->has_temperature
+                                 ? (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP
+                                                : IMUWB_FRAME_TYPE_SAMPLE_TEMP)
+                                 : (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT
+                                                : IMUWB_FRAME_TYPE_SAMPLE));
     n += put_u32(payload + n, s->sequence);
     n += put_u32(payload + n, (uint32_t)(s->time_us & 0xFFFFFFFFu));
     n += put_u32(payload + n, (uint32_t)(s->time_us >> 32));
@@ -67,6 +71,7 @@ size_t imuwb_frame_encode(const imuwb_frame_sample* s, uint8_t* out) {
     for (i = 0; i < 3; ++i) n += put_f32(payload + n, s->mag_uT[i]);
     if (s->has_quat)
         for (i = 0; i < 4; ++i) n += put_f32(payload + n, s->quat_wxyz[i]);
+    if (s->has_temperature) n += put_f32(payload + n, s->temperature_C);
     crc = imuwb_crc16_ccitt(payload, n);
     payload[n++] = (uint8_t)(crc & 0xFF);
     payload[n++] = (uint8_t)(crc >> 8);

@@ -250,6 +250,25 @@ TEST(AsciiDecoder, ReadsAHeaderWithUnits) {
     EXPECT_NEAR(s.mag_uT.x(), 25.0, 1e-12);
 }
 
+// Issue 13, point 4: a temperature column, by header name or in a mapping (kelvin converted).
+TEST(AsciiDecoder, ReadsATemperatureColumn) {
+    const std::string text =
+        "t,ax,ay,az,gx,gy,gz,mx,my,mz,temp_c\n0.5,0,0,-9.8,0,0,0,20,0,40,31.5\n";
+    const auto decoder = makeDecoder("ascii");
+    DecodedBatch out;
+    decoder->feed(Bytes(text.begin(), text.end()), out);
+    ASSERT_EQ(out.samples.size(), 1u);
+    EXPECT_NEAR(out.samples[0].sample.temp_C, 31.5, 1e-12);
+    const auto mapped = makeDecoder("ascii", "t=0;acc=1,2,3;gyro=4,5,6;mag=7,8,9;temp=10@K");
+    DecodedBatch k;
+    const std::string line = "0.5,0,0,-9.8,0,0,0,20,0,40,300.15\n";
+    mapped->feed(Bytes(line.begin(), line.end()), k);
+    ASSERT_EQ(k.samples.size(), 1u);
+    EXPECT_NEAR(k.samples[0].sample.temp_C, 27.0, 1e-9);
+    EXPECT_THROW(makeDecoder("ascii", "acc=1,2,3;gyro=4,5,6;mag=7,8,9;temp=10@F"),
+                 std::invalid_argument);
+}
+
 TEST(AsciiDecoder, UsesAColumnMappingAndRefusesABadOne) {
     const auto decoder = makeDecoder("ascii", "mag=0,1,2@uT;acc=3,4,5@mg;gyro=6,7,8@deg/s;t=9@us");
     DecodedBatch out;
@@ -267,6 +286,34 @@ TEST(AsciiDecoder, UsesAColumnMappingAndRefusesABadOne) {
 
 // Issue 13, point 4: the IMU messages' temperature. RAW_IMU and SCALED_IMU carry it as an
 // extension in cdegC (0: not provided), HIGHRES_IMU as a float with bit 12 of fields_updated.
+// Issue 13, point 4: the native frame's types 3 and 4 carry the temperature; one outside the
+// session model's range is no reading, and the sample stays.
+TEST(NativeDecoder, CarriesTheTemperature) {
+    WireSample w;
+    w.sample.acc_mps2 = Vec3(0, 0, -kStandardGravity_mps2);
+    w.sample.temp_C = 36.75;
+    Bytes bytes = encodeSample("native", w);
+    EXPECT_EQ(bytes.size(), 55u + 2u);
+    w.sequence = 1;
+    w.reference = Quat::Identity();
+    auto more = encodeSample("native", w);
+    EXPECT_EQ(more.size(), 71u + 2u);
+    bytes.insert(bytes.end(), more.begin(), more.end());
+    w.sequence = 2;
+    w.sample.temp_C = 400.0;
+    more = encodeSample("native", w);
+    bytes.insert(bytes.end(), more.begin(), more.end());
+    const auto decoder = makeDecoder("native");
+    DecodedBatch out;
+    decoder->feed(bytes, out);
+    ASSERT_EQ(out.samples.size(), 3u);
+    EXPECT_NEAR(out.samples[0].sample.temp_C, 36.75, 1e-6);
+    EXPECT_NEAR(out.samples[1].sample.temp_C, 36.75, 1e-6);
+    ASSERT_TRUE(out.samples[1].reference.has_value());
+    EXPECT_FALSE(out.samples[2].sample.hasTemperature());
+    EXPECT_EQ(decoder->stats().rejected(), 0u);
+}
+
 TEST(Mavlink, ReadsTheImuTemperature) {
     namespace mv = mavlink;
     Bytes bytes;

@@ -91,6 +91,17 @@ AsciiColumns parseColumnMapping(const std::string& mapping) {
             }
             max_column = std::max(max_column, cols.back());
         }
+        if (name == "temp") {
+            if (cols.size() != 1)
+                throw std::invalid_argument("column mapping '" + group +
+                                            "': temp takes one column");
+            if (!unit.empty() && unit != "C" && unit != "K")
+                throw std::invalid_argument("column mapping '" + group + "': unknown unit '" +
+                                            unit + "' (C or K)");
+            c.temperature = cols[0];
+            c.temperature_offset = unit == "K" ? -273.15 : 0.0;
+            continue;
+        }
         const int sensor = name == "t" ? 3 : sensorIndex(name);
         if (sensor < 0)
             throw std::invalid_argument("column mapping '" + group +
@@ -155,6 +166,10 @@ std::optional<AsciiColumns> parseHeaderLine(const std::string& line) {
                 }
             }
             break;
+        }
+        if (n == "temp" || n == "temperature" || n == "temp_c" || n == "temperature_c") {
+            c.temperature = ci;
+            continue;
         }
         // Sensors: ax | acc_x | accx | acc_x_unit.
         std::string sensor, unit;
@@ -243,6 +258,10 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
     d.sample.acc_mps2 = Vec3(at(0), at(1), at(2)) * c.scale[0];
     d.sample.gyro_radps = Vec3(at(3), at(4), at(5)) * c.scale[1];
     d.sample.mag_uT = Vec3(at(6), at(7), at(8)) * c.scale[2];
+    if (c.temperature) {
+        const double t_C = fields_[static_cast<std::size_t>(*c.temperature)] + c.temperature_offset;
+        if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
+    }
     ++stats_.frames_accepted;
     out.samples.push_back(d);
 }

@@ -3,10 +3,12 @@
 // Generic ASCII lines: numbers separated by commas, tabs or spaces, one sample per line.
 // Which column is what comes from, in order of precedence:
 //  1. a column mapping (the decoder's option string), e.g.
-//       "t=0@ms;acc=1,2,3@g;gyro=4,5,6@deg/s;mag=7,8,9@uT"
+//       "t=0@ms;acc=1,2,3@g;gyro=4,5,6@deg/s;mag=7,8,9@uT;temp=10@C"
 //     units: t s|ms|us; acc m/s2|g|mg; gyro rad/s|deg/s|mrad/s; mag uT|nT|gauss|mgauss;
+//     temp C|K (optional);
 //  2. a header line of names: t, t_s, time, time_ms, timestamp_us, ...; ax, acc_x, accel_x,
-//     acc_x_mps2, acc_x_g, ...; gx, gyro_x, gyr_x_dps, ...; mx, mag_x, mag_x_gauss, ...
+//     acc_x_mps2, acc_x_g, ...; gx, gyro_x, gyr_x_dps, ...; mx, mag_x, mag_x_gauss, ...;
+//     temp, temperature, temp_c (optional, deg C);
 //     (a unit suffix after the axis; none means the session model's unit);
 //  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time [s] first.
 // A line of the wrong field count or with a non-number is a rejected frame.
@@ -25,6 +27,8 @@ struct AsciiColumns {
     std::array<int, 9> sensor{0, 1, 2, 3, 4, 5, 6, 7, 8};  // acc xyz, gyro xyz, mag xyz
     std::array<double, 3> scale{1.0, 1.0, 1.0};            // to m/s^2, rad/s, uT
     std::size_t fields = 9;
+    std::optional<int> temperature;   // deg C after temperature_offset
+    double temperature_offset = 0.0;  // -273.15 for kelvin
 };
 
 // Throws std::invalid_argument naming the part of the mapping that is wrong.

@@ -33,6 +33,10 @@ std::vector<std::uint8_t> nativeFrame(const WireSample& w) {
         f.quat_wxyz[2] = static_cast<float>(w.reference->y());
         f.quat_wxyz[3] = static_cast<float>(w.reference->z());
     }
+    if (w.sample.hasTemperature()) {
+        f.has_temperature = 1;
+        f.temperature_C = static_cast<float>(w.sample.temp_C);
+    }
     std::array<std::uint8_t, IMUWB_FRAME_MAX_ENCODED> buffer{};
     const std::size_t n = imuwb_frame_encode(&f, buffer.data());
     return {buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n)};

@@ -66,7 +66,10 @@ void NativeDecoder::frameEnded(DecodedBatch& out) {
     frame_.clear();
     if (!decoded || p.empty() ||
         !((p[0] == IMUWB_FRAME_TYPE_SAMPLE && p.size() == IMUWB_FRAME_PAYLOAD_SAMPLE) ||
-          (p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT && p.size() == IMUWB_FRAME_PAYLOAD_SAMPLE_QUAT))) {
+          (p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT && p.size() == IMUWB_FRAME_PAYLOAD_SAMPLE_QUAT) ||
+          (p[0] == IMUWB_FRAME_TYPE_SAMPLE_TEMP && p.size() == IMUWB_FRAME_PAYLOAD_SAMPLE_TEMP) ||
+          (p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP &&
+           p.size() == IMUWB_FRAME_PAYLOAD_SAMPLE_QUAT_TEMP))) {
         ++stats_.frames_bad_length;
         return;
     }
@@ -85,8 +88,14 @@ void NativeDecoder::frameEnded(DecodedBatch& out) {
     for (int i = 0; i < 3; ++i) d.sample.acc_mps2(i) = f32(q + 4 * i);
     for (int i = 0; i < 3; ++i) d.sample.gyro_radps(i) = f32(q + 12 + 4 * i);
     for (int i = 0; i < 3; ++i) d.sample.mag_uT(i) = f32(q + 24 + 4 * i);
-    if (p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT)
-        d.reference = Quat(f32(q + 36), f32(q + 40), f32(q + 44), f32(q + 48));
+    const bool quat =
+        p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT || p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP;
+    if (quat) d.reference = Quat(f32(q + 36), f32(q + 40), f32(q + 44), f32(q + 48));
+    if (p[0] == IMUWB_FRAME_TYPE_SAMPLE_TEMP || p[0] == IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP) {
+        const double t_C = f32(q + (quat ? 52 : 36));
+        // Outside -60..150 deg C (or NaN) it is not a reading: the sample stays, unheated.
+        if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
+    }
     if (!d.sample.acc_mps2.allFinite() || !d.sample.gyro_radps.allFinite() ||
         !d.sample.mag_uT.allFinite() || (d.reference && !d.reference->coeffs().allFinite())) {
         ++stats_.frames_bad_length;  // a board that sends NaN: a bad field, not a sample
