@@ -42,12 +42,14 @@ target_link_libraries(test_board_rotation PRIVATE imuwb_calibration imuwb_simula
 
 imuwb_gtest(test_turn_on_bias unit calibration/test_turn_on_bias.cpp)
 target_link_libraries(test_turn_on_bias PRIVATE imuwb_calibration imuwb_simulation)
+target_include_directories(test_turn_on_bias PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 imuwb_gtest(test_gyro_scale_fit unit calibration/test_gyro_scale_fit.cpp)
 target_link_libraries(test_gyro_scale_fit PRIVATE imuwb_calibration imuwb_simulation)
 
 imuwb_gtest(test_magnetometer_alignment unit calibration/test_magnetometer_alignment.cpp)
 target_link_libraries(test_magnetometer_alignment PRIVATE imuwb_calibration imuwb_simulation)
+target_include_directories(test_magnetometer_alignment PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 imuwb_gtest(test_bias_autocorrelation unit calibration/test_bias_autocorrelation.cpp)
 target_link_libraries(test_bias_autocorrelation PRIVATE imuwb_calibration)

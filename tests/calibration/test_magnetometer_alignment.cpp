@@ -7,9 +7,11 @@
 #include "imuwb/calib/magnetometer_fit.h"
 #include "imuwb/calib/profile_comparison.h"
 #include "imuwb/sim/simulator.h"
+#include "sensor_truth.h"
 
 using namespace imuwb;
 using namespace imuwb::calib;
+using imuwb::sensor_truth::trueAccelerometer;
 
 namespace {
 
@@ -21,14 +23,6 @@ sim::SimulatedSession rawSession(const std::string& scenario, unsigned long seed
     spec.sensor_profile = "raw";
     spec.seed = seed;
     return sim::simulate(spec);
-}
-
-AccelerometerCalibration trueAccelerometer(const sim::SensorModel& m) {
-    AccelerometerCalibration a;
-    a.bias_mps2 = m.acc.bias_mps2;
-    a.scale = m.acc.scale;
-    a.misalignment_rad = m.acc.misalignment_rad;
-    return a;
 }
 
 MagnetometerCalibration trueMagnetometer(const sim::SensorModel& m) {

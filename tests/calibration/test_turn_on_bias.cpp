@@ -7,9 +7,11 @@
 #include "imuwb/calib/calibration_run.h"
 #include "imuwb/calib/still_detection.h"
 #include "imuwb/sim/simulator.h"
+#include "sensor_truth.h"
 
 using namespace imuwb;
 using namespace imuwb::calib;
+using imuwb::sensor_truth::trueAccelerometer;
 
 namespace {
 
@@ -30,14 +32,6 @@ Vec3 meanTrueBias(const Session& session) {
     Vec3 sum = Vec3::Zero();
     for (const Vec3& b : session.true_gyro_bias_radps) sum += b;
     return sum / static_cast<double>(session.true_gyro_bias_radps.size());
-}
-
-AccelerometerCalibration trueAccelerometer(const sim::SensorModel& m) {
-    AccelerometerCalibration a;
-    a.bias_mps2 = m.acc.bias_mps2;
-    a.scale = m.acc.scale;
-    a.misalignment_rad = m.acc.misalignment_rad;
-    return a;
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "imuwb/calib/profile_comparison.h"
@@ -27,10 +28,12 @@ const double kStillEnd = kParts.still_end_s;
 struct Demo {
     sim::SimulationSpec spec;
     sim::SimulatedSession sim;
-    Demo() {
+    // The raw board at 200 Hz, with `adjust` changing the spec (a seed, a gyro bias).
+    explicit Demo(const std::function<void(sim::SimulationSpec&)>& adjust = {}) {
         spec.scenario = "workbench-demo";
         spec.sensor_profile = "raw";
         spec.rate_hz = 200.0;
+        if (adjust) adjust(spec);
         sim = sim::simulate(spec);
     }
     // In batches of 10: one serial read at 200 Hz.
@@ -279,21 +282,19 @@ TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
 // must hold the step's own fit and be within the README's tolerances, on ten seeds.
 TEST(WizardSteps, ResultsKeepWhatTheStepsShowedOnALateRestartedRun) {
     for (unsigned long seed = 1; seed <= 10; ++seed) {
-        sim::SimulationSpec spec = demo().spec;
-        spec.seed = seed;
-        const sim::SimulatedSession sim = sim::simulate(spec);
-        auto feed = [&](auto& step, double begin, double end, auto stop) {
-            return wizard_demo::feedInBatches(sim.session, step, begin, end, 10, stop);
-        };
+        const Demo run([seed](sim::SimulationSpec& spec) { spec.seed = seed; });
+        const sim::SimulationSpec& spec = run.spec;
+        const sim::SimulatedSession& sim = run.sim;
         wizard::MagnetometerStep mag;
         wizard::AccelerometerStep acc;
         wizard::GyroscopeStep gyro;
-        feed(acc, kPosesBegin, kPosesBegin + 0.4 * (kPosesEnd - kPosesBegin), [] { return false; });
+        run.feed(acc, kPosesBegin, kPosesBegin + 0.4 * (kPosesEnd - kPosesBegin),
+                 [] { return false; });
         acc.clear();  // "Restart this step"
-        feed(acc, kPosesBegin, kPosesEnd + 15.0, [] { return false; });
+        run.feed(acc, kPosesBegin, kPosesEnd + 15.0, [] { return false; });
         ASSERT_TRUE(acc.done()) << "seed " << seed;
         gyro.start(40.0);
-        feed(gyro, kPosesEnd + 15.0, kStillEnd, [&] { return gyro.readyToFit(); });
+        run.feed(gyro, kPosesEnd + 15.0, kStillEnd, [&] { return gyro.readyToFit(); });
         gyro.finish();
         ASSERT_TRUE(gyro.done()) << "seed " << seed;
         const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "late run");
@@ -314,19 +315,16 @@ TEST(WizardSteps, ResultsKeepWhatTheStepsShowedOnALateRestartedRun) {
 // Issue 13, point 2: a gyro that turns on with 25 deg/s of bias per axis (the step compared the
 // raw rate with 0.1 rad/s and restarted its recording at every sample).
 TEST(WizardSteps, WholeWizardWorksWithA25DegPerSecondTurnOnBias) {
-    sim::SimulationSpec spec = demo().spec;
-    spec.gyro_turn_on_bias_dps = 25.0;
-    const sim::SimulatedSession sim = sim::simulate(spec);
-    auto feed = [&](auto& step, double begin, double end, auto stop) {
-        return wizard_demo::feedInBatches(sim.session, step, begin, end, 10, stop);
-    };
+    const Demo biased([](sim::SimulationSpec& spec) { spec.gyro_turn_on_bias_dps = 25.0; });
+    const sim::SimulationSpec& spec = biased.spec;
+    const sim::SimulatedSession& sim = biased.sim;
     wizard::MagnetometerStep mag;
     wizard::AccelerometerStep acc;
     wizard::GyroscopeStep gyro;
-    feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
-    feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
+    biased.feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
+    biased.feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
     gyro.start(40.0);
-    feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
+    biased.feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
     gyro.finish();
     ASSERT_TRUE(mag.done() && acc.done());
     ASSERT_TRUE(gyro.done()) << gyro.lastRestartReason();
