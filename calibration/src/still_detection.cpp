@@ -137,11 +137,16 @@ StillInterval summariseStill(const std::vector<ImuSample>& s, std::size_t first,
     iv.t_begin_s = s[first].t_s;
     iv.t_end_s = s[last].t_s;
     const double k = static_cast<double>(last - first + 1);
+    std::size_t mag_readings = 0;
     for (std::size_t m = first; m <= last; ++m) {
         iv.mean_acc_mps2 += s[m].acc_mps2 / k;
         iv.mean_gyro_radps += s[m].gyro_radps / k;
-        iv.mean_mag_uT += s[m].mag_uT / k;
+        if (s[m].mag_uT != Vec3::Zero()) {  // zero: no reading (a log's slower magnetometer)
+            iv.mean_mag_uT += s[m].mag_uT;
+            ++mag_readings;
+        }
     }
+    if (mag_readings > 0) iv.mean_mag_uT /= static_cast<double>(mag_readings);
     double var = 0.0;
     for (std::size_t m = first; m <= last; ++m)
         var += (s[m].acc_mps2 - iv.mean_acc_mps2).squaredNorm() / (3.0 * k);

@@ -104,6 +104,19 @@ TEST(TurnOnBias, SlowTurnAboutTheVerticalIsNotStill) {
     EXPECT_GE(still[1].t_begin_s, 19.5);
 }
 
+// A PX4 log's magnetometer reads on few samples, zero between (flight_log_session.cpp): a
+// still interval's mean field is the readings', not diluted by the zeros.
+TEST(StillDetection, MeanFieldIgnoresSamplesWithoutAReading) {
+    std::vector<ImuSample> samples(500);
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        samples[k].t_s = 0.01 * static_cast<double>(k);
+        samples[k].acc_mps2 = Vec3(0.0, 0.0, -kStandardGravity_mps2);
+        if (k % 10 == 0) samples[k].mag_uT = Vec3(20.0, 0.0, 40.0);
+    }
+    const StillInterval iv = summariseStill(samples, 0, samples.size() - 1);
+    EXPECT_TRUE(iv.mean_mag_uT.isApprox(Vec3(20.0, 0.0, 40.0), 1e-12));
+}
+
 TEST(TurnOnBias, OutOfRangeBiasIsRefusedBySimulator) {
     sim::SimulationSpec spec;
     spec.gyro_turn_on_bias_dps = 150.0;
