@@ -59,9 +59,8 @@ int main(int argc, char** argv) {
         const double spread = std::sqrt(var) / truth[a];
         const double crb = std::sqrt(2.0 / (truth[a] * length_s));
         std::printf("| %c (1/%.0f s) | %zu | %d | %.1f %% | %.1f %% | %.3f | %.3f | %.2f |\n",
-                    "xyz"[a], 1.0 / truth[a], e.size(), resolved[a],
-                    100.0 * within[a] / e.size(), 100.0 * within_log[a] / e.size(), spread, crb,
-                    spread / crb);
+                    "xyz"[a], 1.0 / truth[a], e.size(), resolved[a], 100.0 * within[a] / e.size(),
+                    100.0 * within_log[a] / e.size(), spread, crb, spread / crb);
     }
     return 0;
 }

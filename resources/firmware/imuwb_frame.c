@@ -58,11 +58,10 @@ size_t imuwb_frame_encode(const imuwb_frame_sample* s, uint8_t* out) {
     size_t n = 0;
     int i;
     uint16_t crc;
-    payload[n++] = (uint8_t)(s->has_temperature
-                                 ? (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP
-                                                : IMUWB_FRAME_TYPE_SAMPLE_TEMP)
-                                 : (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT
-                                                : IMUWB_FRAME_TYPE_SAMPLE));
+    payload[n++] = (uint8_t)(s->has_temperature ? (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT_TEMP
+                                                               : IMUWB_FRAME_TYPE_SAMPLE_TEMP)
+                                                : (s->has_quat ? IMUWB_FRAME_TYPE_SAMPLE_QUAT
+                                                               : IMUWB_FRAME_TYPE_SAMPLE));
     n += put_u32(payload + n, s->sequence);
     n += put_u32(payload + n, (uint32_t)(s->time_us & 0xFFFFFFFFu));
     n += put_u32(payload + n, (uint32_t)(s->time_us >> 32));

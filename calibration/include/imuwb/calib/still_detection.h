@@ -43,7 +43,7 @@ struct StillInterval {
     double t_begin_s = 0.0, t_end_s = 0.0;
     Vec3 mean_acc_mps2 = Vec3::Zero();
     Vec3 mean_gyro_radps = Vec3::Zero();
-    Vec3 mean_mag_uT = Vec3::Zero();  // over the samples with a reading (non-zero); else zero
+    Vec3 mean_mag_uT = Vec3::Zero();   // over the samples with a reading (non-zero); else zero
     double acc_variance_mps2sq = 0.0;  // mean per-axis variance inside the interval
 };
 
