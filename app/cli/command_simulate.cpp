@@ -30,10 +30,16 @@ int runSimulate(const ArgList& argv) {
     spec.board_rotation = args.value("board-rotation", spec.board_rotation);
     if (const auto t = args.value("temperature")) {
         const auto colon = t->find(':');
+        // The whole of each side a number: "5x:55" is not 5 to 55.
+        auto whole = [](const std::string& text) {
+            std::size_t used = 0;
+            const double v = std::stod(text, &used);
+            if (used != text.size()) throw std::invalid_argument(text);
+            return v;
+        };
         try {
             if (colon == std::string::npos) throw std::invalid_argument(*t);
-            spec.temperature_C =
-                std::pair{std::stod(t->substr(0, colon)), std::stod(t->substr(colon + 1))};
+            spec.temperature_C = std::pair{whole(t->substr(0, colon)), whole(t->substr(colon + 1))};
         } catch (const std::exception&) {
             throw UsageError("--temperature " + *t + ": give FROM:TO in deg C, each in -40..125");
         }

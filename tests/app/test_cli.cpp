@@ -377,6 +377,18 @@ class TestCli : public QObject {
         const Run r = cli({"simulate", "--bogus"});
         QCOMPARE(r.code, 2);
         QVERIFY(r.err.contains("unknown option --bogus"));
+        QTemporaryDir dir;
+        const QString soak = dir.filePath("soak.csv");
+        const Run t =
+            cli({"simulate", "--scenario", "static", "--temperature", "5x:55", "-o", soak});
+        QCOMPARE(t.code, 2);
+        QVERIFY2(t.err.contains("-40..125"), qPrintable(t.err));
+        QVERIFY(!QFile::exists(soak));
+        const Run hot =
+            cli({"simulate", "--scenario", "static", "--temperature", "5:200", "-o", soak});
+        QVERIFY(hot.code != 0);
+        QVERIFY2(hot.err.contains("-40..125"), qPrintable(hot.err));
+        QVERIFY(!QFile::exists(soak));
     }
 
     void badInputExitsOneWithWhereAndWhat() {
