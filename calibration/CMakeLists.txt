@@ -9,6 +9,7 @@ add_library(imuwb_calibration STATIC
   src/accelerometer_fit.cpp
   src/allan_deviation.cpp
   src/gyro_noise_fit.cpp
+  src/gauss_markov_likelihood.cpp
   src/gyro_bias_fit.cpp
   src/fit_statistics.cpp
   src/gyro_scale_fit.cpp

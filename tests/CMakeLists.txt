@@ -53,6 +53,10 @@ target_include_directories(test_magnetometer_alignment PRIVATE ${CMAKE_CURRENT_S
 
 imuwb_gtest(test_bias_autocorrelation unit calibration/test_bias_autocorrelation.cpp)
 target_link_libraries(test_bias_autocorrelation PRIVATE imuwb_calibration)
+target_include_directories(test_bias_autocorrelation PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+imuwb_gtest(test_gauss_markov_likelihood unit calibration/test_gauss_markov_likelihood.cpp)
+target_link_libraries(test_gauss_markov_likelihood PRIVATE imuwb_calibration)
+target_include_directories(test_gauss_markov_likelihood PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 imuwb_gtest(test_ekf_gyro_noise unit calibration/test_ekf_gyro_noise.cpp)
 target_link_libraries(test_ekf_gyro_noise PRIVATE imuwb_calibration)
@@ -62,6 +66,8 @@ target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 
 imuwb_gtest(test_decoders unit protocol/test_decoders.cpp)
 target_link_libraries(test_decoders PRIVATE imuwb_protocol imuwb_simulation)
+imuwb_gtest(test_mavlink_streams unit protocol/test_mavlink_streams.cpp)
+target_link_libraries(test_mavlink_streams PRIVATE imuwb_device)
 
 imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "calibration_report.h"
 
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 
@@ -60,14 +61,30 @@ Json gyroQualityJson(const calib::GyroBiasFit& fit, double dt_s) {
                          {"ratio_to_allan", a.beta_per_s / m.gm_beta_per_s},
                          {"cramer_rao_beta_sigma_per_s", a.beta_cramer_rao_sigma_per_s}};
             }
+            Json likelihood = "not done: the still stretch holds too few blocks";
+            if (fit.gauss_markov) {
+                const calib::GaussMarkovLikelihoodFit& l = (*fit.gauss_markov)[axis];
+                likelihood = {
+                    {"method", "exact likelihood of the block-averaged rate (Kalman innovations)"},
+                    {"sigma_radps", l.sigma_radps},
+                    {"sigma_sigma_radps", l.sigma_sigma_radps},
+                    {"beta_per_s", l.beta_per_s},
+                    {"beta_interval_95_per_s", {l.beta_low_per_s, l.beta_high_per_s}},
+                    {"beta_interval_closed", {l.beta_low_closed, l.beta_high_closed}},
+                    {"white_noise_radps_sqrthz", l.white_noise_radps_sqrthz},
+                    {"block_s", l.block_s},
+                    {"blocks", l.blocks},
+                    {"cramer_rao_beta_sigma_per_s", std::sqrt(2.0 * l.beta_per_s / l.record_s)}};
+            }
             axes.push_back(
                 {{"white_noise_radps_sqrthz", m.white_noise_radps_sqrthz},
                  {"bias_instability_radps", m.bias_instability_radps},
                  {"rate_random_walk_radps_sqrts", m.rate_random_walk_radps_sqrts},
-                 {"gauss_markov_sigma_radps", m.gm_sigma_radps},
-                 {"gauss_markov_beta_per_s", m.gm_beta_per_s},
-                 {"gauss_markov_beta_sigma_per_s", m.gm_beta_sigma},
-                 {"gauss_markov_resolved", m.gm_resolved},
+                 {"allan_gauss_markov_sigma_radps", m.gm_sigma_radps},
+                 {"allan_gauss_markov_beta_per_s", m.gm_beta_per_s},
+                 {"allan_gauss_markov_beta_sigma_per_s", m.gm_beta_sigma},
+                 {"allan_gauss_markov_resolved", m.gm_resolved},
+                 {"gauss_markov_likelihood", likelihood},
                  {"fit_rms_log10_avar", m.fit_rms_log10},
                  {"ekf_continuous",
                   {{"gyro_noise_density_radps_sqrthz", m.white_noise_radps_sqrthz},
@@ -177,11 +194,22 @@ void printGyro(const calib::CalibrationRun& run) {
     if (fit.noise)
         for (std::size_t i = 0; i < 3; ++i) {
             const calib::GyroNoiseModel& m = (*fit.noise)[i];
-            std::printf(
-                "  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s, beta %.3g "
-                "+- %.2g 1/s",
-                "xyz"[i], m.white_noise_radps_sqrthz, m.gm_sigma_radps, m.gm_beta_per_s,
-                m.gm_beta_sigma);
+            if (fit.gauss_markov) {
+                const calib::GaussMarkovLikelihoodFit& l = (*fit.gauss_markov)[i];
+                std::printf(
+                    "  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s, beta %.3g "
+                    "1/s, 95 %% interval %s%.3g .. %.3g%s (Allan fit: %.3g)",
+                    "xyz"[i], m.white_noise_radps_sqrthz, l.sigma_radps, l.beta_per_s,
+                    l.beta_low_closed ? "" : "<= ", l.beta_low_per_s, l.beta_high_per_s,
+                    l.beta_high_closed ? "" : " or more, not resolved by this record",
+                    m.gm_beta_per_s);
+            } else {
+                std::printf(
+                    "  %c: white %.3g rad/s/sqrt(Hz), Gauss-Markov sigma %.3g rad/s, beta %.3g "
+                    "+- %.2g 1/s (Allan fit)",
+                    "xyz"[i], m.white_noise_radps_sqrthz, m.gm_sigma_radps, m.gm_beta_per_s,
+                    m.gm_beta_sigma);
+            }
             if (fit.beta_cross_check)
                 std::printf(" (autocorrelation: %.3g)", (*fit.beta_cross_check)[i].beta_per_s);
             std::printf("\n");

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "cli_support.h"
 
+#include <cmath>
+#include <sstream>
+
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -75,7 +78,27 @@ T Args::parsedValue(const std::string& name, T fallback, const char* what) const
 }
 
 double Args::number(const std::string& name, double fallback) const {
-    return parsedValue<double>(name, fallback, "a number");
+    const double x = parsedValue<double>(name, fallback, "a number");
+    if (!std::isfinite(x)) throw UsageError("--" + name + ": must be a finite number");
+    return x;
+}
+
+double Args::number(const std::string& name, double fallback, double min, double max) const {
+    const double x = number(name, fallback);
+    if (x < min || x > max) {
+        std::ostringstream range;
+        range << "--" << name << ": " << *value(name) << " is outside " << min << ".." << max;
+        throw UsageError(range.str());
+    }
+    return x;
+}
+
+long Args::integer(const std::string& name, long fallback, long min, long max) const {
+    const long x = integer(name, fallback);
+    if (x < min || x > max)
+        throw UsageError("--" + name + ": " + *value(name) + " is outside " +
+                         std::to_string(min) + ".." + std::to_string(max));
+    return x;
 }
 
 long Args::integer(const std::string& name, long fallback) const {

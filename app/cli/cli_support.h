@@ -29,8 +29,11 @@ class Args {
 
     std::optional<std::string> value(const std::string& name) const;
     std::string value(const std::string& name, const std::string& fallback) const;
+    // Refuses what is not a finite number; with a range, what lies outside it (naming both).
     double number(const std::string& name, double fallback) const;
+    double number(const std::string& name, double fallback, double min, double max) const;
     long integer(const std::string& name, long fallback) const;
+    long integer(const std::string& name, long fallback, long min, long max) const;
     bool flag(const std::string& name) const { return flags_.count(name) > 0; }
     const std::vector<std::string>& positional() const { return positional_; }
     // The single positional argument; UsageError if there is not exactly one.

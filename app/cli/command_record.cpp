@@ -11,6 +11,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_support.h"
 #include "commands.h"
 #include "imuwb/device/calibration_echo.h"
@@ -34,12 +36,16 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         std::printf(
             "{\"samples\": %llu, \"lost\": %llu, \"rejected_frames\": %llu, \"seconds\": %.3f, "
             "\"protocol\": \"%s\", \"bytes\": %llu, \"garbage_bytes\": %llu, "
+            "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, \"source\": %s, "
             "\"latency_ms_max\": %.3f}\n",
             static_cast<unsigned long long>(s.samples),
             static_cast<unsigned long long>(s.samples_lost),
             static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
             static_cast<unsigned long long>(s.bytes),
-            static_cast<unsigned long long>(s.garbage_bytes), s.latency_ms_max);
+            static_cast<unsigned long long>(s.garbage_bytes),
+            static_cast<unsigned long long>(s.link_frames_lost),
+            static_cast<unsigned long long>(s.signatures_unverified),
+            nlohmann::json(s.source).dump().c_str(), s.latency_ms_max);
         return;
     }
     std::printf(
@@ -52,6 +58,16 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         static_cast<unsigned long long>(s.rejected_frames),
         static_cast<unsigned long long>(s.garbage_bytes), static_cast<unsigned long long>(s.bytes),
         s.latency_ms_max);
+    if (!s.source.empty()) std::printf("source: %s\n", s.source.c_str());
+}
+
+// --protocol, --columns, --mavlink-system, --mavlink-imu as the decoder's options.
+protocol::DecoderOptions decoderOptions(const Args& args) {
+    protocol::DecoderOptions o;
+    o.ascii_columns = args.value("columns", "");
+    if (args.value("mavlink-system")) o.mavlink_system = args.integer("mavlink-system", 1, 1, 255);
+    o.mavlink_imu = args.value("mavlink-imu", "");
+    return o;
 }
 
 std::string outputName(const Args& args) {
@@ -69,13 +85,15 @@ std::string outputName(const Args& args) {
 int runRecord(const ArgList& argv) {
     const Args args(
         argv,
-        {"port", "protocol", "columns", "baud", "data-bits", "parity", "seconds", "o", "output"},
+        {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "baud", "data-bits",
+         "parity", "seconds", "o", "output"},
         {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
     const std::string name = outputName(args);
-    const double seconds = args.number("seconds", 0.0);
-    device::LinkPipeline pipeline(args.value("protocol", "auto"), args.value("columns", ""));
+    // 0 = until interrupted; at most a week (a QTimer's milliseconds fit an int up to 24 days).
+    const double seconds = args.number("seconds", 0.0, 0.0, 7.0 * 86400.0);
+    device::LinkPipeline pipeline(args.value("protocol", "auto"), decoderOptions(args));
 
     int argc = 1;
     char arg0[] = "imu-workbench-cli";
@@ -106,6 +124,8 @@ int runRecord(const ArgList& argv) {
     device::SerialLinkThread link(settings);
     std::vector<device::StampedSample> decoded;
     std::optional<qint64> t0;
+    bool ever_connected = false;
+    std::string last_reason;
     const auto started = std::chrono::steady_clock::now();
     QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
                      [&](const QByteArray& b, qint64 host_ns) {
@@ -121,6 +141,8 @@ int runRecord(const ArgList& argv) {
     QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
                      [&](bool connected, const QString& reason) {
                          recorder.flush();
+                         ever_connected = ever_connected || connected;
+                         if (!connected) last_reason = reason.toStdString();
                          std::fprintf(stderr, "%s%s%s\n",
                                       connected ? "connected to " : "disconnected: ",
                                       connected ? port->c_str() : "",
@@ -138,10 +160,26 @@ int runRecord(const ArgList& argv) {
     std::signal(SIGTERM, onInterrupt);
     link.start();
     app.exec();
+    pipeline.finish(decoded);  // what the decoder held for the reference after it
+    for (const auto& s : decoded) recorder.sample(s.sample, s.reference ? &*s.reference : nullptr);
     recorder.close();
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    printStatistics(pipeline.statistics(), elapsed, args.flag("json"));
+    const device::LinkStatistics stats = pipeline.statistics();
+    printStatistics(stats, elapsed, args.flag("json"));
+    if (!ever_connected) {
+        std::fprintf(stderr, "record: never connected to %s%s%s\n", port->c_str(),
+                     last_reason.empty() ? "" : ": ", last_reason.c_str());
+        return 1;
+    }
+    if (stats.samples == 0) {
+        std::fprintf(stderr,
+                     "record: %s: no sample decoded from %llu bytes (%s)\n", port->c_str(),
+                     static_cast<unsigned long long>(stats.bytes),
+                     stats.protocol.empty() ? "no known protocol detected"
+                                            : ("protocol " + stats.protocol).c_str());
+        return 1;
+    }
     if (!args.flag("json"))
         std::printf("wrote %s and %s\n", recorder.rawPath().c_str(), recorder.csvPath().c_str());
     return 0;
@@ -165,17 +203,18 @@ int runPorts(const ArgList& argv) {
 }
 
 int runReplay(const ArgList& argv) {
-    const Args args(argv, {"protocol", "columns", "speed", "o", "output"}, {"json"});
+    const Args args(argv, {"protocol", "columns", "mavlink-system", "mavlink-imu", "speed", "o",
+                           "output"},
+                    {"json"});
     std::string input = args.onePositional("NAME");
     if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";
     const std::string speed = args.value("speed", "max");
     double factor = 0.0;  // 0: as fast as possible
     if (speed != "max") {
-        factor = args.number("speed", 1.0);
-        if (!(factor > 0.0)) throw UsageError("--speed must be a positive factor or max");
+        factor = args.number("speed", 1.0, 1e-3, 1e6);
     }
     const device::RawRecording raw = device::readRawRecording(input);
-    device::LinkPipeline pipeline(args.value("protocol", "auto"), args.value("columns", ""), false);
+    device::LinkPipeline pipeline(args.value("protocol", "auto"), decoderOptions(args), false);
     const auto start = std::chrono::steady_clock::now();
     Session session = device::decodeRawRecording(raw, pipeline, [&](std::int64_t host_ns) {
         if (factor > 0.0)

@@ -159,10 +159,16 @@ std::string validationError(const CalibrationProfile& p) {
             {&n.gm_sigma_radps, "gauss_markov_sigma_radps"},
             {&n.gm_sigma_sigma, "gauss_markov_sigma_radps (sigma)"},
             {&n.gm_beta_per_s, "gauss_markov_beta_per_s"},
-            {&n.gm_beta_sigma, "gauss_markov_beta_per_s (sigma)"}};
+            {&n.gm_beta_sigma, "gauss_markov_beta_per_s (sigma)"},
+            {&n.gm_beta_low_per_s, "gauss_markov_beta_interval_95_per_s.low"},
+            {&n.gm_beta_high_per_s, "gauss_markov_beta_interval_95_per_s.high"}};
         for (const auto& [v, name] : values)
             if (!v->allFinite() || (v->array() < 0.0).any())
                 return std::string("gyroscope_noise.") + name + ": must be finite and not negative";
+        if (n.hasBetaInterval() && ((n.gm_beta_low_per_s.array() > n.gm_beta_per_s.array()).any() ||
+                                    (n.gm_beta_per_s.array() > n.gm_beta_high_per_s.array()).any()))
+            return "gyroscope_noise.gauss_markov_beta_interval_95_per_s: must hold "
+                   "gauss_markov_beta_per_s (low <= value <= high)";
     }
     return {};
 }

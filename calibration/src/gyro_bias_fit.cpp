@@ -34,20 +34,29 @@ GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
                           static_cast<double>(longest->last - longest->first);
         std::array<GyroNoiseModel, 3> models;
         std::array<BiasAutocorrelationFit, 3> checks;
-        bool checked = true;
+        std::array<GaussMarkovLikelihoodFit, 3> likelihood;
+        bool checked = true, likelihood_ran = true;
         for (int axis = 0; axis < 3; ++axis) {
             std::vector<double> x;
             x.reserve(longest->last - longest->first + 1);
             for (std::size_t i = longest->first; i <= longest->last; ++i)
                 x.push_back(samples[i].gyro_radps(axis));
             models[axis] = fitGyroNoise(overlappingAllanDeviation(x, dt));
+            double beta = models[axis].gm_beta_per_s;
             try {
-                checks[axis] = fitBiasAutocorrelation(x, dt, models[axis].gm_beta_per_s);
+                likelihood[axis] = fitGaussMarkovLikelihood(x, dt, beta);
+                beta = likelihood[axis].beta_per_s;
             } catch (const CalibrationRefused&) {
-                checked = false;  // a record too short for it: the Allan fit stands alone
+                likelihood_ran = false;  // too few blocks: the Allan fit's Gauss-Markov stands
+            }
+            try {
+                checks[axis] = fitBiasAutocorrelation(x, dt, beta);
+            } catch (const CalibrationRefused&) {
+                checked = false;  // a record too short for it: no cross-check
             }
         }
         out.noise = models;
+        if (likelihood_ran) out.gauss_markov = likelihood;
         if (checked) out.beta_cross_check = checks;
     }
     return out;
@@ -68,6 +77,15 @@ std::optional<GyroNoiseCalibration> GyroBiasFit::noiseCalibration() const {
         c.gm_sigma_sigma(i) = m.gm_sigma_sigma;
         c.gm_beta_per_s(i) = m.gm_beta_per_s;
         c.gm_beta_sigma(i) = m.gm_beta_sigma;
+        if (gauss_markov) {
+            const GaussMarkovLikelihoodFit& l = (*gauss_markov)[static_cast<std::size_t>(i)];
+            c.gm_sigma_radps(i) = l.sigma_radps;
+            c.gm_sigma_sigma(i) = l.sigma_sigma_radps;
+            c.gm_beta_per_s(i) = l.beta_per_s;
+            c.gm_beta_sigma(i) = l.beta_sigma_per_s;
+            c.gm_beta_low_per_s(i) = l.beta_low_per_s;
+            c.gm_beta_high_per_s(i) = l.beta_high_per_s;
+        }
     }
     return c;
 }

@@ -1,31 +1,13 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <gtest/gtest.h>
 
-#include <random>
-
 #include "imuwb/calib/bias_autocorrelation.h"
 #include "imuwb/calib/gyro_noise_fit.h"
+#include "gauss_markov_record.h"
 
 using namespace imuwb::calib;
 
-namespace {
-
-// A Gauss-Markov bias plus white noise, sampled exactly (b_{k+1} = e^{-beta dt} b_k + w).
-std::vector<double> gaussMarkovRecord(double beta, double sigma, double white, double dt,
-                                      double seconds, unsigned seed) {
-    std::mt19937_64 rng(seed);
-    std::normal_distribution<double> n(0.0, 1.0);
-    const double phi = std::exp(-beta * dt), step = sigma * std::sqrt(1.0 - phi * phi);
-    std::vector<double> x(static_cast<std::size_t>(seconds / dt));
-    double b = sigma * n(rng);
-    for (double& v : x) {
-        v = b + white * n(rng);
-        b = phi * b + step * n(rng);
-    }
-    return x;
-}
-
-}  // namespace
+using imuwb::test_support::gaussMarkovRecord;
 
 // With 360 correlation times the Cramer-Rao limit is 7 %: both estimates land within 25 %.
 TEST(BiasAutocorrelation, AgreesWithTheAllanFitOnALongRecord) {

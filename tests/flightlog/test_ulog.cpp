@@ -323,8 +323,10 @@ TEST(Tlog, RoundTripsThroughTheProjectsMavlinkEncoder) {
     EXPECT_NEAR(s.samples[50].mag_uT.x(), 20.0, 1e-12);
     EXPECT_NEAR(s.samples[50].t_s, 0.5, 1e-9);
     ASSERT_EQ(s.reference.size(), 100u);
-    EXPECT_TRUE(isMissing(s.reference[0]));  // before the first ATTITUDE
+    // The first ATTITUDE has the first sample's time: by the autopilot's clock it is that
+    // sample's reference, although it arrived after it.
+    EXPECT_NEAR(eulerFromQuat(s.reference[0]).yaw_rad, 0.5, 1e-6);
     EXPECT_NEAR(eulerFromQuat(s.reference[50]).yaw_rad, 0.5, 1e-6);
-    EXPECT_NE(report.notes[0].find("200 frames, 0 rejected, 0 lost"), std::string::npos)
+    EXPECT_NE(report.notes[0].find("200 frames, 0 rejected, 0 samples lost"), std::string::npos)
         << report.notes[0];
 }

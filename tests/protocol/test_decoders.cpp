@@ -54,6 +54,7 @@ DecodedBatch decodeAll(Decoder& d, const Bytes& bytes, std::size_t chunk = 0) {
         for (std::size_t i = 0; i < bytes.size(); i += chunk)
             d.feed(std::span(bytes).subspan(i, std::min(chunk, bytes.size() - i)), out);
     }
+    d.finish(out);  // the end of the stream: what a decoder held (decoder.h)
     return out;
 }
 
@@ -332,6 +333,7 @@ TEST(Mavlink, ReadsTheImuTemperature) {
     const auto decoder = makeDecoder("mavlink");
     DecodedBatch out;
     decoder->feed(bytes, out);
+    decoder->finish(out);
     ASSERT_EQ(out.samples.size(), 2u);
     EXPECT_NEAR(out.samples[0].sample.temp_C, 32.15, 1e-9);
     EXPECT_FALSE(out.samples[1].sample.hasTemperature());
@@ -345,6 +347,7 @@ TEST(Mavlink, ReadsTheImuTemperature) {
     const auto highres = makeDecoder("mavlink");
     DecodedBatch hr;
     for (const WireSample& s : samples) highres->feed(encodeSample("mavlink", s), hr);
+    highres->finish(hr);
     ASSERT_EQ(hr.samples.size(), 2u);
     EXPECT_NEAR(hr.samples[0].sample.temp_C, 41.5, 1e-5);
     EXPECT_FALSE(hr.samples[1].sample.hasTemperature());
@@ -390,6 +393,7 @@ TEST(Mavlink, ReadsVersionOneSignedVersionTwoAndSkipsUnknownMessagesInStep) {
     const auto decoder = makeDecoder("mavlink");
     DecodedBatch out;
     decoder->feed(bytes, out);
+    decoder->finish(out);
     ASSERT_EQ(out.samples.size(), 1u);
     EXPECT_NEAR(out.samples[0].sample.acc_mps2.z(), -kStandardGravity_mps2, 1e-9);
     EXPECT_NEAR(out.samples[0].sample.gyro_radps.x(), 0.1, 1e-12);

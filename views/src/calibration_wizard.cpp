@@ -451,7 +451,21 @@ void CalibrationWizard::refreshGyroscope() {
                           .arg(number(n[0].white_noise_radps_sqrthz, 3))
                           .arg(number(n[1].white_noise_radps_sqrthz, 3))
                           .arg(number(n[2].white_noise_radps_sqrthz, 3));
-            if (gyroscope_->noiseModelForProfile())
+            if (gyroscope_->noiseModelForProfile() && fit->gauss_markov) {
+                const auto& l = *fit->gauss_markov;
+                status += "\nbias beta, 95 % interval:";
+                for (int a = 0; a < 3; ++a)
+                    status += QString(" %1 %2 (%3%4 .. %5%6)")
+                                  .arg(QChar("xyz"[a]))
+                                  .arg(number(l[a].beta_per_s, 3))
+                                  .arg(l[a].beta_low_closed ? "" : "<")
+                                  .arg(number(l[a].beta_low_per_s, 2))
+                                  .arg(number(l[a].beta_high_per_s, 2))
+                                  .arg(l[a].beta_high_closed ? "" : "+");
+                status += " 1/s";
+                if (!(l[0].resolved() && l[1].resolved() && l[2].resolved()))
+                    status += " (an open end is not resolved by this record)";
+            } else if (gyroscope_->noiseModelForProfile()) {
                 status += QString("; beta (%1, %2, %3) 1/s%4")
                               .arg(number(n[0].gm_beta_per_s, 3))
                               .arg(number(n[1].gm_beta_per_s, 3))
@@ -459,6 +473,7 @@ void CalibrationWizard::refreshGyroscope() {
                               .arg(n[0].gm_resolved && n[1].gm_resolved && n[2].gm_resolved
                                        ? ""
                                        : " (not resolved by this record)");
+            }
         }
         if (!gyro_plotted_) {
             allan_->setData(gyroscope_->allan(), fit->noise);
@@ -598,7 +613,11 @@ void CalibrationWizard::showResults() {
                 n.white_noise_sigma(i), "rad/s/sqrt(Hz)", 4);
         for (int i = 0; i < 3; ++i)
             row(QString("gyro bias beta %1").arg(xyz[i]), n.gm_beta_per_s(i), n.gm_beta_sigma(i),
-                "1/s", 4);
+                n.hasBetaInterval() ? QString("1/s, 95 %: %1 .. %2")
+                                          .arg(n.gm_beta_low_per_s(i), 0, 'g', 2)
+                                          .arg(n.gm_beta_high_per_s(i), 0, 'g', 2)
+                                    : QString("1/s"),
+                4);
         for (int i = 0; i < 3; ++i)
             row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i), n.gm_sigma_sigma(i),
                 "rad/s", 4);

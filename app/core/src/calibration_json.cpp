@@ -160,6 +160,11 @@ Json calibrationToJson(const CalibrationProfile& p) {
              param(vec(n.rate_random_walk_radps_sqrts), vec(n.rate_random_walk_sigma))},
             {"gauss_markov_sigma_radps", param(vec(n.gm_sigma_radps), vec(n.gm_sigma_sigma))},
             {"gauss_markov_beta_per_s", param(vec(n.gm_beta_per_s), vec(n.gm_beta_sigma))}};
+        if (n.hasBetaInterval())
+            j["gyroscope_noise"]["gauss_markov_beta_interval_95_per_s"] = {
+                {"method", "profile likelihood of the block-averaged rate"},
+                {"low", vec(n.gm_beta_low_per_s)},
+                {"high", vec(n.gm_beta_high_per_s)}};
     }
     return j;
 }
@@ -248,6 +253,12 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
         r.param(s, "gauss_markov_sigma_radps", f, n.gm_sigma_radps, n.gm_sigma_sigma,
                 &Reader::vec3);
         r.param(s, "gauss_markov_beta_per_s", f, n.gm_beta_per_s, n.gm_beta_sigma, &Reader::vec3);
+        if (s.contains("gauss_markov_beta_interval_95_per_s")) {  // optional: older profiles
+            const std::string fi = f + ".gauss_markov_beta_interval_95_per_s";
+            const Json& i = s["gauss_markov_beta_interval_95_per_s"];
+            n.gm_beta_low_per_s = r.vec3(r.member(i, "low", fi), fi + ".low");
+            n.gm_beta_high_per_s = r.vec3(r.member(i, "high", fi), fi + ".high");
+        }
         p.gyroscope_noise = n;
     }
     if (j.contains("thermal")) {

@@ -10,7 +10,20 @@ constexpr std::size_t kDetectionBytes = 2048;
 constexpr std::int64_t kDetectionNs = 1'000'000'000;
 }  // namespace
 
-LinkPipeline::LinkPipeline(const std::string& protocol, const std::string& options, bool live)
+namespace {
+protocol::DecoderOptions asciiColumns(const std::string& columns) {
+    protocol::DecoderOptions o;
+    o.ascii_columns = columns;
+    return o;
+}
+}  // namespace
+
+LinkPipeline::LinkPipeline(const std::string& protocol, const std::string& ascii_columns,
+                           bool live)
+    : LinkPipeline(protocol, asciiColumns(ascii_columns), live) {}
+
+LinkPipeline::LinkPipeline(const std::string& protocol, const protocol::DecoderOptions& options,
+                           bool live)
     : options_(options), live_(live) {
     if (protocol != "auto") {
         decoder_ = protocol::makeDecoder(protocol, options);
@@ -61,15 +74,25 @@ void LinkPipeline::decode(std::int64_t host_ns, std::span<const std::uint8_t> by
                           std::vector<StampedSample>& out) {
     batch_.clear();
     decoder_->feed(bytes, batch_);
-    // References first: a MAVLink ATTITUDE arriving with the IMU message applies to it.
-    if (!batch_.references.empty()) reference_ = batch_.references.back().attitude;
+    take(host_ns, out);
+}
+
+void LinkPipeline::finish(std::vector<StampedSample>& out) {
+    if (!decoder_ || !last_host_ns_) return;
+    batch_.clear();
+    decoder_->finish(batch_);
+    take(*last_host_ns_, out);
+}
+
+void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
+    last_host_ns_ = host_ns;
     const double host_s = static_cast<double>(host_ns - *origin_ns_) * 1e-9;
     for (std::size_t i = 0; i < batch_.samples.size(); ++i) {
         const protocol::DecodedSample& d = batch_.samples[i];
         StampedSample s;
         s.sample = d.sample;
         s.sample.t_s = clock_.stamp(d.sample.t_s, host_s, i, batch_.samples.size());
-        s.reference = d.reference ? d.reference : reference_;
+        s.reference = d.reference;
         out.push_back(s);
     }
     messages_.insert(messages_.end(), batch_.messages.begin(), batch_.messages.end());
@@ -78,6 +101,9 @@ void LinkPipeline::decode(std::int64_t host_ns, std::span<const std::uint8_t> by
     stats_.rejected_frames = d.rejected();
     stats_.garbage_bytes = d.garbage_bytes;
     stats_.samples_lost = d.samples_lost;
+    stats_.link_frames_lost = d.link_frames_lost;
+    stats_.signatures_unverified = d.signatures_unverified;
+    stats_.source = decoder_->describe();
     if (live_ && !batch_.samples.empty()) {
         stats_.latency_ms_last = static_cast<double>(nowNs() - host_ns) * 1e-6;
         stats_.latency_ms_max = std::max(stats_.latency_ms_max, stats_.latency_ms_last);

@@ -8,16 +8,21 @@ Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
     Session session;
     std::vector<StampedSample> decoded;
     bool any_reference = false;
-    for (const RawRecord& r : raw.records) {
-        if (before_record) before_record(r.host_ns);
-        pipeline.feed(r.host_ns, r.bytes, decoded);
+    auto take = [&] {
         for (const auto& s : decoded) {
             session.samples.push_back(s.sample);
             session.reference.push_back(s.reference ? *s.reference : missingAttitude());
             any_reference = any_reference || s.reference.has_value();
         }
         decoded.clear();
+    };
+    for (const RawRecord& r : raw.records) {
+        if (before_record) before_record(r.host_ns);
+        pipeline.feed(r.host_ns, r.bytes, decoded);
+        take();
     }
+    pipeline.finish(decoded);  // what the decoder held for the reference after it
+    take();
     if (!any_reference) session.reference.clear();
     return session;
 }

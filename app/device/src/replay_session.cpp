@@ -15,7 +15,7 @@ namespace imuwb::device {
 namespace {
 Session loadAny(const std::string& path) {
     if (std::filesystem::path(path).extension() == ".raw") {
-        LinkPipeline pipeline("auto", {}, false);
+        LinkPipeline pipeline("auto", std::string(), false);
         Session s = decodeRawRecording(readRawRecording(path), pipeline);
         if (s.samples.empty())
             throw std::runtime_error(path + ": no samples decoded (protocol " +

@@ -196,8 +196,15 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
     protocol::DecodedBatch batch;
     Session s;
     s.setMetadata("source", "MAVLink telemetry log " + name);
-    std::optional<Quat> reference;
     bool any_reference = false;
+    auto take = [&] {
+        for (const auto& d : batch.samples) {
+            if (!s.samples.empty() && d.sample.t_s <= s.samples.back().t_s) continue;
+            s.samples.push_back(d.sample);
+            s.reference.push_back(d.reference ? *d.reference : missingAttitude());
+            any_reference = any_reference || d.reference.has_value();
+        }
+    };
     std::size_t at = 0;
     // Records: u64 big-endian time [us], then one frame; the frame's length from its header.
     while (at + 8 + 2 <= bytes.size()) {
@@ -213,15 +220,12 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         const std::size_t end = std::min(bytes.size(), at + 8 + total);
         batch.clear();
         decoder->feed(std::span(bytes).subspan(at + 8, end - at - 8), batch);
-        if (!batch.references.empty()) reference = batch.references.back().attitude;
-        for (const auto& d : batch.samples) {
-            if (!s.samples.empty() && d.sample.t_s <= s.samples.back().t_s) continue;
-            s.samples.push_back(d.sample);
-            s.reference.push_back(reference ? *reference : missingAttitude());
-            any_reference = any_reference || reference.has_value();
-        }
+        take();
         at = end;
     }
+    batch.clear();
+    decoder->finish(batch);
+    take();
     if (s.samples.empty())
         throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
     if (!any_reference) s.reference.clear();
@@ -231,7 +235,9 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         const auto& st = decoder->stats();
         report->notes.push_back("MAVLink: " + std::to_string(st.frames_accepted) + " frames, " +
                                 std::to_string(st.rejected()) + " rejected, " +
-                                std::to_string(st.samples_lost) + " lost by sequence");
+                                std::to_string(st.samples_lost) + " samples lost by the IMU's clock");
+        if (const std::string d = decoder->describe(); !d.empty())
+            report->notes.push_back("MAVLink source: " + d);
     }
     return s;
 }

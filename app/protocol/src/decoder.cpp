@@ -1,16 +1,52 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/protocol/decoder.h"
 
+#include <algorithm>
+#include <cmath>
+
 namespace imuwb::protocol {
 
-void Decoder::countSequence(std::uint32_t sequence, int bits, std::uint32_t source) {
+std::uint64_t Decoder::sequenceGap(std::uint32_t sequence, int bits, std::uint32_t source) {
     const std::uint64_t modulus = std::uint64_t{1} << bits;
+    std::uint64_t gap = 0;
     if (const auto it = last_sequence_.find(source); it != last_sequence_.end()) {
         const std::uint64_t step = (sequence + modulus - it->second) % modulus;
         // A step of more than half the range is a restart or reordering, not a gap.
-        if (step > 1 && step < modulus / 2) stats_.samples_lost += step - 1;
+        if (step > 1 && step < modulus / 2) gap = step - 1;
     }
     last_sequence_[source] = sequence;
+    return gap;
+}
+
+void Decoder::countSequence(std::uint32_t sequence, int bits, std::uint32_t source) {
+    stats_.samples_lost += sequenceGap(sequence, bits, source);
+}
+
+void Decoder::countByClock(double t_s) {
+    constexpr std::size_t kSteps = 32, kMinSteps = 3;
+    constexpr double kRestart_s = 60.0;
+    if (!std::isfinite(t_s)) return;
+    const std::optional<double> last = last_clock_s_;
+    last_clock_s_ = t_s;
+    if (!last) return;
+    const double step = t_s - *last;
+    if (!(step > 0.0) || step > kRestart_s) return;
+    if (recent_steps_s_.size() >= kMinSteps) {
+        std::vector<double> sorted = recent_steps_s_;
+        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+        const double period = sorted[sorted.size() / 2];
+        const double periods = std::round(step / period);
+        if (period > 0.0 && step > 1.5 * period) {
+            stats_.samples_lost += static_cast<std::uint64_t>(periods) - 1;
+            return;  // a gap is not a step of the nominal rate
+        }
+    }
+    if (recent_steps_s_.size() < kSteps) {
+        recent_steps_s_.push_back(step);
+    } else {
+        recent_steps_s_[next_step_] = step;
+        next_step_ = (next_step_ + 1) % kSteps;
+    }
 }
 
 }  // namespace imuwb::protocol

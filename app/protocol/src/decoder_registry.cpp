@@ -12,25 +12,25 @@ namespace {
 
 struct Format {
     const char* name;
-    std::unique_ptr<Decoder> (*make)(const std::string& options);
+    std::unique_ptr<Decoder> (*make)(const DecoderOptions& options);
 };
 
 const Format kFormats[] = {
     {"native",
-     [](const std::string&) -> std::unique_ptr<Decoder> {
+     [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
          return std::make_unique<NativeDecoder>();
      }},
     {"mavlink",
-     [](const std::string&) -> std::unique_ptr<Decoder> {
-         return std::make_unique<MavlinkDecoder>();
+     [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
+         return std::make_unique<MavlinkDecoder>(options);
      }},
     {"motioncal",
-     [](const std::string&) -> std::unique_ptr<Decoder> {
+     [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
          return std::make_unique<MotionCalDecoder>();
      }},
     {"ascii",
-     [](const std::string& options) -> std::unique_ptr<Decoder> {
-         return std::make_unique<AsciiDecoder>(options);
+     [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
+         return std::make_unique<AsciiDecoder>(options.ascii_columns);
      }},
 };
 
@@ -42,10 +42,16 @@ std::vector<std::string> decoderNames() {
     return names;
 }
 
-std::unique_ptr<Decoder> makeDecoder(const std::string& name, const std::string& options) {
+std::unique_ptr<Decoder> makeDecoder(const std::string& name, const DecoderOptions& options) {
     for (const Format& f : kFormats)
         if (name == f.name) return f.make(options);
     return nullptr;
+}
+
+std::unique_ptr<Decoder> makeDecoder(const std::string& name, const std::string& options) {
+    DecoderOptions o;
+    o.ascii_columns = options;
+    return makeDecoder(name, o);
 }
 
 std::optional<std::string> detectProtocol(std::span<const std::uint8_t> first_bytes) {
@@ -56,8 +62,8 @@ std::optional<std::string> detectProtocol(std::span<const std::uint8_t> first_by
         DecodedBatch batch;
         decoder->feed(first_bytes, batch);
         // Frames that carry something; a text format also "accepts" header lines.
-        const std::uint64_t frames =
-            batch.samples.size() + batch.references.size() + batch.messages.size();
+        const std::uint64_t frames = batch.samples.size() + decoder->pending() +
+                                     batch.references.size() + batch.messages.size();
         if (frames > best_frames) {
             best_frames = frames;
             best = f.name;

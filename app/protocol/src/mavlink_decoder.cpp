@@ -1,14 +1,62 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "mavlink_decoder.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "imuwb/protocol/mavlink.h"
 
 namespace imuwb::protocol {
 
 namespace mv = mavlink;
+
+namespace {
+
+constexpr std::size_t kChoiceFrames = 50;
+constexpr double kMaxHold_s = 0.5;
+// Two clocks closer than this at their first meeting count the same time since boot.
+constexpr double kComparableClocks_s = 10.0;
+
+// The sample message preference (header): the first of these wins among the frequent ones.
+constexpr std::uint32_t kImuPreference[] = {mv::kHighresImu, mv::kScaledImu, mv::kRawImu,
+                                            mv::kScaledImu2};
+
+const char* imuName(std::uint32_t id) {
+    switch (id) {
+        case mv::kHighresImu: return "HIGHRES_IMU";
+        case mv::kScaledImu: return "SCALED_IMU";
+        case mv::kRawImu: return "RAW_IMU";
+        case mv::kScaledImu2: return "SCALED_IMU2";
+        default: return "?";
+    }
+}
+
+bool isImu(std::uint32_t id) {
+    return std::find(std::begin(kImuPreference), std::end(kImuPreference), id) !=
+           std::end(kImuPreference);
+}
+
+}  // namespace
+
+MavlinkDecoder::MavlinkDecoder(const DecoderOptions& options) {
+    if (options.mavlink_system) {
+        if (*options.mavlink_system < 1 || *options.mavlink_system > 255)
+            throw std::invalid_argument("--mavlink-system " +
+                                        std::to_string(*options.mavlink_system) +
+                                        " is outside 1..255");
+        wanted_system_ = options.mavlink_system;
+    }
+    if (!options.mavlink_imu.empty()) {
+        for (std::uint32_t id : kImuPreference)
+            if (options.mavlink_imu == imuName(id)) wanted_imu_ = id;
+        if (!wanted_imu_)
+            throw std::invalid_argument("--mavlink-imu '" + options.mavlink_imu +
+                                        "' is not one of HIGHRES_IMU, SCALED_IMU, RAW_IMU, "
+                                        "SCALED_IMU2");
+    }
+}
 
 void MavlinkDecoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) {
     buffer_.insert(buffer_.end(), bytes.begin(), bytes.end());
@@ -19,6 +67,11 @@ void MavlinkDecoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out
         buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(read_));
         read_ = 0;
     }
+}
+
+void MavlinkDecoder::finish(DecodedBatch& out) {
+    if (!choosing_.empty()) choose(out);
+    release(out, true);
 }
 
 bool MavlinkDecoder::step(DecodedBatch& out) {
@@ -44,13 +97,22 @@ bool MavlinkDecoder::step(DecodedBatch& out) {
         ++stats_.frames_bad_length;  // incompatibility flags this decoder does not know
         return skipStart();
     }
-    const std::size_t total = header + length + 2 + (v2 && (f[2] & 0x01u) ? 13 : 0);
+    const bool signed_frame = v2 && (f[2] & 0x01u);
+    const std::size_t total = header + length + 2 + (signed_frame ? 13 : 0);
     if (available < total) return false;
     const std::uint32_t id = v2 ? (f[7] | f[8] << 8 | f[9] << 16) : f[5];
+    const std::uint8_t sequence = v2 ? f[4] : f[2];
+    const Sender sender = static_cast<Sender>((v2 ? f[5] : f[3]) << 8 | (v2 ? f[6] : f[4]));
     const mv::MessageInfo* info = mv::messageInfo(id);
     if (!info) {
+        // In step, a message this build does not read is skipped whole, but only when the skip
+        // lands on the next frame's start byte (wait for that byte to tell).
         if (!in_sync_) return skipStart();
-        read_ += total;  // a message this build does not read, in step: skip it whole
+        if (available < total + 1) return false;
+        const std::uint8_t next = f[total];
+        if (next != 0xFE && next != 0xFD) return skipStart();
+        stats_.link_frames_lost += sequenceGap(sequence, 8, sender);
+        read_ += total;
         return true;
     }
     if (v2 ? (length == 0 || length > info->max_length) : length != info->base_length) {
@@ -63,25 +125,21 @@ bool MavlinkDecoder::step(DecodedBatch& out) {
         ++stats_.frames_bad_checksum;
         return skipStart();
     }
-    const std::uint8_t sequence = v2 ? f[4] : f[2];
-    const std::uint16_t source =
-        static_cast<std::uint16_t>((v2 ? f[5] : f[3]) << 8 | (v2 ? f[6] : f[4]));
-    countSequence(sequence, 8, source);
+    stats_.link_frames_lost += sequenceGap(sequence, 8, sender);
+    if (signed_frame) ++stats_.signatures_unverified;
     std::vector<std::uint8_t> payload(f + header, f + header + length);
     payload.resize(info->max_length, 0);  // v2 trimmed trailing zeros
     read_ += total;
     in_sync_ = true;
     ++stats_.frames_accepted;
-    message(id, payload, out);
+    message(sender, id, payload, out);
     return true;
 }
 
-void MavlinkDecoder::message(std::uint32_t id, std::vector<std::uint8_t>& p, DecodedBatch& out) {
+void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::uint8_t>& p,
+                             DecodedBatch& out) {
     using namespace mv;
-    const bool imu = id == kRawImu || id == kScaledImu || id == kScaledImu2 || id == kHighresImu;
-    if (imu) {
-        if (!sample_source_) sample_source_ = id;
-        if (*sample_source_ != id) return;
+    if (isImu(id)) {
         DecodedSample d;
         if (id == kHighresImu) {
             d.sample.t_s = static_cast<double>(getU64(p, 0)) * 1e-6;
@@ -116,21 +174,144 @@ void MavlinkDecoder::message(std::uint32_t id, std::vector<std::uint8_t>& p, Dec
             ++stats_.frames_bad_length;
             return;
         }
-        out.samples.push_back(d);
+        imu(sender, id, d, out);
     } else if (id == kAttitude) {
         ReferenceAttitude r;
         r.board_time_s = static_cast<double>(getU32(p, 0)) * 1e-3;
         r.attitude = quatFromEuler({getF32(p, 4), getF32(p, 8), getF32(p, 12)});
-        if (r.attitude.coeffs().allFinite()) out.references.push_back(r);
+        if (r.attitude.coeffs().allFinite()) reference(sender, id, r, out);
     } else if (id == kAttitudeQuaternion) {
         ReferenceAttitude r;
         r.board_time_s = static_cast<double>(getU32(p, 0)) * 1e-3;
         r.attitude = Quat(getF32(p, 4), getF32(p, 8), getF32(p, 12), getF32(p, 16));
         if (r.attitude.coeffs().allFinite() && r.attitude.norm() > 0.5) {
             r.attitude.normalize();
-            out.references.push_back(r);
+            reference(sender, id, r, out);
         }
     }
+}
+
+void MavlinkDecoder::imu(Sender sender, std::uint32_t id, const DecodedSample& d,
+                         DecodedBatch& out) {
+    ++imu_frames_[sender][id];
+    if (!source_) {
+        if (wanted_system_ && (sender >> 8) != *wanted_system_) return;
+        if (wanted_imu_ && id != *wanted_imu_) return;
+        source_ = sender;
+        if (wanted_imu_) imu_message_ = wanted_imu_;
+    }
+    if (sender != *source_) return;
+    if (!imu_message_) {
+        choosing_.emplace_back(id, d);
+        if (choosing_.size() >= kChoiceFrames) choose(out);
+        return;
+    }
+    if (id == *imu_message_) accept(d, out);
+}
+
+void MavlinkDecoder::choose(DecodedBatch& out) {
+    std::map<std::uint32_t, std::size_t> count;
+    for (const auto& [id, d] : choosing_) ++count[id];
+    std::size_t most = 0;
+    for (const auto& [id, n] : count) most = std::max(most, n);
+    for (std::uint32_t id : kImuPreference)
+        if (!imu_message_ && 2 * count[id] >= most && count[id] > 0) imu_message_ = id;
+    std::vector<std::pair<std::uint32_t, DecodedSample>> taken = std::move(choosing_);
+    choosing_.clear();
+    for (const auto& [id, d] : taken)
+        if (id == *imu_message_) {
+            countByClock(d.sample.t_s);
+            held_.push_back(d);
+        }
+    release(out, false);  // once all are held: the references they need are still kept
+}
+
+void MavlinkDecoder::accept(const DecodedSample& d, DecodedBatch& out) {
+    countByClock(d.sample.t_s);
+    held_.push_back(d);
+    release(out, false);
+}
+
+void MavlinkDecoder::reference(Sender sender, std::uint32_t id, const ReferenceAttitude& r,
+                               DecodedBatch& out) {
+    const int system = sender >> 8;
+    const int wanted = source_ ? (*source_ >> 8) : wanted_system_.value_or(-1);
+    if (wanted >= 0 && system != wanted) return;
+    // The source's own component takes over from another of its system, once.
+    if (!reference_sender_ || (source_ && sender == *source_ && *reference_sender_ != sender)) {
+        reference_sender_ = sender;
+        reference_message_ = id;
+        references_.clear();
+    }
+    if (sender != *reference_sender_ || id != *reference_message_) return;
+    if (!references_.empty() && r.board_time_s < references_.back().board_time_s)
+        references_.clear();  // the autopilot rebooted
+    references_.push_back(r);
+    out.references.push_back(r);
+    release(out, false);
+}
+
+void MavlinkDecoder::release(DecodedBatch& out, bool all) {
+    while (!held_.empty()) {
+        DecodedSample& d = held_.front();
+        if (references_.empty()) {
+            out.samples.push_back(d);  // no reference (yet): nothing to wait for
+            held_.pop_front();
+            continue;
+        }
+        const double t = d.sample.t_s;
+        if (!clocks_comparable_)
+            clocks_comparable_ =
+                std::abs(t - references_.back().board_time_s) < kComparableClocks_s;
+        if (!*clocks_comparable_) {
+            d.reference = references_.back().attitude;  // arrival order
+        } else if (t < references_.front().board_time_s) {
+            // Before the first reference: none (the trace starts with the autopilot's).
+        } else if (references_.back().board_time_s >= t) {
+            // The references either side of t.
+            std::size_t k = 0;
+            while (k + 1 < references_.size() && references_[k + 1].board_time_s < t) ++k;
+            const ReferenceAttitude& a = references_[k];
+            const ReferenceAttitude* b = k + 1 < references_.size() ? &references_[k + 1] : &a;
+            const double span = b->board_time_s - a.board_time_s;
+            const double u = span > 0.0 ? std::clamp((t - a.board_time_s) / span, 0.0, 1.0) : 0.0;
+            d.reference = a.attitude.slerp(u, b->attitude);
+            // References before the one at or below t are not needed again.
+            while (k-- > 0) references_.pop_front();
+        } else if (all || t - references_.back().board_time_s > kMaxHold_s) {
+            d.reference = references_.back().attitude;  // the reference stream stopped
+        } else {
+            return;  // wait for the reference after this sample
+        }
+        out.samples.push_back(d);
+        held_.pop_front();
+    }
+    // Keep what a sample still waiting could need: all of it while the sample message is being
+    // chosen (at most 50 frames), else the last few.
+    if (choosing_.empty())
+        while (references_.size() > 4) references_.pop_front();
+}
+
+std::string MavlinkDecoder::describe() const {
+    std::string text;
+    if (source_) {
+        text = "system " + std::to_string(*source_ >> 8) + " component " +
+               std::to_string(*source_ & 0xFF) +
+               (imu_message_ ? std::string(", ") + imuName(*imu_message_) : std::string());
+    }
+    std::string others;
+    for (const auto& [sender, messages] : imu_frames_)
+        for (const auto& [id, n] : messages) {
+            if (source_ && sender == *source_ && imu_message_ && id == *imu_message_) continue;
+            others += (others.empty() ? "" : ", ") + std::string(imuName(id)) + " from system " +
+                      std::to_string(sender >> 8) + " component " +
+                      std::to_string(sender & 0xFF) + " (" + std::to_string(n) + ")";
+        }
+    if (!others.empty()) text += (text.empty() ? "" : "; ") + std::string("not used: ") + others;
+    if (stats_.signatures_unverified > 0)
+        text += "; " + std::to_string(stats_.signatures_unverified) +
+                " signed frames taken without verifying the signature";
+    return text;
 }
 
 }  // namespace imuwb::protocol

@@ -126,11 +126,14 @@ std::vector<std::string> GyroscopeStep::hints() const {
                 "this one gives the bias and the white noise shown");
         } else if (fit_->noise) {
             bool resolved = true;
-            for (const auto& m : *fit_->noise) resolved = resolved && m.gm_resolved;
+            if (fit_->gauss_markov)
+                for (const auto& l : *fit_->gauss_markov) resolved = resolved && l.resolved();
+            else
+                for (const auto& m : *fit_->noise) resolved = resolved && m.gm_resolved;
             if (!resolved)
                 out.push_back(
-                    "beta is not resolved by a record this short (its correlation time lies "
-                    "beyond the Allan plot): record an hour or more for it");
+                    "beta is not resolved by a record this short (its 95 % interval is open at "
+                    "one end): record for longer, an hour or more");
         }
         return out;
     }

@@ -84,6 +84,10 @@ struct GyroNoiseCalibration {
     Vec3 gm_sigma_sigma = Vec3::Zero();
     Vec3 gm_beta_per_s = Vec3::Zero();  // its inverse correlation time
     Vec3 gm_beta_sigma = Vec3::Zero();
+    // The 95 % interval of beta (gauss_markov_likelihood.h); zero where it is not known.
+    Vec3 gm_beta_low_per_s = Vec3::Zero();
+    Vec3 gm_beta_high_per_s = Vec3::Zero();
+    bool hasBetaInterval() const { return (gm_beta_high_per_s.array() > 0.0).all(); }
 };
 
 // Where the calibration's data came from.

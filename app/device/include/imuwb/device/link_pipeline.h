@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // What every byte source goes through (a live port, a replay): protocol detection from the
-// first bytes (or the one named), the decoder, the session clock (sample_clock.h), the
-// reference attitude held from the last one received, and the link's statistics. Plain C++:
+// first bytes (or the one named), the decoder, the session clock (sample_clock.h) and the
+// link's statistics. A sample's reference attitude is the one its decoder attached. Plain C++:
 // the Qt side only delivers bytes with their arrival time.
 
 #include <chrono>
@@ -26,6 +26,8 @@ struct LinkStatistics {
     std::string protocol;  // empty while still detecting
     std::uint64_t bytes = 0, samples = 0;
     std::uint64_t rejected_frames = 0, garbage_bytes = 0, samples_lost = 0;
+    std::uint64_t link_frames_lost = 0, signatures_unverified = 0;  // decoder.h
+    std::string source;  // what the decoder chose and what else it saw (Decoder::describe)
     double samples_per_s = 0.0, bytes_per_s = 0.0;       // over the last second or so
     double latency_ms_last = 0.0, latency_ms_max = 0.0;  // arrival to decode
 };
@@ -35,11 +37,15 @@ class LinkPipeline {
     // `protocol` "auto" or a decoder name (decoder.h); throws std::invalid_argument otherwise.
     // `live`: host times are steady_clock (nowNs), so the decode latency is measured; a
     // replay's recorded times are not.
-    explicit LinkPipeline(const std::string& protocol, const std::string& options = {},
+    explicit LinkPipeline(const std::string& protocol, const protocol::DecoderOptions& options,
+                          bool live = true);
+    explicit LinkPipeline(const std::string& protocol, const std::string& ascii_columns = {},
                           bool live = true);
     // `host_ns` the arrival time on a monotonic clock; decoded samples are appended to `out`.
     void feed(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
               std::vector<StampedSample>& out);
+    // The end of the stream: what the decoder still holds is appended to `out`.
+    void finish(std::vector<StampedSample>& out);
     LinkStatistics statistics() const;
     // The messages a board sent (MotionCal's Cal1:/Cal2: echo), oldest first; taken out.
     std::vector<std::string> takeMessages();
@@ -53,13 +59,14 @@ class LinkPipeline {
   private:
     void decode(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
                 std::vector<StampedSample>& out);
-    std::string options_;
+    void take(std::int64_t host_ns, std::vector<StampedSample>& out);
+    protocol::DecoderOptions options_;
     bool live_ = true;
     std::unique_ptr<protocol::Decoder> decoder_;
     std::vector<std::uint8_t> detection_;
     std::optional<std::int64_t> detection_start_ns_, origin_ns_;
     SampleClock clock_;
-    std::optional<Quat> reference_;
+    std::optional<std::int64_t> last_host_ns_;
     protocol::DecodedBatch batch_;
     std::vector<std::string> messages_;
     LinkStatistics stats_;

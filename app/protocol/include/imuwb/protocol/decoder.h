@@ -47,8 +47,21 @@ struct DecoderStats {
     std::uint64_t frames_bad_checksum = 0;
     std::uint64_t frames_bad_length = 0;  // or a malformed frame: wrong size, bad field
     std::uint64_t garbage_bytes = 0;      // bytes skipped while resynchronising
-    std::uint64_t samples_lost = 0;       // sequence gaps (formats that number their frames)
+    // Samples of the session's source that never arrived: by their sequence numbers, or, where
+    // the format's sequence numbers every frame of a link (MAVLink), by the sample's own clock.
+    std::uint64_t samples_lost = 0;
+    std::uint64_t link_frames_lost = 0;       // MAVLink: gaps in the link's sequence, any message
+    std::uint64_t signatures_unverified = 0;  // MAVLink 2 signed frames taken without a check
     std::uint64_t rejected() const { return frames_bad_checksum + frames_bad_length; }
+};
+
+// What a user may tell a decoder; each format reads its own fields.
+struct DecoderOptions {
+    std::string ascii_columns;  // ascii: a column mapping (ascii_decoder.h)
+    // mavlink: the vehicle (system id 1..255) whose IMU is the session's, and the IMU message
+    // ("RAW_IMU", "SCALED_IMU", "SCALED_IMU2", "HIGHRES_IMU"); unset = chosen by the decoder.
+    std::optional<int> mavlink_system;
+    std::string mavlink_imu;
 };
 
 class Decoder {
@@ -57,6 +70,13 @@ class Decoder {
     virtual std::string name() const = 0;
     // Appends what the bytes complete to `out`; keeps an incomplete frame for the next call.
     virtual void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) = 0;
+    // At the end of the stream: what the decoder still holds (MAVLink holds samples until the
+    // reference after them arrives).
+    virtual void finish(DecodedBatch& /*out*/) {}
+    // Samples decoded but held back (counted as frames by the protocol detection).
+    virtual std::size_t pending() const { return 0; }
+    // What the decoder chose and what else it saw, for the statistics; empty when nothing to say.
+    virtual std::string describe() const { return {}; }
     const DecoderStats& stats() const { return stats_; }
 
   protected:
@@ -65,15 +85,26 @@ class Decoder {
     // (modulo 2^bits); the first frame and a restart (a jump of more than half the range) count
     // nothing. `source` tells apart senders that number their frames separately.
     void countSequence(std::uint32_t sequence, int bits, std::uint32_t source = 0);
+    // The frames such a jump skipped, counted nowhere (for a link-wide sequence).
+    std::uint64_t sequenceGap(std::uint32_t sequence, int bits, std::uint32_t source);
+    // The same by the sample's own clock [s], for a source whose sequence numbers do not count
+    // its samples: a step of k nominal periods (the median of the last 32 steps) is k - 1 lost
+    // samples; a step backwards or of more than a minute is a restart and counts nothing.
+    void countByClock(double t_s);
 
   private:
     std::map<std::uint32_t, std::uint32_t> last_sequence_;
+    std::optional<double> last_clock_s_;
+    std::vector<double> recent_steps_s_;  // ring of the last 32 steps
+    std::size_t next_step_ = 0;
 };
 
 // The formats, by name: "native", "ascii", "motioncal", "mavlink". A new format is a new file
 // with a Decoder and one line in decoder_registry.cpp.
 std::vector<std::string> decoderNames();
-// nullptr for an unknown name. `options` is the format's own (ascii: a column mapping).
+// nullptr for an unknown name; throws std::invalid_argument for options out of range.
+std::unique_ptr<Decoder> makeDecoder(const std::string& name, const DecoderOptions& options);
+// `ascii_columns` only.
 std::unique_ptr<Decoder> makeDecoder(const std::string& name, const std::string& options = {});
 
 // Which format the first bytes of a stream are in: each decoder is fed them and the one that

@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The gyro bias's first-order Gauss-Markov parameters (sigma, beta) by exact maximum
+// likelihood from one still record (one axis), with a 95 % profile-likelihood interval on beta.
+//
+// Model: w(t) = mu + b(t) + white, db/dt = -beta b + driving noise of PSD q = 2 sigma^2 beta
+// (Gelb, Applied Optimal Estimation, 1974, table 3.8-1), white noise of density N. The rate is
+// averaged over blocks of length D; the block mean y_j = mu + I_j + v_j, with I_j the average
+// of b over the block and v_j ~ N(0, N^2 / D). With x = beta D, phi = e^-x, b and I propagate
+// from one block to the next exactly as
+//   b_j = phi b_{j-1} + w1,  I_j = c b_{j-1} + w2,  c = (1 - phi) / x,
+//   var w1 = sigma^2 (1 - phi^2), cov(w1, w2) = sigma^2 (1 - phi)^2 / x,
+//   var w2 = 2 sigma^2 g(x) / x^2,  g(x) = x - 2 (1 - phi) + (1 - phi^2) / 2
+// (the integrals of the Ornstein-Uhlenbeck transition over one block; g by its series below
+// x = 0.1, where the closed form cancels). A scalar Kalman filter on b gives each innovation e_j
+// and its variance S_j; the negative log-likelihood is sum (ln S_j + e_j^2 / S_j) / 2, minimised
+// over (ln sigma, ln beta, ln sqrt(N^2/D), mu) with Ceres' gradient solver.
+//
+// Why not the Allan fit (gyro_noise_fit.h): its covariance treats the overlapping Allan points
+// as nearly independent, so its interval on beta is too narrow, and its Gauss-Markov term trades
+// with bias instability when the record is short (issue 13, point 6; docs/calibration.md). The
+// likelihood is the data's own, so its estimate approaches the Cramer-Rao bound and the
+// likelihood-ratio interval {beta : 2 (l(beta_hat) - l_profile(beta)) <= 3.84} holds the truth
+// about 95 % of the time (Wilks' theorem, chi^2 with one degree of freedom).
+
+#include <cstddef>
+#include <vector>
+
+#include "imuwb/calib/calibration_refused.h"
+
+namespace imuwb::calib {
+
+struct GaussMarkovLikelihoodFit {
+    double sigma_radps = 0.0;  // stationary standard deviation of the bias
+    double sigma_sigma_radps = 0.0;
+    double beta_per_s = 0.0;
+    // The 95 % profile-likelihood interval. Where the likelihood does not fall by 1.92 before
+    // the searched range ends (beta between 0.1 / L and 0.5 / D), that side is the range's end
+    // and the interval is open on it.
+    double beta_low_per_s = 0.0, beta_high_per_s = 0.0;
+    bool beta_low_closed = false, beta_high_closed = false;
+    // The interval's half width in ln beta over 1.96, times beta: a symmetric summary.
+    double beta_sigma_per_s = 0.0;
+    double white_noise_radps_sqrthz = 0.0;
+    double mean_radps = 0.0;  // mu
+    double block_s = 0.0;
+    std::size_t blocks = 0;
+    double record_s = 0.0;
+    double negative_log_likelihood = 0.0;
+    bool resolved() const { return beta_low_closed && beta_high_closed; }
+};
+
+// `rate_radps`: one axis of a still record, evenly sampled at dt_s. `beta_guess_per_s` (the
+// Allan fit's, or 0) only shortens the block for a short correlation time; the estimate starts
+// from a scan of the profile likelihood, not from it. Throws CalibrationRefused when the record
+// has fewer than 200 blocks' worth of samples or is constant.
+GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate_radps,
+                                                  double dt_s, double beta_guess_per_s = 0.0);
+
+}  // namespace imuwb::calib

@@ -1,0 +1,219 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "imuwb/calib/gauss_markov_likelihood.h"
+
+#include <ceres/autodiff_first_order_function.h>
+#include <ceres/gradient_problem.h>
+#include <ceres/gradient_problem_solver.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace imuwb::calib {
+
+namespace {
+
+// g(x) = x - 2 (1 - e^-x) + (1 - e^-2x) / 2 = sum_k (-1)^k (2 - 2^(k-1)) x^k / k!, k >= 3.
+template <class T>
+T blockAverageVarianceTerm(const T& x) {
+    using std::exp;
+    if (x < T(0.1))
+        return x * x * x *
+               (T(1.0 / 3.0) +
+                x * (T(-0.25) +
+                     x * (T(7.0 / 60.0) +
+                          x * (T(-1.0 / 24.0) + x * (T(62.0 / 5040.0) + x * T(-126.0 / 40320.0))))));
+    return x - T(2.0) * (T(1.0) - exp(-x)) + (T(1.0) - exp(T(-2.0) * x)) / T(2.0);
+}
+
+// The negative log-likelihood (header), constants dropped, of the scaled block means y.
+template <class T>
+T negativeLogLikelihood(const std::vector<double>& y, double block_s, const T& ln_sigma,
+                        const T& ln_beta, const T& ln_white, const T& mu) {
+    using std::exp;
+    using std::expm1;
+    using std::log;
+    const T sigma2 = exp(T(2.0) * ln_sigma);
+    const T x = exp(ln_beta) * T(block_s);
+    const T one_minus_phi = -expm1(-x);
+    const T phi = T(1.0) - one_minus_phi;
+    const T c = one_minus_phi / x;
+    const T q11 = -sigma2 * expm1(T(-2.0) * x);
+    const T q12 = sigma2 * one_minus_phi * one_minus_phi / x;
+    const T q22 = T(2.0) * sigma2 * blockAverageVarianceTerm(x) / (x * x);
+    const T r = exp(T(2.0) * ln_white);
+    T m(0.0), p = sigma2, nll(0.0);
+    for (double yj : y) {
+        const T p_bi = phi * c * p + q12;
+        const T s = c * c * p + q22 + r;
+        const T e = T(yj) - mu - c * m;
+        const T k = p_bi / s;
+        m = phi * m + k * e;
+        p = phi * phi * p + q11 - k * p_bi;
+        nll += T(0.5) * (log(s) + e * e / s);
+    }
+    return nll;
+}
+
+// All four parameters free: (ln sigma, ln beta, ln white, mu).
+struct FullLikelihood {
+    const std::vector<double>* y;
+    double block_s;
+    template <class T>
+    bool operator()(const T* p, T* cost) const {
+        *cost = negativeLogLikelihood(*y, block_s, p[0], p[1], p[2], p[3]);
+        return true;
+    }
+};
+
+// ln beta held: (ln sigma, ln white, mu).
+struct ProfileLikelihood {
+    const std::vector<double>* y;
+    double block_s;
+    double ln_beta;
+    template <class T>
+    bool operator()(const T* p, T* cost) const {
+        *cost = negativeLogLikelihood(*y, block_s, p[0], T(ln_beta), p[1], p[2]);
+        return true;
+    }
+};
+
+template <class Functor, int N>
+double minimise(const Functor& f, double* p) {
+    ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Functor, N>(new Functor(f)));
+    ceres::GradientProblemSolver::Options options;
+    options.line_search_direction_type = ceres::BFGS;
+    options.max_num_iterations = 300;
+    // The interval needs the likelihood to about 1e-3; tighter tolerances only make the line
+    // search chase rounding.
+    options.function_tolerance = 1e-8;
+    options.gradient_tolerance = 1e-4;
+    options.parameter_tolerance = 1e-8;
+    ceres::GradientProblemSolver::Summary summary;
+    ceres::Solve(options, problem, p, &summary);
+    return std::isfinite(summary.final_cost) ? summary.final_cost : INFINITY;
+}
+
+}  // namespace
+
+GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate, double dt,
+                                                  double beta_guess) {
+    constexpr std::size_t kMinBlocks = 200;
+    const double record_s = dt * static_cast<double>(rate.size());
+    if (!(dt > 0.0) || !std::isfinite(record_s))
+        throw CalibrationRefused("the still record has no valid sample interval");
+    double block_s = record_s / 4000.0;
+    if (beta_guess > 0.0 && std::isfinite(beta_guess)) block_s = std::min(block_s, 0.02 / beta_guess);
+    const auto per_block = std::max<std::size_t>(1, static_cast<std::size_t>(block_s / dt));
+    block_s = static_cast<double>(per_block) * dt;
+    std::vector<double> y(rate.size() / per_block);
+    if (y.size() < kMinBlocks)
+        throw CalibrationRefused("the still record holds " + std::to_string(y.size()) +
+                                 " blocks for the Gauss-Markov likelihood (need " +
+                                 std::to_string(kMinBlocks) + "): record for longer");
+    for (std::size_t j = 0; j < y.size(); ++j) {
+        double s = 0.0;
+        for (std::size_t i = 0; i < per_block; ++i) s += rate[j * per_block + i];
+        y[j] = s / static_cast<double>(per_block);
+    }
+    // Scaled to unit variance about the mean, so every parameter is of order one.
+    double mean = 0.0, var = 0.0, diff_var = 0.0;
+    for (double v : y) mean += v / static_cast<double>(y.size());
+    for (double v : y) var += (v - mean) * (v - mean) / static_cast<double>(y.size());
+    for (std::size_t j = 1; j < y.size(); ++j)
+        diff_var += (y[j] - y[j - 1]) * (y[j] - y[j - 1]) / static_cast<double>(y.size() - 1);
+    // Rounding leaves a constant record a variance of order 1e-32 of its square.
+    if (!(var > 1e-20 * (mean * mean + 1e-30)) || !std::isfinite(var))
+        throw CalibrationRefused("the still record is constant or not finite: no noise to fit");
+    const double scale = std::sqrt(var);
+    for (double& v : y) v = (v - mean) / scale;
+
+    const double ln_beta_min = std::log(0.1 / record_s), ln_beta_max = std::log(0.5 / block_s);
+    double nuisance[3] = {0.0, 0.5 * std::log(std::max(0.25 * diff_var / var, 1e-6)), 0.0};
+    auto profile = [&](double ln_beta, double* start) {
+        return minimise<ProfileLikelihood, 3>(ProfileLikelihood{&y, block_s, ln_beta}, start);
+    };
+    // A scan of the profile, warm-started from one point to the next, finds the basin.
+    constexpr int kScan = 16;
+    double best = INFINITY, full[4] = {0, 0, 0, 0};
+    for (int i = 0; i < kScan; ++i) {
+        const double ln_beta = ln_beta_min + (ln_beta_max - ln_beta_min) * i / (kScan - 1);
+        const double v = profile(ln_beta, nuisance);
+        if (v < best) {
+            best = v;
+            full[0] = nuisance[0], full[1] = ln_beta, full[2] = nuisance[1], full[3] = nuisance[2];
+        }
+    }
+    if (!std::isfinite(best))
+        throw CalibrationRefused("the Gauss-Markov likelihood could not be evaluated");
+    double refined[4];
+    std::copy(full, full + 4, refined);
+    const double refined_nll = minimise<FullLikelihood, 4>(FullLikelihood{&y, block_s}, refined);
+    if (refined_nll < best && refined[1] >= ln_beta_min && refined[1] <= ln_beta_max) {
+        best = refined_nll;
+        std::copy(refined, refined + 4, full);
+    }
+    const double nll_min = best;
+
+    GaussMarkovLikelihoodFit out;
+    out.block_s = block_s;
+    out.blocks = y.size();
+    out.record_s = record_s;
+    out.negative_log_likelihood = nll_min;
+    // Each side of the likelihood-ratio interval: step out in ln beta until the profile rises
+    // by 1.92 (chi^2_1 at 95 % / 2), then bisect.
+    constexpr double kRise = 0.5 * 3.841458820694124;
+    auto side = [&](double direction, bool* closed) {
+        double start[3] = {full[0], full[2], full[3]};
+        double inside = full[1], outside = full[1];
+        *closed = false;
+        for (int step = 0; step < 60; ++step) {
+            outside = std::clamp(inside + direction * 0.2, ln_beta_min, ln_beta_max);
+            if (outside == inside) return inside;
+            if (profile(outside, start) - nll_min > kRise) {
+                *closed = true;
+                break;
+            }
+            inside = outside;
+        }
+        if (!*closed) return inside;
+        for (int i = 0; i < 14; ++i) {
+            const double mid = 0.5 * (inside + outside);
+            double s[3] = {start[0], start[1], start[2]};
+            (profile(mid, s) - nll_min > kRise ? outside : inside) = mid;
+        }
+        return 0.5 * (inside + outside);
+    };
+    const double ln_low = side(-1.0, &out.beta_low_closed);
+    const double ln_high = side(+1.0, &out.beta_high_closed);
+    out.beta_per_s = std::exp(full[1]);
+    out.beta_low_per_s = std::exp(ln_low);
+    out.beta_high_per_s = std::exp(ln_high);
+    out.beta_sigma_per_s = out.beta_per_s * (ln_high - ln_low) / (2.0 * 1.959963984540054);
+    out.sigma_radps = scale * std::exp(full[0]);
+    out.white_noise_radps_sqrthz = scale * std::exp(full[2]) * std::sqrt(block_s);
+    out.mean_radps = mean + scale * full[3];
+    // sigma's standard deviation from the observed information: the Hessian of the negative
+    // log-likelihood by central differences of its exact (automatic) gradient.
+    ceres::AutoDiffFirstOrderFunction<FullLikelihood, 4> f(new FullLikelihood{&y, block_s});
+    Eigen::Matrix4d hessian;
+    for (int i = 0; i < 4; ++i) {
+        const double h = 1e-4;
+        double plus[4], minus[4], g_plus[4], g_minus[4], cost;
+        std::copy(full, full + 4, plus);
+        std::copy(full, full + 4, minus);
+        plus[i] += h;
+        minus[i] -= h;
+        f.Evaluate(plus, &cost, g_plus);
+        f.Evaluate(minus, &cost, g_minus);
+        for (int j = 0; j < 4; ++j) hessian(j, i) = (g_plus[j] - g_minus[j]) / (2.0 * h);
+    }
+    hessian = 0.5 * (hessian + hessian.transpose()).eval();
+    const Eigen::Matrix4d covariance = hessian.inverse();
+    if (covariance.allFinite() && covariance(0, 0) > 0.0)
+        out.sigma_sigma_radps = out.sigma_radps * std::sqrt(covariance(0, 0));
+    return out;
+}
+
+}  // namespace imuwb::calib

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Issue 13, point 6: the gyro beta's 95 % interval must hold the truth about 95 % of the time
+// and the estimate must come near the Cramer-Rao bound sqrt(2 beta / L). Measured before: the
+// Allan fit's beta +- 1.96 sigma held it in 85-91 % of 100 seeds, with a spread of 1.25-28x the
+// bound (docs/calibration.md).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "gauss_markov_record.h"
+#include "imuwb/calib/gauss_markov_likelihood.h"
+#include "imuwb/calib/gyro_bias_fit.h"
+#include "imuwb/frames.h"
+
+using namespace imuwb;
+using namespace imuwb::calib;
+using imuwb::test_support::gaussMarkovRecord;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The simulated calibrated board's gyro (sensor_model.cpp) at 20 Hz: white 0.01 deg/s/sqrt(Hz),
+// Gauss-Markov sigma 0.02 deg/s, beta 1/200, 1/300, 1/400 per s; two hours at rest.
+constexpr double kDt = 0.05, kHours = 2.0, kSigma = 0.02 * kDeg;
+const Vec3 kBeta(1.0 / 200.0, 1.0 / 300.0, 1.0 / 400.0);
+
+std::vector<ImuSample> stillRecord(unsigned seed) {
+    const double white = 0.01 * kDeg / std::sqrt(kDt);
+    std::vector<double> axes[3];
+    for (int a = 0; a < 3; ++a)
+        axes[a] = gaussMarkovRecord(kBeta(a), kSigma, white, kDt, kHours * 3600.0,
+                                    seed * 3 + static_cast<unsigned>(a));
+    std::vector<ImuSample> samples(axes[0].size());
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+        samples[i].t_s = static_cast<double>(i) * kDt;
+        samples[i].acc_mps2 = Vec3(0.0, 0.0, -kStandardGravity_mps2);
+        samples[i].gyro_radps = Vec3(axes[0][i], axes[1][i], axes[2][i]) + Vec3(0.01, -0.02, 0.005);
+    }
+    return samples;
+}
+
+StillInterval wholeRecord(const std::vector<ImuSample>& samples) {
+    StillInterval iv;
+    iv.first = 0;
+    iv.last = samples.size() - 1;
+    iv.t_begin_s = samples.front().t_s;
+    iv.t_end_s = samples.back().t_s;
+    return iv;
+}
+
+}  // namespace
+
+// What the profile says (its interval, or beta +- 1.96 sigma where it has none) over 40 seeds
+// and three axes: 120 intervals, of which 95 % +- 2 standard errors (4 %) must hold the truth.
+TEST(GaussMarkovLikelihood, TheProfilesBetaIntervalHoldsTheTruthAtItsLevel) {
+    constexpr int kSeeds = 40;
+    int held = 0, total = 0;
+    double squared_relative_error[3] = {0, 0, 0};
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+        const auto samples = stillRecord(static_cast<unsigned>(seed));
+        const GyroBiasFit fit = fitGyroBias(samples, {wholeRecord(samples)}, 600.0);
+        const auto noise = fit.noiseCalibration();
+        ASSERT_TRUE(noise.has_value());
+        for (int a = 0; a < 3; ++a) {
+            const double beta = noise->gm_beta_per_s(a);
+            const double low = noise->hasBetaInterval() ? noise->gm_beta_low_per_s(a)
+                                                        : beta - 1.96 * noise->gm_beta_sigma(a);
+            const double high = noise->hasBetaInterval() ? noise->gm_beta_high_per_s(a)
+                                                         : beta + 1.96 * noise->gm_beta_sigma(a);
+            held += low <= kBeta(a) && kBeta(a) <= high;
+            ++total;
+            squared_relative_error[a] += std::pow(beta / kBeta(a) - 1.0, 2) / kSeeds;
+        }
+    }
+    const double coverage = static_cast<double>(held) / total;
+    std::printf("interval coverage %d of %d\n", held, total);
+    EXPECT_GE(coverage, 0.91) << held << " of " << total;
+    EXPECT_LE(coverage, 0.99) << held << " of " << total;
+    // The spread against the bound, per axis; 40 seeds estimate it within about 11 %.
+    for (int a = 0; a < 3; ++a) {
+        const double bound = std::sqrt(2.0 / (kBeta(a) * kHours * 3600.0));
+        const double ratio = std::sqrt(squared_relative_error[a]) / bound;
+        std::printf("axis %d: RMS error / Cramer-Rao bound %.2f\n", a, ratio);
+        EXPECT_LE(ratio, 1.45) << "axis " << a;
+    }
+}
+
+TEST(GaussMarkovLikelihood, RecoversSigmaAndTheWhiteNoise) {
+    const double beta = 1.0 / 100.0, white_density = 0.01 * kDeg, dt = 0.02;
+    const auto x =
+        gaussMarkovRecord(beta, kSigma, white_density / std::sqrt(dt), dt, 6.0 * 3600.0, 7);
+    const GaussMarkovLikelihoodFit fit = fitGaussMarkovLikelihood(x, dt);
+    EXPECT_TRUE(fit.resolved());
+    EXPECT_LE(fit.beta_low_per_s, fit.beta_per_s);
+    EXPECT_GE(fit.beta_high_per_s, fit.beta_per_s);
+    EXPECT_NEAR(fit.beta_per_s, beta, 3.0 * fit.beta_sigma_per_s);
+    EXPECT_NEAR(fit.sigma_radps, kSigma, 3.0 * fit.sigma_sigma_radps);
+    EXPECT_GT(fit.sigma_sigma_radps, 0.0);
+    EXPECT_NEAR(fit.white_noise_radps_sqrthz / white_density, 1.0, 0.1);
+}
+
+// Twenty minutes of a 400 s correlation time (three correlation times): the record tells beta
+// only within a wide range, and the interval says so, never a small sigma. Over 20 seeds the
+// interval spans at least a factor of 4 and holds the truth at least 17 times.
+TEST(GaussMarkovLikelihood, AShortRecordGivesAWideIntervalThatHoldsTheTruth) {
+    int held = 0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+        const auto x = gaussMarkovRecord(1.0 / 400.0, kSigma, 0.01 * kDeg / std::sqrt(0.05), 0.05,
+                                         1200.0, seed);
+        const GaussMarkovLikelihoodFit fit = fitGaussMarkovLikelihood(x, 0.05);
+        EXPECT_GT(fit.beta_high_per_s / fit.beta_low_per_s, 4.0) << "seed " << seed;
+        held += fit.beta_low_per_s <= 1.0 / 400.0 && 1.0 / 400.0 <= fit.beta_high_per_s;
+    }
+    EXPECT_GE(held, 17);
+}
+
+TEST(GaussMarkovLikelihood, RefusesTooFewBlocksAndAConstantRecord) {
+    EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(150, 0.1), 0.01), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(100000, 0.1), 0.01),
+                 CalibrationRefused);
+}

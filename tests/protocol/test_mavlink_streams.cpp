@@ -1,0 +1,234 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// MAVLink as autopilots send it (issue 14, point 1), each case as it was measured:
+// - two systems on one link were merged into one session (a 20 s run became 461,432 s);
+// - every frame of a message the decoder does not know counted as a lost sample (2136 "lost"
+//   in a 20 s stream where nothing was lost);
+// - the reference was attached per read batch (up to 59 ms early after a 69 ms gap);
+// - the sample message was whichever IMU message first arrived intact;
+// - with 1 % dropped bytes, intact RAW_IMU frames were eaten by the length skip of a damaged
+//   frame whose id looked unknown.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "imuwb/device/link_pipeline.h"
+#include "imuwb/protocol/decoder.h"
+#include "imuwb/protocol/mavlink.h"
+
+using namespace imuwb;
+using namespace imuwb::protocol;
+namespace mv = imuwb::protocol::mavlink;
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+
+// A board turning about the vertical at 1 rad/s: yaw = t (wrapped).
+double trueYaw(double t_s) { return std::remainder(t_s, 2.0 * std::numbers::pi); }
+
+struct Sender {
+    std::uint8_t system = 1, component = 1, sequence = 0;
+    Bytes frame(std::uint32_t message, std::vector<std::uint8_t> payload) {
+        mv::Frame f;
+        f.system = system;
+        f.component = component;
+        f.sequence = sequence++;
+        f.message = message;
+        f.payload = std::move(payload);
+        return mv::encode(f);
+    }
+    // RAW_IMU at time t [s since boot]; `marker` in xacc tells the senders apart.
+    Bytes rawImu(double t_s, std::int16_t marker = 0) {
+        std::vector<std::uint8_t> p(29, 0);
+        mv::putU64(p, 0, static_cast<std::uint64_t>(std::llround(t_s * 1e6)));
+        mv::putI16(p, 8, marker);
+        mv::putI16(p, 12, -1000);
+        return frame(mv::kRawImu, p);
+    }
+    Bytes highresImu(double t_s) {
+        std::vector<std::uint8_t> p(63, 0);
+        mv::putU64(p, 0, static_cast<std::uint64_t>(std::llround(t_s * 1e6)));
+        mv::putF32(p, 16, -9.80665f);
+        return frame(mv::kHighresImu, p);
+    }
+    Bytes attitude(double t_s, double yaw_rad) {
+        std::vector<std::uint8_t> p(28, 0);
+        mv::putU32(p, 0, static_cast<std::uint32_t>(std::llround(t_s * 1e3)));
+        mv::putF32(p, 12, static_cast<float>(yaw_rad));
+        return frame(mv::kAttitude, p);
+    }
+    // A message this build does not know (v2, id 253 STATUSTEXT-like), its CRC unverifiable.
+    Bytes unknown(std::size_t length) {
+        Bytes f = {0xFD, static_cast<std::uint8_t>(length), 0, 0, sequence++, system, component,
+                   253, 0, 0};
+        for (std::size_t i = 0; i < length; ++i) f.push_back(static_cast<std::uint8_t>('a' + i % 26));
+        f.push_back(0x55);
+        f.push_back(0xAA);
+        return f;
+    }
+};
+
+void append(Bytes& to, const Bytes& frame) { to.insert(to.end(), frame.begin(), frame.end()); }
+
+DecodedBatch decodeAll(const Bytes& bytes, const DecoderOptions& options = {},
+                       Decoder** keep = nullptr) {
+    static std::unique_ptr<Decoder> decoder;
+    decoder = makeDecoder("mavlink", options);
+    DecodedBatch out;
+    decoder->feed(bytes, out);
+    decoder->finish(out);
+    if (keep) *keep = decoder.get();
+    return out;
+}
+
+}  // namespace
+
+TEST(MavlinkStreams, TwoSystemsOnOneLinkGiveTwoSources) {
+    Sender autopilot{1, 1}, other{2, 1};
+    Bytes bytes;
+    for (int i = 0; i < 2000; ++i) {  // 20 s at 100 Hz each, the other's clock far ahead
+        const double t = 10.0 + 0.01 * i;
+        append(bytes, autopilot.rawImu(t, 111));
+        append(bytes, other.rawImu(461000.0 + t, 222));
+        if (i % 4 == 0) {
+            append(bytes, autopilot.attitude(t, 0.5));
+            append(bytes, other.attitude(461000.0 + t, -1.0));
+        }
+    }
+    Decoder* d = nullptr;
+    DecodedBatch first = decodeAll(bytes, {}, &d);
+    ASSERT_EQ(first.samples.size(), 2000u);
+    for (const DecodedSample& s : first.samples) {
+        ASSERT_NEAR(s.sample.acc_mps2.x(), 111 * kStandardGravity_mps2 / 1000.0, 1e-9);
+        if (s.reference)
+            ASSERT_NEAR(eulerFromQuat(*s.reference).yaw_rad, 0.5, 1e-6);
+    }
+    EXPECT_NEAR(first.samples.back().sample.t_s - first.samples.front().sample.t_s, 19.99, 1e-6);
+    EXPECT_EQ(d->stats().samples_lost, 0u);
+    EXPECT_NE(d->describe().find("system 2"), std::string::npos) << d->describe();
+
+    DecoderOptions second_system;
+    second_system.mavlink_system = 2;
+    DecodedBatch second = decodeAll(bytes, second_system, &d);
+    ASSERT_EQ(second.samples.size(), 2000u);
+    EXPECT_NEAR(second.samples[0].sample.acc_mps2.x(), 222 * kStandardGravity_mps2 / 1000.0, 1e-9);
+    ASSERT_TRUE(second.samples[100].reference.has_value());
+    EXPECT_NEAR(eulerFromQuat(*second.samples[100].reference).yaw_rad, -1.0, 1e-6);
+}
+
+TEST(MavlinkStreams, UnknownMessagesAreNotLostSamples) {
+    Sender autopilot;
+    Bytes bytes;
+    for (int i = 0; i < 2000; ++i) {
+        append(bytes, autopilot.rawImu(0.01 * i));
+        append(bytes, autopilot.unknown(9 + i % 40));
+        if (i % 3 == 0) append(bytes, autopilot.unknown(50));
+    }
+    Decoder* d = nullptr;
+    const DecodedBatch out = decodeAll(bytes, {}, &d);
+    EXPECT_EQ(out.samples.size(), 2000u);
+    EXPECT_EQ(d->stats().samples_lost, 0u);
+    EXPECT_EQ(d->stats().link_frames_lost, 0u);
+
+    // 52 RAW_IMU frames dropped on the way: 52 lost, however many other frames there are.
+    Bytes dropped;
+    Sender again;
+    for (int i = 0; i < 2000; ++i) {
+        const Bytes f = again.rawImu(0.01 * i);
+        if (i % 37 != 5 || i > 37 * 52) append(dropped, f);
+        append(dropped, again.unknown(20));
+    }
+    decodeAll(dropped, {}, &d);
+    EXPECT_EQ(d->stats().samples_lost, 52u);
+}
+
+// IMU at 100 Hz, ATTITUDE at 25 Hz, and all of it read in one batch after a long gap: each
+// sample's reference is the autopilot's attitude at the sample's own time, within 1 ms.
+TEST(MavlinkStreams, TheReferenceIsTakenAtTheSamplesOwnTime) {
+    Sender autopilot;
+    Bytes bytes;
+    for (int i = 0; i < 1000; ++i) {
+        const double t = 5.0 + 0.01 * i;
+        append(bytes, autopilot.rawImu(t));
+        if (i % 4 == 2) append(bytes, autopilot.attitude(t - 0.007, trueYaw(t - 0.007)));
+    }
+    device::LinkPipeline pipeline("mavlink", protocol::DecoderOptions{}, false);
+    std::vector<device::StampedSample> out;
+    pipeline.feed(0, bytes, out);
+    pipeline.finish(out);
+    ASSERT_EQ(out.size(), 1000u);
+    double worst_ms = 0.0;
+    std::size_t with_reference = 0;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if (!out[i].reference) continue;
+        ++with_reference;
+        const double t = 5.0 + 0.01 * static_cast<double>(i);
+        const double error =
+            std::abs(std::remainder(eulerFromQuat(*out[i].reference).yaw_rad - trueYaw(t),
+                                    2.0 * std::numbers::pi));
+        // At 1 rad/s, 1 mrad of yaw is 1 ms.
+        if (i < 990) worst_ms = std::max(worst_ms, error * 1e3);
+    }
+    EXPECT_GE(with_reference, 995u);
+    EXPECT_LE(worst_ms, 1.0);
+}
+
+TEST(MavlinkStreams, TheSampleMessageIsChosenOnceByTheStatedRule) {
+    Sender autopilot;
+    Bytes bytes;
+    for (int i = 0; i < 500; ++i) {
+        const double t = 0.02 * i;
+        append(bytes, autopilot.rawImu(t));
+        Bytes highres = autopilot.highresImu(t + 0.001);
+        if (i < 5) highres[20] ^= 0x40;  // the first HIGHRES_IMU frames arrive damaged
+        append(bytes, highres);
+    }
+    Decoder* d = nullptr;
+    DecodedBatch out = decodeAll(bytes, {}, &d);
+    EXPECT_EQ(out.samples.size(), 495u);  // HIGHRES_IMU, never RAW_IMU, never both
+    for (const DecodedSample& s : out.samples)
+        ASSERT_NEAR(std::fmod(s.sample.t_s * 1000.0, 20.0), 1.0, 1e-6);
+    EXPECT_NE(d->describe().find("HIGHRES_IMU"), std::string::npos);
+
+    DecoderOptions raw;
+    raw.mavlink_imu = "RAW_IMU";
+    out = decodeAll(bytes, raw, &d);
+    EXPECT_EQ(out.samples.size(), 500u);
+    DecoderOptions bad;
+    bad.mavlink_imu = "GPS_RAW_INT";
+    EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
+    bad = {};
+    bad.mavlink_system = 0;
+    EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
+}
+
+// 1 % of the bytes dropped in a RAW_IMU + HIGHRES_IMU stream read for its RAW_IMU: at least
+// 99 % of the RAW_IMU frames that arrived whole decode.
+TEST(MavlinkStreams, DroppedBytesDoNotEatTheFramesAfterThem) {
+    Sender autopilot;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    Bytes bytes;
+    std::size_t intact_raw = 0;
+    for (int i = 0; i < 5000; ++i) {
+        for (const Bytes& f : {autopilot.rawImu(0.01 * i), autopilot.highresImu(0.01 * i + 0.005),
+                               autopilot.unknown(30)}) {
+            bool whole = true;
+            for (std::uint8_t b : f) {
+                if (u(rng) < 0.01) {
+                    whole = false;
+                    continue;
+                }
+                bytes.push_back(b);
+            }
+            intact_raw += whole && f[7] == mv::kRawImu;
+        }
+    }
+    DecoderOptions raw;
+    raw.mavlink_imu = "RAW_IMU";
+    const DecodedBatch out = decodeAll(bytes, raw);
+    EXPECT_GE(static_cast<double>(out.samples.size()), 0.99 * static_cast<double>(intact_raw))
+        << out.samples.size() << " of " << intact_raw;
+}
