@@ -12,6 +12,7 @@
 #include "imuwb/calib/ekf_gyro_noise.h"
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
+#include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_json.h"
 
 namespace imuwb::cli {
@@ -103,6 +104,12 @@ long Args::integer(const std::string& name, long fallback, long min, long max) c
 
 long Args::integer(const std::string& name, long fallback) const {
     return parsedValue<long>(name, fallback, "an integer");
+}
+
+std::optional<std::string> Args::output(const std::vector<std::string>& inputs) const {
+    const auto out = value("o") ? value("o") : value("output");
+    if (out) io::refuseOutputOverInput(*out, inputs);
+    return out;
 }
 
 const std::string& Args::onePositional(const char* what) const {

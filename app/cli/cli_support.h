@@ -35,6 +35,8 @@ class Args {
     long integer(const std::string& name, long fallback) const;
     long integer(const std::string& name, long fallback, long min, long max) const;
     bool flag(const std::string& name) const { return flags_.count(name) > 0; }
+    // -o / --output; refused (std::runtime_error) when it is the same file as one of `inputs`.
+    std::optional<std::string> output(const std::vector<std::string>& inputs = {}) const;
     const std::vector<std::string>& positional() const { return positional_; }
     // The single positional argument; UsageError if there is not exactly one.
     const std::string& onePositional(const char* what) const;

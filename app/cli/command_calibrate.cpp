@@ -81,7 +81,7 @@ int runCalibrate(const ArgList& argv) {
     if (sensor != "mag" && sensor != "accel" && sensor != "gyro" && sensor != "all" &&
         sensor != "thermal")
         throw UsageError("'" + sensor + "': calibrate mag, accel, gyro, all or thermal");
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output({input, args.value("calibration", "")});
     if (!out) throw UsageError("missing -o PROFILE.json");
 
     calib::CalibrationProfile base;

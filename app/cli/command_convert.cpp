@@ -11,7 +11,7 @@ namespace imuwb::cli {
 int runConvert(const ArgList& argv) {
     const Args args(argv, {"o", "output"}, {});
     const std::string& input = args.onePositional("INPUT");
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output({input});
     if (!out) throw UsageError("missing -o SESSION.csv");
     const Session session = io::loadSession(input);
     io::writeSessionCsv(session, *out);

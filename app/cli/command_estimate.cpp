@@ -14,7 +14,7 @@ int runEstimate(const ArgList& argv) {
     const Args args(argv, {"filter", "o", "output", "set", "calibration", "board-rotation"},
                     {"gyro-noise-from-profile"});
     const std::string& input = args.onePositional("INPUT");
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output({input, args.value("calibration", "")});
     if (!out) throw UsageError("missing -o OUT.csv");
     const std::string filter_name = args.value("filter", "robust");
     Session session = io::loadSession(input);

@@ -15,7 +15,7 @@ namespace imuwb::cli {
 int runExport(const ArgList& argv) {
     const Args args(argv, {"o", "output", "format"}, {});
     const std::string& input = args.onePositional("PROFILE.json");
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output({input});
     if (!out) throw UsageError("missing -o FILE");
     const std::string format = args.value("format", "");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(input);

@@ -228,7 +228,7 @@ int runReplay(const ArgList& argv) {
                      "%s: the last %zu bytes are a cut-off record (a recorder killed "
                      "mid-write) and were not replayed\n",
                      input.c_str(), raw.truncated_tail_bytes);
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output({input});
     if (out) {
         if (session.samples.empty()) throw std::runtime_error(input + ": no samples decoded");
         io::writeSessionCsv(session, *out);

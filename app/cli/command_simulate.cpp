@@ -44,7 +44,7 @@ int runSimulate(const ArgList& argv) {
             throw UsageError("--temperature " + *t + ": give FROM:TO in deg C, each in -40..125");
         }
     }
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output();
     if (!out) throw UsageError("missing -o FILE.csv");
 
     const sim::SimulatedSession sim = sim::simulate(spec);

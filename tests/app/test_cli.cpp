@@ -7,23 +7,10 @@
 #include <QTemporaryDir>
 #include <QtTest>
 
-namespace {
+#include "cli_run.h"
 
-struct Run {
-    int code = -1;
-    QString out, err;
-};
-
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(IMUWB_CLI, args);
-    p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1,
-            QString::fromUtf8(p.readAllStandardOutput()),
-            QString::fromUtf8(p.readAllStandardError())};
-}
-
-}  // namespace
+using imuwb::test_support::cli;
+using imuwb::test_support::Run;
 
 class TestCli : public QObject {
     Q_OBJECT

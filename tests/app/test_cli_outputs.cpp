@@ -1,0 +1,141 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Writes that cannot fail silently and arguments that cannot hang (issue 14, points 4 and 5),
+// each case as it was measured: on a full disk outputs were replaced by an empty or cut file
+// while the command printed "wrote" and exited 0; `-o /dev/full` exited 0 (and, run as root,
+// replaced the device node by a file); `-o` equal to the input destroyed it; `--seconds nan`,
+// `--speed 1e-9` hung; `record --port /nonexistent` exited 0.
+#include <sys/mount.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <QFile>
+#include <QTemporaryDir>
+#include <QtTest>
+
+#include "cli_run.h"
+
+using imuwb::test_support::cli;
+using imuwb::test_support::Run;
+
+namespace {
+
+QByteArray contents(const QString& path) {
+    QFile f(path);
+    return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+}
+
+bool isCharacterDevice(const char* path) {
+    struct stat s {};
+    return ::stat(path, &s) == 0 && S_ISCHR(s.st_mode);
+}
+
+}  // namespace
+
+class TestCliOutputs : public QObject {
+    Q_OBJECT
+  private slots:
+    void initTestCase() {
+        QVERIFY(dir_.isValid());
+        session_ = dir_.filePath("s.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "six-pose", "-o", session_})
+                     .code,
+                 0);
+        profile_ = dir_.filePath("p.json");
+        QCOMPARE(cli({"calibrate", "accel", session_, "-o", profile_}).code, 0);
+    }
+
+    void devFullIsAFailedWriteAndStaysADevice() {
+        const Run r = cli({"simulate", "--scenario", "static", "--duration", "1", "-o", "/dev/full"});
+        QVERIFY2(r.code != 0, qPrintable(r.out));
+        QVERIFY2(r.err.contains("/dev/full") && r.err.contains("No space left on device"),
+                 qPrintable(r.err));
+        QVERIFY(!r.out.contains("wrote"));
+        QVERIFY(isCharacterDevice("/dev/full"));
+        const Run e = cli({"export", profile_, "--format", "c-header", "-o", "/dev/full"});
+        QVERIFY2(e.code != 0 && e.err.contains("No space left on device"), qPrintable(e.err));
+    }
+
+    // A 64 KiB tmpfs filled up: every output fails with the reason and leaves no file, even
+    // outputs far smaller than a write buffer. Needs the right to mount (root in CI's container).
+    void aFullFileSystemFailsEveryOutputAndLeavesNoFile() {
+        QTemporaryDir mountpoint;
+        const QByteArray where = mountpoint.path().toLocal8Bit();
+        if (::mount("tmpfs", where.constData(), "tmpfs", 0, "size=64k") != 0)
+            QSKIP("cannot mount a tmpfs here (needs root)");
+        struct Unmount {
+            QByteArray at;
+            ~Unmount() { ::umount(at.constData()); }
+        } unmount{where};
+        {
+            QFile fill(mountpoint.filePath("fill"));
+            QVERIFY(fill.open(QIODevice::WriteOnly));
+            const QByteArray block(1024, 'x');
+            while (fill.write(block) == block.size() && fill.flush()) {
+            }
+        }
+        const QString csv = mountpoint.filePath("s.csv"), header = mountpoint.filePath("p.h");
+        Run r = cli({"simulate", "--scenario", "static", "--duration", "5", "-o", csv});
+        QVERIFY2(r.code != 0 && r.err.contains("No space left on device"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(csv));
+        r = cli({"export", profile_, "--format", "c-header", "-o", header});
+        QVERIFY2(r.code != 0 && r.err.contains("No space left on device"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(header));
+        QCOMPARE(QDir(mountpoint.path()).entryList(QDir::Files | QDir::Hidden).size(), 1);
+    }
+
+    void anOutputOverItsInputIsRefused() {
+        const QByteArray before = contents(session_), profile_before = contents(profile_);
+        const QString other_spelling = dir_.path() + "/./s.csv";
+        const QList<QStringList> runs = {
+            {"estimate", session_, "-o", session_},
+            {"convert", session_, "-o", other_spelling},
+            {"calibrate", "accel", session_, "-o", session_},
+            {"export", profile_, "--format", "c-header", "-o", profile_},
+            {"estimate", session_, "--calibration", profile_, "-o", profile_},
+        };
+        for (const QStringList& args : runs) {
+            const Run r = cli(args);
+            QVERIFY2(r.code != 0, qPrintable(args.join(' ')));
+            QVERIFY2(r.err.contains("is the input"), qPrintable(args.join(' ') + ": " + r.err));
+        }
+        QCOMPARE(contents(session_), before);
+        QCOMPARE(contents(profile_), profile_before);
+    }
+
+    void numericOptionsAreFiniteAndInRange() {
+        const struct {
+            QStringList args;
+            const char* message;
+        } cases[] = {
+            {{"record", "--port", "/dev/null", "--seconds", "nan", "-o", dir_.filePath("r")},
+             "--seconds: must be a finite number"},
+            {{"record", "--port", "/dev/null", "--seconds", "-1", "-o", dir_.filePath("r")},
+             "--seconds: -1 is outside 0..604800"},
+            {{"record", "--port", "/dev/null", "--seconds", "1e12", "-o", dir_.filePath("r")},
+             "is outside 0..604800"},
+            {{"record", "--port", "/dev/null", "--mavlink-system", "0", "-o", dir_.filePath("r")},
+             "--mavlink-system: 0 is outside 1..255"},
+            {{"replay", dir_.filePath("none.raw"), "--speed", "1e-9"}, "is outside 0.001..1e+06"},
+        };
+        for (const auto& c : cases) {
+            const Run r = cli(c.args, 20000);
+            QCOMPARE(r.code, 2);
+            QVERIFY2(r.err.contains(c.message), qPrintable(c.args.join(' ') + ": " + r.err));
+        }
+    }
+
+    void recordFromAPortThatNeverOpensFails() {
+        const Run r = cli({"record", "--port", "/nonexistent/tty", "--seconds", "1", "-o",
+                           dir_.filePath("never")},
+                          20000);
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("never connected to /nonexistent/tty"), qPrintable(r.err));
+    }
+
+  private:
+    QTemporaryDir dir_;
+    QString session_, profile_;
+};
+
+QTEST_GUILESS_MAIN(TestCliOutputs)
+#include "test_cli_outputs.moc"
