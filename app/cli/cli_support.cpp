@@ -85,6 +85,7 @@ double Args::number(const std::string& name, double fallback) const {
 }
 
 double Args::number(const std::string& name, double fallback, double min, double max) const {
+    if (!value(name)) return fallback;  // the command's own default, whatever it means
     const double x = number(name, fallback);
     if (x < min || x > max) {
         std::ostringstream range;
@@ -95,6 +96,7 @@ double Args::number(const std::string& name, double fallback, double min, double
 }
 
 long Args::integer(const std::string& name, long fallback, long min, long max) const {
+    if (!value(name)) return fallback;
     const long x = integer(name, fallback);
     if (x < min || x > max)
         throw UsageError("--" + name + ": " + *value(name) + " is outside " +

@@ -18,9 +18,8 @@ int runBench(const ArgList& argv) {
     const std::vector<std::string> names = parseFilterList(args.value("filter", "all"));
     sim::SimulationSpec spec;
     spec.scenario = "tumble";
-    spec.duration_s = args.number("seconds", 300.0);
-    const long repeats = args.integer("repeats", 5);
-    if (spec.duration_s < 1.0 || repeats < 1) throw UsageError("--seconds >= 1 and --repeats >= 1");
+    spec.duration_s = args.number("seconds", 300.0, 1.0, 86400.0);
+    const long repeats = args.integer("repeats", 5, 1, 1000);
     const std::vector<ImuSample> samples = sim::simulate(spec).session.samples;
 
     for (const std::string& name : names) {

@@ -81,18 +81,16 @@ int runBoard(const ArgList& argv) {
                      "drop", "disconnect-after", "duration", "seed", "speed"},
                     {"pty", "no-reference", "wait-for-reader"});
     const std::string protocol = args.value("protocol", "native");
-    const double rate = args.number("rate", 100.0);
-    const long baud = args.integer("baud", 921600);
-    const double corrupt = args.number("corrupt", 0.0), drop = args.number("drop", 0.0);
-    const double disconnect_after = args.number("disconnect-after", 0.0);
-    const double duration = args.number("duration", 0.0);
+    const double rate = args.number("rate", 100.0, 1.0, 1000.0);
+    const long baud = args.integer("baud", 921600, 1200, 12000000);
+    // --drop 1 would send nothing and spin: at most 0.99.
+    const double corrupt = args.number("corrupt", 0.0, 0.0, 1.0);
+    const double drop = args.number("drop", 0.0, 0.0, 0.99);
+    const double disconnect_after = args.number("disconnect-after", 0.0, 0.0, 86400.0);
+    const double duration = args.number("duration", 0.0, 0.0, 7.0 * 86400.0);  // 0 = forever
     // Faster than real time, for tests of what takes minutes on a bench (the wizard); the
     // samples keep their board times, so only formats with a board clock stay exact.
-    const double speed = args.number("speed", 1.0);
-    if (!(speed > 0.0 && speed <= 100.0)) throw UsageError("--speed must be within (0, 100]");
-    if (!(corrupt >= 0.0 && corrupt <= 1.0) || !(drop >= 0.0 && drop <= 1.0))
-        throw UsageError("--corrupt and --drop are probabilities within 0..1");
-    if (baud < 1200) throw UsageError("--baud must be at least 1200");
+    const double speed = args.number("speed", 1.0, 0.01, 100.0);
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});
 

@@ -20,7 +20,7 @@ constexpr double kDegPerRad = 180.0 / std::numbers::pi;
 // "simulation" section, else a dip fitted with either profile's magnetometer alignment, else
 // 60 deg (mid-latitudes). Returns the dip and where it came from.
 std::pair<double, std::string> headingDip(const Args& args, const Json& a, const Json& b) {
-    if (args.value("dip-deg")) return {args.number("dip-deg", 60.0), "--dip-deg"};
+    if (args.value("dip-deg")) return {args.number("dip-deg", 60.0, -90.0, 90.0), "--dip-deg"};
     const Json::json_pointer field("/simulation/earth_field_ned_uT");
     if (b.contains(field) && b[field].is_array() && b[field].size() == 3) {
         const double n = b[field][0].get<double>(), d = b[field][2].get<double>();
@@ -53,7 +53,7 @@ int runCompare(const ArgList& argv) {
     const auto [dip_deg, dip_source] = headingDip(args, parseFile(path_a), parseFile(path_b));
     calib::HeadingCheckOptions heading;
     heading.dip_rad = dip_deg / kDegPerRad;
-    heading.max_tilt_rad = args.number("max-tilt-deg", 60.0) / kDegPerRad;
+    heading.max_tilt_rad = args.number("max-tilt-deg", 60.0, 0.0, 90.0) / kDegPerRad;
     const calib::ProfileComparison c = calib::compareProfiles(a, b, heading);
 
     struct Row {

@@ -75,7 +75,7 @@ int runEvaluate(const ArgList& argv) {
                 std::printf("reference offset %.4f s (correlation %.3f over %zu samples)\n",
                             r.offset_s, r.correlation, r.samples);
         } else {
-            offset = args.number("align-reference", 0.0);
+            offset = args.number("align-reference", 0.0, -60.0, 60.0);
         }
         shiftReference(session, offset);
     }

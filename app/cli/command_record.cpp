@@ -107,9 +107,8 @@ int runRecord(const ArgList& argv) {
     device::Recorder recorder(name, metadata);
     device::SerialSettings settings;
     settings.port = QString::fromStdString(*port);
-    settings.baud = static_cast<qint32>(args.integer("baud", 921600));
-    const long data_bits = args.integer("data-bits", 8);
-    if (data_bits < 5 || data_bits > 8) throw UsageError("--data-bits must be 5..8");
+    settings.baud = static_cast<qint32>(args.integer("baud", 921600, 50, 12000000));
+    const long data_bits = args.integer("data-bits", 8, 5, 8);
     settings.data_bits = static_cast<QSerialPort::DataBits>(data_bits);
     const std::string parity = args.value("parity", "none");
     if (parity == "none")
@@ -257,7 +256,7 @@ int runSendCalibration(const ArgList& argv) {
     QCoreApplication app(argc, qargv);
     device::SerialSettings settings;
     settings.port = QString::fromStdString(*port);
-    settings.baud = static_cast<qint32>(args.integer("baud", 115200));
+    settings.baud = static_cast<qint32>(args.integer("baud", 115200, 50, 12000000));
     device::SerialLinkThread link(settings);
     device::LinkPipeline pipeline("motioncal");
     std::vector<device::StampedSample> ignored;
@@ -291,7 +290,7 @@ int runSendCalibration(const ArgList& argv) {
                              app.quit();
                          }
                      });
-    QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0) * 1000.0), &app,
+    QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0), &app,
                        &QCoreApplication::quit);
     link.start();
     app.exec();

@@ -19,14 +19,15 @@ int runSimulate(const ArgList& argv) {
         throw UsageError("unexpected argument '" + args.positional().front() + "'");
     sim::SimulationSpec spec;
     spec.scenario = args.value("scenario", spec.scenario);
-    spec.rate_hz = args.number("rate", spec.rate_hz);
-    spec.duration_s = args.number("duration", spec.duration_s);
+    spec.rate_hz = args.number("rate", spec.rate_hz, 1.0, 1000.0);
+    spec.duration_s = args.number("duration", spec.duration_s, 0.01, 172800.0);
     const long seed = args.integer("seed", static_cast<long>(spec.seed));
     if (seed < 0) throw UsageError("--seed must not be negative");
     spec.seed = static_cast<unsigned long>(seed);
     spec.sensor_profile = args.value("sensor", spec.sensor_profile);
     spec.quantise = args.flag("quantise");
-    if (args.value("gyro-bias")) spec.gyro_turn_on_bias_dps = args.number("gyro-bias", 0.0);
+    if (args.value("gyro-bias"))
+        spec.gyro_turn_on_bias_dps = args.number("gyro-bias", 0.0, 0.0, 100.0);
     spec.board_rotation = args.value("board-rotation", spec.board_rotation);
     if (const auto t = args.value("temperature")) {
         const auto colon = t->find(':');

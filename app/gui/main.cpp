@@ -67,6 +67,17 @@ int main(int argc, char** argv) {
     imuwb::device::ReplaySession replay;
     imuwb::views::MainWindow window(session, replay);
     if (cli.isSet(compare)) window.filterPanel()->setFilter(1, cli.value(compare));
+    window.setUnattended(cli.isSet(quit_after) || cli.isSet(screenshot));
+    double quit_after_s = 0.0;
+    if (cli.isSet(quit_after)) {
+        bool ok = false;
+        quit_after_s = cli.value(quit_after).toDouble(&ok);
+        if (!ok || !(quit_after_s >= 0.0 && quit_after_s <= 86400.0)) {
+            std::fprintf(stderr, "imu-workbench: --quit-after %s is outside 0..86400 s\n",
+                         cli.value(quit_after).toStdString().c_str());
+            return 2;
+        }
+    }
     if (cli.isSet(calibration) && !window.loadCalibration(cli.value(calibration))) return 1;
     // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, how late a
     // 10 ms timer fires (how long the GUI thread was busy) from the end of start-up on, and
@@ -130,7 +141,7 @@ int main(int argc, char** argv) {
                      static_cast<long long>(started.elapsed()));
     });
     if (cli.isSet(quit_after)) {
-        QTimer::singleShot(static_cast<int>(cli.value(quit_after).toDouble() * 1000.0), &app, [&] {
+        QTimer::singleShot(static_cast<int>(quit_after_s * 1000.0), &app, [&] {
             if (cli.isSet(screenshot)) {
                 // The wizard is a window of its own: it is what the screenshot shows when open.
                 QWidget* shown = cli.isSet(wizard)
@@ -150,7 +161,7 @@ int main(int argc, char** argv) {
                     return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
                 };
                 const auto stats = session.statistics();
-                const double seconds = cli.value(quit_after).toDouble();
+                const double seconds = quit_after_s;
                 std::FILE* f = std::fopen(cli.value(measure).toStdString().c_str(), "w");
                 if (f) {
                     std::fprintf(

@@ -81,6 +81,14 @@ ImuSample applyCalibration(const CalibrationProfile& p, const ImuSample& raw) {
 
 namespace {
 
+// Physical plausibility (issue 14, point 5): beyond these no sensor reads, so a profile that
+// holds them is damaged or not a profile. Generous: a raw board's errors are far inside.
+constexpr double kMaxHardIron_uT = 5000.0;  // full scale of the common magnetometers
+constexpr double kMinSoftIronEigenvalue = 0.2, kMaxSoftIronEigenvalue = 5.0;
+constexpr double kMinFieldNorm_uT = 1.0, kMaxFieldNorm_uT = 1000.0;
+constexpr double kMaxAccelBias_mps2 = 20.0;
+constexpr double kMaxGyroBias_radps = 10.0;
+
 template <class M>
 std::string checkSigma(const M& sigma, const std::string& field) {
     if (!sigma.allFinite() || (sigma.array() < 0.0).any())
@@ -108,15 +116,22 @@ std::string validationError(const CalibrationProfile& p) {
     if (p.magnetometer) {
         const MagnetometerCalibration& m = *p.magnetometer;
         if (!m.hard_iron_uT.allFinite()) return "magnetometer.hard_iron_uT: not finite";
+        if (m.hard_iron_uT.cwiseAbs().maxCoeff() > kMaxHardIron_uT)
+            return "magnetometer.hard_iron_uT: beyond a magnetometer's range (|b| <= 5000 uT)";
         if (!m.soft_iron.allFinite()) return "magnetometer.soft_iron: not finite";
         if ((m.soft_iron - m.soft_iron.transpose()).cwiseAbs().maxCoeff() >
             1e-9 * m.soft_iron.norm())
             return "magnetometer.soft_iron: not symmetric";
-        if (Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.soft_iron).eigenvalues().minCoeff() <=
-            0.0)
-            return "magnetometer.soft_iron: not positive definite";
-        if (!(m.field_norm_uT >= 0.0) || !std::isfinite(m.field_norm_uT))
-            return "magnetometer.field_norm_uT: must be a finite, non-negative field strength";
+        const Vec3 eigenvalues =
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(m.soft_iron).eigenvalues();
+        if (eigenvalues.minCoeff() <= 0.0) return "magnetometer.soft_iron: not positive definite";
+        if (eigenvalues.minCoeff() < kMinSoftIronEigenvalue ||
+            eigenvalues.maxCoeff() > kMaxSoftIronEigenvalue)
+            return "magnetometer.soft_iron: its eigenvalues must lie within 0.2 .. 5 (a stretch "
+                   "of the sphere beyond that is not soft iron)";
+        if (!(m.field_norm_uT >= kMinFieldNorm_uT && m.field_norm_uT <= kMaxFieldNorm_uT))
+            return "magnetometer.field_norm_uT: must be a field strength within 1 .. 1000 uT "
+                   "(the earth's is 25 .. 65)";
         if (!(e = checkSigma(m.hard_iron_sigma_uT, "magnetometer.hard_iron_uT")).empty()) return e;
         if (!(e = checkSigma(m.soft_iron_sigma, "magnetometer.soft_iron")).empty()) return e;
         if (!(m.field_norm_sigma_uT >= 0.0)) return "magnetometer.field_norm_uT: negative sigma";
@@ -127,7 +142,8 @@ std::string validationError(const CalibrationProfile& p) {
     }
     if (p.accelerometer) {
         const AccelerometerCalibration& a = *p.accelerometer;
-        if (!a.bias_mps2.allFinite()) return "accelerometer.bias_mps2: not finite";
+        if (!a.bias_mps2.allFinite() || a.bias_mps2.cwiseAbs().maxCoeff() > kMaxAccelBias_mps2)
+            return "accelerometer.bias_mps2: must be finite and within +-20 m/s^2 (about 2 g)";
         if (!(e = checkScale(a.scale, "accelerometer.scale")).empty()) return e;
         if (!(e = checkSmallAngles(a.misalignment_rad, "accelerometer.misalignment_rad")).empty())
             return e;
@@ -138,7 +154,8 @@ std::string validationError(const CalibrationProfile& p) {
     }
     if (p.gyroscope) {
         const GyroCalibration& g = *p.gyroscope;
-        if (!g.bias_radps.allFinite()) return "gyroscope.bias_radps: not finite";
+        if (!g.bias_radps.allFinite() || g.bias_radps.cwiseAbs().maxCoeff() > kMaxGyroBias_radps)
+            return "gyroscope.bias_radps: must be finite and within +-10 rad/s (573 deg/s)";
         if (!(e = checkScale(g.scale, "gyroscope.scale")).empty()) return e;
         if (!(e = checkSigma(g.bias_sigma_radps, "gyroscope.bias_radps")).empty()) return e;
         if (!(e = checkSigma(g.scale_sigma, "gyroscope.scale")).empty()) return e;

@@ -15,6 +15,25 @@
 class TestMainWindow : public QObject {
     Q_OBJECT
   private slots:
+    // Measured: `--open F --calibration BAD.json --quit-after 4` showed a modal dialog and never
+    // quit, printing nothing. Unattended, the error goes to stderr and the GUI exits 1.
+    void aBadProfileUnattendedIsAnErrorOnStderrNotADialog() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QTemporaryDir dir;
+        const QString bad = dir.filePath("bad.json");
+        QFile f(bad);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(R"({"schema": "imu-workbench-calibration", "schema_version": 1,
+                    "accelerometer": {"bias_mps2": {"value": [1e300, 0, 0], "sigma": [0, 0, 0]}}})");
+        f.close();
+        QProcess gui;
+        gui.start(IMUWB_GUI, {"--calibration", bad, "--quit-after", "4"});
+        QVERIFY2(gui.waitForFinished(30000), "the GUI did not quit: a modal dialog?");
+        const QString err = QString::fromUtf8(gui.readAllStandardError());
+        QCOMPARE(gui.exitCode(), 1);
+        QVERIFY2(err.contains("Calibration profile") && err.contains("bad.json"), qPrintable(err));
+    }
+
     void demoConnectsToTheSimulatedBoardAndShowsData() {
         if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
         QDir().mkpath(IMUWB_SCREENSHOT_DIR);

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/views/main_window.h"
 
+#include <cstdio>
+
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDateTime>
@@ -223,7 +225,7 @@ void MainWindow::applyBoardRotation(const QString& text) {
     try {
         session_.setBoardRotation(calib::parseBoardRotation(spec));
     } catch (const std::invalid_argument& e) {
-        QMessageBox::warning(this, "Board rotation", e.what());
+        warn("Board rotation", e.what());
         board_rotation_->setCurrentText(QString::fromStdString(session_.boardRotation().spec));
         return;
     }
@@ -262,7 +264,7 @@ void MainWindow::toggleConnection() {
     try {
         session_.open(s, protocol_->currentText().toStdString());
     } catch (const std::exception& e) {
-        QMessageBox::warning(this, "Connection", e.what());
+        warn("Connection", e.what());
         return;
     }
     plots_->clear();
@@ -284,7 +286,7 @@ void MainWindow::toggleRecording() {
     try {
         session_.startRecording(record_name_.toStdString());
     } catch (const std::exception& e) {
-        QMessageBox::warning(this, "Recording", e.what());
+        warn("Recording", e.what());
         return;
     }
     record_clock_.start();
@@ -369,12 +371,22 @@ bool MainWindow::loadCalibration(const QString& path) {
         session_.filters().setCalibration(profile);
         replay_.filters().setCalibration(profile);
     } catch (const std::exception& e) {
-        QMessageBox::warning(this, "Calibration profile", e.what());
+        warn("Calibration profile", e.what());
         return false;
     }
     if (replay_.isOpen()) replay_.refilter();
     showCalibrationState(QFileInfo(path).fileName());
     return true;
+}
+
+void MainWindow::warn(const QString& title, const QString& text) {
+    if (unattended_) {
+        std::fprintf(stderr, "imu-workbench: %s: %s\n", title.toStdString().c_str(),
+                     text.toStdString().c_str());
+        statusBar()->showMessage(title + ": " + text);
+        return;
+    }
+    QMessageBox::warning(this, title, text);
 }
 
 void MainWindow::showCalibrationState(const QString& what) {

@@ -153,10 +153,11 @@ class Corrector {
 // Corrects one raw sample with whatever parts the profile has (a Corrector made once).
 ImuSample applyCalibration(const CalibrationProfile& profile, const ImuSample& raw);
 
-// Checks the physical sanity of a profile (finite numbers, W symmetric positive definite,
-// scales within 0.5..2, misalignments below 0.2 rad, sigmas non-negative). Returns an empty string
-// when valid, otherwise
-// "<field>: <what is wrong>" for the first problem.
+// Checks the physical sanity of a profile: finite numbers; W symmetric positive definite with
+// eigenvalues within 0.2..5; hard iron within +-5000 uT; field norm within 1..1000 uT;
+// accelerometer bias within +-20 m/s^2, gyro bias within +-10 rad/s; scales within 0.5..2;
+// misalignments below 0.2 rad; sigmas non-negative. Returns an empty string when valid,
+// otherwise "<field>: <what is wrong>" for the first problem.
 std::string validationError(const CalibrationProfile& profile);
 
 }  // namespace imuwb::calib

@@ -46,6 +46,9 @@ class MainWindow : public QMainWindow {
     // Loads a profile that corrects the live stream and the replay; false with the reason
     // shown when it cannot be read.
     bool loadCalibration(const QString& path);
+    // Unattended (--quit-after, --screenshot: a script or a test runs it): an error goes to
+    // stderr and the status bar, never into a modal dialog that nobody will close.
+    void setUnattended(bool unattended) { unattended_ = unattended; }
     std::uint64_t samplesShown() const { return samples_shown_; }
     // "attitude" or "sensors": which plots are in front.
     void showPlots(const QString& which);
@@ -57,6 +60,7 @@ class MainWindow : public QMainWindow {
     void buildConnectionPanel();
     void buildMenus();
     void showCalibrationState(const QString& what);
+    void warn(const QString& title, const QString& text);
     void toggleConnection();
     void toggleRecording();
     void refreshPorts();
@@ -85,6 +89,7 @@ class MainWindow : public QMainWindow {
     QElapsedTimer record_clock_;
     QString record_name_;
     std::uint64_t samples_shown_ = 0;
+    bool unattended_ = false;
 };
 
 }  // namespace imuwb::views
