@@ -44,7 +44,7 @@ struct Tally {
 int main(int argc, char** argv) {
     const int seeds = argc > 1 ? std::atoi(argv[1]) : 100;
     const double hours = argc > 2 ? std::atof(argv[2]) : 2.0;
-    Tally likelihood[3], allan[3];
+    Tally likelihood[3], mle[3], allan[3];
     double truth[3] = {0, 0, 0};
     const double length_s = hours * 3600.0;
     for (int seed = 1; seed <= seeds; ++seed) {
@@ -65,6 +65,13 @@ int main(int argc, char** argv) {
                 const calib::GaussMarkovLikelihoodFit& l = (*fit.gauss_markov)[a];
                 likelihood[a].add(l.beta_per_s, l.beta_low_per_s, l.beta_high_per_s,
                                   l.resolved(), truth[a]);
+                mle[a].add(l.beta_mle_per_s, l.beta_low_per_s, l.beta_high_per_s, l.resolved(),
+                           truth[a]);
+                std::fprintf(stderr, "seed %d %c: beta*L %.1f estimate %.2f [%.2f, %.2f] x truth, threshold %.2f, sigma %.2f x\n",
+                             seed, "xyz"[a], truth[a] * length_s, l.beta_per_s / truth[a],
+                             l.beta_low_per_s / truth[a], l.beta_high_per_s / truth[a],
+                             l.likelihood_ratio_threshold,
+                             l.sigma_radps / sim.sensor.gyro.bias_sigma_radps(static_cast<int>(a)));
             }
         }
         std::fprintf(stderr, "seed %d done\n", seed);
@@ -74,6 +81,8 @@ int main(int argc, char** argv) {
         "RMS error / beta | Cramer-Rao sqrt(2/(beta L)) | ratio |\n"
         "|---|---|---|---|---|---|---|---|\n");
     for (int a = 0; a < 3; ++a) likelihood[a].print("likelihood", "xyz"[a], truth[a], length_s);
+    for (int a = 0; a < 3; ++a)
+        mle[a].print("likelihood, bias not removed", "xyz"[a], truth[a], length_s);
     for (int a = 0; a < 3; ++a) allan[a].print("Allan fit", "xyz"[a], truth[a], length_s);
     return 0;
 }

@@ -83,9 +83,8 @@ int runBoard(const ArgList& argv) {
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
     const long baud = args.integer("baud", 921600, 1200, 12000000);
-    // --drop 1 would send nothing and spin: at most 0.99.
     const double corrupt = args.number("corrupt", 0.0, 0.0, 1.0);
-    const double drop = args.number("drop", 0.0, 0.0, 0.99);
+    const double drop = args.number("drop", 0.0, 0.0, 1.0);
     const double disconnect_after = args.number("disconnect-after", 0.0, 0.0, 86400.0);
     const double duration = args.number("duration", 0.0, 0.0, 7.0 * 86400.0);  // 0 = forever
     // Faster than real time, for tests of what takes minutes on a bench (the wizard); the
@@ -165,6 +164,10 @@ int runBoard(const ArgList& argv) {
             const std::string echo = takeCalibrationPacket(rx);
             bytes.insert(bytes.begin(), echo.begin(), echo.end());
         }
+        // Real time, and no faster than the baud rate allows (10 bits per byte); a dropped frame
+        // takes its slot too (with --drop 1 the board sleeps, it does not spin).
+        const double send_at = std::max(t / speed, byte_time);
+        std::this_thread::sleep_until(start + std::chrono::duration<double>(send_at));
         if (drop > 0.0 && u(rng) < drop) {
             ++dropped;
             continue;
@@ -176,9 +179,6 @@ int runBoard(const ArgList& argv) {
                 ++corrupted;
                 intact = false;
             }
-        // Real time, and no faster than the baud rate allows (10 bits per byte).
-        const double send_at = std::max(t / speed, byte_time);
-        std::this_thread::sleep_until(start + std::chrono::duration<double>(send_at));
         byte_time = send_at + static_cast<double>(bytes.size()) * 10.0 / static_cast<double>(baud);
         std::size_t off = 0;
         while (off < bytes.size()) {

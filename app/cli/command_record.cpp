@@ -37,7 +37,7 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             "{\"samples\": %llu, \"lost\": %llu, \"rejected_frames\": %llu, \"seconds\": %.3f, "
             "\"protocol\": \"%s\", \"bytes\": %llu, \"garbage_bytes\": %llu, "
             "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, \"source\": %s, "
-            "\"latency_ms_max\": %.3f}\n",
+            "\"outages\": %llu, \"outage_seconds\": %.3f, \"latency_ms_max\": %.3f}\n",
             static_cast<unsigned long long>(s.samples),
             static_cast<unsigned long long>(s.samples_lost),
             static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
@@ -45,7 +45,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             static_cast<unsigned long long>(s.garbage_bytes),
             static_cast<unsigned long long>(s.link_frames_lost),
             static_cast<unsigned long long>(s.signatures_unverified),
-            nlohmann::json(s.source).dump().c_str(), s.latency_ms_max);
+            nlohmann::json(s.source).dump().c_str(), static_cast<unsigned long long>(s.outages),
+            s.outage_s, s.latency_ms_max);
         return;
     }
     std::printf(
@@ -59,6 +60,9 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         static_cast<unsigned long long>(s.garbage_bytes), static_cast<unsigned long long>(s.bytes),
         s.latency_ms_max);
     if (!s.source.empty()) std::printf("source: %s\n", s.source.c_str());
+    if (s.outages > 0)
+        std::printf("%llu disconnections, %.2f s in all (gaps in the session's timeline)\n",
+                    static_cast<unsigned long long>(s.outages), s.outage_s);
 }
 
 // --protocol, --columns, --mavlink-system, --mavlink-imu as the decoder's options.
@@ -141,6 +145,7 @@ int runRecord(const ArgList& argv) {
                      [&](bool connected, const QString& reason) {
                          recorder.flush();
                          ever_connected = ever_connected || connected;
+                         pipeline.linkState(connected, device::LinkPipeline::nowNs());
                          if (!connected) last_reason = reason.toStdString();
                          std::fprintf(stderr, "%s%s%s\n",
                                       connected ? "connected to " : "disconnected: ",

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <random>
 #include <string>
 
 namespace imuwb::calib {
@@ -95,10 +96,67 @@ double minimise(const Functor& f, double* p) {
     return std::isfinite(summary.final_cost) ? summary.final_cost : INFINITY;
 }
 
+// Block means drawn from the model itself (header: b and I propagated exactly), scaled as the
+// fit sees them: the parametric bootstrap's replicates.
+std::vector<double> simulateBlocks(std::size_t blocks, double block_s, const double* p,
+                                   std::mt19937_64& rng) {
+    const double sigma2 = std::exp(2.0 * p[0]), x = std::exp(p[1]) * block_s;
+    const double one_minus_phi = -std::expm1(-x), phi = 1.0 - one_minus_phi, c = one_minus_phi / x;
+    const double q11 = -sigma2 * std::expm1(-2.0 * x);
+    const double q12 = sigma2 * one_minus_phi * one_minus_phi / x;
+    const double q22 = 2.0 * sigma2 * blockAverageVarianceTerm(x) / (x * x);
+    // Cholesky of [[q11, q12], [q12, q22]].
+    const double l11 = std::sqrt(q11), l21 = q12 / l11;
+    const double l22 = std::sqrt(std::max(q22 - l21 * l21, 0.0));
+    const double white = std::exp(p[2]);
+    std::normal_distribution<double> n(0.0, 1.0);
+    std::vector<double> y(blocks);
+    double b = std::sqrt(sigma2) * n(rng);
+    for (double& yj : y) {
+        const double z1 = n(rng), z2 = n(rng);
+        const double average = c * b + l21 * z1 + l22 * z2;
+        b = phi * b + l11 * z1;
+        yj = p[3] + average + white * n(rng);
+    }
+    return y;
+}
+
+// The 95 % quantile of the likelihood ratio at the true ln beta over `replicates` records
+// simulated at `at` (the estimate), never below Wilks' 3.84; `log_bias`: the replicates' mean of
+// ln beta_hat - ln beta.
+double bootstrapThreshold(std::size_t blocks, double block_s, const double* at, double ln_beta_min,
+                          double ln_beta_max, int replicates, double* log_bias) {
+    constexpr double kWilks = 3.841458820694124;
+    *log_bias = 0.0;
+    if (replicates <= 0) return kWilks;
+    std::mt19937_64 rng(0x6a09e667f3bcc909ULL ^ blocks);  // reproducible for the same record
+    std::vector<double> ratios;
+    double log_error_sum = 0.0;
+    int estimates = 0;
+    for (int r = 0; r < replicates; ++r) {
+        const std::vector<double> y = simulateBlocks(blocks, block_s, at, rng);
+        double full[4] = {at[0], at[1], at[2], at[3]};
+        const double nll_full = minimise<FullLikelihood, 4>(FullLikelihood{&y, block_s}, full);
+        double nuisance[3] = {at[0], at[2], at[3]};
+        const double nll_profile =
+            minimise<ProfileLikelihood, 3>(ProfileLikelihood{&y, block_s, at[1]}, nuisance);
+        if (!std::isfinite(nll_full) || !std::isfinite(nll_profile)) continue;
+        ratios.push_back(std::max(0.0, 2.0 * (nll_profile - std::min(nll_full, nll_profile))));
+        const double ln_beta = std::clamp(full[1], ln_beta_min, ln_beta_max);
+        log_error_sum += ln_beta - at[1];
+        ++estimates;
+    }
+    if (ratios.size() < 20) return kWilks;
+    if (estimates > 0) *log_bias = log_error_sum / estimates;
+    const auto q = ratios.begin() + static_cast<std::ptrdiff_t>(0.95 * (ratios.size() - 1));
+    std::nth_element(ratios.begin(), q, ratios.end());
+    return std::max(kWilks, *q);
+}
+
 }  // namespace
 
 GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate, double dt,
-                                                  double beta_guess) {
+                                                  double beta_guess, int bootstrap_replicates) {
     constexpr std::size_t kMinBlocks = 200;
     const double record_s = dt * static_cast<double>(rate.size());
     if (!(dt > 0.0) || !std::isfinite(record_s))
@@ -163,7 +221,15 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     out.negative_log_likelihood = nll_min;
     // Each side of the likelihood-ratio interval: step out in ln beta until the profile rises
     // by 1.92 (chi^2_1 at 95 % / 2), then bisect.
-    constexpr double kRise = 0.5 * 3.841458820694124;
+    // Wilks' chi^2_1 threshold (3.84) is an asymptote: with tens of correlation times in the
+    // record the likelihood ratio at the true beta is larger more often than 5 % (coverage 88 %
+    // measured at beta L = 24). Its 95 % quantile is taken instead from replicates simulated at
+    // the estimate (a parametric bootstrap; Efron and Tibshirani 1993, ch. 12), never below
+    // Wilks'. The replicates' estimates also give the bias of ln beta, which is removed.
+    double log_bias = 0.0;
+    out.likelihood_ratio_threshold = bootstrapThreshold(
+        y.size(), block_s, full, ln_beta_min, ln_beta_max, bootstrap_replicates, &log_bias);
+    const double kRise = 0.5 * out.likelihood_ratio_threshold;
     auto side = [&](double direction, bool* closed) {
         double start[3] = {full[0], full[2], full[3]};
         double inside = full[1], outside = full[1];
@@ -187,7 +253,8 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     };
     const double ln_low = side(-1.0, &out.beta_low_closed);
     const double ln_high = side(+1.0, &out.beta_high_closed);
-    out.beta_per_s = std::exp(full[1]);
+    out.beta_mle_per_s = std::exp(full[1]);
+    out.beta_per_s = std::clamp(std::exp(full[1] - log_bias), std::exp(ln_low), std::exp(ln_high));
     out.beta_low_per_s = std::exp(ln_low);
     out.beta_high_per_s = std::exp(ln_high);
     out.beta_sigma_per_s = out.beta_per_s * (ln_high - ln_low) / (2.0 * 1.959963984540054);

@@ -216,8 +216,18 @@ class TestDeviceLink : public QObject {
         QVERIFY2(r["samples"].toInt() > 500, qPrintable(QString::number(r["samples"].toInt())));
         const Session s = io::readSessionCsv(dir.filePath("rec.csv").toStdString());
         QCOMPARE(static_cast<int>(s.samples.size()), r["samples"].toInt());
-        for (std::size_t i = 1; i < s.samples.size(); ++i)
+        // The outage is a gap of its own length in the timeline (measured before: it vanished,
+        // every step stayed 0.005 s), and the statistics count it.
+        double widest_step = 0.0;
+        for (std::size_t i = 1; i < s.samples.size(); ++i) {
             QVERIFY(s.samples[i].t_s > s.samples[i - 1].t_s);
+            widest_step = std::max(widest_step, s.samples[i].t_s - s.samples[i - 1].t_s);
+        }
+        QCOMPARE(r["outages"].toInt(), 1);
+        const double outage = r["outage_seconds"].toDouble();
+        QVERIFY2(outage > 0.4, qPrintable(QString::number(outage)));
+        QVERIFY2(std::abs(widest_step - outage) < 0.05,
+                 qPrintable(QString("gap %1 s, outage %2 s").arg(widest_step).arg(outage)));
         second->process.kill();
         second->process.waitForFinished();
     }

@@ -258,12 +258,14 @@ TEST(AsciiDecoder, ReadsATemperatureColumn) {
     const auto decoder = makeDecoder("ascii");
     DecodedBatch out;
     decoder->feed(Bytes(text.begin(), text.end()), out);
+    decoder->finish(out);  // "t" states no unit: held for the steps that tell it
     ASSERT_EQ(out.samples.size(), 1u);
     EXPECT_NEAR(out.samples[0].sample.temp_C, 31.5, 1e-12);
     const auto mapped = makeDecoder("ascii", "t=0;acc=1,2,3;gyro=4,5,6;mag=7,8,9;temp=10@K");
     DecodedBatch k;
     const std::string line = "0.5,0,0,-9.8,0,0,0,20,0,40,300.15\n";
     mapped->feed(Bytes(line.begin(), line.end()), k);
+    mapped->finish(k);
     ASSERT_EQ(k.samples.size(), 1u);
     EXPECT_NEAR(k.samples[0].sample.temp_C, 27.0, 1e-9);
     EXPECT_THROW(makeDecoder("ascii", "acc=1,2,3;gyro=4,5,6;mag=7,8,9;temp=10@F"),
@@ -403,4 +405,32 @@ TEST(Mavlink, ReadsVersionOneSignedVersionTwoAndSkipsUnknownMessagesInStep) {
     EXPECT_NEAR(eulerFromQuat(out.references[0].attitude).yaw_rad, std::numbers::pi / 2.0, 1e-6);
     EXPECT_EQ(decoder->stats().rejected(), 0u);
     EXPECT_EQ(decoder->stats().garbage_bytes, 0u);
+}
+
+// Measured: a logger's milliseconds in the first column, no header, were read as seconds (a
+// 10 s run spanned 9990 s). Unstated, the unit is the one the steps make a plausible rate.
+TEST(AsciiDecoder, AnUnstatedTimeUnitIsInferredFromTheSteps) {
+    for (const auto& [unit, per_s] : {std::pair{"s", 1.0}, {"ms", 1e3}, {"us", 1e6}}) {
+        std::string text;
+        for (int i = 0; i < 1000; ++i)
+            text += std::to_string(12.0 * per_s + i * 0.01 * per_s) + ",0,0,-9.8,0,0,0,20,0,40\n";
+        const auto decoder = makeDecoder("ascii");
+        DecodedBatch out;
+        decoder->feed(Bytes(text.begin(), text.end()), out);
+        decoder->finish(out);
+        ASSERT_EQ(out.samples.size(), 1000u) << unit;
+        EXPECT_NEAR(out.samples.back().sample.t_s - out.samples.front().sample.t_s, 9.99, 1e-6)
+            << unit;
+        EXPECT_EQ(decoder->describe(), std::string("time column in ") + unit +
+                                           " (inferred from its steps)");
+    }
+    // A stated unit is taken as stated.
+    const std::string stated = "t_s,ax,ay,az,gx,gy,gz,mx,my,mz\n0,0,0,-9.8,0,0,0,20,0,40\n"
+                               "10,0,0,-9.8,0,0,0,20,0,40\n";
+    const auto decoder = makeDecoder("ascii");
+    DecodedBatch out;
+    decoder->feed(Bytes(stated.begin(), stated.end()), out);
+    decoder->finish(out);
+    ASSERT_EQ(out.samples.size(), 2u);
+    EXPECT_DOUBLE_EQ(out.samples[1].sample.t_s, 10.0);
 }

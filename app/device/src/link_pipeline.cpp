@@ -47,7 +47,11 @@ void LinkPipeline::feed(std::int64_t host_ns, std::span<const std::uint8_t> byte
         const bool enough =
             detection_.size() >= kDetectionBytes || host_ns - *detection_start_ns_ >= kDetectionNs;
         if (!found || (!enough && detection_.size() < 256)) {
-            if (enough) detection_.erase(detection_.begin(), detection_.end() - 256);
+            if (enough) {
+                detection_dropped_ += detection_.size() - 256;
+                stats_.garbage_bytes = detection_dropped_;
+                detection_.erase(detection_.begin(), detection_.end() - 256);
+            }
             return;
         }
         decoder_ = protocol::makeDecoder(*found, options_);
@@ -77,6 +81,18 @@ void LinkPipeline::decode(std::int64_t host_ns, std::span<const std::uint8_t> by
     take(host_ns, out);
 }
 
+void LinkPipeline::linkState(bool connected, std::int64_t host_ns) {
+    if (!connected) {
+        if (!down_since_ns_ && origin_ns_) down_since_ns_ = host_ns;  // only once data came
+        return;
+    }
+    if (down_since_ns_) {
+        ++stats_.outages;
+        stats_.outage_s += static_cast<double>(host_ns - *down_since_ns_) * 1e-9;
+        down_since_ns_.reset();
+    }
+}
+
 void LinkPipeline::finish(std::vector<StampedSample>& out) {
     if (!decoder_ || !last_host_ns_) return;
     batch_.clear();
@@ -99,7 +115,7 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
     stats_.samples += batch_.samples.size();
     const protocol::DecoderStats& d = decoder_->stats();
     stats_.rejected_frames = d.rejected();
-    stats_.garbage_bytes = d.garbage_bytes;
+    stats_.garbage_bytes = d.garbage_bytes + detection_dropped_;
     stats_.samples_lost = d.samples_lost;
     stats_.link_frames_lost = d.link_frames_lost;
     stats_.signatures_unverified = d.signatures_unverified;

@@ -36,6 +36,7 @@ void LiveSession::open(const SerialSettings& settings, const std::string& protoc
     connect(link_->link(), &SerialLink::bytesReceived, this, &LiveSession::bytes);
     connect(link_->link(), &SerialLink::stateChanged, this, [this](bool up, const QString& why) {
         if (recorder_) recorder_->flush();
+        if (pipeline_) pipeline_->linkState(up, LinkPipeline::nowNs());
         emit connectionChanged(up, why);
     });
     link_->start();

@@ -12,8 +12,8 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     double t;
     if (std::isfinite(board_time_s)) {
         if (!board_origin_) board_origin_ = board_time_s;
-        if (board_time_s < last_board_ - 1.0)  // the board restarted: continue from here
-            board_origin_ = board_time_s - (last_ + interval_s_);
+        if (board_time_s < last_board_ - 1.0)  // the board restarted: the host says how long ago
+            board_origin_ = board_time_s - (last_ + std::max(host_s - last_host_, interval_s_));
         last_board_ = board_time_s;
         t = board_time_s - *board_origin_;
     } else {
@@ -29,6 +29,7 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     if (std::isfinite(board_time_s) && last_ >= 0.0)
         interval_s_ = interval_s_ == 0.0 ? t - last_ : 0.95 * interval_s_ + 0.05 * (t - last_);
     last_ = t;
+    last_host_ = host_s;
     return t;
 }
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/serial_link.h"
 
+#include <QFileInfo>
 #include <QMetaObject>
 #include <QTimer>
 
@@ -8,7 +9,35 @@
 
 namespace imuwb::device {
 
-SerialLink::SerialLink(SerialSettings settings) : settings_(std::move(settings)) {}
+namespace {
+
+// QSerialPort takes a name without a slash as one in /dev: a path relative to the working
+// folder ("./ttyIMU", "links/imu") is made absolute first, so that it means what it says.
+QString resolvedPort(const QString& port) {
+    if (port.contains('/') && !port.startsWith('/')) return QFileInfo(port).absoluteFilePath();
+    if (!port.contains('/') && QFileInfo::exists(port)) return QFileInfo(port).absoluteFilePath();
+    return port;
+}
+
+// What happened, in words: QSerialPort's own text for a port whose other end went away is the
+// errno of its last ioctl ("Inappropriate ioctl for device"), which says nothing.
+QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text) {
+    switch (e) {
+        case QSerialPort::ResourceError:
+            return "the device went away (unplugged, or closed by the other end)";
+        case QSerialPort::DeviceNotFoundError: return "no such device";
+        case QSerialPort::PermissionError: return "permission denied (" + system_text + ")";
+        case QSerialPort::ReadError: return "read error: " + system_text;
+        case QSerialPort::WriteError: return "write error: " + system_text;
+        default: return system_text;
+    }
+}
+
+}  // namespace
+
+SerialLink::SerialLink(SerialSettings settings) : settings_(std::move(settings)) {
+    settings_.port = resolvedPort(settings_.port);
+}
 
 SerialLink::~SerialLink() = default;
 
@@ -26,7 +55,7 @@ void SerialLink::start() {
         if (e == QSerialPort::NoError || e == QSerialPort::UnsupportedOperationError ||
             e == QSerialPort::TimeoutError)
             return;
-        if (connected_) lost(port_->errorString());
+        if (connected_) lost(reasonFor(e, port_->errorString()));
     });
     tryOpen();
 }

@@ -121,6 +121,7 @@ AsciiColumns parseColumnMapping(const std::string& mapping) {
         if (sensor == 3) {
             c.t = cols[0];
             c.t_scale = scale;
+            c.t_unit_stated = !unit.empty();
         } else {
             for (int i = 0; i < 3; ++i)
                 c.sensor[static_cast<std::size_t>(3 * sensor + i)] = cols[i];
@@ -163,6 +164,7 @@ std::optional<AsciiColumns> parseHeaderLine(const std::string& line) {
                 if (const auto s = unitScale(3, rest.substr(1))) {
                     c.t = ci;
                     c.t_scale = *s;
+                    c.t_unit_stated = true;
                 }
             }
             break;
@@ -263,7 +265,53 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
         if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
     }
     ++stats_.frames_accepted;
+    if (c.t && !c.t_unit_stated && !time_scale_) {
+        unscaled_.push_back(d);  // the unit is told by the steps (header)
+        if (unscaled_.size() >= kUnitSamples) inferTimeUnit(out);
+        return;
+    }
+    if (c.t && !c.t_unit_stated) d.sample.t_s *= *time_scale_;
     out.samples.push_back(d);
+}
+
+void AsciiDecoder::finish(DecodedBatch& out) {
+    if (!unscaled_.empty()) inferTimeUnit(out);
+}
+
+void AsciiDecoder::inferTimeUnit(DecodedBatch& out) {
+    std::vector<double> steps;
+    for (std::size_t i = 1; i < unscaled_.size(); ++i)
+        steps.push_back(unscaled_[i].sample.t_s - unscaled_[i - 1].sample.t_s);
+    double step = 0.0;
+    if (!steps.empty()) {
+        std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+        step = steps[steps.size() / 2];
+    }
+    // The first unit in which the step is a rate a board streams at (5 Hz .. 5 kHz).
+    struct Unit {
+        const char* name;
+        double to_s;
+    };
+    static const Unit kUnits[] = {{"s", 1.0}, {"ms", 1e-3}, {"us", 1e-6}};
+    time_scale_ = 1.0;
+    time_unit_ = "s (one step, assumed)";
+    for (const Unit& u : kUnits) {
+        const double rate_hz = 1.0 / (step * u.to_s);
+        if (step > 0.0 && rate_hz >= 5.0 && rate_hz <= 5000.0) {
+            time_scale_ = u.to_s;
+            time_unit_ = std::string(u.name) + " (inferred from its steps)";
+            break;
+        }
+    }
+    for (DecodedSample& d : unscaled_) {
+        d.sample.t_s *= *time_scale_;
+        out.samples.push_back(d);
+    }
+    unscaled_.clear();
+}
+
+std::string AsciiDecoder::describe() const {
+    return time_unit_.empty() ? std::string() : "time column in " + time_unit_;
 }
 
 }  // namespace imuwb::protocol

@@ -10,7 +10,10 @@
 //     acc_x_mps2, acc_x_g, ...; gx, gyro_x, gyr_x_dps, ...; mx, mag_x, mag_x_gauss, ...;
 //     temp, temperature, temp_c (optional, deg C);
 //     (a unit suffix after the axis; none means the session model's unit);
-//  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time [s] first.
+//  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time first.
+// A time column whose unit nobody stated (no mapping unit, a header "t" or "time", or no header)
+// is in the first of s, ms, us in which the median of its first steps is a rate of 5 Hz .. 5 kHz
+// (a logger's milliseconds were read as seconds: 10 s became 9990 s); describe() says which.
 // A line of the wrong field count or with a non-number is a rejected frame.
 
 #include <array>
@@ -27,6 +30,7 @@ struct AsciiColumns {
     std::array<int, 9> sensor{0, 1, 2, 3, 4, 5, 6, 7, 8};  // acc xyz, gyro xyz, mag xyz
     std::array<double, 3> scale{1.0, 1.0, 1.0};            // to m/s^2, rad/s, uT
     std::size_t fields = 9;
+    bool t_unit_stated = false;
     std::optional<int> temperature;   // deg C after temperature_offset
     double temperature_offset = 0.0;  // -273.15 for kelvin
 };
@@ -41,9 +45,17 @@ class AsciiDecoder final : public Decoder {
     explicit AsciiDecoder(const std::string& mapping);
     std::string name() const override { return "ascii"; }
     void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) override;
+    void finish(DecodedBatch& out) override;
+    std::size_t pending() const override { return unscaled_.size(); }
+    std::string describe() const override;
 
   private:
+    static constexpr std::size_t kUnitSamples = 9;  // 8 steps
     void line(const std::string& text, DecodedBatch& out);
+    void inferTimeUnit(DecodedBatch& out);
+    std::vector<DecodedSample> unscaled_;
+    std::optional<double> time_scale_;
+    std::string time_unit_;
     LineSplitter lines_;
     std::vector<double> fields_;
     std::optional<AsciiColumns> columns_;

@@ -33,12 +33,18 @@ namespace imuwb::calib {
 struct GaussMarkovLikelihoodFit {
     double sigma_radps = 0.0;  // stationary standard deviation of the bias
     double sigma_sigma_radps = 0.0;
+    // The maximum-likelihood estimate less its bias in ln beta (from the bootstrap below),
+    // kept inside the interval; and the estimate as it came.
     double beta_per_s = 0.0;
+    double beta_mle_per_s = 0.0;
     // The 95 % profile-likelihood interval. Where the likelihood does not fall by 1.92 before
     // the searched range ends (beta between 0.1 / L and 0.5 / D), that side is the range's end
     // and the interval is open on it.
     double beta_low_per_s = 0.0, beta_high_per_s = 0.0;
     bool beta_low_closed = false, beta_high_closed = false;
+    // The likelihood-ratio threshold of the interval: the 95 % quantile of the ratio over
+    // replicates simulated at the estimate, never below Wilks' 3.84.
+    double likelihood_ratio_threshold = 3.841458820694124;
     // The interval's half width in ln beta over 1.96, times beta: a symmetric summary.
     double beta_sigma_per_s = 0.0;
     double white_noise_radps_sqrthz = 0.0;
@@ -54,7 +60,10 @@ struct GaussMarkovLikelihoodFit {
 // Allan fit's, or 0) only shortens the block for a short correlation time; the estimate starts
 // from a scan of the profile likelihood, not from it. Throws CalibrationRefused when the record
 // has fewer than 200 blocks' worth of samples or is constant.
+// `bootstrap_replicates` (0..1000; 0 = Wilks' threshold and no bias correction) sets how many
+// records are simulated at the estimate to calibrate the interval.
 GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate_radps,
-                                                  double dt_s, double beta_guess_per_s = 0.0);
+                                                  double dt_s, double beta_guess_per_s = 0.0,
+                                                  int bootstrap_replicates = 100);
 
 }  // namespace imuwb::calib

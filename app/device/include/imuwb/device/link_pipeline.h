@@ -28,6 +28,10 @@ struct LinkStatistics {
     std::uint64_t rejected_frames = 0, garbage_bytes = 0, samples_lost = 0;
     std::uint64_t link_frames_lost = 0, signatures_unverified = 0;  // decoder.h
     std::string source;  // what the decoder chose and what else it saw (Decoder::describe)
+    // Disconnections the link reported and came back from, and their total length [s] by the
+    // host clock; the bytes dropped while detecting the protocol are in garbage_bytes.
+    std::uint64_t outages = 0;
+    double outage_s = 0.0;
     double samples_per_s = 0.0, bytes_per_s = 0.0;       // over the last second or so
     double latency_ms_last = 0.0, latency_ms_max = 0.0;  // arrival to decode
 };
@@ -44,6 +48,8 @@ class LinkPipeline {
     // `host_ns` the arrival time on a monotonic clock; decoded samples are appended to `out`.
     void feed(std::int64_t host_ns, std::span<const std::uint8_t> bytes,
               std::vector<StampedSample>& out);
+    // The link went down or came back (SerialLink::stateChanged) at `host_ns`.
+    void linkState(bool connected, std::int64_t host_ns);
     // The end of the stream: what the decoder still holds is appended to `out`.
     void finish(std::vector<StampedSample>& out);
     LinkStatistics statistics() const;
@@ -66,7 +72,8 @@ class LinkPipeline {
     std::vector<std::uint8_t> detection_;
     std::optional<std::int64_t> detection_start_ns_, origin_ns_;
     SampleClock clock_;
-    std::optional<std::int64_t> last_host_ns_;
+    std::optional<std::int64_t> last_host_ns_, down_since_ns_;
+    std::uint64_t detection_dropped_ = 0;
     protocol::DecodedBatch batch_;
     std::vector<std::string> messages_;
     LinkStatistics stats_;

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Session time for decoded samples. With a board clock: the board's time since its first
-// sample, re-anchored when the clock jumps back by more than a second (a board reset) so the
-// session stays monotonic. Without one (MotionCal, plain ASCII): the host arrival time, with
+// sample; when the clock jumps back by more than a second (a board reset, a new board behind the
+// same port after an unplug) the session continues by the host time that passed since the last
+// sample, so an outage stays a gap of its own length in the timeline. Without one (MotionCal, plain ASCII): the host arrival time, with
 // the samples that arrived in one read spread back from it at the measured mean interval (a
 // serial read returns several lines at once; equal stamps would give a filter dt = 0).
 
@@ -24,6 +25,7 @@ class SampleClock {
     double last_board_ = 0.0;
     double interval_s_ = 0.0;  // mean sample interval on the host clock
     double last_read_host_ = -1.0;
+    double last_host_ = 0.0;  // host time of the last sample stamped
 };
 
 }  // namespace imuwb::device
