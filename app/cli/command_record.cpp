@@ -71,6 +71,7 @@ protocol::DecoderOptions decoderOptions(const Args& args) {
     o.ascii_columns = args.value("columns", "");
     if (args.value("mavlink-system")) o.mavlink_system = args.integer("mavlink-system", 1, 1, 255);
     o.mavlink_imu = args.value("mavlink-imu", "");
+    o.motioncal_variant = args.value("motioncal-variant", "");
     return o;
 }
 
@@ -89,8 +90,8 @@ std::string outputName(const Args& args) {
 int runRecord(const ArgList& argv) {
     const Args args(
         argv,
-        {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "baud", "data-bits",
-         "parity", "seconds", "o", "output"},
+        {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "motioncal-variant", "baud",
+         "data-bits", "parity", "seconds", "o", "output"},
         {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
@@ -207,8 +208,8 @@ int runPorts(const ArgList& argv) {
 }
 
 int runReplay(const ArgList& argv) {
-    const Args args(argv, {"protocol", "columns", "mavlink-system", "mavlink-imu", "speed", "o",
-                           "output"},
+    const Args args(argv, {"protocol", "columns", "mavlink-system", "mavlink-imu",
+                           "motioncal-variant", "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");
     if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";

@@ -220,41 +220,59 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     out.record_s = record_s;
     out.negative_log_likelihood = nll_min;
     // Each side of the likelihood-ratio interval: step out in ln beta until the profile rises
-    // by 1.92 (chi^2_1 at 95 % / 2), then bisect.
-    // Wilks' chi^2_1 threshold (3.84) is an asymptote: with tens of correlation times in the
-    // record the likelihood ratio at the true beta is larger more often than 5 % (coverage 88 %
-    // measured at beta L = 24). Its 95 % quantile is taken instead from replicates simulated at
-    // the estimate (a parametric bootstrap; Efron and Tibshirani 1993, ch. 12), never below
-    // Wilks'. The replicates' estimates also give the bias of ln beta, which is removed.
-    double log_bias = 0.0;
-    out.likelihood_ratio_threshold = bootstrapThreshold(
-        y.size(), block_s, full, ln_beta_min, ln_beta_max, bootstrap_replicates, &log_bias);
-    const double kRise = 0.5 * out.likelihood_ratio_threshold;
-    auto side = [&](double direction, bool* closed) {
+    // by `rise`, then bisect; `nuisance_at_end` gets the profile's other parameters there.
+    auto side = [&](double direction, double rise, bool* closed, double* nuisance_at_end) {
         double start[3] = {full[0], full[2], full[3]};
         double inside = full[1], outside = full[1];
         *closed = false;
-        for (int step = 0; step < 60; ++step) {
+        for (int step = 0; step < 60 && !*closed; ++step) {
             outside = std::clamp(inside + direction * 0.2, ln_beta_min, ln_beta_max);
-            if (outside == inside) return inside;
-            if (profile(outside, start) - nll_min > kRise) {
+            if (outside == inside) break;
+            if (profile(outside, start) - nll_min > rise)
                 *closed = true;
-                break;
+            else
+                inside = outside;
+        }
+        double end = inside;
+        if (*closed) {
+            for (int i = 0; i < 14; ++i) {
+                const double mid = 0.5 * (inside + outside);
+                double s[3] = {start[0], start[1], start[2]};
+                (profile(mid, s) - nll_min > rise ? outside : inside) = mid;
             }
-            inside = outside;
+            end = 0.5 * (inside + outside);
         }
-        if (!*closed) return inside;
-        for (int i = 0; i < 14; ++i) {
-            const double mid = 0.5 * (inside + outside);
-            double s[3] = {start[0], start[1], start[2]};
-            (profile(mid, s) - nll_min > kRise ? outside : inside) = mid;
-        }
-        return 0.5 * (inside + outside);
+        std::copy(start, start + 3, nuisance_at_end);
+        profile(end, nuisance_at_end);
+        return end;
     };
-    const double ln_low = side(-1.0, &out.beta_low_closed);
-    const double ln_high = side(+1.0, &out.beta_high_closed);
+    // Wilks' chi^2_1 threshold (3.84) is an asymptote: with tens of correlation times in the
+    // record the likelihood ratio at the true beta exceeds it more often than 5 % (coverage 88 %
+    // measured at beta L = 24), and the more so the smaller beta L. So the interval is the set
+    // of beta whose own test accepts: at each end of Wilks' interval the ratio's 95 % quantile is
+    // taken from records simulated there (a parametric bootstrap of the test; Efron and
+    // Tibshirani 1993, ch. 12), never below 3.84, and that end searched again with it. The
+    // replicates' estimates also give the bias of ln beta, removed from the point estimate.
+    constexpr double kWilks = 3.841458820694124;
+    bool closed[2] = {false, false};
+    double ends[2], thresholds[2] = {kWilks, kWilks}, log_bias[2] = {0.0, 0.0};
+    for (int k = 0; k < 2; ++k) {
+        const double direction = k == 0 ? -1.0 : 1.0;
+        double nuisance[3];
+        ends[k] = side(direction, 0.5 * kWilks, &closed[k], nuisance);
+        if (bootstrap_replicates <= 0) continue;
+        const double at[4] = {nuisance[0], ends[k], nuisance[1], nuisance[2]};
+        thresholds[k] = bootstrapThreshold(y.size(), block_s, at, ln_beta_min, ln_beta_max,
+                                           bootstrap_replicates, &log_bias[k]);
+        if (thresholds[k] > kWilks) ends[k] = side(direction, 0.5 * thresholds[k], &closed[k], nuisance);
+    }
+    out.beta_low_closed = closed[0];
+    out.beta_high_closed = closed[1];
+    out.likelihood_ratio_threshold = std::max(thresholds[0], thresholds[1]);
+    const double ln_low = ends[0], ln_high = ends[1];
+    const double bias = 0.5 * (log_bias[0] + log_bias[1]);
     out.beta_mle_per_s = std::exp(full[1]);
-    out.beta_per_s = std::clamp(std::exp(full[1] - log_bias), std::exp(ln_low), std::exp(ln_high));
+    out.beta_per_s = std::clamp(std::exp(full[1] - bias), std::exp(ln_low), std::exp(ln_high));
     out.beta_low_per_s = std::exp(ln_low);
     out.beta_high_per_s = std::exp(ln_high);
     out.beta_sigma_per_s = out.beta_per_s * (ln_high - ln_low) / (2.0 * 1.959963984540054);

@@ -434,3 +434,33 @@ TEST(AsciiDecoder, AnUnstatedTimeUnitIsInferredFromTheSteps) {
     ASSERT_EQ(out.samples.size(), 2u);
     EXPECT_DOUBLE_EQ(out.samples[1].sample.t_s, 10.0);
 }
+
+// Measured: Adafruit's sketches print int(a * 8192 / 9.8); read at 9.80665 their acceleration
+// was 0.068 % high. Their banner or their Uni: lines tell the variant; an option names it.
+TEST(MotionCalDecoder, ReadsAdafruitsScaleWhenTheStreamShowsIt) {
+    const int counts = static_cast<int>(kStandardGravity_mps2 * 8192 / 9.8);  // 1 g, Adafruit
+    const std::string raw = "Raw:0,0," + std::to_string(counts) + ",0,0,0,200,0,400\n";
+    const std::string uni = "Uni:0.00,0.00,9.81,0.0000,0.0000,0.0000,20.00,0.00,40.00\n";
+    auto decodeZ = [&](const std::string& text, const std::string& variant, std::string* said) {
+        DecoderOptions o;
+        o.motioncal_variant = variant;
+        const auto d = makeDecoder("motioncal", o);
+        DecodedBatch out;
+        d->feed(Bytes(text.begin(), text.end()), out);
+        d->finish(out);
+        if (said) *said = d->describe();
+        return out.samples.empty() ? 0.0 : out.samples.front().sample.acc_mps2.z();
+    };
+    std::string said;
+    const double exact = counts * 9.8 / 8192.0;
+    EXPECT_NEAR(decodeZ("Adafruit AHRS - IMU Calibration!\n" + raw + raw, "", &said), exact, 1e-9);
+    EXPECT_NE(said.find("Adafruit"), std::string::npos) << said;
+    EXPECT_NEAR(decodeZ(raw + uni + raw + uni, "", &said), exact, 1e-9);
+    EXPECT_NEAR(decodeZ(raw + raw, "adafruit", nullptr), exact, 1e-9);
+    // PJRC's NXP sketch: nothing Adafruit in the stream, standard gravity.
+    EXPECT_NEAR(decodeZ(raw + raw, "", &said), counts * kStandardGravity_mps2 / 8192.0, 1e-9);
+    EXPECT_NE(said.find("NXP"), std::string::npos) << said;
+    DecoderOptions bad;
+    bad.motioncal_variant = "sparkfun";
+    EXPECT_THROW(makeDecoder("motioncal", bad), std::invalid_argument);
+}

@@ -25,8 +25,8 @@ const Format kFormats[] = {
          return std::make_unique<MavlinkDecoder>(options);
      }},
     {"motioncal",
-     [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
-         return std::make_unique<MotionCalDecoder>();
+     [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
+         return std::make_unique<MotionCalDecoder>(options.motioncal_variant);
      }},
     {"ascii",
      [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {

@@ -62,6 +62,9 @@ struct DecoderOptions {
     // ("RAW_IMU", "SCALED_IMU", "SCALED_IMU2", "HIGHRES_IMU"); unset = chosen by the decoder.
     std::optional<int> mavlink_system;
     std::string mavlink_imu;
+    // motioncal: whose Raw: scale ("nxp": 8192 counts per 9.80665 m/s^2; "adafruit": per 9.8,
+    // as Adafruit's sketches print it); empty = recognised from the stream.
+    std::string motioncal_variant;
 };
 
 class Decoder {
