@@ -4,6 +4,7 @@ find_package(Qt6 6.4 REQUIRED COMPONENTS Core)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+find_package(ZLIB REQUIRED)
 
 add_library(imuwb_io STATIC
   core/src/atomic_file.cpp
@@ -20,7 +21,7 @@ target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/incl
 target_link_libraries(imuwb_io
   PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration imuwb_flightlog Qt6::Core
          nlohmann_json::nlohmann_json
-  PRIVATE PkgConfig::MATIO imuwb_warnings)
+  PRIVATE PkgConfig::MATIO ZLIB::ZLIB imuwb_warnings)
 
 add_subdirectory(device)
 add_subdirectory(wizard)

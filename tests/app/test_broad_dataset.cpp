@@ -2,6 +2,7 @@
 // Reads real BROAD trials from ../shared/datasets/broad (CC BY 4.0, not copied here).
 #include <QTemporaryDir>
 #include <QtTest>
+#include <random>
 
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
@@ -98,7 +99,50 @@ class TestBroadDataset : public QObject {
             QFAIL("a missing file was read");
         } catch (const std::runtime_error& e) {
             QVERIFY(std::string(e.what()).find("missing.mat") != std::string::npos);
+            QVERIFY2(std::string(e.what()).find("No such file") != std::string::npos, e.what());
         }
+    }
+
+    // Measured: a cut file said "variable 'sampling_rate' is missing" at every cut. Now every cut
+    // says it is truncated.
+    void aCutFileIsSaidToBeTruncated() {
+        const std::string whole = io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        QTemporaryDir dir;
+        const std::string cut = dir.filePath("cut.mat").toStdString();
+        for (int k = 1; k < 20; ++k) {
+            io::writeFileAtomically(cut, std::string_view(whole).substr(0, whole.size() * k / 20));
+            try {
+                io::readBroadTrial(cut);
+                QFAIL(qPrintable(QString("a file cut at %1/20 was read").arg(k)));
+            } catch (const std::runtime_error& e) {
+                QVERIFY2(std::string(e.what()).find("truncated") != std::string::npos, e.what());
+            }
+        }
+    }
+
+    // Measured: 56 of 100 bit-flipped copies read without complaint (matio does not check the
+    // compressed variables' zlib check), one with 41,746 of 56,940 samples then rejected as
+    // implausible. Now a flip in a compressed variable fails its check; 40 flips at random
+    // places after the header: every one is reported as damage, none read.
+    void aFlippedBitIsReportedAsDamage() {
+        const std::string whole = io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        QTemporaryDir dir;
+        const std::string flipped = dir.filePath("flipped.mat").toStdString();
+        std::mt19937 rng(3);
+        int read = 0;
+        for (int k = 0; k < 40; ++k) {
+            std::string bytes = whole;
+            const std::size_t at = std::uniform_int_distribution<std::size_t>(128, bytes.size() - 1)(rng);
+            bytes[at] = static_cast<char>(bytes[at] ^ (1 << (k % 8)));
+            io::writeFileAtomically(flipped, bytes);
+            try {
+                io::readBroadTrial(flipped);
+                ++read;
+            } catch (const std::runtime_error& e) {
+                QVERIFY2(std::string(e.what()).find(flipped) != std::string::npos, e.what());
+            }
+        }
+        QCOMPARE(read, 0);
     }
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <QTemporaryDir>
 #include <QtTest>
+#include <algorithm>
 #include <cstring>
 
 #include "imuwb/io/atomic_file.h"
@@ -80,6 +81,23 @@ class TestSessionCsv : public QObject {
         QCOMPARE(s.samples.size(), std::size_t(2));
         QCOMPARE(*s.findMetadata("board"), std::string("test: v2"));
         QCOMPARE(s.samples[1].t_s, 0.01);
+    }
+
+    // Measured: a UTF-8 byte order mark gave "unknown column '\ufeff# rate_hz: 100'", CR-only
+    // line ends "no header row". Both are read.
+    void readsAByteOrderMarkAndCrOnlyLineEnds() {
+        const std::string lf = std::string("# rate_hz: 100\n") +
+                               "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"
+                               "gyro_z_radps,mag_x_uT,mag_y_uT,mag_z_uT\n" +
+                               "0,0,0,-9.8,0,0,0,20,0,40\n0.01,0,0,-9.8,0,0,0,20,0,40\n";
+        std::string cr = lf;
+        std::replace(cr.begin(), cr.end(), '\n', '\r');
+        for (const std::string& text : {"\xEF\xBB\xBF" + lf, cr, "\xEF\xBB\xBF" + cr}) {
+            const Session s = io::parseSessionCsv(text, "odd.csv");
+            QCOMPARE(s.samples.size(), std::size_t(2));
+            QCOMPARE(*s.findMetadata("rate_hz"), std::string("100"));
+            QCOMPARE(s.samples[1].t_s, 0.01);
+        }
     }
 
     // Issue 13, point 4: the IMU's temperature as an optional column, empty where not read,

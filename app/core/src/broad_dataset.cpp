@@ -2,8 +2,12 @@
 #include "imuwb/io/broad_dataset.h"
 
 #include <matio.h>
+#include <zlib.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <fstream>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
@@ -35,7 +39,9 @@ struct Matrix {
 
 Matrix readMatrix(mat_t* mat, const std::string& path, const char* name) {
     std::unique_ptr<matvar_t, VarFreer> var(Mat_VarRead(mat, name));
-    if (!var) throw std::runtime_error(path + ": variable '" + name + "' is missing");
+    if (!var)
+        throw std::runtime_error(path + ": variable '" + name +
+                                 "' is missing or cannot be read (the file is damaged)");
     if (var->rank != 2 || var->isComplex)
         throw std::runtime_error(path + ": variable '" + name + "' is not a real 2-D matrix");
     Matrix m;
@@ -84,11 +90,96 @@ void requireShape(const Matrix& m, const std::string& path, const char* name, st
                                  std::to_string(rows) + " x " + std::to_string(cols));
 }
 
+// Whether a zlib stream inflates to its end with its Adler-32 check intact (RFC 1950). matio
+// does not check it, so a flipped bit in a compressed variable read as other numbers.
+bool zlibStreamIsIntact(const unsigned char* data, std::size_t size) {
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) return false;
+    z.next_in = const_cast<unsigned char*>(data);
+    z.avail_in = static_cast<uInt>(size);
+    std::vector<unsigned char> sink(1 << 16);
+    int status = Z_OK;
+    while (status == Z_OK) {
+        z.next_out = sink.data();
+        z.avail_out = static_cast<uInt>(sink.size());
+        status = inflate(&z, Z_NO_FLUSH);
+    }
+    inflateEnd(&z);
+    return status == Z_STREAM_END;
+}
+
+// A MATLAB 5 file is a 128-byte header and then elements, each an 8-byte tag (type, byte
+// count) and its data (MAT-File Format, MathWorks, 2021, ch. 1): an element that claims more
+// bytes than the file has left means the file was cut; a compressed element (type 15) must
+// inflate with its check intact. Version 7.3 (HDF5) files are not walked.
+void refuseTruncatedMat5(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::vector<unsigned char> header(128);
+    if (!in.read(reinterpret_cast<char*>(header.data()), 128))
+        throw std::runtime_error(path + ": shorter than a MATLAB file's 128-byte header (cut?)");
+    const std::uint16_t version = static_cast<std::uint16_t>(header[124] | header[125] << 8);
+    const bool little = header[126] == 'I' && header[127] == 'M';
+    if (!little && !(header[126] == 'M' && header[127] == 'I')) return;  // not MAT 5: matio says
+    if ((little ? version : static_cast<std::uint16_t>(version >> 8 | version << 8)) != 0x0100)
+        return;
+    in.seekg(0, std::ios::end);
+    const std::uint64_t size = static_cast<std::uint64_t>(in.tellg());
+    std::uint64_t at = 128;
+    while (at + 8 <= size) {
+        unsigned char tag[8];
+        in.seekg(static_cast<std::streamoff>(at));
+        in.read(reinterpret_cast<char*>(tag), 8);
+        auto u32 = [&](int k) {
+            return little ? std::uint32_t(tag[k] | tag[k + 1] << 8 | tag[k + 2] << 16 |
+                                          std::uint32_t(tag[k + 3]) << 24)
+                          : std::uint32_t(std::uint32_t(tag[k]) << 24 | tag[k + 1] << 16 |
+                                          tag[k + 2] << 8 | tag[k + 3]);
+        };
+        const std::uint32_t type = u32(0), bytes = u32(4);
+        const std::uint64_t padded = type == 15 ? bytes : (bytes + 7u) / 8u * 8u;  // 15: zlib
+        if (at + 8 + bytes > size)
+            throw std::runtime_error(path + ": the file is truncated: the element at byte " +
+                                     std::to_string(at) + " needs " + std::to_string(bytes) +
+                                     " bytes and the file ends after " +
+                                     std::to_string(size - at - 8));
+        if (type == 15) {
+            std::vector<unsigned char> compressed(bytes);
+            in.read(reinterpret_cast<char*>(compressed.data()), bytes);
+            if (!zlibStreamIsIntact(compressed.data(), compressed.size()))
+                throw std::runtime_error(path + ": the file is damaged: the compressed variable "
+                                         "at byte " + std::to_string(at) +
+                                         " fails its zlib check");
+        }
+        at += 8 + padded;
+    }
+}
+
+// What a BROAD trial's sensors can have read: beyond it, the file is damaged (a flipped bit in
+// an uncompressed exponent reads as 1e38).
+void refuseImplausible(const Matrix& m, const std::string& path, const char* name, double limit,
+                       const char* unit) {
+    for (std::size_t r = 0; r < m.rows; ++r)
+        for (std::size_t c = 0; c < m.cols; ++c) {
+            const double v = m(r, c);
+            if (!std::isfinite(v) || std::abs(v) > limit)
+                throw std::runtime_error(path + ": the file is damaged: " + name + " row " +
+                                         std::to_string(r + 1) + " column " +
+                                         std::to_string(c + 1) + " is " + std::to_string(v) +
+                                         " " + unit + ", beyond any reading (|x| <= " +
+                                         std::to_string(static_cast<int>(limit)) + ")");
+        }
+}
+
 }  // namespace
 
 Session readBroadTrial(const std::string& path) {
+    {
+        std::ifstream probe(path, std::ios::binary);
+        if (!probe) throw std::runtime_error(path + ": cannot be opened: " + std::strerror(errno));
+    }
+    refuseTruncatedMat5(path);
     std::unique_ptr<mat_t, MatCloser> mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-    if (!mat) throw std::runtime_error(path + ": cannot open as a MATLAB file");
+    if (!mat) throw std::runtime_error(path + ": not a MATLAB file matio can read");
 
     const Matrix rate = readMatrix(mat.get(), path, "sampling_rate");
     requireShape(rate, path, "sampling_rate", 1, 1);
@@ -108,6 +199,14 @@ Session readBroadTrial(const std::string& path) {
     requireShape(quat, path, "opt_quat", n, 4);
     const Matrix movement = readMatrix(mat.get(), path, "movement");
     requireShape(movement, path, "movement", n, 1);
+    refuseImplausible(acc, path, "imu_acc", 1000.0, "m/s^2");
+    refuseImplausible(gyr, path, "imu_gyr", 100.0, "rad/s");
+    refuseImplausible(mag, path, "imu_mag", 5000.0, "uT");
+    for (std::size_t i = 0; i < n; ++i)
+        if (movement(i, 0) != 0.0 && movement(i, 0) != 1.0)
+            throw std::runtime_error(path + ": the file is damaged: movement row " +
+                                     std::to_string(i + 1) + " is " +
+                                     std::to_string(movement(i, 0)) + ", not 0 or 1");
 
     Session s;
     s.setMetadata("rate_hz", std::to_string(rate_hz));

@@ -180,6 +180,9 @@ CalibrationProfile parseCalibrationJson(std::string_view text, const std::string
     } catch (const nlohmann::json::parse_error& e) {
         throw CalibrationFileError(name + ": not valid JSON (byte " + std::to_string(e.byte) +
                                    "): " + e.what());
+    } catch (const nlohmann::json::out_of_range& e) {
+        // A number beyond double's range (1e309): nlohmann's text names no file.
+        throw CalibrationFileError(name + ": a number is out of range: " + e.what());
     }
     const Reader r(name);
     if (!j.is_object()) r.fail("(top level)", "must be an object");

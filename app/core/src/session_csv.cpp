@@ -101,12 +101,19 @@ void splitFields(std::string_view line, std::vector<std::string_view>& fields,
     }
 }
 
+// Lines ended by LF, CRLF or a lone CR (old Mac editors, some loggers), after a UTF-8 byte
+// order mark if there is one (spreadsheets write it).
 class LineReader {
   public:
-    explicit LineReader(std::string_view text) : text_(text) {}
+    explicit LineReader(std::string_view text) : text_(text) {
+        if (text_.substr(0, 3) == "\xEF\xBB\xBF") text_.remove_prefix(3);
+        // CR-only: no LF anywhere, a CR somewhere.
+        cr_only_ = text_.find('\n') == std::string_view::npos &&
+                   text_.find('\r') != std::string_view::npos;
+    }
     bool next(std::string_view& line) {
         if (pos_ >= text_.size()) return false;
-        const std::size_t nl = text_.find('\n', pos_);
+        const std::size_t nl = text_.find(cr_only_ ? '\r' : '\n', pos_);
         const std::size_t end = nl == std::string_view::npos ? text_.size() : nl;
         line = text_.substr(pos_, end - pos_);
         if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
@@ -118,6 +125,7 @@ class LineReader {
 
   private:
     std::string_view text_;
+    bool cr_only_ = false;
     std::size_t pos_ = 0;
     std::size_t number_ = 0;
 };
