@@ -17,6 +17,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::span bytes(data + 1, size - 1);
     decoder->feed(bytes.first(std::min(split, bytes.size())), out);
     decoder->feed(bytes.subspan(std::min(split, bytes.size())), out);
+    decoder->finish(out);
     for (const auto& s : out.samples)
         if (!s.sample.acc_mps2.allFinite() || !s.sample.gyro_radps.allFinite() ||
             !s.sample.mag_uT.allFinite())

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Writes a seed corpus for each fuzz target: short streams from the encoders, so the fuzzer
-// starts from valid frames instead of having to find a CRC by chance.
+// starts from valid frames instead of having to find a CRC by chance; for the ULog reader, the
+// first 64 KiB of each real log in ULOG_DIR (../shared/datasets/px4-ulog, read, not copied in).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,10 +10,21 @@
 #include "imuwb/protocol/encoder.h"
 
 int main(int argc, char** argv) {
-    if (argc != 2) {
-        std::fprintf(stderr, "usage: make_seed_corpus DIR\n");
+    if (argc != 2 && argc != 3) {
+        std::fprintf(stderr, "usage: make_seed_corpus DIR [ULOG_DIR]\n");
         return 2;
     }
+    const std::filesystem::path ulog_dir = std::filesystem::path(argv[1]) / "ulog";
+    std::filesystem::create_directories(ulog_dir);
+    if (argc == 3 && std::filesystem::is_directory(argv[2]))
+        for (const auto& entry : std::filesystem::directory_iterator(argv[2])) {
+            if (entry.path().extension() != ".ulg") continue;
+            std::ifstream in(entry.path(), std::ios::binary);
+            std::string head(64 * 1024, '\0');
+            in.read(head.data(), static_cast<std::streamsize>(head.size()));
+            head.resize(static_cast<std::size_t>(in.gcount()));
+            std::ofstream(ulog_dir / entry.path().filename(), std::ios::binary) << head;
+        }
     using namespace imuwb;
     for (const char* format : {"native", "ascii", "motioncal", "mavlink"}) {
         const std::filesystem::path dir = std::filesystem::path(argv[1]) / format;

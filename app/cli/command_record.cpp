@@ -141,6 +141,9 @@ int runRecord(const ArgList& argv) {
                          for (const auto& s : decoded)
                              recorder.sample(s.sample, s.reference ? &*s.reference : nullptr);
                          decoded.clear();
+                         // Written as they arrive: a kill -9 loses at most this read, even
+                         // when the timer below runs late on a busy machine.
+                         recorder.flush();
                      });
     QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
                      [&](bool connected, const QString& reason) {

@@ -112,6 +112,11 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
                                    : "disconnected" + (why.isEmpty() ? "" : ": " + why));
                 connect_->setText(session_.isOpen() ? "Disconnect" : "Connect");
             });
+    connect(&session_, &device::LiveSession::recordingFailed, this, [this](const QString& why) {
+        record_->setText("Record");
+        recording_->setText("recording stopped: " + why);
+        warn("Recording", why);
+    });
     stats_timer_.setInterval(500);
     connect(&stats_timer_, &QTimer::timeout, this, &MainWindow::updateStatistics);
     stats_timer_.start();

@@ -9,9 +9,7 @@ namespace imuwb::device {
 
 LiveSession::LiveSession(QObject* parent) : QObject(parent) {
     flush_.setInterval(50);  // the recorder's crash-safety promise (recorder.h)
-    connect(&flush_, &QTimer::timeout, this, [this] {
-        if (recorder_) recorder_->flush();
-    });
+    connect(&flush_, &QTimer::timeout, this, &LiveSession::flushRecording);
     echo_timeout_.setSingleShot(true);
     connect(&echo_timeout_, &QTimer::timeout, this, [this] {
         if (!echo_) return;
@@ -35,7 +33,7 @@ void LiveSession::open(const SerialSettings& settings, const std::string& protoc
     link_ = std::make_unique<SerialLinkThread>(settings);
     connect(link_->link(), &SerialLink::bytesReceived, this, &LiveSession::bytes);
     connect(link_->link(), &SerialLink::stateChanged, this, [this](bool up, const QString& why) {
-        if (recorder_) recorder_->flush();
+        flushRecording();
         if (pipeline_) pipeline_->linkState(up, LinkPipeline::nowNs());
         emit connectionChanged(up, why);
     });
@@ -64,6 +62,18 @@ void LiveSession::stopRecording() {
     flush_.stop();
     if (recorder_) recorder_->close();
     recorder_.reset();
+}
+
+void LiveSession::flushRecording() {
+    if (!recorder_) return;
+    try {
+        recorder_->flush();
+    } catch (const RecorderError& e) {
+        const QString reason = QString::fromStdString(e.what());
+        flush_.stop();
+        recorder_.reset();  // what was written stays: whole records and lines
+        emit recordingFailed(reason);
+    }
 }
 
 LinkStatistics LiveSession::statistics() const {
@@ -109,6 +119,7 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
         if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr);
         filters_.process(s.sample, s.reference, out);
     }
+    flushRecording();  // as they arrive: a crash loses at most this read (recorder.h)
     emit batch(out);
 }
 

@@ -51,9 +51,12 @@ class LiveSession : public QObject {
     void connectionChanged(bool connected, const QString& reason);
     // `verified`: the echo matched; `message` says what happened.
     void calibrationEcho(bool verified, const QString& message);
+    // A write of the recording failed (a full disk): the recording stopped, `reason` says why.
+    void recordingFailed(const QString& reason);
 
   private:
     void bytes(const QByteArray& bytes, qint64 host_ns);
+    void flushRecording();
     std::unique_ptr<SerialLinkThread> link_;
     std::unique_ptr<LinkPipeline> pipeline_;
     FilterBank filters_;

@@ -5,9 +5,9 @@
 //             same decoders: the line "IMUWB-RAW 1", one line of JSON metadata, then records
 //             of u64 host time [ns since the recording started], u32 length, the bytes (LE);
 //   NAME.csv  the decoded session (session CSV, README), with the reference column.
-// Crash-safe: the owner calls flush() at least every 100 ms; a flush writes only whole records
-// and whole lines in one write each, so after a kill -9 both files end at a boundary and at
-// most the last 100 ms are lost. No temporary file + rename: a recording grows while it runs.
+// Crash-safe: the owner calls flush() after every read it records (and on a timer); a flush
+// writes only whole records and whole lines in one write each, so after a kill -9 both files end
+// at a boundary and at most the last read is lost. No temporary file + rename: a recording grows while it runs.
 
 #include <cstdint>
 #include <span>
