@@ -63,11 +63,13 @@ int main(int argc, char** argv) {
                          m.gm_beta_per_s + 1.96 * m.gm_beta_sigma, m.gm_resolved, truth[a]);
             if (fit.gauss_markov) {
                 const calib::GaussMarkovLikelihoodFit& l = (*fit.gauss_markov)[a];
-                likelihood[a].add(l.beta_per_s, l.beta_low_per_s, l.beta_high_per_s,
-                                  l.resolved(), truth[a]);
+                likelihood[a].add(l.beta_per_s, l.beta_low_per_s, l.beta_high_per_s, l.resolved(),
+                                  truth[a]);
                 mle[a].add(l.beta_mle_per_s, l.beta_low_per_s, l.beta_high_per_s, l.resolved(),
                            truth[a]);
-                std::fprintf(stderr, "seed %d %c: beta*L %.1f estimate %.2f [%.2f, %.2f] x truth, threshold %.2f, sigma %.2f x\n",
+                std::fprintf(stderr,
+                             "seed %d %c: beta*L %.1f estimate %.2f [%.2f, %.2f] x truth, "
+                             "threshold %.2f, sigma %.2f x\n",
                              seed, "xyz"[a], truth[a] * length_s, l.beta_per_s / truth[a],
                              l.beta_low_per_s / truth[a], l.beta_high_per_s / truth[a],
                              l.likelihood_ratio_threshold,

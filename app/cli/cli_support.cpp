@@ -99,8 +99,8 @@ long Args::integer(const std::string& name, long fallback, long min, long max) c
     if (!value(name)) return fallback;
     const long x = integer(name, fallback);
     if (x < min || x > max)
-        throw UsageError("--" + name + ": " + *value(name) + " is outside " +
-                         std::to_string(min) + ".." + std::to_string(max));
+        throw UsageError("--" + name + ": " + *value(name) + " is outside " + std::to_string(min) +
+                         ".." + std::to_string(max));
     return x;
 }
 

@@ -88,11 +88,10 @@ std::string outputName(const Args& args) {
 }  // namespace
 
 int runRecord(const ArgList& argv) {
-    const Args args(
-        argv,
-        {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "motioncal-variant", "baud",
-         "data-bits", "parity", "seconds", "o", "output"},
-        {"json", "no-dtr"});
+    const Args args(argv,
+                    {"port", "protocol", "columns", "mavlink-system", "mavlink-imu",
+                     "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
+                    {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
     const std::string name = outputName(args);
@@ -181,8 +180,7 @@ int runRecord(const ArgList& argv) {
         return 1;
     }
     if (stats.samples == 0) {
-        std::fprintf(stderr,
-                     "record: %s: no sample decoded from %llu bytes (%s)\n", port->c_str(),
+        std::fprintf(stderr, "record: %s: no sample decoded from %llu bytes (%s)\n", port->c_str(),
                      static_cast<unsigned long long>(stats.bytes),
                      stats.protocol.empty() ? "no known protocol detected"
                                             : ("protocol " + stats.protocol).c_str());
@@ -211,8 +209,9 @@ int runPorts(const ArgList& argv) {
 }
 
 int runReplay(const ArgList& argv) {
-    const Args args(argv, {"protocol", "columns", "mavlink-system", "mavlink-imu",
-                           "motioncal-variant", "speed", "o", "output"},
+    const Args args(argv,
+                    {"protocol", "columns", "mavlink-system", "mavlink-imu", "motioncal-variant",
+                     "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");
     if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";

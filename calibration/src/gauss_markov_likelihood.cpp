@@ -23,8 +23,8 @@ T blockAverageVarianceTerm(const T& x) {
         return x * x * x *
                (T(1.0 / 3.0) +
                 x * (T(-0.25) +
-                     x * (T(7.0 / 60.0) +
-                          x * (T(-1.0 / 24.0) + x * (T(62.0 / 5040.0) + x * T(-126.0 / 40320.0))))));
+                     x * (T(7.0 / 60.0) + x * (T(-1.0 / 24.0) +
+                                               x * (T(62.0 / 5040.0) + x * T(-126.0 / 40320.0))))));
     return x - T(2.0) * (T(1.0) - exp(-x)) + (T(1.0) - exp(T(-2.0) * x)) / T(2.0);
 }
 
@@ -82,7 +82,8 @@ struct ProfileLikelihood {
 
 template <class Functor, int N>
 double minimise(const Functor& f, double* p) {
-    ceres::GradientProblem problem(new ceres::AutoDiffFirstOrderFunction<Functor, N>(new Functor(f)));
+    ceres::GradientProblem problem(
+        new ceres::AutoDiffFirstOrderFunction<Functor, N>(new Functor(f)));
     ceres::GradientProblemSolver::Options options;
     options.line_search_direction_type = ceres::BFGS;
     options.max_num_iterations = 300;
@@ -162,7 +163,8 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     if (!(dt > 0.0) || !std::isfinite(record_s))
         throw CalibrationRefused("the still record has no valid sample interval");
     double block_s = record_s / 4000.0;
-    if (beta_guess > 0.0 && std::isfinite(beta_guess)) block_s = std::min(block_s, 0.02 / beta_guess);
+    if (beta_guess > 0.0 && std::isfinite(beta_guess))
+        block_s = std::min(block_s, 0.02 / beta_guess);
     const auto per_block = std::max<std::size_t>(1, static_cast<std::size_t>(block_s / dt));
     block_s = static_cast<double>(per_block) * dt;
     std::vector<double> y(rate.size() / per_block);
@@ -264,7 +266,8 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
         const double at[4] = {nuisance[0], ends[k], nuisance[1], nuisance[2]};
         thresholds[k] = bootstrapThreshold(y.size(), block_s, at, ln_beta_min, ln_beta_max,
                                            bootstrap_replicates, &log_bias[k]);
-        if (thresholds[k] > kWilks) ends[k] = side(direction, 0.5 * thresholds[k], &closed[k], nuisance);
+        if (thresholds[k] > kWilks)
+            ends[k] = side(direction, 0.5 * thresholds[k], &closed[k], nuisance);
     }
     out.beta_low_closed = closed[0];
     out.beta_high_closed = closed[1];

@@ -106,7 +106,8 @@ class TestBroadDataset : public QObject {
     // Measured: a cut file said "variable 'sampling_rate' is missing" at every cut. Now every cut
     // says it is truncated.
     void aCutFileIsSaidToBeTruncated() {
-        const std::string whole = io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        const std::string whole =
+            io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
         QTemporaryDir dir;
         const std::string cut = dir.filePath("cut.mat").toStdString();
         for (int k = 1; k < 20; ++k) {
@@ -125,14 +126,16 @@ class TestBroadDataset : public QObject {
     // implausible. Now a flip in a compressed variable fails its check; 40 flips at random
     // places after the header: every one is reported as damage, none read.
     void aFlippedBitIsReportedAsDamage() {
-        const std::string whole = io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
+        const std::string whole =
+            io::readWholeFile(trialPath("01_undisturbed_slow_rotation_A.mat"));
         QTemporaryDir dir;
         const std::string flipped = dir.filePath("flipped.mat").toStdString();
         std::mt19937 rng(3);
         int read = 0;
         for (int k = 0; k < 40; ++k) {
             std::string bytes = whole;
-            const std::size_t at = std::uniform_int_distribution<std::size_t>(128, bytes.size() - 1)(rng);
+            const std::size_t at =
+                std::uniform_int_distribution<std::size_t>(128, bytes.size() - 1)(rng);
             bytes[at] = static_cast<char>(bytes[at] ^ (1 << (k % 8)));
             io::writeFileAtomically(flipped, bytes);
             try {

@@ -37,15 +37,14 @@ class TestCliOutputs : public QObject {
     void initTestCase() {
         QVERIFY(dir_.isValid());
         session_ = dir_.filePath("s.csv");
-        QCOMPARE(cli({"simulate", "--scenario", "six-pose", "-o", session_})
-                     .code,
-                 0);
+        QCOMPARE(cli({"simulate", "--scenario", "six-pose", "-o", session_}).code, 0);
         profile_ = dir_.filePath("p.json");
         QCOMPARE(cli({"calibrate", "accel", session_, "-o", profile_}).code, 0);
     }
 
     void devFullIsAFailedWriteAndStaysADevice() {
-        const Run r = cli({"simulate", "--scenario", "static", "--duration", "1", "-o", "/dev/full"});
+        const Run r =
+            cli({"simulate", "--scenario", "static", "--duration", "1", "-o", "/dev/full"});
         QVERIFY2(r.code != 0, qPrintable(r.out));
         QVERIFY2(r.err.contains("/dev/full") && r.err.contains("No space left on device"),
                  qPrintable(r.err));

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <gtest/gtest.h>
 
+#include "gauss_markov_record.h"
 #include "imuwb/calib/bias_autocorrelation.h"
 #include "imuwb/calib/gyro_noise_fit.h"
-#include "gauss_markov_record.h"
 
 using namespace imuwb::calib;
 

@@ -421,12 +421,13 @@ TEST(AsciiDecoder, AnUnstatedTimeUnitIsInferredFromTheSteps) {
         ASSERT_EQ(out.samples.size(), 1000u) << unit;
         EXPECT_NEAR(out.samples.back().sample.t_s - out.samples.front().sample.t_s, 9.99, 1e-6)
             << unit;
-        EXPECT_EQ(decoder->describe(), std::string("time column in ") + unit +
-                                           " (inferred from its steps)");
+        EXPECT_EQ(decoder->describe(),
+                  std::string("time column in ") + unit + " (inferred from its steps)");
     }
     // A stated unit is taken as stated.
-    const std::string stated = "t_s,ax,ay,az,gx,gy,gz,mx,my,mz\n0,0,0,-9.8,0,0,0,20,0,40\n"
-                               "10,0,0,-9.8,0,0,0,20,0,40\n";
+    const std::string stated =
+        "t_s,ax,ay,az,gx,gy,gz,mx,my,mz\n0,0,0,-9.8,0,0,0,20,0,40\n"
+        "10,0,0,-9.8,0,0,0,20,0,40\n";
     const auto decoder = makeDecoder("ascii");
     DecodedBatch out;
     decoder->feed(Bytes(stated.begin(), stated.end()), out);

@@ -61,9 +61,11 @@ struct Sender {
     }
     // A message this build does not know (v2, id 253 STATUSTEXT-like), its CRC unverifiable.
     Bytes unknown(std::size_t length) {
-        Bytes f = {0xFD, static_cast<std::uint8_t>(length), 0, 0, sequence++, system, component,
-                   253, 0, 0};
-        for (std::size_t i = 0; i < length; ++i) f.push_back(static_cast<std::uint8_t>('a' + i % 26));
+        Bytes f = {
+            0xFD, static_cast<std::uint8_t>(length), 0, 0, sequence++, system, component, 253, 0,
+            0};
+        for (std::size_t i = 0; i < length; ++i)
+            f.push_back(static_cast<std::uint8_t>('a' + i % 26));
         f.push_back(0x55);
         f.push_back(0xAA);
         return f;
@@ -102,8 +104,7 @@ TEST(MavlinkStreams, TwoSystemsOnOneLinkGiveTwoSources) {
     ASSERT_EQ(first.samples.size(), 2000u);
     for (const DecodedSample& s : first.samples) {
         ASSERT_NEAR(s.sample.acc_mps2.x(), 111 * kStandardGravity_mps2 / 1000.0, 1e-9);
-        if (s.reference)
-            ASSERT_NEAR(eulerFromQuat(*s.reference).yaw_rad, 0.5, 1e-6);
+        if (s.reference) ASSERT_NEAR(eulerFromQuat(*s.reference).yaw_rad, 0.5, 1e-6);
     }
     EXPECT_NEAR(first.samples.back().sample.t_s - first.samples.front().sample.t_s, 19.99, 1e-6);
     EXPECT_EQ(d->stats().samples_lost, 0u);
@@ -165,9 +166,8 @@ TEST(MavlinkStreams, TheReferenceIsTakenAtTheSamplesOwnTime) {
         if (!out[i].reference) continue;
         ++with_reference;
         const double t = 5.0 + 0.01 * static_cast<double>(i);
-        const double error =
-            std::abs(std::remainder(eulerFromQuat(*out[i].reference).yaw_rad - trueYaw(t),
-                                    2.0 * std::numbers::pi));
+        const double error = std::abs(std::remainder(
+            eulerFromQuat(*out[i].reference).yaw_rad - trueYaw(t), 2.0 * std::numbers::pi));
         // At 1 rad/s, 1 mrad of yaw is 1 ms.
         if (i < 990) worst_ms = std::max(worst_ms, error * 1e3);
     }

@@ -7,8 +7,8 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -146,9 +146,10 @@ void refuseTruncatedMat5(const std::string& path) {
             std::vector<unsigned char> compressed(bytes);
             in.read(reinterpret_cast<char*>(compressed.data()), bytes);
             if (!zlibStreamIsIntact(compressed.data(), compressed.size()))
-                throw std::runtime_error(path + ": the file is damaged: the compressed variable "
-                                         "at byte " + std::to_string(at) +
-                                         " fails its zlib check");
+                throw std::runtime_error(path +
+                                         ": the file is damaged: the compressed variable "
+                                         "at byte " +
+                                         std::to_string(at) + " fails its zlib check");
         }
         at += 8 + padded;
     }
@@ -162,11 +163,11 @@ void refuseImplausible(const Matrix& m, const std::string& path, const char* nam
         for (std::size_t c = 0; c < m.cols; ++c) {
             const double v = m(r, c);
             if (!std::isfinite(v) || std::abs(v) > limit)
-                throw std::runtime_error(path + ": the file is damaged: " + name + " row " +
-                                         std::to_string(r + 1) + " column " +
-                                         std::to_string(c + 1) + " is " + std::to_string(v) +
-                                         " " + unit + ", beyond any reading (|x| <= " +
-                                         std::to_string(static_cast<int>(limit)) + ")");
+                throw std::runtime_error(
+                    path + ": the file is damaged: " + name + " row " + std::to_string(r + 1) +
+                    " column " + std::to_string(c + 1) + " is " + std::to_string(v) + " " + unit +
+                    ", beyond any reading (|x| <= " + std::to_string(static_cast<int>(limit)) +
+                    ")");
         }
 }
 

@@ -18,8 +18,7 @@ protocol::DecoderOptions asciiColumns(const std::string& columns) {
 }
 }  // namespace
 
-LinkPipeline::LinkPipeline(const std::string& protocol, const std::string& ascii_columns,
-                           bool live)
+LinkPipeline::LinkPipeline(const std::string& protocol, const std::string& ascii_columns, bool live)
     : LinkPipeline(protocol, asciiColumns(ascii_columns), live) {}
 
 LinkPipeline::LinkPipeline(const std::string& protocol, const protocol::DecoderOptions& options,

@@ -25,11 +25,16 @@ QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text) {
     switch (e) {
         case QSerialPort::ResourceError:
             return "the device went away (unplugged, or closed by the other end)";
-        case QSerialPort::DeviceNotFoundError: return "no such device";
-        case QSerialPort::PermissionError: return "permission denied (" + system_text + ")";
-        case QSerialPort::ReadError: return "read error: " + system_text;
-        case QSerialPort::WriteError: return "write error: " + system_text;
-        default: return system_text;
+        case QSerialPort::DeviceNotFoundError:
+            return "no such device";
+        case QSerialPort::PermissionError:
+            return "permission denied (" + system_text + ")";
+        case QSerialPort::ReadError:
+            return "read error: " + system_text;
+        case QSerialPort::WriteError:
+            return "write error: " + system_text;
+        default:
+            return system_text;
     }
 }
 

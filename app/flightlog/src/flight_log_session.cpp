@@ -235,7 +235,8 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         const auto& st = decoder->stats();
         report->notes.push_back("MAVLink: " + std::to_string(st.frames_accepted) + " frames, " +
                                 std::to_string(st.rejected()) + " rejected, " +
-                                std::to_string(st.samples_lost) + " samples lost by the IMU's clock");
+                                std::to_string(st.samples_lost) +
+                                " samples lost by the IMU's clock");
         if (const std::string d = decoder->describe(); !d.empty())
             report->notes.push_back("MAVLink source: " + d);
     }

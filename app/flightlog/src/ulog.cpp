@@ -6,9 +6,9 @@
 #include <cstring>
 #include <functional>
 
-#include <fstream>
 #include <cerrno>
 #include <filesystem>
+#include <fstream>
 #include <iterator>
 
 namespace imuwb::flightlog {
@@ -383,7 +383,8 @@ UlogLog parseUlog(std::vector<std::uint8_t> bytes) {
 
 UlogLog readUlog(const std::string& path) {
     std::error_code ec;
-    if (std::filesystem::is_directory(path, ec)) throw UlogError(path + ": is a folder, not a file");
+    if (std::filesystem::is_directory(path, ec))
+        throw UlogError(path + ": is a folder, not a file");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw UlogError(path + ": cannot be opened: " + std::strerror(errno));
     std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),

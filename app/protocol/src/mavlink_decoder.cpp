@@ -25,11 +25,16 @@ constexpr std::uint32_t kImuPreference[] = {mv::kHighresImu, mv::kScaledImu, mv:
 
 const char* imuName(std::uint32_t id) {
     switch (id) {
-        case mv::kHighresImu: return "HIGHRES_IMU";
-        case mv::kScaledImu: return "SCALED_IMU";
-        case mv::kRawImu: return "RAW_IMU";
-        case mv::kScaledImu2: return "SCALED_IMU2";
-        default: return "?";
+        case mv::kHighresImu:
+            return "HIGHRES_IMU";
+        case mv::kScaledImu:
+            return "SCALED_IMU";
+        case mv::kRawImu:
+            return "RAW_IMU";
+        case mv::kScaledImu2:
+            return "SCALED_IMU2";
+        default:
+            return "?";
     }
 }
 
@@ -304,8 +309,8 @@ std::string MavlinkDecoder::describe() const {
         for (const auto& [id, n] : messages) {
             if (source_ && sender == *source_ && imu_message_ && id == *imu_message_) continue;
             others += (others.empty() ? "" : ", ") + std::string(imuName(id)) + " from system " +
-                      std::to_string(sender >> 8) + " component " +
-                      std::to_string(sender & 0xFF) + " (" + std::to_string(n) + ")";
+                      std::to_string(sender >> 8) + " component " + std::to_string(sender & 0xFF) +
+                      " (" + std::to_string(n) + ")";
         }
     if (!others.empty()) text += (text.empty() ? "" : "; ") + std::string("not used: ") + others;
     if (stats_.signatures_unverified > 0)

@@ -7,7 +7,8 @@
 //   NAME.csv  the decoded session (session CSV, README), with the reference column.
 // Crash-safe: the owner calls flush() after every read it records (and on a timer); a flush
 // writes only whole records and whole lines in one write each, so after a kill -9 both files end
-// at a boundary and at most the last read is lost. No temporary file + rename: a recording grows while it runs.
+// at a boundary and at most the last read is lost. No temporary file + rename: a recording grows
+// while it runs.
 
 #include <cstdint>
 #include <span>

@@ -3,9 +3,10 @@
 // Session time for decoded samples. With a board clock: the board's time since its first
 // sample; when the clock jumps back by more than a second (a board reset, a new board behind the
 // same port after an unplug) the session continues by the host time that passed since the last
-// sample, so an outage stays a gap of its own length in the timeline. Without one (MotionCal, plain ASCII): the host arrival time, with
-// the samples that arrived in one read spread back from it at the measured mean interval (a
-// serial read returns several lines at once; equal stamps would give a filter dt = 0).
+// sample, so an outage stays a gap of its own length in the timeline. Without one (MotionCal, plain
+// ASCII): the host arrival time, with the samples that arrived in one read spread back from it at
+// the measured mean interval (a serial read returns several lines at once; equal stamps would give
+// a filter dt = 0).
 
 #include <cstdint>
 #include <optional>
