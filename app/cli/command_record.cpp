@@ -37,7 +37,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             "{\"samples\": %llu, \"lost\": %llu, \"rejected_frames\": %llu, \"seconds\": %.3f, "
             "\"protocol\": \"%s\", \"bytes\": %llu, \"garbage_bytes\": %llu, "
             "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, \"source\": %s, "
-            "\"outages\": %llu, \"outage_seconds\": %.3f, \"latency_ms_max\": %.3f}\n",
+            "\"outages\": %llu, \"outage_seconds\": %.3f, \"samples_flagged\": %llu, "
+            "\"latency_ms_max\": %.3f}\n",
             static_cast<unsigned long long>(s.samples),
             static_cast<unsigned long long>(s.samples_lost),
             static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
@@ -46,7 +47,7 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             static_cast<unsigned long long>(s.link_frames_lost),
             static_cast<unsigned long long>(s.signatures_unverified),
             nlohmann::json(s.source).dump().c_str(), static_cast<unsigned long long>(s.outages),
-            s.outage_s, s.latency_ms_max);
+            s.outage_s, static_cast<unsigned long long>(s.samples_flagged), s.latency_ms_max);
         return;
     }
     std::printf(
@@ -60,6 +61,11 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         static_cast<unsigned long long>(s.garbage_bytes), static_cast<unsigned long long>(s.bytes),
         s.latency_ms_max);
     if (!s.source.empty()) std::printf("source: %s\n", s.source.c_str());
+    if (s.samples_flagged > 0)
+        std::printf(
+            "%llu samples look damaged (a spike in one sample, or beyond any sensor's "
+            "range): this format has no checksum\n",
+            static_cast<unsigned long long>(s.samples_flagged));
     if (s.outages > 0)
         std::printf("%llu disconnections, %.2f s in all (gaps in the session's timeline)\n",
                     static_cast<unsigned long long>(s.outages), s.outage_s);

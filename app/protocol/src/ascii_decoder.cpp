@@ -271,6 +271,8 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
         return;
     }
     if (c.t && !c.t_unit_stated) d.sample.t_s *= *time_scale_;
+    if (c.t) countByClock(d.sample.t_s);  // no sequence numbers: lost by the board's clock
+    flagImplausible(d.sample);
     out.samples.push_back(d);
 }
 
@@ -305,6 +307,8 @@ void AsciiDecoder::inferTimeUnit(DecodedBatch& out) {
     }
     for (DecodedSample& d : unscaled_) {
         d.sample.t_s *= *time_scale_;
+        countByClock(d.sample.t_s);
+        flagImplausible(d.sample);
         out.samples.push_back(d);
     }
     unscaled_.clear();

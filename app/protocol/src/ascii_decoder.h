@@ -14,7 +14,8 @@
 // A time column whose unit nobody stated (no mapping unit, a header "t" or "time", or no header)
 // is in the first of s, ms, us in which the median of its first steps is a rate of 5 Hz .. 5 kHz
 // (a logger's milliseconds were read as seconds: 10 s became 9990 s); describe() says which.
-// A line of the wrong field count or with a non-number is a rejected frame.
+// A line of the wrong field count or with a non-number is a rejected frame. With a time column,
+// samples the steps show missing count as lost (Decoder::countByClock).
 
 #include <array>
 #include <optional>

@@ -49,4 +49,43 @@ void Decoder::countByClock(double t_s) {
     }
 }
 
+namespace {
+
+// Channel by channel: acc [m/s^2], gyro [rad/s], mag [uT].
+Eigen::Matrix<double, 9, 1> channels(const ImuSample& s) {
+    Eigen::Matrix<double, 9, 1> c;
+    c << s.acc_mps2, s.gyro_radps, s.mag_uT;
+    return c;
+}
+
+}  // namespace
+
+void Decoder::flagImplausible(const ImuSample& sample) {
+    static const Eigen::Matrix<double, 9, 1> kSpike =
+        (Eigen::Matrix<double, 9, 1>() << Eigen::Vector3d::Constant(kStandardGravity_mps2),
+         Eigen::Vector3d::Constant(1.0), Eigen::Vector3d::Constant(20.0))
+            .finished();
+    static const Eigen::Matrix<double, 9, 1> kRange =
+        (Eigen::Matrix<double, 9, 1>() << Eigen::Vector3d::Constant(50.0 * kStandardGravity_mps2),
+         Eigen::Vector3d::Constant(50.0), Eigen::Vector3d::Constant(5000.0))
+            .finished();
+    const Eigen::Matrix<double, 9, 1> now = channels(sample);
+    if ((now.cwiseAbs().array() > kRange.array()).any()) {
+        ++stats_.samples_flagged;
+        return;  // not a neighbour for the next check either
+    }
+    if (last_two_.size() == 2) {
+        const auto before = channels(last_two_[0]), middle = channels(last_two_[1]);
+        const auto off_before = (middle - before).cwiseAbs().array();
+        const auto off_after = (middle - now).cwiseAbs().array();
+        const auto neighbours = (now - before).cwiseAbs().array();
+        if ((off_before > kSpike.array() && off_after > kSpike.array() &&
+             neighbours < 0.5 * kSpike.array())
+                .any())
+            ++stats_.samples_flagged;
+        last_two_.erase(last_two_.begin());
+    }
+    last_two_.push_back(sample);
+}
+
 }  // namespace imuwb::protocol

@@ -30,6 +30,7 @@ void MotionCalDecoder::decide(bool adafruit, DecodedBatch& out) {
     const double g = adafruit ? kAdafruitGravity_mps2 : kStandardGravity_mps2;
     for (DecodedSample& d : held_) {
         d.sample.acc_mps2 *= g;
+        flagImplausible(d.sample);
         out.samples.push_back(d);
     }
     held_.clear();
@@ -100,6 +101,7 @@ void MotionCalDecoder::line(const std::string& text, DecodedBatch& out) {
         held_.push_back(d);
         return;
     }
+    flagImplausible(d.sample);
     out.samples.push_back(d);
 }
 

@@ -52,6 +52,9 @@ struct DecoderStats {
     std::uint64_t samples_lost = 0;
     std::uint64_t link_frames_lost = 0;       // MAVLink: gaps in the link's sequence, any message
     std::uint64_t signatures_unverified = 0;  // MAVLink 2 signed frames taken without a check
+    // Text formats carry no checksum: samples that look damaged (Decoder::flagImplausible) are
+    // counted here; they are delivered, since a real shock can look the same.
+    std::uint64_t samples_flagged = 0;
     std::uint64_t rejected() const { return frames_bad_checksum + frames_bad_length; }
 };
 
@@ -94,12 +97,19 @@ class Decoder {
     // its samples: a step of k nominal periods (the median of the last 32 steps) is k - 1 lost
     // samples; a step backwards or of more than a minute is a restart and counts nothing.
     void countByClock(double t_s);
+    // For formats without a checksum: counts sample k - 1 as flagged when it stands out from both
+    // of its neighbours, which agree with each other, by more than 1 g, 1 rad/s or 20 uT in one
+    // channel (a flipped or dropped digit; a real motion moves its neighbours too, though a sharp
+    // tap can be flagged: a flag counts, it does not drop the sample), or when
+    // a reading lies beyond any sensor's range (50 g, 50 rad/s, 5000 uT).
+    void flagImplausible(const ImuSample& sample);
 
   private:
     std::map<std::uint32_t, std::uint32_t> last_sequence_;
     std::optional<double> last_clock_s_;
     std::vector<double> recent_steps_s_;  // ring of the last 32 steps
     std::size_t next_step_ = 0;
+    std::vector<ImuSample> last_two_;  // for flagImplausible
 };
 
 // The formats, by name: "native", "ascii", "motioncal", "mavlink". A new format is a new file
