@@ -212,6 +212,9 @@ class TestDeviceLink : public QObject {
         const QString err = QString::fromUtf8(rec.readAllStandardError());
         QCOMPARE(err.count("connected to"), 2);
         QVERIFY2(err.contains("disconnected"), qPrintable(err));
+        // Measured before: "Inappropriate ioctl for device", the errno of QSerialPort's ioctl.
+        QVERIFY2(err.contains("the device went away"), qPrintable(err));
+        QVERIFY2(!err.contains("Inappropriate ioctl"), qPrintable(err));
         const QJsonObject r = QJsonDocument::fromJson(rec.readAllStandardOutput()).object();
         QVERIFY2(r["samples"].toInt() > 500, qPrintable(QString::number(r["samples"].toInt())));
         const Session s = io::readSessionCsv(dir.filePath("rec.csv").toStdString());

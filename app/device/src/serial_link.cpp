@@ -21,7 +21,11 @@ QString resolvedPort(const QString& port) {
 
 // What happened, in words: QSerialPort's own text for a port whose other end went away is the
 // errno of its last ioctl ("Inappropriate ioctl for device"), which says nothing.
-QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text) {
+QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text, const QString& port) {
+    // A read that fails because the device node (or the link to it) is gone is an unplug.
+    if ((e == QSerialPort::ReadError || e == QSerialPort::ResourceError) &&
+        !QFileInfo::exists(port))
+        return "the device went away (unplugged: " + port + " no longer exists)";
     switch (e) {
         case QSerialPort::ResourceError:
             return "the device went away (unplugged, or closed by the other end)";
@@ -60,7 +64,7 @@ void SerialLink::start() {
         if (e == QSerialPort::NoError || e == QSerialPort::UnsupportedOperationError ||
             e == QSerialPort::TimeoutError)
             return;
-        if (connected_) lost(reasonFor(e, port_->errorString()));
+        if (connected_) lost(reasonFor(e, port_->errorString(), settings_.port));
     });
     tryOpen();
 }
