@@ -2,6 +2,7 @@
 #include "imuwb/protocol/decoder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace imuwb::protocol {
@@ -32,9 +33,12 @@ void Decoder::countByClock(double t_s) {
     const double step = t_s - *last;
     if (!(step > 0.0) || step > kRestart_s) return;
     if (recent_steps_s_.size() >= kMinSteps) {
-        std::vector<double> sorted = recent_steps_s_;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        const double period = sorted[sorted.size() / 2];
+        // On the stack: this runs for every sample.
+        std::array<double, kSteps> sorted;
+        const auto end = std::copy(recent_steps_s_.begin(), recent_steps_s_.end(), sorted.begin());
+        const auto middle = sorted.begin() + (end - sorted.begin()) / 2;
+        std::nth_element(sorted.begin(), middle, end);
+        const double period = *middle;
         const double periods = std::round(step / period);
         if (period > 0.0 && step > 1.5 * period) {
             stats_.samples_lost += static_cast<std::uint64_t>(periods) - 1;

@@ -19,9 +19,10 @@
 // Why not the Allan fit (gyro_noise_fit.h): its covariance treats the overlapping Allan points
 // as nearly independent, so its interval on beta is too narrow, and its Gauss-Markov term trades
 // with bias instability when the record is short (issue 13, point 6; docs/calibration.md). The
-// likelihood is the data's own, so its estimate approaches the Cramer-Rao bound and the
-// likelihood-ratio interval {beta : 2 (l(beta_hat) - l_profile(beta)) <= 3.84} holds the truth
-// about 95 % of the time (Wilks' theorem, chi^2 with one degree of freedom).
+// likelihood is the data's own, so its estimate approaches the Cramer-Rao bound. The interval is
+// {beta : 2 (l(beta_hat) - l_profile(beta)) <= c}: Wilks' c = 3.84 (chi^2 with one degree of
+// freedom) is only asymptotic, so at each end c is calibrated by a parametric bootstrap of the
+// test there (gauss_markov_likelihood.cpp). Measured coverage: docs/calibration.md.
 
 #include <cstddef>
 #include <vector>
