@@ -28,7 +28,9 @@ add_library(imuwb_views STATIC
   src/pose_guide.cpp
   include/imuwb/views/pose_guide.h
   src/allan_plot.cpp
+  src/thermal_plot.cpp
   include/imuwb/views/allan_plot.h
+  include/imuwb/views/thermal_plot.h
   src/calibration_wizard.cpp
   include/imuwb/views/calibration_wizard.h
 )

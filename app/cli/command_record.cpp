@@ -36,7 +36,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
         std::printf(
             "{\"samples\": %llu, \"lost\": %llu, \"rejected_frames\": %llu, \"seconds\": %.3f, "
             "\"protocol\": \"%s\", \"bytes\": %llu, \"garbage_bytes\": %llu, "
-            "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, \"source\": %s, "
+            "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, "
+            "\"signatures_verified\": %llu, \"signatures_refused\": %llu, \"source\": %s, "
             "\"outages\": %llu, \"outage_seconds\": %.3f, \"samples_flagged\": %llu, "
             "\"latency_ms_max\": %.3f}\n",
             static_cast<unsigned long long>(s.samples),
@@ -46,6 +47,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             static_cast<unsigned long long>(s.garbage_bytes),
             static_cast<unsigned long long>(s.link_frames_lost),
             static_cast<unsigned long long>(s.signatures_unverified),
+            static_cast<unsigned long long>(s.signatures_verified),
+            static_cast<unsigned long long>(s.signatures_refused),
             nlohmann::json(s.source).dump().c_str(), static_cast<unsigned long long>(s.outages),
             s.outage_s, static_cast<unsigned long long>(s.samples_flagged), s.latency_ms_max);
         return;
@@ -78,6 +81,7 @@ protocol::DecoderOptions decoderOptions(const Args& args) {
     if (args.value("mavlink-system")) o.mavlink_system = args.integer("mavlink-system", 1, 1, 255);
     o.mavlink_imu = args.value("mavlink-imu", "");
     o.motioncal_variant = args.value("motioncal-variant", "");
+    o.mavlink_key = args.value("mavlink-key", "");
     return o;
 }
 
@@ -96,7 +100,7 @@ std::string outputName(const Args& args) {
 int runRecord(const ArgList& argv) {
     const Args args(argv,
                     {"port", "protocol", "columns", "mavlink-system", "mavlink-imu",
-                     "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
+                     "mavlink-key", "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
                     {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
@@ -216,7 +220,7 @@ int runPorts(const ArgList& argv) {
 
 int runReplay(const ArgList& argv) {
     const Args args(argv,
-                    {"protocol", "columns", "mavlink-system", "mavlink-imu", "motioncal-variant",
+                    {"protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key", "motioncal-variant",
                      "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");

@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
     const QCommandLineOption open("open", "replay a file (.raw .csv .mat .ulg .tlog)", "FILE");
     const QCommandLineOption play("play", "start the replay at once");
     const QCommandLineOption seek("seek", "move the replay's playhead to S seconds", "S");
-    const QCommandLineOption wizard("wizard", "open the calibration wizard at STEP (1-4)", "STEP");
+    const QCommandLineOption wizard("wizard", "open the calibration wizard at STEP (1-5)", "STEP");
     const QCommandLineOption compare("compare", "run a second filter beside the main one", "NAME");
     const QCommandLineOption calibration("calibration", "correct the samples with a profile",
                                          "PROFILE.json");
@@ -75,6 +75,16 @@ int main(int argc, char** argv) {
         if (!ok || !(quit_after_s >= 0.0 && quit_after_s <= 86400.0)) {
             std::fprintf(stderr, "imu-workbench: --quit-after %s is outside 0..86400 s\n",
                          cli.value(quit_after).toStdString().c_str());
+            return 2;
+        }
+    }
+    int wizard_step = 0;
+    if (cli.isSet(wizard)) {
+        bool ok = false;
+        wizard_step = cli.value(wizard).toInt(&ok);
+        if (!ok || wizard_step < 1 || wizard_step > 5) {
+            std::fprintf(stderr, "imu-workbench: --wizard %s is outside 1..5 (the step)\n",
+                         cli.value(wizard).toStdString().c_str());
             return 2;
         }
     }
@@ -133,8 +143,7 @@ int main(int argc, char** argv) {
     }
     if (cli.isSet(wizard)) {
         auto* w = window.showCalibrationWizard();
-        w->setStep(static_cast<imuwb::views::CalibrationWizard::Step>(
-            std::clamp(cli.value(wizard).toInt() - 1, 0, 3)));
+        w->setStep(static_cast<imuwb::views::CalibrationWizard::Step>(wizard_step - 1));
     }
     QTimer::singleShot(0, &app, [&] {
         std::fprintf(stderr, "imu-workbench: first frame after %lld ms\n",

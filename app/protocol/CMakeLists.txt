@@ -17,4 +17,7 @@ add_library(imuwb_protocol STATIC
 target_include_directories(imuwb_protocol
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/resources/firmware)
-target_link_libraries(imuwb_protocol PUBLIC imuwb_estimator PRIVATE imuwb_warnings)
+# SHA-256 for MAVLink 2 signatures (nettle, Debian's nettle-dev).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
+target_link_libraries(imuwb_protocol PUBLIC imuwb_estimator PRIVATE imuwb_warnings PkgConfig::NETTLE)

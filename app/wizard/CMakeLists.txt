@@ -5,6 +5,7 @@ add_library(imuwb_wizard STATIC
   src/magnetometer_step.cpp
   src/accelerometer_step.cpp
   src/gyroscope_step.cpp
+  src/temperature_step.cpp
   src/wizard_result.cpp
 )
 target_include_directories(imuwb_wizard PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "imuwb/calib/board_rotation.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/checksums.h"
@@ -129,6 +130,59 @@ class TestCalibrationExports : public QObject {
         QVERIFY(text.contains("not exported: the accelerometer's misalignment"));
     }
 
+    // Under a board rotation the profile is in body axes; each export must be in the axes its
+    // target applies it in (before: all of them were written in body axes, so a Z-up MotionCal
+    // board or an ArduPilot with AHRS_ORIENTATION set got its offsets on the wrong axes).
+    void exportsUnderABoardRotationAreInTheirTargetsAxes() {
+        for (const char* spec : {"ardupilot:6", "px4:12", "rpy:10,-20,35"}) {
+            calib::CalibrationProfile p = rawBoardTruth();
+            p.board_rotation = calib::parseBoardRotation(spec);
+            const Eigen::Matrix3d r = p.board_rotation.sensor_to_body;
+            const Vec3 reading_sensor(31.5, -12.25, 44.0);  // a magnetometer reading [uT]
+            const Vec3 acc_sensor(1.5, -2.0, -9.5);
+            // What the workbench makes of it: turned to the body, then calibrated there.
+            const calib::MagnetometerCalibration& m = *p.magnetometer;
+            const Vec3 mag_body = m.soft_iron * (r * reading_sensor - m.hard_iron_uT);
+            const calib::AccelerometerCalibration& a = *p.accelerometer;
+            const Vec3 acc_body = a.scale.asDiagonal() * (r * acc_sensor - a.bias_mps2);
+
+            // MotionCal: the board applies W (raw - b) to its own readings.
+            const auto packet = io::motionCalPacket(p);
+            const auto mc = io::decodeMotionCalPacket(packet);
+            QVERIFY(mc);
+            const Vec3 mc_sensor = mc->soft_iron * (reading_sensor - mc->hard_iron_uT);
+            QVERIFY2((r * mc_sensor - mag_body).norm() < 1e-4, spec);
+
+            // ArduPilot: accelerometer offsets and scales in the sensor's axes, then
+            // AHRS_ORIENTATION; compass corrected in the body's axes.
+            const std::string text = io::ardupilotParameters(p, "p.json");
+            const auto ap = parameterValues(text, ',');
+            const Vec3 ofs(ap.at("INS_ACCOFFS_X"), ap.at("INS_ACCOFFS_Y"), ap.at("INS_ACCOFFS_Z"));
+            const Vec3 scl(ap.at("INS_ACCSCAL_X"), ap.at("INS_ACCSCAL_Y"), ap.at("INS_ACCSCAL_Z"));
+            const Vec3 ap_body = r * scl.cwiseProduct(acc_sensor - ofs);
+            const bool right_angles = std::string(spec) != "rpy:10,-20,35";
+            if (right_angles) {
+                QVERIFY2((ap_body - acc_body).norm() < 1e-5, spec);
+                QVERIFY(text.find("cross-axis") == std::string::npos);
+            } else {
+                // Offsets still exact; the per-axis scale cannot carry the mixing: said so.
+                QVERIFY((r * ofs - a.bias_mps2).norm() < 1e-6);
+                QVERIFY(text.find("not exported: the scale's cross-axis terms") !=
+                        std::string::npos);
+            }
+            QVERIFY(std::abs(ap.at("COMPASS_OFS_X") + 10.0 * m.hard_iron_uT.x()) < 1e-3);
+            QVERIFY(ap.count("AHRS_ORIENTATION"));
+            if (std::string(spec) == "ardupilot:6") QCOMPARE(ap.at("AHRS_ORIENTATION"), 6.0);
+            if (std::string(spec) == "px4:12") QCOMPARE(ap.at("AHRS_ORIENTATION"), 12.0);
+            if (!right_angles) {
+                QCOMPARE(ap.at("AHRS_ORIENTATION"), 101.0);
+                QVERIFY(std::abs(ap.at("CUST_ROT1_ROLL") - 10.0) < 1e-4);
+                QVERIFY(std::abs(ap.at("CUST_ROT1_PITCH") + 20.0) < 1e-4);
+                QVERIFY(std::abs(ap.at("CUST_ROT1_YAW") - 35.0) < 1e-4);
+            }
+        }
+    }
+
     // The header compiles as strict C99 and corrects a reading as applyCalibration does.
     // Issue 13, point 4: the thermal section as PX4's TC_* and ArduPilot's INS_TCAL1_*, each
     // evaluated the way its firmware does (../shared/notes/thermal-calibration.md) and checked
@@ -172,9 +226,19 @@ class TestCalibrationExports : public QObject {
         QVERIFY_THROWS_EXCEPTION(io::ExportError, io::px4Parameters(none, "x"));
     }
 
+    void firmwareHeaderCompilesAndAgrees_data() {
+        QTest::addColumn<QString>("rotation");
+        QTest::newRow("none") << "none";
+        QTest::newRow("ardupilot:8") << "ardupilot:8";
+        QTest::newRow("rpy") << "rpy:10,-20,35";
+    }
+
     void firmwareHeaderCompilesAndAgrees() {
+        QFETCH(QString, rotation);
         calib::CalibrationProfile p = rawBoardTruth();
         p.thermal = thermalSection();
+        p.board_rotation = calib::parseBoardRotation(rotation.toStdString());
+        const Eigen::Matrix3d r = p.board_rotation.sensor_to_body;
         QTemporaryDir dir;
         io::writeFileAtomically(dir.filePath("board_cal.h").toStdString(),
                                 io::firmwareHeader(p, "board_cal"));
@@ -199,15 +263,15 @@ class TestCalibrationExports : public QObject {
         run.start(dir.filePath("main"), {});
         QVERIFY(run.waitForFinished(10000));
         const QStringList lines = QString(run.readAllStandardOutput()).split('\n');
-        ImuSample raw;
-        raw.mag_uT = raw.gyro_radps = Vec3(12.5, -40.25, 3.0);
+        ImuSample raw;  // the firmware's reading in the sensor's axes, turned as the workbench does
+        raw.mag_uT = raw.gyro_radps = r * Vec3(12.5, -40.25, 3.0);
         calib::CalibrationProfile without_thermal = p;
         without_thermal.thermal.reset();
         const ImuSample c = calib::applyCalibration(without_thermal, raw);
         const QStringList mag = lines[0].split(' '), gyro = lines[1].split(' ');
         // 70 deg C lies above the range: clamped to 55, as the profile's own curve.
         const QStringList thermal = lines[2].split(' ');
-        const Vec3 hot = p.thermal->gyroBias(70.0);
+        const Vec3 hot = r.transpose() * p.thermal->gyroBias(70.0);  // in the sensor's axes
         for (int i = 0; i < 3; ++i) QVERIFY(std::abs(thermal[i].toDouble() - hot(i)) < 1e-6);
         for (int i = 0; i < 3; ++i) {
             QVERIFY(std::abs(mag[i].toDouble() - c.mag_uT(i)) <

@@ -232,3 +232,120 @@ TEST(MavlinkStreams, DroppedBytesDoNotEatTheFramesAfterThem) {
     EXPECT_GE(static_cast<double>(out.samples.size()), 0.99 * static_cast<double>(intact_raw))
         << out.samples.size() << " of " << intact_raw;
 }
+
+// Measured: 167 frames with damaged signatures were accepted; signing was never verified.
+namespace {
+
+// A signed v2 RAW_IMU frame made by node-mavlink 2.3.0 (an independent implementation, npm):
+// key = SHA-256("imu workbench test key"), link 3, sequence 42, time_usec 1.5 s, xacc 12 mG,
+// yacc -34, zacc -1000, gyro 5/-6/7 mrad/s, mag 250/-120/400 mgauss, temperature 25.12 degC.
+constexpr const char* kNodeMavlinkKey =
+    "bc5634be6028f3a41d1026bdfdf7f444b1bf7d4788eab24d611a821f5ceac327";
+constexpr const char* kNodeMavlinkFrame =
+    "fd1d01002a01011b000060e31600000000000c00deff18fc0500faff0700fa0088ff900100d009b58b0300b0174d"
+    "761f1a16390ee335";
+
+Bytes fromHex(const std::string& hex) {
+    Bytes out;
+    for (std::size_t i = 0; i + 1 < hex.size(); i += 2)
+        out.push_back(static_cast<std::uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+    return out;
+}
+
+}  // namespace
+
+TEST(MavlinkSigning, AgreesWithAnIndependentImplementation) {
+    const auto key = mv::parseSigningKey(kNodeMavlinkKey);
+    ASSERT_TRUE(key);
+    EXPECT_EQ(*key, mv::signingKeyFromPassphrase("imu workbench test key"));
+    const Bytes frame = fromHex(kNodeMavlinkFrame);
+    // Our signer gives the same bytes from the unsigned frame, link id and timestamp.
+    Bytes unsigned_frame(frame.begin(), frame.end() - 15);
+    unsigned_frame[2] = 0;
+    std::vector<std::uint8_t> p(29, 0);
+    std::copy(frame.begin() + 10, frame.end() - 15, p.begin());
+    mv::Frame f;
+    f.sequence = 42;
+    f.message = mv::kRawImu;
+    f.payload = p;
+    std::uint64_t timestamp = 0;
+    for (int i = 5; i >= 0; --i) timestamp = timestamp << 8 | frame[frame.size() - 12 + i];
+    EXPECT_EQ(mv::sign(mv::encode(f), *key, 3, timestamp), frame);
+
+    DecoderOptions with_key;
+    with_key.mavlink_key = kNodeMavlinkKey;
+    Decoder* d = nullptr;
+    DecodedBatch out = decodeAll(frame, with_key, &d);
+    ASSERT_EQ(out.samples.size(), 1u);
+    EXPECT_NEAR(out.samples[0].sample.acc_mps2.x(), 12 * kStandardGravity_mps2 / 1000.0, 1e-9);
+    EXPECT_NEAR(out.samples[0].sample.temp_C, 25.12, 1e-9);
+    EXPECT_EQ(d->stats().signatures_verified, 1u);
+    EXPECT_EQ(d->stats().signatures_unverified, 0u);
+
+    DecoderOptions other_key;
+    other_key.mavlink_key = std::string(64, '7');
+    out = decodeAll(frame, other_key, &d);
+    EXPECT_TRUE(out.samples.empty());
+    EXPECT_EQ(d->stats().signatures_bad, 1u);
+    EXPECT_EQ(d->stats().rejected(), 1u);
+}
+
+TEST(MavlinkSigning, WithAKeyOnlyAuthenticFramesAreTaken) {
+    const mv::SigningKey key = mv::signingKeyFromPassphrase("bench");
+    Sender autopilot{1, 1}, intruder{1, 1};
+    Bytes bytes;
+    std::uint64_t timestamp = 1'000'000;
+    int authentic = 0, damaged = 0, replayed = 0, unsigned_frames = 0;
+    Bytes previous;
+    for (int i = 0; i < 400; ++i) {
+        const double t = 1.0 + 0.01 * i;
+        Bytes frame = mv::sign(autopilot.rawImu(t, 111), key, 0, timestamp++);
+        if (i % 37 == 5) {
+            frame[frame.size() - 1 - i % 6] ^= 0x10;  // the signature, outside the CRC
+            ++damaged;
+        } else {
+            ++authentic;
+        }
+        append(bytes, frame);
+        if (i % 53 == 7 && !previous.empty()) {
+            append(bytes, previous);  // a recorded frame sent again
+            ++replayed;
+        }
+        if (i % 41 == 3) {
+            append(bytes, intruder.rawImu(t + 0.005, 222));  // unsigned, same ids
+            ++unsigned_frames;
+        }
+        previous = frame;
+    }
+    DecoderOptions options;
+    options.mavlink_key = std::string(64, '0');
+    for (std::size_t i = 0; i < key.size(); ++i) {
+        static const char* digits = "0123456789abcdef";
+        options.mavlink_key[2 * i] = digits[key[i] >> 4];
+        options.mavlink_key[2 * i + 1] = digits[key[i] & 15];
+    }
+    Decoder* d = nullptr;
+    DecodedBatch out = decodeAll(bytes, options, &d);
+    EXPECT_EQ(static_cast<int>(out.samples.size()), authentic);
+    for (const DecodedSample& s : out.samples)
+        ASSERT_NEAR(s.sample.acc_mps2.x(), 111 * kStandardGravity_mps2 / 1000.0, 1e-9);
+    EXPECT_EQ(static_cast<int>(d->stats().signatures_verified), authentic);
+    EXPECT_EQ(static_cast<int>(d->stats().signatures_bad), damaged);
+    EXPECT_EQ(static_cast<int>(d->stats().signatures_replayed), replayed);
+    EXPECT_EQ(static_cast<int>(d->stats().frames_unsigned), unsigned_frames);
+    EXPECT_EQ(d->stats().garbage_bytes, 0u);
+    EXPECT_NE(d->describe().find("signatures verified"), std::string::npos);
+
+    // Without the key every intact frame is taken, and said to be unverified.
+    out = decodeAll(bytes, {}, &d);
+    EXPECT_EQ(static_cast<int>(out.samples.size()),
+              authentic + damaged + replayed + unsigned_frames);
+    EXPECT_EQ(static_cast<int>(d->stats().signatures_unverified),
+              authentic + damaged + replayed);
+
+    DecoderOptions bad;
+    bad.mavlink_key = "12ab";
+    EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
+    bad.mavlink_key = std::string(63, 'a') + "g";
+    EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
+}

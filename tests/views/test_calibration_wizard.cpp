@@ -22,6 +22,7 @@
 #include "imuwb/views/allan_plot.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/magnetometer_cloud_view.h"
+#include "imuwb/views/thermal_plot.h"
 #include "imuwb/views/vtk_view.h"
 
 using imuwb::views::CalibrationWizard;
@@ -162,7 +163,7 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(saved.gyroscope.has_value());
         QVERIFY(!saved.gyroscope_noise.has_value());  // 40 s: too short for the noise model
         QTest::qWait(200);                            // the layout, for the notes' new lines
-        screenshot(&wizard, "wizard_4_results.png");
+        screenshot(&wizard, "wizard_5_results.png");
 
         QVERIFY(!session.filters().calibrated());
         wizard.applyToLiveStream();
@@ -172,6 +173,65 @@ class TestCalibrationWizard : public QObject {
         wizard.sendToBoard();
         QVERIFY(echo.wait(8000));
         QCOMPARE(echo.front().at(0).toBool(), false);
+    }
+
+    // Issue 13, point 4: the optional Temperature step on the simulated board's thermal-soak
+    // (a still board warming from 5 to 55 deg C over 40 min with a known cubic gyro bias per
+    // axis), played up to 100 times faster on a real pty (about 30 times here) until it has
+    // warmed 25 K: the dots grow while it records, Stop
+    // fits on a worker thread, and the fitted curve is the truth's within 0.01 deg/s (plus
+    // the bias wander the soak cannot tell apart from temperature, bounded as in
+    // test_thermal_fit) and goes into the results' profile.
+    void temperatureStepFitsTheBiasAgainstTemperature() {
+        SimulatedBoard board;
+        QVERIFY(board.start("native", {"--scenario", "thermal-soak", "--sensor", "raw", "--rate",
+                                       "50", "--speed", "100"}));
+        CalibrationWizard wizard(board.session);
+        wizard.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&wizard));
+        wizard.setStep(CalibrationWizard::kTemperature);
+        wizard.startTemperatureRecording();
+        auto* plot = wizard.findChild<imuwb::views::ThermalPlot*>();
+        QVERIFY(plot);
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.temperature().spanK() > 5.0, 30000);
+        QTest::qWait(400);
+        QVERIFY(plot->binCount() >= 3 * 8);
+        QVERIFY(wizard.temperature().recording());
+        // 25 K is enough for the fit and comes early in the soak (it warms fastest at first).
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.temperature().spanK() > 25.0, 90000);
+        wizard.stopTemperatureRecording();
+        QTRY_VERIFY_WITH_TIMEOUT(!wizard.thermalFitRunning(), 30000);
+        QVERIFY2(wizard.temperature().done(), wizard.temperature().refusal().c_str());
+        QTest::qWait(400);
+        QVERIFY(plot->curvePointCount() > 0);
+        screenshot(&wizard, "wizard_4_temperature.png");
+        QCOMPARE(wizard.temperature().samplesWithoutTemperature(), std::size_t{0});
+
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "thermal-soak";
+        spec.sensor_profile = "raw";
+        spec.rate_hz = 50.0;
+        const auto sim = imuwb::sim::simulate(spec);
+        const auto& fit = wizard.temperature().fit()->calibration;
+        double worst_dps = 0.0;
+        for (double t = fit.min_C + 1.0; t <= fit.max_C - 1.0; t += 0.5) {
+            // The bias wander's mean over the soak is part of the truth the curve can see.
+            std::size_t k = 0;
+            while (k + 1 < sim.session.samples.size() && sim.session.samples[k].temp_C < t) ++k;
+            const imuwb::Vec3 truth = sim.session.true_gyro_bias_radps[k];
+            worst_dps = std::max(worst_dps,
+                                 (fit.gyroBias(t) - truth).cwiseAbs().maxCoeff() / imuwb::kRadPerDeg);
+        }
+        qInfo("thermal curve against the true bias: worst %.4f deg/s", worst_dps);
+        QVERIFY2(worst_dps < 0.06, qPrintable(QString::number(worst_dps)));
+
+        QSignalSpy ready(&wizard, &CalibrationWizard::resultsReady);
+        wizard.setStep(CalibrationWizard::kResults);
+        QVERIFY(ready.wait(30000));
+        QVERIFY(ready.front().at(0).toBool());
+        QVERIFY(wizard.result()->profile.thermal.has_value());
+        QCOMPARE(wizard.result()->profile.thermal->gyro_radps[0].coefficients,
+                 fit.gyro_radps[0].coefficients);
     }
 
     void wizardCalibratesFromAReplayedRecording() {

@@ -349,3 +349,100 @@ TEST(WizardSteps, WholeWizardWorksWithA25DegPerSecondTurnOnBias) {
     EXPECT_LT((r.profile.gyroscope->bias_radps - bias_truth).cwiseAbs().maxCoeff(),
               0.05 * kRadPerDeg);
 }
+
+// Issue 13, point 4: the wizard's optional Temperature step, on the simulator's thermal-soak
+// (a still raw board warming from 5 to 55 deg C over 40 min, a known cubic bias per axis, no
+// wander so that the target is the fit's own error).
+TEST(WizardSteps, TemperatureStepFitsTheBiasAgainstTemperature) {
+    sim::SimulationSpec spec;
+    spec.scenario = "thermal-soak";
+    spec.sensor_profile = "raw";
+    spec.rate_hz = 50.0;
+    spec.seed = 4;
+    spec.gyro_bias_wander = false;
+    const sim::SimulatedSession soak = sim::simulate(spec);
+    wizard::TemperatureStep step;
+    EXPECT_FALSE(step.hints().empty());  // what to do, before anything
+    step.add(soak.session.samples);      // not recording: nothing taken
+    EXPECT_TRUE(step.samples().empty());
+    step.start();
+    // The true bias at T: the turn-on bias and the thermal curve (no wander here).
+    const Vec3 turn_on = soak.session.true_gyro_bias_radps[0] -
+                         soak.sensor.thermal.gyroBias(soak.session.samples[0].temp_C);
+    auto trueBias = [&](double t_C) -> Vec3 { return turn_on + soak.sensor.thermal.gyroBias(t_C); };
+    // The first minute: the bins grow, the span is short of 10 K, no fit yet.
+    const std::size_t one_minute = static_cast<std::size_t>(60.0 * spec.rate_hz);
+    std::vector<ImuSample> batch;
+    for (std::size_t k = 0; k < soak.session.samples.size(); ++k) {
+        batch.push_back(soak.session.samples[k]);
+        if (batch.size() == 10) {
+            step.add(batch);
+            batch.clear();
+        }
+        if (k + 1 == one_minute) {
+            EXPECT_GT(step.spanK(), 1.0);
+            EXPECT_LT(step.progress(), 1.0);
+            EXPECT_GE(step.bins().size(), 2u);
+            EXPECT_FALSE(step.readyToFit());  // still recording
+        }
+    }
+    step.add(batch);
+    step.stop();
+    EXPECT_NEAR(step.minTemperatureC(), 5.0, 0.5);
+    EXPECT_NEAR(step.maxTemperatureC(), 55.0, 0.5);
+    EXPECT_DOUBLE_EQ(step.progress(), 1.0);
+    // Each bin's mean is the true bias there within the noise of its samples.
+    for (const auto& bin : step.bins()) {
+        ASSERT_GE(bin.samples, calib::ThermalFitOptions{}.min_bin_samples);
+        ASSERT_LT((bin.mean_gyro_radps - trueBias(bin.temp_C)).cwiseAbs().maxCoeff(),
+                  0.02 * kRadPerDeg)
+            << bin.temp_C;
+    }
+    ASSERT_TRUE(step.readyToFit());
+    step.finish();
+    ASSERT_TRUE(step.done()) << step.refusal();
+    const calib::ThermalCalibration& c = step.fit()->calibration;
+    for (double t = c.min_C; t <= c.max_C; t += 0.5)
+        EXPECT_LT((c.gyroBias(t) - trueBias(t)).cwiseAbs().maxCoeff(), 0.01 * kRadPerDeg) << t;
+    // The result takes the step's fit as it showed it; alone it is enough for a profile.
+    const wizard::WizardResult r = wizard::finishCalibration(
+        wizard::MagnetometerStep{}, wizard::AccelerometerStep{}, wizard::GyroscopeStep{}, {},
+        "soak board", step);
+    ASSERT_TRUE(r.profile.thermal);
+    EXPECT_EQ(r.profile.thermal->gyro_radps[2].coefficients, c.gyro_radps[2].coefficients);
+    EXPECT_FALSE(r.profile.accelerometer.has_value());
+}
+
+// A board that sends no temperature cannot do the step, and says so; a short warm-up is
+// refused with the fit's reason, never fitted.
+TEST(WizardSteps, TemperatureStepRefusesWhatItCannotFit) {
+    wizard::TemperatureStep step;
+    step.start();
+    std::vector<ImuSample> without;
+    for (int k = 0; k < 500; ++k) {
+        ImuSample s;
+        s.t_s = 0.01 * k;
+        s.acc_mps2 = Vec3(0, 0, -kStandardGravity_mps2);
+        without.push_back(s);
+    }
+    step.add(without);
+    EXPECT_EQ(step.samplesWithoutTemperature(), 500u);
+    EXPECT_FALSE(step.readyToFit());
+    bool said = false;
+    for (const std::string& h : step.hints()) said = said || h.find("no temperature") != h.npos;
+    EXPECT_TRUE(said);
+
+    step.start();
+    std::vector<ImuSample> short_warm = without;
+    for (std::size_t k = 0; k < short_warm.size(); ++k) short_warm[k].temp_C = 20.0 + 0.01 * k;
+    step.add(short_warm);
+    step.stop();
+    EXPECT_NEAR(step.spanK(), 4.99, 1e-9);
+    ASSERT_TRUE(step.readyToFit());
+    step.finish();
+    EXPECT_FALSE(step.done());
+    EXPECT_FALSE(step.refusal().empty());
+    EXPECT_THROW(wizard::finishCalibration(wizard::MagnetometerStep{}, wizard::AccelerometerStep{},
+                                           wizard::GyroscopeStep{}, {}, "board", step),
+                 calib::CalibrationRefused);
+}

@@ -26,6 +26,7 @@
 #include "imuwb/views/allan_plot.h"
 #include "imuwb/views/magnetometer_cloud_view.h"
 #include "imuwb/views/pose_guide.h"
+#include "imuwb/views/thermal_plot.h"
 
 namespace imuwb::views {
 
@@ -60,13 +61,15 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     resize(1100, 760);
     auto* layout = new QHBoxLayout(this);
     steps_ = new QListWidget(this);
-    steps_->addItems({"1  Magnetometer", "2  Accelerometer", "3  Gyro", "4  Results"});
-    steps_->setFixedWidth(170);
+    steps_->addItems(
+        {"1  Magnetometer", "2  Accelerometer", "3  Gyro", "4  Temperature (optional)", "5  Results"});
+    steps_->setFixedWidth(210);
     steps_->setToolTip("the steps; each collects the live stream while it is shown");
     pages_ = new QStackedWidget(this);
     pages_->addWidget(buildMagnetometerPage());
     pages_->addWidget(buildAccelerometerPage());
     pages_->addWidget(buildGyroscopePage());
+    pages_->addWidget(buildTemperaturePage());
     pages_->addWidget(buildResultsPage());
     auto* right = new QVBoxLayout;
     right->addWidget(pages_, 1);
@@ -87,7 +90,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     connect(back_, &QPushButton::clicked, this,
             [this] { setStep(static_cast<Step>(std::max(0, pages_->currentIndex() - 1))); });
     connect(next_, &QPushButton::clicked, this,
-            [this] { setStep(static_cast<Step>(std::min(3, pages_->currentIndex() + 1))); });
+            [this] { setStep(static_cast<Step>(std::min(static_cast<int>(kResults), pages_->currentIndex() + 1))); });
     connect(close, &QPushButton::clicked, this, &QDialog::close);
     connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
     if (replay) connect(replay, &device::ReplaySession::played, this, &CalibrationWizard::onBatch);
@@ -95,14 +98,10 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
             [this](bool verified, const QString& message) {
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
             });
-    connect(&gyro_fit_, &QFutureWatcher<void>::finished, this, [this] {
-        dirty_ = true;
-        updateControls();
-        if (results_after_gyro_fit_) {
-            results_after_gyro_fit_ = false;
-            startResults();
-        }
-    });
+    connect(&gyro_fit_, &QFutureWatcher<void>::finished, this,
+            &CalibrationWizard::onStepFitFinished);
+    connect(&thermal_fit_, &QFutureWatcher<void>::finished, this,
+            &CalibrationWizard::onStepFitFinished);
     connect(&results_fit_, &QFutureWatcher<ResultsOutcome>::finished, this, [this] {
         ResultsOutcome outcome = results_fit_.result();
         updateControls();
@@ -119,6 +118,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
 
 CalibrationWizard::~CalibrationWizard() {
     gyro_fit_.waitForFinished();
+    thermal_fit_.waitForFinished();
     results_fit_.waitForFinished();
 }
 
@@ -244,6 +244,41 @@ QWidget* CalibrationWizard::buildGyroscopePage() {
     return page;
 }
 
+QWidget* CalibrationWizard::buildTemperaturePage() {
+    auto* page = new QWidget(this);
+    auto* layout = new QVBoxLayout(page);
+    auto* intro = wrappingLabel(page);
+    intro->setText(
+        "<b>Temperature (optional)</b><br>A MEMS gyro's bias moves with its temperature more "
+        "than with anything else. Chill the board (a fridge, in a bag against condensation), "
+        "power it, lay it still in one orientation and press Start: while it warms the dots "
+        "show each axis's bias per 0.5 K. Stop once it has warmed 10 K or more (30 K for a "
+        "good curve) and settled; the fitted curves go into the profile and the PX4 / "
+        "ArduPilot / C exports. Skip this step if the board sends no temperature.");
+    auto* controls = new QHBoxLayout;
+    temp_record_ = new QPushButton("Start recording", page);
+    connect(temp_record_, &QPushButton::clicked, this, [this] {
+        if (temperature_->recording())
+            stopTemperatureRecording();
+        else
+            startTemperatureRecording();
+    });
+    controls->addWidget(temp_record_);
+    controls->addStretch();
+    temp_progress_ = new QProgressBar(page);
+    temp_progress_->setFormat("%p % of the 10 K the fit needs");
+    temp_status_ = wrappingLabel(page);
+    temp_hints_ = wrappingLabel(page);
+    thermal_plot_ = new ThermalPlot(page);
+    layout->addWidget(intro);
+    layout->addLayout(controls);
+    layout->addWidget(temp_progress_);
+    layout->addWidget(thermal_plot_, 1);
+    layout->addWidget(temp_status_);
+    layout->addWidget(temp_hints_);
+    return page;
+}
+
 QWidget* CalibrationWizard::buildResultsPage() {
     auto* page = new QWidget(this);
     auto* layout = new QVBoxLayout(page);
@@ -305,6 +340,10 @@ void CalibrationWizard::onBatch(const device::LiveBatch& b) {
                 updateControls();
             }
             break;
+        case kTemperature:
+            if (thermal_fit_.isRunning()) break;
+            temperature_->add(b.raw);
+            break;
         case kResults:
             return;
     }
@@ -324,13 +363,17 @@ void CalibrationWizard::refresh() {
             // While the worker fits, the step is its: nothing here reads it.
             if (!gyro_fit_.isRunning()) refreshGyroscope();
             break;
+        case kTemperature:
+            if (!thermal_fit_.isRunning()) refreshTemperature();
+            break;
         case kResults:
             break;
     }
-    for (int i = 0; i < 3; ++i) {
+    for (int i = 0; i < 4; ++i) {
         const bool done = i == 0   ? magnetometer_.done()
                           : i == 1 ? accelerometer_.done()
-                                   : !gyro_fit_.isRunning() && gyroscope_->done();
+                          : i == 2 ? !gyro_fit_.isRunning() && gyroscope_->done()
+                                   : !thermal_fit_.isRunning() && temperature_->done();
         steps_->item(i)->setIcon(QApplication::style()->standardIcon(
             done ? QStyle::SP_DialogApplyButton : QStyle::SP_MediaPlay));
     }
@@ -484,13 +527,79 @@ void CalibrationWizard::refreshGyroscope() {
     gyro_hints_->setText(bullets(gyroscope_->hints()));
 }
 
+void CalibrationWizard::startTemperatureRecording() {
+    temperature_ = std::make_shared<wizard::TemperatureStep>();
+    temperature_->start();
+    thermal_plot_->clear();
+    temp_record_->setText("Stop and fit");
+    dirty_ = true;
+}
+
+void CalibrationWizard::stopTemperatureRecording() {
+    temperature_->stop();
+    temp_record_->setText("Record again");
+    if (temperature_->readyToFit()) {
+        temp_status_->setText("fitting the bias against temperature ...");
+        thermal_fit_.setFuture(QtConcurrent::run([step = temperature_] { step->finish(); }));
+    }
+    updateControls();
+    dirty_ = true;
+}
+
+void CalibrationWizard::refreshTemperature() {
+    const wizard::TemperatureStep& t = *temperature_;
+    temp_progress_->setValue(static_cast<int>(100.0 * t.progress()));
+    QString status;
+    if (t.samples().empty()) {
+        status = t.recording() ? QString("recording: waiting for samples with a temperature")
+                               : QString("not recording");
+    } else {
+        status = QString("%1: %2 min, %3 to %4 deg C (%5 K), %6 bins")
+                     .arg(t.recording() ? "recording" : "recorded")
+                     .arg(t.recordedSeconds() / 60.0, 0, 'f', 1)
+                     .arg(t.minTemperatureC(), 0, 'f', 1)
+                     .arg(t.maxTemperatureC(), 0, 'f', 1)
+                     .arg(t.spanK(), 0, 'f', 1)
+                     .arg(t.bins().size());
+    }
+    if (t.samplesWithoutTemperature() > 0)
+        status += QString("; %1 samples without a temperature").arg(t.samplesWithoutTemperature());
+    std::optional<calib::ThermalCalibration> curves;
+    if (const auto& fit = t.fit()) {
+        curves = fit->calibration;
+        const auto& q = fit->quality;
+        status += QString("\nfit: %1 still samples; residual RMS gyro (%2, %3, %4) deg/s")
+                      .arg(q.still_samples)
+                      .arg(number(q.gyro[0].residual_rms / kRadPerDeg, 2))
+                      .arg(number(q.gyro[1].residual_rms / kRadPerDeg, 2))
+                      .arg(number(q.gyro[2].residual_rms / kRadPerDeg, 2));
+    }
+    thermal_plot_->setData(t.bins(), curves);
+    temp_status_->setText(status);
+    temp_hints_->setText(bullets(t.hints()));
+    temp_record_->setText(t.recording()         ? "Stop and fit"
+                          : t.samples().empty() ? "Start recording"
+                                                : "Record again");
+}
+
+void CalibrationWizard::onStepFitFinished() {
+    dirty_ = true;
+    updateControls();
+    if (results_after_step_fit_ && !gyro_fit_.isRunning() && !thermal_fit_.isRunning()) {
+        results_after_step_fit_ = false;
+        startResults();
+    }
+}
+
 namespace {
 // The wizard's fit, with the reason when there is nothing to fit.
 std::optional<wizard::WizardResult> fitSteps(const wizard::MagnetometerStep& m,
                                              const wizard::AccelerometerStep& a,
-                                             const wizard::GyroscopeStep& g, QString& error) {
+                                             const wizard::GyroscopeStep& g,
+                                             const wizard::TemperatureStep& t, QString& error) {
     try {
-        return wizard::finishCalibration(m, a, g, {}, "calibrated with the imu-workbench wizard");
+        return wizard::finishCalibration(m, a, g, {}, "calibrated with the imu-workbench wizard",
+                                         t);
     } catch (const std::exception& e) {
         error = e.what();
         return std::nullopt;
@@ -501,10 +610,11 @@ std::optional<wizard::WizardResult> fitSteps(const wizard::MagnetometerStep& m,
 bool CalibrationWizard::computeResults() {
     results_fit_.waitForFinished();  // the synchronous form waits, by its contract
     gyro_fit_.waitForFinished();
-    results_after_gyro_fit_ = false;
+    thermal_fit_.waitForFinished();
+    results_after_step_fit_ = false;
     QApplication::setOverrideCursor(Qt::WaitCursor);
     QString error;
-    auto result = fitSteps(magnetometer_, accelerometer_, *gyroscope_, error);
+    auto result = fitSteps(magnetometer_, accelerometer_, *gyroscope_, *temperature_, error);
     if (result) result->profile.board_rotation = session_.boardRotation();
     QApplication::restoreOverrideCursor();
     takeResult(std::move(result), error);
@@ -513,18 +623,21 @@ bool CalibrationWizard::computeResults() {
 
 void CalibrationWizard::startResults() {
     if (results_fit_.isRunning()) return;
-    if (gyro_fit_.isRunning()) {
-        results_after_gyro_fit_ = true;
-        notes_->setText("waiting for the gyro fit to finish ...");
+    if (gyro_fit_.isRunning() || thermal_fit_.isRunning()) {
+        results_after_step_fit_ = true;
+        notes_->setText(QString("waiting for the %1 fit to finish ...")
+                            .arg(gyro_fit_.isRunning() ? "gyro" : "temperature"));
         return;
     }
     notes_->setText("fitting ...");
     // A snapshot of the steps: what the fit reads cannot change under it.
     results_fit_.setFuture(
         QtConcurrent::run([magnetometer = magnetometer_, accelerometer = accelerometer_,
-                           gyroscope = gyroscope_, rotation = session_.boardRotation()] {
+                           gyroscope = gyroscope_, temperature = temperature_,
+                           rotation = session_.boardRotation()] {
             ResultsOutcome outcome;
-            outcome.result = fitSteps(magnetometer, accelerometer, *gyroscope, outcome.error);
+            outcome.result =
+                fitSteps(magnetometer, accelerometer, *gyroscope, *temperature, outcome.error);
             // The steps' samples were turned by the live session's board rotation.
             if (outcome.result) outcome.result->profile.board_rotation = rotation;
             return outcome;
@@ -533,7 +646,8 @@ void CalibrationWizard::startResults() {
 }
 
 void CalibrationWizard::updateControls() {
-    const bool results = results_fit_.isRunning(), gyro = gyro_fit_.isRunning();
+    const bool results = results_fit_.isRunning(), gyro = gyro_fit_.isRunning(),
+               thermal = thermal_fit_.isRunning();
     const QString busy = "disabled while a fit reads the steps";
     for (QPushButton* b : {mag_restart_, acc_restart_}) {
         b->setEnabled(!results);
@@ -541,7 +655,11 @@ void CalibrationWizard::updateControls() {
     }
     gyro_start_->setEnabled(!results && !gyro);
     gyro_start_->setToolTip(results || gyro ? busy : "record the board still for the duration");
-    fit_again_->setEnabled(!results && !gyro);
+    temp_record_->setEnabled(!results && !thermal);
+    temp_record_->setToolTip(results || thermal ? busy
+                                                : "record the still board while its temperature "
+                                                  "changes; stop to fit");
+    fit_again_->setEnabled(!results && !gyro && !thermal);
 }
 
 void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,
@@ -621,6 +739,26 @@ void CalibrationWizard::showResults() {
         for (int i = 0; i < 3; ++i)
             row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i), n.gm_sigma_sigma(i),
                 "rad/s", 4);
+    }
+    if (p.thermal) {
+        // Per axis the polynomial's coefficients in d = T - T_ref (thermal_fit.h), up to its order.
+        const auto& t = *p.thermal;
+        row("temperature reference", t.reference_C, 0.0,
+            QString("deg C (calibrated %1 .. %2)").arg(t.min_C, 0, 'f', 1).arg(t.max_C, 0, 'f', 1));
+        auto curves = [&](const char* what, const std::array<calib::ThermalPolynomial, 3>& polys,
+                          double unit, const char* unit_name, int first) {
+            for (int i = 0; i < 3; ++i) {
+                const auto& c = polys[static_cast<std::size_t>(i)];
+                for (int k = first; k <= c.order; ++k)
+                    row(QString("%1 %2 c%3").arg(what).arg(xyz[i]).arg(k),
+                        c.coefficients(k) / unit, c.sigma(k) / unit,
+                        k == 0 ? QString(unit_name) : QString("%1/K^%2").arg(unit_name).arg(k), 4);
+            }
+        };
+        if (t.has_gyro) curves("thermal gyro bias", t.gyro_radps, kRadPerDeg, "deg/s", 0);
+        if (t.has_accel)
+            curves("thermal accelerometer shift", t.accel_mps2, kStandardGravity_mps2 / 1000.0,
+                   "mg", 1);
     }
     std::vector<std::string> notes = result_->notes;
     if (result_->magnetometer && result_->magnetometer->magnetometer)

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/io/calibration_exports.h"
 
+#include <algorithm>
 #include <bit>
 #include <cctype>
 #include <cmath>
@@ -75,6 +76,40 @@ std::array<Vec3, 4> aboutReference(const std::array<Vec3, 4>& c, double delta) {
     return out;
 }
 
+// The profile's fits are in body axes, v_body = R v_sensor (board_rotation.h). Firmware
+// corrects readings in its sensor's axes: with corrected_body = M (R v_sensor - b),
+// corrected_body = (M R)(v_sensor - R^T b), and in the sensor's own axes
+// R^T corrected_body = (R^T M R)(v_sensor - R^T b).
+Vec3 sensorBias(const calib::BoardRotation& r, const Vec3& body_bias) {
+    return r.sensor_to_body.transpose() * body_bias;
+}
+Eigen::Matrix3d inSensorAxes(const calib::BoardRotation& r, const Eigen::Matrix3d& body_matrix) {
+    return r.sensor_to_body.transpose() * body_matrix * r.sensor_to_body;
+}
+
+// Roll, pitch, yaw [deg] of R = Rz(yaw) Ry(pitch) Rx(roll) (board_rotation.h).
+Vec3 rollPitchYaw_deg(const Eigen::Matrix3d& r) {
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    return Vec3(std::atan2(r(2, 1), r(2, 2)), -std::asin(std::clamp(r(2, 0), -1.0, 1.0)),
+                std::atan2(r(1, 0), r(0, 0))) *
+           kDeg;
+}
+
+// ArduPilot's AHRS_ORIENTATION for the profile's rotation, or its first custom rotation
+// (ROTATION_CUSTOM_1 = 101, CUST_ROT1_*: Euler 321 angles [deg], AP_CustomRotations).
+std::string ardupilotOrientation(const calib::BoardRotation& r) {
+    int number = -1;
+    if (r.spec.rfind("ardupilot:", 0) == 0) number = std::stoi(r.spec.substr(10));
+    // PX4's SENS_BOARD_ROT and ArduPilot's list agree up to 40 (board_rotation.h).
+    if (r.spec.rfind("px4:", 0) == 0 && std::stoi(r.spec.substr(4)) <= 40)
+        number = std::stoi(r.spec.substr(4));
+    if (number >= 0) return parameterLine("AHRS_ORIENTATION", number);
+    const Vec3 rpy = rollPitchYaw_deg(r.sensor_to_body);
+    return parameterLine("AHRS_ORIENTATION", 101) + parameterLine("CUST_ROT_ENABLE", 1) +
+           parameterLine("CUST_ROT1_ROLL", rpy.x()) + parameterLine("CUST_ROT1_PITCH", rpy.y()) +
+           parameterLine("CUST_ROT1_YAW", rpy.z());
+}
+
 std::string px4Line(const std::string& name, double value, bool integer = false) {
     char b[96];
     if (integer)
@@ -122,8 +157,10 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
     std::string h;
     h += "/* Calibration of board '" + p.board + "', made " + p.created_utc +
          " by IMU Workbench from " + p.source.file + ".\n";
-    h += " * corrected = M (raw - b) for each sensor, units: uT, m/s^2, rad/s.\n";
-    h += " * Generated file: regenerate it rather than editing it. C99, no dependencies. */\n";
+    h += " * corrected = M (raw - b) for each sensor, units: uT, m/s^2, rad/s: raw and b in the\n"
+         " * sensor's axes as the firmware reads them, corrected in the body's (M includes the\n"
+         " * board rotation '" + p.board_rotation.description + "'). */\n";
+    h += "/* Generated file: regenerate it rather than editing it. C99, no dependencies. */\n";
     h += "#ifndef " + guard + "\n#define " + guard + "\n\n";
     auto sensor = [&](const std::string& prefix, const char* unit, const Vec3& b,
                       const Eigen::Matrix3d& m) {
@@ -138,35 +175,39 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
     if (p.magnetometer) {
         h += "/* Magnetometer: hard iron, and soft iron times the alignment to the accelerometer. "
              "*/\n";
-        sensor("mag", "uT", p.magnetometer->hard_iron_uT, p.magnetometer->correctionMatrix());
+        sensor("mag", "uT", sensorBias(p.board_rotation, p.magnetometer->hard_iron_uT),
+               p.magnetometer->correctionMatrix() * p.board_rotation.sensor_to_body);
         h += "static const float imuwb_mag_field_uT = " + cFloat(p.magnetometer->field_norm_uT) +
              ";\n\n";
     }
     if (p.accelerometer) {
         h += "/* Accelerometer: bias; misalignment times scale. */\n";
-        sensor("acc", "mps2", p.accelerometer->bias_mps2, p.accelerometer->correctionMatrix());
+        sensor("acc", "mps2", sensorBias(p.board_rotation, p.accelerometer->bias_mps2),
+               p.accelerometer->correctionMatrix() * p.board_rotation.sensor_to_body);
     }
     if (p.gyroscope) {
         h += "/* Gyro: bias at calibration time (it changes at every power-up: re-measure it at\n"
              " * rest if the firmware can); misalignment times scale. */\n";
-        sensor("gyro", "radps", p.gyroscope->bias_radps, p.gyroscope->correctionMatrix());
+        sensor("gyro", "radps", sensorBias(p.board_rotation, p.gyroscope->bias_radps),
+               p.gyroscope->correctionMatrix() * p.board_rotation.sensor_to_body);
     }
     if (p.thermal) {
         const calib::ThermalCalibration& t = *p.thermal;
         h += "/* Bias against temperature: bias[a] = sum_k c[a][k] (T - ref)^k, T clamped to\n"
              " * [min, max]; the gyro's replaces imuwb_gyro_bias_radps, the accelerometer's is "
-             "added to\n * imuwb_acc_bias_mps2 (it is the change from ref). Body axes. */\n";
+             "added to\n * imuwb_acc_bias_mps2 (it is the change from ref). Sensor axes, as the "
+             "biases. */\n";
         h += "#define IMUWB_HAVE_THERMAL 1\n";
         h += "static const float imuwb_thermal_ref_C = " + cFloat(t.reference_C) + ";\n";
         h += "static const float imuwb_thermal_min_C = " + cFloat(t.min_C) + ";\n";
         h += "static const float imuwb_thermal_max_C = " + cFloat(t.max_C) + ";\n";
         auto table = [&](const char* what, const std::array<calib::ThermalPolynomial, 3>& polys) {
+            const std::array<Vec3, 4> c = sensorFrameCoefficients(polys, p.board_rotation);
             h += std::string("static const float imuwb_thermal_") + what + "[3][4] = {";
             for (int a = 0; a < 3; ++a) {
                 h += a ? ", {" : "{";
                 for (int k = 0; k < 4; ++k)
-                    h += (k ? ", " : "") +
-                         cFloat(polys[static_cast<std::size_t>(a)].coefficients(k));
+                    h += (k ? ", " : "") + cFloat(c[static_cast<std::size_t>(k)](a));
                 h += "}";
             }
             h += "};\n";
@@ -203,7 +244,18 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
     std::string s;
     s += "# ArduPilot parameters from IMU Workbench profile " + name + " (board '" + p.board +
          "', " + p.created_utc + ")\n";
-    s += "# Sensor frame as recorded; check COMPASS_ORIENT and AHRS_ORIENTATION on the vehicle.\n";
+    if (p.board_rotation.isIdentity()) {
+        s += "# Sensor axes as recorded (no board rotation); check COMPASS_ORIENT and "
+             "AHRS_ORIENTATION on the vehicle.\n";
+    } else {
+        // ArduPilot applies INS_ACC* before turning the reading by AHRS_ORIENTATION
+        // (AP_InertialSensor_Backend::_rotate_and_correct_accel) and the COMPASS_* after
+        // (AP_Compass_Backend: rotate_field, then correct_field).
+        s += "# Board rotation " + p.board_rotation.description + " (" + p.board_rotation.spec +
+             "): INS_ACC* in the sensor's axes, COMPASS_* in the body's (an internal compass, "
+             "or an external one whose COMPASS_ORIENT turns it to the body)\n";
+        s += ardupilotOrientation(p.board_rotation);
+    }
     if (p.magnetometer) {
         const calib::MagnetometerCalibration& m = *p.magnetometer;
         const Vec3 ofs_mgauss = -10.0 * m.hard_iron_uT;  // 1 uT = 10 mGauss
@@ -227,12 +279,25 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
     }
     if (p.accelerometer) {
         const calib::AccelerometerCalibration& a = *p.accelerometer;
-        s += parameterLine("INS_ACCOFFS_X", a.bias_mps2.x());
-        s += parameterLine("INS_ACCOFFS_Y", a.bias_mps2.y());
-        s += parameterLine("INS_ACCOFFS_Z", a.bias_mps2.z());
-        s += parameterLine("INS_ACCSCAL_X", a.scale.x());
-        s += parameterLine("INS_ACCSCAL_Y", a.scale.y());
-        s += parameterLine("INS_ACCSCAL_Z", a.scale.z());
+        const Vec3 offsets = sensorBias(p.board_rotation, a.bias_mps2);
+        const Eigen::Matrix3d scale =
+            inSensorAxes(p.board_rotation, Eigen::Matrix3d(a.scale.asDiagonal()));
+        s += parameterLine("INS_ACCOFFS_X", offsets.x());
+        s += parameterLine("INS_ACCOFFS_Y", offsets.y());
+        s += parameterLine("INS_ACCOFFS_Z", offsets.z());
+        s += parameterLine("INS_ACCSCAL_X", scale(0, 0));
+        s += parameterLine("INS_ACCSCAL_Y", scale(1, 1));
+        s += parameterLine("INS_ACCSCAL_Z", scale(2, 2));
+        // Under a rotation that is not a multiple of 90 deg, per-axis scales mix across axes.
+        const double cross = (scale - Eigen::Matrix3d(scale.diagonal().asDiagonal())).cwiseAbs().maxCoeff();
+        if (cross > 1e-9) {
+            char b[200];
+            std::snprintf(b, sizeof b,
+                          "# not exported: the scale's cross-axis terms in the sensor's axes (up "
+                          "to %.2g, from the board rotation; ArduPilot scales per axis only)\n",
+                          cross);
+            s += b;
+        }
         if (a.misalignment_rad.norm() > 0.0)
             s += "# not exported: the accelerometer's misalignment (ArduPilot scales per axis "
                  "only)\n";
@@ -270,22 +335,25 @@ std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
     if (!p.magnetometer)
         throw ExportError("the profile has no magnetometer calibration for MotionCal");
     const calib::MagnetometerCalibration& m = *p.magnetometer;
+    // The board applies the packet to its own readings: the sensor's axes.
+    const Vec3 hard_iron_uT = sensorBias(p.board_rotation, m.hard_iron_uT);
+    const Eigen::Matrix3d soft_iron = inSensorAxes(p.board_rotation, m.soft_iron);
     const double values[16] = {0.0,
                                0.0,
                                0.0,
                                0.0,
                                0.0,
                                0.0,
-                               m.hard_iron_uT.x(),
-                               m.hard_iron_uT.y(),
-                               m.hard_iron_uT.z(),
+                               hard_iron_uT.x(),
+                               hard_iron_uT.y(),
+                               hard_iron_uT.z(),
                                m.field_norm_uT,
-                               m.soft_iron(0, 0),
-                               m.soft_iron(1, 1),
-                               m.soft_iron(2, 2),
-                               m.soft_iron(0, 1),
-                               m.soft_iron(0, 2),
-                               m.soft_iron(1, 2)};
+                               soft_iron(0, 0),
+                               soft_iron(1, 1),
+                               soft_iron(2, 2),
+                               soft_iron(0, 1),
+                               soft_iron(0, 2),
+                               soft_iron(1, 2)};
     std::array<std::uint8_t, kMotionCalPacketBytes> packet{};
     packet[0] = 117;
     packet[1] = 84;

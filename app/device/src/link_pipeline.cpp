@@ -118,6 +118,8 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
     stats_.samples_lost = d.samples_lost;
     stats_.link_frames_lost = d.link_frames_lost;
     stats_.signatures_unverified = d.signatures_unverified;
+    stats_.signatures_verified = d.signatures_verified;
+    stats_.signatures_refused = d.signatures_bad + d.signatures_replayed + d.frames_unsigned;
     stats_.samples_flagged = d.samples_flagged;
     stats_.source = decoder_->describe();
     if (live_ && !batch_.samples.empty()) {

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/protocol/mavlink.h"
 
+#include <nettle/sha2.h>
+
 #include <bit>
 #include <stdexcept>
 
@@ -65,6 +67,62 @@ std::vector<std::uint8_t> encode(const Frame& f) {
     out.push_back(static_cast<std::uint8_t>(crc & 0xFF));
     out.push_back(static_cast<std::uint8_t>(crc >> 8));
     return out;
+}
+
+std::optional<SigningKey> parseSigningKey(std::string_view hex) {
+    if (hex.size() != 2 * std::tuple_size_v<SigningKey>) return std::nullopt;
+    auto digit = [](char c) -> int {
+        if (c >= '0' && c <= '9') return c - '0';
+        if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+        if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+        return -1;
+    };
+    SigningKey key{};
+    for (std::size_t i = 0; i < key.size(); ++i) {
+        const int high = digit(hex[2 * i]), low = digit(hex[2 * i + 1]);
+        if (high < 0 || low < 0) return std::nullopt;
+        key[i] = static_cast<std::uint8_t>(high << 4 | low);
+    }
+    return key;
+}
+
+SigningKey signingKeyFromPassphrase(std::string_view passphrase) {
+    sha256_ctx ctx;
+    sha256_init(&ctx);
+    sha256_update(&ctx, passphrase.size(), reinterpret_cast<const std::uint8_t*>(passphrase.data()));
+    SigningKey key{};
+    sha256_digest(&ctx, key.size(), key.data());
+    return key;
+}
+
+std::array<std::uint8_t, 6> signature(const SigningKey& key,
+                                      std::span<const std::uint8_t> signed_part) {
+    sha256_ctx ctx;
+    sha256_init(&ctx);
+    sha256_update(&ctx, key.size(), key.data());
+    sha256_update(&ctx, signed_part.size(), signed_part.data());
+    std::array<std::uint8_t, 6> first48{};
+    sha256_digest(&ctx, first48.size(), first48.data());  // nettle truncates to the first bytes
+    return first48;
+}
+
+std::vector<std::uint8_t> sign(std::vector<std::uint8_t> frame, const SigningKey& key,
+                               std::uint8_t link_id, std::uint64_t timestamp_10us) {
+    if (frame.size() < 12 || frame[0] != 0xFD || frame.size() != 12u + frame[1])
+        throw std::invalid_argument("only a whole unsigned MAVLink 2 frame can be signed");
+    const MessageInfo* info = messageInfo(frame[7] | frame[8] << 8 | frame[9] << 16);
+    if (!info) throw std::invalid_argument("MAVLink message not known to this encoder");
+    frame[2] |= 0x01u;
+    frame.resize(frame.size() - 2);
+    std::uint16_t crc = crcMcrf4xx(std::span(frame).subspan(1));
+    crc = crcMcrf4xx(std::span(&info->crc_extra, 1), crc);
+    frame.push_back(static_cast<std::uint8_t>(crc & 0xFF));
+    frame.push_back(static_cast<std::uint8_t>(crc >> 8));
+    frame.push_back(link_id);
+    for (int i = 0; i < 6; ++i) frame.push_back(static_cast<std::uint8_t>(timestamp_10us >> (8 * i)));
+    const auto s = signature(key, frame);
+    frame.insert(frame.end(), s.begin(), s.end());
+    return frame;
 }
 
 void putU16(std::vector<std::uint8_t>& p, std::size_t at, std::uint16_t v) {

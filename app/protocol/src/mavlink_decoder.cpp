@@ -61,6 +61,14 @@ MavlinkDecoder::MavlinkDecoder(const DecoderOptions& options) {
                                         "' is not one of HIGHRES_IMU, SCALED_IMU, RAW_IMU, "
                                         "SCALED_IMU2");
     }
+    if (!options.mavlink_key.empty()) {
+        key_ = mv::parseSigningKey(options.mavlink_key);
+        if (!key_)
+            throw std::invalid_argument("--mavlink-key must be 64 hexadecimal digits (the 32-byte "
+                                        "signing key), got " +
+                                        std::to_string(options.mavlink_key.size()) +
+                                        " characters");
+    }
 }
 
 void MavlinkDecoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) {
@@ -131,13 +139,46 @@ bool MavlinkDecoder::step(DecodedBatch& out) {
         return skipStart();
     }
     stats_.link_frames_lost += sequenceGap(sequence, 8, sender);
-    if (signed_frame) ++stats_.signatures_unverified;
+    if (key_) {
+        if (!authentic(f, total, signed_frame, sender)) {
+            read_ += total;  // an intact frame, not to be taken
+            in_sync_ = true;
+            return true;
+        }
+    } else if (signed_frame) {
+        ++stats_.signatures_unverified;
+    }
     std::vector<std::uint8_t> payload(f + header, f + header + length);
     payload.resize(info->max_length, 0);  // v2 trimmed trailing zeros
     read_ += total;
     in_sync_ = true;
     ++stats_.frames_accepted;
     message(sender, id, payload, out);
+    return true;
+}
+
+bool MavlinkDecoder::authentic(const std::uint8_t* f, std::size_t total, bool signed_frame,
+                               Sender sender) {
+    if (!signed_frame) {
+        ++stats_.frames_unsigned;
+        return false;
+    }
+    const std::uint8_t* trailer = f + total - mv::kSignatureLength;
+    const auto expected = mv::signature(*key_, std::span(f, total - 6));
+    if (!std::equal(expected.begin(), expected.end(), trailer + 7)) {
+        ++stats_.signatures_bad;
+        return false;
+    }
+    std::uint64_t timestamp = 0;
+    for (int i = 5; i >= 0; --i) timestamp = timestamp << 8 | trailer[1 + i];
+    const std::uint32_t stream = static_cast<std::uint32_t>(sender) << 8 | trailer[0];
+    const auto last = last_timestamp_.find(stream);
+    if (last != last_timestamp_.end() && timestamp <= last->second) {
+        ++stats_.signatures_replayed;
+        return false;
+    }
+    last_timestamp_[stream] = timestamp;
+    ++stats_.signatures_verified;
     return true;
 }
 
@@ -313,9 +354,14 @@ std::string MavlinkDecoder::describe() const {
                       " (" + std::to_string(n) + ")";
         }
     if (!others.empty()) text += (text.empty() ? "" : "; ") + std::string("not used: ") + others;
-    if (stats_.signatures_unverified > 0)
-        text += "; " + std::to_string(stats_.signatures_unverified) +
-                " signed frames taken without verifying the signature";
+    auto add = [&text](std::uint64_t n, const char* what) {
+        if (n > 0) text += (text.empty() ? "" : "; ") + std::to_string(n) + what;
+    };
+    add(stats_.signatures_unverified, " signed frames taken without verifying the signature");
+    add(stats_.signatures_verified, " signatures verified");
+    add(stats_.signatures_bad, " frames dropped: not signed with the key");
+    add(stats_.signatures_replayed, " frames dropped: signature timestamp not after the last");
+    add(stats_.frames_unsigned, " unsigned frames dropped (a key was given)");
     return text;
 }
 

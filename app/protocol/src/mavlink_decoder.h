@@ -21,18 +21,23 @@
 // - A message this build does not know is skipped by its length only when the stream is in
 //   step and the skip lands on a start byte; otherwise only its start byte is skipped, so
 //   that a damaged header cannot swallow the good frame after it.
-// - Signatures are not verified: signed frames are counted as unverified.
+// - Signing: without a key, signed frames are taken and counted as unverified. With the user's
+//   key, a frame is taken only when it is signed, its signature is the key's and its timestamp
+//   is after the last one of its (system, component, link) (mavlink.io "Message Signing":
+//   "Accepting Signed Packets"); the others are dropped whole and counted by reason.
 
 #include <deque>
 #include <map>
 
 #include "imuwb/protocol/decoder.h"
+#include "imuwb/protocol/mavlink.h"
 
 namespace imuwb::protocol {
 
 class MavlinkDecoder final : public Decoder {
   public:
-    // Throws std::invalid_argument for a system outside 1..255 or an unknown IMU message name.
+    // Throws std::invalid_argument for a system outside 1..255, an unknown IMU message name or a
+    // key that is not 64 hex digits.
     explicit MavlinkDecoder(const DecoderOptions& options = {});
     std::string name() const override { return "mavlink"; }
     void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) override;
@@ -44,6 +49,8 @@ class MavlinkDecoder final : public Decoder {
     using Sender = std::uint16_t;  // system << 8 | component
     // Tries to take one frame at the read position; false when more bytes are needed.
     bool step(DecodedBatch& out);
+    // With a key: whether the whole frame `f` of `total` bytes may be taken (counts why not).
+    bool authentic(const std::uint8_t* f, std::size_t total, bool signed_frame, Sender sender);
     void message(Sender sender, std::uint32_t id, std::vector<std::uint8_t>& payload,
                  DecodedBatch& out);
     void imu(Sender sender, std::uint32_t id, const DecodedSample& d, DecodedBatch& out);
@@ -58,6 +65,8 @@ class MavlinkDecoder final : public Decoder {
     bool in_sync_ = false;
     std::optional<int> wanted_system_;
     std::optional<std::uint32_t> wanted_imu_;
+    std::optional<mavlink::SigningKey> key_;
+    std::map<std::uint32_t, std::uint64_t> last_timestamp_;  // by sender << 8 | link id
     std::optional<Sender> source_;
     std::optional<std::uint32_t> imu_message_;
     std::vector<std::pair<std::uint32_t, DecodedSample>> choosing_;

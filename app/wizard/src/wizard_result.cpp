@@ -40,7 +40,8 @@ void noteUnresolvedMisalignment(const calib::GyroScaleFit& fit, std::vector<std:
 WizardResult finishCalibration(const MagnetometerStep& magnetometer,
                                const AccelerometerStep& accelerometer,
                                const GyroscopeStep& gyroscope,
-                               const calib::CalibrationProfile& base, const std::string& board) {
+                               const calib::CalibrationProfile& base, const std::string& board,
+                               const TemperatureStep& temperature) {
     WizardResult result;
     result.profile = base;
     auto run = [&](const std::vector<ImuSample>& samples, const calib::CalibrationRequest& request,
@@ -107,7 +108,22 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
             "gyro: still recording not done, bias kept from the poses or "
             "the base profile");
     }
-    if (!result.accelerometer && !result.magnetometer && !result.gyroscope)
+    if (const auto& fit = temperature.fit()) {
+        // The step's own fit, as it showed it.
+        result.thermal = *fit;
+        result.profile.thermal = fit->calibration;
+        addSource(result.profile.source, temperature.samples());
+        char text[200];
+        std::snprintf(text, sizeof text,
+                      "temperature: bias against temperature over %.1f to %.1f deg C from %zu "
+                      "still samples in %zu bins",
+                      fit->calibration.min_C, fit->calibration.max_C, fit->quality.still_samples,
+                      fit->quality.bins);
+        result.notes.push_back(text);
+    } else if (!temperature.refusal().empty()) {
+        result.notes.push_back("temperature: " + temperature.refusal());
+    }
+    if (!result.accelerometer && !result.magnetometer && !result.gyroscope && !result.thermal)
         throw calib::CalibrationRefused("no step has data to fit: do at least one step");
     result.profile.board = board;
     result.profile.created_utc = io::utcNowIso8601();

@@ -2,11 +2,13 @@
 #pragma once
 // The guided calibration: magnetometer (a tumble, with the live cloud, coverage and refit),
 // accelerometer (still poses with a countdown), gyro (a timed still recording and its Allan
-// deviation), then the results with every parameter's standard deviation, saving, the
+// deviation), temperature (optional: the bias against temperature of a still board warming
+// through 10 K or more, and the fitted curves), then the results with every parameter's standard deviation, saving, the
 // exports, sending to the board and applying the profile to the live stream. The step being
 // shown takes the raw samples of the live stream and of a replay as it plays (a bench
 // recording calibrated afterwards); all collecting and fitting is app/wizard's
-// (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, wizard_result.h).
+// (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, temperature_step.h,
+// wizard_result.h).
 
 #include <QDialog>
 #include <QFutureWatcher>
@@ -35,11 +37,18 @@ namespace imuwb::views {
 class MagnetometerCloudView;
 class PoseGuide;
 class AllanPlot;
+class ThermalPlot;
 
 class CalibrationWizard : public QDialog {
     Q_OBJECT
   public:
-    enum Step { kMagnetometer = 0, kAccelerometer = 1, kGyroscope = 2, kResults = 3 };
+    enum Step {
+        kMagnetometer = 0,
+        kAccelerometer = 1,
+        kGyroscope = 2,
+        kTemperature = 3,
+        kResults = 4
+    };
     // Send and apply go to the live session; `replay`, when given, is a second source.
     explicit CalibrationWizard(device::LiveSession& session,
                                device::ReplaySession* replay = nullptr, QWidget* parent = nullptr);
@@ -54,6 +63,13 @@ class CalibrationWizard : public QDialog {
     bool gyroFitRunning() const { return gyro_fit_.isRunning(); }
     // A new recording; a fit still running keeps the recording it fits.
     void startGyroRecording(double seconds);
+    // The temperature step. While thermalFitRunning() a worker thread writes its fit.
+    const wizard::TemperatureStep& temperature() const { return *temperature_; }
+    bool thermalFitRunning() const { return thermal_fit_.isRunning(); }
+    // A new recording (the old one's samples are dropped), and its end: the fit then runs on a
+    // worker thread.
+    void startTemperatureRecording();
+    void stopTemperatureRecording();
     // Fits what the steps collected (wizard_result.h) and waits; false with the reason shown
     // when no step has data.
     bool computeResults();
@@ -61,7 +77,7 @@ class CalibrationWizard : public QDialog {
     // of the steps; after a running gyro fit when there is one. resultsReady() follows. While
     // it runs the steps take no samples and their restart controls are disabled.
     void startResults();
-    bool computingResults() const { return results_fit_.isRunning() || results_after_gyro_fit_; }
+    bool computingResults() const { return results_fit_.isRunning() || results_after_step_fit_; }
     const std::optional<wizard::WizardResult>& result() const { return result_; }
     // Writes the profile (atomically); "" on success, else the error, which is also shown.
     QString saveProfile(const QString& path);
@@ -77,12 +93,16 @@ class CalibrationWizard : public QDialog {
     QWidget* buildMagnetometerPage();
     QWidget* buildAccelerometerPage();
     QWidget* buildGyroscopePage();
+    QWidget* buildTemperaturePage();
     QWidget* buildResultsPage();
     void onBatch(const device::LiveBatch& batch);
     void refresh();
     void refreshMagnetometer();
     void refreshAccelerometer();
     void refreshGyroscope();
+    void refreshTemperature();
+    // A step's fit finished: the results fit that waited for it may start.
+    void onStepFitFinished();
     void showResults();
     // Takes a finished fit's outcome into result_ and the page.
     void takeResult(std::optional<wizard::WizardResult> result, const QString& error);
@@ -96,6 +116,8 @@ class CalibrationWizard : public QDialog {
     // Shared with the worker that fits it and with a results snapshot; a new recording is a
     // new object, so neither ever sees it change.
     std::shared_ptr<wizard::GyroscopeStep> gyroscope_ = std::make_shared<wizard::GyroscopeStep>();
+    std::shared_ptr<wizard::TemperatureStep> temperature_ =
+        std::make_shared<wizard::TemperatureStep>();
     std::optional<wizard::WizardResult> result_;
     QTimer refresh_;
     bool dirty_ = false;
@@ -122,13 +144,19 @@ class CalibrationWizard : public QDialog {
     bool gyro_plotted_ = false;
     // The gyro fit runs on a worker thread (hours of data take seconds).
     QFutureWatcher<void> gyro_fit_;
+    // Temperature page.
+    QPushButton* temp_record_ = nullptr;
+    QProgressBar* temp_progress_ = nullptr;
+    QLabel *temp_status_ = nullptr, *temp_hints_ = nullptr;
+    ThermalPlot* thermal_plot_ = nullptr;
+    QFutureWatcher<void> thermal_fit_;
     // The results fit on a worker thread: the result, or the reason there is none.
     struct ResultsOutcome {
         std::optional<wizard::WizardResult> result;
         QString error;
     };
     QFutureWatcher<ResultsOutcome> results_fit_;
-    bool results_after_gyro_fit_ = false;
+    bool results_after_step_fit_ = false;  // the results fit waits for a step's fit
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;

@@ -1,18 +1,22 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // A calibration profile in the forms other software takes. What a target cannot represent is
-// left out and said so in the output (a comment), never silently dropped:
-//  - a C99 header for firmware: each sensor's bias and full correction matrix as in
-//    calibration_profile.h, and an inline function that applies them;
+// left out and said so in the output (a comment), never silently dropped. The profile's fits
+// are in body axes (board_rotation.h); each export is in the axes its target applies it in:
+//  - a C99 header for firmware: each sensor's bias in the sensor's axes and the matrix from
+//    the sensor's readings to corrected body-axis values (calibration_profile.h times the board
+//    rotation), and an inline function that applies them;
 //  - an ArduPilot parameter file (Mission Planner's NAME,VALUE lines): COMPASS_OFS_* = -b in
 //    milligauss (ArduPilot adds the offsets, then multiplies by the DIA/ODI matrix, AP_Compass
 //    correct_field), COMPASS_DIA_* and COMPASS_ODI_* = W (symmetric; the alignment R is not
 //    representable), INS_ACCOFFS_* = b in m/s^2 and INS_ACCSCAL_* = K (ArduPilot subtracts, then
-//    scales per axis; the misalignment T is not representable);
+//    scales per axis; the misalignment T is not representable); INS_ACC* in the sensor's axes
+//    (ArduPilot applies them before AHRS_ORIENTATION, which the file sets to the profile's
+//    board rotation), COMPASS_* in the body's (applied after);
 //  - with a thermal section: INS_TCAL1_* in the ArduPilot file (the polynomial re-expanded
 //    about ArduPilot's fixed 35 deg C, constant dropped, times 1e6), PX4's TC_* parameters,
 //    and the polynomials with an evaluating function in the header;
-//  - MotionCal's 68-byte calibration packet (../shared/notes/serial-formats.md): bytes 117, 84,
+//  - MotionCal's 68-byte calibration packet, in the sensor's axes (../shared/notes/serial-formats.md): bytes 117, 84,
 //    16 little-endian float32 (accelerometer and gyro offsets sent as 0, hard iron [uT], field
 //    [uT], W diagonal 00 11 22, W off-diagonal 01 02 12), CRC-16/MODBUS of the first 66 bytes,
 //    low byte first.

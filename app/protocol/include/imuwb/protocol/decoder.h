@@ -52,10 +52,18 @@ struct DecoderStats {
     std::uint64_t samples_lost = 0;
     std::uint64_t link_frames_lost = 0;       // MAVLink: gaps in the link's sequence, any message
     std::uint64_t signatures_unverified = 0;  // MAVLink 2 signed frames taken without a check
+    // With a signing key (DecoderOptions::mavlink_key): frames whose signature verified, frames
+    // dropped for a wrong signature, for a timestamp not after the last of their link (a replay),
+    // and unsigned frames dropped.
+    std::uint64_t signatures_verified = 0, signatures_bad = 0, signatures_replayed = 0,
+                  frames_unsigned = 0;
     // Text formats carry no checksum: samples that look damaged (Decoder::flagImplausible) are
     // counted here; they are delivered, since a real shock can look the same.
     std::uint64_t samples_flagged = 0;
-    std::uint64_t rejected() const { return frames_bad_checksum + frames_bad_length; }
+    std::uint64_t rejected() const {
+        return frames_bad_checksum + frames_bad_length + signatures_bad + signatures_replayed +
+               frames_unsigned;
+    }
 };
 
 // What a user may tell a decoder; each format reads its own fields.
@@ -65,6 +73,9 @@ struct DecoderOptions {
     // ("RAW_IMU", "SCALED_IMU", "SCALED_IMU2", "HIGHRES_IMU"); unset = chosen by the decoder.
     std::optional<int> mavlink_system;
     std::string mavlink_imu;
+    // mavlink: the 32-byte signing key as 64 hex digits; given, only frames signed with it are
+    // taken. Empty = signatures are not checked (counted as unverified).
+    std::string mavlink_key;
     // motioncal: whose Raw: scale ("nxp": 8192 counts per 9.80665 m/s^2; "adafruit": per 9.8,
     // as Adafruit's sketches print it); empty = recognised from the stream.
     std::string motioncal_variant;

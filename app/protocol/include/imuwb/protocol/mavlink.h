@@ -8,9 +8,11 @@
 // Only the messages the workbench reads are known (their CRC_EXTRA and lengths); the encoder is
 // for the simulated board and for tests (.tlog round trips).
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 namespace imuwb::protocol::mavlink {
@@ -47,6 +49,24 @@ struct Frame {
 
 // Encodes `frame` (v2 trims trailing zeros of the payload); the message must be known.
 std::vector<std::uint8_t> encode(const Frame& frame);
+
+// MAVLink 2 signing (mavlink.io "Message Signing"). A signed frame has incompat flag 0x01 and
+// 13 more bytes: link id (1), timestamp (6, LE, 10 us units since 2015-01-01 UTC) and the
+// signature (6), the first 48 bits of SHA-256(key + every frame byte from the start byte
+// through the CRC + link id + timestamp). The key is 32 bytes, shared out of band; ground
+// stations make it as SHA-256 of a passphrase.
+using SigningKey = std::array<std::uint8_t, 32>;
+constexpr std::size_t kSignatureLength = 13;
+// A key from its 64 hexadecimal digits; nullopt for anything else.
+std::optional<SigningKey> parseSigningKey(std::string_view hex);
+// The key ground stations derive from a passphrase: SHA-256 of its bytes.
+SigningKey signingKeyFromPassphrase(std::string_view passphrase);
+// The 6 signature bytes for `signed_part`: a signed frame's bytes up to its last 6.
+std::array<std::uint8_t, 6> signature(const SigningKey& key,
+                                      std::span<const std::uint8_t> signed_part);
+// An encoded v2 frame signed: the flag set, the CRC redone, the 13 bytes appended.
+std::vector<std::uint8_t> sign(std::vector<std::uint8_t> frame, const SigningKey& key,
+                               std::uint8_t link_id, std::uint64_t timestamp_10us);
 
 // Little-endian field access for payload builders and readers.
 void putU16(std::vector<std::uint8_t>& p, std::size_t at, std::uint16_t v);

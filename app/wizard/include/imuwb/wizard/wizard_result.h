@@ -7,6 +7,8 @@
 //   magnetometer step   -> hard and soft iron; their alignment to the accelerometer
 //   gyro step           -> gyro bias (replacing the poses' one) and, from ten minutes or
 //                          more, the noise model
+//   temperature step    -> the thermal section (gyro bias and accelerometer shift against
+//                          temperature), optional
 // A step that was not done leaves its sections as they are in the base profile.
 
 #include <optional>
@@ -17,12 +19,14 @@
 #include "imuwb/wizard/accelerometer_step.h"
 #include "imuwb/wizard/gyroscope_step.h"
 #include "imuwb/wizard/magnetometer_step.h"
+#include "imuwb/wizard/temperature_step.h"
 
 namespace imuwb::wizard {
 
 struct WizardResult {
     calib::CalibrationProfile profile;
     std::optional<calib::CalibrationRun> accelerometer, magnetometer, gyroscope;
+    std::optional<calib::ThermalFit> thermal;
     // What was refused or skipped, for the user.
     std::vector<std::string> notes;
 };
@@ -31,6 +35,7 @@ struct WizardResult {
 WizardResult finishCalibration(const MagnetometerStep& magnetometer,
                                const AccelerometerStep& accelerometer,
                                const GyroscopeStep& gyroscope,
-                               const calib::CalibrationProfile& base, const std::string& board);
+                               const calib::CalibrationProfile& base, const std::string& board,
+                               const TemperatureStep& temperature = TemperatureStep{});
 
 }  // namespace imuwb::wizard
