@@ -124,6 +124,7 @@ if(IMUWB_BUILD_APP)
   target_link_libraries(test_replay_window PRIVATE imuwb_views)
   target_compile_definitions(test_replay_window PRIVATE
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
+  add_dependencies(test_replay_window imuwb_cli)
   imuwb_qtest(test_device_link integration app/test_device_link.cpp)
   target_link_libraries(test_device_link PRIVATE imuwb_device)
   add_dependencies(test_device_link imuwb_cli)

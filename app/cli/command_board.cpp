@@ -78,7 +78,7 @@ void makeRaw(int fd, long baud) {
 int runBoard(const ArgList& argv) {
     const Args args(argv,
                     {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
-                     "drop", "disconnect-after", "duration", "seed", "speed"},
+                     "drop", "disconnect-after", "duration", "seed", "speed", "mavlink-key"},
                     {"pty", "no-reference", "wait-for-reader"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
@@ -90,6 +90,13 @@ int runBoard(const ArgList& argv) {
     // Faster than real time, for tests of what takes minutes on a bench (the wizard); the
     // samples keep their board times, so only formats with a board clock stay exact.
     const double speed = args.number("speed", 1.0, 0.01, 100.0);
+    std::optional<protocol::mavlink::SigningKey> key;
+    if (const auto hex = args.value("mavlink-key")) {
+        key = protocol::mavlink::parseSigningKey(*hex);
+        if (!key || protocol != "mavlink")
+            throw UsageError("--mavlink-key takes 64 hex digits (the 32-byte key) and needs "
+                             "--protocol mavlink");
+    }
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});
 
@@ -156,6 +163,7 @@ int runBoard(const ArgList& argv) {
         w.sample.t_s = t;
         w.sequence = static_cast<std::uint32_t>(k);
         if (reference && !sim.session.truth.empty()) w.reference = sim.session.truth[i];
+        w.mavlink_key = key;
         std::vector<std::uint8_t> bytes = protocol::encodeSample(protocol, w);
         ++frames;
         if (protocol == "motioncal") {

@@ -190,10 +190,13 @@ int runRecord(const ArgList& argv) {
         return 1;
     }
     if (stats.samples == 0) {
-        std::fprintf(stderr, "record: %s: no sample decoded from %llu bytes (%s)\n", port->c_str(),
-                     static_cast<unsigned long long>(stats.bytes),
+        // What the decoder saw says why (e.g. every frame refused for its signature).
+        const std::string seen = stats.source.empty() ? "" : "; " + stats.source;
+        std::fprintf(stderr, "record: %s: no sample decoded from %llu bytes (%s%s)\n",
+                     port->c_str(), static_cast<unsigned long long>(stats.bytes),
                      stats.protocol.empty() ? "no known protocol detected"
-                                            : ("protocol " + stats.protocol).c_str());
+                                            : ("protocol " + stats.protocol).c_str(),
+                     seen.c_str());
         return 1;
     }
     if (!args.flag("json"))

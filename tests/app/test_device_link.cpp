@@ -139,6 +139,33 @@ class TestDeviceLink : public QObject {
         }
     }
 
+    // Issue 14: signed MAVLink through a real pty. With the board's key every frame verifies;
+    // with another key nothing is taken and `record` says why and exits 1.
+    void signedMavlinkIsVerifiedWithTheKey() {
+        const QString key = "00112233445566778899aabbccddeeff00112233445566778899aabbccddeeff";
+        for (const bool right : {true, false}) {
+            QTemporaryDir dir;
+            auto board = startBoard({"--protocol", "mavlink", "--rate", "200", "--duration", "2",
+                                     "--mavlink-key", key, "--wait-for-reader"});
+            QString err;
+            const QJsonObject r =
+                record(board->path, dir.filePath("rec"), 3.0,
+                       {"--mavlink-key", right ? key : QString(64, QChar('e'))}, &err);
+            if (right) {
+                QVERIFY2(r["samples"].toInt() >= 350, qPrintable(err));
+                QVERIFY(r["signatures_verified"].toInt() >= r["samples"].toInt());
+                QCOMPARE(r["signatures_refused"].toInt(), 0);
+                QCOMPARE(r["signatures_unverified"].toInt(), 0);
+            } else {
+                QCOMPARE(r["samples"].toInt(), 0);
+                QVERIFY(r["signatures_refused"].toInt() >= 350);
+                QVERIFY2(err.contains("not signed with the key"), qPrintable(err));
+            }
+            board->process.kill();
+            board->process.waitForFinished();
+        }
+    }
+
     // Crash safety: a recorder killed with SIGKILL leaves files that read, missing at most the
     // last 100 ms.
     void recordingSurvivesKillDashNine() {

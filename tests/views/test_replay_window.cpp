@@ -5,6 +5,9 @@
 // folder.
 #include <QApplication>
 #include <QLabel>
+#include <QLineEdit>
+#include <QProcess>
+#include <QSpinBox>
 #include <QPushButton>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -184,6 +187,53 @@ class TestReplayWindow : public QObject {
             if (b->text() == "Play" || b->text() == "Pause") any_enabled = b->isEnabled();
         QVERIFY(!any_enabled);
         live.close();
+    }
+
+    // Issue 14: the MAVLink vehicle and signing key are choices in the connection panel. A key
+    // that is not 64 hex digits is refused before connecting (unattended: on stderr); with the
+    // board's key the Source row says the signatures verified.
+    void mavlinkChoicesInTheConnectionPanel() {
+        const QString key = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
+        QProcess board;
+        board.start(IMUWB_CLI, {"board", "--protocol", "mavlink", "--rate", "100", "--mavlink-key",
+                                key, "--wait-for-reader"});
+        QVERIFY(board.waitForReadyRead(10000));
+        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.setUnattended(true);
+        window.show();
+        QLineEdit* key_edit = nullptr;
+        for (QLineEdit* e : window.findChildren<QLineEdit*>())
+            if (e->placeholderText().contains("signing key")) key_edit = e;
+        QVERIFY(key_edit);
+        QSpinBox* system = nullptr;
+        for (QSpinBox* b : window.findChildren<QSpinBox*>())
+            if (b->specialValueText() == "first with IMU data") system = b;
+        QVERIFY(system);
+        QCOMPARE(system->maximum(), 255);
+        key_edit->setText("12ab");
+        window.connectTo(pty, "mavlink");
+        QVERIFY(!live.isOpen());  // refused, saying why (stderr)
+        key_edit->setText(key);
+        system->setValue(1);
+        window.connectTo(pty, "mavlink");
+        QVERIFY(live.isOpen());
+        QTRY_VERIFY_WITH_TIMEOUT(live.statistics().samples > 100, 10000);
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                for (QLabel* l : window.findChildren<QLabel*>())
+                    if (l->text().contains("signatures verified") &&
+                        l->text().contains("system 1"))
+                        return true;
+                return false;
+            }(),
+            5000);
+        QCOMPARE(live.statistics().signatures_refused, std::uint64_t{0});
+        live.close();
+        board.kill();
+        board.waitForFinished();
     }
 
     void unreadableFileIsRefusedWithItsName() {

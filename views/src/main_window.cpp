@@ -13,12 +13,14 @@
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QPushButton>
 #include <QSerialPortInfo>
 #include <QSettings>
 #include <QShortcut>
+#include <QSpinBox>
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
@@ -196,6 +198,22 @@ void MainWindow::buildConnectionPanel() {
     board_rotation_->setCurrentText(settings.value("link/board_rotation", "none").toString());
     applyBoardRotation(board_rotation_->currentText());
     connect(board_rotation_, &QComboBox::textActivated, this, &MainWindow::applyBoardRotation);
+    mavlink_system_ = new QSpinBox(panel);
+    mavlink_system_->setRange(0, 255);
+    mavlink_system_->setSpecialValueText("first with IMU data");
+    mavlink_system_->setValue(settings.value("link/mavlink_system", 0).toInt());
+    mavlink_system_->setToolTip(
+        "MAVLink: the vehicle (system id 1..255) whose IMU is the session's when several share "
+        "the link (an autopilot and a companion, two vehicles on one radio); the others are "
+        "listed under Source");
+    mavlink_key_ = new QLineEdit(panel);
+    mavlink_key_->setEchoMode(QLineEdit::Password);
+    mavlink_key_->setPlaceholderText("signing key: 64 hex digits");
+    mavlink_key_->setToolTip(
+        "MAVLink 2 signing: with the 32-byte key (64 hex digits; QGroundControl and Mission "
+        "Planner make it as SHA-256 of the passphrase) only frames signed with it are taken. "
+        "Empty: signatures are not checked, and signed frames are counted as unverified. Not "
+        "saved.");
     connect_ = new QPushButton("Connect", panel);
     connect_->setShortcut(QKeySequence("Ctrl+K"));
     connect_->setToolTip("connect or disconnect (Ctrl+K)");
@@ -211,14 +229,20 @@ void MainWindow::buildConnectionPanel() {
     rejected_ = new QLabel("-", panel);
     rejected_->setToolTip("frames rejected: bad checksum, bad length, garbage");
     recording_ = new QLabel("not recording", panel);
+    source_ = new QLabel("-", panel);
+    source_->setWordWrap(true);
+    source_->setToolTip("the source the decoder chose, and what else it saw on the link");
     form->addRow("Port", port_);
     form->addRow("Baud", baud_);
     form->addRow("Protocol", protocol_);
     form->addRow("Board rotation", board_rotation_);
+    form->addRow("MAVLink system", mavlink_system_);
+    form->addRow("MAVLink key", mavlink_key_);
     form->addRow(connect_);
     form->addRow("Rate", rate_);
     form->addRow("Lost", lost_);
     form->addRow("Rejected", rejected_);
+    form->addRow("Source", source_);
     form->addRow(record_);
     form->addRow(recording_);
     dock->setWidget(panel);
@@ -266,12 +290,16 @@ void MainWindow::toggleConnection() {
     device::SerialSettings s;
     s.port = port_->currentText();
     s.baud = baud_->currentText().toInt();
+    protocol::DecoderOptions options;
+    if (mavlink_system_->value() > 0) options.mavlink_system = mavlink_system_->value();
+    options.mavlink_key = mavlink_key_->text().trimmed().toStdString();
     try {
-        session_.open(s, protocol_->currentText().toStdString());
+        session_.open(s, protocol_->currentText().toStdString(), options);
     } catch (const std::exception& e) {
         warn("Connection", e.what());
         return;
     }
+    QSettings().setValue("link/mavlink_system", mavlink_system_->value());
     plots_->clear();
     sensors_->clear();
     connect_->setText("Disconnect");
@@ -409,6 +437,7 @@ void MainWindow::updateStatistics() {
             .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
     lost_->setText(QString::number(s.samples_lost));
     rejected_->setText(QString::number(s.rejected_frames));
+    source_->setText(s.source.empty() ? QString("-") : QString::fromStdString(s.source));
     if (session_.recording())
         recording_->setText(QString("recording %1 s: %2")
                                 .arg(record_clock_.elapsed() / 1000.0, 0, 'f', 1)

@@ -32,6 +32,9 @@ LinkPipeline::LinkPipeline(const std::string& protocol, const protocol::DecoderO
             throw std::invalid_argument("unknown protocol '" + protocol + "' (auto," + known + ")");
         }
         stats_.protocol = protocol;
+    } else {
+        // The options are checked now, not when the format is detected seconds later.
+        for (const auto& name : protocol::decoderNames()) (void)protocol::makeDecoder(name, options);
     }
 }
 

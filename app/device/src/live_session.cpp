@@ -25,9 +25,11 @@ LiveSession::~LiveSession() {
     stopRecording();
 }
 
-void LiveSession::open(const SerialSettings& settings, const std::string& protocol) {
+void LiveSession::open(const SerialSettings& settings, const std::string& protocol,
+                       const protocol::DecoderOptions& options) {
+    auto pipeline = std::make_unique<LinkPipeline>(protocol, options);  // throws before closing
     close();
-    pipeline_ = std::make_unique<LinkPipeline>(protocol);
+    pipeline_ = std::move(pipeline);
     filters_.reset();
     port_ = settings.port.toStdString();
     link_ = std::make_unique<SerialLinkThread>(settings);

@@ -70,6 +70,15 @@ std::vector<std::uint8_t> asciiLine(const WireSample& w) {
 std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
     namespace mv = mavlink;
     std::vector<std::uint8_t> out;
+    // A fixed start near 2026 in the signing clock (10 us since 2015-01-01), so that a replayed
+    // board run signs the same bytes.
+    constexpr std::uint64_t kSigningStart = 37'000'000'000'000ull;
+    std::uint64_t timestamp =
+        kSigningStart + static_cast<std::uint64_t>(std::llround(std::max(0.0, w.sample.t_s) * 1e5));
+    auto append = [&](std::vector<std::uint8_t> frame) {
+        if (w.mavlink_key) frame = mv::sign(std::move(frame), *w.mavlink_key, 0, timestamp++);
+        out.insert(out.end(), frame.begin(), frame.end());
+    };
     const auto seq = static_cast<std::uint8_t>(w.sequence * (w.reference ? 2 : 1));
     if (w.sequence % 100 == 0) {
         mv::Frame hb;
@@ -78,8 +87,7 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         hb.payload[4] = 2;  // MAV_TYPE_QUADROTOR
         hb.payload[8] = 3;  // mavlink_version
         hb.sequence = seq;
-        const auto bytes = mv::encode(hb);
-        out.insert(out.end(), bytes.begin(), bytes.end());
+        append(mv::encode(hb));
     }
     mv::Frame imu;
     imu.message = mv::kHighresImu;
@@ -95,8 +103,7 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
     // fields_updated: acc, gyro, mag, and bit 12 with the temperature [deg C] at 56.
     mv::putF32(imu.payload, 56, s.hasTemperature() ? static_cast<float>(s.temp_C) : 0.0f);
     mv::putU16(imu.payload, 60, s.hasTemperature() ? 0x11FF : 0x01FF);
-    auto bytes = mv::encode(imu);
-    out.insert(out.end(), bytes.begin(), bytes.end());
+    append(mv::encode(imu));
     if (w.reference) {
         mv::Frame att;
         att.message = mv::kAttitudeQuaternion;
@@ -106,8 +113,7 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         mv::putF32(att.payload, 8, static_cast<float>(w.reference->x()));
         mv::putF32(att.payload, 12, static_cast<float>(w.reference->y()));
         mv::putF32(att.payload, 16, static_cast<float>(w.reference->z()));
-        bytes = mv::encode(att);
-        out.insert(out.end(), bytes.begin(), bytes.end());
+        append(mv::encode(att));
     }
     return out;
 }

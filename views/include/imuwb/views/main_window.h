@@ -17,6 +17,8 @@ struct LiveBatch;
 }  // namespace imuwb::device
 
 class QComboBox;
+class QLineEdit;
+class QSpinBox;
 class QLabel;
 class QPushButton;
 
@@ -81,6 +83,10 @@ class MainWindow : public QMainWindow {
     QComboBox *port_ = nullptr, *baud_ = nullptr, *protocol_ = nullptr;
     // The sensor's rotation on the board: a spec of board_rotation.h, listed or typed.
     QComboBox* board_rotation_ = nullptr;
+    // MAVLink: the vehicle (0 = the first that sends IMU data) and the signing key.
+    QSpinBox* mavlink_system_ = nullptr;
+    QLineEdit* mavlink_key_ = nullptr;
+    QLabel* source_ = nullptr;  // what the decoder chose and what else it saw
     void applyBoardRotation(const QString& spec);
     QPushButton *connect_ = nullptr, *record_ = nullptr;
     QLabel *rate_ = nullptr, *lost_ = nullptr, *rejected_ = nullptr, *recording_ = nullptr;

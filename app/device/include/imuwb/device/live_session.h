@@ -24,8 +24,9 @@ class LiveSession : public QObject {
     explicit LiveSession(QObject* parent = nullptr);
     ~LiveSession() override;
 
-    // Throws std::invalid_argument for an unknown protocol.
-    void open(const SerialSettings& settings, const std::string& protocol);
+    // Throws std::invalid_argument for an unknown protocol or options out of range.
+    void open(const SerialSettings& settings, const std::string& protocol,
+              const protocol::DecoderOptions& options = {});
     void close();
     bool isOpen() const { return link_ != nullptr; }
     // The calibration and the filters; changes take effect from the next sample.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "imuwb/imu_sample.h"
+#include "imuwb/protocol/mavlink.h"
 
 namespace imuwb::protocol {
 
@@ -17,6 +18,9 @@ struct WireSample {
     ImuSample sample;               // t_s: the board's clock [s]
     std::optional<Quat> reference;  // sent where the format can carry it
     std::uint32_t sequence = 0;
+    // mavlink: every frame signed with this key (mavlink.h), link 0, the timestamp from the
+    // sample's time (10 us units from a fixed start, +1 per frame of the sample).
+    std::optional<mavlink::SigningKey> mavlink_key;
 };
 
 // Throws std::invalid_argument for an unknown format. mavlink: HIGHRES_IMU and, with a
