@@ -14,12 +14,11 @@ add_library(imuwb_io STATIC
   core/src/truth_json.cpp
   core/src/estimate_csv.cpp
   core/src/calibration_json.cpp
-  core/src/checksums.cpp
   core/src/calibration_exports.cpp
 )
 target_include_directories(imuwb_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core/include)
 target_link_libraries(imuwb_io
-  PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration imuwb_flightlog Qt6::Core
+  PUBLIC imuwb_estimator imuwb_simulation imuwb_calibration imuwb_flightlog imuwb_protocol Qt6::Core
          nlohmann_json::nlohmann_json
   PRIVATE PkgConfig::MATIO ZLIB::ZLIB imuwb_warnings)
 

@@ -30,6 +30,9 @@ target_link_libraries(bench_flightlog PRIVATE imuwb_flightlog benchmark::benchma
 target_compile_definitions(bench_flightlog PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}")
 
 if(IMUWB_BUILD_APP)
+  add_executable(record_kill9 record_kill9.cpp)
+  target_link_libraries(record_kill9 PRIVATE imuwb_device imuwb_warnings)
+  target_compile_definitions(record_kill9 PRIVATE IMUWB_CLI="$<TARGET_FILE:imuwb_cli>")
   add_executable(replay_refilter replay_refilter.cpp)
   target_link_libraries(replay_refilter PRIVATE imuwb_device imuwb_warnings)
   target_compile_definitions(replay_refilter PRIVATE IMUWB_SHARED_DIR="${IMUWB_SHARED_DIR}")

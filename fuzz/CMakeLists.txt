@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# libFuzzer targets for every decoder and the ULog reader (clang only: the `fuzz` preset). ctest label `fuzz`: each
+# libFuzzer targets for every decoder, MotionCal's calibration packet and the ULog reader (clang only: the `fuzz` preset). ctest label `fuzz`: each
 # target runs for IMUWB_FUZZ_SECONDS from a seed corpus made by the encoders.
 set(IMUWB_FUZZ_SECONDS 15 CACHE STRING "seconds each fuzz target runs under ctest")
 add_executable(make_seed_corpus make_seed_corpus.cpp)
@@ -34,3 +34,17 @@ add_test(NAME fuzz_ulog
                  -rss_limit_mb=2048 -print_final_stats=1 ${CMAKE_CURRENT_BINARY_DIR}/work_ulog
                  ${CMAKE_CURRENT_BINARY_DIR}/corpus/ulog)
 set_tests_properties(fuzz_ulog PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_corpus TIMEOUT 300)
+
+# MotionCal's calibration packet and echo (issue 14, point 9), with the other wire formats.
+add_executable(fuzz_motioncal_packet fuzz_motioncal_packet.cpp)
+target_compile_options(fuzz_motioncal_packet PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_motioncal_packet PRIVATE -fsanitize=fuzzer)
+target_link_libraries(fuzz_motioncal_packet PRIVATE imuwb_protocol imuwb_warnings)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/work_motioncal_packet)
+add_test(NAME fuzz_motioncal_packet
+         COMMAND fuzz_motioncal_packet -max_total_time=${IMUWB_FUZZ_SECONDS} -max_len=512
+                 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+                 ${CMAKE_CURRENT_BINARY_DIR}/work_motioncal_packet
+                 ${CMAKE_CURRENT_BINARY_DIR}/corpus/motioncal_packet)
+set_tests_properties(fuzz_motioncal_packet PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_corpus
+                     TIMEOUT 300)

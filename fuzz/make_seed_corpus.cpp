@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "imuwb/protocol/encoder.h"
+#include "imuwb/protocol/motioncal_packet.h"
 
 int main(int argc, char** argv) {
     if (argc != 2 && argc != 3) {
@@ -45,5 +46,19 @@ int main(int argc, char** argv) {
             std::ofstream(dir / ("seed" + std::to_string(seed)), std::ios::binary) << stream;
         }
     }
+    // MotionCal's packet, and a board's echo of it.
+    const std::filesystem::path packets = std::filesystem::path(argv[1]) / "motioncal_packet";
+    std::filesystem::create_directories(packets);
+    protocol::MotionCalValues v;
+    v.hard_iron_uT = Vec3(12.5, -3.25, 40.0);
+    v.field_uT = 48.5;
+    v.soft_iron << 1.02, 0.01, -0.02, 0.01, 0.98, 0.005, -0.02, 0.005, 1.0;
+    const auto packet = protocol::encodeMotionCalPacket(v);
+    std::ofstream(packets / "packet", std::ios::binary)
+        .write(reinterpret_cast<const char*>(packet.data()),
+               static_cast<std::streamsize>(packet.size()));
+    std::ofstream(packets / "echo", std::ios::binary)
+        << "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,12.500,-3.250,40.000,48.500\n"
+           "Cal2:1.0200,0.0100,-0.0200,0.0100,0.9800,0.0050,-0.0200,0.0050,1.0000";
     return 0;
 }

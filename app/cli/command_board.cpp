@@ -36,15 +36,15 @@ void onSignal(int) { g_stop = true; }
 std::string takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
     for (std::size_t i = 0; i + 1 < rx.size(); ++i) {
         if (rx[i] != 117 || rx[i + 1] != 84) continue;
-        if (rx.size() - i < io::kMotionCalPacketBytes) {
+        if (rx.size() - i < protocol::kMotionCalPacketBytes) {
             rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i));
             return {};
         }
         const auto v =
-            io::decodeMotionCalPacket(std::span(rx).subspan(i, io::kMotionCalPacketBytes));
+            protocol::decodeMotionCalPacket(std::span(rx).subspan(i, protocol::kMotionCalPacketBytes));
         if (!v) continue;
         rx.erase(rx.begin(),
-                 rx.begin() + static_cast<std::ptrdiff_t>(i + io::kMotionCalPacketBytes));
+                 rx.begin() + static_cast<std::ptrdiff_t>(i + protocol::kMotionCalPacketBytes));
         char line[512];
         std::snprintf(line, sizeof line,
                       "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,%.3f,%.3f,%.3f,%.3f\r\n"

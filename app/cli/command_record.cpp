@@ -148,7 +148,8 @@ int runRecord(const ArgList& argv) {
                          recorder.rawBytes(host_ns - *t0, bytes);
                          pipeline.feed(host_ns, bytes, decoded);
                          for (const auto& s : decoded)
-                             recorder.sample(s.sample, s.reference ? &*s.reference : nullptr);
+                             recorder.sample(s.sample, s.reference ? &*s.reference : nullptr,
+                                             s.host_s);
                          decoded.clear();
                          // Written as they arrive: a kill -9 loses at most this read, even
                          // when the timer below runs late on a busy machine.
@@ -178,7 +179,8 @@ int runRecord(const ArgList& argv) {
     link.start();
     app.exec();
     pipeline.finish(decoded);  // what the decoder held for the reference after it
-    for (const auto& s : decoded) recorder.sample(s.sample, s.reference ? &*s.reference : nullptr);
+    for (const auto& s : decoded)
+        recorder.sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
     recorder.close();
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

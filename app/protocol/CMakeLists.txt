@@ -7,6 +7,7 @@ add_library(imuwb_protocol STATIC
   src/line_splitter.cpp
   src/native_decoder.cpp
   src/motioncal_decoder.cpp
+  src/motioncal_packet.cpp
   src/ascii_decoder.cpp
   src/mavlink.cpp
   src/mavlink_decoder.cpp

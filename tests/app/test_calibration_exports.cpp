@@ -11,7 +11,7 @@
 #include "imuwb/calib/board_rotation.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
-#include "imuwb/io/checksums.h"
+#include "imuwb/protocol/motioncal_packet.h"
 #include "imuwb/io/truth_json.h"
 #include "imuwb/sim/simulator.h"
 
@@ -78,7 +78,7 @@ class TestCalibrationExports : public QObject {
   private slots:
     void crc16ModbusCheckValue() {
         const char* check = "123456789";
-        QCOMPARE(io::crc16Modbus(std::span(reinterpret_cast<const std::uint8_t*>(check), 9)),
+        QCOMPARE(protocol::crc16Modbus(std::span(reinterpret_cast<const std::uint8_t*>(check), 9)),
                  std::uint16_t{0x4B37});
     }
 
@@ -89,7 +89,7 @@ class TestCalibrationExports : public QObject {
         QCOMPARE(packet[0], std::uint8_t{117});
         QCOMPARE(packet[1], std::uint8_t{84});
         // The board's check: the CRC over all 68 bytes (CRC appended low byte first) is 0.
-        QCOMPARE(io::crc16Modbus(packet), std::uint16_t{0});
+        QCOMPARE(protocol::crc16Modbus(packet), std::uint16_t{0});
         for (int i = 0; i < 6; ++i) QCOMPARE(floatAt(&packet[2 + 4 * i]), 0.0f);
         const calib::MagnetometerCalibration& m = *p.magnetometer;
         for (int i = 0; i < 3; ++i)
@@ -101,7 +101,7 @@ class TestCalibrationExports : public QObject {
         // A flipped bit breaks the check.
         auto broken = packet;
         broken[30] ^= 0x04;
-        QVERIFY(io::crc16Modbus(broken) != 0);
+        QVERIFY(protocol::crc16Modbus(broken) != 0);
     }
 
     void motionCalNeedsAMagnetometer() {
@@ -148,7 +148,7 @@ class TestCalibrationExports : public QObject {
 
             // MotionCal: the board applies W (raw - b) to its own readings.
             const auto packet = io::motionCalPacket(p);
-            const auto mc = io::decodeMotionCalPacket(packet);
+            const auto mc = protocol::decodeMotionCalPacket(packet);
             QVERIFY(mc);
             const Vec3 mc_sensor = mc->soft_iron * (reading_sensor - mc->hard_iron_uT);
             QVERIFY2((r * mc_sensor - mag_body).norm() < 1e-4, spec);

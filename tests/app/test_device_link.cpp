@@ -258,6 +258,13 @@ class TestDeviceLink : public QObject {
         QVERIFY2(outage > 0.4, qPrintable(QString::number(outage)));
         QVERIFY2(std::abs(widest_step - outage) < 0.05,
                  qPrintable(QString("gap %1 s, outage %2 s").arg(widest_step).arg(outage)));
+        // The host's arrival times are kept beside the board's clock, and show the outage too.
+        QCOMPARE(s.host_time_s.size(), s.samples.size());
+        double widest_host_step = 0.0;
+        for (std::size_t i = 1; i < s.host_time_s.size(); ++i)
+            widest_host_step = std::max(widest_host_step, s.host_time_s[i] - s.host_time_s[i - 1]);
+        QVERIFY2(std::abs(widest_host_step - outage) < 0.05,
+                 qPrintable(QString("host gap %1 s, outage %2 s").arg(widest_host_step).arg(outage)));
         second->process.kill();
         second->process.waitForFinished();
     }

@@ -120,6 +120,26 @@ class TestSessionCsv : public QObject {
         QVERIFY2(e.reason().find("outside -60..150 deg C") != std::string::npos, e.what());
     }
 
+    // Issue 14: a recording keeps the host's arrival time beside the board's clock.
+    void hostTimeColumnRoundTripsAndNeverDecreases() {
+        const std::string header =
+            std::string(kHeader).substr(0, std::strlen(kHeader) - 1) + ",host_time_s\n";
+        const Session s = io::parseSessionCsv(header +
+                                                  "0,0,0,-9.8,0,0,0,20,0,40,0.5\n"
+                                                  "0.01,0,0,-9.8,0,0,0,20,0,40,0.5\n"
+                                                  "3.01,0,0,-9.8,0,0,0,20,0,40,3.5\n",
+                                              "h.csv");
+        QCOMPARE(s.host_time_s.size(), std::size_t{3});
+        QCOMPARE(s.host_time_s[2], 3.5);
+        const Session again = io::parseSessionCsv(io::formatSessionCsv(s), "again.csv");
+        QCOMPARE(again.host_time_s, s.host_time_s);
+        const auto e = parseError(header +
+                                  "0,0,0,-9.8,0,0,0,20,0,40,0.5\n"
+                                  "0.01,0,0,-9.8,0,0,0,20,0,40,0.4\n");
+        QCOMPARE(e.line(), std::size_t(3));
+        QVERIFY2(e.reason().find("host_time_s") != std::string::npos, e.what());
+    }
+
     void rejectsMissingColumn() {
         const auto e = parseError(
             "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,"

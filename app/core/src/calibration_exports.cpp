@@ -9,7 +9,6 @@
 #include <cstring>
 #include <sstream>
 
-#include "imuwb/io/checksums.h"
 
 namespace imuwb::io {
 
@@ -330,96 +329,17 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
     return s;
 }
 
-std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
+std::array<std::uint8_t, protocol::kMotionCalPacketBytes> motionCalPacket(
     const calib::CalibrationProfile& p) {
     if (!p.magnetometer)
         throw ExportError("the profile has no magnetometer calibration for MotionCal");
     const calib::MagnetometerCalibration& m = *p.magnetometer;
     // The board applies the packet to its own readings: the sensor's axes.
-    const Vec3 hard_iron_uT = sensorBias(p.board_rotation, m.hard_iron_uT);
-    const Eigen::Matrix3d soft_iron = inSensorAxes(p.board_rotation, m.soft_iron);
-    const double values[16] = {0.0,
-                               0.0,
-                               0.0,
-                               0.0,
-                               0.0,
-                               0.0,
-                               hard_iron_uT.x(),
-                               hard_iron_uT.y(),
-                               hard_iron_uT.z(),
-                               m.field_norm_uT,
-                               soft_iron(0, 0),
-                               soft_iron(1, 1),
-                               soft_iron(2, 2),
-                               soft_iron(0, 1),
-                               soft_iron(0, 2),
-                               soft_iron(1, 2)};
-    std::array<std::uint8_t, kMotionCalPacketBytes> packet{};
-    packet[0] = 117;
-    packet[1] = 84;
-    for (int i = 0; i < 16; ++i) {
-        const auto bits = std::bit_cast<std::uint32_t>(static_cast<float>(values[i]));
-        for (int k = 0; k < 4; ++k)
-            packet[static_cast<std::size_t>(2 + 4 * i + k)] =
-                static_cast<std::uint8_t>(bits >> (8 * k));
-    }
-    const std::uint16_t crc = crc16Modbus(std::span(packet.data(), 66));
-    packet[66] = static_cast<std::uint8_t>(crc & 0xFF);
-    packet[67] = static_cast<std::uint8_t>(crc >> 8);
-    return packet;
-}
-
-std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_t> p) {
-    if (p.size() != kMotionCalPacketBytes || p[0] != 117 || p[1] != 84 || crc16Modbus(p) != 0)
-        return std::nullopt;
-    float v[16];
-    for (int i = 0; i < 16; ++i) {
-        std::uint32_t bits = 0;
-        for (int k = 0; k < 4; ++k)
-            bits |= static_cast<std::uint32_t>(p[static_cast<std::size_t>(2 + 4 * i + k)])
-                    << (8 * k);
-        v[i] = std::bit_cast<float>(bits);
-    }
-    MotionCalValues m;
-    m.hard_iron_uT = Vec3(v[6], v[7], v[8]);
-    m.field_uT = v[9];
-    m.soft_iron << v[10], v[13], v[14], v[13], v[11], v[15], v[14], v[15], v[12];
-    return m;
-}
-
-std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1,
-                                                  const std::string& cal2) {
-    auto numbers = [](const std::string& line, const char* prefix, std::size_t count) {
-        std::vector<double> out;
-        if (line.rfind(prefix, 0) != 0) return out;
-        std::string rest = line.substr(std::strlen(prefix));
-        for (char& c : rest)
-            if (c == ',') c = ' ';
-        std::istringstream in(rest);
-        double x;
-        while (in >> x) out.push_back(x);
-        if (out.size() != count || !in.eof()) out.clear();
-        return out;
-    };
-    const std::vector<double> a = numbers(cal1, "Cal1:", 10), b = numbers(cal2, "Cal2:", 9);
-    if (a.empty() || b.empty()) return std::nullopt;
-    MotionCalValues m;
-    m.hard_iron_uT = Vec3(a[6], a[7], a[8]);
-    m.field_uT = a[9];
-    for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) m.soft_iron(r, c) = b[static_cast<std::size_t>(3 * r + c)];
-    return m;
-}
-
-std::string motionCalEchoMismatch(const MotionCalValues& sent, const MotionCalValues& echo) {
-    std::string why;
-    if ((sent.hard_iron_uT - echo.hard_iron_uT).cwiseAbs().maxCoeff() > 0.01)
-        why += "hard iron differs; ";
-    if (std::abs(sent.field_uT - echo.field_uT) > 0.01) why += "field strength differs; ";
-    if ((sent.soft_iron - echo.soft_iron).cwiseAbs().maxCoeff() > 1e-4)
-        why += "soft iron differs; ";
-    if (!why.empty()) why.resize(why.size() - 2);
-    return why;
+    protocol::MotionCalValues v;
+    v.hard_iron_uT = sensorBias(p.board_rotation, m.hard_iron_uT);
+    v.soft_iron = inSensorAxes(p.board_rotation, m.soft_iron);
+    v.field_uT = m.field_norm_uT;
+    return protocol::encodeMotionCalPacket(v);
 }
 
 }  // namespace imuwb::io

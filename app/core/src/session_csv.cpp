@@ -33,7 +33,8 @@ enum Slot : int {
     kBias = 18,    // 3
     kScored = 21,  // 1
     kTemp = 22,    // 1
-    kSlotCount = 23
+    kHost = 23,    // 1
+    kSlotCount = 24
 };
 
 const std::array<const char*, kSlotCount> kColumnNames = {"t_s",
@@ -58,14 +59,15 @@ const std::array<const char*, kSlotCount> kColumnNames = {"t_s",
                                                           "true_gyro_bias_y_radps",
                                                           "true_gyro_bias_z_radps",
                                                           "scored",
-                                                          "temp_C"};
+                                                          "temp_C",
+                                                          "host_time_s"};
 
 struct Group {
     int first;
     int count;
     bool required;
 };
-constexpr std::array<Group, 9> kGroups = {{{kT, 1, true},
+constexpr std::array<Group, 10> kGroups = {{{kT, 1, true},
                                            {kAcc, 3, true},
                                            {kGyro, 3, true},
                                            {kMag, 3, true},
@@ -73,7 +75,8 @@ constexpr std::array<Group, 9> kGroups = {{{kT, 1, true},
                                            {kTrue, 4, false},
                                            {kBias, 3, false},
                                            {kScored, 1, false},
-                                           {kTemp, 1, false}}};
+                                           {kTemp, 1, false},
+                                           {kHost, 1, false}}};
 
 bool isAttitudeSlot(int slot) { return slot >= kRef && slot < kBias; }
 // Fields that may be left empty: an attitude that is missing, a temperature not read.
@@ -191,7 +194,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
     }
     const bool has_ref = field_of_slot[kRef] >= 0, has_true = field_of_slot[kTrue] >= 0;
     const bool has_bias = field_of_slot[kBias] >= 0, has_scored = field_of_slot[kScored] >= 0;
-    const bool has_temp = field_of_slot[kTemp] >= 0;
+    const bool has_temp = field_of_slot[kTemp] >= 0, has_host = field_of_slot[kHost] >= 0;
 
     std::array<double, kSlotCount> values{};
     std::array<bool, kSlotCount> empty{};
@@ -269,6 +272,15 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         if (has_bias)
             session.true_gyro_bias_radps.emplace_back(values[kBias], values[kBias + 1],
                                                       values[kBias + 2]);
+        if (has_host) {
+            // Samples of one read share its arrival time; a later read is not earlier.
+            const double h = values[kHost];
+            if (h < 0.0 || (!session.host_time_s.empty() && h < session.host_time_s.back()))
+                throw fail(columns[field_of_slot[kHost]],
+                           "column 'host_time_s': " + std::to_string(h) +
+                               " s is negative or before the row above");
+            session.host_time_s.push_back(h);
+        }
         if (has_scored) {
             const double v = values[kScored];
             if (v != 0.0 && v != 1.0)
@@ -330,13 +342,14 @@ std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvCo
     if (c.true_gyro_bias) header(kBias, 3);
     if (c.scored) header(kScored, 1);
     if (c.temperature) header(kTemp, 1);
+    if (c.host_time) header(kHost, 1);
     out += '\n';
     return out;
 }
 
 void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* reference,
                          const Quat* truth, const Vec3* true_gyro_bias, const std::uint8_t* scored,
-                         bool with_temperature) {
+                         bool with_temperature, const double* host_time_s) {
     if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
         !smp.mag_uT.allFinite())
         throw std::invalid_argument("a sample at t = " + std::to_string(smp.t_s) +
@@ -359,6 +372,10 @@ void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* ref
         out += ',';
         if (smp.hasTemperature()) appendNumber(out, smp.temp_C);
     }
+    if (host_time_s) {
+        out += ',';
+        appendNumber(out, *host_time_s);
+    }
     out += '\n';
 }
 
@@ -368,11 +385,12 @@ std::string formatSessionCsv(const Session& s) {
     checkLength(s.truth.size(), n, "truth");
     checkLength(s.true_gyro_bias_radps.size(), n, "true gyro bias");
     checkLength(s.scored.size(), n, "scored");
+    checkLength(s.host_time_s.size(), n, "host time");
     const bool temperature = std::any_of(s.samples.begin(), s.samples.end(),
                                          [](const ImuSample& x) { return x.hasTemperature(); });
     const SessionCsvColumns columns{!s.reference.empty(), !s.truth.empty(),
                                     !s.true_gyro_bias_radps.empty(), !s.scored.empty(),
-                                    temperature};
+                                    temperature, !s.host_time_s.empty()};
     std::string out = sessionCsvHeader(s.metadata, columns);
     out.reserve(out.size() + n * 200);
     for (std::size_t i = 0; i < n; ++i) {
@@ -380,7 +398,8 @@ std::string formatSessionCsv(const Session& s) {
             appendSessionCsvRow(out, s.samples[i], columns.reference ? &s.reference[i] : nullptr,
                                 columns.truth ? &s.truth[i] : nullptr,
                                 columns.true_gyro_bias ? &s.true_gyro_bias_radps[i] : nullptr,
-                                columns.scored ? &s.scored[i] : nullptr, columns.temperature);
+                                columns.scored ? &s.scored[i] : nullptr, columns.temperature,
+                                columns.host_time ? &s.host_time_s[i] : nullptr);
         } catch (const std::invalid_argument&) {
             throw std::invalid_argument("sample " + std::to_string(i) +
                                         " has a non-finite value; it cannot be written");

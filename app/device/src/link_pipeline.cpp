@@ -111,6 +111,7 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
         s.sample = d.sample;
         s.sample.t_s = clock_.stamp(d.sample.t_s, host_s, i, batch_.samples.size());
         s.reference = d.reference;
+        s.host_s = host_s;
         out.push_back(s);
     }
     messages_.insert(messages_.end(), batch_.messages.begin(), batch_.messages.end());

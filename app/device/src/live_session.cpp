@@ -118,7 +118,7 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
         for (StampedSample& s : decoded_) s.sample = board_rotation_.apply(s.sample);
     LiveBatch out;
     for (const StampedSample& s : decoded_) {
-        if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr);
+        if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
         filters_.process(s.sample, s.reference, out);
     }
     flushRecording();  // as they arrive: a crash loses at most this read (recorder.h)

@@ -12,6 +12,7 @@ Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
         for (const auto& s : decoded) {
             session.samples.push_back(s.sample);
             session.reference.push_back(s.reference ? *s.reference : missingAttitude());
+            session.host_time_s.push_back(s.host_s);
             any_reference = any_reference || s.reference.has_value();
         }
         decoded.clear();

@@ -44,6 +44,7 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     io::SessionCsvColumns columns;
     columns.reference = true;
     columns.temperature = true;  // empty fields where the board sends none
+    columns.host_time = true;
     csv_buffer_ = io::sessionCsvHeader(metadata, columns);
     flush();
 }
@@ -66,10 +67,10 @@ void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> byte
     raw_buffer_.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
 }
 
-void Recorder::sample(const ImuSample& s, const Quat* reference) {
+void Recorder::sample(const ImuSample& s, const Quat* reference, double host_time_s) {
     const Quat missing = missingAttitude();
     io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing, nullptr, nullptr,
-                            nullptr, true);
+                            nullptr, true, &host_time_s);
     ++samples_;
 }
 

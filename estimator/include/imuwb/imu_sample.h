@@ -39,6 +39,9 @@ struct Session {
     std::vector<Quat> truth;                 // true attitude, body to NED (simulated data)
     std::vector<Vec3> true_gyro_bias_radps;  // true gyro bias (simulated data)
     std::vector<std::uint8_t> scored;        // 1 where the sample counts for scoring; empty = all
+    // A recording's host arrival time of each sample [s since the link's first bytes], beside
+    // t_s (the board's clock): an outage is a gap in both. Empty = not recorded.
+    std::vector<double> host_time_s;
 
     const std::string* findMetadata(const std::string& key) const;
     void setMetadata(const std::string& key, const std::string& value);

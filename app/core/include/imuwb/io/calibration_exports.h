@@ -16,10 +16,7 @@
 //  - with a thermal section: INS_TCAL1_* in the ArduPilot file (the polynomial re-expanded
 //    about ArduPilot's fixed 35 deg C, constant dropped, times 1e6), PX4's TC_* parameters,
 //    and the polynomials with an evaluating function in the header;
-//  - MotionCal's 68-byte calibration packet, in the sensor's axes (../shared/notes/serial-formats.md): bytes 117, 84,
-//    16 little-endian float32 (accelerometer and gyro offsets sent as 0, hard iron [uT], field
-//    [uT], W diagonal 00 11 22, W off-diagonal 01 02 12), CRC-16/MODBUS of the first 66 bytes,
-//    low byte first.
+//  - MotionCal's 68-byte calibration packet, in the sensor's axes (motioncal_packet.h).
 
 #include <array>
 #include <cstdint>
@@ -29,6 +26,7 @@
 #include <string>
 
 #include "imuwb/calib/calibration_profile.h"
+#include "imuwb/protocol/motioncal_packet.h"
 
 namespace imuwb::io {
 
@@ -45,22 +43,8 @@ std::string ardupilotParameters(const calib::CalibrationProfile& profile, const 
 // ExportError without one.
 std::string px4Parameters(const calib::CalibrationProfile& profile, const std::string& name);
 
-inline constexpr std::size_t kMotionCalPacketBytes = 68;
-std::array<std::uint8_t, kMotionCalPacketBytes> motionCalPacket(
+// MotionCal's packet (motioncal_packet.h) of the profile's magnetometer, in the sensor's axes.
+std::array<std::uint8_t, protocol::kMotionCalPacketBytes> motionCalPacket(
     const calib::CalibrationProfile& profile);
-
-// The magnetometer part of a MotionCal packet or of a board's Cal1:/Cal2: echo.
-struct MotionCalValues {
-    Vec3 hard_iron_uT = Vec3::Zero();
-    double field_uT = 0.0;
-    Eigen::Matrix3d soft_iron = Eigen::Matrix3d::Identity();
-};
-// nullopt unless the 68 bytes carry the signature and a CRC over all of them of 0.
-std::optional<MotionCalValues> decodeMotionCalPacket(std::span<const std::uint8_t> packet);
-// From the `Cal1:` (ten numbers) and `Cal2:` (nine) lines; nullopt when either is malformed.
-std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1, const std::string& cal2);
-// "" when the echo matches what was sent (hard iron and field within 0.01 uT, the matrix
-// within 1e-4: boards print a few decimals), else what differs.
-std::string motionCalEchoMismatch(const MotionCalValues& sent, const MotionCalValues& echo);
 
 }  // namespace imuwb::io

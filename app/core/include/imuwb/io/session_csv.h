@@ -1,11 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Session files: CSV with `# key: value` metadata lines, then a header row naming the columns
-// with SI units in the names, then one row per sample (docs/file-formats.md).
+// with SI units in the names, then one row per sample (README.md, "File formats").
 //
 // Required columns: t_s, acc_{x,y,z}_mps2, gyro_{x,y,z}_radps, mag_{x,y,z}_uT.
 // Optional groups (all of a group or none): ref_q{w,x,y,z} (reference attitude, body to NED),
-// true_q{w,x,y,z} (true attitude), true_gyro_bias_{x,y,z}_radps, and `scored` (0/1).
+// true_q{w,x,y,z} (true attitude), true_gyro_bias_{x,y,z}_radps, `scored` (0/1), temp_C and
+// host_time_s (a recording's host arrival time, >= 0 and never decreasing).
 // An attitude group may leave all four fields of a row empty: no attitude for that sample.
 // Numbers are written in the shortest form that reads back to the same double, so a
 // write/read round trip is bit-exact.
@@ -43,12 +44,14 @@ std::string formatSessionCsv(const Session& session);
 struct SessionCsvColumns {
     bool reference = false, truth = false, true_gyro_bias = false, scored = false;
     bool temperature = false;  // temp_C [deg C], -60..150, empty where not read
+    bool host_time = false;    // host_time_s [s]
 };
 std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& columns);
 // Throws std::invalid_argument for a non-finite sample.
 void appendSessionCsvRow(std::string& out, const ImuSample& sample, const Quat* reference,
                          const Quat* truth = nullptr, const Vec3* true_gyro_bias = nullptr,
-                         const std::uint8_t* scored = nullptr, bool with_temperature = false);
+                         const std::uint8_t* scored = nullptr, bool with_temperature = false,
+                         const double* host_time_s = nullptr);
 
 // File versions. Reading loads the whole file or nothing; writing is atomic
 // (atomic_file.h). Both throw FileFormatError or std::runtime_error.

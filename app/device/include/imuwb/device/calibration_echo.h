@@ -14,14 +14,14 @@ class CalibrationEchoCheck {
   public:
     // Throws io::ExportError for a profile without a magnetometer calibration.
     explicit CalibrationEchoCheck(const calib::CalibrationProfile& profile);
-    const std::array<std::uint8_t, io::kMotionCalPacketBytes>& packet() const { return packet_; }
+    const std::array<std::uint8_t, protocol::kMotionCalPacketBytes>& packet() const { return packet_; }
     // Feeds one message from the board (LinkPipeline::takeMessages). Once a Cal2: line follows
     // a Cal1: line, the verdict: "" when the echo matches what was sent, else what differs.
     std::optional<std::string> feed(const std::string& message);
 
   private:
-    std::array<std::uint8_t, io::kMotionCalPacketBytes> packet_;
-    io::MotionCalValues sent_;
+    std::array<std::uint8_t, protocol::kMotionCalPacketBytes> packet_;
+    protocol::MotionCalValues sent_;
     std::string cal1_;
 };
 

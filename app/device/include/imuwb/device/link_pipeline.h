@@ -20,6 +20,7 @@ namespace imuwb::device {
 struct StampedSample {
     ImuSample sample;  // t_s: session time [s]
     std::optional<Quat> reference;
+    double host_s = 0.0;  // the read's arrival [s since the link's first bytes], host clock
 };
 
 struct LinkStatistics {

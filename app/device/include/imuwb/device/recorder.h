@@ -33,7 +33,8 @@ class Recorder {
     Recorder& operator=(const Recorder&) = delete;
 
     void rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> bytes);
-    void sample(const ImuSample& sample, const Quat* reference);
+    // `host_time_s`: when its read arrived (StampedSample::host_s), the CSV's host_time_s.
+    void sample(const ImuSample& sample, const Quat* reference, double host_time_s);
     void flush();
     void close();
 
