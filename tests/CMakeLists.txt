@@ -101,6 +101,7 @@ if(IMUWB_BUILD_APP)
   imuwb_qtest(test_cli_outputs integration app/test_cli_outputs.cpp)
   add_dependencies(test_cli_outputs imuwb_cli)
   target_include_directories(test_cli_outputs PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(test_cli_outputs PRIVATE IMUWB_README="${PROJECT_SOURCE_DIR}/README.md")
   imuwb_qtest(test_attitude_view gui views/test_attitude_view.cpp)
   target_link_libraries(test_attitude_view PRIVATE imuwb_views)
   target_compile_definitions(test_attitude_view PRIVATE

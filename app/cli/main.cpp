@@ -35,7 +35,7 @@ const Command kCommands[] = {
      " sample)",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
-     "bench [--filter NAME[,NAME...]] [--seconds S] [--json]", imuwb::cli::runBench},
+     "bench [--filter NAME[,NAME...]] [--seconds S] [--repeats N] [--json]", imuwb::cli::runBench},
     {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
      "calibrate mag|accel|gyro|all|thermal INPUT -o PROFILE.json [--calibration BASE.json] "
      "[--board NAME]"
@@ -50,20 +50,24 @@ const Command kCommands[] = {
      "board [--pty | --port PATH] [--link PATH] [--protocol native|ascii|motioncal|mavlink]"
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
-     " [--wait-for-reader]"
+     " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--wait-for-reader]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
     {"record", "record a serial port: raw bytes and the decoded session, crash-safe",
      "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink] [--columns MAPPING]"
-     " [--baud N] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr] [--seconds S] -o NAME"
-     " [--json]   (writes NAME.raw and NAME.csv)",
+     " [--mavlink-system 1..255] [--mavlink-imu HIGHRES_IMU|SCALED_IMU|RAW_IMU|SCALED_IMU2]"
+     " [--mavlink-key 64-HEX-DIGITS] [--motioncal-variant nxp|adafruit]"
+     " [--baud 50..12000000] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr]"
+     " [--seconds 0..604800 (0: until interrupted)] -o NAME [--json]"
+     "   (writes NAME.raw and NAME.csv; exit 1 when it never connected or decoded nothing)",
      imuwb::cli::runRecord},
     {"info", "what a PX4 ULog holds: topics, rates, duration, stored calibration, damage",
      "info LOG.ulg", imuwb::cli::runInfo},
     {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
-     "replay NAME[.raw] [--speed FACTOR|max] [--protocol ...] [--columns MAPPING]"
-     " [-o SESSION.csv] [--json]",
+     "replay NAME[.raw] [--speed 0.001..1e6|max] [--protocol ...] [--columns MAPPING]"
+     " [--mavlink-system 1..255] [--mavlink-imu NAME] [--mavlink-key 64-HEX-DIGITS]"
+     " [--motioncal-variant nxp|adafruit] [-o SESSION.csv] [--json]",
      imuwb::cli::runReplay},
     {"send-calibration",
      "send a profile's magnetometer calibration to a MotionCal-compatible board, verify the echo",
@@ -102,6 +106,11 @@ int main(int argc, char** argv) {
     }
     for (const Command& c : kCommands) {
         if (std::strcmp(argv[1], c.name) != 0) continue;
+        for (int i = 2; i < argc; ++i)
+            if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+                std::printf("usage: imu-workbench-cli %s\n  %s\n", c.usage, c.summary);
+                return 0;
+            }
         try {
             return c.run(imuwb::cli::ArgList(argv + 2, argv + argc));
         } catch (const imuwb::cli::UsageError& e) {

@@ -11,6 +11,11 @@
 #include <QTimer>
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
+
+#include <signal.h>
+#include <sys/prctl.h>
+#include <unistd.h>
 #include <memory>
 #include <vector>
 
@@ -27,6 +32,12 @@
 int main(int argc, char** argv) {
     QElapsedTimer started;
     started.start();
+    // --help and --version print and exit: they need no display (without one QApplication
+    // would abort before the parser runs).
+    for (int i = 1; i < argc; ++i)
+        if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h") ||
+            !std::strcmp(argv[i], "--help-all") || !std::strcmp(argv[i], "--version"))
+            qputenv("QT_QPA_PLATFORM", "offscreen");
     imuwb::views::VtkView::configureDefaultSurfaceFormat();
     EventTimingApplication app(argc, argv);
     QApplication::setOrganizationName("imu-workbench");
@@ -121,6 +132,13 @@ int main(int argc, char** argv) {
     if (cli.isSet(demo)) {
         const QString program =
             QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli");
+        // The simulated board ends with the GUI on every exit path (SIGTERM, SIGKILL, a crash),
+        // not only the orderly one below: the kernel sends it SIGTERM when the GUI goes.
+        const pid_t gui = ::getpid();
+        board.setChildProcessModifier([gui] {
+            ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+            if (::getppid() != gui) ::_exit(1);  // the GUI went before the line above
+        });
         board.start(program, {"board", "--protocol", "native", "--scenario", cli.value(scenario),
                               "--sensor", cli.value(sensor), "--rate", cli.value(rate), "--speed",
                               cli.value(board_speed)});

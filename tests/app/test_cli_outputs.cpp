@@ -10,6 +10,7 @@
 
 #include <QFile>
 #include <QTemporaryDir>
+#include <QRegularExpression>
 #include <QtTest>
 
 #include "cli_run.h"
@@ -120,6 +121,41 @@ class TestCliOutputs : public QObject {
             const Run r = cli(c.args, 20000);
             QCOMPARE(r.code, 2);
             QVERIFY2(r.err.contains(c.message), qPrintable(c.args.join(' ') + ": " + r.err));
+        }
+    }
+
+    // Issue 15, point 8: every command answered --help with "unknown option --help" and exit 2.
+    // Now it prints its usage and exits 0, and the usage names every option the README's CLI
+    // table gives the command (the two must agree).
+    void everyCommandAnswersHelpWithTheOptionsTheReadmeLists() {
+        const Run list = cli({"help"}, 20000);
+        QCOMPARE(list.code, 0);
+        QStringList commands;
+        for (const QString& line : list.out.split('\n'))
+            if (line.startsWith("  ")) commands << line.trimmed().section(' ', 0, 0);
+        QVERIFY(commands.size() >= 15);
+        QFile readme(IMUWB_README);
+        QVERIFY(readme.open(QIODevice::ReadOnly));
+        const QString text = QString::fromUtf8(readme.readAll());
+        const QString table = text.section("## The CLI", 1).section("\n## ", 0, 0);
+        for (const QString& command : commands) {
+            for (const char* flag : {"--help", "-h"}) {
+                const Run r = cli({command, flag}, 20000);
+                QCOMPARE(r.code, 0);
+                QVERIFY2(r.out.startsWith("usage: imu-workbench-cli " + command), qPrintable(r.out));
+            }
+            const Run help = cli({command, "--help"}, 20000);
+            for (const QString& row : table.split('\n')) {
+                if (!row.startsWith("| `" + command + " ") && row != "| `" + command + "` |")
+                    continue;
+                const QString usage = row.section('`', 1, 1);
+                const QRegularExpression option("--[a-z][a-z0-9-]*");
+                for (auto m = option.globalMatch(usage); m.hasNext();) {
+                    const QString o = m.next().captured(0);
+                    QVERIFY2(help.out.contains(o),
+                             qPrintable(command + ": the README lists " + o + ", --help does not"));
+                }
+            }
         }
     }
 

@@ -9,6 +9,7 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <signal.h>
 #include <algorithm>
 #include <vector>
 
@@ -32,6 +33,53 @@ class TestMainWindow : public QObject {
         const QString err = QString::fromUtf8(gui.readAllStandardError());
         QCOMPARE(gui.exitCode(), 1);
         QVERIFY2(err.contains("Calibration profile") && err.contains("bad.json"), qPrintable(err));
+    }
+
+    // Issue 15, point 8: `imu-workbench --help` failed without a display.
+    void helpNeedsNoDisplay() {
+        QProcess gui;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.remove("DISPLAY");
+        env.remove("WAYLAND_DISPLAY");
+        env.remove("QT_QPA_PLATFORM");
+        gui.setProcessEnvironment(env);
+        gui.start(IMUWB_GUI, {"--help"});
+        QVERIFY(gui.waitForFinished(20000));
+        QCOMPARE(gui.exitStatus(), QProcess::NormalExit);
+        QCOMPARE(gui.exitCode(), 0);
+        const QString out = QString::fromUtf8(gui.readAllStandardOutput());
+        QVERIFY2(out.contains("--demo") && out.contains("--wizard"), qPrintable(out));
+    }
+
+    // Issue 15, point 9: SIGTERM to the GUI left the --demo board process running.
+    void theDemoBoardEndsWithTheGuiOnSigterm() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QProcess gui;
+        gui.start(IMUWB_GUI, {"--demo"});
+        QVERIFY(gui.waitForStarted());
+        const QString children =
+            QString("/proc/%1/task/%1/children").arg(gui.processId());
+        QString board_pid;
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                QFile f(children);
+                if (!f.open(QIODevice::ReadOnly)) return false;
+                board_pid = QString::fromUtf8(f.readAll()).trimmed().section(' ', 0, 0);
+                return !board_pid.isEmpty();
+            }(),
+            20000);
+        QVERIFY(QFile::exists("/proc/" + board_pid));
+        QTest::qWait(1000);
+        ::kill(static_cast<pid_t>(gui.processId()), SIGTERM);
+        QVERIFY(gui.waitForFinished(10000));
+        // A zombie still has /proc/PID until its parent reaps it: look at its state too.
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                QFile stat("/proc/" + board_pid + "/stat");
+                if (!stat.open(QIODevice::ReadOnly)) return true;
+                return QString::fromUtf8(stat.readAll()).section(')', 1).trimmed().startsWith('Z');
+            }(),
+            5000);
     }
 
     void demoConnectsToTheSimulatedBoardAndShowsData() {
