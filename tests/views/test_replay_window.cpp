@@ -236,6 +236,28 @@ class TestReplayWindow : public QObject {
         board.waitForFinished();
     }
 
+    // Issue 15, point 2: a connect to a missing port left "Disconnect" on the button and no
+    // dialog. Now the panel says not connected, why, and what to try (stderr when unattended).
+    void aFailedConnectLeavesThePanelNotConnected() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.setUnattended(true);
+        window.show();
+        window.connectTo("/dev/ttyUSB9-imuwb-missing", "native");
+        QTRY_VERIFY_WITH_TIMEOUT(!live.isOpen(), 5000);
+        QPushButton* connect = nullptr;
+        for (QPushButton* b : window.findChildren<QPushButton*>())
+            if (b->text() == "Connect" || b->text() == "Disconnect") connect = b;
+        QVERIFY(connect);
+        QCOMPARE(connect->text(), QString("Connect"));
+        bool said = false;
+        for (QLabel* l : window.findChildren<QLabel*>())
+            said = said || (l->text().startsWith("not connected") &&
+                            l->text().contains("no such device") && l->text().contains("ports"));
+        QVERIFY(said);
+    }
+
     void unreadableFileIsRefusedWithItsName() {
         device::LiveSession live;
         device::ReplaySession replay;

@@ -110,8 +110,33 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     connect(&session_, &device::LiveSession::batch, this, &MainWindow::onBatch);
     connect(&session_, &device::LiveSession::connectionChanged, this,
             [this](bool up, const QString& why) {
+                if (up && !ever_connected_) {
+                    // A new connection's session time starts again: the old history goes now,
+                    // not when Connect was pressed (a failed connect keeps it).
+                    plots_->clear();
+                    sensors_->clear();
+                }
+                ever_connected_ = ever_connected_ || up;
+                if (!up && !session_.isOpen()) {  // closed: by the user, or after a failed open
+                    connect_->setText("Connect");
+                    if (!state_->text().startsWith("not connected"))
+                        state_->setText("not connected");
+                    return;
+                }
+                if (!up && !ever_connected_) {
+                    // It never opened: not "connected, retrying", but not connected, and why.
+                    // Closed from the event loop, not inside the link's own signal.
+                    connect_->setText("Connect");
+                    state_->setText("not connected: " + why);
+                    QTimer::singleShot(0, this, [this, why] {
+                        if (!ever_connected_) session_.close();
+                        warn("Connection", why);
+                    });
+                    return;
+                }
                 state_->setText(up ? "connected to " + port_->currentText()
-                                   : "disconnected" + (why.isEmpty() ? "" : ": " + why));
+                                   : "disconnected" + (why.isEmpty() ? "" : ": " + why) +
+                                         (session_.isOpen() ? "; retrying every second" : ""));
                 connect_->setText(session_.isOpen() ? "Disconnect" : "Connect");
             });
     connect(&session_, &device::LiveSession::recordingFailed, this, [this](const QString& why) {
@@ -300,8 +325,7 @@ void MainWindow::toggleConnection() {
         return;
     }
     QSettings().setValue("link/mavlink_system", mavlink_system_->value());
-    plots_->clear();
-    sensors_->clear();
+    ever_connected_ = false;
     connect_->setText("Disconnect");
     state_->setText("connecting to " + s.port + " ...");
 }

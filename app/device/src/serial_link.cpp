@@ -42,6 +42,21 @@ QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text, co
     }
 }
 
+// Why a port would not open, and what to try (what users of other tools stumble on).
+QString openFailure(const QString& port, QSerialPort::SerialPortError e, const QString& text) {
+    QString advice;
+    if (e == QSerialPort::PermissionError)
+        advice = "permission denied: add yourself to the dialout group (sudo usermod -aG dialout "
+                 "$USER) and log in again, or another program holds the port";
+    else if (e == QSerialPort::DeviceNotFoundError || !QFileInfo::exists(port))
+        advice = "no such device: check the cable and the path; imu-workbench-cli ports lists "
+                 "the serial ports (pseudo-terminals are not listed)";
+    else if (text.contains("busy", Qt::CaseInsensitive))
+        advice = "the port is busy: another program has it open (MotionCal, a serial monitor, "
+                 "ModemManager)";
+    return "cannot open " + port + ": " + text + (advice.isEmpty() ? "" : " (" + advice + ")");
+}
+
 }  // namespace
 
 SerialLink::SerialLink(SerialSettings settings) : settings_(std::move(settings)) {
@@ -93,7 +108,7 @@ void SerialLink::tryOpen() {
     port_->setStopBits(QSerialPort::OneStop);
     port_->setFlowControl(QSerialPort::NoFlowControl);
     if (!port_->open(QIODevice::ReadWrite)) {
-        const QString why = "cannot open " + settings_.port + ": " + port_->errorString();
+        const QString why = openFailure(settings_.port, port_->error(), port_->errorString());
         port_->clearError();
         if (!retry_->isActive()) {
             retry_->start();

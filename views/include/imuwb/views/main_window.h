@@ -87,6 +87,7 @@ class MainWindow : public QMainWindow {
     QSpinBox* mavlink_system_ = nullptr;
     QLineEdit* mavlink_key_ = nullptr;
     QLabel* source_ = nullptr;  // what the decoder chose and what else it saw
+    bool ever_connected_ = false;  // since Connect was last pressed
     void applyBoardRotation(const QString& spec);
     QPushButton *connect_ = nullptr, *record_ = nullptr;
     QLabel *rate_ = nullptr, *lost_ = nullptr, *rejected_ = nullptr, *recording_ = nullptr;
