@@ -4,6 +4,7 @@
 // and a parameter edited in the filter panel re-runs the trial. A screenshot goes to the build
 // folder.
 #include <QApplication>
+#include <QDockWidget>
 #include <QLabel>
 #include <QLineEdit>
 #include <QProcess>
@@ -256,6 +257,47 @@ class TestReplayWindow : public QObject {
             said = said || (l->text().startsWith("not connected") &&
                             l->text().contains("no such device") && l->text().contains("ports"));
         QVERIFY(said);
+    }
+
+    // Issue 15, point 4: Record failed without ~/Documents and could not be told where to
+    // write; the saved path widened the dock from 280 to 520 px.
+    void recordsIntoAChosenFolderThatIsCreated() {
+        QTemporaryDir dir;
+        const QString folder = dir.filePath("bench/recordings");  // does not exist yet
+        QProcess board;
+        board.start(IMUWB_CLI, {"board", "--protocol", "native", "--rate", "200"});
+        QVERIFY(board.waitForReadyRead(10000));
+        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.setUnattended(true);
+        window.resize(1200, 800);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.setRecordingFolder(folder);
+        QCOMPARE(window.recordingFolder(), folder);
+        window.connectTo(pty, "native");
+        QTRY_VERIFY_WITH_TIMEOUT(live.statistics().samples > 50, 10000);
+        QWidget* dock = nullptr;
+        for (QDockWidget* d : window.findChildren<QDockWidget*>())
+            if (d->objectName() == "connectionDock") dock = d;
+        QVERIFY(dock);
+        const int width_before = dock->width();
+        window.toggleRecording();
+        QVERIFY(window.recording());
+        QTest::qWait(600);
+        window.toggleRecording();
+        QVERIFY(!window.recording());
+        QTest::qWait(200);
+        const QStringList files = QDir(folder).entryList({"imu-workbench-*"}, QDir::Files);
+        QCOMPARE(files.size(), 2);  // NAME.raw and NAME.csv
+        QVERIFY(QFileInfo(QDir(folder).filePath(files.filter(".csv").value(0))).size() > 0);
+        QVERIFY2(dock->width() <= width_before + 4,
+                 qPrintable(QString("%1 -> %2 px").arg(width_before).arg(dock->width())));
+        live.close();
+        board.kill();
+        board.waitForFinished();
     }
 
     void unreadableFileIsRefusedWithItsName() {

@@ -6,6 +6,7 @@
 #include <QCloseEvent>
 #include <QComboBox>
 #include <QDateTime>
+#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QFileDialog>
@@ -254,6 +255,16 @@ void MainWindow::buildConnectionPanel() {
     rejected_ = new QLabel("-", panel);
     rejected_->setToolTip("frames rejected: bad checksum, bad length, garbage");
     recording_ = new QLabel("not recording", panel);
+    recording_->setWordWrap(true);
+    auto* folder = new QPushButton("Folder...", panel);
+    folder->setToolTip("where Record writes; now " + recordingFolder());
+    connect(folder, &QPushButton::clicked, this, [this, folder] {
+        const QString chosen = QFileDialog::getExistingDirectory(this, "Recording folder",
+                                                                 recordingFolder());
+        if (chosen.isEmpty()) return;
+        setRecordingFolder(chosen);
+        folder->setToolTip("where Record writes; now " + chosen);
+    });
     source_ = new QLabel("-", panel);
     source_->setWordWrap(true);
     source_->setToolTip("the source the decoder chose, and what else it saw on the link");
@@ -268,7 +279,10 @@ void MainWindow::buildConnectionPanel() {
     form->addRow("Lost", lost_);
     form->addRow("Rejected", rejected_);
     form->addRow("Source", source_);
-    form->addRow(record_);
+    auto* record_row = new QHBoxLayout;
+    record_row->addWidget(record_, 1);
+    record_row->addWidget(folder);
+    form->addRow(record_row);
     form->addRow(recording_);
     dock->setWidget(panel);
     addDockWidget(Qt::LeftDockWidgetArea, dock);
@@ -334,10 +348,17 @@ void MainWindow::toggleRecording() {
     if (session_.recording()) {
         session_.stopRecording();
         record_->setText("Record");
-        recording_->setText("saved " + record_name_ + ".raw / .csv");
+        // The name only: a long path would widen the dock and squeeze the 3-D view.
+        recording_->setText("saved " + QFileInfo(record_name_).fileName() + ".raw / .csv");
+        recording_->setToolTip(record_name_ + ".raw and .csv");
         return;
     }
-    const QString dir = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
+    const QString dir = recordingFolder();
+    if (!QDir().mkpath(dir)) {
+        warn("Recording", "cannot create the folder " + dir +
+                              " (choose another with Folder... in the Connection panel)");
+        return;
+    }
     record_name_ =
         dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
     try {
@@ -349,6 +370,20 @@ void MainWindow::toggleRecording() {
     record_clock_.start();
     record_->setText("Stop recording");
 }
+
+QString MainWindow::recordingFolder() const {
+    const QString documents = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
+    const QString fallback =
+        documents.isEmpty() ? QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)
+                            : documents + "/imu-workbench";
+    return QSettings().value("record/folder", fallback).toString();
+}
+
+void MainWindow::setRecordingFolder(const QString& folder) {
+    QSettings().setValue("record/folder", folder);
+}
+
+bool MainWindow::recording() const { return session_.recording(); }
 
 void MainWindow::onBatch(const device::LiveBatch& b) {
     const bool compared = b.comparison.size() == b.samples.size();

@@ -52,6 +52,13 @@ class MainWindow : public QMainWindow {
     // stderr and the status bar, never into a modal dialog that nobody will close.
     void setUnattended(bool unattended) { unattended_ = unattended; }
     std::uint64_t samplesShown() const { return samples_shown_; }
+    // Where Record writes (remembered): by default Documents/imu-workbench, or the application
+    // data folder where there is no Documents; created when a recording starts.
+    QString recordingFolder() const;
+    void setRecordingFolder(const QString& folder);
+    // Starts or stops a recording (the Record button).
+    void toggleRecording();
+    bool recording() const;
     // "attitude" or "sensors": which plots are in front.
     void showPlots(const QString& which);
 
@@ -64,7 +71,6 @@ class MainWindow : public QMainWindow {
     void showCalibrationState(const QString& what);
     void warn(const QString& title, const QString& text);
     void toggleConnection();
-    void toggleRecording();
     void refreshPorts();
     void onBatch(const device::LiveBatch& batch);
     void filtersChanged();
