@@ -36,7 +36,8 @@ add_library(imuwb_views STATIC
 )
 set_target_properties(imuwb_views PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources")
+target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
+                           IMUWB_VERSION="${PROJECT_VERSION}")
 target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
   QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
   PRIVATE imuwb_warnings)

@@ -6,6 +6,7 @@
 #include <QApplication>
 #include <QDockWidget>
 #include <QLabel>
+#include <QMenuBar>
 #include <QLineEdit>
 #include <QProcess>
 #include <QSpinBox>
@@ -298,6 +299,30 @@ class TestReplayWindow : public QObject {
         live.close();
         board.kill();
         board.waitForFinished();
+    }
+
+    // Issue 15, points 1 and 7: a Help menu with the shortcuts and About; Pause says Resume
+    // while paused.
+    void helpMenuAndPauseSayWhatTheyDo() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        QStringList menus;
+        for (QAction* a : window.menuBar()->actions()) menus << a->text();
+        QVERIFY2(menus.contains("&Help"), qPrintable(menus.join(',')));
+        const QString keys = window.shortcutsText();
+        for (const char* key : {"Ctrl+K", "Ctrl+R", "Ctrl+O", "Space", "Ctrl+Shift+C"})
+            QVERIFY2(keys.contains(key), qPrintable(keys));
+        QVERIFY(window.aboutText().contains("GPL-3.0-or-later"));
+        QVERIFY(window.aboutText().contains("Ye, Du and Wang"));
+        QPushButton* pause = nullptr;
+        for (QPushButton* b : window.findChildren<QPushButton*>())
+            if (b->text() == "Pause") pause = b;
+        QVERIFY(pause);
+        pause->click();
+        QCOMPARE(pause->text(), QString("Resume"));
+        pause->click();
+        QCOMPARE(pause->text(), QString("Pause"));
     }
 
     void unreadableFileIsRefusedWithItsName() {

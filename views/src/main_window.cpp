@@ -170,11 +170,13 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
         QSettings().setValue("plots/window_s", v);
     });
     window_length->setValue(QSettings().value("plots/window_s", 20.0).toDouble());
-    connect(pause, &QPushButton::toggled, this, [this](bool paused) {
+    connect(pause, &QPushButton::toggled, this, [this, pause](bool paused) {
+        pause->setText(paused ? "Resume" : "Pause");  // what a press does now
         plots_->setPaused(paused);
         sensors_->setPaused(paused);
     });
     auto* pause_key = new QShortcut(QKeySequence(Qt::Key_Space), this);
+    pause_key->setWhatsThis("pause or resume the plots");
     connect(pause_key, &QShortcut::activated, pause, &QPushButton::toggle);
 
     QSettings settings;
@@ -371,6 +373,35 @@ void MainWindow::toggleRecording() {
     record_->setText("Stop recording");
 }
 
+QString MainWindow::shortcutsText() const {
+    // From the widgets themselves, so the list cannot drift from what the keys do.
+    QStringList lines;
+    auto add = [&](const QKeySequence& key, QString what) {
+        if (key.isEmpty()) return;
+        what.remove('&');
+        lines << key.toString(QKeySequence::NativeText) + "\t" + what;
+    };
+    for (const QAction* a : findChildren<QAction*>()) add(a->shortcut(), a->text());
+    for (const QPushButton* b : findChildren<QPushButton*>())
+        add(b->shortcut(), b->toolTip().isEmpty() ? b->text() : b->toolTip());
+    for (const QShortcut* s : findChildren<QShortcut*>())
+        add(s->key(), s->whatsThis());
+    lines.removeDuplicates();
+    lines.sort();
+    return lines.join('\n');
+}
+
+QString MainWindow::aboutText() const {
+    return QString("<b>IMU Workbench %1</b><br>Calibration and live attitude for low-cost IMU "
+                   "boards.<br><br>The estimator is the EKF of Ye, Du and Wang, \"Application "
+                   "of Attitude Measurement System in Multi-Rotor MAVs\" (2012): the attitude "
+                   "quaternion and the gyro biases (first-order Gauss-Markov), corrected by the "
+                   "accelerometer and the magnetometer, with the airframe's kinetic "
+                   "acceleration as measurement noise.<br><br>Licence: GPL-3.0-or-later. Built "
+                   "with Qt %2, VTK, Eigen, Ceres Solver and QCustomPlot (GPL).")
+        .arg(IMUWB_VERSION, qVersion());
+}
+
 QString MainWindow::recordingFolder() const {
     const QString documents = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
     const QString fallback =
@@ -430,6 +461,21 @@ void MainWindow::buildMenus() {
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
     for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
+    QMenu* help = menuBar()->addMenu("&Help");
+    QAction* keys = help->addAction("&Keyboard shortcuts", this, [this] {
+        QMessageBox::information(this, "Keyboard shortcuts", shortcutsText());
+    });
+    keys->setShortcut(QKeySequence::HelpContents);
+    help->addAction("&Documentation", this, [this] {
+        QMessageBox::information(
+            this, "Documentation",
+            "README.md (getting started, the CLI, file formats) and docs/ beside it: "
+            "estimator.md, calibration.md, protocol.md, flight-logs.md, gui.md.\n\n"
+            "imu-workbench-cli help lists the commands; imu-workbench-cli COMMAND --help "
+            "shows one's options.");
+    });
+    help->addAction("&About IMU Workbench", this,
+                    [this] { QMessageBox::about(this, "About IMU Workbench", aboutText()); });
 }
 
 CalibrationWizard* MainWindow::showCalibrationWizard() {

@@ -59,6 +59,9 @@ class MainWindow : public QMainWindow {
     // Starts or stops a recording (the Record button).
     void toggleRecording();
     bool recording() const;
+    // Help > Keyboard shortcuts and Help > About, as text.
+    QString shortcutsText() const;
+    QString aboutText() const;
     // "attitude" or "sensors": which plots are in front.
     void showPlots(const QString& which);
 
