@@ -154,10 +154,13 @@ int main(int argc, char** argv) {
         QString error;
         if (!window.replayBar()->open(cli.value(open), &error)) {
             std::fprintf(stderr, "imu-workbench: %s\n", error.toStdString().c_str());
-            return 1;
+            if (window.unattended()) return 1;
+            // A person started it: the window stays, with the reason in front of it.
+            QTimer::singleShot(0, &window, [&window, error] { window.warn("Open", error); });
+        } else {
+            if (cli.isSet(seek)) replay.seek(replay.startSeconds() + cli.value(seek).toDouble());
+            if (cli.isSet(play)) replay.play();
         }
-        if (cli.isSet(seek)) replay.seek(replay.startSeconds() + cli.value(seek).toDouble());
-        if (cli.isSet(play)) replay.play();
     }
     if (cli.isSet(wizard)) {
         auto* w = window.showCalibrationWizard();

@@ -331,8 +331,19 @@ class TestReplayWindow : public QObject {
         views::MainWindow window(live, replay);
         QString error;
         QVERIFY(!window.replayBar()->open("/nonexistent/trial.mat", &error));
-        QVERIFY2(error.contains("trial.mat"), qPrintable(error));
+        QVERIFY2(error.contains("trial.mat") && error.contains("no such file"), qPrintable(error));
         QVERIFY(!replay.isOpen());
+        // Issue 15, point 3: a binary renamed .csv gave "random.csv:1:1: unknown column '...'"
+        // with mojibake; now it says it is not text and which formats the workbench reads.
+        QTemporaryDir dir;
+        QFile random(dir.filePath("random.csv"));
+        QVERIFY(random.open(QIODevice::WriteOnly));
+        for (int i = 0; i < 2000; ++i) random.putChar(static_cast<char>((i * 7919 + 13) % 256));
+        random.close();
+        QVERIFY(!window.replayBar()->open(random.fileName(), &error));
+        QVERIFY2(error.contains("not a session CSV") && error.contains(".ulg") &&
+                     error.contains(".mat") && !error.contains("unknown column"),
+                 qPrintable(error));
     }
 };
 

@@ -51,6 +51,9 @@ class MainWindow : public QMainWindow {
     // Unattended (--quit-after, --screenshot: a script or a test runs it): an error goes to
     // stderr and the status bar, never into a modal dialog that nobody will close.
     void setUnattended(bool unattended) { unattended_ = unattended; }
+    bool unattended() const { return unattended_; }
+    // An error for the user: a dialog, or stderr and the status bar when unattended.
+    void warn(const QString& title, const QString& text);
     std::uint64_t samplesShown() const { return samples_shown_; }
     // Where Record writes (remembered): by default Documents/imu-workbench, or the application
     // data folder where there is no Documents; created when a recording starts.
@@ -72,7 +75,6 @@ class MainWindow : public QMainWindow {
     void buildConnectionPanel();
     void buildMenus();
     void showCalibrationState(const QString& what);
-    void warn(const QString& title, const QString& text);
     void toggleConnection();
     void refreshPorts();
     void onBatch(const device::LiveBatch& batch);
