@@ -15,8 +15,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <random>
@@ -72,8 +72,10 @@ std::vector<std::int64_t> writeFrames(int master, const std::string& protocol,
         std::size_t off = 0;
         while (off < bytes.size() && !stop) {
             const ssize_t n = ::write(master, bytes.data() + off, bytes.size() - off);
-            if (n > 0) off += static_cast<std::size_t>(n);
-            else if (n < 0 && errno != EINTR && errno != EAGAIN) break;
+            if (n > 0)
+                off += static_cast<std::size_t>(n);
+            else if (n < 0 && errno != EINTR && errno != EAGAIN)
+                break;
         }
         written_ns.push_back(monotonicNs());
     }
@@ -124,9 +126,10 @@ int main(int argc, char** argv) {
                 spinners.push_back(p);
             }
         const std::string name = "/tmp/record_kill9_" + std::to_string(::getpid());
-        const pid_t rec = spawn({cli, "record", "--port", path, "--protocol", protocol, "-o", name});
-        std::this_thread::sleep_for(std::chrono::milliseconds(
-            2000 + std::uniform_int_distribution<int>(0, 2000)(random)));
+        const pid_t rec =
+            spawn({cli, "record", "--port", path, "--protocol", protocol, "-o", name});
+        std::this_thread::sleep_for(
+            std::chrono::milliseconds(2000 + std::uniform_int_distribution<int>(0, 2000)(random)));
         if (stopped) {
             ::kill(rec, SIGSTOP);
             std::this_thread::sleep_for(std::chrono::milliseconds(200));
@@ -141,11 +144,9 @@ int main(int argc, char** argv) {
         ::close(master);
         // The frames whose write returned before the kill.
         const double sent = static_cast<double>(
-            std::lower_bound(written_ns.begin(), written_ns.end(), killed_ns) -
-            written_ns.begin());
+            std::lower_bound(written_ns.begin(), written_ns.end(), killed_ns) - written_ns.begin());
         try {
-            const imuwb::device::RawRecording raw =
-                imuwb::device::readRawRecording(name + ".raw");
+            const imuwb::device::RawRecording raw = imuwb::device::readRawRecording(name + ".raw");
             imuwb::device::LinkPipeline pipeline(protocol, imuwb::protocol::DecoderOptions{},
                                                  false);
             const imuwb::Session decoded = imuwb::device::decodeRawRecording(raw, pipeline);
@@ -162,11 +163,12 @@ int main(int argc, char** argv) {
         std::remove((name + ".raw").c_str());
         std::remove((name + ".csv").c_str());
     }
-    std::printf("%s, %s, %d runs: raw loss median %.1f ms, max %.1f ms; csv loss median %.1f ms, "
-                "max %.1f ms\n",
-                protocol.c_str(), loaded ? "both cores busy" : mode.c_str(), runs, median(raw_loss_ms),
-                raw_loss_ms.empty() ? 0.0 : *std::max_element(raw_loss_ms.begin(), raw_loss_ms.end()),
-                median(csv_loss_ms),
-                csv_loss_ms.empty() ? 0.0 : *std::max_element(csv_loss_ms.begin(), csv_loss_ms.end()));
+    std::printf(
+        "%s, %s, %d runs: raw loss median %.1f ms, max %.1f ms; csv loss median %.1f ms, "
+        "max %.1f ms\n",
+        protocol.c_str(), loaded ? "both cores busy" : mode.c_str(), runs, median(raw_loss_ms),
+        raw_loss_ms.empty() ? 0.0 : *std::max_element(raw_loss_ms.begin(), raw_loss_ms.end()),
+        median(csv_loss_ms),
+        csv_loss_ms.empty() ? 0.0 : *std::max_element(csv_loss_ms.begin(), csv_loss_ms.end()));
     return 0;
 }

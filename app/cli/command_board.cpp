@@ -40,8 +40,8 @@ std::string takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
             rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i));
             return {};
         }
-        const auto v =
-            protocol::decodeMotionCalPacket(std::span(rx).subspan(i, protocol::kMotionCalPacketBytes));
+        const auto v = protocol::decodeMotionCalPacket(
+            std::span(rx).subspan(i, protocol::kMotionCalPacketBytes));
         if (!v) continue;
         rx.erase(rx.begin(),
                  rx.begin() + static_cast<std::ptrdiff_t>(i + protocol::kMotionCalPacketBytes));
@@ -94,8 +94,9 @@ int runBoard(const ArgList& argv) {
     if (const auto hex = args.value("mavlink-key")) {
         key = protocol::mavlink::parseSigningKey(*hex);
         if (!key || protocol != "mavlink")
-            throw UsageError("--mavlink-key takes 64 hex digits (the 32-byte key) and needs "
-                             "--protocol mavlink");
+            throw UsageError(
+                "--mavlink-key takes 64 hex digits (the 32-byte key) and needs "
+                "--protocol mavlink");
     }
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});

@@ -99,8 +99,8 @@ std::string outputName(const Args& args) {
 
 int runRecord(const ArgList& argv) {
     const Args args(argv,
-                    {"port", "protocol", "columns", "mavlink-system", "mavlink-imu",
-                     "mavlink-key", "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
+                    {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key",
+                     "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
                     {"json", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
@@ -225,8 +225,8 @@ int runPorts(const ArgList& argv) {
 
 int runReplay(const ArgList& argv) {
     const Args args(argv,
-                    {"protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key", "motioncal-variant",
-                     "speed", "o", "output"},
+                    {"protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key",
+                     "motioncal-variant", "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");
     if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";

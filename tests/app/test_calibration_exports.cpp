@@ -11,8 +11,8 @@
 #include "imuwb/calib/board_rotation.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
-#include "imuwb/protocol/motioncal_packet.h"
 #include "imuwb/io/truth_json.h"
+#include "imuwb/protocol/motioncal_packet.h"
 #include "imuwb/sim/simulator.h"
 
 using namespace imuwb;

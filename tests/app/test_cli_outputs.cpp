@@ -9,8 +9,8 @@
 #include <unistd.h>
 
 #include <QFile>
-#include <QTemporaryDir>
 #include <QRegularExpression>
+#include <QTemporaryDir>
 #include <QtTest>
 
 #include "cli_run.h"
@@ -142,7 +142,8 @@ class TestCliOutputs : public QObject {
             for (const char* flag : {"--help", "-h"}) {
                 const Run r = cli({command, flag}, 20000);
                 QCOMPARE(r.code, 0);
-                QVERIFY2(r.out.startsWith("usage: imu-workbench-cli " + command), qPrintable(r.out));
+                QVERIFY2(r.out.startsWith("usage: imu-workbench-cli " + command),
+                         qPrintable(r.out));
             }
             const Run help = cli({command, "--help"}, 20000);
             for (const QString& row : table.split('\n')) {

@@ -263,8 +263,9 @@ class TestDeviceLink : public QObject {
         double widest_host_step = 0.0;
         for (std::size_t i = 1; i < s.host_time_s.size(); ++i)
             widest_host_step = std::max(widest_host_step, s.host_time_s[i] - s.host_time_s[i - 1]);
-        QVERIFY2(std::abs(widest_host_step - outage) < 0.05,
-                 qPrintable(QString("host gap %1 s, outage %2 s").arg(widest_host_step).arg(outage)));
+        QVERIFY2(
+            std::abs(widest_host_step - outage) < 0.05,
+            qPrintable(QString("host gap %1 s, outage %2 s").arg(widest_host_step).arg(outage)));
         second->process.kill();
         second->process.waitForFinished();
     }

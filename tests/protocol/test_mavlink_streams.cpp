@@ -340,8 +340,7 @@ TEST(MavlinkSigning, WithAKeyOnlyAuthenticFramesAreTaken) {
     out = decodeAll(bytes, {}, &d);
     EXPECT_EQ(static_cast<int>(out.samples.size()),
               authentic + damaged + replayed + unsigned_frames);
-    EXPECT_EQ(static_cast<int>(d->stats().signatures_unverified),
-              authentic + damaged + replayed);
+    EXPECT_EQ(static_cast<int>(d->stats().signatures_unverified), authentic + damaged + replayed);
 
     DecoderOptions bad;
     bad.mavlink_key = "12ab";

@@ -219,8 +219,8 @@ class TestCalibrationWizard : public QObject {
             std::size_t k = 0;
             while (k + 1 < sim.session.samples.size() && sim.session.samples[k].temp_C < t) ++k;
             const imuwb::Vec3 truth = sim.session.true_gyro_bias_radps[k];
-            worst_dps = std::max(worst_dps,
-                                 (fit.gyroBias(t) - truth).cwiseAbs().maxCoeff() / imuwb::kRadPerDeg);
+            worst_dps = std::max(
+                worst_dps, (fit.gyroBias(t) - truth).cwiseAbs().maxCoeff() / imuwb::kRadPerDeg);
         }
         qInfo("thermal curve against the true bias: worst %.4f deg/s", worst_dps);
         QVERIFY2(worst_dps < 0.06, qPrintable(QString::number(worst_dps)));

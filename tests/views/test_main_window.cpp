@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
 // connects, and shows the data; its screenshot is a real frame.
+#include <signal.h>
 #include <QImage>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -9,7 +10,6 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
-#include <signal.h>
 #include <algorithm>
 #include <vector>
 
@@ -57,8 +57,7 @@ class TestMainWindow : public QObject {
         QProcess gui;
         gui.start(IMUWB_GUI, {"--demo"});
         QVERIFY(gui.waitForStarted());
-        const QString children =
-            QString("/proc/%1/task/%1/children").arg(gui.processId());
+        const QString children = QString("/proc/%1/task/%1/children").arg(gui.processId());
         QString board_pid;
         QTRY_VERIFY_WITH_TIMEOUT(
             [&] {

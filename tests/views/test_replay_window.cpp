@@ -6,11 +6,11 @@
 #include <QApplication>
 #include <QDockWidget>
 #include <QLabel>
-#include <QMenuBar>
 #include <QLineEdit>
+#include <QMenuBar>
 #include <QProcess>
-#include <QSpinBox>
 #include <QPushButton>
+#include <QSpinBox>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
@@ -226,8 +226,7 @@ class TestReplayWindow : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(
             [&] {
                 for (QLabel* l : window.findChildren<QLabel*>())
-                    if (l->text().contains("signatures verified") &&
-                        l->text().contains("system 1"))
+                    if (l->text().contains("signatures verified") && l->text().contains("system 1"))
                         return true;
                 return false;
             }(),

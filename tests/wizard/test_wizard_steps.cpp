@@ -405,9 +405,9 @@ TEST(WizardSteps, TemperatureStepFitsTheBiasAgainstTemperature) {
     for (double t = c.min_C; t <= c.max_C; t += 0.5)
         EXPECT_LT((c.gyroBias(t) - trueBias(t)).cwiseAbs().maxCoeff(), 0.01 * kRadPerDeg) << t;
     // The result takes the step's fit as it showed it; alone it is enough for a profile.
-    const wizard::WizardResult r = wizard::finishCalibration(
-        wizard::MagnetometerStep{}, wizard::AccelerometerStep{}, wizard::GyroscopeStep{}, {},
-        "soak board", step);
+    const wizard::WizardResult r =
+        wizard::finishCalibration(wizard::MagnetometerStep{}, wizard::AccelerometerStep{},
+                                  wizard::GyroscopeStep{}, {}, "soak board", step);
     ASSERT_TRUE(r.profile.thermal);
     EXPECT_EQ(r.profile.thermal->gyro_radps[2].coefficients, c.gyro_radps[2].coefficients);
     EXPECT_FALSE(r.profile.accelerometer.has_value());

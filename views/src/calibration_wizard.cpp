@@ -61,8 +61,8 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     resize(1100, 760);
     auto* layout = new QHBoxLayout(this);
     steps_ = new QListWidget(this);
-    steps_->addItems(
-        {"1  Magnetometer", "2  Accelerometer", "3  Gyro", "4  Temperature (optional)", "5  Results"});
+    steps_->addItems({"1  Magnetometer", "2  Accelerometer", "3  Gyro", "4  Temperature (optional)",
+                      "5  Results"});
     steps_->setFixedWidth(210);
     steps_->setToolTip("the steps; each collects the live stream while it is shown");
     pages_ = new QStackedWidget(this);
@@ -89,8 +89,10 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
             [this](int row) { setStep(static_cast<Step>(row)); });
     connect(back_, &QPushButton::clicked, this,
             [this] { setStep(static_cast<Step>(std::max(0, pages_->currentIndex() - 1))); });
-    connect(next_, &QPushButton::clicked, this,
-            [this] { setStep(static_cast<Step>(std::min(static_cast<int>(kResults), pages_->currentIndex() + 1))); });
+    connect(next_, &QPushButton::clicked, this, [this] {
+        setStep(
+            static_cast<Step>(std::min(static_cast<int>(kResults), pages_->currentIndex() + 1)));
+    });
     connect(close, &QPushButton::clicked, this, &QDialog::close);
     connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
     if (replay) connect(replay, &device::ReplaySession::played, this, &CalibrationWizard::onBatch);
@@ -631,10 +633,9 @@ void CalibrationWizard::startResults() {
     }
     notes_->setText("fitting ...");
     // A snapshot of the steps: what the fit reads cannot change under it.
-    results_fit_.setFuture(
-        QtConcurrent::run([magnetometer = magnetometer_, accelerometer = accelerometer_,
-                           gyroscope = gyroscope_, temperature = temperature_,
-                           rotation = session_.boardRotation()] {
+    results_fit_.setFuture(QtConcurrent::run(
+        [magnetometer = magnetometer_, accelerometer = accelerometer_, gyroscope = gyroscope_,
+         temperature = temperature_, rotation = session_.boardRotation()] {
             ResultsOutcome outcome;
             outcome.result =
                 fitSteps(magnetometer, accelerometer, *gyroscope, *temperature, outcome.error);
@@ -750,8 +751,8 @@ void CalibrationWizard::showResults() {
             for (int i = 0; i < 3; ++i) {
                 const auto& c = polys[static_cast<std::size_t>(i)];
                 for (int k = first; k <= c.order; ++k)
-                    row(QString("%1 %2 c%3").arg(what).arg(xyz[i]).arg(k),
-                        c.coefficients(k) / unit, c.sigma(k) / unit,
+                    row(QString("%1 %2 c%3").arg(what).arg(xyz[i]).arg(k), c.coefficients(k) / unit,
+                        c.sigma(k) / unit,
                         k == 0 ? QString(unit_name) : QString("%1/K^%2").arg(unit_name).arg(k), 4);
             }
         };

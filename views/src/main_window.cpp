@@ -261,8 +261,8 @@ void MainWindow::buildConnectionPanel() {
     auto* folder = new QPushButton("Folder...", panel);
     folder->setToolTip("where Record writes; now " + recordingFolder());
     connect(folder, &QPushButton::clicked, this, [this, folder] {
-        const QString chosen = QFileDialog::getExistingDirectory(this, "Recording folder",
-                                                                 recordingFolder());
+        const QString chosen =
+            QFileDialog::getExistingDirectory(this, "Recording folder", recordingFolder());
         if (chosen.isEmpty()) return;
         setRecordingFolder(chosen);
         folder->setToolTip("where Record writes; now " + chosen);
@@ -384,29 +384,29 @@ QString MainWindow::shortcutsText() const {
     for (const QAction* a : findChildren<QAction*>()) add(a->shortcut(), a->text());
     for (const QPushButton* b : findChildren<QPushButton*>())
         add(b->shortcut(), b->toolTip().isEmpty() ? b->text() : b->toolTip());
-    for (const QShortcut* s : findChildren<QShortcut*>())
-        add(s->key(), s->whatsThis());
+    for (const QShortcut* s : findChildren<QShortcut*>()) add(s->key(), s->whatsThis());
     lines.removeDuplicates();
     lines.sort();
     return lines.join('\n');
 }
 
 QString MainWindow::aboutText() const {
-    return QString("<b>IMU Workbench %1</b><br>Calibration and live attitude for low-cost IMU "
-                   "boards.<br><br>The estimator is the EKF of Ye, Du and Wang, \"Application "
-                   "of Attitude Measurement System in Multi-Rotor MAVs\" (2012): the attitude "
-                   "quaternion and the gyro biases (first-order Gauss-Markov), corrected by the "
-                   "accelerometer and the magnetometer, with the airframe's kinetic "
-                   "acceleration as measurement noise.<br><br>Licence: GPL-3.0-or-later. Built "
-                   "with Qt %2, VTK, Eigen, Ceres Solver and QCustomPlot (GPL).")
+    return QString(
+               "<b>IMU Workbench %1</b><br>Calibration and live attitude for low-cost IMU "
+               "boards.<br><br>The estimator is the EKF of Ye, Du and Wang, \"Application "
+               "of Attitude Measurement System in Multi-Rotor MAVs\" (2012): the attitude "
+               "quaternion and the gyro biases (first-order Gauss-Markov), corrected by the "
+               "accelerometer and the magnetometer, with the airframe's kinetic "
+               "acceleration as measurement noise.<br><br>Licence: GPL-3.0-or-later. Built "
+               "with Qt %2, VTK, Eigen, Ceres Solver and QCustomPlot (GPL).")
         .arg(IMUWB_VERSION, qVersion());
 }
 
 QString MainWindow::recordingFolder() const {
     const QString documents = QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation);
-    const QString fallback =
-        documents.isEmpty() ? QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)
-                            : documents + "/imu-workbench";
+    const QString fallback = documents.isEmpty()
+                                 ? QStandardPaths::writableLocation(QStandardPaths::AppDataLocation)
+                                 : documents + "/imu-workbench";
     return QSettings().value("record/folder", fallback).toString();
 }
 

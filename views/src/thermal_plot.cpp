@@ -56,7 +56,8 @@ void ThermalPlot::setData(const std::vector<wizard::TemperatureStep::Bin>& bins,
     clear();
     if (bins.empty()) return;
     for (const auto& b : bins)
-        for (int i = 0; i < 3; ++i) plot_->graph(i)->addData(b.temp_C, b.mean_gyro_radps(i) / kRadPerDeg);
+        for (int i = 0; i < 3; ++i)
+            plot_->graph(i)->addData(b.temp_C, b.mean_gyro_radps(i) / kRadPerDeg);
     if (fit && fit->has_gyro && fit->max_C > fit->min_C)
         for (int k = 0; k <= 80; ++k) {
             const double t = fit->min_C + (fit->max_C - fit->min_C) * k / 80.0;

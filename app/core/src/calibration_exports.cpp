@@ -9,7 +9,6 @@
 #include <cstring>
 #include <sstream>
 
-
 namespace imuwb::io {
 
 namespace {
@@ -158,7 +157,8 @@ std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string
          " by IMU Workbench from " + p.source.file + ".\n";
     h += " * corrected = M (raw - b) for each sensor, units: uT, m/s^2, rad/s: raw and b in the\n"
          " * sensor's axes as the firmware reads them, corrected in the body's (M includes the\n"
-         " * board rotation '" + p.board_rotation.description + "'). */\n";
+         " * board rotation '" +
+         p.board_rotation.description + "'). */\n";
     h += "/* Generated file: regenerate it rather than editing it. C99, no dependencies. */\n";
     h += "#ifndef " + guard + "\n#define " + guard + "\n\n";
     auto sensor = [&](const std::string& prefix, const char* unit, const Vec3& b,
@@ -288,7 +288,8 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
         s += parameterLine("INS_ACCSCAL_Y", scale(1, 1));
         s += parameterLine("INS_ACCSCAL_Z", scale(2, 2));
         // Under a rotation that is not a multiple of 90 deg, per-axis scales mix across axes.
-        const double cross = (scale - Eigen::Matrix3d(scale.diagonal().asDiagonal())).cwiseAbs().maxCoeff();
+        const double cross =
+            (scale - Eigen::Matrix3d(scale.diagonal().asDiagonal())).cwiseAbs().maxCoeff();
         if (cross > 1e-9) {
             char b[200];
             std::snprintf(b, sizeof b,

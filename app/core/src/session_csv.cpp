@@ -68,15 +68,15 @@ struct Group {
     bool required;
 };
 constexpr std::array<Group, 10> kGroups = {{{kT, 1, true},
-                                           {kAcc, 3, true},
-                                           {kGyro, 3, true},
-                                           {kMag, 3, true},
-                                           {kRef, 4, false},
-                                           {kTrue, 4, false},
-                                           {kBias, 3, false},
-                                           {kScored, 1, false},
-                                           {kTemp, 1, false},
-                                           {kHost, 1, false}}};
+                                            {kAcc, 3, true},
+                                            {kGyro, 3, true},
+                                            {kMag, 3, true},
+                                            {kRef, 4, false},
+                                            {kTrue, 4, false},
+                                            {kBias, 3, false},
+                                            {kScored, 1, false},
+                                            {kTemp, 1, false},
+                                            {kHost, 1, false}}};
 
 bool isAttitudeSlot(int slot) { return slot >= kRef && slot < kBias; }
 // Fields that may be left empty: an attitude that is missing, a temperature not read.
@@ -388,9 +388,9 @@ std::string formatSessionCsv(const Session& s) {
     checkLength(s.host_time_s.size(), n, "host time");
     const bool temperature = std::any_of(s.samples.begin(), s.samples.end(),
                                          [](const ImuSample& x) { return x.hasTemperature(); });
-    const SessionCsvColumns columns{!s.reference.empty(), !s.truth.empty(),
-                                    !s.true_gyro_bias_radps.empty(), !s.scored.empty(),
-                                    temperature, !s.host_time_s.empty()};
+    const SessionCsvColumns columns{
+        !s.reference.empty(), !s.truth.empty(), !s.true_gyro_bias_radps.empty(),
+        !s.scored.empty(),    temperature,      !s.host_time_s.empty()};
     std::string out = sessionCsvHeader(s.metadata, columns);
     out.reserve(out.size() + n * 200);
     for (std::size_t i = 0; i < n; ++i) {

@@ -26,8 +26,11 @@ void refuseBinary(const std::string& path, std::string_view head) {
     std::size_t i = 0;
     while (i < head.size()) {
         const auto c = static_cast<unsigned char>(head[i]);
-        std::size_t extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2
-                                       : (c >> 3) == 0x1E ? 3 : 99;
+        std::size_t extra = c < 0x80           ? 0
+                            : (c >> 5) == 0x6  ? 1
+                            : (c >> 4) == 0xE  ? 2
+                            : (c >> 3) == 0x1E ? 3
+                                               : 99;
         bool bad = c == 0 || extra == 99;
         for (std::size_t k = 1; !bad && k <= extra && i + k < head.size(); ++k)
             bad = (static_cast<unsigned char>(head[i + k]) & 0xC0) != 0x80;
@@ -44,8 +47,7 @@ void refuseBinary(const std::string& path, std::string_view head) {
 
 Session loadSession(const std::string& path) {
     std::error_code ec;
-    if (!std::filesystem::exists(path, ec))
-        throw std::runtime_error(path + ": no such file");
+    if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });

@@ -34,7 +34,8 @@ LinkPipeline::LinkPipeline(const std::string& protocol, const protocol::DecoderO
         stats_.protocol = protocol;
     } else {
         // The options are checked now, not when the format is detected seconds later.
-        for (const auto& name : protocol::decoderNames()) (void)protocol::makeDecoder(name, options);
+        for (const auto& name : protocol::decoderNames())
+            (void)protocol::makeDecoder(name, options);
     }
 }
 

@@ -46,14 +46,17 @@ QString reasonFor(QSerialPort::SerialPortError e, const QString& system_text, co
 QString openFailure(const QString& port, QSerialPort::SerialPortError e, const QString& text) {
     QString advice;
     if (e == QSerialPort::PermissionError)
-        advice = "permission denied: add yourself to the dialout group (sudo usermod -aG dialout "
-                 "$USER) and log in again, or another program holds the port";
+        advice =
+            "permission denied: add yourself to the dialout group (sudo usermod -aG dialout "
+            "$USER) and log in again, or another program holds the port";
     else if (e == QSerialPort::DeviceNotFoundError || !QFileInfo::exists(port))
-        advice = "no such device: check the cable and the path; imu-workbench-cli ports lists "
-                 "the serial ports (pseudo-terminals are not listed)";
+        advice =
+            "no such device: check the cable and the path; imu-workbench-cli ports lists "
+            "the serial ports (pseudo-terminals are not listed)";
     else if (text.contains("busy", Qt::CaseInsensitive))
-        advice = "the port is busy: another program has it open (MotionCal, a serial monitor, "
-                 "ModemManager)";
+        advice =
+            "the port is busy: another program has it open (MotionCal, a serial monitor, "
+            "ModemManager)";
     return "cannot open " + port + ": " + text + (advice.isEmpty() ? "" : " (" + advice + ")");
 }
 

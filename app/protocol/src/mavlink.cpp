@@ -89,7 +89,8 @@ std::optional<SigningKey> parseSigningKey(std::string_view hex) {
 SigningKey signingKeyFromPassphrase(std::string_view passphrase) {
     sha256_ctx ctx;
     sha256_init(&ctx);
-    sha256_update(&ctx, passphrase.size(), reinterpret_cast<const std::uint8_t*>(passphrase.data()));
+    sha256_update(&ctx, passphrase.size(),
+                  reinterpret_cast<const std::uint8_t*>(passphrase.data()));
     SigningKey key{};
     sha256_digest(&ctx, key.size(), key.data());
     return key;
@@ -119,7 +120,8 @@ std::vector<std::uint8_t> sign(std::vector<std::uint8_t> frame, const SigningKey
     frame.push_back(static_cast<std::uint8_t>(crc & 0xFF));
     frame.push_back(static_cast<std::uint8_t>(crc >> 8));
     frame.push_back(link_id);
-    for (int i = 0; i < 6; ++i) frame.push_back(static_cast<std::uint8_t>(timestamp_10us >> (8 * i)));
+    for (int i = 0; i < 6; ++i)
+        frame.push_back(static_cast<std::uint8_t>(timestamp_10us >> (8 * i)));
     const auto s = signature(key, frame);
     frame.insert(frame.end(), s.begin(), s.end());
     return frame;

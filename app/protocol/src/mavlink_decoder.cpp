@@ -64,10 +64,10 @@ MavlinkDecoder::MavlinkDecoder(const DecoderOptions& options) {
     if (!options.mavlink_key.empty()) {
         key_ = mv::parseSigningKey(options.mavlink_key);
         if (!key_)
-            throw std::invalid_argument("--mavlink-key must be 64 hexadecimal digits (the 32-byte "
-                                        "signing key), got " +
-                                        std::to_string(options.mavlink_key.size()) +
-                                        " characters");
+            throw std::invalid_argument(
+                "--mavlink-key must be 64 hexadecimal digits (the 32-byte "
+                "signing key), got " +
+                std::to_string(options.mavlink_key.size()) + " characters");
     }
 }
 

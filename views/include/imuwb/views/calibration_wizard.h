@@ -3,10 +3,10 @@
 // The guided calibration: magnetometer (a tumble, with the live cloud, coverage and refit),
 // accelerometer (still poses with a countdown), gyro (a timed still recording and its Allan
 // deviation), temperature (optional: the bias against temperature of a still board warming
-// through 10 K or more, and the fitted curves), then the results with every parameter's standard deviation, saving, the
-// exports, sending to the board and applying the profile to the live stream. The step being
-// shown takes the raw samples of the live stream and of a replay as it plays (a bench
-// recording calibrated afterwards); all collecting and fitting is app/wizard's
+// through 10 K or more, and the fitted curves), then the results with every parameter's standard
+// deviation, saving, the exports, sending to the board and applying the profile to the live stream.
+// The step being shown takes the raw samples of the live stream and of a replay as it plays (a
+// bench recording calibrated afterwards); all collecting and fitting is app/wizard's
 // (magnetometer_step.h, accelerometer_step.h, gyroscope_step.h, temperature_step.h,
 // wizard_result.h).
 

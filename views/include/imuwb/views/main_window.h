@@ -97,7 +97,7 @@ class MainWindow : public QMainWindow {
     // MAVLink: the vehicle (0 = the first that sends IMU data) and the signing key.
     QSpinBox* mavlink_system_ = nullptr;
     QLineEdit* mavlink_key_ = nullptr;
-    QLabel* source_ = nullptr;  // what the decoder chose and what else it saw
+    QLabel* source_ = nullptr;     // what the decoder chose and what else it saw
     bool ever_connected_ = false;  // since Connect was last pressed
     void applyBoardRotation(const QString& spec);
     QPushButton *connect_ = nullptr, *record_ = nullptr;

@@ -14,7 +14,9 @@ class CalibrationEchoCheck {
   public:
     // Throws io::ExportError for a profile without a magnetometer calibration.
     explicit CalibrationEchoCheck(const calib::CalibrationProfile& profile);
-    const std::array<std::uint8_t, protocol::kMotionCalPacketBytes>& packet() const { return packet_; }
+    const std::array<std::uint8_t, protocol::kMotionCalPacketBytes>& packet() const {
+        return packet_;
+    }
     // Feeds one message from the board (LinkPipeline::takeMessages). Once a Cal2: line follows
     // a Cal1: line, the verdict: "" when the echo matches what was sent, else what differs.
     std::optional<std::string> feed(const std::string& message);

@@ -53,7 +53,9 @@ class TemperatureStep {
     std::vector<Bin> bins() const;
 
     // Recording stopped with samples, and no fit yet.
-    bool readyToFit() const { return !recording_ && !samples_.empty() && !fit_ && refusal_.empty(); }
+    bool readyToFit() const {
+        return !recording_ && !samples_.empty() && !fit_ && refusal_.empty();
+    }
     // Fits the samples (readyToFit() must hold); touches nothing add() reads while recording()
     // is false.
     void finish();
