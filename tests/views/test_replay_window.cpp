@@ -20,6 +20,7 @@
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/frames.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
@@ -31,6 +32,13 @@
 using namespace imuwb;
 
 namespace {
+// The simulated board on a pty (IMUWB_CLI board ARGS); its pty's path, empty if it did not start.
+QString startBoard(QProcess& board, const QStringList& args) {
+    board.start(IMUWB_CLI, QStringList{"board"} + args);
+    if (!board.waitForReadyRead(10000)) return {};
+    return QString::fromUtf8(board.readLine()).trimmed();
+}
+
 bool settled(const device::ReplaySession& r) {
     return QTest::qWaitFor([&] { return !r.busy(); }, 20000);
 }
@@ -197,10 +205,9 @@ class TestReplayWindow : public QObject {
     void mavlinkChoicesInTheConnectionPanel() {
         const QString key = "0123456789abcdef0123456789abcdef0123456789abcdef0123456789abcdef";
         QProcess board;
-        board.start(IMUWB_CLI, {"board", "--protocol", "mavlink", "--rate", "100", "--mavlink-key",
-                                key, "--wait-for-reader"});
-        QVERIFY(board.waitForReadyRead(10000));
-        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        const QString pty = startBoard(board, {"--protocol", "mavlink", "--rate", "100",
+                                               "--mavlink-key", key, "--wait-for-reader"});
+        QVERIFY(!pty.isEmpty());
         device::LiveSession live;
         device::ReplaySession replay;
         views::MainWindow window(live, replay);
@@ -265,9 +272,8 @@ class TestReplayWindow : public QObject {
         QTemporaryDir dir;
         const QString folder = dir.filePath("bench/recordings");  // does not exist yet
         QProcess board;
-        board.start(IMUWB_CLI, {"board", "--protocol", "native", "--rate", "200"});
-        QVERIFY(board.waitForReadyRead(10000));
-        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        const QString pty = startBoard(board, {"--protocol", "native", "--rate", "200"});
+        QVERIFY(!pty.isEmpty());
         device::LiveSession live;
         device::ReplaySession replay;
         views::MainWindow window(live, replay);
@@ -322,6 +328,47 @@ class TestReplayWindow : public QObject {
         QCOMPARE(pause->text(), QString("Resume"));
         pause->click();
         QCOMPARE(pause->text(), QString("Pause"));
+    }
+
+    // Issue 15, point 1, as measured at 1200 x 800: legends covered the newest data, the
+    // stacked plots' time axes did not line up, the angle axis was fixed at +-180 so a level
+    // flight was a flat line, and a file starting at 0 showed 15 s of empty negative time.
+    void attitudePlotsShowTheDataNotTheFrame() {
+        views::AttitudePlots plots;
+        plots.resize(900, 420);
+        plots.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&plots));
+        for (int k = 0; k <= 500; ++k) {  // 5 s of a level flight: roll and pitch within 3 deg
+            const double t = 0.01 * k;
+            const Quat q = quatFromEuler({0.05 * std::sin(t), 0.03, 0.2});
+            plots.append(t, q, q);
+        }
+        QTest::qWait(200);  // the 20 Hz redraw
+        const QCustomPlot* angles = plots.anglePlot();
+        const QCustomPlot* error = plots.errorPlot();
+        QVERIFY2(angles->xAxis->range().lower >= -1e-9,
+                 qPrintable(QString::number(angles->xAxis->range().lower)));
+        QCOMPARE(angles->xAxis->range().upper, plots.windowSeconds());
+        const QCPRange y = angles->yAxis->range();
+        // The data span -2.9 (roll) to 11.5 deg (yaw): all of it shown, and not +-180.
+        QVERIFY2(y.size() < 40.0 && y.lower <= -2.86 && y.upper >= 11.46,
+                 qPrintable(QString("%1 .. %2").arg(y.lower).arg(y.upper)));
+        for (const QCustomPlot* p : {angles, error})
+            QVERIFY(!p->legend->outerRect().intersects(p->axisRect()->rect()));
+        QCOMPARE(angles->axisRect()->left(), error->axisRect()->left());
+        // No overlapping tick labels: each has at least a line and a half of height.
+        for (const QCustomPlot* p : {angles, error}) {
+            const int line = QFontMetrics(p->yAxis->tickLabelFont()).height();
+            QVERIFY2(p->yAxis->tickVector().size() * 1.5 * line <= p->axisRect()->height(),
+                     qPrintable(QString("%1 ticks in %2 px")
+                                    .arg(p->yAxis->tickVector().size())
+                                    .arg(p->axisRect()->height())));
+        }
+        QCOMPARE(angles->axisRect()->width(), error->axisRect()->width());
+        plots.setAngleRangeFixed(true);
+        plots.append(5.01, Quat::Identity(), Quat::Identity());
+        QTest::qWait(200);
+        QCOMPARE(angles->yAxis->range().lower, -180.0);
     }
 
     void unreadableFileIsRefusedWithItsName() {

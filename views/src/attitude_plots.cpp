@@ -31,8 +31,12 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     cursor_->setText("move the mouse over a plot for its values");
     addCursorReadout(angles_, cursor_);
     addCursorReadout(error_, cursor_);
-    stylePlot(angles_, "angle [deg]");
-    stylePlot(error_, "error [deg]");
+    stylePlot(angles_, "angle [°]");
+    stylePlot(error_, "error [°]");
+    // Tall enough for the tick labels and the y title at any window size (60-90 px each at
+    // 1200 x 800 overlapped the labels and cut the titles).
+    angles_->setMinimumHeight(150);
+    error_->setMinimumHeight(110);
     const char* names[3] = {"roll", "pitch", "yaw"};
     for (int i = 0; i < 3; ++i) {
         QCPGraph* g = angles_->addGraph();
@@ -48,15 +52,14 @@ AttitudePlots::AttitudePlots(QWidget* parent)
         QCPGraph* g = angles_->addGraph();
         g->setPen(QPen(axisColour(i).lighter(130), 1.2, Qt::DotLine));
     }
-    // One row per trace kind (estimate, reference, comparison), roll / pitch / yaw across,
-    // so the legend covers little of the plot.
-    angles_->legend->setFillOrder(QCPLayoutGrid::foRowsFirst, false);
-    angles_->legend->setWrap(3);
     QFont small = angles_->legend->font();
     small.setPointSizeF(small.pointSizeF() * 0.8);
     angles_->legend->setFont(small);
     error_->legend->setFont(small);
-    angles_->legend->setVisible(true);
+    legendAbovePlot(angles_);
+    legendAbovePlot(error_);
+    alignLeftMargins({angles_, error_});
+    angles_->xAxis->setLabel("");  // one time title, under the error plot
     // Adaptive sampling draws each pixel column from its minimum to its maximum, across the
     // NaN that breaks a wrap from +180 to -180 (addAngle): a roll near 180 deg became a row of
     // vertical lines.
@@ -67,7 +70,6 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     e->setPen(QPen(QColor(240, 200, 80), 1.5));
     QCPGraph* e2 = error_->addGraph();
     e2->setPen(QPen(QColor(200, 140, 240), 1.2, Qt::DotLine));
-    error_->legend->setVisible(true);
     error_->yAxis->setRange(0, 5);
     rmse_->setToolTip("RMSE of the total angle error over the plot window [deg]");
     angles_->setToolTip("roll, pitch, yaw [deg]: the estimate solid, the reference dashed");
@@ -140,14 +142,20 @@ void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Q
         addAngle(angles_->graph(7), t, c.pitch_rad * kDeg);
         addAngle(angles_->graph(8), t, c.yaw_rad * kDeg);
     }
+    if (!std::isfinite(first_t_) || t < last_t_) first_t_ = t;  // a new stream starts again
     last_t_ = t;
+    dirty_ = true;
+}
+
+void AttitudePlots::setAngleRangeFixed(bool fixed) {
+    angle_range_fixed_ = fixed;
     dirty_ = true;
 }
 
 void AttitudePlots::clear() {
     for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->data()->clear();
     for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->clear();
-    last_t_ = -std::numeric_limits<double>::infinity();
+    last_t_ = first_t_ = -std::numeric_limits<double>::infinity();
     dirty_ = true;
 }
 
@@ -177,7 +185,30 @@ void AttitudePlots::redraw() {
     const double keep = last_t_ - 3.0 * window_s_;
     for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->data()->removeBefore(keep);
     for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->removeBefore(keep);
-    for (QCustomPlot* p : {angles_, error_}) p->xAxis->setRange(last_t_ - window_s_, last_t_);
+    const auto [from, to] = timeWindow(first_t_, last_t_, window_s_);
+    for (QCustomPlot* p : {angles_, error_}) p->xAxis->setRange(from, to);
+    if (angle_range_fixed_) {
+        angles_->yAxis->setRange(-180, 180);
+    } else {
+        // Zoomed to the angles in the window (a level flight is not a flat line at +-180
+        // scale), at least 10 deg tall, never beyond the +-180 the angles wrap at.
+        bool any = false;
+        double lo = 0.0, hi = 0.0;
+        for (int i = 0; i < angles_->graphCount(); ++i) {
+            if (!angles_->graph(i)->visible()) continue;
+            bool found = false;
+            const QCPRange r =
+                angles_->graph(i)->getValueRange(found, QCP::sdBoth, QCPRange(from, to));
+            if (!found) continue;
+            lo = any ? std::min(lo, r.lower) : r.lower;
+            hi = any ? std::max(hi, r.upper) : r.upper;
+            any = true;
+        }
+        if (any) {
+            const double pad = std::max(5.0 - 0.5 * (hi - lo), 0.08 * (hi - lo));
+            angles_->yAxis->setRange(std::max(-185.0, lo - pad), std::min(185.0, hi + pad));
+        }
+    }
     const auto rmse = windowRmseDeg();
     if (rmse) {
         double top = 1.0;
@@ -195,6 +226,8 @@ void AttitudePlots::redraw() {
     if (const auto second = windowRmseDeg(1); rmse && second && !comparison_name_.isEmpty())
         text += QString(", %1 %2 deg").arg(comparison_name_).arg(*second, 0, 'f', 2);
     rmse_->setText(text);
+    fitTickCount(angles_);
+    fitTickCount(error_);
     angles_->replot(QCustomPlot::rpQueuedReplot);
     error_->replot(QCustomPlot::rpQueuedReplot);
 }

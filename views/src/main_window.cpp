@@ -160,6 +160,12 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     auto* pause = new QPushButton("Pause", corner);
     pause->setCheckable(true);
     pause->setToolTip("freeze the plots (Space); drag and wheel then pan and zoom");
+    auto* fixed_angles = new QPushButton("±180°", corner);
+    fixed_angles->setCheckable(true);
+    fixed_angles->setToolTip("the angle plot at a fixed ±180°; off: zoomed to the angles shown");
+    connect(fixed_angles, &QPushButton::toggled, this,
+            [this](bool fixed) { plots_->setAngleRangeFixed(fixed); });
+    corner_layout->addWidget(fixed_angles);
     corner_layout->addWidget(new QLabel("window", corner));
     corner_layout->addWidget(window_length);
     corner_layout->addWidget(pause);

@@ -28,6 +28,47 @@ void addCursorReadout(QCustomPlot* plot, QLabel* readout) {
     });
 }
 
+void legendAbovePlot(QCustomPlot* plot) {
+    QCPLegend* legend = plot->legend;
+    if (plot->plotLayout()->rowCount() < 2) {
+        plot->plotLayout()->insertRow(0);
+        plot->plotLayout()->addElement(0, 0, legend);  // takes it out of the axis rect's inset
+        plot->plotLayout()->setRowStretchFactor(0, 0.001);
+        plot->plotLayout()->setRowSpacing(0);
+    }
+    legend->setWrap(0);
+    legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, true);  // one row, the entries across
+    legend->setBrush(Qt::NoBrush);
+    legend->setBorderPen(Qt::NoPen);
+    legend->setMargins(QMargins(4, 0, 4, 0));
+    legend->setRowSpacing(0);
+    legend->setColumnSpacing(12);
+    legend->setVisible(true);
+}
+
+void alignLeftMargins(std::initializer_list<QCustomPlot*> plots) {
+    int left = 0;
+    for (QCustomPlot* p : plots) {
+        const QFontMetrics ticks(p->yAxis->tickLabelFont()), title(p->yAxis->labelFont());
+        left = std::max(left, ticks.horizontalAdvance("-88888.8") + title.height() +
+                                  p->yAxis->labelPadding() + p->yAxis->tickLabelPadding() + 8);
+    }
+    for (QCustomPlot* p : plots) {
+        p->axisRect()->setAutoMargins(QCP::msTop | QCP::msRight | QCP::msBottom);
+        p->axisRect()->setMargins(QMargins(left, 0, 0, 0));
+    }
+}
+
+void fitTickCount(QCustomPlot* plot) {
+    const int line = QFontMetrics(plot->yAxis->tickLabelFont()).height();
+    plot->yAxis->ticker()->setTickCount(std::clamp(plot->axisRect()->height() / (3 * line), 2, 8));
+}
+
+std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s) {
+    if (last_t_s - window_s >= first_t_s) return {last_t_s - window_s, last_t_s};
+    return {first_t_s, first_t_s + window_s};
+}
+
 void stylePlot(QCustomPlot* p, const QString& y_label) {
     p->setBackground(QColor(34, 38, 46));
     for (QCPAxis* a : {p->xAxis, p->yAxis}) {

@@ -14,7 +14,7 @@ namespace imuwb::views {
 SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent), cursor_(new QLabel(this)) {
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
-    const char* labels[3] = {"acc [m/s^2]", "gyro [deg/s]", "mag [uT]"};
+    const char* labels[3] = {"acc [m/s²]", "gyro [°/s]", "mag [µT]"};
     for (int k = 0; k < 3; ++k) {
         plots_[k] = new QCustomPlot(this);
         stylePlot(plots_[k], labels[k]);
@@ -23,17 +23,18 @@ SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent), cursor_(new QLabel(
             g->setName(QString("xyz").mid(i, 1));
             g->setPen(QPen(axisColour(i), 1.2));
         }
-        plots_[k]->legend->setVisible(k == 0);
-        // Three plots share the height: one time label, at the bottom, and a small legend.
+        // Three plots share the height: one time label, at the bottom; each its legend above
+        // it; tall enough for their tick labels and titles.
         if (k < 2) plots_[k]->xAxis->setLabel("");
         QFont small = plots_[k]->legend->font();
         small.setPointSizeF(small.pointSizeF() * 0.8);
         plots_[k]->legend->setFont(small);
-        plots_[k]->legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, false);
-        plots_[k]->legend->setWrap(1);
+        legendAbovePlot(plots_[k]);
+        plots_[k]->setMinimumHeight(110);
         layout->addWidget(plots_[k], 1);
         addCursorReadout(plots_[k], cursor_);
     }
+    alignLeftMargins({plots_[0], plots_[1], plots_[2]});
     cursor_->setText("move the mouse over a plot for its values");
     layout->addWidget(cursor_);
     timer_.setInterval(50);
@@ -48,6 +49,7 @@ void SensorPlots::append(const ImuSample& s) {
     const Vec3 values[3] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi), s.mag_uT};
     for (int k = 0; k < 3; ++k)
         for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(s.t_s, values[k](i));
+    if (!std::isfinite(first_t_) || s.t_s < last_t_) first_t_ = s.t_s;  // a new stream
     last_t_ = s.t_s;
     dirty_ = true;
 }
@@ -55,6 +57,7 @@ void SensorPlots::append(const ImuSample& s) {
 void SensorPlots::clear() {
     for (QCustomPlot* p : plots_)
         for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->data()->clear();
+    last_t_ = first_t_ = -std::numeric_limits<double>::infinity();
     dirty_ = true;
 }
 
@@ -64,7 +67,8 @@ void SensorPlots::redraw() {
     for (QCustomPlot* p : plots_) {
         for (int i = 0; i < p->graphCount(); ++i)
             p->graph(i)->data()->removeBefore(last_t_ - 3.0 * window_s_);
-        p->xAxis->setRange(last_t_ - window_s_, last_t_);
+        const auto [from, to] = timeWindow(first_t_, last_t_, window_s_);
+        p->xAxis->setRange(from, to);
         bool found = false;
         QCPRange all;
         for (int i = 0; i < p->graphCount(); ++i) {
@@ -76,6 +80,7 @@ void SensorPlots::redraw() {
         if (found)
             p->yAxis->setRange(all.lower - 0.1 * all.size() - 0.1,
                                all.upper + 0.1 * all.size() + 0.1);
+        fitTickCount(p);
         p->replot(QCustomPlot::rpQueuedReplot);
     }
 }

@@ -31,6 +31,11 @@ class AttitudePlots : public QWidget {
     double windowSeconds() const { return window_s_; }
     void setPaused(bool paused);
     bool paused() const { return paused_; }
+    // The angle axis at a fixed +-180 deg; otherwise (the default) zoomed to the data shown.
+    void setAngleRangeFixed(bool fixed);
+    // The two plots, for tests of their geometry and ranges.
+    const QCustomPlot* anglePlot() const { return angles_; }
+    const QCustomPlot* errorPlot() const { return error_; }
     // Over the samples in the window that have a reference; nullopt without any.
     std::optional<double> windowRmseDeg(int filter = 0) const;
     // Points held by the estimate's and the reference's roll graph (for tests).
@@ -47,7 +52,8 @@ class AttitudePlots : public QWidget {
     QString main_name_ = "estimate", comparison_name_;
     double window_s_ = 20.0;
     double last_t_ = -std::numeric_limits<double>::infinity();
-    bool paused_ = false, dirty_ = false;
+    double first_t_ = -std::numeric_limits<double>::infinity();  // of the data since clear()
+    bool paused_ = false, dirty_ = false, angle_range_fixed_ = false;
 };
 
 }  // namespace imuwb::views

@@ -4,6 +4,8 @@
 
 #include <QColor>
 #include <QString>
+#include <initializer_list>
+#include <utility>
 
 class QCustomPlot;
 class QLabel;
@@ -18,6 +20,19 @@ inline constexpr double kPlotPointsPerSecond = 250.0;
 // While the mouse is over `plot`: the time under it and each shown graph's value there (its
 // first point at or after that time) in `readout`, with the y axis's label for the unit.
 void addCursorReadout(QCustomPlot* plot, QLabel* readout);
+
+// The legend in a row of its own above the axis rect, its entries across: it never covers the
+// data (inside the axis rect it hid the newest samples and the acc plot's z).
+void legendAbovePlot(QCustomPlot* plot);
+// Stacked plots' time axes line up: every axis rect gets the same left margin, wide enough for
+// the widest tick label and the y title in the plots' own font.
+void alignLeftMargins(std::initializer_list<QCustomPlot*> plots);
+// The y axis's ticks spaced by the tick labels' font: at most one label per three text lines
+// of the axis rect's height (the default five overlapped on a short plot).
+void fitTickCount(QCustomPlot* plot);
+// The shown time window: the last `window_s` up to `last_t_s`, but not before the data's first
+// time (a file starting at 0 shows 0 to the window, not 15 s of empty negative time).
+std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s);
 
 // The x, y, z (or roll, pitch, yaw) colours.
 QColor axisColour(int axis);

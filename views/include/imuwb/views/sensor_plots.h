@@ -29,6 +29,7 @@ class SensorPlots : public QWidget {
     QLabel* cursor_;
     QTimer timer_;
     double window_s_ = 10.0, last_t_ = -std::numeric_limits<double>::infinity();
+    double first_t_ = -std::numeric_limits<double>::infinity();  // of the data since clear()
     bool paused_ = false, dirty_ = false;
 };
 
