@@ -390,7 +390,7 @@ void CalibrationWizard::refreshMagnetometer() {
     if (const auto& fit = magnetometer_.fit()) {
         const calib::MagnetometerQuality& m = fit->quality;
         const Vec3& b = fit->calibration.hard_iron_uT;
-        q += QString("<br>field %1 uT, hard iron (%2, %3, %4) uT")
+        q += QString("<br>field %1 µT, hard iron (%2, %3, %4) µT")
                  .arg(fit->calibration.field_norm_uT, 0, 'f', 2)
                  .arg(b.x(), 0, 'f', 2)
                  .arg(b.y(), 0, 'f', 2)
@@ -449,7 +449,7 @@ void CalibrationWizard::refreshAccelerometer() {
     if (const auto& fit = accelerometer_.fit()) {
         const auto& a = fit->calibration;
         acc_fit_->setText(QString("fit (%1 parameters, by AIC): residual %2 mg RMS over %3 poses\n"
-                                  "bias (%4, %5, %6) m/s^2, scale (%7, %8, %9)")
+                                  "bias (%4, %5, %6) m/s², scale (%7, %8, %9)")
                               .arg(fit->quality.parameters)
                               .arg(fit->quality.residual_rms_mg, 0, 'f', 2)
                               .arg(fit->quality.poses)
@@ -485,7 +485,7 @@ void CalibrationWizard::refreshGyroscope() {
         status += QString(" (restarted %1 times)").arg(gyroscope_->restarts());
     if (const auto& fit = gyroscope_->fit()) {
         const Vec3 b = fit->calibration.bias_radps * kDeg;
-        status = QString("recorded %1 s: bias (%2, %3, %4) deg/s")
+        status = QString("recorded %1 s: bias (%2, %3, %4) °/s")
                      .arg(fit->still_seconds, 0, 'f', 1)
                      .arg(b.x(), 0, 'f', 4)
                      .arg(b.y(), 0, 'f', 4)
@@ -556,7 +556,7 @@ void CalibrationWizard::refreshTemperature() {
         status = t.recording() ? QString("recording: waiting for samples with a temperature")
                                : QString("not recording");
     } else {
-        status = QString("%1: %2 min, %3 to %4 deg C (%5 K), %6 bins")
+        status = QString("%1: %2 min, %3 to %4 °C (%5 K), %6 bins")
                      .arg(t.recording() ? "recording" : "recorded")
                      .arg(t.recordedSeconds() / 60.0, 0, 'f', 1)
                      .arg(t.minTemperatureC(), 0, 'f', 1)
@@ -570,7 +570,7 @@ void CalibrationWizard::refreshTemperature() {
     if (const auto& fit = t.fit()) {
         curves = fit->calibration;
         const auto& q = fit->quality;
-        status += QString("\nfit: %1 still samples; residual RMS gyro (%2, %3, %4) deg/s")
+        status += QString("\nfit: %1 still samples; residual RMS gyro (%2, %3, %4) °/s")
                       .arg(q.still_samples)
                       .arg(number(q.gyro[0].residual_rms / kRadPerDeg, 2))
                       .arg(number(q.gyro[1].residual_rms / kRadPerDeg, 2))
@@ -692,38 +692,38 @@ void CalibrationWizard::showResults() {
         const auto& m = *p.magnetometer;
         for (int i = 0; i < 3; ++i)
             row(QString("magnetometer hard iron %1").arg(xyz[i]), m.hard_iron_uT(i),
-                m.hard_iron_sigma_uT(i), "uT");
+                m.hard_iron_sigma_uT(i), "µT");
         for (int i = 0; i < 3; ++i)
             for (int j = i; j < 3; ++j)
                 row(QString("magnetometer soft iron W%1%2").arg(i + 1).arg(j + 1),
                     m.soft_iron(i, j), m.soft_iron_sigma(i, j), "-");
-        row("magnetometer field", m.field_norm_uT, m.field_norm_sigma_uT, "uT");
+        row("magnetometer field", m.field_norm_uT, m.field_norm_sigma_uT, "µT");
         for (int i = 0; i < 3; ++i)
             row(QString("magnetometer alignment %1").arg(xyz[i]), m.alignment_rad(i) * kDeg,
-                m.alignment_sigma_rad(i) * kDeg, "deg");
+                m.alignment_sigma_rad(i) * kDeg, "°");
     }
     if (p.accelerometer) {
         const auto& a = *p.accelerometer;
         for (int i = 0; i < 3; ++i)
             row(QString("accelerometer bias %1").arg(xyz[i]), a.bias_mps2(i), a.bias_sigma_mps2(i),
-                "m/s^2");
+                "m/s²");
         for (int i = 0; i < 3; ++i)
             row(QString("accelerometer scale %1").arg(xyz[i]), a.scale(i), a.scale_sigma(i), "-",
                 7);
         for (int i = 0; i < 3; ++i)
             row(QString("accelerometer misalignment %1").arg(i + 1), a.misalignment_rad(i) * kDeg,
-                a.misalignment_sigma_rad(i) * kDeg, "deg");
+                a.misalignment_sigma_rad(i) * kDeg, "°");
     }
     if (p.gyroscope) {
         const auto& g = *p.gyroscope;
         for (int i = 0; i < 3; ++i)
             row(QString("gyro bias %1").arg(xyz[i]), g.bias_radps(i) * kDeg,
-                g.bias_sigma_radps(i) * kDeg, "deg/s");
+                g.bias_sigma_radps(i) * kDeg, "°/s");
         for (int i = 0; i < 3; ++i)
             row(QString("gyro scale %1").arg(xyz[i]), g.scale(i), g.scale_sigma(i), "-", 7);
         for (int i = 0; i < 6; ++i)
             row(QString("gyro misalignment %1").arg(i + 1), g.misalignment_rad(i) * kDeg,
-                g.misalignment_sigma_rad(i) * kDeg, "deg");
+                g.misalignment_sigma_rad(i) * kDeg, "°");
     }
     if (p.gyroscope_noise) {
         const auto& n = *p.gyroscope_noise;
@@ -745,7 +745,7 @@ void CalibrationWizard::showResults() {
         // Per axis the polynomial's coefficients in d = T - T_ref (thermal_fit.h), up to its order.
         const auto& t = *p.thermal;
         row("temperature reference", t.reference_C, 0.0,
-            QString("deg C (calibrated %1 .. %2)").arg(t.min_C, 0, 'f', 1).arg(t.max_C, 0, 'f', 1));
+            QString("°C (calibrated %1 .. %2)").arg(t.min_C, 0, 'f', 1).arg(t.max_C, 0, 'f', 1));
         auto curves = [&](const char* what, const std::array<calib::ThermalPolynomial, 3>& polys,
                           double unit, const char* unit_name, int first) {
             for (int i = 0; i < 3; ++i) {
@@ -756,7 +756,7 @@ void CalibrationWizard::showResults() {
                         k == 0 ? QString(unit_name) : QString("%1/K^%2").arg(unit_name).arg(k), 4);
             }
         };
-        if (t.has_gyro) curves("thermal gyro bias", t.gyro_radps, kRadPerDeg, "deg/s", 0);
+        if (t.has_gyro) curves("thermal gyro bias", t.gyro_radps, kRadPerDeg, "°/s", 0);
         if (t.has_accel)
             curves("thermal accelerometer shift", t.accel_mps2, kStandardGravity_mps2 / 1000.0,
                    "mg", 1);

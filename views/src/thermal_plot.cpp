@@ -13,8 +13,8 @@ ThermalPlot::ThermalPlot(QWidget* parent) : QWidget(parent), plot_(new QCustomPl
     auto* layout = new QVBoxLayout(this);
     layout->setContentsMargins(0, 0, 0, 0);
     layout->addWidget(plot_);
-    stylePlot(plot_, "gyro bias [deg/s]");
-    plot_->xAxis->setLabel("temperature [deg C]");
+    stylePlot(plot_, "gyro bias [°/s]");
+    plot_->xAxis->setLabel("temperature [°C]");
     const char* names[3] = {"x", "y", "z"};
     for (int i = 0; i < 3; ++i) {
         QCPGraph* g = plot_->addGraph();
