@@ -14,6 +14,9 @@ namespace imuwb::views {
 
 namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
+// The angle plot's graphs: 0-2 the estimate, 3-5 the reference, 6-8 the comparison (roll,
+// pitch, yaw); then the legend-only ones: 9-11 the colours, and the line styles.
+constexpr int kLegendMain = 12, kLegendReference = 13, kLegendComparison = 14;
 }  // namespace
 
 AttitudePlots::AttitudePlots(QWidget* parent)
@@ -52,6 +55,19 @@ AttitudePlots::AttitudePlots(QWidget* parent)
         QCPGraph* g = angles_->addGraph();
         g->setPen(QPen(axisColour(i).lighter(130), 1.2, Qt::DotLine));
     }
+    // The legend says what a colour and what a line style mean, not every trace: nine entries
+    // ("roll robust", ... "yaw paper") did not fit one row. Legend-only graphs hold no data.
+    for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->removeFromLegend();
+    for (int i = 0; i < 3; ++i) {
+        QCPGraph* g = angles_->addGraph();
+        g->setName(names[i]);
+        g->setPen(QPen(axisColour(i), 2.0));
+    }
+    for (const Qt::PenStyle style : {Qt::SolidLine, Qt::DashLine, Qt::DotLine}) {
+        QCPGraph* g = angles_->addGraph();
+        g->setPen(QPen(Qt::lightGray, 1.5, style));
+    }
+    angles_->graph(kLegendReference)->setName("reference");
     QFont small = angles_->legend->font();
     small.setPointSizeF(small.pointSizeF() * 0.8);
     angles_->legend->setFont(small);
@@ -97,13 +113,16 @@ void AttitudePlots::setFilterNames(const QString& main, const QString& compariso
     const char* names[3] = {"roll", "pitch", "yaw"};
     for (int i = 0; i < 3; ++i) {
         angles_->graph(i)->setName(QString("%1 %2").arg(names[i], main));
+        angles_->graph(3 + i)->setName(QString("%1 reference").arg(names[i]));
         angles_->graph(6 + i)->setName(QString("%1 %2").arg(names[i], comparison));
         angles_->graph(6 + i)->setVisible(!comparison.isEmpty());
-        if (comparison.isEmpty())
-            angles_->graph(6 + i)->removeFromLegend();
-        else
-            angles_->graph(6 + i)->addToLegend();
     }
+    angles_->graph(kLegendMain)->setName(main);
+    angles_->graph(kLegendComparison)->setName(comparison);
+    if (comparison.isEmpty())
+        angles_->graph(kLegendComparison)->removeFromLegend();
+    else
+        angles_->graph(kLegendComparison)->addToLegend();
     error_->graph(0)->setName("error " + main);
     error_->graph(1)->setName("error " + comparison);
     error_->graph(1)->setVisible(!comparison.isEmpty());
