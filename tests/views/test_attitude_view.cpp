@@ -104,6 +104,43 @@ class TestAttitudeView : public QObject {
         QCOMPARE(differingPixels(alone, view.grabFramebuffer()), 0);
     }
 
+    // Issue 15, point 5: estimate and ghost z-fought into speckles when they coincided (the
+    // normal case after calibration). Coincident, the ghost must still show (its outline), and
+    // a turn too small to move an edge by a pixel must not flip more pixels with the ghost than
+    // without it (z-fighting speckles change with any change of pose). The nose is orange.
+    void aCoincidentReferenceDoesNotZFight() {
+        views::AttitudeView view(views::AttitudeView::defaultModelPath());
+        view.resize(640, 480);
+        view.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&view));
+        const Quat q(Eigen::AngleAxisd(0.4, Vec3(0.3, -0.5, 0.8).normalized()));
+        const Quat nudged = q * Quat(Eigen::AngleAxisd(2e-4, Vec3(1.0, 1.0, 0.0).normalized()));
+        auto render = [&](const Quat& attitude, bool with_reference) {
+            view.setAttitude(attitude);
+            view.setReference(with_reference ? std::optional(attitude) : std::nullopt);
+            QTest::qWait(100);
+            return view.grabFramebuffer();
+        };
+        const QImage alone = render(q, false), alone_nudged = render(nudged, false);
+        const QImage both = render(q, true), both_nudged = render(nudged, true);
+        QVERIFY(both.save(screenshotPath("attitude_coincident_reference.png")));
+        QVERIFY2(differingPixels(alone, both) > 300,
+                 qPrintable(QString::number(differingPixels(alone, both))));
+        const int flips_alone = differingPixels(alone, alone_nudged);
+        const int flips_both = differingPixels(both, both_nudged);
+        QVERIFY2(flips_both <= flips_alone + 100,
+                 qPrintable(QString("%1 pixels flip with the ghost, %2 without")
+                                .arg(flips_both)
+                                .arg(flips_alone)));
+        int nose = 0;
+        for (int y = 0; y < alone.height(); ++y)
+            for (int x = 0; x < alone.width(); ++x) {
+                const QColor a = alone.pixelColor(x, y);
+                nose += a.red() > 200 && a.green() > 90 && a.green() < 190 && a.blue() < 90;
+            }
+        QVERIFY2(nose > 100, qPrintable(QString("nose pixels %1").arg(nose)));
+    }
+
     void refusesAModelItCannotRead() {
         QVERIFY_THROWS_EXCEPTION(std::runtime_error, views::AttitudeView("/nonexistent/board.obj"));
     }

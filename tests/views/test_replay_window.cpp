@@ -19,8 +19,8 @@
 
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
-#include "imuwb/io/calibration_json.h"
 #include "imuwb/frames.h"
+#include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"

@@ -6,6 +6,7 @@
 #include <vtkBillboardTextActor3D.h>
 #include <vtkCamera.h>
 #include <vtkCaptionActor2D.h>
+#include <vtkConeSource.h>
 #include <vtkMatrix4x4.h>
 #include <vtkNew.h>
 #include <vtkOBJReader.h>
@@ -65,8 +66,12 @@ vtkSmartPointer<vtkActor> modelActor(vtkPolyData* model, double r, double g, dou
     return actor;
 }
 
-void setOrientation(vtkActor* actor, const Quat& q) {
-    const Eigen::Matrix3d c = q.toRotationMatrix();  // body to NED: the scene's coordinates
+// The reference's ghost is this much larger than the board: coincident, the two would share
+// every surface and the depth test would pick between them pixel by pixel (speckles).
+constexpr double kGhostScale = 1.04;
+
+void setOrientation(vtkProp3D* actor, const Quat& q, double scale = 1.0) {
+    const Eigen::Matrix3d c = q.toRotationMatrix() * scale;  // body to NED: the scene's axes
     vtkNew<vtkMatrix4x4> m;
     for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) m->SetElement(i, j, c(i, j));
@@ -86,10 +91,44 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     auto solid = modelActor(model, 0.15, 0.55, 0.3, 1.0);
     auto ghost = modelActor(model, 0.9, 0.9, 0.95, 0.3);
     ghost->VisibilityOff();
+    // An outline, not a surface: coincident with the estimate (the normal case after
+    // calibration) two surfaces would z-fight; the edges of a slightly larger box stay visible.
+    ghost->GetProperty()->SetRepresentationToWireframe();
+    ghost->GetProperty()->SetLineWidth(2.0);
+    ghost->GetProperty()->SetOpacity(0.85);
+    ghost->GetProperty()->LightingOff();
+    // The nose: an orange cone ahead of the board's front edge (+x, FRD), so that heading reads
+    // at a glance (the arrow on the top face has the board's own colour).
+    vtkNew<vtkConeSource> cone;
+    cone->SetCenter(0.62, 0.0, 0.0);
+    cone->SetDirection(1.0, 0.0, 0.0);
+    cone->SetHeight(0.22);
+    cone->SetRadius(0.09);
+    cone->SetResolution(24);
+    cone->Update();
+    auto nose = modelActor(cone->GetOutput(), 1.0, 0.55, 0.1, 1.0);
+    // The board's own axes, labelled: forward, right, down.
+    vtkNew<vtkAxesActor> body_axes;
+    body_axes->SetTotalLength(0.75, 0.5, 0.45);
+    body_axes->SetXAxisLabelText("F");
+    body_axes->SetYAxisLabelText("R");
+    body_axes->SetZAxisLabelText("D");
+    body_axes->SetShaftTypeToLine();
+    body_axes->SetConeRadius(0.25);
+    for (vtkCaptionActor2D* c :
+         {body_axes->GetXAxisCaptionActor2D(), body_axes->GetYAxisCaptionActor2D(),
+          body_axes->GetZAxisCaptionActor2D()}) {
+        c->GetCaptionTextProperty()->SetFontSize(12);
+        c->GetCaptionTextProperty()->SetItalic(false);
+    }
     ren->AddActor(solid);
+    ren->AddActor(nose);
+    ren->AddActor(body_axes);
     ren->AddActor(ghost);
     solid_ = solid;
     ghost_ = ghost;
+    nose_ = nose;
+    body_axes_ = body_axes;
 
     // World axes: N, E, D.
     vtkNew<vtkAxesActor> axes;
@@ -134,7 +173,9 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     }
 
     vtkNew<vtkTextActor> overlay;
-    overlay->GetTextProperty()->SetFontSize(16);
+    // VTK sizes text in device pixels: at a scale factor of 2 it would be half as large.
+    overlay->GetTextProperty()->SetFontSize(
+        static_cast<int>(std::lround(16.0 * std::max(1.0, devicePixelRatioF()))));
     overlay->GetTextProperty()->SetFontFamilyToCourier();
     overlay->GetTextProperty()->SetColor(0.95, 0.95, 0.95);
     overlay->SetPosition(10, 10);
@@ -168,8 +209,10 @@ void AttitudeView::setReference(const std::optional<Quat>& q) {
 
 void AttitudeView::applyPending() {
     setOrientation(solid_, attitude_);
+    setOrientation(nose_, attitude_);
+    setOrientation(body_axes_, attitude_);
     ghost_->SetVisibility(reference_.has_value());
-    if (reference_) setOrientation(ghost_, *reference_);
+    if (reference_) setOrientation(ghost_, *reference_, kGhostScale);
     const EulerZyx e = eulerFromQuat(attitude_);
     constexpr double deg = 180.0 / std::numbers::pi;
     char text[96];

@@ -1,8 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The live 3-D attitude: the board model (resources/models/board.obj, body frame FRD) turned by
-// the estimate as a solid, by the reference as a translucent ghost, over NED world axes, a
-// ground grid and heading marks, with roll / pitch / yaw written in a corner. The scene's
+// the estimate as a solid with an orange nose cone at its front and its own labelled axes
+// (F, R, D), by the reference as a ghost outline drawn 4 % larger (edges, not surfaces: two
+// coincident surfaces z-fight, the normal case after calibration), over NED world
+// axes, a ground grid and heading marks, with roll / pitch / yaw written in a corner (its font
+// scaled by the screen's device pixel ratio). The scene's
 // coordinates are NED themselves (frames.h), the camera's up is -D. set*() only store: the
 // widget redraws at the display rate (vtk_view.h's redraw timer, 60 Hz at most), never per
 // sample.
@@ -13,6 +16,7 @@
 #include "imuwb/views/vtk_view.h"
 
 class vtkActor;
+class vtkAxesActor;
 class vtkTextActor;
 
 namespace imuwb::views {
@@ -36,6 +40,8 @@ class AttitudeView : public VtkView {
     std::optional<Quat> reference_;
     vtkActor* solid_ = nullptr;
     vtkActor* ghost_ = nullptr;
+    vtkActor* nose_ = nullptr;
+    vtkAxesActor* body_axes_ = nullptr;
     vtkTextActor* overlay_ = nullptr;
 };
 
