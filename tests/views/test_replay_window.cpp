@@ -365,6 +365,19 @@ class TestReplayWindow : public QObject {
                                     .arg(p->axisRect()->height())));
         }
         QCOMPARE(angles->axisRect()->width(), error->axisRect()->width());
+        // Export of what is shown: a PNG that reads back, and the window's data as CSV.
+        QTemporaryDir dir;
+        const QString base = dir.filePath("plots");
+        QCOMPARE(plots.exportWindow(base), QString());
+        QImage picture(base + ".png");
+        QCOMPARE(picture.size(), plots.size() * plots.devicePixelRatio());
+        QFile csv(base + ".csv");
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        const QStringList lines = QString::fromUtf8(csv.readAll()).split('\n', Qt::SkipEmptyParts);
+        QCOMPARE(lines.front(), QString("plot,graph,t_s,value"));
+        QVERIFY(lines.size() > 6 * 250);  // 6 traces, 5 s at 250 points/s (thinned), and errors
+        QVERIFY2(lines.filter("\"roll estimate\"").size() > 200, qPrintable(lines.value(1)));
+        QCOMPARE(plots.exportWindow(dir.filePath("no/such/folder/plots")).isEmpty(), false);
         plots.setAngleRangeFixed(true);
         plots.append(5.01, Quat::Identity(), Quat::Identity());
         QTest::qWait(200);

@@ -166,6 +166,10 @@ void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Q
     dirty_ = true;
 }
 
+QString AttitudePlots::exportWindow(const QString& base) {
+    return exportPlots(this, {angles_, error_}, base);
+}
+
 void AttitudePlots::setAngleRangeFixed(bool fixed) {
     angle_range_fixed_ = fixed;
     dirty_ = true;

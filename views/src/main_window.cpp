@@ -166,6 +166,23 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     connect(fixed_angles, &QPushButton::toggled, this,
             [this](bool fixed) { plots_->setAngleRangeFixed(fixed); });
     corner_layout->addWidget(fixed_angles);
+    auto* export_plots = new QPushButton("Export...", corner);
+    export_plots->setToolTip(
+        "the plots in front as a PNG picture and their data in the window "
+        "as CSV");
+    connect(export_plots, &QPushButton::clicked, this, [this, tabs] {
+        QString path = QFileDialog::getSaveFileName(this, "Export the plots", "plots.png",
+                                                    "PNG picture and CSV data (*.png)");
+        if (path.isEmpty()) return;
+        if (path.endsWith(".png", Qt::CaseInsensitive)) path.chop(4);
+        const QString error =
+            tabs->currentIndex() == 1 ? sensors_->exportWindow(path) : plots_->exportWindow(path);
+        if (error.isEmpty())
+            statusBar()->showMessage("exported " + path + ".png and .csv", 5000);
+        else
+            warn("Export", error);
+    });
+    corner_layout->addWidget(export_plots);
     corner_layout->addWidget(new QLabel("window", corner));
     corner_layout->addWidget(window_length);
     corner_layout->addWidget(pause);

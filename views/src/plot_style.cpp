@@ -2,8 +2,13 @@
 #include "imuwb/views/plot_style.h"
 
 #include <qcustomplot.h>
+#include <QBuffer>
 #include <QLabel>
+#include <QPixmap>
 #include <cmath>
+#include <string>
+
+#include "imuwb/io/atomic_file.h"
 
 namespace imuwb::views {
 
@@ -67,6 +72,41 @@ void fitTickCount(QCustomPlot* plot) {
 std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s) {
     if (last_t_s - window_s >= first_t_s) return {last_t_s - window_s, last_t_s};
     return {first_t_s, first_t_s + window_s};
+}
+
+QString exportPlots(QWidget* shown, std::initializer_list<const QCustomPlot*> plots,
+                    const QString& base) {
+    std::string csv = "plot,graph,t_s,value\n";
+    for (const QCustomPlot* p : plots) {
+        const QString plot = p->yAxis->label();
+        const QCPRange window = p->xAxis->range();
+        for (int i = 0; i < p->graphCount(); ++i) {
+            const QCPGraph* g = p->graph(i);
+            if (!g->visible() || g->data()->isEmpty()) continue;
+            for (auto it = g->data()->findBegin(window.lower, false);
+                 it != g->data()->constEnd() && it->key <= window.upper; ++it) {
+                if (!std::isfinite(it->value)) continue;
+                csv += QString("\"%1\",\"%2\",%3,%4\n")
+                           .arg(plot, g->name())
+                           .arg(it->key, 0, 'g', 12)
+                           .arg(it->value, 0, 'g', 9)
+                           .toStdString();
+            }
+        }
+    }
+    try {
+        const QPixmap picture = shown->grab();
+        QByteArray png;
+        QBuffer buffer(&png);
+        if (!buffer.open(QIODevice::WriteOnly) || !picture.save(&buffer, "PNG"))
+            return "the picture could not be encoded as PNG";
+        imuwb::io::writeFileAtomically((base + ".png").toStdString(),
+                                       std::string_view(png.constData(), png.size()));
+        imuwb::io::writeFileAtomically((base + ".csv").toStdString(), csv);
+    } catch (const std::exception& e) {
+        return QString::fromStdString(e.what());
+    }
+    return {};
 }
 
 void stylePlot(QCustomPlot* p, const QString& y_label) {

@@ -54,6 +54,10 @@ void SensorPlots::append(const ImuSample& s) {
     dirty_ = true;
 }
 
+QString SensorPlots::exportWindow(const QString& base) {
+    return exportPlots(this, {plots_[0], plots_[1], plots_[2]}, base);
+}
+
 void SensorPlots::clear() {
     for (QCustomPlot* p : plots_)
         for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->data()->clear();

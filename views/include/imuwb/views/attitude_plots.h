@@ -33,6 +33,8 @@ class AttitudePlots : public QWidget {
     bool paused() const { return paused_; }
     // The angle axis at a fixed +-180 deg; otherwise (the default) zoomed to the data shown.
     void setAngleRangeFixed(bool fixed);
+    // The plots as shown, as BASE.png and BASE.csv (plot_style.h); "" or the reason.
+    QString exportWindow(const QString& base);
     // The two plots, for tests of their geometry and ranges.
     const QCustomPlot* anglePlot() const { return angles_; }
     const QCustomPlot* errorPlot() const { return error_; }

@@ -9,6 +9,7 @@
 
 class QCustomPlot;
 class QLabel;
+class QWidget;
 
 namespace imuwb::views {
 
@@ -33,6 +34,13 @@ void fitTickCount(QCustomPlot* plot);
 // The shown time window: the last `window_s` up to `last_t_s`, but not before the data's first
 // time (a file starting at 0 shows 0 to the window, not 15 s of empty negative time).
 std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s);
+
+// What the plots show, for a user to keep: `base`.png (the widget as drawn) and `base`.csv
+// (every visible graph's points in the shown time window: plot,graph,t_s,value, one line per
+// point; the NaN that breaks a wrapped angle is left out). Written atomically; "" on
+// success, else the reason.
+QString exportPlots(QWidget* shown, std::initializer_list<const QCustomPlot*> plots,
+                    const QString& base);
 
 // The x, y, z (or roll, pitch, yaw) colours.
 QColor axisColour(int axis);

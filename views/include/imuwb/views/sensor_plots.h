@@ -22,6 +22,8 @@ class SensorPlots : public QWidget {
     void clear();
     void setWindowSeconds(double seconds) { window_s_ = std::max(1.0, seconds); }
     void setPaused(bool paused) { paused_ = paused; }
+    // The plots as shown, as BASE.png and BASE.csv (plot_style.h); "" or the reason.
+    QString exportWindow(const QString& base);
 
   private:
     void redraw();
