@@ -11,6 +11,7 @@
 #include <QProcess>
 #include <QPushButton>
 #include <QSpinBox>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
@@ -94,6 +95,19 @@ class TestReplayWindow : public QObject {
         QVERIFY(replay.filters().config(0)->gyro_noise_density_radps_sqrthz > 0.0);
         QVERIFY(!window.filterPanel()->setParameter(0, "mag_heading_only", 0.5));
         QVERIFY(!window.filterPanel()->setParameter(1, "acc_noise", 1.0));  // gyro: no EKF
+        // The table shows words (issue 15, point 7); typing a value in it still applies by the
+        // parameter's name.
+        QTableWidget* table = window.filterPanel()->findChild<QTableWidget*>();
+        QVERIFY(table && table->rowCount() > 5);
+        int acc_row = -1;
+        for (int r = 0; r < table->rowCount(); ++r) {
+            QVERIFY2(!table->item(r, 0)->text().contains('_'),
+                     qPrintable(table->item(r, 0)->text()));
+            if (table->item(r, 0)->text() == "acc noise") acc_row = r;
+        }
+        QVERIFY(acc_row >= 0);
+        table->item(acc_row, 1)->setText("4.5");
+        QCOMPARE(window.filterPanel()->parameter(0, "acc_noise"), 4.5);
         QVERIFY(settled(replay));
         QTest::qWait(300);
         QVERIFY(plots->estimatePoints() > 1000);

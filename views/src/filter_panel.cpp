@@ -59,8 +59,10 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
     layout->addLayout(which);
     table_ = new QTableWidget(0, 3, this);
     table_->setHorizontalHeaderLabels({"parameter", "value", "unit"});
+    // The unit stays in view: the value column takes what the name and the unit leave.
     table_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::ResizeToContents);
-    table_->horizontalHeader()->setStretchLastSection(true);
+    table_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::Stretch);
+    table_->horizontalHeader()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
     table_->verticalHeader()->hide();
     table_->setToolTip("double-click a value to change it; it applies from the next sample");
     layout->addWidget(table_, 1);
@@ -93,7 +95,8 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
         if (filling_ || column != 1) return;
         bool ok = false;
         const double v = table_->item(row, 1)->text().toDouble(&ok);
-        const QString name = table_->item(row, 0)->text();
+        // The parameter's name (as --set takes it) is kept beside the words shown.
+        const QString name = table_->item(row, 0)->data(Qt::UserRole).toString();
         if (!ok) {
             status_->setText(name + ": '" + table_->item(row, 1)->text() + "' is not a number");
             fillTable();
@@ -189,9 +192,11 @@ void FilterPanel::fillTable() {
         for (const EkfParameter& p : ekfParameters()) {
             const int r = table_->rowCount();
             table_->insertRow(r);
-            auto* name = new QTableWidgetItem(p.name);
+            // Words, not the snake_case name; the name (what --set takes) in the tooltip.
+            auto* name = new QTableWidgetItem(QString(p.name).replace('_', ' '));
+            name->setData(Qt::UserRole, QString(p.name));
             name->setFlags(name->flags() & ~Qt::ItemIsEditable);
-            name->setToolTip(p.description);
+            name->setToolTip(QString("%1 (--set %2=...)").arg(p.description, p.name));
             auto* value = new QTableWidgetItem(QString::number(p.get(*config), 'g', 6));
             value->setToolTip(QString("%1 [%2]").arg(p.description, p.unit));
             auto* unit = new QTableWidgetItem(p.unit);
