@@ -109,7 +109,7 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     auto nose = modelActor(cone->GetOutput(), 1.0, 0.55, 0.1, 1.0);
     // The board's own axes, labelled: forward, right, down.
     vtkNew<vtkAxesActor> body_axes;
-    body_axes->SetTotalLength(0.75, 0.5, 0.45);
+    body_axes->SetTotalLength(0.55, 0.42, 0.3);  // inside the world axes' labels
     body_axes->SetXAxisLabelText("F");
     body_axes->SetYAxisLabelText("R");
     body_axes->SetZAxisLabelText("D");
@@ -120,6 +120,7 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
           body_axes->GetZAxisCaptionActor2D()}) {
         c->GetCaptionTextProperty()->SetFontSize(12);
         c->GetCaptionTextProperty()->SetItalic(false);
+        c->GetCaptionTextProperty()->SetColor(1.0, 0.75, 0.4);  // the board's, not the world's
     }
     ren->AddActor(solid);
     ren->AddActor(nose);
