@@ -46,6 +46,17 @@ std::string parameterLine(const char* name, double value) {
     return b;
 }
 
+// The profile's fits are in body axes, v_body = R v_sensor (board_rotation.h). Firmware
+// corrects readings in its sensor's axes: with corrected_body = M (R v_sensor - b),
+// corrected_body = (M R)(v_sensor - R^T b), and in the sensor's own axes
+// R^T corrected_body = (R^T M R)(v_sensor - R^T b).
+Vec3 sensorBias(const calib::BoardRotation& r, const Vec3& body_bias) {
+    return r.sensor_to_body.transpose() * body_bias;
+}
+Eigen::Matrix3d inSensorAxes(const calib::BoardRotation& r, const Eigen::Matrix3d& body_matrix) {
+    return r.sensor_to_body.transpose() * body_matrix * r.sensor_to_body;
+}
+
 // The polynomials' coefficient vectors (one per power, over the three axes) in the sensor's
 // axes: both autopilots subtract the thermal offset before their board rotation
 // (../shared/notes/thermal-calibration.md), the profile is in body axes (board_rotation.h).
@@ -53,9 +64,9 @@ std::array<Vec3, 4> sensorFrameCoefficients(const std::array<calib::ThermalPolyn
                                             const calib::BoardRotation& rotation) {
     std::array<Vec3, 4> out;
     for (int k = 0; k < 4; ++k)
-        out[static_cast<std::size_t>(k)] =
-            rotation.sensor_to_body.transpose() *
-            Vec3(polys[0].coefficients(k), polys[1].coefficients(k), polys[2].coefficients(k));
+        out[static_cast<std::size_t>(k)] = sensorBias(
+            rotation,
+            Vec3(polys[0].coefficients(k), polys[1].coefficients(k), polys[2].coefficients(k)));
     return out;
 }
 
@@ -72,17 +83,6 @@ std::array<Vec3, 4> aboutReference(const std::array<Vec3, 4>& c, double delta) {
                 c[static_cast<std::size_t>(k)] * kBinomial[k][j] * std::pow(delta, k - j);
     }
     return out;
-}
-
-// The profile's fits are in body axes, v_body = R v_sensor (board_rotation.h). Firmware
-// corrects readings in its sensor's axes: with corrected_body = M (R v_sensor - b),
-// corrected_body = (M R)(v_sensor - R^T b), and in the sensor's own axes
-// R^T corrected_body = (R^T M R)(v_sensor - R^T b).
-Vec3 sensorBias(const calib::BoardRotation& r, const Vec3& body_bias) {
-    return r.sensor_to_body.transpose() * body_bias;
-}
-Eigen::Matrix3d inSensorAxes(const calib::BoardRotation& r, const Eigen::Matrix3d& body_matrix) {
-    return r.sensor_to_body.transpose() * body_matrix * r.sensor_to_body;
 }
 
 // Roll, pitch, yaw [deg] of R = Rz(yaw) Ry(pitch) Rx(roll) (board_rotation.h).
