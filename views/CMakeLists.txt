@@ -2,7 +2,7 @@
 # Widgets only, no algorithms: the 3-D attitude view (VTK in a QOpenGLWidget, see
 # ../shared/notes/vtk-in-qt6.md), the plots, the filter panel, the replay bar and the
 # calibration wizard (its collecting and fitting is app/wizard's).
-find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets PrintSupport Concurrent)
+find_package(Qt6 6.4 REQUIRED COMPONENTS Widgets OpenGLWidgets PrintSupport Concurrent Svg)
 find_package(QCustomPlotQt6 REQUIRED)
 find_package(VTK 9.1 REQUIRED COMPONENTS
   RenderingOpenGL2 RenderingCore RenderingFreeType RenderingAnnotation FiltersSources
@@ -15,6 +15,7 @@ add_library(imuwb_views STATIC
   src/sensor_plots.cpp
   include/imuwb/views/sensor_plots.h
   src/main_window.cpp
+  src/main_window_layouts.cpp
   include/imuwb/views/main_window.h
   include/imuwb/views/attitude_plots.h
   include/imuwb/views/vtk_view.h
@@ -38,7 +39,7 @@ set_target_properties(imuwb_views PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
                            IMUWB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent
+target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent Qt6::Svg
   QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
   PRIVATE imuwb_warnings)
 vtk_module_autoinit(TARGETS imuwb_views MODULES ${VTK_LIBRARIES})

@@ -22,14 +22,31 @@
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
+#include "imuwb/sim/trajectory.h"
 
 namespace imuwb::cli {
 
 namespace {
 
 std::atomic<bool> g_stop{false};
+// SIGUSR1: jump to the next part of the scenario (the GUI's "Skip to next part").
+std::atomic<bool> g_skip{false};
 
 void onSignal(int) { g_stop = true; }
+void onSkip(int) { g_skip = true; }
+
+// The sample index the next part starts at, from index `now` of a loop of `n` samples: the
+// first part beginning after now, else the first part of the next loop.
+std::size_t nextPartIndex(const std::vector<sim::ScenarioPart>& parts, std::size_t now,
+                          std::size_t n, double rate_hz) {
+    for (const sim::ScenarioPart& p : parts) {
+        const auto begin = static_cast<std::size_t>(std::llround(p.begin_s * rate_hz));
+        if (begin > now && begin < n) return begin;
+    }
+    return parts.empty() ? 0
+                         : std::min<std::size_t>(n - 1, static_cast<std::size_t>(std::llround(
+                                                            parts.front().begin_s * rate_hz)));
+}
 
 // A MotionCal-compatible board stores a calibration packet it receives and echoes it as
 // Cal1:/Cal2: lines (serial-formats.md). Returns the echo for a valid packet in `rx`.
@@ -79,7 +96,7 @@ int runBoard(const ArgList& argv) {
     const Args args(argv,
                     {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
                      "drop", "disconnect-after", "duration", "seed", "speed", "mavlink-key"},
-                    {"pty", "no-reference", "wait-for-reader"});
+                    {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
     const long baud = args.integer("baud", 921600, 1200, 12000000);
@@ -137,6 +154,28 @@ int runBoard(const ArgList& argv) {
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
+    std::signal(SIGUSR1, onSkip);
+    // --timeline: what plays when, on stdout after the path (demo_board.h reads it): the
+    // parts, the loop's length, and an "at BOARD_S SCENARIO_S" line at the start, at each
+    // loop and after each skip, from which a reader knows the scenario time of any sample.
+    const bool timeline = args.flag("timeline");
+    const std::vector<sim::ScenarioPart> parts =
+        sim::makeTrajectory(spec.scenario, spec.seed)->parts();
+    const double loop_s = static_cast<double>(samples.size()) / rate;
+    auto announce = [&](double board_s, std::size_t index) {
+        if (!timeline) return;
+        std::printf("at %.6f %.6f\n", board_s, static_cast<double>(index) / rate);
+        std::fflush(stdout);
+    };
+    if (timeline) {
+        std::printf("scenario %s speed %g loop %.6f parts %zu\n", spec.scenario.c_str(), speed,
+                    loop_s, parts.size());
+        for (const sim::ScenarioPart& p : parts)
+            std::printf("part %s %.6f %.6f\n",
+                        p.scenario.empty() ? spec.scenario.c_str() : p.scenario.c_str(), p.begin_s,
+                        p.end_s);
+        std::fflush(stdout);
+    }
 
     if (args.flag("wait-for-reader") && !args.value("port")) {
         // Linux reports POLLHUP on the master while no one has the slave open.
@@ -154,11 +193,22 @@ int runBoard(const ArgList& argv) {
     std::uint64_t intact_written = 0;  // frames sent whole and unharmed
     const bool reference = !args.flag("no-reference");
     std::vector<std::uint8_t> rx;
+    // A skip moves the scenario, not the board's clock: its time and sequence go on, so a
+    // reader sees a sudden turn, never lost samples.
+    std::uint64_t skipped = 0;
     for (std::uint64_t k = 0; !g_stop; ++k) {
         const double t = static_cast<double>(k) / rate;
         if (duration > 0.0 && t > duration) break;
         if (disconnect_after > 0.0 && t >= disconnect_after) break;
-        const std::size_t i = k % samples.size();
+        std::size_t i = (k + skipped) % samples.size();
+        if (g_skip.exchange(false)) {
+            const std::size_t to = nextPartIndex(parts, i, samples.size(), rate);
+            skipped += (to + samples.size() - i) % samples.size();
+            i = to;
+            announce(t, i);
+        } else if (i == 0) {
+            announce(t, i);
+        }
         protocol::WireSample w;
         w.sample = samples[i];
         w.sample.t_s = t;

@@ -51,6 +51,7 @@ const Command kCommands[] = {
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--wait-for-reader]"
+     " [--timeline (print what plays when; SIGUSR1 skips to the next part)]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
     {"record", "record a serial port: raw bytes and the decoded session, crash-safe",

@@ -12,6 +12,8 @@ add_library(imuwb_device STATIC
   src/calibration_echo.cpp
   src/raw_replay.cpp
   src/replay_session.cpp
+  src/demo_board.cpp
+  include/imuwb/device/demo_board.h
   include/imuwb/device/replay_session.h
   include/imuwb/device/filter_bank.h
   include/imuwb/device/serial_link.h

@@ -6,20 +6,17 @@
 #include <QCommandLineParser>
 #include <QDir>
 #include <QElapsedTimer>
-#include <QProcess>
 #include <QScreen>
 #include <QTimer>
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
 
-#include <signal.h>
-#include <sys/prctl.h>
-#include <unistd.h>
 #include <memory>
 #include <vector>
 
 #include "event_timing.h"
+#include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/views/attitude_view.h"
@@ -128,26 +125,17 @@ int main(int argc, char** argv) {
     window.showPlots(cli.value(plots));
     window.show();
 
-    QProcess board;
+    imuwb::device::DemoBoard board;
     if (cli.isSet(demo)) {
-        const QString program =
-            QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli");
-        // The simulated board ends with the GUI on every exit path (SIGTERM, SIGKILL, a crash),
-        // not only the orderly one below: the kernel sends it SIGTERM when the GUI goes.
-        const pid_t gui = ::getpid();
-        board.setChildProcessModifier([gui] {
-            ::prctl(PR_SET_PDEATHSIG, SIGTERM);
-            if (::getppid() != gui) ::_exit(1);  // the GUI went before the line above
-        });
-        board.start(program, {"board", "--protocol", "native", "--scenario", cli.value(scenario),
-                              "--sensor", cli.value(sensor), "--rate", cli.value(rate), "--speed",
-                              cli.value(board_speed)});
-        if (!board.waitForReadyRead(10000)) {
-            std::fprintf(stderr, "imu-workbench: the simulated board did not start (%s)\n",
-                         program.toStdString().c_str());
+        const QString pty = board.start(
+            QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli"),
+            {"--protocol", "native", "--scenario", cli.value(scenario), "--sensor",
+             cli.value(sensor), "--rate", cli.value(rate), "--speed", cli.value(board_speed)});
+        if (pty.isEmpty()) {
+            std::fprintf(stderr, "imu-workbench: %s\n", board.error().toStdString().c_str());
             return 1;
         }
-        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        window.setDemoBoard(&board);
         window.connectTo(pty, "native");
     }
     if (cli.isSet(open)) {
@@ -231,10 +219,5 @@ int main(int argc, char** argv) {
             app.quit();
         });
     }
-    const int code = app.exec();
-    if (board.state() != QProcess::NotRunning) {
-        board.terminate();
-        board.waitForFinished(3000);
-    }
-    return code;
+    return app.exec();  // ~DemoBoard ends the simulated board
 }

@@ -66,6 +66,7 @@ SimulatedSession simulate(const SimulationSpec& spec) {
     Session& s = out.session;
     s.setMetadata("rate_hz", formatDouble(spec.rate_hz));
     s.setMetadata("board", "simulated");
+    s.setMetadata("truth", "the simulator's true attitude");
     s.setMetadata("frame", "earth NED, body FRD, Hamilton quaternion body to earth");
     s.setMetadata("source",
                   "simulator scenario=" + spec.scenario + " seed=" + std::to_string(spec.seed) +

@@ -48,7 +48,9 @@ class TestReplaySession : public QObject {
         Collector got(replay);
         replay.open(broadTrial());
         QVERIFY(settled(replay));
-        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("truth"));
+        // Said as what it is, not as the field it came in (issue 15: "(reference: truth)").
+        QCOMPARE(QString::fromStdString(replay.referenceDescription()),
+                 QString("optical motion capture (the dataset's ground truth)"));
         QVERIFY(replay.endSeconds() - replay.startSeconds() > 60.0);
         QVERIFY(got.all.size() <= 1);  // at the start: the first sample at most
 
@@ -215,7 +217,8 @@ class TestReplaySession : public QObject {
         Collector got(replay);
         replay.open(QString::fromStdString(name + ".raw"));
         QVERIFY(settled(replay));
-        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
+        QCOMPARE(QString::fromStdString(replay.referenceDescription()),
+                 QString("recorded reference"));
         QCOMPARE(replay.session().samples.size(), sim.session.samples.size());
         replay.seek(replay.endSeconds());
         QVERIFY(settled(replay));
@@ -229,7 +232,8 @@ class TestReplaySession : public QObject {
         Collector got(replay);
         replay.open(QString(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/sample_log_small.ulg");
         QVERIFY(settled(replay));
-        QCOMPARE(QString::fromStdString(replay.referenceKind()), QString("reference"));
+        QCOMPARE(QString::fromStdString(replay.referenceDescription()),
+                 QString("PX4's EKF2 (vehicle_attitude)"));
         replay.seek(replay.endSeconds());
         QVERIFY(settled(replay));
         QVERIFY(got.all.size() > 100);

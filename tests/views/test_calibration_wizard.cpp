@@ -5,6 +5,7 @@
 // profile that must be within the calibration issue's tolerances of the simulator's truth, and
 // applied to the live stream. Screenshots of every page go to the build folder.
 #include <QApplication>
+#include <QLabel>
 #include <QProcess>
 #include <QPushButton>
 #include <QStackedWidget>
@@ -13,6 +14,7 @@
 #include <algorithm>
 
 #include "imuwb/calib/profile_comparison.h"
+#include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
@@ -22,8 +24,10 @@
 #include "imuwb/views/allan_plot.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/magnetometer_cloud_view.h"
+#include "imuwb/views/pose_guide.h"
 #include "imuwb/views/thermal_plot.h"
 #include "imuwb/views/vtk_view.h"
+#include "imuwb/wizard/counted.h"
 
 using imuwb::views::CalibrationWizard;
 
@@ -266,6 +270,87 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(c.mag_hard_iron_err_pct_field.value() < 0.3);
         QVERIFY(c.accel_bias_max_err_mg.value() < 1.0);
         QVERIFY(c.accel_misalignment_max_err_deg.value() < 0.05);
+    }
+
+    // Issue 15, point 2 and 7, as measured: with no data the Results page kept Save / Export /
+    // Send / Apply enabled, "Fit again" gave no feedback, the pose guide said "tilted 8/6" and
+    // the fit "1 poses".
+    void resultsActionsWaitForAFit() {
+        imuwb::device::LiveSession live;
+        CalibrationWizard wizard(live);
+        wizard.show();
+        wizard.setStep(CalibrationWizard::kResults);
+        auto* pages = wizard.findChild<QStackedWidget*>();
+        QLabel* status = nullptr;
+        const auto fitSaidNothing = [&] {
+            for (QLabel* l : pages->widget(CalibrationWizard::kResults)->findChildren<QLabel*>())
+                if (l->text().startsWith("no fit at")) status = l;
+            return status != nullptr;
+        };
+        // The page says when it last tried to fit (the worker's end is delivered to it).
+        QTRY_VERIFY_WITH_TIMEOUT(fitSaidNothing(), 10000);
+        QVERIFY(!wizard.result());
+        QPushButton* fit_again = nullptr;
+        QStringList enabled;
+        for (QPushButton* b :
+             pages->widget(CalibrationWizard::kResults)->findChildren<QPushButton*>()) {
+            if (b->text() == "Fit again")
+                fit_again = b;
+            else if (b->isEnabled())
+                enabled << b->text();
+        }
+        QVERIFY2(enabled.isEmpty(), qPrintable(enabled.join(", ")));
+        QVERIFY(fit_again && fit_again->isEnabled());
+        fit_again->click();
+        QCOMPARE(status->text(), QString("fitting the collected steps ..."));
+        QTRY_VERIFY_WITH_TIMEOUT(status->text().startsWith("no fit at"), 10000);
+
+        imuwb::views::PoseGuide guide;
+        guide.setPoses({}, 2, 6);
+        QCOMPARE(guide.tiltedText(), QString("tilted 2 of 6"));
+        guide.setPoses({}, 8, 6);
+        QCOMPARE(guide.tiltedText(), QString("tilted: 8 taken"));
+        QCOMPARE(QString::fromStdString(imuwb::wizard::counted(1, "pose")), QString("1 pose"));
+        QCOMPARE(QString::fromStdString(imuwb::wizard::counted(6, "pose")), QString("6 poses"));
+    }
+
+    // Issue 15, point 6: with the demo board nothing said what it was doing or when the next
+    // part came; lingering on a step meant waiting for the loop.
+    void demoTimelineSaysWhatTheBoardDoesAndSkips() {
+        imuwb::device::DemoBoard board;
+        const QString pty =
+            board.start(IMUWB_CLI, {"--protocol", "native", "--scenario", "workbench-demo",
+                                    "--rate", "100", "--speed", "4", "--wait-for-reader"});
+        QVERIFY2(!pty.isEmpty(), qPrintable(board.error()));
+        imuwb::device::LiveSession live;
+        imuwb::device::SerialSettings link;
+        link.port = pty;
+        live.open(link, "native");
+        CalibrationWizard wizard(live);
+        QVERIFY(wizard.demoTimelineText().isEmpty());  // no demo board, no line
+        wizard.setDemoBoard(&board);
+        wizard.show();
+        QTRY_VERIFY_WITH_TIMEOUT(board.positionNow().has_value(), 5000);
+        QString text = wizard.demoTimelineText();
+        QVERIFY2(text.contains("now <b>tumble</b> (part 1 of 4") &&
+                     text.contains("next: <b>six-pose</b> in") && text.contains("at 4x speed") &&
+                     text.contains("That is what this step needs"),
+                 qPrintable(text));
+        wizard.setStep(CalibrationWizard::kAccelerometer);
+        text = wizard.demoTimelineText();
+        QVERIFY2(text.contains("This step needs <b>six-pose</b>: it starts in"), qPrintable(text));
+        QPushButton* skip = nullptr;
+        for (QPushButton* b : wizard.findChildren<QPushButton*>())
+            if (b->text() == "Skip to next part") skip = b;
+        QVERIFY(skip && skip->isVisible() && skip->isEnabled());
+        skip->click();
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.demoTimelineText().contains("That is what this step needs"),
+                                 5000);
+        QVERIFY(wizard.demoTimelineText().contains("now <b>six-pose</b> (part 2 of 4"));
+        wizard.setStep(CalibrationWizard::kTemperature);  // the demo plays no thermal soak
+        QVERIFY2(wizard.demoTimelineText().contains("does not play"),
+                 qPrintable(wizard.demoTimelineText()));
+        live.close();
     }
 
     void motionCalBoardEchoesTheWizardsProfile() {

@@ -5,12 +5,14 @@
 // folder.
 #include <QApplication>
 #include <QDockWidget>
+#include <QDoubleSpinBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QMenuBar>
 #include <QProcess>
 #include <QPushButton>
 #include <QSpinBox>
+#include <QTabWidget>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -27,6 +29,7 @@
 #include "imuwb/views/main_window.h"
 #include "imuwb/views/plot_style.h"
 #include "imuwb/views/replay_bar.h"
+#include "imuwb/views/sensor_plots.h"
 #include "imuwb/views/vtk_view.h"
 #include "qcustomplot.h"
 
@@ -391,11 +394,113 @@ class TestReplayWindow : public QObject {
         QCOMPARE(lines.front(), QString("plot,graph,t_s,value"));
         QVERIFY(lines.size() > 6 * 250);  // 6 traces, 5 s at 250 points/s (thinned), and errors
         QVERIFY2(lines.filter("\"roll estimate\"").size() > 200, qPrintable(lines.value(1)));
+        // The same as SVG vectors: an <svg> document of the plots' size with the traces as
+        // paths (point 1: "export ... as PNG/SVG").
+        QFile svg(base + ".svg");
+        QVERIFY(svg.open(QIODevice::ReadOnly));
+        const QString vector = QString::fromUtf8(svg.readAll());
+        QVERIFY2(vector.contains("<svg") && vector.contains("</svg>"),
+                 qPrintable(vector.left(200)));
+        QVERIFY2(vector.count("<path") + vector.count("<polyline") >= 6,
+                 qPrintable(QString::number(vector.count("<path"))));
         QCOMPARE(plots.exportWindow(dir.filePath("no/such/folder/plots")).isEmpty(), false);
+        QVERIFY(!QFile::exists(dir.filePath("no/such/folder/plots.svg")));
         plots.setAngleRangeFixed(true);
         plots.append(5.01, Quat::Identity(), Quat::Identity());
         QTest::qWait(200);
         QCOMPARE(angles->yAxis->range().lower, -180.0);
+    }
+
+    // Point 1: autoscale per axis with a fixed-range option. A fixed y range stays while the
+    // data grows past it; back on autoscale it follows the data again.
+    void aFixedYRangeStaysWhileTheDataMoves() {
+        views::SensorPlots sensors;
+        sensors.resize(900, 500);
+        sensors.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&sensors));
+        QCustomPlot* gyro = sensors.timePlots()[1];
+        auto feed = [&](double from_s, double rate_dps) {
+            for (int k = 0; k < 100; ++k) {
+                ImuSample s;
+                s.t_s = from_s + 0.01 * k;
+                s.acc_mps2 = Vec3(0, 0, -9.81);
+                s.gyro_radps = Vec3::Constant(rate_dps * std::numbers::pi / 180.0);
+                s.mag_uT = Vec3(20, 0, 40);
+                sensors.append(s);
+            }
+            QTest::qWait(200);
+        };
+        feed(0.0, 1.0);
+        QVERIFY(views::yRangeFixed(gyro) == false);
+        const QCPRange followed = gyro->yAxis->range();
+        QVERIFY2(followed.contains(1.0) && followed.upper < 5.0,
+                 qPrintable(QString("%1 .. %2").arg(followed.lower).arg(followed.upper)));
+        views::setYRangeFixed(gyro, true);
+        gyro->yAxis->setRange(-2.0, 2.0);
+        feed(1.0, 50.0);
+        QCOMPARE(gyro->yAxis->range().lower, -2.0);
+        QCOMPARE(gyro->yAxis->range().upper, 2.0);
+        views::setYRangeFixed(gyro, false);
+        feed(2.0, 50.0);
+        QVERIFY(gyro->yAxis->range().contains(50.0));
+    }
+
+    // Point 1: the plot and dock layout saved and restored under a name, like PlotJuggler's.
+    void aNamedLayoutIsRestored() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.setUnattended(true);
+        window.resize(1200, 800);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        for (const QString& name : window.layoutNames()) window.deleteLayout(name);
+        // Names outside 1..40 plain characters are refused and write nothing.
+        for (const QString& bad : {QString(), QString("  "), QString("a/b"), QString(41, 'x')})
+            QVERIFY2(!window.saveLayout(bad).isEmpty(), qPrintable(bad));
+        QVERIFY(window.layoutNames().isEmpty());
+        QVERIFY(window.saveLayout(QString(41, 'x')).contains("at most 40"));
+
+        QDoubleSpinBox* window_s = window.findChild<QDoubleSpinBox*>();
+        QVERIFY(window_s && window_s->suffix() == " s");
+        QPushButton* angles_180 = nullptr;
+        for (QPushButton* b : window.findChildren<QPushButton*>())
+            if (b->text() == "±180°") angles_180 = b;
+        QVERIFY(angles_180);
+        QDockWidget* filters = nullptr;
+        for (QDockWidget* d : window.findChildren<QDockWidget*>())
+            if (d->objectName() == "filterDock") filters = d;
+        QVERIFY(filters);
+
+        window.showPlots("sensors");
+        window_s->setValue(45);
+        angles_180->setChecked(true);
+        filters->hide();
+        QCustomPlot* mag = window.findChildren<views::SensorPlots*>().value(0)->timePlots()[2];
+        views::setYRangeFixed(mag, true);
+        mag->yAxis->setRange(-70.0, 70.0);
+        QCOMPARE(window.saveLayout(" bench "), QString());
+        QCOMPARE(window.layoutNames(), QStringList{"bench"});
+
+        window.showPlots("attitude");
+        window_s->setValue(10);
+        angles_180->setChecked(false);
+        filters->show();
+        views::setYRangeFixed(mag, false);
+        QVERIFY(!window.restoreLayout("no such layout"));
+        QVERIFY(window.restoreLayout("bench"));
+        QCOMPARE(window_s->value(), 45.0);
+        QVERIFY(angles_180->isChecked());
+        QVERIFY(filters->isHidden());
+        QVERIFY(views::yRangeFixed(mag));
+        QCOMPARE(mag->yAxis->range().lower, -70.0);
+        QTabWidget* tabs = nullptr;
+        for (QTabWidget* t : window.findChildren<QTabWidget*>())
+            if (t->count() == 2 && t->tabText(0) == "Attitude") tabs = t;
+        QVERIFY(tabs);
+        QCOMPARE(tabs->currentIndex(), 1);
+        window.deleteLayout("bench");
+        QVERIFY(window.layoutNames().isEmpty());
     }
 
     void unreadableFileIsRefusedWithItsName() {

@@ -34,6 +34,8 @@ AttitudePlots::AttitudePlots(QWidget* parent)
     cursor_->setText("move the mouse over a plot for its values");
     addCursorReadout(angles_, cursor_);
     addCursorReadout(error_, cursor_);
+    addYRangeMenu(angles_);
+    addYRangeMenu(error_);
     stylePlot(angles_, "angle [°]");
     stylePlot(error_, "error [°]");
     // Tall enough for the tick labels and the y title at any window size (60-90 px each at
@@ -210,7 +212,9 @@ void AttitudePlots::redraw() {
     for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->removeBefore(keep);
     const auto [from, to] = timeWindow(first_t_, last_t_, window_s_);
     for (QCustomPlot* p : {angles_, error_}) p->xAxis->setRange(from, to);
-    if (angle_range_fixed_) {
+    if (yRangeFixed(angles_)) {
+        // the user's range (plot_style.h)
+    } else if (angle_range_fixed_) {
         angles_->yAxis->setRange(-180, 180);
     } else {
         // Zoomed to the angles in the window (a level flight is not a flat line at +-180
@@ -233,7 +237,7 @@ void AttitudePlots::redraw() {
         }
     }
     const auto rmse = windowRmseDeg();
-    if (rmse) {
+    if (rmse && !yRangeFixed(error_)) {
         double top = 1.0;
         for (int i = 0; i < error_->graphCount(); ++i)
             for (auto it = error_->graph(i)->data()->findBegin(last_t_ - window_s_, false);

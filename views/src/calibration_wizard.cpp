@@ -14,10 +14,12 @@
 #include <QPushButton>
 #include <QStackedWidget>
 #include <QTableWidget>
+#include <QTime>
 #include <QVBoxLayout>
 #include <QtConcurrent/QtConcurrentRun>
 #include <numbers>
 
+#include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/atomic_file.h"
@@ -27,6 +29,7 @@
 #include "imuwb/views/magnetometer_cloud_view.h"
 #include "imuwb/views/pose_guide.h"
 #include "imuwb/views/thermal_plot.h"
+#include "imuwb/wizard/counted.h"
 
 namespace imuwb::views {
 
@@ -72,6 +75,17 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     pages_->addWidget(buildTemperaturePage());
     pages_->addWidget(buildResultsPage());
     auto* right = new QVBoxLayout;
+    demo_bar_ = new QWidget(this);
+    demo_bar_->setObjectName("demoTimeline");
+    auto* demo_layout = new QHBoxLayout(demo_bar_);
+    demo_layout->setContentsMargins(0, 0, 0, 0);
+    demo_text_ = wrappingLabel(demo_bar_);
+    demo_skip_ = new QPushButton("Skip to next part", demo_bar_);
+    demo_skip_->setToolTip("the simulated board jumps to the start of its next part");
+    demo_layout->addWidget(demo_text_, 1);
+    demo_layout->addWidget(demo_skip_);
+    demo_bar_->hide();
+    right->addWidget(demo_bar_);
     right->addWidget(pages_, 1);
     auto* buttons = new QHBoxLayout;
     back_ = new QPushButton("< Back", this);
@@ -96,6 +110,8 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     connect(close, &QPushButton::clicked, this, &QDialog::close);
     connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
     if (replay) connect(replay, &device::ReplaySession::played, this, &CalibrationWizard::onBatch);
+    connect(&session_, &device::LiveSession::connectionChanged, this,
+            &CalibrationWizard::updateControls);
     connect(&session_, &device::LiveSession::calibrationEcho, this,
             [this](bool verified, const QString& message) {
                 action_status_->setText((verified ? "\u2713 " : "\u2717 ") + message);
@@ -112,6 +128,7 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     refresh_.setInterval(200);
     connect(&refresh_, &QTimer::timeout, this, [this] {
         if (dirty_) refresh();
+        refreshDemoTimeline();
     });
     refresh_.start();
     updateControls();
@@ -216,8 +233,10 @@ QWidget* CalibrationWizard::buildGyroscopePage() {
     auto* intro = wrappingLabel(page);
     intro->setText(
         "<b>Gyro</b><br>Lay the board down where nothing shakes it and record it still. A "
-        "minute gives the bias and the white noise; the bias's correlation time (beta) needs "
-        "an hour or more. The recording starts again if the board moves.");
+        "minute gives the bias and the white noise; ten minutes or more put the noise model "
+        "(white noise, bias sigma and beta) into the profile; beta, the bias's inverse "
+        "correlation time, is pinned down (its 95 % interval closed at both ends) only by an "
+        "hour or more. The recording starts again if the board moves.");
     auto* controls = new QHBoxLayout;
     gyro_seconds_ = new QDoubleSpinBox(page);
     gyro_seconds_->setRange(10.0, wizard::GyroscopeStep::kMaxDuration_s);
@@ -296,15 +315,16 @@ QWidget* CalibrationWizard::buildResultsPage() {
     action_status_ = wrappingLabel(page);
     auto* buttons = new QHBoxLayout;
     auto* recompute = fit_again_ = new QPushButton("Fit again", page);
-    auto* save = new QPushButton("Save profile...", page);
-    auto* header = new QPushButton("Export C header...", page);
-    auto* ardupilot = new QPushButton("Export ArduPilot...", page);
-    auto* send = new QPushButton("Send to board", page);
+    auto* save = save_ = new QPushButton("Save profile...", page);
+    auto* header = export_header_ = new QPushButton("Export C header...", page);
+    auto* ardupilot = export_ardupilot_ = new QPushButton("Export ArduPilot...", page);
+    auto* send = send_ = new QPushButton("Send to board", page);
     send->setToolTip(
         "MotionCal's calibration packet; a MotionCal board echoes it back, which is "
         "checked");
-    auto* apply = new QPushButton("Apply to live stream", page);
+    auto* apply = apply_ = new QPushButton("Apply to live stream", page);
     apply->setToolTip("the profile corrects the live samples before the filters from now on");
+    for (QPushButton* b : {save, header, ardupilot, send, apply}) b->setEnabled(false);
     connect(recompute, &QPushButton::clicked, this, &CalibrationWizard::startResults);
     connect(save, &QPushButton::clicked, this, [this] {
         const QString path = QFileDialog::getSaveFileName(this, "Save calibration profile",
@@ -448,20 +468,22 @@ void CalibrationWizard::refreshAccelerometer() {
     }
     if (const auto& fit = accelerometer_.fit()) {
         const auto& a = fit->calibration;
-        acc_fit_->setText(QString("fit (%1 parameters, by AIC): residual %2 mg RMS over %3 poses\n"
-                                  "bias (%4, %5, %6) m/s², scale (%7, %8, %9)")
-                              .arg(fit->quality.parameters)
-                              .arg(fit->quality.residual_rms_mg, 0, 'f', 2)
-                              .arg(fit->quality.poses)
-                              .arg(a.bias_mps2.x(), 0, 'f', 4)
-                              .arg(a.bias_mps2.y(), 0, 'f', 4)
-                              .arg(a.bias_mps2.z(), 0, 'f', 4)
-                              .arg(a.scale.x(), 0, 'f', 5)
-                              .arg(a.scale.y(), 0, 'f', 5)
-                              .arg(a.scale.z(), 0, 'f', 5));
+        acc_fit_->setText(
+            QString("fit (%1 parameters, by AIC): residual %2 mg RMS over %3\n"
+                    "bias (%4, %5, %6) m/s², scale (%7, %8, %9)")
+                .arg(fit->quality.parameters)
+                .arg(fit->quality.residual_rms_mg, 0, 'f', 2)
+                .arg(QString::fromStdString(wizard::counted(fit->quality.poses, "pose")))
+                .arg(a.bias_mps2.x(), 0, 'f', 4)
+                .arg(a.bias_mps2.y(), 0, 'f', 4)
+                .arg(a.bias_mps2.z(), 0, 'f', 4)
+                .arg(a.scale.x(), 0, 'f', 5)
+                .arg(a.scale.y(), 0, 'f', 5)
+                .arg(a.scale.z(), 0, 'f', 5));
     } else {
-        acc_fit_->setText(QString("%1 poses: the fit needs six distinct ones")
-                              .arg(accelerometer_.poses().size()));
+        acc_fit_->setText(QString("%1: the fit needs six distinct ones")
+                              .arg(QString::fromStdString(
+                                  wizard::counted(accelerometer_.poses().size(), "pose"))));
     }
     acc_hints_->setText(bullets(accelerometer_.hints()));
 }
@@ -492,10 +514,10 @@ void CalibrationWizard::refreshGyroscope() {
                      .arg(b.z(), 0, 'f', 4);
         if (fit->noise) {
             const auto& n = *fit->noise;
-            status += QString("\nwhite noise (%1, %2, %3) rad/s/sqrt(Hz)")
-                          .arg(number(n[0].white_noise_radps_sqrthz, 3))
-                          .arg(number(n[1].white_noise_radps_sqrthz, 3))
-                          .arg(number(n[2].white_noise_radps_sqrthz, 3));
+            status += QString("\nwhite noise (%1, %2, %3) °/s/√Hz")
+                          .arg(number(n[0].white_noise_radps_sqrthz * kDeg, 3))
+                          .arg(number(n[1].white_noise_radps_sqrthz * kDeg, 3))
+                          .arg(number(n[2].white_noise_radps_sqrthz * kDeg, 3));
             if (gyroscope_->noiseModelForProfile() && fit->gauss_markov) {
                 const auto& l = *fit->gauss_markov;
                 status += "\nbias beta, 95 % interval:";
@@ -632,6 +654,7 @@ void CalibrationWizard::startResults() {
         return;
     }
     notes_->setText("fitting ...");
+    action_status_->setText("fitting the collected steps ...");
     // A snapshot of the steps: what the fit reads cannot change under it.
     results_fit_.setFuture(QtConcurrent::run(
         [magnetometer = magnetometer_, accelerometer = accelerometer_, gyroscope = gyroscope_,
@@ -644,6 +667,90 @@ void CalibrationWizard::startResults() {
             return outcome;
         }));
     updateControls();
+}
+
+void CalibrationWizard::setDemoBoard(device::DemoBoard* board) {
+    if (demo_) disconnect(demo_skip_, nullptr, demo_, nullptr);
+    demo_ = board;
+    demo_bar_->setVisible(board != nullptr);
+    if (board) {
+        connect(demo_skip_, &QPushButton::clicked, board, &device::DemoBoard::skipToNextPart);
+        connect(board, &device::DemoBoard::timelineChanged, this,
+                &CalibrationWizard::refreshDemoTimeline);
+    }
+    refreshDemoTimeline();
+}
+
+namespace {
+// The demo scenario's part each step collects (simulation/trajectory.h, workbench-demo).
+const char* partForStep(CalibrationWizard::Step step) {
+    switch (step) {
+        case CalibrationWizard::kMagnetometer:
+            return "tumble";
+        case CalibrationWizard::kAccelerometer:
+            return "six-pose";
+        case CalibrationWizard::kGyroscope:
+            return "static";
+        case CalibrationWizard::kTemperature:
+            return "thermal-soak";
+        case CalibrationWizard::kResults:
+            break;
+    }
+    return nullptr;
+}
+
+QString wallSeconds(double board_s, double speed) {
+    const int s = static_cast<int>(std::ceil(board_s / speed));
+    return s < 120 ? QString("%1 s").arg(s) : QString("%1 min %2 s").arg(s / 60).arg(s % 60);
+}
+}  // namespace
+
+QString CalibrationWizard::demoTimelineText() const {
+    if (!demo_) return {};
+    const auto now = demo_->positionNow();
+    const device::DemoTimeline& t = demo_->timeline();
+    if (!now) return "Simulated board: waiting for its timeline ...";
+    const auto name = [&](int i) {
+        return QString::fromStdString(t.parts[static_cast<std::size_t>(i)].scenario);
+    };
+    QString text = now->part >= 0
+                       ? QString("Simulated board: now <b>%1</b> (part %2 of %3, %4 left)")
+                             .arg(name(now->part))
+                             .arg(now->part + 1)
+                             .arg(t.parts.size())
+                             .arg(wallSeconds(t.parts[static_cast<std::size_t>(now->part)].end_s -
+                                                  now->scenario_s,
+                                              t.speed))
+                       : QString("Simulated board: turning to its next pose");
+    text += QString("; next: <b>%1</b> in %2")
+                .arg(name(now->next_part), wallSeconds(now->to_next_s, t.speed));
+    if (t.speed != 1.0) text += QString(" (at %1x speed)").arg(t.speed);
+    if (const char* wanted = partForStep(step())) {
+        int where = -1;
+        for (std::size_t i = 0; i < t.parts.size(); ++i)
+            if (t.parts[i].scenario == wanted) where = static_cast<int>(i);
+        if (where < 0) {
+            text += QString(
+                        ".<br>This step needs <b>%1</b>, which the board's scenario does not "
+                        "play.")
+                        .arg(wanted);
+        } else if (where == now->part) {
+            text += ".<br>That is what this step needs.";
+        } else {
+            const auto& p = t.parts[static_cast<std::size_t>(where)];
+            double to = p.begin_s - now->scenario_s;
+            if (to < 0.0) to += t.loop_s;
+            text += QString(".<br>This step needs <b>%1</b>: it starts in %2.")
+                        .arg(wanted, wallSeconds(to, t.speed));
+        }
+    }
+    return text;
+}
+
+void CalibrationWizard::refreshDemoTimeline() {
+    if (!demo_) return;
+    demo_text_->setText(demoTimelineText());
+    demo_skip_->setEnabled(demo_->running());
 }
 
 void CalibrationWizard::updateControls() {
@@ -661,17 +768,42 @@ void CalibrationWizard::updateControls() {
                                                 : "record the still board while its temperature "
                                                   "changes; stop to fit");
     fit_again_->setEnabled(!results && !gyro && !thermal);
+    // What acts on the result waits for one: with no fit there is nothing to save or send.
+    const bool have = result_.has_value() && !results;
+    const QString none = results ? "a fit is running" : "nothing fitted yet: collect a step first";
+    for (QPushButton* b : {save_, export_header_, export_ardupilot_, apply_}) {
+        b->setEnabled(have);
+        if (!have) b->setToolTip(none);
+    }
+    if (have) {
+        save_->setToolTip("write the profile as JSON");
+        export_header_->setToolTip("the profile as a C header for the firmware, in body axes");
+        export_ardupilot_->setToolTip("the profile as ArduPilot INS_/COMPASS_ parameters");
+        apply_->setToolTip("the profile corrects the live samples before the filters from now on");
+    }
+    const bool live = session_.isOpen();
+    send_->setEnabled(have && live);
+    send_->setToolTip(!have   ? none
+                      : !live ? "no board connected"
+                              : "MotionCal's calibration packet; a MotionCal board echoes it "
+                                "back, which is checked");
 }
 
 void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,
                                    const QString& error) {
     result_ = std::move(result);
+    ++fits_done_;
+    const QString when = QTime::currentTime().toString("HH:mm:ss");
     if (result_) {
         showResults();
+        action_status_->setText(
+            QString("fitted at %1 (fit %2 of this wizard)").arg(when).arg(fits_done_));
     } else {
         notes_->setText("Nothing to fit yet: " + error);
         parameters_->setRowCount(0);
+        action_status_->setText(QString("no fit at %1").arg(when));
     }
+    updateControls();
     emit resultsReady(result_.has_value());
 }
 
@@ -728,8 +860,8 @@ void CalibrationWizard::showResults() {
     if (p.gyroscope_noise) {
         const auto& n = *p.gyroscope_noise;
         for (int i = 0; i < 3; ++i)
-            row(QString("gyro white noise %1").arg(xyz[i]), n.white_noise_radps_sqrthz(i),
-                n.white_noise_sigma(i), "rad/s/sqrt(Hz)", 4);
+            row(QString("gyro white noise %1").arg(xyz[i]), n.white_noise_radps_sqrthz(i) * kDeg,
+                n.white_noise_sigma(i) * kDeg, "°/s/√Hz", 4);
         for (int i = 0; i < 3; ++i)
             row(QString("gyro bias beta %1").arg(xyz[i]), n.gm_beta_per_s(i), n.gm_beta_sigma(i),
                 n.hasBetaInterval() ? QString("1/s, 95 %: %1 .. %2")
@@ -738,8 +870,8 @@ void CalibrationWizard::showResults() {
                                     : QString("1/s"),
                 4);
         for (int i = 0; i < 3; ++i)
-            row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i), n.gm_sigma_sigma(i),
-                "rad/s", 4);
+            row(QString("gyro bias sigma %1").arg(xyz[i]), n.gm_sigma_radps(i) * kDeg,
+                n.gm_sigma_sigma(i) * kDeg, "°/s", 4);
     }
     if (p.thermal) {
         // Per axis the polynomial's coefficients in d = T - T_ref (thermal_fit.h), up to its order.

@@ -45,7 +45,7 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     : QMainWindow(parent), session_(session), replay_(replay) {
     setWindowTitle("IMU Workbench");
     setObjectName("MainWindow");
-    auto* split = new QSplitter(Qt::Vertical, this);
+    auto* split = split_ = new QSplitter(Qt::Vertical, this);
     split->setObjectName("attitudeSplit");
     view_ = new AttitudeView(AttitudeView::defaultModelPath(), split);
     view_->setToolTip(
@@ -96,10 +96,11 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     addToolBar(Qt::BottomToolBarArea, replay_tools);
     connect(replay_bar_, &ReplayBar::opened, this, [this](const QString& path) {
         if (session_.isOpen()) toggleConnection();
-        state_->setText(QString("replaying %1 (reference: %2)")
-                            .arg(path, replay_.referenceKind().empty()
-                                           ? QString("none")
-                                           : QString::fromStdString(replay_.referenceKind())));
+        state_->setText(
+            QString("replaying %1 (reference: %2)")
+                .arg(path, replay_.referenceDescription().empty()
+                               ? QString("none")
+                               : QString::fromStdString(replay_.referenceDescription())));
     });
     connect(&replay_, &device::ReplaySession::restarted, this, [this] {
         plots_->clear();
@@ -152,7 +153,7 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     auto* corner = new QWidget(tabs);
     auto* corner_layout = new QHBoxLayout(corner);
     corner_layout->setContentsMargins(0, 0, 4, 0);
-    auto* window_length = new QDoubleSpinBox(corner);
+    auto* window_length = window_length_ = new QDoubleSpinBox(corner);
     window_length->setRange(1.0, 600.0);
     window_length->setDecimals(0);
     window_length->setSuffix(" s");
@@ -160,7 +161,7 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     auto* pause = new QPushButton("Pause", corner);
     pause->setCheckable(true);
     pause->setToolTip("freeze the plots (Space); drag and wheel then pan and zoom");
-    auto* fixed_angles = new QPushButton("±180°", corner);
+    auto* fixed_angles = fixed_angles_ = new QPushButton("±180°", corner);
     fixed_angles->setCheckable(true);
     fixed_angles->setToolTip("the angle plot at a fixed ±180°; off: zoomed to the angles shown");
     connect(fixed_angles, &QPushButton::toggled, this,
@@ -168,17 +169,18 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     corner_layout->addWidget(fixed_angles);
     auto* export_plots = new QPushButton("Export...", corner);
     export_plots->setToolTip(
-        "the plots in front as a PNG picture and their data in the window "
-        "as CSV");
+        "the plots in front as a PNG picture, as SVG vectors, and their data in the window as "
+        "CSV");
     connect(export_plots, &QPushButton::clicked, this, [this, tabs] {
         QString path = QFileDialog::getSaveFileName(this, "Export the plots", "plots.png",
-                                                    "PNG picture and CSV data (*.png)");
+                                                    "PNG, SVG and CSV (*.png *.svg *.csv)");
         if (path.isEmpty()) return;
-        if (path.endsWith(".png", Qt::CaseInsensitive)) path.chop(4);
+        for (const char* ext : {".png", ".svg", ".csv"})
+            if (path.endsWith(ext, Qt::CaseInsensitive)) path.chop(4);
         const QString error =
             tabs->currentIndex() == 1 ? sensors_->exportWindow(path) : plots_->exportWindow(path);
         if (error.isEmpty())
-            statusBar()->showMessage("exported " + path + ".png and .csv", 5000);
+            statusBar()->showMessage("exported " + path + ".png, .svg and .csv", 5000);
         else
             warn("Export", error);
     });
@@ -484,6 +486,9 @@ void MainWindow::buildMenus() {
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
     for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
+    view->addSeparator();
+    layouts_menu_ = view->addMenu("&Layouts");
+    rebuildLayoutsMenu();
     QMenu* help = menuBar()->addMenu("&Help");
     QAction* keys = help->addAction("&Keyboard shortcuts", this, [this] {
         QMessageBox::information(this, "Keyboard shortcuts", shortcutsText());
@@ -501,9 +506,15 @@ void MainWindow::buildMenus() {
                     [this] { QMessageBox::about(this, "About IMU Workbench", aboutText()); });
 }
 
+void MainWindow::setDemoBoard(device::DemoBoard* board) {
+    demo_board_ = board;
+    if (wizard_) wizard_->setDemoBoard(board);
+}
+
 CalibrationWizard* MainWindow::showCalibrationWizard() {
     if (!wizard_) {
         wizard_ = new CalibrationWizard(session_, &replay_, this);
+        if (demo_board_) wizard_->setDemoBoard(demo_board_);
         connect(wizard_, &CalibrationWizard::profileApplied, this,
                 [this](const QString& what) { showCalibrationState(what + " (live stream)"); });
     }

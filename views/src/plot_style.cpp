@@ -4,7 +4,9 @@
 #include <qcustomplot.h>
 #include <QBuffer>
 #include <QLabel>
+#include <QMenu>
 #include <QPixmap>
+#include <QSvgGenerator>
 #include <cmath>
 #include <string>
 
@@ -31,6 +33,49 @@ void addCursorReadout(QCustomPlot* plot, QLabel* readout) {
         }
         readout->setText(text);
     });
+}
+
+namespace {
+constexpr const char* kYFixed = "imuwb_y_range_fixed";
+}
+
+bool yRangeFixed(const QCustomPlot* plot) { return plot->property(kYFixed).toBool(); }
+
+void setYRangeFixed(QCustomPlot* plot, bool fixed) { plot->setProperty(kYFixed, fixed); }
+
+void addYRangeMenu(QCustomPlot* plot) {
+    setYRangeFixed(plot, false);
+    plot->setContextMenuPolicy(Qt::CustomContextMenu);
+    QObject::connect(plot, &QWidget::customContextMenuRequested, plot, [plot](const QPoint& at) {
+        QMenu menu(plot);
+        QAction* fix = menu.addAction("Fix the y range here");
+        fix->setToolTip("keep the range shown now; zoom and drag it with the mouse");
+        QAction* follow = menu.addAction("Autoscale y");
+        fix->setCheckable(true);
+        follow->setCheckable(true);
+        fix->setChecked(yRangeFixed(plot));
+        follow->setChecked(!yRangeFixed(plot));
+        QAction* chosen = menu.exec(plot->mapToGlobal(at));
+        if (chosen) setYRangeFixed(plot, chosen == fix);
+        plot->replot();
+    });
+}
+
+void autoscaleY(QCustomPlot* p, double pad_fraction, double pad_min) {
+    if (yRangeFixed(p)) return;
+    bool any = false;
+    QCPRange all;
+    for (int i = 0; i < p->graphCount(); ++i) {
+        if (!p->graph(i)->visible()) continue;
+        bool found = false;
+        const QCPRange r = p->graph(i)->getValueRange(found, QCP::sdBoth, p->xAxis->range());
+        if (!found) continue;
+        all = any ? QCPRange(std::min(all.lower, r.lower), std::max(all.upper, r.upper)) : r;
+        any = true;
+    }
+    if (any)
+        p->yAxis->setRange(all.lower - pad_fraction * all.size() - pad_min,
+                           all.upper + pad_fraction * all.size() + pad_min);
 }
 
 void legendAbovePlot(QCustomPlot* plot) {
@@ -74,7 +119,41 @@ std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double w
     return {first_t_s, first_t_s + window_s};
 }
 
-QString exportPlots(QWidget* shown, std::initializer_list<const QCustomPlot*> plots,
+namespace {
+// The plots one under the other, as vectors: each drawn by QCustomPlot's own painter in its
+// vector mode (as its savePdf does), into an SVG of their widths and summed heights.
+QByteArray plotsAsSvg(std::initializer_list<QCustomPlot*> plots) {
+    int width = 0, height = 0;
+    for (const QCustomPlot* p : plots) {
+        width = std::max(width, p->width());
+        height += p->height();
+    }
+    QByteArray svg;
+    QBuffer buffer(&svg);
+    buffer.open(QIODevice::WriteOnly);
+    QSvgGenerator generator;
+    generator.setOutputDevice(&buffer);
+    generator.setSize(QSize(width, height));
+    generator.setViewBox(QRect(0, 0, width, height));
+    generator.setTitle("IMU Workbench plots");
+    QCPPainter painter;
+    if (!painter.begin(&generator)) return {};
+    painter.setMode(QCPPainter::pmVectorized);
+    painter.setMode(QCPPainter::pmNoCaching);
+    int top = 0;
+    for (QCustomPlot* p : plots) {
+        painter.save();
+        painter.translate(0, top);
+        p->toPainter(&painter, p->width(), p->height());
+        painter.restore();
+        top += p->height();
+    }
+    painter.end();
+    return svg;
+}
+}  // namespace
+
+QString exportPlots(QWidget* shown, std::initializer_list<QCustomPlot*> plots,
                     const QString& base) {
     std::string csv = "plot,graph,t_s,value\n";
     for (const QCustomPlot* p : plots) {
@@ -100,8 +179,12 @@ QString exportPlots(QWidget* shown, std::initializer_list<const QCustomPlot*> pl
         QBuffer buffer(&png);
         if (!buffer.open(QIODevice::WriteOnly) || !picture.save(&buffer, "PNG"))
             return "the picture could not be encoded as PNG";
+        const QByteArray svg = plotsAsSvg(plots);
+        if (svg.isEmpty()) return "the plots could not be drawn as SVG";
         imuwb::io::writeFileAtomically((base + ".png").toStdString(),
                                        std::string_view(png.constData(), png.size()));
+        imuwb::io::writeFileAtomically((base + ".svg").toStdString(),
+                                       std::string_view(svg.constData(), svg.size()));
         imuwb::io::writeFileAtomically((base + ".csv").toStdString(), csv);
     } catch (const std::exception& e) {
         return QString::fromStdString(e.what());

@@ -61,6 +61,11 @@ void PoseGuide::setPoses(const std::array<bool, 6>& faces, std::size_t tilted,
     update();
 }
 
+QString PoseGuide::tiltedText() const {
+    return tilted_ < tilted_goal_ ? QString("tilted %1 of %2").arg(tilted_).arg(tilted_goal_)
+                                  : QString("tilted: %1 taken").arg(tilted_);
+}
+
 void PoseGuide::paintEvent(QPaintEvent*) {
     QPainter g(this);
     g.setRenderHint(QPainter::Antialiasing);
@@ -77,7 +82,7 @@ void PoseGuide::paintEvent(QPaintEvent*) {
         if (face == 6) {
             g.setPen(Qt::lightGray);
             g.drawText(QRectF(c.x() - cell_w / 2, height() - 34, cell_w, 28), Qt::AlignCenter,
-                       QString("tilted %1/%2").arg(tilted_).arg(tilted_goal_));
+                       tiltedText());
             g.save();
             g.translate(c);
             g.rotate(35);

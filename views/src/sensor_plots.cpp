@@ -33,6 +33,7 @@ SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent), cursor_(new QLabel(
         plots_[k]->setMinimumHeight(110);
         layout->addWidget(plots_[k], 1);
         addCursorReadout(plots_[k], cursor_);
+        addYRangeMenu(plots_[k]);
     }
     alignLeftMargins({plots_[0], plots_[1], plots_[2]});
     cursor_->setText("move the mouse over a plot for its values");
@@ -73,17 +74,7 @@ void SensorPlots::redraw() {
             p->graph(i)->data()->removeBefore(last_t_ - 3.0 * window_s_);
         const auto [from, to] = timeWindow(first_t_, last_t_, window_s_);
         p->xAxis->setRange(from, to);
-        bool found = false;
-        QCPRange all;
-        for (int i = 0; i < p->graphCount(); ++i) {
-            const QCPRange r = p->graph(i)->getValueRange(found, QCP::sdBoth, p->xAxis->range());
-            if (found)
-                all = i == 0 ? r
-                             : QCPRange(std::min(all.lower, r.lower), std::max(all.upper, r.upper));
-        }
-        if (found)
-            p->yAxis->setRange(all.lower - 0.1 * all.size() - 0.1,
-                               all.upper + 0.1 * all.size() + 0.1);
+        autoscaleY(p, 0.1, 0.1);
         fitTickCount(p);
         p->replot(QCustomPlot::rpQueuedReplot);
     }

@@ -213,6 +213,7 @@ Session readBroadTrial(const std::string& path) {
     s.setMetadata("rate_hz", std::to_string(rate_hz));
     s.setMetadata("board", "BROAD myon aktos-t");
     s.setMetadata("frame", "earth NED (converted from the dataset's ENU), body = sensor axes");
+    s.setMetadata("truth", "optical motion capture (the dataset's ground truth)");
     s.setMetadata("source", "BROAD trial " + std::filesystem::path(path).filename().string() +
                                 " (Laidig et al. 2021, CC BY 4.0)");
     s.samples.resize(n);

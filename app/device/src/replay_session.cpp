@@ -50,7 +50,13 @@ void ReplaySession::open(const QString& path) {
     const std::vector<Quat>* ref = !session_.truth.empty()       ? &session_.truth
                                    : !session_.reference.empty() ? &session_.reference
                                                                  : nullptr;
-    reference_kind_ = ref == &session_.truth ? "truth" : ref ? "reference" : "";
+    reference_description_.clear();
+    if (ref) {
+        const bool truth = ref == &session_.truth;
+        const std::string* own = session_.findMetadata(truth ? "truth" : "reference");
+        reference_description_ =
+            own ? *own : std::string(truth ? "true attitude" : "recorded reference");
+    }
     reference_.assign(session_.samples.size(), std::nullopt);
     if (ref)
         for (std::size_t i = 0; i < ref->size(); ++i)

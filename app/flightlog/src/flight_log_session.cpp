@@ -146,10 +146,12 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     if (const auto att = readSeries(log, "vehicle_attitude", indexed("q", 4))) {
         s.reference = attitudeOnto(*att, s.samples);
         r.notes.push_back("reference: vehicle_attitude.q (PX4's EKF2), slerped onto the IMU times");
+        s.setMetadata("reference", "PX4's EKF2 (vehicle_attitude)");
     }
     if (const auto truth = readSeries(log, "vehicle_attitude_groundtruth", indexed("q", 4))) {
         s.truth = attitudeOnto(*truth, s.samples);
         r.notes.push_back("truth: vehicle_attitude_groundtruth.q, slerped onto the IMU times");
+        s.setMetadata("truth", "the simulator's ground truth (vehicle_attitude_groundtruth)");
     }
     // PX4 references its yaw to true north (EKF2_MAG_DECL, the declination it used); the
     // workbench's filters to magnetic north. Turn the log's attitudes into the magnetic frame:
@@ -228,7 +230,10 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
     take();
     if (s.samples.empty())
         throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
-    if (!any_reference) s.reference.clear();
+    if (!any_reference)
+        s.reference.clear();
+    else
+        s.setMetadata("reference", "the autopilot's ATTITUDE messages");
     const double t0 = s.samples.front().t_s;
     for (ImuSample& smp : s.samples) smp.t_s -= t0;
     if (report) {

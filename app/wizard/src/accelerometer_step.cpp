@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "imuwb/wizard/counted.h"
+
 namespace imuwb::wizard {
 
 namespace {
@@ -163,7 +165,7 @@ std::vector<std::string> AccelerometerStep::hints() const {
     const std::size_t tilted_goal = options_.pose_goal > 6 ? options_.pose_goal - 6 : 0;
     if (tiltedPoses() < tilted_goal)
         out.push_back("tilt it between faces (about 45 deg) and hold: " +
-                      std::to_string(tilted_goal - tiltedPoses()) + " more tilted poses");
+                      counted(tilted_goal - tiltedPoses(), "more tilted pose"));
     if (!refusal_.empty()) out.push_back("fit: " + refusal_);
     return out;
 }

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "imuwb/calib/calibration_run.h"
 
@@ -49,7 +50,8 @@ void GyroscopeStep::add(const std::vector<ImuSample>& raw) {
                                       .cwiseAbs()
                                       .maxCoeff();
         if (rate > kMaxRate_radps) {
-            std::snprintf(text, sizeof text, "the board turned (%.2f rad/s)", rate);
+            std::snprintf(text, sizeof text, "the board turned (%.1f °/s)",
+                          rate * 180.0 / std::numbers::pi);
             moved = text;
         } else if (!samples_.empty()) {
             const double c = samples_.front().acc_mps2.normalized().dot(s.acc_mps2.normalized());
@@ -123,7 +125,8 @@ std::vector<std::string> GyroscopeStep::hints() const {
         if (fit_->noise && !noiseModelForProfile()) {
             out.push_back(
                 "the noise model goes into the profile from a record of ten minutes or more; "
-                "this one gives the bias and the white noise shown");
+                "this one gives the bias and the white noise shown (beta needs an hour or "
+                "more)");
         } else if (fit_->noise) {
             bool resolved = true;
             if (fit_->gauss_markov)

@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/wizard/counted.h"
 
 namespace imuwb::wizard {
 
@@ -78,11 +79,10 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
         result.accelerometer = run(accelerometer.samples(), request, "accelerometer");
         if (result.accelerometer) result.accelerometer->accelerometer = *fit;
         char text[160];
-        std::snprintf(text, sizeof text,
-                      "accelerometer: the step's fit, %zu poses, %d parameters by AIC, "
-                      "residual %.2f mg RMS",
-                      fit->quality.poses, fit->quality.parameters, fit->quality.residual_rms_mg);
-        result.notes.push_back(text);
+        std::snprintf(text, sizeof text, "%d parameters by AIC, residual %.2f mg RMS",
+                      fit->quality.parameters, fit->quality.residual_rms_mg);
+        result.notes.push_back("accelerometer: the step's fit, " +
+                               counted(fit->quality.poses, "pose") + ", " + text);
         if (result.accelerometer && result.accelerometer->gyroscope_scale)
             noteUnresolvedMisalignment(*result.accelerometer->gyroscope_scale, result.notes);
     } else {

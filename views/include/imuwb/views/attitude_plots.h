@@ -37,6 +37,8 @@ class AttitudePlots : public QWidget {
     QString exportWindow(const QString& base);
     // The two plots, for tests of their geometry and ranges.
     const QCustomPlot* anglePlot() const { return angles_; }
+    // Both, for the layouts' y ranges (plot_style.h's yRangeFixed).
+    QList<QCustomPlot*> timePlots() const { return {angles_, error_}; }
     const QCustomPlot* errorPlot() const { return error_; }
     // Over the samples in the window that have a reference; nullopt without any.
     std::optional<double> windowRmseDeg(int filter = 0) const;

@@ -29,6 +29,7 @@ class QDoubleSpinBox;
 namespace imuwb::device {
 class LiveSession;
 class ReplaySession;
+class DemoBoard;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -83,6 +84,11 @@ class CalibrationWizard : public QDialog {
     QString saveProfile(const QString& path);
     void applyToLiveStream();
     void sendToBoard();
+    // The demo's simulated board: a line above the steps says what it plays now, whether
+    // that is what the step shown needs, and when the next part starts (wall-clock seconds,
+    // at the board's speed), with "Skip to next part". Hidden without one.
+    void setDemoBoard(device::DemoBoard* board);
+    QString demoTimelineText() const;
 
   signals:
     // The profile now corrects the live stream.
@@ -122,6 +128,12 @@ class CalibrationWizard : public QDialog {
     QTimer refresh_;
     bool dirty_ = false;
 
+    device::DemoBoard* demo_ = nullptr;
+    QWidget* demo_bar_ = nullptr;
+    QLabel* demo_text_ = nullptr;
+    QPushButton* demo_skip_ = nullptr;
+    void refreshDemoTimeline();
+
     QListWidget* steps_ = nullptr;
     QStackedWidget* pages_ = nullptr;
     QPushButton *back_ = nullptr, *next_ = nullptr;
@@ -160,6 +172,9 @@ class CalibrationWizard : public QDialog {
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;
+    QPushButton *save_ = nullptr, *export_header_ = nullptr, *export_ardupilot_ = nullptr,
+                *send_ = nullptr, *apply_ = nullptr;
+    int fits_done_ = 0;  // Fit again says which fit the page shows
 };
 
 }  // namespace imuwb::views

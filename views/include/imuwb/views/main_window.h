@@ -13,6 +13,7 @@
 namespace imuwb::device {
 class LiveSession;
 class ReplaySession;
+class DemoBoard;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -21,6 +22,10 @@ class QLineEdit;
 class QSpinBox;
 class QLabel;
 class QPushButton;
+class QMenu;
+class QSplitter;
+class QDoubleSpinBox;
+class QCustomPlot;
 
 namespace imuwb::views {
 
@@ -65,8 +70,21 @@ class MainWindow : public QMainWindow {
     // Help > Keyboard shortcuts and Help > About, as text.
     QString shortcutsText() const;
     QString aboutText() const;
+    // The demo's simulated board: the wizard shows its timeline and can skip its parts.
+    void setDemoBoard(device::DemoBoard* board);
     // "attitude" or "sensors": which plots are in front.
     void showPlots(const QString& which);
+    // Named layouts, like PlotJuggler's (View > Layouts; main_window_layouts.cpp): the docks and
+    // toolbars, the 3-D/plots split, the plots in front, the time window, the ±180° angle axis
+    // and each plot's fixed y range, kept in QSettings under layouts/NAME. A name is 1 to 40
+    // characters without / or \ (layoutNameError says why one is refused).
+    static QString layoutNameError(const QString& name);
+    // "" when saved, else why not (the name, and nothing is written).
+    QString saveLayout(const QString& name);
+    // false when there is no layout of that name.
+    bool restoreLayout(const QString& name);
+    void deleteLayout(const QString& name);
+    QStringList layoutNames() const;
 
   protected:
     void closeEvent(QCloseEvent* e) override;
@@ -74,6 +92,13 @@ class MainWindow : public QMainWindow {
   private:
     void buildConnectionPanel();
     void buildMenus();
+    void rebuildLayoutsMenu();
+    QMenu* layouts_menu_ = nullptr;
+    QSplitter* split_ = nullptr;
+    QDoubleSpinBox* window_length_ = nullptr;
+    QPushButton* fixed_angles_ = nullptr;
+    // Every time plot, for the layouts' fixed y ranges, in a fixed order.
+    QList<QCustomPlot*> timePlots() const;
     void showCalibrationState(const QString& what);
     void toggleConnection();
     void refreshPorts();
@@ -86,6 +111,7 @@ class MainWindow : public QMainWindow {
     FilterPanel* filter_panel_ = nullptr;
     ReplayBar* replay_bar_ = nullptr;
     CalibrationWizard* wizard_ = nullptr;
+    device::DemoBoard* demo_board_ = nullptr;
     QLabel* calibration_ = nullptr;
     AttitudeView* view_ = nullptr;
     AttitudePlots* plots_ = nullptr;

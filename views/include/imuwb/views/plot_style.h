@@ -22,6 +22,17 @@ inline constexpr double kPlotPointsPerSecond = 250.0;
 // first point at or after that time) in `readout`, with the y axis's label for the unit.
 void addCursorReadout(QCustomPlot* plot, QLabel* readout);
 
+// The y axis follows the data shown (autoscale) until the user fixes it. A right click on the
+// plot offers "Fix the y range here" (the range now shown stays; zoom and drag it with the
+// mouse) and "Autoscale y". The plots' redraw asks yRangeFixed() before rescaling.
+void addYRangeMenu(QCustomPlot* plot);
+bool yRangeFixed(const QCustomPlot* plot);
+void setYRangeFixed(QCustomPlot* plot, bool fixed);
+// Sets the y range to the visible graphs' values in the x range shown, widened by `pad_fraction`
+// of their span and by `pad_min` each way; unchanged when no graph has a point there or the
+// range is fixed.
+void autoscaleY(QCustomPlot* plot, double pad_fraction, double pad_min);
+
 // The legend in a row of its own above the axis rect, its entries across: it never covers the
 // data (inside the axis rect it hid the newest samples and the acc plot's z).
 void legendAbovePlot(QCustomPlot* plot);
@@ -35,12 +46,11 @@ void fitTickCount(QCustomPlot* plot);
 // time (a file starting at 0 shows 0 to the window, not 15 s of empty negative time).
 std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s);
 
-// What the plots show, for a user to keep: `base`.png (the widget as drawn) and `base`.csv
-// (every visible graph's points in the shown time window: plot,graph,t_s,value, one line per
-// point; the NaN that breaks a wrapped angle is left out). Written atomically; "" on
-// success, else the reason.
-QString exportPlots(QWidget* shown, std::initializer_list<const QCustomPlot*> plots,
-                    const QString& base);
+// What the plots show, for a user to keep: `base`.png (the widget as drawn), `base`.svg (the
+// plots stacked as vectors, for a paper) and `base`.csv (every visible graph's points in the
+// shown time window: plot,graph,t_s,value, one line per point; the NaN that breaks a wrapped
+// angle is left out). Each written atomically; "" on success, else the reason.
+QString exportPlots(QWidget* shown, std::initializer_list<QCustomPlot*> plots, const QString& base);
 
 // The x, y, z (or roll, pitch, yaw) colours.
 QColor axisColour(int axis);

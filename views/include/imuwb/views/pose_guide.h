@@ -16,6 +16,9 @@ class PoseGuide : public QWidget {
     void setPoses(const std::array<bool, 6>& faces_done, std::size_t tilted,
                   std::size_t tilted_goal);
     QSize sizeHint() const override { return {560, 150}; }
+    // Under the tilted cell: "tilted 2 of 6" while poses are missing, "tilted: 8 taken" once
+    // the goal is met (never "8/6").
+    QString tiltedText() const;
 
   protected:
     void paintEvent(QPaintEvent*) override;

@@ -24,6 +24,8 @@ class SensorPlots : public QWidget {
     void setPaused(bool paused) { paused_ = paused; }
     // The plots as shown, as BASE.png and BASE.csv (plot_style.h); "" or the reason.
     QString exportWindow(const QString& base);
+    // acc, gyro, mag, for the layouts' y ranges (plot_style.h's yRangeFixed) and tests.
+    QList<QCustomPlot*> timePlots() const { return {plots_[0], plots_[1], plots_[2]}; }
 
   private:
     void redraw();

@@ -39,8 +39,10 @@ class ReplaySession : public QObject {
     bool isOpen() const { return !session_.samples.empty(); }
     const QString& path() const { return path_; }
     const Session& session() const { return session_; }
-    // What the reference is ("truth", "reference" or "" without one).
-    const std::string& referenceKind() const { return reference_kind_; }
+    // What the reference is, in words for the user: the file's own description (the session
+    // metadata "truth" or "reference": "optical motion capture ...", "PX4's EKF2 ..."), else
+    // "true attitude" or "recorded reference"; "" without one.
+    const std::string& referenceDescription() const { return reference_description_; }
     double startSeconds() const;
     double endSeconds() const;
     double positionSeconds() const { return position_s_; }
@@ -92,7 +94,7 @@ class ReplaySession : public QObject {
     std::size_t indexAfter(double t_s) const;
     Session session_;
     std::vector<std::optional<Quat>> reference_;
-    std::string reference_kind_;
+    std::string reference_description_;
     QString path_;
     FilterBank filters_;
     std::size_t processed_ = 0;
