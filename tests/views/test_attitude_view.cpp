@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "imuwb/views/attitude_view.h"
+#include "imuwb/views/magnetometer_cloud_view.h"
 
 using namespace imuwb;
 
@@ -139,6 +140,47 @@ class TestAttitudeView : public QObject {
                 nose += a.red() > 200 && a.green() > 90 && a.green() < 190 && a.blue() < 90;
             }
         QVERIFY2(nose > 100, qPrintable(QString("nose pixels %1").arg(nose)));
+    }
+
+    // Issue 15, point 5: the wizard's magnetometer sphere was clipped left and right and its
+    // Y label cut. In a tall and in a wide view the outermost pixel rows and columns are the
+    // background: the sphere, its axes and their labels are inside.
+    void theMagnetometerSphereIsFullyInView() {
+        for (const QSize size : {QSize(420, 640), QSize(820, 360)}) {
+            views::MagnetometerCloudView view;
+            view.resize(size);
+            view.show();
+            QVERIFY(QTest::qWaitForWindowExposed(&view));
+            std::vector<Vec3> ring;  // samples on the unit sphere's equator, and the poles
+            for (int k = 0; k < 360; ++k)
+                ring.emplace_back(std::cos(k * std::numbers::pi / 180.0),
+                                  std::sin(k * std::numbers::pi / 180.0), 0.0);
+            ring.emplace_back(0, 0, 1);
+            ring.emplace_back(0, 0, -1);
+            view.setCloud(ring, {});
+            QTest::qWait(400);  // its 10 Hz redraw
+            const QImage shot = view.grabFramebuffer();
+            QVERIFY(shot.save(screenshotPath(
+                QString("magnetometer_sphere_%1x%2.png").arg(size.width()).arg(size.height()))));
+            const QRgb background = shot.pixel(1, 1);
+            int touching = 0;
+            for (int x = 0; x < shot.width(); ++x)
+                touching += (shot.pixel(x, 0) != background) +
+                            (shot.pixel(x, shot.height() - 1) != background);
+            for (int y = 0; y < shot.height(); ++y)
+                touching += (shot.pixel(0, y) != background) +
+                            (shot.pixel(shot.width() - 1, y) != background);
+            QVERIFY2(touching == 0, qPrintable(QString("%1 edge pixels drawn at %2 x %3")
+                                                   .arg(touching)
+                                                   .arg(size.width())
+                                                   .arg(size.height())));
+            // And it is not a speck: the sphere spans most of the shorter side.
+            int drawn_rows = 0;
+            for (int y = 0; y < shot.height(); ++y)
+                if (shot.pixel(shot.width() / 2, y) != background) ++drawn_rows;
+            QVERIFY2(drawn_rows > 0.5 * std::min(shot.width(), shot.height()),
+                     qPrintable(QString::number(drawn_rows)));
+        }
     }
 
     void refusesAModelItCannotRead() {

@@ -16,10 +16,14 @@
 #include <vtkVertexGlyphFilter.h>
 
 #include <cmath>
+#include <numbers>
 
 namespace imuwb::views {
 
 namespace {
+// The axes (1.4 long) and their labels, which stand out a little past the tips.
+constexpr double kAxesRadius = 1.4 * 1.07;
+
 // Each coverage cell as a patch of the unit sphere, a few quads per cell so it looks round.
 constexpr int kSub = 3;
 
@@ -94,7 +98,8 @@ MagnetometerCloudView::MagnetometerCloudView(QWidget* parent) : VtkView(parent) 
     cam->SetPosition(-3.2, -2.2, -2.0);
     cam->SetFocalPoint(0.0, 0.0, 0.0);
     cam->SetViewUp(0.0, 0.0, -1.0);
-    ren->ResetCameraClippingRange();
+    content_radius_ = kAxesRadius;
+    fitCamera();
 
     startRedrawTimer(100);
     applyPending();
@@ -103,6 +108,33 @@ MagnetometerCloudView::MagnetometerCloudView(QWidget* parent) : VtkView(parent) 
 MagnetometerCloudView::~MagnetometerCloudView() {
     cloud_->UnRegister(nullptr);
     cells_->UnRegister(nullptr);
+}
+
+void MagnetometerCloudView::resizeGL(int w, int h) {
+    VtkView::resizeGL(w, h);
+    fitCamera();
+}
+
+void MagnetometerCloudView::fitCamera() {
+    vtkCamera* cam = renderer()->GetActiveCamera();
+    double position[3], focal[3];
+    cam->GetPosition(position);
+    cam->GetFocalPoint(focal);
+    Vec3 direction(position[0] - focal[0], position[1] - focal[1], position[2] - focal[2]);
+    if (direction.norm() < 1e-9) direction = Vec3(-3.2, -2.2, -2.0);
+    direction.normalize();
+    // A sphere of radius R seen from distance d spans the half-angle asin(R / d); the view's
+    // vertical half-angle is the camera's view angle / 2, its horizontal one
+    // atan(tan(vertical) * width / height).
+    const double aspect = height() > 0 ? static_cast<double>(width()) / height() : 1.0;
+    const double vertical = cam->GetViewAngle() * std::numbers::pi / 360.0;
+    const double horizontal = std::atan(std::tan(vertical) * aspect);
+    const double half_angle = std::min(vertical, horizontal);
+    const double distance = 1.04 * content_radius_ / std::sin(half_angle);
+    cam->SetPosition(focal[0] + distance * direction.x(), focal[1] + distance * direction.y(),
+                     focal[2] + distance * direction.z());
+    renderer()->ResetCameraClippingRange();
+    markDirty();
 }
 
 void MagnetometerCloudView::setCloud(const std::vector<Vec3>& points,
@@ -119,6 +151,15 @@ void MagnetometerCloudView::applyPending() {
         p->SetPoint(static_cast<vtkIdType>(i), points_[i].x(), points_[i].y(), points_[i].z());
     cloud_->SetPoints(p);
     cloud_->Modified();
+    // A raw cloud (before the first fit) can stand far off the unit sphere: it stays in view,
+    // but a single wild sample does not shrink the rest (capped at 3 field radii).
+    double farthest = kAxesRadius;
+    for (const Vec3& v : points_)
+        if (v.allFinite()) farthest = std::max(farthest, std::min(v.norm(), 3.0));
+    if (std::abs(farthest - content_radius_) > 0.1 * content_radius_) {
+        content_radius_ = farthest;
+        fitCamera();
+    }
     points_shown_ = points_.size();
     for (int cell = 0; cell < calib::SphereCoverage::kCells; ++cell) {
         const int n = coverage_.counts[static_cast<std::size_t>(cell)];

@@ -27,8 +27,16 @@ class MagnetometerCloudView : public VtkView {
     // The number of points and of filled cells drawn (for tests).
     std::size_t pointsShown() const { return points_shown_; }
 
+  protected:
+    void resizeGL(int w, int h) override;
+
   private:
     void applyPending() override;
+    // Moves the camera along its line of sight until a sphere of `content_radius_` (the unit
+    // sphere, the axes and their labels, or the farthest sample when a raw cloud is larger)
+    // fits the narrower of the view's two angles; the user's orbit direction is kept.
+    void fitCamera();
+    double content_radius_ = 0.0;
     std::vector<Vec3> points_;
     calib::SphereCoverage coverage_;
     std::size_t points_shown_ = 0;
