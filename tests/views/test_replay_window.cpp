@@ -411,6 +411,54 @@ class TestReplayWindow : public QObject {
         QCOMPARE(angles->yAxis->range().lower, -180.0);
     }
 
+    // Point 2: "history is kept until the user clears it". A new stream (a reconnect, whose
+    // session time starts again at 0) goes on after the old data instead of wiping it or
+    // drawing over it; Clear empties the plots.
+    void historyIsKeptAcrossANewStreamUntilCleared() {
+        views::AttitudePlots plots;
+        plots.resize(900, 420);
+        plots.show();
+        for (int k = 0; k <= 500; ++k) plots.append(0.01 * k, Quat::Identity(), Quat::Identity());
+        const int first_stream = plots.estimatePoints();
+        for (int k = 0; k <= 200; ++k)  // the new connection's time starts at 0 again
+            plots.append(0.01 * k, quatFromEuler({0.3, 0, 0}), Quat::Identity());
+        QTest::qWait(200);
+        QVERIFY2(plots.estimatePoints() > first_stream + 150,
+                 qPrintable(QString("%1 -> %2").arg(first_stream).arg(plots.estimatePoints())));
+        const QCustomPlot* angles = plots.anglePlot();
+        // The new stream's points come after the old ones, with a break between them.
+        const auto data = angles->graph(0)->data();
+        double last_key = -1.0;
+        bool ordered = true, broken = false;
+        for (auto it = data->constBegin(); it != data->constEnd(); ++it) {
+            ordered = ordered && it->key >= last_key;
+            broken = broken || !std::isfinite(it->value);
+            last_key = it->key;
+        }
+        QVERIFY(ordered);
+        QVERIFY(broken);
+        QVERIFY2(last_key > 7.0, qPrintable(QString::number(last_key)));
+        plots.clear();
+        QCOMPARE(plots.estimatePoints(), 0);
+        plots.append(0.0, Quat::Identity(), Quat::Identity());
+        QCOMPARE(angles->graph(0)->data()->constBegin()->key, 0.0);  // from the start again
+    }
+
+    void clearPlotsIsAnAction() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.plots()->append(0.0, Quat::Identity(), Quat::Identity());
+        QAction* clear = nullptr;
+        for (QAction* a : window.findChildren<QAction*>())
+            if (a->text() == "C&lear plots") clear = a;
+        QVERIFY(clear);
+        QCOMPARE(clear->shortcut(), QKeySequence("Ctrl+L"));
+        clear->trigger();
+        QCOMPARE(window.plots()->estimatePoints(), 0);
+        QVERIFY(window.shortcutsText().contains("Ctrl+L"));
+    }
+
     // Point 1: autoscale per axis with a fixed-range option. A fixed y range stays while the
     // data grows past it; back on autoscale it follows the data again.
     void aFixedYRangeStaysWhileTheDataMoves() {

@@ -138,11 +138,19 @@ void AttitudePlots::setFilterNames(const QString& main, const QString& compariso
 int AttitudePlots::estimatePoints() const { return angles_->graph(0)->dataCount(); }
 int AttitudePlots::referencePoints() const { return angles_->graph(3)->dataCount(); }
 
-void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Quat>& reference,
+void AttitudePlots::append(double stream_t, const Quat& estimate,
+                           const std::optional<Quat>& reference,
                            const std::optional<Quat>& comparison) {
     if (paused_) return;
-    // Thinned to kPlotPointsPerSecond; a time that goes back (a new stream) is always taken.
-    if (t >= last_t_ && t - last_t_ < 1.0 / kPlotPointsPerSecond) return;
+    bool new_stream = false;
+    const double t = continuedTime(stream_t, last_t_, offset_s_, new_stream);
+    if (new_stream) {
+        const double gap = last_t_ + 0.5 * kStreamGap_s;
+        for (QCustomPlot* p : {angles_, error_})
+            for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->addData(gap, qQNaN());
+    } else if (t - last_t_ < 1.0 / kPlotPointsPerSecond) {
+        return;  // thinned to kPlotPointsPerSecond
+    }
     const EulerZyx a = eulerFromQuat(estimate);
     addAngle(angles_->graph(0), t, a.roll_rad * kDeg);
     addAngle(angles_->graph(1), t, a.pitch_rad * kDeg);
@@ -163,7 +171,7 @@ void AttitudePlots::append(double t, const Quat& estimate, const std::optional<Q
         addAngle(angles_->graph(7), t, c.pitch_rad * kDeg);
         addAngle(angles_->graph(8), t, c.yaw_rad * kDeg);
     }
-    if (!std::isfinite(first_t_) || t < last_t_) first_t_ = t;  // a new stream starts again
+    if (!std::isfinite(first_t_)) first_t_ = t;
     last_t_ = t;
     dirty_ = true;
 }
@@ -181,6 +189,7 @@ void AttitudePlots::clear() {
     for (int i = 0; i < angles_->graphCount(); ++i) angles_->graph(i)->data()->clear();
     for (int i = 0; i < error_->graphCount(); ++i) error_->graph(i)->data()->clear();
     last_t_ = first_t_ = -std::numeric_limits<double>::infinity();
+    offset_s_ = 0.0;
     dirty_ = true;
 }
 
@@ -196,6 +205,7 @@ std::optional<double> AttitudePlots::windowRmseDeg(int filter) const {
     double sum = 0.0;
     int n = 0;
     for (auto it = data->findBegin(last_t_ - window_s_, false); it != data->constEnd(); ++it) {
+        if (!std::isfinite(it->value)) continue;  // the break between two streams
         sum += it->value * it->value;
         ++n;
     }

@@ -112,12 +112,8 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     connect(&session_, &device::LiveSession::batch, this, &MainWindow::onBatch);
     connect(&session_, &device::LiveSession::connectionChanged, this,
             [this](bool up, const QString& why) {
-                if (up && !ever_connected_) {
-                    // A new connection's session time starts again: the old history goes now,
-                    // not when Connect was pressed (a failed connect keeps it).
-                    plots_->clear();
-                    sensors_->clear();
-                }
+                // A new connection's session time starts again at 0: the plots go on after
+                // the old history, which stays until the user clears it (View > Clear plots).
                 ever_connected_ = ever_connected_ || up;
                 if (!up && !session_.isOpen()) {  // closed: by the user, or after a failed open
                     connect_->setText("Connect");
@@ -487,6 +483,11 @@ void MainWindow::buildMenus() {
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
     for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
     view->addSeparator();
+    QAction* clear = view->addAction("C&lear plots", this, [this] {
+        plots_->clear();
+        sensors_->clear();
+    });
+    clear->setShortcut(QKeySequence("Ctrl+L"));
     layouts_menu_ = view->addMenu("&Layouts");
     rebuildLayoutsMenu();
     QMenu* help = menuBar()->addMenu("&Help");

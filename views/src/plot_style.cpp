@@ -114,6 +114,12 @@ void fitTickCount(QCustomPlot* plot) {
     plot->yAxis->ticker()->setTickCount(std::clamp(plot->axisRect()->height() / (3 * line), 2, 8));
 }
 
+double continuedTime(double t_s, double last_plot_t_s, double& offset_s, bool& new_stream) {
+    new_stream = std::isfinite(last_plot_t_s) && t_s + offset_s < last_plot_t_s;
+    if (new_stream) offset_s = last_plot_t_s + kStreamGap_s - t_s;
+    return t_s + offset_s;
+}
+
 std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s) {
     if (last_t_s - window_s >= first_t_s) return {last_t_s - window_s, last_t_s};
     return {first_t_s, first_t_s + window_s};

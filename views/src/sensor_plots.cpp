@@ -45,13 +45,20 @@ SensorPlots::SensorPlots(QWidget* parent) : QWidget(parent), cursor_(new QLabel(
 
 void SensorPlots::append(const ImuSample& s) {
     if (paused_) return;
-    // Thinned to kPlotPointsPerSecond; a time that goes back (a new stream) is always taken.
-    if (s.t_s >= last_t_ && s.t_s - last_t_ < 1.0 / kPlotPointsPerSecond) return;
+    bool new_stream = false;
+    const double t = continuedTime(s.t_s, last_t_, offset_s_, new_stream);
+    if (new_stream) {
+        for (QCustomPlot* p : plots_)
+            for (int i = 0; i < p->graphCount(); ++i)
+                p->graph(i)->addData(last_t_ + 0.5 * kStreamGap_s, qQNaN());
+    } else if (t - last_t_ < 1.0 / kPlotPointsPerSecond) {
+        return;  // thinned to kPlotPointsPerSecond
+    }
     const Vec3 values[3] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi), s.mag_uT};
     for (int k = 0; k < 3; ++k)
-        for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(s.t_s, values[k](i));
-    if (!std::isfinite(first_t_) || s.t_s < last_t_) first_t_ = s.t_s;  // a new stream
-    last_t_ = s.t_s;
+        for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(t, values[k](i));
+    if (!std::isfinite(first_t_)) first_t_ = t;
+    last_t_ = t;
     dirty_ = true;
 }
 
@@ -63,6 +70,7 @@ void SensorPlots::clear() {
     for (QCustomPlot* p : plots_)
         for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->data()->clear();
     last_t_ = first_t_ = -std::numeric_limits<double>::infinity();
+    offset_s_ = 0.0;
     dirty_ = true;
 }
 

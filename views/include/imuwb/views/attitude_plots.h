@@ -26,6 +26,7 @@ class AttitudePlots : public QWidget {
                 const std::optional<Quat>& comparison = std::nullopt);
     // Names in the legend and the RMSE line ("robust", "paper"); "" hides the comparison.
     void setFilterNames(const QString& main, const QString& comparison);
+    // Empties the plots; until then a new stream goes on after the old data.
     void clear();
     void setWindowSeconds(double seconds);
     double windowSeconds() const { return window_s_; }
@@ -57,6 +58,7 @@ class AttitudePlots : public QWidget {
     double window_s_ = 20.0;
     double last_t_ = -std::numeric_limits<double>::infinity();
     double first_t_ = -std::numeric_limits<double>::infinity();  // of the data since clear()
+    double offset_s_ = 0.0;  // plot time - stream time (plot_style.h's continuedTime)
     bool paused_ = false, dirty_ = false, angle_range_fixed_ = false;
 };
 

@@ -42,6 +42,14 @@ void alignLeftMargins(std::initializer_list<QCustomPlot*> plots);
 // The y axis's ticks spaced by the tick labels' font: at most one label per three text lines
 // of the axis rect's height (the default five overlapped on a short plot).
 void fitTickCount(QCustomPlot* plot);
+// The plots keep their history until cleared: a new stream whose time starts again (a
+// reconnect, session time 0) goes on after the old data. Given the plots' last time and the
+// offset so far, the plot time of stream time `t_s`; on a new stream `offset_s` becomes the
+// shift that puts it `kStreamGap_s` after the old data, and `new_stream` says so (the caller
+// breaks its lines there).
+inline constexpr double kStreamGap_s = 1.0;
+double continuedTime(double t_s, double last_plot_t_s, double& offset_s, bool& new_stream);
+
 // The shown time window: the last `window_s` up to `last_t_s`, but not before the data's first
 // time (a file starting at 0 shows 0 to the window, not 15 s of empty negative time).
 std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double window_s);
