@@ -67,8 +67,10 @@ int main(int argc, char** argv) {
                                    "attitude");
     const QCommandLineOption measure(
         "measure", "write frame times and event-loop latency (JSON) when quitting", "FILE");
+    const QCommandLineOption window_size(
+        "window-size", "the window's size in pixels, 640x480 to 7680x4320 (docs, tests)", "WxH");
     cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
-                    measure, open, play, seek, wizard, compare, calibration});
+                    measure, open, play, seek, wizard, compare, calibration, window_size});
     cli.process(app);
 
     imuwb::device::LiveSession session;
@@ -95,6 +97,21 @@ int main(int argc, char** argv) {
                          cli.value(wizard).toStdString().c_str());
             return 2;
         }
+    }
+    QSize size;
+    if (cli.isSet(window_size)) {
+        const QStringList wh = cli.value(window_size).split('x');
+        bool ok_w = false, ok_h = false;
+        if (wh.size() == 2) size = QSize(wh[0].toInt(&ok_w), wh[1].toInt(&ok_h));
+        if (!ok_w || !ok_h || size.width() < 640 || size.width() > 7680 || size.height() < 480 ||
+            size.height() > 4320) {
+            std::fprintf(stderr,
+                         "imu-workbench: --window-size %s is not WxH within 640x480 .. "
+                         "7680x4320\n",
+                         cli.value(window_size).toStdString().c_str());
+            return 2;
+        }
+        window.resize(size);
     }
     if (cli.isSet(calibration) && !window.loadCalibration(cli.value(calibration))) return 1;
     // Measurement for docs/gui.md: the time between drawn frames of the 3-D view, how late a
@@ -152,6 +169,7 @@ int main(int argc, char** argv) {
     }
     if (cli.isSet(wizard)) {
         auto* w = window.showCalibrationWizard();
+        if (size.isValid()) w->resize(size);
         w->setStep(static_cast<imuwb::views::CalibrationWizard::Step>(wizard_step - 1));
     }
     QTimer::singleShot(0, &app, [&] {

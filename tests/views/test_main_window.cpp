@@ -81,6 +81,29 @@ class TestMainWindow : public QObject {
             5000);
     }
 
+    // For the docs' screenshots at 1200 x 800 and 1920 x 1080 (issue 15's targets); a size
+    // outside 640x480 .. 7680x4320 is refused before any window opens.
+    void windowSizeIsTakenOrRefused() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QTemporaryDir dir;
+        const QString shot = dir.filePath("big.png");
+        QProcess gui;
+        gui.start(IMUWB_GUI,
+                  {"--window-size", "1920x1080", "--quit-after", "1", "--screenshot", shot});
+        QVERIFY(gui.waitForFinished(60000));
+        QCOMPARE(gui.exitCode(), 0);
+        QCOMPARE(QImage(shot).size(), QSize(1920, 1080));
+        for (const char* bad : {"100x100", "1920", "1920x1080x3", "axb", "8000x1000"}) {
+            QProcess refused;
+            refused.start(IMUWB_GUI, {"--window-size", bad, "--quit-after", "1"});
+            QVERIFY(refused.waitForFinished(30000));
+            QCOMPARE(refused.exitCode(), 2);
+            const QString err = QString::fromUtf8(refused.readAllStandardError());
+            QVERIFY2(err.contains("--window-size") && err.contains("640x480 .. 7680x4320"),
+                     qPrintable(err));
+        }
+    }
+
     void demoConnectsToTheSimulatedBoardAndShowsData() {
         if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
         QDir().mkpath(IMUWB_SCREENSHOT_DIR);

@@ -109,6 +109,12 @@ class TestReplayWindow : public QObject {
             if (table->item(r, 0)->text() == "acc noise") acc_row = r;
         }
         QVERIFY(acc_row >= 0);
+        // Units as a reader writes them (point 7: "uT", "m/s^2" in the GUI).
+        QCOMPARE(table->item(acc_row, 2)->text(), QString("m/s²"));
+        for (int r = 0; r < table->rowCount(); ++r)
+            for (const char* ascii : {"^2", "uT", "sqrt("})
+                QVERIFY2(!table->item(r, 2)->text().contains(ascii),
+                         qPrintable(table->item(r, 2)->text()));
         table->item(acc_row, 1)->setText("4.5");
         QCOMPARE(window.filterPanel()->parameter(0, "acc_noise"), 4.5);
         QVERIFY(settled(replay));

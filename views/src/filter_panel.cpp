@@ -17,6 +17,7 @@
 #include "imuwb/device/filter_bank.h"
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/filter_factory.h"
+#include "imuwb/views/display_units.h"
 
 namespace imuwb::views {
 
@@ -170,8 +171,10 @@ bool FilterPanel::setParameter(int slot, const QString& name, double value) {
     }
     p->set(*config, value);
     for (device::FilterBank* b : banks_) b->setConfig(slot, *config);
-    status_->setText(
-        QString("%1 %2 = %3 %4 from now on").arg(filterName(slot), name).arg(value).arg(p->unit));
+    status_->setText(QString("%1 %2 = %3 %4 from now on")
+                         .arg(filterName(slot), name)
+                         .arg(value)
+                         .arg(displayUnit(p->unit)));
     fillTable();
     emit changed();
     return true;
@@ -198,8 +201,8 @@ void FilterPanel::fillTable() {
             name->setFlags(name->flags() & ~Qt::ItemIsEditable);
             name->setToolTip(QString("%1 (--set %2=...)").arg(p.description, p.name));
             auto* value = new QTableWidgetItem(QString::number(p.get(*config), 'g', 6));
-            value->setToolTip(QString("%1 [%2]").arg(p.description, p.unit));
-            auto* unit = new QTableWidgetItem(p.unit);
+            value->setToolTip(QString("%1 [%2]").arg(p.description, displayUnit(p.unit)));
+            auto* unit = new QTableWidgetItem(displayUnit(p.unit));
             unit->setFlags(unit->flags() & ~Qt::ItemIsEditable);
             table_->setItem(r, 0, name);
             table_->setItem(r, 1, value);

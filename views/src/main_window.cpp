@@ -163,6 +163,9 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     connect(fixed_angles, &QPushButton::toggled, this,
             [this](bool fixed) { plots_->setAngleRangeFixed(fixed); });
     corner_layout->addWidget(fixed_angles);
+    // The ±180° axis is the angle plot's: not offered while the sensor plots are in front.
+    connect(tabs, &QTabWidget::currentChanged, fixed_angles,
+            [fixed_angles](int index) { fixed_angles->setVisible(index == 0); });
     auto* export_plots = new QPushButton("Export...", corner);
     export_plots->setToolTip(
         "the plots in front as a PNG picture, as SVG vectors, and their data in the window as "

@@ -207,6 +207,9 @@ void stylePlot(QCustomPlot* p, const QString& y_label) {
         a->setTickLabelColor(Qt::lightGray);
         a->setLabelColor(Qt::lightGray);
         a->grid()->setPen(QPen(QColor(70, 75, 85), 1, Qt::DotLine));
+        // QCustomPlot's default zero line is near-white and solid: it read as a trace (the
+        // legend's white "estimate" style).
+        a->grid()->setZeroLinePen(QPen(QColor(95, 100, 112), 1, Qt::DashDotLine));
     }
     p->xAxis->setLabel("time [s]");
     p->yAxis->setLabel(y_label);
