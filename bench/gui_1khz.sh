@@ -9,6 +9,8 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 rate="${1:-1000}" seconds="${2:-30}"
 out="$(mktemp)"
 trap 'rm -f "$out"' EXIT
+# At the default 1200 x 800 whatever size the window was last left at.
 xvfb-run -a -s "-screen 0 1280x1024x24" "$root/build/bin/imu-workbench" --demo --rate "$rate" \
-  --quit-after "$seconds" --measure "$out" "${@:3}" 2>&1 | grep -v XDG_RUNTIME_DIR || true
+  --window-size 1200x800 --quit-after "$seconds" --measure "$out" "${@:3}" 2>&1 |
+  grep -v XDG_RUNTIME_DIR || true
 cat "$out"

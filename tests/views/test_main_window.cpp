@@ -15,7 +15,17 @@
 
 class TestMainWindow : public QObject {
     Q_OBJECT
+    // The GUIs started here keep their settings (window size, filters) in a folder of the
+    // test's, not in the user's: a 1920 x 1080 run once made every later `--demo` open at that
+    // size, and the 1 kHz bench measured 10 fps instead of 35.
+    QTemporaryDir settings_;
+
   private slots:
+    void initTestCase() {
+        QVERIFY(settings_.isValid());
+        qputenv("XDG_CONFIG_HOME", settings_.path().toUtf8());
+    }
+
     // Measured: `--open F --calibration BAD.json --quit-after 4` showed a modal dialog and never
     // quit, printing nothing. Unattended, the error goes to stderr and the GUI exits 1.
     void aBadProfileUnattendedIsAnErrorOnStderrNotADialog() {

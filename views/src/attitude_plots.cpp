@@ -267,6 +267,7 @@ void AttitudePlots::redraw() {
     fitTickCount(error_);
     angles_->replot(QCustomPlot::rpQueuedReplot);
     error_->replot(QCustomPlot::rpQueuedReplot);
+    timer_.setInterval(redrawIntervalMs({angles_, error_}));
 }
 
 }  // namespace imuwb::views

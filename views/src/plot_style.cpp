@@ -198,6 +198,12 @@ QString exportPlots(QWidget* shown, std::initializer_list<QCustomPlot*> plots,
     return {};
 }
 
+int redrawIntervalMs(std::initializer_list<const QCustomPlot*> plots) {
+    double replot_ms = 0.0;
+    for (const QCustomPlot* p : plots) replot_ms += p->replotTime(true);
+    return static_cast<int>(std::clamp(3.0 * replot_ms, 50.0, 250.0));
+}
+
 void stylePlot(QCustomPlot* p, const QString& y_label) {
     p->setBackground(QColor(34, 38, 46));
     for (QCPAxis* a : {p->xAxis, p->yAxis}) {

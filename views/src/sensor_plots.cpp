@@ -86,6 +86,7 @@ void SensorPlots::redraw() {
         fitTickCount(p);
         p->replot(QCustomPlot::rpQueuedReplot);
     }
+    timer_.setInterval(redrawIntervalMs({plots_[0], plots_[1], plots_[2]}));
 }
 
 }  // namespace imuwb::views

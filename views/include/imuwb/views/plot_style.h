@@ -60,6 +60,12 @@ std::pair<double, double> timeWindow(double first_t_s, double last_t_s, double w
 // angle is left out). Each written atomically; "" on success, else the reason.
 QString exportPlots(QWidget* shown, std::initializer_list<QCustomPlot*> plots, const QString& base);
 
+// How often live plots redraw [ms]: 20 Hz while their replots are cheap, slower when they are
+// not, so that replotting takes at most a third of the GUI thread (QCustomPlot's averaged
+// replotTime). At 1920 x 1080 on llvmpipe a replot of the attitude plots takes ~40 ms: at a
+// fixed 20 Hz they held the GUI thread 86 % of the time and the 3-D view fell to 10 fps.
+int redrawIntervalMs(std::initializer_list<const QCustomPlot*> plots);
+
 // The x, y, z (or roll, pitch, yaw) colours.
 QColor axisColour(int axis);
 
