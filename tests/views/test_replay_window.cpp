@@ -465,6 +465,63 @@ class TestReplayWindow : public QObject {
         QVERIFY(window.shortcutsText().contains("Ctrl+L"));
     }
 
+    // Point 1's first target, in the main window at the default 1200 x 800: no two y tick
+    // labels of any of the five plots overlap (their rectangles, from the axis's tick
+    // positions and the label font), and every plot has a crosshair with its readout.
+    void tickLabelsDoNotOverlapAndEveryPlotHasACrosshair() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.resize(1200, 800);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        auto* sensors = window.findChildren<views::SensorPlots*>().value(0);
+        for (int k = 0; k <= 1000; ++k) {
+            const double t = 0.01 * k;
+            const Quat q = quatFromEuler({0.6 * std::sin(t), 0.3 * std::cos(t), 2.0 * t});
+            window.plots()->append(t, q, q * quatFromEuler({0.01, 0, 0}));
+            ImuSample s;
+            s.t_s = t;
+            s.acc_mps2 = Vec3(std::sin(t), 0.2, -9.81);
+            s.gyro_radps = Vec3(0.3 * std::cos(t), -0.1, 2.0);
+            s.mag_uT = Vec3(20.0 * std::cos(t), 5.0, 42.0);
+            sensors->append(s);
+        }
+        QList<QCustomPlot*> all;
+        for (QCustomPlot* p : window.findChildren<QCustomPlot*>()) all << p;
+        QCOMPARE(all.size(), 5);
+        for (const char* which : {"attitude", "sensors"}) {
+            window.showPlots(which);
+            QTest::qWait(400);
+            for (QCustomPlot* p : all) {
+                if (!p->isVisible()) continue;
+                const QFontMetrics font(p->yAxis->tickLabelFont());
+                QList<QRect> labels;
+                for (const double tick : p->yAxis->tickVector()) {
+                    const QString text = QString::number(tick);
+                    const int y = static_cast<int>(p->yAxis->coordToPixel(tick));
+                    labels << QRect(0, y - font.height() / 2, font.horizontalAdvance(text),
+                                    font.height());
+                }
+                for (int i = 1; i < labels.size(); ++i)
+                    QVERIFY2(!labels[i].intersects(labels[i - 1]),
+                             qPrintable(p->yAxis->label() + ": labels overlap"));
+                QVERIFY2(labels.size() >= 2, qPrintable(p->yAxis->label()));
+                // The crosshair follows the mouse and the readout names the time under it.
+                const QPoint at = p->axisRect()->center();
+                QMouseEvent move(QEvent::MouseMove, QPointF(at), QPointF(p->mapToGlobal(at)),
+                                 Qt::NoButton, Qt::NoButton, Qt::NoModifier);
+                QApplication::sendEvent(p, &move);
+                QCPAbstractItem* cross = nullptr;
+                for (int i = 0; i < p->itemCount(); ++i)
+                    if (p->item(i)->objectName() == "crosshair") cross = p->item(i);
+                QVERIFY2(cross && cross->visible(), qPrintable(p->yAxis->label()));
+                auto* line = static_cast<QCPItemStraightLine*>(cross);
+                QVERIFY(std::abs(p->xAxis->coordToPixel(line->point1->coords().x()) - at.x()) < 2);
+            }
+        }
+    }
+
     // Point 1: autoscale per axis with a fixed-range option. A fixed y range stays while the
     // data grows past it; back on autoscale it follows the data again.
     void aFixedYRangeStaysWhileTheDataMoves() {

@@ -21,8 +21,25 @@ QColor axisColour(int axis) {
 }
 
 void addCursorReadout(QCustomPlot* plot, QLabel* readout) {
-    QObject::connect(plot, &QCustomPlot::mouseMove, readout, [plot, readout](QMouseEvent* e) {
+    // The crosshair: a vertical line at the time under the mouse (the readout's values are
+    // the graphs' points there), drawn in the overlay layer so that moving it replots only
+    // that layer.
+    if (!plot->layer("cursor")) {
+        plot->addLayer("cursor", nullptr, QCustomPlot::limAbove);
+        plot->layer("cursor")->setMode(QCPLayer::lmBuffered);
+    }
+    auto* line = new QCPItemStraightLine(plot);
+    line->setLayer("cursor");
+    line->setPen(QPen(QColor(220, 220, 230, 150), 1, Qt::DashLine));
+    line->setSelectable(false);
+    line->setVisible(false);
+    line->setObjectName("crosshair");
+    QObject::connect(plot, &QCustomPlot::mouseMove, readout, [plot, readout, line](QMouseEvent* e) {
         const double t = plot->xAxis->pixelToCoord(e->pos().x());
+        line->point1->setCoords(t, 0.0);
+        line->point2->setCoords(t, 1.0);
+        line->setVisible(plot->axisRect()->rect().contains(e->pos()));
+        line->layer()->replot();
         QString text = QString("cursor t = %1 s (%2)").arg(t, 0, 'f', 3).arg(plot->yAxis->label());
         for (int i = 0; i < plot->graphCount(); ++i) {
             QCPGraph* g = plot->graph(i);
