@@ -66,6 +66,9 @@ target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 
 imuwb_gtest(test_decoders unit protocol/test_decoders.cpp)
 target_link_libraries(test_decoders PRIVATE imuwb_protocol imuwb_simulation)
+imuwb_gtest(test_reference_devices unit protocol/test_reference_devices.cpp)
+target_link_libraries(test_reference_devices PRIVATE imuwb_protocol)
+target_include_directories(test_reference_devices PRIVATE ${PROJECT_SOURCE_DIR}/app/protocol/src)
 imuwb_gtest(test_mavlink_streams unit protocol/test_mavlink_streams.cpp)
 target_link_libraries(test_mavlink_streams PRIVATE imuwb_device)
 

@@ -47,7 +47,8 @@ const Command kCommands[] = {
     {"compare", "how profile A differs from profile B (the reference), in user units",
      "compare A.json B.json [--dip-deg D] [--max-tilt-deg T] [--json]", imuwb::cli::runCompare},
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
-     "board [--pty | --port PATH] [--link PATH] [--protocol native|ascii|motioncal|mavlink]"
+     "board [--pty | --port PATH] [--link PATH]"
+     " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens]"
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--wait-for-reader]"
@@ -55,7 +56,8 @@ const Command kCommands[] = {
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
     {"record", "record a serial port: raw bytes and the decoded session, crash-safe",
-     "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink] [--columns MAPPING]"
+     "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink|vectornav|xsens]"
+     " [--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu HIGHRES_IMU|SCALED_IMU|RAW_IMU|SCALED_IMU2]"
      " [--mavlink-key 64-HEX-DIGITS] [--motioncal-variant nxp|adafruit]"
      " [--baud 50..12000000] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr]"

@@ -11,6 +11,8 @@ add_library(imuwb_protocol STATIC
   src/ascii_decoder.cpp
   src/mavlink.cpp
   src/mavlink_decoder.cpp
+  src/vectornav_decoder.cpp
+  src/xsens_decoder.cpp
   src/decoder_registry.cpp
   src/encoder.cpp
   ${PROJECT_SOURCE_DIR}/resources/firmware/imuwb_frame.c

@@ -65,6 +65,8 @@ struct Tolerance {
 };
 Tolerance toleranceOf(const std::string& format) {
     if (format == "motioncal") return {kStandardGravity_mps2 / 8192.0, 0.0011, 0.051};
+    // VectorNav's digits: acc 4 decimals, gyro 6, mag 5 in gauss (1e-3 uT).
+    if (format == "vectornav") return {5.1e-5, 5.1e-7, 5.1e-4};
     return {1e-5, 1e-6, 1e-4};
 }
 
@@ -74,7 +76,8 @@ bool close(const ImuSample& a, const ImuSample& b, const Tolerance& t) {
            (a.mag_uT - b.mag_uT).cwiseAbs().maxCoeff() <= t.mag;
 }
 
-const std::vector<std::string> kFormats = {"native", "mavlink", "motioncal", "ascii"};
+const std::vector<std::string> kFormats = {"native", "mavlink",   "motioncal",
+                                           "ascii",  "vectornav", "xsens"};
 
 }  // namespace
 
@@ -168,7 +171,8 @@ TEST_P(EveryFormat, SurvivesOneCorruptByteInAHundred) {
         EXPECT_EQ(corrupt_accepted, 0u) << format;
     } else {
         // Text without a checksum cannot see a digit turned into another digit: measured, not
-        // zero (docs/protocol.md).
+        // zero (docs/protocol.md). VectorNav's XOR and Xsens's sum see every single changed
+        // byte, but two in one frame can cancel (1 in 256).
         EXPECT_LT(static_cast<double>(corrupt_accepted), 0.05 * static_cast<double>(frames.size()))
             << format;
     }

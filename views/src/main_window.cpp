@@ -228,7 +228,7 @@ void MainWindow::buildConnectionPanel() {
     baud_->setCurrentText(settings.value("link/baud", "921600").toString());
     baud_->setToolTip("baud rate [bit/s]");
     protocol_ = new QComboBox(panel);
-    protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii"});
+    protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii", "vectornav", "xsens"});
     protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
     protocol_->setToolTip("auto: detected from the first bytes");
     board_rotation_ = new QComboBox(panel);

@@ -5,6 +5,8 @@
 #include "mavlink_decoder.h"
 #include "motioncal_decoder.h"
 #include "native_decoder.h"
+#include "vectornav_decoder.h"
+#include "xsens_decoder.h"
 
 namespace imuwb::protocol {
 
@@ -27,6 +29,14 @@ const Format kFormats[] = {
     {"motioncal",
      [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
          return std::make_unique<MotionCalDecoder>(options.motioncal_variant);
+     }},
+    {"vectornav",
+     [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
+         return std::make_unique<VectorNavDecoder>();
+     }},
+    {"xsens",
+     [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
+         return std::make_unique<XsensDecoder>();
      }},
     {"ascii",
      [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {

@@ -4,12 +4,15 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numbers>
 #include <stdexcept>
 
 #include "imuwb/protocol/mavlink.h"
 #include "imuwb_frame.h"
 #include "motioncal_decoder.h"
+#include "vectornav_decoder.h"
+#include "xsens_decoder.h"
 
 namespace imuwb::protocol {
 
@@ -118,6 +121,83 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
     return out;
 }
 
+// $VNQMR (attitude and IMU) with a reference, $VNIMU (IMU only) without; the 8-bit checksum.
+std::vector<std::uint8_t> vectorNavLine(const WireSample& w) {
+    const ImuSample& s = w.sample;
+    const Vec3 mag_gauss = s.mag_uT / 100.0;
+    char body[320];
+    if (w.reference) {
+        const Quat& q = *w.reference;  // (q0, q1, q2, q3) = (x, y, z, w)
+        std::snprintf(
+            body, sizeof body,
+            "VNQMR,%+.6f,%+.6f,%+.6f,%+.6f,%+.5f,%+.5f,%+.5f,%+.4f,%+.4f,%+.4f,%+.6f,%+.6f,"
+            "%+.6f",
+            q.x(), q.y(), q.z(), q.w(), mag_gauss.x(), mag_gauss.y(), mag_gauss.z(), s.acc_mps2.x(),
+            s.acc_mps2.y(), s.acc_mps2.z(), s.gyro_radps.x(), s.gyro_radps.y(), s.gyro_radps.z());
+    } else {
+        std::snprintf(body, sizeof body,
+                      "VNIMU,%+.5f,%+.5f,%+.5f,%+.4f,%+.4f,%+.4f,%+.6f,%+.6f,%+.6f,%+.1f,%+.3f",
+                      mag_gauss.x(), mag_gauss.y(), mag_gauss.z(), s.acc_mps2.x(), s.acc_mps2.y(),
+                      s.acc_mps2.z(), s.gyro_radps.x(), s.gyro_radps.y(), s.gyro_radps.z(),
+                      s.hasTemperature() ? s.temp_C : 25.0, 101.325);
+    }
+    char line[340];
+    std::snprintf(line, sizeof line, "$%s*%02X\r\n", body, vectorNavChecksum8(body));
+    return bytesOf(line);
+}
+
+// MTData2: PacketCounter, SampleTimeFine, (Quaternion in ENU, the unit's default frame),
+// Acceleration, RateOfTurn, MagneticField, all float32 big-endian.
+std::vector<std::uint8_t> xsensFrame(const WireSample& w) {
+    std::vector<std::uint8_t> data;
+    auto u16 = [&](std::uint32_t v) {
+        data.push_back(static_cast<std::uint8_t>(v >> 8));
+        data.push_back(static_cast<std::uint8_t>(v));
+    };
+    auto u32 = [&](std::uint32_t v) {
+        u16(v >> 16);
+        u16(v & 0xFFFF);
+    };
+    auto floats = [&](std::uint16_t xdi, std::initializer_list<double> values) {
+        u16(xdi);
+        data.push_back(static_cast<std::uint8_t>(4 * values.size()));
+        for (const double v : values) {
+            const auto f = static_cast<float>(v);
+            std::uint32_t bits;
+            std::memcpy(&bits, &f, 4);
+            u32(bits);
+        }
+    };
+    u16(0x1020);
+    data.push_back(2);
+    u16(w.sequence & 0xFFFF);
+    u16(0x1060);
+    data.push_back(4);
+    u32(static_cast<std::uint32_t>(std::llround(std::max(0.0, w.sample.t_s) * 1e4)));
+    if (w.reference) {
+        const Quat q = nedToEnu(*w.reference);
+        floats(0x2010, {q.w(), q.x(), q.y(), q.z()});
+    }
+    const ImuSample& s = w.sample;
+    floats(0x4020, {s.acc_mps2.x(), s.acc_mps2.y(), s.acc_mps2.z()});
+    floats(0x8020, {s.gyro_radps.x(), s.gyro_radps.y(), s.gyro_radps.z()});
+    const Vec3 m = s.mag_uT / kXsensFieldUT;
+    floats(0xC020, {m.x(), m.y(), m.z()});
+    std::vector<std::uint8_t> out{0xFA, 0xFF, 0x36};
+    if (data.size() <= 254) {
+        out.push_back(static_cast<std::uint8_t>(data.size()));
+    } else {
+        out.push_back(0xFF);
+        out.push_back(static_cast<std::uint8_t>(data.size() >> 8));
+        out.push_back(static_cast<std::uint8_t>(data.size()));
+    }
+    out.insert(out.end(), data.begin(), data.end());
+    std::uint8_t sum = 0;
+    for (std::size_t i = 1; i < out.size(); ++i) sum = static_cast<std::uint8_t>(sum + out[i]);
+    out.push_back(static_cast<std::uint8_t>(-sum));
+    return out;
+}
+
 }  // namespace
 
 std::string asciiHeaderLine() {
@@ -130,8 +210,10 @@ std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSamp
     if (format == "motioncal") return motionCalLine(w);
     if (format == "ascii") return asciiLine(w);
     if (format == "mavlink") return mavlinkFrames(w);
+    if (format == "vectornav") return vectorNavLine(w);
+    if (format == "xsens") return xsensFrame(w);
     throw std::invalid_argument("no encoder for format '" + format +
-                                "' (native, ascii, motioncal, mavlink)");
+                                "' (native, ascii, motioncal, mavlink, vectornav, xsens)");
 }
 
 }  // namespace imuwb::protocol

@@ -123,7 +123,8 @@ class Decoder {
     std::vector<ImuSample> last_two_;  // for flagImplausible
 };
 
-// The formats, by name: "native", "ascii", "motioncal", "mavlink". A new format is a new file
+// The formats, by name: "native", "ascii", "motioncal", "mavlink", "vectornav" (VectorNav
+// ASCII, vectornav_decoder.h), "xsens" (Xsens MTData2, xsens_decoder.h). A new format is a new file
 // with a Decoder and one line in decoder_registry.cpp.
 std::vector<std::string> decoderNames();
 // nullptr for an unknown name; throws std::invalid_argument for options out of range.

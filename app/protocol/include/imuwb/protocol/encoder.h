@@ -25,7 +25,9 @@ struct WireSample {
 
 // Throws std::invalid_argument for an unknown format. mavlink: HIGHRES_IMU and, with a
 // reference, ATTITUDE_QUATERNION, v2, plus a HEARTBEAT every 100th sample; motioncal: a Raw:
-// line (CR LF); ascii: "t_s,ax,...,mz" lines (LF) after a header the first time.
+// line (CR LF); ascii: "t_s,ax,...,mz" lines (LF) after a header the first time; vectornav:
+// $VNQMR with a reference, $VNIMU without (8-bit checksum, CR LF); xsens: an MTData2 message
+// (counter, sample time, the quaternion in ENU with a reference, acc, gyro, mag; float32).
 std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSample& sample);
 // The ascii format's header line.
 std::string asciiHeaderLine();
