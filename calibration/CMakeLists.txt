@@ -20,6 +20,8 @@ add_library(imuwb_calibration STATIC
   src/ekf_gyro_noise.cpp
   src/board_rotation.cpp
   src/thermal_fit.cpp
+  src/clock_alignment.cpp
+  src/mounting_alignment.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)

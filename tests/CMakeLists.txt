@@ -61,6 +61,8 @@ target_include_directories(test_gauss_markov_likelihood PRIVATE ${CMAKE_CURRENT_
 imuwb_gtest(test_ekf_gyro_noise unit calibration/test_ekf_gyro_noise.cpp)
 target_link_libraries(test_ekf_gyro_noise PRIVATE imuwb_calibration)
 
+imuwb_gtest(test_clock_and_mounting unit calibration/test_clock_and_mounting.cpp)
+target_link_libraries(test_clock_and_mounting PRIVATE imuwb_calibration imuwb_simulation)
 imuwb_gtest(test_profile_comparison unit calibration/test_profile_comparison.cpp)
 target_link_libraries(test_profile_comparison PRIVATE imuwb_calibration)
 
