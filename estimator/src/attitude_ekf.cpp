@@ -52,7 +52,6 @@ double scaledVariance(double sigma_at_100hz, double dt_s) {
     return sigma_at_100hz * sigma_at_100hz * (kReferenceDt_s / dt_s);
 }
 
-
 // The quaternion-space covariance of a small rotation with isotropic angle variance
 // sigma^2: (sigma^2 / 4) (I - q q^T) for unit q.
 Eigen::Matrix4d attitudeCovariance(const Quat4& q, double angle_variance) {
@@ -79,8 +78,7 @@ void AttitudeEkf::reset() {
 
 void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     // A newly given earth field replaces what was learned; otherwise the state keeps its own.
-    if (config.mag_reference_ned_uT != config_.mag_reference_ned_uT &&
-        config.mag_reference_ned_uT)
+    if (config.mag_reference_ned_uT != config_.mag_reference_ned_uT && config.mag_reference_ned_uT)
         setReference(*config.mag_reference_ned_uT);
     config_ = config;
     gate_ = SampleGate(config.gate);
@@ -115,9 +113,25 @@ bool AttitudeEkf::update(const ImuSample& s) {
         if (g.acc_usable) {
             if (config_.mag_reference_ned_uT) setReference(*config_.mag_reference_ned_uT);
             initialise(s);
-            if (g.mag_usable && !state_.mag_reference)
-                learnReference(attitude() * s.mag_uT, 0.0);
+            if (g.mag_usable && !state_.mag_reference) learnReference(attitude() * s.mag_uT, 0.0);
         }
+        return true;
+    }
+    if (g.after_gap && g.acc_usable) {
+        // The board turned while no sample came: the attitude held from before the gap is
+        // stale by an unknown rotation, and the gates would refuse the corrections that could
+        // bring it back as outliers. Start the attitude again as at the first sample (TRIAD);
+        // the gyro biases, the learned earth field and |g|, which the gap did not change, are
+        // kept; the measures that followed the old attitude (the strapdown low-pass, the
+        // accelerometer's innovation level, the disturbance and rest trackers) start again.
+        AttitudeEkfState fresh;
+        fresh.mag_reference = state_.mag_reference;
+        fresh.gravity_mps2 = state_.gravity_mps2;
+        const Vec3 bias = state_.x.tail<3>();
+        state_ = fresh;
+        initialise(s);
+        state_.x.tail<3>() = bias;
+        ++rejections_.restarts_after_gap;
         return true;
     }
     const double dt = g.dt_s;
@@ -152,13 +166,12 @@ bool AttitudeEkf::update(const ImuSample& s) {
         state_.mag_interval_s = 0.0;
         // The field in the earth frame by the current estimate: e = C(q) m (ekf_model.h); the
         // paper's three-axis update alone does not need it.
-        const bool three_axis = state_.heading_set && state_.mag_reference &&
-                                !config_.robust.mag_disturbance_gate &&
-                                !config_.robust.mag_heading_only &&
-                                !config_.trust.magnetic_disturbance_noise;
+        const bool three_axis =
+            state_.heading_set && state_.mag_reference && !config_.robust.mag_disturbance_gate &&
+            !config_.robust.mag_heading_only && !config_.trust.magnetic_disturbance_noise;
         const Quat4 q = state_.x.head<4>();
-        Vec3 e = three_axis ? Vec3::Zero()
-                            : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
+        Vec3 e =
+            three_axis ? Vec3::Zero() : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
         // Started before the first magnetometer reading: the heading comes from this one, as
         // TRIAD would have given it.
         if (!state_.heading_set) {
@@ -211,9 +224,9 @@ void AttitudeEkf::initialise(const ImuSample& s) {
 void AttitudeEkf::resetCovariance() {
     PaddedCovariance& p = state_.p;
     p.setZero();
-    p.topLeftCorner<4, 4>() = attitudeCovariance(
-        state_.x.head<4>(),
-        config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
+    p.topLeftCorner<4, 4>() =
+        attitudeCovariance(state_.x.head<4>(),
+                           config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
     p.block<3, 3>(4, 4).diagonal().setConstant(config_.initial_bias_sigma_radps *
                                                config_.initial_bias_sigma_radps);
 }
@@ -225,8 +238,8 @@ void AttitudeEkf::updateStepConstants(double dt) {
     c.bias_decay = (-config_.bias_beta_per_s * dt).array().exp().matrix();
     c.kinetic_decay = std::exp(-dt / config_.kinetic.memory_s);
     // Exact discrete Gauss-Markov variance sigma^2 (1 - exp(-2 beta dt)).
-    c.bias_noise = config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(
-        Vec3::Ones() - c.bias_decay.cwiseAbs2());
+    c.bias_noise =
+        config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(Vec3::Ones() - c.bias_decay.cwiseAbs2());
 }
 
 void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
@@ -421,8 +434,7 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
 
 void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
     const double horizontal2 = e.x() * e.x() + e.y() * e.y();
-    if (horizontal2 < kMinHorizontalFieldShare * kMinHorizontalFieldShare * e.squaredNorm())
-        return;
+    if (horizontal2 < kMinHorizontalFieldShare * kMinHorizontalFieldShare * e.squaredNorm()) return;
     // The heading of e against the reference's: psi = atan2(e_h x r_h, e_h . r_h), r_h unit.
     const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
     const double psi = fastAtan2(e.y() * ref.heading_cos - e.x() * ref.heading_sin,
@@ -497,9 +509,9 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& e, double dt) {
     const double norm = e.norm(), horizontal = e.head<2>().norm();
     const double sin_difference = (e.z() * ref.dip_cos - horizontal * ref.dip_sin) / norm;
     const double cos_difference = (horizontal * ref.dip_cos + e.z() * ref.dip_sin) / norm;
-    const bool disturbed =
-        std::abs(norm / ref.norm_uT - 1.0) > cfg.mag_norm_tolerance ||
-        cos_difference < 0.0 || std::abs(sin_difference) > std::sin(cfg.mag_dip_tolerance_rad);
+    const bool disturbed = std::abs(norm / ref.norm_uT - 1.0) > cfg.mag_norm_tolerance ||
+                           cos_difference < 0.0 ||
+                           std::abs(sin_difference) > std::sin(cfg.mag_dip_tolerance_rad);
     d.disturbed = disturbed;
     if (!disturbed) {
         d.time_s = 0.0;
@@ -547,9 +559,9 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     if (!atRest()) return;
     // The gyro reading measures the bias: H = [0, I], three rows at once.
     const Eigen::Matrix<double, 8, 3> a = state_.p.middleCols<3>(4);
-    const Eigen::Matrix3d gram = state_.p.block<3, 3>(4, 4) +
-                                 scaledVariance(cfg.rest_bias_noise_radps, dt) *
-                                     Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d gram =
+        state_.p.block<3, 3>(4, 4) +
+        scaledVariance(cfg.rest_bias_noise_radps, dt) * Eigen::Matrix3d::Identity();
     const Vec3 nu = s.gyro_radps - state_.x.tail<3>();
     ekf::batchUpdate<3>(state_.x, state_.p, a, gram, nu, ekf::GainShape::Full, true);
 }

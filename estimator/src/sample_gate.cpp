@@ -34,10 +34,15 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
             ++counts.bad_time_step;
             // A forward gap restarts the time base so that the stream recovers; a backward or
             // repeated stamp keeps the old one so that a single bad stamp costs one sample.
-            if (dt > config_.max_dt_s) previous_t_s_ = s.t_s;
+            if (dt > config_.max_dt_s) {
+                previous_t_s_ = s.t_s;
+                gap_pending_ = true;
+            }
             return g;
         }
         g.dt_s = dt;
+        g.after_gap = gap_pending_;
+        gap_pending_ = false;
     } else {
         g.first = true;
     }

@@ -62,6 +62,30 @@ TEST_P(BadInput, BadTimeStepsAreRejectedAndTheStreamRecovers) {
     EXPECT_EQ(rejected, 3u);
 }
 
+// Measured (issue 16's pty runs): a 2.5 s hole in a tumbling board's stream (the pty's buffer
+// full before the recorder opened it) left the robust EKF 64 deg off for the rest of the
+// recording: the time base restarted but the attitude stayed where the gap began, and the
+// gates then refused the acc/mag corrections as outliers. After a gap longer than the gate's
+// max_dt the EKFs take their attitude again from acc/mag, keeping their gyro biases.
+TEST_P(BadInput, AnOutageDuringMotionIsRecoveredFrom) {
+    if (GetParam() == "gyro") GTEST_SKIP() << "gyro-only integration has nothing to recover from";
+    sim::SimulationSpec spec;
+    spec.scenario = "tumble";
+    spec.duration_s = 40.0;
+    const auto sim = sim::simulate(spec);
+    const auto filter = makeFilter(GetParam());
+    double worst_late_deg = 0.0;
+    for (std::size_t i = 0; i < sim.session.samples.size(); ++i) {
+        const double t = sim.session.samples[i].t_s;
+        if (t > 10.0 && t < 12.5) continue;  // the outage, while the board turns
+        filter->update(sim.session.samples[i]);
+        if (t > 20.0)
+            worst_late_deg = std::max(
+                worst_late_deg, filter->attitude().angularDistance(sim.session.truth[i]) * 57.2958);
+    }
+    EXPECT_LT(worst_late_deg, 5.0) << GetParam();
+}
+
 TEST_P(BadInput, ZeroAndSaturatedVectorsNeverCorruptTheState) {
     auto samples = staticSamples(5.0);
     for (std::size_t i = 100; i < 150; ++i) samples[i].acc_mps2.setZero();

@@ -12,15 +12,16 @@ namespace imuwb {
 
 // Why samples or single measurements never reached a filter's state.
 struct RejectionCounts {
-    std::size_t non_finite = 0;      // NaN or Inf anywhere in the sample: whole sample dropped
-    std::size_t implausible = 0;     // far beyond any sensor's range: whole sample dropped
-    std::size_t bad_time_step = 0;   // dt <= 0 or dt > max_dt: whole sample dropped
-    std::size_t zero_acc = 0;        // |acc| ~ 0: accelerometer correction skipped
-    std::size_t zero_mag = 0;        // |mag| ~ 0: magnetometer correction skipped
-    std::size_t saturated_gyro = 0;  // a gyro axis at its range
-    std::size_t saturated_acc = 0;   // an accelerometer axis at its range: correction skipped
-    std::size_t mag_disturbed = 0;   // magnetometer gated as disturbed (robust filter)
-    std::size_t numeric_faults = 0;  // an update produced a non-finite state: undone
+    std::size_t non_finite = 0;          // NaN or Inf anywhere in the sample: whole sample dropped
+    std::size_t implausible = 0;         // far beyond any sensor's range: whole sample dropped
+    std::size_t bad_time_step = 0;       // dt <= 0 or dt > max_dt: whole sample dropped
+    std::size_t restarts_after_gap = 0;  // attitude taken again from acc/mag after such a gap
+    std::size_t zero_acc = 0;            // |acc| ~ 0: accelerometer correction skipped
+    std::size_t zero_mag = 0;            // |mag| ~ 0: magnetometer correction skipped
+    std::size_t saturated_gyro = 0;      // a gyro axis at its range
+    std::size_t saturated_acc = 0;       // an accelerometer axis at its range: correction skipped
+    std::size_t mag_disturbed = 0;       // magnetometer gated as disturbed (robust filter)
+    std::size_t numeric_faults = 0;      // an update produced a non-finite state: undone
 
     // Samples dropped before reaching the state.
     std::size_t samplesRejected() const { return non_finite + implausible + bad_time_step; }

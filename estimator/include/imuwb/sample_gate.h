@@ -21,6 +21,9 @@ struct SampleGateConfig {
 struct GatedSample {
     bool accepted = false;
     bool first = false;  // first accepted sample (dt_s is 0)
+    // The first accepted sample after a forward gap longer than max_dt (its dt_s is the step
+    // since the sample that restarted the time base): what the state held is stale.
+    bool after_gap = false;
     double dt_s = 0.0;
     bool acc_usable = false;  // non-zero, not saturated
     bool acc_saturated = false;
@@ -33,13 +36,17 @@ class SampleGate {
     explicit SampleGate(const SampleGateConfig& config = {}) : config_(config) {}
 
     GatedSample check(const ImuSample& sample, RejectionCounts& counts);
-    void reset() { have_previous_ = false; }
+    void reset() {
+        have_previous_ = false;
+        gap_pending_ = false;
+    }
     const SampleGateConfig& config() const { return config_; }
 
   private:
     SampleGateConfig config_;
     bool have_previous_ = false;
     double previous_t_s_ = 0.0;
+    bool gap_pending_ = false;  // a gap restarted the time base: the next accepted sample says so
 };
 
 }  // namespace imuwb
