@@ -39,6 +39,8 @@ add_executable(imuwb_cli
   cli/command_compare.cpp
   cli/command_export.cpp
   cli/command_board.cpp
+  cli/command_align.cpp
+  cli/simulated_reference.cpp
   cli/command_record.cpp
   cli/command_info.cpp
 )

@@ -14,15 +14,18 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <numbers>
 #include <random>
 #include <thread>
 
 #include "cli_support.h"
 #include "commands.h"
+#include "imuwb/calib/board_rotation.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
 #include "imuwb/sim/trajectory.h"
+#include "simulated_reference.h"
 
 namespace imuwb::cli {
 
@@ -94,8 +97,28 @@ void makeRaw(int fd, long baud) {
 
 int runBoard(const ArgList& argv) {
     const Args args(argv,
-                    {"port", "link", "protocol", "scenario", "sensor", "rate", "baud", "corrupt",
-                     "drop", "disconnect-after", "duration", "seed", "speed", "mavlink-key"},
+                    {"port",
+                     "link",
+                     "protocol",
+                     "scenario",
+                     "sensor",
+                     "rate",
+                     "baud",
+                     "corrupt",
+                     "drop",
+                     "disconnect-after",
+                     "duration",
+                     "seed",
+                     "speed",
+                     "mavlink-key",
+                     "reference-device",
+                     "reference-rate",
+                     "reference-offset",
+                     "reference-drift-ppm",
+                     "reference-latency-ms",
+                     "reference-noise",
+                     "reference-mounting",
+                     "reference-heading-deg"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
@@ -126,6 +149,34 @@ int runBoard(const ArgList& argv) {
     const sim::SimulatedSession sim = sim::simulate(spec);
     const std::vector<ImuSample>& samples = sim.session.samples;
 
+    std::unique_ptr<SimulatedReference> reference_device;
+    if (const auto device = args.value("reference-device")) {
+        SimulatedReferenceSpec r;
+        r.protocol = *device;
+        if (r.protocol != "vectornav" && r.protocol != "xsens" && r.protocol != "mavlink" &&
+            r.protocol != "native")
+            throw UsageError("--reference-device " + r.protocol +
+                             ": one of vectornav, xsens, mavlink, native");
+        r.rate_hz = args.number("reference-rate", 100.0, 1.0, 1000.0);
+        r.offset_s = args.number("reference-offset", 0.25, -100.0, 100.0);
+        r.drift = 1e-6 * args.number("reference-drift-ppm", 50.0, -1000.0, 1000.0);
+        r.latency_s = 1e-3 * args.number("reference-latency-ms", 5.0, 0.0, 1000.0);
+        r.gyro_noise_radps = args.number("reference-noise", 0.002, 0.0, 1.0);
+        r.heading_offset_rad =
+            args.number("reference-heading-deg", 5.0, -180.0, 180.0) * std::numbers::pi / 180.0;
+        try {
+            r.reference_to_board =
+                Quat(calib::parseBoardRotation(args.value("reference-mounting", "rpy:3,-2,10"))
+                         .sensor_to_body);
+        } catch (const std::invalid_argument& e) {
+            throw UsageError(std::string("--reference-mounting: ") + e.what());
+        }
+        r.seed = spec.seed;
+        reference_device =
+            std::make_unique<SimulatedReference>(r, sim::makeTrajectory(spec.scenario, spec.seed),
+                                                 static_cast<double>(samples.size()) / rate);
+    }
+
     int fd = -1;
     std::string path;
     if (const auto port = args.value("port")) {
@@ -150,6 +201,19 @@ int runBoard(const ArgList& argv) {
         std::filesystem::create_symlink(path, *link);
     }
     std::printf("%s\n", path.c_str());
+    // The reference device's own pty, on the second line.
+    int reference_fd = -1;
+    if (reference_device) {
+        int slave = -1;
+        char name[256] = {};
+        if (openpty(&reference_fd, &slave, name, nullptr, nullptr) != 0)
+            throw std::runtime_error(std::string("openpty: ") + std::strerror(errno));
+        makeRaw(slave, baud);
+        ::close(slave);
+        makeRaw(reference_fd, baud);
+        fcntl(reference_fd, F_SETFL, fcntl(reference_fd, F_GETFL) | O_NONBLOCK);
+        std::printf("%s\n", name);
+    }
     std::fflush(stdout);
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -254,8 +318,21 @@ int runBoard(const ArgList& argv) {
         }
         bytes_written += off;
         intact_written += intact && off == bytes.size();
+        if (reference_device) {
+            // What the reference has sent by now; nobody reading it loses it, as on a UART.
+            const std::vector<std::uint8_t> ref = reference_device->framesUntil(t);
+            std::size_t at = 0;
+            while (at < ref.size()) {
+                const ssize_t n = ::write(reference_fd, ref.data() + at, ref.size() - at);
+                if (n > 0)
+                    at += static_cast<std::size_t>(n);
+                else if (!(n < 0 && errno == EINTR))
+                    break;
+            }
+        }
     }
     ::close(fd);
+    if (reference_fd >= 0) ::close(reference_fd);
     if (link) {
         std::error_code ec;
         std::filesystem::remove(*link, ec);

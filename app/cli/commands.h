@@ -18,6 +18,7 @@ int runDemo(const ArgList& args);
 int runConvert(const ArgList& args);
 int runCalibrate(const ArgList& args);
 int runCompare(const ArgList& args);
+int runAlign(const ArgList& args);
 int runExport(const ArgList& args);
 int runBoard(const ArgList& args);
 int runRecord(const ArgList& args);

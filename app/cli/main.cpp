@@ -46,6 +46,8 @@ const Command kCommands[] = {
      imuwb::cli::runCalibrate},
     {"compare", "how profile A differs from profile B (the reference), in user units",
      "compare A.json B.json [--dip-deg D] [--max-tilt-deg T] [--json]", imuwb::cli::runCompare},
+    {"align", "clock, mounting and heading of a reference device recorded beside the board",
+     "align BOARD REFERENCE [--filter NAME] [--json]", imuwb::cli::runAlign},
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
      "board [--pty | --port PATH] [--link PATH]"
      " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens]"
@@ -53,6 +55,10 @@ const Command kCommands[] = {
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--wait-for-reader]"
      " [--timeline (print what plays when; SIGUSR1 skips to the next part)]"
+     " [--reference-device vectornav|xsens|mavlink|native (a second pty, on the second line)"
+     " [--reference-rate HZ] [--reference-offset -100..100 S] [--reference-drift-ppm"
+     " -1000..1000] [--reference-latency-ms 0..1000] [--reference-noise RAD/S]"
+     " [--reference-mounting ROTATION] [--reference-heading-deg -180..180]]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
     {"record", "record a serial port: raw bytes and the decoded session, crash-safe",

@@ -100,6 +100,21 @@ std::unique_ptr<Trajectory> tumble(std::mt19937_64& rng) {
     return std::make_unique<AnalyticTrajectory>(attitude, restForce, 120.0);
 }
 
+// What the reference alignment asks of a user (clock_alignment.h): the board and the reference
+// held together and turned briskly by hand about all their axes, 0.4-2.1 Hz, up to ~3 rad/s,
+// after a 2 s still start; the phases vary with the seed.
+std::unique_ptr<Trajectory> alignWiggle(std::mt19937_64& rng) {
+    std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
+    const double p1 = phase(rng), p2 = phase(rng), p3 = phase(rng);
+    auto attitude = [=](double t) {
+        const double u = warpedTime(t, 2.0, 1.0);
+        return euler(
+            0.6 * std::sin(2.0 * kPi * 0.9 * u + p1), 0.5 * std::sin(2.0 * kPi * 1.3 * u + p2),
+            1.0 * std::sin(2.0 * kPi * 0.4 * u + p3) + 0.3 * std::sin(2.0 * kPi * 2.1 * u));
+    };
+    return std::make_unique<AnalyticTrajectory>(attitude, restForce, 60.0);
+}
+
 // Still poses joined by smooth rotations: the six faces and eight tilted poses, 4 s each,
 // 2 s between them.
 std::unique_ptr<Trajectory> sixPose() {
@@ -246,8 +261,8 @@ std::unique_ptr<Trajectory> workbenchDemo(std::mt19937_64& rng) {
 }  // namespace
 
 std::vector<std::string> scenarioNames() {
-    return {"static", "static-long",     "tumble",         "six-pose",    "paper-linear-accel",
-            "hover",  "vibrating-hover", "workbench-demo", "thermal-soak"};
+    return {"static", "static-long",     "tumble",         "six-pose",     "paper-linear-accel",
+            "hover",  "vibrating-hover", "workbench-demo", "thermal-soak", "align-wiggle"};
 }
 
 std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned long seed) {
@@ -262,6 +277,7 @@ std::unique_ptr<Trajectory> makeTrajectory(const std::string& scenario, unsigned
     if (scenario == "hover") return hover(rng);
     if (scenario == "vibrating-hover") return vibratingHover(rng);
     if (scenario == "workbench-demo") return workbenchDemo(rng);
+    if (scenario == "align-wiggle") return alignWiggle(rng);
     std::string known;
     for (const auto& n : scenarioNames()) known += (known.empty() ? "" : ", ") + n;
     throw std::invalid_argument("unknown scenario '" + scenario + "' (known: " + known + ")");

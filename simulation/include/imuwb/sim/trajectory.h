@@ -38,7 +38,8 @@ class Trajectory {
 // vibrating-hover (a multirotor flight with manoeuvres, linear rotor drag, motor vibration
 // at 85-250 Hz that aliases at any sample rate, and three resonance bursts past 16 g),
 // workbench-demo (tumble, six-pose, a still minute, hover: the calibration wizard's order,
-// then a flight).
+// then a flight), align-wiggle (turned briskly by hand about all axes: what aligning a
+// reference device needs).
 std::vector<std::string> scenarioNames();
 // Throws std::invalid_argument listing the known names for an unknown one. `seed` varies the
 // manoeuvre details where a scenario has random parts (gusts, push strengths).
