@@ -15,16 +15,10 @@ constexpr double kGrid_s = 0.002;
 // turned by it, whose components change far more than its norm (a tumble's |omega| is nearly
 // constant: its correlation peak was seconds wide, the lag 2.5 ms off).
 std::optional<Vec3> featureAt(const RateSeries& s, double t, const std::optional<Quat>& turn) {
-    if (s.t_s.size() < 2 || t < s.t_s.front() || t > s.t_s.back()) return std::nullopt;
-    const auto it = std::upper_bound(s.t_s.begin(), s.t_s.end(), t);
-    const std::size_t j =
-        std::min<std::size_t>(static_cast<std::size_t>(it - s.t_s.begin()), s.t_s.size() - 1);
-    const std::size_t i = j - 1;
-    const double span = s.t_s[j] - s.t_s[i];
-    const double a = span > 0.0 ? (t - s.t_s[i]) / span : 0.0;
-    const Vec3 v = (1.0 - a) * s.rate_radps[i] + a * s.rate_radps[j];
-    if (!turn) return Vec3(v.norm(), 0.0, 0.0);
-    return *turn * v;
+    const auto v = rateAt(s, t);
+    if (!v) return std::nullopt;
+    if (!turn) return Vec3(v->norm(), 0.0, 0.0);
+    return *turn * *v;
 }
 
 struct WindowLag {
@@ -106,6 +100,17 @@ std::variant<WindowLag, std::string> windowLag(const RateSeries& board, const Ra
     return WindowLag{from + 0.5 * length, lag_s, sigma};
 }
 }  // namespace
+
+std::optional<Vec3> rateAt(const RateSeries& s, double t) {
+    if (s.t_s.size() < 2 || t < s.t_s.front() || t > s.t_s.back()) return std::nullopt;
+    const auto it = std::upper_bound(s.t_s.begin(), s.t_s.end(), t);
+    const std::size_t j =
+        std::min<std::size_t>(static_cast<std::size_t>(it - s.t_s.begin()), s.t_s.size() - 1);
+    const std::size_t i = j - 1;
+    const double span = s.t_s[j] - s.t_s[i];
+    const double a = span > 0.0 ? (t - s.t_s[i]) / span : 0.0;
+    return (1.0 - a) * s.rate_radps[i] + a * s.rate_radps[j];
+}
 
 RateSeries ratesFromAttitudes(const std::vector<double>& t_s, const std::vector<Quat>& q) {
     RateSeries out;

@@ -13,17 +13,6 @@ namespace imuwb::calib {
 namespace {
 constexpr double kMinPairRate_radps = 0.05;
 
-std::optional<Vec3> rateAt(const RateSeries& s, double t) {
-    if (s.t_s.size() < 2 || t < s.t_s.front() || t > s.t_s.back()) return std::nullopt;
-    const auto it = std::upper_bound(s.t_s.begin(), s.t_s.end(), t);
-    const std::size_t j =
-        std::min<std::size_t>(static_cast<std::size_t>(it - s.t_s.begin()), s.t_s.size() - 1);
-    const std::size_t i = j - 1;
-    const double span = s.t_s[j] - s.t_s[i];
-    const double a = span > 0.0 ? (t - s.t_s[i]) / span : 0.0;
-    return (1.0 - a) * s.rate_radps[i] + a * s.rate_radps[j];
-}
-
 Eigen::Matrix3d skew(const Vec3& v) {
     Eigen::Matrix3d m;
     m << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;

@@ -24,6 +24,9 @@ struct RateSeries {
     std::vector<Vec3> rate_radps;
 };
 
+// The series' rate at t by linear interpolation; nullopt outside it.
+std::optional<Vec3> rateAt(const RateSeries& series, double t_s);
+
 // omega = 2 Im(conj(q_k) q_k+1) / dt between successive attitudes (frames.h's convention),
 // stamped at the midpoints.
 RateSeries ratesFromAttitudes(const std::vector<double>& t_s, const std::vector<Quat>& attitude);
