@@ -23,12 +23,13 @@ namespace {
 constexpr double kDeg = 180.0 / 3.14159265358979323846;
 
 calib::RateSeries gyroRates(const Session& s) {
-    calib::RateSeries r;
+    std::vector<double> t;
+    std::vector<Vec3> gyro;
     for (const ImuSample& x : s.samples) {
-        r.t_s.push_back(x.t_s);
-        r.rate_radps.push_back(x.gyro_radps);
+        t.push_back(x.t_s);
+        gyro.push_back(x.gyro_radps);
     }
-    return r;
+    return calib::ratesFromGyro(t, gyro);
 }
 
 // The reference's own gyro, or, when it sent none (all zero), the rates of its attitudes.
@@ -50,14 +51,28 @@ calib::RateSeries referenceRates(const Session& s, std::string& source) {
     return calib::ratesFromAttitudes(t, q);
 }
 
-// The board's attitude at board time t (slerp between its samples); nullopt outside them.
-std::optional<Quat> attitudeAt(const Session& board, const std::vector<Quat>& q, double t) {
+// The median interval between the board's samples (s): what "adjacent" means for attitudeAt.
+double nominalInterval(const Session& board) {
+    std::vector<double> dt;
+    for (std::size_t k = 1; k < board.samples.size(); ++k)
+        dt.push_back(board.samples[k].t_s - board.samples[k - 1].t_s);
+    if (dt.empty()) return 0.0;
+    std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+    return dt[dt.size() / 2];
+}
+
+// The board's attitude at board time t (slerp between its two samples around t); nullopt outside
+// them or inside a gap in its stream (samples lost, a reconnect): a slerp across seconds of
+// motion is no estimate, and it scored the filter 0.67 deg where the truth said 0.03.
+std::optional<Quat> attitudeAt(const Session& board, const std::vector<Quat>& q, double t,
+                               double max_interval_s) {
     const auto& s = board.samples;
     const auto it = std::lower_bound(s.begin(), s.end(), t,
                                      [](const ImuSample& a, double v) { return a.t_s < v; });
     if (it == s.begin() || it == s.end()) return std::nullopt;
     const auto j = static_cast<std::size_t>(it - s.begin()), i = j - 1;
-    if (isMissing(q[i]) || isMissing(q[j])) return std::nullopt;
+    if (isMissing(q[i]) || isMissing(q[j]) || s[j].t_s - s[i].t_s > max_interval_s)
+        return std::nullopt;
     const double a = (t - s[i].t_s) / std::max(1e-12, s[j].t_s - s[i].t_s);
     return q[i].slerp(a, q[j]);
 }
@@ -94,13 +109,15 @@ int runAlign(const ArgList& argv) {
                      args.positional()[0].c_str());
         return 1;
     }
+    // Two and a half nominal intervals: one lost sample is bridged, a gap is not.
+    const double max_interval_s = 2.5 * nominalInterval(board);
     std::vector<Quat> qb, qr;
     for (std::size_t k = 0; k < reference.reference.size() && k < reference.samples.size(); ++k) {
         if (isMissing(reference.reference[k])) continue;
         const double t_ref = reference.samples[k].t_s;
         const double t_b =
             (t_ref - a.clock.offset_s + a.clock.drift * a.clock.t0_s) / (1.0 + a.clock.drift);
-        if (const auto q = attitudeAt(board, estimate, t_b)) {
+        if (const auto q = attitudeAt(board, estimate, t_b, max_interval_s)) {
             qb.push_back(*q);
             qr.push_back(reference.reference[k]);
         }

@@ -38,7 +38,11 @@ std::vector<std::uint8_t> SimulatedReference::framesUntil(double board_t_s) {
         w.sequence = static_cast<std::uint32_t>(next_);
         w.sample.t_s = t_ref;
         const Quat to_reference = R.conjugate();
-        w.sample.gyro_radps = to_reference * m.rate_radps +
+        // The mean rate over the interval that ends at the sample, as the board's (frames.h).
+        const double interval_s = 1.0 / (spec_.rate_hz * (1.0 + spec_.drift));
+        const Quat before = motion_->at(std::fmod(t_board - interval_s, loop_s_)).attitude;
+        const Eigen::AngleAxisd step(before.conjugate() * m.attitude);
+        w.sample.gyro_radps = to_reference * (step.axis() * (step.angle() / interval_s)) +
                               spec_.gyro_noise_radps * Vec3(gaussian(), gaussian(), gaussian());
         w.sample.acc_mps2 = to_reference * m.specific_force_mps2;
         // A 48 uT field, 60 deg dip, in the board's earth frame, seen in the reference's axes.

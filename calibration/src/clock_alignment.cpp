@@ -125,6 +125,26 @@ RateSeries ratesFromAttitudes(const std::vector<double>& t_s, const std::vector<
     return out;
 }
 
+RateSeries ratesFromGyro(const std::vector<double>& t_s, const std::vector<Vec3>& gyro) {
+    const std::size_t n = std::min(t_s.size(), gyro.size());
+    std::vector<double> dt;
+    for (std::size_t k = 1; k < n; ++k) dt.push_back(t_s[k] - t_s[k - 1]);
+    double nominal = 0.0;
+    if (!dt.empty()) {
+        std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2),
+                         dt.end());
+        nominal = dt[dt.size() / 2];
+    }
+    RateSeries out;
+    for (std::size_t k = 0; k < n; ++k) {
+        const double interval = k == 0 ? nominal : t_s[k] - t_s[k - 1];
+        const double taken = interval > 1.5 * nominal ? nominal : interval;
+        out.t_s.push_back(t_s[k] - 0.5 * taken);
+        out.rate_radps.push_back(gyro[k]);
+    }
+    return out;
+}
+
 std::variant<ClockAlignment, std::string> estimateClockAlignment(
     const RateSeries& board, const RateSeries& reference, const ClockAlignmentOptions& o,
     const std::optional<Quat>& reference_to_board) {

@@ -383,7 +383,9 @@ class TestDeviceLink : public QObject {
         const double aligned_rmse = a.value("rmse_against_aligned_reference_deg").toDouble();
         qInfo("robust EKF: RMSE %.3f deg against the aligned reference, %.3f deg against the truth",
               aligned_rmse, truth_rmse);
-        QVERIFY(aligned_rmse < 2.0);
+        // Issue 16, point 5: with the alignment, the reference tells the same as the truth.
+        QVERIFY2(std::abs(aligned_rmse - truth_rmse) < 0.1,
+                 qPrintable(QString("aligned %1 deg, truth %2 deg").arg(aligned_rmse).arg(truth_rmse)));
     }
 };
 

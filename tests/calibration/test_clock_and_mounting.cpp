@@ -191,3 +191,45 @@ TEST(ClockAndMounting, DegenerateMotionIsRefusedWithTheReason) {
     ASSERT_TRUE(std::holds_alternative<std::string>(short_clock));
     EXPECT_NE(std::get<std::string>(short_clock).find("overlap"), std::string::npos);
 }
+
+// Gyros report the mean rate over the interval that ends at each sample (frames.h; the
+// simulator's board does). Stamped at the sample, a 200 Hz board and a 100 Hz reference came
+// out 2.5 ms apart with no offset at all (half the difference of their intervals), which scored
+// a perfect filter 0.68 deg off through a pty (test_device_link). ratesFromGyro stamps each rate
+// at its interval's midpoint and bridges no gap.
+TEST(ClockAndMounting, GyroRatesAreStampedAtTheirIntervalsMidpoint) {
+    const Wiggle wiggle;
+    auto meanRateGyro = [&](double rate_hz, double offset_s) {
+        std::vector<double> t;
+        std::vector<Vec3> gyro;
+        for (int k = 0; k <= static_cast<int>(40.0 * rate_hz); ++k) {
+            const double t_r = offset_s + k / rate_hz;  // own clock
+            const double t_b = t_r - offset_s;          // the board's
+            if (k == 400) continue;                     // a lost sample
+            const Eigen::AngleAxisd step(Wiggle::attitudeAt(t_b - 1.0 / rate_hz).conjugate() *
+                                         Wiggle::attitudeAt(t_b));
+            t.push_back(t_r);
+            gyro.push_back(step.axis() * step.angle() * rate_hz);
+        }
+        return std::make_pair(t, gyro);
+    };
+    const auto [tb, gb] = meanRateGyro(200.0, 0.0);
+    const auto [tr, gr] = meanRateGyro(100.0, 0.0214);
+    const RateSeries board = ratesFromGyro(tb, gb), reference = ratesFromGyro(tr, gr);
+    ASSERT_EQ(board.t_s.size(), tb.size());
+    EXPECT_NEAR(board.t_s[1], tb[1] - 0.0025, 1e-12);
+    // The sample after a lost one still averaged over one interval of the device's own.
+    EXPECT_NEAR(tb[400] - tb[399], 0.01, 1e-9);
+    EXPECT_NEAR(board.t_s[400], tb[400] - 0.0025, 1e-12);
+    const auto aligned = alignReference(board, reference);
+    ASSERT_TRUE(std::holds_alternative<ReferenceAlignment>(aligned))
+        << std::get<std::string>(aligned);
+    const ClockAlignment& c = std::get<ReferenceAlignment>(aligned).clock;
+    EXPECT_NEAR(c.offset_s, 0.0214, 1e-4);
+
+    // Nor is a gap of seconds (a reconnect) an interval.
+    std::vector<double> t_gap = tb;
+    for (std::size_t k = 1000; k < t_gap.size(); ++k) t_gap[k] += 3.0;
+    const RateSeries gapped = ratesFromGyro(t_gap, gb);
+    EXPECT_NEAR(gapped.t_s[1000], t_gap[1000] - 0.0025, 1e-12);
+}

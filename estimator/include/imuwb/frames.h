@@ -14,7 +14,9 @@
 // Accelerometer: specific force f = a - g in the body frame [m/s^2]. At rest a = 0, so a level
 //              board reads f = -g_body = (0, 0, -9.81): "up" is the direction the
 //              accelerometer reads positive.
-// Gyroscope:   angular rate of the body relative to the earth, in body axes [rad/s].
+// Gyroscope:   angular rate of the body relative to the earth, in body axes [rad/s]; a sample
+//              is the mean rate over the interval that ends at its time stamp (the filters
+//              hold it over that interval; the simulator makes it so).
 // Magnetometer: field in body axes [uT]; the earth field in NED is m_r = (m_n, 0, m_d),
 //              m_d > 0 in the northern hemisphere.
 

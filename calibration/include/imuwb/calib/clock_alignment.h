@@ -31,6 +31,15 @@ std::optional<Vec3> rateAt(const RateSeries& series, double t_s);
 // stamped at the midpoints.
 RateSeries ratesFromAttitudes(const std::vector<double>& t_s, const std::vector<Quat>& attitude);
 
+// A gyro's samples as a rate series. Each sample is the mean rate over the interval that ends at
+// it (frames.h: the filters integrate it over that interval by a zero-order hold), so it is
+// stamped at the interval's midpoint, t_k - (t_k - t_k-1) / 2. Stamped at t_k, two devices at
+// different rates come out apart by half the difference of their intervals (2.5 ms for 200 Hz
+// against 100 Hz). After a gap (an interval over 1.5 times the median: samples lost on the way)
+// the device still averaged over one of its own intervals, so the median is taken; the first
+// sample gets the median too.
+RateSeries ratesFromGyro(const std::vector<double>& t_s, const std::vector<Vec3>& gyro_radps);
+
 struct ClockAlignmentOptions {
     double window_s = 10.0;            // each window's length
     double max_lag_s = 1.0;            // lags searched: +- this
