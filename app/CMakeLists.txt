@@ -11,6 +11,8 @@ add_library(imuwb_io STATIC
   core/src/session_csv.cpp
   core/src/broad_dataset.cpp
   core/src/session_loader.cpp
+  core/src/session_manifest.cpp
+  core/src/device_alignment.cpp
   core/src/truth_json.cpp
   core/src/estimate_csv.cpp
   core/src/calibration_json.cpp
@@ -42,6 +44,7 @@ add_executable(imuwb_cli
   cli/command_align.cpp
   cli/simulated_reference.cpp
   cli/command_record.cpp
+  cli/device_recording.cpp
   cli/command_info.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)

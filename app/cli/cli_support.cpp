@@ -42,6 +42,7 @@ Args::Args(const std::vector<std::string>& argv, const std::set<std::string>& va
                 val = argv[++i];
             }
             values_[name] = val;
+            all_values_[name].push_back(val);
         } else {
             throw UsageError("unknown option --" + name);
         }
@@ -56,6 +57,11 @@ std::optional<std::string> Args::value(const std::string& name) const {
 
 std::string Args::value(const std::string& name, const std::string& fallback) const {
     return value(name).value_or(fallback);
+}
+
+std::vector<std::string> Args::values(const std::string& name) const {
+    const auto it = all_values_.find(name);
+    return it == all_values_.end() ? std::vector<std::string>{} : it->second;
 }
 
 namespace {

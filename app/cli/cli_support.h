@@ -29,6 +29,9 @@ class Args {
 
     std::optional<std::string> value(const std::string& name) const;
     std::string value(const std::string& name, const std::string& fallback) const;
+    // Every value of an option that may be given more than once (record's --port), in order;
+    // value() gives the last.
+    std::vector<std::string> values(const std::string& name) const;
     // Refuses what is not a finite number; with a range, what lies outside it (naming both).
     double number(const std::string& name, double fallback) const;
     double number(const std::string& name, double fallback, double min, double max) const;
@@ -46,6 +49,7 @@ class Args {
     T parsedValue(const std::string& name, T fallback, const char* what) const;
 
     std::map<std::string, std::string> values_;
+    std::map<std::string, std::vector<std::string>> all_values_;
     std::set<std::string> flags_;
     std::vector<std::string> positional_;
 };

@@ -242,11 +242,16 @@ int runBoard(const ArgList& argv) {
     }
 
     if (args.flag("wait-for-reader") && !args.value("port")) {
-        // Linux reports POLLHUP on the master while no one has the slave open.
-        for (int i = 0; i < 1000 && !g_stop; ++i) {
-            pollfd p{fd, POLLIN, 0};
-            if (::poll(&p, 1, 10) >= 0 && !(p.revents & POLLHUP)) break;
-        }
+        // Linux reports POLLHUP on the master while no one has the slave open. poll() returns
+        // at once with it, so the wait is a sleep: the loop used to run its 1000 tries in a
+        // millisecond and the board played to nobody (the first second of a recording lost).
+        // With a reference device, both readers are waited for: the two are recorded together.
+        auto unread = [](int master) {
+            pollfd p{master, POLLIN, 0};
+            return ::poll(&p, 1, 0) >= 0 && (p.revents & POLLHUP);
+        };
+        while (!g_stop && (unread(fd) || (reference_fd >= 0 && unread(reference_fd))))
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     std::mt19937_64 rng(spec.seed * 7919 + 3);
     std::uniform_real_distribution<double> u(0.0, 1.0);

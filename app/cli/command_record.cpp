@@ -4,6 +4,7 @@
 #include <QCoreApplication>
 #include <QSerialPortInfo>
 #include <QTimer>
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -15,6 +16,13 @@
 
 #include "cli_support.h"
 #include "commands.h"
+#include "device_recording.h"
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/io/atomic_file.h"
+#include "imuwb/io/device_alignment.h"
+#include "imuwb/io/session_loader.h"
+#include "imuwb/io/session_manifest.h"
 #include "imuwb/device/calibration_echo.h"
 #include "imuwb/device/link_pipeline.h"
 #include "imuwb/device/raw_replay.h"
@@ -97,31 +105,111 @@ std::string outputName(const Args& args) {
 
 }  // namespace
 
-int runRecord(const ArgList& argv) {
-    const Args args(argv,
-                    {"port", "protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key",
-                     "motioncal-variant", "baud", "data-bits", "parity", "seconds", "o", "output"},
-                    {"json", "no-dtr"});
-    const auto port = args.value("port");
-    if (!port) throw UsageError("missing --port PATH");
-    const std::string name = outputName(args);
-    // 0 = until interrupted; at most a week (a QTimer's milliseconds fit an int up to 24 days).
-    const double seconds = args.number("seconds", 0.0, 0.0, 7.0 * 86400.0);
-    device::LinkPipeline pipeline(args.value("protocol", "auto"), decoderOptions(args));
+namespace {
 
-    int argc = 1;
-    char arg0[] = "imu-workbench-cli";
-    char* qargv[] = {arg0, nullptr};
-    QCoreApplication app(argc, qargv);
-    SessionMetadata metadata = {
-        {"board", "serial " + *port},
-        {"source", "record port=" + *port + " protocol=" + args.value("protocol", "auto")},
-        {"recorded_utc", io::utcNowIso8601()},
-        {"frame", "board axes as the body (FRD if the board's are)"}};
-    device::Recorder recorder(name, metadata);
+// One device of a recording: from --port [NAME=]PATH (and --reference NAME), or a devices file.
+struct DeviceSpec {
+    std::string name, port, protocol;
+    std::string reference_of;  // empty: a board
+    std::optional<long> baud;
+};
+
+// --devices FILE: {"devices": [{"name": N, "port": P, "protocol": "auto", "baud": 921600,
+// "reference_of": BOARD}, ...]}; every field but name and port optional.
+std::vector<DeviceSpec> devicesFile(const std::string& path) {
+    nlohmann::json j;
+    try {
+        j = nlohmann::json::parse(io::readWholeFile(path));
+    } catch (const nlohmann::json::parse_error& e) {
+        throw UsageError("--devices " + path + ": not JSON: " + e.what());
+    }
+    if (!j.is_object() || !j.contains("devices") || !j["devices"].is_array() ||
+        j["devices"].empty())
+        throw UsageError("--devices " + path + ": needs \"devices\": a list of at least one");
+    std::vector<DeviceSpec> out;
+    for (std::size_t i = 0; i < j["devices"].size(); ++i) {
+        const auto& d = j["devices"][i];
+        const std::string where = "--devices " + path + ": devices[" + std::to_string(i) + "]";
+        auto str = [&](const char* key, bool required) -> std::string {
+            if (!d.is_object() || !d.contains(key)) {
+                if (required) throw UsageError(where + ": missing \"" + key + "\"");
+                return {};
+            }
+            if (!d[key].is_string()) throw UsageError(where + "." + key + ": must be a string");
+            return d[key].get<std::string>();
+        };
+        DeviceSpec spec{str("name", true), str("port", true), str("protocol", false),
+                        str("reference_of", false), std::nullopt};
+        if (d.contains("baud")) {
+            if (!d["baud"].is_number_integer() || d["baud"].get<long>() < 50 ||
+                d["baud"].get<long>() > 12000000)
+                throw UsageError(where + ".baud: must be an integer in 50..12000000");
+            spec.baud = d["baud"].get<long>();
+        }
+        out.push_back(spec);
+    }
+    return out;
+}
+
+std::vector<DeviceSpec> deviceSpecs(const Args& args) {
+    std::vector<DeviceSpec> specs;
+    if (const auto file = args.value("devices")) {
+        if (!args.values("port").empty()) throw UsageError("give --port or --devices, not both");
+        specs = devicesFile(*file);
+    } else {
+        int unnamed = 0;
+        for (const std::string& p : args.values("port")) {
+            const std::size_t eq = p.find('=');
+            const bool named = eq != std::string::npos && p.rfind('/', eq) == std::string::npos;
+            DeviceSpec spec;
+            spec.name = named ? p.substr(0, eq) : (++unnamed == 1 ? "board" : "device" +
+                                                                  std::to_string(unnamed));
+            spec.port = named ? p.substr(eq + 1) : p;
+            specs.push_back(spec);
+        }
+        if (specs.empty()) throw UsageError("missing --port PATH (or --devices FILE)");
+        if (const auto ref = args.value("reference")) {
+            auto it = std::find_if(specs.begin(), specs.end(),
+                                   [&](const DeviceSpec& d) { return d.name == *ref; });
+            if (it == specs.end() || it == specs.begin())
+                throw UsageError("--reference " + *ref +
+                                 ": must name one of the --port NAME=PATH devices after the "
+                                 "first (the first is the board)");
+            it->reference_of = specs.front().name;
+        }
+    }
+    for (DeviceSpec& d : specs) {
+        if (const auto why = io::deviceNameError(d.name)) throw UsageError("device: " + *why);
+        if (d.protocol.empty()) d.protocol = args.value("protocol", "auto");
+        if (d.port.empty()) throw UsageError("device " + d.name + ": no port");
+    }
+    for (std::size_t i = 0; i < specs.size(); ++i)
+        for (std::size_t k = 0; k < i; ++k) {
+            if (specs[i].name == specs[k].name)
+                throw UsageError("device name '" + specs[i].name + "' given twice");
+            if (specs[i].port == specs[k].port)
+                throw UsageError("port " + specs[i].port + " given twice");
+        }
+    for (const DeviceSpec& d : specs)
+        if (!d.reference_of.empty()) {
+            const auto it = std::find_if(specs.begin(), specs.end(), [&](const DeviceSpec& b) {
+                return b.name == d.reference_of && b.reference_of.empty();
+            });
+            if (it == specs.end())
+                throw UsageError("device " + d.name + ": reference_of '" + d.reference_of +
+                                 "' is not a board of this recording");
+        }
+    if (std::all_of(specs.begin(), specs.end(),
+                    [](const DeviceSpec& d) { return !d.reference_of.empty(); }))
+        throw UsageError("every device is a reference: one must be the board");
+    return specs;
+}
+
+device::SerialSettings serialSettings(const Args& args, const DeviceSpec& d) {
     device::SerialSettings settings;
-    settings.port = QString::fromStdString(*port);
-    settings.baud = static_cast<qint32>(args.integer("baud", 921600, 50, 12000000));
+    settings.port = QString::fromStdString(d.port);
+    settings.baud =
+        static_cast<qint32>(d.baud ? *d.baud : args.integer("baud", 921600, 50, 12000000));
     const long data_bits = args.integer("data-bits", 8, 5, 8);
     settings.data_bits = static_cast<QSerialPort::DataBits>(data_bits);
     const std::string parity = args.value("parity", "none");
@@ -134,75 +222,196 @@ int runRecord(const ArgList& argv) {
     else
         throw UsageError("--parity must be none, even or odd");
     settings.dtr = !args.flag("no-dtr");
-    device::SerialLinkThread link(settings);
-    std::vector<device::StampedSample> decoded;
-    std::optional<qint64> t0;
-    bool ever_connected = false;
-    std::string last_reason;
-    const auto started = std::chrono::steady_clock::now();
-    QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
-                     [&](const QByteArray& b, qint64 host_ns) {
-                         if (!t0) t0 = host_ns;
-                         const std::span bytes(reinterpret_cast<const std::uint8_t*>(b.data()),
-                                               static_cast<std::size_t>(b.size()));
-                         recorder.rawBytes(host_ns - *t0, bytes);
-                         pipeline.feed(host_ns, bytes, decoded);
-                         for (const auto& s : decoded)
-                             recorder.sample(s.sample, s.reference ? &*s.reference : nullptr,
-                                             s.host_s);
-                         decoded.clear();
-                         // Written as they arrive: a kill -9 loses at most this read, even
-                         // when the timer below runs late on a busy machine.
-                         recorder.flush();
-                     });
-    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
-                     [&](bool connected, const QString& reason) {
-                         recorder.flush();
-                         ever_connected = ever_connected || connected;
-                         pipeline.linkState(connected, device::LinkPipeline::nowNs());
-                         if (!connected) last_reason = reason.toStdString();
-                         std::fprintf(stderr, "%s%s%s\n",
-                                      connected ? "connected to " : "disconnected: ",
-                                      connected ? port->c_str() : "",
-                                      connected ? "" : reason.toStdString().c_str());
-                     });
-    QTimer flush;
-    QObject::connect(&flush, &QTimer::timeout, &app, [&] {
-        recorder.flush();
-        if (g_interrupted) app.quit();
-    });
-    flush.start(50);  // at most 100 ms lost after a kill -9 (recorder.h)
-    if (seconds > 0.0)
-        QTimer::singleShot(static_cast<int>(seconds * 1000.0), &app, &QCoreApplication::quit);
-    std::signal(SIGINT, onInterrupt);
-    std::signal(SIGTERM, onInterrupt);
-    link.start();
-    app.exec();
-    pipeline.finish(decoded);  // what the decoder held for the reference after it
-    for (const auto& s : decoded)
-        recorder.sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
-    recorder.close();
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    const device::LinkStatistics stats = pipeline.statistics();
-    printStatistics(stats, elapsed, args.flag("json"));
-    if (!ever_connected) {
-        std::fprintf(stderr, "record: never connected to %s%s%s\n", port->c_str(),
-                     last_reason.empty() ? "" : ": ", last_reason.c_str());
-        return 1;
+    return settings;
+}
+
+// Why a device's recording is no recording (never connected, nothing decoded), or nothing.
+std::optional<std::string> failure(const DeviceRecording& r) {
+    const device::LinkStatistics stats = r.statistics();
+    if (!r.everConnected()) {
+        const std::string reason = r.lastReason();
+        return "never connected to " + r.label() + (reason.empty() ? "" : ": " + reason);
     }
     if (stats.samples == 0) {
         // What the decoder saw says why (e.g. every frame refused for its signature).
         const std::string seen = stats.source.empty() ? "" : "; " + stats.source;
-        std::fprintf(stderr, "record: %s: no sample decoded from %llu bytes (%s%s)\n",
-                     port->c_str(), static_cast<unsigned long long>(stats.bytes),
-                     stats.protocol.empty() ? "no known protocol detected"
-                                            : ("protocol " + stats.protocol).c_str(),
-                     seen.c_str());
+        return r.label() + ": no sample decoded from " + std::to_string(stats.bytes) +
+               " bytes (" +
+               (stats.protocol.empty() ? "no known protocol detected"
+                                       : "protocol " + stats.protocol) +
+               seen + ")";
+    }
+    return std::nullopt;
+}
+
+// Runs the event loop until --seconds, SIGINT or SIGTERM.
+void runFor(QCoreApplication& app, double seconds) {
+    QTimer poll;
+    QObject::connect(&poll, &QTimer::timeout, &app, [&] {
+        if (g_interrupted) app.quit();
+    });
+    poll.start(50);
+    if (seconds > 0.0)
+        QTimer::singleShot(static_cast<int>(seconds * 1000.0), &app, &QCoreApplication::quit);
+    std::signal(SIGINT, onInterrupt);
+    std::signal(SIGTERM, onInterrupt);
+    app.exec();
+}
+
+// After a multi-device recording: each reference aligned with its board (device_alignment.h),
+// the heading against the board's robust filter.
+io::StoredAlignment alignRecorded(const std::string& folder, const io::SessionDevice& board,
+                                  const io::SessionDevice& reference) {
+    const Session b = io::loadSession((std::filesystem::path(folder) / board.csv()).string());
+    const Session r = io::loadSession((std::filesystem::path(folder) / reference.csv()).string());
+    const auto filter = makeFilter("robust");
+    io::StoredAlignment a = io::alignDevices(b, r, runFilter(*filter, b.samples), "robust filter");
+    a.board = board.name;
+    a.reference = reference.name;
+    if (a.refused.empty()) a.device_clock_offset_s = io::deviceClockOffset(a, board, reference);
+    return a;
+}
+
+void printAlignment(const io::StoredAlignment& a) {
+    if (!a.refused.empty()) {
+        std::printf("%s against %s: not aligned: %s\n", a.reference.c_str(), a.board.c_str(),
+                    a.refused.c_str());
+        return;
+    }
+    const EulerZyx e = eulerFromQuat(a.reference_to_board);
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    std::printf(
+        "%s against %s: clock %+.3f ms (sigma %.3f; between the devices' own clocks %+.3f ms), "
+        "drift %+.1f ppm; mounting rpy %.3f, %.3f, %.3f deg (sigma %.3f); heading %.3f deg\n",
+        a.reference.c_str(), a.board.c_str(), 1e3 * a.clock_offset_s,
+        1e3 * a.clock_offset_sigma_s, 1e3 * a.device_clock_offset_s, 1e6 * a.clock_drift,
+        e.roll_rad * kDeg, e.pitch_rad * kDeg, e.yaw_rad * kDeg,
+        a.mounting_sigma_rad.maxCoeff() * kDeg, a.heading_offset_rad * kDeg);
+}
+
+// Several devices into one multi-device session folder (session_manifest.h).
+int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const std::string& folder,
+                  double seconds) {
+    std::error_code ec;
+    if (std::filesystem::exists(std::filesystem::path(folder) / io::kManifestFileName, ec))
+        throw std::runtime_error(folder + ": already holds a session (manifest.json); give "
+                                 "another -o");
+    std::filesystem::create_directories(folder, ec);
+    if (ec) throw std::runtime_error(folder + ": cannot create the folder: " + ec.message());
+    int argc = 1;
+    char arg0[] = "imu-workbench-cli";
+    char* qargv[] = {arg0, nullptr};
+    QCoreApplication app(argc, qargv);
+    io::SessionManifest manifest;
+    manifest.recorded_utc = io::utcNowIso8601();
+    for (const DeviceSpec& d : specs)
+        manifest.devices.push_back({d.name, d.port, d.protocol,
+                                    d.reference_of.empty() ? "board" : "reference", d.reference_of,
+                                    std::nullopt, std::nullopt});
+    const std::string manifest_path = (std::filesystem::path(folder) / io::kManifestFileName).string();
+    io::writeManifest(manifest, manifest_path);  // a crashed session still names its files
+    const std::int64_t origin_ns = device::LinkPipeline::nowNs();
+    std::vector<std::unique_ptr<DeviceRecording>> recordings;
+    for (const DeviceSpec& d : specs) {
+        const SessionMetadata metadata = {
+            {"board", d.name + " (serial " + d.port + ")"},
+            {"source", "record port=" + d.port + " protocol=" + d.protocol + " session=" + folder},
+            {"recorded_utc", manifest.recorded_utc},
+            {"frame", "board axes as the body (FRD if the board's are)"},
+            {"role", d.reference_of.empty() ? "board" : "reference of " + d.reference_of}};
+        recordings.push_back(std::make_unique<DeviceRecording>(
+            d.name + " (" + d.port + ")", (std::filesystem::path(folder) / d.name).string(),
+            metadata, serialSettings(args, d), d.protocol, decoderOptions(args), origin_ns));
+    }
+    const auto started = std::chrono::steady_clock::now();
+    for (auto& r : recordings) r->start();
+    runFor(app, seconds);
+    for (auto& r : recordings) r->finish();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    std::vector<std::string> failures;
+    nlohmann::json json_devices = nlohmann::json::array();
+    for (std::size_t i = 0; i < recordings.size(); ++i) {
+        const DeviceRecording& r = *recordings[i];
+        manifest.devices[i].first_sample_host_s = r.firstSampleHostS();
+        manifest.devices[i].device_clock_at_first_sample_s = r.deviceClockAtFirstSample();
+        const device::LinkStatistics stats = r.statistics();
+        if (!manifest.devices[i].protocol.empty() && manifest.devices[i].protocol == "auto")
+            manifest.devices[i].protocol = stats.protocol.empty() ? "auto" : stats.protocol;
+        if (const auto why = failure(r)) failures.push_back(*why);
+        if (args.flag("json")) {
+            json_devices.push_back({{"name", specs[i].name},
+                                    {"samples", stats.samples},
+                                    {"lost", stats.samples_lost},
+                                    {"rejected_frames", stats.rejected_frames},
+                                    {"protocol", stats.protocol},
+                                    {"bytes", stats.bytes}});
+        } else {
+            std::printf("%s: ", specs[i].name.c_str());
+            printStatistics(stats, elapsed, false);
+        }
+    }
+    if (failures.empty())
+        for (const io::SessionDevice& d : manifest.devices)
+            if (d.role == "reference")
+                manifest.alignments.push_back(alignRecorded(folder, *manifest.device(d.reference_of), d));
+    io::writeManifest(manifest, manifest_path);
+    for (const io::StoredAlignment& a : manifest.alignments)
+        if (!args.flag("json")) printAlignment(a);
+    if (args.flag("json")) {
+        nlohmann::json out = nlohmann::json::parse(io::manifestJson(manifest));
+        out["recorded"] = json_devices;
+        out["seconds"] = elapsed;
+        std::printf("%s\n", out.dump(2).c_str());
+    }
+    for (const std::string& f : failures) std::fprintf(stderr, "record: %s\n", f.c_str());
+    if (!failures.empty()) return 1;
+    if (!args.flag("json")) std::printf("wrote %s\n", manifest_path.c_str());
+    return 0;
+}
+
+}  // namespace
+
+int runRecord(const ArgList& argv) {
+    const Args args(argv,
+                    {"port", "devices", "reference", "protocol", "columns", "mavlink-system",
+                     "mavlink-imu", "mavlink-key", "motioncal-variant", "baud", "data-bits",
+                     "parity", "seconds", "o", "output"},
+                    {"json", "no-dtr"});
+    const std::vector<DeviceSpec> specs = deviceSpecs(args);
+    const std::string name = outputName(args);
+    // 0 = until interrupted; at most a week (a QTimer's milliseconds fit an int up to 24 days).
+    const double seconds = args.number("seconds", 0.0, 0.0, 7.0 * 86400.0);
+    const bool one_device = specs.size() == 1 && !args.value("devices") &&
+                            args.values("port").front().find('=') == std::string::npos;
+    if (!one_device) return recordDevices(args, specs, name, seconds);
+
+    const DeviceSpec& d = specs.front();
+    int argc = 1;
+    char arg0[] = "imu-workbench-cli";
+    char* qargv[] = {arg0, nullptr};
+    QCoreApplication app(argc, qargv);
+    const SessionMetadata metadata = {
+        {"board", "serial " + d.port},
+        {"source", "record port=" + d.port + " protocol=" + d.protocol},
+        {"recorded_utc", io::utcNowIso8601()},
+        {"frame", "board axes as the body (FRD if the board's are)"}};
+    DeviceRecording recording(d.port, name, metadata, serialSettings(args, d), d.protocol,
+                              decoderOptions(args), std::nullopt);
+    const auto started = std::chrono::steady_clock::now();
+    recording.start();
+    runFor(app, seconds);
+    recording.finish();
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    printStatistics(recording.statistics(), elapsed, args.flag("json"));
+    if (const auto why = failure(recording)) {
+        std::fprintf(stderr, "record: %s\n", why->c_str());
         return 1;
     }
     if (!args.flag("json"))
-        std::printf("wrote %s and %s\n", recorder.rawPath().c_str(), recorder.csvPath().c_str());
+        std::printf("wrote %s and %s\n", recording.recorder().rawPath().c_str(),
+                    recording.recorder().csvPath().c_str());
     return 0;
 }
 

@@ -47,7 +47,9 @@ const Command kCommands[] = {
     {"compare", "how profile A differs from profile B (the reference), in user units",
      "compare A.json B.json [--dip-deg D] [--max-tilt-deg T] [--json]", imuwb::cli::runCompare},
     {"align", "clock, mounting and heading of a reference device recorded beside the board",
-     "align BOARD REFERENCE [--filter NAME] [--json]", imuwb::cli::runAlign},
+     "align SESSION_FOLDER | BOARD REFERENCE [--filter NAME|recorded] [--store (into the "
+     "session's manifest)] [--json]",
+     imuwb::cli::runAlign},
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
      "board [--pty | --port PATH] [--link PATH]"
      " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens]"
@@ -61,14 +63,17 @@ const Command kCommands[] = {
      " [--reference-mounting ROTATION] [--reference-heading-deg -180..180]]"
      "   (prints the port's path on the first line of stdout)",
      imuwb::cli::runBoard},
-    {"record", "record a serial port: raw bytes and the decoded session, crash-safe",
-     "record --port PATH [--protocol auto|native|ascii|motioncal|mavlink|vectornav|xsens]"
+    {"record", "record serial ports: raw bytes and the decoded sessions, crash-safe",
+     "record --port [NAME=]PATH [--port NAME=PATH ... [--reference NAME]] [--devices FILE.json]"
+     " [--protocol auto|native|ascii|motioncal|mavlink|vectornav|xsens]"
      " [--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu HIGHRES_IMU|SCALED_IMU|RAW_IMU|SCALED_IMU2]"
      " [--mavlink-key 64-HEX-DIGITS] [--motioncal-variant nxp|adafruit]"
      " [--baud 50..12000000] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr]"
      " [--seconds 0..604800 (0: until interrupted)] -o NAME [--json]"
-     "   (writes NAME.raw and NAME.csv; exit 1 when it never connected or decoded nothing)",
+     "   (one port: writes NAME.raw and NAME.csv; several, or NAME=PATH: the folder NAME with one"
+     " recording per device and manifest.json, a reference aligned with its board at the end;"
+     " exit 1 when a device never connected or decoded nothing)",
      imuwb::cli::runRecord},
     {"info", "what a PX4 ULog holds: topics, rates, duration, stored calibration, damage",
      "info LOG.ulg", imuwb::cli::runInfo},

@@ -14,6 +14,8 @@
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/session_csv.h"
+#include "imuwb/io/session_loader.h"
+#include "imuwb/io/session_manifest.h"
 #include "imuwb/orientation_error.h"
 #include "imuwb/sim/simulator.h"
 
@@ -272,6 +274,84 @@ class TestDeviceLink : public QObject {
             qPrintable(QString("host gap %1 s, outage %2 s").arg(widest_host_step).arg(outage)));
         second->process.kill();
         second->process.waitForFinished();
+    }
+
+    // --wait-for-reader waited for nothing: poll() returns at once with POLLHUP, and its 1000
+    // tries took a millisecond. A reader that came 1.5 s late lost over a thousand samples.
+    void theBoardWaitsForItsReader() {
+        QTemporaryDir dir;
+        auto board = startBoard(
+            {"--protocol", "native", "--rate", "500", "--duration", "2", "--wait-for-reader"});
+        QTest::qWait(1500);
+        const QJsonObject r = record(board->path, dir.filePath("rec"), 3.0);
+        QCOMPARE(r["lost"].toInt(), 0);
+        QVERIFY2(r["samples"].toInt() >= 999, qPrintable(QString::number(r["samples"].toInt())));
+        board->process.waitForFinished(5000);
+    }
+
+    // Issue 16, points 1, 3 and 5: the board and a reference device (Xsens MTData2 at 100 Hz,
+    // clock 250 ms ahead and 50 ppm fast, mounted at rpy 3, -2, 10 deg, heading 5 deg off)
+    // recorded together into one multi-device session; the manifest holds the alignment, the
+    // clock between the devices' own clocks within 1 ms, and evaluate compares with the aligned
+    // reference.
+    void twoDevicesAreRecordedIntoOneSession() {
+        QProcess board;
+        board.start(IMUWB_CLI, {"board", "--protocol", "native", "--rate", "200", "--scenario",
+                                "align-wiggle", "--sensor", "ideal", "--speed", "4",
+                                "--wait-for-reader", "--reference-device", "xsens",
+                                "--reference-rate", "100", "--reference-offset", "0.25",
+                                "--reference-drift-ppm", "50", "--reference-mounting",
+                                "rpy:3,-2,10", "--reference-heading-deg", "5"});
+        QVERIFY(board.waitForReadyRead(10000));
+        QTRY_VERIFY_WITH_TIMEOUT(board.canReadLine(), 5000);
+        const QString board_pty = QString::fromUtf8(board.readLine()).trimmed();
+        QTRY_VERIFY_WITH_TIMEOUT(board.canReadLine(), 5000);
+        const QString reference_pty = QString::fromUtf8(board.readLine()).trimmed();
+        QTemporaryDir dir;
+        const QString session = dir.filePath("bench");
+        QProcess rec;
+        rec.start(IMUWB_CLI, {"record", "--port", "board=" + board_pty, "--port",
+                              "xsens=" + reference_pty, "--reference", "xsens", "--seconds",
+                              "12", "-o", session});
+        QVERIFY(rec.waitForFinished(60000));
+        board.terminate();
+        board.waitForFinished(5000);
+        const QByteArray out = rec.readAllStandardOutput();
+        QVERIFY2(rec.exitCode() == 0, rec.readAllStandardError().constData());
+        qInfo("%s", out.constData());
+        const io::SessionManifest m = io::readManifest(session.toStdString() + "/manifest.json");
+        QCOMPARE(m.devices.size(), std::size_t{2});
+        QCOMPARE(QString::fromStdString(m.board().name), QString("board"));
+        const io::StoredAlignment* a = m.alignment("xsens");
+        QVERIFY(a);
+        QVERIFY2(a->refused.empty(), a->refused.c_str());
+        // The simulated reference: t_ref = t_board (1 + 50e-6) + 0.25, both clocks sent.
+        const double board_clock_t0 = a->clock_t0_s + *m.board().device_clock_at_first_sample_s;
+        const double true_offset = 0.25 + 50e-6 * board_clock_t0;
+        qInfo("device clock offset %.3f ms (true %.3f), sigma %.3f ms, drift %.1f ppm",
+              1e3 * a->device_clock_offset_s, 1e3 * true_offset, 1e3 * a->clock_offset_sigma_s,
+              1e6 * a->clock_drift);
+        QVERIFY(std::abs(a->device_clock_offset_s - true_offset) < 1e-3);
+        const Quat mounting = quatFromEuler({3.0 * kRadPerDeg, -2.0 * kRadPerDeg, 10.0 * kRadPerDeg});
+        QVERIFY(a->reference_to_board.angularDistance(mounting) < 0.1 * kRadPerDeg);
+        QVERIFY(std::abs(a->heading_offset_rad - 5.0 * kRadPerDeg) < 0.1 * kRadPerDeg);
+        // Both devices' host times count from the session's start.
+        QVERIFY(*m.devices[0].first_sample_host_s < 1.0);
+        QVERIFY(*m.devices[1].first_sample_host_s < 1.0);
+        // The session opens as the board's, with the aligned reference as its reference.
+        const Session opened = io::loadSession(session.toStdString());
+        QVERIFY(opened.findMetadata("reference"));
+        QVERIFY2(QString::fromStdString(*opened.findMetadata("reference")).contains("aligned"),
+                 opened.findMetadata("reference")->c_str());
+        QProcess evaluate;
+        evaluate.start(IMUWB_CLI, {"evaluate", session, "--filter", "robust", "--json"});
+        QVERIFY(evaluate.waitForFinished(60000));
+        QVERIFY2(evaluate.exitCode() == 0, evaluate.readAllStandardError().constData());
+        const QByteArray e = evaluate.readAllStandardOutput();
+        const QJsonObject row = QJsonDocument::fromJson(e.split('\n').front()).object();
+        QCOMPARE(row["reference"].toString(), QString("reference"));
+        // The board's truth says 0.03 deg (aReferenceDeviceOnASecondPortIsAligned).
+        QVERIFY2(row["total_rmse_deg"].toDouble() < 0.1, e.left(300).constData());
     }
 
     void droppedFramesAreCountedAsLost() {

@@ -2,18 +2,23 @@
 #include "imuwb/io/session_loader.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <stdexcept>
 
 #include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/atomic_file.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/evaluation.h"
 #include "imuwb/io/broad_dataset.h"
+#include "imuwb/io/device_alignment.h"
+#include "imuwb/io/session_manifest.h"
 #include "imuwb/io/session_csv.h"
 
 namespace imuwb::io {
 
 std::string supportedInputs() {
-    return ".csv (session), .mat (BROAD trial), .ulg (PX4 ULog), .tlog (MAVLink telemetry log)";
+    return ".csv (session), a multi-device session (a folder with manifest.json), .mat (BROAD trial), .ulg (PX4 ULog), .tlog (MAVLink telemetry log)";
 }
 
 namespace {
@@ -43,19 +48,69 @@ void refuseBinary(const std::string& path, std::string_view head) {
     }
 }
 
+Session loadCsv(const std::string& path) {
+    const std::string text = readWholeFile(path);
+    refuseBinary(path, text);
+    return parseSessionCsv(text, path);
+}
+
+std::string degrees(double rad, int decimals = 3) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.*f", decimals, rad * 180.0 / 3.14159265358979323846);
+    return b;
+}
+
+// A multi-device session (session_manifest.h) as its board's session, the reference device's
+// attitude aligned into the board's frames as its reference: what evaluate, replay and the GUI
+// compare with. The manifest's alignment is used when it has one; otherwise it is estimated
+// here, the heading against the robust filter.
+Session loadMultiDeviceSession(const std::string& path) {
+    const std::string manifest_path = manifestPath(path);
+    const SessionManifest m = readManifest(manifest_path);
+    const std::filesystem::path folder = std::filesystem::path(manifest_path).parent_path();
+    const SessionDevice& board_device = m.board();
+    Session board = loadCsv((folder / board_device.csv()).string());
+    board.setMetadata("devices", std::to_string(m.devices.size()) + " in " + manifest_path);
+    const SessionDevice* ref_device = m.referenceOf(board_device.name);
+    if (!ref_device) return board;
+    const Session reference = loadCsv((folder / ref_device->csv()).string());
+    StoredAlignment a;
+    if (const StoredAlignment* stored = m.alignment(ref_device->name)) {
+        a = *stored;
+    } else {
+        const auto filter = makeFilter("robust");
+        a = alignDevices(board, reference, runFilter(*filter, board.samples), "robust filter");
+    }
+    const std::string who = ref_device->name + " (" + ref_device->protocol + " on " +
+                            (ref_device->port.empty() ? "?" : ref_device->port) + ")";
+    if (!a.refused.empty()) {
+        board.setMetadata("reference_alignment", "refused: " + a.refused);
+        board.setMetadata("reference_device", who + ", not aligned: " + a.refused);
+        return board;
+    }
+    board.reference = alignedReferenceAtBoard(board, reference, a);
+    char clock[160];
+    std::snprintf(clock, sizeof clock, "clock %+.3f ms, %+.1f ppm", 1e3 * a.clock_offset_s,
+                  1e6 * a.clock_drift);
+    const EulerZyx e = eulerFromQuat(a.reference_to_board);
+    board.setMetadata("reference", who + ", aligned (" + clock + "; mounting rpy " +
+                                       degrees(e.roll_rad, 2) + ", " + degrees(e.pitch_rad, 2) +
+                                       ", " + degrees(e.yaw_rad, 2) + " deg; heading " +
+                                       degrees(a.heading_offset_rad, 2) + " deg)");
+    board.setMetadata("reference_alignment", "ok");
+    return board;
+}
+
 }  // namespace
 
 Session loadSession(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
+    if (isMultiDeviceSession(path)) return loadMultiDeviceSession(path);
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });
-    if (ext == ".csv") {
-        const std::string text = readWholeFile(path);
-        refuseBinary(path, text);
-        return parseSessionCsv(text, path);
-    }
+    if (ext == ".csv") return loadCsv(path);
     if (ext == ".mat") return readBroadTrial(path);
     if (ext == ".ulg" || ext == ".tlog") {
         try {

@@ -106,6 +106,7 @@ void LinkPipeline::finish(std::vector<StampedSample>& out) {
 void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
     last_host_ns_ = host_ns;
     const double host_s = static_cast<double>(host_ns - *origin_ns_) * 1e-9;
+    if (!first_sample_host_s_ && !batch_.samples.empty()) first_sample_host_s_ = host_s;
     for (std::size_t i = 0; i < batch_.samples.size(); ++i) {
         const protocol::DecodedSample& d = batch_.samples[i];
         StampedSample s;

@@ -11,7 +11,7 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     constexpr double kTick = 1e-6;
     double t;
     if (std::isfinite(board_time_s)) {
-        if (!board_origin_) board_origin_ = board_time_s;
+        if (!board_origin_) board_origin_ = first_board_time_ = board_time_s;
         if (board_time_s < last_board_ - 1.0)  // the board restarted: the host says how long ago
             board_origin_ = board_time_s - (last_ + std::max(host_s - last_host_, interval_s_));
         last_board_ = board_time_s;

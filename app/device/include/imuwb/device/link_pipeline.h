@@ -20,7 +20,8 @@ namespace imuwb::device {
 struct StampedSample {
     ImuSample sample;  // t_s: session time [s]
     std::optional<Quat> reference;
-    double host_s = 0.0;  // the read's arrival [s since the link's first bytes], host clock
+    // The read's arrival [s since the link's first bytes, or since setHostOrigin's], host clock.
+    double host_s = 0.0;
 };
 
 struct LinkStatistics {
@@ -56,6 +57,15 @@ class LinkPipeline {
     // The end of the stream: what the decoder still holds is appended to `out`.
     void finish(std::vector<StampedSample>& out);
     LinkStatistics statistics() const;
+    // Several devices recorded together count their host times from one instant (the session's
+    // start, session_manifest.h) instead of each from its own first bytes; before the first feed.
+    void setHostOrigin(std::int64_t host_ns) { origin_ns_ = host_ns; }
+    // The device's clock at its first sample, and that sample's host time [s]; none before it
+    // (or, for the clock, for a format without one).
+    std::optional<double> deviceClockAtFirstSample() const {
+        return clock_.boardClockAtFirstSample();
+    }
+    std::optional<double> firstSampleHostS() const { return first_sample_host_s_; }
     // The messages a board sent (MotionCal's Cal1:/Cal2: echo), oldest first; taken out.
     std::vector<std::string> takeMessages();
 
@@ -75,6 +85,7 @@ class LinkPipeline {
     std::vector<std::uint8_t> detection_;
     std::optional<std::int64_t> detection_start_ns_, origin_ns_;
     SampleClock clock_;
+    std::optional<double> first_sample_host_s_;
     std::optional<std::int64_t> last_host_ns_, down_since_ns_;
     std::uint64_t detection_dropped_ = 0;
     protocol::DecodedBatch batch_;

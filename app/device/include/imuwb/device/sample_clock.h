@@ -19,8 +19,11 @@ class SampleClock {
     // `index_in_read` of `count_in_read` samples.
     double stamp(double board_time_s, double host_s, std::size_t index_in_read,
                  std::size_t count_in_read);
+    // The board's own clock at the first sample [s]; none for a format without a clock.
+    std::optional<double> boardClockAtFirstSample() const { return first_board_time_; }
 
   private:
+    std::optional<double> first_board_time_;
     std::optional<double> board_origin_, host_origin_;
     double last_ = -1.0;
     double last_board_ = 0.0;
