@@ -13,6 +13,8 @@ add_library(imuwb_device STATIC
   src/raw_replay.cpp
   src/replay_session.cpp
   src/demo_board.cpp
+  src/reference_device.cpp
+  include/imuwb/device/reference_device.h
   include/imuwb/device/demo_board.h
   include/imuwb/device/replay_session.h
   include/imuwb/device/filter_bank.h

@@ -102,17 +102,25 @@ std::unique_ptr<Trajectory> tumble(std::mt19937_64& rng) {
 
 // What the reference alignment asks of a user (clock_alignment.h): the board and the reference
 // held together and turned briskly by hand about all their axes, 0.4-2.1 Hz, up to ~3 rad/s,
-// after a 2 s still start; the phases vary with the seed.
+// after a 2 s still start; the phases vary with the seed. The wiggle fades in over 1 s and out
+// over the last 3 s to the level pose it started from, so the board's loop (command_board)
+// is continuous: a jump at the wrap, which no hand makes, left the filters off for seconds.
 std::unique_ptr<Trajectory> alignWiggle(std::mt19937_64& rng) {
     std::uniform_real_distribution<double> phase(0.0, 2.0 * kPi);
     const double p1 = phase(rng), p2 = phase(rng), p3 = phase(rng);
+    constexpr double kLength_s = 60.0;
     auto attitude = [=](double t) {
-        const double u = warpedTime(t, 2.0, 1.0);
-        return euler(
-            0.6 * std::sin(2.0 * kPi * 0.9 * u + p1), 0.5 * std::sin(2.0 * kPi * 1.3 * u + p2),
-            1.0 * std::sin(2.0 * kPi * 0.4 * u + p3) + 0.3 * std::sin(2.0 * kPi * 2.1 * u));
+        auto smooth = [](double x) {
+            x = std::clamp(x, 0.0, 1.0);
+            return x * x * (3.0 - 2.0 * x);
+        };
+        const double envelope = smooth(t - 2.0) * smooth((kLength_s - 1.0 - t) / 3.0);
+        const double w = 2.0 * kPi;
+        return euler(envelope * 0.6 * std::sin(w * 0.9 * t + p1),
+                     envelope * 0.5 * std::sin(w * 1.3 * t + p2),
+                     envelope * (1.0 * std::sin(w * 0.4 * t + p3) + 0.3 * std::sin(w * 2.1 * t)));
     };
-    return std::make_unique<AnalyticTrajectory>(attitude, restForce, 60.0);
+    return std::make_unique<AnalyticTrajectory>(attitude, restForce, kLength_s);
 }
 
 // Still poses joined by smooth rotations: the six faces and eight tilted poses, 4 s each,

@@ -37,53 +37,6 @@ calib::RateSeries referenceRates(const Session& s) {
     return calib::ratesFromAttitudes(t, q);
 }
 
-// The reference's own attitudes with their times (the samples that carry one).
-struct Attitudes {
-    std::vector<double> t_s;
-    std::vector<Quat> q;
-    double nominal_interval_s = 0.0;
-};
-
-Attitudes referenceAttitudes(const Session& s) {
-    Attitudes a;
-    for (std::size_t k = 0; k < s.reference.size() && k < s.samples.size(); ++k)
-        if (!isMissing(s.reference[k])) {
-            a.t_s.push_back(s.samples[k].t_s);
-            a.q.push_back(s.reference[k]);
-        }
-    std::vector<double> dt;
-    for (std::size_t k = 1; k < a.t_s.size(); ++k) dt.push_back(a.t_s[k] - a.t_s[k - 1]);
-    if (!dt.empty()) {
-        std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2),
-                         dt.end());
-        a.nominal_interval_s = dt[dt.size() / 2];
-    }
-    return a;
-}
-
-// The reference's attitude (its own frames) at its time t: slerp between the two around t, none
-// across a gap (over 2.5 nominal intervals: a lost sample or two are bridged, a reconnect is
-// not; a slerp across seconds of motion is no reference).
-Quat attitudeAt(const Attitudes& a, double t) {
-    const auto it = std::lower_bound(a.t_s.begin(), a.t_s.end(), t);
-    if (it == a.t_s.end()) return missingAttitude();
-    const auto j = static_cast<std::size_t>(it - a.t_s.begin());
-    if (a.t_s[j] == t) return a.q[j];
-    if (j == 0) return missingAttitude();
-    const std::size_t i = j - 1;
-    const double span = a.t_s[j] - a.t_s[i];
-    if (span > 2.5 * a.nominal_interval_s) return missingAttitude();
-    return a.q[i].slerp((t - a.t_s[i]) / span, a.q[j]);
-}
-
-std::vector<Quat> rawReferenceAtBoard(const Session& board, const Attitudes& ref,
-                                      const calib::ClockAlignment& clock) {
-    std::vector<Quat> out;
-    out.reserve(board.samples.size());
-    for (const ImuSample& s : board.samples) out.push_back(attitudeAt(ref, clock.referenceTime(s.t_s)));
-    return out;
-}
-
 calib::ClockAlignment clockOf(const StoredAlignment& a) {
     calib::ClockAlignment c;
     c.t0_s = a.clock_t0_s;
@@ -93,6 +46,74 @@ calib::ClockAlignment clockOf(const StoredAlignment& a) {
 }
 
 }  // namespace
+
+ReferenceTrack::ReferenceTrack(const Session& s) {
+    for (std::size_t k = 0; k < s.reference.size() && k < s.samples.size(); ++k)
+        if (!isMissing(s.reference[k])) {
+            t_s_.push_back(s.samples[k].t_s);
+            q_.push_back(s.reference[k]);
+        }
+    std::vector<double> dt;
+    for (std::size_t k = 1; k < t_s_.size(); ++k) dt.push_back(t_s_[k] - t_s_[k - 1]);
+    if (!dt.empty()) {
+        std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2),
+                         dt.end());
+        nominal_interval_s_ = dt[dt.size() / 2];
+    }
+}
+
+void ReferenceTrack::add(double t, const Quat& q) {
+    if (!t_s_.empty()) {
+        const double dt = t - t_s_.back();
+        if (!(dt > 0.0)) return;
+        // A running mean of the intervals, a gap left out of it.
+        if (nominal_interval_s_ == 0.0)
+            nominal_interval_s_ = dt;
+        else if (dt < 3.0 * nominal_interval_s_)
+            nominal_interval_s_ += 0.02 * (dt - nominal_interval_s_);
+    }
+    t_s_.push_back(t);
+    q_.push_back(q);
+}
+
+void ReferenceTrack::dropBefore(double t) {
+    while (!t_s_.empty() && t_s_.front() < t) {
+        t_s_.pop_front();
+        q_.pop_front();
+    }
+}
+
+std::optional<double> ReferenceTrack::latest() const {
+    if (t_s_.empty()) return std::nullopt;
+    return t_s_.back();
+}
+
+Quat ReferenceTrack::at(double t) const {
+    const auto it = std::lower_bound(t_s_.begin(), t_s_.end(), t);
+    if (it == t_s_.end()) return missingAttitude();
+    const auto j = static_cast<std::size_t>(it - t_s_.begin());
+    if (t_s_[j] == t) return q_[j];
+    if (j == 0) return missingAttitude();
+    const std::size_t i = j - 1;
+    const double span = t_s_[j] - t_s_[i];
+    if (span > 2.5 * nominal_interval_s_) return missingAttitude();
+    return q_[i].slerp((t - t_s_[i]) / span, q_[j]);
+}
+
+namespace {
+std::vector<Quat> rawReferenceAtBoard(const Session& board, const ReferenceTrack& track,
+                                      const calib::ClockAlignment& clock) {
+    std::vector<Quat> out;
+    out.reserve(board.samples.size());
+    for (const ImuSample& s : board.samples) out.push_back(track.at(clock.referenceTime(s.t_s)));
+    return out;
+}
+}  // namespace
+
+Quat alignedReferenceAt(const ReferenceTrack& track, const StoredAlignment& a, double board_t) {
+    const Quat q = track.at(clockOf(a).referenceTime(board_t));
+    return isMissing(q) ? q : calib::alignedReference(q, a.reference_to_board, a.heading_offset_rad);
+}
 
 std::string referenceRateSource(const Session& reference) {
     return sentGyro(reference) ? "its gyro" : "its attitudes";
@@ -116,7 +137,7 @@ StoredAlignment alignDevices(const Session& board, const Session& reference,
     out.device_clock_offset_s = std::nan("");
     out.reference_to_board = a.mounting.reference_to_board;
     out.mounting_sigma_rad = a.mounting.sigma_rad;
-    const std::vector<Quat> raw = rawReferenceAtBoard(board, referenceAttitudes(reference), a.clock);
+    const std::vector<Quat> raw = rawReferenceAtBoard(board, ReferenceTrack(reference), a.clock);
     std::vector<Quat> qb, qr;
     for (std::size_t k = 0; k < raw.size() && k < board_attitude.size(); ++k)
         if (!isMissing(raw[k]) && !isMissing(board_attitude[k])) {
@@ -136,10 +157,10 @@ StoredAlignment alignDevices(const Session& board, const Session& reference,
 
 std::vector<Quat> alignedReferenceAtBoard(const Session& board, const Session& reference,
                                           const StoredAlignment& a) {
-    std::vector<Quat> out = rawReferenceAtBoard(board, referenceAttitudes(reference), clockOf(a));
-    for (Quat& q : out)
-        if (!isMissing(q))
-            q = calib::alignedReference(q, a.reference_to_board, a.heading_offset_rad);
+    const ReferenceTrack track(reference);
+    std::vector<Quat> out;
+    out.reserve(board.samples.size());
+    for (const ImuSample& s : board.samples) out.push_back(alignedReferenceAt(track, a, s.t_s));
     return out;
 }
 

@@ -80,13 +80,15 @@ QString DemoBoard::start(const QString& program, const QStringList& board_args) 
         ::prctl(PR_SET_PDEATHSIG, SIGTERM);
         if (::getppid() != gui) ::_exit(1);  // the GUI went before the line above
     });
+    expect_reference_ = board_args.contains("--reference-device");
     process_.start(program, QStringList{"board", "--timeline"} + board_args);
     // readOutput() takes the first line as the pty's path (it runs inside waitForReadyRead).
     QElapsedTimer waited;
     waited.start();
-    while (pty_.isEmpty() && waited.elapsed() < 10000 && process_.waitForReadyRead(10000)) {
+    auto named = [this] { return !pty_.isEmpty() && (!expect_reference_ || !reference_pty_.isEmpty()); };
+    while (!named() && waited.elapsed() < 10000 && process_.waitForReadyRead(10000)) {
     }
-    if (pty_.isEmpty()) {
+    if (!named()) {
         error_ = "the simulated board did not start (" + program + ": " +
                  (process_.error() == QProcess::FailedToStart
                       ? process_.errorString()
@@ -104,6 +106,10 @@ void DemoBoard::readOutput() {
         const std::string line = process_.readLine().trimmed().toStdString();
         if (pty_.isEmpty()) {
             pty_ = QString::fromStdString(line);
+            continue;
+        }
+        if (expect_reference_ && reference_pty_.isEmpty() && line.rfind('/', 0) == 0) {
+            reference_pty_ = QString::fromStdString(line);
             continue;
         }
         if (!timeline_.take(line)) continue;

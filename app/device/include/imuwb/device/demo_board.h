@@ -50,6 +50,8 @@ class DemoBoard : public QObject {
     // "" when it did not start (the reason in error()).
     QString start(const QString& program, const QStringList& board_args);
     const QString& error() const { return error_; }
+    // With --reference-device in the arguments: the reference's pty (the second line), else "".
+    const QString& referencePty() const { return reference_pty_; }
     const DemoTimeline& timeline() const { return timeline_; }
     // Where the scenario is now: the last anchor plus the wall-clock time since it arrived,
     // times the speed (the board announces an anchor as it sends its sample).
@@ -65,6 +67,8 @@ class DemoBoard : public QObject {
     void readOutput();
     QProcess process_;
     DemoTimeline timeline_;
+    bool expect_reference_ = false;
+    QString reference_pty_;
     QString error_;
     QString pty_;  // the first line of its stdout
     QElapsedTimer since_anchor_;
