@@ -16,6 +16,8 @@ add_library(imuwb_views STATIC
   include/imuwb/views/sensor_plots.h
   src/main_window.cpp
   src/main_window_layouts.cpp
+  src/reference_panel.cpp
+  include/imuwb/views/reference_panel.h
   include/imuwb/views/main_window.h
   include/imuwb/views/attitude_plots.h
   include/imuwb/views/vtk_view.h

@@ -17,6 +17,9 @@
 
 #include "event_timing.h"
 #include "imuwb/device/demo_board.h"
+#include "imuwb/device/reference_device.h"
+#include "imuwb/views/attitude_plots.h"
+#include "imuwb/views/reference_panel.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/views/attitude_view.h"
@@ -67,10 +70,17 @@ int main(int argc, char** argv) {
                                    "attitude");
     const QCommandLineOption measure(
         "measure", "write frame times and event-loop latency (JSON) when quitting", "FILE");
+    const QCommandLineOption reference_device(
+        "reference-device",
+        "with --demo: a simulated reference device on a second port, vectornav, xsens, mavlink or "
+        "native (the paper's experiment 1; the scenario defaults to align-wiggle and the sensors "
+        "to calibrated)",
+        "NAME");
     const QCommandLineOption window_size(
         "window-size", "the window's size in pixels, 640x480 to 7680x4320 (docs, tests)", "WxH");
     cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
-                    measure, open, play, seek, wizard, compare, calibration, window_size});
+                    measure, open, play, seek, wizard, compare, calibration, window_size,
+                    reference_device});
     cli.process(app);
 
     imuwb::device::LiveSession session;
@@ -87,6 +97,12 @@ int main(int argc, char** argv) {
                          cli.value(quit_after).toStdString().c_str());
             return 2;
         }
+    }
+    if (cli.isSet(reference_device) && !cli.isSet(demo)) {
+        std::fprintf(stderr,
+                     "imu-workbench: --reference-device needs --demo (a real reference device is "
+                     "connected in the Reference device panel)\n");
+        return 2;
     }
     int wizard_step = 0;
     if (cli.isSet(wizard)) {
@@ -144,15 +160,28 @@ int main(int argc, char** argv) {
 
     imuwb::device::DemoBoard board;
     if (cli.isSet(demo)) {
+        const bool with_reference = cli.isSet(reference_device);
+        QStringList board_args{
+            "--protocol",
+            "native",
+            "--scenario",
+            with_reference && !cli.isSet(scenario) ? QString("align-wiggle") : cli.value(scenario),
+            "--sensor",
+            with_reference && !cli.isSet(sensor) ? QString("calibrated") : cli.value(sensor),
+            "--rate",
+            cli.value(rate),
+            "--speed",
+            cli.value(board_speed)};
+        if (with_reference) board_args << "--reference-device" << cli.value(reference_device);
         const QString pty = board.start(
-            QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli"),
-            {"--protocol", "native", "--scenario", cli.value(scenario), "--sensor",
-             cli.value(sensor), "--rate", cli.value(rate), "--speed", cli.value(board_speed)});
+            QDir(QApplication::applicationDirPath()).filePath("imu-workbench-cli"), board_args);
         if (pty.isEmpty()) {
             std::fprintf(stderr, "imu-workbench: %s\n", board.error().toStdString().c_str());
             return 1;
         }
         window.setDemoBoard(&board);
+        if (with_reference)
+            window.referencePanel()->connectTo(board.referencePty(), cli.value(reference_device));
         window.connectTo(pty, "native");
     }
     if (cli.isSet(open)) {
@@ -190,6 +219,15 @@ int main(int argc, char** argv) {
             }
             std::fprintf(stderr, "imu-workbench: %llu samples shown\n",
                          static_cast<unsigned long long>(window.samplesShown()));
+            if (window.referenceDevice()->isOpen()) {
+                std::fprintf(stderr, "imu-workbench: reference device %s\n",
+                             window.referencePanel()->alignmentText().toStdString().c_str());
+                if (const auto rmse = window.plots()->windowRmseDeg())
+                    std::fprintf(stderr,
+                                 "imu-workbench: RMSE against the aligned reference over the "
+                                 "plots' window: %.3f deg\n",
+                                 *rmse);
+            }
             if (cli.isSet(measure)) {
                 auto quantile = [](std::vector<double> v, double q) {
                     if (v.empty()) return 0.0;

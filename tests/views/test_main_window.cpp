@@ -151,6 +151,31 @@ class TestMainWindow : public QObject {
         const auto distinct = std::unique(colours.begin(), colours.end()) - colours.begin();
         QVERIFY2(distinct > 50, qPrintable(QString::number(distinct)));
     }
+
+    // Issue 16's two-device demo: the simulated board and a simulated reference on a second
+    // port (Xsens: it carries a clock, so --board-speed 4 works), aligned live; the plots show
+    // the filter against the aligned reference. Quitting used to crash (the reference handed
+    // its held batches to plots already destroyed).
+    void demoWithAReferenceDeviceShowsTheFilterAgainstTheAlignedReference() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QProcess gui;
+        gui.start(IMUWB_GUI, {"--demo", "--reference-device", "xsens", "--board-speed", "4",
+                              "--quit-after", "14"});
+        QVERIFY(gui.waitForFinished(90000));
+        const QString err = QString::fromUtf8(gui.readAllStandardError());
+        QCOMPARE(gui.exitStatus(), QProcess::NormalExit);
+        QVERIFY2(gui.exitCode() == 0, qPrintable(err));
+        QVERIFY2(err.contains("reference device aligned: clock"), qPrintable(err));
+        QVERIFY2(err.contains("mounting roll 3.00° pitch -2.00° yaw 10.00°"), qPrintable(err));
+        const auto m = QRegularExpression("aligned reference over the plots' window: ([0-9.]+) deg")
+                           .match(err);
+        QVERIFY2(m.hasMatch(), qPrintable(err));
+        QVERIFY2(m.captured(1).toDouble() < 0.5, qPrintable(err));
+        QProcess refused;
+        refused.start(IMUWB_GUI, {"--reference-device", "xsens", "--quit-after", "1"});
+        QVERIFY(refused.waitForFinished(30000));
+        QCOMPARE(refused.exitCode(), 2);
+    }
 };
 
 QTEST_GUILESS_MAIN(TestMainWindow)

@@ -30,12 +30,14 @@
 #include <QVBoxLayout>
 
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/filter_panel.h"
+#include "imuwb/views/reference_panel.h"
 #include "imuwb/views/replay_bar.h"
 #include "imuwb/views/sensor_plots.h"
 
@@ -64,6 +66,7 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     split->setSizes({460, 340});
     setCentralWidget(split);
     buildConnectionPanel();
+    buildReferencePanel();
     state_ = new QLabel("not connected", this);
     statusBar()->addWidget(state_, 1);
     calibration_ = new QLabel(this);
@@ -109,7 +112,11 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     connect(&replay_, &device::ReplaySession::batch, this, &MainWindow::onBatch);
     buildMenus();
 
-    connect(&session_, &device::LiveSession::batch, this, &MainWindow::onBatch);
+    // Live batches pass the reference device, which fills in its aligned attitude (at once when
+    // no reference is connected).
+    connect(&session_, &device::LiveSession::batch, reference_,
+            &device::ReferenceDevice::boardBatch);
+    connect(reference_, &device::ReferenceDevice::joined, this, &MainWindow::onBatch);
     connect(&session_, &device::LiveSession::connectionChanged, this,
             [this](bool up, const QString& why) {
                 // A new connection's session time starts again at 0: the plots go on after
@@ -209,7 +216,11 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     if (!settings.value("window/geometry").isValid()) resize(1200, 800);
 }
 
-MainWindow::~MainWindow() = default;
+MainWindow::~MainWindow() {
+    // Before the plots go: it may still hand them the batches it held.
+    delete reference_;
+    reference_ = nullptr;
+}
 
 void MainWindow::buildConnectionPanel() {
     auto* dock = new QDockWidget("Connection", this);
@@ -312,6 +323,21 @@ void MainWindow::buildConnectionPanel() {
     form->addRow(recording_);
     dock->setWidget(panel);
     addDockWidget(Qt::LeftDockWidgetArea, dock);
+}
+
+void MainWindow::buildReferencePanel() {
+    reference_ = new device::ReferenceDevice(this);
+    auto* dock = new QDockWidget("Reference device", this);
+    dock->setObjectName("referenceDock");
+    reference_panel_ = new ReferencePanel(*reference_, dock);
+    dock->setWidget(reference_panel_);
+    addDockWidget(Qt::LeftDockWidgetArea, dock);
+    // The plots name what they compare with: the aligned reference, or nothing until then.
+    connect(reference_, &device::ReferenceDevice::alignmentChanged, this, [this] {
+        if (reference_->isOpen() && reference_->alignment())
+            statusBar()->showMessage("reference: " + reference_->port() +
+                                     ", aligned into the board's frames");
+    });
 }
 
 void MainWindow::applyBoardRotation(const QString& text) {

@@ -48,6 +48,8 @@ ReferenceDevice::ReferenceDevice(QObject* parent) : QObject(parent) {
 }
 
 ReferenceDevice::~ReferenceDevice() {
+    // Whoever listens may be half destroyed by now (a window closing): no more signals.
+    blockSignals(true);
     close();
     worker_.waitForFinished();
 }

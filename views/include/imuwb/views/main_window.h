@@ -14,6 +14,7 @@ namespace imuwb::device {
 class LiveSession;
 class ReplaySession;
 class DemoBoard;
+class ReferenceDevice;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -35,6 +36,7 @@ class SensorPlots;
 class FilterPanel;
 class ReplayBar;
 class CalibrationWizard;
+class ReferencePanel;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -44,6 +46,10 @@ class MainWindow : public QMainWindow {
     ~MainWindow() override;
     // Fills in the port and connects (the demo's simulated board).
     void connectTo(const QString& port, const QString& protocol = "auto");
+    // The reference device on a second port (reference_device.h): the board's batches go
+    // through it, joined with its aligned attitude, before the plots see them.
+    device::ReferenceDevice* referenceDevice() const { return reference_; }
+    ReferencePanel* referencePanel() const { return reference_panel_; }
     AttitudeView* attitudeView() const { return view_; }
     AttitudePlots* plots() const { return plots_; }
     FilterPanel* filterPanel() const { return filter_panel_; }
@@ -112,6 +118,9 @@ class MainWindow : public QMainWindow {
     ReplayBar* replay_bar_ = nullptr;
     CalibrationWizard* wizard_ = nullptr;
     device::DemoBoard* demo_board_ = nullptr;
+    device::ReferenceDevice* reference_ = nullptr;
+    ReferencePanel* reference_panel_ = nullptr;
+    void buildReferencePanel();
     QLabel* calibration_ = nullptr;
     AttitudeView* view_ = nullptr;
     AttitudePlots* plots_ = nullptr;
