@@ -26,6 +26,7 @@ target_link_libraries(imuwb_io
 
 add_subdirectory(device)
 add_subdirectory(wizard)
+add_subdirectory(registry)
 
 add_executable(imuwb_cli
   cli/main.cpp
@@ -42,13 +43,14 @@ add_executable(imuwb_cli
   cli/command_export.cpp
   cli/command_board.cpp
   cli/command_align.cpp
+  cli/command_boards.cpp
   cli/simulated_reference.cpp
   cli/command_record.cpp
   cli/device_recording.cpp
   cli/command_info.cpp
 )
 set_target_properties(imuwb_cli PROPERTIES OUTPUT_NAME imu-workbench-cli)
-target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_device imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)
+target_link_libraries(imuwb_cli PRIVATE imuwb_io imuwb_protocol imuwb_device imuwb_registry imuwb_calibration nlohmann_json::nlohmann_json imuwb_warnings)
 
 # The GUI (widgets from views/).
 add_executable(imuwb_gui gui/main.cpp gui/event_timing.cpp)

@@ -56,39 +56,9 @@ int runCompare(const ArgList& argv) {
     heading.max_tilt_rad = args.number("max-tilt-deg", 60.0, 0.0, 90.0) / kDegPerRad;
     const calib::ProfileComparison c = calib::compareProfiles(a, b, heading);
 
-    struct Row {
-        const char* key;
-        const std::optional<double>& value;
-        const char* label;
-    };
-    const Row rows[] = {
-        {"mag_hard_iron_err_pct_field", c.mag_hard_iron_err_pct_field,
-         "magnetometer hard iron       % of the field"},
-        {"mag_soft_iron_max_err_pct", c.mag_soft_iron_max_err_pct,
-         "magnetometer soft iron       % (largest entry, det W = 1)"},
-        {"mag_field_norm_err_pct", c.mag_field_norm_err_pct, "magnetometer field norm      %"},
-        {"mag_alignment_err_deg", c.mag_alignment_err_deg, "magnetometer alignment       deg"},
-        {"mag_heading_err_rms_deg", c.mag_heading_err_rms_deg, "heading error RMS            deg"},
-        {"mag_heading_err_max_deg", c.mag_heading_err_max_deg, "heading error max            deg"},
-        {"accel_bias_max_err_mg", c.accel_bias_max_err_mg,
-         "accelerometer bias           mg (largest axis)"},
-        {"accel_scale_max_err_pct", c.accel_scale_max_err_pct, "accelerometer scale          %"},
-        {"accel_misalignment_max_err_deg", c.accel_misalignment_max_err_deg,
-         "accelerometer misalignment   deg"},
-        {"gyro_bias_max_err_dps", c.gyro_bias_max_err_dps, "gyro bias                    deg/s"},
-        {"gyro_scale_max_err_pct", c.gyro_scale_max_err_pct, "gyro scale                   %"},
-        {"gyro_misalignment_max_err_deg", c.gyro_misalignment_max_err_deg,
-         "gyro misalignment            deg"},
-        {"gyro_white_noise_max_err_pct", c.gyro_white_noise_max_err_pct,
-         "gyro white noise             %"},
-        {"gyro_gm_sigma_max_err_pct", c.gyro_gm_sigma_max_err_pct,
-         "gyro Gauss-Markov sigma      %"},
-        {"gyro_beta_max_err_pct", c.gyro_beta_max_err_pct, "gyro Gauss-Markov beta       %"},
-    };
+    const std::vector<io::ComparisonField> fields = io::comparisonFields(c);
     if (args.flag("json")) {
-        Json j = Json::object();
-        for (const Row& r : rows)
-            if (r.value) j[r.key] = *r.value;
+        Json j = io::comparisonJson(c);
         if (c.mag_heading_err_rms_deg) {
             j["heading_dip_deg"] = dip_deg;
             j["heading_max_tilt_deg"] = heading.max_tilt_rad * kDegPerRad;
@@ -97,13 +67,8 @@ int runCompare(const ArgList& argv) {
         return 0;
     }
     std::printf("%s against %s (the reference)\n", path_a.c_str(), path_b.c_str());
-    bool any = false;
-    for (const Row& r : rows)
-        if (r.value) {
-            std::printf("  %-58s %10.4f\n", r.label, *r.value);
-            any = true;
-        }
-    if (!any) std::printf("  the two profiles have no part in common\n");
+    for (const io::ComparisonField& f : fields) std::printf("  %-58s %10.4f\n", f.label, f.value);
+    if (fields.empty()) std::printf("  the two profiles have no part in common\n");
     if (c.mag_heading_err_rms_deg)
         std::printf("  (heading over tilts up to %.0f deg, dip %.1f deg from %s)\n",
                     heading.max_tilt_rad * kDegPerRad, dip_deg, dip_source.c_str());

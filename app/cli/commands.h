@@ -19,6 +19,7 @@ int runConvert(const ArgList& args);
 int runCalibrate(const ArgList& args);
 int runCompare(const ArgList& args);
 int runAlign(const ArgList& args);
+int runBoards(const ArgList& args);
 int runExport(const ArgList& args);
 int runBoard(const ArgList& args);
 int runRecord(const ArgList& args);

@@ -50,6 +50,11 @@ const Command kCommands[] = {
      "align SESSION_FOLDER | BOARD REFERENCE [--filter NAME|recorded] [--store (into the "
      "session's manifest)] [--json]",
      imuwb::cli::runAlign},
+    {"boards", "the board registry: every board calibrated, its profiles and their drift",
+     "boards list | show ID | history ID | add PROFILE.json [--board ID (1..64 of A-Z a-z 0-9 . _ - :)]"
+     " [--bench NAME] [--registry PATH.sqlite|sqlite:PATH|postgresql://USER[:PW]@HOST[:PORT]/DB]"
+     " [--json]   (default registry: boards.sqlite in the application data folder)",
+     imuwb::cli::runBoards},
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
      "board [--pty | --port PATH] [--link PATH]"
      " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens]"

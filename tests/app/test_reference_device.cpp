@@ -33,11 +33,15 @@ class TestReferenceDevice : public QObject {
         QObject::connect(&live, &device::LiveSession::batch, &reference,
                          &device::ReferenceDevice::boardBatch);
         double sum = 0.0;
-        std::size_t joined = 0, with_reference = 0;
+        std::size_t joined = 0, with_reference = 0, unaligned_with_reference = 0;
         QObject::connect(&reference, &device::ReferenceDevice::joined, this,
                          [&](const device::LiveBatch& b) {
                              joined += b.size();
-                             if (!reference.alignment()) return;
+                             if (!reference.alignment()) {
+                                 // The board's frames carry its truth: it is not the reference's.
+                                 for (const auto& r : b.references) unaligned_with_reference += r.has_value();
+                                 return;
+                             }
                              for (std::size_t i = 0; i < b.size(); ++i) {
                                  if (!b.references[i]) continue;
                                  const double e =
@@ -60,6 +64,8 @@ class TestReferenceDevice : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(reference.alignment()->clock_drift_sigma > 0.0, 30000);
         QTest::qWait(12000);
         qInfo("%s", qPrintable(reference.alignmentText()));
+        QCOMPARE(unaligned_with_reference, std::size_t{0});
+        QVERIFY(joined > 1000);
         const io::StoredAlignment a = *reference.alignment();
         const Quat mounting =
             quatFromEuler({3.0 * kRadPerDeg, -2.0 * kRadPerDeg, 10.0 * kRadPerDeg});

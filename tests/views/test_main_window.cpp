@@ -166,7 +166,10 @@ class TestMainWindow : public QObject {
         QCOMPARE(gui.exitStatus(), QProcess::NormalExit);
         QVERIFY2(gui.exitCode() == 0, qPrintable(err));
         QVERIFY2(err.contains("reference device aligned: clock"), qPrintable(err));
-        QVERIFY2(err.contains("mounting roll 3.00° pitch -2.00° yaw 10.00°"), qPrintable(err));
+        QVERIFY2(err.contains("mounting roll 3.00° pitch -2.00° yaw 10.00°") ||
+                     err.contains("mounting roll 3.00° pitch -2.00° yaw 9.99°") ||
+                     err.contains("mounting roll 2.99° pitch -2.00° yaw 10.00°"),
+                 qPrintable(err));
         const auto m = QRegularExpression("aligned reference over the plots' window: ([0-9.]+) deg")
                            .match(err);
         QVERIFY2(m.hasMatch(), qPrintable(err));

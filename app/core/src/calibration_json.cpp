@@ -335,3 +335,43 @@ std::string utcNowIso8601() {
 }
 
 }  // namespace imuwb::io
+
+namespace imuwb::io {
+
+std::vector<ComparisonField> comparisonFields(const calib::ProfileComparison& c) {
+    const std::pair<const char*, std::pair<const char*, const std::optional<double>*>> rows[] = {
+        {"mag_hard_iron_err_pct_field",
+         {"magnetometer hard iron       % of the field", &c.mag_hard_iron_err_pct_field}},
+        {"mag_soft_iron_max_err_pct",
+         {"magnetometer soft iron       % (largest entry, det W = 1)", &c.mag_soft_iron_max_err_pct}},
+        {"mag_field_norm_err_pct", {"magnetometer field norm      %", &c.mag_field_norm_err_pct}},
+        {"mag_alignment_err_deg", {"magnetometer alignment       deg", &c.mag_alignment_err_deg}},
+        {"mag_heading_err_rms_deg", {"heading error RMS            deg", &c.mag_heading_err_rms_deg}},
+        {"mag_heading_err_max_deg", {"heading error max            deg", &c.mag_heading_err_max_deg}},
+        {"accel_bias_max_err_mg",
+         {"accelerometer bias           mg (largest axis)", &c.accel_bias_max_err_mg}},
+        {"accel_scale_max_err_pct", {"accelerometer scale          %", &c.accel_scale_max_err_pct}},
+        {"accel_misalignment_max_err_deg",
+         {"accelerometer misalignment   deg", &c.accel_misalignment_max_err_deg}},
+        {"gyro_bias_max_err_dps", {"gyro bias                    deg/s", &c.gyro_bias_max_err_dps}},
+        {"gyro_scale_max_err_pct", {"gyro scale                   %", &c.gyro_scale_max_err_pct}},
+        {"gyro_misalignment_max_err_deg",
+         {"gyro misalignment            deg", &c.gyro_misalignment_max_err_deg}},
+        {"gyro_white_noise_max_err_pct",
+         {"gyro white noise             %", &c.gyro_white_noise_max_err_pct}},
+        {"gyro_gm_sigma_max_err_pct", {"gyro Gauss-Markov sigma      %", &c.gyro_gm_sigma_max_err_pct}},
+        {"gyro_beta_max_err_pct", {"gyro Gauss-Markov beta       %", &c.gyro_beta_max_err_pct}},
+    };
+    std::vector<ComparisonField> out;
+    for (const auto& [key, rest] : rows)
+        if (*rest.second) out.push_back({key, rest.first, **rest.second});
+    return out;
+}
+
+nlohmann::ordered_json comparisonJson(const calib::ProfileComparison& c) {
+    nlohmann::ordered_json j = nlohmann::ordered_json::object();
+    for (const ComparisonField& f : comparisonFields(c)) j[f.key] = f.value;
+    return j;
+}
+
+}  // namespace imuwb::io

@@ -25,8 +25,8 @@ QString describe(const io::StoredAlignment& a) {
     const QString drift = a.clock_drift_sigma > 0.0
                               ? QString("drift %1 ppm").arg(1e6 * a.clock_drift, 0, 'f', 0)
                               : QString("drift not yet (one window)");
-    return QString("clock %1 ms (σ %2), %3 · mounting roll %4° pitch %5° yaw %6° "
-                   "(σ %7°) · heading %8° (σ %9°)")
+    return QString("clock %1 ms (σ %2), %3\nmounting roll %4° pitch %5° yaw %6° (σ %7°)\n"
+                   "heading %8° (σ %9°)")
         .arg(1e3 * a.clock_offset_s, 0, 'f', 2)
         .arg(1e3 * a.clock_offset_sigma_s, 0, 'f', 2)
         .arg(drift)
@@ -134,6 +134,10 @@ void ReferenceDevice::release(bool everything) {
     std::size_t n = 0;
     for (; n < pending_.size(); ++n) {
         const double t = pending_.samples[n].t_s;
+        // The reference is this device's: one the board's own stream carried (a simulator's
+        // truth, an autopilot's estimate) is not shown under its name, before the alignment
+        // or after.
+        pending_.references[n].reset();
         if (alignment_ && reference_latest) {
             const double t_ref =
                 t + alignment_->clock_offset_s + alignment_->clock_drift * (t - alignment_->clock_t0_s);

@@ -8,8 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "imuwb/calib/calibration_profile.h"
+#include "imuwb/calib/profile_comparison.h"
 
 namespace imuwb::io {
 
@@ -30,6 +32,16 @@ calib::CalibrationProfile readCalibrationProfile(const std::string& path);
 // Atomic (atomic_file.h).
 void writeCalibrationProfile(const calib::CalibrationProfile& profile, const std::string& path);
 void writeCalibrationJson(const nlohmann::ordered_json& json, const std::string& path);
+
+// The figures of a profile comparison (calib/profile_comparison.h) that both profiles allow,
+// each with its JSON key and its label with the unit, in a fixed order (compare, the registry).
+struct ComparisonField {
+    const char* key;
+    const char* label;
+    double value;
+};
+std::vector<ComparisonField> comparisonFields(const calib::ProfileComparison& comparison);
+nlohmann::ordered_json comparisonJson(const calib::ProfileComparison& comparison);
 
 // The current UTC time as ISO 8601, for created_utc.
 std::string utcNowIso8601();
