@@ -85,7 +85,7 @@ void ReplayBar::chooseFile() {
     QSettings settings;
     const QString path = QFileDialog::getOpenFileName(
         this, "Open a session to replay", settings.value("replay/dir").toString(),
-        "Sessions (*.raw *.csv *.mat *.ulg *.tlog);;All files (*)");
+        "Sessions (*.raw *.csv *.mat *.ulg *.tlog manifest.json);;All files (*)");
     if (path.isEmpty()) return;
     settings.setValue("replay/dir", QFileInfo(path).absolutePath());
     QString error;
