@@ -432,12 +432,60 @@ int runPorts(const ArgList& argv) {
     return 0;
 }
 
+namespace {
+
+// A multi-device session folder: each device's raw bytes through its decoder again; with -o, a
+// new session folder with the CSVs and the manifest (its alignments kept: the same decoders give
+// the same session times).
+int replayDevices(const Args& args, const std::string& input) {
+    if (args.value("speed") && args.value("speed", "max") != "max")
+        throw UsageError("--speed: a multi-device session is replayed at max speed only");
+    const std::string manifest_path = io::manifestPath(input);
+    const io::SessionManifest m = io::readManifest(manifest_path);
+    const std::filesystem::path folder = std::filesystem::path(manifest_path).parent_path();
+    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    std::error_code same_ec;
+    if (out && std::filesystem::equivalent(*out, folder, same_ec))
+        throw UsageError("-o " + *out + " is the session being replayed");
+    std::vector<Session> sessions;
+    for (const io::SessionDevice& d : m.devices) {
+        const std::string raw_path = (folder / d.raw()).string();
+        const device::RawRecording raw = device::readRawRecording(raw_path);
+        device::LinkPipeline pipeline(d.protocol.empty() ? "auto" : d.protocol,
+                                      decoderOptions(args), false);
+        pipeline.setHostOrigin(0);  // the raw's times count from the session's start
+        Session s = device::decodeRawRecording(raw, pipeline);
+        if (s.samples.empty()) throw std::runtime_error(raw_path + ": no samples decoded");
+        s.setMetadata("source", "replay of " + raw_path);
+        if (!args.flag("json")) std::printf("%s: ", d.name.c_str());
+        printStatistics(pipeline.statistics(),
+                        raw.records.empty() ? 0.0 : raw.records.back().host_ns * 1e-9,
+                        args.flag("json"));
+        sessions.push_back(std::move(s));
+    }
+    if (!out) return 0;
+    // Everything is decoded before anything is written; each file atomically, the manifest last.
+    std::error_code ec;
+    if (std::filesystem::exists(std::filesystem::path(*out) / io::kManifestFileName, ec))
+        throw std::runtime_error(*out + ": already holds a session (manifest.json)");
+    std::filesystem::create_directories(*out, ec);
+    if (ec) throw std::runtime_error(*out + ": cannot create the folder: " + ec.message());
+    for (std::size_t i = 0; i < m.devices.size(); ++i)
+        io::writeSessionCsv(sessions[i], (std::filesystem::path(*out) / m.devices[i].csv()).string());
+    io::writeManifest(m, (std::filesystem::path(*out) / io::kManifestFileName).string());
+    if (!args.flag("json")) std::printf("wrote %s\n", out->c_str());
+    return 0;
+}
+
+}  // namespace
+
 int runReplay(const ArgList& argv) {
     const Args args(argv,
                     {"protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key",
                      "motioncal-variant", "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");
+    if (io::isMultiDeviceSession(input)) return replayDevices(args, input);
     if (!std::filesystem::exists(input) && std::filesystem::exists(input + ".raw")) input += ".raw";
     const std::string speed = args.value("speed", "max");
     double factor = 0.0;  // 0: as fast as possible

@@ -84,9 +84,9 @@ const Command kCommands[] = {
      "info LOG.ulg", imuwb::cli::runInfo},
     {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
-     "replay NAME[.raw] [--speed 0.001..1e6|max] [--protocol ...] [--columns MAPPING]"
+     "replay NAME[.raw] | SESSION_FOLDER [--speed 0.001..1e6|max (a folder: max)] [--protocol ...] [--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu NAME] [--mavlink-key 64-HEX-DIGITS]"
-     " [--motioncal-variant nxp|adafruit] [-o SESSION.csv] [--json]",
+     " [--motioncal-variant nxp|adafruit] [-o SESSION.csv | -o FOLDER] [--json]",
      imuwb::cli::runReplay},
     {"send-calibration",
      "send a profile's magnetometer calibration to a MotionCal-compatible board, verify the echo",

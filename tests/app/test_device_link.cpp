@@ -352,6 +352,22 @@ class TestDeviceLink : public QObject {
         QCOMPARE(row["reference"].toString(), QString("reference"));
         // The board's truth says 0.03 deg (aReferenceDeviceOnASecondPortIsAligned).
         QVERIFY2(row["total_rmse_deg"].toDouble() < 0.1, e.left(300).constData());
+        // replay: every device's raw bytes through its decoder again, into a new session.
+        const QString again = dir.filePath("again");
+        QProcess replay;
+        replay.start(IMUWB_CLI, {"replay", session, "-o", again});
+        QVERIFY(replay.waitForFinished(60000));
+        QVERIFY2(replay.exitCode() == 0, replay.readAllStandardError().constData());
+        for (const char* name : {"board", "xsens"}) {
+            const Session a = io::readSessionCsv(session.toStdString() + "/" + name + ".csv");
+            const Session b = io::readSessionCsv(again.toStdString() + "/" + name + ".csv");
+            QCOMPARE(b.samples.size(), a.samples.size());
+        }
+        QVERIFY(io::readManifest(again.toStdString() + "/manifest.json").alignment("xsens"));
+        QProcess onto_itself;
+        onto_itself.start(IMUWB_CLI, {"replay", session, "-o", session});
+        QVERIFY(onto_itself.waitForFinished(60000));
+        QCOMPARE(onto_itself.exitCode(), 2);
     }
 
     void droppedFramesAreCountedAsLost() {
