@@ -126,6 +126,10 @@ if(IMUWB_BUILD_APP)
   target_compile_definitions(test_calibration_wizard PRIVATE
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
   add_dependencies(test_calibration_wizard imuwb_cli)
+  imuwb_qtest(test_boards_window gui views/test_boards_window.cpp)
+  target_link_libraries(test_boards_window PRIVATE imuwb_views imuwb_registry)
+  target_compile_definitions(test_boards_window PRIVATE
+                             IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
   imuwb_qtest(test_replay_window gui views/test_replay_window.cpp)
   target_link_libraries(test_replay_window PRIVATE imuwb_views)
   target_compile_definitions(test_replay_window PRIVATE

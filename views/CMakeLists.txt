@@ -17,6 +17,8 @@ add_library(imuwb_views STATIC
   src/main_window.cpp
   src/main_window_layouts.cpp
   src/reference_panel.cpp
+  src/boards_window.cpp
+  include/imuwb/views/boards_window.h
   include/imuwb/views/reference_panel.h
   include/imuwb/views/main_window.h
   include/imuwb/views/attitude_plots.h
@@ -41,7 +43,7 @@ set_target_properties(imuwb_views PROPERTIES AUTOMOC ON)
 target_include_directories(imuwb_views PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_definitions(imuwb_views PRIVATE IMUWB_RESOURCES_DIR="${PROJECT_SOURCE_DIR}/resources"
                            IMUWB_VERSION="${PROJECT_VERSION}")
-target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent Qt6::Svg
+target_link_libraries(imuwb_views PUBLIC imuwb_estimator imuwb_device imuwb_wizard imuwb_registry Qt6::Widgets Qt6::OpenGLWidgets Qt6::Concurrent Qt6::Svg
   QCustomPlotQt6::QCustomPlotQt6 ${VTK_LIBRARIES}
   PRIVATE imuwb_warnings)
 vtk_module_autoinit(TARGETS imuwb_views MODULES ${VTK_LIBRARIES})

@@ -34,6 +34,7 @@
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
+#include "imuwb/views/boards_window.h"
 #include "imuwb/views/attitude_view.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/filter_panel.h"
@@ -508,6 +509,11 @@ void MainWindow::buildMenus() {
     QAction* wizard =
         tools->addAction("Calibration &wizard...", this, [this] { showCalibrationWizard(); });
     wizard->setShortcut(QKeySequence("Ctrl+Shift+C"));
+    tools->addAction("&Boards...", this, [this] {
+        auto* boards = new BoardsWindow({}, this);
+        boards->setAttribute(Qt::WA_DeleteOnClose);
+        boards->show();
+    });
     QMenu* view = menuBar()->addMenu("&View");
     for (QDockWidget* d : findChildren<QDockWidget*>()) view->addAction(d->toggleViewAction());
     for (QToolBar* t : findChildren<QToolBar*>()) view->addAction(t->toggleViewAction());
