@@ -92,8 +92,8 @@ int runAlign(const ArgList& argv) {
         return 1;
     }
     if (in.manifest)
-        a.device_clock_offset_s = io::deviceClockOffset(a, in.manifest->board(),
-                                                        *in.manifest->device(in.reference_name));
+        a.device_clock_offset_s =
+            io::deviceClockOffset(a, in.manifest->board(), *in.manifest->device(in.reference_name));
     // The board's estimate against the aligned reference at each board sample.
     const std::vector<Quat> aligned = io::alignedReferenceAtBoard(in.board, in.reference, a);
     double sum = 0.0;
@@ -129,8 +129,7 @@ int runAlign(const ArgList& argv) {
         if (std::isfinite(a.device_clock_offset_s))
             j["device_clock_offset_ms"] = 1e3 * a.device_clock_offset_s;
         j["mounting_rpy_deg"] = {m.roll_rad * kDeg, m.pitch_rad * kDeg, m.yaw_rad * kDeg};
-        j["mounting_sigma_deg"] = {a.mounting_sigma_rad.x() * kDeg,
-                                   a.mounting_sigma_rad.y() * kDeg,
+        j["mounting_sigma_deg"] = {a.mounting_sigma_rad.x() * kDeg, a.mounting_sigma_rad.y() * kDeg,
                                    a.mounting_sigma_rad.z() * kDeg};
         j["mounting_spec"] = spec;
         j["heading_offset_deg"] = a.heading_offset_rad * kDeg;

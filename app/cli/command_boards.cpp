@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `boards`: the board registry (registry/board_registry.h) from the command line.
-#include <QCoreApplication>
 #include <unistd.h>
+#include <QCoreApplication>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
@@ -25,14 +25,14 @@ json summaryJson(const registry::BoardSummary& b) {
 }
 
 json recordJson(const registry::ProfileRecord& r, bool with_profile) {
-    json j = {{"id", r.id},
-              {"board", r.board_id},
-              {"saved_utc", r.saved_utc},
-              {"bench", r.bench},
-              {"passed", r.passed ? json(*r.passed) : json(nullptr)},
-              {"quality", json::parse(r.quality_json)},
-              {"drift_from_previous",
-               r.drift_json.empty() ? json(nullptr) : json::parse(r.drift_json)}};
+    json j = {
+        {"id", r.id},
+        {"board", r.board_id},
+        {"saved_utc", r.saved_utc},
+        {"bench", r.bench},
+        {"passed", r.passed ? json(*r.passed) : json(nullptr)},
+        {"quality", json::parse(r.quality_json)},
+        {"drift_from_previous", r.drift_json.empty() ? json(nullptr) : json::parse(r.drift_json)}};
     if (with_profile) j["profile"] = json::parse(r.profile_json);
     return j;
 }
@@ -68,8 +68,9 @@ int runBoards(const ArgList& argv) {
     QCoreApplication::setApplicationName("imu-workbench");
     registry::RegistryLocation location;
     try {
-        location = args.value("registry") ? registry::RegistryLocation::parse(*args.value("registry"))
-                                          : registry::RegistryLocation::defaultLocation();
+        location = args.value("registry")
+                       ? registry::RegistryLocation::parse(*args.value("registry"))
+                       : registry::RegistryLocation::defaultLocation();
     } catch (const registry::RegistryError& e) {
         throw UsageError(e.what());
     }
@@ -102,7 +103,8 @@ int runBoards(const ArgList& argv) {
         if (what == "show") {
             if (as_json) {
                 json j = summaryJson(*board);
-                j["last_profile"] = history.empty() ? json(nullptr) : recordJson(history.back(), true);
+                j["last_profile"] =
+                    history.empty() ? json(nullptr) : recordJson(history.back(), true);
                 std::printf("%s\n", j.dump(2).c_str());
                 return 0;
             }
@@ -110,8 +112,8 @@ int runBoards(const ArgList& argv) {
                         board->first_seen_utc.c_str(), board->profiles);
             if (!history.empty()) {
                 const auto& r = history.back();
-                std::printf("  last: #%lld on %s at bench %s: %s\n  against the one before:\n", r.id,
-                            r.saved_utc.c_str(), r.bench.c_str(), verdict(r.passed));
+                std::printf("  last: #%lld on %s at bench %s: %s\n  against the one before:\n",
+                            r.id, r.saved_utc.c_str(), r.bench.c_str(), verdict(r.passed));
                 printDrift(r.drift_json);
             }
             return 0;

@@ -17,20 +17,20 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "device_recording.h"
-#include "imuwb/evaluation.h"
-#include "imuwb/filter_factory.h"
-#include "imuwb/io/atomic_file.h"
-#include "imuwb/io/device_alignment.h"
-#include "imuwb/io/session_loader.h"
-#include "imuwb/io/session_manifest.h"
 #include "imuwb/device/calibration_echo.h"
 #include "imuwb/device/link_pipeline.h"
 #include "imuwb/device/raw_replay.h"
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/serial_link.h"
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/io/device_alignment.h"
 #include "imuwb/io/session_csv.h"
+#include "imuwb/io/session_loader.h"
+#include "imuwb/io/session_manifest.h"
 
 namespace imuwb::cli {
 
@@ -162,8 +162,8 @@ std::vector<DeviceSpec> deviceSpecs(const Args& args) {
             const std::size_t eq = p.find('=');
             const bool named = eq != std::string::npos && p.rfind('/', eq) == std::string::npos;
             DeviceSpec spec;
-            spec.name = named ? p.substr(0, eq) : (++unnamed == 1 ? "board" : "device" +
-                                                                  std::to_string(unnamed));
+            spec.name = named ? p.substr(0, eq)
+                              : (++unnamed == 1 ? "board" : "device" + std::to_string(unnamed));
             spec.port = named ? p.substr(eq + 1) : p;
             specs.push_back(spec);
         }
@@ -235,8 +235,7 @@ std::optional<std::string> failure(const DeviceRecording& r) {
     if (stats.samples == 0) {
         // What the decoder saw says why (e.g. every frame refused for its signature).
         const std::string seen = stats.source.empty() ? "" : "; " + stats.source;
-        return r.label() + ": no sample decoded from " + std::to_string(stats.bytes) +
-               " bytes (" +
+        return r.label() + ": no sample decoded from " + std::to_string(stats.bytes) + " bytes (" +
                (stats.protocol.empty() ? "no known protocol detected"
                                        : "protocol " + stats.protocol) +
                seen + ")";
@@ -283,10 +282,9 @@ void printAlignment(const io::StoredAlignment& a) {
     std::printf(
         "%s against %s: clock %+.3f ms (sigma %.3f; between the devices' own clocks %+.3f ms), "
         "drift %+.1f ppm; mounting rpy %.3f, %.3f, %.3f deg (sigma %.3f); heading %.3f deg\n",
-        a.reference.c_str(), a.board.c_str(), 1e3 * a.clock_offset_s,
-        1e3 * a.clock_offset_sigma_s, 1e3 * a.device_clock_offset_s, 1e6 * a.clock_drift,
-        e.roll_rad * kDeg, e.pitch_rad * kDeg, e.yaw_rad * kDeg,
-        a.mounting_sigma_rad.maxCoeff() * kDeg, a.heading_offset_rad * kDeg);
+        a.reference.c_str(), a.board.c_str(), 1e3 * a.clock_offset_s, 1e3 * a.clock_offset_sigma_s,
+        1e3 * a.device_clock_offset_s, 1e6 * a.clock_drift, e.roll_rad * kDeg, e.pitch_rad * kDeg,
+        e.yaw_rad * kDeg, a.mounting_sigma_rad.maxCoeff() * kDeg, a.heading_offset_rad * kDeg);
 }
 
 // Several devices into one multi-device session folder (session_manifest.h).
@@ -294,7 +292,8 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
                   double seconds) {
     std::error_code ec;
     if (std::filesystem::exists(std::filesystem::path(folder) / io::kManifestFileName, ec))
-        throw std::runtime_error(folder + ": already holds a session (manifest.json); give "
+        throw std::runtime_error(folder +
+                                 ": already holds a session (manifest.json); give "
                                  "another -o");
     std::filesystem::create_directories(folder, ec);
     if (ec) throw std::runtime_error(folder + ": cannot create the folder: " + ec.message());
@@ -308,7 +307,8 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         manifest.devices.push_back({d.name, d.port, d.protocol,
                                     d.reference_of.empty() ? "board" : "reference", d.reference_of,
                                     std::nullopt, std::nullopt});
-    const std::string manifest_path = (std::filesystem::path(folder) / io::kManifestFileName).string();
+    const std::string manifest_path =
+        (std::filesystem::path(folder) / io::kManifestFileName).string();
     io::writeManifest(manifest, manifest_path);  // a crashed session still names its files
     const std::int64_t origin_ns = device::LinkPipeline::nowNs();
     std::vector<std::unique_ptr<DeviceRecording>> recordings;
@@ -354,7 +354,8 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
     if (failures.empty())
         for (const io::SessionDevice& d : manifest.devices)
             if (d.role == "reference")
-                manifest.alignments.push_back(alignRecorded(folder, *manifest.device(d.reference_of), d));
+                manifest.alignments.push_back(
+                    alignRecorded(folder, *manifest.device(d.reference_of), d));
     io::writeManifest(manifest, manifest_path);
     for (const io::StoredAlignment& a : manifest.alignments)
         if (!args.flag("json")) printAlignment(a);
@@ -471,7 +472,8 @@ int replayDevices(const Args& args, const std::string& input) {
     std::filesystem::create_directories(*out, ec);
     if (ec) throw std::runtime_error(*out + ": cannot create the folder: " + ec.message());
     for (std::size_t i = 0; i < m.devices.size(); ++i)
-        io::writeSessionCsv(sessions[i], (std::filesystem::path(*out) / m.devices[i].csv()).string());
+        io::writeSessionCsv(sessions[i],
+                            (std::filesystem::path(*out) / m.devices[i].csv()).string());
     io::writeManifest(m, (std::filesystem::path(*out) / io::kManifestFileName).string());
     if (!args.flag("json")) std::printf("wrote %s\n", out->c_str());
     return 0;

@@ -51,7 +51,8 @@ const Command kCommands[] = {
      "session's manifest)] [--json]",
      imuwb::cli::runAlign},
     {"boards", "the board registry: every board calibrated, its profiles and their drift",
-     "boards list | show ID | history ID | add PROFILE.json [--board ID (1..64 of A-Z a-z 0-9 . _ - :)]"
+     "boards list | show ID | history ID | add PROFILE.json [--board ID (1..64 of A-Z a-z 0-9 . _ "
+     "- :)]"
      " [--bench NAME] [--registry PATH.sqlite|sqlite:PATH|postgresql://USER[:PW]@HOST[:PORT]/DB]"
      " [--json]   (default registry: boards.sqlite in the application data folder)",
      imuwb::cli::runBoards},
@@ -84,7 +85,8 @@ const Command kCommands[] = {
      "info LOG.ulg", imuwb::cli::runInfo},
     {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
-     "replay NAME[.raw] | SESSION_FOLDER [--speed 0.001..1e6|max (a folder: max)] [--protocol ...] [--columns MAPPING]"
+     "replay NAME[.raw] | SESSION_FOLDER [--speed 0.001..1e6|max (a folder: max)] [--protocol ...] "
+     "[--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu NAME] [--mavlink-key 64-HEX-DIGITS]"
      " [--motioncal-variant nxp|adafruit] [-o SESSION.csv | -o FOLDER] [--json]",
      imuwb::cli::runReplay},

@@ -17,15 +17,15 @@
 
 #include "event_timing.h"
 #include "imuwb/device/demo_board.h"
-#include "imuwb/device/reference_device.h"
-#include "imuwb/views/attitude_plots.h"
-#include "imuwb/views/reference_panel.h"
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
+#include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/filter_panel.h"
 #include "imuwb/views/main_window.h"
+#include "imuwb/views/reference_panel.h"
 #include "imuwb/views/replay_bar.h"
 #include "imuwb/views/vtk_view.h"
 

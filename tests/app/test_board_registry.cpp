@@ -4,12 +4,12 @@
 // unprivileged user postgres when run as root): profiles with their drift from the previous
 // one, refusals that write nothing, and two benches (two processes) writing 1000 profiles each
 // to the same registry, all read back.
+#include <unistd.h>
 #include <QProcess>
 #include <QStandardPaths>
 #include <QTcpServer>
 #include <QTemporaryDir>
 #include <QtTest>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -46,7 +46,8 @@ std::string profileJson(double hard_iron_x_uT) {
 class PostgresServer {
   public:
     PostgresServer() {
-        const QStringList bins = QDir("/usr/lib/postgresql").entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name);
+        const QStringList bins =
+            QDir("/usr/lib/postgresql").entryList(QDir::Dirs | QDir::NoDotAndDotDot, QDir::Name);
         if (bins.isEmpty()) {
             why_ = "no PostgreSQL under /usr/lib/postgresql (./workbench setup installs it)";
             return;
@@ -62,15 +63,15 @@ class PostgresServer {
         if (as_root_) QProcess::execute("chown", {"postgres:postgres", dir_.path()});
         if (!run(bin_ + "initdb", {"-D", data_, "-U", "imuwb", "--auth=trust", "-E", "UTF8"}))
             return;
-        if (!run(bin_ + "pg_ctl",
-                 {"-D", data_, "-l", dir_.filePath("log"), "-w", "-o",
-                  QString("-p %1 -k %2 -c listen_addresses=127.0.0.1 -c fsync=off")
-                      .arg(port_)
-                      .arg(dir_.path()),
-                  "start"}))
+        if (!run(bin_ + "pg_ctl", {"-D", data_, "-l", dir_.filePath("log"), "-w", "-o",
+                                   QString("-p %1 -k %2 -c listen_addresses=127.0.0.1 -c fsync=off")
+                                       .arg(port_)
+                                       .arg(dir_.path()),
+                                   "start"}))
             return;
         started_ = true;
-        if (!run(bin_ + "createdb", {"-h", "127.0.0.1", "-p", QString::number(port_), "-U", "imuwb", "boards"}))
+        if (!run(bin_ + "createdb",
+                 {"-h", "127.0.0.1", "-p", QString::number(port_), "-U", "imuwb", "boards"}))
             return;
         ready_ = true;
     }
@@ -164,7 +165,8 @@ class TestBoardRegistry : public QObject {
         const auto pg = RegistryLocation::parse("postgresql://bench:secret@db.local:6543/boards");
         QVERIFY(pg.postgresql);
         QCOMPARE(pg.port, 6543);
-        QCOMPARE(QString::fromStdString(pg.describe()), QString("postgresql://bench@db.local:6543/boards"));
+        QCOMPARE(QString::fromStdString(pg.describe()),
+                 QString("postgresql://bench@db.local:6543/boards"));
         QCOMPARE(QString::fromStdString(RegistryLocation::parse("sqlite:/x/b.sqlite").path),
                  QString("/x/b.sqlite"));
         for (const char* bad : {"postgresql://host/db", "postgresql://u@h:99999/db", "sqlite:"})

@@ -296,12 +296,30 @@ class TestDeviceLink : public QObject {
     // reference.
     void twoDevicesAreRecordedIntoOneSession() {
         QProcess board;
-        board.start(IMUWB_CLI, {"board", "--protocol", "native", "--rate", "200", "--scenario",
-                                "align-wiggle", "--sensor", "ideal", "--speed", "4",
-                                "--wait-for-reader", "--reference-device", "xsens",
-                                "--reference-rate", "100", "--reference-offset", "0.25",
-                                "--reference-drift-ppm", "50", "--reference-mounting",
-                                "rpy:3,-2,10", "--reference-heading-deg", "5"});
+        board.start(IMUWB_CLI, {"board",
+                                "--protocol",
+                                "native",
+                                "--rate",
+                                "200",
+                                "--scenario",
+                                "align-wiggle",
+                                "--sensor",
+                                "ideal",
+                                "--speed",
+                                "4",
+                                "--wait-for-reader",
+                                "--reference-device",
+                                "xsens",
+                                "--reference-rate",
+                                "100",
+                                "--reference-offset",
+                                "0.25",
+                                "--reference-drift-ppm",
+                                "50",
+                                "--reference-mounting",
+                                "rpy:3,-2,10",
+                                "--reference-heading-deg",
+                                "5"});
         QVERIFY(board.waitForReadyRead(10000));
         QTRY_VERIFY_WITH_TIMEOUT(board.canReadLine(), 5000);
         const QString board_pty = QString::fromUtf8(board.readLine()).trimmed();
@@ -310,9 +328,9 @@ class TestDeviceLink : public QObject {
         QTemporaryDir dir;
         const QString session = dir.filePath("bench");
         QProcess rec;
-        rec.start(IMUWB_CLI, {"record", "--port", "board=" + board_pty, "--port",
-                              "xsens=" + reference_pty, "--reference", "xsens", "--seconds",
-                              "12", "-o", session});
+        rec.start(IMUWB_CLI,
+                  {"record", "--port", "board=" + board_pty, "--port", "xsens=" + reference_pty,
+                   "--reference", "xsens", "--seconds", "12", "-o", session});
         QVERIFY(rec.waitForFinished(60000));
         board.terminate();
         board.waitForFinished(5000);
@@ -332,7 +350,8 @@ class TestDeviceLink : public QObject {
               1e3 * a->device_clock_offset_s, 1e3 * true_offset, 1e3 * a->clock_offset_sigma_s,
               1e6 * a->clock_drift);
         QVERIFY(std::abs(a->device_clock_offset_s - true_offset) < 1e-3);
-        const Quat mounting = quatFromEuler({3.0 * kRadPerDeg, -2.0 * kRadPerDeg, 10.0 * kRadPerDeg});
+        const Quat mounting =
+            quatFromEuler({3.0 * kRadPerDeg, -2.0 * kRadPerDeg, 10.0 * kRadPerDeg});
         QVERIFY(a->reference_to_board.angularDistance(mounting) < 0.1 * kRadPerDeg);
         QVERIFY(std::abs(a->heading_offset_rad - 5.0 * kRadPerDeg) < 0.1 * kRadPerDeg);
         // Both devices' host times count from the session's start.
@@ -480,8 +499,9 @@ class TestDeviceLink : public QObject {
         qInfo("robust EKF: RMSE %.3f deg against the aligned reference, %.3f deg against the truth",
               aligned_rmse, truth_rmse);
         // Issue 16, point 5: with the alignment, the reference tells the same as the truth.
-        QVERIFY2(std::abs(aligned_rmse - truth_rmse) < 0.1,
-                 qPrintable(QString("aligned %1 deg, truth %2 deg").arg(aligned_rmse).arg(truth_rmse)));
+        QVERIFY2(
+            std::abs(aligned_rmse - truth_rmse) < 0.1,
+            qPrintable(QString("aligned %1 deg, truth %2 deg").arg(aligned_rmse).arg(truth_rmse)));
     }
 };
 

@@ -22,9 +22,9 @@ class TestReferenceDevice : public QObject {
         device::DemoBoard board;
         const QString pty = board.start(
             IMUWB_CLI, {"--protocol", "native", "--scenario", "align-wiggle", "--sensor", "ideal",
-                        "--rate", "200", "--speed", "4", "--wait-for-reader",
-                        "--reference-device", "xsens", "--reference-rate", "100",
-                        "--reference-mounting", "rpy:3,-2,10", "--reference-heading-deg", "5"});
+                        "--rate", "200", "--speed", "4", "--wait-for-reader", "--reference-device",
+                        "xsens", "--reference-rate", "100", "--reference-mounting", "rpy:3,-2,10",
+                        "--reference-heading-deg", "5"});
         QVERIFY2(!pty.isEmpty(), qPrintable(board.error()));
         QVERIFY2(board.referencePty().startsWith("/dev/"), qPrintable(board.referencePty()));
         device::LiveSession live;
@@ -34,23 +34,22 @@ class TestReferenceDevice : public QObject {
                          &device::ReferenceDevice::boardBatch);
         double sum = 0.0;
         std::size_t joined = 0, with_reference = 0, unaligned_with_reference = 0;
-        QObject::connect(&reference, &device::ReferenceDevice::joined, this,
-                         [&](const device::LiveBatch& b) {
-                             joined += b.size();
-                             if (!reference.alignment()) {
-                                 // The board's frames carry its truth: it is not the reference's.
-                                 for (const auto& r : b.references) unaligned_with_reference += r.has_value();
-                                 return;
-                             }
-                             for (std::size_t i = 0; i < b.size(); ++i) {
-                                 if (!b.references[i]) continue;
-                                 const double e =
-                                     orientationError(b.estimates[i], *b.references[i]).total_rad /
-                                     kRadPerDeg;
-                                 sum += e * e;
-                                 ++with_reference;
-                             }
-                         });
+        QObject::connect(
+            &reference, &device::ReferenceDevice::joined, this, [&](const device::LiveBatch& b) {
+                joined += b.size();
+                if (!reference.alignment()) {
+                    // The board's frames carry its truth: it is not the reference's.
+                    for (const auto& r : b.references) unaligned_with_reference += r.has_value();
+                    return;
+                }
+                for (std::size_t i = 0; i < b.size(); ++i) {
+                    if (!b.references[i]) continue;
+                    const double e =
+                        orientationError(b.estimates[i], *b.references[i]).total_rad / kRadPerDeg;
+                    sum += e * e;
+                    ++with_reference;
+                }
+            });
         device::SerialSettings r;
         r.port = board.referencePty();
         reference.open(r, "xsens");
@@ -77,9 +76,10 @@ class TestReferenceDevice : public QObject {
         QTest::qWait(3000);
         QVERIFY2(with_reference > 1000, qPrintable(QString::number(with_reference)));
         const double rmse = std::sqrt(sum / static_cast<double>(with_reference));
-        qInfo("robust against the live aligned reference: RMSE %.3f deg over %zu samples, %zu "
-              "joined",
-              rmse, with_reference, joined);
+        qInfo(
+            "robust against the live aligned reference: RMSE %.3f deg over %zu samples, %zu "
+            "joined",
+            rmse, with_reference, joined);
         QVERIFY(rmse < 0.1);
         // Nothing is held back for long: what came in went out, but for the last 0.5 s.
         QVERIFY(reference.statistics().samples > 0);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/views/boards_window.h"
 
+#include <unistd.h>
 #include <QFile>
 #include <QFileDialog>
 #include <QHBoxLayout>
@@ -13,7 +14,6 @@
 #include <QSplitter>
 #include <QTableWidget>
 #include <QVBoxLayout>
-#include <unistd.h>
 
 #include <nlohmann/json.hpp>
 
@@ -52,8 +52,8 @@ BoardsWindow::BoardsWindow(const QString& location, QWidget* parent) : QDialog(p
     layout->addWidget(where_);
     auto* split = new QSplitter(this);
     boards_ = table({"board", "profiles", "last saved (UTC)", "last"}, split);
-    history_ = table({"#", "saved (UTC)", "bench", "verdict", "hard iron Δ %field",
-                      "acc bias Δ mg", "gyro bias Δ °/s", "acc scale Δ %"},
+    history_ = table({"#", "saved (UTC)", "bench", "verdict", "hard iron Δ %field", "acc bias Δ mg",
+                      "gyro bias Δ °/s", "acc scale Δ %"},
                      split);
     split->setStretchFactor(1, 2);
     split->setSizes({340, 560});
@@ -156,8 +156,9 @@ void BoardsWindow::chooseAndAdd() {
     }
     bool ok = false;
     const QString id = QInputDialog::getText(
-        this, "Board id", "The board's serial number (1-64 of A-Z a-z 0-9 . _ - :):",
-        QLineEdit::Normal, suggested, &ok);
+        this, "Board id",
+        "The board's serial number (1-64 of A-Z a-z 0-9 . _ - :):", QLineEdit::Normal, suggested,
+        &ok);
     if (!ok) return;
     if (const QString why = addProfile(path, id.trimmed()); !why.isEmpty())
         QMessageBox::warning(this, "Boards", why);

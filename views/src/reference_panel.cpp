@@ -22,8 +22,9 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
     for (const QSerialPortInfo& p : QSerialPortInfo::availablePorts())
         port_->addItem(p.systemLocation());
     port_->setCurrentText(settings.value("reference/port", "").toString());
-    port_->setToolTip("the reference device's port: an Xsens or VectorNav unit, an autopilot "
-                      "strapped to the board, or a second board");
+    port_->setToolTip(
+        "the reference device's port: an Xsens or VectorNav unit, an autopilot "
+        "strapped to the board, or a second board");
     baud_ = new QComboBox(this);
     for (const int b : {9600, 57600, 115200, 230400, 460800, 921600})
         baud_->addItem(QString::number(b));
@@ -31,8 +32,9 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
     protocol_ = new QComboBox(this);
     protocol_->addItems({"auto", "vectornav", "xsens", "mavlink", "native"});
     protocol_->setCurrentText(settings.value("reference/protocol", "auto").toString());
-    protocol_->setToolTip("the reference's attitude: VectorNav $VNYPR/$VNQTN/$VNYMR/$VNQMR, Xsens "
-                          "MTData2, MAVLink ATTITUDE(_QUATERNION), or native type 2");
+    protocol_->setToolTip(
+        "the reference's attitude: VectorNav $VNYPR/$VNQTN/$VNYMR/$VNQMR, Xsens "
+        "MTData2, MAVLink ATTITUDE(_QUATERNION), or native type 2");
     connect_ = new QPushButton("Connect reference", this);
     connect(connect_, &QPushButton::clicked, this, &ReferencePanel::toggle);
     state_ = new QLabel("not connected", this);
@@ -55,13 +57,13 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
     form->addRow("Rate", rate_);
     form->addRow("Alignment", alignment_);
     connect(&reference_, &device::ReferenceDevice::alignmentChanged, alignment_, &QLabel::setText);
-    connect(&reference_, &device::ReferenceDevice::connectionChanged, this,
-            [this](bool up, const QString& why) {
-                state_->setText(up ? "connected to " + reference_.port()
-                                   : (reference_.isOpen() ? "retrying: " + why : "not connected"));
-                connect_->setText(reference_.isOpen() ? "Disconnect reference"
-                                                      : "Connect reference");
-            });
+    connect(
+        &reference_, &device::ReferenceDevice::connectionChanged, this,
+        [this](bool up, const QString& why) {
+            state_->setText(up ? "connected to " + reference_.port()
+                               : (reference_.isOpen() ? "retrying: " + why : "not connected"));
+            connect_->setText(reference_.isOpen() ? "Disconnect reference" : "Connect reference");
+        });
     auto* timer = new QTimer(this);
     connect(timer, &QTimer::timeout, this, &ReferencePanel::refresh);
     timer->start(500);
@@ -110,12 +112,12 @@ void ReferencePanel::refresh() {
         return;
     }
     const device::LinkStatistics s = reference_.statistics();
-    rate_->setText(QString("%1 /s, %2 lost, %3 rejected%4")
-                       .arg(s.samples_per_s, 0, 'f', 0)
-                       .arg(s.samples_lost)
-                       .arg(s.rejected_frames)
-                       .arg(s.protocol.empty() ? QString()
-                                               : " (" + QString::fromStdString(s.protocol) + ")"));
+    rate_->setText(
+        QString("%1 /s, %2 lost, %3 rejected%4")
+            .arg(s.samples_per_s, 0, 'f', 0)
+            .arg(s.samples_lost)
+            .arg(s.rejected_frames)
+            .arg(s.protocol.empty() ? QString() : " (" + QString::fromStdString(s.protocol) + ")"));
 }
 
 }  // namespace imuwb::views

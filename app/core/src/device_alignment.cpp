@@ -112,7 +112,8 @@ std::vector<Quat> rawReferenceAtBoard(const Session& board, const ReferenceTrack
 
 Quat alignedReferenceAt(const ReferenceTrack& track, const StoredAlignment& a, double board_t) {
     const Quat q = track.at(clockOf(a).referenceTime(board_t));
-    return isMissing(q) ? q : calib::alignedReference(q, a.reference_to_board, a.heading_offset_rad);
+    return isMissing(q) ? q
+                        : calib::alignedReference(q, a.reference_to_board, a.heading_offset_rad);
 }
 
 std::string referenceRateSource(const Session& reference) {

@@ -6,19 +6,20 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
 #include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/atomic_file.h"
-#include "imuwb/filter_factory.h"
-#include "imuwb/evaluation.h"
 #include "imuwb/io/broad_dataset.h"
 #include "imuwb/io/device_alignment.h"
-#include "imuwb/io/session_manifest.h"
 #include "imuwb/io/session_csv.h"
+#include "imuwb/io/session_manifest.h"
 
 namespace imuwb::io {
 
 std::string supportedInputs() {
-    return ".csv (session), a multi-device session (a folder with manifest.json), .mat (BROAD trial), .ulg (PX4 ULog), .tlog (MAVLink telemetry log)";
+    return ".csv (session), a multi-device session (a folder with manifest.json), .mat (BROAD "
+           "trial), .ulg (PX4 ULog), .tlog (MAVLink telemetry log)";
 }
 
 namespace {

@@ -102,8 +102,8 @@ SessionManifest readManifest(const std::string& path) {
         fail(path, "not JSON", e.what());
     }
     if (!j.is_object() || text(j, "format", path, "manifest", true) != kFormat)
-        fail(path, "format", std::string("not a multi-device session manifest (\"format\": \"") +
-                                 kFormat + "\")");
+        fail(path, "format",
+             std::string("not a multi-device session manifest (\"format\": \"") + kFormat + "\")");
     if (!j.contains("version") || j["version"] != 1)
         fail(path, "version", "this workbench reads version 1");
     SessionManifest m;
@@ -205,8 +205,12 @@ std::string manifestJson(const SessionManifest& m) {
     j["host_clock"] = "steady clock, s since the session started (every device's host_time_s)";
     j["devices"] = json::array();
     for (const SessionDevice& d : m.devices) {
-        json e = {{"name", d.name},         {"port", d.port},     {"protocol", d.protocol},
-                  {"role", d.role},         {"csv", d.csv()},     {"raw", d.raw()},
+        json e = {{"name", d.name},
+                  {"port", d.port},
+                  {"protocol", d.protocol},
+                  {"role", d.role},
+                  {"csv", d.csv()},
+                  {"raw", d.raw()},
                   {"first_sample_host_s", orNull(d.first_sample_host_s)},
                   {"device_clock_at_first_sample_s", orNull(d.device_clock_at_first_sample_s)}};
         if (d.role == "reference") e["reference_of"] = d.reference_of;
@@ -219,19 +223,19 @@ std::string manifestJson(const SessionManifest& m) {
             e["refused"] = a.refused;
         } else {
             const Quat q = a.reference_to_board.normalized();
-            e.update({{"clock_t0_s", a.clock_t0_s},
-                      {"clock_offset_s", a.clock_offset_s},
-                      {"clock_offset_sigma_s", a.clock_offset_sigma_s},
-                      {"clock_drift", a.clock_drift},
-                      {"clock_drift_sigma", a.clock_drift_sigma},
-                      {"device_clock_offset_s", orNull(a.device_clock_offset_s)},
-                      {"reference_to_board_wxyz", {q.w(), q.x(), q.y(), q.z()}},
-                      {"mounting_sigma_rad",
-                       {a.mounting_sigma_rad.x(), a.mounting_sigma_rad.y(),
-                        a.mounting_sigma_rad.z()}},
-                      {"heading_offset_rad", a.heading_offset_rad},
-                      {"heading_offset_sigma_rad", a.heading_offset_sigma_rad},
-                      {"heading_from", a.heading_from}});
+            e.update(
+                {{"clock_t0_s", a.clock_t0_s},
+                 {"clock_offset_s", a.clock_offset_s},
+                 {"clock_offset_sigma_s", a.clock_offset_sigma_s},
+                 {"clock_drift", a.clock_drift},
+                 {"clock_drift_sigma", a.clock_drift_sigma},
+                 {"device_clock_offset_s", orNull(a.device_clock_offset_s)},
+                 {"reference_to_board_wxyz", {q.w(), q.x(), q.y(), q.z()}},
+                 {"mounting_sigma_rad",
+                  {a.mounting_sigma_rad.x(), a.mounting_sigma_rad.y(), a.mounting_sigma_rad.z()}},
+                 {"heading_offset_rad", a.heading_offset_rad},
+                 {"heading_offset_sigma_rad", a.heading_offset_sigma_rad},
+                 {"heading_from", a.heading_from}});
         }
         j["alignments"].push_back(e);
     }

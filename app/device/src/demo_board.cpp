@@ -85,7 +85,9 @@ QString DemoBoard::start(const QString& program, const QStringList& board_args) 
     // readOutput() takes the first line as the pty's path (it runs inside waitForReadyRead).
     QElapsedTimer waited;
     waited.start();
-    auto named = [this] { return !pty_.isEmpty() && (!expect_reference_ || !reference_pty_.isEmpty()); };
+    auto named = [this] {
+        return !pty_.isEmpty() && (!expect_reference_ || !reference_pty_.isEmpty());
+    };
     while (!named() && waited.elapsed() < 10000 && process_.waitForReadyRead(10000)) {
     }
     if (!named()) {

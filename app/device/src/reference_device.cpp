@@ -25,8 +25,9 @@ QString describe(const io::StoredAlignment& a) {
     const QString drift = a.clock_drift_sigma > 0.0
                               ? QString("drift %1 ppm").arg(1e6 * a.clock_drift, 0, 'f', 0)
                               : QString("drift not yet (one window)");
-    return QString("clock %1 ms (σ %2), %3\nmounting roll %4° pitch %5° yaw %6° (σ %7°)\n"
-                   "heading %8° (σ %9°)")
+    return QString(
+               "clock %1 ms (σ %2), %3\nmounting roll %4° pitch %5° yaw %6° (σ %7°)\n"
+               "heading %8° (σ %9°)")
         .arg(1e3 * a.clock_offset_s, 0, 'f', 2)
         .arg(1e3 * a.clock_offset_sigma_s, 0, 'f', 2)
         .arg(drift)
@@ -139,8 +140,8 @@ void ReferenceDevice::release(bool everything) {
         // or after.
         pending_.references[n].reset();
         if (alignment_ && reference_latest) {
-            const double t_ref =
-                t + alignment_->clock_offset_s + alignment_->clock_drift * (t - alignment_->clock_t0_s);
+            const double t_ref = t + alignment_->clock_offset_s +
+                                 alignment_->clock_drift * (t - alignment_->clock_t0_s);
             if (t_ref <= *reference_latest) {
                 const Quat q = io::alignedReferenceAt(track_, *alignment_, t);
                 if (!isMissing(q)) pending_.references[n] = q;
@@ -185,9 +186,9 @@ void ReferenceDevice::alignmentDone() {
     io::StoredAlignment a = worker_.result();
     a.clock_offset_s += coarse_offset_s_;
     if (!a.refused.empty()) {
-        alignment_text_ = (alignment_ ? "kept the last alignment; now refused: "
-                                      : "not aligned: ") +
-                          QString::fromStdString(a.refused);
+        alignment_text_ =
+            (alignment_ ? "kept the last alignment; now refused: " : "not aligned: ") +
+            QString::fromStdString(a.refused);
     } else {
         alignment_ = a;
         alignment_text_ = "aligned: " + describe(a);

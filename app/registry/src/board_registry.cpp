@@ -130,9 +130,10 @@ BoardRegistry::BoardRegistry(const RegistryLocation& l) : postgresql_(l.postgres
     QSqlDatabase db = QSqlDatabase::addDatabase(postgresql_ ? "QPSQL" : "QSQLITE",
                                                 QString::fromStdString(connection_));
     if (!db.isValid())
-        throw RegistryError(std::string("registry: the Qt SQL driver ") +
-                            (postgresql_ ? "QPSQL (libqt6sql6-psql)" : "QSQLITE (libqt6sql6-sqlite)") +
-                            " is not installed");
+        throw RegistryError(
+            std::string("registry: the Qt SQL driver ") +
+            (postgresql_ ? "QPSQL (libqt6sql6-psql)" : "QSQLITE (libqt6sql6-sqlite)") +
+            " is not installed");
     if (postgresql_) {
         db.setHostName(QString::fromStdString(l.host));
         db.setPort(l.port);
@@ -221,8 +222,8 @@ ProfileRecord BoardRegistry::add(const std::string& board_id, const std::string&
         insert.addBindValue(QString::fromStdString(r.profile_json));
         insert.addBindValue(QString::fromStdString(r.drift_json));
         run(insert, "insert the profile");
-        QSqlQuery id = prepared(connection_,
-                                "SELECT id FROM profiles WHERE board_id = ? ORDER BY id DESC LIMIT 1");
+        QSqlQuery id = prepared(
+            connection_, "SELECT id FROM profiles WHERE board_id = ? ORDER BY id DESC LIMIT 1");
         id.addBindValue(QString::fromStdString(board_id));
         run(id, "read the profile's id");
         if (id.next()) r.id = id.value(0).toLongLong();
@@ -261,8 +262,8 @@ std::optional<BoardSummary> BoardRegistry::board(const std::string& id) {
 }
 
 std::vector<ProfileRecord> BoardRegistry::history(const std::string& id) {
-    const std::string sql = std::string("SELECT ") + kRecordColumns +
-                            " FROM profiles WHERE board_id = ? ORDER BY id";
+    const std::string sql =
+        std::string("SELECT ") + kRecordColumns + " FROM profiles WHERE board_id = ? ORDER BY id";
     QSqlQuery q = prepared(connection_, sql.c_str());
     q.addBindValue(QString::fromStdString(id));
     run(q, "read the board's profiles");
