@@ -389,6 +389,37 @@ class TestDeviceLink : public QObject {
         QCOMPARE(onto_itself.exitCode(), 2);
     }
 
+    // Issue 16, point 6 at a lower rate (4 x 1 kHz is bench/boards_at_once.sh): four boards at
+    // once, one multi-device record, each device in its own thread, nothing lost on any.
+    void fourBoardsAtOnceLoseNothing() {
+        std::vector<std::unique_ptr<Board>> boards;
+        QStringList args{"record"};
+        for (int i = 1; i <= 4; ++i) {
+            boards.push_back(startBoard({"--protocol", "native", "--rate", "250", "--duration",
+                                         "6", "--seed", QString::number(i), "--wait-for-reader"}));
+            args << "--port" << QString("b%1=%2").arg(i).arg(boards.back()->path);
+        }
+        QTemporaryDir dir;
+        QProcess rec;
+        rec.start(IMUWB_CLI, args + QStringList{"--seconds", "3", "-o", dir.filePath("bench"),
+                                                "--json"});
+        QVERIFY(rec.waitForFinished(30000));
+        QVERIFY2(rec.exitCode() == 0, rec.readAllStandardError().constData());
+        const QJsonArray recorded =
+            QJsonDocument::fromJson(rec.readAllStandardOutput()).object()["recorded"].toArray();
+        QCOMPARE(recorded.size(), 4);
+        for (const auto& d : recorded) {
+            const QJsonObject o = d.toObject();
+            QCOMPARE(o["lost"].toInt(), 0);
+            QCOMPARE(o["rejected_frames"].toInt(), 0);
+            QVERIFY2(o["samples"].toInt() > 600, qPrintable(QString::number(o["samples"].toInt())));
+        }
+        for (auto& b : boards) {
+            b->process.kill();
+            b->process.waitForFinished();
+        }
+    }
+
     void droppedFramesAreCountedAsLost() {
         QTemporaryDir dir;
         auto board =
