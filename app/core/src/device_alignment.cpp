@@ -37,14 +37,6 @@ calib::RateSeries referenceRates(const Session& s) {
     return calib::ratesFromAttitudes(t, q);
 }
 
-calib::ClockAlignment clockOf(const StoredAlignment& a) {
-    calib::ClockAlignment c;
-    c.t0_s = a.clock_t0_s;
-    c.offset_s = a.clock_offset_s;
-    c.drift = a.clock_drift;
-    return c;
-}
-
 }  // namespace
 
 ReferenceTrack::ReferenceTrack(const Session& s) {
@@ -111,7 +103,7 @@ std::vector<Quat> rawReferenceAtBoard(const Session& board, const ReferenceTrack
 }  // namespace
 
 Quat alignedReferenceAt(const ReferenceTrack& track, const StoredAlignment& a, double board_t) {
-    const Quat q = track.at(clockOf(a).referenceTime(board_t));
+    const Quat q = track.at(a.referenceTime(board_t));
     return isMissing(q) ? q
                         : calib::alignedReference(q, a.reference_to_board, a.heading_offset_rad);
 }

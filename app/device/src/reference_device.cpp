@@ -140,9 +140,7 @@ void ReferenceDevice::release(bool everything) {
         // or after.
         pending_.references[n].reset();
         if (alignment_ && reference_latest) {
-            const double t_ref = t + alignment_->clock_offset_s +
-                                 alignment_->clock_drift * (t - alignment_->clock_t0_s);
-            if (t_ref <= *reference_latest) {
+            if (alignment_->referenceTime(t) <= *reference_latest) {
                 const Quat q = io::alignedReferenceAt(track_, *alignment_, t);
                 if (!isMissing(q)) pending_.references[n] = q;
                 continue;

@@ -44,6 +44,10 @@ struct StoredAlignment {
     std::string refused;  // non-empty: the reason there is no alignment; the rest is unset
     double clock_t0_s = 0.0, clock_offset_s = 0.0, clock_offset_sigma_s = 0.0;
     double clock_drift = 0.0, clock_drift_sigma = 0.0;  // s per s
+    // The reference's session time at the board's (calib::ClockAlignment::referenceTime).
+    double referenceTime(double board_t_s) const {
+        return board_t_s + clock_offset_s + clock_drift * (board_t_s - clock_t0_s);
+    }
     // The same offset between the devices' own clocks (reference clock = board clock + this at
     // board clock clock_t0_s + the board's clock at its first sample); NaN without clocks.
     double device_clock_offset_s = 0.0;
