@@ -183,10 +183,17 @@ SessionManifest readManifest(const std::string& path) {
                 if (std::abs(norm - 1.0) > 1e-6)
                     fail(path, where + ".reference_to_board_wxyz",
                          "not a unit quaternion (norm " + std::to_string(norm) + ")");
-                if (a.contains("mounting_sigma_rad") && a["mounting_sigma_rad"].is_array() &&
-                    a["mounting_sigma_rad"].size() == 3)
-                    for (int k = 0; k < 3; ++k)
-                        s.mounting_sigma_rad[k] = a["mounting_sigma_rad"][k].get<double>();
+                if (a.contains("mounting_sigma_rad")) {
+                    const json& v = a["mounting_sigma_rad"];
+                    if (!v.is_array() || v.size() != 3)
+                        fail(path, where + ".mounting_sigma_rad", "must be 3 numbers");
+                    for (int k = 0; k < 3; ++k) {
+                        if (!v[k].is_number() || !(v[k].get<double>() >= 0.0))
+                            fail(path, where + ".mounting_sigma_rad",
+                                 "must be 3 numbers, none negative");
+                        s.mounting_sigma_rad[k] = v[k].get<double>();
+                    }
+                }
                 s.heading_offset_rad = need("heading_offset_rad");
                 s.heading_offset_sigma_rad = need("heading_offset_sigma_rad");
                 s.heading_from = text(a, "heading_from", path, where, false);
