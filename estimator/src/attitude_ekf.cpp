@@ -337,8 +337,8 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     }
     double r = sigma2 * (kReferenceDt_s / dt);
     if (config_.trust.vibration_noise) r += state_.acc_weight.vibration_variance_mps2;
-    updateBodyVector(f, Vec3(0.0, 0.0, -g), r, config_.robust.acc_tilt_only,
-                     scaledVariance(config_.acc_noise_mps2, dt), dt);
+    updateBodyVector(BodyVectorSensor::Accelerometer, f, Vec3(0.0, 0.0, -g), r,
+                     config_.robust.acc_tilt_only, scaledVariance(config_.acc_noise_mps2, dt), dt);
 }
 
 void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
@@ -356,8 +356,18 @@ void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
     w.previous_mps2 = f;
 }
 
-void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
-                                   double still_r, double dt, bool learn_bias) {
+double AttitudeEkf::sustainedGrowth(double& level_rad2, double innovation_rad2,
+                                    double own_variance_rad2, double accuracy_rad,
+                                    double dt) const {
+    const double alpha = std::min(1.0, dt / config_.trust.sustained_window_s);
+    level_rad2 += alpha * (innovation_rad2 - level_rad2);
+    const double excess = std::max(0.0, level_rad2 - own_variance_rad2);
+    const double grow = 1.0 + excess / (accuracy_rad * accuracy_rad);
+    return grow * grow;
+}
+
+void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const Vec3& v_earth,
+                                   double r, bool tilt_only, double still_r, double dt) {
     const Quat4 q = state_.x.head<4>();
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q, v_earth);
     // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
@@ -384,27 +394,27 @@ void AttitudeEkf::updateBodyVector(const Vec3& z, const Vec3& v_earth, double r,
     const Eigen::Vector2d nu(u1.dot(innovation), u2.dot(innovation));
     const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm();
     Eigen::Matrix2d s = ht.transpose() * a.topRows<4>();
-    if (still_r > 0.0) {
+    const AccelerometerTrust& trust = config_.trust;
+    // The innovation's angle and the filter's own variance of the predicted direction, from the
+    // two rows: a row u^T (z - h) is |u| |p| times an angle.
+    const double np = p.squaredNorm();
+    const double innovation_rad2 = (nu(0) * nu(0) / n1 + nu(1) * nu(1) / n2) / np;
+    const auto own_variance_rad2 = [&] { return (s(0, 0) / n1 + s(1, 1) / n2) / np; };
+    if (sensor == BodyVectorSensor::Accelerometer) {
         AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
-        const AccelerometerTrust& trust = config_.trust;
-        // The innovation's angle and the filter's own tilt variance, from the two rows: a row
-        // u^T (z - h) is |u| |p| times an angle.
-        const double np = p.squaredNorm();
-        w.last_innovation_rad = std::sqrt((nu(0) * nu(0) / n1 + nu(1) * nu(1) / n2) / np);
+        w.last_innovation_rad = std::sqrt(innovation_rad2);
         if (trust.sustained_window_s > 0.0) {
-            const double tilt_variance = (s(0, 0) / n1 + s(1, 1) / n2) / np;
-            const double alpha = std::min(1.0, dt / trust.sustained_window_s);
-            w.innovation_level_rad2 +=
-                alpha * (w.last_innovation_rad * w.last_innovation_rad - w.innovation_level_rad2);
-            const double excess = std::max(0.0, w.innovation_level_rad2 - tilt_variance);
-            const double accuracy = trust.gravity_direction_accuracy_rad;
-            const double grow = 1.0 + excess / (accuracy * accuracy);
-            r *= grow * grow;
+            r *= sustainedGrowth(w.innovation_level_rad2, innovation_rad2, own_variance_rad2(),
+                                 trust.gravity_direction_accuracy_rad, dt);
         }
         w.noise_inflation = r / still_r;
         w.doubted = trust.doubted_teaches_no_bias && w.noise_inflation > kDoubtedInflation;
-        learn_bias = !w.doubted;
+    } else if (trust.sustained_window_s > 0.0 && trust.field_direction_accuracy_rad > 0.0) {
+        r *= sustainedGrowth(state_.field_weight.innovation_level_rad2, innovation_rad2,
+                             own_variance_rad2(), trust.field_direction_accuracy_rad, dt);
     }
+    // A doubted reading teaches no gyro bias.
+    const bool learn_bias = !(trust.doubted_teaches_no_bias && r > kDoubtedInflation * still_r);
     s(0, 0) += r * n1;
     s(1, 1) += r * n2;
     ekf::batchUpdate<2>(state_.x, state_.p, a, s, nu,
@@ -418,7 +428,6 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
     // gyro bias.
     const double still = scaledVariance(config_.mag_noise_uT, dt);
     double r = still;
-    bool learn_bias = true;
     if (config_.trust.magnetic_disturbance_noise) {
         const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
         const double norm = e.norm(), horizontal = e.head<2>().norm();
@@ -427,9 +436,9 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
         const double norm_difference = norm - ref.norm_uT;
         const double dip_difference = ref.norm_uT * dip_sin_difference;
         r += norm_difference * norm_difference + dip_difference * dip_difference;
-        learn_bias = !(config_.trust.doubted_teaches_no_bias && r > kDoubtedInflation * still);
     }
-    updateBodyVector(m, state_.mag_reference->ned_uT, r, false, 0.0, dt, learn_bias);
+    updateBodyVector(BodyVectorSensor::Magnetometer, m, state_.mag_reference->ned_uT, r, false,
+                     still, dt);
 }
 
 void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {

@@ -34,6 +34,7 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         c.trust.vibration_noise = false;
         c.trust.magnetic_disturbance_noise = false;
         c.trust.doubted_teaches_no_bias = false;
+        c.trust.sustained_window_s = 0.0;
         return c;
     }
     if (name == "robust") {
@@ -46,12 +47,10 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         c.bias_sigma_radps = Vec3::Constant(2.7e-4);
         c.initial_bias_sigma_radps = 0.005;
         c.acc_noise_mps2 = 1.5;
-        // The paper's kinetic-acceleration noise is replaced by the sustained-acceleration
-        // level below, which sees the tilt-relevant part of the kinetic acceleration (the
-        // innovation) instead of the norm's.
+        // The paper's kinetic-acceleration noise is left to the sustained-acceleration level
+        // (AccelerometerTrust), which sees the tilt-relevant part of the kinetic acceleration
+        // (the innovation) instead of the norm's.
         c.kinetic.enabled = false;
-        c.trust.sustained_window_s = 3.0;
-        c.trust.gravity_direction_accuracy_rad = 0.035;
         RobustExtensions& r = c.robust;
         r.mag_heading_only = true;
         r.heading_noise_rad = 1.2;

@@ -48,6 +48,17 @@ class TestFlightLogs : public QObject {
         QVERIFY(r.inclination_rmse_deg < 2.0 * gyro.inclination_rmse_deg);
     }
 
+    // The paper's filter on the same flight: its kinetic term sees the accelerations only
+    // through the norm (second order in a horizontal acceleration) and its three-axis
+    // magnetometer update, disturbed by a few microtesla with the motors' currents, tilted it
+    // (3.38 deg RMSE, p99 7.68 before the sustained-innovation levels). Same target.
+    void thePapersFilterKeepsTheTiltOnAVibratingMultirotor() {
+        const Session s = io::loadSession(flight("ekf_failure.ulg"));
+        const EvaluationResult r = score("paper", s, 60.0);
+        QVERIFY2(r.inclination_rmse_deg <= 2.5, qPrintable(QString::number(r.inclination_rmse_deg)));
+        QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
+    }
+
     // The magnetometer swings between 24 and 280 uT while the motors run; PX4 never fuses it.
     // The robust filter learned a reference from it and drifted 54 deg off PX4's heading; the
     // paper's three-axis update let it tilt the estimate (27.5 deg of inclination).

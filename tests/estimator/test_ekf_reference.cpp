@@ -61,7 +61,6 @@ class DenseReferenceEkf {
         const Vec3 reference = *c_.mag_reference_ned_uT;
         const double still = c_.mag_noise_uT * c_.mag_noise_uT * 0.01 / dt;
         double r = still;
-        bool learn_bias = true;
         if (c_.trust.magnetic_disturbance_noise) {
             const Vec3 e = ekf::fromVector(x_.head<4>()) * m;
             const double dip = std::atan2(e.z(), e.head<2>().norm());
@@ -69,9 +68,9 @@ class DenseReferenceEkf {
             const double norm_difference = e.norm() - reference.norm();
             const double dip_difference = reference.norm() * std::sin(dip - reference_dip);
             r += norm_difference * norm_difference + dip_difference * dip_difference;
-            learn_bias = !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still);
         }
-        vectorUpdate(m, reference, r, learn_bias);
+        vectorUpdate(m, reference, r, still, field_level_, c_.trust.field_direction_accuracy_rad,
+                     dt);
     }
 
     // The paper's kinetic-acceleration noise: R = sigma^2 + (lambda e_norm)^2 (+ jerk term),
@@ -109,14 +108,31 @@ class DenseReferenceEkf {
         double r = sigma2 * 0.01 / dt;
         if (c_.trust.vibration_noise) r += vibration_;
         const double still = c_.acc_noise_mps2 * c_.acc_noise_mps2 * 0.01 / dt;
-        vectorUpdate(f, Vec3(0.0, 0.0, -kStandardGravity_mps2), r,
-                     !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still));
+        vectorUpdate(f, Vec3(0.0, 0.0, -kStandardGravity_mps2), r, still, gravity_level_,
+                     c_.trust.gravity_direction_accuracy_rad, dt);
     }
 
-    void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r, bool learn_bias = true) {
+    // The sustained-innovation level (mean square over the window of the angle between the
+    // reading and its prediction, beyond the prediction's own variance, both across the
+    // predicted direction p) multiplies R by (1 + excess / accuracy^2)^2; an R beyond twice the
+    // still sensor's teaches no bias.
+    void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r, double still, double& level,
+                      double accuracy, double dt) {
         Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
         h.leftCols<4>() = ekf::bodyVectorJacobian(x_.head<4>(), v_earth);
-        const Vec3 innovation = z - ekf::bodyVector(x_.head<4>(), v_earth);
+        const Vec3 predicted = ekf::bodyVector(x_.head<4>(), v_earth);
+        const Vec3 innovation = z - predicted;
+        if (c_.trust.sustained_window_s > 0.0 && accuracy > 0.0) {
+            const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() -
+                                           predicted * predicted.transpose() / predicted.squaredNorm();
+            const double angle2 = (across * innovation).squaredNorm() / predicted.squaredNorm();
+            const double own = (across * h * p_ * h.transpose() * across).trace() /
+                               predicted.squaredNorm();
+            level += std::min(1.0, dt / c_.trust.sustained_window_s) * (angle2 - level);
+            const double grow = 1.0 + std::max(0.0, level - own) / (accuracy * accuracy);
+            r *= grow * grow;
+        }
+        const bool learn_bias = !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still);
         const Eigen::Matrix3d s = h * p_ * h.transpose() + r * Eigen::Matrix3d::Identity();
         Eigen::Matrix<double, 7, 3> k = p_ * h.transpose() * s.inverse();
         if (!learn_bias) k.bottomRows<3>().setZero();
@@ -143,6 +159,7 @@ class DenseReferenceEkf {
     std::vector<Vec3> history_;  // the last two raw specific forces
     double vibration_ = 0.0;
     double holdoff_ = 0.0;
+    double gravity_level_ = 0.0, field_level_ = 0.0;  // sustained-innovation levels [rad^2]
 };
 
 struct Divergence {

@@ -312,6 +312,22 @@ TEST(Filters, VibratingHoverKeepsTheTilt) {
     EXPECT_LT(r.inclination_p99_deg, 5.0);
 }
 
+// The paper's filter on the same multirotor, at a low and a high rate (the target,
+// 1.5 deg, for both filters): 1.61 / 3.33 deg when its accelerometer was weighed by the
+// norm's kinetic term alone, which a horizontal acceleration hardly moves.
+TEST(Filters, ThePapersFilterKeepsTheTiltOnTheVibratingHover) {
+    for (const double rate_hz : {250.0, 1000.0}) {
+        sim::SimulationSpec spec;
+        spec.scenario = "vibrating-hover";
+        spec.rate_hz = rate_hz;
+        const auto sim = sim::simulate(spec);
+        const EvaluationResult r = evaluate(*makeFilter("paper"), sim.session);
+        std::printf("paper on vibrating-hover at %.0f Hz: inclination %.2f deg (p99 %.2f)\n",
+                    rate_hz, r.inclination_rmse_deg, r.inclination_p99_deg);
+        EXPECT_LT(r.inclination_rmse_deg, 1.5) << rate_hz << " Hz";
+    }
+}
+
 // Every parameter a user can set has a stated range; outside it the value is refused with the
 // parameter's name and range, and the configuration is unchanged.
 TEST(Filters, ParametersOutsideTheirRangeAreRefused) {

@@ -60,8 +60,14 @@ struct AccelerometerTrust {
     // over this window [s] beyond the filter's own tilt variance, `excess`, multiplies R by
     // (1 + excess / accuracy^2)^2, accuracy being how well the averaged force gives gravity's
     // direction while the board does not accelerate for long. 0 = off.
-    double sustained_window_s = 0.0;
+    double sustained_window_s = 3.0;
     double gravity_direction_accuracy_rad = 0.035;  // 2 deg
+    // The same for the three-axis magnetometer update, over the same window: a field that stays
+    // off the predicted direction for seconds (motor currents, iron nearby, a residual of
+    // calibration the norm and dip do not show) multiplies its R by (1 + excess / accuracy^2)^2,
+    // accuracy being how well a calibrated field gives its direction (1 uT in 50: about 1 deg).
+    // 0 = off.
+    double field_direction_accuracy_rad = 0.017;
     // An accelerometer whose R is more than twice the still sensor's is doubted: its update
     // teaches no gyro bias (a sustained acceleration looks like a tilt drift).
     bool doubted_teaches_no_bias = true;
@@ -179,11 +185,18 @@ class AttitudeEkf final : public AttitudeFilter {
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     void setReference(const Vec3& ned_uT);
-    // z = C(q)^T v_earth + noise, isotropic variance r. For the accelerometer, `still_r` is the
-    // still sensor's variance: r then grows with the sustained-acceleration level and a doubted
-    // update teaches no bias (AccelerometerTrust).
-    void updateBodyVector(const Vec3& z, const Vec3& v_earth, double r, bool tilt_only,
-                          double still_r = 0.0, double dt_s = 0.0, bool learn_bias = true);
+    // Which sensor a body-vector update comes from: its R grows with its own sustained
+    // innovation level (AccelerometerTrust).
+    enum class BodyVectorSensor { Accelerometer, Magnetometer };
+    // z = C(q)^T v_earth + noise, isotropic variance r; `still_r` is the still sensor's
+    // variance: an update whose R (after the sustained level's growth) is more than twice it is
+    // doubted and teaches no gyro bias (AccelerometerTrust).
+    void updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const Vec3& v_earth, double r,
+                          bool tilt_only, double still_r, double dt_s);
+    // The factor (1 + excess / accuracy^2)^2 by which a sustained innovation multiplies R;
+    // updates `level_rad2` with this innovation angle.
+    double sustainedGrowth(double& level_rad2, double innovation_rad2, double own_variance_rad2,
+                           double accuracy_rad, double dt_s) const;
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.

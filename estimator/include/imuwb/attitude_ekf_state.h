@@ -92,6 +92,11 @@ struct AttitudeEkfState {
         bool doubted = false;          // the last update taught no bias
     } acc_weight;
 
+    // How the three-axis magnetometer update was weighed (AccelerometerTrust).
+    struct FieldWeight {
+        double innovation_level_rad2 = 0.0;  // mean square of the innovation angle
+    } field_weight;
+
     // Rest detection.
     struct Rest {
         double duration_s = 0.0;
