@@ -38,6 +38,11 @@ constexpr int kMinLearningReadings = 10;
 constexpr double kMaxMagInterval_s = 1.0;
 // The rest detector's mean of the specific force follows with this time constant [s].
 constexpr double kRestMeanTau_s = 0.5;
+// Its mean of the rate with this one [s], the interval at which the thresholds are stated (100
+// Hz, as every noise here): a reading of a faster gyro carries more noise (sqrt(10) times at
+// 1 kHz) and is averaged to a 100 Hz reading's first. Longer would still say "rest" while a
+// board begins to turn (the rest update then learns the turn as bias).
+constexpr double kRestRateTau_s = kReferenceDt_s;
 // The vibration variance is averaged over this window [s].
 constexpr double kVibrationWindow_s = 1.0;
 // An accelerometer with R beyond this multiple of the still sensor's is doubted
@@ -218,6 +223,7 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     state_.kinetic.last_acc_mps2 = s.acc_mps2;
     state_.kinetic.lowpass_acc_mps2 = s.acc_mps2;
     state_.rest.acc_mean_mps2 = s.acc_mps2;
+    state_.rest.gyro_mean_radps = s.gyro_radps;
     state_.initialised = true;
 }
 
@@ -559,9 +565,10 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     AttitudeEkfState::Rest& rest = state_.rest;
     const double alpha = std::min(1.0, dt / kRestMeanTau_s);
     rest.acc_mean_mps2 += alpha * (s.acc_mps2 - rest.acc_mean_mps2);
-    const Vec3 rate = s.gyro_radps - state_.x.tail<3>();
+    rest.gyro_mean_radps +=
+        std::min(1.0, dt / kRestRateTau_s) * (s.gyro_radps - rest.gyro_mean_radps);
     const bool still =
-        rate.norm() < cfg.rest_gyro_threshold_radps &&
+        (rest.gyro_mean_radps - state_.x.tail<3>()).norm() < cfg.rest_gyro_threshold_radps &&
         std::abs(s.acc_mps2.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2 &&
         (s.acc_mps2 - rest.acc_mean_mps2).norm() < cfg.rest_acc_threshold_mps2;
     rest.duration_s = still ? rest.duration_s + dt : 0.0;

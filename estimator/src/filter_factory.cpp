@@ -43,8 +43,13 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // bench/robust_cross_validation.cpp). Each value has a physical meaning.
         c.gyro_noise_density_radps_sqrthz = 0.004;   // covers timing errors too
         c.gyro_rate_noise_per_sqrthz = 0.005;        // scale-factor and misalignment errors
-        c.bias_beta_per_s = Vec3::Constant(0.0026);  // 380 s correlation time
-        c.bias_sigma_radps = Vec3::Constant(2.7e-4);
+        // When nothing measures the bias (an accelerometer doubted for a whole flight), its
+        // estimate decays as exp(-beta t); a turn-on bias does not decay (it is constant per
+        // power-up), so the correlation time is long against any flight on the gyro alone: 2000
+        // s. sigma keeps the drift: the random walk's strength 2 beta sigma^2 = 3.8e-10
+        // rad^2/s^3 (0.015 deg/s over 380 s) is the one of the 380 s correlation time before.
+        c.bias_beta_per_s = Vec3::Constant(0.0005);
+        c.bias_sigma_radps = Vec3::Constant(6.2e-4);
         c.initial_bias_sigma_radps = 0.005;
         c.acc_noise_mps2 = 1.5;
         // The paper's kinetic-acceleration noise is left to the sustained-acceleration level

@@ -297,19 +297,51 @@ TEST(Filters, HeadingFromTheFirstFieldReading) {
     }
 }
 
+// Rest is a property of the board, not of the sample rate. A still board at 1 kHz carries
+// sqrt(10) times the per-sample gyro noise of one at 100 Hz; compared sample by sample with
+// the threshold, rest was never found at 1 kHz (a sample above it restarts the wait), and the
+// turn-on bias that the vibrating hover's three still seconds should teach was never learned.
+TEST(Filters, RestIsFoundAtAnySampleRate) {
+    for (const double rate_hz : {100.0, 1000.0}) {
+        sim::SimulationSpec spec;
+        spec.scenario = "static";
+        spec.rate_hz = rate_hz;
+        spec.duration_s = 5.0;
+        spec.seed = 5;
+        const auto sim = sim::simulate(spec);
+        AttitudeEkf ekf(defaultEkfConfig("robust"));
+        double first_rest_s = -1.0;
+        for (const ImuSample& s : sim.session.samples) {
+            ekf.update(s);
+            if (first_rest_s < 0.0 && ekf.atRest()) first_rest_s = s.t_s;
+        }
+        const Vec3 true_bias = sim.session.true_gyro_bias_radps.back();
+        const double error_deg_s = (ekf.gyroBias_radps() - true_bias).norm() * 180.0 / M_PI;
+        std::printf("%.0f Hz: rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n",
+                    rate_hz, first_rest_s, error_deg_s, true_bias.norm() * 180.0 / M_PI);
+        EXPECT_GE(first_rest_s, 0.0) << rate_hz << " Hz";
+        EXPECT_LT(first_rest_s, 2.5) << rate_hz << " Hz";
+        EXPECT_LT(error_deg_s, 0.05) << rate_hz << " Hz";
+    }
+}
+
 // The simulated vibrating multirotor (seconds-long accelerations, motor vibration, clipping
-// bursts): the robust filter had 5.6 deg of inclination RMSE on it.
+// bursts): the robust filter had 5.6 deg of inclination RMSE on it, then 1.8 / 2.4 deg at 250 /
+// 1000 Hz: its gyro bias estimate decayed with a 380 s correlation time while the doubted
+// accelerometer taught none (and at 1 kHz rest was never found on the ground). The issue's
+// target: 1.5 deg.
 TEST(Filters, VibratingHoverKeepsTheTilt) {
-    sim::SimulationSpec spec;
-    spec.scenario = "vibrating-hover";
-    spec.rate_hz = 250.0;
-    const auto sim = sim::simulate(spec);
-    const auto robust = makeFilter("robust");
-    const EvaluationResult r = evaluate(*robust, sim.session);
-    std::printf("robust on vibrating-hover: inclination %.2f deg (p99 %.2f)\n",
-                r.inclination_rmse_deg, r.inclination_p99_deg);
-    EXPECT_LT(r.inclination_rmse_deg, 2.5);
-    EXPECT_LT(r.inclination_p99_deg, 5.0);
+    for (const double rate_hz : {250.0, 1000.0}) {
+        sim::SimulationSpec spec;
+        spec.scenario = "vibrating-hover";
+        spec.rate_hz = rate_hz;
+        const auto sim = sim::simulate(spec);
+        const EvaluationResult r = evaluate(*makeFilter("robust"), sim.session);
+        std::printf("robust on vibrating-hover at %.0f Hz: inclination %.2f deg (p99 %.2f)\n",
+                    rate_hz, r.inclination_rmse_deg, r.inclination_p99_deg);
+        EXPECT_LT(r.inclination_rmse_deg, 1.5) << rate_hz << " Hz";
+        EXPECT_LT(r.inclination_p99_deg, 5.0) << rate_hz << " Hz";
+    }
 }
 
 // The paper's filter on the same multirotor, at a low and a high rate (the target,

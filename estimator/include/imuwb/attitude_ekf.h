@@ -92,7 +92,9 @@ struct RobustExtensions {
     // Laidig & Seel 2023, waits 0.5 s).
     double mag_min_undisturbed_s = 0.0;
     // Rest detection: gyro and accelerometer steady for rest_time_s -> the gyro reading is
-    // a direct measurement of the bias.
+    // a direct measurement of the bias. The gyro's threshold applies to its mean over 10 ms (a
+    // 100 Hz reading), not to single readings of a faster gyro, whose noise grows with the square
+    // root of the sample rate.
     bool rest_bias_update = false;
     double rest_gyro_threshold_radps = 0.035;  // 2 deg/s from the bias-corrected rate
     double rest_acc_threshold_mps2 = 0.5;      // | |f| - g | and |f - mean f|

@@ -101,6 +101,7 @@ struct AttitudeEkfState {
     struct Rest {
         double duration_s = 0.0;
         Vec3 acc_mean_mps2 = Vec3::Zero();
+        Vec3 gyro_mean_radps = Vec3::Zero();  // raw reading, bias included, over kRestRateTau_s
     } rest;
 };
 
