@@ -8,6 +8,7 @@ find_package(ZLIB REQUIRED)
 
 add_library(imuwb_io STATIC
   core/src/atomic_file.cpp
+  core/src/board_id.cpp
   core/src/session_csv.cpp
   core/src/broad_dataset.cpp
   core/src/session_loader.cpp

@@ -127,6 +127,11 @@ if(IMUWB_BUILD_APP)
   target_compile_definitions(test_calibration_wizard PRIVATE
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
   add_dependencies(test_calibration_wizard imuwb_cli)
+  imuwb_qtest(test_bench_panel gui views/test_bench_panel.cpp)
+  target_link_libraries(test_bench_panel PRIVATE imuwb_views imuwb_registry)
+  target_compile_definitions(test_bench_panel PRIVATE
+                             IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
+  add_dependencies(test_bench_panel imuwb_cli)
   imuwb_qtest(test_boards_window gui views/test_boards_window.cpp)
   target_link_libraries(test_boards_window PRIVATE imuwb_views imuwb_registry)
   target_compile_definitions(test_boards_window PRIVATE

@@ -18,6 +18,8 @@ add_library(imuwb_views STATIC
   src/main_window_layouts.cpp
   src/reference_panel.cpp
   src/boards_window.cpp
+  src/bench_panel.cpp
+  include/imuwb/views/bench_panel.h
   include/imuwb/views/boards_window.h
   include/imuwb/views/reference_panel.h
   include/imuwb/views/main_window.h

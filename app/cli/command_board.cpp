@@ -118,7 +118,7 @@ int runBoard(const ArgList& argv) {
                      "reference-latency-ms",
                      "reference-noise",
                      "reference-mounting",
-                     "reference-heading-deg"},
+                     "reference-heading-deg", "serial-number"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
@@ -137,6 +137,16 @@ int runBoard(const ArgList& argv) {
             throw UsageError(
                 "--mavlink-key takes 64 hex digits (the 32-byte key) and needs "
                 "--protocol mavlink");
+    }
+    const std::string serial_number = args.value("serial-number", "");
+    if (args.value("serial-number")) {
+        const bool hex = !serial_number.empty() && serial_number.size() <= 16 &&
+                         serial_number.find_first_not_of("0123456789abcdefABCDEF") ==
+                             std::string::npos;
+        if (!hex) throw UsageError("--serial-number: 1 to 16 hex digits, not '" + serial_number + "'");
+        if (protocol != "mavlink" && protocol != "vectornav")
+            throw UsageError("--serial-number: --protocol " + protocol +
+                             " carries no serial number (mavlink and vectornav do)");
     }
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});
@@ -291,6 +301,7 @@ int runBoard(const ArgList& argv) {
         w.sequence = static_cast<std::uint32_t>(k);
         if (reference && !sim.session.truth.empty()) w.reference = sim.session.truth[i];
         w.mavlink_key = key;
+        w.serial_number = serial_number;
         std::vector<std::uint8_t> bytes = protocol::encodeSample(protocol, w);
         ++frames;
         if (protocol == "motioncal") {

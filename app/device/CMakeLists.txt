@@ -14,7 +14,9 @@ add_library(imuwb_device STATIC
   src/replay_session.cpp
   src/demo_board.cpp
   src/reference_device.cpp
+  src/bench_connections.cpp
   include/imuwb/device/reference_device.h
+  include/imuwb/device/bench_connections.h
   include/imuwb/device/demo_board.h
   include/imuwb/device/replay_session.h
   include/imuwb/device/filter_bank.h

@@ -348,3 +348,42 @@ TEST(MavlinkSigning, WithAKeyOnlyAuthenticFramesAreTaken) {
     bad.mavlink_key = std::string(63, 'a') + "g";
     EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
 }
+
+// The board's identity from the stream (issue 16: a serial number where the protocol carries
+// one): AUTOPILOT_VERSION's uid, or its uid2 when that is not zero; only the session's vehicle's.
+TEST(MavlinkStreams, AutopilotVersionGivesTheBoardsIdentity) {
+    Sender board, other;
+    other.system = 7;
+    auto version = [](Sender& s, std::uint64_t uid, const Bytes& uid2) {
+        std::vector<std::uint8_t> p(78, 0);
+        mv::putU64(p, 8, uid);
+        std::copy(uid2.begin(), uid2.end(), p.begin() + 60);
+        return s.frame(mv::kAutopilotVersion, p);
+    };
+    Bytes bytes;
+    for (int i = 0; i < 20; ++i) append(bytes, board.rawImu(0.01 * i));
+    append(bytes, version(other, 0x1111111111111111ULL, {}));
+    Decoder* d = nullptr;
+    decodeAll(bytes, {}, &d);
+    EXPECT_EQ(d->deviceIdentity(), "") << "another vehicle's version is not the board's";
+    append(bytes, version(board, 0x0123456789abcdefULL, {}));
+    decodeAll(bytes, {}, &d);
+    EXPECT_EQ(d->deviceIdentity(), "mavlink-uid:0123456789abcdef");
+    Bytes uid2(18, 0);
+    uid2[0] = 0x32;
+    uid2[17] = 0xA5;
+    append(bytes, version(board, 0x0123456789abcdefULL, uid2));
+    decodeAll(bytes, {}, &d);
+    EXPECT_EQ(d->deviceIdentity(), "mavlink-uid2:32" + std::string(32, '0') + "a5");
+    // A MAVLink 1 frame has no uid2: the uid.
+    mv::Frame v1;
+    v1.version = 1;
+    v1.message = mv::kAutopilotVersion;
+    v1.payload.assign(60, 0);
+    mv::putU64(v1.payload, 8, 42);
+    Bytes v1_bytes;
+    for (int i = 0; i < 20; ++i) append(v1_bytes, board.rawImu(0.01 * i));
+    append(v1_bytes, mv::encode(v1));
+    decodeAll(v1_bytes, {}, &d);
+    EXPECT_EQ(d->deviceIdentity(), "mavlink-uid:000000000000002a");
+}

@@ -268,3 +268,18 @@ TEST(ReferenceDevices, EncodedStreamsRoundTripWithTheirAttitude) {
         }
     }
 }
+
+// Reading register 3 replies with the serial number: the board's identity (anything but
+// letters and digits is not one).
+TEST(VectorNav, TheSerialNumberRegisterGivesTheBoardsIdentity) {
+    std::unique_ptr<Decoder> d;
+    decode("vectornav", text(vnLine("VNYPR,+010.000,-005.000,+002.000")), &d);
+    EXPECT_EQ(d->deviceIdentity(), "");
+    decode("vectornav",
+           text(vnLine("VNRRG,03,0100012345") + vnLine("VNYPR,+010.000,-005.000,+002.000")), &d);
+    EXPECT_EQ(d->deviceIdentity(), "vectornav:0100012345");
+    decode("vectornav", text(vnLine("VNRRG,03,01 00;12")), &d);
+    EXPECT_EQ(d->deviceIdentity(), "");
+    decode("vectornav", text(vnLine("VNRRG,01,VN-100T-CR")), &d);
+    EXPECT_EQ(d->deviceIdentity(), "") << "register 1 is the model, not the serial number";
+}

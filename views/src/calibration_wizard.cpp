@@ -8,6 +8,9 @@
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
+#include <QSysInfo>
+#include <QInputDialog>
+#include <QSettings>
 #include <QLabel>
 #include <QListWidget>
 #include <QProgressBar>
@@ -25,6 +28,7 @@
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/registry/board_registry.h"
 #include "imuwb/views/allan_plot.h"
 #include "imuwb/views/magnetometer_cloud_view.h"
 #include "imuwb/views/pose_guide.h"
@@ -316,6 +320,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
     auto* buttons = new QHBoxLayout;
     auto* recompute = fit_again_ = new QPushButton("Fit again", page);
     auto* save = save_ = new QPushButton("Save profile...", page);
+    auto* to_registry = save_registry_ = new QPushButton("Save to registry", page);
     auto* header = export_header_ = new QPushButton("Export C header...", page);
     auto* ardupilot = export_ardupilot_ = new QPushButton("Export ArduPilot...", page);
     auto* send = send_ = new QPushButton("Send to board", page);
@@ -324,7 +329,18 @@ QWidget* CalibrationWizard::buildResultsPage() {
         "checked");
     auto* apply = apply_ = new QPushButton("Apply to live stream", page);
     apply->setToolTip("the profile corrects the live samples before the filters from now on");
-    for (QPushButton* b : {save, header, ardupilot, send, apply}) b->setEnabled(false);
+    for (QPushButton* b : {save, to_registry, header, ardupilot, send, apply}) b->setEnabled(false);
+    connect(to_registry, &QPushButton::clicked, this, [this] {
+        QString id = board_id_;
+        if (id.isEmpty()) {
+            bool ok = false;
+            id = QInputDialog::getText(this, "Save to registry",
+                                       "Board id (its serial number; 1 to 64 of A-Z a-z 0-9 . _ - :)",
+                                       QLineEdit::Normal, {}, &ok);
+            if (!ok) return;
+        }
+        saveToRegistry(id);
+    });
     connect(recompute, &QPushButton::clicked, this, &CalibrationWizard::startResults);
     connect(save, &QPushButton::clicked, this, [this] {
         const QString path = QFileDialog::getSaveFileName(this, "Save calibration profile",
@@ -335,7 +351,8 @@ QWidget* CalibrationWizard::buildResultsPage() {
     connect(ardupilot, &QPushButton::clicked, this, [this] { exportAs("ardupilot"); });
     connect(send, &QPushButton::clicked, this, &CalibrationWizard::sendToBoard);
     connect(apply, &QPushButton::clicked, this, &CalibrationWizard::applyToLiveStream);
-    for (QPushButton* b : {recompute, save, header, ardupilot, send, apply}) buttons->addWidget(b);
+    for (QPushButton* b : {recompute, save, to_registry, header, ardupilot, send, apply})
+        buttons->addWidget(b);
     layout->addWidget(intro);
     layout->addWidget(parameters_, 1);
     layout->addWidget(notes_);
@@ -771,12 +788,15 @@ void CalibrationWizard::updateControls() {
     // What acts on the result waits for one: with no fit there is nothing to save or send.
     const bool have = result_.has_value() && !results;
     const QString none = results ? "a fit is running" : "nothing fitted yet: collect a step first";
-    for (QPushButton* b : {save_, export_header_, export_ardupilot_, apply_}) {
+    for (QPushButton* b : {save_, save_registry_, export_header_, export_ardupilot_, apply_}) {
         b->setEnabled(have);
         if (!have) b->setToolTip(none);
     }
     if (have) {
         save_->setToolTip("write the profile as JSON");
+        save_registry_->setToolTip(
+            board_id_.isEmpty() ? "save the profile in the board registry under an id you give"
+                                : "save the profile in the board registry under " + board_id_);
         export_header_->setToolTip("the profile as a C header for the firmware, in body axes");
         export_ardupilot_->setToolTip("the profile as ArduPilot INS_/COMPASS_ parameters");
         apply_->setToolTip("the profile corrects the live samples before the filters from now on");
@@ -792,6 +812,7 @@ void CalibrationWizard::updateControls() {
 void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,
                                    const QString& error) {
     result_ = std::move(result);
+    if (result_ && !board_id_.isEmpty()) result_->profile.board = board_id_.toStdString();
     ++fits_done_;
     const QString when = QTime::currentTime().toString("HH:mm:ss");
     if (result_) {
@@ -912,6 +933,45 @@ QString CalibrationWizard::saveProfile(const QString& path) {
         return action_status_->text();
     }
     action_status_->setText("saved " + path);
+    return {};
+}
+
+void CalibrationWizard::setBoardId(const QString& board_id) {
+    board_id_ = board_id;
+    setWindowTitle(board_id.isEmpty() ? "Calibration wizard" : "Calibration wizard: " + board_id);
+    if (result_ && !board_id.isEmpty()) result_->profile.board = board_id.toStdString();
+    updateControls();
+}
+
+QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString& location) {
+    const QString id = board_id.isEmpty() ? board_id_ : board_id;
+    auto refuse = [this](const QString& why) {
+        action_status_->setText("not saved in the registry: " + why);
+        return action_status_->text();
+    };
+    if (!result_) return refuse("no step has been fitted");
+    if (const auto why = io::boardIdError(id.toStdString()))
+        return refuse(QString::fromStdString(*why));
+    const QString where =
+        location.isEmpty() ? QSettings().value("registry/location").toString() : location;
+    try {
+        calib::CalibrationProfile profile = result_->profile;
+        profile.board = id.toStdString();
+        registry::BoardRegistry registry(
+            where.isEmpty() ? registry::RegistryLocation::defaultLocation()
+                            : registry::RegistryLocation::parse(where.toStdString()));
+        const QString bench = QSysInfo::machineHostName().left(64);
+        const registry::ProfileRecord r = registry.add(
+            id.toStdString(), io::formatCalibrationJson(profile),
+            bench.isEmpty() ? "bench" : bench.toStdString());
+        action_status_->setText(
+            QString("saved in the registry as profile #%1 of board %2%3")
+                .arg(r.id)
+                .arg(id)
+                .arg(r.passed ? (*r.passed ? " (passed)" : " (FAILED its quality gates)") : ""));
+    } catch (const std::exception& e) {
+        return refuse(e.what());
+    }
     return {};
 }
 

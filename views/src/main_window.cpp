@@ -30,11 +30,13 @@
 #include <QVBoxLayout>
 
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/bench_connections.h"
 #include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
+#include "imuwb/views/bench_panel.h"
 #include "imuwb/views/boards_window.h"
 #include "imuwb/views/calibration_wizard.h"
 #include "imuwb/views/filter_panel.h"
@@ -68,6 +70,7 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     setCentralWidget(split);
     buildConnectionPanel();
     buildReferencePanel();
+    buildBenchPanel(findChild<QDockWidget*>("referenceDock"));
     state_ = new QLabel("not connected", this);
     statusBar()->addWidget(state_, 1);
     calibration_ = new QLabel(this);
@@ -221,6 +224,9 @@ MainWindow::~MainWindow() {
     // Before the plots go: it may still hand them the batches it held.
     delete reference_;
     reference_ = nullptr;
+    // The bench's wizards read the bench's sessions: the panel (and they) first.
+    delete bench_panel_;
+    bench_panel_ = nullptr;
 }
 
 void MainWindow::buildConnectionPanel() {
@@ -339,6 +345,17 @@ void MainWindow::buildReferencePanel() {
             statusBar()->showMessage("reference: " + reference_->port() +
                                      ", aligned into the board's frames");
     });
+}
+
+void MainWindow::buildBenchPanel(QDockWidget* beside) {
+    bench_ = new device::BenchConnections(this);
+    auto* dock = new QDockWidget("Bench", this);
+    dock->setObjectName("benchDock");
+    bench_panel_ = new BenchPanel(*bench_, [this] { return recordingFolder(); }, dock);
+    dock->setWidget(bench_panel_);
+    addDockWidget(Qt::LeftDockWidgetArea, dock);
+    if (beside) tabifyDockWidget(beside, dock);
+    if (beside) beside->raise();
 }
 
 void MainWindow::applyBoardRotation(const QString& text) {
@@ -612,7 +629,12 @@ void MainWindow::updateStatistics() {
             .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
     lost_->setText(QString::number(s.samples_lost));
     rejected_->setText(QString::number(s.rejected_frames));
-    source_->setText(s.source.empty() ? QString("-") : QString::fromStdString(s.source));
+    QString source = s.source.empty() ? QString("-") : QString::fromStdString(s.source);
+    // The board's identity, where its stream sends one: the id the wizard saves it under.
+    if (!s.device_identity.empty()) source += "; board " + QString::fromStdString(s.device_identity);
+    source_->setText(source);
+    if (wizard_ && wizard_->boardId().isEmpty() && !s.device_identity.empty())
+        wizard_->setBoardId(QString::fromStdString(s.device_identity));
     if (session_.recording())
         recording_->setText(QString("recording %1 s: %2")
                                 .arg(record_clock_.elapsed() / 1000.0, 0, 'f', 1)

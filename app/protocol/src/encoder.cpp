@@ -91,6 +91,13 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         hb.payload[8] = 3;  // mavlink_version
         hb.sequence = seq;
         append(mv::encode(hb));
+        if (!w.serial_number.empty()) {
+            mv::Frame version;
+            version.message = mv::kAutopilotVersion;
+            version.sequence = seq;
+            mv::putU64(version.payload, 8, std::stoull(w.serial_number, nullptr, 16));
+            append(mv::encode(version));
+        }
     }
     mv::Frame imu;
     imu.message = mv::kHighresImu;
@@ -143,7 +150,14 @@ std::vector<std::uint8_t> vectorNavLine(const WireSample& w) {
     }
     char line[340];
     std::snprintf(line, sizeof line, "$%s*%02X\r\n", body, vectorNavChecksum8(body));
-    return bytesOf(line);
+    std::string text = line;
+    if (!w.serial_number.empty() && w.sequence % 100 == 0) {
+        const std::string reply = "VNRRG,03," + w.serial_number;
+        std::snprintf(line, sizeof line, "$%s*%02X\r\n", reply.c_str(),
+                      vectorNavChecksum8(reply));
+        text = line + text;
+    }
+    return bytesOf(text);
 }
 
 // MTData2: PacketCounter, SampleTimeFine, (Quaternion in ENU, the unit's default frame),

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 
@@ -226,6 +227,8 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
         r.board_time_s = static_cast<double>(getU32(p, 0)) * 1e-3;
         r.attitude = quatFromEuler({getF32(p, 4), getF32(p, 8), getF32(p, 12)});
         if (r.attitude.coeffs().allFinite()) reference(sender, id, r, out);
+    } else if (id == kAutopilotVersion) {
+        identity(sender, p);
     } else if (id == kAttitudeQuaternion) {
         ReferenceAttitude r;
         r.board_time_s = static_cast<double>(getU32(p, 0)) * 1e-3;
@@ -234,6 +237,34 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
             r.attitude.normalize();
             reference(sender, id, r, out);
         }
+    }
+}
+
+void MavlinkDecoder::identity(Sender sender, const std::vector<std::uint8_t>& p) {
+    // The session's vehicle only (its system id; its IMU's sender once chosen). AUTOPILOT_VERSION:
+    // uid (uint64) at 8; the v2 extension uid2 (18 bytes) at 60 supersedes it when non-zero.
+    const int system = sender >> 8;
+    if (source_ ? system != (*source_ >> 8) : (wanted_system_ && system != *wanted_system_))
+        return;
+    static constexpr char kHex[] = "0123456789abcdef";
+    auto hex = [&](std::size_t from, std::size_t n) {
+        std::string s;
+        bool any = false;
+        for (std::size_t i = from; i < from + n; ++i) {
+            any = any || p[i] != 0;
+            s += kHex[p[i] >> 4];
+            s += kHex[p[i] & 0x0F];
+        }
+        return any ? s : std::string();
+    };
+    if (const std::string uid2 = hex(60, 18); !uid2.empty()) {
+        device_identity_ = "mavlink-uid2:" + uid2;
+    } else if (mavlink::getU64(p, 8) != 0) {
+        // Printed most significant byte first, as QGroundControl and MAVProxy show it.
+        char text[17];
+        std::snprintf(text, sizeof text, "%016llx",
+                      static_cast<unsigned long long>(mavlink::getU64(p, 8)));
+        device_identity_ = std::string("mavlink-uid:") + text;
     }
 }
 

@@ -54,6 +54,7 @@ class MavlinkDecoder final : public Decoder {
     void message(Sender sender, std::uint32_t id, std::vector<std::uint8_t>& payload,
                  DecodedBatch& out);
     void imu(Sender sender, std::uint32_t id, const DecodedSample& d, DecodedBatch& out);
+    void identity(Sender sender, const std::vector<std::uint8_t>& payload);
     void reference(Sender sender, std::uint32_t id, const ReferenceAttitude& r, DecodedBatch& out);
     void choose(DecodedBatch& out);
     void accept(const DecodedSample& d, DecodedBatch& out);

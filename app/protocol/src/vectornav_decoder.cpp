@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "vectornav_decoder.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -119,6 +121,15 @@ void VectorNavDecoder::line(const std::string& text, DecodedBatch& out) {
         flagImplausible(d.sample);
         out.samples.push_back(d);
         return;
+    }
+    if (type == "RRG" && fields.substr(0, 3) == "03,") {
+        // Reading register 3 (serial number) replies $VNRRG,03,<serial>: the board's identity.
+        const std::string_view serial = fields.substr(3);
+        const bool plain = !serial.empty() && serial.size() <= 32 &&
+                           std::all_of(serial.begin(), serial.end(), [](char c) {
+                               return std::isalnum(static_cast<unsigned char>(c)) != 0;
+                           });
+        if (plain) device_identity_ = "vectornav:" + std::string(serial);
     }
     if (!attitude_only && !with_imu) {
         ++stats_.frames_accepted;  // a register reply or an output this decoder does not read

@@ -114,17 +114,6 @@ std::string RegistryLocation::describe() const {
     return "postgresql://" + user + "@" + host + ":" + std::to_string(port) + "/" + database;
 }
 
-std::optional<std::string> boardIdError(const std::string& id) {
-    if (id.empty() || id.size() > 64)
-        return "a board id must be 1 to 64 characters, not " + std::to_string(id.size());
-    for (const char c : id)
-        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' ||
-              c == ':'))
-            return "a board id may hold only A-Z a-z 0-9 . _ - :, not '" + std::string(1, c) +
-                   "' (in '" + id + "')";
-    return std::nullopt;
-}
-
 BoardRegistry::BoardRegistry(const RegistryLocation& l) : postgresql_(l.postgresql) {
     connection_ = "imuwb-registry-" + std::to_string(g_connections++);
     QSqlDatabase db = QSqlDatabase::addDatabase(postgresql_ ? "QPSQL" : "QSQLITE",

@@ -82,6 +82,16 @@ class CalibrationWizard : public QDialog {
     const std::optional<wizard::WizardResult>& result() const { return result_; }
     // Writes the profile (atomically); "" on success, else the error, which is also shown.
     QString saveProfile(const QString& path);
+    // The board this wizard calibrates (a bench of several boards: one wizard per board): shown
+    // in the title, written into the profile ("board") and the id it is saved under in the
+    // registry. Empty: the board is not known (the user gives an id when saving).
+    void setBoardId(const QString& board_id);
+    QString boardId() const { return board_id_; }
+    // Saves the profile into the board registry (board_registry.h) under `board_id` (default:
+    // boardId()) at `location` (default: registry/location in the settings, else the default
+    // file); "" on success, else the error (an id out of range, no fit, the registry's reason),
+    // which is also shown. Nothing is written on an error.
+    QString saveToRegistry(const QString& board_id = {}, const QString& location = {});
     void applyToLiveStream();
     void sendToBoard();
     // The demo's simulated board: a line above the steps says what it plays now, whether
@@ -172,6 +182,8 @@ class CalibrationWizard : public QDialog {
     // Results page.
     QTableWidget* parameters_ = nullptr;
     QLabel *notes_ = nullptr, *action_status_ = nullptr;
+    QString board_id_;
+    QPushButton* save_registry_ = nullptr;
     QPushButton *save_ = nullptr, *export_header_ = nullptr, *export_ardupilot_ = nullptr,
                 *send_ = nullptr, *apply_ = nullptr;
     int fits_done_ = 0;  // Fit again says which fit the page shows

@@ -15,6 +15,7 @@ class LiveSession;
 class ReplaySession;
 class DemoBoard;
 class ReferenceDevice;
+class BenchConnections;
 struct LiveBatch;
 }  // namespace imuwb::device
 
@@ -37,6 +38,7 @@ class FilterPanel;
 class ReplayBar;
 class CalibrationWizard;
 class ReferencePanel;
+class BenchPanel;
 
 class MainWindow : public QMainWindow {
     Q_OBJECT
@@ -50,6 +52,10 @@ class MainWindow : public QMainWindow {
     // through it, joined with its aligned attitude, before the plots see them.
     device::ReferenceDevice* referenceDevice() const { return reference_; }
     ReferencePanel* referencePanel() const { return reference_panel_; }
+    // The further boards of the bench (the Bench dock), each on its own port with its own
+    // wizard; the main connection feeds the views.
+    device::BenchConnections* benchBoards() const { return bench_; }
+    BenchPanel* benchPanel() const { return bench_panel_; }
     AttitudeView* attitudeView() const { return view_; }
     AttitudePlots* plots() const { return plots_; }
     FilterPanel* filterPanel() const { return filter_panel_; }
@@ -121,6 +127,9 @@ class MainWindow : public QMainWindow {
     device::ReferenceDevice* reference_ = nullptr;
     ReferencePanel* reference_panel_ = nullptr;
     void buildReferencePanel();
+    device::BenchConnections* bench_ = nullptr;
+    BenchPanel* bench_panel_ = nullptr;
+    void buildBenchPanel(class QDockWidget* beside);
     QLabel* calibration_ = nullptr;
     AttitudeView* view_ = nullptr;
     AttitudePlots* plots_ = nullptr;

@@ -95,9 +95,15 @@ class Decoder {
     // What the decoder chose and what else it saw, for the statistics; empty when nothing to say.
     virtual std::string describe() const { return {}; }
     const DecoderStats& stats() const { return stats_; }
+    // The device's identity where the stream carries one (docs/protocol.md, "Board identity"):
+    // "mavlink-uid:" and 16 hex digits (AUTOPILOT_VERSION's uid; "mavlink-uid2:" and 36 for its
+    // uid2), "vectornav:" and the serial number (a reply to reading register 3). Always within
+    // the board registry's id range (1 to 64 of A-Z a-z 0-9 . _ - :); empty until one arrives.
+    const std::string& deviceIdentity() const { return device_identity_; }
 
   protected:
     DecoderStats stats_;
+    std::string device_identity_;
     // Counts the frames a jump from the last sequence number of `source` to `sequence` skipped
     // (modulo 2^bits); the first frame and a restart (a jump of more than half the range) count
     // nothing. `source` tells apart senders that number their frames separately.

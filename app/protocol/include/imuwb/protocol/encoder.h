@@ -21,6 +21,10 @@ struct WireSample {
     // mavlink: every frame signed with this key (mavlink.h), link 0, the timestamp from the
     // sample's time (10 us units from a fixed start, +1 per frame of the sample).
     std::optional<mavlink::SigningKey> mavlink_key;
+    // The board's serial number (1 to 16 hex digits), sent with the HEARTBEAT as
+    // AUTOPILOT_VERSION's uid (mavlink) or every 100th sample as the reply to reading register 3,
+    // $VNRRG,03,<serial> (vectornav); the other formats carry none. Empty: not sent.
+    std::string serial_number;
 };
 
 // Throws std::invalid_argument for an unknown format. mavlink: HIGHRES_IMU and, with a

@@ -25,6 +25,7 @@ enum MessageId : std::uint32_t {
     kAttitudeQuaternion = 31,
     kHighresImu = 105,
     kScaledImu2 = 116,
+    kAutopilotVersion = 148,
 };
 
 struct MessageInfo {

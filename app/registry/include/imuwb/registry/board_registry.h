@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "imuwb/calib/calibration_profile.h"
+#include "imuwb/io/board_id.h"
 
 namespace imuwb::registry {
 
@@ -39,8 +40,7 @@ struct RegistryLocation {
     std::string describe() const;  // without the password
 };
 
-// 1 to 64 characters of A-Z a-z 0-9 . _ - : (a serial number, a MAC, a name a user gives).
-std::optional<std::string> boardIdError(const std::string& id);
+using io::boardIdError;
 
 struct ProfileRecord {
     long long id = 0;

@@ -1,0 +1,58 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// The Bench dock (issue 16, points 1 and 6): the further boards on the bench beside the main
+// connection, each on its own port (device::BenchConnections): its id (given, or the identity
+// its stream sent), protocol, rate, lost samples and recording; Add / Remove, Record, and
+// Calibrate, which opens a wizard of its own on that board's stream, saving under its id.
+
+#include <QMap>
+#include <functional>
+#include <QPointer>
+#include <QTimer>
+#include <QWidget>
+
+class QTableWidget;
+class QPushButton;
+class QLabel;
+
+namespace imuwb::device {
+class BenchConnections;
+}
+
+namespace imuwb::views {
+
+class CalibrationWizard;
+
+class BenchPanel : public QWidget {
+    Q_OBJECT
+  public:
+    // `recording_folder` gives the folder recordings go to when Record is pressed.
+    BenchPanel(device::BenchConnections& boards, std::function<QString()> recording_folder,
+               QWidget* parent = nullptr);
+    ~BenchPanel() override;
+    // What Add does after its dialog (and what a test calls): "" when added, else why not.
+    QString addBoard(const QString& port, const QString& protocol, const QString& name = {},
+                     qint32 baud = 921600);
+    void removeBoard(int row);
+    // Opens (once per board) the board's own wizard; nullptr for a row out of range.
+    CalibrationWizard* calibrate(int row);
+    // Starts or stops the row's recording; "" when done, else why not.
+    QString toggleRecording(int row);
+    QTableWidget* table() const { return table_; }
+    void refresh();
+
+  private:
+    void showAddDialog();
+    void updateButtons();
+    int selectedRow() const;
+    device::BenchConnections& boards_;
+    std::function<QString()> recording_folder_;
+    QTableWidget* table_ = nullptr;
+    QPushButton *remove_ = nullptr, *calibrate_ = nullptr, *record_ = nullptr;
+    QLabel* status_ = nullptr;
+    QTimer refresh_timer_;
+    // The open wizards, by the board's session (a row's index moves when one above is removed).
+    QMap<const void*, QPointer<CalibrationWizard>> wizards_;
+};
+
+}  // namespace imuwb::views
