@@ -118,7 +118,8 @@ int runBoard(const ArgList& argv) {
                      "reference-latency-ms",
                      "reference-noise",
                      "reference-mounting",
-                     "reference-heading-deg", "serial-number"},
+                     "reference-heading-deg",
+                     "serial-number"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
     const double rate = args.number("rate", 100.0, 1.0, 1000.0);
@@ -140,10 +141,11 @@ int runBoard(const ArgList& argv) {
     }
     const std::string serial_number = args.value("serial-number", "");
     if (args.value("serial-number")) {
-        const bool hex = !serial_number.empty() && serial_number.size() <= 16 &&
-                         serial_number.find_first_not_of("0123456789abcdefABCDEF") ==
-                             std::string::npos;
-        if (!hex) throw UsageError("--serial-number: 1 to 16 hex digits, not '" + serial_number + "'");
+        const bool hex =
+            !serial_number.empty() && serial_number.size() <= 16 &&
+            serial_number.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+        if (!hex)
+            throw UsageError("--serial-number: 1 to 16 hex digits, not '" + serial_number + "'");
         if (protocol != "mavlink" && protocol != "vectornav")
             throw UsageError("--serial-number: --protocol " + protocol +
                              " carries no serial number (mavlink and vectornav do)");

@@ -41,8 +41,8 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // One parameter set for every data set (docs/estimator.md, "How the robust defaults
         // were chosen": leave-one-trial-out cross-validation over all development data,
         // bench/robust_cross_validation.cpp). Each value has a physical meaning.
-        c.gyro_noise_density_radps_sqrthz = 0.004;   // covers timing errors too
-        c.gyro_rate_noise_per_sqrthz = 0.005;        // scale-factor and misalignment errors
+        c.gyro_noise_density_radps_sqrthz = 0.004;  // covers timing errors too
+        c.gyro_rate_noise_per_sqrthz = 0.005;       // scale-factor and misalignment errors
         // When nothing measures the bias (an accelerometer doubted for a whole flight), its
         // estimate decays as exp(-beta t); a turn-on bias does not decay (it is constant per
         // power-up), so the correlation time is long against any flight on the gyro alone: 2000

@@ -20,8 +20,8 @@ EvaluationResult score(const char* filter, const Session& s, double to_s = 1e9) 
     options.to_s = to_s;
     const auto f = makeFilter(filter);
     const EvaluationResult r = evaluate(*f, s, options);
-    qInfo("%s: total %.2f heading %.2f inclination %.2f (p99 %.2f) deg", filter,
-          r.total_rmse_deg, r.heading_rmse_deg, r.inclination_rmse_deg, r.inclination_p99_deg);
+    qInfo("%s: total %.2f heading %.2f inclination %.2f (p99 %.2f) deg", filter, r.total_rmse_deg,
+          r.heading_rmse_deg, r.inclination_rmse_deg, r.inclination_p99_deg);
     return r;
 }
 }  // namespace
@@ -41,7 +41,8 @@ class TestFlightLogs : public QObject {
     void robustKeepsTheTiltOnAVibratingMultirotor() {
         const Session s = io::loadSession(flight("ekf_failure.ulg"));
         const EvaluationResult r = score("robust", s, 60.0);
-        QVERIFY2(r.inclination_rmse_deg <= 2.5, qPrintable(QString::number(r.inclination_rmse_deg)));
+        QVERIFY2(r.inclination_rmse_deg <= 2.5,
+                 qPrintable(QString::number(r.inclination_rmse_deg)));
         QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
         // The gyro alone, as evaluate shows it: aiding must not be far worse.
         const EvaluationResult gyro = score("gyro", s, 60.0);
@@ -55,7 +56,8 @@ class TestFlightLogs : public QObject {
     void thePapersFilterKeepsTheTiltOnAVibratingMultirotor() {
         const Session s = io::loadSession(flight("ekf_failure.ulg"));
         const EvaluationResult r = score("paper", s, 60.0);
-        QVERIFY2(r.inclination_rmse_deg <= 2.5, qPrintable(QString::number(r.inclination_rmse_deg)));
+        QVERIFY2(r.inclination_rmse_deg <= 2.5,
+                 qPrintable(QString::number(r.inclination_rmse_deg)));
         QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
     }
 
@@ -65,7 +67,8 @@ class TestFlightLogs : public QObject {
     void aDisturbedMagnetometerNeitherTurnsNorTilts() {
         const Session s = io::loadSession(flight("battery_brownout.ulg"));
         const EvaluationResult robust = score("robust", s);
-        QVERIFY2(robust.heading_rmse_deg < 5.0, qPrintable(QString::number(robust.heading_rmse_deg)));
+        QVERIFY2(robust.heading_rmse_deg < 5.0,
+                 qPrintable(QString::number(robust.heading_rmse_deg)));
         QVERIFY(robust.inclination_rmse_deg < 1.5);
         const EvaluationResult paper = score("paper", s);
         QVERIFY2(paper.inclination_rmse_deg < 1.5,

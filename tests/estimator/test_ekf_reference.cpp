@@ -49,8 +49,8 @@ class DenseReferenceEkf {
             0.25 * n * n * dt * (Eigen::Matrix4d::Identity() - q * q.transpose());
         for (int i = 0; i < 3; ++i) {
             const double decay = std::exp(-c_.bias_beta_per_s(i) * dt);
-            q_noise(4 + i, 4 + i) = c_.bias_sigma_radps(i) * c_.bias_sigma_radps(i) *
-                                    (1.0 - decay * decay);
+            q_noise(4 + i, 4 + i) =
+                c_.bias_sigma_radps(i) * c_.bias_sigma_radps(i) * (1.0 - decay * decay);
         }
         p_ = f * p_ * f.transpose() + q_noise;
     }
@@ -96,8 +96,8 @@ class DenseReferenceEkf {
         const Vec3 previous = lowpass_acc_;
         lowpass_acc_ += dt / (c_.kinetic.lowpass_s + dt) * (f - lowpass_acc_);
         const double decay = std::exp(-dt / c_.kinetic.memory_s);
-        norm_peak_ = std::max(std::abs(lowpass_acc_.norm() - kStandardGravity_mps2),
-                              norm_peak_ * decay);
+        norm_peak_ =
+            std::max(std::abs(lowpass_acc_.norm() - kStandardGravity_mps2), norm_peak_ * decay);
         jerk_peak_ = std::max((lowpass_acc_ - previous).norm() / dt, jerk_peak_ * decay);
         double sigma2 = c_.acc_noise_mps2 * c_.acc_noise_mps2;
         if (c_.kinetic.enabled) {
@@ -123,11 +123,12 @@ class DenseReferenceEkf {
         const Vec3 predicted = ekf::bodyVector(x_.head<4>(), v_earth);
         const Vec3 innovation = z - predicted;
         if (c_.trust.sustained_window_s > 0.0 && accuracy > 0.0) {
-            const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() -
-                                           predicted * predicted.transpose() / predicted.squaredNorm();
+            const Eigen::Matrix3d across =
+                Eigen::Matrix3d::Identity() -
+                predicted * predicted.transpose() / predicted.squaredNorm();
             const double angle2 = (across * innovation).squaredNorm() / predicted.squaredNorm();
-            const double own = (across * h * p_ * h.transpose() * across).trace() /
-                               predicted.squaredNorm();
+            const double own =
+                (across * h * p_ * h.transpose() * across).trace() / predicted.squaredNorm();
             level += std::min(1.0, dt / c_.trust.sustained_window_s) * (angle2 - level);
             const double grow = 1.0 + std::max(0.0, level - own) / (accuracy * accuracy);
             r *= grow * grow;
@@ -187,13 +188,12 @@ Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenar
         filter.update(samples[i]);
         reference.step(samples[i], samples[i].t_s - samples[i - 1].t_s);
         const Quat qr = ekf::fromVector(reference.x().head<4>());
-        worst.attitude_rad =
-            std::max(worst.attitude_rad, filter.attitude().angularDistance(qr));
-        worst.bias_radps = std::max(
-            worst.bias_radps, (filter.gyroBias_radps() - reference.x().tail<3>()).norm());
+        worst.attitude_rad = std::max(worst.attitude_rad, filter.attitude().angularDistance(qr));
+        worst.bias_radps =
+            std::max(worst.bias_radps, (filter.gyroBias_radps() - reference.x().tail<3>()).norm());
         worst.covariance_relative =
-            std::max(worst.covariance_relative, (filter.covariance() - reference.p()).norm() /
-                                                    reference.p().norm());
+            std::max(worst.covariance_relative,
+                     (filter.covariance() - reference.p()).norm() / reference.p().norm());
     }
     std::printf("%s on %s at %g Hz (%s): attitude %.1e rad, bias %.1e rad/s, covariance %.1e\n",
                 config.name.c_str(), scenario.c_str(), rate_hz, sensor.c_str(), worst.attitude_rad,

@@ -317,8 +317,8 @@ TEST(Filters, RestIsFoundAtAnySampleRate) {
         }
         const Vec3 true_bias = sim.session.true_gyro_bias_radps.back();
         const double error_deg_s = (ekf.gyroBias_radps() - true_bias).norm() * 180.0 / M_PI;
-        std::printf("%.0f Hz: rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n",
-                    rate_hz, first_rest_s, error_deg_s, true_bias.norm() * 180.0 / M_PI);
+        std::printf("%.0f Hz: rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n", rate_hz,
+                    first_rest_s, error_deg_s, true_bias.norm() * 180.0 / M_PI);
         EXPECT_GE(first_rest_s, 0.0) << rate_hz << " Hz";
         EXPECT_LT(first_rest_s, 2.5) << rate_hz << " Hz";
         EXPECT_LT(error_deg_s, 0.05) << rate_hz << " Hz";
@@ -365,9 +365,9 @@ TEST(Filters, ThePapersFilterKeepsTheTiltOnTheVibratingHover) {
 TEST(Filters, ParametersOutsideTheirRangeAreRefused) {
     AttitudeEkfConfig c = defaultEkfConfig("robust");
     const AttitudeEkfConfig before = c;
-    for (const char* bad : {"gyro_noise_density=-5", "gyro_noise_density=0", "acc_noise=1e9",
-                            "mag_heading_only=0.5", "mag_dip_tolerance=2", "rest_time=nan",
-                            "gravity_direction_accuracy=0"}) {
+    for (const char* bad :
+         {"gyro_noise_density=-5", "gyro_noise_density=0", "acc_noise=1e9", "mag_heading_only=0.5",
+          "mag_dip_tolerance=2", "rest_time=nan", "gravity_direction_accuracy=0"}) {
         try {
             setEkfParameter(c, bad);
             ADD_FAILURE() << bad << " was accepted";

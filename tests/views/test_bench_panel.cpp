@@ -4,8 +4,8 @@
 // serial number its MAVLink stream sends (AUTOPILOT_VERSION), one by the id the user gave; a
 // wizard of its own on one board's stream, saving under that board's identity into a registry.
 #include <QApplication>
-#include <QTemporaryDir>
 #include <QTableWidget>
+#include <QTemporaryDir>
 #include <QtTest>
 
 #include "imuwb/device/bench_connections.h"

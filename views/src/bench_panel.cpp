@@ -35,7 +35,8 @@ BenchPanel::BenchPanel(device::BenchConnections& boards, std::function<QString()
         this);
     intro->setWordWrap(true);
     table_ = new QTableWidget(0, kColumns, this);
-    table_->setHorizontalHeaderLabels({"board", "port", "protocol", "samples/s", "lost", "recording"});
+    table_->setHorizontalHeaderLabels(
+        {"board", "port", "protocol", "samples/s", "lost", "recording"});
     table_->horizontalHeader()->setSectionResizeMode(kBoard, QHeaderView::Stretch);
     table_->setSelectionBehavior(QAbstractItemView::SelectRows);
     table_->setSelectionMode(QAbstractItemView::SingleSelection);
@@ -118,9 +119,8 @@ QString BenchPanel::toggleRecording(int row) {
     if (session.recording()) {
         const std::uint64_t samples = session.recordedSamples();
         session.stopRecording();
-        status_->setText(QString("%1: recording stopped, %2 samples saved")
-                             .arg(boards_.port(row))
-                             .arg(samples));
+        status_->setText(
+            QString("%1: recording stopped, %2 samples saved").arg(boards_.port(row)).arg(samples));
         refresh();
         return {};
     }
@@ -194,7 +194,8 @@ void BenchPanel::showAddDialog() {
     for (const char* b : {"921600", "460800", "230400", "115200", "57600"}) baud->addItem(b);
     auto* name = new QLineEdit(&dialog);
     name->setPlaceholderText("from the stream where it sends one");
-    name->setToolTip("the board's id in the registry: its serial number (1 to 64 of A-Z a-z 0-9 . _ - :)");
+    name->setToolTip(
+        "the board's id in the registry: its serial number (1 to 64 of A-Z a-z 0-9 . _ - :)");
     form->addRow("Port", port);
     form->addRow("Protocol", protocol);
     form->addRow("Baud", baud);

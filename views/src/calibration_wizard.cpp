@@ -8,14 +8,14 @@
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
-#include <QSysInfo>
 #include <QInputDialog>
-#include <QSettings>
 #include <QLabel>
 #include <QListWidget>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QSettings>
 #include <QStackedWidget>
+#include <QSysInfo>
 #include <QTableWidget>
 #include <QTime>
 #include <QVBoxLayout>
@@ -334,9 +334,10 @@ QWidget* CalibrationWizard::buildResultsPage() {
         QString id = board_id_;
         if (id.isEmpty()) {
             bool ok = false;
-            id = QInputDialog::getText(this, "Save to registry",
-                                       "Board id (its serial number; 1 to 64 of A-Z a-z 0-9 . _ - :)",
-                                       QLineEdit::Normal, {}, &ok);
+            id = QInputDialog::getText(
+                this, "Save to registry",
+                "Board id (its serial number; 1 to 64 of A-Z a-z 0-9 . _ - :)", QLineEdit::Normal,
+                {}, &ok);
             if (!ok) return;
         }
         saveToRegistry(id);
@@ -961,9 +962,9 @@ QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString
             where.isEmpty() ? registry::RegistryLocation::defaultLocation()
                             : registry::RegistryLocation::parse(where.toStdString()));
         const QString bench = QSysInfo::machineHostName().left(64);
-        const registry::ProfileRecord r = registry.add(
-            id.toStdString(), io::formatCalibrationJson(profile),
-            bench.isEmpty() ? "bench" : bench.toStdString());
+        const registry::ProfileRecord r =
+            registry.add(id.toStdString(), io::formatCalibrationJson(profile),
+                         bench.isEmpty() ? "bench" : bench.toStdString());
         action_status_->setText(
             QString("saved in the registry as profile #%1 of board %2%3")
                 .arg(r.id)

@@ -29,8 +29,8 @@
 #include <QToolBar>
 #include <QVBoxLayout>
 
-#include "imuwb/device/live_session.h"
 #include "imuwb/device/bench_connections.h"
+#include "imuwb/device/live_session.h"
 #include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
@@ -351,7 +351,8 @@ void MainWindow::buildBenchPanel(QDockWidget* beside) {
     bench_ = new device::BenchConnections(this);
     auto* dock = new QDockWidget("Bench", this);
     dock->setObjectName("benchDock");
-    bench_panel_ = new BenchPanel(*bench_, [this] { return recordingFolder(); }, dock);
+    bench_panel_ = new BenchPanel(
+        *bench_, [this] { return recordingFolder(); }, dock);
     dock->setWidget(bench_panel_);
     addDockWidget(Qt::LeftDockWidgetArea, dock);
     if (beside) tabifyDockWidget(beside, dock);
@@ -631,7 +632,8 @@ void MainWindow::updateStatistics() {
     rejected_->setText(QString::number(s.rejected_frames));
     QString source = s.source.empty() ? QString("-") : QString::fromStdString(s.source);
     // The board's identity, where its stream sends one: the id the wizard saves it under.
-    if (!s.device_identity.empty()) source += "; board " + QString::fromStdString(s.device_identity);
+    if (!s.device_identity.empty())
+        source += "; board " + QString::fromStdString(s.device_identity);
     source_->setText(source);
     if (wizard_ && wizard_->boardId().isEmpty() && !s.device_identity.empty())
         wizard_->setBoardId(QString::fromStdString(s.device_identity));

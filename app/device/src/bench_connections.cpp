@@ -40,7 +40,7 @@ int BenchConnections::add(const QString& port, const QString& protocol, const QS
 }
 
 void BenchConnections::remove(int index) {
-    at(index);  // checks the index
+    at(index);                               // checks the index
     boards_.erase(boards_.begin() + index);  // the session closes its port and recording
     emit changed();
 }

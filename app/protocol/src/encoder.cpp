@@ -153,8 +153,7 @@ std::vector<std::uint8_t> vectorNavLine(const WireSample& w) {
     std::string text = line;
     if (!w.serial_number.empty() && w.sequence % 100 == 0) {
         const std::string reply = "VNRRG,03," + w.serial_number;
-        std::snprintf(line, sizeof line, "$%s*%02X\r\n", reply.c_str(),
-                      vectorNavChecksum8(reply));
+        std::snprintf(line, sizeof line, "$%s*%02X\r\n", reply.c_str(), vectorNavChecksum8(reply));
         text = line + text;
     }
     return bytesOf(text);

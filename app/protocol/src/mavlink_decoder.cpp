@@ -244,8 +244,7 @@ void MavlinkDecoder::identity(Sender sender, const std::vector<std::uint8_t>& p)
     // The session's vehicle only (its system id; its IMU's sender once chosen). AUTOPILOT_VERSION:
     // uid (uint64) at 8; the v2 extension uid2 (18 bytes) at 60 supersedes it when non-zero.
     const int system = sender >> 8;
-    if (source_ ? system != (*source_ >> 8) : (wanted_system_ && system != *wanted_system_))
-        return;
+    if (source_ ? system != (*source_ >> 8) : (wanted_system_ && system != *wanted_system_)) return;
     static constexpr char kHex[] = "0123456789abcdef";
     auto hex = [&](std::size_t from, std::size_t n) {
         std::string s;

@@ -126,8 +126,8 @@ struct AttitudeEkfConfig {
     // Noise that grows with the rate (scale-factor and misalignment errors): the angle random
     // walk's density is sqrt(N^2 + (kappa |omega|)^2) [kappa: 1/sqrt(Hz)]. 0 = off.
     double gyro_rate_noise_per_sqrthz = 0.0;
-    Vec3 bias_beta_per_s = Vec3::Constant(0.01);     // Gauss-Markov inverse time constant
-    Vec3 bias_sigma_radps = Vec3::Constant(0.01);    // steady-state std of the bias
+    Vec3 bias_beta_per_s = Vec3::Constant(0.01);   // Gauss-Markov inverse time constant
+    Vec3 bias_sigma_radps = Vec3::Constant(0.01);  // steady-state std of the bias
     // Measurement noise, per axis, at 100 Hz.
     double acc_noise_mps2 = 0.1;
     double mag_noise_uT = 10.0;

@@ -74,10 +74,10 @@ struct AttitudeEkfState {
     // The magnetic disturbance gate's tracking of a disturbed field.
     struct Disturbance {
         bool disturbed = false;
-        double time_s = 0.0;              // how long the disturbed field has been steady
-        double undisturbed_s = 1e9;       // how long the field has passed the gate
-        Vec3 mean_uT = Vec3::Zero();      // the disturbed field, earth frame
-        double variance_uT2 = 0.0;        // of the disturbed field about its mean
+        double time_s = 0.0;          // how long the disturbed field has been steady
+        double undisturbed_s = 1e9;   // how long the field has passed the gate
+        Vec3 mean_uT = Vec3::Zero();  // the disturbed field, earth frame
+        double variance_uT2 = 0.0;    // of the disturbed field about its mean
     } disturbance;
 
     // How the accelerometer was weighed (AccelerometerTrust).

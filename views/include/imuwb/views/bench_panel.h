@@ -6,10 +6,10 @@
 // Calibrate, which opens a wizard of its own on that board's stream, saving under its id.
 
 #include <QMap>
-#include <functional>
 #include <QPointer>
 #include <QTimer>
 #include <QWidget>
+#include <functional>
 
 class QTableWidget;
 class QPushButton;

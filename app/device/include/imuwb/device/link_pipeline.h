@@ -31,7 +31,7 @@ struct LinkStatistics {
     std::uint64_t link_frames_lost = 0, signatures_unverified = 0, samples_flagged = 0;
     // With a MAVLink signing key: verified, and dropped (wrong key, replayed, unsigned): decoder.h
     std::uint64_t signatures_verified = 0, signatures_refused = 0;
-    std::string source;  // what the decoder chose and what else it saw (Decoder::describe)
+    std::string source;           // what the decoder chose and what else it saw (Decoder::describe)
     std::string device_identity;  // from the stream, where it carries one (Decoder::deviceIdentity)
     // Disconnections the link reported and came back from, and their total length [s] by the
     // host clock; the bytes dropped while detecting the protocol are in garbage_bytes.
