@@ -326,37 +326,25 @@ TEST(Filters, RestIsFoundAtAnySampleRate) {
 }
 
 // The simulated vibrating multirotor (seconds-long accelerations, motor vibration, clipping
-// bursts): the robust filter had 5.6 deg of inclination RMSE on it, then 1.8 / 2.4 deg at 250 /
-// 1000 Hz: its gyro bias estimate decayed with a 380 s correlation time while the doubted
-// accelerometer taught none (and at 1 kHz rest was never found on the ground). The issue's
-// target: 1.5 deg.
+// bursts), at a low and a high rate; the target is 1.5 deg for both filters. Robust had
+// 5.6 deg of inclination RMSE on it, then 1.8 / 2.4 deg at 250 / 1000 Hz: its gyro bias
+// estimate decayed with a 380 s correlation time while the doubted accelerometer taught none
+// (and at 1 kHz rest was never found on the ground). Paper had 1.6 / 3.3 deg while its
+// accelerometer was weighed by the norm's kinetic term alone, which a horizontal acceleration
+// hardly moves.
 TEST(Filters, VibratingHoverKeepsTheTilt) {
-    for (const double rate_hz : {250.0, 1000.0}) {
-        sim::SimulationSpec spec;
-        spec.scenario = "vibrating-hover";
-        spec.rate_hz = rate_hz;
-        const auto sim = sim::simulate(spec);
-        const EvaluationResult r = evaluate(*makeFilter("robust"), sim.session);
-        std::printf("robust on vibrating-hover at %.0f Hz: inclination %.2f deg (p99 %.2f)\n",
-                    rate_hz, r.inclination_rmse_deg, r.inclination_p99_deg);
-        EXPECT_LT(r.inclination_rmse_deg, 1.5) << rate_hz << " Hz";
-        EXPECT_LT(r.inclination_p99_deg, 5.0) << rate_hz << " Hz";
-    }
-}
-
-// The paper's filter on the same multirotor, at a low and a high rate (the target,
-// 1.5 deg, for both filters): 1.61 / 3.33 deg when its accelerometer was weighed by the
-// norm's kinetic term alone, which a horizontal acceleration hardly moves.
-TEST(Filters, ThePapersFilterKeepsTheTiltOnTheVibratingHover) {
-    for (const double rate_hz : {250.0, 1000.0}) {
-        sim::SimulationSpec spec;
-        spec.scenario = "vibrating-hover";
-        spec.rate_hz = rate_hz;
-        const auto sim = sim::simulate(spec);
-        const EvaluationResult r = evaluate(*makeFilter("paper"), sim.session);
-        std::printf("paper on vibrating-hover at %.0f Hz: inclination %.2f deg (p99 %.2f)\n",
-                    rate_hz, r.inclination_rmse_deg, r.inclination_p99_deg);
-        EXPECT_LT(r.inclination_rmse_deg, 1.5) << rate_hz << " Hz";
+    for (const char* filter : {"robust", "paper"}) {
+        for (const double rate_hz : {250.0, 1000.0}) {
+            sim::SimulationSpec spec;
+            spec.scenario = "vibrating-hover";
+            spec.rate_hz = rate_hz;
+            const auto sim = sim::simulate(spec);
+            const EvaluationResult r = evaluate(*makeFilter(filter), sim.session);
+            std::printf("%s on vibrating-hover at %.0f Hz: inclination %.2f deg (p99 %.2f)\n",
+                        filter, rate_hz, r.inclination_rmse_deg, r.inclination_p99_deg);
+            EXPECT_LT(r.inclination_rmse_deg, 1.5) << filter << " at " << rate_hz << " Hz";
+            EXPECT_LT(r.inclination_p99_deg, 5.0) << filter << " at " << rate_hz << " Hz";
+        }
     }
 }
 
