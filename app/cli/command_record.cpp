@@ -336,6 +336,7 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         manifest.devices[i].first_sample_host_s = r.firstSampleHostS();
         manifest.devices[i].device_clock_at_first_sample_s = r.deviceClockAtFirstSample();
         const device::LinkStatistics stats = r.statistics();
+        manifest.devices[i].identity = stats.device_identity;
         if (!manifest.devices[i].protocol.empty() && manifest.devices[i].protocol == "auto")
             manifest.devices[i].protocol = stats.protocol.empty() ? "auto" : stats.protocol;
         if (const auto why = failure(r)) failures.push_back(*why);

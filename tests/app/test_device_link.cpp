@@ -339,6 +339,24 @@ class TestDeviceLink : public QObject {
     // recorded together into one multi-device session; the manifest holds the alignment, the
     // clock between the devices' own clocks within 1 ms, and evaluate compares with the aligned
     // reference.
+    // A board whose stream says who it is (MAVLink AUTOPILOT_VERSION): the manifest names it.
+    void theManifestHoldsTheIdentityAStreamSends() {
+        const auto board = startBoard({"--pty", "--protocol", "mavlink", "--serial-number",
+                                       "5eed0042", "--rate", "200", "--wait-for-reader"});
+        QTemporaryDir dir;
+        const QString session = dir.filePath("bench");
+        QProcess rec;
+        rec.start(IMUWB_CLI,
+                  {"record", "--port", "fc=" + board->path, "--seconds", "2", "-o", session});
+        QVERIFY(rec.waitForFinished(30000));
+        board->process.terminate();
+        board->process.waitForFinished(5000);
+        QVERIFY2(rec.exitCode() == 0, rec.readAllStandardError().constData());
+        const io::SessionManifest m = io::readManifest(session.toStdString() + "/manifest.json");
+        QCOMPARE(QString::fromStdString(m.devices.at(0).identity),
+                 QString("mavlink-uid:000000005eed0042"));
+    }
+
     void twoDevicesAreRecordedIntoOneSession() {
         const auto board = startBoardWithReference();
         QVERIFY2(board->reference_pty.startsWith("/dev/"), qPrintable(board->reference_pty));

@@ -14,8 +14,8 @@ io::SessionManifest example() {
     io::SessionManifest m;
     m.recorded_utc = "2026-12-18T07:00:00Z";
     m.devices.push_back({"board", "/dev/ttyUSB0", "native", "board", "", 0.004, 12.5});
-    m.devices.push_back(
-        {"vn100", "/dev/ttyUSB1", "vectornav", "reference", "board", 0.005, std::nullopt});
+    m.devices.push_back({"vn100", "/dev/ttyUSB1", "vectornav", "reference", "board", 0.005,
+                         std::nullopt, "vectornav:0100012345"});
     io::StoredAlignment a;
     a.reference = "vn100";
     a.board = "board";
@@ -48,6 +48,8 @@ class TestSessionManifest : public QObject {
         QVERIFY(m.referenceOf("board"));
         QCOMPARE(*m.devices[0].device_clock_at_first_sample_s, 12.5);
         QVERIFY(!m.devices[1].device_clock_at_first_sample_s);
+        QCOMPARE(QString::fromStdString(m.devices[1].identity), QString("vectornav:0100012345"));
+        QVERIFY(m.devices[0].identity.empty());
         const io::StoredAlignment* a = m.alignment("vn100");
         QVERIFY(a);
         QCOMPARE(a->clock_offset_s, 0.25);
@@ -89,6 +91,9 @@ class TestSessionManifest : public QObject {
         QTest::newRow("sigma") << "\"mounting_sigma_rad\": ["
                                << "\"mounting_sigma_rad\": [-1, "
                                << "mounting_sigma_rad";
+        QTest::newRow("identity") << "\"identity\": \"vectornav:0100012345\""
+                                  << "\"identity\": \"vectornav 0100012345\""
+                                  << "devices[1].identity";
         QTest::newRow("not json") << "{"
                                   << "["
                                   << "not JSON";

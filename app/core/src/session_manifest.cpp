@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "imuwb/io/atomic_file.h"
+#include "imuwb/io/board_id.h"
 
 namespace imuwb::io {
 
@@ -129,6 +130,9 @@ SessionManifest readManifest(const std::string& path) {
         dev.first_sample_host_s = number(d, "first_sample_host_s", path, where);
         dev.device_clock_at_first_sample_s =
             number(d, "device_clock_at_first_sample_s", path, where);
+        dev.identity = text(d, "identity", path, where, false);
+        if (!dev.identity.empty())
+            if (const auto why = boardIdError(dev.identity)) fail(path, where + ".identity", *why);
         m.devices.push_back(dev);
     }
     bool any_board = false;
@@ -221,6 +225,7 @@ std::string manifestJson(const SessionManifest& m) {
                   {"first_sample_host_s", orNull(d.first_sample_host_s)},
                   {"device_clock_at_first_sample_s", orNull(d.device_clock_at_first_sample_s)}};
         if (d.role == "reference") e["reference_of"] = d.reference_of;
+        if (!d.identity.empty()) e["identity"] = d.identity;
         j["devices"].push_back(e);
     }
     j["alignments"] = json::array();

@@ -33,6 +33,9 @@ struct SessionDevice {
     std::string role = "board";  // "board" or "reference"
     std::string reference_of;    // for a reference: the device it is the reference of
     std::optional<double> first_sample_host_s, device_clock_at_first_sample_s;
+    // Who the device is, as its stream said (Decoder::deviceIdentity; a registry id, board_id.h);
+    // empty when it said nothing.
+    std::string identity;
     std::string csv() const { return name + ".csv"; }
     std::string raw() const { return name + ".raw"; }
 };
