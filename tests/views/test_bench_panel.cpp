@@ -4,6 +4,7 @@
 // serial number its MAVLink stream sends (AUTOPILOT_VERSION), one by the id the user gave; a
 // wizard of its own on one board's stream, saving under that board's identity into a registry.
 #include <QApplication>
+#include <QSignalSpy>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -102,6 +103,20 @@ class TestBenchPanel : public QObject {
         QCOMPARE(boards.count(), 1);
         QCOMPARE(panel.table()->rowCount(), 1);
         QTRY_VERIFY_WITH_TIMEOUT(boards.session(0).statistics().samples > before + 50, 5000);
+
+        // A bench board made the main board's reference: its port is freed and handed on.
+        QSignalSpy asked(&panel, &BenchPanel::referenceRequested);
+        QVERIFY(!panel.useAsReference(3));
+        QVERIFY(panel.useAsReference(0));
+        QCOMPARE(asked.size(), 1);
+        QCOMPARE(asked[0][0].toString(), mavlink_pty);
+        QCOMPARE(asked[0][1].toString(), QString("auto"));
+        QCOMPARE(boards.count(), 0);
+        device::LiveSession reopened;  // the port is free again
+        device::SerialSettings link;
+        link.port = mavlink_pty;
+        reopened.open(link, "auto");
+        QTRY_VERIFY_WITH_TIMEOUT(reopened.statistics().samples > 50, 5000);
     }
 };
 

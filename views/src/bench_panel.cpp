@@ -48,8 +48,12 @@ BenchPanel::BenchPanel(device::BenchConnections& boards, std::function<QString()
     calibrate_ = new QPushButton("Calibrate...", this);
     calibrate_->setToolTip("a calibration wizard on this board's own stream");
     record_ = new QPushButton("Record", this);
+    reference_ = new QPushButton("As reference", this);
+    reference_->setToolTip(
+        "the reference of the main board: moves this port to the Reference device dock, "
+        "which aligns it with the main board and plots the filter against it");
     auto* buttons = new QHBoxLayout;
-    for (QPushButton* b : {add, remove_, calibrate_, record_}) buttons->addWidget(b);
+    for (QPushButton* b : {add, remove_, calibrate_, record_, reference_}) buttons->addWidget(b);
     status_ = new QLabel(this);
     status_->setWordWrap(true);
     layout->addWidget(intro);
@@ -64,6 +68,7 @@ BenchPanel::BenchPanel(device::BenchConnections& boards, std::function<QString()
         if (!why.isEmpty()) status_->setText(why);
     });
     // Only the buttons: a refresh that drops a row changes the selection itself.
+    connect(reference_, &QPushButton::clicked, this, [this] { useAsReference(selectedRow()); });
     connect(table_, &QTableWidget::itemSelectionChanged, this, &BenchPanel::updateButtons);
     connect(&boards_, &device::BenchConnections::changed, this, &BenchPanel::refresh);
     connect(&refresh_timer_, &QTimer::timeout, this, &BenchPanel::refresh);
@@ -141,6 +146,15 @@ QString BenchPanel::toggleRecording(int row) {
     return {};
 }
 
+bool BenchPanel::useAsReference(int row) {
+    if (row < 0 || row >= boards_.count()) return false;
+    const QString port = boards_.port(row), protocol = boards_.protocol(row);
+    removeBoard(row);  // the port must be free for the reference device to open it
+    status_->setText(port + " is now the main board's reference (Reference device dock)");
+    emit referenceRequested(port, protocol);
+    return true;
+}
+
 int BenchPanel::selectedRow() const {
     const auto rows = table_->selectionModel()->selectedRows();
     return rows.isEmpty() ? -1 : rows.front().row();
@@ -175,7 +189,7 @@ void BenchPanel::refresh() {
 void BenchPanel::updateButtons() {
     int row = selectedRow();
     if (row >= boards_.count()) row = -1;
-    for (QPushButton* b : {remove_, calibrate_, record_}) b->setEnabled(row >= 0);
+    for (QPushButton* b : {remove_, calibrate_, record_, reference_}) b->setEnabled(row >= 0);
     record_->setText(row >= 0 && boards_.session(row).recording() ? "Stop recording" : "Record");
 }
 

@@ -357,6 +357,11 @@ void MainWindow::buildBenchPanel(QDockWidget* beside) {
     addDockWidget(Qt::LeftDockWidgetArea, dock);
     if (beside) tabifyDockWidget(beside, dock);
     if (beside) beside->raise();
+    connect(bench_panel_, &BenchPanel::referenceRequested, this,
+            [this, beside](const QString& port, const QString& protocol) {
+                reference_panel_->connectTo(port, protocol);
+                if (beside) beside->raise();
+            });
 }
 
 void MainWindow::applyBoardRotation(const QString& text) {

@@ -38,8 +38,15 @@ class BenchPanel : public QWidget {
     CalibrationWizard* calibrate(int row);
     // Starts or stops the row's recording; "" when done, else why not.
     QString toggleRecording(int row);
+    // Makes the row's board the reference of the main board (the paper's experiment 1: a second
+    // device beside the board): the row is removed, its port closed, and referenceRequested()
+    // asks the Reference device dock to open it. false for a row out of range.
+    bool useAsReference(int row);
     QTableWidget* table() const { return table_; }
     void refresh();
+
+  signals:
+    void referenceRequested(const QString& port, const QString& protocol);
 
   private:
     void showAddDialog();
@@ -48,7 +55,8 @@ class BenchPanel : public QWidget {
     device::BenchConnections& boards_;
     std::function<QString()> recording_folder_;
     QTableWidget* table_ = nullptr;
-    QPushButton *remove_ = nullptr, *calibrate_ = nullptr, *record_ = nullptr;
+    QPushButton *remove_ = nullptr, *calibrate_ = nullptr, *record_ = nullptr,
+                *reference_ = nullptr;
     QLabel* status_ = nullptr;
     QTimer refresh_timer_;
     // The open wizards, by the board's session (a row's index moves when one above is removed).
