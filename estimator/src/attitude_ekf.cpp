@@ -386,10 +386,13 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
     // orthogonal to p but not normalised (no square root on the hot path): a row u^T (z - h)
     // has variance |u|^2 r.
     const Vec3& p = predicted;
-    // The helper axis must not be near p, or u1 = axis x p is short and inaccurate.
+    const double np = p.squaredNorm();
+    // The helper axis must not be near p, or u1 = axis x p is short and inaccurate (compared
+    // squared: no square root on the hot path).
     constexpr double kMaxHelperAxisShare = 0.9;
-    const Vec3 axis =
-        std::abs(p.x()) < kMaxHelperAxisShare * p.norm() ? Vec3::UnitX() : Vec3::UnitY();
+    const Vec3 axis = p.x() * p.x() < kMaxHelperAxisShare * kMaxHelperAxisShare * np
+                          ? Vec3::UnitX()
+                          : Vec3::UnitY();
     const Vec3 u1 = axis.cross(p);
     const Vec3 u2 = p.cross(u1);
     const Vec3 innovation = z - predicted;
@@ -403,9 +406,9 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
     const AccelerometerTrust& trust = config_.trust;
     // The innovation's angle and the filter's own variance of the predicted direction, from the
     // two rows: a row u^T (z - h) is |u| |p| times an angle.
-    const double np = p.squaredNorm();
-    const double innovation_rad2 = (nu(0) * nu(0) / n1 + nu(1) * nu(1) / n2) / np;
-    const auto own_variance_rad2 = [&] { return (s(0, 0) / n1 + s(1, 1) / n2) / np; };
+    const double w1 = 1.0 / (n1 * np), w2 = 1.0 / (n2 * np);
+    const double innovation_rad2 = nu(0) * nu(0) * w1 + nu(1) * nu(1) * w2;
+    const auto own_variance_rad2 = [&] { return s(0, 0) * w1 + s(1, 1) * w2; };
     if (sensor == BodyVectorSensor::Accelerometer) {
         AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
         w.last_innovation_rad = std::sqrt(innovation_rad2);
