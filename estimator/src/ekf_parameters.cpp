@@ -10,10 +10,10 @@ namespace imuwb {
 namespace {
 // NAME, UNIT, DESC, the config field, and the valid range [MIN, MAX] (a switch: 0 or 1).
 #define IMUWB_PARAM(NAME, UNIT, DESC, FIELD, MIN, MAX)                                            \
-    EkfParameter {                                                                               \
-        NAME, UNIT, DESC, [](const AttitudeEkfConfig& c) { return double(c.FIELD); },            \
+    EkfParameter {                                                                                \
+        NAME, UNIT, DESC, [](const AttitudeEkfConfig& c) { return double(c.FIELD); },             \
             [](AttitudeEkfConfig& c, double v) { c.FIELD = static_cast<decltype(+c.FIELD)>(v); }, \
-            MIN, MAX                                                                             \
+            MIN, MAX                                                                              \
     }
 }  // namespace
 
@@ -27,15 +27,22 @@ const std::vector<EkfParameter>& ekfParameters() {
                     bias_beta_per_s.y(), 0.0, 10.0),
         IMUWB_PARAM("bias_beta_z", "1/s", "Gauss-Markov inverse time constant, Z",
                     bias_beta_per_s.z(), 0.0, 10.0),
-        IMUWB_PARAM("bias_sigma_x", "rad/s", "stationary bias std, X", bias_sigma_radps.x(), 0.0, 1.0),
-        IMUWB_PARAM("bias_sigma_y", "rad/s", "stationary bias std, Y", bias_sigma_radps.y(), 0.0, 1.0),
-        IMUWB_PARAM("bias_sigma_z", "rad/s", "stationary bias std, Z", bias_sigma_radps.z(), 0.0, 1.0),
-        IMUWB_PARAM("acc_noise", "m/s^2", "accelerometer std per axis at 100 Hz", acc_noise_mps2, 1e-4, 100.0),
-        IMUWB_PARAM("mag_noise", "uT", "magnetometer std per axis at 100 Hz", mag_noise_uT, 1e-3, 1e4),
-        IMUWB_PARAM("kinetic_norm_gain", "-", "R growth per m/s^2 of ||f|-g|", kinetic.norm_gain, 0.0, 1000.0),
-        IMUWB_PARAM("kinetic_jerk_gain", "s", "R growth per m/s^3 of |df/dt|", kinetic.jerk_gain_s, 0.0, 10.0),
-        IMUWB_PARAM("kinetic_memory", "s", "decay time of the kinetic peak holds",
-                    kinetic.memory_s, 1e-3, 1000.0),
+        IMUWB_PARAM("bias_sigma_x", "rad/s", "stationary bias std, X", bias_sigma_radps.x(), 0.0,
+                    1.0),
+        IMUWB_PARAM("bias_sigma_y", "rad/s", "stationary bias std, Y", bias_sigma_radps.y(), 0.0,
+                    1.0),
+        IMUWB_PARAM("bias_sigma_z", "rad/s", "stationary bias std, Z", bias_sigma_radps.z(), 0.0,
+                    1.0),
+        IMUWB_PARAM("acc_noise", "m/s^2", "accelerometer std per axis at 100 Hz", acc_noise_mps2,
+                    1e-4, 100.0),
+        IMUWB_PARAM("mag_noise", "uT", "magnetometer std per axis at 100 Hz", mag_noise_uT, 1e-3,
+                    1e4),
+        IMUWB_PARAM("kinetic_norm_gain", "-", "R growth per m/s^2 of ||f|-g|", kinetic.norm_gain,
+                    0.0, 1000.0),
+        IMUWB_PARAM("kinetic_jerk_gain", "s", "R growth per m/s^3 of |df/dt|", kinetic.jerk_gain_s,
+                    0.0, 10.0),
+        IMUWB_PARAM("kinetic_memory", "s", "decay time of the kinetic peak holds", kinetic.memory_s,
+                    1e-3, 1000.0),
         IMUWB_PARAM("kinetic_lowpass", "s", "low-pass time constant before the kinetic measures",
                     kinetic.lowpass_s, 0.0, 100.0),
         IMUWB_PARAM("heading_noise", "rad", "heading measurement std at 100 Hz",
@@ -53,8 +60,8 @@ const std::vector<EkfParameter>& ekfParameters() {
                     robust.rest_gyro_threshold_radps, 0.0, 1.0),
         IMUWB_PARAM("rest_acc_threshold", "m/s^2", "accelerometer steadiness for rest",
                     robust.rest_acc_threshold_mps2, 0.0, 20.0),
-        IMUWB_PARAM("rest_time", "s", "steady time before the rest bias update",
-                    robust.rest_time_s, 1e-3, 100.0),
+        IMUWB_PARAM("rest_time", "s", "steady time before the rest bias update", robust.rest_time_s,
+                    1e-3, 100.0),
         IMUWB_PARAM("rest_bias_noise", "rad/s",
                     "std of a gyro reading as a bias measurement at 100 Hz",
                     robust.rest_bias_noise_radps, 1e-6, 1.0),
@@ -87,8 +94,7 @@ const std::vector<EkfParameter>& ekfParameters() {
                     trust.magnetic_disturbance_noise, 0.0, 1.0),
         IMUWB_PARAM("clipping_holdoff", "s", "accelerometer unused after a sample at its range",
                     trust.clipping_holdoff_s, 0.0, 60.0),
-        IMUWB_PARAM("sustained_window", "s",
-                    "window of the sustained-acceleration level (0 = off)",
+        IMUWB_PARAM("sustained_window", "s", "window of the sustained-acceleration level (0 = off)",
                     trust.sustained_window_s, 0.0, 600.0),
         IMUWB_PARAM("gravity_direction_accuracy", "rad",
                     "accuracy of the averaged force as gravity's direction",
@@ -97,12 +103,14 @@ const std::vector<EkfParameter>& ekfParameters() {
                     "field direction accuracy of the sustained-innovation level (0 = off)",
                     trust.field_direction_accuracy_rad, 0.0, 3.2),
         IMUWB_PARAM("doubted_teaches_no_bias", "0/1",
-                    "a doubted accelerometer teaches no gyro bias", trust.doubted_teaches_no_bias, 0.0, 1.0),
+                    "a doubted accelerometer teaches no gyro bias", trust.doubted_teaches_no_bias,
+                    0.0, 1.0),
         IMUWB_PARAM("learn_duration", "s", "start-up time over which the earth field is learned",
                     learn_duration_s, 0.0, 60.0),
         IMUWB_PARAM("initial_attitude_sigma", "rad", "initial attitude std",
                     initial_attitude_sigma_rad, 1e-4, 3.141592653589793),
-        IMUWB_PARAM("initial_bias_sigma", "rad/s", "initial bias std", initial_bias_sigma_radps, 1e-6, 1.0),
+        IMUWB_PARAM("initial_bias_sigma", "rad/s", "initial bias std", initial_bias_sigma_radps,
+                    1e-6, 1.0),
     };
     return params;
 }
@@ -140,8 +148,7 @@ void setEkfParameter(AttitudeEkfConfig& config, const std::string& assignment) {
             used = 0;
         }
         if (used != text.size() || !std::isfinite(v))
-            throw std::invalid_argument("parameter " + name + ": '" + text +
-                                        "' is not a number");
+            throw std::invalid_argument("parameter " + name + ": '" + text + "' is not a number");
         checkEkfParameter(p, v);
         p.set(config, v);
         return;

@@ -15,6 +15,7 @@
 
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/registry/board_registry.h"
+#include "registry_profile.h"
 
 using namespace imuwb;
 using registry::BoardRegistry;
@@ -22,24 +23,8 @@ using registry::RegistryLocation;
 
 namespace {
 
-// A board's profile: magnetometer and accelerometer; `hard_iron_x_uT` moves its hard iron.
 std::string profileJson(double hard_iron_x_uT) {
-    calib::CalibrationProfile p;
-    p.board = "sim";
-    p.created_utc = "2026-12-18T00:00:00Z";
-    calib::MagnetometerCalibration mag;
-    mag.hard_iron_uT = Vec3(hard_iron_x_uT, -4.0, 7.0);
-    mag.hard_iron_sigma_uT = Vec3::Constant(0.1);
-    mag.field_norm_uT = 48.0;
-    mag.field_norm_sigma_uT = 0.1;
-    p.magnetometer = mag;
-    calib::AccelerometerCalibration acc;
-    acc.bias_mps2 = Vec3(0.05, -0.02, 0.1);
-    acc.scale = Vec3(1.01, 0.99, 1.0);
-    p.accelerometer = acc;
-    nlohmann::ordered_json j = io::calibrationToJson(p);
-    j["quality"] = {{"magnetometer", {{"passed", true}}}, {"accelerometer", {{"passed", true}}}};
-    return j.dump();
+    return test::registryProfileJson("sim", hard_iron_x_uT);
 }
 
 // A throwaway PostgreSQL server on a free local port, stopped and removed with the object.

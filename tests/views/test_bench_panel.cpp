@@ -46,6 +46,15 @@ class TestBenchPanel : public QObject {
         QVERIFY(panel.addBoard("/dev/null", "auto", {}, 50).contains("baud"));
         QVERIFY(panel.addBoard("/dev/null", "nmea").contains("nmea"));
         QCOMPARE(boards.count(), 2);
+        // A port that does not open is added (it is retried, as the main connection is), and
+        // says why it has no data.
+        QCOMPARE(panel.addBoard("/dev/imuwb-no-such-port", "auto", "ghost"), QString());
+        QTRY_VERIFY_WITH_TIMEOUT(!boards.linkProblem(2).isEmpty(), 5000);
+        panel.refresh();
+        QCOMPARE(panel.table()->item(2, 2)->text(), QString("not connected"));
+        QVERIFY(!panel.table()->item(2, 2)->toolTip().isEmpty());
+        panel.removeBoard(2);
+        QCOMPARE(boards.count(), 2);
 
         // Each board decodes its own stream; the first names itself, the second keeps its id.
         QTRY_VERIFY_WITH_TIMEOUT(boards.session(0).statistics().samples > 200 &&
@@ -72,7 +81,7 @@ class TestBenchPanel : public QObject {
         QVERIFY(!boards.session(0).recording());
         QCOMPARE(QDir(folder.path()).entryList({"mavlink-uid-00000000c0ffee01-*.csv"}).size(), 1);
 
-        // A wizard of its own on the first board: it collects that board's stream only.
+        // A wizard of its own on each board, bound to that board's session.
         CalibrationWizard* wizard = panel.calibrate(0);
         QVERIFY(wizard);
         QCOMPARE(wizard->boardId(), QString("mavlink-uid:00000000c0ffee01"));

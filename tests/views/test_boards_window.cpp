@@ -18,21 +18,13 @@
 #include "imuwb/views/boards_window.h"
 #include "imuwb/views/main_window.h"
 #include "imuwb/views/vtk_view.h"
+#include "registry_profile.h"
 
 using namespace imuwb;
 
 namespace {
 std::string profileJson(double hard_iron_x_uT) {
-    calib::CalibrationProfile p;
-    p.board = "SN-7";
-    p.created_utc = "2026-12-18T00:00:00Z";
-    calib::MagnetometerCalibration mag;
-    mag.hard_iron_uT = Vec3(hard_iron_x_uT, -4.0, 7.0);
-    mag.field_norm_uT = 48.0;
-    p.magnetometer = mag;
-    nlohmann::ordered_json j = io::calibrationToJson(p);
-    j["quality"] = {{"magnetometer", {{"passed", true}}}};
-    return j.dump();
+    return test::registryProfileJson("SN-7", hard_iron_x_uT);
 }
 }  // namespace
 

@@ -176,9 +176,13 @@ void BenchPanel::refresh() {
         set(r, kBoard, id.isEmpty() ? "(id not sent yet)" : id,
             boards_.idFromStream(r) ? "the identity the board's stream sent" : "the id given");
         set(r, kPort, boards_.port(r));
-        set(r, kProtocol,
-            st.protocol.empty() ? "detecting..." : QString::fromStdString(st.protocol),
-            QString::fromStdString(st.source));
+        const QString problem = boards_.linkProblem(r);
+        if (!problem.isEmpty())
+            set(r, kProtocol, "not connected", problem);
+        else
+            set(r, kProtocol,
+                st.protocol.empty() ? "detecting..." : QString::fromStdString(st.protocol),
+                QString::fromStdString(st.source));
         set(r, kRate, QString::number(st.samples_per_s, 'f', 0));
         set(r, kLost, QString::number(st.samples_lost));
         set(r, kRecording, s.recording() ? QString::number(s.recordedSamples()) + " samples" : "");

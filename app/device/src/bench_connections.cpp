@@ -15,7 +15,10 @@ constexpr qint32 kMinBaud = 1200, kMaxBaud = 12000000;
 
 BenchConnections::BenchConnections(QObject* parent) : QObject(parent) {}
 
-BenchConnections::~BenchConnections() = default;
+BenchConnections::~BenchConnections() {
+    // A session says "closed" as it goes: not to a list that is going too.
+    for (Board& b : boards_) b.session->disconnect(this);
+}
 
 int BenchConnections::add(const QString& port, const QString& protocol, const QString& name,
                           qint32 baud) {
@@ -29,19 +32,31 @@ int BenchConnections::add(const QString& port, const QString& protocol, const QS
     if (!name.isEmpty())
         if (const auto why = io::boardIdError(name.toStdString()))
             throw std::invalid_argument("board id: " + *why);
-    Board b{port, protocol, name, std::make_unique<LiveSession>()};
+    Board b{port, protocol, name, {}, std::make_unique<LiveSession>()};
+    LiveSession* session = b.session.get();
+    connect(session, &LiveSession::connectionChanged, this,
+            [this, session](bool up, const QString& why) {
+                for (Board& board : boards_)
+                    if (board.session.get() == session) board.problem = up ? QString() : why;
+                emit changed();
+            });
     SerialSettings settings;
     settings.port = port;
     settings.baud = baud;
-    b.session->open(settings, protocol.toStdString());  // throws for an unknown protocol
+    session->open(settings, protocol.toStdString());  // throws for an unknown protocol
     boards_.push_back(std::move(b));
     emit changed();
     return count() - 1;
 }
 
 void BenchConnections::remove(int index) {
-    at(index);                               // checks the index
-    boards_.erase(boards_.begin() + index);  // the session closes its port and recording
+    at(index);  // checks the index
+    // Out of the list before it goes: a closing session says so, and the list must be whole.
+    std::unique_ptr<LiveSession> session =
+        std::move(boards_[static_cast<std::size_t>(index)].session);
+    boards_.erase(boards_.begin() + index);
+    session->disconnect(this);
+    session.reset();  // closes its port and its recording
     emit changed();
 }
 

@@ -37,6 +37,9 @@ class BenchConnections : public QObject {
     QString boardId(int index) const;
     // Whether boardId() came from the stream.
     bool idFromStream(int index) const { return at(index).name.isEmpty(); }
+    // "" while the port is open, else why not (the link's reason: it did not open, it went
+    // away and is being retried).
+    QString linkProblem(int index) const { return at(index).problem; }
 
   signals:
     void changed();
@@ -44,6 +47,7 @@ class BenchConnections : public QObject {
   private:
     struct Board {
         QString port, protocol, name;
+        QString problem;
         std::unique_ptr<LiveSession> session;
     };
     const Board& at(int index) const;
