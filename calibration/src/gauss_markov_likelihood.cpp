@@ -7,7 +7,9 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <string>
 
@@ -122,18 +124,31 @@ std::vector<double> simulateBlocks(std::size_t blocks, double block_s, const dou
     return y;
 }
 
-// The 95 % quantile of the likelihood ratio at the true ln beta over `replicates` records
-// simulated at `at` (the estimate), never below Wilks' 3.84; `log_bias`: the replicates' mean of
-// ln beta_hat - ln beta.
-double bootstrapThreshold(std::size_t blocks, double block_s, const double* at, double ln_beta_min,
-                          double ln_beta_max, int replicates, double* log_bias) {
-    constexpr double kWilks = 3.841458820694124;
-    *log_bias = 0.0;
-    if (replicates <= 0) return kWilks;
-    std::mt19937_64 rng(0x6a09e667f3bcc909ULL ^ blocks);  // reproducible for the same record
-    std::vector<double> ratios;
+// FNV-1a over the block means' bits: the bootstrap's seed, the record's own.
+std::uint64_t recordSeed(const std::vector<double>& y) {
+    std::uint64_t h = 0xcbf29ce484222325ULL;
+    for (double v : y) {
+        h ^= std::bit_cast<std::uint64_t>(v);
+        h *= 0x100000001b3ULL;
+    }
+    return h;
+}
+
+// The signed root of the likelihood ratio at the true ln beta, r = sign(beta_hat - beta)
+// sqrt(2 (l(beta_hat) - l_profile(beta))), over `replicates` records simulated at `at`: its
+// `level` quantile, interpolated at rank level (n + 1) between the sorted values (Hyndman and
+// Fan's type 6: a new value from the same law falls beyond it with probability 1 - level, not
+// 1 - level + 1/n as beyond the k = level n'th value). `log_bias`: the replicates' mean of
+// ln beta_hat - ln beta. `seed` comes from the record (recordSeed): the same record gets the same
+// interval, and two records do not share one set of replicates, whose Monte Carlo error would
+// then be the same in every interval instead of averaging out over records. NaN when too few
+// replicates could be fitted.
+double bootstrapSignedRoot(std::size_t blocks, double block_s, const double* at, double level,
+                           double ln_beta_min, double ln_beta_max, int replicates,
+                           std::uint64_t seed, double* log_bias) {
+    std::mt19937_64 rng(seed);
+    std::vector<double> roots;
     double log_error_sum = 0.0;
-    int estimates = 0;
     for (int r = 0; r < replicates; ++r) {
         const std::vector<double> y = simulateBlocks(blocks, block_s, at, rng);
         double full[4] = {at[0], at[1], at[2], at[3]};
@@ -142,16 +157,40 @@ double bootstrapThreshold(std::size_t blocks, double block_s, const double* at, 
         const double nll_profile =
             minimise<ProfileLikelihood, 3>(ProfileLikelihood{&y, block_s, at[1]}, nuisance);
         if (!std::isfinite(nll_full) || !std::isfinite(nll_profile)) continue;
-        ratios.push_back(std::max(0.0, 2.0 * (nll_profile - std::min(nll_full, nll_profile))));
-        const double ln_beta = std::clamp(full[1], ln_beta_min, ln_beta_max);
-        log_error_sum += ln_beta - at[1];
-        ++estimates;
+        const double ratio = std::max(0.0, 2.0 * (nll_profile - std::min(nll_full, nll_profile)));
+        roots.push_back(std::copysign(std::sqrt(ratio), full[1] - at[1]));
+        log_error_sum += std::clamp(full[1], ln_beta_min, ln_beta_max) - at[1];
     }
-    if (ratios.size() < 20) return kWilks;
-    if (estimates > 0) *log_bias = log_error_sum / estimates;
-    const auto q = ratios.begin() + static_cast<std::ptrdiff_t>(0.95 * (ratios.size() - 1));
-    std::nth_element(ratios.begin(), q, ratios.end());
-    return std::max(kWilks, *q);
+    *log_bias = 0.0;
+    constexpr std::size_t kMinReplicates = 20;
+    if (roots.size() < kMinReplicates) return NAN;
+    *log_bias = log_error_sum / static_cast<double>(roots.size());
+    std::sort(roots.begin(), roots.end());
+    const double n = static_cast<double>(roots.size());
+    const double rank = std::clamp(level * (n + 1.0), 1.0, n);  // 1-based
+    const auto below = static_cast<std::size_t>(std::floor(rank));
+    const double above_share = rank - static_cast<double>(below);
+    const double lower = roots[below - 1];
+    return below < roots.size() ? lower + above_share * (roots[below] - lower) : lower;
+}
+
+// The observed information at p: the Hessian of the negative log-likelihood by central
+// differences of its exact (automatic) gradient.
+Eigen::Matrix4d observedInformation(const std::vector<double>& y, double block_s, const double* p) {
+    ceres::AutoDiffFirstOrderFunction<FullLikelihood, 4> f(new FullLikelihood{&y, block_s});
+    Eigen::Matrix4d hessian;
+    for (int i = 0; i < 4; ++i) {
+        const double h = 1e-4;
+        double plus[4], minus[4], g_plus[4], g_minus[4], cost;
+        std::copy(p, p + 4, plus);
+        std::copy(p, p + 4, minus);
+        plus[i] += h;
+        minus[i] -= h;
+        f.Evaluate(plus, &cost, g_plus);
+        f.Evaluate(minus, &cost, g_minus);
+        for (int j = 0; j < 4; ++j) hessian(j, i) = (g_plus[j] - g_minus[j]) / (2.0 * h);
+    }
+    return 0.5 * (hessian + hessian.transpose());
 }
 
 }  // namespace
@@ -248,30 +287,51 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
         profile(end, nuisance_at_end);
         return end;
     };
-    // Wilks' chi^2_1 threshold (3.84) is an asymptote: with tens of correlation times in the
-    // record the likelihood ratio at the true beta exceeds it more often than 5 % (coverage 88 %
-    // measured at beta L = 24), and the more so the smaller beta L. So the interval is the set
-    // of beta whose own test accepts: at each end of Wilks' interval the ratio's 95 % quantile is
-    // taken from records simulated there (a parametric bootstrap of the test; Efron and
-    // Tibshirani 1993, ch. 12), never below 3.84, and that end searched again with it. The
-    // replicates' estimates also give the bias of ln beta, removed from the point estimate.
+    // Wilks' chi^2_1 threshold (3.84, a signed root of -+1.96) is an asymptote, and with tens of
+    // correlation times in the record it is not met: the estimate of beta is skewed upwards (a
+    // free mean reads a shorter correlation), so the truth fell below Wilks' interval in 17 of
+    // 300 records and above it in none (docs/calibration.md). The interval is therefore the set
+    // of beta that the equal-tailed test of the signed root r accepts, each end calibrated where
+    // it lies: at the low end r = the 97.5 % quantile of r over records simulated there, at the
+    // high end the 2.5 % quantile (a parametric bootstrap of the test, Efron and Tibshirani 1993,
+    // ch. 12; DiCiccio, Martin and Stern, Can. J. Stat. 29, 2001, for the signed root). The
+    // quantile belongs to the beta tested (it grows as beta L shrinks), so each end is calibrated
+    // again where it moved to until its threshold changes by less than kThresholdSettled, in at
+    // most kEndRounds rounds. The replicates at Wilks' ends also give the bias of ln beta,
+    // removed from the point estimate.
     constexpr double kWilks = 3.841458820694124;
+    constexpr int kEndRounds = 4;
+    constexpr double kThresholdSettled = 0.1;
+    const std::uint64_t seed = recordSeed(y);
     bool closed[2] = {false, false};
     double ends[2], thresholds[2] = {kWilks, kWilks}, log_bias[2] = {0.0, 0.0};
     for (int k = 0; k < 2; ++k) {
         const double direction = k == 0 ? -1.0 : 1.0;
-        double nuisance[3];
-        ends[k] = side(direction, 0.5 * kWilks, &closed[k], nuisance);
-        if (bootstrap_replicates <= 0) continue;
-        const double at[4] = {nuisance[0], ends[k], nuisance[1], nuisance[2]};
-        thresholds[k] = bootstrapThreshold(y.size(), block_s, at, ln_beta_min, ln_beta_max,
-                                           bootstrap_replicates, &log_bias[k]);
-        if (thresholds[k] > kWilks)
-            ends[k] = side(direction, 0.5 * thresholds[k], &closed[k], nuisance);
+        const double level = k == 0 ? 0.975 : 0.025;
+        double end_nuisance[3];
+        ends[k] = side(direction, 0.5 * kWilks, &closed[k], end_nuisance);
+        for (int round = 0; round < kEndRounds && bootstrap_replicates > 0; ++round) {
+            const double at[4] = {end_nuisance[0], ends[k], end_nuisance[1], end_nuisance[2]};
+            double bias = 0.0;
+            const double root =
+                bootstrapSignedRoot(y.size(), block_s, at, level, ln_beta_min, ln_beta_max,
+                                    bootstrap_replicates, seed + 2 * round + k, &bias);
+            if (!std::isfinite(root)) break;  // too few replicates fitted: Wilks' end stands
+            if (round == 0) log_bias[k] = bias;
+            // On the low side r > 0, on the high side r < 0; a quantile of the other sign puts
+            // the end at the estimate.
+            const double threshold = std::pow(std::max(0.0, -direction * root), 2);
+            const bool settled = std::abs(threshold - thresholds[k]) < kThresholdSettled;
+            thresholds[k] = threshold;
+            if (settled) break;
+            ends[k] = side(direction, 0.5 * threshold, &closed[k], end_nuisance);
+            if (!closed[k]) break;  // open on that side: the range's end is the end
+        }
     }
     out.beta_low_closed = closed[0];
     out.beta_high_closed = closed[1];
-    out.likelihood_ratio_threshold = std::max(thresholds[0], thresholds[1]);
+    out.likelihood_ratio_threshold_low = thresholds[0];
+    out.likelihood_ratio_threshold_high = thresholds[1];
     const double ln_low = ends[0], ln_high = ends[1];
     const double bias = 0.5 * (log_bias[0] + log_bias[1]);
     out.beta_mle_per_s = std::exp(full[1]);
@@ -282,26 +342,39 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     out.sigma_radps = scale * std::exp(full[0]);
     out.white_noise_radps_sqrthz = scale * std::exp(full[2]) * std::sqrt(block_s);
     out.mean_radps = mean + scale * full[3];
-    // sigma's standard deviation from the observed information: the Hessian of the negative
-    // log-likelihood by central differences of its exact (automatic) gradient.
-    ceres::AutoDiffFirstOrderFunction<FullLikelihood, 4> f(new FullLikelihood{&y, block_s});
-    Eigen::Matrix4d hessian;
-    for (int i = 0; i < 4; ++i) {
-        const double h = 1e-4;
-        double plus[4], minus[4], g_plus[4], g_minus[4], cost;
-        std::copy(full, full + 4, plus);
-        std::copy(full, full + 4, minus);
-        plus[i] += h;
-        minus[i] -= h;
-        f.Evaluate(plus, &cost, g_plus);
-        f.Evaluate(minus, &cost, g_minus);
-        for (int j = 0; j < 4; ++j) hessian(j, i) = (g_plus[j] - g_minus[j]) / (2.0 * h);
-    }
-    hessian = 0.5 * (hessian + hessian.transpose()).eval();
+    // sigma's standard deviation from the observed information.
+    const Eigen::Matrix4d hessian = observedInformation(y, block_s, full);
     const Eigen::Matrix4d covariance = hessian.inverse();
     if (covariance.allFinite() && covariance(0, 0) > 0.0)
         out.sigma_sigma_radps = out.sigma_radps * std::sqrt(covariance(0, 0));
     return out;
+}
+
+double gaussMarkovBetaCramerRao(double record_s, double block_s, double sigma_radps,
+                                double beta_per_s, double white_radps_sqrthz, int replicates,
+                                std::uint64_t seed) {
+    const bool valid = record_s > 0.0 && block_s > 0.0 && record_s / block_s >= 2.0 &&
+                       sigma_radps > 0.0 && beta_per_s > 0.0 && white_radps_sqrthz > 0.0 &&
+                       replicates >= 1 && replicates <= 10000 && std::isfinite(record_s) &&
+                       std::isfinite(sigma_radps) && std::isfinite(beta_per_s) &&
+                       std::isfinite(white_radps_sqrthz);
+    if (!valid)
+        throw CalibrationRefused(
+            "the Cramer-Rao bound needs a record longer than two blocks, positive finite sigma, "
+            "beta and white noise, and 1..10000 replicates");
+    const auto blocks = static_cast<std::size_t>(record_s / block_s);
+    // In the fit's scaled units (sigma = 1, mu = 0); the bound on ln beta does not depend on
+    // the units or on how the other parameters are written.
+    const double p[4] = {0.0, std::log(beta_per_s),
+                         std::log(white_radps_sqrthz / std::sqrt(block_s) / sigma_radps), 0.0};
+    std::mt19937_64 rng(seed);
+    Eigen::Matrix4d information = Eigen::Matrix4d::Zero();
+    for (int r = 0; r < replicates; ++r)
+        information += observedInformation(simulateBlocks(blocks, block_s, p, rng), block_s, p);
+    information /= replicates;
+    const Eigen::Matrix4d covariance = information.inverse();
+    return covariance.allFinite() && covariance(1, 1) > 0.0 ? std::sqrt(covariance(1, 1))
+                                                            : INFINITY;
 }
 
 }  // namespace imuwb::calib

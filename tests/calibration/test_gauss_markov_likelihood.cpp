@@ -57,7 +57,7 @@ StillInterval wholeRecord(const std::vector<ImuSample>& samples) {
 // and three axes: 120 intervals, of which 95 % +- 2 standard errors (4 %) must hold the truth.
 TEST(GaussMarkovLikelihood, TheProfilesBetaIntervalHoldsTheTruthAtItsLevel) {
     constexpr int kSeeds = 40;
-    int held = 0, total = 0;
+    int held = 0, total = 0, below = 0, above = 0;
     double squared_relative_error[3] = {0, 0, 0};
     for (int seed = 1; seed <= kSeeds; ++seed) {
         const auto samples = stillRecord(static_cast<unsigned>(seed));
@@ -71,12 +71,15 @@ TEST(GaussMarkovLikelihood, TheProfilesBetaIntervalHoldsTheTruthAtItsLevel) {
             const double high = noise->hasBetaInterval() ? noise->gm_beta_high_per_s(a)
                                                          : beta + 1.96 * noise->gm_beta_sigma(a);
             held += low <= kBeta(a) && kBeta(a) <= high;
+            below += kBeta(a) < low;
+            above += kBeta(a) > high;
             ++total;
             squared_relative_error[a] += std::pow(beta / kBeta(a) - 1.0, 2) / kSeeds;
         }
     }
     const double coverage = static_cast<double>(held) / total;
-    std::printf("interval coverage %d of %d\n", held, total);
+    std::printf("interval coverage %d of %d (truth below %d, above %d)\n", held, total, below,
+                above);
     EXPECT_GE(coverage, 0.91) << held << " of " << total;
     EXPECT_LE(coverage, 0.99) << held << " of " << total;
     // The spread against the bound, per axis; 40 seeds estimate it within about 11 %.
@@ -120,5 +123,50 @@ TEST(GaussMarkovLikelihood, AShortRecordGivesAWideIntervalThatHoldsTheTruth) {
 TEST(GaussMarkovLikelihood, RefusesTooFewBlocksAndAConstantRecord) {
     EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(150, 0.1), 0.01), CalibrationRefused);
     EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(100000, 0.1), 0.01),
+                 CalibrationRefused);
+}
+
+// The interval is equal-tailed: the truth falls below it as often as above it, 2.5 % each.
+// 300 records of ten correlation times (beta L = 12, 600 readings): with one threshold for both
+// ends, Wilks' or the bootstrap's, the truth fell below in 10 and above in 1 (the bench: 17 and
+// 0 of 300); the signed root calibrated at each end gives 6 and 6. Poisson(7.5) has 2 % below 3
+// and 2.4 % above 13.
+TEST(GaussMarkovLikelihood, TheTruthFallsBelowTheIntervalAsOftenAsAbove) {
+    constexpr double kBetaShort = 1.0 / 100.0, kLength_s = 1200.0, kStep_s = 2.0;
+    int below = 0, above = 0;
+    for (unsigned seed = 1; seed <= 300; ++seed) {
+        const auto x = gaussMarkovRecord(kBetaShort, kSigma, 0.01 * kDeg / std::sqrt(kStep_s),
+                                         kStep_s, kLength_s, seed);
+        const GaussMarkovLikelihoodFit fit = fitGaussMarkovLikelihood(x, kStep_s);
+        below += kBetaShort < fit.beta_low_per_s;
+        above += kBetaShort > fit.beta_high_per_s;
+    }
+    std::printf("truth below the interval %d, above %d of 300\n", below, above);
+    EXPECT_GE(below, 3);
+    EXPECT_LE(below, 13);
+    EXPECT_GE(above, 3);
+    EXPECT_LE(above, 13);
+}
+
+// The record's own Cramer-Rao bound: near the continuous-path bound sqrt(2 / (beta L)) when the
+// white noise is negligible and the record long (beta L = 100; 0.139-0.144 over five seeds,
+// against 0.141), far above it with white noise that hides the bias's wander, and refused for a
+// parameter out of range.
+TEST(GaussMarkovLikelihood, TheCramerRaoBoundOfARecord) {
+    const double beta = 1.0 / 100.0, length_s = 10000.0, block_s = 2.0;
+    const double continuous = std::sqrt(2.0 / (beta * length_s));
+    const double quiet =
+        gaussMarkovBetaCramerRao(length_s, block_s, kSigma, beta, 1e-4 * kSigma, 100);
+    EXPECT_NEAR(quiet / continuous, 1.0, 0.08) << quiet << " against " << continuous;
+    // White noise of 10 sigma per sqrt(Hz) is as strong as the bias at its corner frequency
+    // (0.53-0.57 over five seeds, against 0.14).
+    const double noisy =
+        gaussMarkovBetaCramerRao(length_s, block_s, kSigma, beta, 10.0 * kSigma, 100);
+    EXPECT_GT(noisy, 3.0 * quiet) << noisy << " against " << quiet;
+    EXPECT_THROW(gaussMarkovBetaCramerRao(length_s, block_s, 0.0, beta, kSigma, 100),
+                 CalibrationRefused);
+    EXPECT_THROW(gaussMarkovBetaCramerRao(length_s, block_s, kSigma, beta, kSigma, 0),
+                 CalibrationRefused);
+    EXPECT_THROW(gaussMarkovBetaCramerRao(1.0, block_s, kSigma, beta, kSigma, 100),
                  CalibrationRefused);
 }

@@ -21,10 +21,12 @@
 // with bias instability when the record is short (issue 13, point 6; docs/calibration.md). The
 // likelihood is the data's own, so its estimate approaches the Cramer-Rao bound. The interval is
 // {beta : 2 (l(beta_hat) - l_profile(beta)) <= c}: Wilks' c = 3.84 (chi^2 with one degree of
-// freedom) is only asymptotic, so at each end c is calibrated by a parametric bootstrap of the
-// test there (gauss_markov_likelihood.cpp). Measured coverage: docs/calibration.md.
+// freedom) is only asymptotic, and the estimate is skewed, so each end has its own c, from a
+// parametric bootstrap of the equal-tailed signed-root test at that end
+// (gauss_markov_likelihood.cpp). Measured coverage: docs/calibration.md.
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "imuwb/calib/calibration_refused.h"
@@ -43,9 +45,11 @@ struct GaussMarkovLikelihoodFit {
     // and the interval is open on it.
     double beta_low_per_s = 0.0, beta_high_per_s = 0.0;
     bool beta_low_closed = false, beta_high_closed = false;
-    // The likelihood-ratio threshold of the interval: the 95 % quantile of the ratio over
-    // replicates simulated at the estimate, never below Wilks' 3.84.
-    double likelihood_ratio_threshold = 3.841458820694124;
+    // The likelihood-ratio thresholds of the interval's low and high end: the square of the
+    // signed root's 97.5 % and 2.5 % quantiles over replicates simulated at that end
+    // (gauss_markov_likelihood.cpp); Wilks' 3.84 without the bootstrap.
+    double likelihood_ratio_threshold_low = 3.841458820694124;
+    double likelihood_ratio_threshold_high = 3.841458820694124;
     // The interval's half width in ln beta over 1.96, times beta: a symmetric summary.
     double beta_sigma_per_s = 0.0;
     double white_noise_radps_sqrthz = 0.0;
@@ -66,5 +70,21 @@ struct GaussMarkovLikelihoodFit {
 GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate_radps,
                                                   double dt_s, double beta_guess_per_s = 0.0,
                                                   int bootstrap_replicates = 100);
+
+// The Cramer-Rao bound on ln beta: the smallest standard deviation of beta / beta_true - 1 an
+// unbiased estimate can have from a still record of `record_s` seconds, read in blocks of
+// `block_s`, with mu, sigma and the white noise unknown as well: sqrt((I^-1)_{beta beta}), I the
+// Fisher information of the block means (the mean of the observed information at the true
+// parameters over `replicates` records simulated from the model, 1..10000; with 100 the bound
+// varied by +-2 % over seeds at beta L = 100). The often quoted sqrt(2 / (beta L)) is the
+// bound for an Ornstein-Uhlenbeck path seen continuously, without white noise and with a known
+// mean (Kutoyants, Statistical Inference for Ergodic Diffusion Processes, 2004). For a MEMS gyro
+// the two differ by a few per cent (white noise well below the bias at its corner frequency);
+// white noise that hides the bias's wander raises this one far above it. Block means lose no
+// information worth the name while block_s << 1 / beta. Throws CalibrationRefused for a
+// parameter outside those ranges.
+double gaussMarkovBetaCramerRao(double record_s, double block_s, double sigma_radps,
+                                double beta_per_s, double white_radps_sqrthz, int replicates,
+                                std::uint64_t seed = 1);
 
 }  // namespace imuwb::calib
