@@ -201,6 +201,9 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     const double record_s = dt * static_cast<double>(rate.size());
     if (!(dt > 0.0) || !std::isfinite(record_s))
         throw CalibrationRefused("the still record has no valid sample interval");
+    if (bootstrap_replicates < 0 || bootstrap_replicates > 1000)
+        throw CalibrationRefused("bootstrap replicates: " + std::to_string(bootstrap_replicates) +
+                                 " is outside 0..1000");
     double block_s = record_s / 4000.0;
     if (beta_guess > 0.0 && std::isfinite(beta_guess))
         block_s = std::min(block_s, 0.02 / beta_guess);

@@ -24,6 +24,12 @@ EvaluationResult score(const char* filter, const Session& s, double to_s = 1e9) 
           r.heading_rmse_deg, r.inclination_rmse_deg, r.inclination_p99_deg);
     return r;
 }
+
+// The target on ekf_failure.ulg before the crash: inclination RMSE <= 2.5 deg, p99 <= 5.
+void verifyTiltTarget(const EvaluationResult& r) {
+    QVERIFY2(r.inclination_rmse_deg <= 2.5, qPrintable(QString::number(r.inclination_rmse_deg)));
+    QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
+}
 }  // namespace
 
 class TestFlightLogs : public QObject {
@@ -41,9 +47,8 @@ class TestFlightLogs : public QObject {
     void robustKeepsTheTiltOnAVibratingMultirotor() {
         const Session s = io::loadSession(flight("ekf_failure.ulg"));
         const EvaluationResult r = score("robust", s, 60.0);
-        QVERIFY2(r.inclination_rmse_deg <= 2.5,
-                 qPrintable(QString::number(r.inclination_rmse_deg)));
-        QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
+        verifyTiltTarget(r);
+        if (QTest::currentTestFailed()) return;
         // The gyro alone, as evaluate shows it: aiding must not be far worse.
         const EvaluationResult gyro = score("gyro", s, 60.0);
         QVERIFY(r.inclination_rmse_deg < 2.0 * gyro.inclination_rmse_deg);
@@ -55,10 +60,7 @@ class TestFlightLogs : public QObject {
     // (3.38 deg RMSE, p99 7.68 before the sustained-innovation levels). Same target.
     void thePapersFilterKeepsTheTiltOnAVibratingMultirotor() {
         const Session s = io::loadSession(flight("ekf_failure.ulg"));
-        const EvaluationResult r = score("paper", s, 60.0);
-        QVERIFY2(r.inclination_rmse_deg <= 2.5,
-                 qPrintable(QString::number(r.inclination_rmse_deg)));
-        QVERIFY2(r.inclination_p99_deg <= 5.0, qPrintable(QString::number(r.inclination_p99_deg)));
+        verifyTiltTarget(score("paper", s, 60.0));
     }
 
     // The magnetometer swings between 24 and 280 uT while the motors run; PX4 never fuses it.

@@ -124,6 +124,10 @@ TEST(GaussMarkovLikelihood, RefusesTooFewBlocksAndAConstantRecord) {
     EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(150, 0.1), 0.01), CalibrationRefused);
     EXPECT_THROW(fitGaussMarkovLikelihood(std::vector<double>(100000, 0.1), 0.01),
                  CalibrationRefused);
+    std::vector<double> noise(100000);
+    for (std::size_t i = 0; i < noise.size(); ++i) noise[i] = 1e-3 * std::sin(0.37 * i * i);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 0.0, -1), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 0.0, 1001), CalibrationRefused);
 }
 
 // The interval is equal-tailed: the truth falls below it as often as above it, 2.5 % each.

@@ -40,9 +40,9 @@ struct GaussMarkovLikelihoodFit {
     // kept inside the interval; and the estimate as it came.
     double beta_per_s = 0.0;
     double beta_mle_per_s = 0.0;
-    // The 95 % profile-likelihood interval. Where the likelihood does not fall by 1.92 before
-    // the searched range ends (beta between 0.1 / L and 0.5 / D), that side is the range's end
-    // and the interval is open on it.
+    // The 95 % profile-likelihood interval. Where the likelihood does not fall by half its end's
+    // threshold (below) before the searched range ends (beta between 0.1 / L and 0.5 / D), that
+    // side is the range's end and the interval is open on it.
     double beta_low_per_s = 0.0, beta_high_per_s = 0.0;
     bool beta_low_closed = false, beta_high_closed = false;
     // The likelihood-ratio thresholds of the interval's low and high end: the square of the
@@ -64,9 +64,9 @@ struct GaussMarkovLikelihoodFit {
 // `rate_radps`: one axis of a still record, evenly sampled at dt_s. `beta_guess_per_s` (the
 // Allan fit's, or 0) only shortens the block for a short correlation time; the estimate starts
 // from a scan of the profile likelihood, not from it. Throws CalibrationRefused when the record
-// has fewer than 200 blocks' worth of samples or is constant.
-// `bootstrap_replicates` (0..1000; 0 = Wilks' threshold and no bias correction) sets how many
-// records are simulated at the estimate to calibrate the interval.
+// has fewer than 200 blocks' worth of samples or is constant, or when `bootstrap_replicates` is
+// outside 0..1000. `bootstrap_replicates` (0 = Wilks' threshold and no bias correction) sets how
+// many records are simulated at an end, per calibration round, to calibrate the interval.
 GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate_radps,
                                                   double dt_s, double beta_guess_per_s = 0.0,
                                                   int bootstrap_replicates = 100);
