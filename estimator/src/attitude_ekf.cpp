@@ -52,11 +52,6 @@ constexpr double kDoubtedInflation = 2.0;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
-// Per-sample variance at step dt for a standard deviation stated at 100 Hz.
-double scaledVariance(double sigma_at_100hz, double dt_s) {
-    return sigma_at_100hz * sigma_at_100hz * (kReferenceDt_s / dt_s);
-}
-
 // The quaternion-space covariance of a small rotation with isotropic angle variance
 // sigma^2: (sigma^2 / 4) (I - q q^T) for unit q.
 Eigen::Matrix4d attitudeCovariance(const Quat4& q, double angle_variance) {
@@ -71,7 +66,15 @@ Eigen::Matrix4d earthYawMatrix(double angle_rad) {
 
 }  // namespace
 
-AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config) : config_(config), gate_(config.gate) {
+AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
+    const double a = c.trust.gravity_direction_accuracy_rad,
+                 m = c.trust.field_direction_accuracy_rad;
+    if (a > 0.0) inverse_gravity_accuracy2 = 1.0 / (a * a);
+    if (m > 0.0) inverse_field_accuracy2 = 1.0 / (m * m);
+}
+
+AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config)
+    : config_(config), derived_(config), gate_(config.gate) {
     reset();
 }
 
@@ -86,8 +89,11 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     if (config.mag_reference_ned_uT != config_.mag_reference_ned_uT && config.mag_reference_ned_uT)
         setReference(*config.mag_reference_ned_uT);
     config_ = config;
+    derived_ = DerivedParameters(config);
     gate_ = SampleGate(config.gate);
-    state_.step.dt_s = -1.0;  // the process constants depend on the parameters
+    // The step's and the interval's constants depend on the parameters.
+    state_.step.dt_s = -1.0;
+    state_.mag_step.dt_s = -1.0;
 }
 
 std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
@@ -155,7 +161,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
         state_.strapdown.started = false;
     }
     if (g.acc_usable) {
-        if (config_.trust.vibration_noise) trackVibration(s.acc_mps2, dt);
+        if (config_.trust.vibration_noise) trackVibration(s.acc_mps2);
         const Vec3 f = inertialLowpass(s.acc_mps2, dt);
         if (w.clipping_holdoff_s > 0.0)
             w.clipping_holdoff_s -= dt;
@@ -237,15 +243,30 @@ void AttitudeEkf::resetCovariance() {
                                                config_.initial_bias_sigma_radps);
 }
 
+const AttitudeEkfState::IntervalConstants& AttitudeEkf::intervalConstants(
+    AttitudeEkfState::IntervalConstants& c, double dt) const {
+    if (std::abs(dt - c.dt_s) <= kSameStepTolerance * dt) return c;
+    c.dt_s = dt;
+    c.reference_scale = kReferenceDt_s / dt;
+    c.sustained_alpha = config_.trust.sustained_window_s > 0.0
+                            ? std::min(1.0, dt / config_.trust.sustained_window_s)
+                            : 1.0;
+    return c;
+}
+
 void AttitudeEkf::updateStepConstants(double dt) {
     AttitudeEkfState::StepConstants& c = state_.step;
     if (std::abs(dt - c.dt_s) <= kSameStepTolerance * dt) return;
-    c.dt_s = dt;
+    intervalConstants(c, dt);
     c.bias_decay = (-config_.bias_beta_per_s * dt).array().exp().matrix();
     c.kinetic_decay = std::exp(-dt / config_.kinetic.memory_s);
     // Exact discrete Gauss-Markov variance sigma^2 (1 - exp(-2 beta dt)).
     c.bias_noise =
         config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(Vec3::Ones() - c.bias_decay.cwiseAbs2());
+    c.kinetic_lowpass_alpha = dt / (config_.kinetic.lowpass_s + dt);
+    c.vibration_alpha = std::min(1.0, dt / kVibrationWindow_s);
+    c.rest_mean_alpha = std::min(1.0, dt / kRestMeanTau_s);
+    c.rest_rate_alpha = std::min(1.0, dt / kRestRateTau_s);
 }
 
 void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
@@ -286,7 +307,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     // The angle random walk, with the rate-proportional part (scale-factor errors).
     const double n = config_.gyro_noise_density_radps_sqrthz;
     const double kappa = config_.gyro_rate_noise_per_sqrthz;
-    double angle_variance = (n * n * dt) + kappa * kappa * theta.squaredNorm() / dt;
+    double angle_variance = n * n * dt;
+    if (kappa > 0.0) angle_variance += kappa * kappa * theta.squaredNorm() / dt;
     if (saturated) {
         angle_variance += config_.robust.saturation_attitude_noise_rad *
                           config_.robust.saturation_attitude_noise_rad;
@@ -323,8 +345,7 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
     kin.last_acc_mps2 = f;
     if (config_.kinetic.enabled) {
         const Vec3 previous_lowpass = kin.lowpass_acc_mps2;
-        kin.lowpass_acc_mps2 +=
-            (dt / (config_.kinetic.lowpass_s + dt)) * (f - kin.lowpass_acc_mps2);
+        kin.lowpass_acc_mps2 += state_.step.kinetic_lowpass_alpha * (f - kin.lowpass_acc_mps2);
         const double decay = state_.step.kinetic_decay;
         kin.norm_peak_mps2 =
             std::max(std::abs(kin.lowpass_acc_mps2.norm() - g), kin.norm_peak_mps2 * decay);
@@ -341,20 +362,22 @@ void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
         const double ej = config_.kinetic.jerk_gain_s * kin.jerk_peak_mps3;
         sigma2 += en * en + ej * ej;
     }
-    double r = sigma2 * (kReferenceDt_s / dt);
+    const AttitudeEkfState::StepConstants& step = state_.step;
+    double r = sigma2 * step.reference_scale;
     if (config_.trust.vibration_noise) r += state_.acc_weight.vibration_variance_mps2;
+    const double still = config_.acc_noise_mps2 * config_.acc_noise_mps2 * step.reference_scale;
     updateBodyVector(BodyVectorSensor::Accelerometer, f, Vec3(0.0, 0.0, -g), r,
-                     config_.robust.acc_tilt_only, scaledVariance(config_.acc_noise_mps2, dt), dt);
+                     config_.robust.acc_tilt_only, still, step);
 }
 
-void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
+void AttitudeEkf::trackVibration(const Vec3& f) {
     AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
     if (w.history == 2) {
         const Vec3 second_difference = f - 2.0 * w.previous_mps2 + w.before_previous_mps2;
         // Per axis: |d|^2 / 3 is 6 sigma^2 for white noise.
-        const double sample = second_difference.squaredNorm() / 18.0;
-        const double alpha = std::min(1.0, dt / kVibrationWindow_s);
-        w.vibration_variance_mps2 += alpha * (sample - w.vibration_variance_mps2);
+        const double sample = second_difference.squaredNorm() * (1.0 / 18.0);
+        w.vibration_variance_mps2 +=
+            state_.step.vibration_alpha * (sample - w.vibration_variance_mps2);
     } else {
         ++w.history;
     }
@@ -363,17 +386,17 @@ void AttitudeEkf::trackVibration(const Vec3& f, double dt) {
 }
 
 double AttitudeEkf::sustainedGrowth(double& level_rad2, double innovation_rad2,
-                                    double own_variance_rad2, double accuracy_rad,
-                                    double dt) const {
-    const double alpha = std::min(1.0, dt / config_.trust.sustained_window_s);
+                                    double own_variance_rad2, double inverse_accuracy2,
+                                    double alpha) {
     level_rad2 += alpha * (innovation_rad2 - level_rad2);
     const double excess = std::max(0.0, level_rad2 - own_variance_rad2);
-    const double grow = 1.0 + excess / (accuracy_rad * accuracy_rad);
+    const double grow = 1.0 + excess * inverse_accuracy2;
     return grow * grow;
 }
 
 void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const Vec3& v_earth,
-                                   double r, bool tilt_only, double still_r, double dt) {
+                                   double r, bool tilt_only, double still_r,
+                                   const AttitudeEkfState::IntervalConstants& interval) {
     const Quat4 q = state_.x.head<4>();
     const ekf::Matrix34 h = ekf::bodyVectorJacobian(q, v_earth);
     // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
@@ -406,7 +429,8 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
     const AccelerometerTrust& trust = config_.trust;
     // The innovation's angle and the filter's own variance of the predicted direction, from the
     // two rows: a row u^T (z - h) is |u| |p| times an angle.
-    const double w1 = 1.0 / (n1 * np), w2 = 1.0 / (n2 * np);
+    const double inverse = 1.0 / (n1 * n2 * np);  // one division for both weights
+    const double w1 = n2 * inverse, w2 = n1 * inverse;
     const double innovation_rad2 = nu(0) * nu(0) * w1 + nu(1) * nu(1) * w2;
     const auto own_variance_rad2 = [&] { return s(0, 0) * w1 + s(1, 1) * w2; };
     if (sensor == BodyVectorSensor::Accelerometer) {
@@ -414,13 +438,14 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
         w.last_innovation_rad = std::sqrt(innovation_rad2);
         if (trust.sustained_window_s > 0.0) {
             r *= sustainedGrowth(w.innovation_level_rad2, innovation_rad2, own_variance_rad2(),
-                                 trust.gravity_direction_accuracy_rad, dt);
+                                 derived_.inverse_gravity_accuracy2, interval.sustained_alpha);
         }
         w.noise_inflation = r / still_r;
         w.doubted = trust.doubted_teaches_no_bias && w.noise_inflation > kDoubtedInflation;
     } else if (trust.sustained_window_s > 0.0 && trust.field_direction_accuracy_rad > 0.0) {
         r *= sustainedGrowth(state_.field_weight.innovation_level_rad2, innovation_rad2,
-                             own_variance_rad2(), trust.field_direction_accuracy_rad, dt);
+                             own_variance_rad2(), derived_.inverse_field_accuracy2,
+                             interval.sustained_alpha);
     }
     // A doubted reading teaches no gyro bias.
     const bool learn_bias = !(trust.doubted_teaches_no_bias && r > kDoubtedInflation * still_r);
@@ -435,7 +460,8 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
     // magnetometer): its norm's and dip's departures from the reference's, which no rotation
     // explains, add to R; a field whose R is more than twice the still sensor's teaches no
     // gyro bias.
-    const double still = scaledVariance(config_.mag_noise_uT, dt);
+    const AttitudeEkfState::IntervalConstants& interval = intervalConstants(state_.mag_step, dt);
+    const double still = config_.mag_noise_uT * config_.mag_noise_uT * interval.reference_scale;
     double r = still;
     if (config_.trust.magnetic_disturbance_noise) {
         const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
@@ -447,7 +473,7 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
         r += norm_difference * norm_difference + dip_difference * dip_difference;
     }
     updateBodyVector(BodyVectorSensor::Magnetometer, m, state_.mag_reference->ned_uT, r, false,
-                     still, dt);
+                     still, interval);
 }
 
 void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
@@ -457,7 +483,8 @@ void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
     const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
     const double psi = fastAtan2(e.y() * ref.heading_cos - e.x() * ref.heading_sin,
                                  e.x() * ref.heading_cos + e.y() * ref.heading_sin);
-    const double r = scaledVariance(config_.robust.heading_noise_rad, dt);
+    const double r = config_.robust.heading_noise_rad * config_.robust.heading_noise_rad *
+                     intervalConstants(state_.mag_step, dt).reference_scale;
     const Eigen::Vector4d h = ekf::fieldHeadingJacobian(state_.x.head<4>(), m, e).transpose();
     const Eigen::Matrix<double, 8, 1> a = state_.p.leftCols<4>() * h;
     const Eigen::Matrix<double, 1, 1> s(h.dot(a.head<4>()) + r), nu(-psi);
@@ -566,10 +593,8 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& e, double dt) {
 void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     const RobustExtensions& cfg = config_.robust;
     AttitudeEkfState::Rest& rest = state_.rest;
-    const double alpha = std::min(1.0, dt / kRestMeanTau_s);
-    rest.acc_mean_mps2 += alpha * (s.acc_mps2 - rest.acc_mean_mps2);
-    rest.gyro_mean_radps +=
-        std::min(1.0, dt / kRestRateTau_s) * (s.gyro_radps - rest.gyro_mean_radps);
+    rest.acc_mean_mps2 += state_.step.rest_mean_alpha * (s.acc_mps2 - rest.acc_mean_mps2);
+    rest.gyro_mean_radps += state_.step.rest_rate_alpha * (s.gyro_radps - rest.gyro_mean_radps);
     const bool still =
         (rest.gyro_mean_radps - state_.x.tail<3>()).norm() < cfg.rest_gyro_threshold_radps &&
         std::abs(s.acc_mps2.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2 &&
@@ -579,8 +604,8 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     // The gyro reading measures the bias: H = [0, I], three rows at once.
     const Eigen::Matrix<double, 8, 3> a = state_.p.middleCols<3>(4);
     const Eigen::Matrix3d gram =
-        state_.p.block<3, 3>(4, 4) +
-        scaledVariance(cfg.rest_bias_noise_radps, dt) * Eigen::Matrix3d::Identity();
+        state_.p.block<3, 3>(4, 4) + cfg.rest_bias_noise_radps * cfg.rest_bias_noise_radps *
+                                         state_.step.reference_scale * Eigen::Matrix3d::Identity();
     const Vec3 nu = s.gyro_radps - state_.x.tail<3>();
     ekf::batchUpdate<3>(state_.x, state_.p, a, gram, nu, ekf::GainShape::Full, true);
 }

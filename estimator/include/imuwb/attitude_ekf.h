@@ -177,10 +177,13 @@ class AttitudeEkf final : public AttitudeFilter {
     void initialise(const ImuSample& s);
     void resetCovariance();
     void updateStepConstants(double dt_s);
+    // `c` for the interval dt_s, computed again only when dt_s changed.
+    const AttitudeEkfState::IntervalConstants& intervalConstants(
+        AttitudeEkfState::IntervalConstants& c, double dt_s) const;
     void predict(const Vec3& gyro_radps, double dt_s, bool gyro_saturated);
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
     // The raw specific force's vibration variance (AccelerometerTrust::vibration_noise).
-    void trackVibration(const Vec3& acc_mps2, double dt_s);
+    void trackVibration(const Vec3& acc_mps2);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
@@ -194,11 +197,13 @@ class AttitudeEkf final : public AttitudeFilter {
     // variance: an update whose R (after the sustained level's growth) is more than twice it is
     // doubted and teaches no gyro bias (AccelerometerTrust).
     void updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const Vec3& v_earth, double r,
-                          bool tilt_only, double still_r, double dt_s);
+                          bool tilt_only, double still_r,
+                          const AttitudeEkfState::IntervalConstants& interval);
     // The factor (1 + excess / accuracy^2)^2 by which a sustained innovation multiplies R;
-    // updates `level_rad2` with this innovation angle.
-    double sustainedGrowth(double& level_rad2, double innovation_rad2, double own_variance_rad2,
-                           double accuracy_rad, double dt_s) const;
+    // updates `level_rad2` with this innovation angle (alpha: the interval's share of the
+    // window).
+    static double sustainedGrowth(double& level_rad2, double innovation_rad2,
+                                  double own_variance_rad2, double inverse_accuracy2, double alpha);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
@@ -209,6 +214,12 @@ class AttitudeEkf final : public AttitudeFilter {
     void symmetrise();
 
     AttitudeEkfConfig config_;
+    // What the parameters give that the updates would otherwise divide by on every sample.
+    struct DerivedParameters {
+        double inverse_gravity_accuracy2 = 0.0;  // 1 / gravity_direction_accuracy_rad^2
+        double inverse_field_accuracy2 = 0.0;    // 1 / field_direction_accuracy_rad^2
+        explicit DerivedParameters(const AttitudeEkfConfig& c);
+    } derived_;
     SampleGate gate_;
     RejectionCounts rejections_;
     AttitudeEkfState state_;

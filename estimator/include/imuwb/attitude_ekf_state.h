@@ -25,14 +25,27 @@ struct AttitudeEkfState {
     int steps_since_symmetrisation = 0;
     double mag_interval_s = 0.0;  // since the last magnetometer reading
 
-    // Constants of the process model that change only with dt (a fixed-rate stream computes
-    // them once).
-    struct StepConstants {
-        double dt_s = -1.0;  // < 0: not computed yet
+    // What a measurement's weighing needs of its interval dt: a fixed-rate stream computes it
+    // once, and no division by dt is left on the update's path (a division's latency is that of
+    // a dozen multiplications).
+    struct IntervalConstants {
+        double dt_s = -1.0;            // < 0: not computed yet
+        double reference_scale = 1.0;  // 0.01 s / dt: a variance stated at 100 Hz -> per reading
+        double sustained_alpha = 1.0;  // dt / AccelerometerTrust::sustained_window_s (<= 1)
+    };
+    // Constants of the process model and of the accelerometer's measures that change only with
+    // the IMU's step (and the parameters: setConfig() clears them).
+    struct StepConstants : IntervalConstants {
         Vec3 bias_decay = Vec3::Ones();
         Vec3 bias_noise = Vec3::Zero();
         double kinetic_decay = 1.0;
+        double kinetic_lowpass_alpha = 1.0;  // dt / (kinetic.lowpass_s + dt)
+        double vibration_alpha = 1.0;        // dt / the vibration window (<= 1)
+        double rest_mean_alpha = 1.0;        // dt / the rest detector's time constants (<= 1)
+        double rest_rate_alpha = 1.0;
     } step;
+    // The same for the magnetometer's interval (its readings may come on some samples only).
+    IntervalConstants mag_step;
 
     // The kinetic-acceleration measures of the paper's noise model.
     struct Kinetic {
