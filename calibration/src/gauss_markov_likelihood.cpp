@@ -380,4 +380,20 @@ double gaussMarkovBetaCramerRao(double record_s, double block_s, double sigma_ra
                                                             : INFINITY;
 }
 
+double gaussMarkovBetaOfPath(const std::vector<double>& path, double dt_s) {
+    if (path.size() < 3 || !(dt_s > 0.0) || !std::isfinite(dt_s))
+        throw CalibrationRefused(
+            "the oracle's beta needs three or more points of the path and a "
+            "positive sample interval");
+    double m = 0.0;
+    for (double v : path) m += v / static_cast<double>(path.size());
+    double num = 0.0, den = 0.0;
+    for (std::size_t j = 1; j < path.size(); ++j) {
+        num += (path[j] - m) * (path[j - 1] - m);
+        den += (path[j - 1] - m) * (path[j - 1] - m);
+    }
+    // phi within (0, 1): a path that does not decay (or alternates) gives the range's ends.
+    return -std::log(std::clamp(num / den, 1e-12, 1.0 - 1e-12)) / dt_s;
+}
+
 }  // namespace imuwb::calib

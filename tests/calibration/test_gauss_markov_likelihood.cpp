@@ -174,3 +174,38 @@ TEST(GaussMarkovLikelihood, TheCramerRaoBoundOfARecord) {
     EXPECT_THROW(gaussMarkovBetaCramerRao(1.0, block_s, kSigma, beta, kSigma, 100),
                  CalibrationRefused);
 }
+
+// The estimate against an oracle that sees each record's bias path without white noise
+// (gaussMarkovBetaOfPath), on the same 80 records of the calibrated gyro's y axis (beta L = 24):
+// the spread of the maximum-likelihood estimate must stay within 1.25x the oracle's. Measured:
+// 0.99x here (0.348 against 0.350, the bound 0.289); the Allan fit it replaced spread 4.8x the
+// oracle's on the bench's seeds (docs/calibration.md). The oracle itself spreads 1.15-1.3x the
+// Cramer-Rao bound at this length, which is why the bound is not the yardstick of one record.
+TEST(GaussMarkovLikelihood, TheEstimateSpreadsAsLittleAsAnOracleDoes) {
+    constexpr int kRecords = 80;
+    const double beta = kBeta(1), white = 0.01 * kDeg / std::sqrt(kDt);
+    const double block_s = kHours * 3600.0 / 4000.0;  // the likelihood's block (header)
+    const auto every = static_cast<std::size_t>(std::lround(block_s / kDt));
+    double fit_sum = 0.0, fit_sum2 = 0.0, oracle_sum = 0.0, oracle_sum2 = 0.0;
+    for (int r = 0; r < kRecords; ++r) {
+        std::vector<double> path;
+        const std::vector<double> rate = gaussMarkovRecord(
+            beta, kSigma, white, kDt, kHours * 3600.0, 7000u + static_cast<unsigned>(r), &path);
+        const double fitted = fitGaussMarkovLikelihood(rate, kDt, 0.0, 0).beta_mle_per_s / beta;
+        std::vector<double> seen;
+        for (std::size_t i = 0; i < path.size(); i += every) seen.push_back(path[i]);
+        const double oracle = gaussMarkovBetaOfPath(seen, static_cast<double>(every) * kDt) / beta;
+        fit_sum += fitted, fit_sum2 += fitted * fitted;
+        oracle_sum += oracle, oracle_sum2 += oracle * oracle;
+    }
+    const auto sd = [](double sum, double sum2) {
+        return std::sqrt(sum2 / kRecords - (sum / kRecords) * (sum / kRecords));
+    };
+    const double fit_sd = sd(fit_sum, fit_sum2), oracle_sd = sd(oracle_sum, oracle_sum2);
+    std::printf(
+        "spread of beta / truth over %d records: likelihood %.3f, oracle %.3f, bound %.3f\n",
+        kRecords, fit_sd, oracle_sd, std::sqrt(2.0 / (beta * kHours * 3600.0)));
+    EXPECT_LT(fit_sd, 1.25 * oracle_sd);
+    EXPECT_THROW(gaussMarkovBetaOfPath({1.0, 2.0}, 1.0), CalibrationRefused);
+    EXPECT_THROW(gaussMarkovBetaOfPath({1.0, 2.0, 3.0}, 0.0), CalibrationRefused);
+}

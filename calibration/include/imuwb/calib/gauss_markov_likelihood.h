@@ -87,4 +87,13 @@ double gaussMarkovBetaCramerRao(double record_s, double block_s, double sigma_ra
                                 double beta_per_s, double white_radps_sqrthz, int replicates,
                                 std::uint64_t seed = 1);
 
+// The oracle's estimate: beta of a path of the bias itself, seen without white noise at interval
+// dt_s, by the exact autoregression with a free mean, phi = sum (b_j - m)(b_{j-1} - m) /
+// sum (b_{j-1} - m)^2, beta = -ln phi / dt (Gelb's Gauss-Markov sampled exactly). No estimate from
+// the gyro's readings can know the path better, so its spread over simulated records, whose paths
+// are known, is what the records themselves allow: at beta L = 18-24 it is 1.15-1.30x the
+// Cramer-Rao bound (docs/calibration.md). For benchmarks and tests; throws CalibrationRefused for
+// fewer than three points or a non-positive dt_s.
+double gaussMarkovBetaOfPath(const std::vector<double>& path, double dt_s);
+
 }  // namespace imuwb::calib
