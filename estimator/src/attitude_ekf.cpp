@@ -71,6 +71,7 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
                  m = c.trust.field_direction_accuracy_rad;
     if (a > 0.0) inverse_gravity_accuracy2 = 1.0 / (a * a);
     if (m > 0.0) inverse_field_accuracy2 = 1.0 / (m * m);
+    sin_dip_tolerance = std::sin(c.robust.mag_dip_tolerance_rad);
 }
 
 AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config)
@@ -263,6 +264,7 @@ void AttitudeEkf::updateStepConstants(double dt) {
     // Exact discrete Gauss-Markov variance sigma^2 (1 - exp(-2 beta dt)).
     c.bias_noise =
         config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(Vec3::Ones() - c.bias_decay.cwiseAbs2());
+    c.inverse_dt = 1.0 / dt;
     c.kinetic_lowpass_alpha = dt / (config_.kinetic.lowpass_s + dt);
     c.vibration_alpha = std::min(1.0, dt / kVibrationWindow_s);
     c.rest_mean_alpha = std::min(1.0, dt / kRestMeanTau_s);
@@ -308,7 +310,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const double n = config_.gyro_noise_density_radps_sqrthz;
     const double kappa = config_.gyro_rate_noise_per_sqrthz;
     double angle_variance = n * n * dt;
-    if (kappa > 0.0) angle_variance += kappa * kappa * theta.squaredNorm() / dt;
+    if (kappa > 0.0) angle_variance += kappa * kappa * theta.squaredNorm() * state_.step.inverse_dt;
     if (saturated) {
         angle_variance += config_.robust.saturation_attitude_noise_rad *
                           config_.robust.saturation_attitude_noise_rad;
@@ -551,12 +553,13 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& e, double dt) {
     // Norm: | |e| / |m_r| - 1 | > tolerance. Dip: |dip - dip_r| > tolerance, from
     // sin(dip - dip_r) = (e_z cos dip_r - |e_h| sin dip_r) / |e| and the cosine's sign (no
     // arc tangent on the path of every reading).
+    // Both multiplied by |e| (> 0: the sample gate refuses a zero field), so no division either.
     const double norm = e.norm(), horizontal = e.head<2>().norm();
-    const double sin_difference = (e.z() * ref.dip_cos - horizontal * ref.dip_sin) / norm;
-    const double cos_difference = (horizontal * ref.dip_cos + e.z() * ref.dip_sin) / norm;
-    const bool disturbed = std::abs(norm / ref.norm_uT - 1.0) > cfg.mag_norm_tolerance ||
-                           cos_difference < 0.0 ||
-                           std::abs(sin_difference) > std::sin(cfg.mag_dip_tolerance_rad);
+    const double sin_difference_norm = e.z() * ref.dip_cos - horizontal * ref.dip_sin;
+    const double cos_difference_norm = horizontal * ref.dip_cos + e.z() * ref.dip_sin;
+    const bool disturbed = std::abs(norm - ref.norm_uT) > cfg.mag_norm_tolerance * ref.norm_uT ||
+                           cos_difference_norm < 0.0 ||
+                           std::abs(sin_difference_norm) > derived_.sin_dip_tolerance * norm;
     d.disturbed = disturbed;
     if (!disturbed) {
         d.time_s = 0.0;
@@ -595,10 +598,13 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     AttitudeEkfState::Rest& rest = state_.rest;
     rest.acc_mean_mps2 += state_.step.rest_mean_alpha * (s.acc_mps2 - rest.acc_mean_mps2);
     rest.gyro_mean_radps += state_.step.rest_rate_alpha * (s.gyro_radps - rest.gyro_mean_radps);
+    // Compared squared where a square root is not needed.
+    const double gyro2 = cfg.rest_gyro_threshold_radps * cfg.rest_gyro_threshold_radps;
+    const double acc2 = cfg.rest_acc_threshold_mps2 * cfg.rest_acc_threshold_mps2;
     const bool still =
-        (rest.gyro_mean_radps - state_.x.tail<3>()).norm() < cfg.rest_gyro_threshold_radps &&
-        std::abs(s.acc_mps2.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2 &&
-        (s.acc_mps2 - rest.acc_mean_mps2).norm() < cfg.rest_acc_threshold_mps2;
+        (rest.gyro_mean_radps - state_.x.tail<3>()).squaredNorm() < gyro2 &&
+        (s.acc_mps2 - rest.acc_mean_mps2).squaredNorm() < acc2 &&
+        std::abs(s.acc_mps2.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2;
     rest.duration_s = still ? rest.duration_s + dt : 0.0;
     if (!atRest()) return;
     // The gyro reading measures the bias: H = [0, I], three rows at once.

@@ -218,6 +218,7 @@ class AttitudeEkf final : public AttitudeFilter {
     struct DerivedParameters {
         double inverse_gravity_accuracy2 = 0.0;  // 1 / gravity_direction_accuracy_rad^2
         double inverse_field_accuracy2 = 0.0;    // 1 / field_direction_accuracy_rad^2
+        double sin_dip_tolerance = 0.0;          // sin(robust.mag_dip_tolerance_rad)
         explicit DerivedParameters(const AttitudeEkfConfig& c);
     } derived_;
     SampleGate gate_;
