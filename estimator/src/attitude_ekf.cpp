@@ -265,6 +265,7 @@ void AttitudeEkf::updateStepConstants(double dt) {
     c.bias_noise =
         config_.bias_sigma_radps.cwiseAbs2().cwiseProduct(Vec3::Ones() - c.bias_decay.cwiseAbs2());
     c.inverse_dt = 1.0 / dt;
+    c.strapdown_lowpass_alpha = dt / (config_.robust.acc_inertial_lowpass_s + dt);
     c.kinetic_lowpass_alpha = dt / (config_.kinetic.lowpass_s + dt);
     c.vibration_alpha = std::min(1.0, dt / kVibrationWindow_s);
     c.rest_mean_alpha = std::min(1.0, dt / kRestMeanTau_s);
@@ -336,7 +337,9 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
     // many: a restart from one sample would give that one sample most of the weight for a
     // whole time constant.
     ++sd.samples;
-    const double alpha = std::max(dt / (tau + dt), 1.0 / sd.samples);
+    const double window_alpha = state_.step.strapdown_lowpass_alpha;  // dt / (tau + dt)
+    const auto samples = static_cast<double>(sd.samples);
+    const double alpha = window_alpha * samples < 1.0 ? 1.0 / samples : window_alpha;
     sd.acc_mps2 += alpha * (f_inertial - sd.acc_mps2);
     return r.transpose() * sd.acc_mps2;
 }

@@ -39,10 +39,11 @@ struct AttitudeEkfState {
         Vec3 bias_decay = Vec3::Ones();
         Vec3 bias_noise = Vec3::Zero();
         double kinetic_decay = 1.0;
-        double inverse_dt = 1.0;             // 1 / dt [1/s]
-        double kinetic_lowpass_alpha = 1.0;  // dt / (kinetic.lowpass_s + dt)
-        double vibration_alpha = 1.0;        // dt / the vibration window (<= 1)
-        double rest_mean_alpha = 1.0;        // dt / the rest detector's time constants (<= 1)
+        double inverse_dt = 1.0;               // 1 / dt [1/s]
+        double kinetic_lowpass_alpha = 1.0;    // dt / (kinetic.lowpass_s + dt)
+        double strapdown_lowpass_alpha = 1.0;  // dt / (robust.acc_inertial_lowpass_s + dt)
+        double vibration_alpha = 1.0;          // dt / the vibration window (<= 1)
+        double rest_mean_alpha = 1.0;          // dt / the rest detector's time constants (<= 1)
         double rest_rate_alpha = 1.0;
     } step;
     // The same for the magnetometer's interval (its readings may come on some samples only).
