@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <vector>
@@ -32,7 +33,13 @@ class DenseReferenceEkf {
     void step(const ImuSample& s, double dt) {
         predict(s.gyro_radps, dt);
         accelerometer(s.acc_mps2, dt);
-        magnetometer(s.mag_uT, dt);
+        // A magnetometer slower than the IMU (a zero reading: none this sample) has its noise
+        // scaled by the time since its last reading, at most 1 s.
+        mag_interval_ += dt;
+        if (s.mag_uT.squaredNorm() > 0.0) {
+            magnetometer(s.mag_uT, std::min(mag_interval_, 1.0));
+            mag_interval_ = 0.0;
+        }
     }
     const ekf::State& x() const { return x_; }
     const ekf::Matrix7& p() const { return p_; }
@@ -161,24 +168,29 @@ class DenseReferenceEkf {
     double vibration_ = 0.0;
     double holdoff_ = 0.0;
     double gravity_level_ = 0.0, field_level_ = 0.0;  // sustained-innovation levels [rad^2]
+    double mag_interval_ = 0.0;                       // since the last field reading [s]
 };
 
 struct Divergence {
     double attitude_rad = 0.0, bias_radps = 0.0, covariance_relative = 0.0;
 };
 
+// `mag_every`: the magnetometer reads on every this many IMU samples only (zero between).
 Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenario,
-                             const std::string& sensor, double rate_hz = 100.0) {
+                             const std::string& sensor, double rate_hz = 100.0,
+                             std::size_t mag_every = 1) {
     sim::SimulationSpec spec;
     spec.scenario = scenario;
     spec.rate_hz = rate_hz;
     spec.duration_s = scenario == "vibrating-hover" ? 0.0 : 40.0;
     spec.seed = 7;
     spec.sensor_profile = sensor;
-    const sim::SimulatedSession sim = sim::simulate(spec);
+    sim::SimulatedSession sim = sim::simulate(spec);
     config.mag_reference_ned_uT = sim.sensor.earth_field_ned_uT;
     AttitudeEkf filter(config);
-    const auto& samples = sim.session.samples;
+    auto& samples = sim.session.samples;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+        if (i % mag_every != 0) samples[i].mag_uT.setZero();
     filter.update(samples[0]);
     ekf::State x0;
     x0 << ekf::toVector(filter.attitude()), filter.gyroBias_radps();
@@ -228,6 +240,16 @@ TEST(EkfAgainstDenseReference, NaiveAndJerkTermsOnAnUncalibratedBoard) {
 TEST(EkfAgainstDenseReference, PaperOnAVibratingClippingFlight) {
     const Divergence d =
         compareStepByStep(defaultEkfConfig("paper"), "vibrating-hover", "calibrated", 250.0);
+    EXPECT_LT(d.attitude_rad, 1e-11);
+    EXPECT_LT(d.bias_radps, 1e-12);
+    EXPECT_LT(d.covariance_relative, 1e-10);
+}
+
+// A magnetometer at a quarter of the IMU's rate: its readings are weighed by their own interval
+// (the filter keeps that interval's constants apart from the IMU step's).
+TEST(EkfAgainstDenseReference, PaperWithAMagnetometerSlowerThanTheImu) {
+    const Divergence d =
+        compareStepByStep(defaultEkfConfig("paper"), "tumble", "calibrated", 200.0, 4);
     EXPECT_LT(d.attitude_rad, 1e-11);
     EXPECT_LT(d.bias_radps, 1e-12);
     EXPECT_LT(d.covariance_relative, 1e-10);
