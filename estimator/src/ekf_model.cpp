@@ -5,26 +5,6 @@
 
 namespace imuwb::ekf {
 
-Eigen::Matrix4d rightProductMatrix(const Quat4& p) {
-    const double w = p(0), x = p(1), y = p(2), z = p(3);
-    Eigen::Matrix4d m;
-    m << w, -x, -y, -z,  //
-        x, w, z, -y,     //
-        y, -z, w, x,     //
-        z, y, -x, w;
-    return m;
-}
-
-Eigen::Matrix4d leftProductMatrix(const Quat4& q) {
-    const double w = q(0), x = q(1), y = q(2), z = q(3);
-    Eigen::Matrix4d m;
-    m << w, -x, -y, -z,  //
-        x, w, -z, y,     //
-        y, z, w, -x,     //
-        z, -y, x, w;
-    return m;
-}
-
 namespace {
 // Below this rotation per step (5.7 deg; 10 rad/s at 100 Hz) the power series in
 // y = |theta|^2 / 4 below are exact to double precision (first omitted term < 1e-19), and they
@@ -100,21 +80,6 @@ Vec3 bodyVector(const Quat4& q, const Vec3& v) {
         (w * w + x * x - y * y - z * z) * vx + 2 * (x * y + w * z) * vy + 2 * (x * z - w * y) * vz,
         2 * (x * y - w * z) * vx + (w * w - x * x + y * y - z * z) * vy + 2 * (y * z + w * x) * vz,
         2 * (x * z + w * y) * vx + 2 * (y * z - w * x) * vy + (w * w - x * x - y * y + z * z) * vz};
-}
-
-Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v) {
-    const double w = q(0), x = q(1), y = q(2), z = q(3);
-    const double vx = v.x(), vy = v.y(), vz = v.z();
-    // Each entry is d/dq of bodyVector(); the three rows share four distinct linear forms.
-    const double a = w * vx + z * vy - y * vz;
-    const double b = x * vx + y * vy + z * vz;
-    const double c = -y * vx + x * vy - w * vz;
-    const double d = -z * vx + w * vy + x * vz;
-    Matrix34 h;
-    h << a, b, c, d,   //
-        d, -c, b, -a,  //
-        -c, -d, a, b;
-    return 2.0 * h;
 }
 
 namespace {

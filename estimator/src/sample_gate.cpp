@@ -13,13 +13,14 @@ bool atRange(double largest_magnitude, double range) {
 
 GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     GatedSample g;
-    // One pass over each vector: its largest magnitude answers finiteness (NaN compares false,
-    // Inf is beyond every limit), plausibility and the range check alike.
-    const double acc_max = s.acc_mps2.cwiseAbs().maxCoeff();
-    const double gyro_max = s.gyro_radps.cwiseAbs().maxCoeff();
-    const double mag_max = s.mag_uT.cwiseAbs().maxCoeff();
-    if (!std::isfinite(s.t_s) || !s.acc_mps2.allFinite() || !s.gyro_radps.allFinite() ||
-        !s.mag_uT.allFinite()) {
+    // One pass over each vector: its largest magnitude, NaN if any component is NaN (Eigen's
+    // PropagateNaN) and Inf if any is infinite, answers finiteness, plausibility and the range
+    // check alike.
+    const double acc_max = s.acc_mps2.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
+    const double gyro_max = s.gyro_radps.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
+    const double mag_max = s.mag_uT.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
+    if (!std::isfinite(s.t_s) || !std::isfinite(acc_max) || !std::isfinite(gyro_max) ||
+        !std::isfinite(mag_max)) {
         ++counts.non_finite;
         return g;
     }

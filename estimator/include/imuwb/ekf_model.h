@@ -34,9 +34,27 @@ using Quat4 = Eigen::Vector4d;  // [w, x, y, z]
 inline Quat4 toVector(const Quat& q) { return {q.w(), q.x(), q.y(), q.z()}; }
 inline Quat fromVector(const Quat4& v) { return Quat(v(0), v(1), v(2), v(3)); }
 
-// q (x) p = rightProductMatrix(p) q = leftProductMatrix(q) p.
-Eigen::Matrix4d rightProductMatrix(const Quat4& p);
-Eigen::Matrix4d leftProductMatrix(const Quat4& q);
+// q (x) p = rightProductMatrix(p) q = leftProductMatrix(q) p. Inline: the filter builds them on
+// every sample, and a call returns the matrix through memory.
+inline Eigen::Matrix4d rightProductMatrix(const Quat4& p) {
+    const double w = p(0), x = p(1), y = p(2), z = p(3);
+    Eigen::Matrix4d m;
+    m << w, -x, -y, -z,  //
+        x, w, z, -y,     //
+        y, -z, w, x,     //
+        z, y, -x, w;
+    return m;
+}
+
+inline Eigen::Matrix4d leftProductMatrix(const Quat4& q) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    Eigen::Matrix4d m;
+    m << w, -x, -y, -z,  //
+        x, w, -z, y,     //
+        y, z, w, -x,     //
+        z, -y, x, w;
+    return m;
+}
 
 // dq(theta) above and its exact 4x3 derivative.
 Quat4 rotationIncrement(const Vec3& theta_rad);
@@ -51,7 +69,21 @@ Matrix7 processJacobian(const State& x, const Vec3& gyro_radps, double dt_s,
 
 // h(q) = C(q)^T v_earth and H = dh/dq (3x4).
 Vec3 bodyVector(const Quat4& q, const Vec3& v_earth);
-Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v_earth);
+// Inline, as the product matrices above: every vector update takes one.
+inline Matrix34 bodyVectorJacobian(const Quat4& q, const Vec3& v) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    const double vx = v.x(), vy = v.y(), vz = v.z();
+    // Each entry is d/dq of bodyVector(); the three rows share four distinct linear forms.
+    const double a = w * vx + z * vy - y * vz;
+    const double b = x * vx + y * vy + z * vz;
+    const double c = -y * vx + x * vy - w * vz;
+    const double d = -z * vx + w * vy + x * vz;
+    Matrix34 h;
+    h << a, b, c, d,   //
+        d, -c, b, -a,  //
+        -c, -d, a, b;
+    return 2.0 * h;
+}
 
 // Heading of a body-frame field after rotating it to the earth frame with q:
 // psi(q) = atan2(e_y, e_x), e = C(q) m_body, and dpsi/dq (1x4). Used by the robust filter's
