@@ -6,6 +6,11 @@
 namespace imuwb {
 
 namespace {
+// A NaN or an infinite component makes the sum NaN or infinite, so a finite sum answers for all
+// three at once; only a sum that overflowed (components near the largest double, which the
+// plausibility limits refuse next) needs the component-wise test.
+bool finite(const Vec3& v) { return std::isfinite(v.sum()) || v.allFinite(); }
+
 bool atRange(double largest_magnitude, double range) {
     return range > 0.0 && largest_magnitude >= 0.999 * range;
 }
@@ -13,17 +18,15 @@ bool atRange(double largest_magnitude, double range) {
 
 GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     GatedSample g;
-    // One pass over each vector: its largest magnitude, NaN if any component is NaN (Eigen's
-    // PropagateNaN) and Inf if any is infinite, answers finiteness, plausibility and the range
-    // check alike.
-    const double acc_max = s.acc_mps2.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
-    const double gyro_max = s.gyro_radps.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
-    const double mag_max = s.mag_uT.cwiseAbs().maxCoeff<Eigen::PropagateNaN>();
-    if (!std::isfinite(s.t_s) || !std::isfinite(acc_max) || !std::isfinite(gyro_max) ||
-        !std::isfinite(mag_max)) {
+    if (!std::isfinite(s.t_s) || !finite(s.acc_mps2) || !finite(s.gyro_radps) ||
+        !finite(s.mag_uT)) {
         ++counts.non_finite;
         return g;
     }
+    // Each vector's largest magnitude answers plausibility and the range check alike.
+    const double acc_max = s.acc_mps2.cwiseAbs().maxCoeff();
+    const double gyro_max = s.gyro_radps.cwiseAbs().maxCoeff();
+    const double mag_max = s.mag_uT.cwiseAbs().maxCoeff();
     if (gyro_max > config_.gyro_limit_radps || acc_max > config_.acc_limit_mps2 ||
         mag_max > config_.mag_limit_uT) {
         ++counts.implausible;

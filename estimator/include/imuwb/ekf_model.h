@@ -20,6 +20,7 @@
 // magnetometer v_e = m_r.
 
 #include <Eigen/Core>
+#include <cmath>
 
 #include "imuwb/frames.h"
 
@@ -59,8 +60,40 @@ inline Eigen::Matrix4d leftProductMatrix(const Quat4& q) {
 // dq(theta) above and its exact 4x3 derivative.
 Quat4 rotationIncrement(const Vec3& theta_rad);
 Matrix43 rotationIncrementJacobian(const Vec3& theta_rad);
-// Both at once (one sine and cosine).
-void rotationIncrementWithJacobian(const Vec3& theta_rad, Quat4& dq, Matrix43& jacobian);
+// Below this rotation per step (5.7 deg; 10 rad/s at 100 Hz) the power series in
+// y = |theta|^2 / 4 below are exact to double precision (first omitted term < 1e-19), and they
+// need no square root, division or sine.
+inline constexpr double kSeriesAngle2 = 0.01;
+
+// Both at once (one sine and cosine). Inline: the prediction takes one on every sample.
+inline void rotationIncrementWithJacobian(const Vec3& theta, Quat4& dq, Matrix43& j) {
+    const double phi2 = theta.squaredNorm();
+    double c, s_over_phi, g;
+    if (phi2 < kSeriesAngle2) {
+        const double y = 0.25 * phi2;
+        // c = cos(phi/2) = sum (-y)^n / (2n)!, s/phi = sin(phi/2)/phi = 1/2 sum (-y)^n / (2n+1)!,
+        // g = (c/2 - s/phi) / phi^2 = 1/8 sum_{n>=1} (-1)^n y^(n-1) 2n / (2n+1)!.
+        c = 1.0 + y * (-1.0 / 2 + y * (1.0 / 24 + y * (-1.0 / 720 +
+                                                       y * (1.0 / 40320 + y * (-1.0 / 3628800)))));
+        s_over_phi =
+            0.5 * (1.0 + y * (-1.0 / 6 +
+                              y * (1.0 / 120 + y * (-1.0 / 5040 +
+                                                    y * (1.0 / 362880 + y * (-1.0 / 39916800))))));
+        g = 0.125 * (-1.0 / 3 +
+                     y * (1.0 / 30 + y * (-1.0 / 840 + y * (1.0 / 45360 + y * (-1.0 / 3991680)))));
+    } else {
+        const double phi = std::sqrt(phi2);
+        const double s = std::sin(0.5 * phi);
+        c = std::cos(0.5 * phi);
+        s_over_phi = s / phi;
+        g = (0.5 * c - s_over_phi) / phi2;
+    }
+    dq << c, s_over_phi * theta;
+    // d(dq)/d(theta): the scalar part -1/2 (s/phi) theta^T, the vector part
+    // (s/phi) I + (c/2 - s/phi) theta theta^T / phi^2.
+    j.row(0) = -0.5 * s_over_phi * theta.transpose();
+    j.bottomRows<3>() = s_over_phi * Eigen::Matrix3d::Identity() + g * (theta * theta.transpose());
+}
 
 // x_{k+1} = f(x_k, omega_m, dt) and F = df/dx at x_k.
 State propagateState(const State& x, const Vec3& gyro_radps, double dt_s, const Vec3& beta_per_s);
