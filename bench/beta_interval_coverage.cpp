@@ -95,11 +95,23 @@ int oracleOnly(int paths, double hours) {
 
 }  // namespace
 
+// SEEDS or N 1..100000, HOURS in (0, 100]; anything else is refused with the range.
+bool argumentsInRange(int count, double hours) {
+    if (count >= 1 && count <= 100000 && hours > 0.0 && hours <= 100.0) return true;
+    std::fprintf(stderr,
+                 "beta_interval_coverage: SEEDS (or N) must be 1..100000 and HOURS in (0, 100]\n");
+    return false;
+}
+
 int main(int argc, char** argv) {
-    if (argc > 2 && std::strcmp(argv[1], "--oracle-paths") == 0)
-        return oracleOnly(std::atoi(argv[2]), argc > 3 ? std::atof(argv[3]) : 2.0);
+    if (argc > 2 && std::strcmp(argv[1], "--oracle-paths") == 0) {
+        const int paths = std::atoi(argv[2]);
+        const double hours = argc > 3 ? std::atof(argv[3]) : 2.0;
+        return argumentsInRange(paths, hours) ? oracleOnly(paths, hours) : 2;
+    }
     const int seeds = argc > 1 ? std::atoi(argv[1]) : 100;
     const double hours = argc > 2 ? std::atof(argv[2]) : 2.0;
+    if (!argumentsInRange(seeds, hours)) return 2;
     Tally likelihood[3], mle[3], allan[3], oracle[3];
     double truth[3] = {0, 0, 0}, sigma[3] = {0, 0, 0}, white = 0.0;
     const double length_s = hours * 3600.0;

@@ -163,7 +163,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
     }
     if (g.acc_usable) {
         if (config_.trust.vibration_noise) trackVibration(s.acc_mps2);
-        const Vec3 f = inertialLowpass(s.acc_mps2, dt);
+        const Vec3 f = inertialLowpass(s.acc_mps2);
         if (w.clipping_holdoff_s > 0.0)
             w.clipping_holdoff_s -= dt;
         else
@@ -322,7 +322,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     p.block<3, 3>(4, 4).diagonal() += state_.step.bias_noise;
 }
 
-Vec3 AttitudeEkf::inertialLowpass(const Vec3& f, double dt) {
+Vec3 AttitudeEkf::inertialLowpass(const Vec3& f) {
     const double tau = config_.robust.acc_inertial_lowpass_s;
     if (!(tau > 0.0)) return f;
     AttitudeEkfState::Strapdown& sd = state_.strapdown;

@@ -185,7 +185,7 @@ class AttitudeEkf final : public AttitudeFilter {
     // The raw specific force's vibration variance (AccelerometerTrust::vibration_noise).
     void trackVibration(const Vec3& acc_mps2);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
-    Vec3 inertialLowpass(const Vec3& acc_mps2, double dt_s);
+    Vec3 inertialLowpass(const Vec3& acc_mps2);
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
