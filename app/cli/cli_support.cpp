@@ -245,6 +245,7 @@ std::string evaluationJson(const EvaluationResult& r, const char* magnetometer) 
     j["scored_from_s"] = r.scored_from_s;
     j["scored_to_s"] = r.scored_to_s;
     j["heading_aligned"] = r.heading_aligned;
+    j["reference_offset_s"] = r.reference_offset_s;
     j["total_rmse_deg"] = r.total_rmse_deg;
     j["heading_rmse_deg"] = r.heading_rmse_deg;
     j["inclination_rmse_deg"] = r.inclination_rmse_deg;

@@ -65,19 +65,22 @@ int runEvaluate(const ArgList& argv) {
     parseScoredWindow(args, options);
 
     Session session = io::loadSession(input);
-    // A reference from another clock: estimate its offset (auto) or take the user's.
+    // A reference from another clock (a second board, an optical system's truth): estimate its
+    // offset (auto) or take the user's; what is aligned is what will be scored.
+    double offset = 0.0;
     if (const auto align = args.value("align-reference")) {
-        double offset = 0.0;
+        std::vector<Quat>& scored = scoringReference(session, options.reference);
+        const char* what = &scored == &session.truth ? "truth" : "reference";
         if (*align == "auto") {
-            const ReferenceOffset r = estimateReferenceOffset(session);
+            const ReferenceOffset r = estimateReferenceOffset(session, scored);
             offset = r.offset_s;
             if (!args.flag("json"))
-                std::printf("reference offset %.4f s (correlation %.3f over %zu samples)\n",
+                std::printf("%s offset %.4f s (correlation %.3f over %zu samples)\n", what,
                             r.offset_s, r.correlation, r.samples);
         } else {
             offset = args.number("align-reference", 0.0, -60.0, 60.0);
         }
-        shiftReference(session, offset);
+        shiftReference(session, scored, offset);
     }
     const CalibrationOption calibrated = applyCalibrationOption(args, session);
     if (!calibrated.report.empty() && !args.flag("json"))
@@ -121,6 +124,7 @@ int runEvaluate(const ArgList& argv) {
             // The autopilot's estimate does not cover the scored part: no row for it.
         }
     }
+    for (EvaluationResult& r : results) r.reference_offset_s = offset;
     const char* presence = magnetometer.usable ? "present" : "absent";
     if (args.flag("json")) {
         for (const auto& r : results) std::printf("%s\n", evaluationJson(r, presence).c_str());

@@ -56,16 +56,16 @@ std::string nothingScoredReason(const Session& session, const std::vector<Quat>&
         ++in_window;
         if (!isMissing(reference[i])) ++with_reference;
     }
-    const std::string window = "between " + seconds(options.from_s) + " and " +
-                               seconds(options.to_s) + " s";
+    const std::string window =
+        "between " + seconds(options.from_s) + " and " + seconds(options.to_s) + " s";
     if (session.samples.empty()) return "nothing to score: the session has no samples";
     if (in_window == 0)
         return "nothing to score: no sample " + window + " is in the scored part (the session " +
                "runs from " + seconds(session.samples.front().t_s) + " to " +
                seconds(session.samples.back().t_s) + " s)";
     if (with_reference == 0)
-        return "nothing to score: none of the " + std::to_string(in_window) + " samples " +
-               window + " has a reference attitude";
+        return "nothing to score: none of the " + std::to_string(in_window) + " samples " + window +
+               " has a reference attitude";
     return "nothing to score: the filter produced no attitude for the " +
            std::to_string(with_reference) + " samples " + window + " that have a reference";
 }
@@ -130,6 +130,11 @@ const std::vector<Quat>& scoringReference(const Session& session, ReferenceChoic
                                     ? "the session has no reference attitude to compare with"
                                     : "the session has neither a true nor a reference "
                                       "attitude to compare with");
+}
+
+std::vector<Quat>& scoringReference(Session& session, ReferenceChoice choice) {
+    return const_cast<std::vector<Quat>&>(
+        scoringReference(static_cast<const Session&>(session), choice));
 }
 
 EvaluationResult evaluate(AttitudeFilter& filter, const Session& session,

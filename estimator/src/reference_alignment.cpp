@@ -15,10 +15,11 @@ double rotationAngle(const Quat& a, const Quat& b) { return a.angularDistance(b)
 
 }  // namespace
 
-ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
+ReferenceOffset estimateReferenceOffset(const Session& s, const std::vector<Quat>& attitudes,
+                                        double max_offset_s) {
     const std::size_t n = s.samples.size();
-    if (s.reference.size() != n || n < 100)
-        throw std::invalid_argument("the session has no reference attitude to align");
+    if (attitudes.size() != n || n < 100)
+        throw std::invalid_argument("the session has no attitude per sample to align");
     const double dt = (s.samples.back().t_s - s.samples.front().t_s) / static_cast<double>(n - 1);
     if (!(dt > 0.0)) throw std::invalid_argument("the session's time does not advance");
     // Both rate magnitudes on the session's (nearly uniform) sample grid; NaN where unknown.
@@ -27,9 +28,9 @@ ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
     // The backward difference: a gyro sample is the mean rate over the interval that ends at it
     // (imu_sample.h).
     for (std::size_t i = 1; i < n; ++i) {
-        if (isMissing(s.reference[i - 1]) || isMissing(s.reference[i])) continue;
+        if (isMissing(attitudes[i - 1]) || isMissing(attitudes[i])) continue;
         const double h = s.samples[i].t_s - s.samples[i - 1].t_s;
-        if (h > 0.0) ref[i] = rotationAngle(s.reference[i - 1], s.reference[i]) / h;
+        if (h > 0.0) ref[i] = rotationAngle(attitudes[i - 1], attitudes[i]) / h;
     }
     const auto max_lag = static_cast<long>(std::ceil(max_offset_s / dt));
     std::vector<double> score(static_cast<std::size_t>(2 * max_lag + 1), -2.0);
@@ -79,8 +80,8 @@ ReferenceOffset estimateReferenceOffset(const Session& s, double max_offset_s) {
     return out;
 }
 
-void shiftReference(Session& s, double offset_s) {
-    if (s.reference.size() != s.samples.size()) return;
+void shiftReference(const Session& s, std::vector<Quat>& attitudes, double offset_s) {
+    if (attitudes.size() != s.samples.size()) return;
     // The reference's attitude at session time t is the one it logged at t + offset.
     std::vector<double> times, at;
     times.reserve(s.samples.size());
@@ -89,7 +90,7 @@ void shiftReference(Session& s, double offset_s) {
         times.push_back(smp.t_s);
         at.push_back(smp.t_s + offset_s);
     }
-    s.reference = resampleAttitudes(times, s.reference, at);
+    attitudes = resampleAttitudes(times, attitudes, at);
 }
 
 }  // namespace imuwb

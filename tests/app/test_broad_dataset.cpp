@@ -9,6 +9,7 @@
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/broad_dataset.h"
 #include "imuwb/orientation_error.h"
+#include "imuwb/reference_alignment.h"
 
 using namespace imuwb;
 
@@ -82,6 +83,30 @@ class TestBroadDataset : public QObject {
         QVERIFY2(total <= 3.0, qPrintable(QString("mean total RMSE %1 deg").arg(total)));
         QVERIFY2(inclination <= 0.8,
                  qPrintable(QString("mean inclination RMSE %1 deg").arg(inclination)));
+    }
+
+    // Measured: on every trial the IMU's rates line up with the optical truth's 2.3-2.6 ms
+    // early (docs/estimator.md, "BROAD's clocks"); the dataset's scoring keeps the time stamps as
+    // they are. The offset is found from the rates, not from any filter's error.
+    void theImuLagsTheOpticalTruth() {
+        for (const char* trial :
+             {"06_undisturbed_fast_rotation_A.mat", "21_undisturbed_fast_combined.mat"}) {
+            Session s = io::readBroadTrial(trialPath(trial));
+            const ReferenceOffset r = estimateReferenceOffset(s, s.truth, 0.1);
+            qInfo("%s: truth offset %.2f ms, correlation %.3f", trial, 1e3 * r.offset_s,
+                  r.correlation);
+            QVERIFY2(r.offset_s < -0.0015 && r.offset_s > -0.0035,
+                     qPrintable(QString("%1: %2 s").arg(trial).arg(r.offset_s)));
+            QVERIFY(r.correlation > 0.95);
+            // Aligned, the same filter's inclination error is smaller: part of what BROAD's
+            // scoring counts against a filter is the clocks'.
+            const auto filter = makeFilter("robust");
+            const double as_recorded = evaluate(*filter, s).inclination_rmse_deg;
+            shiftReference(s, s.truth, r.offset_s);
+            const double aligned = evaluate(*filter, s).inclination_rmse_deg;
+            qInfo("  robust inclination %.3f deg as recorded, %.3f aligned", as_recorded, aligned);
+            QVERIFY(aligned < as_recorded);
+        }
     }
 
     void reportsWhatIsWrong() {

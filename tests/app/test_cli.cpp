@@ -307,6 +307,29 @@ class TestCli : public QObject {
         QVERIFY2(r.out.contains("\ngyro "), qPrintable(r.out));
     }
 
+    // Measured: `--align-reference auto` on a BROAD trial refused ("no reference attitude to
+    // align"): only a second device's reference could be aligned, not a truth recorded on
+    // another clock (an optical system's). Now the scored attitudes are aligned, whichever they
+    // are, and the offset is in the JSON.
+    void evaluateAlignsATruthFromAnotherClock() {
+        const QString trial =
+            QString(IMUWB_SHARED_DIR) + "/datasets/broad/06_undisturbed_fast_rotation_A.mat";
+        Run r = cli({"evaluate", trial, "--align-reference", "auto", "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject aligned = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        QCOMPARE(aligned["reference"].toString(), QString("truth"));
+        const double offset = aligned["reference_offset_s"].toDouble();
+        QVERIFY2(offset < -0.0015 && offset > -0.0035, qPrintable(QString::number(offset)));
+        r = cli({"evaluate", trial, "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject recorded = QJsonDocument::fromJson(r.out.toUtf8()).object();
+        QCOMPARE(recorded["reference_offset_s"].toDouble(), 0.0);
+        QVERIFY(aligned["inclination_rmse_deg"].toDouble() <
+                recorded["inclination_rmse_deg"].toDouble());
+        r = cli({"evaluate", trial, "--align-reference", "auto"});
+        QVERIFY2(r.out.startsWith("truth offset -0.00"), qPrintable(r.out));
+    }
+
     void evaluateRefusesWhenNothingIsScored() {
         const QString log = QString(IMUWB_SHARED_DIR) + "/datasets/px4-flights/ekf_failure.ulg";
         Run r = cli({"evaluate", log, "--from", "100", "--json"});

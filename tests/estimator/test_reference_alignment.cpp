@@ -16,7 +16,7 @@ Session laggingReference(double lag_s) {
     spec.duration_s = 40.0;
     Session s = sim::simulate(spec).session;
     s.reference = s.truth;
-    shiftReference(s, -lag_s);
+    shiftReference(s, s.reference, -lag_s);
     return s;
 }
 
@@ -25,10 +25,10 @@ Session laggingReference(double lag_s) {
 TEST(ReferenceAlignment, FindsTheLagOfAReferenceOnAnotherClock) {
     for (const double lag : {0.0, 0.153, -0.4, 1.2}) {
         Session s = laggingReference(lag);
-        const ReferenceOffset r = estimateReferenceOffset(s);
+        const ReferenceOffset r = estimateReferenceOffset(s, s.reference);
         EXPECT_NEAR(r.offset_s, lag, 0.005) << "lag " << lag;
         EXPECT_GT(r.correlation, 0.9);
-        shiftReference(s, r.offset_s);
+        shiftReference(s, s.reference, r.offset_s);
         // Aligned, the reference is the truth again (to the interpolation and the estimate).
         const EvaluationResult e = scoreEstimates(s.reference, s.truth, s, {});
         EXPECT_LT(e.total_rmse_deg, 0.3) << "lag " << lag;
@@ -41,8 +41,8 @@ TEST(ReferenceAlignment, RefusesAStillSession) {
     spec.duration_s = 20.0;
     Session s = sim::simulate(spec).session;
     s.reference = s.truth;
-    EXPECT_THROW(estimateReferenceOffset(s), std::invalid_argument);
+    EXPECT_THROW(estimateReferenceOffset(s, s.reference), std::invalid_argument);
     Session none = s;
     none.reference.clear();
-    EXPECT_THROW(estimateReferenceOffset(none), std::invalid_argument);
+    EXPECT_THROW(estimateReferenceOffset(none, none.reference), std::invalid_argument);
 }

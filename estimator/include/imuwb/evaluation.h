@@ -35,6 +35,9 @@ struct EvaluationResult {
     std::string reference;  // what it was scored against: "truth" or "reference"
     double scored_from_s = 0.0, scored_to_s = 0.0;  // t_s of the first and last scored sample
     bool heading_aligned = false;                   // EvaluationOptions::align_initial_heading
+    // The scored attitudes were taken this much later than their own time stamps [s]
+    // (reference_alignment.h; 0: as recorded).
+    double reference_offset_s = 0.0;
     double total_rmse_deg = 0.0;
     double heading_rmse_deg = 0.0;
     double inclination_rmse_deg = 0.0;
@@ -59,6 +62,7 @@ std::vector<Quat> runFilter(AttitudeFilter& filter, const std::vector<ImuSample>
 // The attitude list a choice scores against; throws std::invalid_argument naming what is
 // missing when the session has none.
 const std::vector<Quat>& scoringReference(const Session& session, ReferenceChoice choice);
+std::vector<Quat>& scoringReference(Session& session, ReferenceChoice choice);
 
 // Throws std::invalid_argument when the session has no attitude to compare with, NothingScored
 // (with the reason) when no sample could be scored.
