@@ -9,7 +9,8 @@
 //       for each trial: tune on all the others, score the trial it never saw; then tune on
 //       everything (the defaults) and score in-sample. Prints both, side by side.
 //   robust_cross_validation trace --trial NAME [--set ...] [--every SECONDS]
-//       one trial's error and the filter's own uncertainty over time
+//       one trial's error and the filter's own uncertainty over time (mag_ms: the estimate of
+//       the magnetometer's delay)
 //
 // The search: a (1+1) evolution strategy with the 1/5 success rule over the logarithms of the
 // tuned parameters (every one is a positive physical quantity), started from the current
@@ -45,13 +46,20 @@ struct Tuned {
 // The parameters the search may move (each with a physical meaning, attitude_ekf.h) and the
 // ranges a user could have guessed for them.
 const std::vector<Tuned> kDefaultTuned = {
-    {"gyro_noise_density", 0.0005, 0.03},   {"gyro_rate_noise", 0.0005, 0.05},
-    {"bias_sigma_x", 1e-5, 0.005},          {"initial_bias_sigma", 0.001, 0.1},
-    {"acc_noise", 0.2, 10.0},               {"acc_inertial_lowpass", 0.3, 10.0},
-    {"heading_noise", 0.05, 10.0},          {"sustained_window", 0.5, 20.0},
-    {"gravity_direction_accuracy", 0.005, 0.2}, {"mag_dip_tolerance", 0.01, 0.35},
-    {"mag_norm_tolerance", 0.05, 1.0},      {"mag_min_undisturbed", 0.01, 3.0},
-    {"rest_gyro_threshold", 0.005, 0.1},    {"rest_acc_threshold", 0.1, 3.0},
+    {"gyro_noise_density", 0.0005, 0.03},
+    {"gyro_rate_noise", 0.0005, 0.05},
+    {"bias_sigma_x", 1e-5, 0.005},
+    {"initial_bias_sigma", 0.001, 0.1},
+    {"acc_noise", 0.2, 10.0},
+    {"acc_inertial_lowpass", 0.3, 10.0},
+    {"heading_noise", 0.05, 10.0},
+    {"sustained_window", 0.5, 20.0},
+    {"gravity_direction_accuracy", 0.005, 0.2},
+    {"mag_dip_tolerance", 0.01, 0.35},
+    {"mag_norm_tolerance", 0.05, 1.0},
+    {"mag_min_undisturbed", 0.01, 3.0},
+    {"rest_gyro_threshold", 0.005, 0.1},
+    {"rest_acc_threshold", 0.1, 3.0},
 };
 
 std::vector<Tuned> parseTuned(const std::string& spec) {
@@ -145,9 +153,8 @@ SearchResult search(const AttitudeEkfConfig& start, const std::vector<Tuned>& tu
             v = parameter(t.name).get(probe);
         best.log_values.push_back(std::log(std::clamp(v, t.low, t.high)));
     }
-    best.loss = meanLoss(scoreAll(withValues(start, tuned, best.log_values), trials, train,
-                                  threads),
-                         trials, train);
+    best.loss = meanLoss(
+        scoreAll(withValues(start, tuned, best.log_values), trials, train, threads), trials, train);
     double step = 0.3;  // in log units: about 35 %
     for (int e = 1; e < evaluations; ++e) {
         std::vector<double> x = best.log_values;
@@ -190,8 +197,9 @@ struct GroupMeans {
                 p += s.inclination_p99_deg;
             }
             const double n = static_cast<double>(scores.size());
-            std::printf("%-12s %-10s %2zu trials: mean total %.3f  inclination %.3f  incl. p99 %.3f\n",
-                        label, group.c_str(), scores.size(), t / n, i / n, p / n);
+            std::printf(
+                "%-12s %-10s %2zu trials: mean total %.3f  inclination %.3f  incl. p99 %.3f\n",
+                label, group.c_str(), scores.size(), t / n, i / n, p / n);
         }
     }
 };
@@ -240,9 +248,9 @@ int runTrace(const std::vector<DevelopmentTrial>& trials,
         const std::vector<Quat>& ref = scoringReference(t.session, t.options.reference);
         double next = 0.0, sum2 = 0.0, max_innovation = 0.0, max_inflation = 0.0;
         std::size_t n = 0, doubted = 0, mag_disturbed = 0;
-        std::printf("%7s %6s %6s %7s %7s %7s %9s %6s %7s %6s %s\n", "t_s", "incl", "rms",
+        std::printf("%7s %6s %6s %7s %7s %7s %9s %6s %7s %6s %9s %s\n", "t_s", "incl", "rms",
                     "tilt_sd", "bias_sd", "innov", "inflation", "doubt", "heading", "magdis",
-                    "bias [deg/s]");
+                    "mag_ms", "bias [deg/s]");
         for (std::size_t i = 0; i < t.session.samples.size(); ++i) {
             f.update(t.session.samples[i]);
             if (!f.initialised() || isMissing(ref[i])) continue;
@@ -263,11 +271,12 @@ int runTrace(const std::vector<DevelopmentTrial>& trials,
             constexpr double deg = 180.0 / 3.14159265358979323846;
             const double heading = orientationError(f.attitude(), ref[i]).heading_rad;
             std::printf(
-                "%7.1f %6.2f %6.2f %7.2f %7.3f %7.2f %9.1f %6zu %7.2f %6zu %6.2f %6.2f %6.2f\n",
+                "%7.1f %6.2f %6.2f %7.2f %7.3f %7.2f %9.1f %6zu %7.2f %6zu %9.2f %6.2f %6.2f "
+                "%6.2f\n",
                 t.session.samples[i].t_s, incl * deg, std::sqrt(sum2 / n) * deg,
                 std::sqrt(angle(0, 0) + angle(1, 1)) * deg, std::sqrt(st.p(4, 4)) * deg,
                 max_innovation * deg, max_inflation, doubted, heading * deg, mag_disturbed,
-                st.x(4) * deg, st.x(5) * deg, st.x(6) * deg);
+                1e3 * st.mag_delay.estimate_s, st.x(4) * deg, st.x(5) * deg, st.x(6) * deg);
             max_innovation = max_inflation = 0.0;
             doubted = mag_disturbed = 0;
         }
@@ -279,8 +288,7 @@ int runTrace(const std::vector<DevelopmentTrial>& trials,
 int runCrossValidation(const std::vector<DevelopmentTrial>& trials,
                        const std::map<std::string, std::string>& opts, int threads) {
     const AttitudeEkfConfig start = configFromArgs(opts);
-    const int evaluations =
-        opts.count("evaluations") ? std::stoi(opts.at("evaluations")) : 150;
+    const int evaluations = opts.count("evaluations") ? std::stoi(opts.at("evaluations")) : 150;
     const std::vector<Tuned> tuned =
         opts.count("tune") ? parseTuned(opts.at("tune")) : kDefaultTuned;
     const std::size_t n = trials.size();
@@ -294,8 +302,8 @@ int runCrossValidation(const std::vector<DevelopmentTrial>& trials,
             std::vector<std::size_t> train;
             for (std::size_t i = 0; i < n; ++i)
                 if (i != k) train.push_back(i);
-            const SearchResult r =
-                search(start, tuned, trials, train, evaluations, 1000 + static_cast<unsigned>(k), 1);
+            const SearchResult r = search(start, tuned, trials, train, evaluations,
+                                          1000 + static_cast<unsigned>(k), 1);
             held_out[k] = scoreTrial(withValues(start, tuned, r.log_values), trials[k]);
             fold_parameters[k] = describe(tuned, r.log_values);
             const std::lock_guard<std::mutex> lock(print);
@@ -320,8 +328,8 @@ int runCrossValidation(const std::vector<DevelopmentTrial>& trials,
     std::printf("\n%-46s   %-22s %-22s %-22s\n", "trial", "cross-validated", "in-sample",
                 "start (defaults)");
     for (std::size_t i = 0; i < n; ++i) {
-        std::printf("  %-46s %6.3f / %-14.3f %6.3f / %-14.3f %6.3f / %.3f\n", trials[i].name.c_str(),
-                    held_out[i].inclination_deg, held_out[i].total_deg,
+        std::printf("  %-46s %6.3f / %-14.3f %6.3f / %-14.3f %6.3f / %.3f\n",
+                    trials[i].name.c_str(), held_out[i].inclination_deg, held_out[i].total_deg,
                     fitted_scores[i].inclination_deg, fitted_scores[i].total_deg,
                     start_scores[i].inclination_deg, start_scores[i].total_deg);
         cv.add(trials[i].group, held_out[i]);

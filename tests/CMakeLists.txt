@@ -77,6 +77,9 @@ target_link_libraries(test_mavlink_streams PRIVATE imuwb_device)
 imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)
 
+imuwb_gtest(test_magnetometer_timing integration estimator/test_magnetometer_timing.cpp)
+target_link_libraries(test_magnetometer_timing PRIVATE imuwb_estimator imuwb_simulation)
+
 imuwb_gtest(test_reference_alignment unit estimator/test_reference_alignment.cpp)
 target_link_libraries(test_reference_alignment PRIVATE imuwb_estimator imuwb_simulation)
 

@@ -263,6 +263,7 @@ std::string evaluationJson(const EvaluationResult& r, const char* magnetometer) 
                        {"bad_time_step", c.bad_time_step},
                        {"zero_acc", c.zero_acc},
                        {"zero_mag", c.zero_mag},
+                       {"held_mag", c.held_mag},
                        {"saturated_gyro", c.saturated_gyro},
                        {"saturated_acc", c.saturated_acc},
                        {"mag_disturbed", c.mag_disturbed},

@@ -49,6 +49,8 @@ constexpr double kVibrationWindow_s = 1.0;
 // (AccelerometerTrust::doubted_teaches_no_bias): more than half of its variance is not the
 // sensor's own.
 constexpr double kDoubtedInflation = 2.0;
+// The magnetometer's delay estimate stays within +- this [s] (MagnetometerDelay).
+constexpr double kMaxMagDelay_s = 0.1;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
@@ -72,6 +74,8 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
     if (a > 0.0) inverse_gravity_accuracy2 = 1.0 / (a * a);
     if (m > 0.0) inverse_field_accuracy2 = 1.0 / (m * m);
     sin_dip_tolerance = std::sin(c.robust.mag_dip_tolerance_rad);
+    const double prior_ratio = c.mag_noise_uT / c.mag_delay.prior_sigma_s;
+    mag_delay_prior_weight = prior_ratio * prior_ratio;
 }
 
 AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config)
@@ -139,6 +143,8 @@ bool AttitudeEkf::update(const ImuSample& s) {
         AttitudeEkfState fresh;
         fresh.mag_reference = state_.mag_reference;
         fresh.gravity_mps2 = state_.gravity_mps2;
+        fresh.mag_delay = state_.mag_delay;
+        fresh.mag_delay.window_started = false;
         const Vec3 bias = state_.x.tail<3>();
         state_ = fresh;
         initialise(s);
@@ -152,8 +158,12 @@ bool AttitudeEkf::update(const ImuSample& s) {
     const ekf::State x_before = state_.x;
     const bool guard = g.gyro_saturated && config_.robust.gyro_saturation_guard;
     predict(s.gyro_radps, dt, guard);
-    // The strapdown frame of the accelerometer low-pass followed the clipped rate: restart it.
-    if (guard) state_.strapdown.started = false;
+    // The strapdown frame of the accelerometer low-pass and of the magnetometer's delay followed
+    // the clipped rate: restart them.
+    if (guard) {
+        state_.strapdown.started = false;
+        state_.mag_delay.window_started = false;
+    }
     AttitudeEkfState::AccelerometerWeight& w = state_.acc_weight;
     if (g.acc_saturated) {
         // What the low-pass and the vibration measure hold is clipped and rectified.
@@ -176,27 +186,27 @@ bool AttitudeEkf::update(const ImuSample& s) {
     if (g.mag_usable) {
         const double mag_dt = std::min(state_.mag_interval_s, kMaxMagInterval_s);
         state_.mag_interval_s = 0.0;
+        const Vec3 m = alignMagnetometer(s.mag_uT, s.gyro_radps, mag_dt);
         // The field in the earth frame by the current estimate: e = C(q) m (ekf_model.h); the
         // paper's three-axis update alone does not need it.
         const bool three_axis =
             state_.heading_set && state_.mag_reference && !config_.robust.mag_disturbance_gate &&
             !config_.robust.mag_heading_only && !config_.trust.magnetic_disturbance_noise;
         const Quat4 q = state_.x.head<4>();
-        Vec3 e =
-            three_axis ? Vec3::Zero() : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), s.mag_uT);
+        Vec3 e = three_axis ? Vec3::Zero() : ekf::bodyVector(Quat4(q(0), -q(1), -q(2), -q(3)), m);
         // Started before the first magnetometer reading: the heading comes from this one, as
         // TRIAD would have given it.
         if (!state_.heading_set) {
             alignHeading(e);
-            e = attitude() * s.mag_uT;
+            e = attitude() * m;
         }
         if (!state_.mag_reference) {
             learnReference(e, mag_dt);
         } else if (!config_.robust.mag_disturbance_gate || !magneticallyDisturbed(e, mag_dt)) {
             if (config_.robust.mag_heading_only) {
-                updateHeading(s.mag_uT, e, mag_dt);
+                updateHeading(m, e, mag_dt);
             } else {
-                updateMagnetometer(s.mag_uT, e, mag_dt);
+                updateMagnetometer(m, e, mag_dt);
             }
         }
     }
@@ -231,6 +241,8 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     state_.kinetic.lowpass_acc_mps2 = s.acc_mps2;
     state_.rest.acc_mean_mps2 = s.acc_mps2;
     state_.rest.gyro_mean_radps = s.gyro_radps;
+    if (state_.mag_delay.information == 0.0)
+        state_.mag_delay.estimate_s = config_.mag_delay.prior_s;
     state_.initialised = true;
 }
 
@@ -286,7 +298,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Vec3& d = state_.step.bias_decay;
 
     x.head<4>() = a * q;
-    if (config_.robust.acc_inertial_lowpass_s > 0.0) {
+    if (config_.robust.acc_inertial_lowpass_s > 0.0 || config_.mag_delay.estimate) {
         // dq is a unit quaternion, so |q| stays 1 to rounding: one Newton step keeps it there.
         Quat4& sq = state_.strapdown.q;
         sq = a * sq;
@@ -342,6 +354,36 @@ Vec3 AttitudeEkf::inertialLowpass(const Vec3& f) {
     const double alpha = window_alpha * samples < 1.0 ? 1.0 / samples : window_alpha;
     sd.acc_mps2 += alpha * (f_inertial - sd.acc_mps2);
     return r.transpose() * sd.acc_mps2;
+}
+
+Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double interval) {
+    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
+    const MagnetometerDelay& cfg = config_.mag_delay;
+    const Vec3 rate = gyro - state_.x.tail<3>();
+    if (cfg.estimate) {
+        const Eigen::Matrix3d r = ekf::fromVector(state_.strapdown.q).toRotationMatrix();
+        const Vec3 f = r * m, w = r * rate;
+        if (!d.window_started) {
+            d.mean_field_uT = f;
+            d.mean_rate_radps = w;
+            d.window_started = true;
+        } else {
+            // A field the disturbance gate refused (robust) is no evidence of its timing.
+            if (!state_.disturbance.disturbed) {
+                const Vec3 x = (w - d.mean_rate_radps).cross(f);
+                d.information += x.squaredNorm();
+                d.correlation += x.dot(f - d.mean_field_uT);
+                const double w0 = derived_.mag_delay_prior_weight;
+                d.estimate_s = std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
+                                          -kMaxMagDelay_s, kMaxMagDelay_s);
+            }
+            const double alpha = std::min(1.0, interval / cfg.window_s);
+            d.mean_field_uT += alpha * (f - d.mean_field_uT);
+            d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
+        }
+    }
+    const double delay = cfg.estimate ? d.estimate_s : cfg.prior_s;
+    return m - delay * rate.cross(m);
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {

@@ -35,6 +35,7 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         c.trust.magnetic_disturbance_noise = false;
         c.trust.doubted_teaches_no_bias = false;
         c.trust.sustained_window_s = 0.0;
+        c.mag_delay.estimate = false;
         return c;
     }
     if (name == "robust") {

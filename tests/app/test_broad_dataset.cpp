@@ -4,6 +4,7 @@
 #include <QtTest>
 #include <random>
 
+#include "imuwb/attitude_ekf.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/atomic_file.h"
@@ -106,6 +107,24 @@ class TestBroadDataset : public QObject {
             const double aligned = evaluate(*filter, s).inclination_rmse_deg;
             qInfo("  robust inclination %.3f deg as recorded, %.3f aligned", as_recorded, aligned);
             QVERIFY(aligned < as_recorded);
+        }
+    }
+
+    // Measured: BROAD's magnetometer lags its gyro by 10.7-12.6 ms (regressed against the
+    // optical truth, time-aligned, on trials 06, 15, 21 and 28) and repeats 29 % of its
+    // readings. The filter's own estimate, from the readings alone, must find the same.
+    void theMagnetometersDelayIsFound() {
+        for (const char* trial :
+             {"06_undisturbed_fast_rotation_A.mat", "21_undisturbed_fast_combined.mat"}) {
+            const Session s = io::readBroadTrial(trialPath(trial));
+            AttitudeEkf robust(defaultEkfConfig("robust"));
+            for (const ImuSample& smp : s.samples) robust.update(smp);
+            const double delay = robust.state().mag_delay.estimate_s;
+            qInfo("%s: magnetometer delay %.2f ms, %zu held readings", trial, 1e3 * delay,
+                  robust.rejections().held_mag);
+            QVERIFY2(delay > 0.009 && delay < 0.014,
+                     qPrintable(QString("%1: %2 s").arg(trial).arg(delay)));
+            QVERIFY(robust.rejections().held_mag > s.samples.size() / 10);
         }
     }
 

@@ -118,6 +118,28 @@ struct RobustExtensions {
     double acc_inertial_lowpass_s = 0.0;
 };
 
+// The magnetometer's reading lags the gyro's (docs/estimator.md, "The magnetometer's timing"):
+// its own slower sampling and filters, a value held or interpolated on a faster stream. A field
+// read delta late has turned by omega x m delta since (BROAD's, 12 ms late at 700 deg/s: 8 deg),
+// which a filter takes for a heading error. The reading is turned back to the gyro's time,
+// m <- m - delta (omega x m) (first order in delta |omega|: 1 % at 0.15 rad), with delta
+// estimated from the session's own readings:
+//   in the strapdown frame S, which follows the gyro, a field read delta late is
+//   f_S = m_S + delta omega_S x m_S; its exponential mean over the window, F_S, is
+//   m_S + delta Omega_S x m_S, Omega_S the same mean of omega_S. So nu = f_S - F_S =
+//   delta x + noise with x = (omega_S - Omega_S) x f_S, and with the prior
+//   delta = (sum x.nu + w0 prior_s) / (sum |x|^2 + w0),  w0 = (mag_noise / prior_sigma)^2.
+// The field is compared with itself turned by the gyro over the window, not with the filter's
+// attitude: a heading error that follows the rate (a gyro scale error against a slow heading
+// correction) would look like a delay (measured: -10 ms on a simulated tumble on time).
+struct MagnetometerDelay {
+    bool estimate = true;         // false: prior_s as given
+    double prior_s = 0.0;         // a known delay (PX4's EKF2_MAG_DELAY), the estimate's start
+    double prior_sigma_s = 0.01;  // how far from prior_s the delay plausibly is
+    double window_s = 0.5;        // the comparison window: long against the delay, short
+                                  // against the gyro's drift
+};
+
 struct AttitudeEkfConfig {
     std::string name = "paper";
     SampleGateConfig gate;
@@ -131,6 +153,7 @@ struct AttitudeEkfConfig {
     // Measurement noise, per axis, at 100 Hz.
     double acc_noise_mps2 = 0.1;
     double mag_noise_uT = 10.0;
+    MagnetometerDelay mag_delay;
     KineticAccelerationNoise kinetic;
     AccelerometerTrust trust;
     // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
@@ -186,6 +209,9 @@ class AttitudeEkf final : public AttitudeFilter {
     void trackVibration(const Vec3& acc_mps2);
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2);
+    // The reading turned back to the gyro's time by the delay's estimate, which it updates
+    // (MagnetometerDelay); interval_s: since the last reading.
+    Vec3 alignMagnetometer(const Vec3& mag_uT, const Vec3& gyro_radps, double interval_s);
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
@@ -219,6 +245,8 @@ class AttitudeEkf final : public AttitudeFilter {
         double inverse_gravity_accuracy2 = 0.0;  // 1 / gravity_direction_accuracy_rad^2
         double inverse_field_accuracy2 = 0.0;    // 1 / field_direction_accuracy_rad^2
         double sin_dip_tolerance = 0.0;          // sin(robust.mag_dip_tolerance_rad)
+        double mag_delay_prior_weight =
+            0.0;  // w0 = (mag_noise / prior_sigma)^2 (MagnetometerDelay)
         explicit DerivedParameters(const AttitudeEkfConfig& c);
     } derived_;
     SampleGate gate_;

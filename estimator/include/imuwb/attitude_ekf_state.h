@@ -66,6 +66,16 @@ struct AttitudeEkfState {
         long samples = 0;  // since the (re)start
     } strapdown;
 
+    // The magnetometer's delay behind the gyro and what estimates it (MagnetometerDelay).
+    struct MagnetometerDelay {
+        double estimate_s = 0.0;
+        double information = 0.0;             // sum |x|^2 [uT^2/s^2]
+        double correlation = 0.0;             // sum x . nu [uT^2/s]
+        Vec3 mean_field_uT = Vec3::Zero();    // F_S, strapdown frame
+        Vec3 mean_rate_radps = Vec3::Zero();  // Omega_S, at the same readings
+        bool window_started = false;          // F_S and Omega_S hold a reading
+    } mag_delay;
+
     // |g| as this accelerometer sees it (learned with the earth field).
     double gravity_mps2 = kStandardGravity_mps2;
 

@@ -18,6 +18,7 @@ struct RejectionCounts {
     std::size_t restarts_after_gap = 0;  // attitude taken again from acc/mag after such a gap
     std::size_t zero_acc = 0;            // |acc| ~ 0: accelerometer correction skipped
     std::size_t zero_mag = 0;            // |mag| ~ 0: magnetometer correction skipped
+    std::size_t held_mag = 0;            // the last reading repeated (sample_gate.h): no new one
     std::size_t saturated_gyro = 0;      // a gyro axis at its range
     std::size_t saturated_acc = 0;       // an accelerometer axis at its range: correction skipped
     std::size_t mag_disturbed = 0;       // magnetometer gated as disturbed (robust filter)

@@ -15,6 +15,12 @@ struct SampleGateConfig {
     double gyro_limit_radps = 200.0;
     double acc_limit_mps2 = 2000.0;
     double mag_limit_uT = 5000.0;
+    // A magnetometer slower than the IMU may repeat its last reading on the samples between its
+    // own (BROAD's repeats 29 % of them): a reading bit-identical to the last one after the
+    // board turned by more than this [rad] is that held value, not a new measurement (a real
+    // field reading differs by then: 0.5 deg of 50 uT is 0.4 uT, more than any magnetometer's
+    // resolution). While the board is still a repeat is a reading like any other. 0 = off.
+    double held_mag_turn_rad = 0.0087;
 };
 
 // What the gate decided about one sample.
@@ -27,7 +33,7 @@ struct GatedSample {
     double dt_s = 0.0;
     bool acc_usable = false;  // non-zero, not saturated
     bool acc_saturated = false;
-    bool mag_usable = false;  // non-zero
+    bool mag_usable = false;  // non-zero and not a held value
     bool gyro_saturated = false;
 };
 
@@ -39,6 +45,8 @@ class SampleGate {
     void reset() {
         have_previous_ = false;
         gap_pending_ = false;
+        last_mag_uT_.setZero();
+        turn_since_mag_change_rad_ = 0.0;
     }
     const SampleGateConfig& config() const { return config_; }
 
@@ -47,6 +55,8 @@ class SampleGate {
     bool have_previous_ = false;
     double previous_t_s_ = 0.0;
     bool gap_pending_ = false;  // a gap restarted the time base: the next accepted sample says so
+    Vec3 last_mag_uT_ = Vec3::Zero();         // the last non-zero magnetometer reading
+    double turn_since_mag_change_rad_ = 0.0;  // sum of max |omega_i| dt since it changed
 };
 
 }  // namespace imuwb

@@ -1,0 +1,92 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A magnetometer whose readings come late or held, as real boards' do (docs/estimator.md,
+// "The magnetometer's timing"): BROAD's lags its gyro by 11-13 ms and repeats 29 % of its
+// readings at the IMU's rate.
+#include <gtest/gtest.h>
+
+#include "imuwb/attitude_ekf.h"
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+
+namespace {
+
+// A board wiggled by hand (up to about 400 deg/s) at 250 Hz.
+Session wiggle() {
+    sim::SimulationSpec spec;
+    spec.scenario = "align-wiggle";
+    spec.rate_hz = 250.0;
+    spec.duration_s = 60.0;
+    spec.seed = 21;
+    return sim::simulate(spec).session;
+}
+
+// Each magnetometer reading is the one `samples` steps before (a reading that lags the gyro).
+Session withLaggingMagnetometer(Session s, int samples) {
+    for (std::size_t k = s.samples.size() - 1; k >= static_cast<std::size_t>(samples); --k)
+        s.samples[k].mag_uT = s.samples[k - samples].mag_uT;
+    return s;
+}
+
+// The magnetometer samples every `every`-th step; in between its last reading is repeated.
+Session withHeldMagnetometer(Session s, int every) {
+    for (std::size_t k = 0; k < s.samples.size(); ++k)
+        if (k % every != 0) s.samples[k].mag_uT = s.samples[k - k % every].mag_uT;
+    return s;
+}
+
+// The same with no reading in between (zero: "no reading", imu_sample.h).
+Session withSlowMagnetometer(Session s, int every) {
+    for (std::size_t k = 0; k < s.samples.size(); ++k)
+        if (k % every != 0) s.samples[k].mag_uT.setZero();
+    return s;
+}
+
+double headingRmse(const std::string& filter, const Session& s) {
+    const auto f = makeFilter(filter);
+    return evaluate(*f, s).heading_rmse_deg;
+}
+
+}  // namespace
+
+// Measured before the fix: heading RMSE robust 0.119 deg on time, 0.295 deg with the field 12 ms
+// late, paper 0.085 and 0.470 deg; the filters took the late field's turn for the heading's.
+TEST(MagnetometerTiming, ALateFieldIsTurnedToTheGyrosTime) {
+    const Session on_time = wiggle();
+    const Session late = withLaggingMagnetometer(on_time, 3);  // 12 ms
+    for (const char* name : {"robust", "paper"}) {
+        const double reference = headingRmse(name, on_time), lagging = headingRmse(name, late);
+        std::printf("%s: heading RMSE %.3f deg on time, %.3f deg 12 ms late\n", name, reference,
+                    lagging);
+        EXPECT_LT(lagging, 1.25 * reference + 0.05) << name;
+    }
+    AttitudeEkf robust(defaultEkfConfig("robust"));
+    for (const ImuSample& smp : late.samples) robust.update(smp);
+    EXPECT_NEAR(robust.state().mag_delay.estimate_s, 0.012, 0.002);
+    // On time, the estimate stays near zero.
+    robust.reset();
+    for (const ImuSample& smp : on_time.samples) robust.update(smp);
+    EXPECT_NEAR(robust.state().mag_delay.estimate_s, 0.0, 0.002);
+}
+
+// A magnetometer at 50 Hz on a 250 Hz stream that repeats its last reading must weigh as one
+// that leaves the samples between its readings empty: a repeated reading is no new measurement
+// (four of five would be, as the board turns, stale). Measured before the fix: heading RMSE
+// 0.215 deg held, 0.137 deg empty between readings.
+TEST(MagnetometerTiming, AHeldReadingIsNotANewOne) {
+    const Session base = wiggle();
+    const Session held = withHeldMagnetometer(base, 5), slow = withSlowMagnetometer(base, 5);
+    const auto filter = makeFilter("robust");
+    const EvaluationResult h = evaluate(*filter, held);
+    const EvaluationResult z = evaluate(*filter, slow);
+    std::printf("heading RMSE held %.3f, empty between readings %.3f deg\n", h.heading_rmse_deg,
+                z.heading_rmse_deg);
+    EXPECT_NEAR(h.heading_rmse_deg, z.heading_rmse_deg, 0.02);
+    // Repeats while the board is nearly still are readings like any other (sample_gate.h).
+    const std::size_t repeats = base.samples.size() - (base.samples.size() + 4) / 5;
+    EXPECT_GT(h.rejections.held_mag, repeats / 2);
+    EXPECT_LE(h.rejections.held_mag, repeats);
+    EXPECT_EQ(h.rejections.zero_mag, 0u);
+}
