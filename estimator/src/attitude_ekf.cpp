@@ -51,6 +51,12 @@ constexpr double kVibrationWindow_s = 1.0;
 constexpr double kDoubtedInflation = 2.0;
 // The magnetometer's delay estimate stays within +- this [s] (MagnetometerDelay).
 constexpr double kMaxMagDelay_s = 0.1;
+// Its estimator learns from readings while the board turns faster than 0.5 rad/s (30 deg/s;
+// squared here): slower, a 12 ms delay turns the field by less than 0.35 deg, 0.3 uT of 50,
+// under a magnetometer's noise, and the comparison's arithmetic is spared.
+constexpr double kMinDelayEvidenceRate2 = 0.5 * 0.5;
+// ... and solves for it on every this many of those readings.
+constexpr int kMagDelaySolveInterval = 8;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
@@ -303,6 +309,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
         Quat4& sq = state_.strapdown.q;
         sq = a * sq;
         sq *= 0.5 * (3.0 - sq.squaredNorm());
+        state_.strapdown.rotation_current = false;
     }
     x.tail<3>() = d.cwiseProduct(x.tail<3>());
 
@@ -334,12 +341,21 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     p.block<3, 3>(4, 4).diagonal() += state_.step.bias_noise;
 }
 
+const Eigen::Matrix3d& AttitudeEkf::strapdownRotation() {
+    AttitudeEkfState::Strapdown& sd = state_.strapdown;
+    if (!sd.rotation_current) {
+        sd.rotation = ekf::fromVector(sd.q).toRotationMatrix();
+        sd.rotation_current = true;
+    }
+    return sd.rotation;
+}
+
 Vec3 AttitudeEkf::inertialLowpass(const Vec3& f) {
     const double tau = config_.robust.acc_inertial_lowpass_s;
     if (!(tau > 0.0)) return f;
     AttitudeEkfState::Strapdown& sd = state_.strapdown;
     // The rotation body -> strapdown frame as a matrix, once, for both directions.
-    const Eigen::Matrix3d r = ekf::fromVector(sd.q).toRotationMatrix();
+    const Eigen::Matrix3d& r = strapdownRotation();
     const Vec3 f_inertial = r * f;
     if (!sd.started) {
         sd.samples = 0;
@@ -360,8 +376,12 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
     const MagnetometerDelay& cfg = config_.mag_delay;
     const Vec3 rate = gyro - state_.x.tail<3>();
-    if (cfg.estimate) {
-        const Eigen::Matrix3d r = ekf::fromVector(state_.strapdown.q).toRotationMatrix();
+    // Turning slower, the delay hardly shows and matters as little: the window starts again at
+    // the next reading that turns fast enough.
+    if (cfg.estimate && rate.squaredNorm() < kMinDelayEvidenceRate2)
+        d.window_started = false;
+    else if (cfg.estimate) {
+        const Eigen::Matrix3d& r = strapdownRotation();
         const Vec3 f = r * m, w = r * rate;
         if (!d.window_started) {
             d.mean_field_uT = f;
@@ -373,9 +393,14 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
                 const Vec3 x = (w - d.mean_rate_radps).cross(f);
                 d.information += x.squaredNorm();
                 d.correlation += x.dot(f - d.mean_field_uT);
-                const double w0 = derived_.mag_delay_prior_weight;
-                d.estimate_s = std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
-                                          -kMaxMagDelay_s, kMaxMagDelay_s);
+                // The delay is the board's, constant: solved for on every few readings only
+                // (a division's latency on every reading costs 2 % of the filter's time).
+                if (++d.readings % kMagDelaySolveInterval == 0) {
+                    const double w0 = derived_.mag_delay_prior_weight;
+                    d.estimate_s =
+                        std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
+                                   -kMaxMagDelay_s, kMaxMagDelay_s);
+                }
             }
             const double alpha = std::min(1.0, interval / cfg.window_s);
             d.mean_field_uT += alpha * (f - d.mean_field_uT);

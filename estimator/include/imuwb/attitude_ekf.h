@@ -207,6 +207,8 @@ class AttitudeEkf final : public AttitudeFilter {
     void updateAccelerometer(const Vec3& acc_mps2, double dt_s);
     // The raw specific force's vibration variance (AccelerometerTrust::vibration_noise).
     void trackVibration(const Vec3& acc_mps2);
+    // Body to strapdown frame, computed once per step however many use it.
+    const Eigen::Matrix3d& strapdownRotation();
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2);
     // The reading turned back to the gyro's time by the delay's estimate, which it updates

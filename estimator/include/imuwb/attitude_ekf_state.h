@@ -61,6 +61,10 @@ struct AttitudeEkfState {
     // specific force in it.
     struct Strapdown {
         ekf::Quat4 q = ekf::Quat4(1.0, 0.0, 0.0, 0.0);
+        // q as a rotation matrix, for the accelerometer low-pass and the magnetometer's delay
+        // alike (AttitudeEkf::strapdownRotation()); stale once q moved.
+        Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+        bool rotation_current = true;
         Vec3 acc_mps2 = Vec3::Zero();
         bool started = false;
         long samples = 0;  // since the (re)start
@@ -71,6 +75,7 @@ struct AttitudeEkfState {
         double estimate_s = 0.0;
         double information = 0.0;             // sum |x|^2 [uT^2/s^2]
         double correlation = 0.0;             // sum x . nu [uT^2/s]
+        long readings = 0;                    // in the two sums
         Vec3 mean_field_uT = Vec3::Zero();    // F_S, strapdown frame
         Vec3 mean_rate_radps = Vec3::Zero();  // Omega_S, at the same readings
         bool window_started = false;          // F_S and Omega_S hold a reading
