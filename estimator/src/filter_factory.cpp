@@ -70,7 +70,10 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         r.gyro_saturation_guard = true;
         r.acc_gate = false;
         r.acc_inertial_lowpass_s = 1.5;
-        r.acc_tilt_only = true;
+        // With the magnetometer on the gyro's time (MagnetometerDelay) the accelerometer's
+        // full gain does better than its tilt-only projection: every leave-one-trial-out fold
+        // chose it (docs/estimator.md, loss -0.613 against -0.577).
+        r.acc_tilt_only = false;
         return c;
     }
     throw std::invalid_argument("'" + name + "' is not an EKF filter (EKF filters: paper, " +
