@@ -47,10 +47,13 @@ struct Sender {
         mv::putI16(p, 12, -1000);
         return frame(mv::kRawImu, p);
     }
-    Bytes highresImu(double t_s) {
+    // HIGHRES_IMU at time t; `mag_gauss` in the field, `fields_updated` as the sender sets it.
+    Bytes highresImu(double t_s, float mag_gauss = 0.0f, std::uint16_t fields_updated = 0) {
         std::vector<std::uint8_t> p(63, 0);
         mv::putU64(p, 0, static_cast<std::uint64_t>(std::llround(t_s * 1e6)));
         mv::putF32(p, 16, -9.80665f);
+        mv::putF32(p, 32, mag_gauss);
+        mv::putU16(p, 60, fields_updated);
         return frame(mv::kHighresImu, p);
     }
     Bytes attitude(double t_s, double yaw_rad) {
@@ -351,6 +354,39 @@ TEST(MavlinkSigning, WithAKeyOnlyAuthenticFramesAreTaken) {
 
 // The board's identity from the stream (issue 16: a serial number where the protocol carries
 // one): AUTOPILOT_VERSION's uid, or its uid2 when that is not zero; only the session's vehicle's.
+// PX4 sends HIGHRES_IMU at the IMU's rate and its magnetometer slower: the fields it did not
+// update since the last message repeat the old value, and fields_updated (bits 6-8: xmag, ymag,
+// zmag) says so. Measured: the decoder passed the repeated field as a new reading (a stale one
+// while the board turns). Now it is no reading (zero, imu_sample.h); a sender that leaves the
+// whole bitmap at 0 does not use it, and its field is taken as it comes.
+TEST(MavlinkStreams, AMagnetometerFieldThatWasNotUpdatedIsNoReading) {
+    Sender autopilot;
+    Bytes bytes;
+    constexpr std::uint16_t kAccGyro = 0x3F, kMag = 0x1C0;
+    for (int i = 0; i < 100; ++i) {
+        const bool fresh = i % 4 == 0;  // the magnetometer at a quarter of the IMU's rate
+        append(bytes, autopilot.highresImu(0.01 * i, 0.2f + 0.001f * (i / 4),
+                                           fresh ? kAccGyro | kMag : kAccGyro));
+    }
+    const DecodedBatch out = decodeAll(bytes);
+    ASSERT_EQ(out.samples.size(), 100u);
+    std::size_t readings = 0;
+    for (std::size_t i = 0; i < out.samples.size(); ++i) {
+        const double x = out.samples[i].sample.mag_uT.x();
+        if (i % 4 == 0) {
+            EXPECT_NEAR(x, 100.0 * (0.2 + 0.001 * (i / 4)), 1e-4) << i;
+            ++readings;
+        } else {
+            EXPECT_EQ(out.samples[i].sample.mag_uT, Vec3::Zero()) << i;
+        }
+    }
+    EXPECT_EQ(readings, 25u);
+    Sender unflagged;
+    Bytes plain;
+    for (int i = 0; i < 10; ++i) append(plain, unflagged.highresImu(0.01 * i, 0.3f, 0));
+    for (const auto& d : decodeAll(plain).samples) EXPECT_NEAR(d.sample.mag_uT.x(), 30.0, 1e-4);
+}
+
 TEST(MavlinkStreams, AutopilotVersionGivesTheBoardsIdentity) {
     Sender board, other;
     other.system = 7;

@@ -110,9 +110,12 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         mv::putF32(imu.payload, 20 + 4 * i, static_cast<float>(s.gyro_radps(i)));
         mv::putF32(imu.payload, 32 + 4 * i, static_cast<float>(s.mag_uT(i) / 100.0));  // gauss
     }
-    // fields_updated: acc, gyro, mag, and bit 12 with the temperature [deg C] at 56.
+    // fields_updated: acc, gyro, the magnetometer when the sample has a reading (bits 6-8), and
+    // bit 12 with the temperature [deg C] at 56.
     mv::putF32(imu.payload, 56, s.hasTemperature() ? static_cast<float>(s.temp_C) : 0.0f);
-    mv::putU16(imu.payload, 60, s.hasTemperature() ? 0x11FF : 0x01FF);
+    const std::uint16_t updated = static_cast<std::uint16_t>(
+        0x003F | (s.mag_uT.isZero() ? 0 : 0x01C0) | (s.hasTemperature() ? 0x1000 : 0));
+    mv::putU16(imu.payload, 60, updated);
     append(mv::encode(imu));
     if (w.reference) {
         mv::Frame att;

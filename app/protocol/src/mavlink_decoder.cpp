@@ -192,9 +192,15 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
             d.sample.t_s = static_cast<double>(getU64(p, 0)) * 1e-6;
             d.sample.acc_mps2 = Vec3(getF32(p, 8), getF32(p, 12), getF32(p, 16));
             d.sample.gyro_radps = Vec3(getF32(p, 20), getF32(p, 24), getF32(p, 28));
-            d.sample.mag_uT = Vec3(getF32(p, 32), getF32(p, 36), getF32(p, 40)) * 100.0;  // gauss
-            // temperature [deg C] at 56, valid when fields_updated (60) has bit 12.
-            if (getU16(p, 60) & 0x1000u) d.sample.temp_C = getF32(p, 56);
+            // fields_updated (60): which fields changed since the last message. The
+            // magnetometer's (bits 6-8) repeat the old value otherwise: no reading then (zero,
+            // imu_sample.h). A sender that leaves the whole bitmap at 0 does not use it.
+            const std::uint16_t updated = getU16(p, 60);
+            constexpr std::uint16_t kMagUpdated = 0x1C0u;
+            if (updated == 0 || (updated & kMagUpdated) != 0)
+                d.sample.mag_uT = Vec3(getF32(p, 32), getF32(p, 36), getF32(p, 40)) * 100.0;  // G
+            // temperature [deg C] at 56, valid with bit 12.
+            if (updated & 0x1000u) d.sample.temp_C = getF32(p, 56);
         } else {
             const std::size_t at = id == kRawImu ? 8 : 4;
             d.sample.t_s = id == kRawImu ? static_cast<double>(getU64(p, 0)) * 1e-6
