@@ -233,6 +233,11 @@ std::string formatEvaluation(const EvaluationResult& r) {
                 r.yaw_rmse_deg);
     s += printf("samples              %zu (scored %zu, rejected %zu)\n", r.samples, r.scored,
                 r.rejected);
+    if (r.mag_delay_s)
+        s += printf(
+            "magnetometer delay   %8.2f ms behind the gyro (turned back by it; %zu held "
+            "readings)\n",
+            1e3 * *r.mag_delay_s, r.rejections.held_mag);
     s += printf("throughput           %.0f samples/s\n", r.samples_per_second);
     return s;
 }
@@ -269,6 +274,10 @@ std::string evaluationJson(const EvaluationResult& r, const char* magnetometer) 
                        {"mag_disturbed", c.mag_disturbed},
                        {"numeric_faults", c.numeric_faults}};
     j["samples_per_second"] = r.samples_per_second;
+    if (r.mag_delay_s)
+        j["mag_delay_s"] = *r.mag_delay_s;
+    else
+        j["mag_delay_s"] = nullptr;
     return j.dump();
 }
 

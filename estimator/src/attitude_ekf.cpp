@@ -107,6 +107,12 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     state_.mag_step.dt_s = -1.0;
 }
 
+std::optional<double> AttitudeEkf::magnetometerDelay_s() const {
+    if (config_.mag_delay.estimate) return state_.mag_delay.estimate_s;
+    if (config_.mag_delay.prior_s != 0.0) return config_.mag_delay.prior_s;
+    return std::nullopt;
+}
+
 std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
     if (state_.mag_reference) return state_.mag_reference->ned_uT;
     return config_.mag_reference_ned_uT;

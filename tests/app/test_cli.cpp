@@ -330,6 +330,25 @@ class TestCli : public QObject {
         QVERIFY2(r.out.startsWith("truth offset -0.00"), qPrintable(r.out));
     }
 
+    // The magnetometer's delay the filter found is the user's to see (to set it in firmware, or
+    // in PX4's EKF2_MAG_DELAY): in the JSON and the text; null for a filter without one.
+    void evaluateSaysTheMagnetometersDelay() {
+        const QString trial =
+            QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
+        Run r = cli({"evaluate", trial, "--filter", "robust,gyro", "--json"});
+        QCOMPARE(r.code, 0);
+        const QStringList lines = r.out.trimmed().split('\n');
+        QCOMPARE(lines.size(), 2);
+        const QJsonObject robust = QJsonDocument::fromJson(lines[0].toUtf8()).object();
+        const QJsonObject gyro = QJsonDocument::fromJson(lines[1].toUtf8()).object();
+        const double delay = robust["mag_delay_s"].toDouble();
+        QVERIFY2(delay > 0.009 && delay < 0.014, qPrintable(QString::number(delay)));
+        QVERIFY(robust["rejections"].toObject()["held_mag"].toInt() > 1000);
+        QVERIFY(gyro["mag_delay_s"].isNull());
+        r = cli({"evaluate", trial});
+        QVERIFY2(r.out.contains("magnetometer delay      11."), qPrintable(r.out));
+    }
+
     void evaluateRefusesWhenNothingIsScored() {
         const QString log = QString(IMUWB_SHARED_DIR) + "/datasets/px4-flights/ekf_failure.ulg";
         Run r = cli({"evaluate", log, "--from", "100", "--json"});

@@ -179,6 +179,7 @@ class AttitudeEkf final : public AttitudeFilter {
         return state_.initialised && (state_.heading_set || state_.time_s >= kHeadingWait_s);
     }
     const RejectionCounts& rejections() const override { return rejections_; }
+    std::optional<double> magnetometerDelay_s() const override;
     void reset() override;
     std::unique_ptr<AttitudeFilter> clone() const override {
         return std::make_unique<AttitudeEkf>(*this);

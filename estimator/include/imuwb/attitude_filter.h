@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "imuwb/imu_sample.h"
@@ -47,6 +48,9 @@ class AttitudeFilter {
     // Whether attitude() is an estimate yet (see kHeadingWait_s).
     virtual bool initialised() const = 0;
     virtual const RejectionCounts& rejections() const = 0;
+    // The magnetometer's delay behind the gyro [s] the filter turns its readings by (estimated
+    // or given, attitude_ekf.h); nullopt for a filter that does not.
+    virtual std::optional<double> magnetometerDelay_s() const { return std::nullopt; }
     // Forgets all state; the next sample initialises again.
     virtual void reset() = 0;
     // A copy with the same configuration and state, which goes on as this one would (so a

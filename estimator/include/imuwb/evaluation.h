@@ -4,6 +4,7 @@
 // attitude with the BROAD definitions (orientation_error.h).
 
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -50,6 +51,8 @@ struct EvaluationResult {
     std::size_t scored = 0;    // samples with a valid reference inside the scored part
     std::size_t rejected = 0;  // samples the filter rejected (RejectionCounts::samplesRejected)
     RejectionCounts rejections;
+    // The magnetometer's delay the filter found or was given at the end (attitude_filter.h).
+    std::optional<double> mag_delay_s;
     double filter_seconds = 0.0;      // wall time spent inside the filter
     double samples_per_second = 0.0;  // samples / filter_seconds
 };
