@@ -80,8 +80,11 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
     if (a > 0.0) inverse_gravity_accuracy2 = 1.0 / (a * a);
     if (m > 0.0) inverse_field_accuracy2 = 1.0 / (m * m);
     sin_dip_tolerance = std::sin(c.robust.mag_dip_tolerance_rad);
-    const double prior_ratio = c.mag_noise_uT / c.mag_delay.prior_sigma_s;
-    mag_delay_prior_weight = prior_ratio * prior_ratio;
+    // A prior without spread (sd 0) is a delay as given: alignMagnetometer() does not estimate.
+    if (c.mag_delay.prior_sigma_s > 0.0) {
+        const double prior_ratio = c.mag_noise_uT / c.mag_delay.prior_sigma_s;
+        mag_delay_prior_weight = prior_ratio * prior_ratio;
+    }
 }
 
 AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config)
@@ -105,10 +108,14 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     // The step's and the interval's constants depend on the parameters.
     state_.step.dt_s = -1.0;
     state_.mag_step.dt_s = -1.0;
+    // The strapdown frame may not have followed the gyro while the estimate was off.
+    state_.mag_delay.window_started = false;
 }
 
 std::optional<double> AttitudeEkf::magnetometerDelay_s() const {
-    if (config_.mag_delay.estimate) return state_.mag_delay.estimate_s;
+    if (config_.mag_delay.estimate && config_.mag_delay.prior_sigma_s > 0.0)
+        return state_.mag_delay.information > 0.0 ? state_.mag_delay.estimate_s
+                                                  : config_.mag_delay.prior_s;
     if (config_.mag_delay.prior_s != 0.0) return config_.mag_delay.prior_s;
     return std::nullopt;
 }
@@ -384,9 +391,10 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     const Vec3 rate = gyro - state_.x.tail<3>();
     // Turning slower, the delay hardly shows and matters as little: the window starts again at
     // the next reading that turns fast enough.
-    if (cfg.estimate && rate.squaredNorm() < kMinDelayEvidenceRate2)
+    const bool estimate = cfg.estimate && cfg.prior_sigma_s > 0.0;
+    if (estimate && rate.squaredNorm() < kMinDelayEvidenceRate2)
         d.window_started = false;
-    else if (cfg.estimate) {
+    else if (estimate) {
         const Eigen::Matrix3d& r = strapdownRotation();
         const Vec3 f = r * m, w = r * rate;
         if (!d.window_started) {
@@ -413,7 +421,7 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
             d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
         }
     }
-    const double delay = cfg.estimate ? d.estimate_s : cfg.prior_s;
+    const double delay = estimate ? d.estimate_s : cfg.prior_s;
     return m - delay * rate.cross(m);
 }
 

@@ -66,16 +66,17 @@ GatedSample SampleGate::check(const ImuSample& s, RejectionCounts& counts) {
     } else {
         g.acc_usable = true;
     }
-    // The largest axis rate bounds |omega| from below (by sqrt 3): the turn is not overstated.
-    turn_since_mag_change_rad_ += gyro_max * g.dt_s;
+    turn_since_mag_change_rad_ += s.gyro_radps * g.dt_s;
+    const double held_turn = config_.held_mag_turn_rad;
     if (s.mag_uT.squaredNorm() < min_norm2) {
         ++counts.zero_mag;
-    } else if (s.mag_uT == last_mag_uT_ && config_.held_mag_turn_rad > 0.0 &&
-               turn_since_mag_change_rad_ > config_.held_mag_turn_rad) {
+    } else if (s.mag_uT == last_mag_uT_ && held_turn > 0.0 &&
+               turn_since_mag_change_rad_.cross(s.mag_uT).squaredNorm() >
+                   held_turn * held_turn * s.mag_uT.squaredNorm()) {
         ++counts.held_mag;
     } else {
         g.mag_usable = true;
-        if (s.mag_uT != last_mag_uT_) turn_since_mag_change_rad_ = 0.0;
+        if (s.mag_uT != last_mag_uT_) turn_since_mag_change_rad_.setZero();
         last_mag_uT_ = s.mag_uT;
     }
     return g;

@@ -352,8 +352,6 @@ TEST(MavlinkSigning, WithAKeyOnlyAuthenticFramesAreTaken) {
     EXPECT_THROW(makeDecoder("mavlink", bad), std::invalid_argument);
 }
 
-// The board's identity from the stream (issue 16: a serial number where the protocol carries
-// one): AUTOPILOT_VERSION's uid, or its uid2 when that is not zero; only the session's vehicle's.
 // PX4 sends HIGHRES_IMU at the IMU's rate and its magnetometer slower: the fields it did not
 // update since the last message repeat the old value, and fields_updated (bits 6-8: xmag, ymag,
 // zmag) says so. Measured: the decoder passed the repeated field as a new reading (a stale one
@@ -387,6 +385,8 @@ TEST(MavlinkStreams, AMagnetometerFieldThatWasNotUpdatedIsNoReading) {
     for (const auto& d : decodeAll(plain).samples) EXPECT_NEAR(d.sample.mag_uT.x(), 30.0, 1e-4);
 }
 
+// The board's identity from the stream (issue 16: a serial number where the protocol carries
+// one): AUTOPILOT_VERSION's uid, or its uid2 when that is not zero; only the session's vehicle's.
 TEST(MavlinkStreams, AutopilotVersionGivesTheBoardsIdentity) {
     Sender board, other;
     other.system = 7;

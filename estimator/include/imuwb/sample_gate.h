@@ -17,9 +17,12 @@ struct SampleGateConfig {
     double mag_limit_uT = 5000.0;
     // A magnetometer slower than the IMU may repeat its last reading on the samples between its
     // own (BROAD's repeats 29 % of them): a reading bit-identical to the last one after the
-    // board turned by more than this [rad] is that held value, not a new measurement (a real
-    // field reading differs by then: 0.5 deg of 50 uT is 0.4 uT, more than any magnetometer's
-    // resolution). While the board is still a repeat is a reading like any other. 0 = off.
+    // board turned the field by more than this [rad] is that held value, not a new measurement
+    // (a real field reading differs by then: 0.5 deg of 50 uT is 0.4 uT, more than any
+    // magnetometer's resolution). The turn is the integrated rate's part across the field,
+    // |(sum omega dt) x m| / |m|: a turn about the field's own axis, or back to where the
+    // reading was, leaves a real reading as it was. While the board is still a repeat is a
+    // reading like any other. 0 = off.
     double held_mag_turn_rad = 0.0087;
 };
 
@@ -46,7 +49,7 @@ class SampleGate {
         have_previous_ = false;
         gap_pending_ = false;
         last_mag_uT_.setZero();
-        turn_since_mag_change_rad_ = 0.0;
+        turn_since_mag_change_rad_.setZero();
     }
     const SampleGateConfig& config() const { return config_; }
 
@@ -55,8 +58,8 @@ class SampleGate {
     bool have_previous_ = false;
     double previous_t_s_ = 0.0;
     bool gap_pending_ = false;  // a gap restarted the time base: the next accepted sample says so
-    Vec3 last_mag_uT_ = Vec3::Zero();         // the last non-zero magnetometer reading
-    double turn_since_mag_change_rad_ = 0.0;  // sum of max |omega_i| dt since it changed
+    Vec3 last_mag_uT_ = Vec3::Zero();                // the last non-zero magnetometer reading
+    Vec3 turn_since_mag_change_rad_ = Vec3::Zero();  // sum of omega dt since it changed
 };
 
 }  // namespace imuwb
