@@ -12,6 +12,16 @@
 using imuwb::test_support::cli;
 using imuwb::test_support::Run;
 
+namespace {
+// `--json` output: one object per line (one per filter).
+QList<QJsonObject> jsonLines(const QString& out) {
+    QList<QJsonObject> objects;
+    for (const QString& line : out.trimmed().split('\n'))
+        objects.append(QJsonDocument::fromJson(line.toUtf8()).object());
+    return objects;
+}
+}  // namespace
+
 class TestCli : public QObject {
     Q_OBJECT
   private slots:
@@ -265,12 +275,12 @@ class TestCli : public QObject {
         QVERIFY(r.out.contains("CAL_MAG0"));
         r = cli({"evaluate", log, "--filter", "robust,paper", "--reference", "truth", "--json"});
         QCOMPARE(r.code, 0);
-        const QStringList lines = r.out.trimmed().split('\n');
+        const QList<QJsonObject> lines = jsonLines(r.out);
         QCOMPARE(lines.size(), 3);
-        const QJsonObject autopilot = QJsonDocument::fromJson(lines[2].toUtf8()).object();
+        const QJsonObject& autopilot = lines[2];
         QCOMPARE(autopilot["filter"].toString(), QString("autopilot"));
         QVERIFY(autopilot["total_rmse_deg"].toDouble() < 1.0);
-        const QJsonObject robust = QJsonDocument::fromJson(lines[0].toUtf8()).object();
+        const QJsonObject& robust = lines[0];
         QVERIFY(robust["total_rmse_deg"].toDouble() < 1.0);
         QTemporaryDir dir;
         QCOMPARE(cli({"convert", log, "-o", dir.filePath("px4.csv")}).code, 0);
@@ -292,10 +302,10 @@ class TestCli : public QObject {
         const QString log = QString(IMUWB_SHARED_DIR) + "/datasets/px4-flights/ekf_failure.ulg";
         Run r = cli({"evaluate", log, "--filter", "paper", "--to", "60", "--json"});
         QCOMPARE(r.code, 0);
-        const QStringList lines = r.out.trimmed().split('\n');
+        const QList<QJsonObject> lines = jsonLines(r.out);
         QCOMPARE(lines.size(), 2);
-        const QJsonObject paper = QJsonDocument::fromJson(lines[0].toUtf8()).object();
-        const QJsonObject gyro = QJsonDocument::fromJson(lines[1].toUtf8()).object();
+        const QJsonObject& paper = lines[0];
+        const QJsonObject& gyro = lines[1];
         QCOMPARE(paper["filter"].toString(), QString("paper"));
         QCOMPARE(gyro["filter"].toString(), QString("gyro"));
         QCOMPARE(gyro["reference"].toString(), QString("reference"));
@@ -337,10 +347,10 @@ class TestCli : public QObject {
             QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
         Run r = cli({"evaluate", trial, "--filter", "robust,gyro", "--json"});
         QCOMPARE(r.code, 0);
-        const QStringList lines = r.out.trimmed().split('\n');
+        const QList<QJsonObject> lines = jsonLines(r.out);
         QCOMPARE(lines.size(), 2);
-        const QJsonObject robust = QJsonDocument::fromJson(lines[0].toUtf8()).object();
-        const QJsonObject gyro = QJsonDocument::fromJson(lines[1].toUtf8()).object();
+        const QJsonObject& robust = lines[0];
+        const QJsonObject& gyro = lines[1];
         const double delay = robust["mag_delay_s"].toDouble();
         QVERIFY2(delay > 0.009 && delay < 0.014, qPrintable(QString::number(delay)));
         QVERIFY(robust["rejections"].toObject()["held_mag"].toInt() > 1000);
