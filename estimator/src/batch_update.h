@@ -13,7 +13,9 @@
 // as P (q' - q) / |q'|: P q = 0 holds before the update (it is what the last normalisation
 // left). So P changes by one product of an 8 x (2K + 2) and a (2K + 2) x 8 matrix and two
 // scalings; for K = 2 that is a fifth of the work of two sequential rank-one Joseph updates
-// followed by a separate projection.
+// followed by a separate projection. With the Kalman gain itself (full shape, bias learned) B
+// is 0 to rounding and its terms are dropped: rank K + 2 (paper's updates, robust's
+// accelerometer; 2-6 % fewer instructions per sample, docs/estimator.md).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -31,6 +33,20 @@ enum class GainShape { Full, HeadingOnly, TiltOnly };
 // After a normal update |q|^2 - 1 is below this; one Newton step for 1/sqrt then leaves an
 // error below 4e-13.
 inline constexpr double kNewtonNormalisationRange = 1e-6;
+
+// P <- (P + U V^T) with the quaternion rows and columns times 1/|q'| (inv_n), column by column:
+// each column one small matrix-vector product of whole registers (measured with callgrind:
+// Eigen's generic 8 x 6 by 6 x 8 product costs twice as much, hand-written vector loops more
+// too).
+template <int R>
+EIGEN_ALWAYS_INLINE void addLowRankAndScale(PaddedCovariance& p,
+                                            const Eigen::Matrix<double, 8, R>& u,
+                                            const Eigen::Matrix<double, R, 8>& v, double inv_n) {
+    const PaddedVector scale =
+        (PaddedVector() << inv_n, inv_n, inv_n, inv_n, 1.0, 1.0, 1.0, 1.0).finished();
+    for (int j = 0; j < 4; ++j) p.col(j) = (p.col(j) + u * v.col(j)).cwiseProduct(scale) * inv_n;
+    for (int j = 4; j < 8; ++j) p.col(j) = (p.col(j) + u * v.col(j)).cwiseProduct(scale);
+}
 
 template <int K>
 void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K>& a,
@@ -50,7 +66,8 @@ void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K
         // third row of C(q), unit for unit q), the axis of the only rate a heading can observe.
         const Quat4 q = x.head<4>();
         const Quat4 v(-q(3), -q(2), q(1), q(0));
-        const Vec3 vertical_body(2.0 * (q(1) * q(3) - q(0) * q(2)), 2.0 * (q(2) * q(3) + q(0) * q(1)),
+        const Vec3 vertical_body(2.0 * (q(1) * q(3) - q(0) * q(2)),
+                                 2.0 * (q(2) * q(3) + q(0) * q(1)),
                                  q(0) * q(0) - q(1) * q(1) - q(2) * q(2) + q(3) * q(3));
         for (int j = 0; j < K; ++j) {
             const Quat4 kq_heading = v * v.dot(k.col(j).template head<4>());
@@ -66,7 +83,6 @@ void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K
         }
     }
     if (!learn_bias) k.template middleRows<3>(4).setZero();
-    const Gain b = k * s - a;
 
     const PaddedVector dx = k * nu;
     const Quat4 dq = dx.head<4>();
@@ -77,14 +93,30 @@ void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K
     x.head<4>() *= inv_n;
     PaddedVector e = PaddedVector::Zero();
     e.head<4>() = x.head<4>();
-    // w = P' e = P e + K_g (B^T e) - A (K_g^T e), with P e = P (q' - q) / |q'| = P dq / |q'|.
-    const PaddedVector w = (p.template leftCols<4>() * dq) * inv_n + k * (b.transpose() * e) -
-                           a * (k.transpose() * e);
+    // P e = P (q' - q) / |q'| = P dq / |q'|.
+    const PaddedVector p_e = (p.template leftCols<4>() * dq) * inv_n;
+    if (shape == GainShape::Full && learn_bias) {
+        // The Kalman gain itself: B = K_g S - A is 0 (to rounding), and the Joseph form is
+        // P' = P - A K_g^T, a change of rank K. w = P' e = P e - A (K_g^T e);
+        // P += U V^T with U = [-A, -e, -c], V^T = [K_g, c, e]^T.
+        const PaddedVector w = p_e - a * (k.transpose() * e);
+        const PaddedVector c = w - (0.5 * e.dot(w)) * e;
+        Eigen::Matrix<double, 8, K + 2> u;
+        u.template leftCols<K>() = -a;
+        u.col(K) = -e;
+        u.col(K + 1) = -c;
+        Eigen::Matrix<double, K + 2, 8> v;
+        v.template topRows<K>() = k.transpose();
+        v.row(K) = c.transpose();
+        v.row(K + 1) = e.transpose();
+        addLowRankAndScale(p, u, v, inv_n);
+        return;
+    }
+    const Gain b = k * s - a;
+    // w = P' e = P e + K_g (B^T e) - A (K_g^T e).
+    const PaddedVector w = p_e + k * (b.transpose() * e) - a * (k.transpose() * e);
     const PaddedVector c = w - (0.5 * e.dot(w)) * e;
-    // P += U V^T, U = [K_g, -A, -e, -c], V^T = [B, K_g, c, e]^T, column by column: each column
-    // one small matrix-vector product of whole registers (measured with callgrind: Eigen's
-    // generic 8 x 6 by 6 x 8 product costs twice as much, hand-written vector loops more
-    // too). Then the quaternion rows and columns times 1/|q'|.
+    // P += U V^T, U = [K_g, -A, -e, -c], V^T = [B, K_g, c, e]^T.
     constexpr int kRank = 2 * K + 2;
     Eigen::Matrix<double, 8, kRank> u;
     u.template leftCols<K>() = k;
@@ -96,11 +128,7 @@ void batchUpdate(State& x, PaddedCovariance& p, const Eigen::Matrix<double, 8, K
     v.template middleRows<K>(K) = k.transpose();
     v.row(2 * K) = c.transpose();
     v.row(2 * K + 1) = e.transpose();
-    const PaddedVector scale =
-        (PaddedVector() << inv_n, inv_n, inv_n, inv_n, 1.0, 1.0, 1.0, 1.0).finished();
-    for (int j = 0; j < 4; ++j)
-        p.col(j) = (p.col(j) + u * v.col(j)).cwiseProduct(scale) * inv_n;
-    for (int j = 4; j < 8; ++j) p.col(j) = (p.col(j) + u * v.col(j)).cwiseProduct(scale);
+    addLowRankAndScale(p, u, v, inv_n);
 }
 
 }  // namespace imuwb::ekf
