@@ -473,10 +473,10 @@ void AttitudeEkf::trackVibration(const Vec3& f) {
 
 double AttitudeEkf::sustainedGrowth(double& level_rad2, double innovation_rad2,
                                     double own_variance_rad2, double inverse_accuracy2,
-                                    double alpha) {
+                                    double alpha, double max_growth) {
     level_rad2 += alpha * (innovation_rad2 - level_rad2);
     const double excess = std::max(0.0, level_rad2 - own_variance_rad2);
-    const double grow = 1.0 + excess * inverse_accuracy2;
+    const double grow = std::min(max_growth, 1.0 + excess * inverse_accuracy2);
     return grow * grow;
 }
 
@@ -524,14 +524,15 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
         w.last_innovation_rad = std::sqrt(innovation_rad2);
         if (trust.sustained_window_s > 0.0) {
             r *= sustainedGrowth(w.innovation_level_rad2, innovation_rad2, own_variance_rad2(),
-                                 derived_.inverse_gravity_accuracy2, interval.sustained_alpha);
+                                 derived_.inverse_gravity_accuracy2, interval.sustained_alpha,
+                                 trust.max_sustained_inflation);
         }
         w.noise_inflation = r / still_r;
         w.doubted = trust.doubted_teaches_no_bias && w.noise_inflation > kDoubtedInflation;
     } else if (trust.sustained_window_s > 0.0 && trust.field_direction_accuracy_rad > 0.0) {
         r *= sustainedGrowth(state_.field_weight.innovation_level_rad2, innovation_rad2,
                              own_variance_rad2(), derived_.inverse_field_accuracy2,
-                             interval.sustained_alpha);
+                             interval.sustained_alpha, trust.max_sustained_inflation);
     }
     // A doubted reading teaches no gyro bias.
     const bool learn_bias = !(trust.doubted_teaches_no_bias && r > kDoubtedInflation * still_r);

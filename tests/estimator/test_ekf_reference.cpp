@@ -121,8 +121,8 @@ class DenseReferenceEkf {
 
     // The sustained-innovation level (mean square over the window of the angle between the
     // reading and its prediction, beyond the prediction's own variance, both across the
-    // predicted direction p) multiplies R by (1 + excess / accuracy^2)^2; an R beyond twice the
-    // still sensor's teaches no bias.
+    // predicted direction p) multiplies R by min(max, 1 + excess / accuracy^2)^2; an R beyond twice
+    // the still sensor's teaches no bias.
     void vectorUpdate(const Vec3& z, const Vec3& v_earth, double r, double still, double& level,
                       double accuracy, double dt) {
         Eigen::Matrix<double, 3, 7> h = Eigen::Matrix<double, 3, 7>::Zero();
@@ -137,7 +137,8 @@ class DenseReferenceEkf {
             const double own =
                 (across * h * p_ * h.transpose() * across).trace() / predicted.squaredNorm();
             level += std::min(1.0, dt / c_.trust.sustained_window_s) * (angle2 - level);
-            const double grow = 1.0 + std::max(0.0, level - own) / (accuracy * accuracy);
+            const double grow = std::min(c_.trust.max_sustained_inflation,
+                                         1.0 + std::max(0.0, level - own) / (accuracy * accuracy));
             r *= grow * grow;
         }
         const bool learn_bias = !(c_.trust.doubted_teaches_no_bias && r > 2.0 * still);

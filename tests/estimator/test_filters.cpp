@@ -348,6 +348,29 @@ TEST(Filters, VibratingHoverKeepsTheTilt) {
     }
 }
 
+// A gyro bias the filter has not learned tilts the estimate, and the tilt is itself a
+// sustained innovation: with the sustained level's growth unbounded, R grew with the error, the
+// doubted accelerometer taught no bias, and the error grew on. Measured on simulated hovers
+// (100 Hz, 120 s, a calibrated board's turn-on bias of 0.4-1.2 deg/s): robust 82 and 63 deg of
+// inclination RMSE on seeds 3 and 6, paper 54 on seed 5, while |f| stayed within 3 % of g.
+TEST(Filters, AnUnlearnedBiasDoesNotShutTheAccelerometerOut) {
+    for (const char* filter : {"robust", "paper"}) {
+        for (const unsigned long seed : {3UL, 5UL, 6UL}) {
+            sim::SimulationSpec spec;
+            spec.scenario = "hover";
+            spec.duration_s = 120.0;
+            spec.rate_hz = 100.0;
+            spec.sensor_profile = "calibrated";
+            spec.seed = seed;
+            const auto sim = sim::simulate(spec);
+            const EvaluationResult r = evaluate(*makeFilter(filter), sim.session);
+            std::printf("%s on hover seed %lu: inclination %.2f deg (max %.2f)\n", filter, seed,
+                        r.inclination_rmse_deg, r.inclination_max_deg);
+            EXPECT_LT(r.inclination_rmse_deg, 20.0) << filter << ", seed " << seed;
+        }
+    }
+}
+
 // Every parameter a user can set has a stated range; outside it the value is refused with the
 // parameter's name and range, and the configuration is unchanged.
 TEST(Filters, ParametersOutsideTheirRangeAreRefused) {

@@ -62,6 +62,12 @@ struct AccelerometerTrust {
     // direction while the board does not accelerate for long. 0 = off.
     double sustained_window_s = 3.0;
     double gravity_direction_accuracy_rad = 0.035;  // 2 deg
+    // ... and (1 + excess / accuracy^2) is at most this [-], the accelerometer's (and the
+    // field's) standard deviation at most this many times the still sensor's. Unbounded, a
+    // tilt error that the filter did not expect (a gyro bias it has not learned) is itself a
+    // sustained innovation: R grows with it, the doubted accelerometer teaches no bias, and the
+    // error grows on (docs/estimator.md, "The accelerometer's doubt is bounded").
+    double max_sustained_inflation = 10.0;
     // The same for the three-axis magnetometer update, over the same window: a field that stays
     // off the predicted direction for seconds (motor currents, iron nearby, a residual of
     // calibration the norm and dip do not show) multiplies its R by (1 + excess / accuracy^2)^2,
@@ -228,11 +234,12 @@ class AttitudeEkf final : public AttitudeFilter {
     void updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const Vec3& v_earth, double r,
                           bool tilt_only, double still_r,
                           const AttitudeEkfState::IntervalConstants& interval);
-    // The factor (1 + excess / accuracy^2)^2 by which a sustained innovation multiplies R;
-    // updates `level_rad2` with this innovation angle (alpha: the interval's share of the
-    // window).
+    // The factor min(max_growth, 1 + excess / accuracy^2)^2 by which a sustained innovation
+    // multiplies R; updates `level_rad2` with this innovation angle (alpha: the interval's share
+    // of the window).
     static double sustainedGrowth(double& level_rad2, double innovation_rad2,
-                                  double own_variance_rad2, double inverse_accuracy2, double alpha);
+                                  double own_variance_rad2, double inverse_accuracy2, double alpha,
+                                  double max_growth);
     void updateRest(const ImuSample& s, double dt_s);
     void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
