@@ -43,6 +43,8 @@ constexpr double kRestMeanTau_s = 0.5;
 // 1 kHz) and is averaged to a 100 Hz reading's first. Longer would still say "rest" while a
 // board begins to turn (the rest update then learns the turn as bias).
 constexpr double kRestRateTau_s = kReferenceDt_s;
+// The rest test allows this many standard deviations of the bias estimate's error (updateRest).
+constexpr double kRestBiasSigmas = 3.0;
 // The vibration variance is averaged over this window [s].
 constexpr double kVibrationWindow_s = 1.0;
 // An accelerometer with R beyond this multiple of the still sensor's is doubted
@@ -684,7 +686,12 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     rest.acc_mean_mps2 += state_.step.rest_mean_alpha * (s.acc_mps2 - rest.acc_mean_mps2);
     rest.gyro_mean_radps += state_.step.rest_rate_alpha * (s.gyro_radps - rest.gyro_mean_radps);
     // Compared squared where a square root is not needed.
-    const double gyro2 = cfg.rest_gyro_threshold_radps * cfg.rest_gyro_threshold_radps;
+    // The rate is compared with the bias estimate, and a bias not yet learned is no motion:
+    // the threshold widens by what the estimate's own uncertainty allows (kRestBiasSigmas sigma
+    // of |b - b_hat|, sigma^2 = trace P_bb). Without it a board whose turn-on bias exceeds the
+    // threshold was never at rest, so never learned the bias that rest is there to teach.
+    const double gyro2 = cfg.rest_gyro_threshold_radps * cfg.rest_gyro_threshold_radps +
+                         kRestBiasSigmas * kRestBiasSigmas * state_.p.block<3, 3>(4, 4).trace();
     const double acc2 = cfg.rest_acc_threshold_mps2 * cfg.rest_acc_threshold_mps2;
     const bool still =
         (rest.gyro_mean_radps - state_.x.tail<3>()).squaredNorm() < gyro2 &&
@@ -702,7 +709,7 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
 }
 
 void AttitudeEkf::symmetrise() {
-    // The Joseph updates keep P symmetric only up to rounding, which accumulates slowly.
+    // The updates keep P symmetric only up to rounding, which accumulates slowly.
     if (++state_.steps_since_symmetrisation < kSymmetrisationInterval) return;
     state_.steps_since_symmetrisation = 0;
     PaddedCovariance& p = state_.p;

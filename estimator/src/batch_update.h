@@ -14,8 +14,8 @@
 // left). So P changes by one product of an 8 x (2K + 2) and a (2K + 2) x 8 matrix and two
 // scalings; for K = 2 that is a fifth of the work of two sequential rank-one Joseph updates
 // followed by a separate projection. With the Kalman gain itself (full shape, bias learned) B
-// is 0 to rounding and its terms are dropped: rank K + 2 (paper's updates, robust's
-// accelerometer; 2-6 % fewer instructions per sample, docs/estimator.md).
+// is 0 to rounding and its terms are dropped: rank K + 2 (every full-shape update that learns
+// the bias; 2-6 % fewer instructions per sample, docs/estimator.md).
 
 #include <Eigen/Core>
 #include <cmath>
@@ -38,10 +38,10 @@ inline constexpr double kNewtonNormalisationRange = 1e-6;
 // each column one small matrix-vector product of whole registers (measured with callgrind:
 // Eigen's generic 8 x 6 by 6 x 8 product costs twice as much, hand-written vector loops more
 // too).
-template <int R>
+template <int Rank>
 EIGEN_ALWAYS_INLINE void addLowRankAndScale(PaddedCovariance& p,
-                                            const Eigen::Matrix<double, 8, R>& u,
-                                            const Eigen::Matrix<double, R, 8>& v, double inv_n) {
+                                            const Eigen::Matrix<double, 8, Rank>& u,
+                                            const Eigen::Matrix<double, Rank, 8>& v, double inv_n) {
     const PaddedVector scale =
         (PaddedVector() << inv_n, inv_n, inv_n, inv_n, 1.0, 1.0, 1.0, 1.0).finished();
     for (int j = 0; j < 4; ++j) p.col(j) = (p.col(j) + u * v.col(j)).cwiseProduct(scale) * inv_n;

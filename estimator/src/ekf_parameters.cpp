@@ -109,7 +109,7 @@ const std::vector<EkfParameter>& ekfParameters() {
                     "accuracy of the averaged force as gravity's direction",
                     trust.gravity_direction_accuracy_rad, 1e-4, 1.0),
         IMUWB_PARAM("max_sustained_inflation", "-",
-                    "most the sustained levels multiply the sensors' standard deviation by",
+                    "bound on the factor the sustained levels multiply a sensor's std by",
                     trust.max_sustained_inflation, 1.0, 1e6),
         IMUWB_PARAM("field_direction_accuracy", "rad",
                     "field direction accuracy of the sustained-innovation level (0 = off)",

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "imuwb/ekf_parameters.h"
 #include "imuwb/evaluation.h"
@@ -325,6 +326,33 @@ TEST(Filters, RestIsFoundAtAnySampleRate) {
     }
 }
 
+// The rest test compares the rate with the bias estimate; before the bias is learned that
+// difference is the bias itself. A board that turned on with more bias than the threshold
+// (1.3 deg/s) was never at rest, and robust never learned the bias the rest is there to teach
+// (a simulated hover with 1.07-1.24 deg/s of turn-on bias lost 10-15 deg of inclination).
+// Up to what its own uncertainty allows (3 sigma of the bias prior), the bias is no motion.
+TEST(Filters, RestIsFoundBeforeTheBiasIsKnown) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.duration_s = 5.0;
+    spec.seed = 5;
+    spec.gyro_turn_on_bias_dps = 0.8;  // per axis: 1.39 deg/s in all
+    const auto sim = sim::simulate(spec);
+    AttitudeEkf ekf(defaultEkfConfig("robust"));
+    double first_rest_s = -1.0;
+    for (const ImuSample& s : sim.session.samples) {
+        ekf.update(s);
+        if (first_rest_s < 0.0 && ekf.atRest()) first_rest_s = s.t_s;
+    }
+    const Vec3 true_bias = sim.session.true_gyro_bias_radps.back();
+    const double error_deg_s = (ekf.gyroBias_radps() - true_bias).norm() * 180.0 / M_PI;
+    std::printf("rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n", first_rest_s,
+                error_deg_s, true_bias.norm() * 180.0 / M_PI);
+    EXPECT_GE(first_rest_s, 0.0);
+    EXPECT_LT(first_rest_s, 2.5);
+    EXPECT_LT(error_deg_s, 0.05);
+}
+
 // The simulated vibrating multirotor (seconds-long accelerations, motor vibration, clipping
 // bursts), at a low and a high rate; the target is 1.5 deg for both filters. Robust had
 // 5.6 deg of inclination RMSE on it, then 1.8 / 2.4 deg at 250 / 1000 Hz: its gyro bias
@@ -366,7 +394,10 @@ TEST(Filters, AnUnlearnedBiasDoesNotShutTheAccelerometerOut) {
             const EvaluationResult r = evaluate(*makeFilter(filter), sim.session);
             std::printf("%s on hover seed %lu: inclination %.2f deg (max %.2f)\n", filter, seed,
                         r.inclination_rmse_deg, r.inclination_max_deg);
-            EXPECT_LT(r.inclination_rmse_deg, 20.0) << filter << ", seed " << seed;
+            // Robust finds rest before its bias is known (RestIsFoundBeforeTheBiasIsKnown) and
+            // learns it on the ground; paper learns it from the accelerometer in flight.
+            const double limit_deg = std::string(filter) == "robust" ? 3.0 : 10.0;
+            EXPECT_LT(r.inclination_rmse_deg, limit_deg) << filter << ", seed " << seed;
         }
     }
 }
@@ -376,9 +407,9 @@ TEST(Filters, AnUnlearnedBiasDoesNotShutTheAccelerometerOut) {
 TEST(Filters, ParametersOutsideTheirRangeAreRefused) {
     AttitudeEkfConfig c = defaultEkfConfig("robust");
     const AttitudeEkfConfig before = c;
-    for (const char* bad :
-         {"gyro_noise_density=-5", "gyro_noise_density=0", "acc_noise=1e9", "mag_heading_only=0.5",
-          "mag_dip_tolerance=2", "rest_time=nan", "gravity_direction_accuracy=0"}) {
+    for (const char* bad : {"gyro_noise_density=-5", "gyro_noise_density=0", "acc_noise=1e9",
+                            "mag_heading_only=0.5", "mag_dip_tolerance=2", "rest_time=nan",
+                            "gravity_direction_accuracy=0", "max_sustained_inflation=0.5"}) {
         try {
             setEkfParameter(c, bad);
             ADD_FAILURE() << bad << " was accepted";

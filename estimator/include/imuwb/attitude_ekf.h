@@ -58,22 +58,23 @@ struct AccelerometerTrust {
     double clipping_holdoff_s = 1.0;
     // Sustained kinetic acceleration: the mean square of the accelerometer's innovation angle
     // over this window [s] beyond the filter's own tilt variance, `excess`, multiplies R by
-    // (1 + excess / accuracy^2)^2, accuracy being how well the averaged force gives gravity's
-    // direction while the board does not accelerate for long. 0 = off.
+    // min(max_sustained_inflation, 1 + excess / accuracy^2)^2, accuracy being how well the
+    // averaged force gives gravity's direction while the board does not accelerate for long.
+    // 0 = off.
     double sustained_window_s = 3.0;
     double gravity_direction_accuracy_rad = 0.035;  // 2 deg
-    // ... and (1 + excess / accuracy^2) is at most this [-], the accelerometer's (and the
-    // field's) standard deviation at most this many times the still sensor's. Unbounded, a
-    // tilt error that the filter did not expect (a gyro bias it has not learned) is itself a
-    // sustained innovation: R grows with it, the doubted accelerometer teaches no bias, and the
-    // error grows on (docs/estimator.md, "The accelerometer's doubt is bounded").
-    double max_sustained_inflation = 10.0;
     // The same for the three-axis magnetometer update, over the same window: a field that stays
     // off the predicted direction for seconds (motor currents, iron nearby, a residual of
-    // calibration the norm and dip do not show) multiplies its R by (1 + excess / accuracy^2)^2,
-    // accuracy being how well a calibrated field gives its direction (1 uT in 50: about 1 deg).
-    // 0 = off.
+    // calibration the norm and dip do not show) multiplies its R by
+    // min(max_sustained_inflation, 1 + excess / accuracy^2)^2, accuracy being how well a
+    // calibrated field gives its direction (1 uT in 50: about 1 deg). 0 = off.
     double field_direction_accuracy_rad = 0.017;
+    // The bound of both levels' factor on the sensor's standard deviation [-] (on top of the
+    // vibration, kinetic and disturbance terms). Unbounded, a tilt error that the filter did not
+    // expect (a gyro bias it has not learned) is itself a sustained innovation: R grows with it,
+    // the doubted accelerometer teaches no bias, and the error grows on (docs/estimator.md, "The
+    // accelerometer's doubt is bounded").
+    double max_sustained_inflation = 10.0;
     // An accelerometer whose R is more than twice the still sensor's is doubted: its update
     // teaches no gyro bias (a sustained acceleration looks like a tilt drift).
     bool doubted_teaches_no_bias = true;
