@@ -298,45 +298,10 @@ TEST(Filters, HeadingFromTheFirstFieldReading) {
     }
 }
 
-// Rest is a property of the board, not of the sample rate. A still board at 1 kHz carries
-// sqrt(10) times the per-sample gyro noise of one at 100 Hz; compared sample by sample with
-// the threshold, rest was never found at 1 kHz (a sample above it restarts the wait), and the
-// turn-on bias that the vibrating hover's three still seconds should teach was never learned.
-TEST(Filters, RestIsFoundAtAnySampleRate) {
-    for (const double rate_hz : {100.0, 1000.0}) {
-        sim::SimulationSpec spec;
-        spec.scenario = "static";
-        spec.rate_hz = rate_hz;
-        spec.duration_s = 5.0;
-        spec.seed = 5;
-        const auto sim = sim::simulate(spec);
-        AttitudeEkf ekf(defaultEkfConfig("robust"));
-        double first_rest_s = -1.0;
-        for (const ImuSample& s : sim.session.samples) {
-            ekf.update(s);
-            if (first_rest_s < 0.0 && ekf.atRest()) first_rest_s = s.t_s;
-        }
-        const Vec3 true_bias = sim.session.true_gyro_bias_radps.back();
-        const double error_deg_s = (ekf.gyroBias_radps() - true_bias).norm() * 180.0 / M_PI;
-        std::printf("%.0f Hz: rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n", rate_hz,
-                    first_rest_s, error_deg_s, true_bias.norm() * 180.0 / M_PI);
-        EXPECT_GE(first_rest_s, 0.0) << rate_hz << " Hz";
-        EXPECT_LT(first_rest_s, 2.5) << rate_hz << " Hz";
-        EXPECT_LT(error_deg_s, 0.05) << rate_hz << " Hz";
-    }
-}
-
-// The rest test compares the rate with the bias estimate; before the bias is learned that
-// difference is the bias itself. A board that turned on with more bias than the threshold
-// (1.3 deg/s) was never at rest, and robust never learned the bias the rest is there to teach
-// (a simulated hover with 1.07-1.24 deg/s of turn-on bias lost 10-15 deg of inclination).
-// Up to what its own uncertainty allows (3 sigma of the bias prior), the bias is no motion.
-TEST(Filters, RestIsFoundBeforeTheBiasIsKnown) {
-    sim::SimulationSpec spec;
-    spec.scenario = "static";
-    spec.duration_s = 5.0;
-    spec.seed = 5;
-    spec.gyro_turn_on_bias_dps = 0.8;  // per axis: 1.39 deg/s in all
+namespace {
+// Robust on a still board: when rest was first found (-1: never) and how far its bias
+// estimate is from the truth at the end, with the same checks for every case.
+void expectRestFoundAndBiasLearned(const sim::SimulationSpec& spec, const std::string& label) {
     const auto sim = sim::simulate(spec);
     AttitudeEkf ekf(defaultEkfConfig("robust"));
     double first_rest_s = -1.0;
@@ -346,11 +311,43 @@ TEST(Filters, RestIsFoundBeforeTheBiasIsKnown) {
     }
     const Vec3 true_bias = sim.session.true_gyro_bias_radps.back();
     const double error_deg_s = (ekf.gyroBias_radps() - true_bias).norm() * 180.0 / M_PI;
-    std::printf("rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n", first_rest_s,
-                error_deg_s, true_bias.norm() * 180.0 / M_PI);
-    EXPECT_GE(first_rest_s, 0.0);
-    EXPECT_LT(first_rest_s, 2.5);
-    EXPECT_LT(error_deg_s, 0.05);
+    std::printf("%s: rest from %.2f s, bias error %.3f deg/s (bias %.2f deg/s)\n", label.c_str(),
+                first_rest_s, error_deg_s, true_bias.norm() * 180.0 / M_PI);
+    EXPECT_GE(first_rest_s, 0.0) << label;
+    EXPECT_LT(first_rest_s, 2.5) << label;
+    EXPECT_LT(error_deg_s, 0.05) << label;
+}
+
+sim::SimulationSpec stillBoard(double rate_hz) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.rate_hz = rate_hz;
+    spec.duration_s = 5.0;
+    spec.seed = 5;
+    return spec;
+}
+
+}  // namespace
+
+// Rest is a property of the board, not of the sample rate. A still board at 1 kHz carries
+// sqrt(10) times the per-sample gyro noise of one at 100 Hz; compared sample by sample with
+// the threshold, rest was never found at 1 kHz (a sample above it restarts the wait), and the
+// turn-on bias that the vibrating hover's three still seconds should teach was never learned.
+TEST(Filters, RestIsFoundAtAnySampleRate) {
+    for (const double rate_hz : {100.0, 1000.0})
+        expectRestFoundAndBiasLearned(stillBoard(rate_hz),
+                                      std::to_string(static_cast<int>(rate_hz)) + " Hz");
+}
+
+// The rest test compares the rate with the bias estimate; before the bias is learned that
+// difference is the bias itself. A board that turned on with more bias than the threshold
+// (1.3 deg/s) was never at rest, and robust never learned the bias the rest is there to teach
+// (a simulated hover with 1.07-1.24 deg/s of turn-on bias lost 10-15 deg of inclination).
+// Up to what its own uncertainty allows (3 sigma of the bias prior), the bias is no motion.
+TEST(Filters, RestIsFoundBeforeTheBiasIsKnown) {
+    sim::SimulationSpec spec = stillBoard(100.0);
+    spec.gyro_turn_on_bias_dps = 0.8;  // per axis: 1.39 deg/s in all
+    expectRestFoundAndBiasLearned(spec, "1.39 deg/s of turn-on bias");
 }
 
 // The simulated vibrating multirotor (seconds-long accelerations, motor vibration, clipping
