@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <string>
 
 namespace imuwb {
 
@@ -81,7 +82,10 @@ ReferenceOffset estimateReferenceOffset(const Session& s, const std::vector<Quat
 }
 
 void shiftReference(const Session& s, std::vector<Quat>& attitudes, double offset_s) {
-    if (attitudes.size() != s.samples.size()) return;
+    if (attitudes.size() != s.samples.size())
+        throw std::invalid_argument("the session has no attitude per sample to shift (" +
+                                    std::to_string(attitudes.size()) + " attitudes for " +
+                                    std::to_string(s.samples.size()) + " samples)");
     // The reference's attitude at session time t is the one it logged at t + offset.
     std::vector<double> times, at;
     times.reserve(s.samples.size());

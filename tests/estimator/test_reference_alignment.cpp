@@ -46,3 +46,19 @@ TEST(ReferenceAlignment, RefusesAStillSession) {
     none.reference.clear();
     EXPECT_THROW(estimateReferenceOffset(none, none.reference), std::invalid_argument);
 }
+
+// Attitudes that are not one per sample cannot be shifted on the session's clock. The shift
+// returned without a word, and `evaluate --align-reference SECONDS` then reported the offset as
+// applied (`reference_offset_s`) to a reference it had not moved.
+TEST(ReferenceAlignment, AShiftOfAttitudesThatAreNotOnePerSampleIsRefused) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.duration_s = 2.0;
+    const Session s = sim::simulate(spec).session;
+    for (const std::size_t count : {std::size_t{0}, s.samples.size() - 1, s.samples.size() + 1}) {
+        std::vector<Quat> attitudes(count, Quat::Identity());
+        const std::vector<Quat> before = attitudes;
+        EXPECT_THROW(shiftReference(s, attitudes, 0.1), std::invalid_argument) << count;
+        EXPECT_EQ(attitudes.size(), before.size()) << count;
+    }
+}

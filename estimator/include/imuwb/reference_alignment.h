@@ -24,7 +24,8 @@ ReferenceOffset estimateReferenceOffset(const Session& session, const std::vecto
                                         double max_offset_s = 2.0);
 
 // `attitudes` (one per sample of `session`) resampled at t - offset (slerp; missing outside
-// its span).
+// its span). Throws std::invalid_argument, leaving them as they were, when they are not one
+// per sample.
 void shiftReference(const Session& session, std::vector<Quat>& attitudes, double offset_s);
 
 }  // namespace imuwb
