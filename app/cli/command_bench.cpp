@@ -14,7 +14,7 @@ std::vector<std::string> parseFilterList(const std::string& spec);
 
 // Median of repeated runs over one simulated tumble, on the calling thread (one core).
 int runBench(const ArgList& argv) {
-    const Args args(argv, {"filter", "seconds", "repeats"}, {"json"});
+    const Args args(argv, {"filter", "seconds", "repeats", "set"}, {"json"});
     const std::vector<std::string> names = parseFilterList(args.value("filter", "all"));
     sim::SimulationSpec spec;
     spec.scenario = "tumble";
@@ -23,7 +23,8 @@ int runBench(const ArgList& argv) {
     const std::vector<ImuSample> samples = sim::simulate(spec).session.samples;
 
     for (const std::string& name : names) {
-        const auto filter = makeFilter(name);
+        // --set as for evaluate: the cost of a configuration, not only of the defaults.
+        const auto filter = makeConfiguredFilter(name, args.value("set"), std::nullopt);
         std::vector<double> rates;
         for (long r = 0; r < repeats; ++r) {
             filter->reset();
@@ -35,6 +36,7 @@ int runBench(const ArgList& argv) {
         const double median = rates[rates.size() / 2];
         if (args.flag("json")) {
             nlohmann::ordered_json j{{"filter", name}, {"samples_per_second", median}};
+            if (const auto sets = args.value("set")) j["set"] = *sets;
             std::printf("%s\n", j.dump().c_str());
         } else {
             std::printf("%-12s %12.0f samples/s (median of %ld runs over %zu samples)\n",

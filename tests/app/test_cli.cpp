@@ -455,6 +455,20 @@ class TestCli : public QObject {
             QVERIFY(j["samples_per_second"].toDouble() > 1000.0);
         }
     }
+
+    void benchTakesAConfiguration() {
+        const Run r = cli({"bench", "--filter", "paper", "--set", "estimate_mag_delay=0",
+                           "--seconds", "2", "--repeats", "1", "--json"});
+        QCOMPARE(r.code, 0);
+        const QJsonObject j = QJsonDocument::fromJson(r.out.trimmed().toUtf8()).object();
+        QCOMPARE(j["set"].toString(), QString("estimate_mag_delay=0"));
+        const Run bad = cli({"bench", "--filter", "paper", "--set", "acc_noise=-1", "--seconds",
+                             "2", "--repeats", "1"});
+        QCOMPARE(bad.code, 2);
+        QVERIFY2(bad.err.contains("acc_noise"), qPrintable(bad.err));
+        QVERIFY(bad.out.isEmpty());
+        QCOMPARE(cli({"bench", "--filter", "gyro", "--set", "acc_noise=1"}).code, 2);
+    }
 };
 
 QTEST_GUILESS_MAIN(TestCli)
