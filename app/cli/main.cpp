@@ -35,7 +35,9 @@ const Command kCommands[] = {
      " sample)",
      imuwb::cli::runEvaluate},
     {"bench", "filter throughput in samples per second on one core",
-     "bench [--filter NAME[,NAME...]] [--set NAME=VALUE[,...]] [--seconds S] [--repeats N] [--json]", imuwb::cli::runBench},
+     "bench [--filter NAME[,NAME...]] [--set NAME=VALUE[,...]] [--seconds S] [--repeats N] "
+     "[--json]",
+     imuwb::cli::runBench},
     {"calibrate", "fit a calibration profile (magnetometer, accelerometer, gyro) with Ceres",
      "calibrate mag|accel|gyro|all|thermal INPUT -o PROFILE.json [--calibration BASE.json] "
      "[--board NAME]"

@@ -230,6 +230,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
                 updateMagnetometer(m, e, mag_dt);
             }
         }
+        addMagnetometerDelayEvidence();
     }
     if (config_.robust.rest_bias_update) updateRest(s, dt);
     symmetrise();
@@ -394,37 +395,49 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     // Turning slower, the delay hardly shows and matters as little: the window starts again at
     // the next reading that turns fast enough.
     const bool estimate = cfg.estimate && cfg.prior_sigma_s > 0.0;
-    if (estimate && rate.squaredNorm() < kMinDelayEvidenceRate2)
+    if (estimate && rate.squaredNorm() < kMinDelayEvidenceRate2) {
         d.window_started = false;
-    else if (estimate) {
+    } else if (estimate) {
         const Eigen::Matrix3d& r = strapdownRotation();
-        const Vec3 f = r * m, w = r * rate;
-        if (!d.window_started) {
-            d.mean_field_uT = f;
-            d.mean_rate_radps = w;
-            d.window_started = true;
-        } else {
-            // A field the disturbance gate refused (robust) is no evidence of its timing.
-            if (!state_.disturbance.disturbed) {
-                const Vec3 x = (w - d.mean_rate_radps).cross(f);
-                d.information += x.squaredNorm();
-                d.correlation += x.dot(f - d.mean_field_uT);
-                // The delay is the board's, constant: solved for on every few readings only
-                // (a division's latency on every reading costs 2 % of the filter's time).
-                if (++d.readings % kMagDelaySolveInterval == 0) {
-                    const double w0 = derived_.mag_delay_prior_weight;
-                    d.estimate_s =
-                        std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
-                                   -kMaxMagDelay_s, kMaxMagDelay_s);
-                }
-            }
-            const double alpha = std::min(1.0, interval / cfg.window_s);
-            d.mean_field_uT += alpha * (f - d.mean_field_uT);
-            d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
-        }
+        d.pending_field_uT = r * m;
+        d.pending_rate_radps = r * rate;
+        d.pending_interval_s = interval;
+        d.pending = true;
     }
     const double delay = estimate ? d.estimate_s : cfg.prior_s;
     return m - delay * rate.cross(m);
+}
+
+void AttitudeEkf::addMagnetometerDelayEvidence() {
+    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
+    if (!d.pending) return;
+    d.pending = false;
+    // A field the disturbance gate refused (robust) is no evidence of its timing, neither in
+    // the sums nor in the window's means. The gate has judged this reading by now (before, the
+    // sums read its verdict on the reading before).
+    if (state_.disturbance.disturbed) return;
+    const Vec3& f = d.pending_field_uT;
+    const Vec3& w = d.pending_rate_radps;
+    if (!d.window_started) {
+        d.mean_field_uT = f;
+        d.mean_rate_radps = w;
+        d.window_started = true;
+        return;
+    }
+    const Vec3 x = (w - d.mean_rate_radps).cross(f);
+    d.information += x.squaredNorm();
+    d.correlation += x.dot(f - d.mean_field_uT);
+    // The delay is the board's, constant: solved for on every few readings only (a division's
+    // latency on every reading costs 2 % of the filter's time).
+    if (++d.readings % kMagDelaySolveInterval == 0) {
+        const MagnetometerDelay& cfg = config_.mag_delay;
+        const double w0 = derived_.mag_delay_prior_weight;
+        d.estimate_s = std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
+                                  -kMaxMagDelay_s, kMaxMagDelay_s);
+    }
+    const double alpha = std::min(1.0, d.pending_interval_s / config_.mag_delay.window_s);
+    d.mean_field_uT += alpha * (f - d.mean_field_uT);
+    d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {

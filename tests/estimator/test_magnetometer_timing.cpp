@@ -90,3 +90,35 @@ TEST(MagnetometerTiming, AHeldReadingIsNotANewOne) {
     EXPECT_LE(h.rejections.held_mag, repeats);
     EXPECT_EQ(h.rejections.zero_mag, 0u);
 }
+
+// "A field the disturbance gate refused is no evidence of its timing" held one reading late:
+// the regression read the gate's verdict on the reading before, so the first refused reading
+// of a disturbance entered the delay's sums (and its window's means) and the first good one
+// after it did not.
+TEST(MagnetometerTiming, ARefusedFieldIsNoEvidenceOfTheDelay) {
+    const Session base = wiggle();
+    AttitudeEkf robust(defaultEkfConfig("robust"));
+    const AttitudeEkfState::MagnetometerDelay& d = robust.state().mag_delay;
+    std::size_t k = 0;
+    // Into the run, at a reading that is evidence (turning fast, the window running).
+    for (; k < base.samples.size(); ++k) {
+        robust.update(base.samples[k]);
+        if (base.samples[k].t_s > 20.0 && d.window_started && d.readings > 100 &&
+            base.samples[k + 1].gyro_radps.norm() > 2.0 && !robust.magDisturbed())
+            break;
+    }
+    ASSERT_LT(k + 2, base.samples.size());
+    const double information = d.information;
+    const Vec3 mean_field = d.mean_field_uT;
+    ImuSample disturbed = base.samples[k + 1];
+    disturbed.mag_uT *= 2.0;  // twice the earth field's norm: refused by the gate
+    robust.update(disturbed);
+    ASSERT_TRUE(robust.magDisturbed());
+    EXPECT_EQ(d.information, information);
+    EXPECT_EQ(d.mean_field_uT, mean_field);
+    // The next good reading passes the gate and is evidence again.
+    const double after_refused = d.information;
+    robust.update(base.samples[k + 2]);
+    ASSERT_FALSE(robust.magDisturbed());
+    EXPECT_GT(d.information, after_refused);
+}

@@ -219,9 +219,11 @@ class AttitudeEkf final : public AttitudeFilter {
     const Eigen::Matrix3d& strapdownRotation();
     // The specific force as the accelerometer update sees it (robust.acc_inertial_lowpass_s).
     Vec3 inertialLowpass(const Vec3& acc_mps2);
-    // The reading turned back to the gyro's time by the delay's estimate, which it updates
-    // (MagnetometerDelay); interval_s: since the last reading.
+    // The reading turned back to the gyro's time by the delay's estimate (MagnetometerDelay);
+    // interval_s: since the last reading. The reading's evidence of the delay is held until
+    // the disturbance gate has judged it: addMagnetometerDelayEvidence() then takes it in.
     Vec3 alignMagnetometer(const Vec3& mag_uT, const Vec3& gyro_radps, double interval_s);
+    void addMagnetometerDelayEvidence();
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);

@@ -79,6 +79,11 @@ struct AttitudeEkfState {
         Vec3 mean_field_uT = Vec3::Zero();    // F_S, strapdown frame
         Vec3 mean_rate_radps = Vec3::Zero();  // Omega_S, at the same readings
         bool window_started = false;          // F_S and Omega_S hold a reading
+        // This reading in the strapdown frame, until the disturbance gate has judged it.
+        bool pending = false;
+        Vec3 pending_field_uT = Vec3::Zero();
+        Vec3 pending_rate_radps = Vec3::Zero();
+        double pending_interval_s = 0.0;
     } mag_delay;
 
     // |g| as this accelerometer sees it (learned with the earth field).
