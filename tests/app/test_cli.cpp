@@ -4,6 +4,7 @@
 #include <QJsonDocument>
 #include <QJsonObject>
 #include <QProcess>
+#include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
 
@@ -355,8 +356,12 @@ class TestCli : public QObject {
         QVERIFY2(delay > 0.009 && delay < 0.014, qPrintable(QString::number(delay)));
         QVERIFY(robust["rejections"].toObject()["held_mag"].toInt() > 1000);
         QVERIFY(gyro["mag_delay_s"].isNull());
+        // The text says the same number as the JSON.
         r = cli({"evaluate", trial});
-        QVERIFY2(r.out.contains("magnetometer delay      11."), qPrintable(r.out));
+        const QRegularExpressionMatch m =
+            QRegularExpression("magnetometer delay +([0-9.]+) ms behind the gyro").match(r.out);
+        QVERIFY2(m.hasMatch(), qPrintable(r.out));
+        QCOMPARE(m.captured(1), QString::number(1e3 * delay, 'f', 2));
     }
 
     void evaluateRefusesWhenNothingIsScored() {
