@@ -101,7 +101,7 @@ TEST(MagnetometerTiming, ARefusedFieldIsNoEvidenceOfTheDelay) {
     const AttitudeEkfState::MagnetometerDelay& d = robust.state().mag_delay;
     std::size_t k = 0;
     // Into the run, at a reading that is evidence (turning fast, the window running).
-    for (; k < base.samples.size(); ++k) {
+    for (; k + 2 < base.samples.size(); ++k) {
         robust.update(base.samples[k]);
         if (base.samples[k].t_s > 20.0 && d.window_started && d.readings > 100 &&
             base.samples[k + 1].gyro_radps.norm() > 2.0 && !robust.magDisturbed())
