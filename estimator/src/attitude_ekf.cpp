@@ -107,6 +107,9 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     config_ = config;
     derived_ = DerivedParameters(config);
     gate_ = SampleGate(config.gate);
+    // A new delay prior takes effect at once, not at the next solve (which a board that has not
+    // turned fast yet never reaches): the estimate is solved again from the sums with it.
+    if (config.mag_delay.estimate && config.mag_delay.prior_sigma_s > 0.0) solveMagnetometerDelay();
     // The step's and the interval's constants depend on the parameters.
     state_.step.dt_s = -1.0;
     state_.mag_step.dt_s = -1.0;
@@ -429,15 +432,23 @@ void AttitudeEkf::addMagnetometerDelayEvidence() {
     d.correlation += x.dot(f - d.mean_field_uT);
     // The delay is the board's, constant: solved for on every few readings only (a division's
     // latency on every reading costs 2 % of the filter's time).
-    if (++d.readings % kMagDelaySolveInterval == 0) {
-        const MagnetometerDelay& cfg = config_.mag_delay;
-        const double w0 = derived_.mag_delay_prior_weight;
-        d.estimate_s = std::clamp((d.correlation + w0 * cfg.prior_s) / (d.information + w0),
-                                  -kMaxMagDelay_s, kMaxMagDelay_s);
-    }
+    if (++d.readings % kMagDelaySolveInterval == 0) solveMagnetometerDelay();
     const double alpha = std::min(1.0, d.pending_interval_s / config_.mag_delay.window_s);
     d.mean_field_uT += alpha * (f - d.mean_field_uT);
     d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
+}
+
+void AttitudeEkf::solveMagnetometerDelay() {
+    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
+    const double prior = config_.mag_delay.prior_s;
+    if (d.information == 0.0) {
+        d.estimate_s = prior;  // no evidence: the prior itself (as magnetometerDelay_s() says)
+        return;
+    }
+    // Least squares with the prior as w0 readings' worth of evidence (MagnetometerDelay).
+    const double w0 = derived_.mag_delay_prior_weight;
+    d.estimate_s = std::clamp((d.correlation + w0 * prior) / (d.information + w0), -kMaxMagDelay_s,
+                              kMaxMagDelay_s);
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {

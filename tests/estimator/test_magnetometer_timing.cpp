@@ -122,3 +122,30 @@ TEST(MagnetometerTiming, ARefusedFieldIsNoEvidenceOfTheDelay) {
     ASSERT_FALSE(robust.magDisturbed());
     EXPECT_GT(d.information, after_refused);
 }
+
+// A delay prior changed on a running filter (the filter panel, --set on a live board) took
+// effect only at the delay's next solve, and never on a board that had not yet turned fast
+// enough: the filter turned its readings by the old prior while magnetometerDelay_s() said the
+// new one.
+TEST(MagnetometerTiming, ANewDelayPriorTakesEffectAtOnce) {
+    const Session base = wiggle();
+    AttitudeEkfConfig config = defaultEkfConfig("robust");
+    AttitudeEkf robust(config);
+    // Still at first: no evidence of the delay yet.
+    for (std::size_t k = 0; k < 50; ++k) robust.update(base.samples[k]);
+    ASSERT_EQ(robust.state().mag_delay.information, 0.0);
+    config.mag_delay.prior_s = 0.02;
+    robust.setConfig(config);
+    EXPECT_EQ(robust.state().mag_delay.estimate_s, 0.02);
+    EXPECT_EQ(robust.magnetometerDelay_s(), 0.02);
+    // With evidence, the estimate is solved again with the new prior at once, and what the
+    // filter applies is what it reports.
+    for (std::size_t k = 50; k < base.samples.size() / 2; ++k) robust.update(base.samples[k]);
+    ASSERT_GT(robust.state().mag_delay.information, 0.0);
+    const double before = robust.state().mag_delay.estimate_s;
+    config.mag_delay.prior_s = 0.05;
+    config.mag_delay.prior_sigma_s = 1e-4;  // a prior that outweighs the evidence
+    robust.setConfig(config);
+    EXPECT_NEAR(robust.state().mag_delay.estimate_s, 0.05, 0.005) << "was " << before;
+    EXPECT_EQ(robust.magnetometerDelay_s(), robust.state().mag_delay.estimate_s);
+}

@@ -224,6 +224,8 @@ class AttitudeEkf final : public AttitudeFilter {
     // the disturbance gate has judged it: addMagnetometerDelayEvidence() then takes it in.
     Vec3 alignMagnetometer(const Vec3& mag_uT, const Vec3& gyro_radps, double interval_s);
     void addMagnetometerDelayEvidence();
+    // The delay's estimate from the evidence so far and the prior.
+    void solveMagnetometerDelay();
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
