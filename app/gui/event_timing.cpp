@@ -9,12 +9,23 @@ EventTimingApplication::EventTimingApplication(int& argc, char** argv) : QApplic
     clock_.start();
 }
 
+namespace {
+// The nesting depth, restored however the event ends: an exception thrown in a nested event and
+// caught by the outer one's handler would otherwise leave it raised, and no later event would
+// be timed.
+struct DepthGuard {
+    explicit DepthGuard(int& depth) : depth_(depth) { ++depth_; }
+    ~DepthGuard() { --depth_; }
+    DepthGuard(const DepthGuard&) = delete;
+    DepthGuard& operator=(const DepthGuard&) = delete;
+    int& depth_;
+};
+}  // namespace
+
 bool EventTimingApplication::notify(QObject* receiver, QEvent* event) {
     if (!timing_ || depth_ > 0) {
-        ++depth_;
-        const bool r = QApplication::notify(receiver, event);
-        --depth_;
-        return r;
+        const DepthGuard nested(depth_);
+        return QApplication::notify(receiver, event);
     }
     // The receiver may be gone after its event: a deferred delete, or a single-shot timer,
     // which deletes itself in its timer event. So its names are taken before (the class name
@@ -23,11 +34,15 @@ bool EventTimingApplication::notify(QObject* receiver, QEvent* event) {
     const QString receiver_name = receiver->objectName();
     const qint64 start = clock_.nsecsElapsed();
     const QEvent::Type type = event->type();
-    ++depth_;
-    const bool r = QApplication::notify(receiver, event);
-    --depth_;
+    bool r = false;
+    {
+        const DepthGuard outer(depth_);
+        r = QApplication::notify(receiver, event);
+    }
     const double ms = (clock_.nsecsElapsed() - start) * 1e-6;
-    std::vector<SlowEvent>& slowest = start * 1e-9 < steady_from_s_ ? startup_ : steady_;
+    const bool at_startup = start * 1e-9 < steady_from_s_;
+    ++(at_startup ? timed_at_startup_ : timed_steady_);
+    std::vector<SlowEvent>& slowest = at_startup ? startup_ : steady_;
     if (slowest.size() < kKept || ms > slowest.back().ms) {
         std::string who = receiver_class;
         if (!receiver_name.isEmpty()) who += " " + receiver_name.toStdString();

@@ -29,6 +29,9 @@ class EventTimingApplication : public QApplication {
     // The slowest events, slowest first.
     const std::vector<SlowEvent>& slowestAtStartup() const { return startup_; }
     const std::vector<SlowEvent>& slowest() const { return steady_; }
+    // How many events were timed in each phase (the report's check that timing ran).
+    long timedAtStartup() const { return timed_at_startup_; }
+    long timedSteady() const { return timed_steady_; }
     static constexpr std::size_t kKept = 12;
 
   private:
@@ -37,4 +40,5 @@ class EventTimingApplication : public QApplication {
     int depth_ = 0;
     double steady_from_s_ = 0.0;
     std::vector<SlowEvent> startup_, steady_;
+    long timed_at_startup_ = 0, timed_steady_ = 0;
 };

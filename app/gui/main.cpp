@@ -267,7 +267,8 @@ int main(int argc, char** argv) {
                     events(app.slowest());
                     std::fprintf(f, "],\n \"slowest_startup_events\": [");
                     events(app.slowestAtStartup());
-                    std::fprintf(f, "]}\n");
+                    std::fprintf(f, "],\n \"events_timed\": {\"startup\": %ld, \"steady\": %ld}}\n",
+                                 app.timedAtStartup(), app.timedSteady());
                     std::fclose(f);
                 }
             }

@@ -123,25 +123,27 @@ class TestMainWindow : public QObject {
         // deleted itself in its own event, and the GUI crashed when --screenshot's timer fired.
         QTemporaryDir dir;
         const QString measured = dir.filePath("measure.json");
-        // --measure counts the events that start 2 s after launch as the steady state. Under a
-        // loaded ctest run the first frame (VTK's shaders on llvmpipe) once held the event loop
-        // until --quit-after 5 came due, and no steady event had ended when the report was
-        // written: 8 s leaves the steady state room on a slow start.
         QProcess gui;
         gui.start(IMUWB_GUI,
-                  {"--demo", "--quit-after", "8", "--screenshot", shot, "--measure", measured});
+                  {"--demo", "--quit-after", "5", "--screenshot", shot, "--measure", measured});
         QVERIFY(gui.waitForFinished(60000));
         const QString err = QString::fromUtf8(gui.readAllStandardError());
         QCOMPARE(gui.exitStatus(), QProcess::NormalExit);
         QCOMPARE(gui.exitCode(), 0);
         QFile json(measured);
         QVERIFY(json.open(QIODevice::ReadOnly));
-        const QJsonObject report = QJsonDocument::fromJson(json.readAll()).object();
-        QVERIFY(report.value("frames").toInt() > 0);
-        QVERIFY(!report.value("slowest_events").toArray().isEmpty());
+        const QByteArray text = json.readAll();
+        const QJsonObject report = QJsonDocument::fromJson(text).object();
+        QVERIFY2(report.value("frames").toInt() > 0, text.constData());
+        // Twice in a loaded ctest run no steady-state event was in the report: the report and
+        // the GUI's stderr say what happened if it comes again.
+        QVERIFY2(report.value("events_timed").toObject().value("steady").toInt() > 0,
+                 qPrintable(QString::fromUtf8(text) + err));
+        QVERIFY2(!report.value("slowest_events").toArray().isEmpty(),
+                 qPrintable(QString::fromUtf8(text) + err));
         const auto m = QRegularExpression("(\\d+) samples shown").match(err);
         QVERIFY2(m.hasMatch(), qPrintable(err));
-        QVERIFY2(m.captured(1).toInt() > 300, qPrintable(err));  // 200 Hz for about 7 s
+        QVERIFY2(m.captured(1).toInt() > 300, qPrintable(err));  // 200 Hz for about 4 s
         const auto first = QRegularExpression("first frame after (\\d+) ms").match(err);
         QVERIFY(first.hasMatch());
         QImage img(shot);
