@@ -109,7 +109,7 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     gate_ = SampleGate(config.gate);
     // A new delay prior takes effect at once, not at the next solve (which a board that has not
     // turned fast yet never reaches): the estimate is solved again from the sums with it.
-    if (config.mag_delay.estimate && config.mag_delay.prior_sigma_s > 0.0) solveMagnetometerDelay();
+    if (config.mag_delay.estimated()) solveMagnetometerDelay();
     // The step's and the interval's constants depend on the parameters.
     state_.step.dt_s = -1.0;
     state_.mag_step.dt_s = -1.0;
@@ -118,7 +118,7 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
 }
 
 std::optional<double> AttitudeEkf::magnetometerDelay_s() const {
-    if (config_.mag_delay.estimate && config_.mag_delay.prior_sigma_s > 0.0)
+    if (config_.mag_delay.estimated())
         return state_.mag_delay.information > 0.0 ? state_.mag_delay.estimate_s
                                                   : config_.mag_delay.prior_s;
     if (config_.mag_delay.prior_s != 0.0) return config_.mag_delay.prior_s;
@@ -266,8 +266,7 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     state_.kinetic.lowpass_acc_mps2 = s.acc_mps2;
     state_.rest.acc_mean_mps2 = s.acc_mps2;
     state_.rest.gyro_mean_radps = s.gyro_radps;
-    if (state_.mag_delay.information == 0.0)
-        state_.mag_delay.estimate_s = config_.mag_delay.prior_s;
+    if (state_.mag_delay.information == 0.0) solveMagnetometerDelay();  // the prior itself
     state_.initialised = true;
 }
 
@@ -397,7 +396,7 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     const Vec3 rate = gyro - state_.x.tail<3>();
     // Turning slower, the delay hardly shows and matters as little: the window starts again at
     // the next reading that turns fast enough.
-    const bool estimate = cfg.estimate && cfg.prior_sigma_s > 0.0;
+    const bool estimate = cfg.estimated();
     if (estimate && rate.squaredNorm() < kMinDelayEvidenceRate2) {
         d.window_started = false;
     } else if (estimate) {

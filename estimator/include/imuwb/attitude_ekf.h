@@ -145,6 +145,8 @@ struct MagnetometerDelay {
     double prior_sigma_s = 0.01;  // how far from prior_s the delay plausibly is
     double window_s = 0.5;        // the comparison window: long against the delay, short
                                   // against the gyro's drift
+    // Whether the delay is estimated (a prior of no spread is a known delay, used as given).
+    bool estimated() const { return estimate && prior_sigma_s > 0.0; }
 };
 
 struct AttitudeEkfConfig {
