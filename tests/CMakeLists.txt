@@ -79,6 +79,8 @@ target_link_libraries(test_ulog PRIVATE imuwb_flightlog)
 
 imuwb_gtest(test_magnetometer_timing integration estimator/test_magnetometer_timing.cpp)
 target_link_libraries(test_magnetometer_timing PRIVATE imuwb_estimator imuwb_simulation)
+imuwb_gtest(test_gyro_scale integration estimator/test_gyro_scale.cpp)
+target_link_libraries(test_gyro_scale PRIVATE imuwb_estimator imuwb_simulation)
 
 imuwb_gtest(test_reference_alignment unit estimator/test_reference_alignment.cpp)
 target_link_libraries(test_reference_alignment PRIVATE imuwb_estimator imuwb_simulation)

@@ -238,6 +238,11 @@ std::string formatEvaluation(const EvaluationResult& r) {
             "magnetometer delay   %8.2f ms behind the gyro (turned back by it; %zu held "
             "readings)\n",
             1e3 * *r.mag_delay_s, r.rejections.held_mag);
+    if (const auto& k = r.gyro_scale_correction)
+        s += printf(
+            "gyro scale           %+.2f / %+.2f / %+.2f %% (x/y/z; the true rate is the "
+            "reading times 1 + this)\n",
+            1e2 * k->x(), 1e2 * k->y(), 1e2 * k->z());
     s += printf("throughput           %.0f samples/s\n", r.samples_per_second);
     return s;
 }
@@ -278,6 +283,10 @@ std::string evaluationJson(const EvaluationResult& r, const char* magnetometer) 
         j["mag_delay_s"] = *r.mag_delay_s;
     else
         j["mag_delay_s"] = nullptr;
+    if (const auto& k = r.gyro_scale_correction)
+        j["gyro_scale_correction"] = {k->x(), k->y(), k->z()};
+    else
+        j["gyro_scale_correction"] = nullptr;
     return j.dump();
 }
 

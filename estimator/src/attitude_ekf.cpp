@@ -59,6 +59,9 @@ constexpr double kMaxMagDelay_s = 0.1;
 constexpr double kMinDelayEvidenceRate2 = 0.5 * 0.5;
 // ... and solves for it on every this many of those readings.
 constexpr int kMagDelaySolveInterval = 8;
+// The gyro's scale correction stays within +- this (GyroScale): beyond, the gyro is not
+// calibrated at all (a wrong full-scale setting), which no correction of this size mends.
+constexpr double kMaxGyroScale = 0.1;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
@@ -87,6 +90,11 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
         const double prior_ratio = c.mag_noise_uT / c.mag_delay.prior_sigma_s;
         mag_delay_prior_weight = prior_ratio * prior_ratio;
     }
+    if (c.gyro_scale.prior_sigma > 0.0) {
+        const double prior_ratio = c.mag_noise_uT / c.gyro_scale.prior_sigma;
+        gyro_scale_prior_weight = prior_ratio * prior_ratio;
+    }
+    gyro_scale_max_vibration2 = c.gyro_scale.max_vibration_mps2 * c.gyro_scale.max_vibration_mps2;
 }
 
 AttitudeEkf::AttitudeEkf(const AttitudeEkfConfig& config)
@@ -109,7 +117,7 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     gate_ = SampleGate(config.gate);
     // A new delay prior takes effect at once, not at the next solve (which a board that has not
     // turned fast yet never reaches): the estimate is solved again from the sums with it.
-    if (config.mag_delay.estimated()) solveMagnetometerDelay();
+    if (config.mag_delay.estimated() || config.gyro_scale.estimate) solveMagnetometerDelay();
     // The step's and the interval's constants depend on the parameters.
     state_.step.dt_s = -1.0;
     state_.mag_step.dt_s = -1.0;
@@ -123,6 +131,11 @@ std::optional<double> AttitudeEkf::magnetometerDelay_s() const {
                                                   : config_.mag_delay.prior_s;
     if (config_.mag_delay.prior_s != 0.0) return config_.mag_delay.prior_s;
     return std::nullopt;
+}
+
+std::optional<Vec3> AttitudeEkf::gyroScaleCorrection() const {
+    if (!config_.gyro_scale.estimate) return std::nullopt;
+    return state_.gyro_scale.estimate;
 }
 
 std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
@@ -169,6 +182,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
         fresh.gravity_mps2 = state_.gravity_mps2;
         fresh.mag_delay = state_.mag_delay;
         fresh.mag_delay.window_started = false;
+        fresh.gyro_scale = state_.gyro_scale;
         const Vec3 bias = state_.x.tail<3>();
         state_ = fresh;
         initialise(s);
@@ -177,11 +191,17 @@ bool AttitudeEkf::update(const ImuSample& s) {
         return true;
     }
     const double dt = g.dt_s;
+    // The true rate by the scale's estimate (GyroScale); the reading itself builds its evidence.
+    const Vec3 gyro =
+        config_.gyro_scale.estimate
+            ? Vec3(s.gyro_radps + s.gyro_radps.cwiseProduct(state_.gyro_scale.estimate))
+            : s.gyro_radps;
     // A last line of defence: an update that would make the state non-finite is undone (the
     // covariance restarts from its initial value; copying it every sample would cost more).
     const ekf::State x_before = state_.x;
     const bool guard = g.gyro_saturated && config_.robust.gyro_saturation_guard;
-    predict(s.gyro_radps, dt, guard);
+    predict(gyro, dt, guard);
+    if (config_.gyro_scale.estimate) integrateStrapdownRate(s.gyro_radps, dt);
     // The strapdown frame of the accelerometer low-pass and of the magnetometer's delay followed
     // the clipped rate: restart them.
     if (guard) {
@@ -210,7 +230,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
     if (g.mag_usable) {
         const double mag_dt = std::min(state_.mag_interval_s, kMaxMagInterval_s);
         state_.mag_interval_s = 0.0;
-        const Vec3 m = alignMagnetometer(s.mag_uT, s.gyro_radps, mag_dt);
+        const Vec3 m = alignMagnetometer(s.mag_uT, gyro, mag_dt);
         // The field in the earth frame by the current estimate: e = C(q) m (ekf_model.h); the
         // paper's three-axis update alone does not need it.
         const bool three_axis =
@@ -235,7 +255,7 @@ bool AttitudeEkf::update(const ImuSample& s) {
         }
         addMagnetometerDelayEvidence();
     }
-    if (config_.robust.rest_bias_update) updateRest(s, dt);
+    if (config_.robust.rest_bias_update) updateRest(s.acc_mps2, gyro, dt);
     symmetrise();
     // A sum is NaN or Inf if any term is (or if it overflows, which is a fault as well).
     if (!std::isfinite(state_.x.sum() + state_.p.sum())) {
@@ -322,7 +342,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Vec3& d = state_.step.bias_decay;
 
     x.head<4>() = a * q;
-    if (config_.robust.acc_inertial_lowpass_s > 0.0 || config_.mag_delay.estimate) {
+    if (config_.robust.acc_inertial_lowpass_s > 0.0 || config_.mag_delay.estimate ||
+        config_.gyro_scale.estimate) {
         // dq is a unit quaternion, so |q| stays 1 to rounding: one Newton step keeps it there.
         Quat4& sq = state_.strapdown.q;
         sq = a * sq;
@@ -397,9 +418,10 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     // Turning slower, the delay hardly shows and matters as little: the window starts again at
     // the next reading that turns fast enough.
     const bool estimate = cfg.estimated();
-    if (estimate && rate.squaredNorm() < kMinDelayEvidenceRate2) {
+    const bool compare = estimate || config_.gyro_scale.estimate;
+    if (compare && rate.squaredNorm() < kMinDelayEvidenceRate2) {
         d.window_started = false;
-    } else if (estimate) {
+    } else if (compare) {
         const Eigen::Matrix3d& r = strapdownRotation();
         d.pending_field_uT = r * m;
         d.pending_rate_radps = r * rate;
@@ -420,26 +442,61 @@ void AttitudeEkf::addMagnetometerDelayEvidence() {
     if (state_.disturbance.disturbed) return;
     const Vec3& f = d.pending_field_uT;
     const Vec3& w = d.pending_rate_radps;
+    AttitudeEkfState::GyroScale& gs = state_.gyro_scale;
     if (!d.window_started) {
         d.mean_field_uT = f;
         d.mean_rate_radps = w;
+        gs.turn_from_mean.setZero();
         d.window_started = true;
         return;
     }
     const Vec3 x = (w - d.mean_rate_radps).cross(f);
-    d.information += x.squaredNorm();
-    d.correlation += x.dot(f - d.mean_field_uT);
-    // The delay is the board's, constant: solved for on every few readings only (a division's
-    // latency on every reading costs 2 % of the filter's time).
-    if (++d.readings % kMagDelaySolveInterval == 0) solveMagnetometerDelay();
+    Vec3 nu = f - d.mean_field_uT;
     const double alpha = std::min(1.0, d.pending_interval_s / config_.mag_delay.window_s);
+    if (config_.gyro_scale.estimate) {
+        // X = [F_S]x (K - K_bar) (GyroScale), column by column.
+        const Eigen::Matrix3d& k = gs.turn_from_mean;
+        // The readings of a window share their errors (GyroScale): every few of them carry
+        // nearly all its evidence, at an eighth of the arithmetic. While the board vibrates or
+        // is knocked, the gyro follows a fast turn that the magnetometer's own filter passes at
+        // less than its full gain: no evidence of the scale.
+        const bool steady =
+            state_.acc_weight.vibration_variance_mps2 < derived_.gyro_scale_max_vibration2;
+        if (steady && (d.readings + 1) % kMagDelaySolveInterval == 0) {
+            ++gs.readings;
+            Eigen::Matrix3d xs;
+            for (int j = 0; j < 3; ++j) xs.col(j) = d.mean_field_uT.cross(k.col(j));
+            nu += xs * gs.estimate;
+            gs.information.noalias() += xs.transpose() * xs;
+            gs.delay_cross.noalias() += xs.transpose() * x;
+            gs.correlation.noalias() += xs.transpose() * nu;
+        }
+        gs.turn_from_mean *= 1.0 - alpha;  // K_bar += alpha (K - K_bar)
+        if (steady) gs.windows += alpha;
+    }
+    d.information += x.squaredNorm();
+    d.correlation += x.dot(nu);
+    // The delay (and the scale) are the board's, constant: solved for on every few readings
+    // only (a division's latency on every reading costs 2 % of the filter's time).
+    if (++d.readings % kMagDelaySolveInterval == 0) solveMagnetometerDelay();
     d.mean_field_uT += alpha * (f - d.mean_field_uT);
     d.mean_rate_radps += alpha * (w - d.mean_rate_radps);
+}
+
+void AttitudeEkf::integrateStrapdownRate(const Vec3& gyro_reading, double dt) {
+    if (!state_.mag_delay.window_started) return;
+    // K += R_S diag(omega_reading) dt (GyroScale): column j is R_S's scaled by omega_j dt.
+    const Vec3 theta = gyro_reading * dt;
+    state_.gyro_scale.turn_from_mean.noalias() += strapdownRotation() * theta.asDiagonal();
 }
 
 void AttitudeEkf::solveMagnetometerDelay() {
     AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
     const double prior = config_.mag_delay.prior_s;
+    if (config_.gyro_scale.estimate) {
+        solveDelayAndGyroScale();
+        return;
+    }
     if (d.information == 0.0) {
         d.estimate_s = prior;  // no evidence: the prior itself (as magnetometerDelay_s() says)
         return;
@@ -448,6 +505,38 @@ void AttitudeEkf::solveMagnetometerDelay() {
     const double w0 = derived_.mag_delay_prior_weight;
     d.estimate_s = std::clamp((d.correlation + w0 * prior) / (d.information + w0), -kMaxMagDelay_s,
                               kMaxMagDelay_s);
+}
+
+void AttitudeEkf::solveDelayAndGyroScale() {
+    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
+    AttitudeEkfState::GyroScale& gs = state_.gyro_scale;
+    const double prior = config_.mag_delay.prior_s;
+    // Least squares for theta = [delta, s] with the priors as evidence (GyroScale):
+    // (N + W) theta = c + W theta_prior, s's prior 0, counted once per window of readings.
+    Eigen::Matrix3d scale_normal = gs.information;
+    const double readings_per_window =
+        gs.windows > 0.0 ? std::max(1.0, static_cast<double>(gs.readings) / gs.windows) : 1.0;
+    scale_normal.diagonal().array() += derived_.gyro_scale_prior_weight * readings_per_window;
+    Vec3 scale;
+    if (config_.mag_delay.estimated()) {
+        const double w0 = derived_.mag_delay_prior_weight;
+        Eigen::Matrix4d normal;
+        normal(0, 0) = d.information + w0;
+        normal.block<3, 1>(1, 0) = gs.delay_cross;
+        normal.block<1, 3>(0, 1) = gs.delay_cross.transpose();
+        normal.bottomRightCorner<3, 3>() = scale_normal;
+        Eigen::Vector4d right;
+        right(0) = d.correlation + w0 * prior;
+        right.tail<3>() = gs.correlation;
+        const Eigen::Vector4d theta = normal.llt().solve(right);
+        d.estimate_s = std::clamp(theta(0), -kMaxMagDelay_s, kMaxMagDelay_s);
+        scale = theta.tail<3>();
+    } else {
+        // The delay as given: what it explains is taken off before the scale's solve.
+        scale = scale_normal.llt().solve(gs.correlation - prior * gs.delay_cross);
+        d.estimate_s = prior;
+    }
+    gs.estimate = scale.cwiseMax(-kMaxGyroScale).cwiseMin(kMaxGyroScale);
 }
 
 void AttitudeEkf::updateAccelerometer(const Vec3& f, double dt) {
@@ -703,11 +792,11 @@ bool AttitudeEkf::magneticallyDisturbed(const Vec3& e, double dt) {
     return true;
 }
 
-void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
+void AttitudeEkf::updateRest(const Vec3& acc, const Vec3& gyro, double dt) {
     const RobustExtensions& cfg = config_.robust;
     AttitudeEkfState::Rest& rest = state_.rest;
-    rest.acc_mean_mps2 += state_.step.rest_mean_alpha * (s.acc_mps2 - rest.acc_mean_mps2);
-    rest.gyro_mean_radps += state_.step.rest_rate_alpha * (s.gyro_radps - rest.gyro_mean_radps);
+    rest.acc_mean_mps2 += state_.step.rest_mean_alpha * (acc - rest.acc_mean_mps2);
+    rest.gyro_mean_radps += state_.step.rest_rate_alpha * (gyro - rest.gyro_mean_radps);
     // Compared squared where a square root is not needed.
     // The rate is compared with the bias estimate, and a bias not yet learned is no motion:
     // the threshold widens by what the estimate's own uncertainty allows (kRestBiasSigmas sigma
@@ -716,10 +805,9 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     const double gyro2 = cfg.rest_gyro_threshold_radps * cfg.rest_gyro_threshold_radps +
                          kRestBiasSigmas * kRestBiasSigmas * state_.p.block<3, 3>(4, 4).trace();
     const double acc2 = cfg.rest_acc_threshold_mps2 * cfg.rest_acc_threshold_mps2;
-    const bool still =
-        (rest.gyro_mean_radps - state_.x.tail<3>()).squaredNorm() < gyro2 &&
-        (s.acc_mps2 - rest.acc_mean_mps2).squaredNorm() < acc2 &&
-        std::abs(s.acc_mps2.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2;
+    const bool still = (rest.gyro_mean_radps - state_.x.tail<3>()).squaredNorm() < gyro2 &&
+                       (acc - rest.acc_mean_mps2).squaredNorm() < acc2 &&
+                       std::abs(acc.norm() - state_.gravity_mps2) < cfg.rest_acc_threshold_mps2;
     rest.duration_s = still ? rest.duration_s + dt : 0.0;
     if (!atRest()) return;
     // The gyro reading measures the bias: H = [0, I], three rows at once.
@@ -727,7 +815,7 @@ void AttitudeEkf::updateRest(const ImuSample& s, double dt) {
     const Eigen::Matrix3d gram =
         state_.p.block<3, 3>(4, 4) + cfg.rest_bias_noise_radps * cfg.rest_bias_noise_radps *
                                          state_.step.reference_scale * Eigen::Matrix3d::Identity();
-    const Vec3 nu = s.gyro_radps - state_.x.tail<3>();
+    const Vec3 nu = gyro - state_.x.tail<3>();
     ekf::batchUpdate<3>(state_.x, state_.p, a, gram, nu, ekf::GainShape::Full, true);
 }
 

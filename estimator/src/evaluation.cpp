@@ -148,6 +148,7 @@ EvaluationResult evaluate(AttitudeFilter& filter, const Session& session,
     r.reference = &reference == &session.truth ? "truth" : "reference";
     r.rejections = filter.rejections();
     r.mag_delay_s = filter.magnetometerDelay_s();
+    r.gyro_scale_correction = filter.gyroScaleCorrection();
     r.rejected = r.rejections.samplesRejected();
     r.filter_seconds = seconds;
     r.samples_per_second = seconds > 0.0 ? static_cast<double>(r.samples) / seconds : 0.0;

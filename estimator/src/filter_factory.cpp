@@ -74,6 +74,10 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // full gain does better than its tilt-only projection: every leave-one-trial-out fold
         // chose it (docs/estimator.md, loss -0.613 against -0.577).
         r.acc_tilt_only = false;
+        // The gyro's scale, learned from the field while the board turns (GyroScale, with its
+        // physical defaults; cross-validated, the folds chose a prior of 2.2-3.6 % and a
+        // vibration limit of 0.33-0.58 m/s^2: docs/estimator.md, "The gyro's scale").
+        c.gyro_scale.estimate = true;
         return c;
     }
     throw std::invalid_argument("'" + name + "' is not an EKF filter (EKF filters: paper, " +

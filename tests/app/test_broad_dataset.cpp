@@ -110,6 +110,34 @@ class TestBroadDataset : public QObject {
         }
     }
 
+    // A consumer gyro's scale is often 1-3 % off (docs/estimator.md, "The gyro's scale").
+    // Measured on trial 21 with every gyro reading x 0.99, before the estimate: robust's
+    // inclination RMSE 1.67 -> 10.9 deg, heading 1.80 -> 17.1 deg (the drift made the
+    // accelerometer doubted for 110 s and the field refused by the dip gate). With it: 3.1 / 6.3
+    // deg, against 1.20 / 1.60 with the true gyro, and the correction 0.8-1.0 % above the true
+    // gyro's (the truth: 1.01 %).
+    void aGyroScaleErrorIsLearned() {
+        const Session s = io::readBroadTrial(trialPath("21_undisturbed_fast_combined.mat"));
+        Session scaled = s;
+        for (ImuSample& smp : scaled.samples) smp.gyro_radps *= 0.99;
+        AttitudeEkf on_true(defaultEkfConfig("robust")), on_scaled(defaultEkfConfig("robust"));
+        const EvaluationResult r_true = evaluate(on_true, s),
+                               r_scaled = evaluate(on_scaled, scaled);
+        const Vec3 learned = on_scaled.gyroScaleCorrection().value_or(Vec3::Zero()) -
+                             on_true.gyroScaleCorrection().value_or(Vec3::Zero());
+        qInfo(
+            "inclination RMSE %.2f deg true gyro, %.2f x 0.99; heading %.2f / %.2f deg; "
+            "correction learned %+.2f %+.2f %+.2f %% (truth %+.2f)",
+            r_true.inclination_rmse_deg, r_scaled.inclination_rmse_deg, r_true.heading_rmse_deg,
+            r_scaled.heading_rmse_deg, 1e2 * learned.x(), 1e2 * learned.y(), 1e2 * learned.z(),
+            1e2 * (1.0 / 0.99 - 1.0));
+        QVERIFY(r_scaled.inclination_rmse_deg < 3.0 * r_true.inclination_rmse_deg);
+        QVERIFY(r_scaled.heading_rmse_deg < 5.0 * r_true.heading_rmse_deg);
+        for (int axis = 0; axis < 3; ++axis)
+            QVERIFY2(learned[axis] > 0.006 && learned[axis] < 0.013,
+                     qPrintable(QString("axis %1: %2").arg(axis).arg(learned[axis])));
+    }
+
     // Measured: BROAD's magnetometer lags its gyro by 10.7-12.6 ms (regressed against the
     // optical truth, time-aligned, on trials 06, 15, 21 and 28) and repeats 29 % of its
     // readings. The filter's own estimate, from the readings alone, must find the same.

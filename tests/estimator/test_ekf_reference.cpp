@@ -189,8 +189,10 @@ Divergence compareStepByStep(AttitudeEkfConfig config, const std::string& scenar
     sim::SimulatedSession sim = sim::simulate(spec);
     config.mag_reference_ned_uT = sim.sensor.earth_field_ned_uT;
     // The reference is the EKF's algebra; the magnetometer's delay (MagnetometerDelay) turns a
-    // reading before the EKF sees it and has its own tests (test_magnetometer_timing).
+    // reading, and the gyro's scale (GyroScale) a rate, before the EKF sees it, and each has its
+    // own tests (test_magnetometer_timing, test_gyro_scale).
     config.mag_delay.estimate = false;
+    config.gyro_scale.estimate = false;
     AttitudeEkf filter(config);
     auto& samples = sim.session.samples;
     for (std::size_t i = 0; i < samples.size(); ++i)

@@ -149,6 +149,35 @@ struct MagnetometerDelay {
     bool estimated() const { return estimate && prior_sigma_s > 0.0; }
 };
 
+// The gyro's scale factor per axis (docs/estimator.md, "The gyro's scale"): a consumer gyro
+// reads 1-3 % off before calibration, and at 700 deg/s 1 % turns the estimate by 7 deg/s, which
+// the accelerometer's sustained level then takes for kinetic acceleration. The true rate is
+// omega = (1 + s) omega_reading (per axis) - b. With s estimated, the drift it leaves in the
+// strapdown frame S (the MagnetometerDelay comparison) is linear in what is left of it:
+//   d f_S / dt = [f_S]x R_S diag(omega_reading) s,
+// so over the comparison's window nu = f_S - F_S = delta x + X s + noise with
+// X = [F_S]x (K - K_bar), K = integral of R_S diag(omega_reading) dt, K_bar its window mean,
+// solved jointly with the delay (both leave a drift that follows the turn) with the prior
+// s = 0. Learned from readings of an undisturbed field while the board turns: the evidence grows
+// with the turn, as the error does. The readings of one window share their errors (the field's
+// calibration residual turns with the board as a scale error would, and a 1 uT residual in
+// 50 reads as 2 %), so the prior is weighed as one reading per window, not per reading:
+// (mag_noise / prior_sigma)^2 times the readings in a window. Measured on BROAD: weighed per
+// reading the slow trials' estimates scattered by +-3 %, per window by +-0.3 %.
+struct GyroScale {
+    bool estimate = false;
+    // How far from 1 a gyro's scale plausibly is [-]: the MPU-6050's data sheet allows +-3 %.
+    double prior_sigma = 0.03;
+    // Readings while the accelerometer's vibration (AccelerometerTrust::vibration_noise) is
+    // above this [m/s^2, std per axis] are no evidence: a vibrating or knocked board turns
+    // faster than the magnetometer's own filter follows at full gain, which reads as a scale
+    // below 1 (BROAD's tapping trial learned -1.3 % on y from its knocks). A hand's motion stays
+    // below it: on BROAD's undisturbed trials the median is 0.07-0.11 m/s^2 and the 99th
+    // percentile of the fastest 0.42; the tapping trial's median is 0.41 (up to 10), a phone
+    // vibrating beside the board gives 1.5.
+    double max_vibration_mps2 = 0.5;
+};
+
 struct AttitudeEkfConfig {
     std::string name = "paper";
     SampleGateConfig gate;
@@ -163,6 +192,7 @@ struct AttitudeEkfConfig {
     double acc_noise_mps2 = 0.1;
     double mag_noise_uT = 10.0;
     MagnetometerDelay mag_delay;
+    GyroScale gyro_scale;
     KineticAccelerationNoise kinetic;
     AccelerometerTrust trust;
     // Earth field m_r in NED [uT]; learned from the first learn_duration_s when not given.
@@ -189,6 +219,8 @@ class AttitudeEkf final : public AttitudeFilter {
     }
     const RejectionCounts& rejections() const override { return rejections_; }
     std::optional<double> magnetometerDelay_s() const override;
+    // The gyro's scale correction s per axis (GyroScale), while it is estimated.
+    std::optional<Vec3> gyroScaleCorrection() const override;
     void reset() override;
     std::unique_ptr<AttitudeFilter> clone() const override {
         return std::make_unique<AttitudeEkf>(*this);
@@ -226,8 +258,12 @@ class AttitudeEkf final : public AttitudeFilter {
     // the disturbance gate has judged it: addMagnetometerDelayEvidence() then takes it in.
     Vec3 alignMagnetometer(const Vec3& mag_uT, const Vec3& gyro_radps, double interval_s);
     void addMagnetometerDelayEvidence();
-    // The delay's estimate from the evidence so far and the prior.
+    // The delay's estimate, and the gyro's scale's when estimated (GyroScale), from the
+    // evidence so far and the priors.
     void solveMagnetometerDelay();
+    void solveDelayAndGyroScale();
+    // K of GyroScale over this step, with the reading's rate before the scale correction.
+    void integrateStrapdownRate(const Vec3& gyro_reading_radps, double dt_s);
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
@@ -247,7 +283,7 @@ class AttitudeEkf final : public AttitudeFilter {
     static double sustainedGrowth(double& level_rad2, double innovation_rad2,
                                   double own_variance_rad2, double inverse_accuracy2, double alpha,
                                   double max_growth);
-    void updateRest(const ImuSample& s, double dt_s);
+    void updateRest(const Vec3& acc_mps2, const Vec3& gyro_radps, double dt_s);
     void learnReference(const Vec3& earth_uT, double dt_s);
     // Rotates the estimate (and P) about the earth's vertical: q <- q_z(angle) (x) q.
     void turnAboutVertical(double angle_rad);
@@ -264,6 +300,8 @@ class AttitudeEkf final : public AttitudeFilter {
         double sin_dip_tolerance = 0.0;          // sin(robust.mag_dip_tolerance_rad)
         double mag_delay_prior_weight =
             0.0;  // w0 = (mag_noise / prior_sigma)^2 (MagnetometerDelay)
+        double gyro_scale_prior_weight = 0.0;    // (mag_noise / prior_sigma)^2 (GyroScale)
+        double gyro_scale_max_vibration2 = 0.0;  // GyroScale::max_vibration_mps2^2
         explicit DerivedParameters(const AttitudeEkfConfig& c);
     } derived_;
     SampleGate gate_;

@@ -86,6 +86,22 @@ struct AttitudeEkfState {
         double pending_interval_s = 0.0;
     } mag_delay;
 
+    // The gyro's scale correction and its evidence, from the same comparison (GyroScale).
+    struct GyroScale {
+        Vec3 estimate = Vec3::Zero();  // s: the true rate is (1 + s) times the reading
+        // The window's regressor K - K_bar, kept as one matrix: each step adds K's increment,
+        // each reading takes its share alpha off as the mean K_bar follows.
+        Eigen::Matrix3d turn_from_mean = Eigen::Matrix3d::Zero();
+        // The normal equations' parts beside the delay's two sums: sum X^T X, sum X^T x and
+        // sum X^T nu, nu taken as if no correction had been applied (nu + X s), so that the
+        // sums hold evidence of s itself whatever the estimate was at each reading.
+        Eigen::Matrix3d information = Eigen::Matrix3d::Zero();  // [uT^2]
+        Vec3 delay_cross = Vec3::Zero();                        // [uT^2/s]
+        Vec3 correlation = Vec3::Zero();                        // [uT^2]
+        long readings = 0;                                      // in the three sums
+        double windows = 0.0;  // the evidence's length in windows: sum of interval / window
+    } gyro_scale;
+
     // |g| as this accelerometer sees it (learned with the earth field).
     double gravity_mps2 = kStandardGravity_mps2;
 

@@ -51,6 +51,10 @@ class AttitudeFilter {
     // The magnetometer's delay behind the gyro [s] the filter turns its readings by (estimated
     // or given, attitude_ekf.h); nullopt for a filter that does not.
     virtual std::optional<double> magnetometerDelay_s() const { return std::nullopt; }
+    // The gyro's scale correction s per axis [-] the filter applies, the true rate being
+    // (1 + s) times the reading (attitude_ekf.h, GyroScale); nullopt for a filter that does not
+    // estimate it.
+    virtual std::optional<Vec3> gyroScaleCorrection() const { return std::nullopt; }
     // Forgets all state; the next sample initialises again.
     virtual void reset() = 0;
     // A copy with the same configuration and state, which goes on as this one would (so a

@@ -53,6 +53,8 @@ struct EvaluationResult {
     RejectionCounts rejections;
     // The magnetometer's delay the filter found or was given at the end (attitude_filter.h).
     std::optional<double> mag_delay_s;
+    // The gyro's scale correction per axis the filter found at the end (attitude_filter.h).
+    std::optional<Vec3> gyro_scale_correction;
     double filter_seconds = 0.0;      // wall time spent inside the filter
     double samples_per_second = 0.0;  // samples / filter_seconds
 };
