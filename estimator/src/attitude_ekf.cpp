@@ -62,6 +62,13 @@ constexpr int kMagDelaySolveInterval = 8;
 // The gyro's scale correction stays within +- this (GyroScale): beyond, the gyro is not
 // calibrated at all (a wrong full-scale setting), which no correction of this size mends.
 constexpr double kMaxGyroScale = 0.1;
+// The error of the scale's comparison per reading [uT], on which its prior's weight
+// (GyroScale) rests. Not the magnetometer's noise: the field's calibration residual, which turns
+// with the board as a scale error would and which a window's readings (and the next windows' of
+// a slowly turning board) share. Only its ratio to the prior's spread matters; with 3 %
+// cross-validated (docs/estimator.md, "The gyro's scale"). Tied to `mag_noise` instead, a user
+// who gave the magnetometer's true noise (1 uT) would have weakened the prior a hundredfold.
+constexpr double kGyroScaleEvidenceNoise_uT = 10.0;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
@@ -91,7 +98,7 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
         mag_delay_prior_weight = prior_ratio * prior_ratio;
     }
     if (c.gyro_scale.prior_sigma > 0.0) {
-        const double prior_ratio = c.mag_noise_uT / c.gyro_scale.prior_sigma;
+        const double prior_ratio = kGyroScaleEvidenceNoise_uT / c.gyro_scale.prior_sigma;
         gyro_scale_prior_weight = prior_ratio * prior_ratio;
     }
     gyro_scale_max_vibration2 = c.gyro_scale.max_vibration_mps2 * c.gyro_scale.max_vibration_mps2;

@@ -113,8 +113,8 @@ class TestBroadDataset : public QObject {
     // A consumer gyro's scale is often 1-3 % off (docs/estimator.md, "The gyro's scale").
     // Measured on trial 21 with every gyro reading x 0.99, before the estimate: robust's
     // inclination RMSE 1.67 -> 10.9 deg, heading 1.80 -> 17.1 deg (the drift made the
-    // accelerometer doubted for 110 s and the field refused by the dip gate). With it: 3.1 / 6.3
-    // deg, against 1.20 / 1.60 with the true gyro, and the correction 0.8-1.0 % above the true
+    // accelerometer doubted for 110 s and the field refused by the dip gate). With it: 3.2 / 6.5
+    // deg, against 1.20 / 1.59 with the true gyro, and the correction 0.83-1.03 % above the true
     // gyro's (the truth: 1.01 %).
     void aGyroScaleErrorIsLearned() {
         const Session s = io::readBroadTrial(trialPath("21_undisturbed_fast_combined.mat"));

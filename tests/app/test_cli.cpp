@@ -7,6 +7,7 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <cmath>
 
 #include "cli_run.h"
 
@@ -339,6 +340,32 @@ class TestCli : public QObject {
                 recorded["inclination_rmse_deg"].toDouble());
         r = cli({"evaluate", trial, "--align-reference", "auto"});
         QVERIFY2(r.out.startsWith("truth offset -0.00"), qPrintable(r.out));
+    }
+
+    // The gyro's scale correction robust learned is the user's to see (a gyro that needs
+    // `calibrate gyro`): three numbers in the JSON, a line in the text; null for a filter
+    // without one.
+    void evaluateSaysTheGyrosScale() {
+        const QString trial =
+            QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
+        Run r = cli({"evaluate", trial, "--filter", "robust,paper", "--json"});
+        QCOMPARE(r.code, 0);
+        const QList<QJsonObject> lines = jsonLines(r.out);
+        QCOMPARE(lines.size(), 2);
+        const QJsonArray scale = lines[0]["gyro_scale_correction"].toArray();
+        QCOMPARE(scale.size(), 3);
+        for (const QJsonValue& axis : scale)  // BROAD's gyro: 0.1-0.3 % slow
+            QVERIFY2(std::abs(axis.toDouble()) < 0.01,
+                     qPrintable(QString::number(axis.toDouble())));
+        QVERIFY(lines[1]["gyro_scale_correction"].isNull());
+        r = cli({"evaluate", trial});
+        const QRegularExpressionMatch m =
+            QRegularExpression("gyro scale +([-+0-9.]+) / ([-+0-9.]+) / ([-+0-9.]+) %")
+                .match(r.out);
+        QVERIFY2(m.hasMatch(), qPrintable(r.out));
+        for (int axis = 0; axis < 3; ++axis)
+            QCOMPARE(m.captured(axis + 1),
+                     QString::asprintf("%+.2f", 1e2 * scale[axis].toDouble()));
     }
 
     // The magnetometer's delay the filter found is the user's to see (to set it in firmware, or

@@ -84,6 +84,14 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     filters_dock->setWidget(filter_panel_);
     showCalibrationState("none");
     addDockWidget(Qt::LeftDockWidgetArea, filters_dock);
+    // Stacked under the connection and the reference, the parameter table kept two rows at
+    // 1500 x 950 (a five-row minimum made the window 1023 px high, more than a laptop's
+    // screen); tabbed with the reference and the bench, which are set up once, it has the
+    // column's height. The filters are in front.
+    if (auto* reference_dock = findChild<QDockWidget*>("referenceDock")) {
+        tabifyDockWidget(reference_dock, filters_dock);
+        filters_dock->raise();
+    }
     {
         QSettings settings;
         try {

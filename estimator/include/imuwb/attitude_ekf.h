@@ -162,7 +162,8 @@ struct MagnetometerDelay {
 // with the turn, as the error does. The readings of one window share their errors (the field's
 // calibration residual turns with the board as a scale error would, and a 1 uT residual in
 // 50 reads as 2 %), so the prior is weighed as one reading per window, not per reading:
-// (mag_noise / prior_sigma)^2 times the readings in a window. Measured on BROAD: weighed per
+// (e / prior_sigma)^2 times the readings in a window, e the comparison's error per reading
+// (attitude_ekf.cpp, kGyroScaleEvidenceNoise_uT). Measured on BROAD: weighed per
 // reading the slow trials' estimates scattered by +-3 %, per window by +-0.3 %.
 struct GyroScale {
     bool estimate = false;
@@ -300,7 +301,7 @@ class AttitudeEkf final : public AttitudeFilter {
         double sin_dip_tolerance = 0.0;          // sin(robust.mag_dip_tolerance_rad)
         double mag_delay_prior_weight =
             0.0;  // w0 = (mag_noise / prior_sigma)^2 (MagnetometerDelay)
-        double gyro_scale_prior_weight = 0.0;    // (mag_noise / prior_sigma)^2 (GyroScale)
+        double gyro_scale_prior_weight = 0.0;    // (e / prior_sigma)^2 (GyroScale)
         double gyro_scale_max_vibration2 = 0.0;  // GyroScale::max_vibration_mps2^2
         explicit DerivedParameters(const AttitudeEkfConfig& c);
     } derived_;
