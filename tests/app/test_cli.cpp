@@ -22,6 +22,18 @@ QList<QJsonObject> jsonLines(const QString& out) {
         objects.append(QJsonDocument::fromJson(line.toUtf8()).object());
     return objects;
 }
+
+// BROAD's fast combined trial (real readings, a magnetometer 11 ms late, a gyro 0.1-0.3 % slow).
+const QString kBroadTrial21 =
+    QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
+
+// `evaluate TRIAL --filter A,B --json`: exit 0 and one object per filter, or empty.
+QList<QJsonObject> evaluateTwoFiltersJson(const QString& trial, const QString& filters) {
+    const Run r = cli({"evaluate", trial, "--filter", filters, "--json"});
+    const QList<QJsonObject> lines = jsonLines(r.out);
+    if (r.code != 0 || lines.size() != 2) return {};
+    return lines;
+}
 }  // namespace
 
 class TestCli : public QObject {
@@ -346,11 +358,7 @@ class TestCli : public QObject {
     // `calibrate gyro`): three numbers in the JSON, a line in the text; null for a filter
     // without one.
     void evaluateSaysTheGyrosScale() {
-        const QString trial =
-            QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
-        Run r = cli({"evaluate", trial, "--filter", "robust,paper", "--json"});
-        QCOMPARE(r.code, 0);
-        const QList<QJsonObject> lines = jsonLines(r.out);
+        const QList<QJsonObject> lines = evaluateTwoFiltersJson(kBroadTrial21, "robust,paper");
         QCOMPARE(lines.size(), 2);
         const QJsonArray scale = lines[0]["gyro_scale_correction"].toArray();
         QCOMPARE(scale.size(), 3);
@@ -358,7 +366,7 @@ class TestCli : public QObject {
             QVERIFY2(std::abs(axis.toDouble()) < 0.01,
                      qPrintable(QString::number(axis.toDouble())));
         QVERIFY(lines[1]["gyro_scale_correction"].isNull());
-        r = cli({"evaluate", trial});
+        const Run r = cli({"evaluate", kBroadTrial21});
         const QRegularExpressionMatch m =
             QRegularExpression("gyro scale +([-+0-9.]+) / ([-+0-9.]+) / ([-+0-9.]+) %")
                 .match(r.out);
@@ -371,11 +379,7 @@ class TestCli : public QObject {
     // The magnetometer's delay the filter found is the user's to see (to set it in firmware, or
     // in PX4's EKF2_MAG_DELAY): in the JSON and the text; null for a filter without one.
     void evaluateSaysTheMagnetometersDelay() {
-        const QString trial =
-            QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
-        Run r = cli({"evaluate", trial, "--filter", "robust,gyro", "--json"});
-        QCOMPARE(r.code, 0);
-        const QList<QJsonObject> lines = jsonLines(r.out);
+        const QList<QJsonObject> lines = evaluateTwoFiltersJson(kBroadTrial21, "robust,gyro");
         QCOMPARE(lines.size(), 2);
         const QJsonObject& robust = lines[0];
         const QJsonObject& gyro = lines[1];
@@ -384,7 +388,7 @@ class TestCli : public QObject {
         QVERIFY(robust["rejections"].toObject()["held_mag"].toInt() > 1000);
         QVERIFY(gyro["mag_delay_s"].isNull());
         // The text says the same number as the JSON.
-        r = cli({"evaluate", trial});
+        const Run r = cli({"evaluate", kBroadTrial21});
         const QRegularExpressionMatch m =
             QRegularExpression("magnetometer delay +([0-9.]+) ms behind the gyro").match(r.out);
         QVERIFY2(m.hasMatch(), qPrintable(r.out));
