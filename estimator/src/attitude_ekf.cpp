@@ -145,6 +145,11 @@ std::optional<Vec3> AttitudeEkf::gyroScaleCorrection() const {
     return state_.gyro_scale.estimate;
 }
 
+Vec3 AttitudeEkf::correctedRate(const Vec3& reading) const {
+    if (!config_.gyro_scale.estimate) return reading;
+    return reading + reading.cwiseProduct(state_.gyro_scale.estimate);
+}
+
 std::optional<Vec3> AttitudeEkf::magneticReference_uT() const {
     if (state_.mag_reference) return state_.mag_reference->ned_uT;
     return config_.mag_reference_ned_uT;
@@ -198,11 +203,8 @@ bool AttitudeEkf::update(const ImuSample& s) {
         return true;
     }
     const double dt = g.dt_s;
-    // The true rate by the scale's estimate (GyroScale); the reading itself builds its evidence.
-    const Vec3 gyro =
-        config_.gyro_scale.estimate
-            ? Vec3(s.gyro_radps + s.gyro_radps.cwiseProduct(state_.gyro_scale.estimate))
-            : s.gyro_radps;
+    // The reading itself builds the scale's evidence; everything else takes the true rate.
+    const Vec3 gyro = correctedRate(s.gyro_radps);
     // A last line of defence: an update that would make the state non-finite is undone (the
     // covariance restarts from its initial value; copying it every sample would cost more).
     const ekf::State x_before = state_.x;
@@ -223,7 +225,9 @@ bool AttitudeEkf::update(const ImuSample& s) {
         state_.strapdown.started = false;
     }
     if (g.acc_usable) {
-        if (config_.trust.vibration_noise) trackVibration(s.acc_mps2);
+        // The scale's estimate needs the measure whether or not it weighs the accelerometer.
+        if (config_.trust.vibration_noise || config_.gyro_scale.estimate)
+            trackVibration(s.acc_mps2);
         const Vec3 f = inertialLowpass(s.acc_mps2);
         if (w.clipping_holdoff_s > 0.0)
             w.clipping_holdoff_s -= dt;
@@ -292,7 +296,7 @@ void AttitudeEkf::initialise(const ImuSample& s) {
     state_.kinetic.last_acc_mps2 = s.acc_mps2;
     state_.kinetic.lowpass_acc_mps2 = s.acc_mps2;
     state_.rest.acc_mean_mps2 = s.acc_mps2;
-    state_.rest.gyro_mean_radps = s.gyro_radps;
+    state_.rest.gyro_mean_radps = correctedRate(s.gyro_radps);
     if (state_.mag_delay.information == 0.0) solveMagnetometerDelay();  // the prior itself
     state_.initialised = true;
 }
@@ -467,7 +471,10 @@ void AttitudeEkf::addMagnetometerDelayEvidence() {
         // nearly all its evidence, at an eighth of the arithmetic. While the board vibrates or
         // is knocked, the gyro follows a fast turn that the magnetometer's own filter passes at
         // less than its full gain: no evidence of the scale.
+        // The measure is an average over kVibrationWindow_s: until it has had that long (after
+        // the start, a restart after a gap), it reads low and says nothing.
         const bool steady =
+            state_.time_s >= kVibrationWindow_s &&
             state_.acc_weight.vibration_variance_mps2 < derived_.gyro_scale_max_vibration2;
         if (steady && (d.readings + 1) % kMagDelaySolveInterval == 0) {
             ++gs.readings;
@@ -520,6 +527,10 @@ void AttitudeEkf::solveDelayAndGyroScale() {
     const double prior = config_.mag_delay.prior_s;
     // Least squares for theta = [delta, s] with the priors as evidence (GyroScale):
     // (N + W) theta = c + W theta_prior, s's prior 0, counted once per window of readings.
+    // Two approximations, both exact once the estimate has settled: the delay's sums hold every
+    // reading and the scale's every 8th (on the others what is left of the scale error is noise
+    // to the delay), and nu + X s_hat takes the drift as made by today's s_hat, which moved
+    // during the window.
     Eigen::Matrix3d scale_normal = gs.information;
     const double readings_per_window =
         gs.windows > 0.0 ? std::max(1.0, static_cast<double>(gs.readings) / gs.windows) : 1.0;
@@ -535,12 +546,18 @@ void AttitudeEkf::solveDelayAndGyroScale() {
         Eigen::Vector4d right;
         right(0) = d.correlation + w0 * prior;
         right.tail<3>() = gs.correlation;
-        const Eigen::Vector4d theta = normal.llt().solve(right);
+        const Eigen::LLT<Eigen::Matrix4d> llt(normal);
+        const Eigen::Vector4d theta = llt.solve(right);
+        // A system that is not positive definite (a prior of no spread given through the API)
+        // leaves both estimates where they were: a NaN here would reach every rate.
+        if (llt.info() != Eigen::Success || !theta.allFinite()) return;
         d.estimate_s = std::clamp(theta(0), -kMaxMagDelay_s, kMaxMagDelay_s);
         scale = theta.tail<3>();
     } else {
         // The delay as given: what it explains is taken off before the scale's solve.
-        scale = scale_normal.llt().solve(gs.correlation - prior * gs.delay_cross);
+        const Eigen::LLT<Eigen::Matrix3d> llt(scale_normal);
+        scale = llt.solve(gs.correlation - prior * gs.delay_cross);
+        if (llt.info() != Eigen::Success || !scale.allFinite()) return;
         d.estimate_s = prior;
     }
     gs.estimate = scale.cwiseMax(-kMaxGyroScale).cwiseMin(kMaxGyroScale);

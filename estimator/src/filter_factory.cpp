@@ -75,8 +75,8 @@ AttitudeEkfConfig defaultEkfConfig(const std::string& name) {
         // chose it (docs/estimator.md, loss -0.613 against -0.577).
         r.acc_tilt_only = false;
         // The gyro's scale, learned from the field while the board turns (GyroScale, with its
-        // physical defaults; cross-validated, the folds chose a prior of 2.2-3.6 % and a
-        // vibration limit of 0.33-0.58 m/s^2: docs/estimator.md, "The gyro's scale").
+        // physical defaults; cross-validated, the folds chose a prior of 3.0-4.1 % and a
+        // vibration limit of 0.35-0.88 m/s^2: docs/estimator.md, "The gyro's scale").
         c.gyro_scale.estimate = true;
         return c;
     }

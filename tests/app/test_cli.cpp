@@ -27,10 +27,13 @@ QList<QJsonObject> jsonLines(const QString& out) {
 const QString kBroadTrial21 =
     QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
 
-// `evaluate TRIAL --filter A,B --json`: exit 0 and one object per filter, or empty.
-QList<QJsonObject> evaluateTwoFiltersJson(const QString& trial, const QString& filters) {
+// `evaluate TRIAL --filter A,B --json`: exit 0 and one object per filter, or empty with what
+// the run said in `said`.
+QList<QJsonObject> evaluateTwoFiltersJson(const QString& trial, const QString& filters,
+                                          QString& said) {
     const Run r = cli({"evaluate", trial, "--filter", filters, "--json"});
     const QList<QJsonObject> lines = jsonLines(r.out);
+    said = QString("exit %1: %2 %3").arg(r.code).arg(r.out, r.err);
     if (r.code != 0 || lines.size() != 2) return {};
     return lines;
 }
@@ -358,8 +361,10 @@ class TestCli : public QObject {
     // `calibrate gyro`): three numbers in the JSON, a line in the text; null for a filter
     // without one.
     void evaluateSaysTheGyrosScale() {
-        const QList<QJsonObject> lines = evaluateTwoFiltersJson(kBroadTrial21, "robust,paper");
-        QCOMPARE(lines.size(), 2);
+        QString said;
+        const QList<QJsonObject> lines =
+            evaluateTwoFiltersJson(kBroadTrial21, "robust,paper", said);
+        QVERIFY2(lines.size() == 2, qPrintable(said));
         const QJsonArray scale = lines[0]["gyro_scale_correction"].toArray();
         QCOMPARE(scale.size(), 3);
         for (const QJsonValue& axis : scale)  // BROAD's gyro: 0.1-0.3 % slow
@@ -379,8 +384,9 @@ class TestCli : public QObject {
     // The magnetometer's delay the filter found is the user's to see (to set it in firmware, or
     // in PX4's EKF2_MAG_DELAY): in the JSON and the text; null for a filter without one.
     void evaluateSaysTheMagnetometersDelay() {
-        const QList<QJsonObject> lines = evaluateTwoFiltersJson(kBroadTrial21, "robust,gyro");
-        QCOMPARE(lines.size(), 2);
+        QString said;
+        const QList<QJsonObject> lines = evaluateTwoFiltersJson(kBroadTrial21, "robust,gyro", said);
+        QVERIFY2(lines.size() == 2, qPrintable(said));
         const QJsonObject& robust = lines[0];
         const QJsonObject& gyro = lines[1];
         const double delay = robust["mag_delay_s"].toDouble();

@@ -53,10 +53,10 @@ FilterRun runRobust(const Session& s, bool estimate_scale = true) {
 // A gyro 2 % slow on x and 2 % fast on z in a tumble: the correction moves towards the truth on
 // the axis the board turns most about, and the attitude is better for it. The prior (3 %, one
 // reading's worth per window) lets it learn slowly on a simulated field: in two minutes a
-// quarter of x's error (a magnetometer the filter cannot tell from a poorly calibrated one,
-// docs/estimator.md). Measured (seeds 21, 22): inclination RMSE 0.33 / 0.21 deg true gyro,
-// 1.76 / 1.64 deg scaled without the estimate, 1.50 / 1.44 with it; x's correction +0.53 /
-// +0.38 % of +2.04 %.
+// quarter of x's error, and nothing of z's, about which the tumble turns little (a magnetometer
+// the filter cannot tell from a poorly calibrated one, docs/estimator.md). Measured (seeds 21, 22):
+// inclination RMSE 0.33 / 0.21 deg true gyro, 1.76 / 1.64 deg scaled without the estimate, 1.50
+// / 1.44 with it; x's correction +0.53 / +0.38 % of +2.04 %.
 TEST(GyroScale, AScaleErrorIsLearnedWhereTheBoardTurns) {
     const Vec3 reading_over_true(0.98, 1.0, 1.02);
     const double true_x = 1.0 / reading_over_true.x() - 1.0;
@@ -116,16 +116,37 @@ TEST(GyroScale, ANewPriorTakesEffectAtOnce) {
 }
 
 // A knocked or vibrating board's readings are no evidence (GyroScale::max_vibration_mps2): with
-// every sample shaken at 2 m/s^2 (white, per axis) the correction stays at its prior.
+// every sample shaken at 2 m/s^2 (white, per axis) the correction stays at its prior, also when
+// the vibration does not weigh the accelerometer (`vibration_noise` off: the measure was not
+// taken then, and every reading counted as steady).
 TEST(GyroScale, AVibratingBoardTeachesNoScale) {
     Session shaken = withGyroScale(tumble(21), Vec3(0.98, 1.0, 1.02));
     std::mt19937 rng(5);
     std::normal_distribution<double> vibration(0.0, 2.0);
     for (ImuSample& smp : shaken.samples)
         smp.acc_mps2 += Vec3(vibration(rng), vibration(rng), vibration(rng));
-    AttitudeEkf robust(defaultEkfConfig("robust"));
-    for (const ImuSample& smp : shaken.samples) robust.update(smp);
-    EXPECT_EQ(robust.state().gyro_scale.information, Eigen::Matrix3d::Zero());
-    EXPECT_EQ(*robust.gyroScaleCorrection(), Vec3::Zero());
-    EXPECT_GT(robust.state().mag_delay.readings, 1000);  // the delay still learns
+    for (const bool vibration_noise : {true, false}) {
+        AttitudeEkfConfig config = defaultEkfConfig("robust");
+        config.trust.vibration_noise = vibration_noise;
+        AttitudeEkf robust(config);
+        for (const ImuSample& smp : shaken.samples) robust.update(smp);
+        EXPECT_EQ(robust.state().gyro_scale.information, Eigen::Matrix3d::Zero())
+            << "vibration_noise " << vibration_noise;
+        EXPECT_EQ(*robust.gyroScaleCorrection(), Vec3::Zero())
+            << "vibration_noise " << vibration_noise;
+        EXPECT_GT(robust.state().mag_delay.readings, 1000);  // the delay still learns
+    }
+}
+
+// A prior of no spread, which the parameter table refuses but the API can be given, leaves the
+// correction at zero instead of making every rate NaN (the solve's system is then singular).
+TEST(GyroScale, APriorOfNoSpreadLeavesTheGyroAsItIs) {
+    AttitudeEkfConfig config = defaultEkfConfig("robust");
+    config.gyro_scale.prior_sigma = 0.0;
+    AttitudeEkf robust(config);
+    const Session s = tumble(21);
+    for (std::size_t k = 0; k < 500; ++k) robust.update(s.samples[k]);
+    EXPECT_TRUE(robust.gyroScaleCorrection()->allFinite());
+    EXPECT_TRUE(robust.attitude().coeffs().allFinite());
+    EXPECT_EQ(robust.rejections().numeric_faults, 0u);
 }

@@ -175,7 +175,9 @@ struct GyroScale {
     // below 1 (BROAD's tapping trial learned -1.3 % on y from its knocks). A hand's motion stays
     // below it: on BROAD's undisturbed trials the median is 0.07-0.11 m/s^2 and the 99th
     // percentile of the fastest 0.42; the tapping trial's median is 0.41 (up to 10), a phone
-    // vibrating beside the board gives 1.5.
+    // vibrating beside the board gives 1.5. The measure is the readings' second differences, so
+    // it is stated per reading at the board's rate (BROAD's 286 Hz here). 0: no evidence ever.
+    // Measured whether or not `vibration_noise` weighs the accelerometer with it.
     double max_vibration_mps2 = 0.5;
 };
 
@@ -265,6 +267,8 @@ class AttitudeEkf final : public AttitudeFilter {
     void solveDelayAndGyroScale();
     // K of GyroScale over this step, with the reading's rate before the scale correction.
     void integrateStrapdownRate(const Vec3& gyro_reading_radps, double dt_s);
+    // The true rate by the scale's estimate, (1 + s) omega_reading (GyroScale), or the reading.
+    Vec3 correctedRate(const Vec3& gyro_reading_radps) const;
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
     // earth_uT: the field turned into the earth frame by the current estimate, C(q) m.
     void updateHeading(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
