@@ -92,15 +92,13 @@ AttitudeEkf::DerivedParameters::DerivedParameters(const AttitudeEkfConfig& c) {
     if (a > 0.0) inverse_gravity_accuracy2 = 1.0 / (a * a);
     if (m > 0.0) inverse_field_accuracy2 = 1.0 / (m * m);
     sin_dip_tolerance = std::sin(c.robust.mag_dip_tolerance_rad);
-    // A prior without spread (sd 0) is a delay as given: alignMagnetometer() does not estimate.
-    if (c.mag_delay.prior_sigma_s > 0.0) {
-        const double prior_ratio = c.mag_noise_uT / c.mag_delay.prior_sigma_s;
-        mag_delay_prior_weight = prior_ratio * prior_ratio;
-    }
-    if (c.gyro_scale.prior_sigma > 0.0) {
-        const double prior_ratio = kGyroScaleEvidenceNoise_uT / c.gyro_scale.prior_sigma;
-        gyro_scale_prior_weight = prior_ratio * prior_ratio;
-    }
+    // A prior's weight as readings' worth of evidence, (noise / sigma)^2; a prior without spread
+    // (sd 0) is a value as given, not estimated, and has none.
+    const auto prior_weight = [](double noise, double sigma) {
+        return sigma > 0.0 ? (noise / sigma) * (noise / sigma) : 0.0;
+    };
+    mag_delay_prior_weight = prior_weight(c.mag_noise_uT, c.mag_delay.prior_sigma_s);
+    gyro_scale_prior_weight = prior_weight(kGyroScaleEvidenceNoise_uT, c.gyro_scale.prior_sigma);
     gyro_scale_max_vibration2 = c.gyro_scale.max_vibration_mps2 * c.gyro_scale.max_vibration_mps2;
 }
 
@@ -124,7 +122,7 @@ void AttitudeEkf::setConfig(const AttitudeEkfConfig& config) {
     gate_ = SampleGate(config.gate);
     // A new delay prior takes effect at once, not at the next solve (which a board that has not
     // turned fast yet never reaches): the estimate is solved again from the sums with it.
-    if (config.mag_delay.estimated() || config.gyro_scale.estimate) solveMagnetometerDelay();
+    if (comparingField()) solveMagnetometerDelay();
     // The step's and the interval's constants depend on the parameters.
     state_.step.dt_s = -1.0;
     state_.mag_step.dt_s = -1.0;
@@ -138,6 +136,10 @@ std::optional<double> AttitudeEkf::magnetometerDelay_s() const {
                                                   : config_.mag_delay.prior_s;
     if (config_.mag_delay.prior_s != 0.0) return config_.mag_delay.prior_s;
     return std::nullopt;
+}
+
+bool AttitudeEkf::comparingField() const {
+    return config_.mag_delay.estimated() || config_.gyro_scale.estimate;
 }
 
 std::optional<Vec3> AttitudeEkf::gyroScaleCorrection() const {
@@ -353,8 +355,7 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     const Vec3& d = state_.step.bias_decay;
 
     x.head<4>() = a * q;
-    if (config_.robust.acc_inertial_lowpass_s > 0.0 || config_.mag_delay.estimate ||
-        config_.gyro_scale.estimate) {
+    if (config_.robust.acc_inertial_lowpass_s > 0.0 || comparingField()) {
         // dq is a unit quaternion, so |q| stays 1 to rounding: one Newton step keeps it there.
         Quat4& sq = state_.strapdown.q;
         sq = a * sq;
@@ -428,8 +429,7 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
     const Vec3 rate = gyro - state_.x.tail<3>();
     // Turning slower, the delay hardly shows and matters as little: the window starts again at
     // the next reading that turns fast enough.
-    const bool estimate = cfg.estimated();
-    const bool compare = estimate || config_.gyro_scale.estimate;
+    const bool compare = comparingField();
     if (compare && rate.squaredNorm() < kMinDelayEvidenceRate2) {
         d.window_started = false;
     } else if (compare) {
@@ -439,7 +439,7 @@ Vec3 AttitudeEkf::alignMagnetometer(const Vec3& m, const Vec3& gyro, double inte
         d.pending_interval_s = interval;
         d.pending = true;
     }
-    const double delay = estimate ? d.estimate_s : cfg.prior_s;
+    const double delay = cfg.estimated() ? d.estimate_s : cfg.prior_s;
     return m - delay * rate.cross(m);
 }
 
@@ -465,20 +465,19 @@ void AttitudeEkf::addMagnetometerDelayEvidence() {
     Vec3 nu = f - d.mean_field_uT;
     const double alpha = std::min(1.0, d.pending_interval_s / config_.mag_delay.window_s);
     if (config_.gyro_scale.estimate) {
-        // X = [F_S]x (K - K_bar) (GyroScale), column by column.
-        const Eigen::Matrix3d& k = gs.turn_from_mean;
-        // The readings of a window share their errors (GyroScale): every few of them carry
-        // nearly all its evidence, at an eighth of the arithmetic. While the board vibrates or
-        // is knocked, the gyro follows a fast turn that the magnetometer's own filter passes at
-        // less than its full gain: no evidence of the scale.
-        // The measure is an average over kVibrationWindow_s: until it has had that long (after
+        // While the board vibrates or is knocked, the gyro follows a fast turn that the
+        // magnetometer's own filter passes at less than its full gain: no evidence of the scale.
+        // The vibration is an average over kVibrationWindow_s: until it has had that long (after
         // the start, a restart after a gap), it reads low and says nothing.
         const bool steady =
             state_.time_s >= kVibrationWindow_s &&
             state_.acc_weight.vibration_variance_mps2 < derived_.gyro_scale_max_vibration2;
+        // The readings of a window share their errors (GyroScale): every 8th of them carries
+        // nearly all its evidence, at an eighth of the arithmetic.
+        const Eigen::Matrix3d& k = gs.turn_from_mean;
         if (steady && (d.readings + 1) % kMagDelaySolveInterval == 0) {
             ++gs.readings;
-            Eigen::Matrix3d xs;
+            Eigen::Matrix3d xs;  // X = [F_S]x (K - K_bar), column by column
             for (int j = 0; j < 3; ++j) xs.col(j) = d.mean_field_uT.cross(k.col(j));
             nu += xs * gs.estimate;
             gs.information.noalias() += xs.transpose() * xs;
@@ -505,12 +504,12 @@ void AttitudeEkf::integrateStrapdownRate(const Vec3& gyro_reading, double dt) {
 }
 
 void AttitudeEkf::solveMagnetometerDelay() {
-    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
-    const double prior = config_.mag_delay.prior_s;
     if (config_.gyro_scale.estimate) {
         solveDelayAndGyroScale();
         return;
     }
+    AttitudeEkfState::MagnetometerDelay& d = state_.mag_delay;
+    const double prior = config_.mag_delay.prior_s;
     if (d.information == 0.0) {
         d.estimate_s = prior;  // no evidence: the prior itself (as magnetometerDelay_s() says)
         return;

@@ -56,6 +56,27 @@ class TestReplayWindow : public QObject {
         QStandardPaths::setTestModeEnabled(true);  // QSettings of a test, not the user's
     }
 
+    // The filter panel is where a user tunes: at 1500 x 950 its parameter table showed two rows
+    // (stacked under the connection and the reference). A tab beside Reference device and
+    // Bench, in front, it shows eight.
+    void theParameterTableShowsSeveralRows() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.resize(1500, 950);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        QTest::qWait(100);
+        auto* table = window.filterPanel()->findChild<QTableWidget*>();
+        QVERIFY(table);
+        QVERIFY(table->isVisible());
+        QVERIFY(table->rowCount() > 10);
+        const int row_height = table->rowHeight(0);
+        QVERIFY(row_height > 0);
+        const int rows_shown = table->viewport()->height() / row_height;
+        QVERIFY2(rows_shown >= 6, qPrintable(QString("%1 rows shown").arg(rows_shown)));
+    }
+
     void broadTrialShowsTheEstimateAgainstItsReference() {
         device::LiveSession live;
         device::ReplaySession replay;

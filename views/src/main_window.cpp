@@ -70,7 +70,8 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     setCentralWidget(split);
     buildConnectionPanel();
     buildReferencePanel();
-    buildBenchPanel(findChild<QDockWidget*>("referenceDock"));
+    auto* reference_dock = findChild<QDockWidget*>("referenceDock");
+    buildBenchPanel(reference_dock);
     state_ = new QLabel("not connected", this);
     statusBar()->addWidget(state_, 1);
     calibration_ = new QLabel(this);
@@ -88,10 +89,8 @@ MainWindow::MainWindow(device::LiveSession& session, device::ReplaySession& repl
     // 1500 x 950 (a five-row minimum made the window 1023 px high, more than a laptop's
     // screen); tabbed with the reference and the bench, which are set up once, it has the
     // column's height. The filters are in front.
-    if (auto* reference_dock = findChild<QDockWidget*>("referenceDock")) {
-        tabifyDockWidget(reference_dock, filters_dock);
-        filters_dock->raise();
-    }
+    tabifyDockWidget(reference_dock, filters_dock);
+    filters_dock->raise();
     {
         QSettings settings;
         try {

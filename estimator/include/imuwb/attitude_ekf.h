@@ -267,6 +267,9 @@ class AttitudeEkf final : public AttitudeFilter {
     void solveDelayAndGyroScale();
     // K of GyroScale over this step, with the reading's rate before the scale correction.
     void integrateStrapdownRate(const Vec3& gyro_reading_radps, double dt_s);
+    // Whether the field is compared with itself in the strapdown frame: for the delay's
+    // estimate (MagnetometerDelay), the scale's (GyroScale) or both.
+    bool comparingField() const;
     // The true rate by the scale's estimate, (1 + s) omega_reading (GyroScale), or the reading.
     Vec3 correctedRate(const Vec3& gyro_reading_radps) const;
     void updateMagnetometer(const Vec3& mag_uT, const Vec3& earth_uT, double dt_s);
