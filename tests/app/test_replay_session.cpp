@@ -95,6 +95,44 @@ class TestReplaySession : public QObject {
         QVERIFY(got.all.comparison.back().angularDistance(got.all.estimates.back()) > 1e-6);
     }
 
+    // The views are told what the filters have learned (gyro bias, the magnetometer's delay, the
+    // gyro's scale) with the batch whose last sample it follows: the GUI showed none of it and
+    // only `evaluate` printed the delay and the scale.
+    void batchesSayWhatTheFiltersHaveLearned() {
+        ReplaySession replay;
+        Collector got(replay);
+        replay.open(broadTrial());
+        QVERIFY(settled(replay));
+        replay.filters().setFilter(1, "gyro");
+        replay.seek(replay.startSeconds() + 60.0);
+        QVERIFY(settled(replay));
+        QVERIFY(got.all.size() > 1000);
+        QVERIFY(got.all.learned[0].has_value());
+        QVERIFY(got.all.learned[1].has_value());
+        const auto now = replay.filters().learned(0);
+        QVERIFY(now.has_value());
+        const imuwb::device::LearnedState& shown = *got.all.learned[0];
+        // robust estimates all three, and what the batch says is the filter's state at its end.
+        QVERIFY(shown.gyro_bias_radps && shown.mag_delay_s && shown.gyro_scale);
+        QVERIFY(shown.gyro_bias_radps->norm() > 1e-4);  // BROAD's gyro: 0.2-0.5 deg/s
+        QCOMPARE(*shown.gyro_bias_radps, *now->gyro_bias_radps);
+        QCOMPARE(*shown.mag_delay_s, *now->mag_delay_s);
+        QCOMPARE(*shown.gyro_scale, *now->gyro_scale);
+        // The integrator learns nothing and says so, rather than a bias of zero.
+        QVERIFY(!got.all.learned[1]->gyro_bias_radps && !got.all.learned[1]->mag_delay_s &&
+                !got.all.learned[1]->gyro_scale);
+
+        // A part of a batch that does not reach its end does not carry the state at the end.
+        LiveBatch head;
+        head.append(got.all, 0, got.all.size() / 2);
+        QVERIFY(!head.learned[0] && !head.learned[1]);
+        LiveBatch tail;
+        tail.append(got.all, got.all.size() / 2, got.all.size());
+        QVERIFY(tail.learned[0].has_value());
+        tail.clear();
+        QVERIFY(!tail.learned[0]);
+    }
+
     // Fixed: the catch-up ran on the GUI thread (50-170 ms at the end of a BROAD trial).
     void catchUpRunsOnAWorkerAndOnlyTheLastOneIsShown() {
         ReplaySession direct;

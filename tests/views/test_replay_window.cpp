@@ -154,6 +154,43 @@ class TestReplayWindow : public QObject {
         window.filterPanel()->setFilter(1, "");
     }
 
+    // The filter panel says what the filters have learned of the board: before, only the CLI's
+    // `evaluate` printed the magnetometer's delay and the gyro's scale.
+    void theFilterPanelSaysWhatTheFiltersLearned() {
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.resize(1500, 950);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        views::FilterPanel* panel = window.filterPanel();
+        panel->setFilter(0, "robust");
+        panel->setFilter(1, "gyro");
+        QVERIFY(panel->learnedText().isEmpty());
+        QString error;
+        const QString trial =
+            QString(IMUWB_SHARED_DIR) + "/datasets/broad/21_undisturbed_fast_combined.mat";
+        QVERIFY2(window.replayBar()->open(trial, &error), qPrintable(error));
+        replay.seek(replay.startSeconds() + 60.0);
+        QVERIFY(settled(replay));
+        QTest::qWait(200);
+        const QString text = panel->learnedText();
+        for (const char* words : {"<b>robust</b>: gyro bias", "°/s", "behind the gyro",
+                                  "gyro scale", "<b>gyro</b>: integrates the gyro"})
+            QVERIFY2(text.contains(words), qPrintable(words + QString(" not in: ") + text));
+        auto* label = panel->findChild<QLabel*>("learnedState");
+        QVERIFY(label && label->isVisible());
+        // The numbers are the filter's: the delay as the replay's filter has it.
+        const auto learned = replay.filters().learned(0);
+        QVERIFY(learned && learned->mag_delay_s);
+        const QString delay =
+            QString::asprintf("magnetometer %.1f ms", *learned->mag_delay_s * 1e3);
+        QVERIFY2(text.contains(delay), qPrintable(delay + " not in: " + text));
+        // A new filter has learned nothing yet: the old words go.
+        panel->setFilter(1, "");
+        QVERIFY(!panel->learnedText().contains("gyro</b>"));
+    }
+
     // Fixed: a roll near 180 deg, wrapping between +180 and -180, was drawn as a row of
     // vertical lines across the plot (adaptive sampling joined each pixel column's extremes
     // across the NaN that breaks the wrap).

@@ -11,6 +11,8 @@
 #include <QRadioButton>
 #include <QTableWidget>
 #include <QVBoxLayout>
+#include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "imuwb/calib/ekf_gyro_noise.h"
@@ -67,6 +69,14 @@ FilterPanel::FilterPanel(std::vector<device::FilterBank*> banks, QWidget* parent
     table_->verticalHeader()->hide();
     table_->setToolTip("double-click a value to change it; it applies from the next sample");
     layout->addWidget(table_, 1);
+    learned_ = new QLabel(this);
+    learned_->setObjectName("learnedState");
+    learned_->setWordWrap(true);
+    learned_->setToolTip(
+        "what each filter has estimated of this board as of the last sample shown: the gyro "
+        "bias it subtracts, the magnetometer's delay behind the gyro it turns the readings by, "
+        "and the gyro's scale error (docs/estimator.md)");
+    layout->addWidget(learned_);
     auto* defaults = new QPushButton("Defaults", this);
     defaults->setToolTip("the selected filter's default parameters (docs/estimator.md)");
     profile_noise_ = new QPushButton("Gyro noise from profile", this);
@@ -135,6 +145,40 @@ bool FilterPanel::useProfileGyroNoise(int slot) {
     return !names.empty();
 }
 
+namespace {
+QString signedTriple(const Vec3& v, double factor, int decimals) {
+    QStringList parts;
+    const double step = std::pow(10.0, decimals);
+    // Rounded first, so that -0.001 is written 0.00 and not -0.00.
+    for (int i = 0; i < 3; ++i)
+        parts << QString::asprintf("%+.*f", decimals,
+                                   std::round(v(i) * factor * step) / step + 0.0);
+    return parts.join(" ");
+}
+}  // namespace
+
+void FilterPanel::showLearned(const std::array<std::optional<device::LearnedState>, 2>& learned) {
+    QStringList lines;
+    for (int slot = 0; slot < 2; ++slot) {
+        if (!learned[slot]) continue;
+        const device::LearnedState& s = *learned[slot];
+        QStringList parts;
+        if (s.gyro_bias_radps)
+            parts << "gyro bias " + signedTriple(*s.gyro_bias_radps, 180.0 / std::numbers::pi, 2) +
+                         " °/s";
+        if (s.mag_delay_s)
+            parts << QString::asprintf("magnetometer %.1f ms behind the gyro",
+                                       *s.mag_delay_s * 1e3);
+        if (s.gyro_scale) parts << "gyro scale " + signedTriple(*s.gyro_scale, 100.0, 2) + " %";
+        lines << "<b>" + filterName(slot).toHtmlEscaped() + "</b>: " +
+                     (parts.isEmpty() ? QString("integrates the gyro, learns nothing")
+                                      : parts.join("; "));
+    }
+    if (!lines.isEmpty()) learned_->setText(lines.join("<br>"));
+}
+
+QString FilterPanel::learnedText() const { return learned_->text(); }
+
 int FilterPanel::editedSlot() const { return edited_->checkedId() == 1 ? 1 : 0; }
 
 QString FilterPanel::filterName(int slot) const {
@@ -150,6 +194,7 @@ void FilterPanel::setFilter(int slot, const QString& name) {
         combo->setCurrentText(shown);
     }
     status_->setText(name.isEmpty() ? "no comparison filter" : name + ": default parameters");
+    learned_->clear();  // the next batch says what the new filters learn
     fillTable();
     emit changed();
 }

@@ -509,6 +509,7 @@ void MainWindow::onBatch(const device::LiveBatch& b) {
         view_->setReference(b.references.back());
     }
     samples_shown_ += b.samples.size();
+    filter_panel_->showLearned(b.learned);
 }
 
 void MainWindow::filtersChanged() {

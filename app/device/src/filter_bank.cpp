@@ -13,6 +13,7 @@ void LiveBatch::clear() {
     estimates.clear();
     comparison.clear();
     references.clear();
+    learned = {};
 }
 
 void LiveBatch::append(const LiveBatch& from, std::size_t first, std::size_t last) {
@@ -24,6 +25,7 @@ void LiveBatch::append(const LiveBatch& from, std::size_t first, std::size_t las
     take(estimates, from.estimates);
     take(comparison, from.comparison);
     take(references, from.references);
+    if (last == from.size() && last > first) learned = from.learned;
 }
 
 FilterBank::FilterBank() { filters_[kMain] = makeFilter("robust"); }
@@ -89,6 +91,18 @@ void FilterBank::process(const ImuSample& raw, const std::optional<Quat>& refere
         out.comparison.push_back(filters_[kComparison]->attitude());
     }
     out.references.push_back(reference);
+    out.learned = {learned(kMain), learned(kComparison)};
+}
+
+std::optional<LearnedState> FilterBank::learned(int slot) const {
+    const AttitudeFilter* f = filters_[slot].get();
+    if (!f) return std::nullopt;
+    LearnedState s;
+    // The gyro integrator's bias is zero because it has none, not because it learned so.
+    if (dynamic_cast<const AttitudeEkf*>(f)) s.gyro_bias_radps = f->gyroBias_radps();
+    s.mag_delay_s = f->magnetometerDelay_s();
+    s.gyro_scale = f->gyroScaleCorrection();
+    return s;
 }
 
 }  // namespace imuwb::device

@@ -4,20 +4,22 @@
 // stream (the paper's experiment 2), and a table of the selected filter's parameters
 // (ekf_parameters.h: beta per axis, the noise weights, the robust variant's gates) whose edits
 // take effect from the next sample. The panel edits every filter bank it is given (the live
-// stream's and the replay's) the same way, so both always run the same filters.
+// stream's and the replay's) the same way, so both always run the same filters. Below the
+// table it says what each filter has learned of the board (gyro bias, the magnetometer's delay,
+// the gyro's scale) as of the last batch shown.
 
 #include <QWidget>
+#include <array>
+#include <optional>
 #include <vector>
+
+#include "imuwb/device/filter_bank.h"
 
 class QComboBox;
 class QTableWidget;
 class QButtonGroup;
 class QLabel;
 class QPushButton;
-
-namespace imuwb::device {
-class FilterBank;
-}
 
 namespace imuwb::views {
 
@@ -37,6 +39,12 @@ class FilterPanel : public QWidget {
     bool useProfileGyroNoise(int slot);
     // After the calibration profile changed: whether there is a noise model to use.
     void calibrationChanged();
+    // What the filters have learned as of a batch (LiveBatch::learned); an empty batch's
+    // nothing leaves the last words shown.
+    void showLearned(const std::array<std::optional<device::LearnedState>, 2>& learned);
+    // The words shown: "" until a batch with a learned state has been shown since the filters
+    // last changed.
+    QString learnedText() const;
 
   signals:
     // After any change: a replay runs its filters again.
@@ -50,6 +58,7 @@ class FilterPanel : public QWidget {
     QButtonGroup* edited_ = nullptr;
     QTableWidget* table_ = nullptr;
     QLabel* status_ = nullptr;
+    QLabel* learned_ = nullptr;
     QPushButton* profile_noise_ = nullptr;
     bool filling_ = false;
 };

@@ -6,6 +6,7 @@
 // while running: the filter keeps its state and uses the new ones from the next sample on.
 
 #include <QMetaType>
+#include <array>
 #include <memory>
 #include <optional>
 #include <string>
@@ -16,6 +17,14 @@
 
 namespace imuwb::device {
 
+// What a filter has learned of the board by a sample (attitude_filter.h); each part is nullopt
+// for a filter that does not estimate it (the gyro integrator: all three).
+struct LearnedState {
+    std::optional<Vec3> gyro_bias_radps;  // subtracted from the reading
+    std::optional<double> mag_delay_s;    // the magnetometer behind the gyro, estimated or given
+    std::optional<Vec3> gyro_scale;       // s per axis: the true rate is (1 + s) times the reading
+};
+
 // What a run of samples produced; every vector has one entry per sample, except `comparison`,
 // which is empty when no second filter runs.
 struct LiveBatch {
@@ -24,10 +33,13 @@ struct LiveBatch {
     std::vector<Quat> estimates;                  // the main filter's attitude after each
     std::vector<Quat> comparison;                 // the second filter's
     std::vector<std::optional<Quat>> references;  // the reference attitude, when there is one
+    // The main (kMain) and the second filter's learned state after the last sample; nullopt
+    // for an empty batch or an empty slot.
+    std::array<std::optional<LearnedState>, 2> learned;
 
     std::size_t size() const { return samples.size(); }
     void clear();
-    // Appends entries [first, last) of `from`.
+    // Appends entries [first, last) of `from`; the learned state too when `last` is its end.
     void append(const LiveBatch& from, std::size_t first, std::size_t last);
 };
 
@@ -56,6 +68,8 @@ class FilterBank {
     // Every filter starts afresh.
     void reset();
     void process(const ImuSample& raw, const std::optional<Quat>& reference, LiveBatch& out);
+    // What the slot's filter has learned so far; nullopt for an empty slot.
+    std::optional<LearnedState> learned(int slot) const;
 
   private:
     std::unique_ptr<AttitudeFilter> filters_[2];
