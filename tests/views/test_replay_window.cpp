@@ -46,6 +46,18 @@ QString startBoard(QProcess& board, const QStringList& args) {
 bool settled(const device::ReplaySession& r) {
     return QTest::qWaitFor([&] { return !r.busy(); }, 20000);
 }
+
+// A main window on a data path of its own, shown at the size given.
+struct ShownWindow {
+    device::LiveSession live;
+    device::ReplaySession replay;
+    views::MainWindow window{live, replay};
+    ShownWindow(int width, int height) {
+        window.resize(width, height);
+        window.show();
+    }
+    bool exposed() { return QTest::qWaitForWindowExposed(&window); }
+};
 }  // namespace
 
 class TestReplayWindow : public QObject {
@@ -60,12 +72,9 @@ class TestReplayWindow : public QObject {
     // (stacked under the connection and the reference). A tab beside Reference device and
     // Bench, in front, it shows eight.
     void theParameterTableShowsSeveralRows() {
-        device::LiveSession live;
-        device::ReplaySession replay;
-        views::MainWindow window(live, replay);
-        window.resize(1500, 950);
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        ShownWindow shown(1500, 950);
+        QVERIFY(shown.exposed());
+        views::MainWindow& window = shown.window;
         QTest::qWait(100);
         auto* table = window.filterPanel()->findChild<QTableWidget*>();
         QVERIFY(table);
@@ -78,12 +87,10 @@ class TestReplayWindow : public QObject {
     }
 
     void broadTrialShowsTheEstimateAgainstItsReference() {
-        device::LiveSession live;
-        device::ReplaySession replay;
-        views::MainWindow window(live, replay);
-        window.resize(1280, 900);
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        ShownWindow shown(1280, 900);
+        QVERIFY(shown.exposed());
+        views::MainWindow& window = shown.window;
+        device::ReplaySession& replay = shown.replay;
         window.filterPanel()->setFilter(0, "robust");
         window.filterPanel()->setFilter(1, "");
         QString error;
@@ -111,7 +118,7 @@ class TestReplayWindow : public QObject {
         QVERIFY(window.filterPanel()->setParameter(0, "acc_noise", 5.0));
         QCOMPARE(window.filterPanel()->parameter(0, "acc_noise"), 5.0);
         QCOMPARE(replay.filters().config(0)->acc_noise_mps2, 5.0);
-        QCOMPARE(live.filters().config(0)->acc_noise_mps2, 5.0);
+        QCOMPARE(shown.live.filters().config(0)->acc_noise_mps2, 5.0);
         QVERIFY(!window.filterPanel()->setParameter(0, "no_such_parameter", 1.0));
         // Outside its stated range a value is refused and the filter keeps the last one (a
         // negative noise density once sent the error to 175 deg).
@@ -157,12 +164,10 @@ class TestReplayWindow : public QObject {
     // The filter panel says what the filters have learned of the board: before, only the CLI's
     // `evaluate` printed the magnetometer's delay and the gyro's scale.
     void theFilterPanelSaysWhatTheFiltersLearned() {
-        device::LiveSession live;
-        device::ReplaySession replay;
-        views::MainWindow window(live, replay);
-        window.resize(1500, 950);
-        window.show();
-        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        ShownWindow shown(1500, 950);
+        QVERIFY(shown.exposed());
+        views::MainWindow& window = shown.window;
+        device::ReplaySession& replay = shown.replay;
         views::FilterPanel* panel = window.filterPanel();
         panel->setFilter(0, "robust");
         panel->setFilter(1, "gyro");
