@@ -408,7 +408,9 @@ int runRecord(const ArgList& argv) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     printStatistics(recording.statistics(), elapsed, args.flag("json"));
     if (const auto why = failure(recording)) {
-        std::fprintf(stderr, "record: %s\n", why->c_str());
+        const bool removed = recording.discardIfEmpty();
+        std::fprintf(stderr, "record: %s%s\n", why->c_str(),
+                     removed ? " (nothing was recorded: no file kept)" : "");
         return 1;
     }
     if (!args.flag("json"))

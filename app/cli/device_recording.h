@@ -34,6 +34,8 @@ class DeviceRecording {
     std::optional<double> deviceClockAtFirstSample() const;
     std::optional<double> firstSampleHostS() const;
     const device::Recorder& recorder() const { return recorder_; }
+    // After finish(): removes the two files when nothing was recorded (Recorder).
+    bool discardIfEmpty() { return recorder_.discardIfEmpty(); }
     const std::string& label() const { return label_; }
 
   private:

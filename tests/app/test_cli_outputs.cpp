@@ -166,6 +166,33 @@ class TestCliOutputs : public QObject {
                           20000);
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("never connected to /nonexistent/tty"), qPrintable(r.err));
+        // Nothing was recorded, so nothing is left: before, header-only never.raw and never.csv.
+        QVERIFY(!QFile::exists(dir_.filePath("never.raw")));
+        QVERIFY(!QFile::exists(dir_.filePath("never.csv")));
+    }
+
+    // Measured: a `record` that never connected replaced an earlier recording of the same name
+    // (177 711 and 617 148 bytes) by its two header-only files, and said nothing of it.
+    void aRecordingIsNeverWrittenOver() {
+        const QString name = dir_.filePath("keep");
+        for (const char* ext : {".raw", ".csv"}) {
+            QFile f(name + ext);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("an earlier recording\n");
+        }
+        const Run r =
+            cli({"record", "--port", "/nonexistent/tty", "--seconds", "1", "-o", name}, 20000);
+        QVERIFY2(r.code != 0, qPrintable(r.out));
+        QVERIFY2(r.err.contains(name + ".raw") && r.err.contains("exists"), qPrintable(r.err));
+        for (const char* ext : {".raw", ".csv"})
+            QCOMPARE(contents(name + ext), QByteArray("an earlier recording\n"));
+        // One of the two is enough: the pair is one recording.
+        QVERIFY(QFile::remove(name + ".raw"));
+        const Run half =
+            cli({"record", "--port", "/nonexistent/tty", "--seconds", "1", "-o", name}, 20000);
+        QVERIFY2(half.code != 0 && half.err.contains(name + ".csv"), qPrintable(half.err));
+        QVERIFY(!QFile::exists(name + ".raw"));
+        QCOMPARE(contents(name + ".csv"), QByteArray("an earlier recording\n"));
     }
 
   private:

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The device link end to end on real pseudo-terminals: the simulated board (`board`) streams,
 // `record` reads through QSerialPort, and the recordings are read back and replayed.
+#include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
@@ -148,6 +149,21 @@ class TestDeviceLink : public QObject {
         const Session again = io::readSessionCsv(dir.filePath("replay.csv").toStdString());
         QCOMPARE(again.samples.size(), s.samples.size());
         QCOMPARE(again.samples.back().acc_mps2, s.samples.back().acc_mps2);
+        // The recording's own CSV is part of it (its metadata, its temperature column): a replay
+        // does not write over it (it did, silently, when -o named it).
+        const QByteArray own = [&] {
+            QFile f(name + ".csv");
+            return f.open(QIODevice::ReadOnly) ? f.readAll() : QByteArray();
+        }();
+        QProcess over;
+        over.start(IMUWB_CLI, {"replay", name, "-o", name + ".csv"});
+        QVERIFY(over.waitForFinished(30000));
+        QVERIFY(over.exitCode() != 0);
+        const QString why = QString::fromUtf8(over.readAllStandardError());
+        QVERIFY2(why.contains("the recording's own"), qPrintable(why));
+        QFile kept(name + ".csv");
+        QVERIFY(kept.open(QIODevice::ReadOnly));
+        QCOMPARE(kept.readAll(), own);
         board->process.kill();
         board->process.waitForFinished();
     }

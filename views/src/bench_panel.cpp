@@ -16,6 +16,7 @@
 #include <QVBoxLayout>
 
 #include "imuwb/device/bench_connections.h"
+#include "imuwb/device/recorder.h"
 #include "imuwb/protocol/decoder.h"
 #include "imuwb/views/calibration_wizard.h"
 
@@ -134,14 +135,15 @@ QString BenchPanel::toggleRecording(int row) {
     QString id = boards_.boardId(row);
     if (id.isEmpty()) id = "board" + QString::number(row + 2);
     id.replace(':', '-');  // a file name everywhere
-    const QString name =
-        dir + "/" + id + "-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+    const std::string name = device::unusedRecordingName(
+        (dir + "/" + id + "-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss"))
+            .toStdString());
     try {
-        session.startRecording(name.toStdString());
+        session.startRecording(name);
     } catch (const std::exception& e) {
         return QString("not recording: ") + e.what();
     }
-    status_->setText("recording " + name + ".raw / .csv");
+    status_->setText("recording " + QString::fromStdString(name) + ".raw / .csv");
     refresh();
     return {};
 }

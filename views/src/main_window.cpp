@@ -31,6 +31,7 @@
 
 #include "imuwb/device/bench_connections.h"
 #include "imuwb/device/live_session.h"
+#include "imuwb/device/recorder.h"
 #include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
 #include "imuwb/io/calibration_json.h"
@@ -442,8 +443,9 @@ void MainWindow::toggleRecording() {
                               " (choose another with Folder... in the Connection panel)");
         return;
     }
-    record_name_ =
-        dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss");
+    record_name_ = QString::fromStdString(device::unusedRecordingName(
+        (dir + "/imu-workbench-" + QDateTime::currentDateTime().toString("yyyyMMdd-HHmmss"))
+            .toStdString()));
     try {
         session_.startRecording(record_name_.toStdString());
     } catch (const std::exception& e) {

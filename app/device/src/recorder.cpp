@@ -2,6 +2,7 @@
 #include "imuwb/device/recorder.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -14,10 +15,21 @@ namespace imuwb::device {
 
 namespace {
 
+// O_EXCL: a recording is never written over (an earlier one of the same name was replaced by
+// a failed run's header).
 int createFile(const std::string& path) {
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd < 0 && errno == EEXIST)
+        throw RecorderError(path +
+                            ": exists; a recording is never written over (give another name, or "
+                            "move the earlier recording away)");
     if (fd < 0) throw RecorderError(path + ": " + std::strerror(errno));
     return fd;
+}
+
+bool recordingFileExists(const std::string& path) {
+    struct stat st {};
+    return ::lstat(path.c_str(), &st) == 0;
 }
 
 std::string jsonEscaped(const std::string& s) {
@@ -34,8 +46,17 @@ std::string jsonEscaped(const std::string& s) {
 
 Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     : raw_path_(name + ".raw"), csv_path_(name + ".csv") {
+    // Both checked before either is made: one of the pair alone is a recording too.
+    for (const std::string* path : {&raw_path_, &csv_path_})
+        if (recordingFileExists(*path)) createFile(*path);  // throws, saying it exists
     raw_fd_ = createFile(raw_path_);
-    csv_fd_ = createFile(csv_path_);
+    try {
+        csv_fd_ = createFile(csv_path_);
+    } catch (const RecorderError&) {
+        ::close(raw_fd_);
+        ::unlink(raw_path_.c_str());
+        throw;
+    }
     std::string json = "{";
     for (std::size_t i = 0; i < metadata.size(); ++i)
         json += (i ? ", \"" : "\"") + jsonEscaped(metadata[i].first) + "\": \"" +
@@ -65,6 +86,7 @@ void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> byte
     for (int i = 0; i < 4; ++i) head[8 + i] = static_cast<char>(n >> (8 * i));
     raw_buffer_.append(head, sizeof head);
     raw_buffer_.append(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+    ++raw_records_;
 }
 
 void Recorder::sample(const ImuSample& s, const Quat* reference, double host_time_s) {
@@ -98,6 +120,23 @@ void Recorder::close() {
     ::close(raw_fd_);
     ::close(csv_fd_);
     raw_fd_ = csv_fd_ = -1;
+}
+
+bool Recorder::discardIfEmpty() {
+    if (raw_records_ > 0 || samples_ > 0) return false;
+    close();
+    ::unlink(raw_path_.c_str());
+    ::unlink(csv_path_.c_str());
+    return true;
+}
+
+std::string unusedRecordingName(const std::string& base) {
+    auto taken = [](const std::string& name) {
+        return recordingFileExists(name + ".raw") || recordingFileExists(name + ".csv");
+    };
+    if (!taken(base)) return base;
+    for (int i = 2;; ++i)
+        if (const std::string name = base + "-" + std::to_string(i); !taken(name)) return name;
 }
 
 RawRecording readRawRecording(const std::string& path) {

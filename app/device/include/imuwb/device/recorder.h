@@ -26,7 +26,8 @@ class RecorderError : public std::runtime_error {
 
 class Recorder {
   public:
-    // Creates NAME.raw and NAME.csv (throws RecorderError naming the file).
+    // Creates NAME.raw and NAME.csv; throws RecorderError naming the file when either exists
+    // (a recording is never written over) or cannot be made, leaving neither made.
     Recorder(const std::string& name, const SessionMetadata& metadata);
     ~Recorder();
     Recorder(const Recorder&) = delete;
@@ -37,6 +38,9 @@ class Recorder {
     void sample(const ImuSample& sample, const Quat* reference, double host_time_s);
     void flush();
     void close();
+    // Closes and removes both files when nothing at all was recorded (no read, no sample: a
+    // port that never connected), so a failed run leaves no header-only pair; true if removed.
+    bool discardIfEmpty();
 
     std::uint64_t samples() const { return samples_; }
     const std::string& rawPath() const { return raw_path_; }
@@ -48,7 +52,12 @@ class Recorder {
     int raw_fd_ = -1, csv_fd_ = -1;
     std::string raw_buffer_, csv_buffer_;
     std::uint64_t samples_ = 0;
+    std::uint64_t raw_records_ = 0;
 };
+
+// BASE, or BASE-2, BASE-3, ... whichever names no recording yet (neither .raw nor .csv), for a
+// name made from the clock (two recordings started in one second).
+std::string unusedRecordingName(const std::string& base);
 
 // Reading NAME.raw back: the metadata and the records. A truncated last record (the recorder
 // was killed mid-write of a buffer) is dropped and reported in `truncated_tail_bytes`.
