@@ -116,6 +116,11 @@ long Args::integer(const std::string& name, long fallback) const {
 
 std::optional<std::string> Args::output(const std::vector<std::string>& inputs) const {
     const auto out = value("o") ? value("o") : value("output");
+    // Outputs are written atomically (a temporary file renamed), which a pipe cannot be.
+    if (out && (*out == "-" || out->empty()))
+        throw UsageError("-o " + (out->empty() ? std::string("''") : *out) +
+                         ": an output is a file (standard output is not one: every output is "
+                         "written whole or not at all); give a file name");
     if (out) io::refuseOutputOverInput(*out, inputs);
     return out;
 }

@@ -94,7 +94,7 @@ protocol::DecoderOptions decoderOptions(const Args& args) {
 }
 
 std::string outputName(const Args& args) {
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output();
     if (!out) throw UsageError("missing -o NAME");
     std::string name = *out;
     for (const char* ext : {".csv", ".raw"})
@@ -447,7 +447,7 @@ int replayDevices(const Args& args, const std::string& input) {
     const std::string manifest_path = io::manifestPath(input);
     const io::SessionManifest m = io::readManifest(manifest_path);
     const std::filesystem::path folder = std::filesystem::path(manifest_path).parent_path();
-    const auto out = args.value("o") ? args.value("o") : args.value("output");
+    const auto out = args.output();
     std::error_code same_ec;
     if (out && std::filesystem::equivalent(*out, folder, same_ec))
         throw UsageError("-o " + *out + " is the session being replayed");
@@ -497,6 +497,14 @@ int runReplay(const ArgList& argv) {
     if (speed != "max") {
         factor = args.number("speed", 1.0, 1e-3, 1e6);
     }
+    const auto out = args.output({input});
+    // NAME.csv beside NAME.raw is the recording's too (its metadata, its temperature column),
+    // though the replay does not read it.
+    std::error_code same_ec;
+    const std::filesystem::path own_csv = std::filesystem::path(input).replace_extension(".csv");
+    if (out && std::filesystem::equivalent(*out, own_csv, same_ec))
+        throw UsageError("-o " + *out + " is the recording's own decoded session (" +
+                         own_csv.string() + ", written while it recorded): give another -o");
     const device::RawRecording raw = device::readRawRecording(input);
     device::LinkPipeline pipeline(args.value("protocol", "auto"), decoderOptions(args), false);
     const auto start = std::chrono::steady_clock::now();
@@ -512,7 +520,6 @@ int runReplay(const ArgList& argv) {
                      "%s: the last %zu bytes are a cut-off record (a recorder killed "
                      "mid-write) and were not replayed\n",
                      input.c_str(), raw.truncated_tail_bytes);
-    const auto out = args.output({input});
     if (out) {
         if (session.samples.empty()) throw std::runtime_error(input + ": no samples decoded");
         io::writeSessionCsv(session, *out);

@@ -13,6 +13,7 @@
 #include <cstring>
 
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "event_timing.h"
@@ -28,6 +29,22 @@
 #include "imuwb/views/reference_panel.h"
 #include "imuwb/views/replay_bar.h"
 #include "imuwb/views/vtk_view.h"
+
+namespace {
+// A number option's value within [lo, hi]; nullopt, having said so in the option's own name
+// and range, when it is not a number or outside (the simulated board's own words named its
+// options, not these).
+std::optional<double> numberOption(const QCommandLineParser& cli, const QCommandLineOption& o,
+                                   double lo, double hi, const char* unit) {
+    bool ok = false;
+    const double x = cli.value(o).toDouble(&ok);
+    if (ok && x >= lo && x <= hi) return x;
+    std::fprintf(stderr, "imu-workbench: --%s %s is outside %g..%g%s%s\n",
+                 o.names().front().toStdString().c_str(), cli.value(o).toStdString().c_str(), lo,
+                 hi, *unit ? " " : "", unit);
+    return std::nullopt;
+}
+}  // namespace
 
 int main(int argc, char** argv) {
     QElapsedTimer started;
@@ -54,18 +71,20 @@ int main(int argc, char** argv) {
         "sensor", "the simulated board's sensors: raw (to calibrate), calibrated or ideal", "NAME",
         "raw");
     const QCommandLineOption board_speed(
-        "board-speed", "the simulated board plays its scenario this many times faster", "F", "1");
+        "board-speed", "the simulated board plays its scenario this many times faster, 0.01..100",
+        "F", "1");
     const QCommandLineOption open("open", "replay a file (.raw .csv .mat .ulg .tlog)", "FILE");
     const QCommandLineOption play("play", "start the replay at once");
-    const QCommandLineOption seek("seek", "move the replay's playhead to S seconds", "S");
+    const QCommandLineOption seek(
+        "seek", "move the replay's playhead to S seconds from its start (0 to its length)", "S");
     const QCommandLineOption wizard("wizard", "open the calibration wizard at STEP (1-5)", "STEP");
     const QCommandLineOption compare("compare", "run a second filter beside the main one", "NAME");
     const QCommandLineOption calibration("calibration", "correct the samples with a profile",
                                          "PROFILE.json");
-    const QCommandLineOption rate("rate", "the simulated board's rate [Hz]", "HZ", "200");
+    const QCommandLineOption rate("rate", "the simulated board's rate, 1..1000 Hz", "HZ", "200");
     const QCommandLineOption screenshot("screenshot", "save the window as a PNG before quitting",
                                         "FILE");
-    const QCommandLineOption quit_after("quit-after", "quit after S seconds", "S");
+    const QCommandLineOption quit_after("quit-after", "quit after S seconds, 0..86400", "S");
     const QCommandLineOption plots("plots", "the plots in front: attitude or sensors", "WHICH",
                                    "attitude");
     const QCommandLineOption measure(
@@ -90,14 +109,14 @@ int main(int argc, char** argv) {
     window.setUnattended(cli.isSet(quit_after) || cli.isSet(screenshot));
     double quit_after_s = 0.0;
     if (cli.isSet(quit_after)) {
-        bool ok = false;
-        quit_after_s = cli.value(quit_after).toDouble(&ok);
-        if (!ok || !(quit_after_s >= 0.0 && quit_after_s <= 86400.0)) {
-            std::fprintf(stderr, "imu-workbench: --quit-after %s is outside 0..86400 s\n",
-                         cli.value(quit_after).toStdString().c_str());
-            return 2;
-        }
+        const auto s = numberOption(cli, quit_after, 0.0, 86400.0, "s");
+        if (!s) return 2;
+        quit_after_s = *s;
     }
+    // The simulated board's ranges (imu-workbench-cli board --rate, --speed).
+    if (cli.isSet(demo) && (!numberOption(cli, rate, 1.0, 1000.0, "Hz") ||
+                            !numberOption(cli, board_speed, 0.01, 100.0, "")))
+        return 2;
     if (cli.isSet(reference_device) && !cli.isSet(demo)) {
         std::fprintf(stderr,
                      "imu-workbench: --reference-device needs --demo (a real reference device is "
@@ -192,7 +211,12 @@ int main(int argc, char** argv) {
             // A person started it: the window stays, with the reason in front of it.
             QTimer::singleShot(0, &window, [&window, error] { window.warn("Open", error); });
         } else {
-            if (cli.isSet(seek)) replay.seek(replay.startSeconds() + cli.value(seek).toDouble());
+            if (cli.isSet(seek)) {
+                const auto s =
+                    numberOption(cli, seek, 0.0, replay.endSeconds() - replay.startSeconds(), "s");
+                if (!s) return 2;
+                replay.seek(replay.startSeconds() + *s);
+            }
             if (cli.isSet(play)) replay.play();
         }
     }

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <QDir>
 #include <QFile>
 #include <QRegularExpression>
 #include <QTemporaryDir>
@@ -158,6 +159,18 @@ class TestCliOutputs : public QObject {
                 }
             }
         }
+    }
+
+    // Measured: `-o -` wrote a file named "-" in the working folder, where a user meant standard
+    // output.
+    void aDashIsNotAnOutputFile() {
+        const QString here = QDir::currentPath();
+        QVERIFY(QDir::setCurrent(dir_.path()));
+        const Run r = cli({"simulate", "--scenario", "static", "--duration", "1", "-o", "-"});
+        QVERIFY(QDir::setCurrent(here));
+        QVERIFY2(r.code != 0, qPrintable(r.out));
+        QVERIFY2(r.err.contains("-o -") && r.err.contains("standard output"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir_.filePath("-")));
     }
 
     void recordFromAPortThatNeverOpensFails() {

@@ -114,6 +114,37 @@ class TestMainWindow : public QObject {
         }
     }
 
+    // Measured: `--demo --board-speed 0` answered with the simulated board's own words
+    // ("--speed: 0 is outside 0.01..100" and the CLI's whole usage line), and `--seek 500` on a
+    // 2 s file was taken as its end without a word. Each option is refused in its own name,
+    // with its range, before anything starts.
+    void numericOptionsAreRefusedInTheirOwnNames() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QTemporaryDir dir;
+        const QString session = dir.filePath("short.csv");
+        QProcess sim;
+        sim.start(IMUWB_CLI,
+                  {"simulate", "--scenario", "static", "--duration", "2", "-o", session});
+        QVERIFY(sim.waitForFinished(30000) && sim.exitCode() == 0);
+        const QList<QPair<QStringList, QString>> cases = {
+            {{"--demo", "--board-speed", "0"}, "--board-speed 0 is outside 0.01..100"},
+            {{"--demo", "--board-speed", "fast"}, "--board-speed fast is outside 0.01..100"},
+            {{"--demo", "--rate", "5000"}, "--rate 5000 is outside 1..1000 Hz"},
+            {{"--open", session, "--seek", "500"}, "--seek 500 is outside 0..2 s"},
+            {{"--open", session, "--seek", "-1"}, "--seek -1 is outside 0..2 s"},
+            {{"--quit-after", "-3"}, "--quit-after -3 is outside 0..86400 s"},
+        };
+        for (const auto& [args, words] : cases) {
+            QProcess refused;
+            refused.start(IMUWB_GUI, QStringList{"--quit-after", "5"} + args);
+            QVERIFY(refused.waitForFinished(60000));
+            const QString err = QString::fromUtf8(refused.readAllStandardError());
+            QVERIFY2(refused.exitCode() == 2, qPrintable(args.join(' ') + ": " + err));
+            QVERIFY2(err.contains(words) && !err.contains("usage:"),
+                     qPrintable(args.join(' ') + ": " + err));
+        }
+    }
+
     void demoConnectsToTheSimulatedBoardAndShowsData() {
         if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
         QDir().mkpath(IMUWB_SCREENSHOT_DIR);
