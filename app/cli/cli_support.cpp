@@ -14,6 +14,7 @@
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_json.h"
+#include "imuwb/io/session_loader.h"
 
 namespace imuwb::cli {
 
@@ -123,6 +124,16 @@ std::optional<std::string> Args::output(const std::vector<std::string>& inputs) 
                          "written whole or not at all); give a file name");
     if (out) io::refuseOutputOverInput(*out, inputs);
     return out;
+}
+
+Session loadInput(const std::string& path) {
+    Session session = io::loadSession(path);
+    if (const std::string* damage = session.findMetadata("damage"))
+        std::fprintf(stderr,
+                     "%s: damaged: %s; what precedes and follows the damage is read "
+                     "(imu-workbench-cli info lists every damaged place)\n",
+                     path.c_str(), damage->c_str());
+    return session;
 }
 
 const std::string& Args::onePositional(const char* what) const {

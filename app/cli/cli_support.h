@@ -54,6 +54,11 @@ class Args {
     std::vector<std::string> positional_;
 };
 
+// A session file as the commands read it (io::loadSession), saying on stderr when the file is
+// damaged (a flight log cut short by a brownout): what could be read is used, and the user is
+// told that it is not the whole file.
+Session loadInput(const std::string& path);
+
 struct Command {
     const char* name;
     const char* summary;

@@ -57,8 +57,8 @@ AlignInputs inputs(const Args& args) {
     if (args.flag("store")) throw UsageError("--store needs a multi-device session");
     in.board_name = p[0];
     in.reference_name = p[1];
-    in.board = io::loadSession(p[0]);
-    in.reference = io::loadSession(p[1]);
+    in.board = loadInput(p[0]);
+    in.reference = loadInput(p[1]);
     return in;
 }
 }  // namespace

@@ -86,7 +86,7 @@ int runCalibrate(const ArgList& argv) {
 
     calib::CalibrationProfile base;
     if (const auto path = args.value("calibration")) base = io::readCalibrationProfile(*path);
-    Session session = io::loadSession(input);
+    Session session = loadInput(input);
     const calib::BoardRotation rotation = applyBoardRotation(args, session, base.board_rotation);
     if (sensor == "thermal") return calibrateThermal(args, input, *out, session, base, rotation);
     calib::CalibrationRequest request;

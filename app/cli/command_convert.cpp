@@ -13,7 +13,7 @@ int runConvert(const ArgList& argv) {
     const std::string& input = args.onePositional("INPUT");
     const auto out = args.output({input});
     if (!out) throw UsageError("missing -o SESSION.csv");
-    const Session session = io::loadSession(input);
+    const Session session = loadInput(input);
     io::writeSessionCsv(session, *out);
     std::printf("wrote %s: %zu samples from %s\n", out->c_str(), session.samples.size(),
                 input.c_str());

@@ -17,7 +17,7 @@ int runEstimate(const ArgList& argv) {
     const auto out = args.output({input, args.value("calibration", "")});
     if (!out) throw UsageError("missing -o OUT.csv");
     const std::string filter_name = args.value("filter", "robust");
-    Session session = io::loadSession(input);
+    Session session = loadInput(input);
     const CalibrationOption calibrated = applyCalibrationOption(args, session);
     const std::unique_ptr<AttitudeFilter> filter =
         makeConfiguredFilter(filter_name, args.value("set"), calibrated.gyro_noise);

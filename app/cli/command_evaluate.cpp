@@ -64,7 +64,7 @@ int runEvaluate(const ArgList& argv) {
         throw UsageError("--reference must be auto, truth, reference or autopilot");
     parseScoredWindow(args, options);
 
-    Session session = io::loadSession(input);
+    Session session = loadInput(input);
     // A reference from another clock (a second board, an optical system's truth): estimate its
     // offset (auto) or take the user's; what is aligned is what will be scored.
     double offset = 0.0;

@@ -313,6 +313,34 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("not a ULog file"), qPrintable(r.err));
     }
 
+    // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the
+    // brownouts of ../shared/datasets/px4-flights) converted to 2.6 s of its 6.5 s with exit 0
+    // and not a word; only `info` and a `# damage:` line in the CSV said so. Reading what is
+    // there is right; keeping quiet about what is not is not.
+    void aDamagedFlightLogIsReadAndSaidToBe() {
+        QFile whole(QString(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/sample_log_small.ulg");
+        QVERIFY(whole.open(QIODevice::ReadOnly));
+        QTemporaryDir dir;
+        const QString cut = dir.filePath("cut.ulg");
+        QFile part(cut);
+        QVERIFY(part.open(QIODevice::WriteOnly));
+        part.write(whole.read(400000));
+        part.close();
+        for (const QStringList& args :
+             {QStringList{"convert", cut, "-o", dir.filePath("cut.csv")},
+              QStringList{"evaluate", cut, "--filter", "robust"},
+              QStringList{"estimate", cut, "-o", dir.filePath("cut-est.csv")}}) {
+            const Run r = cli(args);
+            QVERIFY2(r.code == 0, qPrintable(args.join(' ') + ": " + r.err));
+            QVERIFY2(r.err.contains(cut + ": damaged") && r.err.contains("byte 399"),
+                     qPrintable(args.join(' ') + ": " + r.err));
+        }
+        // An intact log says nothing of the kind.
+        const Run intact = cli({"convert", whole.fileName(), "-o", dir.filePath("whole.csv")});
+        QCOMPARE(intact.code, 0);
+        QVERIFY2(!intact.err.contains("damaged"), qPrintable(intact.err));
+    }
+
     // Scored against an autopilot's own estimate, the gyro alone is the yardstick: the report
     // shows it beside the filters, so a reader sees whether aiding helped or hurt.
     void evaluateAgainstAnAutopilotShowsTheGyroAlone() {
