@@ -9,7 +9,9 @@ GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
                         const std::vector<StillInterval>& still, double min_noise_seconds) {
     if (still.empty())
         throw CalibrationRefused(
-            "no still interval of 2 s or more: leave the board untouched on the bench");
+            "no still interval of 2 s or more (a stretch in which the magnetometer's field "
+            "turns is no rest, however steady the gyro): leave the board untouched on the "
+            "bench");
     GyroBiasFit out;
     Vec3 sum = Vec3::Zero(), sum2 = Vec3::Zero();
     const StillInterval* longest = &still.front();

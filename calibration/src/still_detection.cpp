@@ -10,6 +10,12 @@ namespace {
 
 // At most this many quiet windows vote for the turn-on bias (the vote is quadratic in them).
 constexpr std::size_t kMaxBiasVoters = 2000;
+// The field's change between a window's halves counts as a turn beyond this chi-square of 3
+// degrees of freedom against the halves' own scatter (p ~ 2e-5 for noise alone).
+constexpr double kFieldTurnChiSquare = 25.0;
+// A window's half needs this many magnetometer readings to say anything (a flight log's 2 Hz
+// magnetometer says nothing about a 1 s window).
+constexpr std::size_t kMinFieldReadings = 3;
 
 // Mean and mean per-axis variance of one quantity over windows, O(N) with prefix sums.
 class WindowStatistics {
@@ -29,6 +35,44 @@ class WindowStatistics {
     }
 
   private:
+    std::vector<Vec3> sum_{Vec3::Zero()}, sum2_{Vec3::Zero()};
+};
+
+// The magnetometer's readings (zero: none) as prefix sums, to ask of any window whether the
+// field turned in it: the board turned, whatever its gyro says (still_detection.h).
+class FieldTurn {
+  public:
+    void add(const Vec3& m) {
+        const bool reading = m != Vec3::Zero() && m.allFinite();
+        count_.push_back(count_.back() + reading);
+        const Vec3 x = reading ? m : Vec3::Zero();
+        sum_.push_back(sum_.back() + x);
+        sum2_.push_back(sum2_.back() + x.cwiseAbs2());
+    }
+    // Whether the field's mean over [mid, b) differs from that over [a, mid) by more than its
+    // scatter explains and by a turn faster than `max_rate_radps` over `separation_s` (the
+    // rate of a turn across the field: |dm/dt| = |w x m| <= |w| |m|).
+    bool turned(std::size_t a, std::size_t mid, std::size_t b, double separation_s,
+                double max_rate_radps) const {
+        const std::size_t n1 = count_[mid] - count_[a], n2 = count_[b] - count_[mid];
+        if (n1 < kMinFieldReadings || n2 < kMinFieldReadings) return false;
+        const Vec3 m1 = (sum_[mid] - sum_[a]) / static_cast<double>(n1);
+        const Vec3 m2 = (sum_[b] - sum_[mid]) / static_cast<double>(n2);
+        const Vec3 v1 =
+            ((sum2_[mid] - sum2_[a]) / static_cast<double>(n1) - m1.cwiseAbs2()).cwiseMax(0.0);
+        const Vec3 v2 =
+            ((sum2_[b] - sum2_[mid]) / static_cast<double>(n2) - m2.cwiseAbs2()).cwiseMax(0.0);
+        const Vec3 change = m2 - m1;
+        const double norm = 0.5 * (m1 + m2).norm();
+        if (!(change.norm() > max_rate_radps * separation_s * norm)) return false;
+        const Vec3 spread = v1 / static_cast<double>(n1) + v2 / static_cast<double>(n2);
+        double chi2 = 0.0;
+        for (int k = 0; k < 3; ++k) chi2 += change(k) * change(k) / std::max(spread(k), 1e-300);
+        return chi2 > kFieldTurnChiSquare;
+    }
+
+  private:
+    std::vector<std::size_t> count_{0};
     std::vector<Vec3> sum_{Vec3::Zero()}, sum2_{Vec3::Zero()};
 };
 
@@ -71,13 +115,17 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.5 * o.window_s / dt)));
     const auto half_rate =
         static_cast<std::size_t>(std::max(0.0, std::round(0.5 * o.rate_window_s / dt)));
+    const auto half_field =
+        static_cast<std::size_t>(std::max(1.0, std::round(0.5 * o.field_window_s / dt)));
 
     WindowStatistics acc, gyro;
+    FieldTurn field;
     std::vector<std::size_t> bad(n + 1, 0);  // prefix count of non-finite samples
     for (std::size_t i = 0; i < n; ++i) {
         const bool finite = s[i].acc_mps2.allFinite() && s[i].gyro_radps.allFinite();
         acc.add(finite ? s[i].acc_mps2 : Vec3::Zero());
         gyro.add(finite ? s[i].gyro_radps : Vec3::Zero());
+        field.add(s[i].mag_uT);
         bad[i + 1] = bad[i] + !finite;
     }
     std::vector<double> acc_variance(n), gyro_variance(n);
@@ -85,7 +133,15 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     std::vector<bool> finite_window(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t a = i > half ? i - half : 0, b = std::min(n, i + half + 1);
-        finite_window[i] = bad[b] == bad[a];
+        // A window in which the field turns is no rest, however steady the gyro and the
+        // accelerometer (a constant turn about the vertical), so it neither votes for the
+        // turn-on bias nor counts as still.
+        const std::size_t fa = i > half_field ? i - half_field : 0,
+                          fb = std::min(n, i + half_field + 1);
+        const bool turning = o.max_field_turn_radps > 0.0 &&
+                             field.turned(fa, i, fb, 0.5 * static_cast<double>(fb - fa) * dt,
+                                          o.max_field_turn_radps);
+        finite_window[i] = bad[b] == bad[a] && !turning;
         acc_variance[i] = acc.variance(a, b);
         gyro_variance[i] = gyro.variance(a, b);
         gyro_mean[i] = gyro.mean(a, b);

@@ -14,6 +14,13 @@
 // (MPU-6050 data sheet, ZRO tolerance). The rate condition keeps a slow turn about the vertical
 // out (it leaves the accelerometer unchanged). Valid while the board is still, in whatever
 // orientations, for more of the quiet time than it turns at any one constant rate.
+// Where there is a magnetometer, a window in which the field turns is not quiet and not still
+// either: the field's means over the two halves of a field_window_s window differ by more than
+// their scatter explains (chi-square, 3 axes) and by a turn faster than max_field_turn_radps across
+// the field. It sees what the rate test cannot: a constant turn about the vertical taken for a bias
+// (the simulated tumble's constant-rate stretches gave a bias 4.4-4.9 deg/s off, with a tumble and
+// no rest). A board turning along the field's direction leaves it unchanged, and a magnetometer
+// slower than 3 readings per half window says nothing.
 
 #include <optional>
 #include <vector>
@@ -36,6 +43,15 @@ struct StillDetectionOptions {
     // 0.1 s: long enough to average a 1 kHz gyro's sample noise well below the departure
     // bound, short enough not to cut the still intervals.
     double rate_window_s = 0.1;
+    // 2.9 deg/s, the rate test's own bound: a still board's field does not turn, but a real
+    // magnetometer's readings wander, and the wander is correlated (the chi-square below takes
+    // it for a change). Measured over field_window_s, at rest: BROAD's 0.25 deg/s median, 0.6
+    // at most; a Cube Orange on an indoor bench (px4-ulog/sample_log_small.ulg) 1.1 at most;
+    // the simulated tumble's false rest turned its field at 6-9 deg/s. 0: no field test.
+    double max_field_turn_radps = 0.05;
+    // 2 s: the field's means over its halves; a turn's change grows with their separation while
+    // the wander does not (over 1 s BROAD's reached 1.5 deg/s and the Cube's 3.5).
+    double field_window_s = 2.0;
 };
 
 struct StillInterval {
