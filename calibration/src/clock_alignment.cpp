@@ -10,6 +10,11 @@ namespace imuwb::calib {
 namespace {
 constexpr double kGrid_s = 0.002;
 
+// The lags searched, +- this many grid steps (rounded: 1.0 / 0.002 may truncate to 499).
+int lagSteps(const ClockAlignmentOptions& o) {
+    return static_cast<int>(std::lround(o.max_lag_s / kGrid_s));
+}
+
 // What is correlated at t (linear interpolation; nullopt outside the series): with no mounting
 // (rotation) known, |omega| in the first component (the others 0); with one, the rate vector
 // turned by it, whose components change far more than its norm (a tumble's |omega| is nearly
@@ -31,7 +36,7 @@ std::variant<WindowLag, std::string> windowLag(const RateSeries& board, const Ra
                                                const ClockAlignmentOptions& o,
                                                const std::optional<Quat>& mounting) {
     const int n = static_cast<int>(length / kGrid_s);
-    const int max_lag = static_cast<int>(o.max_lag_s / kGrid_s);
+    const int max_lag = lagSteps(o);
     // The board's rates as they are (in its own axes) when the reference's are turned into them.
     const std::optional<Quat> board_turn =
         mounting ? std::optional<Quat>(Quat::Identity()) : std::nullopt;
@@ -149,14 +154,18 @@ std::variant<ClockAlignment, std::string> estimateClockAlignment(
     const RateSeries& board, const RateSeries& reference, const ClockAlignmentOptions& o,
     const std::optional<Quat>& reference_to_board) {
     if (board.t_s.size() < 2 || reference.t_s.size() < 2) return std::string("no data");
-    const double from = std::max(board.t_s.front(), reference.t_s.front() - 0.0) + o.max_lag_s;
-    const double to = std::min(board.t_s.back(), reference.t_s.back()) - o.max_lag_s;
+    // One grid step beyond the lags searched: from - lag lands on the series' first time only
+    // to rounding, and a hair before it the reference "has no data" (a 20 s recording, whose
+    // one window this was, was refused).
+    const double search_s = (lagSteps(o) + 1) * kGrid_s;
+    const double from = std::max(board.t_s.front(), reference.t_s.front()) + search_s;
+    const double to = std::min(board.t_s.back(), reference.t_s.back()) - search_s;
     if (to - from < o.window_s) {
         char why[128];
         std::snprintf(why, sizeof why,
                       "the devices overlap for %.1f s: at least %.1f s are needed (a window and "
                       "the lags searched)",
-                      std::max(0.0, to - from + 2 * o.max_lag_s), o.window_s + 2 * o.max_lag_s);
+                      std::max(0.0, to - from + 2 * search_s), o.window_s + 2 * search_s);
         return std::string(why);
     }
     const int windows = static_cast<int>((to - from) / o.window_s);

@@ -233,3 +233,27 @@ TEST(ClockAndMounting, GyroRatesAreStampedAtTheirIntervalsMidpoint) {
     const RateSeries gapped = ratesFromGyro(t_gap, gb);
     EXPECT_NEAR(gapped.t_s[1000], t_gap[1000] - 0.0025, 1e-12);
 }
+
+// Measured: two devices recorded together for 20 s were refused ("no window of 1 could be used:
+// outside the reference's data") where 45 s aligned. Both series started at -0.005 s; the one
+// window started exactly a lag's search before the reference's first time, and 0.995 - 1.0
+// rounded to a hair before -0.005. An overlap of one window is enough, wherever it starts.
+TEST(ClockAndMounting, AnOverlapOfOneWindowIsUsedWhereverTheSeriesStart) {
+    const Wiggle wiggle;
+    for (const double start : {-0.005, 0.0, 0.1, 1234.567}) {
+        std::vector<double> t;
+        std::vector<Vec3> gyro;
+        for (int k = 0; k <= 2040; ++k) {
+            t.push_back(start + 0.005 + k * 0.01);  // stamped at the interval's end
+            gyro.push_back(wiggle.at(t.back() - start).rate_radps);
+        }
+        const RateSeries board = ratesFromGyro(t, gyro), reference = ratesFromGyro(t, gyro);
+        ASSERT_NEAR(board.t_s.front(), start, 1e-9);
+        const auto clock = estimateClockAlignment(board, reference);
+        ASSERT_TRUE(std::holds_alternative<ClockAlignment>(clock))
+            << "start " << start << ": " << std::get<std::string>(clock);
+        const ClockAlignment& c = std::get<ClockAlignment>(clock);
+        EXPECT_EQ(c.windows_used, c.windows) << "start " << start;
+        EXPECT_NEAR(c.offset_s, 0.0, 1e-4);
+    }
+}
