@@ -451,6 +451,9 @@ class TestReplayWindow : public QObject {
                                     .arg(p->axisRect()->height())));
         }
         QCOMPARE(angles->axisRect()->width(), error->axisRect()->width());
+        // 5 s of data in the 20 s window: the RMSE is said to cover the 5 s (a 2 s file was said
+        // to be scored "over 20 s").
+        QVERIFY2(plots.rmseText().contains("over 5.0 s"), qPrintable(plots.rmseText()));
         // Export of what is shown: a PNG that reads back, and the window's data as CSV.
         QTemporaryDir dir;
         const QString base = dir.filePath("plots");

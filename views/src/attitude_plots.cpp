@@ -213,6 +213,16 @@ std::optional<double> AttitudePlots::windowRmseDeg(int filter) const {
     return std::sqrt(sum / n);
 }
 
+std::optional<double> AttitudePlots::windowRmseSpanSeconds() const {
+    const auto data = error_->graph(0)->data();
+    for (auto it = data->findBegin(last_t_ - window_s_, false); it != data->constEnd(); ++it)
+        if (std::isfinite(it->value) && it->key >= last_t_ - window_s_)
+            return std::min(window_s_, last_t_ - it->key);
+    return std::nullopt;
+}
+
+QString AttitudePlots::rmseText() const { return rmse_->text(); }
+
 void AttitudePlots::redraw() {
     if (!dirty_ || paused_ || !std::isfinite(last_t_)) return;
     dirty_ = false;
@@ -255,8 +265,10 @@ void AttitudePlots::redraw() {
                 top = std::max(top, it->value * 1.2);
         error_->yAxis->setRange(0, top);
     }
+    // The seconds it covers, not the window's: a 2 s file was said to be scored over 20 s.
+    const double span = windowRmseSpanSeconds().value_or(window_s_);
     QString text = rmse ? QString("RMSE against the reference over %1 s: %2 %3 deg")
-                              .arg(window_s_, 0, 'f', 0)
+                              .arg(span, 0, 'f', span < 9.95 ? 1 : 0)
                               .arg(main_name_)
                               .arg(*rmse, 0, 'f', 2)
                         : QString("no reference attitude in the stream");

@@ -43,6 +43,11 @@ class AttitudePlots : public QWidget {
     const QCustomPlot* errorPlot() const { return error_; }
     // Over the samples in the window that have a reference; nullopt without any.
     std::optional<double> windowRmseDeg(int filter = 0) const;
+    // The seconds that RMSE covers: the window, or less when the data with a reference began
+    // inside it (a short file; a reference that joined late); nullopt without any.
+    std::optional<double> windowRmseSpanSeconds() const;
+    // The line under the plots: the RMSE of each filter and the seconds it covers.
+    QString rmseText() const;
     // Points held by the estimate's and the reference's roll graph (for tests).
     int estimatePoints() const;
     int referencePoints() const;
