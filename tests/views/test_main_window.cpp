@@ -8,6 +8,7 @@
 #include <QJsonObject>
 #include <QProcess>
 #include <QRegularExpression>
+#include <QSettings>
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
@@ -143,6 +144,31 @@ class TestMainWindow : public QObject {
             QVERIFY2(err.contains(words) && !err.contains("usage:"),
                      qPrintable(args.join(' ') + ": " + err));
         }
+    }
+
+    // Measured: after a --demo run the Connection panel offered the demo's pseudo-terminal
+    // (/dev/pts/0, gone with the demo) as the port, beside a Connect button. The demo's port is
+    // not remembered; a port the user chose is.
+    void theDemosPortIsNotRemembered() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QTemporaryDir home;
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert("XDG_CONFIG_HOME", home.filePath("config"));
+        const QString settings = home.filePath("config/imu-workbench/imu-workbench.conf");
+        QDir().mkpath(home.filePath("config/imu-workbench"));
+        {
+            QFile f(settings);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("[link]\nport=/dev/ttyUSB7\nprotocol=mavlink\n");
+        }
+        QProcess gui;
+        gui.setProcessEnvironment(env);
+        gui.start(IMUWB_GUI, {"--demo", "--quit-after", "2"});
+        QVERIFY(gui.waitForFinished(60000));
+        QCOMPARE(gui.exitCode(), 0);
+        const QSettings after(settings, QSettings::IniFormat);
+        QCOMPARE(after.value("link/port").toString(), QString("/dev/ttyUSB7"));
+        QCOMPARE(after.value("link/protocol").toString(), QString("mavlink"));
     }
 
     void demoConnectsToTheSimulatedBoardAndShowsData() {

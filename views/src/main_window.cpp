@@ -30,6 +30,7 @@
 #include <QVBoxLayout>
 
 #include "imuwb/device/bench_connections.h"
+#include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/reference_device.h"
@@ -662,9 +663,12 @@ void MainWindow::closeEvent(QCloseEvent* e) {
     QSettings settings;
     settings.setValue("window/geometry", saveGeometry());
     settings.setValue("window/state", saveState());
-    settings.setValue("link/port", port_->currentText());
-    settings.setValue("link/baud", baud_->currentText());
-    settings.setValue("link/protocol", protocol_->currentText());
+    // The demo's pseudo-terminal goes with the demo: the port a user chose stays remembered.
+    if (!demo_board_ || port_->currentText() != demo_board_->pty()) {
+        settings.setValue("link/port", port_->currentText());
+        settings.setValue("link/baud", baud_->currentText());
+        settings.setValue("link/protocol", protocol_->currentText());
+    }
     settings.setValue("filter/name", filter_panel_->filterName(0));
     settings.setValue("filter/comparison", filter_panel_->filterName(1));
     session_.stopRecording();

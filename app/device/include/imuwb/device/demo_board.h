@@ -50,6 +50,8 @@ class DemoBoard : public QObject {
     // "" when it did not start (the reason in error()).
     QString start(const QString& program, const QStringList& board_args);
     const QString& error() const { return error_; }
+    // The board's pseudo-terminal; "" before it started.
+    const QString& pty() const { return pty_; }
     // With --reference-device in the arguments: the reference's pty (the second line), else "".
     const QString& referencePty() const { return reference_pty_; }
     const DemoTimeline& timeline() const { return timeline_; }
