@@ -7,6 +7,7 @@
 #include <cctype>
 #include <charconv>
 #include <cstdio>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "imuwb/calib/ekf_gyro_noise.h"
@@ -128,11 +129,18 @@ std::optional<std::string> Args::output(const std::vector<std::string>& inputs) 
 
 Session loadInput(const std::string& path) {
     Session session = io::loadSession(path);
-    if (const std::string* damage = session.findMetadata("damage"))
-        std::fprintf(stderr,
-                     "%s: damaged: %s; what precedes and follows the damage is read "
-                     "(imu-workbench-cli info lists every damaged place)\n",
-                     path.c_str(), damage->c_str());
+    const std::string ext = std::filesystem::path(path).extension().string();
+    const bool flight_log = ext == ".ulg" || ext == ".tlog";
+    if (const std::string* damage = session.findMetadata("damage")) {
+        if (flight_log)
+            std::fprintf(stderr,
+                         "%s: damaged: %s; what precedes and follows the damage is read "
+                         "(imu-workbench-cli info lists every damaged place)\n",
+                         path.c_str(), damage->c_str());
+        else  // the file itself is whole: the log it was converted from was not
+            std::fprintf(stderr, "%s: converted from a damaged flight log (%s)\n", path.c_str(),
+                         damage->c_str());
+    }
     return session;
 }
 

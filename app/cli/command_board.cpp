@@ -21,6 +21,7 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "imuwb/calib/board_rotation.h"
+#include "imuwb/device/demo_board.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
@@ -122,7 +123,8 @@ int runBoard(const ArgList& argv) {
                      "serial-number"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
-    const double rate = args.number("rate", 100.0, 1.0, 1000.0);
+    const double rate =
+        args.number("rate", 100.0, device::kBoardMinRate_hz, device::kBoardMaxRate_hz);
     const long baud = args.integer("baud", 921600, 1200, 12000000);
     const double corrupt = args.number("corrupt", 0.0, 0.0, 1.0);
     const double drop = args.number("drop", 0.0, 0.0, 1.0);
@@ -130,7 +132,7 @@ int runBoard(const ArgList& argv) {
     const double duration = args.number("duration", 0.0, 0.0, 7.0 * 86400.0);  // 0 = forever
     // Faster than real time, for tests of what takes minutes on a bench (the wizard); the
     // samples keep their board times, so only formats with a board clock stay exact.
-    const double speed = args.number("speed", 1.0, 0.01, 100.0);
+    const double speed = args.number("speed", 1.0, device::kBoardMinSpeed, device::kBoardMaxSpeed);
     std::optional<protocol::mavlink::SigningKey> key;
     if (const auto hex = args.value("mavlink-key")) {
         key = protocol::mavlink::parseSigningKey(*hex);

@@ -114,8 +114,10 @@ int main(int argc, char** argv) {
         quit_after_s = *s;
     }
     // The simulated board's ranges (imu-workbench-cli board --rate, --speed).
-    if (cli.isSet(demo) && (!numberOption(cli, rate, 1.0, 1000.0, "Hz") ||
-                            !numberOption(cli, board_speed, 0.01, 100.0, "")))
+    using imuwb::device::kBoardMaxRate_hz, imuwb::device::kBoardMinRate_hz,
+        imuwb::device::kBoardMaxSpeed, imuwb::device::kBoardMinSpeed;
+    if (cli.isSet(demo) && (!numberOption(cli, rate, kBoardMinRate_hz, kBoardMaxRate_hz, "Hz") ||
+                            !numberOption(cli, board_speed, kBoardMinSpeed, kBoardMaxSpeed, "")))
         return 2;
     if (cli.isSet(reference_device) && !cli.isSet(demo)) {
         std::fprintf(stderr,

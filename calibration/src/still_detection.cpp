@@ -42,8 +42,11 @@ class WindowStatistics {
 // field turned in it: the board turned, whatever its gyro says (still_detection.h).
 class FieldTurn {
   public:
+    // A reading is a new value: a stream that repeats a slower magnetometer's last reading on
+    // every frame (native, MAVLink) would otherwise count each copy as evidence.
     void add(const Vec3& m) {
-        const bool reading = m != Vec3::Zero() && m.allFinite();
+        const bool reading = m != Vec3::Zero() && m.allFinite() && m != last_;
+        if (reading) last_ = m;
         count_.push_back(count_.back() + reading);
         const Vec3 x = reading ? m : Vec3::Zero();
         sum_.push_back(sum_.back() + x);
@@ -56,16 +59,18 @@ class FieldTurn {
                 double max_rate_radps) const {
         const std::size_t n1 = count_[mid] - count_[a], n2 = count_[b] - count_[mid];
         if (n1 < kMinFieldReadings || n2 < kMinFieldReadings) return false;
-        const Vec3 m1 = (sum_[mid] - sum_[a]) / static_cast<double>(n1);
-        const Vec3 m2 = (sum_[b] - sum_[mid]) / static_cast<double>(n2);
+        const auto k1 = static_cast<double>(n1), k2 = static_cast<double>(n2);
+        const Vec3 m1 = (sum_[mid] - sum_[a]) / k1;
+        const Vec3 m2 = (sum_[b] - sum_[mid]) / k2;
+        // The sample variances (n - 1): with few readings the plain ones read low.
         const Vec3 v1 =
-            ((sum2_[mid] - sum2_[a]) / static_cast<double>(n1) - m1.cwiseAbs2()).cwiseMax(0.0);
+            ((sum2_[mid] - sum2_[a]) / k1 - m1.cwiseAbs2()).cwiseMax(0.0) * (k1 / (k1 - 1.0));
         const Vec3 v2 =
-            ((sum2_[b] - sum2_[mid]) / static_cast<double>(n2) - m2.cwiseAbs2()).cwiseMax(0.0);
+            ((sum2_[b] - sum2_[mid]) / k2 - m2.cwiseAbs2()).cwiseMax(0.0) * (k2 / (k2 - 1.0));
         const Vec3 change = m2 - m1;
         const double norm = 0.5 * (m1 + m2).norm();
         if (!(change.norm() > max_rate_radps * separation_s * norm)) return false;
-        const Vec3 spread = v1 / static_cast<double>(n1) + v2 / static_cast<double>(n2);
+        const Vec3 spread = v1 / k1 + v2 / k2;
         double chi2 = 0.0;
         for (int k = 0; k < 3; ++k) chi2 += change(k) * change(k) / std::max(spread(k), 1e-300);
         return chi2 > kFieldTurnChiSquare;
@@ -73,6 +78,7 @@ class FieldTurn {
 
   private:
     std::vector<std::size_t> count_{0};
+    Vec3 last_ = Vec3::Zero();
     std::vector<Vec3> sum_{Vec3::Zero()}, sum2_{Vec3::Zero()};
 };
 
@@ -133,15 +139,7 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     std::vector<bool> finite_window(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t a = i > half ? i - half : 0, b = std::min(n, i + half + 1);
-        // A window in which the field turns is no rest, however steady the gyro and the
-        // accelerometer (a constant turn about the vertical), so it neither votes for the
-        // turn-on bias nor counts as still.
-        const std::size_t fa = i > half_field ? i - half_field : 0,
-                          fb = std::min(n, i + half_field + 1);
-        const bool turning = o.max_field_turn_radps > 0.0 &&
-                             field.turned(fa, i, fb, 0.5 * static_cast<double>(fb - fa) * dt,
-                                          o.max_field_turn_radps);
-        finite_window[i] = bad[b] == bad[a] && !turning;
+        finite_window[i] = bad[b] == bad[a];
         acc_variance[i] = acc.variance(a, b);
         gyro_variance[i] = gyro.variance(a, b);
         gyro_mean[i] = gyro.mean(a, b);
@@ -151,9 +149,18 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
         adaptiveThreshold(acc_variance, o.threshold_factor, o.variance_floor_mps2sq);
     const double gyro_threshold =
         adaptiveThreshold(gyro_variance, o.threshold_factor, o.gyro_variance_floor_radps_sq);
+    // A window in which the field turns is no rest, however steady the gyro and the
+    // accelerometer (a constant turn about the vertical): it does not vote for the turn-on bias.
+    // Only whole windows: at the data's ends one half would be a few samples. A window that
+    // reaches into the motion before or after a pose turns too; losing its vote costs nothing.
+    auto turning = [&](std::size_t i) {
+        return o.max_field_turn_radps > 0.0 && i >= half_field && i + half_field < n &&
+               field.turned(i - half_field, i, i + half_field + 1,
+                            static_cast<double>(half_field) * dt, o.max_field_turn_radps);
+    };
     auto quiet = [&](std::size_t i) {
         return finite_window[i] && acc_variance[i] <= acc_threshold &&
-               gyro_variance[i] <= gyro_threshold;
+               gyro_variance[i] <= gyro_threshold && !turning(i);
     };
 
     std::vector<std::size_t> quiet_windows;
@@ -179,7 +186,13 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
         }
         std::size_t j = i;
         while (j + 1 < n && still(j + 1)) ++j;
-        if (s[j].t_s - s[i].t_s >= o.min_duration_s)
+        // The interval's own field, its first half against its second: a turn the rate test
+        // let through (its bias voted by turning windows, with no rest to outvote them).
+        const std::size_t mid = i + (j + 1 - i) / 2;
+        const bool field_turned =
+            o.max_field_turn_radps > 0.0 &&
+            field.turned(i, mid, j + 1, 0.5 * (s[j].t_s - s[i].t_s), o.max_field_turn_radps);
+        if (s[j].t_s - s[i].t_s >= o.min_duration_s && !field_turned)
             out.intervals.push_back(summariseStill(s, i, j));
         i = j + 1;
     }

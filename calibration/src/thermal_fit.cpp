@@ -128,6 +128,8 @@ ThermalFit fitThermal(const std::vector<ImuSample>& samples, const ThermalFitOpt
     // what is being measured.
     StillDetectionOptions still_options;
     still_options.max_rate_departure_radps = std::numeric_limits<double>::infinity();
+    // A heater's current moves the field too: no field test either.
+    still_options.max_field_turn_radps = 0.0;
     const std::vector<StillInterval> still = detectStillIntervals(samples, still_options);
     if (still.empty())
         throw CalibrationRefused(

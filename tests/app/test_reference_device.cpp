@@ -34,6 +34,9 @@ class TestReferenceDevice : public QObject {
                          &device::ReferenceDevice::boardBatch);
         double sum = 0.0;
         std::size_t joined = 0, with_reference = 0, unaligned_with_reference = 0;
+        // Batches joined while the reference is aligned still say what the filter learned (the
+        // held part of a batch had none, and the filter panel froze).
+        std::size_t aligned_batches = 0, aligned_with_learned = 0;
         QObject::connect(
             &reference, &device::ReferenceDevice::joined, this, [&](const device::LiveBatch& b) {
                 joined += b.size();
@@ -42,6 +45,8 @@ class TestReferenceDevice : public QObject {
                     for (const auto& r : b.references) unaligned_with_reference += r.has_value();
                     return;
                 }
+                ++aligned_batches;
+                aligned_with_learned += b.learned[0].has_value();
                 for (std::size_t i = 0; i < b.size(); ++i) {
                     if (!b.references[i]) continue;
                     const double e =
@@ -65,6 +70,8 @@ class TestReferenceDevice : public QObject {
         qInfo("%s", qPrintable(reference.alignmentText()));
         QCOMPARE(unaligned_with_reference, std::size_t{0});
         QVERIFY(joined > 1000);
+        QVERIFY(aligned_batches > 10);
+        QCOMPARE(aligned_with_learned, aligned_batches);
         const io::StoredAlignment a = *reference.alignment();
         const Quat mounting =
             quatFromEuler({3.0 * kRadPerDeg, -2.0 * kRadPerDeg, 10.0 * kRadPerDeg});

@@ -191,9 +191,11 @@ class TestReplayWindow : public QObject {
         const QString delay =
             QString::asprintf("magnetometer %.1f ms", *learned->mag_delay_s * 1e3);
         QVERIFY2(text.contains(delay), qPrintable(delay + " not in: " + text));
-        // A new filter has learned nothing yet: the old words go.
+        // Without the comparison, once the trial has run again, the panel speaks of robust alone.
         panel->setFilter(1, "");
-        QVERIFY(!panel->learnedText().contains("gyro</b>"));
+        QVERIFY(settled(replay));
+        QTRY_VERIFY(panel->learnedText().contains("<b>robust</b>"));
+        QVERIFY2(!panel->learnedText().contains("gyro</b>"), qPrintable(panel->learnedText()));
     }
 
     // Fixed: a roll near 180 deg, wrapping between +180 and -180, was drawn as a row of

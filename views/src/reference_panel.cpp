@@ -36,7 +36,7 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
         "the reference's attitude: VectorNav $VNYPR/$VNQTN/$VNYMR/$VNQMR, Xsens "
         "MTData2, MAVLink ATTITUDE(_QUATERNION), or native type 2");
     connect_ = new QPushButton("Connect reference", this);
-    connect(connect_, &QPushButton::clicked, this, &ReferencePanel::toggle);
+    connect(connect_, &QPushButton::clicked, this, [this] { toggle(true); });
     state_ = new QLabel("not connected", this);
     state_->setWordWrap(true);
     rate_ = new QLabel("-", this);
@@ -73,13 +73,13 @@ void ReferencePanel::connectTo(const QString& port, const QString& protocol) {
     port_->setCurrentText(port);
     protocol_->setCurrentText(protocol);
     if (reference_.isOpen()) reference_.close();
-    toggle();
+    toggle(false);
 }
 
 QString ReferencePanel::alignmentText() const { return alignment_->text(); }
 QString ReferencePanel::stateText() const { return state_->text(); }
 
-void ReferencePanel::toggle() {
+void ReferencePanel::toggle(bool remember) {
     if (reference_.isOpen()) {
         reference_.close();
         return;
@@ -98,10 +98,12 @@ void ReferencePanel::toggle() {
         state_->setText(QString("not connected: ") + e.what());
         return;
     }
-    QSettings settings;
-    settings.setValue("reference/port", port);
-    settings.setValue("reference/baud", baud_->currentText());
-    settings.setValue("reference/protocol", protocol_->currentText());
+    if (remember) {
+        QSettings settings;
+        settings.setValue("reference/port", port);
+        settings.setValue("reference/baud", baud_->currentText());
+        settings.setValue("reference/protocol", protocol_->currentText());
+    }
     connect_->setText("Disconnect reference");
     state_->setText("connecting to " + port);
 }

@@ -15,14 +15,15 @@ namespace imuwb::device {
 
 namespace {
 
+constexpr const char* kExistsReason =
+    ": exists; a recording is never written over (give another name, or move the earlier "
+    "recording away)";
+
 // O_EXCL: a recording is never written over (an earlier one of the same name was replaced by
 // a failed run's header).
 int createFile(const std::string& path) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-    if (fd < 0 && errno == EEXIST)
-        throw RecorderError(path +
-                            ": exists; a recording is never written over (give another name, or "
-                            "move the earlier recording away)");
+    if (fd < 0 && errno == EEXIST) throw RecorderError(path + kExistsReason);
     if (fd < 0) throw RecorderError(path + ": " + std::strerror(errno));
     return fd;
 }
@@ -48,13 +49,14 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     : raw_path_(name + ".raw"), csv_path_(name + ".csv") {
     // Both checked before either is made: one of the pair alone is a recording too.
     for (const std::string* path : {&raw_path_, &csv_path_})
-        if (recordingFileExists(*path)) createFile(*path);  // throws, saying it exists
+        if (recordingFileExists(*path)) throw RecorderError(*path + kExistsReason);
     raw_fd_ = createFile(raw_path_);
     try {
         csv_fd_ = createFile(csv_path_);
     } catch (const RecorderError&) {
         ::close(raw_fd_);
         ::unlink(raw_path_.c_str());
+        raw_fd_ = -1;
         throw;
     }
     std::string json = "{";
@@ -67,7 +69,17 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     columns.temperature = true;  // empty fields where the board sends none
     columns.host_time = true;
     csv_buffer_ = io::sessionCsvHeader(metadata, columns);
-    flush();
+    try {
+        flush();
+    } catch (const RecorderError&) {
+        // Nothing half-written: the headers did not go down (a full disk), so neither file stays.
+        ::close(raw_fd_);
+        ::close(csv_fd_);
+        ::unlink(raw_path_.c_str());
+        ::unlink(csv_path_.c_str());
+        raw_fd_ = csv_fd_ = -1;
+        throw;
+    }
 }
 
 Recorder::~Recorder() {

@@ -152,6 +152,9 @@ void ReferenceDevice::release(bool everything) {
     if (n == 0) return;
     LiveBatch out;
     out.append(pending_, 0, n);
+    // What the filters have learned by the newest board sample, which is a little ahead of the
+    // samples released: the views would otherwise never see it while samples are held.
+    out.learned = pending_.learned;
     LiveBatch rest;
     rest.append(pending_, n, pending_.size());
     pending_ = std::move(rest);

@@ -14,13 +14,16 @@
 // (MPU-6050 data sheet, ZRO tolerance). The rate condition keeps a slow turn about the vertical
 // out (it leaves the accelerometer unchanged). Valid while the board is still, in whatever
 // orientations, for more of the quiet time than it turns at any one constant rate.
-// Where there is a magnetometer, a window in which the field turns is not quiet and not still
-// either: the field's means over the two halves of a field_window_s window differ by more than
-// their scatter explains (chi-square, 3 axes) and by a turn faster than max_field_turn_radps across
-// the field. It sees what the rate test cannot: a constant turn about the vertical taken for a bias
-// (the simulated tumble's constant-rate stretches gave a bias 4.4-4.9 deg/s off, with a tumble and
-// no rest). A board turning along the field's direction leaves it unchanged, and a magnetometer
-// slower than 3 readings per half window says nothing.
+// Where there is a magnetometer, the field says whether the board turned: a window of
+// field_window_s in which it turns (its means over the two halves differ by more than their
+// scatter explains, chi-square over 3 axes, and by a turn faster than max_field_turn_radps
+// across the field) does not vote for the turn-on bias, and a still interval whose field turns
+// between its halves is dropped. It sees what the rate test cannot when the bias itself was
+// voted by a constant turn (the simulated tumble, at rest only in its first seconds, gave a bias
+// 4.4-4.9 deg/s off). Not per sample: a window reaching into the motion around a pose would cut
+// the pose by a second at each end (the wizard's 3 s poses were lost). A board turning along
+// the field's direction leaves it unchanged; a magnetometer slower than 3 readings per half
+// window says nothing; a reading repeated on the next frames counts once.
 
 #include <optional>
 #include <vector>

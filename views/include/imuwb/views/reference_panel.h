@@ -21,13 +21,14 @@ class ReferencePanel : public QWidget {
     Q_OBJECT
   public:
     ReferencePanel(device::ReferenceDevice& reference, QWidget* parent = nullptr);
-    // Fills in the port and the protocol and connects (the demo's simulated reference).
+    // Fills in the port and the protocol and connects (the demo's simulated reference, whose
+    // pseudo-terminal goes with the demo: not remembered as the reference's port).
     void connectTo(const QString& port, const QString& protocol);
     QString alignmentText() const;
     QString stateText() const;
 
   private:
-    void toggle();
+    void toggle(bool remember);
     void refresh();
     device::ReferenceDevice& reference_;
     QComboBox *port_ = nullptr, *protocol_ = nullptr, *baud_ = nullptr;

@@ -41,6 +41,11 @@ struct DemoTimeline {
     bool take(const std::string& line);
 };
 
+// The simulated board's ranges (imu-workbench-cli board --rate, --speed), which the GUI's
+// --rate and --board-speed pass on.
+inline constexpr double kBoardMinRate_hz = 1.0, kBoardMaxRate_hz = 1000.0;
+inline constexpr double kBoardMinSpeed = 0.01, kBoardMaxSpeed = 100.0;
+
 class DemoBoard : public QObject {
     Q_OBJECT
   public:
