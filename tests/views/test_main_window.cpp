@@ -14,6 +14,19 @@
 #include <algorithm>
 #include <vector>
 
+namespace {
+// "" when the GUI started with `args` refuses them (exit 2) in `words`, else what it did.
+QString refusal(const QStringList& args, const QString& words) {
+    QProcess refused;
+    refused.start(IMUWB_GUI, args);
+    if (!refused.waitForFinished(60000)) return args.join(' ') + ": still running";
+    const QString err = QString::fromUtf8(refused.readAllStandardError());
+    if (refused.exitCode() != 2 || !err.contains(words) || err.contains("usage:"))
+        return args.join(' ') + ": exit " + QString::number(refused.exitCode()) + ", " + err;
+    return {};
+}
+}  // namespace
+
 class TestMainWindow : public QObject {
     Q_OBJECT
     // The GUIs started here keep their settings (window size, filters) in a folder of the
@@ -93,8 +106,9 @@ class TestMainWindow : public QObject {
     }
 
     // For the docs' screenshots at 1200 x 800 and 1920 x 1080 (issue 15's targets); a size
-    // outside 640x480 .. 7680x4320 is refused before any window opens.
-    void windowSizeIsTakenOrRefused() {
+    // outside 640x480 .. 7680x4320 is refused before any window opens, as is every number
+    // option outside its range.
+    void windowSizeIsTakenAndOptionsOutOfRangeRefused() {
         if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
         QTemporaryDir dir;
         const QString shot = dir.filePath("big.png");
@@ -105,28 +119,20 @@ class TestMainWindow : public QObject {
         QCOMPARE(gui.exitCode(), 0);
         QCOMPARE(QImage(shot).size(), QSize(1920, 1080));
         for (const char* bad : {"100x100", "1920", "1920x1080x3", "axb", "8000x1000"}) {
-            QProcess refused;
-            refused.start(IMUWB_GUI, {"--window-size", bad, "--quit-after", "1"});
-            QVERIFY(refused.waitForFinished(30000));
-            QCOMPARE(refused.exitCode(), 2);
-            const QString err = QString::fromUtf8(refused.readAllStandardError());
-            QVERIFY2(err.contains("--window-size") && err.contains("640x480 .. 7680x4320"),
-                     qPrintable(err));
+            const QString why = refusal({"--window-size", bad, "--quit-after", "1"},
+                                        QString("--window-size %1 is not WxH within 640x480 .. "
+                                                "7680x4320")
+                                            .arg(bad));
+            QVERIFY2(why.isEmpty(), qPrintable(why));
         }
-    }
-
-    // Measured: `--demo --board-speed 0` answered with the simulated board's own words
-    // ("--speed: 0 is outside 0.01..100" and the CLI's whole usage line), and `--seek 500` on a
-    // 2 s file was taken as its end without a word. Each option is refused in its own name,
-    // with its range, before anything starts.
-    void numericOptionsAreRefusedInTheirOwnNames() {
-        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
-        QTemporaryDir dir;
+        // Measured: `--demo --board-speed 0` answered with the simulated board's own words
+        // ("--speed: 0 is outside 0.01..100" and the CLI's whole usage line), and `--seek 500`
+        // on a 2 s file was taken as its end without a word. Each option is refused in its own
+        // name, with its range, before anything starts.
         const QString session = dir.filePath("short.csv");
-        QProcess sim;
-        sim.start(IMUWB_CLI,
+        gui.start(IMUWB_CLI,
                   {"simulate", "--scenario", "static", "--duration", "2", "-o", session});
-        QVERIFY(sim.waitForFinished(30000) && sim.exitCode() == 0);
+        QVERIFY(gui.waitForFinished(30000) && gui.exitCode() == 0);
         const QList<QPair<QStringList, QString>> cases = {
             {{"--demo", "--board-speed", "0"}, "--board-speed 0 is outside 0.01..100"},
             {{"--demo", "--board-speed", "fast"}, "--board-speed fast is outside 0.01..100"},
@@ -136,13 +142,8 @@ class TestMainWindow : public QObject {
             {{"--quit-after", "-3"}, "--quit-after -3 is outside 0..86400 s"},
         };
         for (const auto& [args, words] : cases) {
-            QProcess refused;
-            refused.start(IMUWB_GUI, QStringList{"--quit-after", "5"} + args);
-            QVERIFY(refused.waitForFinished(60000));
-            const QString err = QString::fromUtf8(refused.readAllStandardError());
-            QVERIFY2(refused.exitCode() == 2, qPrintable(args.join(' ') + ": " + err));
-            QVERIFY2(err.contains(words) && !err.contains("usage:"),
-                     qPrintable(args.join(' ') + ": " + err));
+            const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
+            QVERIFY2(why.isEmpty(), qPrintable(why));
         }
     }
 
