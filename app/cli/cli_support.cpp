@@ -7,7 +7,6 @@
 #include <cctype>
 #include <charconv>
 #include <cstdio>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include "imuwb/calib/ekf_gyro_noise.h"
@@ -129,10 +128,8 @@ std::optional<std::string> Args::output(const std::vector<std::string>& inputs) 
 
 Session loadInput(const std::string& path) {
     Session session = io::loadSession(path);
-    const std::string ext = std::filesystem::path(path).extension().string();
-    const bool flight_log = ext == ".ulg" || ext == ".tlog";
     if (const std::string* damage = session.findMetadata("damage")) {
-        if (flight_log)
+        if (io::isFlightLog(path))
             std::fprintf(stderr,
                          "%s: damaged: %s; what precedes and follows the damage is read "
                          "(imu-workbench-cli info lists every damaged place)\n",

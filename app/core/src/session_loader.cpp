@@ -104,16 +104,28 @@ Session loadMultiDeviceSession(const std::string& path) {
 
 }  // namespace
 
+namespace {
+std::string lowerExtension(const std::string& path) {
+    std::string ext = std::filesystem::path(path).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
+    return ext;
+}
+}  // namespace
+
+bool isFlightLog(const std::string& path) {
+    const std::string ext = lowerExtension(path);
+    return ext == ".ulg" || ext == ".tlog";
+}
+
 Session loadSession(const std::string& path) {
     std::error_code ec;
     if (!std::filesystem::exists(path, ec)) throw std::runtime_error(path + ": no such file");
     if (isMultiDeviceSession(path)) return loadMultiDeviceSession(path);
-    std::string ext = std::filesystem::path(path).extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return std::tolower(c); });
+    const std::string ext = lowerExtension(path);
     if (ext == ".csv") return loadCsv(path);
     if (ext == ".mat") return readBroadTrial(path);
-    if (ext == ".ulg" || ext == ".tlog") {
+    if (isFlightLog(path)) {
         try {
             if (ext == ".ulg") return flightlog::ulogSession(flightlog::readUlog(path));
             const std::string text = readWholeFile(path);

@@ -91,7 +91,10 @@ void FilterBank::process(const ImuSample& raw, const std::optional<Quat>& refere
         out.comparison.push_back(filters_[kComparison]->attitude());
     }
     out.references.push_back(reference);
-    out.learned = {learned(kMain), learned(kComparison)};
+}
+
+void FilterBank::noteLearned(LiveBatch& out) const {
+    if (out.size() > 0) out.learned = {learned(kMain), learned(kComparison)};
 }
 
 std::optional<LearnedState> FilterBank::learned(int slot) const {

@@ -121,6 +121,7 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
         if (recorder_) recorder_->sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
         filters_.process(s.sample, s.reference, out);
     }
+    filters_.noteLearned(out);
     flushRecording();  // as they arrive: a crash loses at most this read (recorder.h)
     emit batch(out);
 }

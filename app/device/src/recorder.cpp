@@ -54,9 +54,7 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     try {
         csv_fd_ = createFile(csv_path_);
     } catch (const RecorderError&) {
-        ::close(raw_fd_);
-        ::unlink(raw_path_.c_str());
-        raw_fd_ = -1;
+        removeFiles();
         throw;
     }
     std::string json = "{";
@@ -72,12 +70,7 @@ Recorder::Recorder(const std::string& name, const SessionMetadata& metadata)
     try {
         flush();
     } catch (const RecorderError&) {
-        // Nothing half-written: the headers did not go down (a full disk), so neither file stays.
-        ::close(raw_fd_);
-        ::close(csv_fd_);
-        ::unlink(raw_path_.c_str());
-        ::unlink(csv_path_.c_str());
-        raw_fd_ = csv_fd_ = -1;
+        removeFiles();  // nothing half-written: the headers did not go down (a full disk)
         throw;
     }
 }
@@ -134,11 +127,18 @@ void Recorder::close() {
     raw_fd_ = csv_fd_ = -1;
 }
 
-bool Recorder::discardIfEmpty() {
-    if (raw_records_ > 0 || samples_ > 0) return false;
-    close();
+void Recorder::removeFiles() {
+    for (int* fd : {&raw_fd_, &csv_fd_}) {
+        if (*fd >= 0) ::close(*fd);
+        *fd = -1;
+    }
     ::unlink(raw_path_.c_str());
     ::unlink(csv_path_.c_str());
+}
+
+bool Recorder::discardIfEmpty() {
+    if (raw_records_ > 0 || samples_ > 0) return false;
+    removeFiles();
     return true;
 }
 

@@ -196,6 +196,7 @@ void ReplaySession::runFilters(FilterBank& bank, std::size_t begin, std::size_t 
         }
         bank.process(session_.samples[i], reference_[i], out);
     }
+    bank.noteLearned(out);
 }
 
 }  // namespace imuwb::device

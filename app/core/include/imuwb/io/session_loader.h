@@ -10,6 +10,8 @@
 namespace imuwb::io {
 
 Session loadSession(const std::string& path);
+// Whether loadSession() reads `path` as a flight log (.ulg, .tlog, in any case).
+bool isFlightLog(const std::string& path);
 // The extensions loadSession() accepts, for messages and file dialogs.
 std::string supportedInputs();
 

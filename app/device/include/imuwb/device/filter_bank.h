@@ -68,6 +68,9 @@ class FilterBank {
     // Every filter starts afresh.
     void reset();
     void process(const ImuSample& raw, const std::optional<Quat>& reference, LiveBatch& out);
+    // After the batch's last process(): its learned state (LiveBatch::learned), once per batch
+    // rather than on every sample.
+    void noteLearned(LiveBatch& out) const;
     // What the slot's filter has learned so far; nullopt for an empty slot.
     std::optional<LearnedState> learned(int slot) const;
 

@@ -48,6 +48,8 @@ class Recorder {
 
   private:
     void writeAll(int fd, std::string& buffer, const std::string& path);
+    // Closes both files, unflushed, and removes them (what was made is not a recording).
+    void removeFiles();
     std::string raw_path_, csv_path_;
     int raw_fd_ = -1, csv_fd_ = -1;
     std::string raw_buffer_, csv_buffer_;
