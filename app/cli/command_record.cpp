@@ -295,6 +295,7 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         throw std::runtime_error(folder +
                                  ": already holds a session (manifest.json); give "
                                  "another -o");
+    const bool folder_was_there = std::filesystem::exists(folder, ec);
     std::filesystem::create_directories(folder, ec);
     if (ec) throw std::runtime_error(folder + ": cannot create the folder: " + ec.message());
     int argc = 1;
@@ -309,19 +310,36 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
                                     std::nullopt, std::nullopt});
     const std::string manifest_path =
         (std::filesystem::path(folder) / io::kManifestFileName).string();
-    io::writeManifest(manifest, manifest_path);  // a crashed session still names its files
     const std::int64_t origin_ns = device::LinkPipeline::nowNs();
     std::vector<std::unique_ptr<DeviceRecording>> recordings;
-    for (const DeviceSpec& d : specs) {
-        const SessionMetadata metadata = {
-            {"board", d.name + " (serial " + d.port + ")"},
-            {"source", "record port=" + d.port + " protocol=" + d.protocol + " session=" + folder},
-            {"recorded_utc", manifest.recorded_utc},
-            {"frame", "board axes as the body (FRD if the board's are)"},
-            {"role", d.reference_of.empty() ? "board" : "reference of " + d.reference_of}};
-        recordings.push_back(std::make_unique<DeviceRecording>(
-            d.name + " (" + d.port + ")", (std::filesystem::path(folder) / d.name).string(),
-            metadata, serialSettings(args, d), d.protocol, decoderOptions(args), origin_ns));
+    // A recording that recorded nothing keeps nothing: its files, the manifest, and the folder
+    // when this run made it (a retry with the same -o must not find "a session" there).
+    const auto discard_all = [&] {
+        for (auto& r : recordings) r->discardIfEmpty();
+        std::error_code ignored;
+        std::filesystem::remove(manifest_path, ignored);
+        if (!folder_was_there) std::filesystem::remove(folder, ignored);  // only if empty
+    };
+    try {
+        // Every device's files first (each refuses one that is there, recorder.h), then the
+        // manifest, so that a refusal leaves nothing behind and a crashed session still names
+        // its files.
+        for (const DeviceSpec& d : specs) {
+            const SessionMetadata metadata = {
+                {"board", d.name + " (serial " + d.port + ")"},
+                {"source",
+                 "record port=" + d.port + " protocol=" + d.protocol + " session=" + folder},
+                {"recorded_utc", manifest.recorded_utc},
+                {"frame", "board axes as the body (FRD if the board's are)"},
+                {"role", d.reference_of.empty() ? "board" : "reference of " + d.reference_of}};
+            recordings.push_back(std::make_unique<DeviceRecording>(
+                d.name + " (" + d.port + ")", (std::filesystem::path(folder) / d.name).string(),
+                metadata, serialSettings(args, d), d.protocol, decoderOptions(args), origin_ns));
+        }
+        io::writeManifest(manifest, manifest_path);
+    } catch (...) {
+        discard_all();
+        throw;
     }
     const auto started = std::chrono::steady_clock::now();
     for (auto& r : recordings) r->start();
@@ -351,6 +369,13 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
             std::printf("%s: ", specs[i].name.c_str());
             printStatistics(stats, elapsed, false);
         }
+    }
+    if (std::all_of(recordings.begin(), recordings.end(),
+                    [](const auto& r) { return r->recorder().recordedNothing(); })) {
+        discard_all();
+        for (const std::string& f : failures) std::fprintf(stderr, "record: %s\n", f.c_str());
+        std::fprintf(stderr, "record: nothing was recorded: no file kept in %s\n", folder.c_str());
+        return 1;
     }
     if (failures.empty())
         for (const io::SessionDevice& d : manifest.devices)

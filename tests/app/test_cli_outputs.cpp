@@ -208,6 +208,48 @@ class TestCliOutputs : public QObject {
         QCOMPARE(contents(name + ".csv"), QByteArray("an earlier recording\n"));
     }
 
+    // Measured: a multi-device `record` whose ports never opened kept its folder with
+    // manifest.json and header-only files, and every retry with the same -o was refused
+    // ("already holds a session"). A recording that recorded nothing keeps nothing.
+    void aMultiDeviceRecordingThatNeverConnectedKeepsNothing() {
+        const QString folder = dir_.filePath("pair");
+        const QStringList args = {"record",
+                                  "--port",
+                                  "board=/nonexistent/tty0",
+                                  "--port",
+                                  "ref=/nonexistent/tty1",
+                                  "--reference",
+                                  "ref",
+                                  "--seconds",
+                                  "1",
+                                  "-o",
+                                  folder};
+        for (int attempt = 0; attempt < 2; ++attempt) {
+            const Run r = cli(args, 20000);
+            QCOMPARE(r.code, 1);
+            QVERIFY2(r.err.contains("never connected to board (/nonexistent/tty0)") &&
+                         r.err.contains("never connected to ref (/nonexistent/tty1)"),
+                     qPrintable(r.err));
+            QVERIFY2(!r.err.contains("already holds"), qPrintable(r.err));
+            QVERIFY2(!QFile::exists(folder), qPrintable(QDir(folder).entryList().join(' ')));
+        }
+        // A folder the user made is theirs: it stays, emptied of what the run wrote.
+        QVERIFY(QDir().mkpath(folder));
+        QCOMPARE(cli(args, 20000).code, 1);
+        QVERIFY(QFile::exists(folder));
+        QVERIFY2(QDir(folder).isEmpty(), qPrintable(QDir(folder).entryList().join(' ')));
+        // A file in the way of one device's recording is refused before anything is written.
+        {
+            QFile stray(folder + "/ref.raw");
+            QVERIFY(stray.open(QIODevice::WriteOnly));
+            stray.write("someone's file\n");
+        }
+        const Run blocked = cli(args, 20000);
+        QVERIFY2(blocked.code != 0 && blocked.err.contains("ref.raw"), qPrintable(blocked.err));
+        QCOMPARE(QDir(folder).entryList(QDir::Files), QStringList{"ref.raw"});
+        QCOMPARE(contents(folder + "/ref.raw"), QByteArray("someone's file\n"));
+    }
+
   private:
     QTemporaryDir dir_;
     QString session_, profile_;

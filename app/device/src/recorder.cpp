@@ -137,7 +137,7 @@ void Recorder::removeFiles() {
 }
 
 bool Recorder::discardIfEmpty() {
-    if (raw_records_ > 0 || samples_ > 0) return false;
+    if (!recordedNothing()) return false;
     removeFiles();
     return true;
 }

@@ -146,6 +146,12 @@ void SerialLinkThread::start() {
 }
 
 SerialLinkThread::~SerialLinkThread() {
+    if (!thread_.isRunning()) {
+        // Never started (a recording refused before its start): no event loop would take the
+        // blocking call below, which then waited for ever.
+        delete link_;
+        return;
+    }
     QMetaObject::invokeMethod(link_, &SerialLink::stop, Qt::BlockingQueuedConnection);
     thread_.quit();
     thread_.wait();

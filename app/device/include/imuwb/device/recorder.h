@@ -43,6 +43,8 @@ class Recorder {
     bool discardIfEmpty();
 
     std::uint64_t samples() const { return samples_; }
+    // No read and no sample recorded (what discardIfEmpty removes).
+    bool recordedNothing() const { return raw_records_ == 0 && samples_ == 0; }
     const std::string& rawPath() const { return raw_path_; }
     const std::string& csvPath() const { return csv_path_; }
 
