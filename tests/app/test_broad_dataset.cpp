@@ -5,6 +5,7 @@
 #include <random>
 
 #include "imuwb/attitude_ekf.h"
+#include "imuwb/calib/calibration_run.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/atomic_file.h"
@@ -153,6 +154,30 @@ class TestBroadDataset : public QObject {
             QVERIFY2(delay > 0.009 && delay < 0.014,
                      qPrintable(QString("%1: %2 s").arg(trial).arg(delay)));
             QVERIFY(robust.rejections().held_mag > s.samples.size() / 10);
+        }
+    }
+
+    // Real fields at rest wander (BROAD's by up to 1.5 deg/s between half-second means), and a
+    // still detection that takes the wander for a turn loses the rest. Measured: the field test's
+    // first version (per sample, 0.5 s halves, 0.5 deg/s) cut trial 01's 72.5 s of rest to 19 s;
+    // now 72.5 s on 01 and 102.1 s on 04, as before the field test. With its chi-square alone
+    // (no turn-rate bound) no rest at all is found on either.
+    void theRestOfARealTrialIsAllFoundStill() {
+        const struct {
+            const char* trial;
+            double measured_s;
+        } cases[] = {{"01_undisturbed_slow_rotation_A.mat", 72.5},
+                     {"04_undisturbed_slow_rotation_with_breaks_A.mat", 102.1}};
+        for (const auto& c : cases) {
+            const Session s = io::readBroadTrial(trialPath(c.trial));
+            calib::CalibrationRequest request;
+            request.gyroscope = true;
+            const calib::CalibrationRun run = calib::runCalibration(s.samples, request);
+            QVERIFY(run.gyroscope.has_value());
+            qInfo("%s: %.1f s still", c.trial, run.gyroscope->still_seconds);
+            QVERIFY2(run.gyroscope->still_seconds > 0.95 * c.measured_s,
+                     qPrintable(
+                         QString("%1: %2 s still").arg(c.trial).arg(run.gyroscope->still_seconds)));
         }
     }
 
