@@ -76,27 +76,24 @@ TEST_P(TurnOnBias, TumbleAlignsTheMagnetometer) {
               0.1 * kRadPerDeg);
 }
 
-// Measured: `calibrate gyro` on the tumble (no rest but its first second) took 2.4 s of its
+// Measured: `calibrate gyro` on the tumble (no rest but its first seconds) took 2.4 s of its
 // constant-rate turning for rest and wrote a bias 4.4-4.9 deg/s off, with sigmas of
-// 0.009-0.07 deg/s, and exit 0 (the robust filter then had 40 deg of error). Whatever the
-// calibration writes must hold within what it says of itself; refusing is the other honest
-// answer.
+// 0.009-0.07 deg/s, and exit 0 (the robust filter then had 40 deg of error). The real rest at
+// its start (2.1 s) must be found, and the bias written must hold within what it says of itself.
 TEST_P(TurnOnBias, ATumbleIsNotTakenForRest) {
     const auto sim = rawSession("tumble", GetParam());
     const Vec3 truth = meanTrueBias(sim.session);
     CalibrationRequest request;
     request.gyroscope = true;
-    try {
-        const CalibrationRun run = runCalibration(sim.session.samples, request);
-        const GyroCalibration& g = run.gyroscope->calibration;
-        for (int k = 0; k < 3; ++k)
-            EXPECT_LT(std::abs(g.bias_radps(k) - truth(k)),
-                      3.0 * g.bias_sigma_radps(k) + 0.1 * kRadPerDeg)
-                << "axis " << k << ": " << g.bias_radps(k) / kRadPerDeg << " +- "
-                << g.bias_sigma_radps(k) / kRadPerDeg << " deg/s, truth " << truth(k) / kRadPerDeg;
-    } catch (const CalibrationRefused& e) {
-        EXPECT_NE(std::string(e.what()).find("still"), std::string::npos) << e.what();
-    }
+    const CalibrationRun run = runCalibration(sim.session.samples, request);
+    ASSERT_TRUE(run.gyroscope.has_value());
+    EXPECT_LT(run.gyroscope->still_seconds, 3.0);
+    const GyroCalibration& g = run.gyroscope->calibration;
+    for (int k = 0; k < 3; ++k)
+        EXPECT_LT(std::abs(g.bias_radps(k) - truth(k)),
+                  3.0 * g.bias_sigma_radps(k) + 0.1 * kRadPerDeg)
+            << "axis " << k << ": " << g.bias_radps(k) / kRadPerDeg << " +- "
+            << g.bias_sigma_radps(k) / kRadPerDeg << " deg/s, truth " << truth(k) / kRadPerDeg;
 }
 
 INSTANTIATE_TEST_SUITE_P(DegPerSecond, TurnOnBias, ::testing::Values(0.0, 5.0, 12.0, 25.0));
