@@ -470,6 +470,38 @@ TEST(MotionCalDecoder, ReadsAdafruitsScaleWhenTheStreamShowsIt) {
     EXPECT_THROW(makeDecoder("motioncal", bad), std::invalid_argument);
 }
 
+// Measured: a board already streaming "millis,ax,...,mz" was joined just after the first comma;
+// the 9 numbers caught fixed the layout at "9 columns, no time", and every real line after it
+// was rejected (record: "no known protocol detected", or 1 sample of 301 with --protocol
+// ascii). With no header, the layout is the one consecutive lines agree on.
+TEST(AsciiDecoder, AStreamJoinedMidLineKeepsItsLayout) {
+    std::string lines;
+    for (int i = 0; i < 300; ++i)
+        lines += std::to_string(1000 + 10 * i) + ",0.0012,-0.0198,9.81,0.1,-0.2,0.05,20,-5,40\r\n";
+    for (const std::string& cut :
+         {std::string("0.0012,-0.0198,9.81,0.1,-0.2,0.05,20,-5,40\r\n"),
+          std::string(".81,0.1,-0.2,0.05,20,-5,40\r\n"), std::string("-5,40\r\n"), std::string()}) {
+        const std::string text = cut + lines;
+        const Bytes bytes(text.begin(), text.end());
+        EXPECT_EQ(detectProtocol(bytes).value_or("none"), "ascii") << cut;
+        const auto decoder = makeDecoder("ascii");
+        DecodedBatch out;
+        decoder->feed(bytes, out);
+        decoder->finish(out);
+        ASSERT_EQ(out.samples.size(), 300u) << cut;
+        EXPECT_LE(decoder->stats().rejected(), 1u) << cut;
+        EXPECT_NEAR(out.samples.back().sample.t_s - out.samples.front().sample.t_s, 2.99, 1e-9);
+        EXPECT_NEAR(out.samples.front().sample.mag_uT.z(), 40.0, 1e-12);
+    }
+    // A stream of two lines has its layout too.
+    const std::string two = "0,0,-9.8,0,0,0,20,0,40\n1,0,-9.8,0,0,0,20,0,40\n";
+    const auto decoder = makeDecoder("ascii");
+    DecodedBatch out;
+    decoder->feed(Bytes(two.begin(), two.end()), out);
+    decoder->finish(out);
+    EXPECT_EQ(out.samples.size(), 2u);
+}
+
 // ASCII has no sequence numbers: with a time column, lost samples are counted by its steps.
 TEST(AsciiDecoder, CountsLostSamplesByItsTimeColumn) {
     std::string text = "t_s,ax,ay,az,gx,gy,gz,mx,my,mz\n";

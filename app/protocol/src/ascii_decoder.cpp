@@ -227,6 +227,8 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
         if (!fixed_) {
             if (auto header = parseHeaderLine(text)) {
                 columns_ = header;
+                stats_.frames_bad_length += undecided_.size();  // lines of no stated layout
+                undecided_.clear();
                 return;
             }
         }
@@ -239,29 +241,46 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
             ++stats_.frames_bad_length;
             return;
         }
-        AsciiColumns c;
-        if (fields_.size() == 10) {
-            c.t = 0;
-            for (int i = 0; i < 9; ++i) c.sensor[static_cast<std::size_t>(i)] = i + 1;
+        if (!undecided_.empty() && undecided_.front().size() != fields_.size()) {
+            stats_.frames_bad_length += undecided_.size();  // a piece of a line, or a banner
+            undecided_.clear();
         }
-        c.fields = fields_.size();
-        columns_ = c;
+        undecided_.push_back(fields_);
+        if (undecided_.size() >= kLayoutLines) inferLayout(out);
+        return;
     }
+    decodeFields(fields_, out);
+}
+
+void AsciiDecoder::inferLayout(DecodedBatch& out) {
+    if (undecided_.empty()) return;
+    AsciiColumns c;
+    c.fields = undecided_.front().size();
+    if (c.fields == 10) {
+        c.t = 0;
+        for (int i = 0; i < 9; ++i) c.sensor[static_cast<std::size_t>(i)] = i + 1;
+    }
+    columns_ = c;
+    for (const std::vector<double>& fields : undecided_) decodeFields(fields, out);
+    undecided_.clear();
+}
+
+void AsciiDecoder::decodeFields(const std::vector<double>& fields, DecodedBatch& out) {
     const AsciiColumns& c = *columns_;
-    if (fixed_ ? fields_.size() < c.fields : fields_.size() != c.fields) {
+    if (fixed_ ? fields.size() < c.fields : fields.size() != c.fields) {
         ++stats_.frames_bad_length;
         return;
     }
     DecodedSample d;
-    d.sample.t_s = c.t ? fields_[static_cast<std::size_t>(*c.t)] * c.t_scale : NAN;
+    d.sample.t_s = c.t ? fields[static_cast<std::size_t>(*c.t)] * c.t_scale : NAN;
     auto at = [&](int k) {
-        return fields_[static_cast<std::size_t>(c.sensor[static_cast<std::size_t>(k)])];
+        return fields[static_cast<std::size_t>(c.sensor[static_cast<std::size_t>(k)])];
     };
     d.sample.acc_mps2 = Vec3(at(0), at(1), at(2)) * c.scale[0];
     d.sample.gyro_radps = Vec3(at(3), at(4), at(5)) * c.scale[1];
     d.sample.mag_uT = Vec3(at(6), at(7), at(8)) * c.scale[2];
     if (c.temperature) {
-        const double t_C = fields_[static_cast<std::size_t>(*c.temperature)] + c.temperature_offset;
+        const double t_C = fields[static_cast<std::size_t>(*c.temperature)] + c.temperature_offset;
         if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
     }
     ++stats_.frames_accepted;
@@ -277,6 +296,7 @@ void AsciiDecoder::line(const std::string& text, DecodedBatch& out) {
 }
 
 void AsciiDecoder::finish(DecodedBatch& out) {
+    inferLayout(out);  // a stream shorter than kLayoutLines lines
     if (!unscaled_.empty()) inferTimeUnit(out);
 }
 

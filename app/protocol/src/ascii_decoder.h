@@ -10,7 +10,10 @@
 //     acc_x_mps2, acc_x_g, ...; gx, gyro_x, gyr_x_dps, ...; mx, mag_x, mag_x_gauss, ...;
 //     temp, temperature, temp_c (optional, deg C);
 //     (a unit suffix after the axis; none means the session model's unit);
-//  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time first.
+//  3. nothing: 9 numbers are acc, gyro, mag in m/s^2, rad/s, uT; 10 numbers a time first. The
+//     count is the one kLayoutLines consecutive lines agree on (a stream joined mid-line starts
+//     with a piece of one: "9 numbers" after a cut time field fixed the layout and every real
+//     line was rejected); the lines before it are rejected frames.
 // A time column whose unit nobody stated (no mapping unit, a header "t" or "time", or no header)
 // is in the first of s, ms, us in which the median of its first steps is a rate of 5 Hz .. 5 kHz
 // (a logger's milliseconds were read as seconds: 10 s became 9990 s); describe() says which.
@@ -47,18 +50,23 @@ class AsciiDecoder final : public Decoder {
     std::string name() const override { return "ascii"; }
     void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) override;
     void finish(DecodedBatch& out) override;
-    std::size_t pending() const override { return unscaled_.size(); }
+    std::size_t pending() const override { return unscaled_.size() + undecided_.size(); }
     std::string describe() const override;
 
   private:
     static constexpr std::size_t kUnitSamples = 9;  // 8 steps
+    static constexpr std::size_t kLayoutLines = 3;
     void line(const std::string& text, DecodedBatch& out);
+    // Without a header or mapping: holds numeric lines until their field count is agreed on.
+    void inferLayout(DecodedBatch& out);
+    void decodeFields(const std::vector<double>& fields, DecodedBatch& out);
     void inferTimeUnit(DecodedBatch& out);
     std::vector<DecodedSample> unscaled_;
     std::optional<double> time_scale_;
     std::string time_unit_;
     LineSplitter lines_;
     std::vector<double> fields_;
+    std::vector<std::vector<double>> undecided_;  // lines of one count, no layout yet
     std::optional<AsciiColumns> columns_;
     bool fixed_ = false;  // from a mapping: headers are not looked for
 };
