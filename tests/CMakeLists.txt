@@ -73,6 +73,8 @@ target_link_libraries(test_reference_devices PRIVATE imuwb_protocol)
 target_include_directories(test_reference_devices PRIVATE ${PROJECT_SOURCE_DIR}/app/protocol/src)
 imuwb_gtest(test_mavlink_streams unit protocol/test_mavlink_streams.cpp)
 target_link_libraries(test_mavlink_streams PRIVATE imuwb_device)
+imuwb_gtest(test_sample_clock unit protocol/test_sample_clock.cpp)
+target_link_libraries(test_sample_clock PRIVATE imuwb_device)
 
 imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)

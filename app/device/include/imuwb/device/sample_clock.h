@@ -3,13 +3,24 @@
 // Session time for decoded samples. With a board clock: the board's time since its first
 // sample; when the clock jumps back by more than a second (a board reset, a new board behind the
 // same port after an unplug) the session continues by the host time that passed since the last
-// sample, so an outage stays a gap of its own length in the timeline. Without one (MotionCal, plain
-// ASCII): the host arrival time, with the samples that arrived in one read spread back from it at
-// the measured mean interval (a serial read returns several lines at once; equal stamps would give
-// a filter dt = 0).
+// sample, so an outage stays a gap of its own length in the timeline.
+//
+// Without one (MotionCal, VectorNav ASCII, plain ASCII) the times are the board's regular steps,
+// reconstructed from the host's arrival times: a sample cannot have been made after it arrived,
+// and the board makes one every T, so sample n is at
+//   t_n = n T + min over the reads r of the last kEnvelope_s (h_r - n_r T)
+// (h_r a read's arrival, n_r its last sample: the lower envelope of the arrivals, which follows
+// the least-delayed ones), T = the host time between reads over kRateWindow_s divided by the
+// samples that arrived in it. A line waits in the board's or the adapter's buffers, but not for
+// long: t_n >= h - max(kMaxBuffering_s, what the rest of its read spans at T), so lost samples
+// leave their gap; and a step is never shorter than T (1 - kStepMargin). Measured before: a
+// burst of ten lines split over three reads was stamped 1 us apart and then one step of the
+// whole gap (450 of 798 steps of 1 us); the filter saw dt = 0 (test_sample_clock).
 
 #include <cstdint>
+#include <deque>
 #include <optional>
+#include <utility>
 
 namespace imuwb::device {
 
@@ -23,13 +34,27 @@ class SampleClock {
     std::optional<double> boardClockAtFirstSample() const { return first_board_time_; }
 
   private:
+    // The rate's window: long against the arrivals' jitter (a few ms: 0.1 % of T over 4 s).
+    static constexpr double kRateWindow_s = 4.0;
+    // The envelope's: longer than a board's bursts (tens of ms), short enough that a floor of
+    // latency that rises (another adapter's timer) is followed within a second.
+    static constexpr double kEnvelope_s = 1.0;
+    static constexpr double kStepMargin = 0.1;
+    // USB adapters' latency timers are 1-16 ms, boards' line buffers tens of ms.
+    static constexpr double kMaxBuffering_s = 0.25;
+    double hostStamp(double host_s, std::size_t index, std::size_t count);
     std::optional<double> first_board_time_;
     std::optional<double> board_origin_, host_origin_;
     double last_ = -1.0;
     double last_board_ = 0.0;
-    double interval_s_ = 0.0;  // mean sample interval on the host clock
-    double last_read_host_ = -1.0;
-    double last_host_ = 0.0;  // host time of the last sample stamped
+    double interval_s_ = 0.0;  // mean sample interval (board clock)
+    double last_host_ = 0.0;   // host time of the last sample stamped
+    // Without a board clock: reads within kRateWindow_s (arrival since the first, samples up to
+    // and with it).
+    std::deque<std::pair<double, std::uint64_t>> reads_;
+    std::uint64_t host_samples_ = 0;
+    double host_interval_s_ = 0.0;  // T
+    double envelope_offset_s_ = 0.0;
 };
 
 }  // namespace imuwb::device
