@@ -321,4 +321,15 @@ std::string formatComparisonTable(const std::vector<EvaluationResult>& results) 
     return s;
 }
 
+std::string refuseFailedProfile(const Args& args, const std::string& profile_path) {
+    const std::string failed = io::failedGates(io::readQualityGates(profile_path));
+    if (failed.empty()) return failed;
+    if (!args.flag("accept-failed"))
+        throw std::runtime_error(profile_path + " failed its quality gate: " + failed +
+                                 "; calibrate again, or give --accept-failed to take it as it is");
+    std::fprintf(stderr, "warning: %s failed its quality gate: %s (taken: --accept-failed)\n",
+                 profile_path.c_str(), failed.c_str());
+    return failed;
+}
+
 }  // namespace imuwb::cli

@@ -59,6 +59,12 @@ class Args {
 // told that it is not the whole file.
 Session loadInput(const std::string& path);
 
+// A profile whose recorded quality gates failed (calibrate's exit 3) does not leave the
+// workbench for a board unless `--accept-failed` is given: throws std::runtime_error naming the
+// file and the gates. With the flag it says so on stderr and returns the gates' text for the
+// output's own header; "" for a profile that failed nothing.
+std::string refuseFailedProfile(const Args& args, const std::string& profile_path);
+
 struct Command {
     const char* name;
     const char* summary;

@@ -118,11 +118,24 @@ int runCalibrate(const ArgList& argv) {
         for (const auto& [name, value] : stored) px4[name] = value;
         j["quality"]["board_stored_calibration"] = px4;
     }
-    io::writeCalibrationJson(j, *out);
+    // A fit that failed its gate is written to be looked at, but never over a profile there:
+    // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
+    // file was gone).
+    std::error_code exists_ec;
+    const bool kept = !run.passed && std::filesystem::exists(*out, exists_ec);
+    if (kept)
+        std::fprintf(stderr,
+                     "calibrate: the fit failed its quality gate: %s left as it was (give a new "
+                     "-o to keep the failed fit)\n",
+                     out->c_str());
+    else
+        io::writeCalibrationJson(j, *out);
 
     if (args.flag("json")) {
-        nlohmann::ordered_json r{
-            {"profile", *out}, {"passed", run.passed}, {"quality", j["quality"]}};
+        nlohmann::ordered_json r{{"profile", *out},
+                                 {"written", !kept},
+                                 {"passed", run.passed},
+                                 {"quality", j["quality"]}};
         if (run.magnetometer) {
             const Vec3& b = run.magnetometer->calibration.hard_iron_uT;
             const Vec3& bs = run.magnetometer->calibration.hard_iron_sigma_uT;
@@ -140,7 +153,7 @@ int runCalibrate(const ArgList& argv) {
             for (const auto& [name, value] : stored)
                 std::printf("  %-20s %.6g\n", name.c_str(), value);
         }
-        std::printf("wrote %s\n", out->c_str());
+        if (!kept) std::printf("wrote %s\n", out->c_str());
     }
     return run.passed ? 0 : 3;
 }

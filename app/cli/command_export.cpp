@@ -13,20 +13,27 @@ namespace imuwb::cli {
 // A profile as a firmware header, ArduPilot parameters or MotionCal's packet
 // (calibration_exports.h).
 int runExport(const ArgList& argv) {
-    const Args args(argv, {"o", "output", "format"}, {});
+    const Args args(argv, {"o", "output", "format"}, {"accept-failed"});
     const std::string& input = args.onePositional("PROFILE.json");
     const auto out = args.output({input});
     if (!out) throw UsageError("missing -o FILE");
     const std::string format = args.value("format", "");
+    if (format != "c-header" && format != "ardupilot" && format != "px4" && format != "motioncal")
+        throw UsageError("--format must be c-header, ardupilot, px4 or motioncal");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(input);
+    const std::string failed = refuseFailedProfile(args, input);
+    const std::string warning =
+        failed.empty() ? "" : "WARNING: this profile failed its quality gate: " + failed;
     const std::string stem = std::filesystem::path(*out).stem().string();
     if (format == "c-header") {
-        io::writeFileAtomically(*out, io::firmwareHeader(profile, stem));
-    } else if (format == "ardupilot") {
-        io::writeFileAtomically(*out, io::ardupilotParameters(profile, input));
-    } else if (format == "px4") {
-        io::writeFileAtomically(*out, io::px4Parameters(profile, input));
-    } else if (format == "motioncal") {
+        const std::string note = warning.empty() ? "" : "/* " + warning + " */\n";
+        io::writeFileAtomically(*out, note + io::firmwareHeader(profile, stem));
+    } else if (format == "ardupilot" || format == "px4") {
+        const std::string note = warning.empty() ? "" : "# " + warning + "\n";
+        io::writeFileAtomically(*out,
+                                note + (format == "px4" ? io::px4Parameters(profile, input)
+                                                        : io::ardupilotParameters(profile, input)));
+    } else {
         const auto packet = io::motionCalPacket(profile);
         io::writeFileAtomically(
             *out, std::string_view(reinterpret_cast<const char*>(packet.data()), packet.size()));
@@ -37,8 +44,6 @@ int runExport(const ArgList& argv) {
             std::printf(
                 "note: the magnetometer's alignment to the accelerometer is not in the "
                 "packet (MotionCal's matrix is symmetric)\n");
-    } else {
-        throw UsageError("--format must be c-header, ardupilot, px4 or motioncal");
     }
     std::printf("wrote %s\n", out->c_str());
     return 0;

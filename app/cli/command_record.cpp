@@ -561,11 +561,12 @@ namespace imuwb::cli {
 // Sends a profile's magnetometer calibration as MotionCal's packet and checks the board's
 // Cal1:/Cal2: echo against what was sent.
 int runSendCalibration(const ArgList& argv) {
-    const Args args(argv, {"port", "baud", "timeout"}, {});
+    const Args args(argv, {"port", "baud", "timeout"}, {"accept-failed"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
-    const calib::CalibrationProfile profile =
-        io::readCalibrationProfile(args.onePositional("PROFILE.json"));
+    const std::string& profile_path = args.onePositional("PROFILE.json");
+    const calib::CalibrationProfile profile = io::readCalibrationProfile(profile_path);
+    refuseFailedProfile(args, profile_path);
     device::CalibrationEchoCheck check(profile);
     int argc = 1;
     char arg0[] = "imu-workbench-cli";

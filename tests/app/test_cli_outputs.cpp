@@ -250,6 +250,57 @@ class TestCliOutputs : public QObject {
         QCOMPARE(contents(folder + "/ref.raw"), QByteArray("someone's file\n"));
     }
 
+    // Measured: a fit that failed its quality gate (exit 3, "gaps 30.88 >= 15") replaced a
+    // profile that had passed, and a failed profile was exported (ArduPilot, C header, MotionCal)
+    // and sent to a board ("verified"), exit 0, without a word of its failure.
+    void aFailedFitNeitherReplacesAProfileNorLeavesUnsaid() {
+        const QString good_session = dir_.filePath("tumble.csv"),
+                      poor_session = dir_.filePath("tumble30.csv");
+        QCOMPARE(
+            cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "-o", good_session}).code,
+            0);
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "--duration", "30",
+                      "-o", poor_session})
+                     .code,
+                 0);
+        const QString good = dir_.filePath("good.json");
+        QCOMPARE(cli({"calibrate", "mag", good_session, "-o", good}).code, 0);
+        const QByteArray before = contents(good);
+        const Run over = cli({"calibrate", "mag", poor_session, "-o", good});
+        QCOMPARE(over.code, 3);
+        QCOMPARE(contents(good), before);
+        QVERIFY2(over.err.contains(good) && over.err.contains("failed its quality gate") &&
+                     over.err.contains("left as it was"),
+                 qPrintable(over.err));
+        QVERIFY(!over.out.contains("wrote"));
+        // To a new file the failed fit is written, to be looked at, and says so.
+        const QString poor = dir_.filePath("poor.json");
+        const Run fresh = cli({"calibrate", "mag", poor_session, "-o", poor});
+        QCOMPARE(fresh.code, 3);
+        QVERIFY(QFile::exists(poor));
+        // Exports and sending refuse it, naming the gate, unless told to take it.
+        const QString param = dir_.filePath("poor.param");
+        for (const char* format : {"ardupilot", "c-header", "motioncal"}) {
+            const Run e = cli({"export", poor, "--format", format, "-o", param});
+            QVERIFY2(e.code == 1 && e.err.contains("failed its quality gate") &&
+                         e.err.contains("magnetometer") && e.err.contains("--accept-failed"),
+                     qPrintable(format + (": " + e.err)));
+            QVERIFY(!QFile::exists(param));
+        }
+        const Run send = cli({"send-calibration", "--port", "/nonexistent/tty", poor}, 20000);
+        QVERIFY2(send.code == 1 && send.err.contains("failed its quality gate") &&
+                     !send.err.contains("never connected"),
+                 qPrintable(send.err));
+        const Run taken =
+            cli({"export", poor, "--format", "ardupilot", "--accept-failed", "-o", param});
+        QCOMPARE(taken.code, 0);
+        QVERIFY2(taken.err.contains("failed its quality gate"), qPrintable(taken.err));
+        QVERIFY2(contents(param).contains("failed its quality gate"), contents(param).constData());
+        QCOMPARE(
+            cli({"export", good, "--format", "ardupilot", "-o", dir_.filePath("good.param")}).code,
+            0);
+    }
+
   private:
     QTemporaryDir dir_;
     QString session_, profile_;

@@ -319,6 +319,38 @@ CalibrationProfile readCalibrationProfile(const std::string& path) {
     return parseCalibrationJson(readWholeFile(path), path);
 }
 
+std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
+    std::vector<QualityGate> gates;
+    if (!quality.is_object()) return gates;
+    for (const auto& [name, section] : quality.items()) {
+        if (!section.is_object() || !section.contains("passed") || !section["passed"].is_boolean())
+            continue;
+        QualityGate g;
+        g.section = name;
+        g.passed = section["passed"].get<bool>();
+        if (section.contains("verdict") && section["verdict"].is_string())
+            g.verdict = section["verdict"].get<std::string>();
+        gates.push_back(g);
+    }
+    return gates;
+}
+
+std::vector<QualityGate> readQualityGates(const std::string& path) {
+    const nlohmann::json j = nlohmann::json::parse(readWholeFile(path), nullptr, false);
+    if (j.is_discarded()) throw CalibrationFileError(path + ": not JSON");
+    return j.contains("quality") ? qualityGates(j["quality"]) : std::vector<QualityGate>{};
+}
+
+std::string failedGates(const std::vector<QualityGate>& gates) {
+    std::string text;
+    for (const QualityGate& g : gates) {
+        if (g.passed) continue;
+        if (!text.empty()) text += "; ";
+        text += g.section + (g.verdict.empty() ? "" : " (" + g.verdict + ")");
+    }
+    return text;
+}
+
 void writeCalibrationJson(const Json& json, const std::string& path) {
     writeFileAtomically(path, json.dump(2) + "\n");
 }

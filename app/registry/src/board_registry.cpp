@@ -42,12 +42,9 @@ void run(QSqlQuery& q, const char* what) {
 
 // All the quality gates of the profile's "quality" section passed; none when it has none.
 std::optional<bool> passedFromQuality(const nlohmann::json& quality) {
-    std::optional<bool> passed;
-    if (!quality.is_object()) return passed;
-    for (const auto& [name, section] : quality.items())
-        if (section.is_object() && section.contains("passed") && section["passed"].is_boolean())
-            passed = passed.value_or(true) && section["passed"].get<bool>();
-    return passed;
+    const std::vector<io::QualityGate> gates = io::qualityGates(quality);
+    if (gates.empty()) return std::nullopt;
+    return io::failedGates(gates).empty();
 }
 
 std::optional<bool> boolOrNull(const QVariant& v) {

@@ -43,6 +43,22 @@ struct ComparisonField {
 std::vector<ComparisonField> comparisonFields(const calib::ProfileComparison& comparison);
 nlohmann::ordered_json comparisonJson(const calib::ProfileComparison& comparison);
 
+// One quality gate a profile file records: "quality": {"magnetometer": {"passed": false,
+// "verdict": "fail: gaps 30.88 >= 15"}, ...} (calibrate writes them; parseCalibrationJson keeps
+// no quality, so they are read apart).
+struct QualityGate {
+    std::string section;
+    bool passed = true;
+    std::string verdict;
+};
+// The gates of a "quality" section, in its order; none when it has none.
+std::vector<QualityGate> qualityGates(const nlohmann::json& quality);
+// The gates of the profile file at `path`; throws CalibrationFileError when it is not JSON.
+std::vector<QualityGate> readQualityGates(const std::string& path);
+// "magnetometer (fail: gaps 30.88 >= 15)" for each failed gate, joined by "; "; empty when none
+// failed.
+std::string failedGates(const std::vector<QualityGate>& gates);
+
 // The current UTC time as ISO 8601, for created_utc.
 std::string utcNowIso8601();
 
