@@ -332,4 +332,13 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
     return failed;
 }
 
+std::string parameterText(double value) {
+    char text[64];
+    if (std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15)
+        std::snprintf(text, sizeof text, "%.0f", value);
+    else
+        std::snprintf(text, sizeof text, "%.6g", value);
+    return text;
+}
+
 }  // namespace imuwb::cli

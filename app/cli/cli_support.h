@@ -65,6 +65,10 @@ Session loadInput(const std::string& path);
 // output's own header; "" for a profile that failed nothing.
 std::string refuseFailedProfile(const Args& args, const std::string& profile_path);
 
+// A stored parameter's value as text: an integral one whole (PX4's int32 device ids: %g printed
+// 1310988 as 1.31099e+06), any other as %.6g.
+std::string parameterText(double value);
+
 struct Command {
     const char* name;
     const char* summary;

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -115,7 +116,13 @@ int runCalibrate(const ArgList& argv) {
         stored = flightlog::calibrationParameters(flightlog::readUlog(input));
     if (!stored.empty()) {
         nlohmann::ordered_json px4 = nlohmann::ordered_json::object();
-        for (const auto& [name, value] : stored) px4[name] = value;
+        for (const auto& [name, value] : stored) {
+            // Whole (device ids are int32): a double would print 1310988.0.
+            if (value == std::floor(value) && std::abs(value) < 1e15)
+                px4[name] = static_cast<std::int64_t>(value);
+            else
+                px4[name] = value;
+        }
         j["quality"]["board_stored_calibration"] = px4;
     }
     // A fit that failed its gate is written to be looked at, but never over a profile there:
@@ -151,7 +158,7 @@ int runCalibrate(const ArgList& argv) {
                 "the board's own stored calibration (PX4 parameters; the log's "
                 "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
             for (const auto& [name, value] : stored)
-                std::printf("  %-20s %.6g\n", name.c_str(), value);
+                std::printf("  %-20s %s\n", name.c_str(), parameterText(value).c_str());
         }
         if (!kept) std::printf("wrote %s\n", out->c_str());
     }

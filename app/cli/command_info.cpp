@@ -44,7 +44,8 @@ int runInfo(const ArgList& argv) {
     const auto cal = flightlog::calibrationParameters(log);
     if (!cal.empty()) {
         std::printf("  the board's stored calibration:\n");
-        for (const auto& [name, value] : cal) std::printf("    %-20s %.6g\n", name.c_str(), value);
+        for (const auto& [name, value] : cal)
+            std::printf("    %-20s %s\n", name.c_str(), parameterText(value).c_str());
     }
     for (const auto& p : log.problems)
         std::printf("  damage at byte %zu: %s\n", p.offset, p.what.c_str());

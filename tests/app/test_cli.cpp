@@ -290,6 +290,10 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 0);
         QVERIFY(r.out.contains("vehicle_attitude_groundtruth"));
         QVERIFY(r.out.contains("CAL_MAG0"));
+        // Device ids are int32 parameters (bus, address, type): printed as 1.31099e+06 they
+        // could not be matched to a sensor.
+        QVERIFY2(QRegularExpression("CAL_ACC0_ID +1310988\n").match(r.out).hasMatch(),
+                 qPrintable(r.out));
         r = cli({"evaluate", log, "--filter", "robust,paper", "--reference", "truth", "--json"});
         QCOMPARE(r.code, 0);
         const QList<QJsonObject> lines = jsonLines(r.out);
