@@ -502,6 +502,21 @@ TEST(AsciiDecoder, AStreamJoinedMidLineKeepsItsLayout) {
     EXPECT_EQ(out.samples.size(), 2u);
 }
 
+// Measured: a stream of Uni: lines only was described as "PJRC/NXP's Raw: scale ..., recognised
+// from the stream", with not one Raw: line in it.
+TEST(MotionCalDecoder, AStreamOfUniLinesIsSaidToBeOne) {
+    std::string text;
+    for (int i = 0; i < 50; ++i)
+        text += "Uni:0.00,0.00,9.81,0.0100,0.0000,0.0000,20.00,0.00,40.00\r";
+    const auto d = makeDecoder("motioncal");
+    DecodedBatch out;
+    d->feed(Bytes(text.begin(), text.end()), out);
+    d->finish(out);
+    EXPECT_EQ(out.samples.size(), 50u);
+    EXPECT_EQ(d->describe().find("Raw:"), std::string::npos) << d->describe();
+    EXPECT_NE(d->describe().find("Uni:"), std::string::npos) << d->describe();
+}
+
 // ASCII has no sequence numbers: with a time column, lost samples are counted by its steps.
 TEST(AsciiDecoder, CountsLostSamplesByItsTimeColumn) {
     std::string text = "t_s,ax,ay,az,gx,gy,gz,mx,my,mz\n";

@@ -37,6 +37,8 @@ void MotionCalDecoder::decide(bool adafruit, DecodedBatch& out) {
 }
 
 std::string MotionCalDecoder::describe() const {
+    // Uni: lines are in m/s^2, rad/s, uT already: no scale to tell.
+    if (!seen_raw_) return seen_uni_ ? "Uni: lines only (m/s^2, rad/s, uT: no scale to tell)" : "";
     if (!adafruit_) return {};
     return std::string(*adafruit_ ? "Adafruit's Raw: scale (8192 counts per 9.8 m/s^2)"
                                   : "PJRC/NXP's Raw: scale (8192 counts per 9.80665 m/s^2)") +
@@ -78,6 +80,8 @@ void MotionCalDecoder::line(const std::string& text, DecodedBatch& out) {
     } else if (seen_raw_) {
         ++stats_.frames_accepted;  // a valid line, carrying what the Raw: line did
         return;
+    } else {
+        seen_uni_ = true;
     }
     DecodedSample d;
     d.sample.t_s = NAN;

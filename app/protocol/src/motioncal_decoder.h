@@ -32,6 +32,7 @@ class MotionCalDecoder final : public Decoder {
     LineSplitter lines_;
     std::vector<double> fields_;
     bool seen_raw_ = false;
+    bool seen_uni_ = false;         // a Uni: line taken as the sample (no Raw: line before it)
     std::optional<bool> adafruit_;  // the variant, once known
     bool named_ = false;
     std::vector<DecodedSample> held_;  // Raw: samples in counts' g units until the variant is known
