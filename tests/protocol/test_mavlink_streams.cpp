@@ -178,6 +178,38 @@ TEST(MavlinkStreams, TheReferenceIsTakenAtTheSamplesOwnTime) {
     EXPECT_LE(worst_ms, 1.0);
 }
 
+// Measured: when the autopilot rebooted, the samples from before it still waiting for their
+// next reference were given the new boot's first one (yaw 5.00 rad instead of 4.95-4.99); a
+// reboot restarts the attitude anywhere. A sample's reference comes from its own boot's.
+TEST(MavlinkStreams, AReferenceIsNeverTakenAcrossAReboot) {
+    Sender autopilot;
+    Bytes bytes;
+    auto stream = [&](double from_s, int samples, double yaw_offset) {
+        for (int i = 0; i < samples; ++i) {
+            const double t = from_s + 0.005 * i;
+            append(bytes, autopilot.rawImu(t));
+            if (i % 4 == 3) append(bytes, autopilot.attitude(t, trueYaw(t) + yaw_offset));
+        }
+    };
+    stream(5.0, 502, 0.0);  // the last reference at sample 499, then two samples
+    stream(1.0, 400, 2.0);  // after the reboot: its clock from 1 s, its attitude elsewhere
+    device::LinkPipeline pipeline("mavlink", protocol::DecoderOptions{}, false);
+    std::vector<device::StampedSample> out;
+    pipeline.feed(0, bytes, out);
+    pipeline.finish(out);
+    ASSERT_EQ(out.size(), 902u);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if (!out[i].reference) continue;
+        const bool before = i < 502;
+        const double t = before ? 5.0 + 0.005 * static_cast<double>(i)
+                                : 1.0 + 0.005 * static_cast<double>(i - 502);
+        const double error = std::abs(std::remainder(
+            eulerFromQuat(*out[i].reference).yaw_rad - trueYaw(t) - (before ? 0.0 : 2.0),
+            2.0 * std::numbers::pi));
+        EXPECT_LT(error, 0.02) << "sample " << i;
+    }
+}
+
 TEST(MavlinkStreams, TheSampleMessageIsChosenOnceByTheStatedRule) {
     Sender autopilot;
     Bytes bytes;

@@ -326,8 +326,15 @@ void MavlinkDecoder::reference(Sender sender, std::uint32_t id, const ReferenceA
         references_.clear();
     }
     if (sender != *reference_sender_ || id != *reference_message_) return;
-    if (!references_.empty() && r.board_time_s < references_.back().board_time_s)
-        references_.clear();  // the autopilot rebooted
+    if (!references_.empty() && r.board_time_s < references_.back().board_time_s) {
+        // The autopilot rebooted, and its attitude restarted anywhere: what waits is taken with
+        // the old boot's references, none after its last (they were given the new boot's
+        // first, 0.05 rad off here and anything on a real reboot).
+        release(out, false);
+        for (DecodedSample& d : held_) out.samples.push_back(d);
+        held_.clear();
+        references_.clear();
+    }
     references_.push_back(r);
     out.references.push_back(r);
     release(out, false);
