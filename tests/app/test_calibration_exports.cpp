@@ -222,8 +222,60 @@ class TestCalibrationExports : public QObject {
             }
         }
         calib::CalibrationProfile none;
-        none.accelerometer = calib::AccelerometerCalibration{};
         QVERIFY_THROWS_EXCEPTION(io::ExportError, io::px4Parameters(none, "x"));
+    }
+
+    // Measured: `export --format px4` refused every profile without a thermal section ("no
+    // thermal section"), so a PX4 user had no CAL_MAG0_* / CAL_ACC0_* / CAL_GYRO0_*. Each is
+    // applied here as PX4's sensor_calibration applies it (corrected = R_board (S (raw - OFF))
+    // for the magnetometer in gauss, R_board (diag(SCALE) (raw - OFF)) for the accelerometer,
+    // R_board (raw - OFF) for the gyro) and must give what the workbench makes of the reading.
+    void px4CalibrationParametersCorrectAsPx4Does() {
+        for (const char* spec : {"none", "px4:12", "rpy:10,-20,35"}) {
+            calib::CalibrationProfile p = rawBoardTruth();
+            p.board_rotation = calib::parseBoardRotation(spec);
+            const Eigen::Matrix3d r = p.board_rotation.sensor_to_body;
+            const std::string text = io::px4Parameters(p, "p.json");
+            const auto px4 = parameterValues(text, '\t');
+            auto vec = [&](const std::string& prefix, const char* suffix) {
+                return Vec3(px4.at(prefix + "X" + suffix), px4.at(prefix + "Y" + suffix),
+                            px4.at(prefix + "Z" + suffix));
+            };
+            const calib::MagnetometerCalibration& m = *p.magnetometer;
+            const Vec3 mag_sensor(31.5, -12.25, 44.0);  // uT
+            const Vec3 off = vec("CAL_MAG0_", "OFF"), scale = vec("CAL_MAG0_", "SCALE"),
+                       odiag = vec("CAL_MAG0_", "ODIAG");
+            Eigen::Matrix3d s;
+            s << scale.x(), odiag.x(), odiag.y(), odiag.x(), scale.y(), odiag.z(), odiag.y(),
+                odiag.z(), scale.z();
+            const Vec3 px4_mag_body_uT = 100.0 * (r * (s * (mag_sensor / 100.0 - off)));
+            const Vec3 ours = m.soft_iron * (r * mag_sensor - m.hard_iron_uT);
+            QVERIFY2(
+                (px4_mag_body_uT - ours).norm() < 1e-4,
+                qPrintable(
+                    QString("%1: %2 uT apart").arg(spec).arg((px4_mag_body_uT - ours).norm())));
+            const calib::AccelerometerCalibration& a = *p.accelerometer;
+            const Vec3 acc_sensor(1.5, -2.0, -9.5);
+            const Vec3 px4_acc_body =
+                r * vec("CAL_ACC0_", "SCALE").cwiseProduct(acc_sensor - vec("CAL_ACC0_", "OFF"));
+            const Vec3 acc_body = a.scale.asDiagonal() * (r * acc_sensor - a.bias_mps2);
+            if (std::string(spec) != "rpy:10,-20,35")
+                QVERIFY2((px4_acc_body - acc_body).norm() < 1e-5, spec);
+            QVERIFY((r * vec("CAL_ACC0_", "OFF") - a.bias_mps2).norm() < 1e-6);
+            QVERIFY((r * vec("CAL_GYRO0_", "OFF") - p.gyroscope->bias_radps).norm() < 1e-9);
+            // The rotation: PX4's own number, else the level adjustment's Euler angles.
+            if (std::string(spec) == "px4:12") QCOMPARE(px4.at("SENS_BOARD_ROT"), 12.0);
+            if (std::string(spec) == "rpy:10,-20,35") {
+                QCOMPARE(px4.at("SENS_BOARD_ROT"), 0.0);
+                QVERIFY(std::abs(px4.at("SENS_BOARD_X_OFF") - 10.0) < 1e-4);
+                QVERIFY(std::abs(px4.at("SENS_BOARD_Y_OFF") + 20.0) < 1e-4);
+                QVERIFY(std::abs(px4.at("SENS_BOARD_Z_OFF") - 35.0) < 1e-4);
+            }
+            // What PX4 cannot hold is said.
+            QVERIFY(text.find("not exported: the accelerometer's misalignment") !=
+                    std::string::npos);
+            QVERIFY(text.find("CAL_MAG0_ID") != std::string::npos);
+        }
     }
 
     void firmwareHeaderCompilesAndAgrees_data() {

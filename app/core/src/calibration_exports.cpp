@@ -119,32 +119,107 @@ std::string px4Line(const std::string& name, double value, bool integer = false)
 
 }  // namespace
 
+namespace {
+
+// PX4's SENS_BOARD_ROT for the profile's rotation, or none and the level adjustment
+// SENS_BOARD_{X,Y,Z}_OFF [deg] (Euler 321, sensor_calibration/Utilities GetSensorLevelAdjustment).
+std::string px4Orientation(const calib::BoardRotation& r) {
+    int number = -1;
+    if (r.spec.rfind("px4:", 0) == 0) number = std::stoi(r.spec.substr(4));
+    if (r.spec.rfind("ardupilot:", 0) == 0 && std::stoi(r.spec.substr(10)) <= 40)
+        number = std::stoi(r.spec.substr(10));
+    if (r.isIdentity()) number = 0;
+    if (number >= 0) return px4Line("SENS_BOARD_ROT", number, true);
+    const Vec3 rpy = rollPitchYaw_deg(r.sensor_to_body);
+    return px4Line("SENS_BOARD_ROT", 0, true) + px4Line("SENS_BOARD_X_OFF", rpy.x()) +
+           px4Line("SENS_BOARD_Y_OFF", rpy.y()) + px4Line("SENS_BOARD_Z_OFF", rpy.z());
+}
+
+std::string px4Vector(const std::string& prefix, const char* suffix, const Vec3& v) {
+    return px4Line(prefix + "X" + suffix, v.x()) + px4Line(prefix + "Y" + suffix, v.y()) +
+           px4Line(prefix + "Z" + suffix, v.z());
+}
+
+// What a matrix that PX4 cannot hold leaves out, as a comment; "" when nothing.
+std::string notHeld(const char* what, double size, const char* why) {
+    if (!(size > 1e-9)) return {};
+    char b[220];
+    std::snprintf(b, sizeof b, "# not exported: %s (up to %.2g; %s)\n", what, size, why);
+    return b;
+}
+
+}  // namespace
+
+// PX4 corrects in the sensor's axes and then turns by the board rotation
+// (src/lib/sensor_calibration: Magnetometer::Correct R (S (raw - OFF)), S symmetric from
+// SCALE and ODIAG, in gauss; Accelerometer R (diag(SCALE) (raw - OFF)); Gyroscope R (raw - OFF)),
+// so each section is written in the sensor's axes (sensorBias, inSensorAxes).
 std::string px4Parameters(const calib::CalibrationProfile& p, const std::string& name) {
-    if (!p.thermal)
+    if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.thermal)
         throw ExportError(
-            "the profile has no thermal section for PX4's TC_* parameters (calibrate thermal "
-            "from a still board warming through 10 K or more)");
-    const calib::ThermalCalibration& t = *p.thermal;
+            "the profile has no magnetometer, accelerometer, gyroscope or thermal calibration");
     std::string s = "# PX4 parameters from IMU Workbench profile " + name + " (board '" + p.board +
-                    "', " + p.created_utc +
-                    "): thermal compensation of instance 0.\n"
-                    "# Set TC_G0_ID and TC_A0_ID to the sensors' device_id before loading; the "
-                    "offsets are in the sensor's axes.\n";
-    auto sensor = [&](const char* type, const std::array<calib::ThermalPolynomial, 3>& polys) {
-        const std::array<Vec3, 4> c = sensorFrameCoefficients(polys, p.board_rotation);
-        s += px4Line(std::string("TC_") + type + "_ENABLE", 1, true);
-        s += px4Line(std::string("TC_") + type + "0_ID", 0, true);
-        for (int k = 0; k < 4; ++k)
-            for (int a = 0; a < 3; ++a)
-                s += px4Line(
-                    "TC_" + std::string(type) + "0_X" + std::to_string(k) + "_" + std::to_string(a),
-                    c[static_cast<std::size_t>(k)](a));
-        s += px4Line(std::string("TC_") + type + "0_TREF", t.reference_C);
-        s += px4Line(std::string("TC_") + type + "0_TMIN", t.min_C);
-        s += px4Line(std::string("TC_") + type + "0_TMAX", t.max_C);
-    };
-    if (t.has_gyro) sensor("G", t.gyro_radps);
-    if (t.has_accel) sensor("A", t.accel_mps2);
+                    "', " + p.created_utc + "), instance 0 of each sensor.\n";
+    if (p.magnetometer || p.accelerometer || p.gyroscope) {
+        s += "# Set CAL_MAG0_ID, CAL_ACC0_ID and CAL_GYRO0_ID to the sensors' device_id before "
+             "loading (PX4 takes a calibration by its sensor's id); offsets and scales are in the "
+             "sensor's axes, turned by SENS_BOARD_ROT after.\n";
+        s += px4Orientation(p.board_rotation);
+    }
+    if (p.magnetometer) {
+        const calib::MagnetometerCalibration& m = *p.magnetometer;
+        const Eigen::Matrix3d w = inSensorAxes(p.board_rotation, m.soft_iron);
+        s += px4Line("CAL_MAG0_ID", 0, true);
+        s += px4Vector("CAL_MAG0_", "OFF", sensorBias(p.board_rotation, m.hard_iron_uT) / 100.0);
+        s += px4Vector("CAL_MAG0_", "SCALE", w.diagonal());
+        s += px4Vector("CAL_MAG0_", "ODIAG", Vec3(w(0, 1), w(0, 2), w(1, 2)));
+        s += notHeld("the soft iron's asymmetric part", (w - w.transpose()).cwiseAbs().maxCoeff(),
+                     "PX4's matrix is symmetric");
+        s += notHeld("the magnetometer's rotation to the accelerometer [rad]",
+                     m.alignment_rad.norm(), "PX4 has no parameter for it");
+    }
+    if (p.accelerometer) {
+        const calib::AccelerometerCalibration& a = *p.accelerometer;
+        const Eigen::Matrix3d k =
+            inSensorAxes(p.board_rotation, Eigen::Matrix3d(a.scale.asDiagonal()));
+        s += px4Line("CAL_ACC0_ID", 0, true);
+        s += px4Vector("CAL_ACC0_", "OFF", sensorBias(p.board_rotation, a.bias_mps2));
+        s += px4Vector("CAL_ACC0_", "SCALE", k.diagonal());
+        s += notHeld("the scale's cross-axis terms in the sensor's axes",
+                     (k - Eigen::Matrix3d(k.diagonal().asDiagonal())).cwiseAbs().maxCoeff(),
+                     "from the board rotation; PX4 scales per axis only");
+        s += notHeld("the accelerometer's misalignment [rad]", a.misalignment_rad.norm(),
+                     "PX4 scales per axis only");
+    }
+    if (p.gyroscope) {
+        const calib::GyroCalibration& g = *p.gyroscope;
+        s += px4Line("CAL_GYRO0_ID", 0, true);
+        s += px4Vector("CAL_GYRO0_", "OFF", sensorBias(p.board_rotation, g.bias_radps));
+        s += notHeld("the gyro's scale error", (g.scale - Vec3::Ones()).cwiseAbs().maxCoeff(),
+                     "PX4's gyro calibration is an offset only");
+        s += notHeld("the gyro's misalignment [rad]", g.misalignment_rad.norm(),
+                     "PX4's gyro calibration is an offset only");
+    }
+    if (p.thermal) {
+        const calib::ThermalCalibration& t = *p.thermal;
+        s += "# Thermal compensation: set TC_G0_ID and TC_A0_ID to the sensors' device_id before "
+             "loading; the offsets are in the sensor's axes.\n";
+        auto sensor = [&](const char* type, const std::array<calib::ThermalPolynomial, 3>& polys) {
+            const std::array<Vec3, 4> c = sensorFrameCoefficients(polys, p.board_rotation);
+            s += px4Line(std::string("TC_") + type + "_ENABLE", 1, true);
+            s += px4Line(std::string("TC_") + type + "0_ID", 0, true);
+            for (int k = 0; k < 4; ++k)
+                for (int a = 0; a < 3; ++a)
+                    s += px4Line("TC_" + std::string(type) + "0_X" + std::to_string(k) + "_" +
+                                     std::to_string(a),
+                                 c[static_cast<std::size_t>(k)](a));
+            s += px4Line(std::string("TC_") + type + "0_TREF", t.reference_C);
+            s += px4Line(std::string("TC_") + type + "0_TMIN", t.min_C);
+            s += px4Line(std::string("TC_") + type + "0_TMAX", t.max_C);
+        };
+        if (t.has_gyro) sensor("G", t.gyro_radps);
+        if (t.has_accel) sensor("A", t.accel_mps2);
+    }
     return s;
 }
 

@@ -38,9 +38,11 @@ class ExportError : public std::runtime_error {
 
 std::string firmwareHeader(const calib::CalibrationProfile& profile, const std::string& name);
 std::string ardupilotParameters(const calib::CalibrationProfile& profile, const std::string& name);
-// PX4's thermal compensation (TC_G*, TC_A* of instance 0, a .params file of QGroundControl's
-// "1 1 NAME VALUE TYPE" lines) from the profile's thermal section, in the sensor's axes;
-// ExportError without one.
+// PX4's parameters (a .params file of QGroundControl's "1 1 NAME VALUE TYPE" lines) of
+// instance 0, in the sensor's axes: CAL_MAG0_* (gauss), CAL_ACC0_* (m/s^2), CAL_GYRO0_* (rad/s)
+// and SENS_BOARD_ROT (or its level adjustment) from the sensor sections, TC_G0_* / TC_A0_* from
+// the thermal one; what PX4 cannot hold (misalignment, a gyro scale) is said in a comment.
+// ExportError for a profile with none of them.
 std::string px4Parameters(const calib::CalibrationProfile& profile, const std::string& name);
 
 // MotionCal's packet (motioncal_packet.h) of the profile's magnetometer, in the sensor's axes.
