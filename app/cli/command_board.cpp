@@ -52,32 +52,37 @@ std::size_t nextPartIndex(const std::vector<sim::ScenarioPart>& parts, std::size
                                                             parts.front().begin_s * rate_hz)));
 }
 
-// A MotionCal-compatible board stores a calibration packet it receives and echoes it as
-// Cal1:/Cal2: lines (serial-formats.md). Returns the echo for a valid packet in `rx`.
-std::string takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
+// A MotionCal-compatible board's stored calibration, as its Cal1:/Cal2: lines print it
+// (serial-formats.md); a board that has none prints zero offsets and the identity.
+std::string calibrationEcho(const protocol::MotionCalValues& v) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,%.3f,%.3f,%.3f,%.3f\r\n"
+                  "Cal2:%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\r\n",
+                  v.hard_iron_uT.x(), v.hard_iron_uT.y(), v.hard_iron_uT.z(), v.field_uT,
+                  v.soft_iron(0, 0), v.soft_iron(0, 1), v.soft_iron(0, 2), v.soft_iron(1, 0),
+                  v.soft_iron(1, 1), v.soft_iron(1, 2), v.soft_iron(2, 0), v.soft_iron(2, 1),
+                  v.soft_iron(2, 2));
+    return line;
+}
+
+// A valid calibration packet in `rx`, taken out of it; none while it holds no whole one.
+std::optional<protocol::MotionCalValues> takeCalibrationPacket(std::vector<std::uint8_t>& rx) {
     for (std::size_t i = 0; i + 1 < rx.size(); ++i) {
         if (rx[i] != 117 || rx[i + 1] != 84) continue;
         if (rx.size() - i < protocol::kMotionCalPacketBytes) {
             rx.erase(rx.begin(), rx.begin() + static_cast<std::ptrdiff_t>(i));
-            return {};
+            return std::nullopt;
         }
         const auto v = protocol::decodeMotionCalPacket(
             std::span(rx).subspan(i, protocol::kMotionCalPacketBytes));
         if (!v) continue;
         rx.erase(rx.begin(),
                  rx.begin() + static_cast<std::ptrdiff_t>(i + protocol::kMotionCalPacketBytes));
-        char line[512];
-        std::snprintf(line, sizeof line,
-                      "Cal1:0.000,0.000,0.000,0.000,0.000,0.000,%.3f,%.3f,%.3f,%.3f\r\n"
-                      "Cal2:%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f\r\n",
-                      v->hard_iron_uT.x(), v->hard_iron_uT.y(), v->hard_iron_uT.z(), v->field_uT,
-                      v->soft_iron(0, 0), v->soft_iron(0, 1), v->soft_iron(0, 2),
-                      v->soft_iron(1, 0), v->soft_iron(1, 1), v->soft_iron(1, 2),
-                      v->soft_iron(2, 0), v->soft_iron(2, 1), v->soft_iron(2, 2));
-        return line;
+        return v;
     }
     if (rx.size() > 4096) rx.clear();
-    return {};
+    return std::nullopt;
 }
 
 void makeRaw(int fd, long baud) {
@@ -120,7 +125,9 @@ int runBoard(const ArgList& argv) {
                      "reference-noise",
                      "reference-mounting",
                      "reference-heading-deg",
-                     "serial-number"},
+                     "serial-number",
+                     "boot-s",
+                     "print-calibration-every"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
     const std::string protocol = args.value("protocol", "native");
     const double rate =
@@ -141,6 +148,14 @@ int runBoard(const ArgList& argv) {
                 "--mavlink-key takes 64 hex digits (the 32-byte key) and needs "
                 "--protocol mavlink");
     }
+    // An Arduino that resets when its port opens spends this long in its bootloader: what it is
+    // sent meanwhile is lost. And PJRC's sketch prints its stored calibration every so often,
+    // not only when it takes a packet (0: only then).
+    const double boot_s = args.number("boot-s", 0.0, 0.0, 60.0);
+    const double print_calibration_every_s =
+        args.number("print-calibration-every", 0.0, 0.0, 3600.0);
+    if ((boot_s > 0.0 || print_calibration_every_s > 0.0) && protocol != "motioncal")
+        throw UsageError("--boot-s and --print-calibration-every need --protocol motioncal");
     const std::string serial_number = args.value("serial-number", "");
     if (args.value("serial-number")) {
         const bool hex =
@@ -283,6 +298,8 @@ int runBoard(const ArgList& argv) {
     std::uint64_t intact_written = 0;  // frames sent whole and unharmed
     const bool reference = !args.flag("no-reference");
     std::vector<std::uint8_t> rx;
+    protocol::MotionCalValues stored;  // none yet: zero offsets, the identity
+    double next_calibration_print_s = print_calibration_every_s;
     // A skip moves the scenario, not the board's clock: its time and sequence go on, so a
     // reader sees a sudden turn, never lost samples.
     std::uint64_t skipped = 0;
@@ -310,8 +327,16 @@ int runBoard(const ArgList& argv) {
         ++frames;
         if (protocol == "motioncal") {
             std::uint8_t in[256];
-            for (ssize_t n; (n = ::read(fd, in, sizeof in)) > 0;) rx.insert(rx.end(), in, in + n);
-            const std::string echo = takeCalibrationPacket(rx);
+            for (ssize_t n; (n = ::read(fd, in, sizeof in)) > 0;)
+                if (t >= boot_s) rx.insert(rx.end(), in, in + n);
+            std::string echo;
+            if (const auto v = takeCalibrationPacket(rx)) {
+                stored = *v;
+                echo = calibrationEcho(stored);
+            } else if (print_calibration_every_s > 0.0 && t >= next_calibration_print_s) {
+                echo = calibrationEcho(stored);
+                next_calibration_print_s = t + print_calibration_every_s;
+            }
             bytes.insert(bytes.begin(), echo.begin(), echo.end());
         }
         // Real time, and no faster than the baud rate allows (10 bits per byte); a dropped frame

@@ -561,7 +561,7 @@ namespace imuwb::cli {
 // Sends a profile's magnetometer calibration as MotionCal's packet and checks the board's
 // Cal1:/Cal2: echo against what was sent.
 int runSendCalibration(const ArgList& argv) {
-    const Args args(argv, {"port", "baud", "timeout"}, {"accept-failed"});
+    const Args args(argv, {"port", "baud", "timeout"}, {"accept-failed", "no-dtr"});
     const auto port = args.value("port");
     if (!port) throw UsageError("missing --port PATH");
     const std::string& profile_path = args.onePositional("PROFILE.json");
@@ -575,23 +575,30 @@ int runSendCalibration(const ArgList& argv) {
     device::SerialSettings settings;
     settings.port = QString::fromStdString(*port);
     settings.baud = static_cast<qint32>(args.integer("baud", 115200, 50, 12000000));
+    settings.dtr = !args.flag("no-dtr");
     device::SerialLinkThread link(settings);
     device::LinkPipeline pipeline("motioncal");
     std::vector<device::StampedSample> ignored;
-    std::string result = "no Cal1:/Cal2: echo from the board";
-    int code = 1;
-    QObject::connect(
-        link.link(), &device::SerialLink::stateChanged, &app,
-        [&](bool connected, const QString& reason) {
-            if (!connected) {
-                std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
-                return;
-            }
-            QMetaObject::invokeMethod(
-                link.link(), "send", Qt::QueuedConnection,
-                Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(check.packet().data()),
-                                             static_cast<qsizetype>(check.packet().size()))));
-        });
+    bool connected = false, verified = false;
+    auto send = [&] {
+        if (!connected) return;
+        QMetaObject::invokeMethod(
+            link.link(), "send", Qt::QueuedConnection,
+            Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(check.packet().data()),
+                                         static_cast<qsizetype>(check.packet().size()))));
+    };
+    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
+                     [&](bool up, const QString& reason) {
+                         connected = up;
+                         if (up)
+                             send();
+                         else
+                             std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
+                     });
+    // Again every second until the echo matches (calibration_echo.h).
+    QTimer resend;
+    QObject::connect(&resend, &QTimer::timeout, &app, send);
+    resend.start(device::CalibrationEchoCheck::kResendInterval_ms);
     QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
                      [&](const QByteArray& b, qint64 host_ns) {
                          pipeline.feed(host_ns,
@@ -599,21 +606,19 @@ int runSendCalibration(const ArgList& argv) {
                                                  static_cast<std::size_t>(b.size())),
                                        ignored);
                          ignored.clear();
-                         for (const std::string& m : pipeline.takeMessages()) {
-                             const auto why = check.feed(m);
-                             if (!why) continue;
-                             result = why->empty() ? "the board echoed the calibration: verified"
-                                                   : "the echo does not match: " + *why;
-                             code = why->empty() ? 0 : 1;
-                             app.quit();
-                         }
+                         for (const std::string& m : pipeline.takeMessages())
+                             if (!verified && check.feed(m)) {
+                                 verified = true;
+                                 app.quit();
+                             }
                      });
     QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0), &app,
                        &QCoreApplication::quit);
     link.start();
     app.exec();
-    std::printf("%s\n", result.c_str());
-    return code;
+    std::printf("%s\n", verified ? "the board echoed the calibration: verified"
+                                 : check.verdictWithoutMatch().c_str());
+    return verified ? 0 : 1;
 }
 
 }  // namespace imuwb::cli

@@ -65,6 +65,8 @@ const Command kCommands[] = {
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--serial-number 1-16-HEX-DIGITS"
      " (mavlink, vectornav: the board's identity)] [--wait-for-reader]"
+     " [--boot-s 0..60 (motioncal: input lost while it boots)]"
+     " [--print-calibration-every 0..3600 S (motioncal: Cal1:/Cal2: of what it stored)]"
      " [--timeline (print what plays when; SIGUSR1 skips to the next part)]"
      " [--reference-device vectornav|xsens|mavlink|native (a second pty, on the second line)"
      " [--reference-rate HZ] [--reference-offset -100..100 S] [--reference-drift-ppm"
@@ -95,7 +97,8 @@ const Command kCommands[] = {
      imuwb::cli::runReplay},
     {"send-calibration",
      "send a profile's magnetometer calibration to a MotionCal-compatible board, verify the echo",
-     "send-calibration --port PATH PROFILE.json [--baud N] [--timeout S] [--accept-failed]",
+     "send-calibration --port PATH PROFILE.json [--baud N] [--no-dtr] [--timeout 0.1..600 S] "
+     "[--accept-failed]   (the packet again every second until the Cal1:/Cal2: echo matches)",
      imuwb::cli::runSendCalibration},
     {"export",
      "a profile as a firmware C header, ArduPilot or PX4 parameters or MotionCal's packet",

@@ -13,11 +13,15 @@ LiveSession::LiveSession(QObject* parent) : QObject(parent) {
     echo_timeout_.setSingleShot(true);
     connect(&echo_timeout_, &QTimer::timeout, this, [this] {
         if (!echo_) return;
+        const std::string verdict = echo_->verdictWithoutMatch();
         echo_.reset();
-        emit calibrationEcho(false,
-                             "no Cal1:/Cal2: echo from the board (boards that speak MotionCal's "
-                             "protocol echo the packet; this one may not)");
+        echo_resend_.stop();
+        emit calibrationEcho(false, QString::fromStdString(verdict) +
+                                        " (boards that speak MotionCal's protocol echo the "
+                                        "packet; this one may not)");
     });
+    echo_resend_.setInterval(CalibrationEchoCheck::kResendInterval_ms);
+    connect(&echo_resend_, &QTimer::timeout, this, &LiveSession::sendCalibrationPacket);
 }
 
 LiveSession::~LiveSession() {
@@ -85,11 +89,17 @@ LinkStatistics LiveSession::statistics() const {
 void LiveSession::sendCalibration(const calib::CalibrationProfile& profile, int timeout_ms) {
     if (!link_) throw std::logic_error("not connected to a board");
     echo_.emplace(profile);
+    sendCalibrationPacket();
+    echo_resend_.start();
+    echo_timeout_.start(timeout_ms);
+}
+
+void LiveSession::sendCalibrationPacket() {
+    if (!link_ || !echo_) return;
     const auto& p = echo_->packet();
     QMetaObject::invokeMethod(link_->link(), "send", Qt::QueuedConnection,
                               Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(p.data()),
                                                            static_cast<qsizetype>(p.size()))));
-    echo_timeout_.start(timeout_ms);
 }
 
 void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
@@ -103,15 +113,11 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
     decoded_.clear();
     pipeline_->feed(host_ns, bytes, decoded_);
     for (const std::string& m : pipeline_->takeMessages()) {
-        if (!echo_) continue;
-        if (const auto why = echo_->feed(m)) {
-            echo_.reset();
-            echo_timeout_.stop();
-            emit calibrationEcho(why->empty(),
-                                 why->empty()
-                                     ? "the board echoed the calibration: verified"
-                                     : "the echo does not match: " + QString::fromStdString(*why));
-        }
+        if (!echo_ || !echo_->feed(m)) continue;
+        echo_.reset();
+        echo_timeout_.stop();
+        echo_resend_.stop();
+        emit calibrationEcho(true, "the board echoed the calibration: verified");
     }
     if (decoded_.empty()) return;
     if (!board_rotation_.isIdentity())

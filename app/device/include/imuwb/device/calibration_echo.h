@@ -17,14 +17,22 @@ class CalibrationEchoCheck {
     const std::array<std::uint8_t, protocol::kMotionCalPacketBytes>& packet() const {
         return packet_;
     }
-    // Feeds one message from the board (LinkPipeline::takeMessages). Once a Cal2: line follows
-    // a Cal1: line, the verdict: "" when the echo matches what was sent, else what differs.
-    std::optional<std::string> feed(const std::string& message);
+    // The packet is sent again this often until the echo matches: a board that a DTR reset sent
+    // to its bootloader loses what arrives in its first second or two.
+    static constexpr int kResendInterval_ms = 1000;
+    // Feeds one message from the board (LinkPipeline::takeMessages); true once a Cal2: line
+    // after a Cal1: line matches what was sent. An echo that does not match is kept
+    // (verdictWithoutMatch) and waited past: boards print their stored calibration every so
+    // often (PJRC's sketch), and the one printed before the packet was taken is the old one.
+    bool feed(const std::string& message);
+    // When no echo matched in the time given: what the last one differed in, or that none came.
+    std::string verdictWithoutMatch() const;
 
   private:
     std::array<std::uint8_t, protocol::kMotionCalPacketBytes> packet_;
     protocol::MotionCalValues sent_;
     std::string cal1_;
+    std::optional<std::string> last_mismatch_;
 };
 
 }  // namespace imuwb::device

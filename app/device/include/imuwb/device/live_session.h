@@ -42,8 +42,9 @@ class LiveSession : public QObject {
     // so in its metadata ("board_rotation").
     void setBoardRotation(const calib::BoardRotation& rotation) { board_rotation_ = rotation; }
     const calib::BoardRotation& boardRotation() const { return board_rotation_; }
-    // Sends the profile as MotionCal's calibration packet; calibrationEcho() reports the
-    // board's echo, or its absence after `timeout_ms`. Throws io::ExportError for a profile
+    // Sends the profile as MotionCal's calibration packet, again every second until the echo
+    // matches (CalibrationEchoCheck); calibrationEcho() reports the match, or after `timeout_ms`
+    // the last echo that did not match or that none came. Throws io::ExportError for a profile
     // the packet cannot carry, std::logic_error when not connected.
     void sendCalibration(const calib::CalibrationProfile& profile, int timeout_ms = 5000);
 
@@ -58,12 +59,13 @@ class LiveSession : public QObject {
   private:
     void bytes(const QByteArray& bytes, qint64 host_ns);
     void flushRecording();
+    void sendCalibrationPacket();
     std::unique_ptr<SerialLinkThread> link_;
     std::unique_ptr<LinkPipeline> pipeline_;
     FilterBank filters_;
     std::unique_ptr<Recorder> recorder_;
     std::optional<qint64> record_t0_;
-    QTimer flush_, echo_timeout_;
+    QTimer flush_, echo_timeout_, echo_resend_;
     std::optional<CalibrationEchoCheck> echo_;
     std::vector<StampedSample> decoded_;
     std::string port_;
