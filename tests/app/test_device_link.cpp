@@ -271,49 +271,39 @@ class TestDeviceLink : public QObject {
         cal.start(IMUWB_CLI, {"calibrate", "mag", session, "-o", profile});
         QVERIFY(cal.waitForFinished(60000));
         QCOMPARE(cal.exitCode(), 0);
-        for (const QString protocol : {"motioncal", "native"}) {
-            auto board = startBoard({"--protocol", protocol, "--rate", "100", "--duration", "5"});
-            QProcess send;
-            send.start(IMUWB_CLI,
-                       {"send-calibration", "--port", board->path, profile, "--timeout", "2"});
-            QVERIFY(send.waitForFinished(20000));
-            const QString out = QString::fromUtf8(send.readAllStandardOutput());
-            if (protocol == "motioncal") {
-                QCOMPARE(send.exitCode(), 0);
-                QVERIFY2(out.contains("verified"), qPrintable(out));
-            } else {
-                QCOMPARE(send.exitCode(), 1);
-                QVERIFY2(out.contains("no Cal1:/Cal2: echo"), qPrintable(out));
-            }
-            board->process.kill();
-            board->process.waitForFinished();
-        }
         // Measured (an emulated Arduino): the packet was sent once, as the port opened, into a
         // board that a DTR reset had sent to its bootloader for 1.5 s: "no echo" every time; and
         // the stored calibration PJRC's sketch prints every so often was taken for the answer
-        // (a false mismatch). The packet is sent again each second until the echo matches.
-        auto arduino = startBoard({"--protocol", "motioncal", "--rate", "100", "--duration", "10",
-                                   "--boot-s", "1.5", "--print-calibration-every", "0.3"});
-        QProcess send;
-        send.start(IMUWB_CLI, {"send-calibration", "--port", arduino->path, profile, "--timeout",
-                               "5", "--no-dtr"});
-        QVERIFY(send.waitForFinished(20000));
-        QString out = QString::fromUtf8(send.readAllStandardOutput());
-        QCOMPARE(send.exitCode(), 0);
-        QVERIFY2(out.contains("verified"), qPrintable(out));
-        arduino->process.kill();
-        arduino->process.waitForFinished();
-        // A board that never takes it: the old calibration it prints is the verdict at the end.
-        auto deaf = startBoard({"--protocol", "motioncal", "--rate", "100", "--duration", "10",
-                                "--boot-s", "60", "--print-calibration-every", "0.3"});
-        send.start(IMUWB_CLI,
-                   {"send-calibration", "--port", deaf->path, profile, "--timeout", "2"});
-        QVERIFY(send.waitForFinished(20000));
-        out = QString::fromUtf8(send.readAllStandardOutput());
-        QCOMPARE(send.exitCode(), 1);
-        QVERIFY2(out.contains("the echo does not match"), qPrintable(out));
-        deaf->process.kill();
-        deaf->process.waitForFinished();
+        // (a false mismatch). The packet is sent again each second until the echo matches; a
+        // board that never takes it has the old calibration it prints as the verdict.
+        const struct {
+            QStringList board, send;
+            int code;
+            const char* said;
+        } cases[] = {
+            {{"--protocol", "motioncal"}, {"--timeout", "2"}, 0, "verified"},
+            {{"--protocol", "native"}, {"--timeout", "2"}, 1, "no Cal1:/Cal2: echo"},
+            {{"--protocol", "motioncal", "--boot-s", "1.5", "--print-calibration-every", "0.3"},
+             {"--timeout", "5", "--no-dtr"},
+             0,
+             "verified"},
+            {{"--protocol", "motioncal", "--boot-s", "60", "--print-calibration-every", "0.3"},
+             {"--timeout", "2"},
+             1,
+             "the echo does not match"},
+        };
+        for (const auto& c : cases) {
+            auto board = startBoard(c.board + QStringList{"--rate", "100", "--duration", "10"});
+            QProcess send;
+            send.start(IMUWB_CLI,
+                       QStringList{"send-calibration", "--port", board->path, profile} + c.send);
+            QVERIFY(send.waitForFinished(20000));
+            const QString out = QString::fromUtf8(send.readAllStandardOutput());
+            QCOMPARE(send.exitCode(), c.code);
+            QVERIFY2(out.contains(c.said), qPrintable(c.board.join(' ') + ": " + out));
+            board->process.kill();
+            board->process.waitForFinished();
+        }
     }
 
     // Unplug and plug back in: a board behind a fixed path (a symlink, like a udev name) goes

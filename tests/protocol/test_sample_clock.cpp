@@ -52,6 +52,16 @@ std::vector<double> steps(const std::vector<double>& t, double skip_s) {
     return d;
 }
 
+// The steps after the first second are the board's period, but for fewer than one in
+// `allowed_one_in` that are more than 30 % off it.
+void expectRegular(const std::vector<Read>& reads, double period, long allowed_one_in) {
+    const std::vector<double> d = steps(stampAll(reads), 1.0);
+    EXPECT_NEAR(median(d), period, 0.02 * period);
+    const auto off = std::count_if(d.begin(), d.end(),
+                                   [&](double x) { return std::abs(x - period) > 0.3 * period; });
+    EXPECT_LT(off, static_cast<long>(d.size()) / allowed_one_in);
+}
+
 }  // namespace
 
 TEST(SampleClock, ABurstSplitOverReadsKeepsTheBoardsSteps) {
@@ -86,11 +96,7 @@ TEST(SampleClock, OneLinePerReadWithJitterIsRegular) {
     for (int k = 0; k < 1000; ++k) reads.push_back({k * period + latency(rng), 1});
     std::sort(reads.begin(), reads.end(),
               [](const Read& a, const Read& b) { return a.host_s < b.host_s; });
-    const std::vector<double> d = steps(stampAll(reads), 1.0);
-    EXPECT_NEAR(median(d), period, 0.02 * period);
-    const auto off = std::count_if(d.begin(), d.end(),
-                                   [&](double x) { return std::abs(x - period) > 0.3 * period; });
-    EXPECT_LT(off, static_cast<long>(d.size() / 20));
+    expectRegular(reads, period, 20);
 }
 
 // An FTDI adapter's 16 ms latency timer: a 1 kHz board's lines arrive 16 at a time, sometimes
@@ -106,11 +112,7 @@ TEST(SampleClock, ALatencyTimersPacketsKeepTheBoardsSteps) {
         if (first > 0) reads.push_back({sent, static_cast<std::size_t>(first)});
         if (first < 16) reads.push_back({sent + 5e-5, static_cast<std::size_t>(16 - first)});
     }
-    const std::vector<double> d = steps(stampAll(reads), 1.0);
-    EXPECT_NEAR(median(d), period, 0.02 * period);
-    const auto off = std::count_if(d.begin(), d.end(),
-                                   [&](double x) { return std::abs(x - period) > 0.3 * period; });
-    EXPECT_LT(off, static_cast<long>(d.size() / 50));
+    expectRegular(reads, period, 50);
 }
 
 // Samples lost on the way (an outage, a buffer overrun) leave a gap of host time in the timeline:
