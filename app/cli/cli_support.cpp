@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cstdio>
@@ -321,8 +322,14 @@ std::string formatComparisonTable(const std::vector<EvaluationResult>& results) 
     return s;
 }
 
-std::string refuseFailedProfile(const Args& args, const std::string& profile_path) {
-    const std::string failed = io::failedGates(io::readQualityGates(profile_path));
+std::string refuseFailedProfile(const Args& args, const std::string& profile_path,
+                                const std::vector<std::string>& sections) {
+    std::vector<io::QualityGate> gates = io::readQualityGates(profile_path);
+    if (!sections.empty())
+        std::erase_if(gates, [&](const io::QualityGate& g) {
+            return std::find(sections.begin(), sections.end(), g.section) == sections.end();
+        });
+    const std::string failed = io::failedGates(gates);
     if (failed.empty()) return failed;
     if (!args.flag("accept-failed"))
         throw std::runtime_error(profile_path + " failed its quality gate: " + failed +
@@ -332,9 +339,22 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
     return failed;
 }
 
+void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality) {
+    const auto base = args.value("calibration");
+    if (!base) return;
+    const nlohmann::json kept = io::readQualitySection(*base);
+    if (!kept.is_object()) return;
+    for (const auto& [section, value] : kept.items())
+        if (!quality.contains(section)) quality[section] = value;
+}
+
+bool isWholeNumber(double value) {
+    return std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15;
+}
+
 std::string parameterText(double value) {
     char text[64];
-    if (std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15)
+    if (isWholeNumber(value))
         std::snprintf(text, sizeof text, "%.0f", value);
     else
         std::snprintf(text, sizeof text, "%.6g", value);

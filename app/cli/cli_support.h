@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "imuwb/calib/calibration_profile.h"
 #include "imuwb/evaluation.h"
 
@@ -62,8 +64,17 @@ Session loadInput(const std::string& path);
 // A profile whose recorded quality gates failed (calibrate's exit 3) does not leave the
 // workbench for a board unless `--accept-failed` is given: throws std::runtime_error naming the
 // file and the gates. With the flag it says so on stderr and returns the gates' text for the
-// output's own header; "" for a profile that failed nothing.
-std::string refuseFailedProfile(const Args& args, const std::string& profile_path);
+// output's own header; "" for a profile that failed nothing. `sections`: the quality sections
+// the output carries ("magnetometer" for MotionCal's packet); empty: all of them.
+std::string refuseFailedProfile(const Args& args, const std::string& profile_path,
+                                const std::vector<std::string>& sections = {});
+
+// With `--calibration BASE.json`: the base's quality sections for what the new profile keeps of
+// it unfitted (a failed magnetometer gate must not vanish because the gyro was fitted again).
+void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality);
+
+// A double that holds a whole number (PX4's int32 parameters, read as doubles).
+bool isWholeNumber(double value);
 
 // A stored parameter's value as text: an integral one whole (PX4's int32 device ids: %g printed
 // 1310988 as 1.31099e+06), any other as %.6g.

@@ -45,6 +45,7 @@ int calibrateThermal(const Args& args, const std::string& input, const std::stri
                                {"span_K", q.span_K},
                                {"model_choice", "AIC"},
                                {"axes", axes}};
+    keepBaseQuality(args, j["quality"]);
     io::writeCalibrationJson(j, out);
     if (args.flag("json")) {
         std::printf(
@@ -110,6 +111,7 @@ int runCalibrate(const ArgList& argv) {
                       static_cast<double>(std::max<std::size_t>(1, session.samples.size() - 1));
     nlohmann::ordered_json j = io::calibrationToJson(profile);
     j["quality"] = calibrationQualityJson(run, dt);
+    keepBaseQuality(args, j["quality"]);
     // A PX4 log carries the board's own calibration: kept next to the workbench's fit.
     std::vector<std::pair<std::string, double>> stored;
     if (std::filesystem::path(input).extension() == ".ulg")
@@ -118,7 +120,7 @@ int runCalibrate(const ArgList& argv) {
         nlohmann::ordered_json px4 = nlohmann::ordered_json::object();
         for (const auto& [name, value] : stored) {
             // Whole (device ids are int32): a double would print 1310988.0.
-            if (value == std::floor(value) && std::abs(value) < 1e15)
+            if (isWholeNumber(value))
                 px4[name] = static_cast<std::int64_t>(value);
             else
                 px4[name] = value;
@@ -128,8 +130,16 @@ int runCalibrate(const ArgList& argv) {
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
     // file was gone).
+    // (A file there that records a failed gate itself is the one exception: a failed fit may
+    // replace a failed fit.)
     std::error_code exists_ec;
-    const bool kept = !run.passed && std::filesystem::exists(*out, exists_ec);
+    const bool kept = !run.passed && std::filesystem::exists(*out, exists_ec) && [&] {
+        try {
+            return io::failedGates(io::readQualityGates(*out)).empty();
+        } catch (const std::exception&) {
+            return true;  // not a profile: not ours to replace with a failed fit
+        }
+    }();
     if (kept)
         std::fprintf(stderr,
                      "calibrate: the fit failed its quality gate: %s left as it was (give a new "

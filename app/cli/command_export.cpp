@@ -21,7 +21,10 @@ int runExport(const ArgList& argv) {
     if (format != "c-header" && format != "ardupilot" && format != "px4" && format != "motioncal")
         throw UsageError("--format must be c-header, ardupilot, px4 or motioncal");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(input);
-    const std::string failed = refuseFailedProfile(args, input);
+    // MotionCal's packet carries the magnetometer only: only its gate counts there.
+    const std::string failed = format == "motioncal"
+                                   ? refuseFailedProfile(args, input, {"magnetometer"})
+                                   : refuseFailedProfile(args, input);
     const std::string warning =
         failed.empty() ? "" : "WARNING: this profile failed its quality gate: " + failed;
     const std::string stem = std::filesystem::path(*out).stem().string();

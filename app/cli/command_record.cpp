@@ -373,6 +373,12 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
     if (std::all_of(recordings.begin(), recordings.end(),
                     [](const auto& r) { return r->recorder().recordedNothing(); })) {
         discard_all();
+        if (args.flag("json"))
+            std::printf("%s\n",
+                        nlohmann::ordered_json{
+                            {"recorded", json_devices}, {"seconds", elapsed}, {"kept", false}}
+                            .dump(2)
+                            .c_str());
         for (const std::string& f : failures) std::fprintf(stderr, "record: %s\n", f.c_str());
         std::fprintf(stderr, "record: nothing was recorded: no file kept in %s\n", folder.c_str());
         return 1;
@@ -566,7 +572,7 @@ int runSendCalibration(const ArgList& argv) {
     if (!port) throw UsageError("missing --port PATH");
     const std::string& profile_path = args.onePositional("PROFILE.json");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(profile_path);
-    refuseFailedProfile(args, profile_path);
+    refuseFailedProfile(args, profile_path, {"magnetometer"});  // what the packet carries
     device::CalibrationEchoCheck check(profile);
     int argc = 1;
     char arg0[] = "imu-workbench-cli";

@@ -263,7 +263,9 @@ class TestCalibrationExports : public QObject {
                 QVERIFY2((px4_acc_body - acc_body).norm() < 1e-5, spec);
             QVERIFY((r * vec("CAL_ACC0_", "OFF") - a.bias_mps2).norm() < 1e-6);
             QVERIFY((r * vec("CAL_GYRO0_", "OFF") - p.gyroscope->bias_radps).norm() < 1e-9);
-            // The rotation: PX4's own number, else the level adjustment's Euler angles.
+            // The rotation: PX4's own number, else the level adjustment's Euler angles; none
+            // without one (the vehicle's own stays).
+            if (std::string(spec) == "none") QVERIFY(!px4.count("SENS_BOARD_ROT"));
             if (std::string(spec) == "px4:12") QCOMPARE(px4.at("SENS_BOARD_ROT"), 12.0);
             if (std::string(spec) == "rpy:10,-20,35") {
                 QCOMPARE(px4.at("SENS_BOARD_ROT"), 0.0);
@@ -276,6 +278,14 @@ class TestCalibrationExports : public QObject {
                     std::string::npos);
             QVERIFY(text.find("CAL_MAG0_ID") != std::string::npos);
         }
+        // With a thermal gyro curve, the curve is the whole bias: PX4 subtracts TC_G0 and
+        // CAL_GYRO0_*OFF both, so the offset is 0 (the review: the bias was taken off twice).
+        calib::CalibrationProfile p = rawBoardTruth();
+        p.thermal = thermalSection();
+        const auto px4 = parameterValues(io::px4Parameters(p, "p.json"), '\t');
+        for (const char* axis : {"X", "Y", "Z"})
+            QCOMPARE(px4.at(std::string("CAL_GYRO0_") + axis + "OFF"), 0.0);
+        QVERIFY(px4.count("TC_G0_X0_0"));
     }
 
     void firmwareHeaderCompilesAndAgrees_data() {

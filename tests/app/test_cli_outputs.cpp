@@ -278,10 +278,22 @@ class TestCliOutputs : public QObject {
         const Run fresh = cli({"calibrate", "mag", poor_session, "-o", poor});
         QCOMPARE(fresh.code, 3);
         QVERIFY(QFile::exists(poor));
+        // A failed fit may replace a failed fit.
+        const Run again = cli({"calibrate", "mag", poor_session, "-o", poor});
+        QCOMPARE(again.code, 3);
+        QVERIFY2(again.out.contains("wrote") && !again.err.contains("left as it was"),
+                 qPrintable(again.err));
+        // The failed gate travels with the section it belongs to: a gyro fitted on top of the
+        // failed magnetometer (--calibration) keeps its verdict (the review: it was dropped, and
+        // the export then took the profile).
+        const QString on_top = dir_.filePath("on_top.json");
+        QCOMPARE(cli({"calibrate", "gyro", poor_session, "--calibration", poor, "-o", on_top}).code,
+                 0);
         // Exports and sending refuse it, naming the gate, unless told to take it.
         const QString param = dir_.filePath("poor.param");
         for (const char* format : {"ardupilot", "c-header", "motioncal"}) {
-            const Run e = cli({"export", poor, "--format", format, "-o", param});
+            const Run e = cli({"export", QString(format) == "c-header" ? on_top : poor, "--format",
+                               format, "-o", param});
             QVERIFY2(e.code == 1 && e.err.contains("failed its quality gate") &&
                          e.err.contains("magnetometer") && e.err.contains("--accept-failed"),
                      qPrintable(format + (": " + e.err)));

@@ -87,6 +87,7 @@ TEST_P(TurnOnBias, ATumbleIsNotTakenForRest) {
     request.gyroscope = true;
     const CalibrationRun run = runCalibration(sim.session.samples, request);
     ASSERT_TRUE(run.gyroscope.has_value());
+    EXPECT_GT(run.gyroscope->still_seconds, 1.5);
     EXPECT_LT(run.gyroscope->still_seconds, 3.0);
     const GyroCalibration& g = run.gyroscope->calibration;
     for (int k = 0; k < 3; ++k)

@@ -198,8 +198,10 @@ TEST(MavlinkStreams, AReferenceIsNeverTakenAcrossAReboot) {
     pipeline.feed(0, bytes, out);
     pipeline.finish(out);
     ASSERT_EQ(out.size(), 902u);
+    std::size_t with_reference = 0;
     for (std::size_t i = 0; i < out.size(); ++i) {
         if (!out[i].reference) continue;
+        ++with_reference;
         const bool before = i < 502;
         const double t = before ? 5.0 + 0.005 * static_cast<double>(i)
                                 : 1.0 + 0.005 * static_cast<double>(i - 502);
@@ -208,6 +210,9 @@ TEST(MavlinkStreams, AReferenceIsNeverTakenAcrossAReboot) {
             2.0 * std::numbers::pi));
         EXPECT_LT(error, 0.02) << "sample " << i;
     }
+    // All but the two after the old boot's last reference and the few before the new boot's
+    // first.
+    EXPECT_GE(with_reference, 890u);
 }
 
 TEST(MavlinkStreams, TheSampleMessageIsChosenOnceByTheStatedRule) {

@@ -115,6 +115,46 @@ TEST(SampleClock, ALatencyTimersPacketsKeepTheBoardsSteps) {
     expectRegular(reads, period, 50);
 }
 
+// The review: after a gap the rate was counted over it (T doubled by a 2 s gap at 100 Hz), the
+// stamps ran ahead and were cut back onto the arrivals: 453 of 800 steps of 1 us for 4 s.
+TEST(SampleClock, BurstsAfterAGapKeepTheBoardsSteps) {
+    const double period = 0.005;
+    std::vector<Read> reads;
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> jitter(0.0, 0.002);
+    for (int burst = 0; burst < 200; ++burst) {
+        const double sent = 0.05 * (burst + 1) + (burst >= 100 ? 2.0 : 0.0) + jitter(rng);
+        reads.push_back({sent, 3});
+        reads.push_back({sent + 1e-4, 3});
+        reads.push_back({sent + 2e-4, 4});
+    }
+    const std::vector<double> t = stampAll(reads);
+    std::vector<double> after;
+    for (std::size_t k = 1001; k < t.size(); ++k) after.push_back(t[k] - t[k - 1]);
+    EXPECT_NEAR(median(after), period, 0.02 * period);
+    const auto tiny =
+        std::count_if(after.begin(), after.end(), [&](double x) { return x < 0.5 * period; });
+    EXPECT_LT(tiny, static_cast<long>(after.size() / 50));
+    EXPECT_NEAR(t[1000] - t[999], 2.0, 0.06);  // the gap stays a gap
+}
+
+// A board whose rate is changed (a command, a new firmware setting): the rate's window follows
+// within its length.
+TEST(SampleClock, ARateChangeIsFollowed) {
+    std::vector<Read> reads;
+    std::mt19937 rng(13);
+    std::uniform_real_distribution<double> latency(0.0, 0.002);
+    for (int k = 0; k < 1000; ++k) reads.push_back({0.01 * k + latency(rng), 1});  // 100 Hz
+    for (int k = 0; k < 4000; ++k) reads.push_back({10.0 + 0.0025 * k + latency(rng), 1});
+    std::sort(reads.begin(), reads.end(),
+              [](const Read& a, const Read& b) { return a.host_s < b.host_s; });
+    const std::vector<double> t = stampAll(reads);
+    std::vector<double> settled;
+    for (std::size_t k = 1000 + 2400; k < t.size(); ++k) settled.push_back(t[k] - t[k - 1]);
+    EXPECT_NEAR(median(settled), 0.0025, 0.02 * 0.0025);
+    EXPECT_NEAR(t.back() - t[1000], 9.9975, 0.01);
+}
+
 // Samples lost on the way (an outage, a buffer overrun) leave a gap of host time in the timeline:
 // the stamps do not fall behind the arrivals by it.
 TEST(SampleClock, AGapInTheStreamStaysAGap) {

@@ -123,15 +123,26 @@ namespace {
 
 // PX4's SENS_BOARD_ROT for the profile's rotation, or none and the level adjustment
 // SENS_BOARD_{X,Y,Z}_OFF [deg] (Euler 321, sensor_calibration/Utilities GetSensorLevelAdjustment).
+// A profile without a rotation writes none: the vehicle's own stays (a flight controller
+// mounted yaw-180 would otherwise be set to 0; the CAL_* values hold whatever it is).
 std::string px4Orientation(const calib::BoardRotation& r) {
+    if (r.isIdentity())
+        return "# No board rotation in the profile: SENS_BOARD_ROT is left as the vehicle has "
+               "it.\n";
     int number = -1;
     if (r.spec.rfind("px4:", 0) == 0) number = std::stoi(r.spec.substr(4));
     if (r.spec.rfind("ardupilot:", 0) == 0 && std::stoi(r.spec.substr(10)) <= 40)
         number = std::stoi(r.spec.substr(10));
-    if (r.isIdentity()) number = 0;
-    if (number >= 0) return px4Line("SENS_BOARD_ROT", number, true);
+    if (number >= 0)
+        return "# Board rotation " + r.description +
+               ": SENS_BOARD_ROT; the level trims "
+               "SENS_BOARD_{X,Y,Z}_OFF are left as they are (they add to it).\n" +
+               px4Line("SENS_BOARD_ROT", number, true);
     const Vec3 rpy = rollPitchYaw_deg(r.sensor_to_body);
-    return px4Line("SENS_BOARD_ROT", 0, true) + px4Line("SENS_BOARD_X_OFF", rpy.x()) +
+    return "# Board rotation " + r.description +
+           " (off PX4's table): SENS_BOARD_ROT 0 and the "
+           "level trims SENS_BOARD_{X,Y,Z}_OFF, which replace the vehicle's.\n" +
+           px4Line("SENS_BOARD_ROT", 0, true) + px4Line("SENS_BOARD_X_OFF", rpy.x()) +
            px4Line("SENS_BOARD_Y_OFF", rpy.y()) + px4Line("SENS_BOARD_Z_OFF", rpy.z());
 }
 
@@ -163,7 +174,8 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     if (p.magnetometer || p.accelerometer || p.gyroscope) {
         s += "# Set CAL_MAG0_ID, CAL_ACC0_ID and CAL_GYRO0_ID to the sensors' device_id before "
              "loading (PX4 takes a calibration by its sensor's id); offsets and scales are in the "
-             "sensor's axes, turned by SENS_BOARD_ROT after.\n";
+             "sensor's axes, turned by SENS_BOARD_ROT after (an external magnetometer by its "
+             "CAL_MAG0_ROT instead).\n";
         s += px4Orientation(p.board_rotation);
     }
     if (p.magnetometer) {
@@ -194,7 +206,14 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     if (p.gyroscope) {
         const calib::GyroCalibration& g = *p.gyroscope;
         s += px4Line("CAL_GYRO0_ID", 0, true);
-        s += px4Vector("CAL_GYRO0_", "OFF", sensorBias(p.board_rotation, g.bias_radps));
+        // A thermal gyro curve is the whole bias (calibration_profile.h, Corrector) and PX4
+        // subtracts both TC_G0 and CAL_GYRO0_*OFF: the offset is then the curve's alone.
+        const bool thermal_bias = p.thermal && p.thermal->has_gyro;
+        if (thermal_bias)
+            s += "# CAL_GYRO0_*OFF 0: the gyro's bias is the thermal curve's (TC_G0_X0_* at "
+                 "TC_G0_TREF), which PX4 subtracts as well\n";
+        s += px4Vector("CAL_GYRO0_", "OFF",
+                       thermal_bias ? Vec3::Zero() : sensorBias(p.board_rotation, g.bias_radps));
         s += notHeld("the gyro's scale error", (g.scale - Vec3::Ones()).cwiseAbs().maxCoeff(),
                      "PX4's gyro calibration is an offset only");
         s += notHeld("the gyro's misalignment [rad]", g.misalignment_rad.norm(),

@@ -335,10 +335,14 @@ std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
     return gates;
 }
 
-std::vector<QualityGate> readQualityGates(const std::string& path) {
+nlohmann::json readQualitySection(const std::string& path) {
     const nlohmann::json j = nlohmann::json::parse(readWholeFile(path), nullptr, false);
     if (j.is_discarded()) throw CalibrationFileError(path + ": not JSON");
-    return j.contains("quality") ? qualityGates(j["quality"]) : std::vector<QualityGate>{};
+    return j.is_object() && j.contains("quality") ? j["quality"] : nlohmann::json();
+}
+
+std::vector<QualityGate> readQualityGates(const std::string& path) {
+    return qualityGates(readQualitySection(path));
 }
 
 std::string failedGates(const std::vector<QualityGate>& gates) {

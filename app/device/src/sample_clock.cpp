@@ -28,22 +28,65 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     return t;
 }
 
+// The offset of read r from the envelope's line at T: h_r - n_r T, n_r its last sample.
+double SampleClock::offset(const std::pair<double, std::uint64_t>& read) const {
+    return read.first - static_cast<double>(read.second - 1) * host_interval_s_;
+}
+
+void SampleClock::updateRate(double arrived) {
+    const auto& first = reads_.front();
+    const double span = arrived - first.first;
+    if (span >= kMinRateSpan_s) rate_from_before_gap_ = false;
+    if (span <= 0.0 || rate_from_before_gap_) return;
+    if (span < kMinRateSpan_s || host_interval_s_ == 0.0) {
+        // Samples over time: biased by where in a burst the window's ends fall (ten samples a
+        // read apart in 100 is 10 %), the start's estimate only.
+        host_interval_s_ = span / static_cast<double>(reads_.back().second - first.second);
+        return;
+    }
+    if (arrived - last_rate_update_s_ < kRateUpdate_s) return;
+    last_rate_update_s_ = arrived;
+    // The slope between the least-delayed reads of the window's first and last second: each
+    // is a read whose last sample arrived as soon as it was made (a burst's end), so their
+    // positions in their bursts are alike and the bias above is gone.
+    auto least = [&](auto begin, auto end) {
+        auto best = begin;
+        for (auto r = begin; r != end; ++r)
+            if (offset(*r) < offset(*best)) best = r;
+        return *best;
+    };
+    auto split = reads_.begin();
+    while (split != reads_.end() && split->first - first.first < kEnvelope_s) ++split;
+    auto late = reads_.begin();
+    while (late != reads_.end() && arrived - late->first > kEnvelope_s) ++late;
+    if (split == reads_.end() || late == reads_.begin()) return;
+    const auto a = least(reads_.begin(), split), b = least(late, reads_.end());
+    if (b.second > a.second && b.first > a.first)
+        host_interval_s_ = (b.first - a.first) / static_cast<double>(b.second - a.second);
+}
+
 double SampleClock::hostStamp(double host_s, std::size_t index, std::size_t count) {
     if (!host_origin_) host_origin_ = host_s;
     const double arrived = host_s - *host_origin_;
     if (index == 0) {
         const std::uint64_t through = host_samples_ + count;
+        // A gap (an outage, a board that stopped) is no part of the rate: the window starts
+        // again after it, and the rate before it is kept until the new window is long enough
+        // (counted over the gap, T was inflated and the stamps fell onto the arrivals).
+        if (!reads_.empty() &&
+            arrived - reads_.back().first > std::max(kGap_s, 20.0 * host_interval_s_)) {
+            reads_.clear();
+            rate_from_before_gap_ = host_interval_s_ > 0.0;
+        }
         while (reads_.size() > 1 && arrived - reads_[1].first >= kRateWindow_s) reads_.pop_front();
-        if (!reads_.empty() && arrived > reads_.front().first)
-            host_interval_s_ = (arrived - reads_.front().first) /
-                               static_cast<double>(through - reads_.front().second);
         reads_.emplace_back(arrived, through);
-        // The envelope's offset: each read's last sample was made by its arrival.
+        updateRate(arrived);
+        // The envelope's offset: each read's last sample was made by its arrival. (At 1 kHz,
+        // one line per read, this is a thousand reads per read; a sliding minimum kept across
+        // reads would be wrong as T moves.)
         envelope_offset_s_ = std::numeric_limits<double>::infinity();
         for (auto r = reads_.rbegin(); r != reads_.rend() && arrived - r->first <= kEnvelope_s; ++r)
-            envelope_offset_s_ =
-                std::min(envelope_offset_s_,
-                         r->first - static_cast<double>(r->second - 1) * host_interval_s_);
+            envelope_offset_s_ = std::min(envelope_offset_s_, offset(*r));
     }
     const double n = static_cast<double>(host_samples_++);
     const double on_envelope = envelope_offset_s_ + n * host_interval_s_;

@@ -330,9 +330,13 @@ void MavlinkDecoder::reference(Sender sender, std::uint32_t id, const ReferenceA
         // The autopilot rebooted, and its attitude restarted anywhere: what waits is taken with
         // the old boot's references, none after its last (they were given the new boot's
         // first, 0.05 rad off here and anything on a real reboot).
+        // The new boot's samples already held (their clock is back too) wait for its own.
+        const double old_last_s = references_.back().board_time_s;
         release(out, false);
-        for (DecodedSample& d : held_) out.samples.push_back(d);
-        held_.clear();
+        while (!held_.empty() && held_.front().sample.t_s >= old_last_s) {
+            out.samples.push_back(held_.front());
+            held_.pop_front();
+        }
         references_.clear();
     }
     references_.push_back(r);

@@ -53,6 +53,9 @@ struct QualityGate {
 };
 // The gates of a "quality" section, in its order; none when it has none.
 std::vector<QualityGate> qualityGates(const nlohmann::json& quality);
+// The "quality" section of the profile file at `path` (null when it has none); throws
+// CalibrationFileError when the file is not JSON.
+nlohmann::json readQualitySection(const std::string& path);
 // The gates of the profile file at `path`; throws CalibrationFileError when it is not JSON.
 std::vector<QualityGate> readQualityGates(const std::string& path);
 // "magnetometer (fail: gaps 30.88 >= 15)" for each failed gate, joined by "; "; empty when none

@@ -10,12 +10,16 @@
 // and the board makes one every T, so sample n is at
 //   t_n = n T + min over the reads r of the last kEnvelope_s (h_r - n_r T)
 // (h_r a read's arrival, n_r its last sample: the lower envelope of the arrivals, which follows
-// the least-delayed ones), T = the host time between reads over kRateWindow_s divided by the
-// samples that arrived in it. A line waits in the board's or the adapter's buffers, but not for
-// long: t_n >= h - max(kMaxBuffering_s, what the rest of its read spans at T), so lost samples
-// leave their gap; and a step is never shorter than T (1 - kStepMargin). Measured before: a
-// burst of ten lines split over three reads was stamped 1 us apart and then one step of the
-// whole gap (450 of 798 steps of 1 us); the filter saw dt = 0 (test_sample_clock).
+// the least-delayed ones), T = the envelope's own slope over kRateWindow_s: between the
+// least-delayed reads of its first and last second (samples over time, the first two seconds).
+// T too large makes the envelope follow the newest read, too small lag it: T must not be biased
+// by where a window's ends fall in a board's bursts. A line waits in the board's or the adapter's
+// buffers, but not for long: t_n >= h - max(kMaxBuffering_s, what the rest of its read spans at T),
+// so lost samples leave their gap; and a step is shorter than T (1 - kStepMargin) only where the
+// arrivals demand it (nothing is later than its read). A gap with no read for max(kGap_s, 20 T)
+// starts the rate's window again. Measured before: a burst of ten lines split over three reads was
+// stamped 1 us apart and then one step of the whole gap (450 of 798 steps of 1 us); the filter saw
+// dt = 0 (test_sample_clock).
 
 #include <cstdint>
 #include <deque>
@@ -39,10 +43,17 @@ class SampleClock {
     // The envelope's: longer than a board's bursts (tens of ms), short enough that a floor of
     // latency that rises (another adapter's timer) is followed within a second.
     static constexpr double kEnvelope_s = 1.0;
+    // No read for max(kGap_s, 20 T) is a gap (boards that write in bursts do so every few tens
+    // of ms); after one, the rate of before holds until the new window is kMinRateSpan_s long.
+    static constexpr double kGap_s = 0.5;
+    static constexpr double kMinRateSpan_s = 2.0 * kEnvelope_s;
+    static constexpr double kRateUpdate_s = 0.1;  // T moves slowly: its slope every 0.1 s
     static constexpr double kStepMargin = 0.1;
     // USB adapters' latency timers are 1-16 ms, boards' line buffers tens of ms.
     static constexpr double kMaxBuffering_s = 0.25;
     double hostStamp(double host_s, std::size_t index, std::size_t count);
+    void updateRate(double arrived);
+    double offset(const std::pair<double, std::uint64_t>& read) const;
     std::optional<double> first_board_time_;
     std::optional<double> board_origin_, host_origin_;
     double last_ = -1.0;
@@ -55,6 +66,8 @@ class SampleClock {
     std::uint64_t host_samples_ = 0;
     double host_interval_s_ = 0.0;  // T
     double envelope_offset_s_ = 0.0;
+    bool rate_from_before_gap_ = false;  // T is the one before a gap, the window still short
+    double last_rate_update_s_ = -1.0;
 };
 
 }  // namespace imuwb::device
