@@ -62,21 +62,26 @@ void expectRegular(const std::vector<Read>& reads, double period, long allowed_o
     EXPECT_LT(off, static_cast<long>(d.size()) / allowed_one_in);
 }
 
-}  // namespace
-
-TEST(SampleClock, ABurstSplitOverReadsKeepsTheBoardsSteps) {
-    const double period = 0.005;  // 200 Hz, ten at a time every 50 ms
+// A 200 Hz board writing ten lines at a time every 50 ms (2 ms of jitter), which a pty hands
+// over in reads of 3, 3 and 4, 0.1 ms apart; 200 bursts, with `gap_s` more before the 101st.
+std::vector<Read> burstsSplitOverReads(unsigned seed, double gap_s) {
     std::vector<Read> reads;
-    std::mt19937 rng(3);
+    std::mt19937 rng(seed);
     std::uniform_real_distribution<double> jitter(0.0, 0.002);
     for (int burst = 0; burst < 200; ++burst) {
-        const double sent = 0.05 * (burst + 1) + jitter(rng);
-        // A pty hands the ten lines over in reads of 3, 3 and 4, 0.1 ms apart.
+        const double sent = 0.05 * (burst + 1) + (burst >= 100 ? gap_s : 0.0) + jitter(rng);
         reads.push_back({sent, 3});
         reads.push_back({sent + 1e-4, 3});
         reads.push_back({sent + 2e-4, 4});
     }
-    const std::vector<double> t = stampAll(reads);
+    return reads;
+}
+
+}  // namespace
+
+TEST(SampleClock, ABurstSplitOverReadsKeepsTheBoardsSteps) {
+    const double period = 0.005;
+    const std::vector<double> t = stampAll(burstsSplitOverReads(3, 0.0));
     ASSERT_EQ(t.size(), 2000u);
     const std::vector<double> d = steps(t, 1.0);
     EXPECT_NEAR(median(d), period, 0.02 * period);
@@ -119,16 +124,7 @@ TEST(SampleClock, ALatencyTimersPacketsKeepTheBoardsSteps) {
 // stamps ran ahead and were cut back onto the arrivals: 453 of 800 steps of 1 us for 4 s.
 TEST(SampleClock, BurstsAfterAGapKeepTheBoardsSteps) {
     const double period = 0.005;
-    std::vector<Read> reads;
-    std::mt19937 rng(11);
-    std::uniform_real_distribution<double> jitter(0.0, 0.002);
-    for (int burst = 0; burst < 200; ++burst) {
-        const double sent = 0.05 * (burst + 1) + (burst >= 100 ? 2.0 : 0.0) + jitter(rng);
-        reads.push_back({sent, 3});
-        reads.push_back({sent + 1e-4, 3});
-        reads.push_back({sent + 2e-4, 4});
-    }
-    const std::vector<double> t = stampAll(reads);
+    const std::vector<double> t = stampAll(burstsSplitOverReads(11, 2.0));
     std::vector<double> after;
     for (std::size_t k = 1001; k < t.size(); ++k) after.push_back(t[k] - t[k - 1]);
     EXPECT_NEAR(median(after), period, 0.02 * period);
