@@ -272,6 +272,50 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(c.accel_misalignment_max_err_deg.value() < 0.05);
     }
 
+    // A new user's walk found the CLI exporting and sending a fit that failed its quality gate
+    // without a word; the wizard's Export and Send did the same. They now say it and ask, and
+    // declining sends nothing.
+    void aFailedFitIsNotSentOrExportedUnasked() {
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "tumble";
+        spec.sensor_profile = "raw";
+        spec.duration_s = 30.0;  // too little of the sphere: "gaps 70.00 >= 15"
+        const auto sim = imuwb::sim::simulate(spec);
+        QTemporaryDir dir;
+        const QString recording = dir.filePath("short.csv");
+        imuwb::io::writeSessionCsv(sim.session, recording.toStdString());
+        imuwb::device::LiveSession live;
+        imuwb::device::ReplaySession replay;
+        replay.open(recording);
+        CalibrationWizard wizard(live, &replay);
+        wizard.show();
+        replay.setSpeed(50.0);
+        replay.play();
+        QTRY_VERIFY_WITH_TIMEOUT(replay.positionSeconds() >= replay.endSeconds() - 0.05, 30000);
+        QVERIFY(wizard.computeResults());
+        QVERIFY(wizard.result() && wizard.result()->magnetometer);
+        QVERIFY(!wizard.result()->magnetometer->passed);
+        QVERIFY2(wizard.failedGate().contains("gaps"), qPrintable(wizard.failedGate()));
+        // Send, declined: nothing is sent, and the page says why.
+        QLabel* status = nullptr;
+        for (QLabel* l : wizard.findChildren<QLabel*>())
+            if (l->objectName() == "actionStatus") status = l;
+        QVERIFY(status);
+        QTimer::singleShot(200, [] {
+            if (QWidget* w = QApplication::activeModalWidget()) w->close();
+        });
+        wizard.sendToBoard();
+        QVERIFY2(status->text().contains("failed its quality gate") &&
+                     status->text().startsWith("not sent"),
+                 qPrintable(status->text()));
+        // An export taken anyway says so in its first line.
+        const QString header = dir.filePath("cal.h");
+        QCOMPARE(wizard.exportTo("header", header), QString());
+        QFile f(header);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        QVERIFY(f.readLine().contains("failed its quality gate"));
+    }
+
     // Issue 15, point 2 and 7, as measured: with no data the Results page kept Save / Export /
     // Send / Apply enabled, "Fit again" gave no feedback, the pose guide said "tilted 8/6" and
     // the fit "1 poses".

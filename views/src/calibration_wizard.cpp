@@ -11,6 +11,7 @@
 #include <QInputDialog>
 #include <QLabel>
 #include <QListWidget>
+#include <QMessageBox>
 #include <QProgressBar>
 #include <QPushButton>
 #include <QSettings>
@@ -317,6 +318,7 @@ QWidget* CalibrationWizard::buildResultsPage() {
     parameters_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     notes_ = wrappingLabel(page);
     action_status_ = wrappingLabel(page);
+    action_status_->setObjectName("actionStatus");
     auto* buttons = new QHBoxLayout;
     auto* recompute = fit_again_ = new QPushButton("Fit again", page);
     auto* save = save_ = new QPushButton("Save profile...", page);
@@ -976,27 +978,63 @@ QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString
     return {};
 }
 
+QString CalibrationWizard::failedGate() const {
+    if (!result_ || !result_->magnetometer || result_->magnetometer->passed ||
+        !result_->magnetometer->magnetometer)
+        return {};
+    return "magnetometer (" +
+           QString::fromStdString(result_->magnetometer->magnetometer->quality.verdict) + ")";
+}
+
+bool CalibrationWizard::acceptFailedFit(const QString& what) {
+    const QString failed = failedGate();
+    if (failed.isEmpty()) return true;
+    const auto answer =
+        QMessageBox::warning(this, what + " a failed fit?",
+                             "This fit failed its quality gate: " + failed + ".\n\n" + what +
+                                 " it anyway? Collecting the step again is the better answer.",
+                             QMessageBox::Yes | QMessageBox::No, QMessageBox::No);
+    if (answer == QMessageBox::Yes) return true;
+    action_status_->setText(QString(what == "Send" ? "not sent" : "not exported") +
+                            ": the fit failed its quality gate: " + failed);
+    return false;
+}
+
+QString CalibrationWizard::exportTo(const QString& kind, const QString& path) {
+    if (!result_) return "nothing to export: no step has been fitted";
+    try {
+        const bool header = kind == "header";
+        const std::string name = QFileInfo(path).completeBaseName().toStdString();
+        const QString failed = failedGate();
+        const std::string note =
+            failed.isEmpty()
+                ? ""
+                : (header ? "/* " : "# ") +
+                      ("WARNING: this profile failed its quality gate: " + failed).toStdString() +
+                      (header ? " */\n" : "\n");
+        io::writeFileAtomically(path.toStdString(),
+                                note + (header ? io::firmwareHeader(result_->profile, name)
+                                               : io::ardupilotParameters(result_->profile, name)));
+        action_status_->setText("exported " + path);
+    } catch (const std::exception& e) {
+        action_status_->setText(QString("not exported: ") + e.what());
+        return action_status_->text();
+    }
+    return {};
+}
+
 void CalibrationWizard::exportAs(const QString& kind) {
-    if (!result_) return;
+    if (!result_ || !acceptFailedFit("Export")) return;
     const bool header = kind == "header";
     const QString path = QFileDialog::getSaveFileName(
         this, header ? "Export C header" : "Export ArduPilot parameters",
         header ? "imu_calibration.h" : "calibration.param",
         header ? "C header (*.h)" : "Parameters (*.param *.parm)");
-    if (path.isEmpty()) return;
-    try {
-        const std::string name = QFileInfo(path).completeBaseName().toStdString();
-        io::writeFileAtomically(path.toStdString(),
-                                header ? io::firmwareHeader(result_->profile, name)
-                                       : io::ardupilotParameters(result_->profile, name));
-        action_status_->setText("exported " + path);
-    } catch (const std::exception& e) {
-        action_status_->setText(QString("not exported: ") + e.what());
-    }
+    if (!path.isEmpty()) exportTo(kind, path);
 }
 
 void CalibrationWizard::sendToBoard() {
-    if (!result_) return;
+    if (!result_ || !acceptFailedFit("Send")) return;
     try {
         session_.sendCalibration(result_->profile);
         action_status_->setText("sent; waiting for the board's echo ...");

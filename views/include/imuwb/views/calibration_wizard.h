@@ -93,7 +93,14 @@ class CalibrationWizard : public QDialog {
     // which is also shown. Nothing is written on an error.
     QString saveToRegistry(const QString& board_id = {}, const QString& location = {});
     void applyToLiveStream();
+    // Both ask first when the fit failed its quality gate (failedGate), as the CLI refuses
+    // without --accept-failed; declined, nothing leaves and the page says why.
     void sendToBoard();
+    // Writes the profile as "header" (C) or "ardupilot" parameters to `path`, a failed gate
+    // said in its first line; "" on success, else the error, which is also shown.
+    QString exportTo(const QString& kind, const QString& path);
+    // "magnetometer (fail: ...)" when the fit failed its quality gate, else "".
+    QString failedGate() const;
     // The demo's simulated board: a line above the steps says what it plays now, whether
     // that is what the step shown needs, and when the next part starts (wall-clock seconds,
     // at the board's speed), with "Skip to next part". Hidden without one.
@@ -123,6 +130,8 @@ class CalibrationWizard : public QDialog {
     // Takes a finished fit's outcome into result_ and the page.
     void takeResult(std::optional<wizard::WizardResult> result, const QString& error);
     void exportAs(const QString& kind);
+    // True when the fit passed, or the user takes it anyway; `what`: "Export" or "Send".
+    bool acceptFailedFit(const QString& what);
     // Enables the controls that change a step only while no fit reads it.
     void updateControls();
 
