@@ -69,6 +69,24 @@ QPushButton* restartButtonOf(QWidget& wizard, int page) {
     return nullptr;
 }
 
+// A wizard fed by the replay of a simulated session (written as a recording first), played at
+// `speed`.
+struct ReplayedWizard {
+    ReplayedWizard(const imuwb::sim::SimulatedSession& sim, double speed) {
+        const QString recording = dir.filePath("recording.csv");
+        imuwb::io::writeSessionCsv(sim.session, recording.toStdString());
+        replay.open(recording);
+        wizard = std::make_unique<CalibrationWizard>(live, &replay);
+        wizard->show();
+        replay.setSpeed(speed);
+        replay.play();
+    }
+    QTemporaryDir dir;
+    imuwb::device::LiveSession live;
+    imuwb::device::ReplaySession replay;
+    std::unique_ptr<CalibrationWizard> wizard;
+};
+
 void screenshot(QWidget* w, const QString& name) {
     QDir().mkpath(IMUWB_SCREENSHOT_DIR);
     QVERIFY(w->grab().save(QString(IMUWB_SCREENSHOT_DIR) + "/" + name));
@@ -246,16 +264,9 @@ class TestCalibrationWizard : public QObject {
         spec.rate_hz = 200.0;
         spec.seed = 5;
         const auto sim = imuwb::sim::simulate(spec);
-        QTemporaryDir dir;
-        const QString recording = dir.filePath("bench.csv");
-        imuwb::io::writeSessionCsv(sim.session, recording.toStdString());
-        imuwb::device::LiveSession live;
-        imuwb::device::ReplaySession replay;
-        replay.open(recording);
-        CalibrationWizard wizard(live, &replay);
-        wizard.show();
-        replay.setSpeed(20.0);
-        replay.play();
+        ReplayedWizard fed(sim, 20.0);
+        CalibrationWizard& wizard = *fed.wizard;
+        imuwb::device::ReplaySession& replay = fed.replay;
         QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 30000);
         wizard.setStep(CalibrationWizard::kAccelerometer);
         QTRY_VERIFY_WITH_TIMEOUT(wizard.accelerometer().done(), 30000);
@@ -281,16 +292,9 @@ class TestCalibrationWizard : public QObject {
         spec.sensor_profile = "raw";
         spec.duration_s = 30.0;  // too little of the sphere: "gaps 70.00 >= 15"
         const auto sim = imuwb::sim::simulate(spec);
-        QTemporaryDir dir;
-        const QString recording = dir.filePath("short.csv");
-        imuwb::io::writeSessionCsv(sim.session, recording.toStdString());
-        imuwb::device::LiveSession live;
-        imuwb::device::ReplaySession replay;
-        replay.open(recording);
-        CalibrationWizard wizard(live, &replay);
-        wizard.show();
-        replay.setSpeed(50.0);
-        replay.play();
+        ReplayedWizard fed(sim, 50.0);
+        CalibrationWizard& wizard = *fed.wizard;
+        const imuwb::device::ReplaySession& replay = fed.replay;
         QTRY_VERIFY_WITH_TIMEOUT(replay.positionSeconds() >= replay.endSeconds() - 0.05, 30000);
         QVERIFY(wizard.computeResults());
         QVERIFY(wizard.result() && wizard.result()->magnetometer);
@@ -309,7 +313,7 @@ class TestCalibrationWizard : public QObject {
                      status->text().startsWith("not sent"),
                  qPrintable(status->text()));
         // An export taken anyway says so in its first line.
-        const QString header = dir.filePath("cal.h");
+        const QString header = fed.dir.filePath("cal.h");
         QCOMPARE(wizard.exportTo("header", header), QString());
         QFile f(header);
         QVERIFY(f.open(QIODevice::ReadOnly));
