@@ -2,7 +2,8 @@
 // Session time for a stream without a board clock (MotionCal, VectorNav ASCII, plain ASCII).
 // Measured: a 200 Hz board that writes ten lines back to back every 50 ms, read as a pty reads
 // it (a burst split over several reads), gave 450 of 798 steps of 1 us and one step of the whole
-// gap; the first read of every such stream started 0, 1e-6, 2e-6, ... A filter then sees dt = 0.
+// gap. A filter then sees dt = 0. (The first read of such a stream, before any rate is known,
+// is still 0, 1e-6, 2e-6, ...: stampAll allows it.)
 #include <gtest/gtest.h>
 
 #include <algorithm>
