@@ -3,7 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <iterator>
 
 namespace imuwb::device {
 
@@ -65,6 +65,31 @@ void SampleClock::updateRate(double arrived) {
         host_interval_s_ = (b.first - a.first) / static_cast<double>(b.second - a.second);
 }
 
+// The envelope's offset, each read's last sample made by its arrival: the least offset over
+// the last kEnvelope_s, kept as a sliding minimum (a read that a later one undercuts can never
+// be the least again) while T holds, and built again from the reads when T moves, since the
+// offsets' order moves with it (kept across a change of T, it failed the burst test). T moves
+// every kRateUpdate_s once the window is long, so the loop over a second's reads runs ten
+// times a second instead of on every read (a thousand times a second at 1 kHz, one line per
+// read); the stamps are the same to the bit.
+void SampleClock::updateEnvelope(double arrived) {
+    const auto push = [&](const std::pair<double, std::uint64_t>& read) {
+        while (!envelope_.empty() && offset(envelope_.back()) >= offset(read)) envelope_.pop_back();
+        envelope_.push_back(read);
+    };
+    if (host_interval_s_ != envelope_interval_s_ || envelope_.empty()) {
+        envelope_.clear();
+        envelope_interval_s_ = host_interval_s_;
+        auto from = reads_.end();
+        while (from != reads_.begin() && arrived - std::prev(from)->first <= kEnvelope_s) --from;
+        for (auto r = from; r != reads_.end(); ++r) push(*r);
+    } else {
+        push(reads_.back());
+    }
+    while (arrived - envelope_.front().first > kEnvelope_s) envelope_.pop_front();
+    envelope_offset_s_ = offset(envelope_.front());
+}
+
 double SampleClock::hostStamp(double host_s, std::size_t index, std::size_t count) {
     if (!host_origin_) host_origin_ = host_s;
     const double arrived = host_s - *host_origin_;
@@ -76,17 +101,13 @@ double SampleClock::hostStamp(double host_s, std::size_t index, std::size_t coun
         if (!reads_.empty() &&
             arrived - reads_.back().first > std::max(kGap_s, 20.0 * host_interval_s_)) {
             reads_.clear();
+            envelope_.clear();
             rate_from_before_gap_ = host_interval_s_ > 0.0;
         }
         while (reads_.size() > 1 && arrived - reads_[1].first >= kRateWindow_s) reads_.pop_front();
         reads_.emplace_back(arrived, through);
         updateRate(arrived);
-        // The envelope's offset: each read's last sample was made by its arrival. (At 1 kHz,
-        // one line per read, this is a thousand reads per read; a sliding minimum kept across
-        // reads would be wrong as T moves.)
-        envelope_offset_s_ = std::numeric_limits<double>::infinity();
-        for (auto r = reads_.rbegin(); r != reads_.rend() && arrived - r->first <= kEnvelope_s; ++r)
-            envelope_offset_s_ = std::min(envelope_offset_s_, offset(*r));
+        updateEnvelope(arrived);
     }
     const double n = static_cast<double>(host_samples_++);
     const double on_envelope = envelope_offset_s_ + n * host_interval_s_;

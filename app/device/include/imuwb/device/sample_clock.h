@@ -53,6 +53,7 @@ class SampleClock {
     static constexpr double kMaxBuffering_s = 0.25;
     double hostStamp(double host_s, std::size_t index, std::size_t count);
     void updateRate(double arrived);
+    void updateEnvelope(double arrived);
     double offset(const std::pair<double, std::uint64_t>& read) const;
     std::optional<double> first_board_time_;
     std::optional<double> board_origin_, host_origin_;
@@ -66,6 +67,8 @@ class SampleClock {
     std::uint64_t host_samples_ = 0;
     double host_interval_s_ = 0.0;  // T
     double envelope_offset_s_ = 0.0;
+    std::deque<std::pair<double, std::uint64_t>> envelope_;  // the reads that can be its least
+    double envelope_interval_s_ = -1.0;                      // the T envelope_ was ordered at
     bool rate_from_before_gap_ = false;  // T is the one before a gap, the window still short
     double last_rate_update_s_ = -1.0;
 };
