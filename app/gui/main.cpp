@@ -21,6 +21,7 @@
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/reference_device.h"
 #include "imuwb/device/replay_session.h"
+#include "imuwb/protocol/decoder.h"
 #include "imuwb/views/attitude_plots.h"
 #include "imuwb/views/attitude_view.h"
 #include "imuwb/views/calibration_wizard.h"
@@ -95,11 +96,16 @@ int main(int argc, char** argv) {
         "native (the paper's experiment 1; the scenario defaults to align-wiggle and the sensors "
         "to calibrated)",
         "NAME");
+    const QCommandLineOption port(
+        "port", "connect to the board on this serial port (or pseudo-terminal) at start", "PATH");
+    const QCommandLineOption protocol(
+        "protocol", "with --port: the board's format, auto (detected) or a decoder's name", "NAME",
+        "auto");
     const QCommandLineOption window_size(
         "window-size", "the window's size in pixels, 640x480 to 7680x4320 (docs, tests)", "WxH");
     cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
                     measure, open, play, seek, wizard, compare, calibration, window_size,
-                    reference_device});
+                    reference_device, port, protocol});
     cli.process(app);
 
     imuwb::device::LiveSession session;
@@ -124,6 +130,24 @@ int main(int argc, char** argv) {
                      "imu-workbench: --reference-device needs --demo (a real reference device is "
                      "connected in the Reference device panel)\n");
         return 2;
+    }
+    if (cli.isSet(port) && cli.isSet(demo)) {
+        std::fprintf(stderr,
+                     "imu-workbench: give --port and --demo apart (the demo is a board of its "
+                     "own)\n");
+        return 2;
+    }
+    {
+        std::vector<std::string> names = imuwb::protocol::decoderNames();
+        names.insert(names.begin(), "auto");
+        if (std::find(names.begin(), names.end(), cli.value(protocol).toStdString()) ==
+            names.end()) {
+            std::string list;
+            for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+            std::fprintf(stderr, "imu-workbench: --protocol %s is not one of %s\n",
+                         cli.value(protocol).toStdString().c_str(), list.c_str());
+            return 2;
+        }
     }
     int wizard_step = 0;
     if (cli.isSet(wizard)) {
@@ -205,6 +229,7 @@ int main(int argc, char** argv) {
             window.referencePanel()->connectTo(board.referencePty(), cli.value(reference_device));
         window.connectTo(pty, "native");
     }
+    if (cli.isSet(port)) window.connectTo(cli.value(port), cli.value(protocol));
     if (cli.isSet(open)) {
         QString error;
         if (!window.replayBar()->open(cli.value(open), &error)) {

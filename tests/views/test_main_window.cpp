@@ -2,6 +2,7 @@
 // The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
 // connects, and shows the data; its screenshot is a real frame.
 #include <signal.h>
+#include <QFile>
 #include <QImage>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -142,6 +143,37 @@ class TestMainWindow : public QObject {
             {{"--quit-after", "-3"}, "--quit-after -3 is outside 0..86400 s"},
         };
         for (const auto& [args, words] : cases) {
+            const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
+            QVERIFY2(why.isEmpty(), qPrintable(why));
+        }
+    }
+
+    // A new user's walk: "the GUI has no --port option", so a board (or a generator on a pty)
+    // could not be opened from the command line, as MotionCal and PlotJuggler users do.
+    void aPortOnTheCommandLineIsConnectedAtStart() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        QProcess board;
+        board.start(IMUWB_CLI, {"board", "--pty", "--wait-for-reader", "--protocol", "motioncal",
+                                "--rate", "100", "--duration", "20"});
+        QVERIFY(board.waitForReadyRead(10000));
+        const QString pty = QString::fromUtf8(board.readLine()).trimmed();
+        QTemporaryDir dir;
+        const QString measured = dir.filePath("m.json");
+        QProcess gui;
+        gui.start(IMUWB_GUI, {"--port", pty, "--protocol", "motioncal", "--quit-after", "4",
+                              "--measure", measured});
+        QVERIFY(gui.waitForFinished(60000));
+        QCOMPARE(gui.exitCode(), 0);
+        board.kill();
+        board.waitForFinished();
+        QFile f(measured);
+        QVERIFY(f.open(QIODevice::ReadOnly));
+        const QJsonObject m = QJsonDocument::fromJson(f.readAll()).object();
+        QVERIFY2(m["samples_shown"].toInt() > 100, qPrintable(QJsonDocument(m).toJson()));
+        for (const auto& [args, words] : QList<QPair<QStringList, QString>>{
+                 {{"--port", pty, "--protocol", "nmea"},
+                  "--protocol nmea is not one of auto, native, "},
+                 {{"--port", pty, "--demo"}, "give --port and --demo apart"}}) {
             const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
             QVERIFY2(why.isEmpty(), qPrintable(why));
         }
