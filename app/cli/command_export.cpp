@@ -25,17 +25,15 @@ int runExport(const ArgList& argv) {
     const std::string failed = format == "motioncal"
                                    ? refuseFailedProfile(args, input, {"magnetometer"})
                                    : refuseFailedProfile(args, input);
-    const std::string warning =
-        failed.empty() ? "" : "WARNING: this profile failed its quality gate: " + failed;
     const std::string stem = std::filesystem::path(*out).stem().string();
     if (format == "c-header") {
-        const std::string note = warning.empty() ? "" : "/* " + warning + " */\n";
-        io::writeFileAtomically(*out, note + io::firmwareHeader(profile, stem));
+        io::writeFileAtomically(
+            *out, io::failedGateNote(failed, true) + io::firmwareHeader(profile, stem));
     } else if (format == "ardupilot" || format == "px4") {
-        const std::string note = warning.empty() ? "" : "# " + warning + "\n";
         io::writeFileAtomically(*out,
-                                note + (format == "px4" ? io::px4Parameters(profile, input)
-                                                        : io::ardupilotParameters(profile, input)));
+                                io::failedGateNote(failed, false) +
+                                    (format == "px4" ? io::px4Parameters(profile, input)
+                                                     : io::ardupilotParameters(profile, input)));
     } else {
         const auto packet = io::motionCalPacket(profile);
         io::writeFileAtomically(

@@ -137,17 +137,11 @@ int main(int argc, char** argv) {
                      "own)\n");
         return 2;
     }
-    {
-        std::vector<std::string> names = imuwb::protocol::decoderNames();
-        names.insert(names.begin(), "auto");
-        if (std::find(names.begin(), names.end(), cli.value(protocol).toStdString()) ==
-            names.end()) {
-            std::string list;
-            for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-            std::fprintf(stderr, "imu-workbench: --protocol %s is not one of %s\n",
-                         cli.value(protocol).toStdString().c_str(), list.c_str());
-            return 2;
-        }
+    if (!imuwb::protocol::isProtocolChoice(cli.value(protocol).toStdString())) {
+        std::fprintf(stderr, "imu-workbench: --protocol %s is not one of %s\n",
+                     cli.value(protocol).toStdString().c_str(),
+                     imuwb::protocol::protocolChoices().c_str());
+        return 2;
     }
     int wizard_step = 0;
     if (cli.isSet(wizard)) {

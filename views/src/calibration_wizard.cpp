@@ -979,11 +979,10 @@ QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString
 }
 
 QString CalibrationWizard::failedGate() const {
-    if (!result_ || !result_->magnetometer || result_->magnetometer->passed ||
-        !result_->magnetometer->magnetometer)
-        return {};
-    return "magnetometer (" +
-           QString::fromStdString(result_->magnetometer->magnetometer->quality.verdict) + ")";
+    if (!result_ || !result_->magnetometer || !result_->magnetometer->magnetometer) return {};
+    const calib::CalibrationRun& run = *result_->magnetometer;
+    return QString::fromStdString(
+        io::failedGates({{"magnetometer", run.passed, run.magnetometer->quality.verdict}}));
 }
 
 bool CalibrationWizard::acceptFailedFit(const QString& what) {
@@ -1005,13 +1004,7 @@ QString CalibrationWizard::exportTo(const QString& kind, const QString& path) {
     try {
         const bool header = kind == "header";
         const std::string name = QFileInfo(path).completeBaseName().toStdString();
-        const QString failed = failedGate();
-        const std::string note =
-            failed.isEmpty()
-                ? ""
-                : (header ? "/* " : "# ") +
-                      ("WARNING: this profile failed its quality gate: " + failed).toStdString() +
-                      (header ? " */\n" : "\n");
+        const std::string note = io::failedGateNote(failedGate().toStdString(), header);
         io::writeFileAtomically(path.toStdString(),
                                 note + (header ? io::firmwareHeader(result_->profile, name)
                                                : io::ardupilotParameters(result_->profile, name)));

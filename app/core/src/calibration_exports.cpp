@@ -242,6 +242,12 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     return s;
 }
 
+std::string failedGateNote(const std::string& failed, bool c_comment) {
+    if (failed.empty()) return {};
+    const std::string text = "WARNING: this profile failed its quality gate: " + failed;
+    return c_comment ? "/* " + text + " */\n" : "# " + text + "\n";
+}
+
 std::string firmwareHeader(const calib::CalibrationProfile& p, const std::string& name) {
     if (!p.magnetometer && !p.accelerometer && !p.gyroscope && !p.thermal)
         throw ExportError("the profile has no sensor calibration to export");

@@ -26,11 +26,9 @@ LinkPipeline::LinkPipeline(const std::string& protocol, const protocol::DecoderO
     : options_(options), live_(live) {
     if (protocol != "auto") {
         decoder_ = protocol::makeDecoder(protocol, options);
-        if (!decoder_) {
-            std::string known;
-            for (const auto& n : protocol::decoderNames()) known += " " + n;
-            throw std::invalid_argument("unknown protocol '" + protocol + "' (auto," + known + ")");
-        }
+        if (!decoder_)
+            throw std::invalid_argument("unknown protocol '" + protocol + "' (" +
+                                        protocol::protocolChoices() + ")");
         stats_.protocol = protocol;
     } else {
         // The options are checked now, not when the format is detected seconds later.

@@ -52,6 +52,19 @@ std::vector<std::string> decoderNames() {
     return names;
 }
 
+bool isProtocolChoice(const std::string& name) {
+    if (name == "auto") return true;
+    for (const Format& f : kFormats)
+        if (name == f.name) return true;
+    return false;
+}
+
+std::string protocolChoices() {
+    std::string list = "auto";
+    for (const Format& f : kFormats) list += std::string(", ") + f.name;
+    return list;
+}
+
 std::unique_ptr<Decoder> makeDecoder(const std::string& name, const DecoderOptions& options) {
     for (const Format& f : kFormats)
         if (name == f.name) return f.make(options);

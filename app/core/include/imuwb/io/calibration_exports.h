@@ -37,6 +37,10 @@ class ExportError : public std::runtime_error {
 };
 
 std::string firmwareHeader(const calib::CalibrationProfile& profile, const std::string& name);
+// The first line of an export whose profile failed its quality gates (`failed`: their text,
+// calibration_json.h failedGates), as a C comment or a parameter file's "#" comment; "" when
+// nothing failed.
+std::string failedGateNote(const std::string& failed, bool c_comment);
 std::string ardupilotParameters(const calib::CalibrationProfile& profile, const std::string& name);
 // PX4's parameters (a .params file of QGroundControl's "1 1 NAME VALUE TYPE" lines) of
 // instance 0, in the sensor's axes: CAL_MAG0_* (gauss), CAL_ACC0_* (m/s^2), CAL_GYRO0_* (rad/s)

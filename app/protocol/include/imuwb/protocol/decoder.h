@@ -133,6 +133,10 @@ class Decoder {
 // ASCII, vectornav_decoder.h), "xsens" (Xsens MTData2, xsens_decoder.h). A new format is a new file
 // with a Decoder and one line in decoder_registry.cpp.
 std::vector<std::string> decoderNames();
+// What a protocol option takes: "auto" (detected from the first bytes) or a decoder's name;
+// protocolChoices() lists them, "auto, native, ...".
+bool isProtocolChoice(const std::string& name);
+std::string protocolChoices();
 // nullptr for an unknown name; throws std::invalid_argument for options out of range.
 std::unique_ptr<Decoder> makeDecoder(const std::string& name, const DecoderOptions& options);
 // `ascii_columns` only.
