@@ -264,19 +264,20 @@ int runTrace(const std::vector<DevelopmentTrial>& trials,
             mag_disturbed += f.magDisturbed();
             if (t.session.samples[i].t_s < next) continue;
             next += every;
-            // Earth-frame angle covariance of q: dq = 1/2 M_R(q) [0, theta].
-            const Eigen::Matrix<double, 4, 3> xi =
-                ekf::rightProductMatrix(st.x.head<4>()).rightCols<3>();
-            const Eigen::Matrix3d angle = xi.transpose() * st.p.topLeftCorner<4, 4>() * xi * 4.0;
+            // Earth-frame angle covariance: the error state's rotation is the body frame's
+            // (attitude_ekf_state.h), C(q) P_theta C(q)^T in the earth frame.
+            const Eigen::Matrix3d c = f.attitude().toRotationMatrix();
+            const Eigen::Matrix3d angle = c * st.p.topLeftCorner<3, 3>() * c.transpose();
             constexpr double deg = 180.0 / 3.14159265358979323846;
             const double heading = orientationError(f.attitude(), ref[i]).heading_rad;
             std::printf(
                 "%7.1f %6.2f %6.2f %7.2f %7.3f %7.2f %9.1f %6zu %7.2f %6zu %9.2f %6.2f %6.2f "
                 "%6.2f\n",
                 t.session.samples[i].t_s, incl * deg, std::sqrt(sum2 / n) * deg,
-                std::sqrt(angle(0, 0) + angle(1, 1)) * deg, std::sqrt(st.p(4, 4)) * deg,
-                max_innovation * deg, max_inflation, doubted, heading * deg, mag_disturbed,
-                1e3 * st.mag_delay.estimate_s, st.x(4) * deg, st.x(5) * deg, st.x(6) * deg);
+                std::sqrt(angle(0, 0) + angle(1, 1)) * deg,
+                std::sqrt(st.p(kBiasErrorRow, kBiasErrorRow)) * deg, max_innovation * deg,
+                max_inflation, doubted, heading * deg, mag_disturbed, 1e3 * st.mag_delay.estimate_s,
+                st.x(4) * deg, st.x(5) * deg, st.x(6) * deg);
             max_innovation = max_inflation = 0.0;
             doubted = mag_disturbed = 0;
         }

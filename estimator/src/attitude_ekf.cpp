@@ -72,12 +72,6 @@ constexpr double kGyroScaleEvidenceNoise_uT = 10.0;
 // P is made exactly symmetric again every this many steps.
 constexpr int kSymmetrisationInterval = 16;
 
-// The quaternion-space covariance of a small rotation with isotropic angle variance
-// sigma^2: (sigma^2 / 4) (I - q q^T) for unit q.
-Eigen::Matrix4d attitudeCovariance(const Quat4& q, double angle_variance) {
-    return 0.25 * angle_variance * (Eigen::Matrix4d::Identity() - q * q.transpose());
-}
-
 // Rotation about the earth's vertical, applied on the earth side: q <- q_z(angle) (x) q.
 Eigen::Matrix4d earthYawMatrix(double angle_rad) {
     return ekf::leftProductMatrix(
@@ -304,13 +298,23 @@ void AttitudeEkf::initialise(const ImuSample& s) {
 }
 
 void AttitudeEkf::resetCovariance() {
-    PaddedCovariance& p = state_.p;
+    // An isotropic angle variance sigma^2 is (sigma^2 / 4) (I - q q^T) in the paper's 7-state
+    // form: T (sigma^2 I) T^T (attitude_ekf_state.h).
+    ErrorCovariance& p = state_.p;
     p.setZero();
-    p.topLeftCorner<4, 4>() =
-        attitudeCovariance(state_.x.head<4>(),
-                           config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
-    p.block<3, 3>(4, 4).diagonal().setConstant(config_.initial_bias_sigma_radps *
-                                               config_.initial_bias_sigma_radps);
+    p.diagonal()
+        .segment<3>(kAttitudeErrorRow)
+        .setConstant(config_.initial_attitude_sigma_rad * config_.initial_attitude_sigma_rad);
+    p.diagonal()
+        .segment<3>(kBiasErrorRow)
+        .setConstant(config_.initial_bias_sigma_radps * config_.initial_bias_sigma_radps);
+}
+
+Matrix7 AttitudeEkf::covariance() const {
+    Eigen::Matrix<double, 7, 8> t = Eigen::Matrix<double, 7, 8>::Zero();
+    t.block<4, 3>(0, kAttitudeErrorRow) = 0.5 * ekf::tangentBasis(state_.x.head<4>());
+    t.block<3, 3>(4, kBiasErrorRow).setIdentity();
+    return t * state_.p * t.transpose();
 }
 
 const AttitudeEkfState::IntervalConstants& AttitudeEkf::intervalConstants(
@@ -343,14 +347,13 @@ void AttitudeEkf::updateStepConstants(double dt) {
 
 void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     ekf::State& x = state_.x;
-    PaddedCovariance& p = state_.p;
+    ErrorCovariance& p = state_.p;
     const Quat4 q = x.head<4>();
     const Vec3 theta = (gyro - x.tail<3>()) * dt;
     Quat4 dq;
     ekf::Matrix43 ddq;
     ekf::rotationIncrementWithJacobian(theta, dq, ddq);
     const Eigen::Matrix4d a = ekf::rightProductMatrix(dq);
-    const ekf::Matrix43 b = -dt * ekf::leftProductMatrix(q) * ddq;
     updateStepConstants(dt);
     const Vec3& d = state_.step.bias_decay;
 
@@ -364,20 +367,32 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     }
     x.tail<3>() = d.cwiseProduct(x.tail<3>());
 
-    // P <- F P F^T with F = [[A, B], [0, D]], D diagonal (block form of the same product).
-    const Eigen::Matrix4d pqq = p.topLeftCorner<4, 4>();
-    const ekf::Matrix43 pqb = p.block<4, 3>(0, 4);
-    const Eigen::Matrix3d pbb = p.block<3, 3>(4, 4);
-    const Eigen::Matrix4d xq = a * pqq + b * pqb.transpose();
-    const ekf::Matrix43 yq = a * pqb + b * pbb;
-    p.topLeftCorner<4, 4>().noalias() = xq * a.transpose() + yq * b.transpose();
-    p.block<4, 3>(0, 4) = yq * d.asDiagonal();
-    p.block<3, 4>(4, 0) = p.block<4, 3>(0, 4).transpose();
-    p.block<3, 3>(4, 4) = pbb.cwiseProduct(d * d.transpose());
+    // The paper's F = [[M_R(dq), -dt M_L(q) d(dq)/d(theta)], [0, D]] (ekf_model.h) in the error
+    // state (attitude_ekf_state.h): F T(q) = T(q') F_e with
+    //   F_e = [[C(dq)^T, G], [0, D]],  G = -2 dt Xi(dq)^T d(dq)/d(theta),
+    // since M_R(dq) Xi(q) v = q (x) [0, v] (x) dq = Xi(q') vec(dq* (x) [0, v] (x) dq) and
+    // Xi(q')^T M_L(q) w = vec(dq* (x) w) (|dq| = 1, so d(dq)/d(theta) is orthogonal to dq and
+    // the bias's column lies in the tangent space). G is -dt times the right Jacobian of SO(3).
+    // Each block padded to 4 x 4 as P is (attitude_ekf_state.h).
+    Eigen::Matrix4d rt = Eigen::Matrix4d::Zero(), g = Eigen::Matrix4d::Zero();
+    rt.topLeftCorner<3, 3>() = ekf::fromVector(dq).toRotationMatrix().transpose();
+    g.topLeftCorner<3, 3>() = (-2.0 * dt) * (ekf::tangentBasis(dq).transpose() * ddq);
+    const Eigen::Vector4d d4(d.x(), d.y(), d.z(), 0.0);
+    // P <- F_e P F_e^T in blocks.
+    const Eigen::Matrix4d ptt = p.topLeftCorner<4, 4>();
+    const Eigen::Matrix4d ptb = p.topRightCorner<4, 4>();
+    const Eigen::Matrix4d pbb = p.bottomRightCorner<4, 4>();
+    const Eigen::Matrix4d xt = rt * ptt + g * ptb.transpose();
+    const Eigen::Matrix4d yt = rt * ptb + g * pbb;
+    p.topLeftCorner<4, 4>().noalias() = xt * rt.transpose() + yt * g.transpose();
+    p.topRightCorner<4, 4>() = yt * d4.asDiagonal();
+    p.bottomLeftCorner<4, 4>() = p.topRightCorner<4, 4>().transpose();
+    p.bottomRightCorner<4, 4>() = pbb.cwiseProduct(d4 * d4.transpose());
 
-    // Q: the rate's white noise enters the quaternion through 1/2 q (x) [0, n] (angle variance
-    // N^2 dt), the bias noise through G = [0; I] (updateStepConstants()).
-    // The angle random walk, with the rate-proportional part (scale-factor errors).
+    // Q: the rate's white noise enters the attitude as an angle variance N^2 dt per axis (the
+    // 7-state form's (N^2 dt / 4)(I - q' q'^T)), the bias noise through G = [0; I]
+    // (updateStepConstants()). The angle random walk, with the rate-proportional part
+    // (scale-factor errors).
     const double n = config_.gyro_noise_density_radps_sqrthz;
     const double kappa = config_.gyro_rate_noise_per_sqrthz;
     double angle_variance = n * n * dt;
@@ -386,10 +401,8 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
         angle_variance += config_.robust.saturation_attitude_noise_rad *
                           config_.robust.saturation_attitude_noise_rad;
     }
-    // |A q| = |q| = 1: A is the product with a unit quaternion.
-    const Quat4 qn = x.head<4>();
-    p.topLeftCorner<4, 4>() += attitudeCovariance(qn, angle_variance);
-    p.block<3, 3>(4, 4).diagonal() += state_.step.bias_noise;
+    p.diagonal().segment<3>(kAttitudeErrorRow).array() += angle_variance;
+    p.diagonal().segment<3>(kBiasErrorRow) += state_.step.bias_noise;
 }
 
 const Eigen::Matrix3d& AttitudeEkf::strapdownRotation() {
@@ -621,16 +634,13 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
                                    double r, bool tilt_only, double still_r,
                                    const AttitudeEkfState::IntervalConstants& interval) {
     const Quat4 q = state_.x.head<4>();
-    const ekf::Matrix34 h = ekf::bodyVectorJacobian(q, v_earth);
-    // h(q) is homogeneous of degree 2 in q, so h(q) = 1/2 H(q) q (Euler's theorem).
-    const Vec3 predicted = 0.5 * (h * q);
+    const Vec3 predicted = ekf::bodyVector(q, v_earth);
     // The measurement is processed in the basis (u1, u2, p) with p along the prediction; R is
-    // isotropic (r I), so the rotated noise is still r I. The row along p is
-    // d|h|/dq = 2 |v| q^T, and P q = 0 holds exactly (Q and F keep the covariance orthogonal to
-    // q, and every update ends with the normalisation's projection, batch_update.h), so that
-    // row has zero gain: dropping it is exact and saves a third of the update. u1, u2 are
-    // orthogonal to p but not normalised (no square root on the hot path): a row u^T (z - h)
-    // has variance |u|^2 r.
+    // isotropic (r I), so the rotated noise is still r I. A rotation delta_theta of the body
+    // frame turns the prediction to p + p x delta_theta, so a row u^T (z - h) has the error
+    // state's row ((u x p)^T, 0) (the paper's H = dh/dq through T, attitude_ekf_state.h), and
+    // the row along p is zero: a rotation cannot change |h|. u1, u2 are orthogonal to p but not
+    // normalised (no square root on the hot path): a row u^T (z - h) has variance |u|^2 r.
     const Vec3& p = predicted;
     const double np = p.squaredNorm();
     // The helper axis must not be near p, or u1 = axis x p is short and inaccurate (compared
@@ -642,9 +652,11 @@ void AttitudeEkf::updateBodyVector(BodyVectorSensor sensor, const Vec3& z, const
     const Vec3 u1 = axis.cross(p);
     const Vec3 u2 = p.cross(u1);
     const Vec3 innovation = z - predicted;
+    // u1 x p, and u2 x p = (p x u1) x p = |p|^2 u1 (u1 is orthogonal to p).
+    // Padded to 4 rows as P is (attitude_ekf_state.h).
     Eigen::Matrix<double, 4, 2> ht;
-    ht.col(0) = h.transpose() * u1;
-    ht.col(1) = h.transpose() * u2;
+    ht.col(0) << u1.cross(p), 0.0;
+    ht.col(1) << np * u1, 0.0;
     const Eigen::Matrix<double, 8, 2> a = state_.p.leftCols<4>() * ht;
     const Eigen::Vector2d nu(u1.dot(innovation), u2.dot(innovation));
     const double n1 = u1.squaredNorm(), n2 = u2.squaredNorm();
@@ -709,7 +721,12 @@ void AttitudeEkf::updateHeading(const Vec3& m, const Vec3& e, double dt) {
                                  e.x() * ref.heading_cos + e.y() * ref.heading_sin);
     const double r = config_.robust.heading_noise_rad * config_.robust.heading_noise_rad *
                      intervalConstants(state_.mag_step, dt).reference_scale;
-    const Eigen::Vector4d h = ekf::fieldHeadingJacobian(state_.x.head<4>(), m, e).transpose();
+    // The heading's row dpsi/dq in the error state: 1/2 Xi(q)^T (dpsi/dq)^T (psi does not change
+    // with |q|, so dpsi/dq lies in the tangent space; attitude_ekf_state.h).
+    const Quat4 q = state_.x.head<4>();
+    Eigen::Vector4d h;
+    h << 0.5 * (ekf::tangentBasis(q).transpose() * ekf::fieldHeadingJacobian(q, m, e).transpose()),
+        0.0;
     const Eigen::Matrix<double, 8, 1> a = state_.p.leftCols<4>() * h;
     const Eigen::Matrix<double, 1, 1> s(h.dot(a.head<4>()) + r), nu(-psi);
     ekf::batchUpdate<1>(state_.x, state_.p, a, s, nu, ekf::GainShape::HeadingOnly, true);
@@ -750,12 +767,9 @@ void AttitudeEkf::learnReference(const Vec3& e, double dt) {
 }
 
 void AttitudeEkf::turnAboutVertical(double angle_rad) {
-    const Eigen::Matrix4d turn = earthYawMatrix(angle_rad);
-    PaddedCovariance& p = state_.p;
-    state_.x.head<4>() = turn * state_.x.head<4>();
-    p.topLeftCorner<4, 4>() = turn * p.topLeftCorner<4, 4>() * turn.transpose();
-    p.block<4, 3>(0, 4) = turn * p.block<4, 3>(0, 4);
-    p.block<3, 4>(4, 0) = p.block<4, 3>(0, 4).transpose();
+    // The error state is the body frame's and does not change: q_z (x) q (x) [1, delta_theta / 2]
+    // is the turned estimate's own error.
+    state_.x.head<4>() = earthYawMatrix(angle_rad) * state_.x.head<4>();
 }
 
 void AttitudeEkf::alignHeading(const Vec3& e) {
@@ -826,7 +840,8 @@ void AttitudeEkf::updateRest(const Vec3& acc, const Vec3& gyro, double dt) {
     // of |b - b_hat|, sigma^2 = trace P_bb). Without it a board whose turn-on bias exceeds the
     // threshold was never at rest, so never learned the bias that rest is there to teach.
     const double gyro2 = cfg.rest_gyro_threshold_radps * cfg.rest_gyro_threshold_radps +
-                         kRestBiasSigmas * kRestBiasSigmas * state_.p.block<3, 3>(4, 4).trace();
+                         kRestBiasSigmas * kRestBiasSigmas *
+                             state_.p.block<3, 3>(kBiasErrorRow, kBiasErrorRow).trace();
     const double acc2 = cfg.rest_acc_threshold_mps2 * cfg.rest_acc_threshold_mps2;
     const bool still = (rest.gyro_mean_radps - state_.x.tail<3>()).squaredNorm() < gyro2 &&
                        (acc - rest.acc_mean_mps2).squaredNorm() < acc2 &&
@@ -834,10 +849,10 @@ void AttitudeEkf::updateRest(const Vec3& acc, const Vec3& gyro, double dt) {
     rest.duration_s = still ? rest.duration_s + dt : 0.0;
     if (!atRest()) return;
     // The gyro reading measures the bias: H = [0, I], three rows at once.
-    const Eigen::Matrix<double, 8, 3> a = state_.p.middleCols<3>(4);
-    const Eigen::Matrix3d gram =
-        state_.p.block<3, 3>(4, 4) + cfg.rest_bias_noise_radps * cfg.rest_bias_noise_radps *
-                                         state_.step.reference_scale * Eigen::Matrix3d::Identity();
+    const Eigen::Matrix<double, 8, 3> a = state_.p.middleCols<3>(kBiasErrorRow);
+    const Eigen::Matrix3d gram = state_.p.block<3, 3>(kBiasErrorRow, kBiasErrorRow) +
+                                 cfg.rest_bias_noise_radps * cfg.rest_bias_noise_radps *
+                                     state_.step.reference_scale * Eigen::Matrix3d::Identity();
     const Vec3 nu = gyro - state_.x.tail<3>();
     ekf::batchUpdate<3>(state_.x, state_.p, a, gram, nu, ekf::GainShape::Full, true);
 }
@@ -846,7 +861,7 @@ void AttitudeEkf::symmetrise() {
     // The updates keep P symmetric only up to rounding, which accumulates slowly.
     if (++state_.steps_since_symmetrisation < kSymmetrisationInterval) return;
     state_.steps_since_symmetrisation = 0;
-    PaddedCovariance& p = state_.p;
+    ErrorCovariance& p = state_.p;
     p = (0.5 * (p + p.transpose())).eval();
 }
 

@@ -234,7 +234,8 @@ class AttitudeEkf final : public AttitudeFilter {
     const AttitudeEkfState& state() const { return state_; }
     // Changes the parameters in place, keeping the state (live tuning).
     void setConfig(const AttitudeEkfConfig& config);
-    ekf::Matrix7 covariance() const { return state_.p.topLeftCorner<7, 7>(); }
+    // The paper's 7 x 7 covariance of x = [q, b], T P T^T (attitude_ekf_state.h).
+    ekf::Matrix7 covariance() const;
     // The earth field the magnetometer is compared with, once known.
     std::optional<Vec3> magneticReference_uT() const;
     // Whether the last sample was at rest / had a disturbed field (robust extensions).

@@ -10,17 +10,25 @@
 
 namespace imuwb {
 
-// P, padded to 8 x 8 with a zero last row and column so that every column is a whole number
-// of SIMD registers (the 7 x 7 kernels run at half the speed).
-using PaddedCovariance = Eigen::Matrix<double, 8, 8>;
-using PaddedVector = Eigen::Matrix<double, 8, 1>;
-
+// The filter's covariance is that of the error state [delta_theta, delta_b]: delta_theta the
+// rotation of the body frame from the estimate to the truth, q_true = q (x) [1, delta_theta / 2]
+// to first order, and delta_b the gyro bias's error (rad/s). The paper's 7 x 7 covariance of
+// x = [q, b] is P7 = T P T^T with T = diag(1/2 tangentBasis(q), I) (ekf_model.h): the EKF keeps
+// P7 q = 0 exactly (docs/estimator.md, "The covariance in the tangent space"), so P7 has rank 6
+// and P holds all of it. Every step of the paper's EKF maps to one of P, exactly.
+// P is stored padded to 8 x 8, delta_theta in rows 0-2 and delta_b in rows 4-6, rows and columns
+// 3 and 7 zero: every column and every 3-block is then a whole number of SIMD registers (the
+// 6 x 6 kernels run at half the speed: callgrind, 12 % more instructions per sample).
+using ErrorCovariance = Eigen::Matrix<double, 8, 8>;
+using ErrorVector = Eigen::Matrix<double, 8, 1>;
+inline constexpr int kAttitudeErrorRow = 0;
+inline constexpr int kBiasErrorRow = 4;
 struct AttitudeEkfState {
     bool initialised = false;
     bool heading_set = false;  // from a field reading (TRIAD at the start, or the first one)
-    // x = [q, b] (ekf_model.h) and its covariance.
+    // x = [q, b] (ekf_model.h) and the covariance of its error state (above).
     ekf::State x = (ekf::State() << 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0).finished();
-    PaddedCovariance p = PaddedCovariance::Zero();
+    ErrorCovariance p = ErrorCovariance::Zero();
     double time_s = 0.0;
     int steps_since_symmetrisation = 0;
     double mag_interval_s = 0.0;  // since the last magnetometer reading

@@ -57,6 +57,20 @@ inline Eigen::Matrix4d leftProductMatrix(const Quat4& q) {
     return m;
 }
 
+// The tangent basis of q: q (x) [0, v] = tangentBasis(q) v (the last three columns of
+// leftProductMatrix(q)). For unit q its columns are orthonormal and orthogonal to q, and a small
+// rotation delta_theta of the body frame moves q by 1/2 tangentBasis(q) delta_theta, to first
+// order. Its transpose takes a quaternion w to the vector part of q* (x) w.
+inline Matrix43 tangentBasis(const Quat4& q) {
+    const double w = q(0), x = q(1), y = q(2), z = q(3);
+    Matrix43 m;
+    m << -x, -y, -z,  //
+        w, -z, y,     //
+        z, w, -x,     //
+        -y, x, w;
+    return m;
+}
+
 // dq(theta) above and its exact 4x3 derivative.
 Quat4 rotationIncrement(const Vec3& theta_rad);
 Matrix43 rotationIncrementJacobian(const Vec3& theta_rad);
