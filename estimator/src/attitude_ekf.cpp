@@ -373,21 +373,26 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     // since M_R(dq) Xi(q) v = q (x) [0, v] (x) dq = Xi(q') vec(dq* (x) [0, v] (x) dq) and
     // Xi(q')^T M_L(q) w = vec(dq* (x) w) (|dq| = 1, so d(dq)/d(theta) is orthogonal to dq and
     // the bias's column lies in the tangent space). G is -dt times the right Jacobian of SO(3).
-    // Each block padded to 4 x 4 as P is (attitude_ekf_state.h).
-    Eigen::Matrix4d rt = Eigen::Matrix4d::Zero(), g = Eigen::Matrix4d::Zero();
-    rt.topLeftCorner<3, 3>() = ekf::fromVector(dq).toRotationMatrix().transpose();
-    g.topLeftCorner<3, 3>() = (-2.0 * dt) * (ekf::tangentBasis(dq).transpose() * ddq);
+    const Eigen::Matrix3d rt = ekf::fromVector(dq).toRotationMatrix().transpose();
+    const Eigen::Matrix3d g = (-2.0 * dt) * (ekf::tangentBasis(dq).transpose() * ddq);
+    // P <- F_e P F_e^T by whole columns (attitude_ekf_state.h's padding). Z = P F_e^T: attitude
+    // column j is sum_k rt(j, k) P.col(k) + g(j, k) P.col(4 + k), bias column j is d_j P.col(4 +
+    // j). Then F_e Z, symmetric: its bias rows are D Z's, and its attitude block's column j is rt
+    // Z_a(j) + g Z_b(j) (Z_a, Z_b the attitude and bias rows of Z's column j).
+    constexpr int b0 = kBiasErrorRow;
+    ErrorVector z[3];
+    for (int j = 0; j < 3; ++j) {
+        z[j] = rt(j, 0) * p.col(0) + rt(j, 1) * p.col(1) + rt(j, 2) * p.col(2) +
+               g(j, 0) * p.col(b0) + g(j, 1) * p.col(b0 + 1) + g(j, 2) * p.col(b0 + 2);
+    }
     const Eigen::Vector4d d4(d.x(), d.y(), d.z(), 0.0);
-    // P <- F_e P F_e^T in blocks.
-    const Eigen::Matrix4d ptt = p.topLeftCorner<4, 4>();
-    const Eigen::Matrix4d ptb = p.topRightCorner<4, 4>();
-    const Eigen::Matrix4d pbb = p.bottomRightCorner<4, 4>();
-    const Eigen::Matrix4d xt = rt * ptt + g * ptb.transpose();
-    const Eigen::Matrix4d yt = rt * ptb + g * pbb;
-    p.topLeftCorner<4, 4>().noalias() = xt * rt.transpose() + yt * g.transpose();
-    p.topRightCorner<4, 4>() = yt * d4.asDiagonal();
-    p.bottomLeftCorner<4, 4>() = p.topRightCorner<4, 4>().transpose();
-    p.bottomRightCorner<4, 4>() = pbb.cwiseProduct(d4 * d4.transpose());
+    p.bottomRightCorner<4, 4>() = p.bottomRightCorner<4, 4>().cwiseProduct(d4 * d4.transpose());
+    for (int j = 0; j < 3; ++j) {
+        const Vec3 za = z[j].head<3>(), zb = z[j].segment<3>(b0);
+        p.col(j).head<3>() = rt * za + g * zb;
+        p.col(j).tail<4>() = d4.cwiseProduct(z[j].tail<4>());
+    }
+    p.topRightCorner<4, 4>() = p.bottomLeftCorner<4, 4>().transpose();
 
     // Q: the rate's white noise enters the attitude as an angle variance N^2 dt per axis (the
     // 7-state form's (N^2 dt / 4)(I - q' q'^T)), the bias noise through G = [0; I]
