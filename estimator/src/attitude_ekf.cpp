@@ -375,10 +375,10 @@ void AttitudeEkf::predict(const Vec3& gyro, double dt, bool saturated) {
     // the bias's column lies in the tangent space). G is -dt times the right Jacobian of SO(3).
     const Eigen::Matrix3d rt = ekf::fromVector(dq).toRotationMatrix().transpose();
     const Eigen::Matrix3d g = (-2.0 * dt) * (ekf::tangentBasis(dq).transpose() * ddq);
-    // P <- F_e P F_e^T by whole columns (attitude_ekf_state.h's padding). Z = P F_e^T: attitude
-    // column j is sum_k rt(j, k) P.col(k) + g(j, k) P.col(4 + k), bias column j is d_j P.col(4 +
-    // j). Then F_e Z, symmetric: its bias rows are D Z's, and its attitude block's column j is rt
-    // Z_a(j) + g Z_b(j) (Z_a, Z_b the attitude and bias rows of Z's column j).
+    // P <- F_e P F_e^T by whole columns (attitude_ekf_state.h's padding).
+    // Z = P F_e^T: its attitude column j is sum_k rt(j, k) P.col(k) + g(j, k) P.col(4 + k).
+    // Then F_e Z, symmetric: its bias rows are D Z's, its attitude block's column j is
+    // rt Z_a(j) + g Z_b(j) (the attitude and bias rows of Z's column j), its bias block D P_bb D.
     constexpr int b0 = kBiasErrorRow;
     ErrorVector z[3];
     for (int j = 0; j < 3; ++j) {
