@@ -16,7 +16,7 @@
 // Xi(e)^T Xi(q) v = vec(e* (x) q (x) [0, v]) = (v - delta x v) / |q'|, J T(q) = T(e) M with
 //   M = (I - [delta]x) / |q'|^2,  |q'|^2 = 1 + |delta|^2,
 // so the attitude rows and columns of P are multiplied by M: the 7-state projection, exactly,
-// at a fraction of its cost (the 7-state form needed rank 2K + 2 changes of an 8 x 8 matrix).
+// with no rank-(K + 2) or (2K + 2) change of the 7-state form's padded 8 x 8 matrix.
 
 #include <Eigen/Core>
 #include <cmath>
