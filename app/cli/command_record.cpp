@@ -287,6 +287,20 @@ void printAlignment(const io::StoredAlignment& a) {
         e.yaw_rad * kDeg, a.mounting_sigma_rad.maxCoeff() * kDeg, a.heading_offset_rad * kDeg);
 }
 
+// Makes `folder` with the parents it lacks; returns the folders it made, the deepest first, for
+// a run that keeps nothing to take away again (a folder that was there is the user's).
+std::vector<std::filesystem::path> makeFolders(const std::filesystem::path& folder) {
+    std::vector<std::filesystem::path> made;
+    std::error_code ec;
+    for (std::filesystem::path p = std::filesystem::absolute(folder, ec).lexically_normal();
+         !p.empty() && p != p.parent_path() && !std::filesystem::exists(p, ec); p = p.parent_path())
+        made.push_back(p);
+    std::filesystem::create_directories(folder, ec);
+    if (ec)
+        throw std::runtime_error(folder.string() + ": cannot create the folder: " + ec.message());
+    return made;
+}
+
 // Several devices into one multi-device session folder (session_manifest.h).
 int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const std::string& folder,
                   double seconds) {
@@ -295,9 +309,7 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         throw std::runtime_error(folder +
                                  ": already holds a session (manifest.json); give "
                                  "another -o");
-    const bool folder_was_there = std::filesystem::exists(folder, ec);
-    std::filesystem::create_directories(folder, ec);
-    if (ec) throw std::runtime_error(folder + ": cannot create the folder: " + ec.message());
+    const std::vector<std::filesystem::path> made_folders = makeFolders(folder);
     int argc = 1;
     char arg0[] = "imu-workbench-cli";
     char* qargv[] = {arg0, nullptr};
@@ -312,13 +324,14 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         (std::filesystem::path(folder) / io::kManifestFileName).string();
     const std::int64_t origin_ns = device::LinkPipeline::nowNs();
     std::vector<std::unique_ptr<DeviceRecording>> recordings;
-    // A recording that recorded nothing keeps nothing: its files, the manifest, and the folder
-    // when this run made it (a retry with the same -o must not find "a session" there).
+    // A recording that recorded nothing keeps nothing: its files, the manifest, and the folders
+    // this run made (a retry with the same -o must not find "a session" there).
     const auto discard_all = [&] {
         for (auto& r : recordings) r->discardIfEmpty();
         std::error_code ignored;
         std::filesystem::remove(manifest_path, ignored);
-        if (!folder_was_there) std::filesystem::remove(folder, ignored);  // only if empty
+        for (const auto& made : made_folders)
+            if (!std::filesystem::remove(made, ignored)) break;  // only an empty one
     };
     try {
         // Every device's files first (each refuses one that is there, recorder.h), then the

@@ -233,6 +233,21 @@ class TestCliOutputs : public QObject {
             QVERIFY2(!r.err.contains("already holds"), qPrintable(r.err));
             QVERIFY2(!QFile::exists(folder), qPrintable(QDir(folder).entryList().join(' ')));
         }
+        // Every folder the run made goes, not only the last: -o new/nested/pair.
+        {
+            QStringList nested = args;
+            nested.last() = dir_.filePath("new/nested/pair");
+            const Run r = cli(nested, 20000);
+            QCOMPARE(r.code, 1);
+            QVERIFY2(!QFile::exists(dir_.filePath("new")),
+                     qPrintable(QDir(dir_.filePath("new")).entryList().join(' ')));
+            // ... and a parent that was there stays.
+            QVERIFY(QDir().mkpath(dir_.filePath("kept")));
+            nested.last() = dir_.filePath("kept/nested/pair");
+            QCOMPARE(cli(nested, 20000).code, 1);
+            QVERIFY(QFile::exists(dir_.filePath("kept")));
+            QVERIFY(!QFile::exists(dir_.filePath("kept/nested")));
+        }
         // A folder the user made is theirs: it stays, emptied of what the run wrote.
         QVERIFY(QDir().mkpath(folder));
         QCOMPARE(cli(args, 20000).code, 1);
