@@ -17,8 +17,8 @@
 #include "cli_support.h"
 #include "commands.h"
 #include "device_recording.h"
-#include "imuwb/device/calibration_echo.h"
 #include "imuwb/device/link_pipeline.h"
+#include "imuwb/device/live_session.h"
 #include "imuwb/device/raw_replay.h"
 #include "imuwb/device/recorder.h"
 #include "imuwb/device/serial_link.h"
@@ -319,7 +319,7 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
     for (const DeviceSpec& d : specs)
         manifest.devices.push_back({d.name, d.port, d.protocol,
                                     d.reference_of.empty() ? "board" : "reference", d.reference_of,
-                                    std::nullopt, std::nullopt});
+                                    std::nullopt, std::nullopt, ""});
     const std::string manifest_path =
         (std::filesystem::path(folder) / io::kManifestFileName).string();
     const std::int64_t origin_ns = device::LinkPipeline::nowNs();
@@ -586,7 +586,6 @@ int runSendCalibration(const ArgList& argv) {
     const std::string& profile_path = args.onePositional("PROFILE.json");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(profile_path);
     refuseFailedProfile(args, profile_path, {"magnetometer"});  // what the packet carries
-    device::CalibrationEchoCheck check(profile);
     int argc = 1;
     char arg0[] = "imu-workbench-cli";
     char* qargv[] = {arg0, nullptr};
@@ -595,48 +594,26 @@ int runSendCalibration(const ArgList& argv) {
     settings.port = QString::fromStdString(*port);
     settings.baud = static_cast<qint32>(args.integer("baud", 115200, 50, 12000000));
     settings.dtr = !args.flag("no-dtr");
-    device::SerialLinkThread link(settings);
-    device::LinkPipeline pipeline("motioncal");
-    std::vector<device::StampedSample> ignored;
-    bool connected = false, verified = false;
-    auto send = [&] {
-        if (!connected) return;
-        QMetaObject::invokeMethod(
-            link.link(), "send", Qt::QueuedConnection,
-            Q_ARG(QByteArray, QByteArray(reinterpret_cast<const char*>(check.packet().data()),
-                                         static_cast<qsizetype>(check.packet().size()))));
-    };
-    QObject::connect(link.link(), &device::SerialLink::stateChanged, &app,
-                     [&](bool up, const QString& reason) {
-                         connected = up;
-                         if (up)
-                             send();
-                         else
-                             std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
+    const int timeout_ms = static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0);
+    // The GUI's Send (live_session.h): the packet again every second until the echo matches.
+    device::LiveSession session;
+    QObject::connect(&session, &device::LiveSession::connectionChanged, &app,
+                     [](bool up, const QString& reason) {
+                         if (!up) std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
                      });
-    // Again every second until the echo matches (calibration_echo.h).
-    QTimer resend;
-    QObject::connect(&resend, &QTimer::timeout, &app, send);
-    resend.start(device::CalibrationEchoCheck::kResendInterval_ms);
-    QObject::connect(link.link(), &device::SerialLink::bytesReceived, &app,
-                     [&](const QByteArray& b, qint64 host_ns) {
-                         pipeline.feed(host_ns,
-                                       std::span(reinterpret_cast<const std::uint8_t*>(b.data()),
-                                                 static_cast<std::size_t>(b.size())),
-                                       ignored);
-                         ignored.clear();
-                         for (const std::string& m : pipeline.takeMessages())
-                             if (!verified && check.feed(m)) {
-                                 verified = true;
-                                 app.quit();
-                             }
+    bool verified = false;
+    std::string said;
+    QObject::connect(&session, &device::LiveSession::calibrationEcho, &app,
+                     [&](bool matched, const QString& message) {
+                         verified = matched;
+                         said = message.toStdString();
+                         app.quit();
                      });
-    QTimer::singleShot(static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0), &app,
-                       &QCoreApplication::quit);
-    link.start();
+    session.open(settings, "motioncal");
+    session.sendCalibration(profile, timeout_ms);
     app.exec();
-    std::printf("%s\n", verified ? "the board echoed the calibration: verified"
-                                 : check.verdictWithoutMatch().c_str());
+    QObject::disconnect(&session, nullptr, nullptr, nullptr);  // its close is no news
+    std::printf("%s\n", said.c_str());
     return verified ? 0 : 1;
 }
 

@@ -41,6 +41,9 @@ void LiveSession::open(const SerialSettings& settings, const std::string& protoc
     connect(link_->link(), &SerialLink::stateChanged, this, [this](bool up, const QString& why) {
         flushRecording();
         if (pipeline_) pipeline_->linkState(up, LinkPipeline::nowNs());
+        // A packet waiting for its echo goes out as soon as the port is (again) open, not at the
+        // next resend.
+        if (up && echo_) sendCalibrationPacket();
         emit connectionChanged(up, why);
     });
     link_->start();
