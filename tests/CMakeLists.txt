@@ -18,6 +18,11 @@ target_link_libraries(test_ekf_model PRIVATE imuwb_estimator)
 imuwb_gtest(test_ekf_reference unit estimator/test_ekf_reference.cpp)
 target_link_libraries(test_ekf_reference PRIVATE imuwb_estimator imuwb_simulation)
 
+# The update's kernel is private to estimator/ (src/batch_update.h).
+imuwb_gtest(test_batch_update unit estimator/test_batch_update.cpp)
+target_link_libraries(test_batch_update PRIVATE imuwb_estimator)
+target_include_directories(test_batch_update PRIVATE ${PROJECT_SOURCE_DIR}/estimator/src)
+
 imuwb_gtest(test_filters unit estimator/test_filters.cpp estimator/test_bad_input.cpp)
 target_link_libraries(test_filters PRIVATE imuwb_estimator imuwb_simulation)
 

@@ -4,7 +4,7 @@
 // (attitude_ekf_state.h): a batch of K scalar measurements with diagonal noise, any gain shape,
 // the Joseph form, then q / |q|, all of it exactly the paper's 7-state update.
 //
-// With H the rows in the error state [delta_theta, delta_b] (H7 = H T^-1 on the tangent space),
+// With H the rows in the error state [delta_theta, delta_b] (H = H7 T, H7 the 7-state's rows),
 // A = P H^T (8 x K, padded as P), S = H A + R (K x K) and the gain K_g (the Kalman gain A S^-1, or
 // its projection, GainShape), the Joseph form (I - K_g H) P (I - K_g H)^T + K_g R K_g^T is
 //   P' = P + K_g B^T - A K_g^T,  B = K_g S - A
@@ -34,6 +34,9 @@ enum class GainShape { Full, HeadingOnly, TiltOnly };
 // After a normal update |q|^2 - 1 is below this; one Newton step for 1/sqrt then leaves an
 // error below 4e-13.
 inline constexpr double kNewtonNormalisationRange = 1e-6;
+
+// The kernels below take whole 4-row halves of P's columns (attitude_ekf_state.h).
+static_assert(kAttitudeErrorRow == 0 && kBiasErrorRow == 4);
 
 template <int K>
 void batchUpdate(State& x, ErrorCovariance& p, const Eigen::Matrix<double, 8, K>& a,
@@ -89,16 +92,16 @@ void batchUpdate(State& x, ErrorCovariance& p, const Eigen::Matrix<double, 8, K>
     // P <- diag(M, I) P diag(M, I)^T. First Q = P diag(M, I)^T, whose attitude column i is
     // sum_k M(i, k) P.col(k) (whole columns). The result is symmetric and its bias rows are Q's
     // (diag(M, I) leaves them), so its attitude-bias block is Q's bias-attitude block
-    // transposed, and its attitude block M Q_aa = (Q_aa^T M^T)^T the same column sums of
-    // Q_aa^T. No matrix is built element by element (a vector read of scalars just stored
-    // stalls on the store: 10 % of the update's time).
+    // transposed, and its attitude block M P_aa M^T = Q_aa^T M^T (P_aa is symmetric), the same
+    // column sums of Q_aa^T, stored as they come. No matrix is built element by element (a
+    // vector read of scalars just stored stalls on the store: 10 % of the update's time).
     const double c = inv_n * inv_n;
     const Vec3 cd = c * delta;
-    const auto turn_columns = [c, &cd](auto& x) {
-        const auto c0 = x.col(0).eval(), c1 = x.col(1).eval(), c2 = x.col(2).eval();
-        x.col(0) = c * c0 + cd.z() * c1 - cd.y() * c2;
-        x.col(1) = c * c1 - cd.z() * c0 + cd.x() * c2;
-        x.col(2) = c * c2 + cd.y() * c0 - cd.x() * c1;
+    const auto turn_columns = [c, &cd](auto& block) {
+        const auto c0 = block.col(0).eval(), c1 = block.col(1).eval(), c2 = block.col(2).eval();
+        block.col(0) = c * c0 + cd.z() * c1 - cd.y() * c2;
+        block.col(1) = c * c1 - cd.z() * c0 + cd.x() * c2;
+        block.col(2) = c * c2 + cd.y() * c0 - cd.x() * c1;
     };
     turn_columns(p);
     Eigen::Matrix4d attitude = p.template topLeftCorner<4, 4>().transpose();

@@ -2,9 +2,10 @@
 // AttitudeEkf against a plain dense EKF written from the model functions of ekf_model.h (which
 // test_ekf_model checks against numeric derivatives): the same filter in textbook form, with a
 // dense 7 x 7 P, F from processJacobian(), batch 3-row vector updates with S^-1, the Joseph
-// form, and q / |q| with P through its Jacobian after each vector update. AttitudeEkf's block
-// products, two-row updates, padded covariance and rank-one projections must give the same
-// numbers.
+// form, and q / |q| with P through its Jacobian after each vector update. AttitudeEkf's
+// covariance of the error state in the tangent space of q (attitude_ekf_state.h), its two-row
+// updates and column kernels must give the same numbers (test_batch_update checks the update's
+// other gain shapes).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>

@@ -84,6 +84,11 @@ TEST(Filters, CovarianceStaysSymmetricPositiveSemiDefinite) {
         // Symmetry is restored exactly every few steps; in between it holds to rounding.
         const ekf::Matrix7 p = ekf.covariance();
         ASSERT_LE((p - p.transpose()).cwiseAbs().maxCoeff(), 1e-12 * p.cwiseAbs().maxCoeff());
+        // The error covariance's padding (attitude_ekf_state.h) stays exactly zero.
+        const ErrorCovariance& stored = ekf.state().p;
+        ASSERT_EQ(stored.row(3).cwiseAbs().maxCoeff() + stored.row(7).cwiseAbs().maxCoeff() +
+                      stored.col(3).cwiseAbs().maxCoeff() + stored.col(7).cwiseAbs().maxCoeff(),
+                  0.0);
     }
     const Eigen::SelfAdjointEigenSolver<ekf::Matrix7> eig(ekf.covariance());
     EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-15);

@@ -17,8 +17,9 @@ namespace imuwb {
 // P7 q = 0 exactly (docs/estimator.md, "The covariance in the tangent space"), so P7 has rank 6
 // and P holds all of it. Every step of the paper's EKF maps to one of P, exactly.
 // P is stored padded to 8 x 8, delta_theta in rows 0-2 and delta_b in rows 4-6, rows and columns
-// 3 and 7 zero: every column and every 3-block is then a whole number of AVX registers (Eigen's
-// 6-row kernels split each column into a whole and a half register: 3 % more instructions).
+// 3 and 7 zero: every column and each of its 4-row halves is then a whole number of AVX
+// registers (Eigen's 6-row kernels split each column into a whole and a half register: 3 % more
+// instructions). The filter's kernels are written for this layout (static_assert there).
 using ErrorCovariance = Eigen::Matrix<double, 8, 8>;
 using ErrorVector = Eigen::Matrix<double, 8, 1>;
 inline constexpr int kAttitudeErrorRow = 0;
