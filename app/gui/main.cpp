@@ -131,6 +131,14 @@ int main(int argc, char** argv) {
                      "connected in the Reference device panel)\n");
         return 2;
     }
+    // They move a replay: without one they were ignored without a word.
+    for (const QCommandLineOption* replay_option : {&seek, &play}) {
+        if (cli.isSet(*replay_option) && !cli.isSet(open)) {
+            std::fprintf(stderr, "imu-workbench: --%s needs --open FILE (it moves a replay)\n",
+                         replay_option->names().first().toStdString().c_str());
+            return 2;
+        }
+    }
     if (cli.isSet(port) && cli.isSet(demo)) {
         std::fprintf(stderr,
                      "imu-workbench: give --port and --demo apart (the demo is a board of its "

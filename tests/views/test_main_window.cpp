@@ -141,6 +141,9 @@ class TestMainWindow : public QObject {
             {{"--open", session, "--seek", "500"}, "--seek 500 is outside 0..2 s"},
             {{"--open", session, "--seek", "-1"}, "--seek -1 is outside 0..2 s"},
             {{"--quit-after", "-3"}, "--quit-after -3 is outside 0..86400 s"},
+            // Measured: without --open both were ignored, exit 0.
+            {{"--seek", "1"}, "--seek needs --open FILE"},
+            {{"--play"}, "--play needs --open FILE"},
         };
         for (const auto& [args, words] : cases) {
             const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
