@@ -348,17 +348,12 @@ void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality) {
         if (!quality.contains(section)) quality[section] = value;
 }
 
-bool isWholeNumber(double value) {
-    return std::isfinite(value) && value == std::floor(value) && std::abs(value) < 1e15;
-}
-
-std::string parameterText(double value) {
+std::string parameterText(double value, bool integer) {
     char text[64];
-    if (isWholeNumber(value))
-        std::snprintf(text, sizeof text, "%.0f", value);
-    else
-        std::snprintf(text, sizeof text, "%.6g", value);
-    return text;
+    std::snprintf(text, sizeof text, integer ? "%.0f" : "%.6g", value);
+    std::string s = text;
+    if (!integer && std::isfinite(value) && s.find_first_of(".e") == std::string::npos) s += ".0";
+    return s;
 }
 
 }  // namespace imuwb::cli

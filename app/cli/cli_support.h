@@ -73,12 +73,10 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
 // it unfitted (a failed magnetometer gate must not vanish because the gyro was fitted again).
 void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality);
 
-// A double that holds a whole number (PX4's int32 parameters, read as doubles).
-bool isWholeNumber(double value);
-
-// A stored parameter's value as text: an integral one whole (PX4's int32 device ids: %g printed
-// 1310988 as 1.31099e+06), any other as %.6g.
-std::string parameterText(double value);
+// A stored parameter's value as text in its own type (flightlog::StoredParameter): an integer
+// whole (PX4's int32 device ids: %g printed 1310988 as 1.31099e+06), a float as %.6g with a
+// decimal point (a float scale of 1 reads "1.0", not as an integer).
+std::string parameterText(double value, bool integer);
 
 struct Command {
     const char* name;

@@ -112,17 +112,18 @@ int runCalibrate(const ArgList& argv) {
     j["quality"] = calibrationQualityJson(run, dt);
     keepBaseQuality(args, j["quality"]);
     // A PX4 log carries the board's own calibration: kept next to the workbench's fit.
-    std::vector<std::pair<std::string, double>> stored;
+    std::vector<flightlog::StoredParameter> stored;
     if (std::filesystem::path(input).extension() == ".ulg")
         stored = flightlog::calibrationParameters(flightlog::readUlog(input));
     if (!stored.empty()) {
         nlohmann::ordered_json px4 = nlohmann::ordered_json::object();
-        for (const auto& [name, value] : stored) {
-            // Whole (device ids are int32): a double would print 1310988.0.
-            if (isWholeNumber(value))
-                px4[name] = static_cast<std::int64_t>(value);
+        // Each in the log's own type: an int32 device id as 1310988, not 1310988.0; a float
+        // scale of 1 as 1.0, not as an integer.
+        for (const auto& p : stored) {
+            if (p.integer)
+                px4[p.name] = static_cast<std::int64_t>(p.value);
             else
-                px4[name] = value;
+                px4[p.name] = p.value;
         }
         j["quality"]["board_stored_calibration"] = px4;
     }
@@ -166,8 +167,9 @@ int runCalibrate(const ArgList& argv) {
             std::printf(
                 "the board's own stored calibration (PX4 parameters; the log's "
                 "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
-            for (const auto& [name, value] : stored)
-                std::printf("  %-20s %s\n", name.c_str(), parameterText(value).c_str());
+            for (const auto& p : stored)
+                std::printf("  %-20s %s\n", p.name.c_str(),
+                            parameterText(p.value, p.integer).c_str());
         }
         if (!kept) std::printf("wrote %s\n", out->c_str());
     }

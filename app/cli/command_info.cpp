@@ -44,8 +44,9 @@ int runInfo(const ArgList& argv) {
     const auto cal = flightlog::calibrationParameters(log);
     if (!cal.empty()) {
         std::printf("  the board's stored calibration:\n");
-        for (const auto& [name, value] : cal)
-            std::printf("    %-20s %s\n", name.c_str(), parameterText(value).c_str());
+        for (const auto& p : cal)
+            std::printf("    %-20s %s\n", p.name.c_str(),
+                        parameterText(p.value, p.integer).c_str());
     }
     for (const auto& p : log.problems)
         std::printf("  damage at byte %zu: %s\n", p.offset, p.what.c_str());

@@ -294,6 +294,25 @@ class TestCli : public QObject {
         // could not be matched to a sensor.
         QVERIFY2(QRegularExpression("CAL_ACC0_ID +1310988\n").match(r.out).hasMatch(),
                  qPrintable(r.out));
+        // ... each in the type the log states: a float scale of 1 was printed as an integer,
+        // and written to the profile as the JSON integer 1.
+        QVERIFY2(QRegularExpression("CAL_ACC0_XSCALE +1\\.0\n").match(r.out).hasMatch(),
+                 qPrintable(r.out));
+        {
+            QTemporaryDir fit_dir;
+            const QString profile = fit_dir.filePath("board.json");
+            // The log's board stands still: its gyro's noise is what can be fitted.
+            const Run fit = cli({"calibrate", "gyro", log, "-o", profile});
+            QVERIFY2(fit.code == 0, qPrintable(fit.err));
+            QFile written(profile);
+            QVERIFY(written.open(QIODevice::ReadOnly));
+            // As written (a JSON reader may take either for a double).
+            const QString text = QString::fromUtf8(written.readAll());
+            QVERIFY2(QRegularExpression("\"CAL_ACC0_ID\": 1310988[,\n]").match(text).hasMatch(),
+                     qPrintable(text));
+            QVERIFY2(QRegularExpression("\"CAL_ACC0_XSCALE\": 1\\.0[,\n]").match(text).hasMatch(),
+                     qPrintable(text));
+        }
         r = cli({"evaluate", log, "--filter", "robust,paper", "--reference", "truth", "--json"});
         QCOMPARE(r.code, 0);
         const QList<QJsonObject> lines = jsonLines(r.out);

@@ -183,12 +183,12 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     return s;
 }
 
-std::vector<std::pair<std::string, double>> calibrationParameters(const UlogLog& log) {
-    std::vector<std::pair<std::string, double>> out;
+std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
+    std::vector<StoredParameter> out;
     for (const auto& [name, value] : log.parameters)
         if (name.rfind("CAL_MAG", 0) == 0 || name.rfind("CAL_ACC", 0) == 0 ||
             name.rfind("CAL_GYRO", 0) == 0)
-            out.emplace_back(name, value);
+            out.push_back({name, value, log.integer_parameters.count(name) > 0});
     return out;
 }
 

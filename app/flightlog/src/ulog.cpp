@@ -193,6 +193,7 @@ class Parser {
                     if (size == 0 || static_cast<std::size_t>(size) > vn)
                         return bad(at, "parameter '" + key + "' of type '" + t + "'");
                     (type == 'P' ? log_.parameters : log_.default_parameters)[key] = readBase(v, t);
+                    if (t.find("int") != std::string::npos) log_.integer_parameters.insert(key);
                 }
                 return true;
             }

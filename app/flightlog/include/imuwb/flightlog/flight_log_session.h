@@ -30,8 +30,14 @@ struct FlightLogReport {
 // Throws UlogError when the log has no sensor_combined data.
 Session ulogSession(const UlogLog& log, FlightLogReport* report = nullptr);
 
-// The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*), by name.
-std::vector<std::pair<std::string, double>> calibrationParameters(const UlogLog& log);
+// The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*), by name, each
+// with its type as the log states it.
+struct StoredParameter {
+    std::string name;
+    double value = 0.0;
+    bool integer = false;  // int32_t in the log; float otherwise
+};
+std::vector<StoredParameter> calibrationParameters(const UlogLog& log);
 
 // Throws UlogError for a file with no IMU message.
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,

@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -83,6 +84,9 @@ struct UlogLog {
     std::map<std::string, std::string> info;  // key name -> value as text
     std::map<std::string, std::vector<std::string>> multi_info;
     std::map<std::string, double> parameters, default_parameters;
+    // The parameters whose type the log states as an integer (PX4's int32_t: device ids,
+    // priorities); the others are float, whatever their value (CAL_ACC0_XSCALE 1.0 is a float).
+    std::set<std::string> integer_parameters;
     std::map<std::uint16_t, UlogSubscription> subscriptions;
     std::vector<UlogString> strings;
     std::vector<std::pair<std::uint64_t, std::uint16_t>> dropouts;  // (time of last data, ms)
