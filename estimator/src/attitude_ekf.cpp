@@ -706,12 +706,20 @@ void AttitudeEkf::updateMagnetometer(const Vec3& m, const Vec3& e, double dt) {
     double r = still;
     if (config_.trust.magnetic_disturbance_noise) {
         const AttitudeEkfState::ReferenceField& ref = *state_.mag_reference;
-        const double norm = e.norm(), horizontal = e.head<2>().norm();
-        const double dip_sin_difference =
-            norm > 0.0 ? (e.z() * ref.dip_cos - horizontal * ref.dip_sin) / norm : 0.0;
+        // |e| = |m| (a rotation keeps the norm): the norm and its inverse come from the reading
+        // alone and do not wait for the attitude the accelerometer's update has just moved (a
+        // square root and a division off the step's chain of dependent operations); only
+        // e_z and |e_h| = sqrt(|m|^2 - e_z^2) do.
+        const double norm2 = m.squaredNorm();
+        const double norm = std::sqrt(norm2);
+        const double inverse_norm2 = norm2 > 0.0 ? 1.0 / norm2 : 0.0;
+        const double horizontal = std::sqrt(std::max(0.0, norm2 - e.z() * e.z()));
+        const double dip_sin_difference_norm = e.z() * ref.dip_cos - horizontal * ref.dip_sin;
         const double norm_difference = norm - ref.norm_uT;
-        const double dip_difference = ref.norm_uT * dip_sin_difference;
-        r += norm_difference * norm_difference + dip_difference * dip_difference;
+        // (|m_r| sin(dip - dip_r))^2, sin(dip - dip_r) = (e_z cos dip_r - |e_h| sin dip_r) / |e|.
+        r += norm_difference * norm_difference + ref.norm_uT * ref.norm_uT *
+                                                     dip_sin_difference_norm *
+                                                     dip_sin_difference_norm * inverse_norm2;
     }
     updateBodyVector(BodyVectorSensor::Magnetometer, m, state_.mag_reference->ned_uT, r, false,
                      still, interval);
