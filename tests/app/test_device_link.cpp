@@ -258,6 +258,32 @@ class TestDeviceLink : public QObject {
         board->process.waitForFinished();
     }
 
+    // Measured (a new user's walk): `record` on a board that had been writing with no reader
+    // took the port's backlog for its first read. A 100 Hz MotionCal board gave 508 samples in
+    // 2.1 s, the first 50 of them 1 us apart; with a board clock a 15.6 s recording spanned
+    // 39.6 s, and a reference beside it could not be aligned. What waited in the port before it
+    // opened is of no known time: it is not taken.
+    void whatWaitedInThePortBeforeItOpenedIsNotTaken() {
+        auto board = startBoard({"--protocol", "motioncal", "--rate", "100", "--duration", "30"});
+        QTest::qWait(3000);  // the board writes on into the pty: a backlog of ~300 lines
+        QTemporaryDir dir;
+        const QString name = dir.filePath("late");
+        QProcess rec;
+        rec.start(IMUWB_CLI, {"record", "--port", board->path, "--seconds", "2", "-o", name});
+        QVERIFY(rec.waitForFinished(30000));
+        QCOMPARE(rec.exitCode(), 0);
+        const Session s = io::readSessionCsv((name + ".csv").toStdString());
+        board->process.kill();
+        board->process.waitForFinished();
+        // About 2 s at 100 Hz (the recording's own seconds), not the backlog as well.
+        QVERIFY2(s.samples.size() > 150 && s.samples.size() < 260,
+                 qPrintable(QString::number(s.samples.size())));
+        int short_steps = 0;
+        for (std::size_t i = 1; i < s.samples.size(); ++i)
+            short_steps += s.samples[i].t_s - s.samples[i - 1].t_s < 1e-3;
+        QVERIFY2(short_steps < 10, qPrintable(QString::number(short_steps)));
+    }
+
     // MotionCal's packet to a MotionCal-compatible board, and its Cal1:/Cal2: echo checked; a
     // board that does not echo is reported, not taken as verified.
     void calibrationSentToTheBoardIsVerifiedByItsEcho() {

@@ -120,6 +120,11 @@ void SerialLink::tryOpen() {
         return;
     }
     if (settings_.dtr) port_->setDataTerminalReady(true);  // a pty says "unsupported": fine
+    // What waited in the port's queue before it opened (a board that wrote on with no reader,
+    // the rest of a stream before an unplug) is of no known time: taken as the first read, a
+    // clockless stream's samples were stamped 1 us apart and a board clock's spanned minutes
+    // before the recording began. The stream is taken from now on.
+    port_->clear(QSerialPort::Input);
     port_->clearError();
     retry_->stop();
     connected_ = true;
