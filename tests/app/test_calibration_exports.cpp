@@ -277,6 +277,12 @@ class TestCalibrationExports : public QObject {
             QVERIFY(text.find("not exported: the accelerometer's misalignment") !=
                     std::string::npos);
             QVERIFY(text.find("CAL_MAG0_ID") != std::string::npos);
+            // A new user's walk: the file set CAL_MAG0_ID, CAL_ACC0_ID and CAL_GYRO0_ID to 0,
+            // which PX4 reads as "no sensor": loaded as it was, it unmatched the vehicle's
+            // calibration from its sensors. No id is written; the vehicle's own stay.
+            for (const auto& [parameter, value] : px4)
+                QVERIFY2(parameter.size() < 3 || parameter.compare(parameter.size() - 3, 3, "_ID"),
+                         parameter.c_str());
         }
         // With a thermal gyro curve, the curve is the whole bias: PX4 subtracts TC_G0 and
         // CAL_GYRO0_*OFF both, so the offset is 0 (the review: the bias was taken off twice).
@@ -286,6 +292,7 @@ class TestCalibrationExports : public QObject {
         for (const char* axis : {"X", "Y", "Z"})
             QCOMPARE(px4.at(std::string("CAL_GYRO0_") + axis + "OFF"), 0.0);
         QVERIFY(px4.count("TC_G0_X0_0"));
+        QVERIFY(!px4.count("TC_G0_ID") && !px4.count("CAL_GYRO0_ID"));
     }
 
     void firmwareHeaderCompilesAndAgrees_data() {

@@ -172,8 +172,11 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     std::string s = "# PX4 parameters from IMU Workbench profile " + name + " (board '" + p.board +
                     "', " + p.created_utc + "), instance 0 of each sensor.\n";
     if (p.magnetometer || p.accelerometer || p.gyroscope) {
-        s += "# Set CAL_MAG0_ID, CAL_ACC0_ID and CAL_GYRO0_ID to the sensors' device_id before "
-             "loading (PX4 takes a calibration by its sensor's id); offsets and scales are in the "
+        // Written as 0 (new user's walk), the ids told PX4 "no sensor": loaded as it was, the
+        // file unmatched the vehicle's calibration from its sensors.
+        s += "# CAL_MAG0_ID, CAL_ACC0_ID and CAL_GYRO0_ID are not written: the vehicle's own stay, "
+             "so these values apply to the sensors its slot 0 holds (PX4 takes a calibration by "
+             "its sensor's device_id: check they are the board's). Offsets and scales are in the "
              "sensor's axes, turned by SENS_BOARD_ROT after (an external magnetometer by its "
              "CAL_MAG0_ROT instead).\n";
         s += px4Orientation(p.board_rotation);
@@ -181,7 +184,6 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     if (p.magnetometer) {
         const calib::MagnetometerCalibration& m = *p.magnetometer;
         const Eigen::Matrix3d w = inSensorAxes(p.board_rotation, m.soft_iron);
-        s += px4Line("CAL_MAG0_ID", 0, true);
         s += px4Vector("CAL_MAG0_", "OFF", sensorBias(p.board_rotation, m.hard_iron_uT) / 100.0);
         s += px4Vector("CAL_MAG0_", "SCALE", w.diagonal());
         s += px4Vector("CAL_MAG0_", "ODIAG", Vec3(w(0, 1), w(0, 2), w(1, 2)));
@@ -194,7 +196,6 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
         const calib::AccelerometerCalibration& a = *p.accelerometer;
         const Eigen::Matrix3d k =
             inSensorAxes(p.board_rotation, Eigen::Matrix3d(a.scale.asDiagonal()));
-        s += px4Line("CAL_ACC0_ID", 0, true);
         s += px4Vector("CAL_ACC0_", "OFF", sensorBias(p.board_rotation, a.bias_mps2));
         s += px4Vector("CAL_ACC0_", "SCALE", k.diagonal());
         s += notHeld("the scale's cross-axis terms in the sensor's axes",
@@ -205,7 +206,6 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     }
     if (p.gyroscope) {
         const calib::GyroCalibration& g = *p.gyroscope;
-        s += px4Line("CAL_GYRO0_ID", 0, true);
         // A thermal gyro curve is the whole bias (calibration_profile.h, Corrector) and PX4
         // subtracts both TC_G0 and CAL_GYRO0_*OFF: the offset is then the curve's alone.
         const bool thermal_bias = p.thermal && p.thermal->has_gyro;
@@ -221,12 +221,12 @@ std::string px4Parameters(const calib::CalibrationProfile& p, const std::string&
     }
     if (p.thermal) {
         const calib::ThermalCalibration& t = *p.thermal;
-        s += "# Thermal compensation: set TC_G0_ID and TC_A0_ID to the sensors' device_id before "
-             "loading; the offsets are in the sensor's axes.\n";
+        s += "# Thermal compensation: TC_G0_ID and TC_A0_ID are not written (PX4 compensates a "
+             "sensor whose device_id they hold: set them if the vehicle's are not the board's); "
+             "the offsets are in the sensor's axes.\n";
         auto sensor = [&](const char* type, const std::array<calib::ThermalPolynomial, 3>& polys) {
             const std::array<Vec3, 4> c = sensorFrameCoefficients(polys, p.board_rotation);
             s += px4Line(std::string("TC_") + type + "_ENABLE", 1, true);
-            s += px4Line(std::string("TC_") + type + "0_ID", 0, true);
             for (int k = 0; k < 4; ++k)
                 for (int a = 0; a < 3; ++a)
                     s += px4Line("TC_" + std::string(type) + "0_X" + std::to_string(k) + "_" +
