@@ -2,6 +2,7 @@
 // record: a serial port to NAME.raw + NAME.csv (recorder.h) through the live pipeline;
 // replay: NAME.raw through the same pipeline again.
 #include <QCoreApplication>
+#include <QFileInfo>
 #include <QSerialPortInfo>
 #include <QTimer>
 #include <algorithm>
@@ -595,11 +596,20 @@ int runSendCalibration(const ArgList& argv) {
     settings.baud = static_cast<qint32>(args.integer("baud", 115200, 50, 12000000));
     settings.dtr = !args.flag("no-dtr");
     const int timeout_ms = static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0);
+    // A path that is not there is no board that fails to echo (it waited the whole timeout and
+    // said "no echo from the board").
+    if (!QFileInfo::exists(settings.port))
+        throw std::runtime_error(*port + ": no such port; nothing was sent");
     // The GUI's Send (live_session.h): the packet again every second until the echo matches.
     device::LiveSession session;
+    bool link_up = false;
+    std::string link_down_reason;
     QObject::connect(&session, &device::LiveSession::connectionChanged, &app,
-                     [](bool up, const QString& reason) {
-                         if (!up) std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
+                     [&](bool up, const QString& reason) {
+                         link_up = up;
+                         if (up) return;
+                         link_down_reason = reason.toStdString();
+                         std::fprintf(stderr, "%s\n", link_down_reason.c_str());
                      });
     bool verified = false;
     std::string said;
@@ -613,6 +623,9 @@ int runSendCalibration(const ArgList& argv) {
     session.sendCalibration(profile, timeout_ms);
     app.exec();
     QObject::disconnect(&session, nullptr, nullptr, nullptr);  // its close is no news
+    // A port that went away (unplugged) and did not come back says nothing of the board's echo.
+    if (!verified && !link_up && !link_down_reason.empty())
+        said = "not verified: the port went away (" + link_down_reason + ") and did not come back";
     std::printf("%s\n", said.c_str());
     return verified ? 0 : 1;
 }

@@ -327,9 +327,39 @@ class TestDeviceLink : public QObject {
             const QString out = QString::fromUtf8(send.readAllStandardOutput());
             QCOMPARE(send.exitCode(), c.code);
             QVERIFY2(out.contains(c.said), qPrintable(c.board.join(' ') + ": " + out));
+            // A new user's walk: a mismatch said "soft iron differs (... this one may not
+            // [echo])": neither the numbers nor that the board did echo.
+            if (QString(c.said).contains("does not match"))
+                QVERIFY2(
+                    out.contains(" sent ") && out.contains(", echoed ") && !out.contains("may not"),
+                    qPrintable(out));
             board->process.kill();
             board->process.waitForFinished();
         }
+        // A port that is not there: said at once, not "no echo from the board" after the
+        // whole timeout.
+        QElapsedTimer clock;
+        clock.start();
+        QProcess missing;
+        missing.start(IMUWB_CLI,
+                      {"send-calibration", "--port", "/dev/ttyNOPE", profile, "--timeout", "5"});
+        QVERIFY(missing.waitForFinished(20000));
+        const QString missing_err = QString::fromUtf8(missing.readAllStandardError());
+        QCOMPARE(missing.exitCode(), 1);
+        QVERIFY2(missing_err.contains("/dev/ttyNOPE: no such port; nothing was sent"),
+                 qPrintable(missing_err));
+        QVERIFY2(clock.elapsed() < 3000, qPrintable(QString::number(clock.elapsed())));
+        // A board that goes away and does not come back: the port is named, not the board's
+        // echo.
+        auto leaving = startBoard({"--protocol", "native", "--rate", "100", "--duration", "1"});
+        QProcess gone;
+        gone.start(IMUWB_CLI,
+                   {"send-calibration", "--port", leaving->path, profile, "--timeout", "3"});
+        QVERIFY(gone.waitForFinished(20000));
+        const QString gone_out = QString::fromUtf8(gone.readAllStandardOutput());
+        QCOMPARE(gone.exitCode(), 1);
+        QVERIFY2(gone_out.contains("not verified: the port went away"), qPrintable(gone_out));
+        leaving->process.waitForFinished();
     }
 
     // Unplug and plug back in: a board behind a fixed path (a symlink, like a udev name) goes

@@ -14,11 +14,15 @@ LiveSession::LiveSession(QObject* parent) : QObject(parent) {
     connect(&echo_timeout_, &QTimer::timeout, this, [this] {
         if (!echo_) return;
         const std::string verdict = echo_->verdictWithoutMatch();
+        const bool echoed = echo_->echoed();
         echo_.reset();
         echo_resend_.stop();
+        // A board that echoed something else does echo: only silence may be a board that
+        // does not speak the protocol.
         emit calibrationEcho(false, QString::fromStdString(verdict) +
-                                        " (boards that speak MotionCal's protocol echo the "
-                                        "packet; this one may not)");
+                                        (echoed ? ""
+                                                : " (boards that speak MotionCal's protocol echo "
+                                                  "the packet; this one may not)"));
     });
     echo_resend_.setInterval(CalibrationEchoCheck::kResendInterval_ms);
     connect(&echo_resend_, &QTimer::timeout, this, &LiveSession::sendCalibrationPacket);

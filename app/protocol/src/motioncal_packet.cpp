@@ -3,6 +3,7 @@
 
 #include <bit>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <sstream>
 #include <vector>
@@ -98,13 +99,31 @@ std::optional<MotionCalValues> parseMotionCalEcho(const std::string& cal1,
     return m;
 }
 
+namespace {
+// "soft iron [1][2] sent 0.01234, echoed 0.012 (tolerance 0.0001)": the numbers, so that a
+// board that rounds can be told from one that stored something else.
+template <typename Matrix>
+void addDifference(std::string& why, const char* what, const Matrix& sent, const Matrix& echo,
+                   double tolerance) {
+    Eigen::Index r = 0, c = 0;
+    if ((sent - echo).cwiseAbs().maxCoeff(&r, &c) <= tolerance) return;
+    char text[200];
+    const std::string index = sent.cols() > 1
+                                  ? "[" + std::to_string(r) + "][" + std::to_string(c) + "]"
+                              : sent.rows() > 1 ? "[" + std::to_string(r) + "]"
+                                                : "";
+    std::snprintf(text, sizeof text, "%s%s sent %.6g, echoed %.6g (tolerance %g); ", what,
+                  index.c_str(), sent(r, c), echo(r, c), tolerance);
+    why += text;
+}
+}  // namespace
+
 std::string motionCalEchoMismatch(const MotionCalValues& sent, const MotionCalValues& echo) {
     std::string why;
-    if ((sent.hard_iron_uT - echo.hard_iron_uT).cwiseAbs().maxCoeff() > 0.01)
-        why += "hard iron differs; ";
-    if (std::abs(sent.field_uT - echo.field_uT) > 0.01) why += "field strength differs; ";
-    if ((sent.soft_iron - echo.soft_iron).cwiseAbs().maxCoeff() > 1e-4)
-        why += "soft iron differs; ";
+    addDifference(why, "hard iron", sent.hard_iron_uT, echo.hard_iron_uT, 0.01);
+    addDifference(why, "field strength", Eigen::Matrix<double, 1, 1>(sent.field_uT),
+                  Eigen::Matrix<double, 1, 1>(echo.field_uT), 0.01);
+    addDifference(why, "soft iron", sent.soft_iron, echo.soft_iron, 1e-4);
     if (!why.empty()) why.resize(why.size() - 2);
     return why;
 }

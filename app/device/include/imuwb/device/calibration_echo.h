@@ -27,6 +27,8 @@ class CalibrationEchoCheck {
     bool feed(const std::string& message);
     // When no echo matched in the time given: what the last one differed in, or that none came.
     std::string verdictWithoutMatch() const;
+    // Whether any Cal1:/Cal2: echo came (one that did not match included).
+    bool echoed() const { return last_mismatch_.has_value(); }
 
   private:
     std::array<std::uint8_t, protocol::kMotionCalPacketBytes> packet_;
