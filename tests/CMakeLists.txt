@@ -80,6 +80,8 @@ imuwb_gtest(test_mavlink_streams unit protocol/test_mavlink_streams.cpp)
 target_link_libraries(test_mavlink_streams PRIVATE imuwb_device)
 imuwb_gtest(test_sample_clock unit protocol/test_sample_clock.cpp)
 target_link_libraries(test_sample_clock PRIVATE imuwb_device)
+imuwb_gtest(test_link_statistics unit app/test_link_statistics.cpp)
+target_link_libraries(test_link_statistics PRIVATE imuwb_device)
 
 imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)

@@ -48,7 +48,7 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, "
             "\"signatures_verified\": %llu, \"signatures_refused\": %llu, \"source\": %s, "
             "\"outages\": %llu, \"outage_seconds\": %.3f, \"samples_flagged\": %llu, "
-            "\"latency_ms_max\": %.3f}\n",
+            "\"latency_ms_max\": %.3f, \"longest_silence_s\": %.3f}\n",
             static_cast<unsigned long long>(s.samples),
             static_cast<unsigned long long>(s.samples_lost),
             static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
@@ -59,7 +59,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             static_cast<unsigned long long>(s.signatures_verified),
             static_cast<unsigned long long>(s.signatures_refused),
             nlohmann::json(s.source).dump().c_str(), static_cast<unsigned long long>(s.outages),
-            s.outage_s, static_cast<unsigned long long>(s.samples_flagged), s.latency_ms_max);
+            s.outage_s, static_cast<unsigned long long>(s.samples_flagged), s.latency_ms_max,
+            s.longest_silence_s);
         return;
     }
     std::printf(
@@ -81,6 +82,12 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
     if (s.outages > 0)
         std::printf("%llu disconnections, %.2f s in all (gaps in the session's timeline)\n",
                     static_cast<unsigned long long>(s.outages), s.outage_s);
+    // A stream that stopped while the link stayed up (a board that hung) is no disconnection.
+    if (s.longest_silence_s > 1.0)
+        std::printf(
+            "no bytes for %.1f s at the longest (a board that stalled, or a "
+            "disconnection)\n",
+            s.longest_silence_s);
 }
 
 // --protocol, --columns, --mavlink-system, --mavlink-imu as the decoder's options.

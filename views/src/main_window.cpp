@@ -639,11 +639,16 @@ void MainWindow::showCalibrationState(const QString& what) {
 
 void MainWindow::updateStatistics() {
     const device::LinkStatistics s = session_.statistics();
-    rate_->setText(
-        QString("%1 /s, %2 kB/s%3")
-            .arg(s.samples_per_s, 0, 'f', 0)
-            .arg(s.bytes_per_s / 1000.0, 0, 'f', 1)
-            .arg(s.protocol.empty() ? "" : " (" + QString::fromStdString(s.protocol) + ")"));
+    const QString protocol =
+        s.protocol.empty() ? QString() : " (" + QString::fromStdString(s.protocol) + ")";
+    // A board that stalled while the port stayed open: its last rate stood, "connected".
+    if (session_.isOpen() && s.silent_s > 1.0)
+        rate_->setText(QString("no data for %1 s%2").arg(s.silent_s, 0, 'f', 1).arg(protocol));
+    else
+        rate_->setText(QString("%1 /s, %2 kB/s%3")
+                           .arg(s.samples_per_s, 0, 'f', 0)
+                           .arg(s.bytes_per_s / 1000.0, 0, 'f', 1)
+                           .arg(protocol));
     lost_->setText(QString::number(s.samples_lost));
     rejected_->setText(QString::number(s.rejected_frames));
     QString source = s.source.empty() ? QString("-") : QString::fromStdString(s.source);

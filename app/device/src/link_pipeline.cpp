@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/link_pipeline.h"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace imuwb::device {
@@ -64,6 +65,10 @@ void LinkPipeline::feed(std::int64_t host_ns, std::span<const std::uint8_t> byte
         decode(host_ns, bytes, out);
     }
     // Rates over the last second.
+    if (!window_.empty())
+        stats_.longest_silence_s =
+            std::max(stats_.longest_silence_s,
+                     static_cast<double>(host_ns - std::get<0>(window_.back())) * 1e-9);
     window_.emplace_back(host_ns, stats_.samples, stats_.bytes);
     while (window_.size() > 2 && host_ns - std::get<0>(window_.front()) > 1'000'000'000)
         window_.pop_front();
@@ -133,7 +138,18 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
     }
 }
 
-LinkStatistics LinkPipeline::statistics() const { return stats_; }
+LinkStatistics LinkPipeline::statistics() const {
+    return live_ && !window_.empty() ? statistics(nowNs()) : stats_;
+}
+
+LinkStatistics LinkPipeline::statistics(std::int64_t now_ns) const {
+    LinkStatistics s = stats_;
+    if (window_.empty()) return s;
+    s.silent_s = std::max(0.0, static_cast<double>(now_ns - std::get<0>(window_.back())) * 1e-9);
+    s.longest_silence_s = std::max(s.longest_silence_s, s.silent_s);
+    if (s.silent_s > 1.0) s.samples_per_s = s.bytes_per_s = 0.0;  // nothing in the last second
+    return s;
+}
 
 std::vector<std::string> LinkPipeline::takeMessages() {
     std::vector<std::string> m = std::move(messages_);

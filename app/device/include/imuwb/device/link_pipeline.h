@@ -37,7 +37,12 @@ struct LinkStatistics {
     // host clock; the bytes dropped while detecting the protocol are in garbage_bytes.
     std::uint64_t outages = 0;
     double outage_s = 0.0;
-    double samples_per_s = 0.0, bytes_per_s = 0.0;       // over the last second or so
+    double samples_per_s = 0.0, bytes_per_s = 0.0;  // over the last second or so
+    // A board that stalls while the link stays up: the time since the last bytes (a live
+    // link's up to now; the rates are 0 once it passes a second), and the longest time between
+    // two arrivals [s]. Before, a stalled board's rate stayed at its last value and nothing
+    // said the stream had stopped.
+    double silent_s = 0.0, longest_silence_s = 0.0;
     double latency_ms_last = 0.0, latency_ms_max = 0.0;  // arrival to decode
 };
 
@@ -57,7 +62,9 @@ class LinkPipeline {
     void linkState(bool connected, std::int64_t host_ns);
     // The end of the stream: what the decoder still holds is appended to `out`.
     void finish(std::vector<StampedSample>& out);
+    // A live pipeline's up to now (nowNs), a replay's up to its last bytes.
     LinkStatistics statistics() const;
+    LinkStatistics statistics(std::int64_t now_ns) const;
     // Several devices recorded together count their host times from one instant (the session's
     // start, session_manifest.h) instead of each from its own first bytes; before the first feed.
     void setHostOrigin(std::int64_t host_ns) { origin_ns_ = host_ns; }
