@@ -64,7 +64,7 @@ int main(int argc, char** argv) {
 
     QCommandLineParser cli;
     cli.setApplicationDescription("IMU Workbench: calibration and live attitude for IMU boards");
-    cli.addHelpOption();
+    const QCommandLineOption help = cli.addHelpOption();
     const QCommandLineOption demo("demo", "connect to the built-in simulated board");
     const QCommandLineOption scenario("scenario", "the simulated board's scenario", "NAME",
                                       "workbench-demo");
@@ -106,7 +106,14 @@ int main(int argc, char** argv) {
     cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
                     measure, open, play, seek, wizard, compare, calibration, window_size,
                     reference_device, port, protocol});
-    cli.process(app);
+    // An unknown option or a missing value is refused as every other bad option is, exit 2
+    // (QCommandLineParser::process exits 1).
+    if (!cli.parse(app.arguments())) {
+        std::fprintf(stderr, "imu-workbench: %s (--help lists the options)\n",
+                     cli.errorText().toStdString().c_str());
+        return 2;
+    }
+    if (cli.isSet(help)) cli.showHelp(0);
 
     imuwb::device::LiveSession session;
     imuwb::device::ReplaySession replay;

@@ -144,6 +144,9 @@ class TestMainWindow : public QObject {
             // Measured: without --open both were ignored, exit 0.
             {{"--seek", "1"}, "--seek needs --open FILE"},
             {{"--play"}, "--play needs --open FILE"},
+            // Measured: an unknown option exited 1, every other refusal 2.
+            {{"--bogus"}, "Unknown option 'bogus'"},
+            {{"--open"}, "Missing value after '--open'"},
         };
         for (const auto& [args, words] : cases) {
             const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
