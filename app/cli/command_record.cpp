@@ -609,14 +609,9 @@ int runSendCalibration(const ArgList& argv) {
         throw std::runtime_error(*port + ": no such port; nothing was sent");
     // The GUI's Send (live_session.h): the packet again every second until the echo matches.
     device::LiveSession session;
-    bool link_up = false;
-    std::string link_down_reason;
     QObject::connect(&session, &device::LiveSession::connectionChanged, &app,
-                     [&](bool up, const QString& reason) {
-                         link_up = up;
-                         if (up) return;
-                         link_down_reason = reason.toStdString();
-                         std::fprintf(stderr, "%s\n", link_down_reason.c_str());
+                     [](bool up, const QString& reason) {
+                         if (!up) std::fprintf(stderr, "%s\n", reason.toStdString().c_str());
                      });
     bool verified = false;
     std::string said;
@@ -630,9 +625,6 @@ int runSendCalibration(const ArgList& argv) {
     session.sendCalibration(profile, timeout_ms);
     app.exec();
     QObject::disconnect(&session, nullptr, nullptr, nullptr);  // its close is no news
-    // A port that went away (unplugged) and did not come back says nothing of the board's echo.
-    if (!verified && !link_up && !link_down_reason.empty())
-        said = "not verified: the port went away (" + link_down_reason + ") and did not come back";
     std::printf("%s\n", said.c_str());
     return verified ? 0 : 1;
 }

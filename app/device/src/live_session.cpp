@@ -17,6 +17,13 @@ LiveSession::LiveSession(QObject* parent) : QObject(parent) {
         const bool echoed = echo_->echoed();
         echo_.reset();
         echo_resend_.stop();
+        // A port that went away (unplugged) and did not come back says nothing of the board's
+        // echo.
+        if (!link_down_reason_.isEmpty()) {
+            emit calibrationEcho(false, "not verified: the port went away (" + link_down_reason_ +
+                                            ") and did not come back");
+            return;
+        }
         // A board that echoed something else does echo: only silence may be a board that
         // does not speak the protocol.
         emit calibrationEcho(false, QString::fromStdString(verdict) +
@@ -40,10 +47,12 @@ void LiveSession::open(const SerialSettings& settings, const std::string& protoc
     pipeline_ = std::move(pipeline);
     filters_.reset();
     port_ = settings.port.toStdString();
+    link_down_reason_.clear();
     link_ = std::make_unique<SerialLinkThread>(settings);
     connect(link_->link(), &SerialLink::bytesReceived, this, &LiveSession::bytes);
     connect(link_->link(), &SerialLink::stateChanged, this, [this](bool up, const QString& why) {
         flushRecording();
+        link_down_reason_ = up ? QString() : why;
         if (pipeline_) pipeline_->linkState(up, LinkPipeline::nowNs());
         // A packet waiting for its echo goes out as soon as the port is (again) open, not at the
         // next resend.

@@ -44,7 +44,8 @@ class LiveSession : public QObject {
     const calib::BoardRotation& boardRotation() const { return board_rotation_; }
     // Sends the profile as MotionCal's calibration packet, again every second until the echo
     // matches (CalibrationEchoCheck); calibrationEcho() reports the match, or after `timeout_ms`
-    // the last echo that did not match or that none came. Throws io::ExportError for a profile
+    // the last echo that did not match or that none came (or that the port went away and did not
+    // come back). Throws io::ExportError for a profile
     // the packet cannot carry, std::logic_error when not connected.
     void sendCalibration(const calib::CalibrationProfile& profile, int timeout_ms = 5000);
 
@@ -69,6 +70,7 @@ class LiveSession : public QObject {
     std::optional<CalibrationEchoCheck> echo_;
     std::vector<StampedSample> decoded_;
     std::string port_;
+    QString link_down_reason_;  // why the link is down; empty while it is up
     calib::BoardRotation board_rotation_;
 };
 
