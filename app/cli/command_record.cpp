@@ -149,9 +149,11 @@ std::vector<DeviceSpec> devicesFile(const std::string& path) {
         DeviceSpec spec{str("name", true), str("port", true), str("protocol", false),
                         str("reference_of", false), std::nullopt};
         if (d.contains("baud")) {
-            if (!d["baud"].is_number_integer() || d["baud"].get<long>() < 50 ||
-                d["baud"].get<long>() > 12000000)
-                throw UsageError(where + ".baud: must be an integer in 50..12000000");
+            if (!d["baud"].is_number_integer() || d["baud"].get<long>() < device::kMinBaud_bps ||
+                d["baud"].get<long>() > device::kMaxBaud_bps)
+                throw UsageError(where + ".baud: must be an integer in " +
+                                 std::to_string(device::kMinBaud_bps) + ".." +
+                                 std::to_string(device::kMaxBaud_bps));
             spec.baud = d["baud"].get<long>();
         }
         out.push_back(spec);
@@ -216,8 +218,9 @@ std::vector<DeviceSpec> deviceSpecs(const Args& args) {
 device::SerialSettings serialSettings(const Args& args, const DeviceSpec& d) {
     device::SerialSettings settings;
     settings.port = QString::fromStdString(d.port);
-    settings.baud =
-        static_cast<qint32>(d.baud ? *d.baud : args.integer("baud", 921600, 50, 12000000));
+    settings.baud = static_cast<qint32>(
+        d.baud ? *d.baud
+               : args.integer("baud", 921600, device::kMinBaud_bps, device::kMaxBaud_bps));
     const long data_bits = args.integer("data-bits", 8, 5, 8);
     settings.data_bits = static_cast<QSerialPort::DataBits>(data_bits);
     const std::string parity = args.value("parity", "none");
@@ -600,7 +603,8 @@ int runSendCalibration(const ArgList& argv) {
     QCoreApplication app(argc, qargv);
     device::SerialSettings settings;
     settings.port = QString::fromStdString(*port);
-    settings.baud = static_cast<qint32>(args.integer("baud", 115200, 50, 12000000));
+    settings.baud = static_cast<qint32>(
+        args.integer("baud", 115200, device::kMinBaud_bps, device::kMaxBaud_bps));
     settings.dtr = !args.flag("no-dtr");
     const int timeout_ms = static_cast<int>(args.number("timeout", 5.0, 0.1, 600.0) * 1000.0);
     // A path that is not there is no board that fails to echo (it waited the whole timeout and

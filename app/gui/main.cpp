@@ -40,9 +40,9 @@ std::optional<double> numberOption(const QCommandLineParser& cli, const QCommand
     bool ok = false;
     const double x = cli.value(o).toDouble(&ok);
     if (ok && x >= lo && x <= hi) return x;
-    std::fprintf(stderr, "imu-workbench: --%s %s is outside %g..%g%s%s\n",
-                 o.names().front().toStdString().c_str(), cli.value(o).toStdString().c_str(), lo,
-                 hi, *unit ? " " : "", unit);
+    std::fprintf(stderr, "imu-workbench: --%s %s is %s %g..%g%s%s\n",
+                 o.names().front().toStdString().c_str(), cli.value(o).toStdString().c_str(),
+                 ok ? "outside" : "not a number in", lo, hi, *unit ? " " : "", unit);
     return std::nullopt;
 }
 }  // namespace
@@ -101,11 +101,35 @@ int main(int argc, char** argv) {
     const QCommandLineOption protocol(
         "protocol", "with --port: the board's format, auto (detected) or a decoder's name", "NAME",
         "auto");
+    const QCommandLineOption baud(
+        "baud",
+        QString("with --port: the line's speed, %1..%2 bit/s (default: the Connection panel's, "
+                "921600 at first; MotionCal's boards run at 115200)")
+            .arg(imuwb::device::kMinBaud_bps)
+            .arg(imuwb::device::kMaxBaud_bps),
+        "BPS");
     const QCommandLineOption window_size(
         "window-size", "the window's size in pixels, 640x480 to 7680x4320 (docs, tests)", "WxH");
-    cli.addOptions({demo, scenario, sensor, board_speed, rate, screenshot, quit_after, plots,
-                    measure, open, play, seek, wizard, compare, calibration, window_size,
-                    reference_device, port, protocol});
+    cli.addOptions({demo,
+                    scenario,
+                    sensor,
+                    board_speed,
+                    rate,
+                    screenshot,
+                    quit_after,
+                    plots,
+                    measure,
+                    open,
+                    play,
+                    seek,
+                    wizard,
+                    compare,
+                    calibration,
+                    window_size,
+                    reference_device,
+                    port,
+                    protocol,
+                    baud});
     // An unknown option or a missing value is refused as every other bad option is, exit 2
     // (QCommandLineParser::process exits 1).
     if (!cli.parse(app.arguments())) {
@@ -151,6 +175,23 @@ int main(int argc, char** argv) {
                      "imu-workbench: give --port and --demo apart (the demo is a board of its "
                      "own)\n");
         return 2;
+    }
+    std::optional<qint32> baud_bps;
+    if (cli.isSet(baud)) {
+        if (!cli.isSet(port)) {
+            std::fprintf(stderr, "imu-workbench: --baud needs --port PATH (the line it sets)\n");
+            return 2;
+        }
+        bool ok = false;
+        const qint64 b = cli.value(baud).toLongLong(&ok);
+        if (!ok || b < imuwb::device::kMinBaud_bps || b > imuwb::device::kMaxBaud_bps) {
+            std::fprintf(stderr, "imu-workbench: --baud %s is %s %d..%d bit/s\n",
+                         cli.value(baud).toStdString().c_str(),
+                         ok ? "outside" : "not a whole number in", imuwb::device::kMinBaud_bps,
+                         imuwb::device::kMaxBaud_bps);
+            return 2;
+        }
+        baud_bps = static_cast<qint32>(b);
     }
     if (!imuwb::protocol::isProtocolChoice(cli.value(protocol).toStdString())) {
         std::fprintf(stderr, "imu-workbench: --protocol %s is not one of %s\n",
@@ -238,7 +279,7 @@ int main(int argc, char** argv) {
             window.referencePanel()->connectTo(board.referencePty(), cli.value(reference_device));
         window.connectTo(pty, "native");
     }
-    if (cli.isSet(port)) window.connectTo(cli.value(port), cli.value(protocol));
+    if (cli.isSet(port)) window.connectTo(cli.value(port), cli.value(protocol), baud_bps);
     if (cli.isSet(open)) {
         QString error;
         if (!window.replayBar()->open(cli.value(open), &error)) {

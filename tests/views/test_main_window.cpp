@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The GUI as a user starts it: `imu-workbench --demo` starts the simulated board on a pty,
 // connects, and shows the data; its screenshot is a real frame.
+#include <pty.h>
 #include <signal.h>
+#include <termios.h>
+#include <unistd.h>
 #include <QFile>
 #include <QImage>
 #include <QJsonArray>
@@ -136,7 +139,10 @@ class TestMainWindow : public QObject {
         QVERIFY(gui.waitForFinished(30000) && gui.exitCode() == 0);
         const QList<QPair<QStringList, QString>> cases = {
             {{"--demo", "--board-speed", "0"}, "--board-speed 0 is outside 0.01..100"},
-            {{"--demo", "--board-speed", "fast"}, "--board-speed fast is outside 0.01..100"},
+            // Measured: a word was "outside" the range, as if it were a number.
+            {{"--demo", "--board-speed", "fast"},
+             "--board-speed fast is not a number in 0.01..100"},
+            {{"--open", session, "--seek", "abc"}, "--seek abc is not a number in 0..2 s"},
             {{"--demo", "--rate", "5000"}, "--rate 5000 is outside 1..1000 Hz"},
             {{"--open", session, "--seek", "500"}, "--seek 500 is outside 0..2 s"},
             {{"--open", session, "--seek", "-1"}, "--seek -1 is outside 0..2 s"},
@@ -180,6 +186,44 @@ class TestMainWindow : public QObject {
                  {{"--port", pty, "--protocol", "nmea"},
                   "--protocol nmea is not one of auto, native, "},
                  {{"--port", pty, "--demo"}, "give --port and --demo apart"}}) {
+            const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
+            QVERIFY2(why.isEmpty(), qPrintable(why));
+        }
+    }
+
+    // A new user's walk: the GUI had no --baud, and its panel's default is 921600; a MotionCal
+    // board on a USB-serial bridge runs at 115200 and a rate off the list (250000) could not be
+    // chosen at all. The line's speed is read back from the pseudo-terminal the GUI opened.
+    void theBaudOnTheCommandLineIsTheLinesSpeed() {
+        if (qEnvironmentVariableIsEmpty("DISPLAY")) QSKIP("needs an X server: run under xvfb-run");
+        for (const auto& [baud, expected] :
+             QList<QPair<QString, speed_t>>{{"115200", B115200}, {"230400", B230400}}) {
+            int master = -1, slave = -1;
+            char name[256] = {};
+            QVERIFY(::openpty(&master, &slave, name, nullptr, nullptr) == 0);
+            ::close(slave);
+            QProcess gui;
+            gui.start(IMUWB_GUI, {"--port", name, "--protocol", "motioncal", "--baud", baud,
+                                  "--quit-after", "4"});
+            // TCGETS on the master answers with its slave's settings (Linux's pty driver).
+            speed_t seen = 0;
+            QTRY_VERIFY_WITH_TIMEOUT(
+                [&] {
+                    termios t{};
+                    if (::tcgetattr(master, &t) == 0) seen = ::cfgetospeed(&t);
+                    return seen == expected;
+                }(),
+                20000);
+            QVERIFY(gui.waitForFinished(60000));
+            QCOMPARE(gui.exitCode(), 0);
+            ::close(master);
+        }
+        for (const auto& [args, words] : QList<QPair<QStringList, QString>>{
+                 {{"--port", "/dev/null", "--baud", "40"},
+                  "--baud 40 is outside 50..12000000 bit/s"},
+                 {{"--port", "/dev/null", "--baud", "fast"},
+                  "--baud fast is not a whole number in 50..12000000 bit/s"},
+                 {{"--baud", "115200"}, "--baud needs --port PATH"}}) {
             const QString why = refusal(QStringList{"--quit-after", "5"} + args, words);
             QVERIFY2(why.isEmpty(), qPrintable(why));
         }

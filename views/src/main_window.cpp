@@ -249,11 +249,15 @@ void MainWindow::buildConnectionPanel() {
     port_->setToolTip("a listed serial port, or type a path (pseudo-terminals are not listed)");
     refreshPorts();
     port_->setCurrentText(settings.value("link/port", port_->currentText()).toString());
+    // Editable: boards run at rates off any list (250000, 500000, 1000000, 2000000).
     baud_ = new QComboBox(panel);
+    baud_->setEditable(true);
     for (const int b : {9600, 57600, 115200, 230400, 460800, 921600})
         baud_->addItem(QString::number(b));
     baud_->setCurrentText(settings.value("link/baud", "921600").toString());
-    baud_->setToolTip("baud rate [bit/s]");
+    baud_->setToolTip(QString("baud rate [bit/s], %1..%2; MotionCal's boards run at 115200")
+                          .arg(device::kMinBaud_bps)
+                          .arg(device::kMaxBaud_bps));
     protocol_ = new QComboBox(panel);
     protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii", "vectornav", "xsens"});
     protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
@@ -397,9 +401,11 @@ void MainWindow::refreshPorts() {
     port_->setCurrentText(typed);
 }
 
-void MainWindow::connectTo(const QString& port, const QString& protocol) {
+void MainWindow::connectTo(const QString& port, const QString& protocol,
+                           std::optional<qint32> baud_bps) {
     port_->setCurrentText(port);
     protocol_->setCurrentText(protocol);
+    if (baud_bps) baud_->setCurrentText(QString::number(*baud_bps));
     if (session_.isOpen()) session_.close();
     toggleConnection();
 }
@@ -410,10 +416,18 @@ void MainWindow::toggleConnection() {
         connect_->setText("Connect");
         return;
     }
-    replay_.close();
     device::SerialSettings s;
     s.port = port_->currentText();
-    s.baud = baud_->currentText().toInt();
+    bool baud_ok = false;
+    s.baud = baud_->currentText().trimmed().toInt(&baud_ok);
+    if (!baud_ok) {
+        warn("Connection", QString("baud: '%1' is not a whole number in %2..%3 bit/s")
+                               .arg(baud_->currentText())
+                               .arg(device::kMinBaud_bps)
+                               .arg(device::kMaxBaud_bps));
+        return;
+    }
+    replay_.close();
     protocol::DecoderOptions options;
     if (mavlink_system_->value() > 0) options.mavlink_system = mavlink_system_->value();
     options.mavlink_key = mavlink_key_->text().trimmed().toStdString();

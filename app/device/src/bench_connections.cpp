@@ -8,11 +8,6 @@
 
 namespace imuwb::device {
 
-namespace {
-// What a serial port can be asked for (QSerialPort takes any rate the driver does).
-constexpr qint32 kMinBaud = 1200, kMaxBaud = 12000000;
-}  // namespace
-
 BenchConnections::BenchConnections(QObject* parent) : QObject(parent) {}
 
 BenchConnections::~BenchConnections() {
@@ -26,9 +21,7 @@ int BenchConnections::add(const QString& port, const QString& protocol, const QS
     for (const Board& b : boards_)
         if (b.port == port)
             throw std::invalid_argument("port: " + port.toStdString() + " is already open");
-    if (baud < kMinBaud || baud > kMaxBaud)
-        throw std::invalid_argument("baud: " + std::to_string(baud) + " is outside " +
-                                    std::to_string(kMinBaud) + ".." + std::to_string(kMaxBaud));
+    requireBaudInRange(baud);
     if (!name.isEmpty())
         if (const auto why = io::boardIdError(name.toStdString()))
             throw std::invalid_argument("board id: " + *why);

@@ -42,6 +42,7 @@ LiveSession::~LiveSession() {
 
 void LiveSession::open(const SerialSettings& settings, const std::string& protocol,
                        const protocol::DecoderOptions& options) {
+    requireBaudInRange(settings.baud);
     auto pipeline = std::make_unique<LinkPipeline>(protocol, options);  // throws before closing
     close();
     pipeline_ = std::move(pipeline);

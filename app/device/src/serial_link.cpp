@@ -4,6 +4,8 @@
 #include <QFileInfo>
 #include <QMetaObject>
 #include <QTimer>
+#include <stdexcept>
+#include <string>
 
 #include "imuwb/device/link_pipeline.h"
 
@@ -61,6 +63,13 @@ QString openFailure(const QString& port, QSerialPort::SerialPortError e, const Q
 }
 
 }  // namespace
+
+void requireBaudInRange(long baud_bps) {
+    if (baud_bps < kMinBaud_bps || baud_bps > kMaxBaud_bps)
+        throw std::invalid_argument("baud: " + std::to_string(baud_bps) + " is outside " +
+                                    std::to_string(kMinBaud_bps) + ".." +
+                                    std::to_string(kMaxBaud_bps) + " bit/s");
+}
 
 SerialLink::SerialLink(SerialSettings settings) : settings_(std::move(settings)) {
     settings_.port = resolvedPort(settings_.port);

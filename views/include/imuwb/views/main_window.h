@@ -9,6 +9,7 @@
 #include <QElapsedTimer>
 #include <QMainWindow>
 #include <QTimer>
+#include <optional>
 
 namespace imuwb::device {
 class LiveSession;
@@ -46,8 +47,9 @@ class MainWindow : public QMainWindow {
     MainWindow(device::LiveSession& session, device::ReplaySession& replay,
                QWidget* parent = nullptr);
     ~MainWindow() override;
-    // Fills in the port and connects (the demo's simulated board).
-    void connectTo(const QString& port, const QString& protocol = "auto");
+    // Fills in the port (and the baud rate, when given) and connects.
+    void connectTo(const QString& port, const QString& protocol = "auto",
+                   std::optional<qint32> baud_bps = std::nullopt);
     // The reference device on a second port (reference_device.h): the board's batches go
     // through it, joined with its aligned attitude, before the plots see them.
     device::ReferenceDevice* referenceDevice() const { return reference_; }

@@ -20,11 +20,11 @@ class BenchConnections : public QObject {
     explicit BenchConnections(QObject* parent = nullptr);
     ~BenchConnections() override;
 
-    // Opens `port` with `protocol` ("auto" or a decoder's name) at `baud` (1200..12000000); the
-    // board's id is `name` when given (1 to 64 of A-Z a-z 0-9 . _ - :), else the identity its
-    // stream sends (Decoder::deviceIdentity). Throws std::invalid_argument, naming the input,
-    // for an empty or already open port, an unknown protocol, a baud rate or name out of range;
-    // nothing is added then. Returns the board's index.
+    // Opens `port` with `protocol` ("auto" or a decoder's name) at `baud` (requireBaudInRange,
+    // serial_link.h); the board's id is `name` when given (1 to 64 of A-Z a-z 0-9 . _ - :), else
+    // the identity its stream sends (Decoder::deviceIdentity). Throws std::invalid_argument, naming
+    // the input, for an empty or already open port, an unknown protocol, a baud rate or name out of
+    // range; nothing is added then. Returns the board's index.
     int add(const QString& port, const QString& protocol, const QString& name = {},
             qint32 baud = 921600);
     // Closes the board's port (and its recording) and drops it; later indices move down.

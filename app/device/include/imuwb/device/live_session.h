@@ -24,7 +24,8 @@ class LiveSession : public QObject {
     explicit LiveSession(QObject* parent = nullptr);
     ~LiveSession() override;
 
-    // Throws std::invalid_argument for an unknown protocol or options out of range.
+    // Throws std::invalid_argument for an unknown protocol, a baud rate (requireBaudInRange) or
+    // options out of range; the session open before stays open then.
     void open(const SerialSettings& settings, const std::string& protocol,
               const protocol::DecoderOptions& options = {});
     void close();

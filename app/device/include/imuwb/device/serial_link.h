@@ -17,6 +17,12 @@ class QTimer;
 
 namespace imuwb::device {
 
+// The line speeds a port can be asked for [bit/s]: termios' lowest (B50) to the fastest
+// USB-serial bridges (FTDI FT232H, 12 Mbit/s); QSerialPort takes any rate the driver does.
+inline constexpr qint32 kMinBaud_bps = 50, kMaxBaud_bps = 12000000;
+// Throws std::invalid_argument ("baud: N is outside 50..12000000 bit/s") for a rate outside.
+void requireBaudInRange(long baud_bps);
+
 struct SerialSettings {
     QString port;
     qint32 baud = 921600;
