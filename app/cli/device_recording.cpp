@@ -29,6 +29,9 @@ DeviceRecording::DeviceRecording(std::string label, const std::string& output_na
             recorder_.flush();
             ever_connected_ = ever_connected_ || connected;
             pipeline_.linkState(connected, device::LinkPipeline::nowNs());
+            // The port closed by finish() is the recording's own end, not the board's going:
+            // the reason it last went (or never opened) stays.
+            if (!connected && stopping_) return;
             if (!connected) last_reason_ = reason.toStdString();
             std::fprintf(stderr, "%s%s%s\n", connected ? "connected to " : "disconnected: ",
                          connected ? label_.c_str() : "",
@@ -58,6 +61,7 @@ void DeviceRecording::received(const QByteArray& b, qint64 host_ns) {
 void DeviceRecording::finish() {
     if (finished_) return;
     finished_ = true;
+    stopping_ = true;
     link_.reset();  // stops the port and joins its thread: nothing is fed after this
     std::lock_guard lock(mutex_);
     pipeline_.finish(decoded_);  // what the decoder held for the reference after it

@@ -48,6 +48,7 @@ class DeviceRecording {
     std::vector<device::StampedSample> decoded_;
     std::optional<qint64> raw_origin_ns_;
     std::atomic<bool> ever_connected_{false};
+    std::atomic<bool> stopping_{false};  // finish() closes the port
     std::string last_reason_;
     bool finished_ = false;
 };

@@ -56,18 +56,23 @@ std::string nothingScoredReason(const Session& session, const std::vector<Quat>&
         ++in_window;
         if (!isMissing(reference[i])) ++with_reference;
     }
+    // Only the bounds the user gave: an open one is infinite, and "-inf" is not a time.
+    const bool from = std::isfinite(options.from_s), to = std::isfinite(options.to_s);
     const std::string window =
-        "between " + seconds(options.from_s) + " and " + seconds(options.to_s) + " s";
+        from && to ? " between " + seconds(options.from_s) + " and " + seconds(options.to_s) + " s"
+        : from     ? " from " + seconds(options.from_s) + " s on"
+        : to       ? " up to " + seconds(options.to_s) + " s"
+                   : "";
     if (session.samples.empty()) return "nothing to score: the session has no samples";
     if (in_window == 0)
-        return "nothing to score: no sample " + window + " is in the scored part (the session " +
+        return "nothing to score: no sample" + window + " is in the scored part (the session " +
                "runs from " + seconds(session.samples.front().t_s) + " to " +
                seconds(session.samples.back().t_s) + " s)";
     if (with_reference == 0)
-        return "nothing to score: none of the " + std::to_string(in_window) + " samples " + window +
+        return "nothing to score: none of the " + std::to_string(in_window) + " samples" + window +
                " has a reference attitude";
     return "nothing to score: the filter produced no attitude for the " +
-           std::to_string(with_reference) + " samples " + window + " that have a reference";
+           std::to_string(with_reference) + " samples" + window + " that have a reference";
 }
 
 // Rotation about the earth's vertical that gives the estimate the reference's heading.

@@ -7,6 +7,7 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+#include <cctype>
 #include <cmath>
 
 #include "cli_run.h"
@@ -463,6 +464,31 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("--to"), qPrintable(r.err));
         r = cli({"evaluate", log, "--from", "-1"});
         QCOMPARE(r.code, 2);
+        // Measured: a session whose truth is empty on every row was refused "between -inf and
+        // inf s"; the part says only the bounds the user gave.
+        QTemporaryDir dir;
+        const QString session = dir.filePath("s.csv"), blank = dir.filePath("blank.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "3", "-o", session}).code,
+                 0);
+        QFile in(session), out(blank);
+        QVERIFY(in.open(QIODevice::ReadOnly) && out.open(QIODevice::WriteOnly));
+        for (QByteArray line : in.readAll().split('\n')) {
+            QList<QByteArray> cells = line.split(',');
+            if (!line.isEmpty() && std::isdigit(static_cast<unsigned char>(line[0])))
+                for (int c = 10; c < 14; ++c) cells[c].clear();  // true_qw .. true_qz
+            out.write(cells.join(',') + '\n');
+        }
+        out.close();
+        for (const auto& [bounds, words] : QList<QPair<QStringList, QString>>{
+                 {{}, "none of the 301 samples has a reference attitude"},
+                 {{"--from", "1"}, "none of the 201 samples from 1 s on has a reference attitude"},
+                 {{"--to", "1"}, "none of the 101 samples up to 1 s has a reference attitude"},
+                 {{"--from", "1", "--to", "2"},
+                  "none of the 101 samples between 1 and 2 s has a reference attitude"}}) {
+            r = cli(QStringList{"evaluate", blank} + bounds);
+            QCOMPARE(r.code, 1);
+            QVERIFY2(r.err.contains(words) && !r.err.contains("inf"), qPrintable(r.err));
+        }
     }
 
     // Without a magnetometer the filters run in 6D and the heading is scored relative to the

@@ -161,6 +161,25 @@ class TestCliOutputs : public QObject {
         }
     }
 
+    // Measured: `convert x.raw` answered "unsupported input '.raw'", though `record` wrote it;
+    // the refusal says what a .raw is and which command decodes it.
+    void aRawRecordingIsPointedToReplay() {
+        const QString raw = dir_.filePath("rec.raw");
+        {
+            QFile f(raw);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("IMUWB-RAW 1\n");
+        }
+        for (const QStringList& args : {QStringList{"convert", raw, "-o", dir_.filePath("out.csv")},
+                                        QStringList{"evaluate", raw}}) {
+            const Run r = cli(args);
+            QVERIFY2(r.code != 0, qPrintable(r.out));
+            QVERIFY2(r.err.contains("replay " + raw + " -o NAME") && r.err.contains("bytes"),
+                     qPrintable(r.err));
+        }
+        QVERIFY(!QFile::exists(dir_.filePath("out.csv")));
+    }
+
     // Measured: `-o -` wrote a file named "-" in the working folder, where a user meant standard
     // output.
     void aDashIsNotAnOutputFile() {
@@ -182,6 +201,19 @@ class TestCliOutputs : public QObject {
         // Nothing was recorded, so nothing is left: before, header-only never.raw and never.csv.
         QVERIFY(!QFile::exists(dir_.filePath("never.raw")));
         QVERIFY(!QFile::exists(dir_.filePath("never.csv")));
+    }
+
+    // Measured: `record -o nodir/sub/x` said only "nodir/sub/x.raw: No such file or directory",
+    // as if the recording were missing; `simulate` names the folder that is not there.
+    void aRecordingIntoAMissingFolderNamesTheFolder() {
+        const QString name = dir_.filePath("nodir/sub/x");
+        const Run r =
+            cli({"record", "--port", "/nonexistent/tty", "--seconds", "1", "-o", name}, 20000);
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains(name + ".raw: cannot create a file in " +
+                                dir_.filePath("nodir/sub") + ": no such folder"),
+                 qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir_.filePath("nodir")));
     }
 
     // Measured: a `record` that never connected replaced an earlier recording of the same name

@@ -284,6 +284,33 @@ class TestDeviceLink : public QObject {
         QVERIFY2(short_steps < 10, qPrintable(QString::number(short_steps)));
     }
 
+    // Measured: a recording the user stopped with Ctrl-C (or that reached --seconds) ended
+    // with "disconnected: /dev/pts/N: closed", as if the board had gone; it says only what it
+    // wrote.
+    void aRecordingItsUserStoppedDoesNotSayDisconnected() {
+        auto board = startBoard({"--protocol", "motioncal", "--rate", "100", "--duration", "30"});
+        QTemporaryDir dir;
+        for (const bool interrupted : {true, false}) {
+            const QString name = dir.filePath(interrupted ? "interrupted" : "timed");
+            QProcess rec;
+            rec.start(IMUWB_CLI, QStringList{"record", "--port", board->path, "-o", name} +
+                                     (interrupted ? QStringList{} : QStringList{"--seconds", "1"}));
+            QVERIFY(rec.waitForStarted());
+            if (interrupted) {
+                QTest::qWait(2000);
+                ::kill(static_cast<pid_t>(rec.processId()), SIGINT);
+            }
+            QVERIFY(rec.waitForFinished(30000));
+            QCOMPARE(rec.exitCode(), 0);
+            const QString err = QString::fromUtf8(rec.readAllStandardError());
+            QVERIFY2(err.contains("connected to " + board->path), qPrintable(err));
+            QVERIFY2(!err.contains("disconnected"), qPrintable(err));
+            QVERIFY(io::readSessionCsv((name + ".csv").toStdString()).samples.size() > 50);
+        }
+        board->process.kill();
+        board->process.waitForFinished();
+    }
+
     // MotionCal's packet to a MotionCal-compatible board, and its Cal1:/Cal2: echo checked; a
     // board that does not echo is reported, not taken as verified.
     void calibrationSentToTheBoardIsVerifiedByItsEcho() {

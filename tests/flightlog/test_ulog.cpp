@@ -4,6 +4,8 @@
 // bytes; and .tlog through the project's own MAVLink encoder.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cstring>
 #include <fstream>
 #include <numbers>
@@ -231,7 +233,20 @@ TEST(Ulog, RealLogsMapToSessions) {
         const std::size_t logged = log.topic("vehicle_magnetometer").front()->data.size();
         EXPECT_LE(readings, logged) << name;
         EXPECT_GE(readings + 2, logged) << name;
-        EXPECT_FALSE(calibrationParameters(log).empty()) << name;
+        const std::vector<StoredParameter> stored = calibrationParameters(log);
+        EXPECT_FALSE(stored.empty()) << name;
+        // A new user's walk: the board's rotation and level trims were not among them, though
+        // the calibration holds only in the frame they give (an int32 and three floats).
+        for (const auto& [param, integer] :
+             std::vector<std::pair<std::string, bool>>{{"SENS_BOARD_ROT", true},
+                                                       {"SENS_BOARD_X_OFF", false},
+                                                       {"SENS_BOARD_Y_OFF", false},
+                                                       {"SENS_BOARD_Z_OFF", false}}) {
+            const auto it = std::find_if(stored.begin(), stored.end(),
+                                         [&](const StoredParameter& p) { return p.name == param; });
+            ASSERT_NE(it, stored.end()) << name << ": " << param;
+            EXPECT_EQ(it->integer, integer) << name << ": " << param;
+        }
     }
     const Session sil =
         ulogSession(readUlog(kShared + "sample_logging_tagged_and_default_params.ulg"));

@@ -136,6 +136,12 @@ Session loadSession(const std::string& path) {
             throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what);
         }
     }
+    if (ext == ".raw")
+        throw std::runtime_error(path +
+                                 ": a recording of a port's bytes, not a session: its session is "
+                                 "the .csv recorded beside it, or decode the bytes again with "
+                                 "`imu-workbench-cli replay " +
+                                 path + " -o NAME`");
     throw std::runtime_error(path + ": unsupported input '" + ext +
                              "' (supported: " + supportedInputs() + ")");
 }

@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/session_csv.h"
@@ -24,7 +25,12 @@ constexpr const char* kExistsReason =
 int createFile(const std::string& path) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     if (fd < 0 && errno == EEXIST) throw RecorderError(path + kExistsReason);
-    if (fd < 0) throw RecorderError(path + ": " + std::strerror(errno));
+    if (fd < 0 && errno == ENOENT) {
+        const std::string folder = std::filesystem::path(path).parent_path().string();
+        throw RecorderError(path + ": cannot create a file in " + (folder.empty() ? "." : folder) +
+                            ": no such folder");
+    }
+    if (fd < 0) throw RecorderError(path + ": cannot create: " + std::strerror(errno));
     return fd;
 }
 

@@ -187,7 +187,7 @@ std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
     std::vector<StoredParameter> out;
     for (const auto& [name, value] : log.parameters)
         if (name.rfind("CAL_MAG", 0) == 0 || name.rfind("CAL_ACC", 0) == 0 ||
-            name.rfind("CAL_GYRO", 0) == 0)
+            name.rfind("CAL_GYRO", 0) == 0 || name.rfind("SENS_BOARD_", 0) == 0)
             out.push_back({name, value, log.integer_parameters.count(name) > 0});
     return out;
 }

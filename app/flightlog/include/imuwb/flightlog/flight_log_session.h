@@ -30,7 +30,8 @@ struct FlightLogReport {
 // Throws UlogError when the log has no sensor_combined data.
 Session ulogSession(const UlogLog& log, FlightLogReport* report = nullptr);
 
-// The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*), by name, each
+// The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*, and SENS_BOARD_*:
+// the board's rotation and level trims, the frame the calibration holds in), by name, each
 // with its type as the log states it.
 struct StoredParameter {
     std::string name;
