@@ -65,6 +65,16 @@ int runEvaluate(const ArgList& argv) {
     parseScoredWindow(args, options);
 
     Session session = loadInput(input);
+    // A multi-device session whose reference device could not be aligned has no reference
+    // (session_loader.h): say so, rather than "neither a true nor a reference attitude".
+    if (const std::string* device = session.findMetadata("reference_device");
+        device && session.findMetadata("reference_alignment")->rfind("refused", 0) == 0) {
+        if (session.truth.empty() || options.reference == ReferenceChoice::Reference)
+            throw std::runtime_error(input + ": the reference device " + *device +
+                                     "; there is nothing to score against");
+        std::fprintf(stderr, "%s: the reference device %s; scored against the truth\n",
+                     input.c_str(), device->c_str());
+    }
     // A reference from another clock (a second board, an optical system's truth): estimate its
     // offset (auto) or take the user's; what is aligned is what will be scored.
     double offset = 0.0;

@@ -12,6 +12,7 @@
 #include <csignal>
 
 #include "imuwb/device/recorder.h"
+#include "imuwb/device/replay_session.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/io/session_csv.h"
@@ -470,6 +471,57 @@ class TestDeviceLink : public QObject {
         const io::SessionManifest m = io::readManifest(session.toStdString() + "/manifest.json");
         QCOMPARE(QString::fromStdString(m.devices.at(0).identity),
                  QString("mavlink-uid:000000005eed0042"));
+    }
+
+    // A new user's walk: a board and a reference device recorded for 4 s (too short to align
+    // their clocks, so the manifest says "refused"), and `evaluate` scored the filter against
+    // the board's own in-stream attitude as if it were the reference, without a word. A
+    // reference that could not be aligned is no reference: the session opens without one, and
+    // evaluate refuses with the reason.
+    void aReferenceThatCouldNotBeAlignedIsNotScored() {
+        auto board = startBoard({"--pty", "--protocol", "native", "--scenario", "static",
+                                 "--sensor", "calibrated", "--reference-device", "xsens",
+                                 "--wait-for-reader", "--duration", "30"});
+        const QString board_pty = board->path;
+        QString reference_pty;
+        while (!board->process.canReadLine() && board->process.waitForReadyRead(10000)) {
+        }
+        reference_pty = QString::fromUtf8(board->process.readLine()).trimmed();
+        QVERIFY2(reference_pty.startsWith("/dev/"), qPrintable(reference_pty));
+        QTemporaryDir dir;
+        const QString session = dir.filePath("short");
+        QProcess rec;
+        rec.start(IMUWB_CLI,
+                  {"record", "--port", "board=" + board_pty, "--port", "ref=" + reference_pty,
+                   "--reference", "ref", "--seconds", "4", "-o", session});
+        QVERIFY(rec.waitForFinished(60000));
+        board->process.kill();
+        board->process.waitForFinished(5000);
+        QVERIFY2(rec.exitCode() == 0, rec.readAllStandardError().constData());
+        const io::SessionManifest m = io::readManifest(session.toStdString() + "/manifest.json");
+        QVERIFY(m.alignment("ref") && !m.alignment("ref")->refused.empty());
+        // The board's stream carries an attitude of its own (the simulated board's truth).
+        const Session board_alone =
+            io::readSessionCsv(session.toStdString() + "/" + m.board().csv());
+        QVERIFY(!board_alone.reference.empty());
+        const Session opened = io::loadSession(session.toStdString());
+        QVERIFY(opened.reference.empty());
+        // The GUI's replay says why it has none ("replaying ... (reference: none: ...)").
+        device::ReplaySession replay;
+        replay.open(session);
+        QVERIFY2(QString::fromStdString(replay.referenceDescription())
+                     .startsWith("none: the reference device ref (xsens on "),
+                 replay.referenceDescription().c_str());
+        QProcess evaluate;
+        evaluate.start(IMUWB_CLI, {"evaluate", session, "--json"});
+        QVERIFY(evaluate.waitForFinished(60000));
+        const QString err = QString::fromUtf8(evaluate.readAllStandardError());
+        QCOMPARE(evaluate.exitCode(), 1);
+        QVERIFY(evaluate.readAllStandardOutput().isEmpty());
+        QVERIFY2(err.contains("the reference device ref (xsens on " + reference_pty +
+                              ") was not aligned with the board") &&
+                     err.contains("at least 12.0 s are needed"),
+                 qPrintable(err));
     }
 
     void twoDevicesAreRecordedIntoOneSession() {

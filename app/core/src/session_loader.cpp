@@ -85,8 +85,12 @@ Session loadMultiDeviceSession(const std::string& path) {
     const std::string who = ref_device->name + " (" + ref_device->protocol + " on " +
                             (ref_device->port.empty() ? "?" : ref_device->port) + ")";
     if (!a.refused.empty()) {
+        // The reference is the reference device's: an attitude in the board's own stream (its
+        // firmware's estimate) is not scored in its place.
+        board.reference.clear();
         board.setMetadata("reference_alignment", "refused: " + a.refused);
-        board.setMetadata("reference_device", who + ", not aligned: " + a.refused);
+        board.setMetadata("reference_device",
+                          who + " was not aligned with the board: " + a.refused);
         return board;
     }
     board.reference = alignedReferenceAtBoard(board, reference, a);

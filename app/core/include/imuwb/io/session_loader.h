@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Opens any supported session input by its file name: .csv (session_csv.h), .mat (BROAD,
-// broad_dataset.h).
+// broad_dataset.h), .ulg and .tlog (flight logs), a multi-device session's folder (its
+// manifest.json, session_manifest.h). A multi-device session opens as its board's, with the
+// reference device's attitude aligned to it as the reference; when that alignment was refused
+// it has no reference (not the board's own in-stream attitude), and the metadata
+// `reference_alignment` ("refused: WHY") and `reference_device` say so.
 
 #include <string>
 

@@ -41,7 +41,8 @@ class ReplaySession : public QObject {
     const Session& session() const { return session_; }
     // What the reference is, in words for the user: the file's own description (the session
     // metadata "truth" or "reference": "optical motion capture ...", "PX4's EKF2 ..."), else
-    // "true attitude" or "recorded reference"; "" without one.
+    // "true attitude" or "recorded reference"; "" without one, or "none: WHY" when the file
+    // says why it has none (a reference device that could not be aligned).
     const std::string& referenceDescription() const { return reference_description_; }
     double startSeconds() const;
     double endSeconds() const;
