@@ -131,17 +131,15 @@ AttitudeView::AttitudeView(const QString& model_path, QWidget* parent) : VtkView
     nose_ = nose;
     body_axes_ = body_axes;
 
-    // World axes: N, E, D.
+    // World axes: N, E, D, unlabelled. Labelled, their N and D sat on the board's F and D
+    // whenever the board was near level and north (a new user's walk: "F/R/D overlap N/D");
+    // the earth's directions are named by the heading marks at the ground's edge, and down by
+    // the ground.
     vtkNew<vtkAxesActor> axes;
     axes->SetTotalLength(0.9, 0.9, 0.9);
-    axes->SetXAxisLabelText("N");
-    axes->SetYAxisLabelText("E");
-    axes->SetZAxisLabelText("D");
+    axes->AxisLabelsOff();
     axes->SetShaftTypeToCylinder();
     axes->SetCylinderRadius(0.01);
-    for (vtkCaptionActor2D* c : {axes->GetXAxisCaptionActor2D(), axes->GetYAxisCaptionActor2D(),
-                                 axes->GetZAxisCaptionActor2D()})
-        c->GetCaptionTextProperty()->SetFontSize(14);
     ren->AddActor(axes);
 
     // The ground, 0.5 below the board (down is +z), as a grid.

@@ -3,12 +3,11 @@
 // The live 3-D attitude: the board model (resources/models/board.obj, body frame FRD) turned by
 // the estimate as a solid with an orange nose cone at its front and its own labelled axes
 // (F, R, D), by the reference as a ghost outline drawn 4 % larger (edges, not surfaces: two
-// coincident surfaces z-fight, the normal case after calibration), over NED world
-// axes, a ground grid and heading marks, with roll / pitch / yaw written in a corner (its font
-// scaled by the screen's device pixel ratio). The scene's
-// coordinates are NED themselves (frames.h), the camera's up is -D. set*() only store: the
-// widget redraws at the display rate (vtk_view.h's redraw timer, 60 Hz at most), never per
-// sample.
+// coincident surfaces z-fight, the normal case after calibration), over unlabelled NED world
+// axes (red N, green E, blue D), a ground grid and heading marks N E S W, with roll / pitch / yaw
+// written in a corner (its font scaled by the screen's device pixel ratio). The scene's coordinates
+// are NED themselves (frames.h), the camera's up is -D. set*() only store: the widget redraws at
+// the display rate (vtk_view.h's redraw timer, 60 Hz at most), never per sample.
 
 #include <optional>
 
