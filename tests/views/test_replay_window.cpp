@@ -287,6 +287,39 @@ class TestReplayWindow : public QObject {
         live.close();
     }
 
+    // Looked at in a screenshot (MotionCal board on a pty, 1300 x 850): the Source row's
+    // two-line text ("PJRC/NXP's Raw: scale (8192 counts per 9.80665 m/s^2), recognised from
+    // the stream") was cut through its second line. The row is as tall as its text.
+    void theSourceRowShowsItsWholeText() {
+        QProcess board;
+        const QString pty =
+            startBoard(board, {"--protocol", "motioncal", "--rate", "100", "--wait-for-reader"});
+        QVERIFY(!pty.isEmpty());
+        device::LiveSession live;
+        device::ReplaySession replay;
+        views::MainWindow window(live, replay);
+        window.setUnattended(true);
+        window.resize(1300, 850);
+        window.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&window));
+        window.connectTo(pty, "motioncal");
+        QLabel* source = nullptr;
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                for (QLabel* l : window.findChildren<QLabel*>())
+                    if (l->text().contains("recognised from the stream")) source = l;
+                return source != nullptr;
+            }(),
+            10000);
+        QTest::qWait(200);  // the layout follows the text on the next pass
+        QVERIFY2(source->height() >= source->heightForWidth(source->width()),
+                 qPrintable(QString("%1 px tall, its text needs %2 at %3 px wide")
+                                .arg(source->height())
+                                .arg(source->heightForWidth(source->width()))
+                                .arg(source->width())));
+        live.close();
+    }
+
     // Issue 14: the MAVLink vehicle and signing key are choices in the connection panel. A key
     // that is not 64 hex digits is refused before connecting (unattended: on stderr); with the
     // board's key the Source row says the signatures verified.

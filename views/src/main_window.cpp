@@ -670,6 +670,11 @@ void MainWindow::updateStatistics() {
     if (!s.device_identity.empty())
         source += "; board " + QString::fromStdString(s.device_identity);
     source_->setText(source);
+    // The dock does not follow a wrapped label's height for its width: without a minimum the
+    // row kept the one line of "-" and cut the second (measured at 1300 x 850).
+    if (const int needed = source_->heightForWidth(source_->width());
+        needed > 0 && needed != source_->minimumHeight())
+        source_->setMinimumHeight(needed);
     if (wizard_ && wizard_->boardId().isEmpty() && !s.device_identity.empty())
         wizard_->setBoardId(QString::fromStdString(s.device_identity));
     if (session_.recording())
