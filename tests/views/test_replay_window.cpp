@@ -191,6 +191,15 @@ class TestReplayWindow : public QObject {
         const QString delay =
             QString::asprintf("magnetometer %.1f ms", *learned->mag_delay_s * 1e3);
         QVERIFY2(text.contains(delay), qPrintable(delay + " not in: " + text));
+        // Seen in a screenshot: a delay of -0.04 ms read "magnetometer -0.0 ms behind the gyro".
+        {
+            device::LearnedState tiny;
+            tiny.mag_delay_s = -4e-5;
+            panel->showLearned({tiny, std::nullopt});
+            QVERIFY2(panel->learnedText().contains("magnetometer 0.0 ms behind") &&
+                         !panel->learnedText().contains("-0.0"),
+                     qPrintable(panel->learnedText()));
+        }
         // Without the comparison, once the trial has run again, the panel speaks of robust alone.
         panel->setFilter(1, "");
         QVERIFY(settled(replay));

@@ -146,13 +146,16 @@ bool FilterPanel::useProfileGyroNoise(int slot) {
 }
 
 namespace {
+// Rounded to `decimals` first, so that -0.001 is written 0.00 and not -0.00 (+ 0.0 turns -0 to 0).
+double printable(double x, int decimals) {
+    const double step = std::pow(10.0, decimals);
+    return std::round(x * step) / step + 0.0;
+}
+
 QString signedTriple(const Vec3& v, double factor, int decimals) {
     QStringList parts;
-    const double step = std::pow(10.0, decimals);
-    // Rounded first, so that -0.001 is written 0.00 and not -0.00.
     for (int i = 0; i < 3; ++i)
-        parts << QString::asprintf("%+.*f", decimals,
-                                   std::round(v(i) * factor * step) / step + 0.0);
+        parts << QString::asprintf("%+.*f", decimals, printable(v(i) * factor, decimals));
     return parts.join(" ");
 }
 }  // namespace
@@ -168,7 +171,7 @@ void FilterPanel::showLearned(const std::array<std::optional<device::LearnedStat
                          " °/s";
         if (s.mag_delay_s)
             parts << QString::asprintf("magnetometer %.1f ms behind the gyro",
-                                       *s.mag_delay_s * 1e3);
+                                       printable(*s.mag_delay_s * 1e3, 1));
         if (s.gyro_scale) parts << "gyro scale " + signedTriple(*s.gyro_scale, 100.0, 2) + " %";
         lines << "<b>" + filterName(slot).toHtmlEscaped() + "</b>: " +
                      (parts.isEmpty() ? QString("integrates the gyro, learns nothing")
