@@ -37,8 +37,8 @@ Json accelerometerQualityJson(const calib::AccelerometerQuality& q) {
     return Json{{"poses", q.poses},
                 {"parameters", q.parameters},
                 {"aic_6", q.aic_6},
-                {"aic_9", q.aic_9},
-                {"model_choice", "AIC"},
+                {"aic_9", std::isfinite(q.aic_9) ? Json(q.aic_9) : Json(nullptr)},
+                {"model_choice", "AICc"},
                 {"residual_rms_mg", q.residual_rms_mg},
                 {"condition_number", q.condition_number},
                 {"gaps", q.gaps}};
@@ -132,13 +132,26 @@ void printAccelerometer(const calib::AccelerometerFit& fit) {
     const calib::AccelerometerCalibration& c = fit.calibration;
     const calib::AccelerometerQuality& q = fit.quality;
     constexpr double mg = kStandardGravity_mps2 / 1000.0, deg = kDegPerRad;
-    std::printf("accelerometer: %zu still poses, %d-parameter model by AIC (6: %.1f, 9: %.1f)\n",
-                q.poses, q.parameters, q.aic_6, q.aic_9);
-    for (int i = 0; i < 3; ++i)
+    if (std::isfinite(q.aic_9))
         std::printf(
-            "  %c: bias %8.3f +- %.3f mg   scale %.5f +- %.5f   misalignment %7.4f +- %.4f deg\n",
-            "xyz"[i], c.bias_mps2(i) / mg, c.bias_sigma_mps2(i) / mg, c.scale(i), c.scale_sigma(i),
-            c.misalignment_rad(i) * deg, c.misalignment_sigma_rad(i) * deg);
+            "accelerometer: %zu still poses, %d-parameter model by AICc (6: %.1f, 9: %.1f)\n",
+            q.poses, q.parameters, q.aic_6, q.aic_9);
+    else
+        std::printf(
+            "accelerometer: %zu still poses, 6-parameter model (no misalignment: 11 distinct "
+            "poses are needed to fit it)\n",
+            q.poses);
+    for (int i = 0; i < 3; ++i) {
+        std::printf("  %c: bias %8.3f +- %.3f mg   scale %.5f +- %.5f   ", "xyz"[i],
+                    c.bias_mps2(i) / mg, c.bias_sigma_mps2(i) / mg, c.scale(i), c.scale_sigma(i));
+        // The 6-parameter model holds it at 0: that is no measurement of it (+- 0.0000 read
+        // as one).
+        if (q.parameters == 9)
+            std::printf("misalignment %7.4f +- %.4f deg\n", c.misalignment_rad(i) * deg,
+                        c.misalignment_sigma_rad(i) * deg);
+        else
+            std::printf("misalignment not fitted\n");
+    }
     std::printf("  residual %.3f mg RMS, condition %.3g\n", q.residual_rms_mg, q.condition_number);
     for (const auto& g : q.gaps) std::printf("  hint: %s\n", g.c_str());
 }

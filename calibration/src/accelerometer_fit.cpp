@@ -6,6 +6,7 @@
 #include <Eigen/Eigenvalues>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "fit_statistics.h"
 #include "imuwb/calib/sphere_coverage.h"
@@ -36,7 +37,11 @@ struct ModelFit {
     double condition = 0.0;
 };
 
-ModelFit fitModel(const std::vector<Vec3>& means, double g, bool misalignment) {
+// residual_floor: the variance a residual has from the sensor's noise alone (the poses' means
+// are not exact); the residuals' own variance is taken when larger, and it is the only one
+// when no residual is left over (as many poses as parameters).
+ModelFit fitModel(const std::vector<Vec3>& means, double g, bool misalignment,
+                  double residual_floor) {
     ModelFit f;
     ceres::Problem problem;
     for (const Vec3& a : means)
@@ -56,9 +61,9 @@ ModelFit fitModel(const std::vector<Vec3>& means, double g, bool misalignment) {
         throw CalibrationRefused("the accelerometer fit did not converge: " + summary.message);
     f.rss = 2.0 * summary.final_cost;
     const int p = misalignment ? 9 : 6;
-    const double s2 = means.size() > static_cast<std::size_t>(p)
-                          ? f.rss / static_cast<double>(means.size() - p)
-                          : 0.0;
+    const double s2 = std::max(residual_floor, means.size() > static_cast<std::size_t>(p)
+                                                   ? f.rss / static_cast<double>(means.size() - p)
+                                                   : 0.0);
     std::vector<const double*> blocks = {f.b.data(), f.k.data()};
     if (misalignment) blocks.push_back(f.m.data());
     if (const auto c = scaledCovariance(problem, blocks, s2))
@@ -97,15 +102,30 @@ AccelerometerFit fitAccelerometer(const std::vector<StillInterval>& poses,
         for (const auto& g : out.quality.gaps) why += "; " + g;
         throw CalibrationRefused(why + ": hold the board still in more orientations");
     }
-    const ModelFit six = fitModel(means, o.gravity_mps2, false);
-    const ModelFit nine = fitModel(means, o.gravity_mps2, true);
+    // A residual's variance from the sensor's noise alone: a pose's mean of N samples with a
+    // per-axis variance v is off by v / N along gravity, and the residual is a fraction of g.
+    double residual_floor = 0.0;
+    for (const StillInterval& iv : poses)
+        residual_floor +=
+            iv.acc_variance_mps2sq / (static_cast<double>(iv.last - iv.first + 1) * o.gravity_mps2 *
+                                      o.gravity_mps2 * static_cast<double>(poses.size()));
     const double n = static_cast<double>(means.size());
+    // AICc (Hurvich and Tsai 1989): AIC + 2p(p + 1) / (n - p - 1), defined for n > p + 1. With
+    // fewer poses to spare a model fits them exactly, its residual says nothing of it, and AIC
+    // always took the larger model (8 poses gave 9 parameters, misalignment 8.6 deg off, every
+    // sigma 0). So the nine-parameter model is a candidate only with p + 2 = 11 distinct poses.
     // A floor on the RSS keeps the logarithm finite for noise-free data.
-    auto aic = [&](const ModelFit& f, int p) {
-        return n * std::log(std::max(f.rss, 1e-30) / n) + 2.0 * p;
+    auto aicc = [&](const ModelFit& f, int p) {
+        return n * std::log(std::max(f.rss, 1e-30) / n) + 2.0 * p +
+               2.0 * p * (p + 1) / std::max(n - p - 1, 1.0);
     };
-    out.quality.aic_6 = aic(six, 6);
-    out.quality.aic_9 = aic(nine, 9);
+    const ModelFit six = fitModel(means, o.gravity_mps2, false, residual_floor);
+    out.quality.aic_6 = aicc(six, 6);
+    constexpr std::size_t kNineParameterPoses = 11;
+    const bool nine_candidate = distinct >= kNineParameterPoses;
+    const ModelFit nine =
+        nine_candidate ? fitModel(means, o.gravity_mps2, true, residual_floor) : ModelFit{};
+    out.quality.aic_9 = nine_candidate ? aicc(nine, 9) : std::numeric_limits<double>::infinity();
     const bool use_nine = out.quality.aic_9 < out.quality.aic_6;
     const ModelFit& f = use_nine ? nine : six;
     out.quality.parameters = use_nine ? 9 : 6;

@@ -116,8 +116,18 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     StillDetection out;
     const std::size_t n = s.size();
     if (n < 3) return out;
-    const double dt = (s.back().t_s - s.front().t_s) / static_cast<double>(n - 1);
+    // The median step, not the mean: a gap in the times (a board that stopped sending, two
+    // files joined) made the mean 13 times the real step and the windows as many times short.
+    std::vector<double> steps(n - 1);
+    for (std::size_t i = 0; i + 1 < n; ++i) steps[i] = s[i + 1].t_s - s[i].t_s;
+    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                     steps.end());
+    const double dt = steps[steps.size() / 2];
     if (!(dt > 0.0)) return out;
+    // A step this many times the usual one is a gap: nothing is known of what the board did in
+    // it, so no rest spans it (a sample or two lost is not one).
+    constexpr double kGapSteps = 5.0;
+    auto gap_after = [&](std::size_t i) { return s[i + 1].t_s - s[i].t_s > kGapSteps * dt; };
     const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.5 * o.window_s / dt)));
     const auto half_rate =
         static_cast<std::size_t>(std::max(0.0, std::round(0.5 * o.rate_window_s / dt)));
@@ -185,7 +195,7 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
             continue;
         }
         std::size_t j = i;
-        while (j + 1 < n && still(j + 1)) ++j;
+        while (j + 1 < n && !gap_after(j) && still(j + 1)) ++j;
         // The interval's own field, its first half against its second: a turn the rate test
         // let through (its bias voted by turning windows, with no rest to outvote them).
         const std::size_t mid = i + (j + 1 - i) / 2;

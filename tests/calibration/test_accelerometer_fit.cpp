@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "imuwb/calib/accelerometer_fit.h"
@@ -93,4 +94,54 @@ TEST(AccelerometerFit, RefusesNaN) {
     auto intervals = detectStillIntervals(rawSixPose(1).session.samples);
     intervals[4].mean_acc_mps2.x() = std::numeric_limits<double>::quiet_NaN();
     EXPECT_THROW(fitAccelerometer(intervals), CalibrationRefused);
+}
+
+// A new user's walk: `simulate --scenario six-pose --duration 45` (8 poses) was fitted with the
+// 9-parameter model, which 8 equations cannot determine: misalignment 8.6 deg off the truth,
+// every sigma 0.0000, "residual 0.000 mg", passed. A model is a candidate only with poses to
+// spare (AICc, defined for poses > parameters + 1), and no sigma is 0 for want of a residual.
+TEST(AccelerometerFit, FewPosesDoNotBuyTheNineParameterModelOrZeroSigmas) {
+    const auto sim = rawSixPose(1);
+    const auto all = detectStillIntervals(sim.session.samples);
+    ASSERT_EQ(all.size(), 14u);
+    for (const std::size_t kept : {6u, 7u, 8u, 9u, 10u}) {
+        // The first `kept` poses of six-pose: the six faces first, then the tilted ones.
+        const std::vector<StillInterval> poses(all.begin(), all.begin() + kept);
+        const AccelerometerFit fit = fitAccelerometer(poses);
+        EXPECT_EQ(fit.quality.parameters, 6) << kept << " poses";
+        const AccelerometerCalibration& c = fit.calibration;
+        for (int i = 0; i < 3; ++i) {
+            EXPECT_GT(c.bias_sigma_mps2(i), 0.0) << kept << " poses, axis " << i;
+            EXPECT_GT(c.scale_sigma(i), 0.0) << kept << " poses, axis " << i;
+        }
+    }
+    // Eleven and more: the nine-parameter model is a candidate (chosen with the fourteen,
+    // RecoversBiasScaleAndMisalignment); with ten it is not.
+    const std::vector<StillInterval> eleven(all.begin(), all.begin() + 11),
+        ten(all.begin(), all.begin() + 10);
+    EXPECT_TRUE(std::isfinite(fitAccelerometer(eleven).quality.aic_9));
+    EXPECT_FALSE(std::isfinite(fitAccelerometer(ten).quality.aic_9));
+}
+
+// A new user's walk: the times of a six-pose recording shifted by +1000 s from row 4000 on (a
+// board that stopped sending, or a file joined from two) gave "1056.2 s still (5633
+// samples)": the gap counted as rest, the window lengths came from the mean step (13 times
+// the real one), and `calibrate gyro` fitted its noise model through it. No still interval
+// spans a gap; the rest is found as without it.
+TEST(StillDetection, AGapInTheTimesIsNoRest) {
+    const auto sim = rawSixPose(1);
+    std::vector<ImuSample> gapped = sim.session.samples;
+    for (std::size_t i = 4000; i < gapped.size(); ++i) gapped[i].t_s += 1000.0;
+    const auto plain = detectStillIntervals(sim.session.samples);
+    const auto intervals = detectStillIntervals(gapped);
+    double plain_still_s = 0.0, still_s = 0.0;
+    for (const auto& iv : plain) plain_still_s += iv.t_end_s - iv.t_begin_s;
+    for (const auto& iv : intervals) {
+        EXPECT_FALSE(iv.first < 4000 && iv.last >= 4000)
+            << "an interval spans the gap: " << iv.t_begin_s << " .. " << iv.t_end_s << " s";
+        EXPECT_LT(iv.t_end_s - iv.t_begin_s, 60.0);
+        still_s += iv.t_end_s - iv.t_begin_s;
+    }
+    EXPECT_GE(intervals.size(), plain.size());
+    EXPECT_NEAR(still_s, plain_still_s, 3.0);
 }
