@@ -18,6 +18,7 @@ Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
                 {"samples_used", q.samples_used},
                 {"samples_held_out", q.samples_held_out},
                 {"samples_rejected_as_outliers", q.samples_rejected},
+                {"samples_far_off_dropped", q.samples_far_off},
                 {"loss", q.loss},
                 {"uncertainty", q.uncertainty},
                 {"residual_rms_pct_field", q.residual_rms_pct},
@@ -109,6 +110,11 @@ void printMagnetometer(const calib::MagnetometerFit& fit) {
         "magnetometer: %zu samples, %zu used after thinning, %zu held out, %zu outliers dropped "
         "(loss %s)\n",
         q.samples_in, q.samples_used, q.samples_held_out, q.samples_rejected, q.loss.c_str());
+    if (q.samples_far_off > 0)
+        std::printf(
+            "  %zu readings more than 5 times the field from its centre dropped first (a "
+            "glitch on the line?)\n",
+            q.samples_far_off);
     for (int i = 0; i < 3; ++i)
         std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),
                     c.hard_iron_sigma_uT(i));

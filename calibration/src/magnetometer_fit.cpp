@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <numbers>
@@ -258,12 +259,63 @@ Bootstrap bootstrapEllipsoid(const std::vector<Vec3>& fit_set, const EllipsoidPr
         out.covariance += (p - out.mean) * (p - out.mean).transpose() / (out.runs - 1);
     return out;
 }
+
+// Readings far off the field's sphere: a glitch on the line, a reading taken as a motor
+// started. One of 2000 uT in a tumble set the centroid, the principal axes and MotionCal's
+// variance by itself ("the samples cover 5.0 %"). Distances from the component-wise median (a
+// robust centre: near the sphere's centre unless the coverage is one-sided, and then still
+// within the covered part) against their median D; a reading beyond 5 D is no calibration's
+// error (from a point of a covered cap, a reading of the cap is within its chord, under 3 D).
+// More than a tenth of them is no glitch (a unit mixed up, a sensor failing): refused.
+std::vector<Vec3> withoutFarOff(const std::vector<Vec3>& readings, std::size_t& far_off) {
+    far_off = 0;
+    if (readings.empty()) return readings;
+    const auto median = [](std::vector<double> v) {
+        const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+        std::nth_element(v.begin(), mid, v.end());
+        return *mid;
+    };
+    Vec3 centre;
+    for (int k = 0; k < 3; ++k) {
+        std::vector<double> c;
+        c.reserve(readings.size());
+        for (const Vec3& m : readings) c.push_back(m(k));
+        centre(k) = median(c);
+    }
+    std::vector<double> distance;
+    distance.reserve(readings.size());
+    for (const Vec3& m : readings) distance.push_back((m - centre).norm());
+    const double d = median(distance);
+    constexpr double kFarOffFactor = 5.0, kMaxFarOffShare = 0.1;
+    std::vector<Vec3> kept;
+    kept.reserve(readings.size());
+    std::optional<std::size_t> first;
+    for (std::size_t i = 0; i < readings.size(); ++i) {
+        if (distance[i] > kFarOffFactor * d) {
+            ++far_off;
+            if (!first) first = i;
+        } else {
+            kept.push_back(readings[i]);
+        }
+    }
+    if (static_cast<double>(far_off) > kMaxFarOffShare * static_cast<double>(readings.size()))
+        throw CalibrationRefused(
+            std::to_string(far_off) + " of " + std::to_string(readings.size()) +
+            " magnetometer readings are more than 5 times the field's radius from its centre "
+            "(the first: sample " +
+            std::to_string(*first) + ", " + microtesla(readings[*first].norm()) +
+            "): a unit mixed up or a failing sensor, not a calibration's error");
+    return kept;
+}
 }  // namespace
 
-MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const MagnetometerFitOptions& o) {
-    for (std::size_t i = 0; i < raw.size(); ++i)
-        if (!raw[i].allFinite())
+MagnetometerFit fitMagnetometer(const std::vector<Vec3>& readings,
+                                const MagnetometerFitOptions& o) {
+    for (std::size_t i = 0; i < readings.size(); ++i)
+        if (!readings[i].allFinite())
             throw CalibrationRefused("magnetometer sample " + std::to_string(i) + " is not finite");
+    std::size_t far_off = 0;
+    const std::vector<Vec3> raw = withoutFarOff(readings, far_off);
     if (raw.size() < o.min_samples)
         throw CalibrationRefused("too few magnetometer samples: " + std::to_string(raw.size()) +
                                  " (need " + std::to_string(o.min_samples) + ")");
@@ -452,7 +504,8 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& raw, const Magnetometer
     const Vec3 cloud_centre = a.colPivHouseholderQr().solve(rhs).head<3>();
     const double count = static_cast<double>(raw.size());
     const SphereCoverage coverage = sphereCoverage(directions);
-    q.samples_in = raw.size();
+    q.samples_in = readings.size();
+    q.samples_far_off = far_off;
     q.samples_used = fit_set.size();
     q.samples_held_out = holdout.size();
     q.samples_rejected = rejected;

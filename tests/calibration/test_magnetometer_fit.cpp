@@ -84,6 +84,30 @@ TEST(MagnetometerFit, DropsSpikesAndStillMeetsTheTargets) {
     EXPECT_EQ(fitMagnetometer(mags(sim.session)).quality.samples_rejected, 0u);
 }
 
+// A new user's walk: one reading of 2000 uT (or 3000, 1e6, 1e300) in a complete tumble was
+// refused as "too little of the field's sphere: the samples cover 5.0 %", and one of 500 uT
+// failed the gate ("variance 8.1 %"): the outlier set the centroid, the principal axes and
+// MotionCal's variance figure by itself. A reading far off the field's sphere is dropped
+// before anything else and counted.
+TEST(MagnetometerFit, OneGrossOutlierDoesNotSpoilATumble) {
+    const auto sim = rawSession("tumble", 2);
+    const std::vector<Vec3> clean = mags(sim.session);
+    const MagnetometerFit reference = fitMagnetometer(clean);
+    for (const double z_uT : {500.0, 2000.0, 1e6, 1e300}) {
+        std::vector<Vec3> m = clean;
+        m[400].z() = z_uT;
+        const MagnetometerFit fit = fitMagnetometer(m);
+        EXPECT_EQ(fit.quality.samples_far_off, 1u) << z_uT;
+        EXPECT_TRUE(fit.quality.passed) << z_uT << ": " << fit.quality.verdict;
+        EXPECT_LT((fit.calibration.hard_iron_uT - reference.calibration.hard_iron_uT).norm(), 0.05)
+            << z_uT;
+        EXPECT_NEAR(fit.quality.motioncal_variance_pct, reference.quality.motioncal_variance_pct,
+                    0.05)
+            << z_uT;
+    }
+    EXPECT_EQ(reference.quality.samples_far_off, 0u);
+}
+
 TEST(MagnetometerFit, RefusesNaN) {
     auto m = mags(rawSession("tumble", 1).session);
     m[17].y() = std::numeric_limits<double>::quiet_NaN();

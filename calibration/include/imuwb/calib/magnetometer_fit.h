@@ -42,7 +42,10 @@ struct MagnetometerFitOptions {
 
 struct MagnetometerQuality {
     std::size_t samples_in = 0, samples_used = 0, samples_held_out = 0;
-    std::size_t samples_rejected = 0;      // outliers beyond max(5 robust sigmas, 2 % of the field)
+    std::size_t samples_rejected = 0;  // outliers beyond max(5 robust sigmas, 2 % of the field)
+    // Readings dropped before the fit, more than 5 times the field from its centre (a glitch:
+    // one would set the centroid and the coverage by itself); over a tenth of them is refused.
+    std::size_t samples_far_off = 0;
     double residual_rms_pct = 0.0;         // of the field, on the samples used
     double holdout_rms_pct = 0.0;          // on the held-out samples
     double coverage_percent = 0.0;         // cells hit, of 100
