@@ -112,9 +112,9 @@ void printMagnetometer(const calib::MagnetometerFit& fit) {
         q.samples_in, q.samples_used, q.samples_held_out, q.samples_rejected, q.loss.c_str());
     if (q.samples_far_off > 0)
         std::printf(
-            "  %zu readings more than 5 times the field from its centre dropped first (a "
+            "  %zu reading%s more than 5 times the field from its centre dropped first (a "
             "glitch on the line?)\n",
-            q.samples_far_off);
+            q.samples_far_off, q.samples_far_off == 1 ? "" : "s");
     for (int i = 0; i < 3; ++i)
         std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),
                     c.hard_iron_sigma_uT(i));
