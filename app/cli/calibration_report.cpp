@@ -37,7 +37,7 @@ Json magnetometerQualityJson(const calib::MagnetometerQuality& q) {
 Json accelerometerQualityJson(const calib::AccelerometerQuality& q) {
     return Json{{"poses", q.poses},
                 {"parameters", q.parameters},
-                {"aic_6", q.aic_6},
+                {"aic_6", std::isfinite(q.aic_6) ? Json(q.aic_6) : Json(nullptr)},
                 {"aic_9", std::isfinite(q.aic_9) ? Json(q.aic_9) : Json(nullptr)},
                 {"model_choice", "AICc"},
                 {"residual_rms_mg", q.residual_rms_mg},
@@ -112,8 +112,7 @@ void printMagnetometer(const calib::MagnetometerFit& fit) {
         q.samples_in, q.samples_used, q.samples_held_out, q.samples_rejected, q.loss.c_str());
     if (q.samples_far_off > 0)
         std::printf(
-            "  %zu reading%s more than 5 times the field from its centre dropped first (a "
-            "glitch on the line?)\n",
+            "  %zu reading%s far off the field's sphere dropped first (a glitch on the line?)\n",
             q.samples_far_off, q.samples_far_off == 1 ? "" : "s");
     for (int i = 0; i < 3; ++i)
         std::printf("  hard iron %c   %9.3f +- %.3f uT\n", "xyz"[i], c.hard_iron_uT(i),

@@ -116,8 +116,8 @@ AccelerometerFit fitAccelerometer(const std::vector<StillInterval>& poses,
     // sigma 0). So the nine-parameter model is a candidate only with p + 2 = 11 distinct poses.
     // A floor on the RSS keeps the logarithm finite for noise-free data.
     auto aicc = [&](const ModelFit& f, int p) {
-        return n * std::log(std::max(f.rss, 1e-30) / n) + 2.0 * p +
-               2.0 * p * (p + 1) / std::max(n - p - 1, 1.0);
+        if (n <= p + 1.0) return std::numeric_limits<double>::infinity();  // undefined
+        return n * std::log(std::max(f.rss, 1e-30) / n) + 2.0 * p + 2.0 * p * (p + 1) / (n - p - 1);
     };
     const ModelFit six = fitModel(means, o.gravity_mps2, false, residual_floor);
     out.quality.aic_6 = aicc(six, 6);

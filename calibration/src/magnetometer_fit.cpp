@@ -12,6 +12,7 @@
 #include <numbers>
 #include <optional>
 #include <random>
+#include <set>
 
 namespace imuwb::calib {
 
@@ -266,6 +267,9 @@ Bootstrap bootstrapEllipsoid(const std::vector<Vec3>& fit_set, const EllipsoidPr
 // robust centre: near the sphere's centre unless the coverage is one-sided, and then still
 // within the covered part) against their median D; a reading beyond 5 D is no calibration's
 // error (from a point of a covered cap, a reading of the cap is within its chord, under 3 D).
+// The centre and D are taken over the places the readings visit (one per 1 uT cell), not the
+// readings: a board that lay still for most of the recording put the median on its one pose,
+// D at the noise, and the whole tumble "far off" (a review's case: 200 s still, 120 s turned).
 // More than a tenth of them is no glitch (a unit mixed up, a sensor failing): refused.
 std::vector<Vec3> withoutFarOff(const std::vector<Vec3>& readings, std::size_t& far_off) {
     far_off = 0;
@@ -275,17 +279,29 @@ std::vector<Vec3> withoutFarOff(const std::vector<Vec3>& readings, std::size_t& 
         std::nth_element(v.begin(), mid, v.end());
         return *mid;
     };
+    constexpr double kCell_uT = 1.0;
+    std::set<std::array<double, 3>> cells;
+    std::vector<Vec3> places;
+    for (const Vec3& m : readings) {
+        const std::array<double, 3> cell = {std::floor(m.x() / kCell_uT),
+                                            std::floor(m.y() / kCell_uT),
+                                            std::floor(m.z() / kCell_uT)};
+        if (cells.insert(cell).second) places.push_back(m);
+    }
     Vec3 centre;
     for (int k = 0; k < 3; ++k) {
         std::vector<double> c;
-        c.reserve(readings.size());
-        for (const Vec3& m : readings) c.push_back(m(k));
+        c.reserve(places.size());
+        for (const Vec3& m : places) c.push_back(m(k));
         centre(k) = median(c);
     }
+    std::vector<double> place_distance;
+    place_distance.reserve(places.size());
+    for (const Vec3& m : places) place_distance.push_back((m - centre).norm());
+    const double d = median(place_distance);
     std::vector<double> distance;
     distance.reserve(readings.size());
     for (const Vec3& m : readings) distance.push_back((m - centre).norm());
-    const double d = median(distance);
     constexpr double kFarOffFactor = 5.0, kMaxFarOffShare = 0.1;
     std::vector<Vec3> kept;
     kept.reserve(readings.size());
@@ -301,9 +317,9 @@ std::vector<Vec3> withoutFarOff(const std::vector<Vec3>& readings, std::size_t& 
     if (static_cast<double>(far_off) > kMaxFarOffShare * static_cast<double>(readings.size()))
         throw CalibrationRefused(
             std::to_string(far_off) + " of " + std::to_string(readings.size()) +
-            " magnetometer readings are more than 5 times the field's radius from its centre "
-            "(the first: sample " +
-            std::to_string(*first) + ", " + microtesla(readings[*first].norm()) +
+            " magnetometer readings are more than 5 times the cloud's median distance (" +
+            microtesla(d) + ") from its median (the first: reading " + std::to_string(*first) +
+            ", " + microtesla(distance[*first]) + " away" +
             "): a unit mixed up or a failing sensor, not a calibration's error");
     return kept;
 }

@@ -118,16 +118,26 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     if (n < 3) return out;
     // The median step, not the mean: a gap in the times (a board that stopped sending, two
     // files joined) made the mean 13 times the real step and the windows as many times short.
-    std::vector<double> steps(n - 1);
-    for (std::size_t i = 0; i + 1 < n; ++i) steps[i] = s[i + 1].t_s - s[i].t_s;
-    std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                     steps.end());
-    const double dt = steps[steps.size() / 2];
+    // Steps under 10 us are left out: a board clock coarser than its rate has its ties broken
+    // by 1 us (SampleClock), and those would make the median 1 us.
+    constexpr double kMinStep_s = 1e-5;
+    std::vector<double> steps;
+    steps.reserve(n - 1);
+    for (std::size_t i = 0; i + 1 < n; ++i)
+        if (s[i + 1].t_s - s[i].t_s > kMinStep_s) steps.push_back(s[i + 1].t_s - s[i].t_s);
+    double dt = (s.back().t_s - s.front().t_s) / static_cast<double>(n - 1);
+    if (!steps.empty()) {
+        std::nth_element(steps.begin(),
+                         steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                         steps.end());
+        dt = steps[steps.size() / 2];
+    }
     if (!(dt > 0.0)) return out;
-    // A step this many times the usual one is a gap: nothing is known of what the board did in
-    // it, so no rest spans it (a sample or two lost is not one).
-    constexpr double kGapSteps = 5.0;
-    auto gap_after = [&](std::size_t i) { return s[i + 1].t_s - s[i].t_s > kGapSteps * dt; };
+    // A step this many times the usual one, and over 0.1 s, is a gap: nothing is known of what
+    // the board did in it, so no rest spans it (a few samples lost to a USB hiccup are not one).
+    constexpr double kGapSteps = 5.0, kMinGap_s = 0.1;
+    const double gap_s = std::max(kGapSteps * dt, kMinGap_s);
+    auto gap_after = [&](std::size_t i) { return s[i + 1].t_s - s[i].t_s > gap_s; };
     const auto half = static_cast<std::size_t>(std::max(1.0, std::round(0.5 * o.window_s / dt)));
     const auto half_rate =
         static_cast<std::size_t>(std::max(0.0, std::round(0.5 * o.rate_window_s / dt)));

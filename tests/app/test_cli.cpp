@@ -489,6 +489,14 @@ class TestCli : public QObject {
             QCOMPARE(r.code, 1);
             QVERIFY2(r.err.contains(words) && !r.err.contains("inf"), qPrintable(r.err));
         }
+        // A review's case: a session naming a reference device without an alignment verdict
+        // (metadata a user can write) crashed evaluate (exit 139); it is scored as any other.
+        QFile plain(session), named(dir.filePath("named.csv"));
+        QVERIFY(plain.open(QIODevice::ReadOnly) && named.open(QIODevice::WriteOnly));
+        named.write("# reference_device: x\n" + plain.readAll());
+        named.close();
+        r = cli({"evaluate", named.fileName()});
+        QVERIFY2(r.code == 0, qPrintable(QString::number(r.code) + ": " + r.err));
     }
 
     // Without a magnetometer the filters run in 6D and the heading is scored relative to the

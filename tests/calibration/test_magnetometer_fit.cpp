@@ -108,6 +108,22 @@ TEST(MagnetometerFit, OneGrossOutlierDoesNotSpoilATumble) {
     EXPECT_EQ(reference.quality.samples_far_off, 0u);
 }
 
+// A review's case: the board lay still for 200 s before it was turned for 120 s. The median of
+// the readings sat on the still pose, and the whole tumble was refused as "far off". The far-off
+// test goes by the places the readings visit, not by how long they stay.
+TEST(MagnetometerFit, ALongRestBeforeTheTumbleIsNotFarOff) {
+    const std::vector<Vec3> tumble = mags(rawSession("tumble", 2).session);
+    std::vector<Vec3> m = mags(rawSession("static", 2, 200.0).session);
+    const std::size_t still = m.size();
+    m.insert(m.end(), tumble.begin(), tumble.end());
+    ASSERT_GT(still, tumble.size());
+    const MagnetometerFit fit = fitMagnetometer(m);
+    EXPECT_EQ(fit.quality.samples_far_off, 0u);
+    EXPECT_LT(
+        (fit.calibration.hard_iron_uT - fitMagnetometer(tumble).calibration.hard_iron_uT).norm(),
+        0.5);
+}
+
 TEST(MagnetometerFit, RefusesNaN) {
     auto m = mags(rawSession("tumble", 1).session);
     m[17].y() = std::numeric_limits<double>::quiet_NaN();

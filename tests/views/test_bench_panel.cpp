@@ -43,7 +43,7 @@ class TestBenchPanel : public QObject {
         // Refused, naming the input, and nothing added.
         QVERIFY(panel.addBoard(mavlink_pty, "auto").contains("already open"));
         QVERIFY(panel.addBoard("/dev/null", "auto", "no spaces").contains("board id"));
-        QVERIFY(panel.addBoard("/dev/null", "auto", {}, 50).contains("baud"));
+        QVERIFY(panel.addBoard("/dev/null", "auto", {}, 40).contains("baud"));
         QVERIFY(panel.addBoard("/dev/null", "nmea").contains("nmea"));
         QCOMPARE(boards.count(), 2);
         // A port that does not open is added (it is retried, as the main connection is), and

@@ -489,7 +489,7 @@ void CalibrationWizard::refreshAccelerometer() {
     if (const auto& fit = accelerometer_.fit()) {
         const auto& a = fit->calibration;
         acc_fit_->setText(
-            QString("fit (%1 parameters, by AIC): residual %2 mg RMS over %3\n"
+            QString("fit (%1 parameters, by AICc): residual %2 mg RMS over %3\n"
                     "bias (%4, %5, %6) m/s², scale (%7, %8, %9)")
                 .arg(fit->quality.parameters)
                 .arg(fit->quality.residual_rms_mg, 0, 'f', 2)
@@ -866,9 +866,17 @@ void CalibrationWizard::showResults() {
         for (int i = 0; i < 3; ++i)
             row(QString("accelerometer scale %1").arg(xyz[i]), a.scale(i), a.scale_sigma(i), "-",
                 7);
-        for (int i = 0; i < 3; ++i)
-            row(QString("accelerometer misalignment %1").arg(i + 1), a.misalignment_rad(i) * kDeg,
-                a.misalignment_sigma_rad(i) * kDeg, "°");
+        // The 6-parameter model holds it at 0 with no sigma: no measurement, so no "0 ± 0".
+        if (a.misalignment_rad.isZero(0.0) && a.misalignment_sigma_rad.isZero(0.0)) {
+            const int r = parameters_->rowCount();
+            parameters_->insertRow(r);
+            parameters_->setItem(r, 0, new QTableWidgetItem("accelerometer misalignment"));
+            parameters_->setItem(r, 1, new QTableWidgetItem("not fitted (11 poses needed)"));
+        } else {
+            for (int i = 0; i < 3; ++i)
+                row(QString("accelerometer misalignment %1").arg(i + 1),
+                    a.misalignment_rad(i) * kDeg, a.misalignment_sigma_rad(i) * kDeg, "°");
+        }
     }
     if (p.gyroscope) {
         const auto& g = *p.gyroscope;

@@ -79,7 +79,7 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
         result.accelerometer = run(accelerometer.samples(), request, "accelerometer");
         if (result.accelerometer) result.accelerometer->accelerometer = *fit;
         char text[160];
-        std::snprintf(text, sizeof text, "%d parameters by AIC, residual %.2f mg RMS",
+        std::snprintf(text, sizeof text, "%d parameters by AICc, residual %.2f mg RMS",
                       fit->quality.parameters, fit->quality.residual_rms_mg);
         result.notes.push_back("accelerometer: the step's fit, " +
                                counted(fit->quality.poses, "pose") + ", " + text);

@@ -23,8 +23,9 @@ struct AccelerometerFitOptions {
 struct AccelerometerQuality {
     std::size_t poses = 0;
     int parameters = 0;  // 6 or 9, the model chosen
-    // AICc of the 6- and 9-parameter models; aic_9 is infinite when fewer than 11 distinct
-    // poses leave the nine parameters no residual to be judged by (not a candidate then).
+    // AICc of the 6- and 9-parameter models; infinite where undefined (n <= p + 1: 6 or 7
+    // poses for the six), and aic_9 also when fewer than 11 distinct poses make the nine no
+    // candidate.
     double aic_6 = 0.0, aic_9 = 0.0;
     double residual_rms_mg = 0.0;
     double condition_number = 0.0;  // column-scaled J^T J

@@ -43,8 +43,9 @@ struct MagnetometerFitOptions {
 struct MagnetometerQuality {
     std::size_t samples_in = 0, samples_used = 0, samples_held_out = 0;
     std::size_t samples_rejected = 0;  // outliers beyond max(5 robust sigmas, 2 % of the field)
-    // Readings dropped before the fit, more than 5 times the field from its centre (a glitch:
-    // one would set the centroid and the coverage by itself); over a tenth of them is refused.
+    // Readings dropped before the fit, more than 5 times the cloud's median distance from its
+    // median (over the places the readings visit, not the readings: a long rest does not set
+    // it): a glitch would set the centroid and the coverage by itself. Over a tenth is refused.
     std::size_t samples_far_off = 0;
     double residual_rms_pct = 0.0;         // of the field, on the samples used
     double holdout_rms_pct = 0.0;          // on the held-out samples
