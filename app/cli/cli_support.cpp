@@ -209,6 +209,13 @@ CalibrationOption applyCalibrationOption(const Args& args, Session& session) {
         return {};
     }
     const calib::CalibrationProfile profile = io::readCalibrationProfile(*path);
+    // Applied all the same (to look at a failed fit is why it was written), but not unsaid: the
+    // figures that follow are with a calibration that did not pass.
+    if (const std::string failed = io::failedGates(io::readQualityGates(*path)); !failed.empty())
+        std::fprintf(stderr,
+                     "warning: %s failed its quality gate: %s (applied all the same; the figures "
+                     "are with it)\n",
+                     path->c_str(), failed.c_str());
     const calib::BoardRotation rotation = applyBoardRotation(args, session, profile.board_rotation);
     const calib::Corrector correct(profile);
     for (ImuSample& s : session.samples) s = correct(s);

@@ -108,6 +108,7 @@ std::unique_ptr<AttitudeFilter> makeConfiguredFilter(
 
 // With `--calibration FILE.json`: the profile corrects every sample before a filter sees it;
 // with `--gyro-noise-from-profile` as well, its noise model is taken (UsageError without one).
+// A profile that failed its quality gate is applied, with a warning on stderr.
 CalibrationOption applyCalibrationOption(const Args& args, Session& session);
 
 // The evaluation report, human-readable or as one JSON object (keys in docs/cli.md).

@@ -1,4 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
+#include <algorithm>
 #include <cstdio>
 
 #include "cli_support.h"
@@ -7,6 +8,7 @@
 #include "imuwb/io/session_csv.h"
 #include "imuwb/io/truth_json.h"
 #include "imuwb/sim/simulator.h"
+#include "imuwb/sim/trajectory.h"
 
 namespace imuwb::cli {
 
@@ -19,6 +21,13 @@ int runSimulate(const ArgList& argv) {
         throw UsageError("unexpected argument '" + args.positional().front() + "'");
     sim::SimulationSpec spec;
     spec.scenario = args.value("scenario", spec.scenario);
+    // A wrong name is a usage error (exit 2), as every other option's is.
+    if (const std::vector<std::string> known = sim::scenarioNames();
+        std::find(known.begin(), known.end(), spec.scenario) == known.end()) {
+        std::string list;
+        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+        throw UsageError("--scenario " + spec.scenario + " is not one of " + list);
+    }
     spec.rate_hz = args.number("rate", spec.rate_hz, 1.0, 1000.0);
     spec.duration_s = args.number("duration", spec.duration_s, 0.01, 172800.0);
     const long seed = args.integer("seed", static_cast<long>(spec.seed));

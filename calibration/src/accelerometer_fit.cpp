@@ -97,8 +97,9 @@ AccelerometerFit fitAccelerometer(const std::vector<StillInterval>& poses,
     AccelerometerFit out;
     out.quality.gaps = coverage.missingAxes("gravity (down)");
     if (distinct < o.min_poses) {
-        std::string why = "only " + std::to_string(distinct) + " distinct still poses (need " +
-                          std::to_string(o.min_poses) + ")";
+        std::string why = "only " + std::to_string(distinct) + " distinct still pose" +
+                          (distinct == 1 ? "" : "s") + " (need " + std::to_string(o.min_poses) +
+                          ")";
         for (const auto& g : out.quality.gaps) why += "; " + g;
         throw CalibrationRefused(why + ": hold the board still in more orientations");
     }

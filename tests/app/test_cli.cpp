@@ -540,6 +540,11 @@ class TestCli : public QObject {
         QCOMPARE(cli({"simulate", "--scenario", "static"}).code, 2);  // no -o
         QCOMPARE(cli({"evaluate", "x.csv", "--filter", "kalman"}).code, 2);
         QCOMPARE(cli({"frobnicate"}).code, 2);
+        // A new user's walk: an unknown scenario exited 1, as if the simulation had failed.
+        const Run scenario = cli({"simulate", "--scenario", "nope", "-o", "nope.csv"});
+        QCOMPARE(scenario.code, 2);
+        QVERIFY2(scenario.err.contains("--scenario nope is not one of static, "),
+                 qPrintable(scenario.err));
         const Run r = cli({"simulate", "--bogus"});
         QCOMPARE(r.code, 2);
         QVERIFY(r.err.contains("unknown option --bogus"));

@@ -358,6 +358,19 @@ class TestCliOutputs : public QObject {
         QCOMPARE(
             cli({"export", good, "--format", "ardupilot", "-o", dir_.filePath("good.param")}).code,
             0);
+        // A new user's walk: evaluate and estimate applied a failed profile without a word. They
+        // still apply it (to look at it is why it was written) and say so.
+        for (const QStringList& applied :
+             {QStringList{"evaluate", good_session, "--calibration", poor},
+              QStringList{"estimate", good_session, "--calibration", poor, "-o",
+                          dir_.filePath("est.csv")}}) {
+            const Run r = cli(applied);
+            QVERIFY2(r.code == 0 && r.err.contains(poor + " failed its quality gate") &&
+                         r.err.contains("magnetometer"),
+                     qPrintable(applied.first() + ": " + r.err));
+        }
+        QVERIFY(
+            !cli({"evaluate", good_session, "--calibration", good}).err.contains("quality gate"));
     }
 
   private:

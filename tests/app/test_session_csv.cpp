@@ -163,8 +163,18 @@ class TestSessionCsv : public QObject {
         QCOMPARE(e.line(), std::size_t(2));
         QVERIFY(e.reason().find("'gyro_x_radps'") != std::string::npos);
         QVERIFY(e.reason().find("not allowed") != std::string::npos);
+        // A new user's walk: a sensor's NaN was told "(leave an attitude empty instead)", and
+        // an empty sensor cell is refused as well. The hint is for the attitude columns only.
+        QVERIFY2(e.reason().find("empty") == std::string::npos, e.reason().c_str());
         const auto inf = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,inf\n");
         QVERIFY(inf.reason().find("'mag_z_uT'") != std::string::npos);
+        const auto attitude = parseError(
+            "t_s,acc_x_mps2,acc_y_mps2,acc_z_mps2,gyro_x_radps,gyro_y_radps,gyro_z_radps,"
+            "mag_x_uT,mag_y_uT,mag_z_uT,ref_qw,ref_qx,ref_qy,ref_qz\n"
+            "0,0,0,-9.8,0,0,0,20,0,40,nan,0,0,0\n");
+        QVERIFY2(attitude.reason().find("'ref_qw'") != std::string::npos &&
+                     attitude.reason().find("leave it empty") != std::string::npos,
+                 attitude.reason().c_str());
     }
 
     void rejectsWrongColumnCount() {

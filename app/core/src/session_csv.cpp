@@ -223,9 +223,12 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
             if (ec != std::errc() || ptr != v.data() + v.size())
                 throw fail(columns[f],
                            "column '" + col_name + "': '" + std::string(v) + "' is not a number");
+            // The hint only where an empty cell is allowed (an attitude that is missing): an
+            // empty sensor cell is refused too.
             if (!std::isfinite(x))
                 throw fail(columns[f], "column '" + col_name + "': " + std::string(v) +
-                                           " is not allowed (leave an attitude empty instead)");
+                                           " is not allowed" +
+                                           (mayBeEmpty(slot) ? " (leave it empty instead)" : ""));
             values[slot] = x;
         }
         const std::size_t column_t = columns[field_of_slot[kT]];
