@@ -177,7 +177,7 @@ class TestCli : public QObject {
         // A tumble has one still pose (the start): the accelerometer fit is refused.
         r = cli({"calibrate", "accel", session, "-o", dir.filePath("acc.json")});
         QCOMPARE(r.code, 1);
-        QVERIFY2(r.err.contains("distinct still poses"), qPrintable(r.err));
+        QVERIFY2(r.err.contains("distinct still pose"), qPrintable(r.err));
     }
 
     // The bench workflow: accelerometer and gyro from still poses, magnetometer from a tumble
