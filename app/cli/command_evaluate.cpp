@@ -67,9 +67,7 @@ int runEvaluate(const ArgList& argv) {
     Session session = loadInput(input);
     // A multi-device session whose reference device could not be aligned has no reference
     // (session_loader.h): say so, rather than "neither a true nor a reference attitude".
-    const std::string* device = session.findMetadata("reference_device");
-    const std::string* alignment = session.findMetadata("reference_alignment");
-    if (device && alignment && alignment->rfind("refused", 0) == 0) {
+    if (const std::string* device = io::unalignedReferenceDevice(session)) {
         if (session.truth.empty() || options.reference == ReferenceChoice::Reference)
             throw std::runtime_error(input + ": the reference device " + *device +
                                      "; there is nothing to score against");

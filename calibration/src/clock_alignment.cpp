@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/calib/clock_alignment.h"
 
+#include "fit_statistics.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -134,12 +136,7 @@ RateSeries ratesFromGyro(const std::vector<double>& t_s, const std::vector<Vec3>
     const std::size_t n = std::min(t_s.size(), gyro.size());
     std::vector<double> dt;
     for (std::size_t k = 1; k < n; ++k) dt.push_back(t_s[k] - t_s[k - 1]);
-    double nominal = 0.0;
-    if (!dt.empty()) {
-        std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2),
-                         dt.end());
-        nominal = dt[dt.size() / 2];
-    }
+    const double nominal = dt.empty() ? 0.0 : median(std::move(dt));
     RateSeries out;
     for (std::size_t k = 0; k < n; ++k) {
         const double interval = k == 0 ? nominal : t_s[k] - t_s[k - 1];

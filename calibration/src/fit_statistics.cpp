@@ -4,10 +4,17 @@
 #include <ceres/ceres.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 namespace imuwb::calib {
+
+double median(std::vector<double> values) {
+    const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+    std::nth_element(values.begin(), mid, values.end());
+    return *mid;
+}
 
 double scaledConditionNumber(ceres::Problem& problem) {
     // Only the free parameters: a block held constant (the 6-parameter accelerometer model's

@@ -12,6 +12,10 @@ class Problem;
 
 namespace imuwb::calib {
 
+// The middle value (the upper one of an even count; nth_element, O(n)); `values` is taken by
+// copy. Not for an empty vector.
+double median(std::vector<double> values);
+
 // The condition number of J^T J at the current parameters, with the columns of J scaled to unit
 // norm first (Jacobi scaling) so that the figure speaks of the geometry of the data, not of the
 // parameters' units. Free parameters only.

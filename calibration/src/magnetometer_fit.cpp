@@ -274,11 +274,6 @@ Bootstrap bootstrapEllipsoid(const std::vector<Vec3>& fit_set, const EllipsoidPr
 std::vector<Vec3> withoutFarOff(const std::vector<Vec3>& readings, std::size_t& far_off) {
     far_off = 0;
     if (readings.empty()) return readings;
-    const auto median = [](std::vector<double> v) {
-        const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-        std::nth_element(v.begin(), mid, v.end());
-        return *mid;
-    };
     constexpr double kCell_uT = 1.0;
     std::set<std::array<double, 3>> cells;
     std::vector<Vec3> places;
@@ -378,9 +373,7 @@ MagnetometerFit fitMagnetometer(const std::vector<Vec3>& readings,
         std::vector<double> abs_r(fit_set.size());
         for (std::size_t i = 0; i < fit_set.size(); ++i)
             abs_r[i] = std::abs((w_first * (fit_set[i] - b_first)).norm() - 1.0);
-        std::vector<double> sorted = abs_r;
-        std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
-        const double outlier_limit = std::max(5.0 * 1.4826 * sorted[sorted.size() / 2], 0.02);
+        const double outlier_limit = std::max(5.0 * 1.4826 * median(abs_r), 0.02);
         std::vector<Vec3> inliers;
         for (std::size_t i = 0; i < fit_set.size(); ++i) {
             if (abs_r[i] <= outlier_limit) {

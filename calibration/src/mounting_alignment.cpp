@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/calib/mounting_alignment.h"
 
+#include "fit_statistics.h"
+
 #include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 #include <algorithm>
@@ -60,11 +62,7 @@ std::variant<MountingAlignment, std::string> estimateMounting(const RateSeries& 
         const double d = svd.matrixU().determinant() * svd.matrixV().determinant();
         R = svd.matrixU() * Eigen::Vector3d(1.0, 1.0, d).asDiagonal() * svd.matrixV().transpose();
         for (std::size_t k = 0; k < b.size(); ++k) residual[k] = (b[k] - R * r[k]).norm();
-        std::vector<double> sorted = residual;
-        std::nth_element(sorted.begin(),
-                         sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
-                         sorted.end());
-        const double huber = 3.0 * std::max(sorted[sorted.size() / 2], 1e-9);
+        const double huber = 3.0 * std::max(median(residual), 1e-9);
         for (std::size_t k = 0; k < b.size(); ++k)
             w[k] = residual[k] <= huber ? 1.0 : huber / residual[k];
     }

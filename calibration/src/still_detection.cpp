@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "fit_statistics.h"
+
 namespace imuwb::calib {
 
 namespace {
@@ -125,13 +127,8 @@ StillDetection detectStill(const std::vector<ImuSample>& s, const StillDetection
     steps.reserve(n - 1);
     for (std::size_t i = 0; i + 1 < n; ++i)
         if (s[i + 1].t_s - s[i].t_s > kMinStep_s) steps.push_back(s[i + 1].t_s - s[i].t_s);
-    double dt = (s.back().t_s - s.front().t_s) / static_cast<double>(n - 1);
-    if (!steps.empty()) {
-        std::nth_element(steps.begin(),
-                         steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                         steps.end());
-        dt = steps[steps.size() / 2];
-    }
+    const double dt = steps.empty() ? (s.back().t_s - s.front().t_s) / static_cast<double>(n - 1)
+                                    : median(std::move(steps));
     if (!(dt > 0.0)) return out;
     // A step this many times the usual one, and over 0.1 s, is a gap: nothing is known of what
     // the board did in it, so no rest spans it (a few samples lost to a USB hiccup are not one).

@@ -117,6 +117,12 @@ std::string lowerExtension(const std::string& path) {
 }
 }  // namespace
 
+const std::string* unalignedReferenceDevice(const Session& session) {
+    const std::string* device = session.findMetadata("reference_device");
+    const std::string* alignment = session.findMetadata("reference_alignment");
+    return device && alignment && alignment->rfind("refused", 0) == 0 ? device : nullptr;
+}
+
 bool isFlightLog(const std::string& path) {
     const std::string ext = lowerExtension(path);
     return ext == ".ulg" || ext == ".tlog";

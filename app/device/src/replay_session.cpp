@@ -51,7 +51,7 @@ void ReplaySession::open(const QString& path) {
                                    : !session_.reference.empty() ? &session_.reference
                                                                  : nullptr;
     reference_description_.clear();
-    if (const std::string* device = session_.findMetadata("reference_device"); !ref && device)
+    if (const std::string* device = io::unalignedReferenceDevice(session_); !ref && device)
         reference_description_ = "none: the reference device " + *device;
     if (ref) {
         const bool truth = ref == &session_.truth;

@@ -14,6 +14,9 @@
 namespace imuwb::io {
 
 Session loadSession(const std::string& path);
+// For a multi-device session whose reference device could not be aligned, that device and why
+// ("ref (xsens on /dev/pts/1) was not aligned with the board: clock: ..."); else nullptr.
+const std::string* unalignedReferenceDevice(const Session& session);
 // Whether loadSession() reads `path` as a flight log (.ulg, .tlog, in any case).
 bool isFlightLog(const std::string& path);
 // The extensions loadSession() accepts, for messages and file dialogs.
