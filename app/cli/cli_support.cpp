@@ -346,15 +346,6 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
     return failed;
 }
 
-void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality) {
-    const auto base = args.value("calibration");
-    if (!base) return;
-    const nlohmann::json kept = io::readQualitySection(*base);
-    if (!kept.is_object()) return;
-    for (const auto& [section, value] : kept.items())
-        if (!quality.contains(section)) quality[section] = value;
-}
-
 std::string parameterText(double value, bool integer) {
     char text[64];
     std::snprintf(text, sizeof text, integer ? "%.0f" : "%.6g", value);

@@ -69,9 +69,6 @@ Session loadInput(const std::string& path);
 std::string refuseFailedProfile(const Args& args, const std::string& profile_path,
                                 const std::vector<std::string>& sections = {});
 
-// With `--calibration BASE.json`: the base's quality sections for what the new profile keeps of
-// it unfitted (a failed magnetometer gate must not vanish because the gyro was fitted again).
-void keepBaseQuality(const Args& args, nlohmann::ordered_json& quality);
 
 // A stored parameter's value as text in its own type (flightlog::StoredParameter): an integer
 // whole (PX4's int32 device ids: %g printed 1310988 as 1.31099e+06), a float as %.6g with a

@@ -14,19 +14,116 @@ namespace imuwb::cli {
 
 namespace {
 
-// `calibrate thermal`: a still board warming through 10 K or more (thermal_fit.h); the base
-// profile's sections are kept and the thermal section is added.
-int calibrateThermal(const Args& args, const std::string& input, const std::string& out,
-                     const Session& session, calib::CalibrationProfile profile,
-                     const calib::BoardRotation& rotation) {
-    const calib::ThermalFit fit = calib::fitThermal(session.samples);
-    profile.thermal = fit.calibration;
+// The profile a fit goes into: `--calibration BASE`'s, else the profile already at -o, which is
+// then updated (a new user's walk: `calibrate accel -o board.json` after `calibrate mag -o
+// board.json` replaced the profile, and its magnetometer section was gone without a word), else
+// none. A file at -o that is not a profile is not written over.
+struct BaseProfile {
+    calib::CalibrationProfile profile;
+    std::optional<std::string> path;  // where it was read; none: a new profile
+};
+
+BaseProfile readBase(const Args& args, const std::string& out) {
+    BaseProfile at_out;
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(out, ec)) {
+        try {
+            at_out = {io::readCalibrationProfile(out), out};
+        } catch (const std::exception& e) {
+            throw std::runtime_error(out + ": not a calibration profile, so not written over (" +
+                                     e.what() + "); give another -o");
+        }
+        if (!io::readProfileSection(out, "simulation").is_null())
+            throw std::runtime_error(out +
+                                     ": a simulator's truth (it has a \"simulation\" section), "
+                                     "not a fitted profile, so not written over; give another -o");
+    }
+    if (const auto path = args.value("calibration"))
+        return {io::readCalibrationProfile(*path), *path};
+    return at_out;
+}
+
+// The board the new profile is for: --board, else the session's, else the base's. A profile at
+// -o of another board is not updated from this one's session (its sections would be mixed).
+std::string boardOfProfile(const Args& args, const Session& session, const BaseProfile& base,
+                           const std::string& input, const std::string& out) {
+    const std::string* in_session = session.findMetadata("board");
+    const std::string board = args.value("board", in_session ? *in_session : base.profile.board);
+    const bool updating = base.path && !args.value("calibration");
+    if (updating && !base.profile.board.empty() && board != base.profile.board)
+        throw std::runtime_error(out + " is the profile of board '" + base.profile.board +
+                                 "', and " +
+                                 (args.value("board") ? "--board says '" + board + "'"
+                                                      : input + " is from board '" + board + "'") +
+                                 ": give another -o to keep them apart (or --board " +
+                                 base.profile.board + " if the session is that board's)");
+    return board;
+}
+
+// The sections of a profile, by their names in the file's "quality".
+struct Sections {
+    bool magnetometer = false, accelerometer = false, gyroscope = false, gyroscope_noise = false,
+         thermal = false;
+};
+
+Sections sectionsOf(const calib::CalibrationProfile& p) {
+    return {p.magnetometer.has_value(), p.accelerometer.has_value(), p.gyroscope.has_value(),
+            p.gyroscope_noise.has_value(), p.thermal.has_value()};
+}
+
+// Writes where this run's sections came from into each one's quality (the profile's `source` is
+// the latest fit's; an updated profile's other sections came from elsewhere), keeps the base's
+// quality for the rest, and returns the names of the base's sections left as they were.
+std::vector<std::string> recordSections(nlohmann::ordered_json& j, const Sections& fitted,
+                                        const BaseProfile& base) {
+    const Sections in_base = sectionsOf(base.profile);
+    std::vector<std::string> kept;
+    const auto section = [&](bool was, bool now, const char* name, const char* said) {
+        if (now && j["quality"].contains(name)) j["quality"][name]["source"] = j["source"];
+        if (was && !now) kept.push_back(said);
+    };
+    section(in_base.magnetometer, fitted.magnetometer, "magnetometer", "magnetometer");
+    section(in_base.accelerometer, fitted.accelerometer, "accelerometer", "accelerometer");
+    section(in_base.gyroscope, fitted.gyroscope, "gyroscope", "gyroscope");
+    section(in_base.gyroscope_noise, fitted.gyroscope_noise, "gyroscope_noise", "gyro noise model");
+    section(in_base.thermal, fitted.thermal, "thermal", "thermal");
+    if (base.path) {
+        const nlohmann::json quality = io::readQualitySection(*base.path);
+        if (quality.is_object())  // a failed gate must not vanish because the gyro was refitted
+            for (const auto& [name, value] : quality.items())
+                if (!j["quality"].contains(name)) j["quality"][name] = value;
+    }
+    return kept;
+}
+
+std::string joined(const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
+    return text;
+}
+
+void stamp(calib::CalibrationProfile& profile, const std::string& board,
+           const calib::BoardRotation& rotation, const std::string& input, const Session& session) {
+    profile.board = board;
     profile.board_rotation = rotation;
-    profile.board = args.value(
-        "board", session.findMetadata("board") ? *session.findMetadata("board") : profile.board);
     profile.created_utc = io::utcNowIso8601();
     profile.source = {std::filesystem::absolute(input).string(), session.samples.size(),
                       session.samples.front().t_s, session.samples.back().t_s};
+}
+
+void printKept(const std::vector<std::string>& kept, const BaseProfile& base) {
+    if (!kept.empty()) std::printf("kept from %s: %s\n", base.path->c_str(), joined(kept).c_str());
+}
+
+// `calibrate thermal`: a still board warming through 10 K or more (thermal_fit.h); the base
+// profile's sections are kept and the thermal section is added.
+int calibrateThermal(const Args& args, const std::string& input, const std::string& out,
+                     const Session& session, const BaseProfile& base, const std::string& board,
+                     const calib::BoardRotation& rotation) {
+    const calib::ThermalFit fit = calib::fitThermal(session.samples);
+    calib::CalibrationProfile profile = base.profile;
+    profile.thermal = fit.calibration;
+    stamp(profile, board, rotation, input, session);
     nlohmann::ordered_json j = io::calibrationToJson(profile);
     const calib::ThermalQuality& q = fit.quality;
     nlohmann::ordered_json axes = nlohmann::ordered_json::array();
@@ -44,12 +141,16 @@ int calibrateThermal(const Args& args, const std::string& input, const std::stri
                                {"span_K", q.span_K},
                                {"model_choice", "AIC"},
                                {"axes", axes}};
-    keepBaseQuality(args, j["quality"]);
+    Sections fitted;
+    fitted.thermal = true;
+    const std::vector<std::string> kept = recordSections(j, fitted, base);
     io::writeCalibrationJson(j, out);
     if (args.flag("json")) {
         std::printf(
             "%s\n",
-            nlohmann::ordered_json{{"profile", out}, {"quality", j["quality"]}}.dump().c_str());
+            nlohmann::ordered_json{{"profile", out}, {"kept", kept}, {"quality", j["quality"]}}
+                .dump()
+                .c_str());
         return 0;
     }
     const calib::ThermalCalibration& c = fit.calibration;
@@ -66,6 +167,7 @@ int calibrateThermal(const Args& args, const std::string& input, const std::stri
             a.coefficients(1) / kStandardGravity_mps2 * 1000.0,
             q.accel[i].residual_rms / kStandardGravity_mps2 * 1000.0);
     }
+    printKept(kept, base);
     std::printf("wrote %s\n", out.c_str());
     return 0;
 }
@@ -82,27 +184,25 @@ int runCalibrate(const ArgList& argv) {
     if (sensor != "mag" && sensor != "accel" && sensor != "gyro" && sensor != "all" &&
         sensor != "thermal")
         throw UsageError("'" + sensor + "': calibrate mag, accel, gyro, all or thermal");
-    const auto out = args.output({input, args.value("calibration", "")});
+    // --calibration may name -o as well: that is the update a profile at -o gets anyway.
+    const auto out = args.output({input});
     if (!out) throw UsageError("missing -o PROFILE.json");
 
-    calib::CalibrationProfile base;
-    if (const auto path = args.value("calibration")) base = io::readCalibrationProfile(*path);
+    const BaseProfile base = readBase(args, *out);
     Session session = loadInput(input);
-    const calib::BoardRotation rotation = applyBoardRotation(args, session, base.board_rotation);
-    if (sensor == "thermal") return calibrateThermal(args, input, *out, session, base, rotation);
+    const calib::BoardRotation rotation =
+        applyBoardRotation(args, session, base.profile.board_rotation);
+    const std::string board = boardOfProfile(args, session, base, input, *out);
+    if (sensor == "thermal")
+        return calibrateThermal(args, input, *out, session, base, board, rotation);
     calib::CalibrationRequest request;
     request.magnetometer = sensor == "mag" || sensor == "all";
     request.accelerometer = sensor == "accel" || sensor == "all";
     request.gyroscope = sensor == "gyro" || sensor == "all";
-    calib::CalibrationRun run = calib::runCalibration(session.samples, request, base);
+    calib::CalibrationRun run = calib::runCalibration(session.samples, request, base.profile);
 
     calib::CalibrationProfile& profile = run.profile;
-    profile.board_rotation = rotation;
-    profile.board = args.value(
-        "board", session.findMetadata("board") ? *session.findMetadata("board") : base.board);
-    profile.created_utc = io::utcNowIso8601();
-    profile.source = {std::filesystem::absolute(input).string(), session.samples.size(),
-                      session.samples.front().t_s, session.samples.back().t_s};
+    stamp(profile, board, rotation, input, session);
     const std::string invalid = calib::validationError(profile);
     if (!invalid.empty())
         throw std::runtime_error("the fit produced an invalid profile: " + invalid);
@@ -110,7 +210,9 @@ int runCalibrate(const ArgList& argv) {
                       static_cast<double>(std::max<std::size_t>(1, session.samples.size() - 1));
     nlohmann::ordered_json j = io::calibrationToJson(profile);
     j["quality"] = calibrationQualityJson(run, dt);
-    keepBaseQuality(args, j["quality"]);
+    const Sections fitted{request.magnetometer, request.accelerometer, request.gyroscope,
+                          run.gyroscope && run.gyroscope->noiseCalibration().has_value(), false};
+    const std::vector<std::string> kept = recordSections(j, fitted, base);
     // A PX4 log carries the board's own calibration: kept next to the workbench's fit.
     std::vector<flightlog::StoredParameter> stored;
     if (std::filesystem::path(input).extension() == ".ulg")
@@ -133,14 +235,9 @@ int runCalibrate(const ArgList& argv) {
     // (A file there that records a failed gate itself is the one exception: a failed fit may
     // replace a failed fit.)
     std::error_code exists_ec;
-    const bool kept = !run.passed && std::filesystem::exists(*out, exists_ec) && [&] {
-        try {
-            return io::failedGates(io::readQualityGates(*out)).empty();
-        } catch (const std::exception&) {
-            return true;  // not a profile: not ours to replace with a failed fit
-        }
-    }();
-    if (kept)
+    const bool left_as_it_was = !run.passed && std::filesystem::exists(*out, exists_ec) &&
+                                io::failedGates(io::readQualityGates(*out)).empty();
+    if (left_as_it_was)
         std::fprintf(stderr,
                      "calibrate: the fit failed its quality gate: %s left as it was (give a new "
                      "-o to keep the failed fit)\n",
@@ -149,10 +246,13 @@ int runCalibrate(const ArgList& argv) {
         io::writeCalibrationJson(j, *out);
 
     if (args.flag("json")) {
-        nlohmann::ordered_json r{{"profile", *out},
-                                 {"written", !kept},
-                                 {"passed", run.passed},
-                                 {"quality", j["quality"]}};
+        nlohmann::ordered_json r{
+            {"profile", *out},
+            {"written", !left_as_it_was},
+            {"passed", run.passed},
+            {"kept", kept},
+            {"fitted_to_replaced_accelerometer", run.fitted_to_replaced_accelerometer},
+            {"quality", j["quality"]}};
         if (run.magnetometer) {
             const Vec3& b = run.magnetometer->calibration.hard_iron_uT;
             const Vec3& bs = run.magnetometer->calibration.hard_iron_sigma_uT;
@@ -171,8 +271,16 @@ int runCalibrate(const ArgList& argv) {
                 std::printf("  %-20s %s\n", p.name.c_str(),
                             parameterText(p.value, p.integer).c_str());
         }
-        if (!kept) std::printf("wrote %s\n", out->c_str());
+        printKept(kept, base);
+        if (!left_as_it_was) std::printf("wrote %s\n", out->c_str());
     }
+    for (const std::string& what : run.fitted_to_replaced_accelerometer)
+        std::fprintf(stderr,
+                     "calibrate: the %s, kept from %s, was fitted against the accelerometer "
+                     "calibration this run replaced: calibrate %s again to fit it to the new "
+                     "one\n",
+                     what.c_str(), base.path ? base.path->c_str() : "the base",
+                     what.rfind("magnetometer", 0) == 0 ? "mag" : "gyro");
     return run.passed ? 0 : 3;
 }
 

@@ -86,6 +86,16 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
         if (const auto noise = run.gyroscope->noiseCalibration())
             run.profile.gyroscope_noise = noise;
     }
+
+    // A sigma of zero is a value never fitted (a default or a value taken over unfitted).
+    if (request.accelerometer) {
+        const CalibrationProfile& p = run.profile;
+        if (!run.magnetometer_alignment && p.magnetometer &&
+            !p.magnetometer->alignment_sigma_rad.isZero())
+            run.fitted_to_replaced_accelerometer.push_back("magnetometer's alignment");
+        if (!run.gyroscope_scale && p.gyroscope && !p.gyroscope->scale_sigma.isZero())
+            run.fitted_to_replaced_accelerometer.push_back("gyroscope's scale and misalignment");
+    }
     return run;
 }
 

@@ -10,6 +10,9 @@
 
 #include <QDir>
 #include <QFile>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QJsonObject>
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
@@ -371,6 +374,83 @@ class TestCliOutputs : public QObject {
         }
         QVERIFY(
             !cli({"evaluate", good_session, "--calibration", good}).err.contains("quality gate"));
+    }
+
+    // A new user's walk: `calibrate accel six.csv -o board.json` then `calibrate mag tumble.csv
+    // -o board.json` left a profile with the magnetometer alone; the accelerometer section was
+    // gone without a word (and `--calibration board.json -o board.json` was refused as "the
+    // input"). A profile named by -o is now updated: its other sections are kept and said.
+    void aProfileIsUpdatedNotReplaced() {
+        const QString six = dir_.filePath("upd_six.csv"), tumble = dir_.filePath("upd_tumble.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "six-pose", "--sensor", "raw", "-o", six}).code, 0);
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--sensor", "raw", "-o", tumble}).code,
+                 0);
+        const QString board = dir_.filePath("upd_board.json");
+        QCOMPARE(cli({"calibrate", "accel", six, "-o", board}).code, 0);
+        const auto profile = [&] { return QJsonDocument::fromJson(contents(board)).object(); };
+        const QJsonValue accel = profile()["accelerometer"];
+        QVERIFY(accel.isObject());
+
+        const Run mag = cli({"calibrate", "mag", tumble, "-o", board});
+        QCOMPARE(mag.code, 0);
+        QCOMPARE(profile()["accelerometer"], accel);
+        QVERIFY(profile()["magnetometer"].isObject());
+        QVERIFY2(mag.out.contains("kept from " + board + ": accelerometer"), qPrintable(mag.out));
+        // The kept accelerometer is the one the magnetometer was aligned to.
+        QVERIFY2(!mag.out.contains("alignment to the accelerometer not fitted"),
+                 qPrintable(mag.out));
+        const QJsonObject quality = profile()["quality"].toObject();
+        QVERIFY(quality["accelerometer"].isObject() && quality["magnetometer"].isObject());
+        // Each section says where it came from; the profile's `source` is the latest fit's.
+        QCOMPARE(quality["accelerometer"]["source"]["file"].toString(),
+                 QFileInfo(six).absoluteFilePath());
+        QCOMPARE(quality["magnetometer"]["source"]["file"].toString(),
+                 QFileInfo(tumble).absoluteFilePath());
+
+        // The accelerometer fitted again: the kept magnetometer's alignment was fitted to the one
+        // it replaces, which is said.
+        const Run again = cli({"calibrate", "accel", six, "-o", board});
+        QCOMPARE(again.code, 0);
+        QVERIFY(profile()["magnetometer"].isObject());
+        QVERIFY2(
+            again.err.contains("magnetometer's alignment") && again.err.contains("calibrate mag"),
+            qPrintable(again.err));
+        // Naming it as the base as well is the same update, not "the input".
+        const Run named = cli({"calibrate", "gyro", six, "--calibration", board, "-o", board});
+        QCOMPARE(named.code, 0);
+        QVERIFY(profile()["accelerometer"].isObject() && profile()["magnetometer"].isObject() &&
+                profile()["gyroscope"].isObject());
+
+        // Another board's profile is not updated from this one's session.
+        const QString other = dir_.filePath("upd_other.json");
+        QCOMPARE(cli({"calibrate", "accel", six, "--board", "left-arm", "-o", other}).code, 0);
+        const QByteArray other_before = contents(other);
+        const Run mixed = cli({"calibrate", "mag", tumble, "-o", other});
+        QVERIFY2(
+            mixed.code == 1 && mixed.err.contains("left-arm") && mixed.err.contains("simulated"),
+            qPrintable(mixed.err));
+        QCOMPARE(contents(other), other_before);
+        QCOMPARE(cli({"calibrate", "mag", tumble, "--board", "left-arm", "-o", other}).code, 0);
+
+        // A file there that is not a profile is not written over.
+        const QString notes = dir_.filePath("upd_notes.json");
+        {
+            QFile f(notes);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write("my notes\n");
+        }
+        const Run over = cli({"calibrate", "accel", six, "-o", notes});
+        QVERIFY2(over.code == 1 && over.err.contains(notes) &&
+                     over.err.contains("not a calibration profile"),
+                 qPrintable(over.err));
+        QCOMPARE(contents(notes), QByteArray("my notes\n"));
+        // Nor is the simulator's truth, which is written as a profile.
+        const QString truth = dir_.filePath("upd_six.truth.json");
+        const QByteArray truth_before = contents(truth);
+        const Run into_truth = cli({"calibrate", "accel", six, "-o", truth});
+        QVERIFY2(into_truth.code == 1 && into_truth.err.contains("simulator's truth"),
+                 qPrintable(into_truth.err));
+        QCOMPARE(contents(truth), truth_before);
     }
 
   private:

@@ -48,6 +48,10 @@ struct CalibrationRun {
     std::size_t still_intervals = 0;
     std::optional<Vec3> turn_on_bias_radps;  // still_detection.h; nullopt: nothing was quiet
     bool passed = true;  // the magnetometer's quality gate (the one fit with a named gate)
+    // The base's fits that were made against the accelerometer calibration this run replaced
+    // and are kept unfitted ("magnetometer's alignment", "gyroscope's scale and misalignment"):
+    // they hold in the old accelerometer's axes, not in the new one's.
+    std::vector<std::string> fitted_to_replaced_accelerometer;
 };
 
 CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
