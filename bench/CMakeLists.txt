@@ -8,6 +8,8 @@ add_executable(bench_calibration bench_calibration.cpp)
 target_link_libraries(bench_calibration PRIVATE imuwb_calibration imuwb_simulation benchmark::benchmark imuwb_warnings)
 
 if(IMUWB_BUILD_APP)
+  add_executable(calibration_sigma_coverage calibration_sigma_coverage.cpp)
+  target_link_libraries(calibration_sigma_coverage PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
   add_executable(calibration_accuracy calibration_accuracy.cpp)
   target_link_libraries(calibration_accuracy PRIVATE imuwb_io imuwb_calibration imuwb_simulation imuwb_warnings)
   add_executable(robust_cross_validation robust_cross_validation.cpp development_data.cpp)

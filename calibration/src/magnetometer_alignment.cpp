@@ -37,7 +37,11 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
                                                   const AccelerometerCalibration& acc,
                                                   const MagnetometerAlignmentOptions& o) {
     const Eigen::Matrix3d acc_correction = acc.correctionMatrix();
-    std::vector<Vec3> downs, fields;
+    struct Candidate {
+        Vec3 down, field;
+        int cell;
+    };
+    std::vector<Candidate> candidates;
     std::unordered_map<int, std::size_t> per_cell;
     std::vector<Vec3> all_downs;
     for (const ImuSample& s : samples) {
@@ -49,10 +53,28 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
         if (m.norm() <= 0.0) continue;
         const Vec3 down = -f.normalized(), field = m.normalized();
         all_downs.push_back(down);
-        std::size_t& n = per_cell[sphereCell(field) * SphereCoverage::kCells + sphereCell(down)];
-        if (n++ >= o.samples_per_cell) continue;
-        downs.push_back(down);
-        fields.push_back(field);
+        const int cell = sphereCell(field) * SphereCoverage::kCells + sphereCell(down);
+        ++per_cell[cell];
+        candidates.push_back({down, field, cell});
+    }
+    // Each pair of cells keeps samples_per_cell of its samples spread evenly over all of them.
+    // The first ones it met were taken before, and they are biased: in a turn that keeps its
+    // sense (a tumble does), a sample's noise decides whether it is in a cell yet, so the first
+    // samples of every cell had noise along the turn (the alignment came out 1.37 sigma off on
+    // average over 30 seeds, with the true hard/soft iron and accelerometer given;
+    // docs/calibration.md).
+    std::vector<Vec3> downs, fields;
+    std::unordered_map<int, std::size_t> seen;
+    for (const Candidate& c : candidates) {
+        const std::size_t n = per_cell[c.cell], i = seen[c.cell]++;
+        const double k = static_cast<double>(std::min(n, o.samples_per_cell));
+        // Keeps the samples floor((j + 1/2) n / k), j = 0..k-1; upTo(x): how many lie below x.
+        const auto upTo = [&](double i1) {
+            return std::clamp(std::ceil(i1 * k / static_cast<double>(n) - 0.5), 0.0, k);
+        };
+        if (upTo(static_cast<double>(i) + 1.0) == upTo(static_cast<double>(i))) continue;
+        downs.push_back(c.down);
+        fields.push_back(c.field);
     }
     MagnetometerAlignmentFit out;
     MagnetometerAlignmentQuality& q = out.quality;

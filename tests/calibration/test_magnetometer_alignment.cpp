@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "imuwb/calib/magnetometer_alignment.h"
@@ -64,6 +65,29 @@ TEST_P(MagnetometerAlignmentRecovery, TumbleGivesHeadingWithinHalfADegree) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, MagnetometerAlignmentRecovery,
                          ::testing::Values(1ul, 2ul, 3ul, 4ul));
+
+// A review of the sigmas (bench/calibration_sigma_coverage.cpp): over 30 tumbles, with the true
+// hard and soft iron and accelerometer given, the alignment's error was 1.45 sigma RMS, and on
+// the x axis 1.3 sigma on average (a bias: the first samples kept in each cell pair had their
+// noise along the turn). An honest sigma and an unbiased fit give an RMS near 1 and a mean z
+// near 0 (its spread over 30 seeds is 0.18).
+TEST(MagnetometerAlignmentSigma, ErrorsOverManyTumblesAreAsLargeAsTheSigmasSay) {
+    constexpr int kSeeds = 30;
+    Vec3 sum_z = Vec3::Zero(), sum_z2 = Vec3::Zero();
+    for (int seed = 1; seed <= kSeeds; ++seed) {
+        const auto sim = rawSession("tumble", static_cast<unsigned long>(seed));
+        const MagnetometerAlignmentFit fit = fitMagnetometerAlignment(
+            sim.session.samples, trueMagnetometer(sim.sensor), trueAccelerometer(sim.sensor));
+        const Vec3 z = (fit.alignment_rad - sim.sensor.mag.alignment_rad)
+                           .cwiseQuotient(fit.alignment_sigma_rad);
+        sum_z += z;
+        sum_z2 += z.cwiseAbs2();
+    }
+    const double rms = std::sqrt(sum_z2.sum() / (3.0 * kSeeds));
+    EXPECT_GT(rms, 0.7);
+    EXPECT_LT(rms, 1.2);
+    for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(sum_z(i) / kSeeds), 0.8) << "axis " << i;
+}
 
 TEST(MagnetometerAlignmentRefusal, StaticBoardHasNoVarietyOfAttitude) {
     const auto sim = rawSession("static", 1);

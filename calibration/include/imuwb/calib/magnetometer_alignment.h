@@ -8,7 +8,8 @@
 // with d_i the calibrated accelerometer's down direction (-f / |f|, frames.h) and m_i the
 // magnetometer after hard and soft iron. Ceres fits R (rotation vector, 3) and the dip (1) with a
 // Huber loss of 1 deg. At most a few samples per pair of (field cell, gravity cell) on the
-// 100-cell sphere are kept, so that a long rest in one attitude cannot dominate. Observable only
+// 100-cell sphere are kept, spread evenly over that pair's samples, so that a long rest in one
+// attitude cannot dominate. Observable only
 // when gravity takes many directions in the body (a tumble, or the still poses of the accelerometer
 // calibration); refused otherwise.
 
