@@ -177,6 +177,48 @@ class TestSessionCsv : public QObject {
                  attitude.reason().c_str());
     }
 
+    // A new user's walk: 1e300 in an accelerometer cell was read, and the calibration then said
+    // "only 0 distinct still poses"; a 1e300 time was printed with its 300 digits. Every
+    // column has a stated range now (imu_sample.h), and a number is shown as it was written.
+    void rejectsReadingsBeyondAnySensorsRange() {
+        const struct {
+            const char* row;
+            const char* column;
+            const char* range;
+            std::size_t at;
+        } cases[] = {
+            {"0,1e300,0,-9.8,0,0,0,20,0,40\n", "'acc_x_mps2'", "-4000..4000 m/s^2", 3},
+            {"0,0,0,-9.8,0,-401,0,20,0,40\n", "'gyro_y_radps'", "-400..400 rad/s", 14},
+            {"0,0,0,-9.8,0,0,0,20,0,-1e5\n", "'mag_z_uT'", "-10000..10000 uT", 23},
+            {"1e300,0,0,-9.8,0,0,0,20,0,40\n", "'t_s'", "-1e+10..1e+10 s", 1},
+        };
+        for (const auto& c : cases) {
+            const auto e = parseError(std::string(kHeader) + c.row);
+            QCOMPARE(e.line(), std::size_t(2));
+            QCOMPARE(e.column(), c.at);
+            QVERIFY2(e.reason().find(c.column) != std::string::npos &&
+                         e.reason().find(c.range) != std::string::npos,
+                     e.reason().c_str());
+            QVERIFY2(e.reason().size() < 160, e.reason().c_str());
+        }
+        // At the limits a reading is taken.
+        QCOMPARE(imuwb::io::parseSessionCsv(
+                     std::string(kHeader) + "0,4000,0,-9.8,0,0,400,20,0,-10000\n", "limits")
+                     .samples.size(),
+                 std::size_t(1));
+        // A time that does not increase is shown short as well.
+        const auto back = parseError(std::string(kHeader) +
+                                     "1e9,0,0,-9.8,0,0,0,20,0,40\n1,0,0,-9.8,0,0,0,20,0,40\n");
+        QVERIFY2(back.reason().find("1 s after 1e+09 s") != std::string::npos,
+                 back.reason().c_str());
+        // Nor is such a sample written, so that a file written is one that can be read.
+        imuwb::Session session;
+        imuwb::ImuSample garbage;
+        garbage.acc_mps2 = imuwb::Vec3(0.0, 0.0, 1e30);
+        session.samples.push_back(garbage);
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, imuwb::io::formatSessionCsv(session));
+    }
+
     void rejectsWrongColumnCount() {
         auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40,7\n");
         QCOMPARE(e.line(), std::size_t(2));

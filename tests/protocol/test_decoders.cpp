@@ -560,3 +560,32 @@ TEST(TextFormats, DamagedSamplesAreFlaggedAndCleanOnesAreNot) {
         EXPECT_GT(decoder->stats().samples_flagged, 0u) << format << ": " << wrong << " wrong";
     }
 }
+
+// A reading beyond any sensor's range (imu_sample.h: 400 g, 400 rad/s, 10 mT) is garbage that
+// passed the frame's check, not a measurement. Before, it was delivered (a text format flagged
+// it): 1e30 m/s^2 reached the filters and the recording, and the session file was then refused
+// on reading. Now the sample is dropped and counted as a malformed frame, in every format whose
+// wire can carry such a number.
+TEST(AllFormats, AReadingBeyondAnySensorsRangeIsDroppedAndCounted) {
+    for (const std::string& format : kFormats) {
+        if (format == "motioncal") continue;  // Raw: holds 16-bit counts; Uni: below
+        auto stream = simulatedStream(40, false);
+        stream[10].sample.acc_mps2.x() = 5000.0;
+        stream[20].sample.gyro_radps.y() = -450.0;
+        stream[30].sample.mag_uT.z() = 2.0e4;
+        auto decoder = makeDecoder(format);
+        const DecodedBatch out = decodeAll(*decoder, concat(encodeAll(format, stream)));
+        for (const DecodedSample& d : out.samples)
+            EXPECT_TRUE(readingsWithinSensorRanges(d.sample)) << format;
+        EXPECT_EQ(out.samples.size(), 37u) << format;
+        EXPECT_EQ(decoder->stats().frames_bad_length, 3u) << format;
+    }
+    const std::string uni =
+        "Uni:0.1,0.2,9.8,0.01,0.02,0.03,20.0,5.0,40.0\r\n"
+        "Uni:1e30,0.2,9.8,0.01,0.02,0.03,20.0,5.0,40.0\r\n"
+        "Uni:0.1,0.2,9.8,0.01,0.02,0.03,20.0,5.0,40.0\r\n";
+    auto decoder = makeDecoder("motioncal");
+    const DecodedBatch out = decodeAll(*decoder, Bytes(uni.begin(), uni.end()));
+    EXPECT_EQ(out.samples.size(), 2u);
+    EXPECT_EQ(decoder->stats().frames_bad_length, 1u);
+}

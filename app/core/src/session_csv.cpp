@@ -5,6 +5,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include "imuwb/io/atomic_file.h"
@@ -81,6 +82,28 @@ constexpr std::array<Group, 10> kGroups = {{{kT, 1, true},
 bool isAttitudeSlot(int slot) { return slot >= kRef && slot < kBias; }
 // Fields that may be left empty: an attitude that is missing, a temperature not read.
 bool mayBeEmpty(int slot) { return isAttitudeSlot(slot) || slot == kTemp; }
+
+// The range of a numeric column beyond being finite (imu_sample.h); none where the column has
+// a check of its own (attitudes, scored, temp_C).
+struct ColumnRange {
+    double max_abs;
+    const char* unit;
+};
+std::optional<ColumnRange> rangeOf(int slot) {
+    if (slot == kT || slot == kHost) return ColumnRange{kMaxAbsTime_s, "s"};
+    if (slot >= kAcc && slot < kAcc + 3) return ColumnRange{kMaxAbsAcc_mps2, "m/s^2"};
+    if ((slot >= kGyro && slot < kGyro + 3) || (slot >= kBias && slot < kBias + 3))
+        return ColumnRange{kMaxAbsGyro_radps, "rad/s"};
+    if (slot >= kMag && slot < kMag + 3) return ColumnRange{kMaxAbsMag_uT, "uT"};
+    return std::nullopt;
+}
+
+// A number in an error message: nine digits, never the 300 of a 1e300 in fixed notation.
+std::string shortNumber(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", x);
+    return text;
+}
 
 std::string_view trim(std::string_view s) {
     while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
@@ -229,13 +252,17 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
                 throw fail(columns[f], "column '" + col_name + "': " + std::string(v) +
                                            " is not allowed" +
                                            (mayBeEmpty(slot) ? " (leave it empty instead)" : ""));
+            if (const auto range = rangeOf(slot); range && !(std::abs(x) <= range->max_abs))
+                throw fail(columns[f], "column '" + col_name + "': " + shortNumber(x) +
+                                           " is outside " + shortNumber(-range->max_abs) + ".." +
+                                           shortNumber(range->max_abs) + " " + range->unit +
+                                           " (beyond any sensor's range)");
             values[slot] = x;
         }
         const std::size_t column_t = columns[field_of_slot[kT]];
         if (!session.samples.empty() && !(values[kT] > session.samples.back().t_s)) {
-            throw fail(column_t, "time does not increase: " + std::to_string(values[kT]) +
-                                     " s after " + std::to_string(session.samples.back().t_s) +
-                                     " s");
+            throw fail(column_t, "time does not increase: " + shortNumber(values[kT]) +
+                                     " s after " + shortNumber(session.samples.back().t_s) + " s");
         }
         ImuSample s;
         s.t_s = values[kT];
@@ -245,7 +272,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         if (has_temp && !empty[kTemp]) {
             if (values[kTemp] < kMinTemperature_C || values[kTemp] > kMaxTemperature_C)
                 throw fail(columns[field_of_slot[kTemp]],
-                           "column 'temp_C': " + std::to_string(values[kTemp]) +
+                           "column 'temp_C': " + shortNumber(values[kTemp]) +
                                " is outside -60..150 deg C");
             s.temp_C = values[kTemp];
         }
@@ -280,7 +307,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
             const double h = values[kHost];
             if (h < 0.0 || (!session.host_time_s.empty() && h < session.host_time_s.back()))
                 throw fail(columns[field_of_slot[kHost]],
-                           "column 'host_time_s': " + std::to_string(h) +
+                           "column 'host_time_s': " + shortNumber(h) +
                                " s is negative or before the row above");
             session.host_time_s.push_back(h);
         }
@@ -353,10 +380,12 @@ std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvCo
 void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* reference,
                          const Quat* truth, const Vec3* true_gyro_bias, const std::uint8_t* scored,
                          bool with_temperature, const double* host_time_s) {
-    if (!std::isfinite(smp.t_s) || !smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() ||
-        !smp.mag_uT.allFinite())
-        throw std::invalid_argument("a sample at t = " + std::to_string(smp.t_s) +
-                                    " s has a non-finite value; it cannot be written");
+    // What the reading refuses is not written either: a file written is one that can be read.
+    if (!(std::abs(smp.t_s) <= kMaxAbsTime_s) || !readingsWithinSensorRanges(smp))
+        throw std::invalid_argument(
+            "the sample at t = " + shortNumber(smp.t_s) +
+            " s has a value that is not finite or is beyond any sensor's range (400 g, "
+            "400 rad/s, 10000 uT, 1e10 s); it cannot be written");
     appendNumber(out, smp.t_s);
     for (const Vec3* v : {&smp.acc_mps2, &smp.gyro_radps, &smp.mag_uT})
         for (int k = 0; k < 3; ++k) {
@@ -403,9 +432,8 @@ std::string formatSessionCsv(const Session& s) {
                                 columns.true_gyro_bias ? &s.true_gyro_bias_radps[i] : nullptr,
                                 columns.scored ? &s.scored[i] : nullptr, columns.temperature,
                                 columns.host_time ? &s.host_time_s[i] : nullptr);
-        } catch (const std::invalid_argument&) {
-            throw std::invalid_argument("sample " + std::to_string(i) +
-                                        " has a non-finite value; it cannot be written");
+        } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument("sample " + std::to_string(i) + ": " + e.what());
         }
     }
     return out;

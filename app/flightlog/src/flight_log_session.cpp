@@ -108,7 +108,7 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
         s.setMetadata("board",
                       it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
     const double t0 = imu->t_s.front();
-    std::size_t next_mag = 0;
+    std::size_t next_mag = 0, not_readings = 0;
     for (std::size_t k = 0; k < imu->t_s.size(); ++k) {
         ImuSample smp;
         smp.t_s = imu->t_s[k];
@@ -139,10 +139,17 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
                 t_C <= kMaxTemperature_C)
                 smp.temp_C = t_C;
         }
-        if (!smp.acc_mps2.allFinite() || !smp.gyro_radps.allFinite() || !smp.mag_uT.allFinite())
-            continue;  // a NaN sample (a sensor timeout) is not a reading
+        // A NaN (a sensor timeout) or a value beyond any sensor's range (imu_sample.h) is not a
+        // reading, and a session file would refuse it.
+        if (!readingsWithinSensorRanges(smp)) {
+            ++not_readings;
+            continue;
+        }
         s.samples.push_back(smp);
     }
+    if (not_readings > 0)
+        r.notes.push_back(std::to_string(not_readings) +
+                          " IMU samples dropped: a value not finite or beyond any sensor's range");
     if (const auto att = readSeries(log, "vehicle_attitude", indexed("q", 4))) {
         s.reference = attitudeOnto(*att, s.samples);
         r.notes.push_back("reference: vehicle_attitude.q (PX4's EKF2), slerped onto the IMU times");

@@ -284,6 +284,7 @@ void AsciiDecoder::decodeFields(const std::vector<double>& fields, DecodedBatch&
         if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
     }
     ++stats_.frames_accepted;
+    if (!acceptReadings(d.sample)) return;
     if (c.t && !c.t_unit_stated && !time_scale_) {
         unscaled_.push_back(d);  // the unit is told by the steps (header)
         if (unscaled_.size() >= kUnitSamples) inferTimeUnit(out);

@@ -64,6 +64,13 @@ Eigen::Matrix<double, 9, 1> channels(const ImuSample& s) {
 
 }  // namespace
 
+bool Decoder::acceptReadings(const ImuSample& sample) {
+    if (readingsWithinSensorRanges(sample)) return true;
+    --stats_.frames_accepted;
+    ++stats_.frames_bad_length;
+    return false;
+}
+
 void Decoder::flagImplausible(const ImuSample& sample) {
     static const Eigen::Matrix<double, 9, 1> kSpike =
         (Eigen::Matrix<double, 9, 1>() << Eigen::Vector3d::Constant(kStandardGravity_mps2),

@@ -221,12 +221,7 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
         if (d.sample.hasTemperature() &&
             (d.sample.temp_C < kMinTemperature_C || d.sample.temp_C > kMaxTemperature_C))
             d.sample.temp_C = std::numeric_limits<double>::quiet_NaN();
-        if (!d.sample.acc_mps2.allFinite() || !d.sample.gyro_radps.allFinite() ||
-            !d.sample.mag_uT.allFinite()) {
-            --stats_.frames_accepted;
-            ++stats_.frames_bad_length;
-            return;
-        }
+        if (!acceptReadings(d.sample)) return;
         imu(sender, id, d, out);
     } else if (id == kAttitude) {
         ReferenceAttitude r;

@@ -101,6 +101,7 @@ void MotionCalDecoder::line(const std::string& text, DecodedBatch& out) {
         d.sample.mag_uT = m;
     }
     ++stats_.frames_accepted;
+    if (!acceptReadings(d.sample)) return;  // Uni: lines are floats; Raw: counts stay in range
     if (raw && !adafruit_) {
         held_.push_back(d);
         return;

@@ -96,13 +96,13 @@ void NativeDecoder::frameEnded(DecodedBatch& out) {
         // Outside -60..150 deg C (or NaN) it is not a reading: the sample stays, unheated.
         if (t_C >= kMinTemperature_C && t_C <= kMaxTemperature_C) d.sample.temp_C = t_C;
     }
-    if (!d.sample.acc_mps2.allFinite() || !d.sample.gyro_radps.allFinite() ||
-        !d.sample.mag_uT.allFinite() || (d.reference && !d.reference->coeffs().allFinite())) {
+    if (d.reference && !d.reference->coeffs().allFinite()) {
         ++stats_.frames_bad_length;  // a board that sends NaN: a bad field, not a sample
         return;
     }
     ++stats_.frames_accepted;
-    countSequence(*d.sequence, 32);
+    countSequence(*d.sequence, 32);  // before: a dropped sample is malformed, not also lost
+    if (!acceptReadings(d.sample)) return;
     out.samples.push_back(d);
 }
 

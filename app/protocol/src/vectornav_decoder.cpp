@@ -118,6 +118,7 @@ void VectorNavDecoder::line(const std::string& text, DecodedBatch& out) {
         d.sample.acc_mps2 = Vec3(fields_[3], fields_[4], fields_[5]);
         d.sample.gyro_radps = Vec3(fields_[6], fields_[7], fields_[8]);
         d.sample.temp_C = fields_[9];
+        if (!acceptReadings(d.sample)) return;
         flagImplausible(d.sample);
         out.samples.push_back(d);
         return;
@@ -164,6 +165,7 @@ void VectorNavDecoder::line(const std::string& text, DecodedBatch& out) {
     d.sample.acc_mps2 = Vec3(fields_[k + 3], fields_[k + 4], fields_[k + 5]);
     d.sample.gyro_radps = Vec3(fields_[k + 6], fields_[k + 7], fields_[k + 8]);
     d.reference = attitude;
+    if (!acceptReadings(d.sample)) return;
     flagImplausible(d.sample);
     out.samples.push_back(d);
 }

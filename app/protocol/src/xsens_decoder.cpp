@@ -194,6 +194,7 @@ void XsensDecoder::message(std::span<const std::uint8_t> data, DecodedBatch& out
         d.sample.mag_uT = mag ? *mag : Vec3::Zero();
         d.reference = attitude;
         if (counter) d.sequence = *counter;
+        if (!acceptReadings(d.sample)) return;
         out.samples.push_back(d);
     } else if (attitude) {
         out.references.push_back(

@@ -27,6 +27,23 @@ struct ImuSample {
 
 inline constexpr double kMinTemperature_C = -60.0, kMaxTemperature_C = 150.0;
 
+// The widest readings a sensor gives, with margin; a value beyond is garbage, not a measurement
+// (a damaged frame that passed its check, a float's stray exponent): session files refuse it
+// with its place, decoders and flight-log imports drop the sample and count it. 400 g (the
+// widest MEMS accelerometers: +-400 g), 400 rad/s (the widest MEMS gyros: +-20000 deg/s,
+// 349 rad/s), 10 mT (six times the widest magnetometers' +-1.6 mT, for hard iron near a
+// magnet). A clock reads within 1e10 s (317 years) of its zero.
+inline constexpr double kMaxAbsAcc_mps2 = 4000.0, kMaxAbsGyro_radps = 400.0,
+                        kMaxAbsMag_uT = 10000.0, kMaxAbsTime_s = 1e10;
+
+// Every reading of acc, gyro and mag finite and within the ranges above (not the clock).
+inline bool readingsWithinSensorRanges(const ImuSample& s) {
+    // Written so that NaN fails: !(x <= limit).
+    return s.acc_mps2.cwiseAbs().maxCoeff() <= kMaxAbsAcc_mps2 &&
+           s.gyro_radps.cwiseAbs().maxCoeff() <= kMaxAbsGyro_radps &&
+           s.mag_uT.cwiseAbs().maxCoeff() <= kMaxAbsMag_uT;
+}
+
 // Ordered `key: value` metadata (rate, board, frame convention, source, ...).
 using SessionMetadata = std::vector<std::pair<std::string, std::string>>;
 

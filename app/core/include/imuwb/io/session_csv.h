@@ -7,6 +7,9 @@
 // Optional groups (all of a group or none): ref_q{w,x,y,z} (reference attitude, body to NED),
 // true_q{w,x,y,z} (true attitude), true_gyro_bias_{x,y,z}_radps, `scored` (0/1), temp_C and
 // host_time_s (a recording's host arrival time, >= 0 and never decreasing).
+// Ranges (imu_sample.h): acc within +-4000 m/s^2, gyro and the true gyro bias within
+// +-400 rad/s, mag within +-10000 uT, the times within +-1e10 s, temp_C -60..150; beyond is
+// refused with the place, as is anything not a finite number.
 // An attitude group may leave all four fields of a row empty: no attitude for that sample.
 // Numbers are written in the shortest form that reads back to the same double, so a
 // write/read round trip is bit-exact.
@@ -47,7 +50,8 @@ struct SessionCsvColumns {
     bool host_time = false;    // host_time_s [s]
 };
 std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& columns);
-// Throws std::invalid_argument for a non-finite sample.
+// Throws std::invalid_argument for a sample the reading would refuse: a value not finite or
+// beyond any sensor's range (imu_sample.h).
 void appendSessionCsvRow(std::string& out, const ImuSample& sample, const Quat* reference,
                          const Quat* truth = nullptr, const Vec3* true_gyro_bias = nullptr,
                          const std::uint8_t* scored = nullptr, bool with_temperature = false,

@@ -118,8 +118,13 @@ class Decoder {
     // of its neighbours, which agree with each other, by more than 1 g, 1 rad/s or 20 uT in one
     // channel (a flipped or dropped digit; a real motion moves its neighbours too, though a sharp
     // tap can be flagged: a flag counts, it does not drop the sample), or when
-    // a reading lies beyond any sensor's range (50 g, 50 rad/s, 5000 uT).
+    // a reading lies beyond the usual sensors' ranges (50 g, 50 rad/s, 5000 uT).
     void flagImplausible(const ImuSample& sample);
+    // For a sample whose frame was counted accepted: false when a reading is not finite or
+    // beyond any sensor's range (imu_sample.h), and the frame is counted malformed instead. Such
+    // a sample must not be delivered: it would reach the filters, and a recording whose file
+    // is then refused.
+    bool acceptReadings(const ImuSample& sample);
 
   private:
     std::map<std::uint32_t, std::uint32_t> last_sequence_;
