@@ -69,7 +69,6 @@ Session loadInput(const std::string& path);
 std::string refuseFailedProfile(const Args& args, const std::string& profile_path,
                                 const std::vector<std::string>& sections = {});
 
-
 // A stored parameter's value as text in its own type (flightlog::StoredParameter): an integer
 // whole (PX4's int32 device ids: %g printed 1310988 as 1.31099e+06), a float as %.6g with a
 // decimal point (a float scale of 1 reads "1.0", not as an integer).
@@ -80,6 +79,7 @@ struct Command {
     const char* summary;
     const char* usage;
     int (*run)(const std::vector<std::string>& args);
+    std::string (*details)() = nullptr;  // more lines for --help (a list that lives elsewhere)
 };
 
 // With `--board-rotation SPEC` (board_rotation.h), or else `profile_rotation` (the profile's):

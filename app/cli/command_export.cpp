@@ -30,10 +30,17 @@ int runExport(const ArgList& argv) {
         io::writeFileAtomically(
             *out, io::failedGateNote(failed, true) + io::firmwareHeader(profile, stem));
     } else if (format == "ardupilot" || format == "px4") {
-        io::writeFileAtomically(*out,
-                                io::failedGateNote(failed, false) +
-                                    (format == "px4" ? io::px4Parameters(profile, input)
-                                                     : io::ardupilotParameters(profile, input)));
+        const std::string parameters = format == "px4" ? io::px4Parameters(profile, input)
+                                                       : io::ardupilotParameters(profile, input);
+        io::writeFileAtomically(*out, io::failedGateNote(failed, false) + parameters);
+        // What the target cannot hold is said where the user looks, not only in the file.
+        constexpr std::string_view kNotExported = "# not exported: ";
+        std::size_t at = 0;
+        while ((at = parameters.find(kNotExported, at)) != std::string::npos) {
+            const std::size_t end = parameters.find('\n', at);
+            std::printf("note: %s\n", parameters.substr(at + 2, end - at - 2).c_str());
+            at = end;
+        }
     } else {
         const auto packet = io::motionCalPacket(profile);
         io::writeFileAtomically(

@@ -12,6 +12,18 @@
 
 namespace imuwb::cli {
 
+namespace {
+
+std::string scenarioList() {
+    std::string list;
+    for (const std::string& k : sim::scenarioNames()) list += (list.empty() ? "" : ", ") + k;
+    return list;
+}
+
+}  // namespace
+
+std::string simulateDetails() { return "scenarios: " + scenarioList(); }
+
 int runSimulate(const ArgList& argv) {
     const Args args(argv,
                     {"scenario", "rate", "duration", "seed", "sensor", "gyro-bias",
@@ -24,9 +36,7 @@ int runSimulate(const ArgList& argv) {
     // A wrong name is a usage error (exit 2), as every other option's is.
     if (const std::vector<std::string> known = sim::scenarioNames();
         std::find(known.begin(), known.end(), spec.scenario) == known.end()) {
-        std::string list;
-        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-        throw UsageError("--scenario " + spec.scenario + " is not one of " + list);
+        throw UsageError("--scenario " + spec.scenario + " is not one of " + scenarioList());
     }
     spec.rate_hz = args.number("rate", spec.rate_hz, 1.0, 1000.0);
     spec.duration_s = args.number("duration", spec.duration_s, 0.01, 172800.0);

@@ -11,6 +11,7 @@ namespace imuwb::cli {
 using ArgList = std::vector<std::string>;
 
 int runSimulate(const ArgList& args);
+std::string simulateDetails();  // the scenarios, for `simulate --help`
 int runEstimate(const ArgList& args);
 int runEvaluate(const ArgList& args);
 int runBench(const ArgList& args);

@@ -17,7 +17,7 @@ const Command kCommands[] = {
      "ideal|calibrated|raw]"
      " [--gyro-bias DEG_PER_S (0..100)] [--board-rotation SPEC (the sensor mounted so)]"
      " [--temperature FROM:TO (deg C, -40..125)] [--quantise] -o FILE.csv",
-     imuwb::cli::runSimulate},
+     imuwb::cli::runSimulate, imuwb::cli::simulateDetails},
     {"estimate", "run a filter over a session and write the attitude",
      "estimate INPUT [--filter paper|paper-naive|robust|gyro] [--board-rotation SPEC]"
      " [--calibration FILE.json"
@@ -110,6 +110,12 @@ const Command kCommands[] = {
      "demo [--output DIR] [--seed N]", imuwb::cli::runDemo},
 };
 
+int printUsage(const Command& c) {
+    std::printf("usage: imu-workbench-cli %s\n  %s\n", c.usage, c.summary);
+    if (c.details) std::printf("  %s\n", c.details().c_str());
+    return 0;
+}
+
 void printHelp(std::FILE* out) {
     std::fprintf(out, "usage: imu-workbench-cli <command> [options]\n\ncommands:\n");
     for (const Command& c : kCommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
@@ -123,10 +129,7 @@ int main(int argc, char** argv) {
         !std::strcmp(argv[1], "-h")) {
         if (argc >= 3) {
             for (const Command& c : kCommands)
-                if (!std::strcmp(argv[2], c.name)) {
-                    std::printf("usage: imu-workbench-cli %s\n  %s\n", c.usage, c.summary);
-                    return 0;
-                }
+                if (!std::strcmp(argv[2], c.name)) return printUsage(c);
         }
         printHelp(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;
@@ -134,10 +137,8 @@ int main(int argc, char** argv) {
     for (const Command& c : kCommands) {
         if (std::strcmp(argv[1], c.name) != 0) continue;
         for (int i = 2; i < argc; ++i)
-            if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
-                std::printf("usage: imu-workbench-cli %s\n  %s\n", c.usage, c.summary);
-                return 0;
-            }
+            if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h"))
+                return printUsage(c);
         try {
             return c.run(imuwb::cli::ArgList(argv + 2, argv + argc));
         } catch (const imuwb::cli::UsageError& e) {

@@ -3,6 +3,22 @@
 
 namespace imuwb::calib {
 
+namespace {
+
+// With more than one fit in the run (`calibrate all`), a refusal names the fit it came from: a
+// new user's walk read "only 3 distinct still poses" and had to guess which step said it.
+template <class Fit>
+auto refusalNamed(bool name_it, const char* fit_name, Fit fit) {
+    try {
+        return fit();
+    } catch (const CalibrationRefused& e) {
+        if (!name_it) throw;
+        throw CalibrationRefused(std::string(fit_name) + ": " + e.what());
+    }
+}
+
+}  // namespace
+
 CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
                               const CalibrationRequest& request, const CalibrationProfile& base) {
     CalibrationRun run;
@@ -18,9 +34,11 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
                                      std::to_string(samples.size()) + " samples");
     run.still_intervals = still.size();
     run.turn_on_bias_radps = detection.turn_on_bias_radps;
+    const bool name_it = request.accelerometer + request.magnetometer + request.gyroscope > 1;
 
     if (request.accelerometer) {
-        run.accelerometer = fitAccelerometer(still);
+        run.accelerometer =
+            refusalNamed(name_it, "the accelerometer fit", [&] { return fitAccelerometer(still); });
         run.profile.accelerometer = run.accelerometer->calibration;
     }
     const std::optional<AccelerometerCalibration>& accelerometer = run.profile.accelerometer;
@@ -33,7 +51,8 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
         mag.reserve(samples.size());
         for (const ImuSample& s : samples)
             if (s.mag_uT != Vec3::Zero()) mag.push_back(s.mag_uT);  // zero: no reading
-        run.magnetometer = fitMagnetometer(mag);
+        run.magnetometer =
+            refusalNamed(name_it, "the magnetometer fit", [&] { return fitMagnetometer(mag); });
         run.passed = run.magnetometer->quality.passed;
         MagnetometerCalibration m = run.magnetometer->calibration;
         if (base.magnetometer) {
@@ -61,7 +80,9 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
     }
 
     if (request.gyroscope) {
-        run.gyroscope = fitGyroBias(samples, still, request.gyro_noise_min_seconds);
+        run.gyroscope = refusalNamed(name_it, "the gyro fit", [&] {
+            return fitGyroBias(samples, still, request.gyro_noise_min_seconds);
+        });
         GyroCalibration g = run.gyroscope->calibration;
         if (base.gyroscope) {
             g.scale = base.gyroscope->scale;

@@ -128,6 +128,12 @@ class TestCalibrationExports : public QObject {
         // What ArduPilot cannot hold is said, not dropped silently.
         QVERIFY(text.contains("not exported: the magnetometer's"));
         QVERIFY(text.contains("not exported: the accelerometer's misalignment"));
+        // A new user's walk: the gyro's scale and misalignment went nowhere, unsaid.
+        QVERIFY(p.gyroscope && (p.gyroscope->scale - Vec3::Ones()).norm() > 1e-4);
+        QVERIFY2(text.contains("not exported: the gyro's bias") &&
+                     text.contains("not exported: the gyro's scale error") &&
+                     text.contains("not exported: the gyro's misalignment"),
+                 qPrintable(text));
     }
 
     // Under a board rotation the profile is in body axes; each export must be in the axes its

@@ -229,8 +229,12 @@ class TestCli : public QObject {
         const QString packet = dir.filePath("cal.bin");
         QCOMPARE(cli({"export", board, "--format", "motioncal", "-o", packet}).code, 0);
         QCOMPARE(QFileInfo(packet).size(), 68);
-        QCOMPARE(
-            cli({"export", board, "--format", "ardupilot", "-o", dir.filePath("p.param")}).code, 0);
+        r = cli({"export", board, "--format", "ardupilot", "-o", dir.filePath("p.param")});
+        QCOMPARE(r.code, 0);
+        // What ArduPilot cannot hold is said on the terminal, not only in the file's comments.
+        QVERIFY2(r.out.contains("note: not exported: the gyro's scale error") &&
+                     r.out.contains("note: not exported: the accelerometer's misalignment"),
+                 qPrintable(r.out));
         QCOMPARE(cli({"export", board, "--format", "c-header", "-o", dir.filePath("cal.h")}).code,
                  0);
         QCOMPARE(cli({"export", board, "--format", "excel", "-o", dir.filePath("x")}).code, 2);
@@ -545,6 +549,10 @@ class TestCli : public QObject {
         QCOMPARE(scenario.code, 2);
         QVERIFY2(scenario.err.contains("--scenario nope is not one of static, "),
                  qPrintable(scenario.err));
+        // ... and --help lists them (it did not).
+        const Run help = cli({"simulate", "--help"});
+        QVERIFY2(help.code == 0 && help.out.contains("scenarios: static, static-long, tumble"),
+                 qPrintable(help.out));
         const Run r = cli({"simulate", "--bogus"});
         QCOMPARE(r.code, 2);
         QVERIFY(r.err.contains("unknown option --bogus"));

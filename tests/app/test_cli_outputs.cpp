@@ -453,6 +453,22 @@ class TestCliOutputs : public QObject {
         QCOMPARE(contents(truth), truth_before);
     }
 
+    // A new user's walk: `calibrate all` on a session with one still pose said "only 1
+    // distinct still pose" and not which of its three fits refused.
+    void calibrateAllNamesTheFitThatRefused() {
+        const QString still = dir_.filePath("all_static.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--duration", "20", "-o", still}).code,
+                 0);
+        const Run all = cli({"calibrate", "all", still, "-o", dir_.filePath("all.json")});
+        QVERIFY2(all.code == 1 && all.err.contains("the accelerometer fit: only 1 distinct"),
+                 qPrintable(all.err));
+        QVERIFY(!QFile::exists(dir_.filePath("all.json")));
+        // One fit asked for: its refusal needs no name.
+        const Run accel = cli({"calibrate", "accel", still, "-o", dir_.filePath("all.json")});
+        QVERIFY2(accel.code == 1 && !accel.err.contains("the accelerometer fit:"),
+                 qPrintable(accel.err));
+    }
+
   private:
     QTemporaryDir dir_;
     QString session_, profile_;

@@ -402,6 +402,14 @@ std::string ardupilotParameters(const calib::CalibrationProfile& p, const std::s
             s += "# not exported: the accelerometer's misalignment (ArduPilot scales per axis "
                  "only)\n";
     }
+    if (p.gyroscope) {
+        // A new user's walk: the profile's gyro scale and misalignment went nowhere, unsaid.
+        const calib::GyroCalibration& g = *p.gyroscope;
+        const char* why = "ArduPilot's gyro calibration is the offsets it measures at every boot";
+        s += "# not exported: the gyro's bias (" + std::string(why) + ")\n";
+        s += notHeld("the gyro's scale error", (g.scale - Vec3::Ones()).cwiseAbs().maxCoeff(), why);
+        s += notHeld("the gyro's misalignment [rad]", g.misalignment_rad.norm(), why);
+    }
     if (p.thermal) {
         // ArduPilot's INS_TCAL: a fixed reference of 35 deg C, no constant term, coefficients
         // times 1e6, in the sensor's axes (AP_InertialSensor_tempcal.cpp).
