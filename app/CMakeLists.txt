@@ -16,6 +16,7 @@ add_library(imuwb_io STATIC
   core/src/device_alignment.cpp
   core/src/truth_json.cpp
   core/src/estimate_csv.cpp
+  core/src/text_log.cpp
   core/src/calibration_json.cpp
   core/src/calibration_exports.cpp
 )

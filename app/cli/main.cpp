@@ -104,7 +104,10 @@ const Command kCommands[] = {
      "a profile as a firmware C header, ArduPilot or PX4 parameters or MotionCal's packet",
      "export PROFILE.json --format c-header|ardupilot|px4|motioncal [--accept-failed] -o FILE",
      imuwb::cli::runExport},
-    {"convert", "convert any supported input into a session CSV", "convert INPUT -o SESSION.csv",
+    {"convert", "convert any supported input into a session CSV",
+     "convert INPUT [--columns auto|MAPPING [--rate 0.1..100000 HZ]] -o SESSION.csv   (--columns: "
+     "another tool's text log, its columns from a header of names or a mapping such as "
+     "t=0@ms;acc=1,2,3@g;gyro=4,5,6@deg/s;mag=7,8,9@uT; --rate: a log without a time column)",
      imuwb::cli::runConvert},
     {"demo", "simulate the paper's experiments and compare the filters",
      "demo [--output DIR] [--seed N]", imuwb::cli::runDemo},

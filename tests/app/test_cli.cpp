@@ -570,6 +570,79 @@ class TestCli : public QObject {
         QVERIFY(!QFile::exists(soak));
     }
 
+    // A new user's walk: another tool's CSV (an Arduino sketch's log, `time_ms,ax_g,...`) could
+    // not be read at all (--columns was on `record` only), and the refusal did not say which
+    // columns a session file has. `convert --columns auto|MAPPING` reads it through the ascii
+    // decoder's header names or mapping.
+    void anotherToolsCsvIsConvertedByItsColumns() {
+        QTemporaryDir dir;
+        const auto write = [&](const char* name, const QByteArray& text) {
+            QFile f(dir.filePath(name));
+            if (!f.open(QIODevice::WriteOnly)) return QString();
+            f.write(text);
+            return f.fileName();
+        };
+        QByteArray logged = "time_ms,ax_g,ay_g,az_g,gx_dps,gy_dps,gz_dps,mx_uT,my_uT,mz_uT\n";
+        QByteArray bare;
+        for (int i = 0; i < 200; ++i) {
+            const QByteArray row = "0.01,-0.02,-1.0,0.5,-0.25,0.125,20.0,5.0,40.0\n";
+            logged += QByteArray::number(10 * i) + "," + row;
+            bare += row;
+        }
+        const QString arduino = write("arduino.csv", logged), plain = write("plain.txt", bare);
+
+        const Run refused = cli({"evaluate", arduino});
+        QVERIFY2(refused.code == 1 && refused.err.contains("unknown column 'time_ms'") &&
+                     refused.err.contains("t_s, acc_x_mps2") && refused.err.contains("convert") &&
+                     refused.err.contains("--columns"),
+                 qPrintable(refused.err));
+
+        const QString session = dir.filePath("session.csv");
+        const Run converted = cli({"convert", arduino, "--columns", "auto", "-o", session});
+        QVERIFY2(converted.code == 0 && converted.out.contains("200 samples"),
+                 qPrintable(converted.err + converted.out));
+        // The session's data rows and the time of the last one.
+        const auto rows = [](const QString& path) {
+            QFile f(path);
+            QList<QByteArray> data;
+            if (f.open(QIODevice::ReadOnly))
+                for (const QByteArray& line : f.readAll().split('\n'))
+                    if (!line.isEmpty() && line[0] != '#' && !line.startsWith("t_s"))
+                        data.push_back(line);
+            return data;
+        };
+        const QList<QByteArray> converted_rows = rows(session);
+        QCOMPARE(converted_rows.size(), 200);
+        QCOMPARE(converted_rows.last().split(',').first().toDouble(), 1.99);
+        QFile written(session);
+        QVERIFY(written.open(QIODevice::ReadOnly));
+        const QByteArray csv = written.readAll();
+        // 1 g is 9.80665 m/s^2, 0.5 deg/s 0.0087 rad/s, the time in seconds.
+        QVERIFY2(csv.contains("\n0.01,0.0980665,-0.196133,-9.80665,0.008726646259971648,"),
+                 csv.left(800).constData());
+
+        // No time column: the rate is needed, and then it is the clock.
+        const QString mapping = "acc=0,1,2@g;gyro=3,4,5@deg/s;mag=6,7,8@uT";
+        const Run no_rate = cli({"convert", plain, "--columns", mapping, "-o", session + "2"});
+        QVERIFY2(no_rate.code == 1 && no_rate.err.contains("--rate"), qPrintable(no_rate.err));
+        QVERIFY(!QFile::exists(session + "2"));
+        const Run rated =
+            cli({"convert", plain, "--columns", mapping, "--rate", "50", "-o", session + "2"});
+        QVERIFY2(rated.code == 0 && rated.out.contains("200 samples"), qPrintable(rated.err));
+        QCOMPARE(rows(session + "2").last().split(',').first().toDouble(), 3.98);
+        // A rate beside a time column is a contradiction; a wrong mapping names its part.
+        QCOMPARE(cli({"convert", arduino, "--columns", "auto", "--rate", "50", "-o", session + "3"})
+                     .code,
+                 2);
+        const Run bad = cli({"convert", plain, "--columns", "acc=0,1@g", "-o", session + "3"});
+        QVERIFY2(bad.code == 2 && bad.err.contains("acc"), qPrintable(bad.err));
+        // A file of which nothing reads as samples is refused, not written empty.
+        const QString words = write("words.txt", "hello world\nthis is not a log\n");
+        const Run nothing = cli({"convert", words, "--columns", "auto", "-o", session + "3"});
+        QVERIFY2(nothing.code == 1 && nothing.err.contains("no line"), qPrintable(nothing.err));
+        QVERIFY(!QFile::exists(session + "3"));
+    }
+
     void badInputExitsOneWithWhereAndWhat() {
         QTemporaryDir dir;
         QFile f(dir.filePath("bad.csv"));

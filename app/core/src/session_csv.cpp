@@ -199,7 +199,18 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         int slot = -1;
         for (int s = 0; s < kSlotCount; ++s)
             if (col == kColumnNames[s]) slot = s;
-        if (slot < 0) throw fail(columns[f], "unknown column '" + std::string(col) + "'");
+        if (slot < 0) {
+            // A new user's walk: another tool's CSV was refused without a word of what a
+            // session file holds or how such a file is read.
+            std::string required;
+            for (int s = kT; s < kRef; ++s)
+                required += (s == kT ? "" : ", ") + std::string(kColumnNames[s]);
+            throw fail(columns[f], "unknown column '" + std::string(col) +
+                                       "': a session file's columns are " + required +
+                                       ", then optional groups (README, \"File formats\"); "
+                                       "another tool's log is read with `imu-workbench-cli "
+                                       "convert FILE --columns auto|MAPPING -o SESSION.csv`");
+        }
         if (field_of_slot[slot] >= 0)
             throw fail(columns[f], "column '" + std::string(col) + "' appears twice");
         slot_of_field[f] = slot;
