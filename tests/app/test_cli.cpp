@@ -210,10 +210,18 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 0);
         const QJsonObject c = QJsonDocument::fromJson(r.out.toUtf8()).object();
         const std::pair<const char*, double> limits[] = {
-            {"mag_hard_iron_err_pct_field", 0.3},     {"mag_soft_iron_max_err_pct", 0.3},
-            {"accel_bias_max_err_mg", 1.0},           {"accel_scale_max_err_pct", 0.05},
-            {"accel_misalignment_max_err_deg", 0.05}, {"gyro_scale_max_err_pct", 0.05},
-            {"gyro_misalignment_max_err_deg", 0.05},  {"mag_heading_err_rms_deg", 0.5}};
+            {"mag_hard_iron_err_pct_field", 0.3},
+            {"mag_soft_iron_max_err_pct", 0.3},
+            {"accel_bias_max_err_mg", 1.0},
+            {"accel_scale_max_err_pct", 0.05},
+            {"accel_misalignment_max_err_deg", 0.05},
+            {"gyro_scale_max_err_pct", 0.05},
+            {"gyro_misalignment_max_err_deg", 0.05},
+            {"mag_heading_err_rms_deg", 0.5},
+            // The truth's bias is the session's mean of the drifting bias, what a fit over the
+            // session estimates; it was the bias at t = 0, and the drift read as a 0.016 deg/s
+            // error (a new user's walk).
+            {"gyro_bias_max_err_dps", 0.004}};
         for (const auto& [key, limit] : limits) {
             QVERIFY2(c.contains(key), key);
             QVERIFY2(c[key].toDouble() < limit,

@@ -36,7 +36,16 @@ calib::CalibrationProfile truthProfile(const sim::SimulationSpec& spec, const si
     acc.misalignment_rad = m.acc.misalignment_rad;
     p.accelerometer = acc;
     calib::GyroCalibration gyro;
+    // The bias drifts (a Gauss-Markov process): a calibration from the session estimates its
+    // mean over the session, so that is the truth it is compared with. The bias at t = 0 was
+    // used before, and compare showed the drift as a 0.016 deg/s error (a new user's walk). The
+    // simulation section keeps the turn-on and the initial bias.
     gyro.bias_radps = m.gyro.turn_on_bias_radps + m.gyro.initial_bias_radps;
+    if (!session.true_gyro_bias_radps.empty()) {
+        Vec3 sum = Vec3::Zero();
+        for (const Vec3& b : session.true_gyro_bias_radps) sum += b;
+        gyro.bias_radps = sum / static_cast<double>(session.true_gyro_bias_radps.size());
+    }
     gyro.scale = m.gyro.scale;
     gyro.misalignment_rad = m.gyro.misalignment_rad;
     p.gyroscope = gyro;

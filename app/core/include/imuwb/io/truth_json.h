@@ -3,7 +3,9 @@
 // NAME.truth.json beside a simulated session: the exact sensor error model the simulator used
 // (sensor_model.h), as a calibration profile (calibration_json.h: the corrections that undo
 // it, sigma 0) plus a "simulation" section with what a profile does not hold (noise, the gyro's
-// Gauss-Markov drift, the scenario). A fit can be compared with it directly.
+// Gauss-Markov drift, the scenario). A fit can be compared with it directly. The gyro's bias
+// drifts; the profile's is its mean over the session (what a fit from the session estimates),
+// the simulation section's the turn-on and initial one.
 
 #include <string>
 
