@@ -21,6 +21,7 @@ namespace {
 struct BaseProfile {
     calib::CalibrationProfile profile;
     std::optional<std::string> path;  // where it was read; none: a new profile
+    bool at_output = false;           // the profile at -o, updated
 };
 
 BaseProfile readBase(const Args& args, const std::string& out) {
@@ -28,7 +29,7 @@ BaseProfile readBase(const Args& args, const std::string& out) {
     std::error_code ec;
     if (std::filesystem::is_regular_file(out, ec)) {
         try {
-            at_out = {io::readCalibrationProfile(out), out};
+            at_out = {io::readCalibrationProfile(out), out, true};
         } catch (const std::exception& e) {
             throw std::runtime_error(out + ": not a calibration profile, so not written over (" +
                                      e.what() + "); give another -o");
@@ -38,26 +39,62 @@ BaseProfile readBase(const Args& args, const std::string& out) {
                                      ": a simulator's truth (it has a \"simulation\" section), "
                                      "not a fitted profile, so not written over; give another -o");
     }
-    if (const auto path = args.value("calibration"))
-        return {io::readCalibrationProfile(*path), *path};
+    if (const auto path = args.value("calibration")) {
+        std::error_code same_ec;
+        BaseProfile named{io::readCalibrationProfile(*path), *path,
+                          std::filesystem::equivalent(*path, out, same_ec)};
+        if (at_out.path && !named.at_output)
+            std::fprintf(stderr,
+                         "calibrate: %s is replaced: its sections are not kept, --calibration %s "
+                         "is the base\n",
+                         out.c_str(), path->c_str());
+        return named;
+    }
     return at_out;
 }
 
-// The board the new profile is for: --board, else the session's, else the base's. A profile at
-// -o of another board is not updated from this one's session (its sections would be mixed).
+// The board the new profile is for: --board, else an updated profile's own, else the
+// session's. A session's `board` is often only the port it was recorded on ("serial
+// /dev/ttyACM0", which a replug renumbers), so a different one there is said, not refused; a
+// --board that names another board than the profile at -o is refused (its sections would be
+// mixed).
 std::string boardOfProfile(const Args& args, const Session& session, const BaseProfile& base,
                            const std::string& input, const std::string& out) {
     const std::string* in_session = session.findMetadata("board");
-    const std::string board = args.value("board", in_session ? *in_session : base.profile.board);
-    const bool updating = base.path && !args.value("calibration");
-    if (updating && !base.profile.board.empty() && board != base.profile.board)
-        throw std::runtime_error(out + " is the profile of board '" + base.profile.board +
-                                 "', and " +
-                                 (args.value("board") ? "--board says '" + board + "'"
-                                                      : input + " is from board '" + board + "'") +
-                                 ": give another -o to keep them apart (or --board " +
-                                 base.profile.board + " if the session is that board's)");
-    return board;
+    const bool updating = base.at_output && !base.profile.board.empty();
+    if (const auto named = args.value("board")) {
+        if (updating && *named != base.profile.board)
+            throw std::runtime_error(out + " is the profile of board '" + base.profile.board +
+                                     "', not '" + *named +
+                                     "': give another -o to keep the two boards apart");
+        return *named;
+    }
+    if (updating) {
+        if (in_session && *in_session != base.profile.board)
+            std::fprintf(stderr,
+                         "calibrate: %s says board '%s'; %s is board '%s''s profile, updated as "
+                         "that board's (give another -o if this is another board)\n",
+                         input.c_str(), in_session->c_str(), out.c_str(),
+                         base.profile.board.c_str());
+        return base.profile.board;
+    }
+    return in_session ? *in_session : base.profile.board;
+}
+
+// A profile's sections hold in the rotation they were fitted under: a new fit under another
+// one is not added to them (a review: a gyro fitted under px4:8 beside an accelerometer fitted
+// under none, the profile then saying px4:8).
+void refuseMixedRotations(const BaseProfile& base, const calib::BoardRotation& rotation) {
+    const calib::CalibrationProfile& p = base.profile;
+    const bool has_sections = p.magnetometer || p.accelerometer || p.gyroscope || p.thermal;
+    const auto name = [](const calib::BoardRotation& r) {
+        return r.isIdentity() ? std::string("none") : r.spec;
+    };
+    if (base.path && has_sections &&
+        !rotation.sensor_to_body.isApprox(p.board_rotation.sensor_to_body, 1e-9))
+        throw UsageError("the board rotation '" + name(rotation) + "' is not the one " +
+                         *base.path + "'s sections were fitted under ('" + name(p.board_rotation) +
+                         "'): give another -o, or calibrate every section under one rotation");
 }
 
 // The sections of a profile, by their names in the file's "quality".
@@ -192,6 +229,7 @@ int runCalibrate(const ArgList& argv) {
     Session session = loadInput(input);
     const calib::BoardRotation rotation =
         applyBoardRotation(args, session, base.profile.board_rotation);
+    refuseMixedRotations(base, rotation);
     const std::string board = boardOfProfile(args, session, base, input, *out);
     if (sensor == "thermal")
         return calibrateThermal(args, input, *out, session, base, board, rotation);
@@ -271,8 +309,10 @@ int runCalibrate(const ArgList& argv) {
                 std::printf("  %-20s %s\n", p.name.c_str(),
                             parameterText(p.value, p.integer).c_str());
         }
-        printKept(kept, base);
-        if (!left_as_it_was) std::printf("wrote %s\n", out->c_str());
+        if (!left_as_it_was) {
+            printKept(kept, base);
+            std::printf("wrote %s\n", out->c_str());
+        }
     }
     for (const std::string& what : run.fitted_to_replaced_accelerometer)
         std::fprintf(stderr,

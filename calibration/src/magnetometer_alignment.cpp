@@ -37,25 +37,30 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
                                                   const AccelerometerCalibration& acc,
                                                   const MagnetometerAlignmentOptions& o) {
     const Eigen::Matrix3d acc_correction = acc.correctionMatrix();
+    const auto fieldDirection = [&](const ImuSample& s) {
+        return Vec3(mag.soft_iron * (s.mag_uT - mag.hard_iron_uT)).normalized();
+    };
+    // Beside all_downs (the down of each quasi-static sample): its sample and cell pair, the
+    // field recomputed for the few kept (a long session at 1 kHz has millions).
     struct Candidate {
-        Vec3 down, field;
+        std::size_t sample;
         int cell;
     };
     std::vector<Candidate> candidates;
     std::unordered_map<int, std::size_t> per_cell;
     std::vector<Vec3> all_downs;
-    for (const ImuSample& s : samples) {
+    for (std::size_t index = 0; index < samples.size(); ++index) {
+        const ImuSample& s = samples[index];
         if (!s.acc_mps2.allFinite() || !s.mag_uT.allFinite() || !s.gyro_radps.allFinite()) continue;
         const Vec3 f = acc_correction * (s.acc_mps2 - acc.bias_mps2);
         if (std::abs(f.norm() / o.gravity_mps2 - 1.0) > o.max_acc_norm_error) continue;
         if ((s.gyro_radps - o.gyro_bias_radps).norm() > o.max_rate_radps) continue;
-        const Vec3 m = mag.soft_iron * (s.mag_uT - mag.hard_iron_uT);
-        if (m.norm() <= 0.0) continue;
-        const Vec3 down = -f.normalized(), field = m.normalized();
+        if ((mag.soft_iron * (s.mag_uT - mag.hard_iron_uT)).norm() <= 0.0) continue;
+        const Vec3 down = -f.normalized();
         all_downs.push_back(down);
-        const int cell = sphereCell(field) * SphereCoverage::kCells + sphereCell(down);
+        const int cell = sphereCell(fieldDirection(s)) * SphereCoverage::kCells + sphereCell(down);
         ++per_cell[cell];
-        candidates.push_back({down, field, cell});
+        candidates.push_back({index, cell});
     }
     // Each pair of cells keeps samples_per_cell of its samples spread evenly over all of them.
     // The first ones it met were taken before, and they are biased: in a turn that keeps its
@@ -65,7 +70,8 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
     // docs/calibration.md).
     std::vector<Vec3> downs, fields;
     std::unordered_map<int, std::size_t> seen;
-    for (const Candidate& c : candidates) {
+    for (std::size_t j = 0; j < candidates.size(); ++j) {
+        const Candidate& c = candidates[j];
         const std::size_t n = per_cell[c.cell], i = seen[c.cell]++;
         const double k = static_cast<double>(std::min(n, o.samples_per_cell));
         // Keeps the samples floor((j + 1/2) n / k), j = 0..k-1; upTo(x): how many lie below x.
@@ -73,8 +79,8 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
             return std::clamp(std::ceil(i1 * k / static_cast<double>(n) - 0.5), 0.0, k);
         };
         if (upTo(static_cast<double>(i) + 1.0) == upTo(static_cast<double>(i))) continue;
-        downs.push_back(c.down);
-        fields.push_back(c.field);
+        downs.push_back(all_downs[j]);
+        fields.push_back(fieldDirection(samples[c.sample]));
     }
     MagnetometerAlignmentFit out;
     MagnetometerAlignmentQuality& q = out.quality;

@@ -597,6 +597,7 @@ class TestCli : public QObject {
             logged += QByteArray::number(10 * i) + "," + row;
             bare += row;
         }
+        bare.chop(1);  // a last line without its end counts (a review: it was lost)
         const QString arduino = write("arduino.csv", logged), plain = write("plain.txt", bare);
 
         const Run refused = cli({"evaluate", arduino});
@@ -638,6 +639,20 @@ class TestCli : public QObject {
             cli({"convert", plain, "--columns", mapping, "--rate", "50", "-o", session + "2"});
         QVERIFY2(rated.code == 0 && rated.out.contains("200 samples"), qPrintable(rated.err));
         QCOMPARE(rows(session + "2").last().split(',').first().toDouble(), 3.98);
+        // A logger's wide lines (60 columns, longer than a port's 512-character limit) are read.
+        QByteArray wide;
+        for (int i = 0; i < 100; ++i) {
+            wide += "0.01,-0.02,-1.0,0.5,-0.25,0.125,20.0,5.0,40.0";
+            for (int extra = 0; extra < 51; ++extra) wide += ",123456.789012";
+            wide += "\n";
+        }
+        const QString wide_log = write("wide.txt", wide);
+        QVERIFY(wide.indexOf('\n') > 600);
+        const QString wide_mapping = "acc=0,1,2@g;gyro=3,4,5@deg/s;mag=6,7,8@uT";
+        const Run wide_ok = cli(
+            {"convert", wide_log, "--columns", wide_mapping, "--rate", "10", "-o", session + "w"});
+        QVERIFY2(wide_ok.code == 0 && wide_ok.out.contains("100 samples"),
+                 qPrintable(wide_ok.err + wide_ok.out));
         // A rate beside a time column is a contradiction; a wrong mapping names its part.
         QCOMPARE(cli({"convert", arduino, "--columns", "auto", "--rate", "50", "-o", session + "3"})
                      .code,

@@ -421,16 +421,34 @@ class TestCliOutputs : public QObject {
         QVERIFY(profile()["accelerometer"].isObject() && profile()["magnetometer"].isObject() &&
                 profile()["gyroscope"].isObject());
 
-        // Another board's profile is not updated from this one's session.
+        // A session's board is often only its port ("serial /dev/ttyACM0", renumbered by a
+        // replug): one that differs is said and the profile keeps its board (a review: it was
+        // refused). A --board that names another board is refused.
         const QString other = dir_.filePath("upd_other.json");
         QCOMPARE(cli({"calibrate", "accel", six, "--board", "left-arm", "-o", other}).code, 0);
-        const QByteArray other_before = contents(other);
         const Run mixed = cli({"calibrate", "mag", tumble, "-o", other});
         QVERIFY2(
-            mixed.code == 1 && mixed.err.contains("left-arm") && mixed.err.contains("simulated"),
+            mixed.code == 0 && mixed.err.contains("left-arm") && mixed.err.contains("simulated"),
             qPrintable(mixed.err));
+        QCOMPARE(QJsonDocument::fromJson(contents(other)).object()["board"].toString(),
+                 QString("left-arm"));
+        const QByteArray other_before = contents(other);
+        const Run renamed = cli({"calibrate", "gyro", six, "--board", "right-arm", "-o", other});
+        QVERIFY2(renamed.code == 1 && renamed.err.contains("left-arm") &&
+                     renamed.err.contains("right-arm"),
+                 qPrintable(renamed.err));
         QCOMPARE(contents(other), other_before);
-        QCOMPARE(cli({"calibrate", "mag", tumble, "--board", "left-arm", "-o", other}).code, 0);
+        // Nor is a fit under another board rotation added to sections fitted under none (a
+        // review: the profile then said px4:8 for an accelerometer fitted without it).
+        const Run rotated =
+            cli({"calibrate", "gyro", six, "--board-rotation", "px4:8", "-o", other});
+        QVERIFY2(rotated.code == 2 && rotated.err.contains("px4:8") && rotated.err.contains("none"),
+                 qPrintable(rotated.err));
+        QCOMPARE(contents(other), other_before);
+        // --calibration names another base: the profile at -o is replaced, and that is said.
+        const Run replaced = cli({"calibrate", "gyro", six, "--calibration", board, "-o", other});
+        QVERIFY2(replaced.code == 0 && replaced.err.contains(other + " is replaced"),
+                 qPrintable(replaced.err));
 
         // A file there that is not a profile is not written over.
         const QString notes = dir_.filePath("upd_notes.json");

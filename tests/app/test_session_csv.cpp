@@ -2,6 +2,7 @@
 #include <QTemporaryDir>
 #include <QtTest>
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "imuwb/io/atomic_file.h"
@@ -217,6 +218,19 @@ class TestSessionCsv : public QObject {
         garbage.acc_mps2 = imuwb::Vec3(0.0, 0.0, 1e30);
         session.samples.push_back(garbage);
         QVERIFY_THROWS_EXCEPTION(std::invalid_argument, imuwb::io::formatSessionCsv(session));
+        // A NaN in any axis (a review: the range check let one in y or z through, and the
+        // file written could not be read back).
+        for (int axis = 0; axis < 3; ++axis)
+            for (imuwb::Vec3 imuwb::ImuSample::*field :
+                 {&imuwb::ImuSample::acc_mps2, &imuwb::ImuSample::gyro_radps,
+                  &imuwb::ImuSample::mag_uT}) {
+                imuwb::ImuSample nan_sample;
+                (nan_sample.*field)(axis) = std::nan("");
+                imuwb::Session with_nan;
+                with_nan.samples.push_back(nan_sample);
+                QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                                         imuwb::io::formatSessionCsv(with_nan));
+            }
     }
 
     void rejectsWrongColumnCount() {

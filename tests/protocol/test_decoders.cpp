@@ -3,6 +3,7 @@
 // sequence gaps, and each format's own cases.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "imuwb/protocol/decoder.h"
@@ -573,12 +574,17 @@ TEST(AllFormats, AReadingBeyondAnySensorsRangeIsDroppedAndCounted) {
         stream[10].sample.acc_mps2.x() = 5000.0;
         stream[20].sample.gyro_radps.y() = -450.0;
         stream[30].sample.mag_uT.z() = 2.0e4;
+        const bool binary = format == "native" || format == "mavlink" || format == "xsens";
+        if (binary) {  // a float's NaN in y or z (a review: only one in x was caught)
+            stream[15].sample.acc_mps2.z() = std::nan("");
+            stream[25].sample.gyro_radps.y() = std::nan("");
+        }
         auto decoder = makeDecoder(format);
         const DecodedBatch out = decodeAll(*decoder, concat(encodeAll(format, stream)));
         for (const DecodedSample& d : out.samples)
             EXPECT_TRUE(readingsWithinSensorRanges(d.sample)) << format;
-        EXPECT_EQ(out.samples.size(), 37u) << format;
-        EXPECT_EQ(decoder->stats().frames_bad_length, 3u) << format;
+        EXPECT_EQ(out.samples.size(), binary ? 35u : 37u) << format;
+        EXPECT_EQ(decoder->stats().frames_bad_length, binary ? 5u : 3u) << format;
     }
     const std::string uni =
         "Uni:0.1,0.2,9.8,0.01,0.02,0.03,20.0,5.0,40.0\r\n"

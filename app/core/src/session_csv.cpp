@@ -12,6 +12,12 @@
 
 namespace imuwb::io {
 
+std::string messageNumber(double x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", x);
+    return text;
+}
+
 FileFormatError::FileFormatError(std::string file, std::size_t line, std::size_t column,
                                  std::string what)
     : std::runtime_error(file + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " +
@@ -96,13 +102,6 @@ std::optional<ColumnRange> rangeOf(int slot) {
         return ColumnRange{kMaxAbsGyro_radps, "rad/s"};
     if (slot >= kMag && slot < kMag + 3) return ColumnRange{kMaxAbsMag_uT, "uT"};
     return std::nullopt;
-}
-
-// A number in an error message: nine digits, never the 300 of a 1e300 in fixed notation.
-std::string shortNumber(double x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", x);
-    return text;
 }
 
 std::string_view trim(std::string_view s) {
@@ -264,16 +263,17 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
                                            " is not allowed" +
                                            (mayBeEmpty(slot) ? " (leave it empty instead)" : ""));
             if (const auto range = rangeOf(slot); range && !(std::abs(x) <= range->max_abs))
-                throw fail(columns[f], "column '" + col_name + "': " + shortNumber(x) +
-                                           " is outside " + shortNumber(-range->max_abs) + ".." +
-                                           shortNumber(range->max_abs) + " " + range->unit +
+                throw fail(columns[f], "column '" + col_name + "': " + messageNumber(x) +
+                                           " is outside " + messageNumber(-range->max_abs) + ".." +
+                                           messageNumber(range->max_abs) + " " + range->unit +
                                            " (beyond any sensor's range)");
             values[slot] = x;
         }
         const std::size_t column_t = columns[field_of_slot[kT]];
         if (!session.samples.empty() && !(values[kT] > session.samples.back().t_s)) {
-            throw fail(column_t, "time does not increase: " + shortNumber(values[kT]) +
-                                     " s after " + shortNumber(session.samples.back().t_s) + " s");
+            throw fail(column_t, "time does not increase: " + messageNumber(values[kT]) +
+                                     " s after " + messageNumber(session.samples.back().t_s) +
+                                     " s");
         }
         ImuSample s;
         s.t_s = values[kT];
@@ -283,7 +283,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         if (has_temp && !empty[kTemp]) {
             if (values[kTemp] < kMinTemperature_C || values[kTemp] > kMaxTemperature_C)
                 throw fail(columns[field_of_slot[kTemp]],
-                           "column 'temp_C': " + shortNumber(values[kTemp]) +
+                           "column 'temp_C': " + messageNumber(values[kTemp]) +
                                " is outside -60..150 deg C");
             s.temp_C = values[kTemp];
         }
@@ -318,7 +318,7 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
             const double h = values[kHost];
             if (h < 0.0 || (!session.host_time_s.empty() && h < session.host_time_s.back()))
                 throw fail(columns[field_of_slot[kHost]],
-                           "column 'host_time_s': " + shortNumber(h) +
+                           "column 'host_time_s': " + messageNumber(h) +
                                " s is negative or before the row above");
             session.host_time_s.push_back(h);
         }
@@ -394,9 +394,11 @@ void appendSessionCsvRow(std::string& out, const ImuSample& smp, const Quat* ref
     // What the reading refuses is not written either: a file written is one that can be read.
     if (!(std::abs(smp.t_s) <= kMaxAbsTime_s) || !readingsWithinSensorRanges(smp))
         throw std::invalid_argument(
-            "the sample at t = " + shortNumber(smp.t_s) +
-            " s has a value that is not finite or is beyond any sensor's range (400 g, "
-            "400 rad/s, 10000 uT, 1e10 s); it cannot be written");
+            "the sample at t = " + messageNumber(smp.t_s) +
+            " s has a value that is not finite or is beyond any sensor's range (" +
+            messageNumber(kMaxAbsAcc_mps2) + " m/s^2, " + messageNumber(kMaxAbsGyro_radps) +
+            " rad/s, " + messageNumber(kMaxAbsMag_uT) + " uT, " + messageNumber(kMaxAbsTime_s) +
+            " s); it cannot be written");
     appendNumber(out, smp.t_s);
     for (const Vec3* v : {&smp.acc_mps2, &smp.gyro_radps, &smp.mag_uT})
         for (int k = 0; k < 3; ++k) {

@@ -7,26 +7,20 @@
 #include <stdexcept>
 
 #include "imuwb/io/atomic_file.h"
+#include "imuwb/io/session_csv.h"
 #include "imuwb/protocol/decoder.h"
 
 namespace imuwb::io {
-
-namespace {
-
-std::string seconds(double t_s) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g s", t_s);
-    return text;
-}
-
-}  // namespace
 
 TextLog readTextLog(const std::string& path, const std::string& columns,
                     std::optional<double> rate_hz) {
     protocol::DecoderOptions options;
     options.ascii_columns = columns == "auto" ? "" : columns;
+    options.ascii_max_line = 1 << 16;
     const auto decoder = protocol::makeDecoder("ascii", options);  // a wrong mapping throws
-    const std::string text = readWholeFile(path);
+    std::string text = readWholeFile(path);
+    // The last line counts without its end too (a stream's decoder waits for the end).
+    if (!text.empty() && text.back() != '\n' && text.back() != '\r') text += '\n';
     protocol::DecodedBatch batch;
     decoder->feed(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()),
                   batch);
@@ -58,17 +52,14 @@ TextLog readTextLog(const std::string& path, const std::string& columns,
         if (!clocked) smp.t_s = static_cast<double>(i) / *rate_hz;
         if (!s.samples.empty() && !(smp.t_s > s.samples.back().t_s))
             throw std::runtime_error(path + ": sample " + std::to_string(i + 1) + " at " +
-                                     seconds(smp.t_s) + " does not come after the one before (" +
-                                     seconds(s.samples.back().t_s) + ")");
+                                     messageNumber(smp.t_s) +
+                                     " s does not come after the one before (" +
+                                     messageNumber(s.samples.back().t_s) + " s)");
         s.samples.push_back(smp);
     }
     s.setMetadata("source", "text log " + std::filesystem::path(path).filename().string() +
                                 (log.layout.empty() ? "" : " (" + log.layout + ")"));
-    if (rate_hz) {
-        char rate[32];
-        std::snprintf(rate, sizeof rate, "%.9g", *rate_hz);
-        s.setMetadata("rate_hz", rate);
-    }
+    if (rate_hz) s.setMetadata("rate_hz", messageNumber(*rate_hz));
     return log;
 }
 

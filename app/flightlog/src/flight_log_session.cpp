@@ -140,7 +140,9 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
                 smp.temp_C = t_C;
         }
         // A NaN (a sensor timeout) or a value beyond any sensor's range (imu_sample.h) is not a
-        // reading, and a session file would refuse it.
+        // reading, and a session file would refuse it. The magnetometer is another topic: a bad
+        // reading of it is no reading (zero), and the IMU's sample stays.
+        if (!(smp.mag_uT.array().abs() <= kMaxAbsMag_uT).all()) smp.mag_uT = Vec3::Zero();
         if (!readingsWithinSensorRanges(smp)) {
             ++not_readings;
             continue;

@@ -211,7 +211,7 @@ std::optional<AsciiColumns> parseHeaderLine(const std::string& line) {
     return c;
 }
 
-AsciiDecoder::AsciiDecoder(const std::string& mapping) {
+AsciiDecoder::AsciiDecoder(const std::string& mapping, std::size_t max_line) : lines_(max_line) {
     if (!mapping.empty()) {
         columns_ = parseColumnMapping(mapping);
         fixed_ = true;

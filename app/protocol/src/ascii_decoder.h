@@ -46,7 +46,7 @@ std::optional<AsciiColumns> parseHeaderLine(const std::string& line);
 
 class AsciiDecoder final : public Decoder {
   public:
-    explicit AsciiDecoder(const std::string& mapping);
+    explicit AsciiDecoder(const std::string& mapping, std::size_t max_line = 512);
     std::string name() const override { return "ascii"; }
     void feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) override;
     void finish(DecodedBatch& out) override;

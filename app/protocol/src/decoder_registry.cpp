@@ -40,7 +40,7 @@ const Format kFormats[] = {
      }},
     {"ascii",
      [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
-         return std::make_unique<AsciiDecoder>(options.ascii_columns);
+         return std::make_unique<AsciiDecoder>(options.ascii_columns, options.ascii_max_line);
      }},
 };
 

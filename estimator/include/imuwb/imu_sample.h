@@ -38,10 +38,12 @@ inline constexpr double kMaxAbsAcc_mps2 = 4000.0, kMaxAbsGyro_radps = 400.0,
 
 // Every reading of acc, gyro and mag finite and within the ranges above (not the clock).
 inline bool readingsWithinSensorRanges(const ImuSample& s) {
-    // Written so that NaN fails: !(x <= limit).
-    return s.acc_mps2.cwiseAbs().maxCoeff() <= kMaxAbsAcc_mps2 &&
-           s.gyro_radps.cwiseAbs().maxCoeff() <= kMaxAbsGyro_radps &&
-           s.mag_uT.cwiseAbs().maxCoeff() <= kMaxAbsMag_uT;
+    // Element by element, so that a NaN anywhere fails (a comparison with NaN is false). Not
+    // maxCoeff(): Eigen's max keeps the earlier value when the later one is NaN, and a NaN in y
+    // or z passed (a review of this check).
+    return (s.acc_mps2.array().abs() <= kMaxAbsAcc_mps2).all() &&
+           (s.gyro_radps.array().abs() <= kMaxAbsGyro_radps).all() &&
+           (s.mag_uT.array().abs() <= kMaxAbsMag_uT).all();
 }
 
 // Ordered `key: value` metadata (rate, board, frame convention, source, ...).

@@ -11,10 +11,11 @@ struct SampleGateConfig {
     double min_vector_norm = 1e-6;   // |acc| [m/s^2] or |mag| [uT] below this counts as zero
     double gyro_range_radps = 34.9;  // full scale, 2000 deg/s; <= 0 disables the check
     double acc_range_mps2 = 156.9;   // full scale, 16 g; <= 0 disables the check
-    // Readings beyond these cannot come from a working sensor (garbage on the line).
-    double gyro_limit_radps = 200.0;
-    double acc_limit_mps2 = 2000.0;
-    double mag_limit_uT = 5000.0;
+    // Readings beyond these cannot come from a working sensor (garbage on the line): the
+    // session model's ranges (imu_sample.h), one definition for files, decoders and filters.
+    double gyro_limit_radps = kMaxAbsGyro_radps;
+    double acc_limit_mps2 = kMaxAbsAcc_mps2;
+    double mag_limit_uT = kMaxAbsMag_uT;
     // A magnetometer slower than the IMU may repeat its last reading on the samples between its
     // own (BROAD's repeats 29 % of them): a reading bit-identical to the last one after the
     // board turned the field by more than this [rad] is that held value, not a new measurement

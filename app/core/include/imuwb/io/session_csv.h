@@ -37,6 +37,10 @@ class FileFormatError : public std::runtime_error {
     std::string reason_;
 };
 
+// A number in an error message: nine significant digits, never the 300 of a 1e300 in fixed
+// notation.
+std::string messageNumber(double x);
+
 // Parses session text; `name` is used in error messages. Throws FileFormatError and returns
 // nothing on any error.
 Session parseSessionCsv(std::string_view text, const std::string& name);

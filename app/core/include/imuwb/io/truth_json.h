@@ -4,8 +4,9 @@
 // (sensor_model.h), as a calibration profile (calibration_json.h: the corrections that undo
 // it, sigma 0) plus a "simulation" section with what a profile does not hold (noise, the gyro's
 // Gauss-Markov drift, the scenario). A fit can be compared with it directly. The gyro's bias
-// drifts; the profile's is its mean over the session (what a fit from the session estimates),
-// the simulation section's the turn-on and initial one.
+// drifts; the profile's is its mean over the session (what a fit from the session estimates;
+// with --temperature it holds the mean thermal bias too), the simulation section's the turn-on
+// and initial one.
 
 #include <string>
 

@@ -69,6 +69,9 @@ struct DecoderStats {
 // What a user may tell a decoder; each format reads its own fields.
 struct DecoderOptions {
     std::string ascii_columns;  // ascii: a column mapping (ascii_decoder.h)
+    // ascii: the longest line [characters] before the rest of it is garbage; a file's lines may
+    // be longer than a port's (a logger's 60 columns).
+    std::size_t ascii_max_line = 512;
     // mavlink: the vehicle (system id 1..255) whose IMU is the session's, and the IMU message
     // ("RAW_IMU", "SCALED_IMU", "SCALED_IMU2", "HIGHRES_IMU"); unset = chosen by the decoder.
     std::optional<int> mavlink_system;
