@@ -36,6 +36,12 @@ int convertTextLog(const Args& args, const std::string& input, const std::string
             "sensor's range), %llu samples flagged as damaged\n",
             static_cast<unsigned long long>(log.lines_rejected),
             static_cast<unsigned long long>(log.samples_flagged));
+    // Without a clock the samples are counted off at the rate: a line not read is a sample the
+    // count skips, and the times after it are one period early.
+    if (rate_hz && log.lines_rejected > 0)
+        std::printf(
+            "  without a time column, each line not read puts the samples after it one "
+            "period (1 / --rate) early\n");
     return 0;
 }
 

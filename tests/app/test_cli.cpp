@@ -637,7 +637,16 @@ class TestCli : public QObject {
         QVERIFY(!QFile::exists(session + "2"));
         const Run rated =
             cli({"convert", plain, "--columns", mapping, "--rate", "50", "-o", session + "2"});
-        QVERIFY2(rated.code == 0 && rated.out.contains("200 samples"), qPrintable(rated.err));
+        QVERIFY2(
+            rated.code == 0 && rated.out.contains("200 samples") && !rated.out.contains("early"),
+            qPrintable(rated.err));
+        // A line not read in a clockless log shifts the later times, which is said.
+        const QString cut = write("cut.txt", "1,2,3\n" + bare);
+        const Run shifted =
+            cli({"convert", cut, "--columns", mapping, "--rate", "50", "-o", session + "c"});
+        QVERIFY2(shifted.code == 0 && shifted.out.contains("1 lines not read") &&
+                     shifted.out.contains("one period (1 / --rate) early"),
+                 qPrintable(shifted.out));
         QCOMPARE(rows(session + "2").last().split(',').first().toDouble(), 3.98);
         // A logger's wide lines (60 columns, longer than a port's 512-character limit) are read.
         QByteArray wide;
