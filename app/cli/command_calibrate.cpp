@@ -321,6 +321,15 @@ int runCalibrate(const ArgList& argv) {
                      "one\n",
                      what.c_str(), base.path ? base.path->c_str() : "the base",
                      what.rfind("magnetometer", 0) == 0 ? "mag" : "gyro");
+    // This run passed, but a section kept from the base records a failed gate: the profile
+    // written still fails it (exports refuse it), which exit 0 alone did not tell (a review).
+    if (run.passed && !left_as_it_was && !kept.empty())
+        if (const std::string failed = io::failedGates(io::qualityGates(j["quality"]));
+            !failed.empty())
+            std::fprintf(stderr,
+                         "calibrate: %s still records a failed quality gate, kept from its "
+                         "base: %s\n",
+                         out->c_str(), failed.c_str());
     return run.passed ? 0 : 3;
 }
 

@@ -337,8 +337,13 @@ class TestCliOutputs : public QObject {
         // failed magnetometer (--calibration) keeps its verdict (the review: it was dropped, and
         // the export then took the profile).
         const QString on_top = dir_.filePath("on_top.json");
-        QCOMPARE(cli({"calibrate", "gyro", poor_session, "--calibration", poor, "-o", on_top}).code,
-                 0);
+        const Run gyro_on_top =
+            cli({"calibrate", "gyro", poor_session, "--calibration", poor, "-o", on_top});
+        QCOMPARE(gyro_on_top.code, 0);
+        // ... and says so, though this run's fit passed (a review: exit 0 told nothing).
+        QVERIFY2(gyro_on_top.err.contains("still records a failed quality gate") &&
+                     gyro_on_top.err.contains("magnetometer"),
+                 qPrintable(gyro_on_top.err));
         // Exports and sending refuse it, naming the gate, unless told to take it.
         const QString param = dir_.filePath("poor.param");
         for (const char* format : {"ardupilot", "c-header", "motioncal"}) {
