@@ -346,6 +346,12 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
     return failed;
 }
 
+std::string commaSeparated(const std::vector<std::string>& names) {
+    std::string text;
+    for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
+    return text;
+}
+
 std::string parameterText(double value, bool integer) {
     char text[64];
     std::snprintf(text, sizeof text, integer ? "%.0f" : "%.6g", value);

@@ -74,6 +74,9 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
 // decimal point (a float scale of 1 reads "1.0", not as an integer).
 std::string parameterText(double value, bool integer);
 
+// "a, b, c".
+std::string commaSeparated(const std::vector<std::string>& names);
+
 struct Command {
     const char* name;
     const char* summary;

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "imuwb/calib/thermal_fit.h"
 #include "imuwb/flightlog/flight_log_session.h"
+#include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/io/session_loader.h"
 
@@ -22,27 +23,44 @@ struct BaseProfile {
     calib::CalibrationProfile profile;
     std::optional<std::string> path;  // where it was read; none: a new profile
     bool at_output = false;           // the profile at -o, updated
+    nlohmann::json quality;           // its "quality" section as written (null: none)
+    // The "quality" section of a profile at -o, whichever the base (the failed-gate rule).
+    std::optional<nlohmann::json> output_quality;
 };
+
+// One profile file, read and parsed once: the profile, and what parseCalibrationJson does not
+// keep (its quality, whether it is a simulator's truth).
+BaseProfile readProfileFile(const std::string& path, bool at_output, bool* simulated = nullptr) {
+    const std::string text = io::readWholeFile(path);
+    BaseProfile p{io::parseCalibrationJson(text, path), path, at_output, {}, {}};
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, false);
+    if (j.is_object() && j.contains("quality")) p.quality = j["quality"];
+    if (simulated) *simulated = j.is_object() && j.contains("simulation");
+    return p;
+}
 
 BaseProfile readBase(const Args& args, const std::string& out) {
     BaseProfile at_out;
     std::error_code ec;
     if (std::filesystem::is_regular_file(out, ec)) {
+        bool simulated = false;
         try {
-            at_out = {io::readCalibrationProfile(out), out, true};
+            at_out = readProfileFile(out, true, &simulated);
         } catch (const std::exception& e) {
             throw std::runtime_error(out + ": not a calibration profile, so not written over (" +
                                      e.what() + "); give another -o");
         }
-        if (!io::readProfileSection(out, "simulation").is_null())
+        if (simulated)
             throw std::runtime_error(out +
                                      ": a simulator's truth (it has a \"simulation\" section), "
                                      "not a fitted profile, so not written over; give another -o");
+        at_out.output_quality = at_out.quality;
     }
     if (const auto path = args.value("calibration")) {
         std::error_code same_ec;
-        BaseProfile named{io::readCalibrationProfile(*path), *path,
-                          std::filesystem::equivalent(*path, out, same_ec)};
+        BaseProfile named =
+            readProfileFile(*path, std::filesystem::equivalent(*path, out, same_ec));
+        named.output_quality = at_out.output_quality;
         if (at_out.path && !named.at_output)
             std::fprintf(stderr,
                          "calibrate: %s is replaced: its sections are not kept, --calibration %s "
@@ -124,19 +142,10 @@ std::vector<std::string> recordSections(nlohmann::ordered_json& j, const Section
     section(in_base.gyroscope, fitted.gyroscope, "gyroscope", "gyroscope");
     section(in_base.gyroscope_noise, fitted.gyroscope_noise, "gyroscope_noise", "gyro noise model");
     section(in_base.thermal, fitted.thermal, "thermal", "thermal");
-    if (base.path) {
-        const nlohmann::json quality = io::readQualitySection(*base.path);
-        if (quality.is_object())  // a failed gate must not vanish because the gyro was refitted
-            for (const auto& [name, value] : quality.items())
-                if (!j["quality"].contains(name)) j["quality"][name] = value;
-    }
+    if (base.quality.is_object())  // a failed gate must not vanish because the gyro was refitted
+        for (const auto& [name, value] : base.quality.items())
+            if (!j["quality"].contains(name)) j["quality"][name] = value;
     return kept;
-}
-
-std::string joined(const std::vector<std::string>& names) {
-    std::string text;
-    for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;
-    return text;
 }
 
 void stamp(calib::CalibrationProfile& profile, const std::string& board,
@@ -149,7 +158,8 @@ void stamp(calib::CalibrationProfile& profile, const std::string& board,
 }
 
 void printKept(const std::vector<std::string>& kept, const BaseProfile& base) {
-    if (!kept.empty()) std::printf("kept from %s: %s\n", base.path->c_str(), joined(kept).c_str());
+    if (!kept.empty())
+        std::printf("kept from %s: %s\n", base.path->c_str(), commaSeparated(kept).c_str());
 }
 
 // `calibrate thermal`: a still board warming through 10 K or more (thermal_fit.h); the base
@@ -272,9 +282,8 @@ int runCalibrate(const ArgList& argv) {
     // file was gone).
     // (A file there that records a failed gate itself is the one exception: a failed fit may
     // replace a failed fit.)
-    std::error_code exists_ec;
-    const bool left_as_it_was = !run.passed && std::filesystem::exists(*out, exists_ec) &&
-                                io::failedGates(io::readQualityGates(*out)).empty();
+    const bool left_as_it_was = !run.passed && base.output_quality &&
+                                io::failedGates(io::qualityGates(*base.output_quality)).empty();
     if (left_as_it_was)
         std::fprintf(stderr,
                      "calibrate: the fit failed its quality gate: %s left as it was (give a new "

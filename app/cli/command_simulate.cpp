@@ -12,17 +12,7 @@
 
 namespace imuwb::cli {
 
-namespace {
-
-std::string scenarioList() {
-    std::string list;
-    for (const std::string& k : sim::scenarioNames()) list += (list.empty() ? "" : ", ") + k;
-    return list;
-}
-
-}  // namespace
-
-std::string simulateDetails() { return "scenarios: " + scenarioList(); }
+std::string simulateDetails() { return "scenarios: " + commaSeparated(sim::scenarioNames()); }
 
 int runSimulate(const ArgList& argv) {
     const Args args(argv,
@@ -36,7 +26,7 @@ int runSimulate(const ArgList& argv) {
     // A wrong name is a usage error (exit 2), as every other option's is.
     if (const std::vector<std::string> known = sim::scenarioNames();
         std::find(known.begin(), known.end(), spec.scenario) == known.end()) {
-        throw UsageError("--scenario " + spec.scenario + " is not one of " + scenarioList());
+        throw UsageError("--scenario " + spec.scenario + " is not one of " + commaSeparated(known));
     }
     spec.rate_hz = args.number("rate", spec.rate_hz, 1.0, 1000.0);
     spec.duration_s = args.number("duration", spec.duration_s, 0.01, 172800.0);

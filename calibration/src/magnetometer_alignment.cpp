@@ -37,8 +37,8 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
                                                   const AccelerometerCalibration& acc,
                                                   const MagnetometerAlignmentOptions& o) {
     const Eigen::Matrix3d acc_correction = acc.correctionMatrix();
-    const auto fieldDirection = [&](const ImuSample& s) {
-        return Vec3(mag.soft_iron * (s.mag_uT - mag.hard_iron_uT)).normalized();
+    const auto field = [&](const ImuSample& s) {
+        return Vec3(mag.soft_iron * (s.mag_uT - mag.hard_iron_uT));
     };
     // Beside all_downs (the down of each quasi-static sample): its sample and cell pair, the
     // field recomputed for the few kept (a long session at 1 kHz has millions).
@@ -55,10 +55,11 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
         const Vec3 f = acc_correction * (s.acc_mps2 - acc.bias_mps2);
         if (std::abs(f.norm() / o.gravity_mps2 - 1.0) > o.max_acc_norm_error) continue;
         if ((s.gyro_radps - o.gyro_bias_radps).norm() > o.max_rate_radps) continue;
-        if ((mag.soft_iron * (s.mag_uT - mag.hard_iron_uT)).norm() <= 0.0) continue;
+        const Vec3 m = field(s);
+        if (m.norm() <= 0.0) continue;
         const Vec3 down = -f.normalized();
         all_downs.push_back(down);
-        const int cell = sphereCell(fieldDirection(s)) * SphereCoverage::kCells + sphereCell(down);
+        const int cell = sphereCell(m.normalized()) * SphereCoverage::kCells + sphereCell(down);
         ++per_cell[cell];
         candidates.push_back({index, cell});
     }
@@ -80,7 +81,7 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
         };
         if (upTo(static_cast<double>(i) + 1.0) == upTo(static_cast<double>(i))) continue;
         downs.push_back(all_downs[j]);
-        fields.push_back(fieldDirection(samples[c.sample]));
+        fields.push_back(field(samples[c.sample]).normalized());
     }
     MagnetometerAlignmentFit out;
     MagnetometerAlignmentQuality& q = out.quality;

@@ -335,14 +335,10 @@ std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
     return gates;
 }
 
-nlohmann::json readProfileSection(const std::string& path, const std::string& section) {
+nlohmann::json readQualitySection(const std::string& path) {
     const nlohmann::json j = nlohmann::json::parse(readWholeFile(path), nullptr, false);
     if (j.is_discarded()) throw CalibrationFileError(path + ": not JSON");
-    return j.is_object() && j.contains(section) ? j[section] : nlohmann::json();
-}
-
-nlohmann::json readQualitySection(const std::string& path) {
-    return readProfileSection(path, "quality");
+    return j.is_object() && j.contains("quality") ? j["quality"] : nlohmann::json();
 }
 
 std::vector<QualityGate> readQualityGates(const std::string& path) {

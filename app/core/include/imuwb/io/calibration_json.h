@@ -53,10 +53,8 @@ struct QualityGate {
 };
 // The gates of a "quality" section, in its order; none when it has none.
 std::vector<QualityGate> qualityGates(const nlohmann::json& quality);
-// A section of the profile file at `path` as it is written (null when it has none); throws
+// The "quality" section of the profile file at `path` (null when it has none); throws
 // CalibrationFileError when the file is not JSON.
-nlohmann::json readProfileSection(const std::string& path, const std::string& section);
-// The "quality" section (readProfileSection).
 nlohmann::json readQualitySection(const std::string& path);
 // The gates of the profile file at `path`; throws CalibrationFileError when it is not JSON.
 std::vector<QualityGate> readQualityGates(const std::string& path);
