@@ -24,7 +24,7 @@ function(imuwb_fuzz_target name source library corpus max_len)
   set_tests_properties(${name} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_corpus TIMEOUT 300)
 endfunction()
 
-foreach(format native ascii motioncal mavlink vectornav xsens)
+foreach(format native ascii motioncal mavlink vectornav xsens ximu3)
   imuwb_fuzz_target(fuzz_${format} fuzz_decoder.cpp imuwb_protocol ${format} 4096)
   target_compile_definitions(fuzz_${format} PRIVATE IMUWB_FUZZ_FORMAT="${format}")
 endforeach()

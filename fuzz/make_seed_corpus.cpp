@@ -27,7 +27,8 @@ int main(int argc, char** argv) {
             std::ofstream(ulog_dir / entry.path().filename(), std::ios::binary) << head;
         }
     using namespace imuwb;
-    for (const char* format : {"native", "ascii", "motioncal", "mavlink", "vectornav", "xsens"}) {
+    for (const char* format :
+         {"native", "ascii", "motioncal", "mavlink", "vectornav", "xsens", "ximu3"}) {
         const std::filesystem::path dir = std::filesystem::path(argv[1]) / format;
         std::filesystem::create_directories(dir);
         for (int seed = 0; seed < 4; ++seed) {

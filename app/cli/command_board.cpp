@@ -182,17 +182,17 @@ int runBoard(const ArgList& argv) {
     if (const auto device = args.value("reference-device")) {
         SimulatedReferenceSpec r;
         r.protocol = *device;
-        if (r.protocol != "vectornav" && r.protocol != "xsens" && r.protocol != "mavlink" &&
-            r.protocol != "native")
+        if (r.protocol != "vectornav" && r.protocol != "xsens" && r.protocol != "ximu3" &&
+            r.protocol != "mavlink" && r.protocol != "native")
             throw UsageError("--reference-device " + r.protocol +
-                             ": one of vectornav, xsens, mavlink, native");
+                             ": one of vectornav, xsens, ximu3, mavlink, native");
         // VectorNav ASCII carries no clock: the reader times its samples by their arrival, and
         // a board played faster than real time has a clock that runs away from that.
         if (r.protocol == "vectornav" && speed != 1.0)
             throw UsageError(
                 "--reference-device vectornav needs --speed 1 (its ASCII output "
                 "carries no clock, so its samples are timed by their arrival; "
-                "xsens, mavlink and native carry one)");
+                "xsens, ximu3, mavlink and native carry one)");
         r.rate_hz = args.number("reference-rate", 100.0, 1.0, 1000.0);
         r.offset_s = args.number("reference-offset", 0.25, -100.0, 100.0);
         r.drift = 1e-6 * args.number("reference-drift-ppm", 50.0, -1000.0, 1000.0);

@@ -90,7 +90,7 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             s.longest_silence_s);
 }
 
-// --protocol, --columns, --mavlink-system, --mavlink-imu as the decoder's options.
+// --protocol, --columns, --mavlink-*, --motioncal-variant, --ximu3-earth as the decoder's options.
 protocol::DecoderOptions decoderOptions(const Args& args) {
     protocol::DecoderOptions o;
     o.ascii_columns = args.value("columns", "");
@@ -98,6 +98,7 @@ protocol::DecoderOptions decoderOptions(const Args& args) {
     o.mavlink_imu = args.value("mavlink-imu", "");
     o.motioncal_variant = args.value("motioncal-variant", "");
     o.mavlink_key = args.value("mavlink-key", "");
+    o.ximu3_earth = args.value("ximu3-earth", "");
     return o;
 }
 
@@ -432,8 +433,8 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
 int runRecord(const ArgList& argv) {
     const Args args(argv,
                     {"port", "devices", "reference", "protocol", "columns", "mavlink-system",
-                     "mavlink-imu", "mavlink-key", "motioncal-variant", "baud", "data-bits",
-                     "parity", "seconds", "o", "output"},
+                     "mavlink-imu", "mavlink-key", "motioncal-variant", "ximu3-earth", "baud",
+                     "data-bits", "parity", "seconds", "o", "output"},
                     {"json", "no-dtr"});
     const std::vector<DeviceSpec> specs = deviceSpecs(args);
     const std::string name = outputName(args);
@@ -542,7 +543,7 @@ int replayDevices(const Args& args, const std::string& input) {
 int runReplay(const ArgList& argv) {
     const Args args(argv,
                     {"protocol", "columns", "mavlink-system", "mavlink-imu", "mavlink-key",
-                     "motioncal-variant", "speed", "o", "output"},
+                     "motioncal-variant", "ximu3-earth", "speed", "o", "output"},
                     {"json"});
     std::string input = args.onePositional("NAME");
     if (io::isMultiDeviceSession(input)) return replayDevices(args, input);

@@ -60,7 +60,7 @@ const Command kCommands[] = {
      imuwb::cli::runBoards},
     {"board", "the simulated board: a simulated session streamed in real time over a pty",
      "board [--pty | --port PATH] [--link PATH]"
-     " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens]"
+     " [--protocol native|ascii|motioncal|mavlink|vectornav|xsens|ximu3]"
      " [--scenario NAME] [--sensor ideal|calibrated|raw] [--rate HZ] [--baud N] [--corrupt P]"
      " [--drop P] [--disconnect-after S] [--duration S] [--seed N] [--speed F] [--no-reference]"
      " [--mavlink-key 64-HEX-DIGITS (sign the frames)] [--serial-number 1-16-HEX-DIGITS"
@@ -76,10 +76,10 @@ const Command kCommands[] = {
      imuwb::cli::runBoard},
     {"record", "record serial ports: raw bytes and the decoded sessions, crash-safe",
      "record --port [NAME=]PATH [--port NAME=PATH ... [--reference NAME]] [--devices FILE.json]"
-     " [--protocol auto|native|ascii|motioncal|mavlink|vectornav|xsens]"
+     " [--protocol auto|native|ascii|motioncal|mavlink|vectornav|xsens|ximu3]"
      " [--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu HIGHRES_IMU|SCALED_IMU|RAW_IMU|SCALED_IMU2]"
-     " [--mavlink-key 64-HEX-DIGITS] [--motioncal-variant nxp|adafruit]"
+     " [--mavlink-key 64-HEX-DIGITS] [--motioncal-variant nxp|adafruit] [--ximu3-earth nwu|enu|ned]"
      " [--baud 50..12000000] [--data-bits 5..8] [--parity none|even|odd] [--no-dtr]"
      " [--seconds 0..604800 (0: until interrupted)] -o NAME [--json]"
      "   (one port: writes NAME.raw and NAME.csv; several, or NAME=PATH: the folder NAME with one"
@@ -93,7 +93,8 @@ const Command kCommands[] = {
      "replay NAME[.raw] | SESSION_FOLDER [--speed 0.001..1e6|max (a folder: max)] [--protocol ...] "
      "[--columns MAPPING]"
      " [--mavlink-system 1..255] [--mavlink-imu NAME] [--mavlink-key 64-HEX-DIGITS]"
-     " [--motioncal-variant nxp|adafruit] [-o SESSION.csv | -o FOLDER] [--json]",
+     " [--motioncal-variant nxp|adafruit] [--ximu3-earth nwu|enu|ned] [-o SESSION.csv | -o FOLDER]"
+     " [--json]",
      imuwb::cli::runReplay},
     {"send-calibration",
      "send a profile's magnetometer calibration to a MotionCal-compatible board, verify the echo",

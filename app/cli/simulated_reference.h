@@ -19,7 +19,7 @@
 namespace imuwb::cli {
 
 struct SimulatedReferenceSpec {
-    std::string protocol = "xsens";  // vectornav, xsens, mavlink or native
+    std::string protocol = "xsens";  // vectornav, xsens, ximu3, mavlink or native
     double rate_hz = 100.0;
     double offset_s = 0.25;
     double drift = 50e-6;  // s per s

@@ -92,7 +92,9 @@ int main(int argc, char** argv) {
         "measure", "write frame times and event-loop latency (JSON) when quitting", "FILE");
     const QCommandLineOption reference_device(
         "reference-device",
-        "with --demo: a simulated reference device on a second port, vectornav, xsens, mavlink or "
+        "with --demo: a simulated reference device on a second port, vectornav, xsens, ximu3, "
+        "mavlink "
+        "or "
         "native (the paper's experiment 1; the scenario defaults to align-wiggle and the sensors "
         "to calibrated)",
         "NAME");

@@ -13,6 +13,7 @@ add_library(imuwb_protocol STATIC
   src/mavlink_decoder.cpp
   src/vectornav_decoder.cpp
   src/xsens_decoder.cpp
+  src/ximu3_decoder.cpp
   src/decoder_registry.cpp
   src/encoder.cpp
   ${PROJECT_SOURCE_DIR}/resources/firmware/imuwb_frame.c

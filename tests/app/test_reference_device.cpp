@@ -18,12 +18,19 @@ using namespace imuwb;
 class TestReferenceDevice : public QObject {
     Q_OBJECT
   private slots:
+    // Both reference formats that carry a clock and a quaternion on its own message or frame.
+    void theLiveReferenceIsAlignedAndJoined_data() {
+        QTest::addColumn<QString>("format");
+        QTest::newRow("xsens") << "xsens";
+        QTest::newRow("ximu3") << "ximu3";
+    }
     void theLiveReferenceIsAlignedAndJoined() {
+        QFETCH(QString, format);
         device::DemoBoard board;
         const QString pty = board.start(
             IMUWB_CLI, {"--protocol", "native", "--scenario", "align-wiggle", "--sensor", "ideal",
                         "--rate", "200", "--speed", "4", "--wait-for-reader", "--reference-device",
-                        "xsens", "--reference-rate", "100", "--reference-mounting", "rpy:3,-2,10",
+                        format, "--reference-rate", "100", "--reference-mounting", "rpy:3,-2,10",
                         "--reference-heading-deg", "5"});
         QVERIFY2(!pty.isEmpty(), qPrintable(board.error()));
         QVERIFY2(board.referencePty().startsWith("/dev/"), qPrintable(board.referencePty()));
@@ -57,7 +64,7 @@ class TestReferenceDevice : public QObject {
             });
         device::SerialSettings r;
         r.port = board.referencePty();
-        reference.open(r, "xsens");
+        reference.open(r, format.toStdString());
         device::SerialSettings s;
         s.port = pty;
         live.filters().setFilter(device::FilterBank::kMain, "robust");

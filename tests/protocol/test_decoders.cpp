@@ -77,8 +77,8 @@ bool close(const ImuSample& a, const ImuSample& b, const Tolerance& t) {
            (a.mag_uT - b.mag_uT).cwiseAbs().maxCoeff() <= t.mag;
 }
 
-const std::vector<std::string> kFormats = {"native", "mavlink",   "motioncal",
-                                           "ascii",  "vectornav", "xsens"};
+const std::vector<std::string> kFormats = {"native",    "mavlink", "motioncal", "ascii",
+                                           "vectornav", "xsens",   "ximu3"};
 
 }  // namespace
 
@@ -170,6 +170,11 @@ TEST_P(EveryFormat, SurvivesOneCorruptByteInAHundred) {
     EXPECT_GE(fraction, 0.95) << format;
     if (format == "native" || format == "mavlink") {
         EXPECT_EQ(corrupt_accepted, 0u) << format;
+    } else if (format == "ximu3") {
+        // x-IMU3's binary messages carry no checksum at all: a changed byte inside a float is
+        // a changed reading (docs/protocol.md). What can be asked is that nothing intact is
+        // decoded wrong, so every wrong sample is one whose frame was hit.
+        EXPECT_LE(corrupt_accepted, frames.size() - intact_count) << format;
     } else {
         // Text without a checksum cannot see a digit turned into another digit: measured, not
         // zero (docs/protocol.md). VectorNav's XOR and Xsens's sum see every single changed
@@ -574,7 +579,8 @@ TEST(AllFormats, AReadingBeyondAnySensorsRangeIsDroppedAndCounted) {
         stream[10].sample.acc_mps2.x() = 5000.0;
         stream[20].sample.gyro_radps.y() = -450.0;
         stream[30].sample.mag_uT.z() = 2.0e4;
-        const bool binary = format == "native" || format == "mavlink" || format == "xsens";
+        const bool binary =
+            format == "native" || format == "mavlink" || format == "xsens" || format == "ximu3";
         if (binary) {  // a float's NaN in y or z (a review: only one in x was caught)
             stream[15].sample.acc_mps2.z() = std::nan("");
             stream[25].sample.gyro_radps.y() = std::nan("");
@@ -583,7 +589,9 @@ TEST(AllFormats, AReadingBeyondAnySensorsRangeIsDroppedAndCounted) {
         const DecodedBatch out = decodeAll(*decoder, concat(encodeAll(format, stream)));
         for (const DecodedSample& d : out.samples)
             EXPECT_TRUE(readingsWithinSensorRanges(d.sample)) << format;
-        EXPECT_EQ(out.samples.size(), binary ? 35u : 37u) << format;
+        // x-IMU3's field is a message of its own: refusing it leaves its sample, without a field.
+        const std::size_t kept = format == "ximu3" ? 36u : binary ? 35u : 37u;
+        EXPECT_EQ(out.samples.size(), kept) << format;
         EXPECT_EQ(decoder->stats().frames_bad_length, binary ? 5u : 3u) << format;
     }
     const std::string uni =

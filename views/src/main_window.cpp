@@ -259,7 +259,8 @@ void MainWindow::buildConnectionPanel() {
                           .arg(device::kMinBaud_bps)
                           .arg(device::kMaxBaud_bps));
     protocol_ = new QComboBox(panel);
-    protocol_->addItems({"auto", "native", "mavlink", "motioncal", "ascii", "vectornav", "xsens"});
+    protocol_->addItems(
+        {"auto", "native", "mavlink", "motioncal", "ascii", "vectornav", "xsens", "ximu3"});
     protocol_->setCurrentText(settings.value("link/protocol", "auto").toString());
     protocol_->setToolTip("auto: detected from the first bytes");
     board_rotation_ = new QComboBox(panel);

@@ -30,7 +30,7 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
         baud_->addItem(QString::number(b));
     baud_->setCurrentText(settings.value("reference/baud", "115200").toString());
     protocol_ = new QComboBox(this);
-    protocol_->addItems({"auto", "vectornav", "xsens", "mavlink", "native"});
+    protocol_->addItems({"auto", "vectornav", "xsens", "ximu3", "mavlink", "native"});
     protocol_->setCurrentText(settings.value("reference/protocol", "auto").toString());
     protocol_->setToolTip(
         "the reference's attitude: VectorNav $VNYPR/$VNQTN/$VNYMR/$VNQMR, Xsens "

@@ -6,6 +6,7 @@
 #include "motioncal_decoder.h"
 #include "native_decoder.h"
 #include "vectornav_decoder.h"
+#include "ximu3_decoder.h"
 #include "xsens_decoder.h"
 
 namespace imuwb::protocol {
@@ -37,6 +38,10 @@ const Format kFormats[] = {
     {"xsens",
      [](const DecoderOptions&) -> std::unique_ptr<Decoder> {
          return std::make_unique<XsensDecoder>();
+     }},
+    {"ximu3",
+     [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {
+         return std::make_unique<Ximu3Decoder>(options.ximu3_earth);
      }},
     {"ascii",
      [](const DecoderOptions& options) -> std::unique_ptr<Decoder> {

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "earth_frames.h"
 #include "imuwb/protocol/mavlink.h"
 #include "imuwb_frame.h"
 #include "motioncal_decoder.h"
@@ -214,6 +215,56 @@ std::vector<std::uint8_t> xsensFrame(const WireSample& w) {
     return out;
 }
 
+// x-IMU3 binary messages (ximu3_decoder.h) of one sample, in the order the decoder pairs them:
+// the temperature and the field before the inertial message they go with, the quaternion (in
+// the device's default NWU) after it with the same timestamp.
+std::vector<std::uint8_t> ximu3Messages(const WireSample& w) {
+    const auto timestamp_us =
+        static_cast<std::uint64_t>(std::llround(std::max(0.0, w.sample.t_s) * 1e6));
+    std::vector<std::uint8_t> out;
+    const auto message = [&](char id, std::initializer_list<double> values) {
+        std::vector<std::uint8_t> raw{static_cast<std::uint8_t>(0x80 + id)};
+        for (int i = 0; i < 8; ++i)
+            raw.push_back(static_cast<std::uint8_t>(timestamp_us >> (8 * i)));
+        for (const double v : values) {
+            const auto f = static_cast<float>(v);
+            std::uint32_t bits;
+            std::memcpy(&bits, &f, 4);
+            for (int i = 0; i < 4; ++i) raw.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+        }
+        for (const std::uint8_t b : raw) {  // byte stuffing: LF -> DB DC, DB -> DB DD
+            if (b == 0x0A || b == 0xDB) {
+                out.push_back(0xDB);
+                out.push_back(b == 0x0A ? 0xDC : 0xDD);
+            } else {
+                out.push_back(b);
+            }
+        }
+        out.push_back(0x0A);
+    };
+    const ImuSample& s = w.sample;
+    if (s.hasTemperature()) message('T', {s.temp_C});
+    if (s.mag_uT != Vec3::Zero()) {
+        const Vec3 m = s.mag_uT / kNormalisedFieldUT;
+        message('M', {m.x(), m.y(), m.z()});
+    }
+    const Vec3 gyro_dps = s.gyro_radps / kRadPerDeg, acc_g = s.acc_mps2 / kStandardGravity_mps2;
+    message('I', {gyro_dps.x(), gyro_dps.y(), gyro_dps.z(), acc_g.x(), acc_g.y(), acc_g.z()});
+    if (!w.serial_number.empty() && w.sequence % 100 == 0) {
+        // The device's reply to a ping, which a host sends to learn what it is connected to.
+        const std::string ping =
+            "{\"ping\":{\"interface\":\"Serial\",\"name\":\"x-IMU3\",\"sn\":\"" + w.serial_number +
+            "\"}}\n";
+        out.insert(out.end(), ping.begin(), ping.end());
+    }
+    if (w.reference) {
+        // NED -> NWU is the same half turn about north as NWU -> NED.
+        const Quat q = nwuToNed(*w.reference);
+        message('Q', {q.w(), q.x(), q.y(), q.z()});
+    }
+    return out;
+}
+
 }  // namespace
 
 std::string asciiHeaderLine() {
@@ -228,8 +279,9 @@ std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSamp
     if (format == "mavlink") return mavlinkFrames(w);
     if (format == "vectornav") return vectorNavLine(w);
     if (format == "xsens") return xsensFrame(w);
+    if (format == "ximu3") return ximu3Messages(w);
     throw std::invalid_argument("no encoder for format '" + format +
-                                "' (native, ascii, motioncal, mavlink, vectornav, xsens)");
+                                "' (native, ascii, motioncal, mavlink, vectornav, xsens, ximu3)");
 }
 
 }  // namespace imuwb::protocol

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "xsens_decoder.h"
 
+#include "earth_frames.h"
+
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -57,14 +59,13 @@ bool values(std::span<const std::uint8_t> payload, int format, int n, double* ou
 
 // Body to NED from body to the XDI's earth frame (bits 2-3: 0 ENU, 1 NED, 2 NWU).
 std::optional<Quat> toNed(const Quat& q, int frame) {
-    const double h = std::sqrt(0.5);
     switch (frame) {
         case 0:
-            return (Quat(0.0, -h, -h, 0.0) * q).normalized();
+            return enuToNed(q);
         case 1:
             return q.normalized();
         case 2:
-            return (Quat(0.0, 1.0, 0.0, 0.0) * q).normalized();
+            return nwuToNed(q);
         default:
             return std::nullopt;
     }

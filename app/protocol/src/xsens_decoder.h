@@ -18,10 +18,8 @@
 
 namespace imuwb::protocol {
 
-// The field strength one arbitrary unit of MagneticField stands for [uT]: the unit is
-// normalised to the local earth field at calibration, so the absolute scale is not on the
-// wire; 50 uT is a mid-latitude field (a magnetometer fit needs the direction, not the norm).
-inline constexpr double kXsensFieldUT = 50.0;
+// MagneticField's arbitrary unit is normalised to the local earth field at calibration.
+inline constexpr double kXsensFieldUT = kNormalisedFieldUT;
 
 class XsensDecoder final : public Decoder {
   public:

@@ -82,7 +82,15 @@ struct DecoderOptions {
     // motioncal: whose Raw: scale ("nxp": 8192 counts per 9.80665 m/s^2; "adafruit": per 9.8,
     // as Adafruit's sketches print it); empty = recognised from the stream.
     std::string motioncal_variant;
+    // ximu3: the earth frame of its quaternion, as the device's "AHRS axes convention" setting
+    // chose ("nwu", the device's default; "enu"; "ned"); empty = "nwu".
+    std::string ximu3_earth;
 };
+
+// The field one arbitrary unit of a magnetometer normalised to the earth's field at its
+// calibration stands for [uT] (Xsens, x-IMU3): the absolute scale is not on the wire; 50 uT is
+// a mid-latitude field (a magnetometer fit and the filters need the direction, not the norm).
+inline constexpr double kNormalisedFieldUT = 50.0;
 
 class Decoder {
   public:
@@ -138,8 +146,9 @@ class Decoder {
 };
 
 // The formats, by name: "native", "ascii", "motioncal", "mavlink", "vectornav" (VectorNav
-// ASCII, vectornav_decoder.h), "xsens" (Xsens MTData2, xsens_decoder.h). A new format is a new file
-// with a Decoder and one line in decoder_registry.cpp.
+// ASCII, vectornav_decoder.h), "xsens" (Xsens MTData2, xsens_decoder.h), "ximu3" (x-IMU3 ASCII
+// and binary, ximu3_decoder.h). A new format is a new file with a Decoder and one line in
+// decoder_registry.cpp.
 std::vector<std::string> decoderNames();
 // What a protocol option takes: "auto" (detected from the first bytes) or a decoder's name;
 // protocolChoices() lists them, "auto, native, ...".

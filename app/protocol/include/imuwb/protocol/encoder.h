@@ -22,8 +22,9 @@ struct WireSample {
     // sample's time (10 us units from a fixed start, +1 per frame of the sample).
     std::optional<mavlink::SigningKey> mavlink_key;
     // The board's serial number (1 to 16 hex digits), sent with the HEARTBEAT as
-    // AUTOPILOT_VERSION's uid (mavlink) or every 100th sample as the reply to reading register 3,
-    // $VNRRG,03,<serial> (vectornav); the other formats carry none. Empty: not sent.
+    // AUTOPILOT_VERSION's uid (mavlink), every 100th sample as the reply to reading register 3,
+    // $VNRRG,03,<serial> (vectornav) or as a ping response (ximu3); the other formats carry
+    // none. Empty: not sent.
     std::string serial_number;
 };
 
@@ -31,7 +32,9 @@ struct WireSample {
 // reference, ATTITUDE_QUATERNION, v2, plus a HEARTBEAT every 100th sample; motioncal: a Raw:
 // line (CR LF); ascii: "t_s,ax,...,mz" lines (LF) after a header the first time; vectornav:
 // $VNQMR with a reference, $VNIMU without (8-bit checksum, CR LF); xsens: an MTData2 message
-// (counter, sample time, the quaternion in ENU with a reference, acc, gyro, mag; float32).
+// (counter, sample time, the quaternion in ENU with a reference, acc, gyro, mag; float32);
+// ximu3: binary messages, T (with a temperature), M (with a field), I, and Q in NWU with a
+// reference.
 std::vector<std::uint8_t> encodeSample(const std::string& format, const WireSample& sample);
 // The ascii format's header line.
 std::string asciiHeaderLine();
