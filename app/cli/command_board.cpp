@@ -163,9 +163,9 @@ int runBoard(const ArgList& argv) {
             serial_number.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
         if (!hex)
             throw UsageError("--serial-number: 1 to 16 hex digits, not '" + serial_number + "'");
-        if (protocol != "mavlink" && protocol != "vectornav")
+        if (protocol != "mavlink" && protocol != "vectornav" && protocol != "ximu3")
             throw UsageError("--serial-number: --protocol " + protocol +
-                             " carries no serial number (mavlink and vectornav do)");
+                             " carries no serial number (mavlink, vectornav and ximu3 do)");
     }
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});

@@ -173,8 +173,23 @@ TEST_P(EveryFormat, SurvivesOneCorruptByteInAHundred) {
     } else if (format == "ximu3") {
         // x-IMU3's binary messages carry no checksum at all: a changed byte inside a float is
         // a changed reading (docs/protocol.md). What can be asked is that nothing intact is
-        // decoded wrong, so every wrong sample is one whose frame was hit.
-        EXPECT_LE(corrupt_accepted, frames.size() - intact_count) << format;
+        // decoded wrong: a sample whose time stamp is an intact frame's has that frame's values,
+        // or no field where the field's message was lost with the frame before (its LF hit).
+        std::size_t intact_wrong = 0, intact_without_field = 0;
+        for (const DecodedSample& d : out.samples)
+            for (std::size_t j = 0; j < stream.size(); ++j) {
+                if (!intact[j] || std::abs(d.sample.t_s - stream[j].sample.t_s) >= 1e-7) continue;
+                ImuSample without_field = stream[j].sample;
+                without_field.mag_uT.setZero();
+                const bool field_lost = close(d.sample, without_field, toleranceOf(format));
+                intact_without_field += field_lost;
+                intact_wrong +=
+                    !field_lost && !close(d.sample, stream[j].sample, toleranceOf(format));
+            }
+        EXPECT_EQ(intact_wrong, 0u) << format;
+        EXPECT_LT(intact_without_field, 0.02 * static_cast<double>(intact_count)) << format;
+        std::printf("ximu3: %zu intact samples without their field (its message lost)\n",
+                    intact_without_field);
     } else {
         // Text without a checksum cannot see a digit turned into another digit: measured, not
         // zero (docs/protocol.md). VectorNav's XOR and Xsens's sum see every single changed

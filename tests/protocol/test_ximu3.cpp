@@ -89,8 +89,11 @@ TEST(Ximu3, TheQuaternionsEarthFrameIsTheDevicesSetting) {
     const auto ned = decode(stream, nullptr, "ned");
     ASSERT_EQ(ned.samples.size(), 1u);
     EXPECT_LT(ned.samples[0].reference->angularDistance(Quat::Identity()), 1e-9);
+    // In ENU the identity puts the board's x east and its z up: in NED, y and -z.
     const auto enu = decode(stream, nullptr, "enu");
-    EXPECT_LT(enu.samples[0].reference->angularDistance(enuToNed(Quat::Identity())), 1e-9);
+    const Quat& q = *enu.samples[0].reference;
+    EXPECT_LT((q * Vec3::UnitX() - Vec3::UnitY()).norm(), 1e-9);
+    EXPECT_LT((q * Vec3::UnitZ() + Vec3::UnitZ()).norm(), 1e-9);
     DecoderOptions o;
     o.ximu3_earth = "up";
     try {
@@ -138,6 +141,7 @@ TEST(Ximu3, MalformedGarbageAndOtherMessagesAreCountedApart) {
     const std::string stream = std::string("hello\n") +                // garbage, 6 bytes with LF
                                "I,1000000,0.0000,0.0000,0.0000\n" +    // too few arguments
                                "I,-5,0,0,0,0,0,1\n" +                  // a negative timestamp
+                               "I, 5,0,0,0,0,0,1\n" +                  // not a timestamp
                                "T,1000000,300.0\n" +                   // beyond any IMU's range
                                "A,1000000,0.0000,0.0000,0.0000\n" +    // Euler angles: not read
                                "B,1000000,100.0000,4.1000,0.0000\n" +  // battery: not read
@@ -145,8 +149,15 @@ TEST(Ximu3, MalformedGarbageAndOtherMessagesAreCountedApart) {
     const auto out = decode(text(stream), &d);
     EXPECT_EQ(out.samples.size(), 1u);
     EXPECT_EQ(d->stats().garbage_bytes, 6u);
-    EXPECT_EQ(d->stats().frames_bad_length, 3u);
+    EXPECT_EQ(d->stats().frames_bad_length, 4u);
     EXPECT_NE(d->describe().find("2 other x-IMU3 messages"), std::string::npos) << d->describe();
+    EXPECT_EQ(d->describe().find("quaternion"), std::string::npos) << "none came";
+
+    // A run of 4096 bytes without LF is garbage up to the next LF; what follows decodes.
+    const std::string flood(5000, 'x');
+    const auto after = decode(text(flood + "\n" + kInertialAscii), &d);
+    EXPECT_EQ(after.samples.size(), 1u);
+    EXPECT_EQ(d->stats().garbage_bytes, 5000u);
 
     Bytes short_binary = kInertialBinary;
     short_binary.erase(short_binary.begin() + 20);  // one byte short
@@ -165,6 +176,18 @@ TEST(Ximu3, TheTemperatureAndTheFieldGoWithTheNextSampleOnly) {
     EXPECT_EQ(out.samples[1].sample.mag_uT, Vec3::Zero())
         << "a 20 Hz field is no reading of this sample";
     EXPECT_FALSE(out.samples[1].reference);
+}
+
+// L (linear acceleration) and E (earth acceleration) start with the same quaternion: one
+// reference for the sample, not three.
+TEST(Ximu3, LinearAndEarthAccelerationCarryTheQuaternionOnce) {
+    const auto out =
+        decode(text(kInertialAscii + "L,1000000,1.0000,0.0000,0.0000,0.0000,0.1,0.2,0.3\n" +
+                    kQuaternionAscii + "E,1000000,1.0000,0.0000,0.0000,0.0000,0.1,0.2,0.3\n"));
+    ASSERT_EQ(out.samples.size(), 1u);
+    ASSERT_TRUE(out.samples[0].reference);
+    EXPECT_LT(out.samples[0].reference->angularDistance(Quat(0.0, 1.0, 0.0, 0.0)), 1e-9);
+    EXPECT_TRUE(out.references.empty());
 }
 
 TEST(Ximu3, AQuaternionAtAnotherTimeIsAReferenceOfItsOwn) {
@@ -188,6 +211,21 @@ TEST(Ximu3, NotificationsAreMessagesAndThePingGivesTheIdentity) {
     ASSERT_EQ(out.messages.size(), 2u);
     EXPECT_EQ(out.messages[0], "x-IMU3 notification: Something happened.");
     EXPECT_EQ(d->deviceIdentity(), "ximu3:01234567");
+    // Binary: 0xC6 ('F' + 0x80), the timestamp, the text.
+    Bytes error = {0xC6, 0x40, 0x42, 0x0F, 0x00, 0x00, 0x00, 0x00, 0x00};
+    for (const char c : std::string("Low battery")) error.push_back(static_cast<std::uint8_t>(c));
+    error.push_back(0x0A);
+    const auto binary = decode(error);
+    ASSERT_EQ(binary.messages.size(), 1u);
+    EXPECT_EQ(binary.messages[0], "x-IMU3 error: Low battery");
+    // Other JSON replies are counted, not passed on: a board that prints JSON lines is not
+    // taken for an x-IMU3 by them; a '{' line that is no object is garbage.
+    const auto replies =
+        decode(text("{\"device_name\":\"x-IMU3\"}\n{\"apply\":null}\n{oops\n"), &d);
+    EXPECT_TRUE(replies.messages.empty());
+    EXPECT_EQ(d->stats().frames_accepted, 2u);
+    EXPECT_EQ(d->stats().garbage_bytes, 6u);
+    EXPECT_FALSE(detectProtocol(text("{\"a\":1}\n{\"b\":2}\n{\"c\":3}\n")).has_value());
     decode(text("{\"serial_number\":\"65C7-A33B\"}\n"), &d);
     EXPECT_EQ(d->deviceIdentity(), "ximu3:65C7-A33B");
     decode(text("{\"ping\":{\"sn\":\"01 23;45\"}}\n"), &d);

@@ -34,7 +34,8 @@ ReferencePanel::ReferencePanel(device::ReferenceDevice& reference, QWidget* pare
     protocol_->setCurrentText(settings.value("reference/protocol", "auto").toString());
     protocol_->setToolTip(
         "the reference's attitude: VectorNav $VNYPR/$VNQTN/$VNYMR/$VNQMR, Xsens "
-        "MTData2, MAVLink ATTITUDE(_QUATERNION), or native type 2");
+        "MTData2, x-IMU3 Q messages (in NWU, the device's default axes convention), MAVLink "
+        "ATTITUDE(_QUATERNION), or native type 2");
     connect_ = new QPushButton("Connect reference", this);
     connect(connect_, &QPushButton::clicked, this, [this] { toggle(true); });
     state_ = new QLabel("not connected", this);

@@ -3,11 +3,12 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstring>
+#include <cstdlib>
 #include <limits>
 #include <stdexcept>
 
 #include "earth_frames.h"
+#include "imuwb/protocol/mavlink.h"
 #include "line_splitter.h"
 
 namespace imuwb::protocol {
@@ -158,23 +159,14 @@ void Ximu3Decoder::message(std::vector<std::uint8_t>& bytes, DecodedBatch& out) 
             return;
         }
         if (!unstuff(bytes) || bytes.size() != 1 + kTimestampBytes + 4 * *count) {
-            ++stats_.frames_bad_length;
+            malformed(id);
             return;
         }
-        std::uint64_t timestamp = 0;
-        for (std::size_t i = 0; i < kTimestampBytes; ++i)
-            timestamp |= static_cast<std::uint64_t>(bytes[1 + i]) << (8 * i);
+        // Little-endian, as MAVLink's fields are.
+        const std::uint64_t timestamp = mavlink::getU64(bytes, 1);
         double args[7];
-        for (std::size_t k = 0; k < *count; ++k) {
-            const std::size_t at = 1 + kTimestampBytes + 4 * k;
-            const std::uint32_t bits = static_cast<std::uint32_t>(bytes[at]) |
-                                       static_cast<std::uint32_t>(bytes[at + 1]) << 8 |
-                                       static_cast<std::uint32_t>(bytes[at + 2]) << 16 |
-                                       static_cast<std::uint32_t>(bytes[at + 3]) << 24;
-            float f;
-            std::memcpy(&f, &bits, 4);
-            args[k] = f;
-        }
+        for (std::size_t k = 0; k < *count; ++k)
+            args[k] = mavlink::getF32(bytes, 1 + kTimestampBytes + 4 * k);
         ++binary_messages_;
         dataMessage(id, timestamp, args, *count, out);
         return;
@@ -191,7 +183,8 @@ void Ximu3Decoder::message(std::vector<std::uint8_t>& bytes, DecodedBatch& out) 
     const std::string stamp = text.substr(2, comma == std::string::npos ? comma : comma - 2);
     char* end = nullptr;
     const unsigned long long timestamp = std::strtoull(stamp.c_str(), &end, 10);
-    const bool stamp_ok = !stamp.empty() && *end == '\0' && stamp[0] != '-';
+    const bool stamp_ok =
+        !stamp.empty() && *end == '\0' && std::isdigit(static_cast<unsigned char>(stamp[0]));
     if (!count) {
         if ((id == 'N' || id == 'F') && stamp_ok && comma != std::string::npos) {
             ++ascii_messages_;
@@ -207,7 +200,7 @@ void Ximu3Decoder::message(std::vector<std::uint8_t>& bytes, DecodedBatch& out) 
     if (!stamp_ok || comma == std::string::npos ||
         !parseNumberFields(std::string_view(text).substr(comma + 1), fields) ||
         fields.size() != *count) {
-        ++stats_.frames_bad_length;
+        malformed(id);
         return;
     }
     ++ascii_messages_;
@@ -218,13 +211,13 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
                                std::size_t count, DecodedBatch& out) {
     for (std::size_t k = 0; k < count; ++k) {
         if (!std::isfinite(a[k])) {
-            ++stats_.frames_bad_length;
+            malformed(id);
             return;
         }
     }
     const double t_s = static_cast<double>(timestamp_us) * kSecondsPerTick;
     if (!(t_s <= kMaxAbsTime_s)) {
-        ++stats_.frames_bad_length;
+        malformed(id);
         return;
     }
     switch (id) {
@@ -235,9 +228,9 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             d.sample.acc_mps2 = Vec3(a[3], a[4], a[5]) * kStandardGravity_mps2;
             d.sample.mag_uT = pending_field_uT_.value_or(Vec3::Zero());
             d.sample.temp_C = temperature_C_;
+            pending_field_uT_.reset();  // this sample's, delivered or not
             ++stats_.frames_accepted;
             if (!acceptReadings(d.sample)) return;
-            pending_field_uT_.reset();
             release(out);
             countByClock(t_s);
             // The field arrives at 20 Hz against 400 Hz samples: the check compares each sample
@@ -275,14 +268,25 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
                 return;
             }
             ++stats_.frames_accepted;
+            ++quaternions_;
             const Quat attitude = toNed(q.normalized(), earth_);
-            if (held_ && held_->sample.t_s == t_s && !held_->reference)
-                held_->reference = attitude;
-            else
+            if (held_ && held_->sample.t_s == t_s) {
+                // Q and L (or E) at one rate carry the same quaternion: the first is the
+                // sample's, the rest say nothing new.
+                if (!held_->reference) held_->reference = attitude;
+            } else {
                 out.references.push_back({t_s, attitude});
+            }
             return;
         }
     }
+}
+
+void Ximu3Decoder::malformed(char id) {
+    ++stats_.frames_bad_length;
+    // The field before a lost inertial message was that sample's: kept, it would go with the
+    // next sample, whose own field may have been lost with this one (a damaged LF joins the two).
+    if (id == 'I') pending_field_uT_.reset();
 }
 
 void Ximu3Decoder::textMessage(const std::string& kind, const std::string& text,
@@ -292,13 +296,24 @@ void Ximu3Decoder::textMessage(const std::string& kind, const std::string& text,
 }
 
 void Ximu3Decoder::commandMessage(const std::string& json, DecodedBatch& out) {
+    // A command message is one JSON object with a quoted key ({"key":value}); anything else
+    // that starts with '{' is garbage.
+    if (json.size() < 4 || json.compare(0, 2, "{\"") != 0 || json.back() != '}') {
+        stats_.garbage_bytes += json.size() + 1;  // with its LF
+        return;
+    }
     ++stats_.frames_accepted;
+    ++command_messages_;
     // A ping response ({"ping":{...,"sn":"..."}}) or the reply to reading the serial number.
     std::optional<std::string> serial = stringField(json, "sn");
     if (!serial) serial = stringField(json, "serial_number");
     constexpr std::size_t kMaxSerial = 64 - 6;  // the identity's 64 characters, "ximu3:" first
-    if (serial && serial->size() <= kMaxSerial) device_identity_ = "ximu3:" + *serial;
-    out.messages.push_back(json);
+    // Only a reply that names the device is passed on: other boards print JSON lines too, and
+    // a stream of them alone must not be taken for an x-IMU3 (detectProtocol counts messages).
+    if (serial && serial->size() <= kMaxSerial) {
+        device_identity_ = "ximu3:" + *serial;
+        out.messages.push_back(json);
+    }
 }
 
 void Ximu3Decoder::release(DecodedBatch& out) {
@@ -315,9 +330,13 @@ std::string Ximu3Decoder::describe() const {
               (binary_messages_ == 0  ? "ASCII"
                : ascii_messages_ == 0 ? "binary"
                                       : "ASCII and binary") +
-              " messages, quaternion taken as in " + kEarth[static_cast<int>(earth_)] +
-              (earth_ == Ximu3Earth::Ned ? "" : " (turned to NED)");
+              " messages";
+        if (quaternions_)
+            out += std::string(", quaternion taken as in ") + kEarth[static_cast<int>(earth_)] +
+                   (earth_ == Ximu3Earth::Ned ? "" : " (turned to NED)");
     }
+    if (command_messages_)
+        out += (out.empty() ? "" : ", ") + std::to_string(command_messages_) + " command messages";
     if (other_messages_)
         out += (out.empty() ? "" : ", ") + std::to_string(other_messages_) +
                " other x-IMU3 messages skipped";

@@ -12,8 +12,9 @@
 //          u64, the arguments as little-endian float32, LF; LF and 0xDB inside are stuffed as
 //          DB DC and DB DD (SLIP with END = 0x0A). A message is ASCII or binary by its first
 //          byte, so a stream may mix them.
-//  Commands: a JSON object, "{...}" -> a message; a ping response's "sn" or a reply's
-//          "serial_number" gives the board's identity ("ximu3:" + the serial number).
+//  Commands: a JSON object, {"key":value}, counted; a ping response's "sn" or a reply's
+//          "serial_number" gives the board's identity ("ximu3:" + the serial number) and is
+//          passed on as a message.
 // Other data messages (rotation matrix, Euler angles, high-g, battery, RSSI, ...) are counted
 // and skipped. There is no checksum: samples are checked as a text format's are
 // (flagImplausible), and samples lost are counted by the board's clock.
@@ -57,6 +58,7 @@ class Ximu3Decoder final : public Decoder {
     void message(std::vector<std::uint8_t>& bytes, DecodedBatch& out);
     void dataMessage(char id, std::uint64_t timestamp_us, const double* args, std::size_t count,
                      DecodedBatch& out);
+    void malformed(char id);  // counts a malformed message of type id
     void textMessage(const std::string& kind, const std::string& text, DecodedBatch& out);
     void commandMessage(const std::string& json, DecodedBatch& out);
     void release(DecodedBatch& out);
@@ -68,7 +70,8 @@ class Ximu3Decoder final : public Decoder {
     std::optional<Vec3> pending_field_uT_;  // the next sample's field
     Vec3 last_field_uT_ = Vec3::Zero();     // the last field a sample carried
     double temperature_C_;
-    std::uint64_t other_messages_ = 0, ascii_messages_ = 0, binary_messages_ = 0;
+    std::uint64_t other_messages_ = 0, ascii_messages_ = 0, binary_messages_ = 0,
+                  command_messages_ = 0, quaternions_ = 0;
 };
 
 }  // namespace imuwb::protocol

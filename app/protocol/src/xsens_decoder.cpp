@@ -1,12 +1,12 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "xsens_decoder.h"
 
-#include "earth_frames.h"
-
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <numbers>
+
+#include "earth_frames.h"
 
 namespace imuwb::protocol {
 
