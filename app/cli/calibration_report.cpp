@@ -197,6 +197,12 @@ void printGyro(const calib::CalibrationRun& run) {
         std::printf("  %c: bias %9.5f +- %.5f deg/s   scale %.5f +- %.5f\n", "xyz"[i],
                     g.bias_radps(i) * kDegPerRad, g.bias_sigma_radps(i) * kDegPerRad, g.scale(i),
                     g.scale_sigma(i));
+    if (const auto& shift = run.thermal_gyro_shift_radps)
+        std::printf(
+            "  thermal: the gyro curve kept moved by (%.4f, %.4f, %.4f) deg/s to give this bias "
+            "at %.1f deg C (its drift with temperature kept)\n",
+            shift->x() * kDegPerRad, shift->y() * kDegPerRad, shift->z() * kDegPerRad,
+            run.thermal_anchor_C);
     if (run.gyroscope_scale) {
         const calib::GyroScaleQuality& q = run.gyroscope_scale->quality;
         std::printf("  misalignment (T01 T02 T10 T12 T20 T21) deg:");
@@ -251,6 +257,14 @@ Json calibrationQualityJson(const calib::CalibrationRun& run, double dt_s) {
         quality["gyroscope"]["scale_misalignment"] =
             run.gyroscope_scale ? gyroScaleQualityJson(run.gyroscope_scale->quality)
                                 : Json("not fitted: " + run.gyroscope_scale_skipped);
+        if (const auto& shift = run.thermal_gyro_shift_radps)
+            quality["gyroscope"]["thermal_curve_moved"] = {
+                {"shift_dps",
+                 {shift->x() * kDegPerRad, shift->y() * kDegPerRad, shift->z() * kDegPerRad}},
+                {"temperature_C", run.thermal_anchor_C}};
+        else if (run.thermal_gyro_not_anchored)
+            quality["gyroscope"]["thermal_curve_moved"] =
+                "no: the still samples have no temperature";
     }
     return quality;
 }

@@ -330,6 +330,13 @@ int runCalibrate(const ArgList& argv) {
                      "one\n",
                      what.c_str(), base.path ? base.path->c_str() : "the base",
                      what.rfind("magnetometer", 0) == 0 ? "mag" : "gyro");
+    if (run.thermal_gyro_not_anchored && !left_as_it_was)
+        std::fprintf(stderr,
+                     "calibrate: %s keeps a thermal gyro curve, which sets the bias of every "
+                     "sample with a temperature; this session's still samples have none, so the "
+                     "curve was not moved to the bias fitted here (record with the temperature, "
+                     "or run calibrate thermal again)\n",
+                     out->c_str());
     // This run passed, but a section kept from the base records a failed gate: the profile
     // written still fails it (exports refuse it), which exit 0 alone did not tell (a review).
     if (run.passed && !left_as_it_was && !kept.empty())

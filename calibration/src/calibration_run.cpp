@@ -17,6 +17,37 @@ auto refusalNamed(bool name_it, const char* fit_name, Fit fit) {
     }
 }
 
+// The mean temperature of the still samples that have one; nullopt when none has.
+std::optional<double> stillTemperature_C(const std::vector<ImuSample>& samples,
+                                         const std::vector<StillInterval>& still) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (const StillInterval& iv : still)
+        for (std::size_t k = iv.first; k <= iv.last; ++k)
+            if (samples[k].hasTemperature()) {
+                sum += samples[k].temp_C;
+                ++n;
+            }
+    if (n == 0) return std::nullopt;
+    return sum / static_cast<double>(n);
+}
+
+// Moves the thermal gyro curve so that it gives the fitted bias at the still samples'
+// temperature (CalibrationRun::thermal_gyro_shift_radps): c0 += b_fit - curve(T).
+void anchorThermalGyroCurve(CalibrationRun& run, const std::vector<ImuSample>& samples,
+                            const std::vector<StillInterval>& still) {
+    ThermalCalibration& thermal = *run.profile.thermal;
+    const std::optional<double> t_C = stillTemperature_C(samples, still);
+    if (!t_C) {
+        run.thermal_gyro_not_anchored = true;
+        return;
+    }
+    const Vec3 shift = run.profile.gyroscope->bias_radps - thermal.gyroBias(*t_C);
+    for (int axis = 0; axis < 3; ++axis) thermal.gyro_radps[axis].coefficients(0) += shift(axis);
+    run.thermal_gyro_shift_radps = shift;
+    run.thermal_anchor_C = *t_C;
+}
+
 }  // namespace
 
 CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
@@ -106,6 +137,8 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
         run.profile.gyroscope = g;
         if (const auto noise = run.gyroscope->noiseCalibration())
             run.profile.gyroscope_noise = noise;
+        if (run.profile.thermal && run.profile.thermal->has_gyro)
+            anchorThermalGyroCurve(run, samples, still);
     }
 
     // A sigma of zero is a value never fitted (a default or a value taken over unfitted).

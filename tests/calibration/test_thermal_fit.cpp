@@ -5,8 +5,10 @@
 // accelerometer within 0.5 mg of the truth over the range.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
+#include "imuwb/calib/calibration_run.h"
 #include "imuwb/calib/thermal_fit.h"
 #include "imuwb/sim/simulator.h"
 
@@ -136,4 +138,48 @@ TEST(ThermalFit, RefusesASessionWithoutTemperature) {
     } catch (const CalibrationRefused& e) {
         EXPECT_NE(std::string(e.what()).find("temp_C"), std::string::npos) << e.what();
     }
+}
+
+// A new power-up's gyro bias, fitted over a profile that keeps a thermal curve: the curve, not
+// the bias, corrects every sample with a temperature, so before the fix the new bias was
+// written and then never used (the still board read the change of turn-on bias, 0.5-1.5 deg/s
+// here). Now the curve is moved to the new bias at the session's temperature and keeps its
+// shape; a session without temperature cannot move it and says so.
+TEST(ThermalFit, ANewPowerUpsGyroBiasMovesTheKeptCurve) {
+    CalibrationProfile base;
+    base.thermal = fitThermal(soak(1, std::nullopt, false).session.samples).calibration;
+    sim::SimulationSpec spec;
+    spec.scenario = "static";
+    spec.sensor_profile = "raw";
+    spec.rate_hz = 50.0;
+    spec.seed = 1;  // the same board (its thermal curve is the seed's), a new power-up
+    spec.gyro_turn_on_bias_dps = 1.0;
+    spec.gyro_bias_wander = false;
+    spec.temperature_C = std::pair{30.0, 30.0};
+    const auto session = sim::simulate(spec).session;
+    CalibrationRequest request;
+    request.gyroscope = true;
+    const CalibrationRun run = runCalibration(session.samples, request, base);
+    ASSERT_TRUE(run.thermal_gyro_shift_radps);
+    EXPECT_NEAR(run.thermal_anchor_C, 30.0, 1e-6);
+    EXPECT_GT(run.thermal_gyro_shift_radps->norm(), 0.2 * kRadPerDeg);
+    const Corrector correct(run.profile);
+    Vec3 mean = Vec3::Zero();
+    for (const ImuSample& s : session.samples)
+        mean += correct(s).gyro_radps / static_cast<double>(session.samples.size());
+    EXPECT_LT(mean.cwiseAbs().maxCoeff(), 0.01 * kRadPerDeg) << mean.transpose() / kRadPerDeg;
+    // The drift with temperature is the curve's as it was.
+    const ThermalCalibration& before = *base.thermal;
+    const ThermalCalibration& after = *run.profile.thermal;
+    EXPECT_LT(((after.gyroBias(50.0) - after.gyroBias(10.0)) -
+               (before.gyroBias(50.0) - before.gyroBias(10.0)))
+                  .norm(),
+              1e-12);
+
+    std::vector<ImuSample> no_temperature = session.samples;
+    for (ImuSample& s : no_temperature) s.temp_C = std::nan("");
+    const CalibrationRun unanchored = runCalibration(no_temperature, request, base);
+    EXPECT_TRUE(unanchored.thermal_gyro_not_anchored);
+    EXPECT_FALSE(unanchored.thermal_gyro_shift_radps);
+    EXPECT_EQ(unanchored.profile.thermal->gyroBias(30.0), base.thermal->gyroBias(30.0));
 }

@@ -52,6 +52,15 @@ struct CalibrationRun {
     // and are kept unfitted ("magnetometer's alignment", "gyroscope's scale and misalignment"):
     // they hold in the old accelerometer's axes, not in the new one's.
     std::vector<std::string> fitted_to_replaced_accelerometer;
+    // A gyro bias fitted over a base whose thermal section has a gyro curve: that curve, not
+    // the bias, corrects every sample with a temperature (CalibrationProfile::thermal). A new
+    // power-up's bias differs by its turn-on repeatability, the curve's shape (the drift with
+    // temperature) does not: the curve is moved by `thermal_gyro_shift_radps` so that it gives
+    // the fitted bias at the still samples' mean temperature `thermal_anchor_C`. Without a
+    // temperature in those samples it cannot be, and `thermal_gyro_not_anchored` says so.
+    std::optional<Vec3> thermal_gyro_shift_radps;
+    double thermal_anchor_C = 0.0;
+    bool thermal_gyro_not_anchored = false;
 };
 
 CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
