@@ -190,6 +190,36 @@ TEST(Ximu3, LinearAndEarthAccelerationCarryTheQuaternionOnce) {
     EXPECT_TRUE(out.references.empty());
 }
 
+// Inertial messages at 400 Hz, quaternions at 100 Hz stamped off the samples' instants (a
+// device whose message rates differ): each goes with the sample nearer than half a step, before
+// or after it, whichever order the messages come in.
+TEST(Ximu3, AQuaternionGoesWithTheSampleAtItsInstant) {
+    std::string stream;
+    const auto inertial = [&](long us) {
+        stream += "I," + std::to_string(us) + ",0.0000,0.0000,0.0000,0.0000,0.0000,1.0000\n";
+    };
+    const auto quaternion = [&](long us) {
+        stream += "Q," + std::to_string(us) + ",1.0000,0.0000,0.0000,0.0000\n";
+    };
+    inertial(1000000);
+    inertial(1002500);
+    quaternion(1003000);  // 0.5 ms after the second sample: its
+    inertial(1005000);
+    quaternion(1006500);  // 1 ms before the fourth, which has not come yet: the fourth's
+    inertial(1007500);
+    quaternion(1010000);  // before its own sample, the same timestamp: the fifth's
+    inertial(1010000);
+    quaternion(1011250);  // half way: no sample's
+    inertial(1012500);
+    const auto out = decode(text(stream));
+    ASSERT_EQ(out.samples.size(), 6u);
+    const bool expected[6] = {false, true, false, true, true, false};
+    for (int k = 0; k < 6; ++k)
+        EXPECT_EQ(out.samples[k].reference.has_value(), expected[k]) << "sample " << k;
+    ASSERT_EQ(out.references.size(), 1u);
+    EXPECT_DOUBLE_EQ(out.references[0].board_time_s, 1.01125);
+}
+
 TEST(Ximu3, AQuaternionAtAnotherTimeIsAReferenceOfItsOwn) {
     const auto out = decode(text(kInertialAscii + "Q,1001250,1.0000,0.0000,0.0000,0.0000\n"));
     ASSERT_EQ(out.samples.size(), 1u);

@@ -130,7 +130,15 @@ void Ximu3Decoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) 
     }
 }
 
-void Ximu3Decoder::finish(DecodedBatch& out) { release(out); }
+void Ximu3Decoder::finish(DecodedBatch& out) {
+    release(out);
+    if (pending_reference_) out.references.push_back(*pending_reference_);
+    pending_reference_.reset();
+}
+
+bool Ximu3Decoder::sameInstant(double a_s, double b_s) const {
+    return a_s == b_s || std::abs(a_s - b_s) < 0.5 * last_step_s_;
+}
 
 void Ximu3Decoder::message(std::vector<std::uint8_t>& bytes, DecodedBatch& out) {
     const std::uint8_t first = bytes.front();
@@ -231,7 +239,16 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             pending_field_uT_.reset();  // this sample's, delivered or not
             ++stats_.frames_accepted;
             if (!acceptReadings(d.sample)) return;
+            if (held_ && t_s > held_->sample.t_s) last_step_s_ = t_s - held_->sample.t_s;
             release(out);
+            // A quaternion that came before this sample, nearer to it than to the one before.
+            if (pending_reference_) {
+                if (sameInstant(pending_reference_->board_time_s, t_s))
+                    d.reference = pending_reference_->attitude;
+                else
+                    out.references.push_back(*pending_reference_);
+                pending_reference_.reset();
+            }
             countByClock(t_s);
             // The field arrives at 20 Hz against 400 Hz samples: the check compares each sample
             // with its neighbours, so it sees the last field on every sample, not a field that
@@ -270,10 +287,15 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             ++stats_.frames_accepted;
             ++quaternions_;
             const Quat attitude = toNed(q.normalized(), earth_);
-            if (held_ && held_->sample.t_s == t_s) {
-                // Q and L (or E) at one rate carry the same quaternion: the first is the
-                // sample's, the rest say nothing new.
+            // Q and L (or E) at one rate carry the same quaternion: the first is the sample's,
+            // the rest say nothing new.
+            if (held_ && sameInstant(held_->sample.t_s, t_s)) {
                 if (!held_->reference) held_->reference = attitude;
+            } else if (pending_reference_ && pending_reference_->board_time_s == t_s) {
+            } else if (!held_ || t_s > held_->sample.t_s) {
+                // Perhaps the next sample's: it waits for that sample's timestamp.
+                if (pending_reference_) out.references.push_back(*pending_reference_);
+                pending_reference_ = ReferenceAttitude{t_s, attitude};
             } else {
                 out.references.push_back({t_s, attitude});
             }

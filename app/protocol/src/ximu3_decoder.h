@@ -25,10 +25,12 @@
 // earth frame the device's "AHRS axes convention" setting chose, which is not on the wire
 // (DecoderOptions::ximu3_earth, NWU by default as the device's is); it is turned to NED.
 //
-// The AHRS runs on every inertial sample and stamps its output with that sample's timestamp,
-// so a quaternion whose timestamp is the last inertial sample's is that sample's reference:
-// the decoder holds the last sample until the next inertial message (or finish()) for it.
-// A quaternion at any other time (a lower message rate) is a reference attitude of its own.
+// The AHRS runs on every inertial sample and stamps its output with that sample's timestamp.
+// A quaternion is the reference of the inertial sample at the same instant: the same timestamp,
+// or, when the message rates differ, the sample nearer than half a sample step, before or after
+// it (the decoder holds the last sample until the next inertial message, and a quaternion ahead
+// of it until that message, or finish()). One farther from every sample is a reference attitude
+// of its own.
 
 #include <optional>
 
@@ -66,9 +68,12 @@ class Ximu3Decoder final : public Decoder {
     Ximu3Earth earth_;
     std::vector<std::uint8_t> message_;
     bool overflowed_ = false;
+    bool sameInstant(double a_s, double b_s) const;  // within half the last sample step
     std::optional<DecodedSample> held_;
-    std::optional<Vec3> pending_field_uT_;  // the next sample's field
-    Vec3 last_field_uT_ = Vec3::Zero();     // the last field a sample carried
+    std::optional<ReferenceAttitude> pending_reference_;  // a quaternion ahead of held_
+    double last_step_s_ = 0.0;                            // between the last two samples
+    std::optional<Vec3> pending_field_uT_;                // the next sample's field
+    Vec3 last_field_uT_ = Vec3::Zero();                   // the last field a sample carried
     double temperature_C_;
     std::uint64_t other_messages_ = 0, ascii_messages_ = 0, binary_messages_ = 0,
                   command_messages_ = 0, quaternions_ = 0;
