@@ -48,7 +48,8 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             "\"link_frames_lost\": %llu, \"signatures_unverified\": %llu, "
             "\"signatures_verified\": %llu, \"signatures_refused\": %llu, \"source\": %s, "
             "\"outages\": %llu, \"outage_seconds\": %.3f, \"samples_flagged\": %llu, "
-            "\"latency_ms_max\": %.3f, \"longest_silence_s\": %.3f}\n",
+            "\"latency_ms_max\": %.3f, \"longest_silence_s\": %.3f, \"references_not_kept\": "
+            "%llu}\n",
             static_cast<unsigned long long>(s.samples),
             static_cast<unsigned long long>(s.samples_lost),
             static_cast<unsigned long long>(s.rejected_frames), seconds, s.protocol.c_str(),
@@ -60,7 +61,7 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             static_cast<unsigned long long>(s.signatures_refused),
             nlohmann::json(s.source).dump().c_str(), static_cast<unsigned long long>(s.outages),
             s.outage_s, static_cast<unsigned long long>(s.samples_flagged), s.latency_ms_max,
-            s.longest_silence_s);
+            s.longest_silence_s, static_cast<unsigned long long>(s.references_not_kept));
         return;
     }
     std::printf(
@@ -79,6 +80,13 @@ void printStatistics(const device::LinkStatistics& s, double seconds, bool json)
             "%llu samples look damaged (a spike in one sample, or beyond any sensor's "
             "range): this format has no checksum\n",
             static_cast<unsigned long long>(s.samples_flagged));
+    if (s.references_not_kept > 0)
+        std::printf(
+            "%llu reference attitudes came without IMU readings and are not kept (a recording "
+            "keeps attitudes with its samples): set the unit to send its IMU data with them "
+            "(VectorNav $VNYMR or $VNQMR, Xsens acceleration and rate of turn, x-IMU3 inertial "
+            "messages)\n",
+            static_cast<unsigned long long>(s.references_not_kept));
     if (s.outages > 0)
         std::printf("%llu disconnections, %.2f s in all (gaps in the session's timeline)\n",
                     static_cast<unsigned long long>(s.outages), s.outage_s);

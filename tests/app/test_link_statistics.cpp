@@ -5,6 +5,8 @@
 // 4 s of silence ("outages": 0).
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -41,4 +43,25 @@ TEST(LinkStatistics, AStalledBoardIsSaidToBeSilent) {
     const auto back = p.statistics(7000 * kMs);
     EXPECT_GT(back.samples_per_s, 50.0);
     EXPECT_NEAR(back.longest_silence_s, 4.0, 1e-9);
+}
+
+// A unit that sends its attitude alone (VectorNav $VNYPR): a session keeps attitudes with its
+// samples, so these were dropped by the pipeline without a word (a new user saw a reference
+// port with "0 samples" and nothing else). Now they are counted and the source says so.
+TEST(LinkStatistics, AttitudesWithoutImuReadingsAreCountedAndSaid) {
+    LinkPipeline p("vectornav", std::string{}, /*live=*/false);
+    // $VNYPR,+010.000,-005.000,+002.000 with its 8-bit checksum (XOR of the bytes between $ and *).
+    std::string body = "VNYPR,+010.000,-005.000,+002.000";
+    unsigned x = 0;
+    for (const char c : body) x ^= static_cast<unsigned char>(c);
+    char line[64];
+    std::snprintf(line, sizeof line, "$%s*%02X\r\n", body.c_str(), x);
+    std::vector<StampedSample> out;
+    for (int k = 0; k < 5; ++k)
+        p.feed(k * 10 * kMs, {reinterpret_cast<const std::uint8_t*>(line), std::strlen(line)}, out);
+    EXPECT_TRUE(out.empty());
+    const auto s = p.statistics();
+    EXPECT_EQ(s.references_not_kept, 5u);
+    EXPECT_NE(s.source.find("5 attitudes came without IMU readings"), std::string::npos)
+        << s.source;
 }

@@ -131,6 +131,10 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
     stats_.signatures_refused = d.signatures_bad + d.signatures_replayed + d.frames_unsigned;
     stats_.samples_flagged = d.samples_flagged;
     stats_.source = decoder_->describe();
+    stats_.references_not_kept = d.references_alone;
+    if (d.references_alone > 0)
+        stats_.source += (stats_.source.empty() ? "" : "; ") + std::to_string(d.references_alone) +
+                         " attitudes came without IMU readings and are not kept";
     stats_.device_identity = decoder_->deviceIdentity();
     if (live_ && !batch_.samples.empty()) {
         stats_.latency_ms_last = static_cast<double>(nowNs() - host_ns) * 1e-6;

@@ -156,6 +156,7 @@ void VectorNavDecoder::line(const std::string& text, DecodedBatch& out) {
     last_type_ = std::string(type);
     if (attitude_only) {
         out.references.push_back({std::numeric_limits<double>::quiet_NaN(), *attitude});
+        ++stats_.references_alone;
         return;
     }
     const std::size_t k = quaternion ? 4 : 3;

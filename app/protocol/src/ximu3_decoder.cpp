@@ -132,8 +132,13 @@ void Ximu3Decoder::feed(std::span<const std::uint8_t> bytes, DecodedBatch& out) 
 
 void Ximu3Decoder::finish(DecodedBatch& out) {
     release(out);
-    if (pending_reference_) out.references.push_back(*pending_reference_);
+    if (pending_reference_) alone(*pending_reference_, out);
     pending_reference_.reset();
+}
+
+void Ximu3Decoder::alone(const ReferenceAttitude& r, DecodedBatch& out) {
+    ++stats_.references_alone;
+    out.references.push_back(r);
 }
 
 bool Ximu3Decoder::sameInstant(double a_s, double b_s) const {
@@ -246,7 +251,7 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
                 if (sameInstant(pending_reference_->board_time_s, t_s))
                     d.reference = pending_reference_->attitude;
                 else
-                    out.references.push_back(*pending_reference_);
+                    alone(*pending_reference_, out);
                 pending_reference_.reset();
             }
             countByClock(t_s);
@@ -294,10 +299,10 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             } else if (pending_reference_ && pending_reference_->board_time_s == t_s) {
             } else if (!held_ || t_s > held_->sample.t_s) {
                 // Perhaps the next sample's: it waits for that sample's timestamp.
-                if (pending_reference_) out.references.push_back(*pending_reference_);
+                if (pending_reference_) alone(*pending_reference_, out);
                 pending_reference_ = ReferenceAttitude{t_s, attitude};
             } else {
-                out.references.push_back({t_s, attitude});
+                alone({t_s, attitude}, out);
             }
             return;
         }

@@ -68,7 +68,8 @@ class Ximu3Decoder final : public Decoder {
     Ximu3Earth earth_;
     std::vector<std::uint8_t> message_;
     bool overflowed_ = false;
-    bool sameInstant(double a_s, double b_s) const;  // within half the last sample step
+    bool sameInstant(double a_s, double b_s) const;             // within half the last sample step
+    void alone(const ReferenceAttitude& r, DecodedBatch& out);  // one at no sample's instant
     std::optional<DecodedSample> held_;
     std::optional<ReferenceAttitude> pending_reference_;  // a quaternion ahead of held_
     double last_step_s_ = 0.0;                            // between the last two samples

@@ -198,6 +198,7 @@ void XsensDecoder::message(std::span<const std::uint8_t> data, DecodedBatch& out
         if (!acceptReadings(d.sample)) return;
         out.samples.push_back(d);
     } else if (attitude) {
+        ++stats_.references_alone;
         out.references.push_back(
             {time_s ? *time_s : std::numeric_limits<double>::quiet_NaN(), *attitude});
     }

@@ -31,6 +31,9 @@ struct LinkStatistics {
     std::uint64_t link_frames_lost = 0, signatures_unverified = 0, samples_flagged = 0;
     // With a MAVLink signing key: verified, and dropped (wrong key, replayed, unsigned): decoder.h
     std::uint64_t signatures_verified = 0, signatures_refused = 0;
+    // Attitudes that came with no sample (DecoderStats::references_alone): not kept, and said in
+    // `source` too. Before, they vanished without a word (a unit that sends attitude only).
+    std::uint64_t references_not_kept = 0;
     std::string source;           // what the decoder chose and what else it saw (Decoder::describe)
     std::string device_identity;  // from the stream, where it carries one (Decoder::deviceIdentity)
     // Disconnections the link reported and came back from, and their total length [s] by the

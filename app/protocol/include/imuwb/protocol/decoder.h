@@ -60,6 +60,10 @@ struct DecoderStats {
     // Text formats carry no checksum: samples that look damaged (Decoder::flagImplausible) are
     // counted here; they are delivered, since a real shock can look the same.
     std::uint64_t samples_flagged = 0;
+    // Reference attitudes that came with no sample (VectorNav $VNYPR/$VNQTN, an Xsens packet or
+    // an x-IMU3 quaternion without IMU data at its instant): a session keeps attitudes only with
+    // its samples, so these are not kept (MAVLink's are, interpolated onto the samples).
+    std::uint64_t references_alone = 0;
     std::uint64_t rejected() const {
         return frames_bad_checksum + frames_bad_length + signatures_bad + signatures_replayed +
                frames_unsigned;
