@@ -297,6 +297,7 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             if (held_ && sameInstant(held_->sample.t_s, t_s)) {
                 if (!held_->reference) held_->reference = attitude;
             } else if (pending_reference_ && pending_reference_->board_time_s == t_s) {
+                // The same quaternion again (Q and L ahead of their sample): already waiting.
             } else if (!held_ || t_s > held_->sample.t_s) {
                 // Perhaps the next sample's: it waits for that sample's timestamp.
                 if (pending_reference_) alone(*pending_reference_, out);
