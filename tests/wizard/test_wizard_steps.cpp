@@ -446,3 +446,31 @@ TEST(WizardSteps, TemperatureStepRefusesWhatItCannotFit) {
                                            wizard::GyroscopeStep{}, {}, "board", step),
                  calib::CalibrationRefused);
 }
+
+// The gyro step over a base profile that keeps a thermal gyro curve: the curve, not the bias,
+// corrects every sample with a temperature, so the Results say it was moved to the step's bias
+// (calibration_run.h; docs/calibration.md, "A new power-up's gyro bias over a kept curve").
+TEST(WizardSteps, TheGyroStepSaysItMovedAKeptThermalCurve) {
+    const Demo warm([](sim::SimulationSpec& spec) { spec.temperature_C = std::pair{30.0, 30.0}; });
+    calib::CalibrationProfile base;
+    calib::ThermalCalibration thermal;
+    thermal.min_C = 10.0;
+    thermal.max_C = 50.0;
+    thermal.has_gyro = true;
+    base.thermal = thermal;
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    gyro.start(30.0);
+    warm.feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
+    gyro.finish();
+    ASSERT_TRUE(gyro.done()) << gyro.refusal();
+    const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, base, "warm board");
+    bool said = false;
+    for (const std::string& note : r.notes)
+        said |= note.find("gyro: the thermal gyro curve kept moved by") != std::string::npos &&
+                note.find("at 30.0 deg C") != std::string::npos;
+    EXPECT_TRUE(said);
+    ASSERT_TRUE(r.profile.thermal && r.profile.gyroscope);
+    EXPECT_LT((r.profile.thermal->gyroBias(30.0) - r.profile.gyroscope->bias_radps).norm(), 1e-12);
+}

@@ -57,6 +57,22 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
             if (!r.gyroscope_scale_skipped.empty() && request.still_intervals)
                 result.notes.push_back(std::string(step) +
                                        ": gyro scale not fitted: " + r.gyroscope_scale_skipped);
+            // The base's thermal gyro curve corrects every sample with a temperature
+            // (calibration_run.h): moved to this bias, or why it could not be.
+            if (const auto& shift = r.thermal_gyro_shift_radps) {
+                char text[200];
+                std::snprintf(text, sizeof text,
+                              ": the thermal gyro curve kept moved by (%.3f, %.3f, %.3f) deg/s to "
+                              "this bias at %.1f deg C",
+                              shift->x() / kRadPerDeg, shift->y() / kRadPerDeg,
+                              shift->z() / kRadPerDeg, r.thermal_anchor_C);
+                result.notes.push_back(step + std::string(text));
+            } else if (r.thermal_gyro_not_anchored) {
+                result.notes.push_back(
+                    std::string(step) +
+                    ": the thermal gyro curve kept sets the bias of every sample with a "
+                    "temperature, and these samples have none: it was not moved to this bias");
+            }
             return r;
         } catch (const calib::CalibrationRefused& e) {
             result.notes.push_back(std::string(step) + ": " + e.what());
