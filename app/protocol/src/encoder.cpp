@@ -223,14 +223,14 @@ std::vector<std::uint8_t> ximu3Messages(const WireSample& w) {
         static_cast<std::uint64_t>(std::llround(std::max(0.0, w.sample.t_s) * 1e6));
     std::vector<std::uint8_t> out;
     const auto message = [&](char id, std::initializer_list<double> values) {
-        std::vector<std::uint8_t> raw{static_cast<std::uint8_t>(0x80 + id)};
-        for (int i = 0; i < 8; ++i)
-            raw.push_back(static_cast<std::uint8_t>(timestamp_us >> (8 * i)));
+        // Little-endian, as MAVLink's fields are.
+        std::vector<std::uint8_t> raw(1 + 8 + 4 * values.size());
+        raw[0] = static_cast<std::uint8_t>(0x80 + id);
+        mavlink::putU64(raw, 1, timestamp_us);
+        std::size_t at = 9;
         for (const double v : values) {
-            const auto f = static_cast<float>(v);
-            std::uint32_t bits;
-            std::memcpy(&bits, &f, 4);
-            for (int i = 0; i < 4; ++i) raw.push_back(static_cast<std::uint8_t>(bits >> (8 * i)));
+            mavlink::putF32(raw, at, static_cast<float>(v));
+            at += 4;
         }
         for (const std::uint8_t b : raw) {  // byte stuffing: LF -> DB DC, DB -> DB DD
             if (b == 0x0A || b == 0xDB) {

@@ -209,15 +209,14 @@ void Ximu3Decoder::message(std::vector<std::uint8_t>& bytes, DecodedBatch& out) 
         }
         return;
     }
-    std::vector<double> fields;
     if (!stamp_ok || comma == std::string::npos ||
-        !parseNumberFields(std::string_view(text).substr(comma + 1), fields) ||
-        fields.size() != *count) {
+        !parseNumberFields(std::string_view(text).substr(comma + 1), fields_) ||
+        fields_.size() != *count) {
         malformed(id);
         return;
     }
     ++ascii_messages_;
-    dataMessage(id, timestamp, fields.data(), *count, out);
+    dataMessage(id, timestamp, fields_.data(), *count, out);
 }
 
 void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double* a,

@@ -67,6 +67,7 @@ class Ximu3Decoder final : public Decoder {
 
     Ximu3Earth earth_;
     std::vector<std::uint8_t> message_;
+    std::vector<double> fields_;  // an ASCII message's arguments, kept to spare an allocation
     bool overflowed_ = false;
     bool sameInstant(double a_s, double b_s) const;             // within half the last sample step
     void alone(const ReferenceAttitude& r, DecodedBatch& out);  // one at no sample's instant
