@@ -87,6 +87,8 @@ target_link_libraries(test_link_statistics PRIVATE imuwb_device)
 
 imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)
+imuwb_gtest(test_dataflash unit flightlog/test_dataflash.cpp)
+target_link_libraries(test_dataflash PRIVATE imuwb_flightlog imuwb_simulation)
 
 imuwb_gtest(test_magnetometer_timing integration estimator/test_magnetometer_timing.cpp)
 target_link_libraries(test_magnetometer_timing PRIVATE imuwb_estimator imuwb_simulation)

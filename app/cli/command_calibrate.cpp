@@ -261,21 +261,24 @@ int runCalibrate(const ArgList& argv) {
     const Sections fitted{request.magnetometer, request.accelerometer, request.gyroscope,
                           run.gyroscope && run.gyroscope->noiseCalibration().has_value(), false};
     const std::vector<std::string> kept = recordSections(j, fitted, base);
-    // A PX4 log carries the board's own calibration: kept next to the workbench's fit.
+    // A PX4 or ArduPilot log carries the board's own calibration: kept next to the
+    // workbench's fit.
     std::vector<flightlog::StoredParameter> stored;
-    if (std::filesystem::path(input).extension() == ".ulg")
+    if (const std::string ext = io::lowerExtension(input); ext == ".ulg")
         stored = flightlog::calibrationParameters(flightlog::readUlog(input));
+    else if (ext == ".bin")
+        stored = flightlog::calibrationParameters(flightlog::readDataflash(input));
     if (!stored.empty()) {
-        nlohmann::ordered_json px4 = nlohmann::ordered_json::object();
+        nlohmann::ordered_json stored_json = nlohmann::ordered_json::object();
         // Each in the log's own type: an int32 device id as 1310988, not 1310988.0; a float
         // scale of 1 as 1.0, not as an integer.
         for (const auto& p : stored) {
             if (p.integer)
-                px4[p.name] = static_cast<std::int64_t>(p.value);
+                stored_json[p.name] = static_cast<std::int64_t>(p.value);
             else
-                px4[p.name] = p.value;
+                stored_json[p.name] = p.value;
         }
-        j["quality"]["board_stored_calibration"] = px4;
+        j["quality"]["board_stored_calibration"] = stored_json;
     }
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the

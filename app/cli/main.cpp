@@ -87,8 +87,10 @@ const Command kCommands[] = {
      " recording per device and manifest.json, a reference aligned with its board at the end;"
      " exit 1 when a device never connected or decoded nothing)",
      imuwb::cli::runRecord},
-    {"info", "what a PX4 ULog holds: topics, rates, duration, stored calibration, damage",
-     "info LOG.ulg", imuwb::cli::runInfo},
+    {"info",
+     "what a PX4 ULog or ArduPilot DataFlash log holds: topics, rates, duration, stored "
+     "calibration, damage",
+     "info LOG.ulg|LOG.bin", imuwb::cli::runInfo},
     {"ports", "the serial ports the system lists", "ports", imuwb::cli::runPorts},
     {"replay", "a raw recording through the same decoders and pipeline",
      "replay NAME[.raw] | SESSION_FOLDER [--speed 0.001..1e6|max (a folder: max)] [--protocol ...] "

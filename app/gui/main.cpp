@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
     const QCommandLineOption board_speed(
         "board-speed", "the simulated board plays its scenario this many times faster, 0.01..100",
         "F", "1");
-    const QCommandLineOption open("open", "replay a file (.raw .csv .mat .ulg .tlog)", "FILE");
+    const QCommandLineOption open("open", "replay a file (.raw .csv .mat .ulg .bin .tlog)", "FILE");
     const QCommandLineOption play("play", "start the replay at once");
     const QCommandLineOption seek(
         "seek", "move the replay's playhead to S seconds from its start (0 to its length)", "S");

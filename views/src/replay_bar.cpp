@@ -26,7 +26,7 @@ ReplayBar::ReplayBar(device::ReplaySession& replay, QWidget* parent)
     open_ = new QPushButton("Open...", this);
     open_->setToolTip(
         "replay a recording (.raw), a session (.csv), a BROAD trial (.mat), a PX4 "
-        "log (.ulg) or a MAVLink telemetry log (.tlog) (Ctrl+O)");
+        "log (.ulg), an ArduPilot log (.bin) or a MAVLink telemetry log (.tlog) (Ctrl+O)");
     play_ = new QPushButton("Play", this);
     play_->setEnabled(false);
     play_->setToolTip("play or pause the replay");
@@ -85,7 +85,7 @@ void ReplayBar::chooseFile() {
     QSettings settings;
     const QString path = QFileDialog::getOpenFileName(
         this, "Open a session to replay", settings.value("replay/dir").toString(),
-        "Sessions (*.raw *.csv *.mat *.ulg *.tlog manifest.json);;All files (*)");
+        "Sessions (*.raw *.csv *.mat *.ulg *.bin *.tlog manifest.json);;All files (*)");
     if (path.isEmpty()) return;
     settings.setValue("replay/dir", QFileInfo(path).absolutePath());
     QString error;

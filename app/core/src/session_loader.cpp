@@ -19,7 +19,7 @@ namespace imuwb::io {
 
 std::string supportedInputs() {
     return ".csv (session), a multi-device session (a folder with manifest.json), .mat (BROAD "
-           "trial), .ulg (PX4 ULog), .tlog (MAVLink telemetry log)";
+           "trial), .ulg (PX4 ULog), .bin (ArduPilot DataFlash log), .tlog (MAVLink telemetry log)";
 }
 
 namespace {
@@ -108,14 +108,12 @@ Session loadMultiDeviceSession(const std::string& path) {
 
 }  // namespace
 
-namespace {
 std::string lowerExtension(const std::string& path) {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char c) { return std::tolower(c); });
     return ext;
 }
-}  // namespace
 
 const std::string* unalignedReferenceDevice(const Session& session) {
     const std::string* device = session.findMetadata("reference_device");
@@ -125,7 +123,7 @@ const std::string* unalignedReferenceDevice(const Session& session) {
 
 bool isFlightLog(const std::string& path) {
     const std::string ext = lowerExtension(path);
-    return ext == ".ulg" || ext == ".tlog";
+    return ext == ".ulg" || ext == ".bin" || ext == ".tlog";
 }
 
 Session loadSession(const std::string& path) {
@@ -138,10 +136,12 @@ Session loadSession(const std::string& path) {
     if (isFlightLog(path)) {
         try {
             if (ext == ".ulg") return flightlog::ulogSession(flightlog::readUlog(path));
+            if (ext == ".bin")
+                return flightlog::dataflashSession(flightlog::readDataflash(path));
             const std::string text = readWholeFile(path);
             return flightlog::tlogSession(std::vector<std::uint8_t>(text.begin(), text.end()),
                                           path);
-        } catch (const flightlog::UlogError& e) {
+        } catch (const std::runtime_error& e) {  // UlogError, DataflashError
             const std::string what = e.what();
             throw std::runtime_error(what.rfind(path, 0) == 0 ? what : path + ": " + what);
         }

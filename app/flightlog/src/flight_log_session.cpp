@@ -5,25 +5,15 @@
 #include <cmath>
 #include <cstdio>
 
-#include "imuwb/attitude_resampling.h"
 #include "imuwb/protocol/decoder.h"
+#include "log_series.h"
 
 namespace imuwb::flightlog {
 
 namespace {
 
-// A magnetometer reading more than this older than the IMU sample it would go on belongs to a
-// gap in the IMU log [s]: it is dropped rather than put on the wrong sample.
-constexpr double kMagLate_s = 0.05;
-
-// One topic's samples of a few fields, in time order.
-struct Series {
-    std::vector<double> t_s;
-    std::vector<std::vector<double>> values;  // per sample
-};
-
 std::optional<Series> readSeries(const UlogLog& log, const std::string& topic,
-                                 const std::vector<std::string>& fields) {
+                                 const std::vector<std::string>& fields, double scale = 1.0) {
     const auto subs = log.topic(topic);
     if (subs.empty() || subs.front()->data.empty()) return std::nullopt;
     const UlogSubscription& s = *subs.front();
@@ -35,12 +25,9 @@ std::optional<Series> readSeries(const UlogLog& log, const std::string& topic,
     }
     Series out;
     for (const std::size_t p : s.data) {
-        const double t = static_cast<double>(log.timestamp(p)) * 1e-6;
-        if (!out.t_s.empty() && t <= out.t_s.back()) continue;  // out of order: keep it monotonic
         std::vector<double> v;
-        for (const UlogFieldRef& r : refs) v.push_back(log.value(p, r));
-        out.t_s.push_back(t);
-        out.values.push_back(std::move(v));
+        for (const UlogFieldRef& r : refs) v.push_back(scale * log.value(p, r));
+        out.add(static_cast<double>(log.timestamp(p)) * 1e-6, std::move(v));
     }
     return out;
 }
@@ -51,22 +38,13 @@ std::vector<std::string> indexed(const std::string& name, int n) {
     return out;
 }
 
-std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& samples) {
-    std::vector<Quat> attitudes;
-    attitudes.reserve(q.values.size());
-    for (const auto& v : q.values) attitudes.emplace_back(v[0], v[1], v[2], v[3]);
-    std::vector<double> at;
-    at.reserve(samples.size());
-    for (const ImuSample& s : samples) at.push_back(s.t_s);
-    return resampleAttitudes(q.t_s, attitudes, at);
-}
-
 }  // namespace
 
 Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     FlightLogReport local;
     FlightLogReport& r = report ? *report : local;
     r.problems = log.problems;
+    LogSeries in;
     const auto imu = readSeries(log, "sensor_combined", [] {
         auto f = indexed("gyro_rad", 3);
         const auto a = indexed("accelerometer_m_s2", 3);
@@ -74,121 +52,53 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
         return f;
     }());
     if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
-    std::optional<Series> mag =
-        readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3));
-    bool mag_at_imu_rate = false;
-    if (mag) {
+    in.imu = *imu;
+    constexpr double kUtPerGauss = 100.0;
+    in.mag_uT = readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3), kUtPerGauss);
+    if (in.mag_uT) {
         char note[200];
         std::snprintf(note, sizeof note,
                       "magnetometer: vehicle_magnetometer.magnetometer_ga, %zu readings, each on "
                       "the first sensor_combined sample at or after it (zero between readings)",
-                      mag->t_s.size());
+                      in.mag_uT->t_s.size());
         r.notes.push_back(note);
-    } else if ((mag = readSeries(log, "sensor_combined", indexed("magnetometer_ga", 3)))) {
-        mag_at_imu_rate = true;
+    } else if ((in.mag_uT = readSeries(log, "sensor_combined", indexed("magnetometer_ga", 3),
+                                       kUtPerGauss))) {
+        in.mag_at_imu_rate = true;
         r.notes.push_back("magnetometer: sensor_combined.magnetometer_ga (an older log)");
     } else {
         r.notes.push_back("no magnetometer in the log: mag is zero");
     }
     // The IMU's temperature (issue 13): sensor_gyro's, else sensor_accel's, held from each
     // reading to the next (it changes over seconds; the topics come at the sensor's own rate).
-    std::optional<Series> temperature = readSeries(log, "sensor_gyro", {"temperature"});
+    in.temperature_C = readSeries(log, "sensor_gyro", {"temperature"});
     const char* temperature_topic = "sensor_gyro";
-    if (!temperature) {
-        temperature = readSeries(log, "sensor_accel", {"temperature"});
+    if (!in.temperature_C) {
+        in.temperature_C = readSeries(log, "sensor_accel", {"temperature"});
         temperature_topic = "sensor_accel";
     }
-    if (temperature)
+    if (in.temperature_C)
         r.notes.push_back(std::string("temperature: ") + temperature_topic +
                           ".temperature, held from each reading to the next");
-    std::size_t next_temperature = 0;
     Session s;
     s.setMetadata("source", "PX4 ULog");
     if (const auto it = log.info.find("sys_name"); it != log.info.end())
         s.setMetadata("board",
                       it->second + (log.info.count("ver_hw") ? " " + log.info.at("ver_hw") : ""));
-    const double t0 = imu->t_s.front();
-    std::size_t next_mag = 0, not_readings = 0;
-    for (std::size_t k = 0; k < imu->t_s.size(); ++k) {
-        ImuSample smp;
-        smp.t_s = imu->t_s[k];
-        const auto& v = imu->values[k];
-        smp.gyro_radps = Vec3(v[0], v[1], v[2]);
-        smp.acc_mps2 = Vec3(v[3], v[4], v[5]);
-        if (mag && mag_at_imu_rate) {
-            // The same messages as the IMU's: one reading per sample.
-            for (int c = 0; c < 3; ++c) smp.mag_uT(c) = 100.0 * mag->values[k][c];
-        } else if (mag) {
-            // Each reading once, on the first IMU sample at or after it; the samples between
-            // readings have none (zero, which every filter takes as "no reading"). Interpolated
-            // between readings 0.5 s apart, a turning board's field would be made up, and a
-            // disturbed one would look steady.
-            while (next_mag < mag->t_s.size() && mag->t_s[next_mag] < smp.t_s - kMagLate_s)
-                ++next_mag;  // readings older than one IMU step: the IMU log has a gap there
-            if (next_mag < mag->t_s.size() && mag->t_s[next_mag] <= smp.t_s) {
-                for (int c = 0; c < 3; ++c) smp.mag_uT(c) = 100.0 * mag->values[next_mag][c];
-                ++next_mag;
-            }
-        }
-        if (temperature) {
-            while (next_temperature + 1 < temperature->t_s.size() &&
-                   temperature->t_s[next_temperature + 1] <= smp.t_s)
-                ++next_temperature;
-            const double t_C = temperature->values[next_temperature][0];
-            if (temperature->t_s[next_temperature] <= smp.t_s && t_C >= kMinTemperature_C &&
-                t_C <= kMaxTemperature_C)
-                smp.temp_C = t_C;
-        }
-        // A NaN (a sensor timeout) or a value beyond any sensor's range (imu_sample.h) is not a
-        // reading, and a session file would refuse it. The magnetometer is another topic: a bad
-        // reading of it is no reading (zero), and the IMU's sample stays.
-        if (!(smp.mag_uT.array().abs() <= kMaxAbsMag_uT).all()) smp.mag_uT = Vec3::Zero();
-        if (!readingsWithinSensorRanges(smp)) {
-            ++not_readings;
-            continue;
-        }
-        s.samples.push_back(smp);
-    }
-    if (not_readings > 0)
-        r.notes.push_back(std::to_string(not_readings) +
-                          " IMU samples dropped: a value not finite or beyond any sensor's range");
-    if (const auto att = readSeries(log, "vehicle_attitude", indexed("q", 4))) {
-        s.reference = attitudeOnto(*att, s.samples);
+    if ((in.reference = readSeries(log, "vehicle_attitude", indexed("q", 4)))) {
         r.notes.push_back("reference: vehicle_attitude.q (PX4's EKF2), slerped onto the IMU times");
         s.setMetadata("reference", "PX4's EKF2 (vehicle_attitude)");
     }
-    if (const auto truth = readSeries(log, "vehicle_attitude_groundtruth", indexed("q", 4))) {
-        s.truth = attitudeOnto(*truth, s.samples);
+    if ((in.truth = readSeries(log, "vehicle_attitude_groundtruth", indexed("q", 4)))) {
         r.notes.push_back("truth: vehicle_attitude_groundtruth.q, slerped onto the IMU times");
         s.setMetadata("truth", "the simulator's ground truth (vehicle_attitude_groundtruth)");
     }
-    // PX4 references its yaw to true north (EKF2_MAG_DECL, the declination it used); the
-    // workbench's filters to magnetic north. Turn the log's attitudes into the magnetic frame:
-    // q_mag = Rz(-declination) q_true, so that both are scored alike.
     if (const auto it = log.parameters.find("EKF2_MAG_DECL"); it != log.parameters.end()) {
-        const double decl_rad = it->second * 3.14159265358979323846 / 180.0;
-        const Quat to_magnetic(Eigen::AngleAxisd(-decl_rad, Vec3::UnitZ()));
-        for (auto* attitudes : {&s.reference, &s.truth})
-            for (Quat& q : *attitudes)
-                if (!isMissing(q)) q = to_magnetic * q;
-        char note[160];
-        std::snprintf(note, sizeof note,
-                      "reference and truth turned by -EKF2_MAG_DECL = %.2f deg about down into "
-                      "the magnetic frame of the workbench's filters",
-                      -it->second);
-        r.notes.push_back(note);
-        s.setMetadata("declination_deg", std::to_string(it->second));
+        in.declination_deg = it->second;
+        in.declination_parameter = "EKF2_MAG_DECL";
     }
-    for (ImuSample& smp : s.samples) smp.t_s -= t0;
+    sessionFromSeries(in, s, r);
     if (s.samples.empty()) throw UlogError("sensor_combined has no finite sample");
-    std::string notes;
-    for (const std::string& n : r.notes) notes += (notes.empty() ? "" : "; ") + n;
-    s.setMetadata("import", notes);
-    if (!log.problems.empty())
-        s.setMetadata("damage", std::to_string(log.problems.size()) +
-                                    " damaged places, the first at byte " +
-                                    std::to_string(log.problems.front().offset) + ": " +
-                                    log.problems.front().what);
     return s;
 }
 

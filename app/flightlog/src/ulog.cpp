@@ -6,10 +6,7 @@
 #include <cstring>
 #include <functional>
 
-#include <cerrno>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
+#include "log_file.h"
 
 namespace imuwb::flightlog {
 
@@ -383,13 +380,7 @@ UlogLog parseUlog(std::vector<std::uint8_t> bytes) {
 }
 
 UlogLog readUlog(const std::string& path) {
-    std::error_code ec;
-    if (std::filesystem::is_directory(path, ec))
-        throw UlogError(path + ": is a folder, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw UlogError(path + ": cannot be opened: " + std::strerror(errno));
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                    std::istreambuf_iterator<char>());
+    std::vector<std::uint8_t> bytes = readLogBytes<UlogError>(path);
     try {
         return parseUlog(std::move(bytes));
     } catch (const UlogError& e) {

@@ -10,6 +10,14 @@
 //   truth      vehicle_attitude_groundtruth.q when a simulator wrote it, slerped
 // Attitudes outside the span of their topic are missing (frames.h). PX4's frames are the
 // workbench's: NED, FRD, q = [w x y z] body to earth.
+// ArduPilot DataFlash logs (.bin, dataflash.h):
+//   samples    IMU instance 0 (the I column; IMU itself in logs without one): GyrX..Z [rad/s],
+//              AccX..Z [m/s^2], T [deg C], TimeUS; the magnetometer from MAG instance 0, MagX..Z
+//              [milligauss -> uT], each reading on the first IMU sample at or after it
+//   reference  ATT Roll, Pitch, Yaw [deg] (ArduPilot's AHRS/EKF), slerped onto the IMU times
+// ArduPilot's frames are the workbench's (NED, FRD, Z-Y-X Euler angles); both autopilots
+// reference their yaw to true north, so the reference is turned into the magnetic frame by
+// the declination they used (EKF2_MAG_DECL [deg], COMPASS_DEC [rad]).
 // MAVLink telemetry logs (.tlog: each frame preceded by a u64 big-endian microsecond time):
 // through the device link's MAVLink decoder; samples from RAW_IMU/SCALED_IMU/HIGHRES_IMU, the
 // reference from ATTITUDE/ATTITUDE_QUATERNION held from the last one.
@@ -17,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "imuwb/flightlog/dataflash.h"
 #include "imuwb/flightlog/ulog.h"
 #include "imuwb/imu_sample.h"
 
@@ -39,6 +48,13 @@ struct StoredParameter {
     bool integer = false;  // int32_t in the log; float otherwise
 };
 std::vector<StoredParameter> calibrationParameters(const UlogLog& log);
+// ArduPilot's: INS_ACC*, INS_GYR*, INS_TCAL* (offsets, scales, temperature calibration),
+// COMPASS_OFS*, _DIA*, _ODI*, _SCALE*, _ORIENT*, _MOT*, COMPASS_DEC, AHRS_ORIENTATION and
+// AHRS_TRIM_*; a DataFlash log stores every parameter as a float.
+std::vector<StoredParameter> calibrationParameters(const DataflashLog& log);
+
+// Throws DataflashError when the log has no IMU message with a usable sample.
+Session dataflashSession(const DataflashLog& log, FlightLogReport* report = nullptr);
 
 // Throws UlogError for a file with no IMU message.
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,

@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#pragma once
+// What a flight log's reader takes from it, as time series, and the one way every log becomes a
+// session (flight_log_session.h): the IMU's samples, each magnetometer reading once on the first
+// sample at or after it, the temperature held from reading to reading, the autopilot's attitude
+// slerped onto the samples, and the reference turned from true into magnetic north.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imuwb/flightlog/flight_log_session.h"
+
+namespace imuwb::flightlog {
+
+// One message's samples of a few fields, in time order.
+struct Series {
+    std::vector<double> t_s;
+    std::vector<std::vector<double>> values;  // per sample
+    // A sample not after the last one is dropped: the series stays monotonic.
+    void add(double t, std::vector<double> v);
+};
+
+struct LogSeries {
+    Series imu;                        // gyro [rad/s] x, y, z, accelerometer [m/s^2] x, y, z
+    std::optional<Series> mag_uT;      // x, y, z
+    bool mag_at_imu_rate = false;      // one reading per IMU sample, in the IMU's own message
+    std::optional<Series> temperature_C;
+    std::optional<Series> reference;   // the autopilot's estimate, q = w, x, y, z body to NED
+    std::optional<Series> truth;       // a simulator's truth, likewise
+    // The declination the autopilot referenced its yaw to true north with [deg], and the name
+    // of the parameter it came from.
+    std::optional<double> declination_deg;
+    std::string declination_parameter;
+};
+
+// Fills session's samples, reference and truth and the "import" metadata from the series and
+// r.notes (which it appends to). The session is empty when no IMU sample is usable.
+void sessionFromSeries(const LogSeries& in, Session& session, FlightLogReport& r);
+
+}  // namespace imuwb::flightlog

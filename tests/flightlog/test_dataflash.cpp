@@ -1,0 +1,328 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The ArduPilot DataFlash reader on logs written here message by message with ArduPilot's own
+// FMT definitions (AP_InertialSensor, AP_Compass, AP_AHRS logging of ArduPilot 4.x; the
+// layouts of older logs), damaged in the ways real logs are, and a simulated flight written as
+// a DataFlash log and scored against its ATT.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <numbers>
+#include <variant>
+
+#include "imuwb/evaluation.h"
+#include "imuwb/filter_factory.h"
+#include "imuwb/flightlog/flight_log_session.h"
+#include "imuwb/frames.h"
+#include "imuwb/orientation_error.h"
+#include "imuwb/sim/simulator.h"
+
+using namespace imuwb;
+using namespace imuwb::flightlog;
+
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+using Value = std::variant<double, std::string>;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// ArduPilot 4.x's definitions (LogStructure.h of AP_InertialSensor, AP_Compass, AP_Logger).
+const char* const kImuFormat = "QBffffffIIfBBHH";
+const char* const kImuColumns = "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz";
+const char* const kMagFormat = "QBhhhhhhhhhBI";
+const char* const kMagColumns = "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S";
+const char* const kAttFormat = "QccccCCCCB";
+const char* const kAttColumns = "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF";
+
+// Writes DataFlash as AP_Logger does: FMT messages, then messages of the types they define.
+class DataflashWriter {
+  public:
+    DataflashWriter() = default;
+    void fmt(std::uint8_t type, const std::string& name, const std::string& format,
+             const std::string& columns) {
+        int length = 3;
+        for (const char c : format) length += dataflashFieldSize(c);
+        formats_[name] = {type, format};
+        Bytes b = {0xA3, 0x95, 0x80, type, static_cast<std::uint8_t>(length)};
+        fixed(b, name, 4);
+        fixed(b, format, 16);
+        fixed(b, columns, 64);
+        bytes_.insert(bytes_.end(), b.begin(), b.end());
+    }
+    void add(const std::string& name, const std::vector<Value>& values) {
+        const auto& [type, format] = formats_.at(name);
+        ASSERT_EQ(values.size(), format.size()) << name;
+        Bytes b = {0xA3, 0x95, type};
+        for (std::size_t i = 0; i < format.size(); ++i) put(b, format[i], values[i]);
+        bytes_.insert(bytes_.end(), b.begin(), b.end());
+    }
+    Bytes& bytes() { return bytes_; }
+
+  private:
+    static void fixed(Bytes& b, const std::string& s, std::size_t n) {
+        for (std::size_t i = 0; i < n; ++i) b.push_back(i < s.size() ? s[i] : 0);
+    }
+    template <class T>
+    static void raw(Bytes& b, T v) {
+        std::uint8_t p[sizeof v];
+        std::memcpy(p, &v, sizeof v);
+        b.insert(b.end(), p, p + sizeof v);
+    }
+    static void put(Bytes& b, char c, const Value& value) {
+        if (c == 'n' || c == 'N' || c == 'Z') {
+            fixed(b, std::get<std::string>(value), static_cast<std::size_t>(dataflashFieldSize(c)));
+            return;
+        }
+        const double v = std::get<double>(value);
+        switch (c) {
+            case 'b': raw(b, static_cast<std::int8_t>(v)); break;
+            case 'B': case 'M': raw(b, static_cast<std::uint8_t>(v)); break;
+            case 'h': raw(b, static_cast<std::int16_t>(std::lround(v))); break;
+            case 'H': raw(b, static_cast<std::uint16_t>(std::lround(v))); break;
+            case 'c': raw(b, static_cast<std::int16_t>(std::lround(v * 100.0))); break;
+            case 'C': raw(b, static_cast<std::uint16_t>(std::lround(v * 100.0))); break;
+            case 'i': raw(b, static_cast<std::int32_t>(v)); break;
+            case 'I': raw(b, static_cast<std::uint32_t>(v)); break;
+            case 'e': raw(b, static_cast<std::int32_t>(std::lround(v * 100.0))); break;
+            case 'E': raw(b, static_cast<std::uint32_t>(std::lround(v * 100.0))); break;
+            case 'L': raw(b, static_cast<std::int32_t>(std::lround(v * 1e7))); break;
+            case 'f': raw(b, static_cast<float>(v)); break;
+            case 'd': raw(b, v); break;
+            case 'q': raw(b, static_cast<std::int64_t>(v)); break;
+            case 'Q': raw(b, static_cast<std::uint64_t>(v)); break;
+            default: FAIL() << "format character " << c;
+        }
+    }
+    std::map<std::string, std::pair<std::uint8_t, std::string>> formats_;
+    Bytes bytes_;
+};
+
+void defineArduPilot4(DataflashWriter& w) {
+    w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
+    w.fmt(65, "MSG", "QZ", "TimeUS,Message");
+    w.fmt(66, "IMU", kImuFormat, kImuColumns);
+    w.fmt(67, "MAG", kMagFormat, kMagColumns);
+    w.fmt(68, "ATT", kAttFormat, kAttColumns);
+}
+
+void imu(DataflashWriter& w, double t_s, int instance, const Vec3& gyro, const Vec3& acc,
+         double temp_C) {
+    w.add("IMU", {t_s * 1e6, double(instance), gyro.x(), gyro.y(), gyro.z(), acc.x(), acc.y(),
+                  acc.z(), 0.0, 0.0, temp_C, 1.0, 1.0, 400.0, 400.0});
+}
+
+void mag(DataflashWriter& w, double t_s, int instance, const Vec3& field_mG) {
+    w.add("MAG", {t_s * 1e6, double(instance), field_mG.x(), field_mG.y(), field_mG.z(), 10.0,
+                  -5.0, 3.0, 0.0, 0.0, 0.0, 1.0, t_s * 1e6});
+}
+
+// ATT's yaw is 0..360 (a uint16 of centidegrees).
+void att(DataflashWriter& w, double t_s, const EulerZyx& e) {
+    double yaw_deg = std::fmod(e.yaw_rad / kDeg, 360.0);
+    if (yaw_deg < 0.0) yaw_deg += 360.0;
+    w.add("ATT", {t_s * 1e6, 0.0, e.roll_rad / kDeg, 0.0, e.pitch_rad / kDeg, 0.0, yaw_deg, 0.0,
+                  0.0, 3.0});
+}
+
+// A copter sitting rolled by 10 deg and turning at 30 deg/s about down: IMU at 400 Hz (two
+// instances, the second reading other values), MAG at 10 Hz (two instances), ATT at 10 Hz.
+Bytes turningCopter(double duration_s = 2.0) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
+    w.add("MSG", {0.0, std::string("CubeOrange 00370032 31305110 31383938")});
+    w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.2, 0.0});
+    w.add("PARM", {0.0, std::string("INS_ACCOFFS_X"), 0.05, 0.0});
+    const double t0 = 12.5;  // the log starts after boot
+    for (int k = 0; k < static_cast<int>(duration_s * 400); ++k) {
+        const double t = t0 + k / 400.0;
+        imu(w, t, 0, Vec3(0.001, -0.002, 30.0 * kDeg), Vec3(0.1, -1.7, -9.65), 41.5);
+        imu(w, t, 1, Vec3(5.0, 5.0, 5.0), Vec3(1.0, 1.0, 1.0), 20.0);
+        if (k % 40 == 0) {
+            mag(w, t + 0.001, 0, Vec3(180.0, -42.0, 410.0));
+            mag(w, t + 0.001, 1, Vec3(999.0, 999.0, 999.0));
+            att(w, t, {10.0 * kDeg, -2.0 * kDeg, (100.0 + 30.0 * (t - t0)) * kDeg});
+        }
+    }
+    return w.bytes();
+}
+
+}  // namespace
+
+TEST(Dataflash, AnArduCopterLogBecomesASession) {
+    const DataflashLog log = parseDataflash(turningCopter());
+    EXPECT_TRUE(log.problems.empty());
+    EXPECT_EQ(log.garbage_bytes, 0u);
+    EXPECT_EQ(log.messages.at("IMU").size(), 1600u);
+    EXPECT_DOUBLE_EQ(log.parameters.at("INS_ACCOFFS_X"), 0.05f);
+    FlightLogReport report;
+    const Session s = dataflashSession(log, &report);
+    ASSERT_EQ(s.samples.size(), 800u);
+    EXPECT_EQ(*s.findMetadata("source"), "ArduPilot DataFlash log");
+    EXPECT_EQ(*s.findMetadata("board"), "ArduCopter V4.5.7 (2a3dc4b7)");
+    EXPECT_DOUBLE_EQ(s.samples.front().t_s, 0.0);
+    EXPECT_NEAR(s.samples.back().t_s, 799 / 400.0, 1e-9);
+    const ImuSample& first = s.samples.front();
+    EXPECT_NEAR(first.gyro_radps.z(), 30.0 * kDeg, 1e-6);  // instance 0's, not 1's
+    EXPECT_NEAR(first.acc_mps2.y(), -1.7, 1e-6);
+    EXPECT_NEAR(first.temp_C, 41.5, 1e-6);
+    // Milligauss to microtesla, each reading once: on the sample after it (t + 1 ms).
+    EXPECT_TRUE(first.mag_uT.isZero());
+    EXPECT_NEAR(s.samples[1].mag_uT.x(), 18.0, 1e-9);
+    EXPECT_NEAR(s.samples[1].mag_uT.z(), 41.0, 1e-9);
+    EXPECT_TRUE(s.samples[2].mag_uT.isZero());
+    int readings = 0;
+    for (const ImuSample& x : s.samples) readings += !x.mag_uT.isZero();
+    EXPECT_EQ(readings, 20);
+    // ATT slerped onto every sample, turned by -COMPASS_DEC (0.2 rad) into the magnetic frame.
+    ASSERT_EQ(s.reference.size(), s.samples.size());
+    const std::size_t k = 220;  // between two ATT messages
+    const double t = s.samples[k].t_s;
+    const Quat expected =
+        Quat(Eigen::AngleAxisd(-0.2, Vec3::UnitZ())) *
+        quatFromEuler({10.0 * kDeg, -2.0 * kDeg, (100.0 + 30.0 * t) * kDeg});
+    EXPECT_LT(orientationError(s.reference[k], expected).total_rad, 0.02 * kDeg);
+    EXPECT_NE(s.findMetadata("import")->find("COMPASS_DEC"), std::string::npos);
+    EXPECT_NE(s.findMetadata("import")->find("instance 0 of 2"), std::string::npos);
+}
+
+TEST(Dataflash, OlderLayoutsAreReadByTheirFmt) {
+    // Before ArduPilot 4.0: no instance column (IMU, IMU2 are the instances); before 3.3 the
+    // time in milliseconds.
+    DataflashWriter w;
+    w.fmt(70, "IMU", "IffffffIIf", "TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,ErrG,ErrA,Temp");
+    w.fmt(71, "IMU2", "IffffffIIf", "TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,ErrG,ErrA,Temp");
+    w.fmt(72, "MAG", "Ihhhhhhhhh", "TimeMS,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOfsX,MOfsY,MOfsZ");
+    for (int k = 0; k < 100; ++k) {
+        const double ms = 5000.0 + 20.0 * k;
+        w.add("IMU", {ms, 0.01, 0.02, 0.03, 0.0, 0.0, -9.8, 0.0, 0.0, 30.0});
+        w.add("IMU2", {ms, 9.0, 9.0, 9.0, 0.0, 0.0, -9.8, 0.0, 0.0, 30.0});
+        if (k % 5 == 0) w.add("MAG", {ms, 200.0, 0.0, 400.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
+    }
+    const Session s = dataflashSession(parseDataflash(w.bytes()));
+    ASSERT_EQ(s.samples.size(), 100u);
+    EXPECT_NEAR(s.samples.back().t_s, 99 * 0.020, 1e-9);
+    EXPECT_NEAR(s.samples[3].gyro_radps.z(), 0.03, 1e-7);
+    EXPECT_NEAR(s.samples[5].mag_uT.z(), 40.0, 1e-9);
+    EXPECT_FALSE(s.samples[3].hasTemperature());  // "Temp" is not ArduPilot 4's "T"
+    EXPECT_TRUE(s.reference.empty());
+}
+
+TEST(Dataflash, DamageIsSkippedAndSaidWhere) {
+    Bytes b = turningCopter();
+    const std::size_t at = b.size() / 2;
+    const Bytes garbage(37, 0x55);
+    b.insert(b.begin() + static_cast<std::ptrdiff_t>(at), garbage.begin(), garbage.end());
+    // A block's unwritten tail, and a message cut off by the end.
+    b.insert(b.end(), 200, 0xFF);
+    b.insert(b.end(), {0xA3, 0x95, 66, 1, 2, 3});
+    const DataflashLog log = parseDataflash(b);
+    ASSERT_EQ(log.problems.size(), 1u);
+    // Where the message the garbage split ends, within the garbage and the message after it.
+    const std::size_t imu_length = 3 + 51;
+    EXPECT_GE(log.problems.front().offset, at);
+    EXPECT_LE(log.problems.front().offset, at + garbage.size() + imu_length);
+    EXPECT_NE(log.problems.front().what.find("bytes that are no message"), std::string::npos);
+    // The split message itself, read with garbage in it, is dropped: no sample reads 0x55s.
+    EXPECT_NE(log.problems.front().what.find("message before them dropped"), std::string::npos)
+        << log.problems.front().what;
+    EXPECT_GT(log.garbage_bytes, 0u);
+    EXPECT_LE(log.garbage_bytes, garbage.size() + imu_length);
+    EXPECT_EQ(log.trailing_bytes, 206u);
+    FlightLogReport report;
+    const Session s = dataflashSession(log, &report);
+    // At most the one message the garbage split is lost, and every sample is the copter's.
+    EXPECT_GE(s.samples.size(), 799u);
+    for (const ImuSample& x : s.samples) {
+        EXPECT_NEAR(x.gyro_radps.z(), 30.0 * kDeg, 1e-6) << x.t_s;
+        EXPECT_NEAR(x.acc_mps2.z(), -9.65, 1e-6) << x.t_s;
+    }
+    ASSERT_NE(s.findMetadata("damage"), nullptr);
+    EXPECT_EQ(report.problems.size(), 1u);
+}
+
+TEST(Dataflash, AFmtThatDoesNotAddUpIsAProblemNotAGuess) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    Bytes& b = w.bytes();
+    // A FMT whose length disagrees with its format's fields, and one with a character that is
+    // not DataFlash's.
+    Bytes bad = {0xA3, 0x95, 0x80, 90, 20};
+    for (const char* text : {"XYZ\0", "QBf\0\0\0\0\0\0\0\0\0\0\0\0\0"}) bad.insert(bad.end(), text, text + std::strlen(text));
+    bad.resize(5 + 4 + 16, 0);
+    bad.resize(89, 0);
+    b.insert(b.end(), bad.begin(), bad.end());
+    w.fmt(91, "ODD", "Qw", "TimeUS,W");
+    for (int k = 0; k < 10; ++k) imu(w, k / 100.0, 0, Vec3::Zero(), Vec3(0, 0, -9.8), 25.0);
+    const DataflashLog log = parseDataflash(w.bytes());
+    ASSERT_GE(log.problems.size(), 2u);
+    EXPECT_NE(log.problems[0].what.find("length 20"), std::string::npos) << log.problems[0].what;
+    EXPECT_NE(log.problems[1].what.find("'w'"), std::string::npos) << log.problems[1].what;
+    EXPECT_EQ(log.messages.count("XYZ"), 0u);
+    EXPECT_EQ(dataflashSession(log).samples.size(), 10u);
+}
+
+TEST(Dataflash, WhatIsNotADataflashLogIsRefusedWithTheReason) {
+    Bytes noise(5000);
+    for (std::size_t i = 0; i < noise.size(); ++i) noise[i] = static_cast<std::uint8_t>(i * 7 + 3);
+    try {
+        (void)parseDataflash(noise);
+        FAIL() << "noise parsed";
+    } catch (const DataflashError& e) {
+        EXPECT_NE(std::string(e.what()).find("not an ArduPilot DataFlash log"), std::string::npos);
+    }
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.add("MSG", {0.0, std::string("ArduPlane V4.5.0")});
+    try {
+        (void)dataflashSession(parseDataflash(w.bytes()));
+        FAIL() << "a log without IMU messages gave a session";
+    } catch (const DataflashError& e) {
+        EXPECT_NE(std::string(e.what()).find("no IMU message"), std::string::npos);
+    }
+    // Every truncation of a log parses, keeps what came before the cut and throws nothing
+    // but DataflashError (only when nothing whole is left).
+    const Bytes b = turningCopter(0.2);
+    for (std::size_t n = 0; n < b.size(); n += 211) {
+        try {
+            const DataflashLog log = parseDataflash(Bytes(b.begin(), b.begin() + n));
+            EXPECT_TRUE(log.problems.empty()) << n;
+        } catch (const DataflashError&) {
+            EXPECT_LT(n, 89u);
+        }
+    }
+}
+
+// A simulated flight written as ArduPilot would log it (IMU 200 Hz, MAG 50 Hz in milligauss,
+// ATT at 50 Hz in centidegrees from the truth) is scored against its ATT like a real log:
+// the units and frames of every column are right, or the error would be tens of degrees.
+TEST(Dataflash, ASimulatedFlightScoresAgainstItsAtt) {
+    sim::SimulationSpec spec;
+    spec.scenario = "tumble";
+    spec.rate_hz = 200.0;
+    spec.duration_s = 60.0;
+    spec.seed = 3;
+    const Session truth = sim::simulate(spec).session;
+    DataflashWriter w;
+    defineArduPilot4(w);
+    for (std::size_t k = 0; k < truth.samples.size(); ++k) {
+        const ImuSample& x = truth.samples[k];
+        const double t = 30.0 + x.t_s;
+        imu(w, t, 0, x.gyro_radps, x.acc_mps2, 35.0);
+        if (k % 4 == 0) {
+            mag(w, t, 0, x.mag_uT / 0.1);
+            att(w, t, eulerFromQuat(truth.truth[k]));
+        }
+    }
+    const Session s = dataflashSession(parseDataflash(w.bytes()));
+    ASSERT_EQ(s.samples.size(), truth.samples.size());
+    EvaluationOptions options;
+    options.reference = ReferenceChoice::Reference;
+    const auto filter = makeFilter("robust");
+    const EvaluationResult r = evaluate(*filter, s, options);
+    std::printf("robust against ATT: total %.3f, inclination %.3f deg RMSE\n", r.total_rmse_deg,
+                r.inclination_rmse_deg);
+    EXPECT_LT(r.inclination_rmse_deg, 1.5) << r.total_rmse_deg;
+    EXPECT_LT(r.total_rmse_deg, 3.0) << r.inclination_rmse_deg;
+}
