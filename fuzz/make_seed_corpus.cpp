@@ -1,12 +1,14 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Writes a seed corpus for each fuzz target: short streams from the encoders, so the fuzzer
 // starts from valid frames instead of having to find a CRC by chance; for the ULog reader, the
-// first 64 KiB of each real log in ULOG_DIR (../shared/datasets/px4-ulog, read, not copied in).
+// first 64 KiB of each real log in ULOG_DIR (../shared/datasets/px4-ulog, read, not copied in);
+// for the DataFlash reader, short logs with ArduPilot 4's and older layouts.
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
 
+#include "dataflash_writer.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/protocol/motioncal_packet.h"
 
@@ -46,6 +48,48 @@ int main(int argc, char** argv) {
             }
             std::ofstream(dir / ("seed" + std::to_string(seed)), std::ios::binary) << stream;
         }
+    }
+    // DataFlash: ArduPilot 4's IMU (two instances), MAG and ATT, PARM and MSG; and a log of
+    // the layout before 4.0 (no instance column, the time in milliseconds).
+    const std::filesystem::path dataflash = std::filesystem::path(argv[1]) / "dataflash";
+    std::filesystem::create_directories(dataflash);
+    {
+        test::DataflashWriter w;
+        w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
+        w.fmt(65, "MSG", "QZ", "TimeUS,Message");
+        w.fmt(66, "IMU", "QBffffffIIfBBHH",
+              "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
+        w.fmt(67, "MAG", "QBhhhhhhhhhBI",
+              "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
+        w.fmt(68, "ATT", "QccccCCCCB",
+              "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
+        w.add("MSG", {0.0, std::string("ArduCopter V4.5.7")});
+        w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.1, 0.0});
+        for (int k = 0; k < 8; ++k) {
+            const double us = 1e6 + 2500.0 * k;
+            for (int i = 0; i < 2; ++i)
+                w.add("IMU", {us, double(i), 0.01, -0.02, 0.3, 0.1, 0.2, -9.8, 0.0, 0.0, 40.0,
+                              1.0, 1.0, 400.0, 400.0});
+            if (k % 2 == 0) {
+                w.add("MAG", {us, 0.0, 180.0, -40.0, 420.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
+                w.add("ATT", {us, 0.0, 1.5, 0.0, -2.0, 0.0, 90.0 + k, 0.0, 0.0, 3.0});
+            }
+        }
+        std::ofstream(dataflash / "ardupilot4", std::ios::binary)
+            .write(reinterpret_cast<const char*>(w.bytes().data()),
+                   static_cast<std::streamsize>(w.bytes().size()));
+    }
+    {
+        test::DataflashWriter w;
+        w.fmt(70, "IMU", "IffffffIIf", "TimeMS,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,ErrG,ErrA,Temp");
+        w.fmt(72, "MAG", "Ihhhhhhhhh", "TimeMS,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOfsX,MOfsY,MOfsZ");
+        for (int k = 0; k < 6; ++k) {
+            w.add("IMU", {5000.0 + 20.0 * k, 0.01, 0.02, 0.03, 0.0, 0.0, -9.8, 0.0, 0.0, 30.0});
+            w.add("MAG", {5000.0 + 20.0 * k, 200.0, 0.0, 400.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
+        }
+        std::ofstream(dataflash / "before_4_0", std::ios::binary)
+            .write(reinterpret_cast<const char*>(w.bytes().data()),
+                   static_cast<std::streamsize>(w.bytes().size()));
     }
     // MotionCal's packet, and a board's echo of it.
     const std::filesystem::path packets = std::filesystem::path(argv[1]) / "motioncal_packet";

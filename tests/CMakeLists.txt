@@ -89,6 +89,7 @@ imuwb_gtest(test_ulog unit flightlog/test_ulog.cpp)
 target_link_libraries(test_ulog PRIVATE imuwb_flightlog)
 imuwb_gtest(test_dataflash unit flightlog/test_dataflash.cpp)
 target_link_libraries(test_dataflash PRIVATE imuwb_flightlog imuwb_simulation)
+target_include_directories(test_dataflash PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 imuwb_gtest(test_magnetometer_timing integration estimator/test_magnetometer_timing.cpp)
 target_link_libraries(test_magnetometer_timing PRIVATE imuwb_estimator imuwb_simulation)

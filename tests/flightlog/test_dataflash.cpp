@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <cstring>
 #include <numbers>
-#include <variant>
 
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
@@ -17,6 +16,7 @@
 #include "imuwb/frames.h"
 #include "imuwb/orientation_error.h"
 #include "imuwb/sim/simulator.h"
+#include "dataflash_writer.h"
 
 using namespace imuwb;
 using namespace imuwb::flightlog;
@@ -24,7 +24,7 @@ using namespace imuwb::flightlog;
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
-using Value = std::variant<double, std::string>;
+using imuwb::test::DataflashWriter;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 // ArduPilot 4.x's definitions (LogStructure.h of AP_InertialSensor, AP_Compass, AP_Logger).
@@ -34,69 +34,6 @@ const char* const kMagFormat = "QBhhhhhhhhhBI";
 const char* const kMagColumns = "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S";
 const char* const kAttFormat = "QccccCCCCB";
 const char* const kAttColumns = "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF";
-
-// Writes DataFlash as AP_Logger does: FMT messages, then messages of the types they define.
-class DataflashWriter {
-  public:
-    DataflashWriter() = default;
-    void fmt(std::uint8_t type, const std::string& name, const std::string& format,
-             const std::string& columns) {
-        int length = 3;
-        for (const char c : format) length += dataflashFieldSize(c);
-        formats_[name] = {type, format};
-        Bytes b = {0xA3, 0x95, 0x80, type, static_cast<std::uint8_t>(length)};
-        fixed(b, name, 4);
-        fixed(b, format, 16);
-        fixed(b, columns, 64);
-        bytes_.insert(bytes_.end(), b.begin(), b.end());
-    }
-    void add(const std::string& name, const std::vector<Value>& values) {
-        const auto& [type, format] = formats_.at(name);
-        ASSERT_EQ(values.size(), format.size()) << name;
-        Bytes b = {0xA3, 0x95, type};
-        for (std::size_t i = 0; i < format.size(); ++i) put(b, format[i], values[i]);
-        bytes_.insert(bytes_.end(), b.begin(), b.end());
-    }
-    Bytes& bytes() { return bytes_; }
-
-  private:
-    static void fixed(Bytes& b, const std::string& s, std::size_t n) {
-        for (std::size_t i = 0; i < n; ++i) b.push_back(i < s.size() ? s[i] : 0);
-    }
-    template <class T>
-    static void raw(Bytes& b, T v) {
-        std::uint8_t p[sizeof v];
-        std::memcpy(p, &v, sizeof v);
-        b.insert(b.end(), p, p + sizeof v);
-    }
-    static void put(Bytes& b, char c, const Value& value) {
-        if (c == 'n' || c == 'N' || c == 'Z') {
-            fixed(b, std::get<std::string>(value), static_cast<std::size_t>(dataflashFieldSize(c)));
-            return;
-        }
-        const double v = std::get<double>(value);
-        switch (c) {
-            case 'b': raw(b, static_cast<std::int8_t>(v)); break;
-            case 'B': case 'M': raw(b, static_cast<std::uint8_t>(v)); break;
-            case 'h': raw(b, static_cast<std::int16_t>(std::lround(v))); break;
-            case 'H': raw(b, static_cast<std::uint16_t>(std::lround(v))); break;
-            case 'c': raw(b, static_cast<std::int16_t>(std::lround(v * 100.0))); break;
-            case 'C': raw(b, static_cast<std::uint16_t>(std::lround(v * 100.0))); break;
-            case 'i': raw(b, static_cast<std::int32_t>(v)); break;
-            case 'I': raw(b, static_cast<std::uint32_t>(v)); break;
-            case 'e': raw(b, static_cast<std::int32_t>(std::lround(v * 100.0))); break;
-            case 'E': raw(b, static_cast<std::uint32_t>(std::lround(v * 100.0))); break;
-            case 'L': raw(b, static_cast<std::int32_t>(std::lround(v * 1e7))); break;
-            case 'f': raw(b, static_cast<float>(v)); break;
-            case 'd': raw(b, v); break;
-            case 'q': raw(b, static_cast<std::int64_t>(v)); break;
-            case 'Q': raw(b, static_cast<std::uint64_t>(v)); break;
-            default: FAIL() << "format character " << c;
-        }
-    }
-    std::map<std::string, std::pair<std::uint8_t, std::string>> formats_;
-    Bytes bytes_;
-};
 
 void defineArduPilot4(DataflashWriter& w) {
     w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
