@@ -11,6 +11,9 @@
 #include <cmath>
 
 #include "cli_run.h"
+#include "dataflash_writer.h"
+#include "imuwb/frames.h"
+#include "imuwb/sim/simulator.h"
 
 using imuwb::test_support::cli;
 using imuwb::test_support::Run;
@@ -347,6 +350,94 @@ class TestCli : public QObject {
         r = cli({"info", fake.fileName()});
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("not a ULog file"), qPrintable(r.err));
+    }
+
+    // An ArduPilot DataFlash log, named as an autopilot's SD card names it (00000042.BIN), as
+    // a session: info with its messages, vehicle and stored calibration; evaluate against its
+    // ATT with the gyro's row; convert; calibrate keeping the log's own INS_/COMPASS_ values.
+    // Before, every command refused it ("unsupported input '.bin'").
+    void anArduPilotLogIsASession() {
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "static";
+        spec.rate_hz = 200.0;
+        spec.seed = 5;
+        const imuwb::Session still = imuwb::sim::simulate(spec).session;
+        imuwb::test::DataflashWriter w;
+        w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
+        w.fmt(65, "MSG", "QZ", "TimeUS,Message");
+        w.fmt(66, "IMU", "QBffffffIIfBBHH",
+              "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
+        w.fmt(67, "MAG", "QBhhhhhhhhhBI",
+              "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
+        w.fmt(68, "ATT", "QccccCCCCB",
+              "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
+        w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
+        w.add("PARM", {0.0, std::string("INS_ACCOFFS_X"), 0.25, 0.0});
+        w.add("PARM", {0.0, std::string("COMPASS_OFS_Y"), -112.0, 0.0});
+        w.add("PARM", {0.0, std::string("PILOT_SPEED_UP"), 250.0, 0.0});
+        for (std::size_t k = 0; k < still.samples.size(); ++k) {
+            const imuwb::ImuSample& x = still.samples[k];
+            const double us = 1e6 * (8.0 + x.t_s);
+            w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(),
+                          x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0, 35.0, 1.0,
+                          1.0, 200.0, 200.0});
+            if (k % 20 == 0) {
+                const imuwb::Vec3 mG = x.mag_uT * 10.0;
+                w.add("MAG", {us, 0.0, mG.x(), mG.y(), mG.z(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
+                const imuwb::EulerZyx e = imuwb::eulerFromQuat(still.truth[k]);
+                const double deg = 180.0 / 3.14159265358979323846;
+                w.add("ATT", {us, 0.0, e.roll_rad * deg, 0.0, e.pitch_rad * deg, 0.0,
+                              std::fmod(e.yaw_rad * deg + 360.0, 360.0), 0.0, 0.0, 3.0});
+            }
+        }
+        QTemporaryDir dir;
+        const QString log = dir.filePath("00000042.BIN");
+        {
+            QFile f(log);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(reinterpret_cast<const char*>(w.bytes().data()),
+                    static_cast<qint64>(w.bytes().size()));
+        }
+        Run r = cli({"info", log});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.out.contains("ArduPilot DataFlash log"), qPrintable(r.out));
+        QVERIFY2(r.out.contains("ArduCopter V4.5.7"), qPrintable(r.out));
+        QVERIFY2(QRegularExpression("IMU +\\d+ +200\\.0\n").match(r.out).hasMatch(), qPrintable(r.out));
+        QVERIFY2(QRegularExpression("INS_ACCOFFS_X +0\\.25\n").match(r.out).hasMatch(), qPrintable(r.out));
+        QVERIFY2(!r.out.contains("PILOT_SPEED_UP"), qPrintable(r.out));
+        QVERIFY2(r.out.contains("as a session"), qPrintable(r.out));
+        r = cli({"evaluate", log, "--filter", "robust", "--json"});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        const QList<QJsonObject> lines = jsonLines(r.out);
+        QCOMPARE(lines.size(), 2);  // robust and the gyro alone
+        QCOMPARE(lines[0]["reference"].toString(), QString("reference"));
+        QVERIFY2(lines[0]["inclination_rmse_deg"].toDouble() < 0.5, qPrintable(r.out));
+        QCOMPARE(lines[1]["filter"].toString(), QString("gyro"));
+        QCOMPARE(cli({"convert", log, "-o", dir.filePath("ap.csv")}).code, 0);
+        QFile csv(dir.filePath("ap.csv"));
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        QVERIFY(csv.readLine().startsWith("# source: ArduPilot DataFlash log"));
+        const QString profile = dir.filePath("board.json");
+        r = cli({"calibrate", "gyro", log, "-o", profile});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QFile written(profile);
+        QVERIFY(written.open(QIODevice::ReadOnly));
+        const QJsonObject stored = QJsonDocument::fromJson(written.readAll())
+                                       .object()["quality"]
+                                       .toObject()["board_stored_calibration"]
+                                       .toObject();
+        QCOMPARE(stored["INS_ACCOFFS_X"].toDouble(), 0.25);
+        QCOMPARE(stored["COMPASS_OFS_Y"].toDouble(), -112.0);
+        QVERIFY(!stored.contains("PILOT_SPEED_UP"));
+        // Not DataFlash at all: refused, saying what it is not.
+        QFile fake(dir.filePath("fake.bin"));
+        QVERIFY(fake.open(QIODevice::WriteOnly));
+        fake.write(QByteArray(3000, 'x'));
+        fake.close();
+        r = cli({"convert", fake.fileName(), "-o", dir.filePath("fake.csv")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("not an ArduPilot DataFlash log"), qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir.filePath("fake.csv")));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the
