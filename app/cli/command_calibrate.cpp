@@ -280,6 +280,24 @@ int runCalibrate(const ArgList& argv) {
         }
         j["quality"]["board_stored_calibration"] = stored_json;
     }
+    // The log's readings were corrected by that calibration: a fit to them is a residual (a
+    // check of the board's calibration), which export must not write as the board's own.
+    nlohmann::ordered_json corrected = nlohmann::ordered_json::object();
+    for (const auto& [fitted_here, section] :
+         {std::pair{request.magnetometer, "magnetometer"},
+          std::pair{request.accelerometer, "accelerometer"},
+          std::pair{request.gyroscope, "gyroscope"}}) {
+        if (!fitted_here) continue;
+        const std::vector<std::string> by = flightlog::logCorrections(stored, section);
+        if (by.empty()) continue;
+        corrected[section] = by;
+        std::fprintf(stderr,
+                     "warning: %s: its %s readings were logged corrected by the board's stored "
+                     "calibration (%s): this fit is what is left on top of it, a check of that "
+                     "calibration, not the board's own; export refuses it\n",
+                     input.c_str(), section, commaSeparated(by).c_str());
+    }
+    if (!corrected.empty()) j["quality"][io::kLogCorrectedKey] = corrected;
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
     // file was gone).

@@ -375,6 +375,8 @@ class TestCli : public QObject {
         w.add("PARM", {0.0, std::string("INS_ACCOFFS_X"), 0.25, 0.0});
         w.add("PARM", {0.0, std::string("COMPASS_OFS_Y"), -112.0, 0.0});
         w.add("PARM", {0.0, std::string("PILOT_SPEED_UP"), 250.0, 0.0});
+        w.add("PARM", {0.0, std::string("INS_GYROFFS_X"), 0.0035, 0.0});
+        w.add("PARM", {0.0, std::string("INS_GYROFFS_Y"), 0.0, 0.0});
         for (std::size_t k = 0; k < still.samples.size(); ++k) {
             const imuwb::ImuSample& x = still.samples[k];
             const double us = 1e6 * (8.0 + x.t_s);
@@ -429,6 +431,22 @@ class TestCli : public QObject {
         QCOMPARE(stored["INS_ACCOFFS_X"].toDouble(), 0.25);
         QCOMPARE(stored["COMPASS_OFS_Y"].toDouble(), -112.0);
         QVERIFY(!stored.contains("PILOT_SPEED_UP"));
+        // ArduPilot logs its IMU corrected by INS_GYROFFS: the gyro fitted here is what is left
+        // on top of those offsets. Said at the fit; as the board's parameters (or a header) it
+        // would replace them, so export refuses it and writes nothing. Before, it wrote the
+        // residual as INS_GYROFFS-free parameters without a word.
+        QVERIFY2(r.err.contains("logged corrected by the board's stored calibration "
+                                "(INS_GYROFFS_X=0.0035)"),
+                 qPrintable(r.err));
+        for (const char* format : {"ardupilot", "px4", "c-header"}) {
+            const QString exported = dir.filePath(QString("board.") + format);
+            const Run e = cli({"export", profile, "--format", format, "-o", exported});
+            QCOMPARE(e.code, 1);
+            QVERIFY2(e.err.contains("gyroscope was fitted to a flight log's readings") &&
+                         e.err.contains("INS_GYROFFS_X=0.0035"),
+                     qPrintable(e.err));
+            QVERIFY(!QFile::exists(exported));
+        }
         // Not DataFlash at all: refused, saying what it is not.
         QFile fake(dir.filePath("fake.bin"));
         QVERIFY(fake.open(QIODevice::WriteOnly));

@@ -335,6 +335,20 @@ std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
     return gates;
 }
 
+std::map<std::string, std::vector<std::string>> logCorrectedSections(const nlohmann::json& quality) {
+    std::map<std::string, std::vector<std::string>> out;
+    if (!quality.is_object() || !quality.contains(kLogCorrectedKey)) return out;
+    const nlohmann::json& sections = quality[kLogCorrectedKey];
+    if (!sections.is_object()) return out;
+    for (const auto& [name, parameters] : sections.items()) {
+        std::vector<std::string>& by = out[name];
+        if (parameters.is_array())
+            for (const auto& p : parameters)
+                if (p.is_string()) by.push_back(p.get<std::string>());
+    }
+    return out;
+}
+
 nlohmann::json readQualitySection(const std::string& path) {
     const nlohmann::json j = nlohmann::json::parse(readWholeFile(path), nullptr, false);
     if (j.is_discarded()) throw CalibrationFileError(path + ": not JSON");

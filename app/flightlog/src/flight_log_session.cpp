@@ -111,6 +111,45 @@ std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
     return out;
 }
 
+std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
+                                        const std::string& sensor) {
+    // (prefix, suffix, identity value): each with an axis letter between or after.
+    struct Correction {
+        const char* before;
+        const char* after;
+        double identity;
+    };
+    std::vector<Correction> names;
+    if (sensor == "magnetometer")
+        names = {{"CAL_MAG0_", "OFF", 0.0},    {"CAL_MAG0_", "SCALE", 1.0},
+                 {"CAL_MAG0_", "ODIAG", 0.0},  {"COMPASS_OFS_", "", 0.0},
+                 {"COMPASS_DIA_", "", 1.0},    {"COMPASS_ODI_", "", 0.0}};
+    else if (sensor == "accelerometer")
+        names = {{"CAL_ACC0_", "OFF", 0.0},
+                 {"CAL_ACC0_", "SCALE", 1.0},
+                 {"INS_ACCOFFS_", "", 0.0},
+                 {"INS_ACCSCAL_", "", 1.0}};
+    else if (sensor == "gyroscope")
+        names = {{"CAL_GYRO0_", "OFF", 0.0}, {"INS_GYROFFS_", "", 0.0}};
+    std::vector<std::string> out;
+    for (const Correction& c : names)
+        for (const char axis : {'X', 'Y', 'Z'}) {
+            const std::string name = std::string(c.before) + axis + c.after;
+            const auto it = std::find_if(stored.begin(), stored.end(),
+                                         [&](const StoredParameter& p) { return p.name == name; });
+            if (it == stored.end()) continue;
+            // ArduPilot keeps an unset COMPASS_DIA_* at 0 and reads it as 1.
+            const bool unset_scale = c.identity == 1.0 && it->value == 0.0 &&
+                                     name.rfind("COMPASS_DIA_", 0) == 0;
+            if (std::abs(it->value - c.identity) > 1e-6 && !unset_scale) {
+                char text[96];
+                std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), it->value);
+                out.push_back(text);
+            }
+        }
+    return out;
+}
+
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
                     FlightLogReport* report) {
     auto decoder = protocol::makeDecoder("mavlink");

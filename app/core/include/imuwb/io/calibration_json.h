@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,16 @@ std::vector<QualityGate> readQualityGates(const std::string& path);
 // "magnetometer (fail: gaps 30.88 >= 15)" for each failed gate, joined by "; "; empty when none
 // failed.
 std::string failedGates(const std::vector<QualityGate>& gates);
+
+// "quality": {"fitted_on_corrected_log": {"magnetometer": ["COMPASS_OFS_X=12", ...], ...}}:
+// the sections calibrate fitted to a flight log's readings that the board's stored calibration
+// had already corrected, with the parameters that had (flightlog::logCorrections). Such a fit
+// is a residual: applied to that log's readings it is right, written as the board's
+// calibration it would replace the stored one.
+inline constexpr const char* kLogCorrectedKey = "fitted_on_corrected_log";
+// The sections of a "quality" section's kLogCorrectedKey, each with its parameters; empty when
+// it has none.
+std::map<std::string, std::vector<std::string>> logCorrectedSections(const nlohmann::json& quality);
 
 // The current UTC time as ISO 8601, for created_utc.
 std::string utcNowIso8601();

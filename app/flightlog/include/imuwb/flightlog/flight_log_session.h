@@ -56,6 +56,15 @@ std::vector<StoredParameter> calibrationParameters(const DataflashLog& log);
 // Throws DataflashError when the log has no IMU message with a usable sample.
 Session dataflashSession(const DataflashLog& log, FlightLogReport* report = nullptr);
 
+// The stored calibration that corrects the readings a log holds of one sensor ("magnetometer",
+// "accelerometer", "gyroscope"), as "NAME=value" for each parameter that is not the identity
+// (an offset not 0, a scale not 1, an off-diagonal not 0): PX4's CAL_MAG0_* / CAL_ACC0_* /
+// CAL_GYRO0_*, ArduPilot's COMPASS_OFS/DIA/ODI_*, INS_ACCOFFS/ACCSCAL_*, INS_GYROFFS_*. Both
+// autopilots log their sensors corrected (vehicle_magnetometer, sensor_combined; IMU, MAG): a
+// fit to such readings is what is left on top of these, not the board's calibration.
+std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
+                                        const std::string& sensor);
+
 // Throws UlogError for a file with no IMU message.
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
                     FlightLogReport* report = nullptr);
