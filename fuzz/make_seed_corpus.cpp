@@ -55,14 +55,7 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(dataflash);
     {
         test::DataflashWriter w;
-        w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
-        w.fmt(65, "MSG", "QZ", "TimeUS,Message");
-        w.fmt(66, "IMU", "QBffffffIIfBBHH",
-              "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz");
-        w.fmt(67, "MAG", "QBhhhhhhhhhBI",
-              "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
-        w.fmt(68, "ATT", "QccccCCCCB",
-              "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
+        imuwb::test::defineArduPilot4(w);
         w.add("MSG", {0.0, std::string("ArduCopter V4.5.7")});
         w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.1, 0.0});
         for (int k = 0; k < 8; ++k) {

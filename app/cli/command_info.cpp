@@ -30,17 +30,9 @@ int dataflashInfo(const std::string& path) {
     const flightlog::DataflashLog log = flightlog::readDataflash(path);
     std::printf("%s: ArduPilot DataFlash log, %zu bytes\n", path.c_str(), log.bytes.size());
     for (const std::string& t : log.texts) std::printf("  %s\n", t.c_str());
-    std::printf("  %-8s %9s %9s\n", "message", "count", "rate_hz");
-    for (const auto& [name, messages] : log.messages) {
-        const auto time = flightlog::DataflashLog::field(log.format(messages.front()), "TimeUS");
-        double rate = 0.0;
-        if (time && messages.size() > 1) {
-            const double t0 = log.value(messages.front(), *time) * 1e-6;
-            const double t1 = log.value(messages.back(), *time) * 1e-6;
-            if (t1 > t0) rate = static_cast<double>(messages.size() - 1) / (t1 - t0);
-        }
-        std::printf("  %-8s %9zu %9.1f\n", name.c_str(), messages.size(), rate);
-    }
+    std::printf("  %-8s %9s %9s %9s\n", "message", "count", "instances", "rate_hz");
+    for (const flightlog::DataflashMessageSummary& m : flightlog::summarise(log))
+        std::printf("  %-8s %9zu %9zu %9.1f\n", m.name.c_str(), m.count, m.instances, m.rate_hz);
     std::printf("  %zu parameters, %zu formats, %llu bytes skipped between messages, %llu after "
                 "the last\n",
                 log.parameters.size(), log.formats.size(),

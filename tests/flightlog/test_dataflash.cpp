@@ -25,23 +25,8 @@ namespace {
 
 using Bytes = std::vector<std::uint8_t>;
 using imuwb::test::DataflashWriter;
+using imuwb::test::defineArduPilot4;
 constexpr double kDeg = std::numbers::pi / 180.0;
-
-// ArduPilot 4.x's definitions (LogStructure.h of AP_InertialSensor, AP_Compass, AP_Logger).
-const char* const kImuFormat = "QBffffffIIfBBHH";
-const char* const kImuColumns = "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz";
-const char* const kMagFormat = "QBhhhhhhhhhBI";
-const char* const kMagColumns = "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S";
-const char* const kAttFormat = "QccccCCCCB";
-const char* const kAttColumns = "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF";
-
-void defineArduPilot4(DataflashWriter& w) {
-    w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
-    w.fmt(65, "MSG", "QZ", "TimeUS,Message");
-    w.fmt(66, "IMU", kImuFormat, kImuColumns);
-    w.fmt(67, "MAG", kMagFormat, kMagColumns);
-    w.fmt(68, "ATT", kAttFormat, kAttColumns);
-}
 
 void imu(DataflashWriter& w, double t_s, int instance, const Vec3& gyro, const Vec3& acc,
          double temp_C) {
@@ -142,7 +127,7 @@ TEST(Dataflash, OlderLayoutsAreReadByTheirFmt) {
     EXPECT_NEAR(s.samples.back().t_s, 99 * 0.020, 1e-9);
     EXPECT_NEAR(s.samples[3].gyro_radps.z(), 0.03, 1e-7);
     EXPECT_NEAR(s.samples[5].mag_uT.z(), 40.0, 1e-9);
-    EXPECT_FALSE(s.samples[3].hasTemperature());  // "Temp" is not ArduPilot 4's "T"
+    EXPECT_TRUE(s.samples[3].hasTemperature());  // "Temp" before 4.0, "T" since
     EXPECT_TRUE(s.reference.empty());
 }
 
@@ -155,7 +140,7 @@ TEST(Dataflash, DamageIsSkippedAndSaidWhere) {
     b.insert(b.end(), 200, 0xFF);
     b.insert(b.end(), {0xA3, 0x95, 66, 1, 2, 3});
     const DataflashLog log = parseDataflash(b);
-    ASSERT_EQ(log.problems.size(), 1u);
+    ASSERT_EQ(log.problems.size(), 2u);
     // Where the message the garbage split ends, within the garbage and the message after it.
     const std::size_t imu_length = 3 + 51;
     EXPECT_GE(log.problems.front().offset, at);
@@ -167,6 +152,9 @@ TEST(Dataflash, DamageIsSkippedAndSaidWhere) {
     EXPECT_GT(log.garbage_bytes, 0u);
     EXPECT_LE(log.garbage_bytes, garbage.size() + imu_length);
     EXPECT_EQ(log.trailing_bytes, 206u);
+    // A log that ends inside a message was cut short (a brownout): damage, said with its place.
+    EXPECT_EQ(log.problems.back().offset, b.size() - 206);
+    EXPECT_NE(log.problems.back().what.find("ends inside a message"), std::string::npos);
     FlightLogReport report;
     const Session s = dataflashSession(log, &report);
     // At most the one message the garbage split is lost, and every sample is the copter's.
@@ -176,27 +164,144 @@ TEST(Dataflash, DamageIsSkippedAndSaidWhere) {
         EXPECT_NEAR(x.acc_mps2.z(), -9.65, 1e-6) << x.t_s;
     }
     ASSERT_NE(s.findMetadata("damage"), nullptr);
-    EXPECT_EQ(report.problems.size(), 1u);
+    EXPECT_EQ(report.problems.size(), 2u);
+    // A block log's blank tail (0xFF) after the last whole message is no damage.
+    Bytes blank = turningCopter(0.1);
+    blank.insert(blank.end(), 300, 0xFF);
+    const DataflashLog tail = parseDataflash(blank);
+    EXPECT_TRUE(tail.problems.empty());
+    EXPECT_EQ(tail.trailing_bytes, 300u);
+    EXPECT_EQ(tail.garbage_bytes, 0u);
+}
+
+// Exactly the bytes AP_Logger writes for one ATT message (Roll 10 deg, Pitch -2.5 deg, Yaw
+// 350.25 deg as centidegrees; TimeUS 1 s), after ArduPilot 4's FMT for ATT, written by hand.
+TEST(Dataflash, AttAsAutopilotsWriteIt) {
+    Bytes b = {0xA3, 0x95, 0x80, 68, 3 + 8 + 8 + 8 + 1, 'A', 'T', 'T', 0};
+    const std::string format = "QccccCCCCB";
+    const std::string columns = "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF";
+    for (std::size_t i = 0; i < 16; ++i) b.push_back(i < format.size() ? format[i] : 0);
+    for (std::size_t i = 0; i < 64; ++i) b.push_back(i < columns.size() ? columns[i] : 0);
+    const Bytes att = {0xA3, 0x95, 68,
+                       0x40, 0x42, 0x0F, 0x00, 0x00, 0x00, 0x00, 0x00,  // TimeUS 1 000 000
+                       0x00, 0x00, 0xE8, 0x03,                          // DesRoll 0, Roll 1000
+                       0x00, 0x00, 0x06, 0xFF,                          // DesPitch 0, Pitch -250
+                       0x00, 0x00, 0xD1, 0x88,                          // DesYaw 0, Yaw 35025
+                       0x00, 0x00, 0x00, 0x00, 0x03};                   // ErrRP, ErrYaw, AEKF
+    b.insert(b.end(), att.begin(), att.end());
+    const DataflashLog log = parseDataflash(b);
+    ASSERT_EQ(log.messages.at("ATT").size(), 1u);
+    const DataflashLog::Message& m = log.messages.at("ATT").front();
+    const DataflashFormat& f = log.format(m);
+    EXPECT_DOUBLE_EQ(log.value(m, *DataflashLog::field(f, "TimeUS")), 1e6);
+    EXPECT_DOUBLE_EQ(log.value(m, *DataflashLog::field(f, "Roll")), 10.0);
+    EXPECT_DOUBLE_EQ(log.value(m, *DataflashLog::field(f, "Pitch")), -2.5);
+    EXPECT_DOUBLE_EQ(log.value(m, *DataflashLog::field(f, "Yaw")), 350.25);
+    EXPECT_DOUBLE_EQ(log.value(m, *DataflashLog::field(f, "AEKF")), 3.0);
+}
+
+// Messages of a type whose FMT was lost (it is written once, at the start) are skipped, said
+// once for the type, and do not cost the messages between them.
+TEST(Dataflash, ATypeNoFmtDefinesIsSkippedAndSaidOnce) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.fmt(90, "XKF1", "QBffffff", "TimeUS,C,Roll,Pitch,Yaw,VN,VE,VD");
+    for (int k = 0; k < 50; ++k) {
+        imu(w, 1.0 + k / 100.0, 0, Vec3(0.0, 0.0, 0.1), Vec3(0.0, 0.0, -9.8), 30.0);
+        w.add("XKF1", {1e6 + k * 1e4, 0.0, 1.0, 2.0, 3.0, 0.0, 0.0, 0.0});
+    }
+    Bytes b = w.bytes();
+    // Take XKF1's FMT out: its 50 messages have a header and no definition.
+    const std::size_t fmt_at = 5 * 89;
+    ASSERT_EQ(b[fmt_at + 3], 90);
+    b.erase(b.begin() + static_cast<std::ptrdiff_t>(fmt_at),
+            b.begin() + static_cast<std::ptrdiff_t>(fmt_at + 89));
+    const DataflashLog log = parseDataflash(b);
+    ASSERT_EQ(log.problems.size(), 1u);
+    EXPECT_NE(log.problems.front().what.find("50 messages of type 90, which no FMT defines"),
+              std::string::npos)
+        << log.problems.front().what;
+    EXPECT_EQ(log.messages.at("IMU").size(), 50u);  // none dropped for the XKF1 after it
+    EXPECT_EQ(dataflashSession(log).samples.size(), 50u);
+}
+
+// A bit flipped in the high bytes of one TimeUS (no checksum can catch it) put that message
+// far ahead: every later message was then "not after the last" and dropped, silently.
+TEST(Dataflash, OneWildTimestampCostsOneSample) {
+    Bytes b = turningCopter(1.0);
+    const DataflashLog clean = parseDataflash(b);
+    const DataflashLog::Message& m = clean.messages.at("IMU")[100];  // instance 0, sample 50
+    b[m.body + 5] ^= 0x40;  // TimeUS += 2^46 us
+    FlightLogReport report;
+    const Session s = dataflashSession(parseDataflash(b), &report);
+    EXPECT_EQ(s.samples.size(), 399u);
+    std::string notes;
+    for (const std::string& n : report.notes) notes += n + "\n";
+    EXPECT_NE(notes.find("1 IMU message out of time order dropped"), std::string::npos) << notes;
+}
+
+// A type defined again with another layout (a log appended to after a firmware update): the
+// messages of each layout are read by their own FMT, not all refused for the other's.
+TEST(Dataflash, ATypeDefinedAgainIsReadByEachDefinition) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    for (int k = 0; k < 20; ++k)
+        imu(w, 1.0 + k / 100.0, 0, Vec3(0.0, 0.0, 0.1), Vec3(0.0, 0.0, -9.8), 30.0);
+    w.fmt(66, "IMU", "QBffffff", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ");
+    for (int k = 20; k < 40; ++k)
+        w.add("IMU", {1e6 + k * 1e4, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, -9.8});
+    const Session s = dataflashSession(parseDataflash(w.bytes()));
+    ASSERT_EQ(s.samples.size(), 40u);
+    EXPECT_NEAR(s.samples[5].gyro_radps.z(), 0.1, 1e-6);
+    EXPECT_NEAR(s.samples[30].gyro_radps.z(), 0.2, 1e-6);
+    EXPECT_TRUE(s.samples[5].hasTemperature());
+}
+
+// A log whose IMU 0 is not there (disabled, failed) says which instances it has.
+TEST(Dataflash, NoImuInstanceZeroSaysWhichThereAre) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    for (int k = 0; k < 20; ++k) {
+        imu(w, 1.0 + k / 100.0, 1, Vec3::Zero(), Vec3(0.0, 0.0, -9.8), 30.0);
+        imu(w, 1.0 + k / 100.0, 2, Vec3::Zero(), Vec3(0.0, 0.0, -9.8), 30.0);
+    }
+    try {
+        (void)dataflashSession(parseDataflash(w.bytes()));
+        FAIL() << "a session without IMU instance 0";
+    } catch (const DataflashError& e) {
+        EXPECT_NE(std::string(e.what()).find("instances 1 (20 messages), 2 (20 messages)"),
+                  std::string::npos)
+            << e.what();
+    }
 }
 
 TEST(Dataflash, AFmtThatDoesNotAddUpIsAProblemNotAGuess) {
     DataflashWriter w;
     defineArduPilot4(w);
-    Bytes& b = w.bytes();
-    // A FMT whose length disagrees with its format's fields, and one with a character that is
-    // not DataFlash's.
-    Bytes bad = {0xA3, 0x95, 0x80, 90, 20};
-    for (const char* text : {"XYZ\0", "QBf\0\0\0\0\0\0\0\0\0\0\0\0\0"}) bad.insert(bad.end(), text, text + std::strlen(text));
-    bad.resize(5 + 4 + 16, 0);
-    bad.resize(89, 0);
-    b.insert(b.end(), bad.begin(), bad.end());
-    w.fmt(91, "ODD", "Qw", "TimeUS,W");
+    // A FMT whose length (20) disagrees with its fields' (3 + 8 + 1 + 4 = 16), and one with a
+    // character that is not DataFlash's; a message of each follows.
+    // (A FMT message: header 0..2, type 3, length 4, name 5..8, format 9..24, columns.)
+    w.fmt(90, "XYZ", "QBf", "TimeUS,I,V");
+    w.bytes()[w.bytes().size() - 89 + 4] = 20;
+    w.fmt(91, "ODD", "QQ", "TimeUS,W");  // length 19
+    w.bytes()[w.bytes().size() - 89 + 10] = 'w';
+    Bytes xyz = {0xA3, 0x95, 90};
+    xyz.resize(20, 0x11);
+    Bytes odd = {0xA3, 0x95, 91};
+    odd.resize(19, 0x22);
+    w.bytes().insert(w.bytes().end(), xyz.begin(), xyz.end());
+    w.bytes().insert(w.bytes().end(), odd.begin(), odd.end());
     for (int k = 0; k < 10; ++k) imu(w, k / 100.0, 0, Vec3::Zero(), Vec3(0, 0, -9.8), 25.0);
     const DataflashLog log = parseDataflash(w.bytes());
-    ASSERT_GE(log.problems.size(), 2u);
-    EXPECT_NE(log.problems[0].what.find("length 20"), std::string::npos) << log.problems[0].what;
+    // Two problems, the FMTs'; their messages are skipped by the length the FMT gave, not
+    // taken for damage (which would drop the message before each).
+    ASSERT_EQ(log.problems.size(), 2u);
+    EXPECT_NE(log.problems[0].what.find("FMT of type 90 (XYZ): length 20 for fields of 16 bytes"),
+              std::string::npos)
+        << log.problems[0].what;
     EXPECT_NE(log.problems[1].what.find("'w'"), std::string::npos) << log.problems[1].what;
     EXPECT_EQ(log.messages.count("XYZ"), 0u);
+    EXPECT_EQ(log.garbage_bytes, 0u);
     EXPECT_EQ(dataflashSession(log).samples.size(), 10u);
 }
 
@@ -224,7 +329,12 @@ TEST(Dataflash, WhatIsNotADataflashLogIsRefusedWithTheReason) {
     for (std::size_t n = 0; n < b.size(); n += 211) {
         try {
             const DataflashLog log = parseDataflash(Bytes(b.begin(), b.begin() + n));
-            EXPECT_TRUE(log.problems.empty()) << n;
+            // Cut inside a message: that, and nothing else, is said.
+            ASSERT_LE(log.problems.size(), 1u) << n;
+            if (!log.problems.empty()) {
+                EXPECT_NE(log.problems.front().what.find("ends inside a message"),
+                          std::string::npos);
+            }
         } catch (const DataflashError&) {
             EXPECT_LT(n, 89u);
         }
@@ -232,8 +342,10 @@ TEST(Dataflash, WhatIsNotADataflashLogIsRefusedWithTheReason) {
 }
 
 // A simulated flight written as ArduPilot would log it (IMU 200 Hz, MAG 50 Hz in milligauss,
-// ATT at 50 Hz in centidegrees from the truth) is scored against its ATT like a real log:
-// the units and frames of every column are right, or the error would be tens of degrees.
+// ATT at 50 Hz in centidegrees from the truth) is scored against its ATT like a real log. The
+// writer and the reader agree on the bytes by the tests above; this shows that the session's
+// units, axes and Euler convention are the filters' (a field 10x too strong is refused by the
+// disturbance gate and a swapped roll and pitch turn the reference away from the truth).
 TEST(Dataflash, ASimulatedFlightScoresAgainstItsAtt) {
     sim::SimulationSpec spec;
     spec.scenario = "tumble";
@@ -262,4 +374,51 @@ TEST(Dataflash, ASimulatedFlightScoresAgainstItsAtt) {
                 r.inclination_rmse_deg);
     EXPECT_LT(r.inclination_rmse_deg, 1.5) << r.total_rmse_deg;
     EXPECT_LT(r.total_rmse_deg, 3.0) << r.inclination_rmse_deg;
+}
+
+// ArduPilot refers ATT's yaw to true north. With COMPASS_AUTODEC on (its default) the
+// declination comes from its magnetic model at the first GPS fix and is not saved: the logged
+// COMPASS_DEC can be a stale 0, and the EKF's earth field (XKF2's MN, ME of core 0) says which
+// declination the flight used.
+TEST(Dataflash, TheReferenceLosesTheDeclinationTheFlightUsed) {
+    const auto log = [](double autodec, bool with_ekf) {
+        DataflashWriter w;
+        defineArduPilot4(w);
+        w.fmt(69, "XKF2", "QBccccchhhhhhfff",
+              "TimeUS,C,AX,AY,AZ,VWN,VWE,MN,ME,MD,MX,MY,MZ,IDX,IDY,IS");
+        w.add("PARM", {0.0, std::string("COMPASS_AUTODEC"), autodec, 1.0});
+        w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.05, 0.0});
+        const double decl = 12.0 * kDeg;
+        for (int k = 0; k < 100; ++k) {
+            const double t = 1.0 + k / 100.0;
+            imu(w, t, 0, Vec3::Zero(), Vec3(0.0, 0.0, -9.8), 30.0);
+            if (k % 10 == 0) {
+                att(w, t, {0.0, 0.0, 40.0 * kDeg});
+                for (int core = 0; core < 2 && with_ekf; ++core) {
+                    const double d = core == 0 ? decl : -30.0 * kDeg;
+                    w.add("XKF2", {t * 1e6, double(core), 0.0, 0.0, 0.0, 0.0, 0.0,
+                                   200.0 * std::cos(d), 200.0 * std::sin(d), 400.0, 0.0, 0.0,
+                                   0.0, 0.0, 0.0, 0.0});
+                }
+            }
+        }
+        FlightLogReport report;
+        Session s = dataflashSession(parseDataflash(w.bytes()), &report);
+        std::string notes;
+        for (const std::string& n : report.notes) notes += n + "\n";
+        return std::pair{std::move(s), notes};
+    };
+    const auto yaw_deg = [](const Session& s) {
+        return eulerFromQuat(s.reference[50]).yaw_rad / kDeg;
+    };
+    const auto [automatic, automatic_notes] = log(1.0, true);
+    EXPECT_NEAR(yaw_deg(automatic), 40.0 - 12.0, 0.2) << automatic_notes;  // MN, ME in whole mG
+    EXPECT_NE(automatic_notes.find("XKF2"), std::string::npos) << automatic_notes;
+    const auto [fixed, fixed_notes] = log(0.0, true);  // the user's own declination
+    EXPECT_NEAR(yaw_deg(fixed), 40.0 - 0.05 / kDeg, 0.05) << fixed_notes;
+    const auto [unknown, unknown_notes] = log(1.0, false);
+    EXPECT_NEAR(yaw_deg(unknown), 40.0 - 0.05 / kDeg, 0.05);
+    EXPECT_NE(unknown_notes.find("COMPASS_DEC may not be the declination the flight used"),
+              std::string::npos)
+        << unknown_notes;
 }

@@ -14,12 +14,24 @@
 #include <variant>
 #include <vector>
 
-#include "imuwb/flightlog/dataflash.h"
-
 namespace imuwb::test {
 
 using Bytes = std::vector<std::uint8_t>;
 using Value = std::variant<double, std::string>;
+
+// The size of a format character's field, as pymavlink's DFReader.FORMAT_TO_STRUCT has it
+// (written out here, not taken from the reader under test).
+inline int fieldSize(char c) {
+    switch (c) {
+        case 'b': case 'B': case 'M': return 1;
+        case 'h': case 'H': case 'c': case 'C': case 'g': return 2;
+        case 'i': case 'I': case 'f': case 'e': case 'E': case 'L': case 'n': return 4;
+        case 'd': case 'q': case 'Q': return 8;
+        case 'N': return 16;
+        case 'Z': case 'a': return 64;
+        default: throw std::invalid_argument(std::string("format character ") + c);
+    }
+}
 
 // Writes DataFlash as AP_Logger does: FMT messages, then messages of the types they define.
 class DataflashWriter {
@@ -28,7 +40,7 @@ class DataflashWriter {
     void fmt(std::uint8_t type, const std::string& name, const std::string& format,
              const std::string& columns) {
         int length = 3;
-        for (const char c : format) length += flightlog::dataflashFieldSize(c);
+        for (const char c : format) length += fieldSize(c);
         formats_[name] = {type, format};
         Bytes b = {0xA3, 0x95, 0x80, type, static_cast<std::uint8_t>(length)};
         fixed(b, name, 4);
@@ -59,7 +71,7 @@ class DataflashWriter {
     }
     static void put(Bytes& b, char c, const Value& value) {
         if (c == 'n' || c == 'N' || c == 'Z') {
-            fixed(b, std::get<std::string>(value), static_cast<std::size_t>(flightlog::dataflashFieldSize(c)));
+            fixed(b, std::get<std::string>(value), static_cast<std::size_t>(fieldSize(c)));
             return;
         }
         const double v = std::get<double>(value);
@@ -85,5 +97,17 @@ class DataflashWriter {
     std::map<std::string, std::pair<std::uint8_t, std::string>> formats_;
     Bytes bytes_;
 };
+
+// ArduPilot 4.x's definitions (the LogStructure.h of AP_Logger, AP_InertialSensor, AP_Compass
+// and AP_AHRS) of the messages the reader takes, at the type numbers 64..68.
+inline const char* const kArduPilotImuColumns =
+    "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ,EG,EA,T,GH,AH,GHz,AHz";
+inline void defineArduPilot4(DataflashWriter& w) {
+    w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
+    w.fmt(65, "MSG", "QZ", "TimeUS,Message");
+    w.fmt(66, "IMU", "QBffffffIIfBBHH", kArduPilotImuColumns);
+    w.fmt(67, "MAG", "QBhhhhhhhhhBI", "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
+    w.fmt(68, "ATT", "QccccCCCCB", "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
+}
 
 }  // namespace imuwb::test

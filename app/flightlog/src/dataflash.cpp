@@ -2,7 +2,12 @@
 #include "imuwb/flightlog/dataflash.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <map>
+#include <tuple>
 
 #include "log_file.h"
 
@@ -44,6 +49,8 @@ std::vector<std::string> splitColumns(const std::string& s) {
 class Parser {
   public:
     explicit Parser(DataflashLog& log) : log_(log) {
+        by_type_.fill(-1);
+        skip_length_.fill(0);
         DataflashFormat fmt;
         fmt.type = kFmtType;
         fmt.name = "FMT";
@@ -58,61 +65,101 @@ class Parser {
         std::size_t at = 0;
         std::optional<std::size_t> skipping_from;
         while (at + kHeaderSize <= b.size()) {
-            const auto it = by_type_.find(b[at + 2]);
-            if (b[at] != kHead1 || b[at + 1] != kHead2 || it == by_type_.end()) {
+            const bool header = b[at] == kHead1 && b[at + 1] == kHead2;
+            const std::uint8_t type = b[at + 2];
+            if (header && by_type_[type] < 0 && skip_length_[type] > 0) {
+                // A type whose FMT was refused: its messages are skipped by their length.
+                if (at + skip_length_[type] > b.size()) break;
+                closeSkipped(skipping_from, at);
+                at += skip_length_[type];
+                continue;
+            }
+            if (!header || by_type_[type] < 0) {
+                if (header && !skipping_from) undefinedType(type, at);
                 if (!skipping_from) skipping_from = at;
                 ++at;
                 ++log_.garbage_bytes;
                 continue;
             }
-            const DataflashFormat& f = log_.formats[it->second];
-            if (at + static_cast<std::size_t>(f.length) > b.size()) break;  // cut off by the end
-            if (skipping_from) {
-                damaged(*skipping_from, at);
-                skipping_from.reset();
-            }
+            const auto index = static_cast<std::size_t>(by_type_[type]);
+            const auto length = static_cast<std::size_t>(log_.formats[index].length);
+            if (at + length > b.size()) break;  // cut off by the end
+            closeSkipped(skipping_from, at);
             const std::size_t body = at + kHeaderSize;
-            const std::size_t index = it->second;
-            at += static_cast<std::size_t>(f.length);
+            at += length;
             ++whole_;
-            if (log_.formats[index].type == kFmtType) {
+            if (type == kFmtType) {
                 readFmt(body);
                 continue;
             }
             const DataflashLog::Message m{body, index};
-            const DataflashFormat& format = log_.formats[index];
-            log_.messages[format.name].push_back(m);
-            last_ = &log_.messages[format.name];
+            lists_[index]->push_back(m);
+            last_ = lists_[index];
             last_end_ = at;
-            if (format.name == "PARM") readParameter(m);
-            if (format.name == "MSG") {
+            const std::string& name = log_.formats[index].name;
+            if (name == "PARM") readParameter(m);
+            if (name == "MSG") {
                 const std::string t = log_.text(m, "Message");
                 if (!t.empty()) log_.texts.push_back(t);
             }
         }
-        // What follows the last whole message: a block's unwritten tail, or a message the
-        // logger was writing when the power went.
+        // What follows the last whole message: a block's unwritten tail (0xFF, or zeros), or
+        // the message the logger was writing when the power went, which is damage.
         const std::size_t last_end = skipping_from ? *skipping_from : at;
         log_.trailing_bytes = b.size() - last_end;
         if (skipping_from) log_.garbage_bytes -= at - *skipping_from;  // counted as skipped
+        const auto tail = b.begin() + static_cast<std::ptrdiff_t>(last_end);
+        const bool blank = std::all_of(tail, b.end(), [](std::uint8_t x) { return x == 0xFF; }) ||
+                           std::all_of(tail, b.end(), [](std::uint8_t x) { return x == 0x00; });
+        // The last message of a type no FMT defines: said with its type, no sign of a cut.
+        const bool undefined_last = skipping_from && b[last_end] == kHead1 &&
+                                    b[last_end + 1] == kHead2 && by_type_[b[last_end + 2]] < 0;
+        if (!blank && !undefined_last)
+            problem(last_end, "the log ends inside a message (" +
+                                  std::to_string(log_.trailing_bytes) +
+                                  " bytes after the last whole message): it was cut short");
+        for (const auto& [type, p] : undefined_) {
+            if (p.first >= log_.problems.size()) continue;
+            log_.problems[p.first].what = std::to_string(p.second) + " messages of type " +
+                                          std::to_string(type) +
+                                          ", which no FMT defines, skipped (the first here)";
+        }
+        if (problems_not_kept_ > 0)
+            log_.problems.push_back({b.size(), std::to_string(problems_not_kept_) +
+                                                   " more damaged places not listed"});
         if (whole_ == 0)
             throw DataflashError("not an ArduPilot DataFlash log (no message with the 0xA3 0x95 "
                                  "header of a defined type)");
     }
 
   private:
+    static constexpr std::size_t kMaxProblems = 1000;
+
     // Bytes from `from` to `to` are no message. Without a length or a checksum, the message
     // that ends where they begin is the one the damage most likely hit (bytes inserted into
-    // it, or it was cut short): it is dropped too.
-    void damaged(std::size_t from, std::size_t to) {
-        std::string what = std::to_string(to - from) + " bytes that are no message, up to byte " +
+    // it, or it was cut short): it is dropped too. A run that starts with a whole header of a
+    // type no FMT defines is that message, and says nothing of the one before.
+    void closeSkipped(std::optional<std::size_t>& from, std::size_t to) {
+        if (!from) return;
+        const std::size_t start = *from;
+        from.reset();
+        const std::vector<std::uint8_t>& b = log_.bytes;
+        if (b[start] == kHead1 && b[start + 1] == kHead2 && by_type_[b[start + 2]] < 0) return;
+        std::string what = std::to_string(to - start) + " bytes that are no message, up to byte " +
                            std::to_string(to);
-        if (last_ && last_end_ == from && !last_->empty()) {
+        if (last_ && last_end_ == start && !last_->empty()) {
             what += "; the " + log_.format(last_->back()).name + " message before them dropped";
             last_->pop_back();
             last_ = nullptr;
         }
-        log_.problems.push_back({from, std::move(what)});
+        problem(start, std::move(what));
+    }
+
+    void undefinedType(std::uint8_t type, std::size_t at) {
+        auto [it, first] = undefined_.try_emplace(type, log_.problems.size(), 0);
+        ++it->second.second;
+        if (first) problem(at, "");  // its text once the messages are counted
+        if (first && log_.problems.size() == it->second.first) it->second.first = SIZE_MAX;
     }
 
     void readFmt(std::size_t body) {
@@ -124,26 +171,27 @@ class Parser {
         f.format = fixedText(p + 6, 16);
         f.columns = splitColumns(fixedText(p + 22, 64));
         if (f.type == kFmtType) return;  // FMT's own definition is fixed
+        const std::string which =
+            "FMT of type " + std::to_string(f.type) + (f.name.empty() ? "" : " (" + f.name + ")");
+        // Refused, its messages are still skipped by their length, not taken for damage.
+        const auto refuse = [&](const std::string& why) {
+            problem(body, which + ": " + why + "; its messages are skipped");
+            by_type_[f.type] = -1;
+            skip_length_[f.type] = f.length >= kHeaderSize ? static_cast<std::size_t>(f.length) : 0;
+        };
         int size = kHeaderSize;
         for (const char c : f.format) {
             const int s = dataflashFieldSize(c);
-            if (s == 0) {
-                problem(body, "FMT of " + f.name + ": format character '" + std::string(1, c) +
-                                  "' is not one of DataFlash's; its messages are skipped");
-                return;
-            }
+            if (s == 0) return refuse("format character '" + std::string(1, c) +
+                                      "' is not one of DataFlash's");
             f.offsets.push_back(size - kHeaderSize);
             size += s;
         }
-        if (size != f.length || f.columns.size() != f.format.size() || f.name.empty()) {
-            problem(body, "FMT of " + f.name + " (type " + std::to_string(f.type) +
-                              "): length " + std::to_string(f.length) + " for fields of " +
-                              std::to_string(size) + " bytes, " +
-                              std::to_string(f.columns.size()) + " columns for " +
-                              std::to_string(f.format.size()) + " fields; its messages are "
-                              "skipped");
-            return;
-        }
+        if (size != f.length || f.columns.size() != f.format.size() || f.name.empty())
+            return refuse("length " + std::to_string(f.length) + " for fields of " +
+                          std::to_string(size) + " bytes, " + std::to_string(f.columns.size()) +
+                          " columns for " + std::to_string(f.format.size()) + " fields" +
+                          (f.name.empty() ? ", no name" : ""));
         define(std::move(f));
     }
 
@@ -162,28 +210,48 @@ class Parser {
                 at += dataflashFieldSize(c);
             }
         }
-        by_type_[f.type] = log_.formats.size();
+        by_type_[f.type] = static_cast<int>(log_.formats.size());
+        skip_length_[f.type] = 0;
+        lists_.push_back(&log_.messages[f.name]);  // a map's elements stay where they are
         log_.formats.push_back(std::move(f));
     }
 
     void problem(std::size_t offset, std::string what) {
+        if (log_.problems.size() >= kMaxProblems) {
+            ++problems_not_kept_;
+            return;
+        }
         log_.problems.push_back({offset, std::move(what)});
     }
 
     DataflashLog& log_;
-    std::map<std::uint8_t, std::size_t> by_type_;  // type -> its current format
-    std::size_t whole_ = 0;                         // messages read
+    std::array<int, 256> by_type_;                // type -> its current format, -1: none
+    std::array<std::size_t, 256> skip_length_;    // a refused FMT's length, 0: none
+    std::vector<std::vector<DataflashLog::Message>*> lists_;  // per format: its messages
+    // Types with messages but no FMT: (index of their problem, messages seen).
+    std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> undefined_;
+    std::size_t problems_not_kept_ = 0;
+    std::size_t whole_ = 0;  // messages read
     // The list the last data message went to, and where that message ended.
     std::vector<DataflashLog::Message>* last_ = nullptr;
     std::size_t last_end_ = 0;
 };
+
+float halfToFloat(std::uint16_t h) {
+    const int exponent = (h >> 10) & 0x1F;
+    const int mantissa = h & 0x3FF;
+    const float sign = (h & 0x8000) ? -1.0f : 1.0f;
+    if (exponent == 0) return sign * std::ldexp(static_cast<float>(mantissa), -24);
+    if (exponent == 31) return mantissa ? NAN : sign * INFINITY;
+    return sign * std::ldexp(static_cast<float>(mantissa + 1024), exponent - 25);
+}
 
 }  // namespace
 
 int dataflashFieldSize(char type) {
     switch (type) {
         case 'b': case 'B': case 'M': return 1;
-        case 'h': case 'H': case 'c': case 'C': return 2;
+        case 'h': case 'H': case 'c': case 'C': case 'g': return 2;
         case 'i': case 'I': case 'f': case 'e': case 'E': case 'L': case 'n': return 4;
         case 'd': case 'q': case 'Q': return 8;
         case 'N': return 16;
@@ -208,7 +276,10 @@ std::optional<DataflashFieldRef> DataflashLog::field(const DataflashFormat& form
 }
 
 double DataflashLog::value(const Message& m, const DataflashFieldRef& ref) const {
-    const std::uint8_t* p = bytes.data() + m.body + static_cast<std::size_t>(ref.offset);
+    const std::size_t at = m.body + static_cast<std::size_t>(ref.offset);
+    if (ref.offset < 0 || at + static_cast<std::size_t>(dataflashFieldSize(ref.type)) > bytes.size())
+        return NAN;  // a reference into another format's message
+    const std::uint8_t* p = bytes.data() + at;
     double v = 0.0;
     switch (ref.type) {
         case 'b': v = load<std::int8_t>(p); break;
@@ -218,6 +289,7 @@ double DataflashLog::value(const Message& m, const DataflashFieldRef& ref) const
         case 'i': case 'e': case 'L': v = load<std::int32_t>(p); break;
         case 'I': case 'E': v = load<std::uint32_t>(p); break;
         case 'f': v = load<float>(p); break;
+        case 'g': v = halfToFloat(static_cast<std::uint16_t>(load<std::uint16_t>(p))); break;
         case 'd': v = load<double>(p); break;
         case 'q': v = load<std::int64_t>(p); break;
         case 'Q': v = load<std::uint64_t>(p); break;
@@ -235,6 +307,43 @@ std::string DataflashLog::text(const Message& m, const std::string& column) cons
     if (f.format[i] != 'n' && f.format[i] != 'N' && f.format[i] != 'Z') return {};
     return fixedText(bytes.data() + m.body + static_cast<std::size_t>(f.offsets[i]),
                      static_cast<std::size_t>(size));
+}
+
+std::vector<DataflashMessageSummary> summarise(const DataflashLog& log) {
+    std::vector<DataflashMessageSummary> out;
+    for (const auto& [name, messages] : log.messages) {
+        if (messages.empty()) continue;
+        DataflashMessageSummary m;
+        m.name = name;
+        m.count = messages.size();
+        // Per instance: messages, first and last time [s].
+        std::map<double, std::tuple<std::size_t, double, double>> instances;
+        for (const DataflashLog::Message& x : messages) {
+            const DataflashFormat& f = log.format(x);
+            auto instance = DataflashLog::field(f, "I");
+            if (!instance) instance = DataflashLog::field(f, "C");
+            double scale = 1e-6;
+            auto time = DataflashLog::field(f, "TimeUS");
+            if (!time) {
+                time = DataflashLog::field(f, "TimeMS");
+                scale = 1e-3;
+            }
+            const double i = instance ? log.value(x, *instance) : 0.0;
+            const double t = time ? log.value(x, *time) * scale : NAN;
+            auto [it, first] = instances.try_emplace(i, 0, t, t);
+            auto& [n, t0, t1] = it->second;
+            ++n;
+            if (std::isfinite(t)) {
+                t0 = std::isfinite(t0) ? std::min(t0, t) : t;
+                t1 = std::isfinite(t1) ? std::max(t1, t) : t;
+            }
+        }
+        m.instances = instances.size();
+        const auto& [n, t0, t1] = instances.begin()->second;
+        if (n > 1 && t1 > t0) m.rate_hz = static_cast<double>(n - 1) / (t1 - t0);
+        out.push_back(m);
+    }
+    return out;
 }
 
 DataflashLog parseDataflash(std::vector<std::uint8_t> bytes) {

@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // An ArduPilot DataFlash log as a session (flight_log_session.h).
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
+#include <optional>
 
 #include "imuwb/flightlog/flight_log_session.h"
 #include "log_series.h"
@@ -13,54 +17,104 @@ namespace {
 // ArduPilot logs the field in milligauss (AP_Compass: MAG.MagX, unit G, multiplier 1e-3).
 constexpr double kUtPerMilligauss = 0.1;
 
-// The messages of one sensor instance: those with instance column "I" equal to 0, or all of
-// them where the message has no instance column (logs before ArduPilot 4.0: IMU, IMU2, IMU3).
+// The messages of one sensor instance: those whose instance column (`I` for a sensor, `C` for
+// an EKF core) is 0, or all of them where the message has no such column (logs before
+// ArduPilot 4.0: IMU, IMU2, IMU3).
 struct Instance {
     std::vector<const DataflashLog::Message*> messages;
-    std::size_t instances = 0;  // seen in the log
+    std::map<int, std::size_t> seen;  // instance -> messages, of every instance in the log
 };
 
-Instance firstInstance(const DataflashLog& log, const std::string& name) {
+Instance firstInstance(const DataflashLog& log, const std::string& name,
+                       const std::string& column = "I") {
     Instance out;
     const auto it = log.messages.find(name);
     if (it == log.messages.end()) return out;
-    std::vector<bool> seen(256, false);
+    std::optional<std::size_t> format;
+    std::optional<DataflashFieldRef> instance;
     for (const DataflashLog::Message& m : it->second) {
-        const auto instance = DataflashLog::field(log.format(m), "I");
-        const int i = instance ? static_cast<int>(log.value(m, *instance)) : 0;
-        if (i >= 0 && i < 256 && !seen[static_cast<std::size_t>(i)]) {
-            seen[static_cast<std::size_t>(i)] = true;
-            ++out.instances;
+        if (m.format != format) {
+            format = m.format;
+            instance = DataflashLog::field(log.format(m), column);
         }
+        const double v = instance ? log.value(m, *instance) : 0.0;
+        if (!(v >= 0.0 && v < 256.0)) continue;  // no instance number (a crafted FMT's float)
+        const int i = static_cast<int>(v);
+        ++out.seen[i];
         if (i == 0) out.messages.push_back(&m);
     }
     return out;
 }
 
-// The columns' values of each message, with its time (TimeUS, or TimeMS in older logs);
-// nullopt when a message lacks one of them (a format that differs is another message).
+std::string instanceList(const Instance& instance) {
+    std::string text;
+    for (const auto& [i, n] : instance.seen)
+        text += (text.empty() ? "" : ", ") + std::to_string(i) + " (" + std::to_string(n) +
+                " messages)";
+    return text;
+}
+
+// The columns' values of each message, with its time (TimeUS, or TimeMS in older logs). A
+// message whose format lacks one of them (the type was defined again without it) is skipped
+// and counted; nullopt when no message has them all.
 std::optional<Series> readSeries(const DataflashLog& log, const Instance& instance,
-                                 const std::vector<std::string>& columns, double scale = 1.0) {
+                                 const std::vector<std::string>& columns, double scale = 1.0,
+                                 std::size_t* skipped = nullptr) {
+    struct Refs {
+        std::optional<DataflashFieldRef> time;
+        double time_scale = 1e-6;
+        std::vector<DataflashFieldRef> values;  // empty: a column is missing
+    };
+    std::map<std::size_t, Refs> by_format;  // field references, once per format
     Series out;
     for (const DataflashLog::Message* m : instance.messages) {
-        const DataflashFormat& f = log.format(*m);
-        double time_scale = 1e-6;
-        auto time = DataflashLog::field(f, "TimeUS");
-        if (!time) {
-            time = DataflashLog::field(f, "TimeMS");
-            time_scale = 1e-3;
+        auto [it, fresh] = by_format.try_emplace(m->format);
+        Refs& refs = it->second;
+        if (fresh) {
+            const DataflashFormat& f = log.format(*m);
+            refs.time = DataflashLog::field(f, "TimeUS");
+            if (!refs.time) {
+                refs.time = DataflashLog::field(f, "TimeMS");
+                refs.time_scale = 1e-3;
+            }
+            for (const std::string& c : columns) {
+                const auto ref = DataflashLog::field(f, c);
+                if (!ref) {
+                    refs.values.clear();
+                    break;
+                }
+                refs.values.push_back(*ref);
+            }
         }
-        if (!time) return std::nullopt;
+        if (!refs.time || refs.values.size() != columns.size()) {
+            if (skipped) ++*skipped;
+            continue;
+        }
         std::vector<double> v;
-        for (const std::string& c : columns) {
-            const auto ref = DataflashLog::field(f, c);
-            if (!ref) return std::nullopt;
-            v.push_back(scale * log.value(*m, *ref));
-        }
-        out.add(log.value(*m, *time) * time_scale, std::move(v));
+        v.reserve(refs.values.size());
+        for (const DataflashFieldRef& r : refs.values) v.push_back(scale * log.value(*m, r));
+        out.add(log.value(*m, *refs.time) * refs.time_scale, std::move(v));
     }
     if (out.t_s.empty()) return std::nullopt;
     return out;
+}
+
+// The declination EKF3 (XKF2) or EKF2 (NKF2) used, from the heading of its earth field
+// estimate (MN, ME: north and east [milligauss]) of core 0, median over the log [deg].
+std::optional<double> ekfDeclination_deg(const DataflashLog& log, std::string& source) {
+    for (const char* name : {"XKF2", "NKF2"}) {
+        const auto field = readSeries(log, firstInstance(log, name, "C"), {"MN", "ME"});
+        if (!field) continue;
+        std::vector<double> declination;
+        for (const auto& v : field->values)
+            if (std::hypot(v[0], v[1]) > 1.0) declination.push_back(std::atan2(v[1], v[0]));
+        if (declination.empty()) continue;
+        std::nth_element(declination.begin(), declination.begin() + declination.size() / 2,
+                         declination.end());
+        source = std::string(name) + " (atan2(ME, MN), the median)";
+        return declination[declination.size() / 2] * 180.0 / std::numbers::pi;
+    }
+    return std::nullopt;
 }
 
 // ATT's Roll, Pitch, Yaw [deg] (ArduPilot's attitude, body FRD to NED, Z-Y-X) as quaternions.
@@ -86,15 +140,21 @@ std::string vehicleLine(const DataflashLog& log) {
 }  // namespace
 
 std::vector<StoredParameter> calibrationParameters(const DataflashLog& log) {
+    // The calibration's own parameters, not their neighbours (INS_ACCEL_FILTER, INS_GYRO_RATE).
+    const auto calibration = [](const std::string& name) {
+        for (const char* prefix :
+             {"INS_ACCOFFS", "INS_ACCSCAL", "INS_ACC2OFFS", "INS_ACC2SCAL", "INS_ACC3OFFS",
+              "INS_ACC3SCAL", "INS_GYROFFS", "INS_GYR2OFFS", "INS_GYR3OFFS", "INS_TCAL",
+              "COMPASS_OFS", "COMPASS_DIA", "COMPASS_ODI", "COMPASS_SCALE", "COMPASS_ORIENT",
+              "COMPASS_MOT", "COMPASS_DEC", "COMPASS_AUTODEC", "AHRS_ORIENTATION", "AHRS_TRIM"})
+            if (name.rfind(prefix, 0) == 0) return true;
+        // INS_ACC1_CALTEMP, INS_GYR2_CALTEMP: the temperature the offsets were taken at.
+        return (name.rfind("INS_ACC", 0) == 0 || name.rfind("INS_GYR", 0) == 0) &&
+               name.size() > 8 && name.ends_with("_CALTEMP");
+    };
     std::vector<StoredParameter> out;
     for (const auto& [name, value] : log.parameters)
-        for (const char* prefix : {"INS_ACC", "INS_GYR", "INS_TCAL", "COMPASS_OFS", "COMPASS_DIA",
-                                   "COMPASS_ODI", "COMPASS_SCALE", "COMPASS_ORIENT",
-                                   "COMPASS_MOT", "COMPASS_DEC", "AHRS_ORIENTATION", "AHRS_TRIM"})
-            if (name.rfind(prefix, 0) == 0) {
-                out.push_back({name, value, false});
-                break;
-            }
+        if (calibration(name)) out.push_back({name, value, false});
     return out;
 }
 
@@ -104,17 +164,30 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
     r.problems = log.problems;
     LogSeries in;
     const Instance imu = firstInstance(log, "IMU");
-    const auto imu_series =
-        readSeries(log, imu, {"GyrX", "GyrY", "GyrZ", "AccX", "AccY", "AccZ"});
-    if (!imu_series)
-        throw DataflashError("no IMU message with TimeUS, GyrX..GyrZ and AccX..AccZ in the log");
-    in.imu = *imu_series;
+    std::size_t skipped = 0;
+    auto imu_series =
+        readSeries(log, imu, {"GyrX", "GyrY", "GyrZ", "AccX", "AccY", "AccZ"}, 1.0, &skipped);
+    if (!imu_series) {
+        if (!imu.seen.empty() && imu.messages.empty())
+            throw DataflashError("no IMU message of instance 0 in the log; it has instances " +
+                                 instanceList(imu));
+        throw DataflashError("no IMU message with TimeUS, GyrX..GyrZ and AccX..AccZ in the log" +
+                             std::string(log.messages.count("GYR") ? " (only the raw GYR/ACC "
+                                                                     "messages, not read: set "
+                                                                     "LOG_BITMASK's IMU bit)"
+                                                                   : ""));
+    }
+    in.imu = std::move(*imu_series);
     {
         const double span = in.imu.t_s.back() - in.imu.t_s.front();
-        char note[200];
-        std::snprintf(note, sizeof note, "IMU: instance 0 of %zu, %zu samples (%.0f Hz)",
-                      imu.instances, in.imu.t_s.size(),
-                      span > 0.0 ? static_cast<double>(in.imu.t_s.size() - 1) / span : 0.0);
+        char note[240];
+        std::snprintf(note, sizeof note, "IMU: instance 0 of %zu, %zu samples (%.0f Hz)%s",
+                      imu.seen.size(), in.imu.t_s.size(),
+                      span > 0.0 ? static_cast<double>(in.imu.t_s.size() - 1) / span : 0.0,
+                      skipped > 0 ? (", " + std::to_string(skipped) +
+                                     " of another layout without those columns skipped")
+                                        .c_str()
+                                  : "");
         r.notes.push_back(note);
     }
     const Instance mag = firstInstance(log, "MAG");
@@ -123,13 +196,16 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
         std::snprintf(note, sizeof note,
                       "magnetometer: MAG instance 0 of %zu (milligauss), %zu readings, each on "
                       "the first IMU sample at or after it (zero between readings)",
-                      mag.instances, in.mag_uT->t_s.size());
+                      mag.seen.size(), in.mag_uT->t_s.size());
         r.notes.push_back(note);
     } else {
         r.notes.push_back("no magnetometer in the log: mag is zero");
     }
-    if ((in.temperature_C = readSeries(log, imu, {"T"})))
-        r.notes.push_back("temperature: IMU.T, held from each sample to the next");
+    // "T" since ArduPilot 4.0, "Temp" before.
+    for (const char* column : {"T", "Temp"})
+        if (!in.temperature_C && (in.temperature_C = readSeries(log, imu, {column})))
+            r.notes.push_back(std::string("temperature: IMU.") + column +
+                              ", held from each sample to the next");
     Session s;
     s.setMetadata("source", "ArduPilot DataFlash log");
     if (const std::string v = vehicleLine(log); !v.empty()) s.setMetadata("board", v);
@@ -138,10 +214,24 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
                           "the IMU times");
         s.setMetadata("reference", "ArduPilot's attitude (ATT)");
     }
-    // COMPASS_DEC is in radians.
-    if (const auto it = log.parameters.find("COMPASS_DEC"); it != log.parameters.end()) {
-        in.declination_deg = it->second * 180.0 / std::numbers::pi;
+    // The declination ArduPilot referred its yaw to true north with. With COMPASS_AUTODEC (the
+    // default) it is set from the world magnetic model at the first GPS fix and not saved, so
+    // the logged COMPASS_DEC (radians) may be the stale stored one: the EKF's own earth field
+    // says which it used.
+    const auto autodec = log.parameters.find("COMPASS_AUTODEC");
+    const auto dec = log.parameters.find("COMPASS_DEC");
+    std::string ekf_source;
+    const bool automatic = autodec == log.parameters.end() || autodec->second != 0.0;
+    if (const auto from_ekf = automatic ? ekfDeclination_deg(log, ekf_source) : std::nullopt) {
+        in.declination_deg = *from_ekf;
+        in.declination_parameter = "the EKF's declination from " + ekf_source;
+    } else if (dec != log.parameters.end()) {
+        in.declination_deg = dec->second * 180.0 / std::numbers::pi;
         in.declination_parameter = "COMPASS_DEC";
+        if (automatic && autodec != log.parameters.end())
+            r.notes.push_back("COMPASS_AUTODEC is on and the log has no EKF earth field (XKF2, "
+                              "NKF2): COMPASS_DEC may not be the declination the flight used, "
+                              "and the reference's heading may be off by the difference");
     }
     sessionFromSeries(in, s, r);
     if (s.samples.empty()) throw DataflashError("the IMU messages hold no finite sample");

@@ -45,14 +45,14 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     FlightLogReport& r = report ? *report : local;
     r.problems = log.problems;
     LogSeries in;
-    const auto imu = readSeries(log, "sensor_combined", [] {
+    auto imu = readSeries(log, "sensor_combined", [] {
         auto f = indexed("gyro_rad", 3);
         const auto a = indexed("accelerometer_m_s2", 3);
         f.insert(f.end(), a.begin(), a.end());
         return f;
     }());
     if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
-    in.imu = *imu;
+    in.imu = std::move(*imu);
     constexpr double kUtPerGauss = 100.0;
     in.mag_uT = readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3), kUtPerGauss);
     if (in.mag_uT) {

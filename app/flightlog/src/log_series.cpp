@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "log_series.h"
 
+#include <cmath>
 #include <cstdio>
 #include <numbers>
 
@@ -27,7 +28,18 @@ std::vector<Quat> attitudeOnto(const Series& q, const std::vector<ImuSample>& sa
 }  // namespace
 
 void Series::add(double t, std::vector<double> v) {
-    if (!t_s.empty() && t <= t_s.back()) return;
+    if (!std::isfinite(t)) {
+        ++out_of_order;
+        return;
+    }
+    if (!t_s.empty() && t <= t_s.back()) {
+        ++out_of_order;
+        if (t < t_s.back() && t_s.size() >= 2 && t > t_s[t_s.size() - 2]) {
+            t_s.back() = t;
+            values.back() = std::move(v);
+        }
+        return;
+    }
     t_s.push_back(t);
     values.push_back(std::move(v));
 }
@@ -77,6 +89,10 @@ void sessionFromSeries(const LogSeries& in, Session& s, FlightLogReport& r) {
         }
         s.samples.push_back(smp);
     }
+    if (imu.out_of_order > 0)
+        r.notes.push_back(std::to_string(imu.out_of_order) +
+                          (imu.out_of_order == 1 ? " IMU message" : " IMU messages") +
+                          " out of time order dropped (a time not after the one before)");
     if (not_readings > 0)
         r.notes.push_back(std::to_string(not_readings) +
                           " IMU samples dropped: a value not finite or beyond any sensor's range");

@@ -17,7 +17,11 @@ namespace imuwb::flightlog {
 struct Series {
     std::vector<double> t_s;
     std::vector<std::vector<double>> values;  // per sample
-    // A sample not after the last one is dropped: the series stays monotonic.
+    std::size_t out_of_order = 0;  // samples dropped by add()
+    // A sample not after the last one is dropped: the series stays monotonic. When it is
+    // before the last but after the one before that, the last was the odd one out (a time far
+    // ahead: no checksum catches a flipped bit in a timestamp) and this takes its place;
+    // otherwise one wild time would drop everything after it.
     void add(double t, std::vector<double> v);
 };
 

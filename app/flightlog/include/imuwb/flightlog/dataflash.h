@@ -6,12 +6,16 @@
 //   no length and no checksum;
 //   type 128 (FMT) defines a type: u8 type, u8 length (with the 3 header bytes), char[4] name,
 //   char[16] format, char[64] comma-separated column names; FMT's own definition is fixed;
-//   format characters and their sizes: b B (1) h H (2) i I f (4) d q Q (8) n (4 chars)
+//   format characters and their sizes: b B (1) h H g (2; g a half float) i I f (4) d q Q (8)
+//   n (4 chars)
 //   N (16) Z (64) a (int16[32]) M (u8 mode) c C (int16 / uint16 x 0.01) e E (int32 / uint32
 //   x 0.01) L (int32 x 1e-7, latitude / longitude).
-// A message whose header does not line up (damage, a block's unwritten tail) is skipped byte by
-// byte to the next header of a known type and the place is reported with its offset; a message
-// cut off by the end of the file ends the log. Like ULog's reader (ulog.h), nothing is thrown
+// A message whose header does not line up (damage) is skipped byte by byte to the next header of
+// a known type and the place is reported with its offset (the message just before it dropped:
+// see Parser::closeSkipped); messages of a type no FMT defines are reported once per type; a
+// FMT that does not add up is reported and its messages skipped by its length; a log that ends
+// inside a message is reported, a block's blank tail (0xFF or 0x00) is not; at most 1000
+// problems are listed. Like ULog's reader (ulog.h), nothing is thrown
 // for damage, only for a file that holds no DataFlash message at all.
 // The parser is a pure function of the bytes.
 
@@ -70,6 +74,16 @@ struct DataflashLog {
     double value(const Message& m, const DataflashFieldRef& ref) const;
     std::string text(const Message& m, const std::string& column) const;  // n, N, Z columns
 };
+
+// What `info` shows of each message: how many, of how many instances (the `I` column: sensors;
+// `C`: EKF cores), and the rate of one instance (the lowest) [Hz] by its own time stamps.
+struct DataflashMessageSummary {
+    std::string name;
+    std::size_t count = 0;
+    std::size_t instances = 1;
+    double rate_hz = 0.0;
+};
+std::vector<DataflashMessageSummary> summarise(const DataflashLog& log);
 
 // The size in bytes of a format character's field; 0 for a character that is not one.
 int dataflashFieldSize(char type);
