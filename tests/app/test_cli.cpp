@@ -397,7 +397,7 @@ class TestCli : public QObject {
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.out.contains("ArduPilot DataFlash log"), qPrintable(r.out));
         QVERIFY2(r.out.contains("ArduCopter V4.5.7"), qPrintable(r.out));
-        QVERIFY2(QRegularExpression("IMU +\\d+ +200\\.0\n").match(r.out).hasMatch(), qPrintable(r.out));
+        QVERIFY2(QRegularExpression("IMU +\\d+ +1 +200\\.0\n").match(r.out).hasMatch(), qPrintable(r.out));
         QVERIFY2(QRegularExpression("INS_ACCOFFS_X +0\\.25\n").match(r.out).hasMatch(), qPrintable(r.out));
         QVERIFY2(!r.out.contains("PILOT_SPEED_UP"), qPrintable(r.out));
         QVERIFY2(r.out.contains("as a session"), qPrintable(r.out));
@@ -440,6 +440,20 @@ class TestCli : public QObject {
                      qPrintable(e.err));
             QVERIFY(!QFile::exists(exported));
         }
+        // Cut inside a message (the power went while it was written): read, and said.
+        const QString cut = dir.filePath("00000043.BIN");
+        {
+            QFile f(cut);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            f.write(reinterpret_cast<const char*>(w.bytes().data()),
+                    static_cast<qint64>(w.bytes().size() - 7));
+        }
+        r = cli({"convert", cut, "-o", dir.filePath("cut.csv")});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.err.contains("damaged") && r.err.contains("ends inside a message"),
+                 qPrintable(r.err));
+        r = cli({"info", cut});
+        QVERIFY2(r.out.contains("damage at byte"), qPrintable(r.out));
         // Not DataFlash at all: refused, saying what it is not.
         QFile fake(dir.filePath("fake.bin"));
         QVERIFY(fake.open(QIODevice::WriteOnly));
