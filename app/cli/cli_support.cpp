@@ -346,6 +346,24 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
     return failed;
 }
 
+void refuseLogResidual(const std::string& input, const calib::CalibrationProfile& profile,
+                       bool magnetometer_only) {
+    const auto corrected = io::logCorrectedSections(io::readQualitySection(input));
+    for (const auto& [section, present] :
+         {std::pair{"magnetometer", profile.magnetometer.has_value()},
+          std::pair{"accelerometer", profile.accelerometer.has_value() && !magnetometer_only},
+          std::pair{"gyroscope", profile.gyroscope.has_value() && !magnetometer_only}}) {
+        const auto it = corrected.find(section);
+        if (!present || it == corrected.end()) continue;
+        throw std::runtime_error(
+            input + ": its " + section + " was fitted to a flight log's readings that the " +
+            "board's stored calibration had already corrected (" + commaSeparated(it->second) +
+            "): it is what is left on top of that calibration, and written to the board it "
+            "would replace it. Calibrate from the board's raw readings (a session recorded from "
+            "the board, or a log taken with that calibration reset)");
+    }
+}
+
 std::string commaSeparated(const std::vector<std::string>& names) {
     std::string text;
     for (const std::string& n : names) text += (text.empty() ? "" : ", ") + n;

@@ -69,6 +69,14 @@ Session loadInput(const std::string& path);
 std::string refuseFailedProfile(const Args& args, const std::string& profile_path,
                                 const std::vector<std::string>& sections = {});
 
+// Throws std::runtime_error (naming the parameters) when a section the output carries (the
+// magnetometer alone with `magnetometer_only`: MotionCal's packet) was fitted to a flight log's
+// readings that the board's stored calibration had already corrected (calibration_json.h,
+// kLogCorrectedKey): it is a residual on top of that calibration, and written to the board it
+// would replace it. No flag takes it.
+void refuseLogResidual(const std::string& profile_path, const calib::CalibrationProfile& profile,
+                       bool magnetometer_only = false);
+
 // A stored parameter's value as text in its own type (flightlog::StoredParameter): an integer
 // whole (PX4's int32 device ids: %g printed 1310988 as 1.31099e+06), a float as %.6g with a
 // decimal point (a float scale of 1 reads "1.0", not as an integer).

@@ -10,31 +10,6 @@
 
 namespace imuwb::cli {
 
-namespace {
-
-// A section fitted to a flight log's already corrected readings is a residual on top of the
-// board's stored calibration (calibration_json.h, kLogCorrectedKey): as parameters, a header or
-// a packet it would take that calibration's place. Refused, whatever --accept-failed says.
-void refuseLogResidual(const std::string& input, const calib::CalibrationProfile& profile,
-                       const std::string& format) {
-    const auto corrected = io::logCorrectedSections(io::readQualitySection(input));
-    for (const auto& [section, present] :
-         {std::pair{"magnetometer", profile.magnetometer.has_value()},
-          std::pair{"accelerometer", profile.accelerometer.has_value() && format != "motioncal"},
-          std::pair{"gyroscope", profile.gyroscope.has_value() && format != "motioncal"}}) {
-        const auto it = corrected.find(section);
-        if (!present || it == corrected.end()) continue;
-        throw std::runtime_error(
-            input + ": its " + section + " was fitted to a flight log's readings that the " +
-            "board's stored calibration had already corrected (" + commaSeparated(it->second) +
-            "): it is what is left on top of that calibration, and exported it would replace "
-            "it. Calibrate from the board's raw readings (a session recorded from the board, "
-            "or a log taken with that calibration reset) to export");
-    }
-}
-
-}  // namespace
-
 // A profile as a firmware header, ArduPilot parameters or MotionCal's packet
 // (calibration_exports.h).
 int runExport(const ArgList& argv) {
@@ -46,7 +21,7 @@ int runExport(const ArgList& argv) {
     if (format != "c-header" && format != "ardupilot" && format != "px4" && format != "motioncal")
         throw UsageError("--format must be c-header, ardupilot, px4 or motioncal");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(input);
-    refuseLogResidual(input, profile, format);
+    refuseLogResidual(input, profile, format == "motioncal");
     // MotionCal's packet carries the magnetometer only: only its gate counts there.
     const std::string failed = format == "motioncal"
                                    ? refuseFailedProfile(args, input, {"magnetometer"})

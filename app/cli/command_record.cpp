@@ -605,6 +605,7 @@ int runSendCalibration(const ArgList& argv) {
     if (!port) throw UsageError("missing --port PATH");
     const std::string& profile_path = args.onePositional("PROFILE.json");
     const calib::CalibrationProfile profile = io::readCalibrationProfile(profile_path);
+    refuseLogResidual(profile_path, profile, true);
     refuseFailedProfile(args, profile_path, {"magnetometer"});  // what the packet carries
     int argc = 1;
     char arg0[] = "imu-workbench-cli";

@@ -41,6 +41,38 @@ QList<QJsonObject> evaluateTwoFiltersJson(const QString& trial, const QString& f
     if (r.code != 0 || lines.size() != 2) return {};
     return lines;
 }
+// A session as ArduPilot 4 logs it (IMU at the session's rate, MAG and ATT on every 20th
+// sample, MAG in milligauss, ATT from the truth) with the given parameters, for the CLI.
+imuwb::test::Bytes arduPilotLog(const imuwb::Session& session,
+                                const std::vector<std::pair<const char*, double>>& parameters) {
+    imuwb::test::DataflashWriter w;
+    imuwb::test::defineArduPilot4(w);
+    w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
+    for (const auto& [name, value] : parameters) w.add("PARM", {0.0, std::string(name), value, 0.0});
+    const double deg = 180.0 / 3.14159265358979323846;
+    for (std::size_t k = 0; k < session.samples.size(); ++k) {
+        const imuwb::ImuSample& x = session.samples[k];
+        const double us = 1e6 * (8.0 + x.t_s);
+        w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(),
+                      x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0, 35.0, 1.0, 1.0,
+                      200.0, 200.0});
+        if (k % 20 != 0) continue;
+        const imuwb::Vec3 mG = x.mag_uT * 10.0;
+        w.add("MAG", {us, 0.0, mG.x(), mG.y(), mG.z(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
+        const imuwb::EulerZyx e = imuwb::eulerFromQuat(session.truth[k]);
+        w.add("ATT", {us, 0.0, e.roll_rad * deg, 0.0, e.pitch_rad * deg, 0.0,
+                      std::fmod(e.yaw_rad * deg + 360.0, 360.0), 0.0, 0.0, 3.0});
+    }
+    return w.bytes();
+}
+
+bool writeBytes(const QString& path, const imuwb::test::Bytes& bytes, std::size_t n) {
+    QFile f(path);
+    return f.open(QIODevice::WriteOnly) &&
+           f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<qint64>(n)) ==
+               static_cast<qint64>(n);
+}
+
 }  // namespace
 
 class TestCli : public QObject {
@@ -362,37 +394,15 @@ class TestCli : public QObject {
         spec.rate_hz = 200.0;
         spec.seed = 5;
         const imuwb::Session still = imuwb::sim::simulate(spec).session;
-        imuwb::test::DataflashWriter w;
-        imuwb::test::defineArduPilot4(w);
-        w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
-        w.add("PARM", {0.0, std::string("INS_ACCOFFS_X"), 0.25, 0.0});
-        w.add("PARM", {0.0, std::string("COMPASS_OFS_Y"), -112.0, 0.0});
-        w.add("PARM", {0.0, std::string("PILOT_SPEED_UP"), 250.0, 0.0});
-        w.add("PARM", {0.0, std::string("INS_GYROFFS_X"), 0.0035, 0.0});
-        w.add("PARM", {0.0, std::string("INS_GYROFFS_Y"), 0.0, 0.0});
-        for (std::size_t k = 0; k < still.samples.size(); ++k) {
-            const imuwb::ImuSample& x = still.samples[k];
-            const double us = 1e6 * (8.0 + x.t_s);
-            w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(),
-                          x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0, 35.0, 1.0,
-                          1.0, 200.0, 200.0});
-            if (k % 20 == 0) {
-                const imuwb::Vec3 mG = x.mag_uT * 10.0;
-                w.add("MAG", {us, 0.0, mG.x(), mG.y(), mG.z(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
-                const imuwb::EulerZyx e = imuwb::eulerFromQuat(still.truth[k]);
-                const double deg = 180.0 / 3.14159265358979323846;
-                w.add("ATT", {us, 0.0, e.roll_rad * deg, 0.0, e.pitch_rad * deg, 0.0,
-                              std::fmod(e.yaw_rad * deg + 360.0, 360.0), 0.0, 0.0, 3.0});
-            }
-        }
+        const imuwb::test::Bytes bytes = arduPilotLog(
+            still, {{"INS_ACCOFFS_X", 0.25},
+                    {"COMPASS_OFS_Y", -112.0},
+                    {"PILOT_SPEED_UP", 250.0},
+                    {"INS_GYROFFS_X", 0.0035},
+                    {"INS_GYROFFS_Y", 0.0}});
         QTemporaryDir dir;
         const QString log = dir.filePath("00000042.BIN");
-        {
-            QFile f(log);
-            QVERIFY(f.open(QIODevice::WriteOnly));
-            f.write(reinterpret_cast<const char*>(w.bytes().data()),
-                    static_cast<qint64>(w.bytes().size()));
-        }
+        QVERIFY(writeBytes(log, bytes, bytes.size()));
         Run r = cli({"info", log});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.out.contains("ArduPilot DataFlash log"), qPrintable(r.out));
@@ -442,12 +452,7 @@ class TestCli : public QObject {
         }
         // Cut inside a message (the power went while it was written): read, and said.
         const QString cut = dir.filePath("00000043.BIN");
-        {
-            QFile f(cut);
-            QVERIFY(f.open(QIODevice::WriteOnly));
-            f.write(reinterpret_cast<const char*>(w.bytes().data()),
-                    static_cast<qint64>(w.bytes().size() - 7));
-        }
+        QVERIFY(writeBytes(cut, bytes, bytes.size() - 7));
         r = cli({"convert", cut, "-o", dir.filePath("cut.csv")});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.err.contains("damaged") && r.err.contains("ends inside a message"),
@@ -463,6 +468,38 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("not an ArduPilot DataFlash log"), qPrintable(r.err));
         QVERIFY(!QFile::exists(dir.filePath("fake.csv")));
+    }
+
+    // A magnetometer fitted to an ArduPilot log whose MAG was logged corrected by COMPASS_OFS
+    // is a residual: neither export (MotionCal's packet) nor send-calibration may put it on a
+    // board. Refused before the port is opened, nothing written.
+    void aResidualFromALogIsNotSentToTheBoard() {
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "tumble";
+        spec.rate_hz = 100.0;
+        spec.seed = 6;
+        const imuwb::test::Bytes bytes =
+            arduPilotLog(imuwb::sim::simulate(spec).session, {{"COMPASS_OFS_X", 50.0}});
+        QTemporaryDir dir;
+        const QString log = dir.filePath("00000044.BIN");
+        QVERIFY(writeBytes(log, bytes, bytes.size()));
+        const QString profile = dir.filePath("mag.json");
+        Run r = cli({"calibrate", "mag", log, "-o", profile});
+        QVERIFY2(QFile::exists(profile), qPrintable(r.err));
+        QVERIFY2(r.err.contains("magnetometer readings were logged corrected") &&
+                     r.err.contains("COMPASS_OFS_X=50"),
+                 qPrintable(r.err));
+        r = cli({"export", profile, "--format", "motioncal", "--accept-failed", "-o",
+                 dir.filePath("p.bin")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("magnetometer was fitted to a flight log's readings"),
+                 qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir.filePath("p.bin")));
+        r = cli({"send-calibration", profile, "--port", dir.filePath("no-such-port"),
+                 "--accept-failed"});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("magnetometer was fitted to a flight log's readings"),
+                 qPrintable(r.err));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the
