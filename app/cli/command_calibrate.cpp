@@ -281,14 +281,27 @@ int runCalibrate(const ArgList& argv) {
         j["quality"]["board_stored_calibration"] = stored_json;
     }
     // The log's readings were corrected by that calibration: a fit to them is a residual (a
-    // check of the board's calibration), which export must not write as the board's own.
-    nlohmann::ordered_json corrected = nlohmann::ordered_json::object();
+    // check of the board's calibration), which export must not write as the board's own. The
+    // sections kept from the base keep their verdict; those fitted now get this run's. A
+    // session converted from a log no longer carries the log's parameters: taken as corrected.
+    nlohmann::ordered_json corrected = j["quality"].contains(io::kLogCorrectedKey) &&
+                                               j["quality"][io::kLogCorrectedKey].is_object()
+                                           ? j["quality"][io::kLogCorrectedKey]
+                                           : nlohmann::ordered_json::object();
+    const std::string* source = session.findMetadata("source");
+    const bool converted_log = stored.empty() && source &&
+                               (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
     for (const auto& [fitted_here, section] :
          {std::pair{request.magnetometer, "magnetometer"},
           std::pair{request.accelerometer, "accelerometer"},
           std::pair{request.gyroscope, "gyroscope"}}) {
         if (!fitted_here) continue;
-        const std::vector<std::string> by = flightlog::logCorrections(stored, section);
+        corrected.erase(section);
+        const std::vector<std::string> by =
+            converted_log ? std::vector<std::string>{"the stored calibration of the " + *source +
+                                                     " it was converted from, which the file "
+                                                     "does not carry"}
+                          : flightlog::logCorrections(stored, section);
         if (by.empty()) continue;
         corrected[section] = by;
         std::fprintf(stderr,
@@ -297,7 +310,10 @@ int runCalibrate(const ArgList& argv) {
                      "calibration, not the board's own; export refuses it\n",
                      input.c_str(), section, commaSeparated(by).c_str());
     }
-    if (!corrected.empty()) j["quality"][io::kLogCorrectedKey] = corrected;
+    if (corrected.empty())
+        j["quality"].erase(io::kLogCorrectedKey);
+    else
+        j["quality"][io::kLogCorrectedKey] = corrected;
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
     // file was gone).
@@ -333,8 +349,8 @@ int runCalibrate(const ArgList& argv) {
         printCalibrationRun(run);
         if (!stored.empty()) {
             std::printf(
-                "the board's own stored calibration (PX4 parameters; the log's "
-                "vehicle_magnetometer and sensor_combined are already corrected by it):\n");
+                "the board's own stored calibration (the log's sensor readings are already "
+                "corrected by it):\n");
             for (const auto& p : stored)
                 std::printf("  %-20s %s\n", p.name.c_str(),
                             parameterText(p.value, p.integer).c_str());

@@ -500,6 +500,32 @@ class TestCli : public QObject {
         QCOMPARE(r.code, 1);
         QVERIFY2(r.err.contains("magnetometer was fitted to a flight log's readings"),
                  qPrintable(r.err));
+        // The flag goes with its section: a gyro fitted on top from a raw session keeps the
+        // magnetometer's; the magnetometer fitted again from a raw session clears it.
+        const QString raw_still = dir.filePath("still.csv"), raw_tumble = dir.filePath("t.csv");
+        QCOMPARE(cli({"simulate", "--scenario", "static", "--seed", "7", "-o", raw_still}).code, 0);
+        QCOMPARE(cli({"simulate", "--scenario", "tumble", "--seed", "7", "-o", raw_tumble}).code,
+                 0);
+        QCOMPARE(cli({"calibrate", "gyro", raw_still, "-o", profile}).code, 0);
+        r = cli({"export", profile, "--format", "motioncal", "--accept-failed", "-o",
+                 dir.filePath("p.bin")});
+        QVERIFY2(r.code == 1 && r.err.contains("magnetometer was fitted to a flight log"),
+                 qPrintable(r.err));
+        r = cli({"calibrate", "mag", raw_tumble, "-o", profile});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        r = cli({"export", profile, "--format", "motioncal", "-o", dir.filePath("p.bin")});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        // Converted to a session file first, the log's parameters are gone: taken as corrected.
+        const QString converted = dir.filePath("converted.csv");
+        QCOMPARE(cli({"convert", log, "-o", converted}).code, 0);
+        const QString from_csv = dir.filePath("from_csv.json");
+        r = cli({"calibrate", "mag", converted, "-o", from_csv});
+        QVERIFY2(r.err.contains("converted from, which the file does not carry"),
+                 qPrintable(r.err));
+        r = cli({"export", from_csv, "--format", "motioncal", "--accept-failed", "-o",
+                 dir.filePath("q.bin")});
+        QCOMPARE(r.code, 1);
+        QVERIFY(!QFile::exists(dir.filePath("q.bin")));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the

@@ -223,6 +223,22 @@ TEST(Dataflash, ATypeNoFmtDefinesIsSkippedAndSaidOnce) {
         << log.problems.front().what;
     EXPECT_EQ(log.messages.at("IMU").size(), 50u);  // none dropped for the XKF1 after it
     EXPECT_EQ(dataflashSession(log).samples.size(), 50u);
+
+    // Two lost types back to back, each counted and named, and a cut message after them at
+    // the end: still said as a cut.
+    Bytes two = b;
+    for (int k = 0; k < 5; ++k) {
+        two.insert(two.end(), {0xA3, 0x95, 91, 1, 2, 3, 4, 5, 6, 7, 8, 9});
+        two.insert(two.end(), {0xA3, 0x95, 92, 9, 8, 7, 6, 5, 4, 3, 2, 1});
+    }
+    two.insert(two.end(), {0xA3, 0x95, 66, 0, 0, 0});  // an IMU message cut after 3 bytes
+    const DataflashLog lost = parseDataflash(two);
+    std::string problems;
+    for (const auto& p : lost.problems) problems += p.what + "\n";
+    EXPECT_NE(problems.find("5 messages of type 91"), std::string::npos) << problems;
+    EXPECT_NE(problems.find("5 messages of type 92"), std::string::npos) << problems;
+    EXPECT_NE(problems.find("ends inside a message"), std::string::npos) << problems;
+    EXPECT_EQ(lost.problems.size(), 4u) << problems;
 }
 
 // A bit flipped in the high bytes of one TimeUS (no checksum can catch it) put that message
@@ -380,7 +396,7 @@ TEST(Dataflash, ASimulatedFlightScoresAgainstItsAtt) {
 // declination comes from its magnetic model at the first GPS fix and is not saved: the logged
 // COMPASS_DEC can be a stale 0, and the EKF's earth field (XKF2's MN, ME of core 0) says which
 // declination the flight used.
-TEST(Dataflash, TheReferenceLosesTheDeclinationTheFlightUsed) {
+TEST(Dataflash, TheReferenceLosesTheDeclinationTheFlightUses) {
     const auto log = [](double autodec, bool with_ekf) {
         DataflashWriter w;
         defineArduPilot4(w);

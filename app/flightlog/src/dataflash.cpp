@@ -64,26 +64,39 @@ class Parser {
         const std::vector<std::uint8_t>& b = log_.bytes;
         std::size_t at = 0;
         std::optional<std::size_t> skipping_from;
+        bool cut_off = false;  // a message of a known length runs past the end
         while (at + kHeaderSize <= b.size()) {
             const bool header = b[at] == kHead1 && b[at + 1] == kHead2;
             const std::uint8_t type = b[at + 2];
             if (header && by_type_[type] < 0 && skip_length_[type] > 0) {
                 // A type whose FMT was refused: its messages are skipped by their length.
-                if (at + skip_length_[type] > b.size()) break;
+                if (at + skip_length_[type] > b.size()) {
+                    cut_off = true;
+                    break;
+                }
                 closeSkipped(skipping_from, at);
                 at += skip_length_[type];
                 continue;
             }
-            if (!header || by_type_[type] < 0) {
-                if (header && !skipping_from) undefinedType(type, at);
+            if (header && by_type_[type] < 0) {
+                // A message of a type no FMT defines: its own run of skipped bytes, counted.
+                closeSkipped(skipping_from, at);
+                undefinedType(type, at);
+                skipping_from = at;
+            } else if (!header) {
                 if (!skipping_from) skipping_from = at;
+            }
+            if (!header || by_type_[type] < 0) {
                 ++at;
                 ++log_.garbage_bytes;
                 continue;
             }
             const auto index = static_cast<std::size_t>(by_type_[type]);
             const auto length = static_cast<std::size_t>(log_.formats[index].length);
-            if (at + length > b.size()) break;  // cut off by the end
+            if (at + length > b.size()) {  // cut off by the end
+                cut_off = true;
+                break;
+            }
             closeSkipped(skipping_from, at);
             const std::size_t body = at + kHeaderSize;
             at += length;
@@ -114,7 +127,7 @@ class Parser {
         // The last message of a type no FMT defines: said with its type, no sign of a cut.
         const bool undefined_last = skipping_from && b[last_end] == kHead1 &&
                                     b[last_end + 1] == kHead2 && by_type_[b[last_end + 2]] < 0;
-        if (!blank && !undefined_last)
+        if (cut_off || (!blank && !undefined_last))
             problem(last_end, "the log ends inside a message (" +
                                   std::to_string(log_.trailing_bytes) +
                                   " bytes after the last whole message): it was cut short");
@@ -328,7 +341,8 @@ std::vector<DataflashMessageSummary> summarise(const DataflashLog& log) {
                 time = DataflashLog::field(f, "TimeMS");
                 scale = 1e-3;
             }
-            const double i = instance ? log.value(x, *instance) : 0.0;
+            double i = instance ? log.value(x, *instance) : 0.0;
+            if (!(i >= 0.0 && i < 256.0)) i = -1.0;  // no instance number (NaN: not a key)
             const double t = time ? log.value(x, *time) * scale : NAN;
             auto [it, first] = instances.try_emplace(i, 0, t, t);
             auto& [n, t0, t1] = it->second;

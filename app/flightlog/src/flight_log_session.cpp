@@ -106,7 +106,8 @@ std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
     std::vector<StoredParameter> out;
     for (const auto& [name, value] : log.parameters)
         if (name.rfind("CAL_MAG", 0) == 0 || name.rfind("CAL_ACC", 0) == 0 ||
-            name.rfind("CAL_GYRO", 0) == 0 || name.rfind("SENS_BOARD_", 0) == 0)
+            name.rfind("CAL_GYRO", 0) == 0 || name.rfind("SENS_BOARD_", 0) == 0 ||
+            name == "TC_A_ENABLE" || name == "TC_G_ENABLE" || name == "TC_M_ENABLE")
             out.push_back({name, value, log.integer_parameters.count(name) > 0});
     return out;
 }
@@ -120,33 +121,46 @@ std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stor
         double identity;
     };
     std::vector<Correction> names;
-    if (sensor == "magnetometer")
+    // And single parameters (no axis): thermal compensation on, a compass scale, motor
+    // compensation.
+    std::vector<Correction> single;
+    if (sensor == "magnetometer") {
         names = {{"CAL_MAG0_", "OFF", 0.0},    {"CAL_MAG0_", "SCALE", 1.0},
                  {"CAL_MAG0_", "ODIAG", 0.0},  {"COMPASS_OFS_", "", 0.0},
                  {"COMPASS_DIA_", "", 1.0},    {"COMPASS_ODI_", "", 0.0}};
-    else if (sensor == "accelerometer")
+        single = {{"COMPASS_SCALE", "", 1.0}, {"COMPASS_MOTCT", "", 0.0}, {"TC_M_ENABLE", "", 0.0}};
+    } else if (sensor == "accelerometer") {
         names = {{"CAL_ACC0_", "OFF", 0.0},
                  {"CAL_ACC0_", "SCALE", 1.0},
                  {"INS_ACCOFFS_", "", 0.0},
                  {"INS_ACCSCAL_", "", 1.0}};
-    else if (sensor == "gyroscope")
+        single = {{"INS_TCAL1_ENABLE", "", 0.0}, {"TC_A_ENABLE", "", 0.0}};
+    } else if (sensor == "gyroscope") {
         names = {{"CAL_GYRO0_", "OFF", 0.0}, {"INS_GYROFFS_", "", 0.0}};
+        single = {{"INS_TCAL1_ENABLE", "", 0.0}, {"TC_G_ENABLE", "", 0.0}};
+    }
     std::vector<std::string> out;
-    for (const Correction& c : names)
+    for (const Correction& c : single) names.push_back({c.before, "", c.identity});
+    for (std::size_t n = 0; n < names.size(); ++n) {
+        const Correction& c = names[n];
+        const bool per_axis = n + single.size() < names.size();
         for (const char axis : {'X', 'Y', 'Z'}) {
-            const std::string name = std::string(c.before) + axis + c.after;
+            if (!per_axis && axis != 'X') break;
+            const std::string name =
+                per_axis ? std::string(c.before) + axis + c.after : std::string(c.before);
             const auto it = std::find_if(stored.begin(), stored.end(),
                                          [&](const StoredParameter& p) { return p.name == name; });
             if (it == stored.end()) continue;
-            // ArduPilot keeps an unset COMPASS_DIA_* at 0 and reads it as 1.
+            // ArduPilot keeps an unset COMPASS_DIA_* (and COMPASS_SCALE) at 0 and reads it as 1.
             const bool unset_scale = c.identity == 1.0 && it->value == 0.0 &&
-                                     name.rfind("COMPASS_DIA_", 0) == 0;
+                                     name.rfind("COMPASS_", 0) == 0;
             if (std::abs(it->value - c.identity) > 1e-6 && !unset_scale) {
                 char text[96];
                 std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), it->value);
                 out.push_back(text);
             }
         }
+    }
     return out;
 }
 

@@ -92,7 +92,8 @@ void sessionFromSeries(const LogSeries& in, Session& s, FlightLogReport& r) {
     if (imu.out_of_order > 0)
         r.notes.push_back(std::to_string(imu.out_of_order) +
                           (imu.out_of_order == 1 ? " IMU message" : " IMU messages") +
-                          " out of time order dropped (a time not after the one before)");
+                          " out of time order dropped (a time stamp not after the one before, or "
+                          "far ahead of both its neighbours)");
     if (not_readings > 0)
         r.notes.push_back(std::to_string(not_readings) +
                           " IMU samples dropped: a value not finite or beyond any sensor's range");

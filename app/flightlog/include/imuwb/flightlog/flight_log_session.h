@@ -58,8 +58,9 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report = null
 
 // The stored calibration that corrects the readings a log holds of one sensor ("magnetometer",
 // "accelerometer", "gyroscope"), as "NAME=value" for each parameter that is not the identity
-// (an offset not 0, a scale not 1, an off-diagonal not 0): PX4's CAL_MAG0_* / CAL_ACC0_* /
-// CAL_GYRO0_*, ArduPilot's COMPASS_OFS/DIA/ODI_*, INS_ACCOFFS/ACCSCAL_*, INS_GYROFFS_*. Both
+// (an offset not 0, a scale not 1, an off-diagonal not 0, a compensation switched on): PX4's
+// CAL_MAG0_* / CAL_ACC0_* / CAL_GYRO0_* and TC_M/A/G_ENABLE, ArduPilot's COMPASS_OFS/DIA/ODI_*,
+// COMPASS_SCALE, COMPASS_MOTCT, INS_ACCOFFS/ACCSCAL_*, INS_GYROFFS_*, INS_TCAL1_ENABLE. Both
 // autopilots log their sensors corrected (vehicle_magnetometer, sensor_combined; IMU, MAG): a
 // fit to such readings is what is left on top of these, not the board's calibration.
 std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
