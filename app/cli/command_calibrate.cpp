@@ -291,6 +291,10 @@ int runCalibrate(const ArgList& argv) {
     const std::string* source = session.findMetadata("source");
     const bool converted_log = stored.empty() && source &&
                                (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
+    // An autopilot sends its IMU messages corrected too (ArduPilot's RAW_IMU, PX4's
+    // HIGHRES_IMU); a telemetry log does not carry its parameters.
+    const bool telemetry_log =
+        stored.empty() && source && source->rfind("MAVLink telemetry log", 0) == 0;
     for (const auto& [fitted_here, section] :
          {std::pair{request.magnetometer, "magnetometer"},
           std::pair{request.accelerometer, "accelerometer"},
@@ -298,10 +302,13 @@ int runCalibrate(const ArgList& argv) {
         if (!fitted_here) continue;
         corrected.erase(section);
         const std::vector<std::string> by =
-            converted_log ? std::vector<std::string>{"the stored calibration of the " + *source +
-                                                     " it was converted from, which the file "
-                                                     "does not carry"}
-                          : flightlog::logCorrections(stored, section);
+            converted_log
+                ? std::vector<std::string>{"the stored calibration of the " + *source +
+                                           " it was converted from, which the file does not "
+                                           "carry"}
+            : telemetry_log ? std::vector<std::string>{"the autopilot's stored calibration, which "
+                                                       "a telemetry log does not carry"}
+                            : flightlog::logCorrections(stored, section);
         if (by.empty()) continue;
         corrected[section] = by;
         std::fprintf(stderr,

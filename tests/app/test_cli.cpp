@@ -13,6 +13,7 @@
 #include "cli_run.h"
 #include "dataflash_writer.h"
 #include "imuwb/frames.h"
+#include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
 
 using imuwb::test_support::cli;
@@ -526,6 +527,36 @@ class TestCli : public QObject {
                  dir.filePath("q.bin")});
         QCOMPARE(r.code, 1);
         QVERIFY(!QFile::exists(dir.filePath("q.bin")));
+        // A MAVLink telemetry log: the autopilot sent its IMU corrected, and the log holds no
+        // parameters to say by what.
+        imuwb::sim::SimulationSpec tumble;
+        tumble.scenario = "tumble";
+        tumble.seed = 8;
+        QByteArray tlog;
+        std::uint32_t sequence = 0;
+        for (const imuwb::ImuSample& x : imuwb::sim::simulate(tumble).session.samples) {
+            imuwb::protocol::WireSample wire;
+            wire.sample = x;
+            wire.sequence = sequence++;
+            const auto us = static_cast<std::uint64_t>(1.7e15 + x.t_s * 1e6);
+            for (int i = 7; i >= 0; --i) tlog.append(static_cast<char>(us >> (8 * i)));
+            const auto frame = imuwb::protocol::encodeSample("mavlink", wire);
+            tlog.append(reinterpret_cast<const char*>(frame.data()),
+                        static_cast<qsizetype>(frame.size()));
+        }
+        const QString tlog_path = dir.filePath("flight.tlog");
+        {
+            QFile f(tlog_path);
+            QVERIFY(f.open(QIODevice::WriteOnly) && f.write(tlog) == tlog.size());
+        }
+        const QString from_tlog = dir.filePath("from_tlog.json");
+        r = cli({"calibrate", "mag", tlog_path, "-o", from_tlog});
+        QVERIFY2(QFile::exists(from_tlog), qPrintable(r.err));
+        QVERIFY2(r.err.contains("which a telemetry log does not carry"), qPrintable(r.err));
+        r = cli({"export", from_tlog, "--format", "ardupilot", "--accept-failed", "-o",
+                 dir.filePath("t.param")});
+        QCOMPARE(r.code, 1);
+        QVERIFY(!QFile::exists(dir.filePath("t.param")));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the
