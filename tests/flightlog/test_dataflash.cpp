@@ -254,6 +254,15 @@ TEST(Dataflash, OneWildTimestampCostsOneSample) {
     std::string notes;
     for (const std::string& n : report.notes) notes += n + "\n";
     EXPECT_NE(notes.find("1 IMU message out of time order dropped"), std::string::npos) << notes;
+    // The first and the last sample's time wild: add() keeps them (nothing after or before
+    // says so); the ends are dropped as well, and the span is the flight's.
+    Bytes ends = turningCopter(1.0);
+    const DataflashLog whole = parseDataflash(ends);
+    ends[whole.messages.at("IMU").front().body + 5] ^= 0x40;
+    ends[whole.messages.at("IMU")[798].body + 5] ^= 0x40;  // instance 0's last
+    const Session trimmed = dataflashSession(parseDataflash(ends));
+    EXPECT_EQ(trimmed.samples.size(), 398u);
+    EXPECT_NEAR(trimmed.samples.back().t_s, 397 / 400.0, 1e-9);
 }
 
 // A type defined again with another layout (a log appended to after a firmware update): the

@@ -178,6 +178,7 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
                                                                    : ""));
     }
     in.imu = std::move(*imu_series);
+    in.imu.dropWildEnds();
     {
         const double span = in.imu.t_s.back() - in.imu.t_s.front();
         char note[240];

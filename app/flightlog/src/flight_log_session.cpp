@@ -53,6 +53,7 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     }());
     if (!imu) throw UlogError("no sensor_combined data (gyro_rad, accelerometer_m_s2) in the log");
     in.imu = std::move(*imu);
+    in.imu.dropWildEnds();
     constexpr double kUtPerGauss = 100.0;
     in.mag_uT = readSeries(log, "vehicle_magnetometer", indexed("magnetometer_ga", 3), kUtPerGauss);
     if (in.mag_uT) {

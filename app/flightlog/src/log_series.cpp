@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "log_series.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -34,7 +35,9 @@ void Series::add(double t, std::vector<double> v) {
     }
     if (!t_s.empty() && t <= t_s.back()) {
         ++out_of_order;
-        if (t < t_s.back() && t_s.size() >= 2 && t > t_s[t_s.size() - 2]) {
+        // (The first sample has no one before it: taken as the odd one out, and a first time
+        // wild the other way is dropWildEnds()'s.)
+        if (t < t_s.back() && (t_s.size() == 1 || t > t_s[t_s.size() - 2])) {
             t_s.back() = t;
             values.back() = std::move(v);
         }
@@ -42,6 +45,25 @@ void Series::add(double t, std::vector<double> v) {
     }
     t_s.push_back(t);
     values.push_back(std::move(v));
+}
+
+void Series::dropWildEnds() {
+    constexpr double kMinWildGap_s = 3600.0, kMinWildSteps = 1000.0;
+    if (t_s.size() < 4) return;
+    std::vector<double> steps(t_s.size() - 1);
+    for (std::size_t k = 0; k + 1 < t_s.size(); ++k) steps[k] = t_s[k + 1] - t_s[k];
+    std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+    const double limit = std::max(kMinWildGap_s, kMinWildSteps * steps[steps.size() / 2]);
+    if (t_s[t_s.size() - 1] - t_s[t_s.size() - 2] > limit) {
+        t_s.pop_back();
+        values.pop_back();
+        ++out_of_order;
+    }
+    if (t_s[1] - t_s[0] > limit) {
+        t_s.erase(t_s.begin());
+        values.erase(values.begin());
+        ++out_of_order;
+    }
 }
 
 void sessionFromSeries(const LogSeries& in, Session& s, FlightLogReport& r) {

@@ -19,10 +19,14 @@ struct Series {
     std::vector<std::vector<double>> values;  // per sample
     std::size_t out_of_order = 0;  // samples dropped by add()
     // A sample not after the last one is dropped: the series stays monotonic. When it is
-    // before the last but after the one before that, the last was the odd one out (a time far
-    // ahead: no checksum catches a flipped bit in a timestamp) and this takes its place;
-    // otherwise one wild time would drop everything after it.
+    // before the last but after the one before that (or the last is the first), the last was
+    // the odd one out (a time far ahead: no checksum catches a flipped bit in a timestamp) and
+    // this takes its place; otherwise one wild time would drop everything after it.
     void add(double t, std::vector<double> v);
+    // add() cannot tell a wild first or last time stamp: either is dropped here when its gap to
+    // the next (the one before) is over an hour and a thousand median steps (a flipped high
+    // bit of a time in microseconds; no log's dropout is that long), and counted.
+    void dropWildEnds();
 };
 
 struct LogSeries {
