@@ -162,6 +162,67 @@ void printKept(const std::vector<std::string>& kept, const BaseProfile& base) {
         std::printf("kept from %s: %s\n", base.path->c_str(), commaSeparated(kept).c_str());
 }
 
+// A PX4 or ArduPilot log carries the board's own calibration (read again from the file: the
+// session does not keep it).
+std::vector<flightlog::StoredParameter> storedCalibration(const std::string& input) {
+    if (const std::string ext = io::lowerExtension(input); ext == ".ulg")
+        return flightlog::calibrationParameters(flightlog::readUlog(input));
+    else if (ext == ".bin")
+        return flightlog::calibrationParameters(flightlog::readDataflash(input));
+    return {};
+}
+
+// The log's readings were corrected by that calibration: a fit to them is a residual (a check
+// of the board's calibration), which export must not write as the board's own. The sections
+// kept from the base keep their verdict; those fitted now (`fitted`: whether, and the section)
+// get this run's. A session converted from a log no longer carries the log's parameters, and a
+// telemetry log never did: taken as corrected. The thermal curves correct the gyro's bias and
+// the accelerometer's: by both sensors' parameters.
+void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const Session& session,
+                      const std::vector<flightlog::StoredParameter>& stored,
+                      const std::vector<std::pair<bool, const char*>>& fitted) {
+    nlohmann::ordered_json corrected = j["quality"].contains(io::kLogCorrectedKey) &&
+                                               j["quality"][io::kLogCorrectedKey].is_object()
+                                           ? j["quality"][io::kLogCorrectedKey]
+                                           : nlohmann::ordered_json::object();
+    const std::string* source = session.findMetadata("source");
+    const bool converted_log = stored.empty() && source &&
+                               (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
+    // An autopilot sends its IMU messages corrected too (ArduPilot's RAW_IMU, PX4's
+    // HIGHRES_IMU); a telemetry log does not carry its parameters.
+    const bool telemetry_log =
+        stored.empty() && source && source->rfind("MAVLink telemetry log", 0) == 0;
+    for (const auto& [fitted_here, section] : fitted) {
+        if (!fitted_here) continue;
+        corrected.erase(section);
+        std::vector<std::string> by;
+        if (converted_log)
+            by = {"the stored calibration of the " + *source +
+                  " it was converted from, which the file does not carry"};
+        else if (telemetry_log)
+            by = {"the autopilot's stored calibration, which a telemetry log does not carry"};
+        else if (std::string(section) == "thermal")
+            for (const char* sensor : {"gyroscope", "accelerometer"})
+                for (std::string& p : flightlog::logCorrections(stored, sensor))
+                    by.push_back(std::move(p));
+        else
+            by = flightlog::logCorrections(stored, section);
+        if (by.empty()) continue;
+        corrected[section] = by;
+        std::fprintf(stderr,
+                     "warning: %s: its %s readings were logged corrected by the board's stored "
+                     "calibration (%s): this fit is what is left on top of it, a check of that "
+                     "calibration, not the board's own; export refuses it\n",
+                     input.c_str(),
+                     std::string(section) == "thermal" ? "gyroscope and accelerometer" : section,
+                     commaSeparated(by).c_str());
+    }
+    if (corrected.empty())
+        j["quality"].erase(io::kLogCorrectedKey);
+    else
+        j["quality"][io::kLogCorrectedKey] = corrected;
+}
+
 // `calibrate thermal`: a still board warming through 10 K or more (thermal_fit.h); the base
 // profile's sections are kept and the thermal section is added.
 int calibrateThermal(const Args& args, const std::string& input, const std::string& out,
@@ -191,6 +252,7 @@ int calibrateThermal(const Args& args, const std::string& input, const std::stri
     Sections fitted;
     fitted.thermal = true;
     const std::vector<std::string> kept = recordSections(j, fitted, base);
+    markLogResiduals(j, input, session, storedCalibration(input), {{true, "thermal"}});
     io::writeCalibrationJson(j, out);
     if (args.flag("json")) {
         std::printf(
@@ -263,11 +325,7 @@ int runCalibrate(const ArgList& argv) {
     const std::vector<std::string> kept = recordSections(j, fitted, base);
     // A PX4 or ArduPilot log carries the board's own calibration: kept next to the
     // workbench's fit.
-    std::vector<flightlog::StoredParameter> stored;
-    if (const std::string ext = io::lowerExtension(input); ext == ".ulg")
-        stored = flightlog::calibrationParameters(flightlog::readUlog(input));
-    else if (ext == ".bin")
-        stored = flightlog::calibrationParameters(flightlog::readDataflash(input));
+    const std::vector<flightlog::StoredParameter> stored = storedCalibration(input);
     if (!stored.empty()) {
         nlohmann::ordered_json stored_json = nlohmann::ordered_json::object();
         // Each in the log's own type: an int32 device id as 1310988, not 1310988.0; a float
@@ -280,47 +338,10 @@ int runCalibrate(const ArgList& argv) {
         }
         j["quality"]["board_stored_calibration"] = stored_json;
     }
-    // The log's readings were corrected by that calibration: a fit to them is a residual (a
-    // check of the board's calibration), which export must not write as the board's own. The
-    // sections kept from the base keep their verdict; those fitted now get this run's. A
-    // session converted from a log no longer carries the log's parameters: taken as corrected.
-    nlohmann::ordered_json corrected = j["quality"].contains(io::kLogCorrectedKey) &&
-                                               j["quality"][io::kLogCorrectedKey].is_object()
-                                           ? j["quality"][io::kLogCorrectedKey]
-                                           : nlohmann::ordered_json::object();
-    const std::string* source = session.findMetadata("source");
-    const bool converted_log = stored.empty() && source &&
-                               (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
-    // An autopilot sends its IMU messages corrected too (ArduPilot's RAW_IMU, PX4's
-    // HIGHRES_IMU); a telemetry log does not carry its parameters.
-    const bool telemetry_log =
-        stored.empty() && source && source->rfind("MAVLink telemetry log", 0) == 0;
-    for (const auto& [fitted_here, section] :
-         {std::pair{request.magnetometer, "magnetometer"},
-          std::pair{request.accelerometer, "accelerometer"},
-          std::pair{request.gyroscope, "gyroscope"}}) {
-        if (!fitted_here) continue;
-        corrected.erase(section);
-        const std::vector<std::string> by =
-            converted_log
-                ? std::vector<std::string>{"the stored calibration of the " + *source +
-                                           " it was converted from, which the file does not "
-                                           "carry"}
-            : telemetry_log ? std::vector<std::string>{"the autopilot's stored calibration, which "
-                                                       "a telemetry log does not carry"}
-                            : flightlog::logCorrections(stored, section);
-        if (by.empty()) continue;
-        corrected[section] = by;
-        std::fprintf(stderr,
-                     "warning: %s: its %s readings were logged corrected by the board's stored "
-                     "calibration (%s): this fit is what is left on top of it, a check of that "
-                     "calibration, not the board's own; export refuses it\n",
-                     input.c_str(), section, commaSeparated(by).c_str());
-    }
-    if (corrected.empty())
-        j["quality"].erase(io::kLogCorrectedKey);
-    else
-        j["quality"][io::kLogCorrectedKey] = corrected;
+    markLogResiduals(j, input, session, stored,
+                     {{request.magnetometer, "magnetometer"},
+                      {request.accelerometer, "accelerometer"},
+                      {request.gyroscope, "gyroscope"}});
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
     // file was gone).

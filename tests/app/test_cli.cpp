@@ -55,8 +55,8 @@ imuwb::test::Bytes arduPilotLog(const imuwb::Session& session,
         const imuwb::ImuSample& x = session.samples[k];
         const double us = 1e6 * (8.0 + x.t_s);
         w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(),
-                      x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0, 35.0, 1.0, 1.0,
-                      200.0, 200.0});
+                      x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0,
+                      x.hasTemperature() ? x.temp_C : 35.0, 1.0, 1.0, 200.0, 200.0});
         if (k % 20 != 0) continue;
         const imuwb::Vec3 mG = x.mag_uT * 10.0;
         w.add("MAG", {us, 0.0, mG.x(), mG.y(), mG.z(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
@@ -557,6 +557,26 @@ class TestCli : public QObject {
                  dir.filePath("t.param")});
         QCOMPARE(r.code, 1);
         QVERIFY(!QFile::exists(dir.filePath("t.param")));
+        // The thermal curves from a log whose IMU ArduPilot corrected by INS_GYROFFS: written
+        // to the board they would take the offsets' place.
+        imuwb::sim::SimulationSpec soak;
+        soak.scenario = "thermal-soak";
+        soak.seed = 9;
+        const imuwb::test::Bytes soaked =
+            arduPilotLog(imuwb::sim::simulate(soak).session, {{"INS_GYROFFS_Z", -0.004}});
+        const QString soak_log = dir.filePath("00000045.BIN");
+        QVERIFY(writeBytes(soak_log, soaked, soaked.size()));
+        const QString thermal = dir.filePath("thermal.json");
+        r = cli({"calibrate", "thermal", soak_log, "-o", thermal});
+        QVERIFY2(r.code == 0, qPrintable(r.err));
+        QVERIFY2(r.err.contains("its gyroscope and accelerometer readings were logged corrected") &&
+                     r.err.contains("INS_GYROFFS_Z=-0.004"),
+                 qPrintable(r.err));
+        r = cli({"export", thermal, "--format", "px4", "-o", dir.filePath("tc.params")});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("its thermal section was fitted to a flight log's readings"),
+                 qPrintable(r.err));
+        QVERIFY(!QFile::exists(dir.filePath("tc.params")));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the
