@@ -186,8 +186,8 @@ void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const
                                            ? j["quality"][io::kLogCorrectedKey]
                                            : nlohmann::ordered_json::object();
     const std::string* source = session.findMetadata("source");
-    const bool converted_log = stored.empty() && source &&
-                               (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
+    const bool converted_log =
+        stored.empty() && source && (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
     // An autopilot sends its IMU messages corrected too (ArduPilot's RAW_IMU, PX4's
     // HIGHRES_IMU); a telemetry log does not carry its parameters.
     const bool telemetry_log =

@@ -33,11 +33,12 @@ int dataflashInfo(const std::string& path) {
     std::printf("  %-8s %9s %9s %9s\n", "message", "count", "instances", "rate_hz");
     for (const flightlog::DataflashMessageSummary& m : flightlog::summarise(log))
         std::printf("  %-8s %9zu %9zu %9.1f\n", m.name.c_str(), m.count, m.instances, m.rate_hz);
-    std::printf("  %zu parameters, %zu formats, %llu bytes skipped between messages, %llu after "
-                "the last\n",
-                log.parameters.size(), log.formats.size(),
-                static_cast<unsigned long long>(log.garbage_bytes),
-                static_cast<unsigned long long>(log.trailing_bytes));
+    std::printf(
+        "  %zu parameters, %zu formats, %llu bytes skipped between messages, %llu after "
+        "the last\n",
+        log.parameters.size(), log.formats.size(),
+        static_cast<unsigned long long>(log.garbage_bytes),
+        static_cast<unsigned long long>(log.trailing_bytes));
     printStoredCalibration(flightlog::calibrationParameters(log));
     for (const auto& p : log.problems)
         std::printf("  damage at byte %zu: %s\n", p.offset, p.what.c_str());

@@ -49,13 +49,14 @@ imuwb::test::Bytes arduPilotLog(const imuwb::Session& session,
     imuwb::test::DataflashWriter w;
     imuwb::test::defineArduPilot4(w);
     w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
-    for (const auto& [name, value] : parameters) w.add("PARM", {0.0, std::string(name), value, 0.0});
+    for (const auto& [name, value] : parameters)
+        w.add("PARM", {0.0, std::string(name), value, 0.0});
     const double deg = 180.0 / 3.14159265358979323846;
     for (std::size_t k = 0; k < session.samples.size(); ++k) {
         const imuwb::ImuSample& x = session.samples[k];
         const double us = 1e6 * (8.0 + x.t_s);
-        w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(),
-                      x.acc_mps2.x(), x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0,
+        w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(), x.acc_mps2.x(),
+                      x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0,
                       x.hasTemperature() ? x.temp_C : 35.0, 1.0, 1.0, 200.0, 200.0});
         if (k % 20 != 0) continue;
         const imuwb::Vec3 mG = x.mag_uT * 10.0;
@@ -65,6 +66,16 @@ imuwb::test::Bytes arduPilotLog(const imuwb::Session& session,
                       std::fmod(e.yaw_rad * deg + 360.0, 360.0), 0.0, 0.0, 3.0});
     }
     return w.bytes();
+}
+
+// `export PROFILE --format FORMAT --accept-failed -o OUT` refuses (exit 1), saying `why`, and
+// writes nothing: the gate flag does not take a residual fitted to a log.
+void expectExportRefused(const QString& profile, const char* format, const QString& out,
+                         const char* why) {
+    const Run r = cli({"export", profile, "--format", format, "--accept-failed", "-o", out});
+    QCOMPARE(r.code, 1);
+    QVERIFY2(r.err.contains(why), qPrintable(r.err));
+    QVERIFY(!QFile::exists(out));
 }
 
 bool writeBytes(const QString& path, const imuwb::test::Bytes& bytes, std::size_t n) {
@@ -395,12 +406,11 @@ class TestCli : public QObject {
         spec.rate_hz = 200.0;
         spec.seed = 5;
         const imuwb::Session still = imuwb::sim::simulate(spec).session;
-        const imuwb::test::Bytes bytes = arduPilotLog(
-            still, {{"INS_ACCOFFS_X", 0.25},
-                    {"COMPASS_OFS_Y", -112.0},
-                    {"PILOT_SPEED_UP", 250.0},
-                    {"INS_GYROFFS_X", 0.0035},
-                    {"INS_GYROFFS_Y", 0.0}});
+        const imuwb::test::Bytes bytes = arduPilotLog(still, {{"INS_ACCOFFS_X", 0.25},
+                                                              {"COMPASS_OFS_Y", -112.0},
+                                                              {"PILOT_SPEED_UP", 250.0},
+                                                              {"INS_GYROFFS_X", 0.0035},
+                                                              {"INS_GYROFFS_Y", 0.0}});
         QTemporaryDir dir;
         const QString log = dir.filePath("00000042.BIN");
         QVERIFY(writeBytes(log, bytes, bytes.size()));
@@ -408,8 +418,10 @@ class TestCli : public QObject {
         QVERIFY2(r.code == 0, qPrintable(r.err));
         QVERIFY2(r.out.contains("ArduPilot DataFlash log"), qPrintable(r.out));
         QVERIFY2(r.out.contains("ArduCopter V4.5.7"), qPrintable(r.out));
-        QVERIFY2(QRegularExpression("IMU +\\d+ +1 +200\\.0\n").match(r.out).hasMatch(), qPrintable(r.out));
-        QVERIFY2(QRegularExpression("INS_ACCOFFS_X +0\\.25\n").match(r.out).hasMatch(), qPrintable(r.out));
+        QVERIFY2(QRegularExpression("IMU +\\d+ +1 +200\\.0\n").match(r.out).hasMatch(),
+                 qPrintable(r.out));
+        QVERIFY2(QRegularExpression("INS_ACCOFFS_X +0\\.25\n").match(r.out).hasMatch(),
+                 qPrintable(r.out));
         QVERIFY2(!r.out.contains("PILOT_SPEED_UP"), qPrintable(r.out));
         QVERIFY2(r.out.contains("as a session"), qPrintable(r.out));
         r = cli({"evaluate", log, "--filter", "robust", "--json"});
@@ -490,12 +502,9 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("magnetometer readings were logged corrected") &&
                      r.err.contains("COMPASS_OFS_X=50"),
                  qPrintable(r.err));
-        r = cli({"export", profile, "--format", "motioncal", "--accept-failed", "-o",
-                 dir.filePath("p.bin")});
-        QCOMPARE(r.code, 1);
-        QVERIFY2(r.err.contains("magnetometer was fitted to a flight log's readings"),
-                 qPrintable(r.err));
-        QVERIFY(!QFile::exists(dir.filePath("p.bin")));
+        expectExportRefused(profile, "motioncal", dir.filePath("p.bin"),
+                            "magnetometer was fitted to a flight log's readings");
+        if (QTest::currentTestFailed()) return;
         r = cli({"send-calibration", profile, "--port", dir.filePath("no-such-port"),
                  "--accept-failed"});
         QCOMPARE(r.code, 1);
@@ -508,10 +517,9 @@ class TestCli : public QObject {
         QCOMPARE(cli({"simulate", "--scenario", "tumble", "--seed", "7", "-o", raw_tumble}).code,
                  0);
         QCOMPARE(cli({"calibrate", "gyro", raw_still, "-o", profile}).code, 0);
-        r = cli({"export", profile, "--format", "motioncal", "--accept-failed", "-o",
-                 dir.filePath("p.bin")});
-        QVERIFY2(r.code == 1 && r.err.contains("magnetometer was fitted to a flight log"),
-                 qPrintable(r.err));
+        expectExportRefused(profile, "motioncal", dir.filePath("p.bin"),
+                            "magnetometer was fitted to a flight log");
+        if (QTest::currentTestFailed()) return;
         r = cli({"calibrate", "mag", raw_tumble, "-o", profile});
         QVERIFY2(r.code == 0, qPrintable(r.err));
         r = cli({"export", profile, "--format", "motioncal", "-o", dir.filePath("p.bin")});
@@ -523,10 +531,9 @@ class TestCli : public QObject {
         r = cli({"calibrate", "mag", converted, "-o", from_csv});
         QVERIFY2(r.err.contains("converted from, which the file does not carry"),
                  qPrintable(r.err));
-        r = cli({"export", from_csv, "--format", "motioncal", "--accept-failed", "-o",
-                 dir.filePath("q.bin")});
-        QCOMPARE(r.code, 1);
-        QVERIFY(!QFile::exists(dir.filePath("q.bin")));
+        expectExportRefused(from_csv, "motioncal", dir.filePath("q.bin"),
+                            "was fitted to a flight log's readings");
+        if (QTest::currentTestFailed()) return;
         // A MAVLink telemetry log: the autopilot sent its IMU corrected, and the log holds no
         // parameters to say by what.
         imuwb::sim::SimulationSpec tumble;
@@ -553,10 +560,9 @@ class TestCli : public QObject {
         r = cli({"calibrate", "mag", tlog_path, "-o", from_tlog});
         QVERIFY2(QFile::exists(from_tlog), qPrintable(r.err));
         QVERIFY2(r.err.contains("which a telemetry log does not carry"), qPrintable(r.err));
-        r = cli({"export", from_tlog, "--format", "ardupilot", "--accept-failed", "-o",
-                 dir.filePath("t.param")});
-        QCOMPARE(r.code, 1);
-        QVERIFY(!QFile::exists(dir.filePath("t.param")));
+        expectExportRefused(from_tlog, "ardupilot", dir.filePath("t.param"),
+                            "was fitted to a flight log's readings");
+        if (QTest::currentTestFailed()) return;
         // The thermal curves from a log whose IMU ArduPilot corrected by INS_GYROFFS: written
         // to the board they would take the offsets' place.
         imuwb::sim::SimulationSpec soak;
@@ -572,11 +578,8 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("its gyroscope and accelerometer readings were logged corrected") &&
                      r.err.contains("INS_GYROFFS_Z=-0.004"),
                  qPrintable(r.err));
-        r = cli({"export", thermal, "--format", "px4", "-o", dir.filePath("tc.params")});
-        QCOMPARE(r.code, 1);
-        QVERIFY2(r.err.contains("its thermal section was fitted to a flight log's readings"),
-                 qPrintable(r.err));
-        QVERIFY(!QFile::exists(dir.filePath("tc.params")));
+        expectExportRefused(thermal, "px4", dir.filePath("tc.params"),
+                            "its thermal section was fitted to a flight log's readings");
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the

@@ -10,13 +10,13 @@
 #include <cstring>
 #include <numbers>
 
+#include "dataflash_writer.h"
 #include "imuwb/evaluation.h"
 #include "imuwb/filter_factory.h"
 #include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/frames.h"
 #include "imuwb/orientation_error.h"
 #include "imuwb/sim/simulator.h"
-#include "dataflash_writer.h"
 
 using namespace imuwb;
 using namespace imuwb::flightlog;
@@ -35,8 +35,8 @@ void imu(DataflashWriter& w, double t_s, int instance, const Vec3& gyro, const V
 }
 
 void mag(DataflashWriter& w, double t_s, int instance, const Vec3& field_mG) {
-    w.add("MAG", {t_s * 1e6, double(instance), field_mG.x(), field_mG.y(), field_mG.z(), 10.0,
-                  -5.0, 3.0, 0.0, 0.0, 0.0, 1.0, t_s * 1e6});
+    w.add("MAG", {t_s * 1e6, double(instance), field_mG.x(), field_mG.y(), field_mG.z(), 10.0, -5.0,
+                  3.0, 0.0, 0.0, 0.0, 1.0, t_s * 1e6});
 }
 
 // ATT's yaw is 0..360 (a uint16 of centidegrees).
@@ -101,9 +101,8 @@ TEST(Dataflash, AnArduCopterLogBecomesASession) {
     ASSERT_EQ(s.reference.size(), s.samples.size());
     const std::size_t k = 220;  // between two ATT messages
     const double t = s.samples[k].t_s;
-    const Quat expected =
-        Quat(Eigen::AngleAxisd(-0.2, Vec3::UnitZ())) *
-        quatFromEuler({10.0 * kDeg, -2.0 * kDeg, (100.0 + 30.0 * t) * kDeg});
+    const Quat expected = Quat(Eigen::AngleAxisd(-0.2, Vec3::UnitZ())) *
+                          quatFromEuler({10.0 * kDeg, -2.0 * kDeg, (100.0 + 30.0 * t) * kDeg});
     EXPECT_LT(orientationError(s.reference[k], expected).total_rad, 0.02 * kDeg);
     EXPECT_NE(s.findMetadata("import")->find("COMPASS_DEC"), std::string::npos);
     EXPECT_NE(s.findMetadata("import")->find("instance 0 of 2"), std::string::npos);
@@ -182,12 +181,12 @@ TEST(Dataflash, AttAsAutopilotsWriteIt) {
     const std::string columns = "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF";
     for (std::size_t i = 0; i < 16; ++i) b.push_back(i < format.size() ? format[i] : 0);
     for (std::size_t i = 0; i < 64; ++i) b.push_back(i < columns.size() ? columns[i] : 0);
-    const Bytes att = {0xA3, 0x95, 68,
-                       0x40, 0x42, 0x0F, 0x00, 0x00, 0x00, 0x00, 0x00,  // TimeUS 1 000 000
-                       0x00, 0x00, 0xE8, 0x03,                          // DesRoll 0, Roll 1000
-                       0x00, 0x00, 0x06, 0xFF,                          // DesPitch 0, Pitch -250
-                       0x00, 0x00, 0xD1, 0x88,                          // DesYaw 0, Yaw 35025
-                       0x00, 0x00, 0x00, 0x00, 0x03};                   // ErrRP, ErrYaw, AEKF
+    const Bytes att = {0xA3, 0x95, 68,   0x40, 0x42, 0x0F,
+                       0x00, 0x00, 0x00, 0x00, 0x00,   // TimeUS 1 000 000
+                       0x00, 0x00, 0xE8, 0x03,         // DesRoll 0, Roll 1000
+                       0x00, 0x00, 0x06, 0xFF,         // DesPitch 0, Pitch -250
+                       0x00, 0x00, 0xD1, 0x88,         // DesYaw 0, Yaw 35025
+                       0x00, 0x00, 0x00, 0x00, 0x03};  // ErrRP, ErrYaw, AEKF
     b.insert(b.end(), att.begin(), att.end());
     const DataflashLog log = parseDataflash(b);
     ASSERT_EQ(log.messages.at("ATT").size(), 1u);
@@ -247,7 +246,7 @@ TEST(Dataflash, OneWildTimestampCostsOneSample) {
     Bytes b = turningCopter(1.0);
     const DataflashLog clean = parseDataflash(b);
     const DataflashLog::Message& m = clean.messages.at("IMU")[100];  // instance 0, sample 50
-    b[m.body + 5] ^= 0x40;  // TimeUS += 2^46 us
+    b[m.body + 5] ^= 0x40;                                           // TimeUS += 2^46 us
     FlightLogReport report;
     const Session s = dataflashSession(parseDataflash(b), &report);
     EXPECT_EQ(s.samples.size(), 399u);
@@ -273,8 +272,7 @@ TEST(Dataflash, ATypeDefinedAgainIsReadByEachDefinition) {
     for (int k = 0; k < 20; ++k)
         imu(w, 1.0 + k / 100.0, 0, Vec3(0.0, 0.0, 0.1), Vec3(0.0, 0.0, -9.8), 30.0);
     w.fmt(66, "IMU", "QBffffff", "TimeUS,I,GyrX,GyrY,GyrZ,AccX,AccY,AccZ");
-    for (int k = 20; k < 40; ++k)
-        w.add("IMU", {1e6 + k * 1e4, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, -9.8});
+    for (int k = 20; k < 40; ++k) w.add("IMU", {1e6 + k * 1e4, 0.0, 0.0, 0.0, 0.2, 0.0, 0.0, -9.8});
     const Session s = dataflashSession(parseDataflash(w.bytes()));
     ASSERT_EQ(s.samples.size(), 40u);
     EXPECT_NEAR(s.samples[5].gyro_radps.z(), 0.1, 1e-6);
@@ -421,9 +419,9 @@ TEST(Dataflash, TheReferenceLosesTheDeclinationTheFlightUses) {
                 att(w, t, {0.0, 0.0, 40.0 * kDeg});
                 for (int core = 0; core < 2 && with_ekf; ++core) {
                     const double d = core == 0 ? decl : -30.0 * kDeg;
-                    w.add("XKF2", {t * 1e6, double(core), 0.0, 0.0, 0.0, 0.0, 0.0,
-                                   200.0 * std::cos(d), 200.0 * std::sin(d), 400.0, 0.0, 0.0,
-                                   0.0, 0.0, 0.0, 0.0});
+                    w.add("XKF2",
+                          {t * 1e6, double(core), 0.0, 0.0, 0.0, 0.0, 0.0, 200.0 * std::cos(d),
+                           200.0 * std::sin(d), 400.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0});
                 }
             }
         }

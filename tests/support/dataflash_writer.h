@@ -23,13 +23,35 @@ using Value = std::variant<double, std::string>;
 // (written out here, not taken from the reader under test).
 inline int fieldSize(char c) {
     switch (c) {
-        case 'b': case 'B': case 'M': return 1;
-        case 'h': case 'H': case 'c': case 'C': case 'g': return 2;
-        case 'i': case 'I': case 'f': case 'e': case 'E': case 'L': case 'n': return 4;
-        case 'd': case 'q': case 'Q': return 8;
-        case 'N': return 16;
-        case 'Z': case 'a': return 64;
-        default: throw std::invalid_argument(std::string("format character ") + c);
+        case 'b':
+        case 'B':
+        case 'M':
+            return 1;
+        case 'h':
+        case 'H':
+        case 'c':
+        case 'C':
+        case 'g':
+            return 2;
+        case 'i':
+        case 'I':
+        case 'f':
+        case 'e':
+        case 'E':
+        case 'L':
+        case 'n':
+            return 4;
+        case 'd':
+        case 'q':
+        case 'Q':
+            return 8;
+        case 'N':
+            return 16;
+        case 'Z':
+        case 'a':
+            return 64;
+        default:
+            throw std::invalid_argument(std::string("format character ") + c);
     }
 }
 
@@ -51,8 +73,8 @@ class DataflashWriter {
     void add(const std::string& name, const std::vector<Value>& values) {
         const auto& [type, format] = formats_.at(name);
         if (values.size() != format.size())
-            throw std::invalid_argument(name + ": " + std::to_string(values.size()) + " values for " +
-                                        std::to_string(format.size()) + " fields");
+            throw std::invalid_argument(name + ": " + std::to_string(values.size()) +
+                                        " values for " + std::to_string(format.size()) + " fields");
         Bytes b = {0xA3, 0x95, type};
         for (std::size_t i = 0; i < format.size(); ++i) put(b, format[i], values[i]);
         bytes_.insert(bytes_.end(), b.begin(), b.end());
@@ -76,22 +98,54 @@ class DataflashWriter {
         }
         const double v = std::get<double>(value);
         switch (c) {
-            case 'b': raw(b, static_cast<std::int8_t>(v)); break;
-            case 'B': case 'M': raw(b, static_cast<std::uint8_t>(v)); break;
-            case 'h': raw(b, static_cast<std::int16_t>(std::lround(v))); break;
-            case 'H': raw(b, static_cast<std::uint16_t>(std::lround(v))); break;
-            case 'c': raw(b, static_cast<std::int16_t>(std::lround(v * 100.0))); break;
-            case 'C': raw(b, static_cast<std::uint16_t>(std::lround(v * 100.0))); break;
-            case 'i': raw(b, static_cast<std::int32_t>(v)); break;
-            case 'I': raw(b, static_cast<std::uint32_t>(v)); break;
-            case 'e': raw(b, static_cast<std::int32_t>(std::lround(v * 100.0))); break;
-            case 'E': raw(b, static_cast<std::uint32_t>(std::lround(v * 100.0))); break;
-            case 'L': raw(b, static_cast<std::int32_t>(std::lround(v * 1e7))); break;
-            case 'f': raw(b, static_cast<float>(v)); break;
-            case 'd': raw(b, v); break;
-            case 'q': raw(b, static_cast<std::int64_t>(v)); break;
-            case 'Q': raw(b, static_cast<std::uint64_t>(v)); break;
-            default: throw std::invalid_argument(std::string("format character ") + c);
+            case 'b':
+                raw(b, static_cast<std::int8_t>(v));
+                break;
+            case 'B':
+            case 'M':
+                raw(b, static_cast<std::uint8_t>(v));
+                break;
+            case 'h':
+                raw(b, static_cast<std::int16_t>(std::lround(v)));
+                break;
+            case 'H':
+                raw(b, static_cast<std::uint16_t>(std::lround(v)));
+                break;
+            case 'c':
+                raw(b, static_cast<std::int16_t>(std::lround(v * 100.0)));
+                break;
+            case 'C':
+                raw(b, static_cast<std::uint16_t>(std::lround(v * 100.0)));
+                break;
+            case 'i':
+                raw(b, static_cast<std::int32_t>(v));
+                break;
+            case 'I':
+                raw(b, static_cast<std::uint32_t>(v));
+                break;
+            case 'e':
+                raw(b, static_cast<std::int32_t>(std::lround(v * 100.0)));
+                break;
+            case 'E':
+                raw(b, static_cast<std::uint32_t>(std::lround(v * 100.0)));
+                break;
+            case 'L':
+                raw(b, static_cast<std::int32_t>(std::lround(v * 1e7)));
+                break;
+            case 'f':
+                raw(b, static_cast<float>(v));
+                break;
+            case 'd':
+                raw(b, v);
+                break;
+            case 'q':
+                raw(b, static_cast<std::int64_t>(v));
+                break;
+            case 'Q':
+                raw(b, static_cast<std::uint64_t>(v));
+                break;
+            default:
+                throw std::invalid_argument(std::string("format character ") + c);
         }
     }
     std::map<std::string, std::pair<std::uint8_t, std::string>> formats_;
@@ -106,8 +160,10 @@ inline void defineArduPilot4(DataflashWriter& w) {
     w.fmt(64, "PARM", "QNff", "TimeUS,Name,Value,Default");
     w.fmt(65, "MSG", "QZ", "TimeUS,Message");
     w.fmt(66, "IMU", "QBffffffIIfBBHH", kArduPilotImuColumns);
-    w.fmt(67, "MAG", "QBhhhhhhhhhBI", "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
-    w.fmt(68, "ATT", "QccccCCCCB", "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
+    w.fmt(67, "MAG", "QBhhhhhhhhhBI",
+          "TimeUS,I,MagX,MagY,MagZ,OfsX,OfsY,OfsZ,MOX,MOY,MOZ,Health,S");
+    w.fmt(68, "ATT", "QccccCCCCB",
+          "TimeUS,DesRoll,Roll,DesPitch,Pitch,DesYaw,Yaw,ErrRP,ErrYaw,AEKF");
 }
 
 }  // namespace imuwb::test

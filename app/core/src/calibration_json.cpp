@@ -335,7 +335,8 @@ std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
     return gates;
 }
 
-std::map<std::string, std::vector<std::string>> logCorrectedSections(const nlohmann::json& quality) {
+std::map<std::string, std::vector<std::string>> logCorrectedSections(
+    const nlohmann::json& quality) {
     std::map<std::string, std::vector<std::string>> out;
     if (!quality.is_object() || !quality.contains(kLogCorrectedKey)) return out;
     const nlohmann::json& sections = quality[kLogCorrectedKey];

@@ -136,8 +136,7 @@ Session loadSession(const std::string& path) {
     if (isFlightLog(path)) {
         try {
             if (ext == ".ulg") return flightlog::ulogSession(flightlog::readUlog(path));
-            if (ext == ".bin")
-                return flightlog::dataflashSession(flightlog::readDataflash(path));
+            if (ext == ".bin") return flightlog::dataflashSession(flightlog::readDataflash(path));
             const std::string text = readWholeFile(path);
             return flightlog::tlogSession(std::vector<std::uint8_t>(text.begin(), text.end()),
                                           path);

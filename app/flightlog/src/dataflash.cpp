@@ -39,8 +39,8 @@ std::vector<std::string> splitColumns(const std::string& s) {
     std::size_t start = 0;
     for (;;) {
         const std::size_t comma = s.find(',', start);
-        out.push_back(s.substr(start, comma == std::string::npos ? std::string::npos
-                                                                : comma - start));
+        out.push_back(
+            s.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
         if (comma == std::string::npos) return out;
         start = comma + 1;
     }
@@ -138,11 +138,12 @@ class Parser {
                                           ", which no FMT defines, skipped (the first here)";
         }
         if (problems_not_kept_ > 0)
-            log_.problems.push_back({b.size(), std::to_string(problems_not_kept_) +
-                                                   " more damaged places not listed"});
+            log_.problems.push_back(
+                {b.size(), std::to_string(problems_not_kept_) + " more damaged places not listed"});
         if (whole_ == 0)
-            throw DataflashError("not an ArduPilot DataFlash log (no message with the 0xA3 0x95 "
-                                 "header of a defined type)");
+            throw DataflashError(
+                "not an ArduPilot DataFlash log (no message with the 0xA3 0x95 "
+                "header of a defined type)");
     }
 
   private:
@@ -195,8 +196,9 @@ class Parser {
         int size = kHeaderSize;
         for (const char c : f.format) {
             const int s = dataflashFieldSize(c);
-            if (s == 0) return refuse("format character '" + std::string(1, c) +
-                                      "' is not one of DataFlash's");
+            if (s == 0)
+                return refuse("format character '" + std::string(1, c) +
+                              "' is not one of DataFlash's");
             f.offsets.push_back(size - kHeaderSize);
             size += s;
         }
@@ -238,8 +240,8 @@ class Parser {
     }
 
     DataflashLog& log_;
-    std::array<int, 256> by_type_;                // type -> its current format, -1: none
-    std::array<std::size_t, 256> skip_length_;    // a refused FMT's length, 0: none
+    std::array<int, 256> by_type_;              // type -> its current format, -1: none
+    std::array<std::size_t, 256> skip_length_;  // a refused FMT's length, 0: none
     std::vector<std::vector<DataflashLog::Message>*> lists_;  // per format: its messages
     // Types with messages but no FMT: (index of their problem, messages seen).
     std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> undefined_;
@@ -263,13 +265,35 @@ float halfToFloat(std::uint16_t h) {
 
 int dataflashFieldSize(char type) {
     switch (type) {
-        case 'b': case 'B': case 'M': return 1;
-        case 'h': case 'H': case 'c': case 'C': case 'g': return 2;
-        case 'i': case 'I': case 'f': case 'e': case 'E': case 'L': case 'n': return 4;
-        case 'd': case 'q': case 'Q': return 8;
-        case 'N': return 16;
-        case 'Z': case 'a': return 64;
-        default: return 0;
+        case 'b':
+        case 'B':
+        case 'M':
+            return 1;
+        case 'h':
+        case 'H':
+        case 'c':
+        case 'C':
+        case 'g':
+            return 2;
+        case 'i':
+        case 'I':
+        case 'f':
+        case 'e':
+        case 'E':
+        case 'L':
+        case 'n':
+            return 4;
+        case 'd':
+        case 'q':
+        case 'Q':
+            return 8;
+        case 'N':
+            return 16;
+        case 'Z':
+        case 'a':
+            return 64;
+        default:
+            return 0;
     }
 }
 
@@ -288,25 +312,67 @@ std::optional<DataflashFieldRef> DataflashLog::field(const DataflashFormat& form
     return r;
 }
 
+std::optional<DataflashFieldRef> DataflashLog::timeField(const DataflashFormat& format) {
+    if (auto us = field(format, "TimeUS")) {
+        us->multiplier = 1e-6;
+        return us;
+    }
+    if (auto ms = field(format, "TimeMS")) {
+        ms->multiplier = 1e-3;
+        return ms;
+    }
+    return std::nullopt;
+}
+
 double DataflashLog::value(const Message& m, const DataflashFieldRef& ref) const {
     const std::size_t at = m.body + static_cast<std::size_t>(ref.offset);
-    if (ref.offset < 0 || at + static_cast<std::size_t>(dataflashFieldSize(ref.type)) > bytes.size())
+    if (ref.offset < 0 ||
+        at + static_cast<std::size_t>(dataflashFieldSize(ref.type)) > bytes.size())
         return NAN;  // a reference into another format's message
     const std::uint8_t* p = bytes.data() + at;
     double v = 0.0;
     switch (ref.type) {
-        case 'b': v = load<std::int8_t>(p); break;
-        case 'B': case 'M': v = load<std::uint8_t>(p); break;
-        case 'h': case 'c': v = load<std::int16_t>(p); break;
-        case 'H': case 'C': v = load<std::uint16_t>(p); break;
-        case 'i': case 'e': case 'L': v = load<std::int32_t>(p); break;
-        case 'I': case 'E': v = load<std::uint32_t>(p); break;
-        case 'f': v = load<float>(p); break;
-        case 'g': v = halfToFloat(static_cast<std::uint16_t>(load<std::uint16_t>(p))); break;
-        case 'd': v = load<double>(p); break;
-        case 'q': v = load<std::int64_t>(p); break;
-        case 'Q': v = load<std::uint64_t>(p); break;
-        default: break;
+        case 'b':
+            v = load<std::int8_t>(p);
+            break;
+        case 'B':
+        case 'M':
+            v = load<std::uint8_t>(p);
+            break;
+        case 'h':
+        case 'c':
+            v = load<std::int16_t>(p);
+            break;
+        case 'H':
+        case 'C':
+            v = load<std::uint16_t>(p);
+            break;
+        case 'i':
+        case 'e':
+        case 'L':
+            v = load<std::int32_t>(p);
+            break;
+        case 'I':
+        case 'E':
+            v = load<std::uint32_t>(p);
+            break;
+        case 'f':
+            v = load<float>(p);
+            break;
+        case 'g':
+            v = halfToFloat(static_cast<std::uint16_t>(load<std::uint16_t>(p)));
+            break;
+        case 'd':
+            v = load<double>(p);
+            break;
+        case 'q':
+            v = load<std::int64_t>(p);
+            break;
+        case 'Q':
+            v = load<std::uint64_t>(p);
+            break;
+        default:
+            break;
     }
     return v * ref.multiplier;
 }
@@ -335,15 +401,10 @@ std::vector<DataflashMessageSummary> summarise(const DataflashLog& log) {
             const DataflashFormat& f = log.format(x);
             auto instance = DataflashLog::field(f, "I");
             if (!instance) instance = DataflashLog::field(f, "C");
-            double scale = 1e-6;
-            auto time = DataflashLog::field(f, "TimeUS");
-            if (!time) {
-                time = DataflashLog::field(f, "TimeMS");
-                scale = 1e-3;
-            }
+            const auto time = DataflashLog::timeField(f);
             double i = instance ? log.value(x, *instance) : 0.0;
             if (!(i >= 0.0 && i < 256.0)) i = -1.0;  // no instance number (NaN: not a key)
-            const double t = time ? log.value(x, *time) * scale : NAN;
+            const double t = time ? log.value(x, *time) : NAN;
             auto [it, first] = instances.try_emplace(i, 0, t, t);
             auto& [n, t0, t1] = it->second;
             ++n;

@@ -61,8 +61,7 @@ std::optional<Series> readSeries(const DataflashLog& log, const Instance& instan
                                  const std::vector<std::string>& columns, double scale = 1.0,
                                  std::size_t* skipped = nullptr) {
     struct Refs {
-        std::optional<DataflashFieldRef> time;
-        double time_scale = 1e-6;
+        std::optional<DataflashFieldRef> time;  // in seconds
         std::vector<DataflashFieldRef> values;  // empty: a column is missing
     };
     std::map<std::size_t, Refs> by_format;  // field references, once per format
@@ -72,11 +71,7 @@ std::optional<Series> readSeries(const DataflashLog& log, const Instance& instan
         Refs& refs = it->second;
         if (fresh) {
             const DataflashFormat& f = log.format(*m);
-            refs.time = DataflashLog::field(f, "TimeUS");
-            if (!refs.time) {
-                refs.time = DataflashLog::field(f, "TimeMS");
-                refs.time_scale = 1e-3;
-            }
+            refs.time = DataflashLog::timeField(f);
             for (const std::string& c : columns) {
                 const auto ref = DataflashLog::field(f, c);
                 if (!ref) {
@@ -93,7 +88,7 @@ std::optional<Series> readSeries(const DataflashLog& log, const Instance& instan
         std::vector<double> v;
         v.reserve(refs.values.size());
         for (const DataflashFieldRef& r : refs.values) v.push_back(scale * log.value(*m, r));
-        out.add(log.value(*m, *refs.time) * refs.time_scale, std::move(v));
+        out.add(log.value(*m, *refs.time), std::move(v));
     }
     if (out.t_s.empty()) return std::nullopt;
     return out;
@@ -143,10 +138,11 @@ std::vector<StoredParameter> calibrationParameters(const DataflashLog& log) {
     // The calibration's own parameters, not their neighbours (INS_ACCEL_FILTER, INS_GYRO_RATE).
     const auto calibration = [](const std::string& name) {
         for (const char* prefix :
-             {"INS_ACCOFFS", "INS_ACCSCAL", "INS_ACC2OFFS", "INS_ACC2SCAL", "INS_ACC3OFFS",
-              "INS_ACC3SCAL", "INS_GYROFFS", "INS_GYR2OFFS", "INS_GYR3OFFS", "INS_TCAL",
-              "COMPASS_OFS", "COMPASS_DIA", "COMPASS_ODI", "COMPASS_SCALE", "COMPASS_ORIENT",
-              "COMPASS_MOT", "COMPASS_DEC", "COMPASS_AUTODEC", "AHRS_ORIENTATION", "AHRS_TRIM"})
+             {"INS_ACCOFFS",  "INS_ACCSCAL",     "INS_ACC2OFFS",     "INS_ACC2SCAL",
+              "INS_ACC3OFFS", "INS_ACC3SCAL",    "INS_GYROFFS",      "INS_GYR2OFFS",
+              "INS_GYR3OFFS", "INS_TCAL",        "COMPASS_OFS",      "COMPASS_DIA",
+              "COMPASS_ODI",  "COMPASS_SCALE",   "COMPASS_ORIENT",   "COMPASS_MOT",
+              "COMPASS_DEC",  "COMPASS_AUTODEC", "AHRS_ORIENTATION", "AHRS_TRIM"})
             if (name.rfind(prefix, 0) == 0) return true;
         // INS_ACC1_CALTEMP, INS_GYR2_CALTEMP: the temperature the offsets were taken at.
         return (name.rfind("INS_ACC", 0) == 0 || name.rfind("INS_GYR", 0) == 0) &&
@@ -211,8 +207,9 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
     s.setMetadata("source", "ArduPilot DataFlash log");
     if (const std::string v = vehicleLine(log); !v.empty()) s.setMetadata("board", v);
     if ((in.reference = attitudeSeries(log))) {
-        r.notes.push_back("reference: ATT Roll, Pitch, Yaw (ArduPilot's estimate), slerped onto "
-                          "the IMU times");
+        r.notes.push_back(
+            "reference: ATT Roll, Pitch, Yaw (ArduPilot's estimate), slerped onto "
+            "the IMU times");
         s.setMetadata("reference", "ArduPilot's attitude (ATT)");
     }
     // The declination ArduPilot referred its yaw to true north with. With COMPASS_AUTODEC (the
@@ -230,9 +227,10 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
         in.declination_deg = dec->second * 180.0 / std::numbers::pi;
         in.declination_parameter = "COMPASS_DEC";
         if (automatic && autodec != log.parameters.end())
-            r.notes.push_back("COMPASS_AUTODEC is on and the log has no EKF earth field (XKF2, "
-                              "NKF2): COMPASS_DEC may not be the declination the flight used, "
-                              "and the reference's heading may be off by the difference");
+            r.notes.push_back(
+                "COMPASS_AUTODEC is on and the log has no EKF earth field (XKF2, "
+                "NKF2): COMPASS_DEC may not be the declination the flight used, "
+                "and the reference's heading may be off by the difference");
     }
     sessionFromSeries(in, s, r);
     if (s.samples.empty()) throw DataflashError("the IMU messages hold no finite sample");

@@ -115,51 +115,44 @@ std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
 
 std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
                                         const std::string& sensor) {
-    // (prefix, suffix, identity value): each with an axis letter between or after.
-    struct Correction {
-        const char* before;
-        const char* after;
-        double identity;
-    };
+    // (name, identity value); "#" stands for each of the axes X, Y, Z.
+    using Correction = std::pair<std::string, double>;
     std::vector<Correction> names;
-    // And single parameters (no axis): thermal compensation on, a compass scale, motor
-    // compensation.
-    std::vector<Correction> single;
-    if (sensor == "magnetometer") {
-        names = {{"CAL_MAG0_", "OFF", 0.0},    {"CAL_MAG0_", "SCALE", 1.0},
-                 {"CAL_MAG0_", "ODIAG", 0.0},  {"COMPASS_OFS_", "", 0.0},
-                 {"COMPASS_DIA_", "", 1.0},    {"COMPASS_ODI_", "", 0.0}};
-        single = {{"COMPASS_SCALE", "", 1.0}, {"COMPASS_MOTCT", "", 0.0}, {"TC_M_ENABLE", "", 0.0}};
-    } else if (sensor == "accelerometer") {
-        names = {{"CAL_ACC0_", "OFF", 0.0},
-                 {"CAL_ACC0_", "SCALE", 1.0},
-                 {"INS_ACCOFFS_", "", 0.0},
-                 {"INS_ACCSCAL_", "", 1.0}};
-        single = {{"INS_TCAL1_ENABLE", "", 0.0}, {"TC_A_ENABLE", "", 0.0}};
-    } else if (sensor == "gyroscope") {
-        names = {{"CAL_GYRO0_", "OFF", 0.0}, {"INS_GYROFFS_", "", 0.0}};
-        single = {{"INS_TCAL1_ENABLE", "", 0.0}, {"TC_G_ENABLE", "", 0.0}};
-    }
+    if (sensor == "magnetometer")
+        names = {{"CAL_MAG0_#OFF", 0.0}, {"CAL_MAG0_#SCALE", 1.0}, {"CAL_MAG0_#ODIAG", 0.0},
+                 {"COMPASS_OFS_#", 0.0}, {"COMPASS_DIA_#", 1.0},   {"COMPASS_ODI_#", 0.0},
+                 {"COMPASS_SCALE", 1.0}, {"COMPASS_MOTCT", 0.0},   {"TC_M_ENABLE", 0.0}};
+    else if (sensor == "accelerometer")
+        names = {{"CAL_ACC0_#OFF", 0.0}, {"CAL_ACC0_#SCALE", 1.0},  {"INS_ACCOFFS_#", 0.0},
+                 {"INS_ACCSCAL_#", 1.0}, {"INS_TCAL1_ENABLE", 0.0}, {"TC_A_ENABLE", 0.0}};
+    else if (sensor == "gyroscope")
+        names = {{"CAL_GYRO0_#OFF", 0.0},
+                 {"INS_GYROFFS_#", 0.0},
+                 {"INS_TCAL1_ENABLE", 0.0},
+                 {"TC_G_ENABLE", 0.0}};
     std::vector<std::string> out;
-    for (const Correction& c : single) names.push_back({c.before, "", c.identity});
-    for (std::size_t n = 0; n < names.size(); ++n) {
-        const Correction& c = names[n];
-        const bool per_axis = n + single.size() < names.size();
-        for (const char axis : {'X', 'Y', 'Z'}) {
-            if (!per_axis && axis != 'X') break;
-            const std::string name =
-                per_axis ? std::string(c.before) + axis + c.after : std::string(c.before);
-            const auto it = std::find_if(stored.begin(), stored.end(),
-                                         [&](const StoredParameter& p) { return p.name == name; });
-            if (it == stored.end()) continue;
-            // ArduPilot keeps an unset COMPASS_DIA_* (and COMPASS_SCALE) at 0 and reads it as 1.
-            const bool unset_scale = c.identity == 1.0 && it->value == 0.0 &&
-                                     name.rfind("COMPASS_", 0) == 0;
-            if (std::abs(it->value - c.identity) > 1e-6 && !unset_scale) {
-                char text[96];
-                std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), it->value);
-                out.push_back(text);
-            }
+    const auto check = [&](const std::string& name, double identity) {
+        const auto it = std::find_if(stored.begin(), stored.end(),
+                                     [&](const StoredParameter& p) { return p.name == name; });
+        if (it == stored.end()) return;
+        // ArduPilot keeps an unset COMPASS_DIA_* (and COMPASS_SCALE) at 0 and reads it as 1.
+        const bool unset_scale =
+            identity == 1.0 && it->value == 0.0 && name.rfind("COMPASS_", 0) == 0;
+        if (std::abs(it->value - identity) <= 1e-6 || unset_scale) return;
+        char text[96];
+        std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), it->value);
+        out.push_back(text);
+    };
+    for (const auto& [pattern, identity] : names) {
+        const std::size_t axis = pattern.find('#');
+        if (axis == std::string::npos) {
+            check(pattern, identity);
+            continue;
+        }
+        for (const char a : {'X', 'Y', 'Z'}) {
+            std::string name = pattern;
+            name[axis] = a;
+            check(name, identity);
         }
     }
     return out;

@@ -17,7 +17,7 @@ namespace imuwb::flightlog {
 struct Series {
     std::vector<double> t_s;
     std::vector<std::vector<double>> values;  // per sample
-    std::size_t out_of_order = 0;  // samples dropped by add()
+    std::size_t out_of_order = 0;             // samples dropped by add()
     // A sample not after the last one is dropped: the series stays monotonic. When it is
     // before the last but after the one before that (or the last is the first), the last was
     // the odd one out (a time far ahead: no checksum catches a flipped bit in a timestamp) and
@@ -30,12 +30,12 @@ struct Series {
 };
 
 struct LogSeries {
-    Series imu;                        // gyro [rad/s] x, y, z, accelerometer [m/s^2] x, y, z
-    std::optional<Series> mag_uT;      // x, y, z
-    bool mag_at_imu_rate = false;      // one reading per IMU sample, in the IMU's own message
+    Series imu;                    // gyro [rad/s] x, y, z, accelerometer [m/s^2] x, y, z
+    std::optional<Series> mag_uT;  // x, y, z
+    bool mag_at_imu_rate = false;  // one reading per IMU sample, in the IMU's own message
     std::optional<Series> temperature_C;
-    std::optional<Series> reference;   // the autopilot's estimate, q = w, x, y, z body to NED
-    std::optional<Series> truth;       // a simulator's truth, likewise
+    std::optional<Series> reference;  // the autopilot's estimate, q = w, x, y, z body to NED
+    std::optional<Series> truth;      // a simulator's truth, likewise
     // The declination the autopilot referenced its yaw to true north with [deg], and the name
     // of the parameter it came from.
     std::optional<double> declination_deg;

@@ -5,9 +5,9 @@
 // came from, the date, and optional further sections (the fit's quality, a simulator's
 // settings) kept as given.
 
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
-#include <map>
 #include <string>
 #include <vector>
 

@@ -71,6 +71,8 @@ struct DataflashLog {
     // nullopt when the format has no such column or it is not a number.
     static std::optional<DataflashFieldRef> field(const DataflashFormat& format,
                                                   const std::string& column);
+    // A format's time column, multiplied into seconds: TimeUS, or TimeMS in older logs.
+    static std::optional<DataflashFieldRef> timeField(const DataflashFormat& format);
     double value(const Message& m, const DataflashFieldRef& ref) const;
     std::string text(const Message& m, const std::string& column) const;  // n, N, Z columns
 };
