@@ -144,6 +144,7 @@ if(IMUWB_BUILD_APP)
   target_link_libraries(test_replay_session PRIVATE imuwb_device)
   imuwb_qtest(test_calibration_wizard gui views/test_calibration_wizard.cpp)
   target_link_libraries(test_calibration_wizard PRIVATE imuwb_views imuwb_simulation)
+  target_include_directories(test_calibration_wizard PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(test_calibration_wizard PRIVATE
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
   add_dependencies(test_calibration_wizard imuwb_cli)

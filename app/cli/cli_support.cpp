@@ -348,22 +348,9 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
 
 void refuseLogResidual(const std::string& input, const calib::CalibrationProfile& profile,
                        bool magnetometer_only) {
-    const auto corrected = io::logCorrectedSections(io::readQualitySection(input));
-    for (const auto& [section, present] :
-         {std::pair{"magnetometer", profile.magnetometer.has_value()},
-          std::pair{"accelerometer", profile.accelerometer.has_value() && !magnetometer_only},
-          std::pair{"gyroscope", profile.gyroscope.has_value() && !magnetometer_only},
-          std::pair{"thermal", profile.thermal.has_value() && !magnetometer_only}}) {
-        const auto it = corrected.find(section);
-        if (!present || it == corrected.end()) continue;
-        throw std::runtime_error(
-            input + ": its " + section + (std::string(section) == "thermal" ? " section" : "") +
-            " was fitted to a flight log's readings that the " +
-            "board's stored calibration had already corrected (" + commaSeparated(it->second) +
-            "): it is what is left on top of that calibration, and written to the board it "
-            "would replace it. Calibrate from the board's raw readings (a session recorded from "
-            "the board, or a log taken with that calibration reset)");
-    }
+    const std::string why = io::logResidualRefusal(
+        io::logCorrectedSections(io::readQualitySection(input)), profile, magnetometer_only);
+    if (!why.empty()) throw std::runtime_error(input + ": " + why);
 }
 
 std::string commaSeparated(const std::vector<std::string>& names) {

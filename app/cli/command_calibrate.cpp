@@ -162,8 +162,8 @@ void printKept(const std::vector<std::string>& kept, const BaseProfile& base) {
         std::printf("kept from %s: %s\n", base.path->c_str(), commaSeparated(kept).c_str());
 }
 
-// A PX4 or ArduPilot log carries the board's own calibration (read again from the file: the
-// session does not keep it).
+// A PX4 or ArduPilot log carries the board's own calibration, every parameter with its type
+// (read again from the file: the session keeps only what corrected its readings).
 std::vector<flightlog::StoredParameter> storedCalibration(const std::string& input) {
     if (const std::string ext = io::lowerExtension(input); ext == ".ulg")
         return flightlog::calibrationParameters(flightlog::readUlog(input));
@@ -172,41 +172,24 @@ std::vector<flightlog::StoredParameter> storedCalibration(const std::string& inp
     return {};
 }
 
-// The log's readings were corrected by that calibration: a fit to them is a residual (a check
-// of the board's calibration), which export must not write as the board's own. The sections
-// kept from the base keep their verdict; those fitted now (`fitted`: whether, and the section)
-// get this run's. A session converted from a log no longer carries the log's parameters, and a
-// telemetry log never did: taken as corrected. The thermal curves correct the gyro's bias and
-// the accelerometer's: by both sensors' parameters.
+// A log's readings were corrected by the board's stored calibration, which the session says
+// (flightlog::loggedCorrections): a fit to them is a residual (a check of the board's
+// calibration), which export must not write as the board's own. The sections kept from the
+// base keep their verdict; those fitted now (`fitted`: whether, and the section) get this
+// run's. The thermal curves correct the gyro's bias and the accelerometer's: by both sensors'.
+// `thermal_moved`: the kept thermal gyro curve was moved to this run's gyro bias
+// (calibration_run.h), so the gyro's verdict is added to the thermal section's.
 void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const Session& session,
-                      const std::vector<flightlog::StoredParameter>& stored,
-                      const std::vector<std::pair<bool, const char*>>& fitted) {
+                      const std::vector<std::pair<bool, const char*>>& fitted,
+                      bool thermal_moved = false) {
     nlohmann::ordered_json corrected = j["quality"].contains(io::kLogCorrectedKey) &&
                                                j["quality"][io::kLogCorrectedKey].is_object()
                                            ? j["quality"][io::kLogCorrectedKey]
                                            : nlohmann::ordered_json::object();
-    const std::string* source = session.findMetadata("source");
-    const bool converted_log =
-        stored.empty() && source && (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log");
-    // An autopilot sends its IMU messages corrected too (ArduPilot's RAW_IMU, PX4's
-    // HIGHRES_IMU); a telemetry log does not carry its parameters.
-    const bool telemetry_log =
-        stored.empty() && source && source->rfind("MAVLink telemetry log", 0) == 0;
     for (const auto& [fitted_here, section] : fitted) {
         if (!fitted_here) continue;
         corrected.erase(section);
-        std::vector<std::string> by;
-        if (converted_log)
-            by = {"the stored calibration of the " + *source +
-                  " it was converted from, which the file does not carry"};
-        else if (telemetry_log)
-            by = {"the autopilot's stored calibration, which a telemetry log does not carry"};
-        else if (std::string(section) == "thermal")
-            for (const char* sensor : {"gyroscope", "accelerometer"})
-                for (std::string& p : flightlog::logCorrections(stored, sensor))
-                    by.push_back(std::move(p));
-        else
-            by = flightlog::logCorrections(stored, section);
+        const std::vector<std::string> by = flightlog::sectionCorrections(session, section);
         if (by.empty()) continue;
         corrected[section] = by;
         std::fprintf(stderr,
@@ -216,6 +199,15 @@ void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const
                      input.c_str(),
                      std::string(section) == "thermal" ? "gyroscope and accelerometer" : section,
                      commaSeparated(by).c_str());
+    }
+    if (thermal_moved && corrected.contains("gyroscope")) {
+        std::vector<std::string> by = corrected.value("thermal", std::vector<std::string>{});
+        flightlog::mergeCorrections(by, corrected["gyroscope"].get<std::vector<std::string>>());
+        corrected["thermal"] = by;
+        std::fprintf(stderr,
+                     "warning: %s: the kept thermal gyro curve was moved to this residual bias: "
+                     "export refuses the thermal section too\n",
+                     input.c_str());
     }
     if (corrected.empty())
         j["quality"].erase(io::kLogCorrectedKey);
@@ -252,7 +244,7 @@ int calibrateThermal(const Args& args, const std::string& input, const std::stri
     Sections fitted;
     fitted.thermal = true;
     const std::vector<std::string> kept = recordSections(j, fitted, base);
-    markLogResiduals(j, input, session, storedCalibration(input), {{true, "thermal"}});
+    markLogResiduals(j, input, session, {{true, "thermal"}});
     io::writeCalibrationJson(j, out);
     if (args.flag("json")) {
         std::printf(
@@ -338,10 +330,11 @@ int runCalibrate(const ArgList& argv) {
         }
         j["quality"]["board_stored_calibration"] = stored_json;
     }
-    markLogResiduals(j, input, session, stored,
+    markLogResiduals(j, input, session,
                      {{request.magnetometer, "magnetometer"},
                       {request.accelerometer, "accelerometer"},
-                      {request.gyroscope, "gyroscope"}});
+                      {request.gyroscope, "gyroscope"}},
+                     run.thermal_gyro_shift_radps.has_value());
     // A fit that failed its gate is written to be looked at, but never over a profile there:
     // a board's calibration that passed was replaced by one that did not (exit 3 said it, the
     // file was gone).

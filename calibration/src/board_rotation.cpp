@@ -113,7 +113,7 @@ ImuSample BoardRotation::apply(const ImuSample& s) const {
     ImuSample out = s;
     out.acc_mps2 = sensor_to_body * s.acc_mps2;
     out.gyro_radps = sensor_to_body * s.gyro_radps;
-    if (s.mag_uT != Vec3::Zero()) out.mag_uT = sensor_to_body * s.mag_uT;
+    if (s.hasMagnetometerReading()) out.mag_uT = sensor_to_body * s.mag_uT;
     return out;
 }
 

@@ -50,7 +50,7 @@ Corrector::Corrector(const CalibrationProfile& p) {
 ImuSample Corrector::operator()(const ImuSample& raw) const {
     ImuSample s = raw;
     // A zero field is no reading (sample_gate.h): it stays none.
-    if (mag_ && raw.mag_uT != Vec3::Zero()) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
+    if (mag_ && raw.hasMagnetometerReading()) s.mag_uT = mag_->first * (raw.mag_uT - mag_->second);
     const bool thermal = thermal_ && raw.hasTemperature();
     Vec3 acc_bias = acc_ ? acc_->second : Vec3::Zero();
     if (thermal && thermal_->has_accel) acc_bias += thermal_->accelerometerShift(raw.temp_C);

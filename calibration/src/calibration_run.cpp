@@ -81,7 +81,7 @@ CalibrationRun runCalibration(const std::vector<ImuSample>& samples,
         std::vector<Vec3> mag;
         mag.reserve(samples.size());
         for (const ImuSample& s : samples)
-            if (s.mag_uT != Vec3::Zero()) mag.push_back(s.mag_uT);  // zero: no reading
+            if (s.hasMagnetometerReading()) mag.push_back(s.mag_uT);
         run.magnetometer =
             refusalNamed(name_it, "the magnetometer fit", [&] { return fitMagnetometer(mag); });
         run.passed = run.magnetometer->quality.passed;

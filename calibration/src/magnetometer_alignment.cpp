@@ -52,6 +52,8 @@ MagnetometerAlignmentFit fitMagnetometerAlignment(const std::vector<ImuSample>& 
     for (std::size_t index = 0; index < samples.size(); ++index) {
         const ImuSample& s = samples[index];
         if (!s.acc_mps2.allFinite() || !s.mag_uT.allFinite() || !s.gyro_radps.allFinite()) continue;
+        // The corrected field of no reading is -soft_iron * hard_iron, not zero.
+        if (!s.hasMagnetometerReading()) continue;
         const Vec3 f = acc_correction * (s.acc_mps2 - acc.bias_mps2);
         if (std::abs(f.norm() / o.gravity_mps2 - 1.0) > o.max_acc_norm_error) continue;
         if ((s.gyro_radps - o.gyro_bias_radps).norm() > o.max_rate_radps) continue;

@@ -47,7 +47,7 @@ class FieldTurn {
     // A reading is a new value: a stream that repeats a slower magnetometer's last reading on
     // every frame (native, MAVLink) would otherwise count each copy as evidence.
     void add(const Vec3& m) {
-        const bool reading = m != Vec3::Zero() && m.allFinite() && m != last_;
+        const bool reading = m != Vec3::Zero() && m.allFinite() && m != last_;  // zero: none
         if (reading) last_ = m;
         count_.push_back(count_.back() + reading);
         const Vec3 x = reading ? m : Vec3::Zero();
@@ -227,7 +227,7 @@ StillInterval summariseStill(const std::vector<ImuSample>& s, std::size_t first,
     for (std::size_t m = first; m <= last; ++m) {
         iv.mean_acc_mps2 += s[m].acc_mps2 / k;
         iv.mean_gyro_radps += s[m].gyro_radps / k;
-        if (s[m].mag_uT != Vec3::Zero()) {  // zero: no reading (a log's slower magnetometer)
+        if (s[m].hasMagnetometerReading()) {
             iv.mean_mag_uT += s[m].mag_uT;
             ++mag_readings;
         }

@@ -10,8 +10,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "ardupilot_log.h"
 #include "cli_run.h"
-#include "dataflash_writer.h"
 #include "imuwb/frames.h"
 #include "imuwb/protocol/encoder.h"
 #include "imuwb/sim/simulator.h"
@@ -42,32 +42,6 @@ QList<QJsonObject> evaluateTwoFiltersJson(const QString& trial, const QString& f
     if (r.code != 0 || lines.size() != 2) return {};
     return lines;
 }
-// A session as ArduPilot 4 logs it (IMU at the session's rate, MAG and ATT on every 20th
-// sample, MAG in milligauss, ATT from the truth) with the given parameters, for the CLI.
-imuwb::test::Bytes arduPilotLog(const imuwb::Session& session,
-                                const std::vector<std::pair<const char*, double>>& parameters) {
-    imuwb::test::DataflashWriter w;
-    imuwb::test::defineArduPilot4(w);
-    w.add("MSG", {0.0, std::string("ArduCopter V4.5.7 (2a3dc4b7)")});
-    for (const auto& [name, value] : parameters)
-        w.add("PARM", {0.0, std::string(name), value, 0.0});
-    const double deg = 180.0 / 3.14159265358979323846;
-    for (std::size_t k = 0; k < session.samples.size(); ++k) {
-        const imuwb::ImuSample& x = session.samples[k];
-        const double us = 1e6 * (8.0 + x.t_s);
-        w.add("IMU", {us, 0.0, x.gyro_radps.x(), x.gyro_radps.y(), x.gyro_radps.z(), x.acc_mps2.x(),
-                      x.acc_mps2.y(), x.acc_mps2.z(), 0.0, 0.0,
-                      x.hasTemperature() ? x.temp_C : 35.0, 1.0, 1.0, 200.0, 200.0});
-        if (k % 20 != 0) continue;
-        const imuwb::Vec3 mG = x.mag_uT * 10.0;
-        w.add("MAG", {us, 0.0, mG.x(), mG.y(), mG.z(), 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, us});
-        const imuwb::EulerZyx e = imuwb::eulerFromQuat(session.truth[k]);
-        w.add("ATT", {us, 0.0, e.roll_rad * deg, 0.0, e.pitch_rad * deg, 0.0,
-                      std::fmod(e.yaw_rad * deg + 360.0, 360.0), 0.0, 0.0, 3.0});
-    }
-    return w.bytes();
-}
-
 // `export PROFILE --format FORMAT --accept-failed -o OUT` refuses (exit 1), saying `why`, and
 // writes nothing: the gate flag does not take a residual fitted to a log.
 void expectExportRefused(const QString& profile, const char* format, const QString& out,
@@ -406,11 +380,12 @@ class TestCli : public QObject {
         spec.rate_hz = 200.0;
         spec.seed = 5;
         const imuwb::Session still = imuwb::sim::simulate(spec).session;
-        const imuwb::test::Bytes bytes = arduPilotLog(still, {{"INS_ACCOFFS_X", 0.25},
-                                                              {"COMPASS_OFS_Y", -112.0},
-                                                              {"PILOT_SPEED_UP", 250.0},
-                                                              {"INS_GYROFFS_X", 0.0035},
-                                                              {"INS_GYROFFS_Y", 0.0}});
+        const imuwb::test::Bytes bytes =
+            imuwb::test::arduPilotLog(still, {{"INS_ACCOFFS_X", 0.25},
+                                              {"COMPASS_OFS_Y", -112.0},
+                                              {"PILOT_SPEED_UP", 250.0},
+                                              {"INS_GYROFFS_X", 0.0035},
+                                              {"INS_GYROFFS_Y", 0.0}});
         QTemporaryDir dir;
         const QString log = dir.filePath("00000042.BIN");
         QVERIFY(writeBytes(log, bytes, bytes.size()));
@@ -491,8 +466,8 @@ class TestCli : public QObject {
         spec.scenario = "tumble";
         spec.rate_hz = 100.0;
         spec.seed = 6;
-        const imuwb::test::Bytes bytes =
-            arduPilotLog(imuwb::sim::simulate(spec).session, {{"COMPASS_OFS_X", 50.0}});
+        const imuwb::test::Bytes bytes = imuwb::test::arduPilotLog(
+            imuwb::sim::simulate(spec).session, {{"COMPASS_OFS_X", 50.0}});
         QTemporaryDir dir;
         const QString log = dir.filePath("00000044.BIN");
         QVERIFY(writeBytes(log, bytes, bytes.size()));
@@ -524,14 +499,46 @@ class TestCli : public QObject {
         QVERIFY2(r.code == 0, qPrintable(r.err));
         r = cli({"export", profile, "--format", "motioncal", "-o", dir.filePath("p.bin")});
         QVERIFY2(r.code == 0, qPrintable(r.err));
-        // Converted to a session file first, the log's parameters are gone: taken as corrected.
+        // Converted to a session file first, what corrected the readings goes with them.
         const QString converted = dir.filePath("converted.csv");
         QCOMPARE(cli({"convert", log, "-o", converted}).code, 0);
         const QString from_csv = dir.filePath("from_csv.json");
         r = cli({"calibrate", "mag", converted, "-o", from_csv});
-        QVERIFY2(r.err.contains("converted from, which the file does not carry"),
+        QVERIFY2(r.err.contains("magnetometer readings were logged corrected") &&
+                     r.err.contains("COMPASS_OFS_X=50"),
                  qPrintable(r.err));
         expectExportRefused(from_csv, "motioncal", dir.filePath("q.bin"),
+                            "was fitted to a flight log's readings");
+        if (QTest::currentTestFailed()) return;
+        // A log whose stored calibration is the identity corrected nothing: its fit is the
+        // board's, converted or not.
+        const imuwb::test::Bytes clean_bytes = imuwb::test::arduPilotLog(
+            imuwb::sim::simulate(spec).session, {{"COMPASS_OFS_X", 0.0}, {"COMPASS_DIA_X", 1.0}});
+        const QString clean_log = dir.filePath("00000046.BIN"),
+                      clean_csv = dir.filePath("clean.csv");
+        QVERIFY(writeBytes(clean_log, clean_bytes, clean_bytes.size()));
+        QCOMPARE(cli({"convert", clean_log, "-o", clean_csv}).code, 0);
+        for (const QString& input : {clean_log, clean_csv}) {
+            r = cli({"calibrate", "mag", input, "-o", dir.filePath("clean.json")});
+            QVERIFY2(r.code == 0 && !r.err.contains("logged corrected"), qPrintable(r.err));
+            r = cli({"export", dir.filePath("clean.json"), "--format", "motioncal", "-o",
+                     dir.filePath("clean.bin")});
+            QVERIFY2(r.code == 0, qPrintable(input + ": " + r.err));
+        }
+        // A session file converted by an older workbench has the log's source and nothing
+        // about its corrections: taken as corrected.
+        QFile csv(converted);
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        QByteArray legacy;
+        for (const QByteArray& line : csv.readAll().split('\n'))
+            if (!line.contains("_logged_corrected_by")) legacy += line + '\n';
+        csv.close();
+        const QString legacy_csv = dir.filePath("legacy.csv");
+        QVERIFY(writeBytes(legacy_csv, imuwb::test::Bytes(legacy.begin(), legacy.end()),
+                           static_cast<std::size_t>(legacy.size())));
+        r = cli({"calibrate", "mag", legacy_csv, "-o", dir.filePath("legacy.json")});
+        QVERIFY2(r.err.contains("it was converted from"), qPrintable(r.err));
+        expectExportRefused(dir.filePath("legacy.json"), "motioncal", dir.filePath("l.bin"),
                             "was fitted to a flight log's readings");
         if (QTest::currentTestFailed()) return;
         // A MAVLink telemetry log: the autopilot sent its IMU corrected, and the log holds no
@@ -559,7 +566,7 @@ class TestCli : public QObject {
         const QString from_tlog = dir.filePath("from_tlog.json");
         r = cli({"calibrate", "mag", tlog_path, "-o", from_tlog});
         QVERIFY2(QFile::exists(from_tlog), qPrintable(r.err));
-        QVERIFY2(r.err.contains("which a telemetry log does not carry"), qPrintable(r.err));
+        QVERIFY2(r.err.contains("a telemetry log does not carry it"), qPrintable(r.err));
         expectExportRefused(from_tlog, "ardupilot", dir.filePath("t.param"),
                             "was fitted to a flight log's readings");
         if (QTest::currentTestFailed()) return;
@@ -568,8 +575,8 @@ class TestCli : public QObject {
         imuwb::sim::SimulationSpec soak;
         soak.scenario = "thermal-soak";
         soak.seed = 9;
-        const imuwb::test::Bytes soaked =
-            arduPilotLog(imuwb::sim::simulate(soak).session, {{"INS_GYROFFS_Z", -0.004}});
+        const imuwb::test::Bytes soaked = imuwb::test::arduPilotLog(
+            imuwb::sim::simulate(soak).session, {{"INS_GYROFFS_Z", -0.004}});
         const QString soak_log = dir.filePath("00000045.BIN");
         QVERIFY(writeBytes(soak_log, soaked, soaked.size()));
         const QString thermal = dir.filePath("thermal.json");
@@ -580,6 +587,41 @@ class TestCli : public QObject {
                  qPrintable(r.err));
         expectExportRefused(thermal, "px4", dir.filePath("tc.params"),
                             "its thermal section was fitted to a flight log's readings");
+        if (QTest::currentTestFailed()) return;
+        // A board's own thermal curves, then the gyro fitted to the log on top: the kept curve
+        // is moved to the residual bias, so it is a residual too.
+        const QString raw_soak = dir.filePath("soak.csv"), moved = dir.filePath("moved.json");
+        QCOMPARE(
+            cli({"simulate", "--scenario", "thermal-soak", "--seed", "9", "-o", raw_soak}).code, 0);
+        r = cli({"calibrate", "thermal", raw_soak, "-o", moved});
+        QVERIFY2(r.code == 0 && !r.err.contains("logged corrected"), qPrintable(r.err));
+        // The log's first two minutes: a 40-minute still recording takes the gyro's noise fit
+        // over a minute.
+        imuwb::Session start = imuwb::sim::simulate(soak).session;
+        start.samples.resize(12000);
+        start.truth.resize(12000);
+        const imuwb::test::Bytes start_bytes =
+            imuwb::test::arduPilotLog(start, {{"INS_GYROFFS_Z", -0.004}});
+        const QString start_log = dir.filePath("00000047.BIN");
+        QVERIFY(writeBytes(start_log, start_bytes, start_bytes.size()));
+        r = cli({"calibrate", "gyro", start_log, "--calibration", moved, "-o", moved});
+        QVERIFY2(r.code == 0 && r.err.contains("the kept thermal gyro curve was moved"),
+                 qPrintable(r.err));
+        QFile moved_file(moved);
+        QVERIFY(moved_file.open(QIODevice::ReadOnly));
+        const QJsonObject residuals = QJsonDocument::fromJson(moved_file.readAll())
+                                          .object()["quality"]
+                                          .toObject()["fitted_on_corrected_log"]
+                                          .toObject();
+        QVERIFY2(residuals.contains("thermal") && residuals.contains("gyroscope"),
+                 qPrintable(QJsonDocument(residuals).toJson()));
+        // Nor does the board registry take a residual as the board's calibration.
+        const QString registry = "sqlite:" + dir.filePath("boards.sqlite");
+        r = cli({"boards", "add", from_csv, "--board", "B1", "--registry", registry});
+        QCOMPARE(r.code, 1);
+        QVERIFY2(r.err.contains("was fitted to a flight log's readings"), qPrintable(r.err));
+        r = cli({"boards", "list", "--registry", registry});
+        QVERIFY2(!r.out.contains("B1"), qPrintable(r.out));
     }
 
     // Measured: the Cube Orange log cut at 400 000 bytes (a log whose writer lost power: the

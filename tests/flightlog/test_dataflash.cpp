@@ -445,3 +445,61 @@ TEST(Dataflash, TheReferenceLosesTheDeclinationTheFlightUses) {
               std::string::npos)
         << unknown_notes;
 }
+
+// A fit to a log's readings is a residual on top of the calibration that corrected them
+// (flight_log_session.h): what did goes with the session, per sensor, "none" said too, and a
+// session that never came from a log has none. A converted session file of an older workbench
+// (a log's source, no key) is taken as corrected.
+TEST(Dataflash, TheSessionSaysWhatCorrectedItsReadings) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.add("PARM", {0.0, std::string("COMPASS_OFS_X"), 50.0, 0.0});
+    w.add("PARM", {0.0, std::string("COMPASS_DIA_Y"), 0.0, 0.0});  // unset: read as 1
+    w.add("PARM", {0.0, std::string("INS_ACCSCAL_X"), 1.0, 1.0});
+    w.add("PARM", {0.0, std::string("INS_GYROFFS_Y"), 0.002, 0.0});
+    w.add("PARM", {0.0, std::string("INS_TCAL1_ENABLE"), 1.0, 0.0});
+    for (int k = 0; k < 50; ++k) imu(w, 1.0 + k / 100.0, 0, Vec3::Zero(), Vec3(0, 0, -9.8), 30.0);
+    const Session s = dataflashSession(parseDataflash(w.bytes()));
+    EXPECT_EQ(loggedCorrections(s, "magnetometer"), std::vector<std::string>{"COMPASS_OFS_X=50"});
+    EXPECT_EQ(loggedCorrections(s, "accelerometer"),
+              std::vector<std::string>{"INS_TCAL1_ENABLE=1"});
+    EXPECT_EQ(loggedCorrections(s, "gyroscope"),
+              (std::vector<std::string>{"INS_GYROFFS_Y=0.002", "INS_TCAL1_ENABLE=1"}));
+    const std::string* mag = s.findMetadata(loggedCorrectionsKey("magnetometer"));
+    ASSERT_NE(mag, nullptr);
+    EXPECT_EQ(*mag, "COMPASS_OFS_X=50");
+
+    DataflashWriter identity;
+    defineArduPilot4(identity);
+    identity.add("PARM", {0.0, std::string("COMPASS_OFS_X"), 0.0, 0.0});
+    for (int k = 0; k < 50; ++k)
+        imu(identity, 1.0 + k / 100.0, 0, Vec3::Zero(), Vec3(0, 0, -9.8), 30.0);
+    const Session clean = dataflashSession(parseDataflash(identity.bytes()));
+    const std::string* none = clean.findMetadata(loggedCorrectionsKey("magnetometer"));
+    ASSERT_NE(none, nullptr);
+    EXPECT_EQ(*none, "none");
+    EXPECT_TRUE(loggedCorrections(clean, "magnetometer").empty());
+
+    // A log without its parameters (cut before the PARM messages, a segment taken out of
+    // one) does not say its readings were not corrected.
+    DataflashWriter bare;
+    defineArduPilot4(bare);
+    for (int k = 0; k < 50; ++k)
+        imu(bare, 1.0 + k / 100.0, 0, Vec3::Zero(), Vec3(0, 0, -9.8), 30.0);
+    const Session unknown = dataflashSession(parseDataflash(bare.bytes()));
+    for (const char* sensor : {"magnetometer", "accelerometer", "gyroscope"}) {
+        const std::vector<std::string> by = loggedCorrections(unknown, sensor);
+        ASSERT_EQ(by.size(), 1u) << sensor;
+        EXPECT_NE(by[0].find("the log does not hold"), std::string::npos) << by[0];
+    }
+
+    Session own;
+    own.setMetadata("source", "serial /dev/ttyACM0");
+    EXPECT_TRUE(loggedCorrections(own, "magnetometer").empty());
+    Session legacy;
+    legacy.setMetadata("source", "PX4 ULog");
+    const std::vector<std::string> assumed = loggedCorrections(legacy, "gyroscope");
+    ASSERT_EQ(assumed.size(), 1u);
+    EXPECT_NE(assumed.front().find("PX4 ULog it was converted from"), std::string::npos)
+        << assumed.front();
+}

@@ -235,6 +235,12 @@ TEST(Ulog, RealLogsMapToSessions) {
         EXPECT_GE(readings + 2, logged) << name;
         const std::vector<StoredParameter> stored = calibrationParameters(log);
         EXPECT_FALSE(stored.empty()) << name;
+        // The readings' corrections go with the session, the same as logCorrections() of the
+        // log's parameters; each sensor is said, "none" too.
+        for (const char* sensor : {"magnetometer", "accelerometer", "gyroscope"}) {
+            EXPECT_EQ(loggedCorrections(s, sensor), logCorrections(stored, sensor)) << name;
+            EXPECT_NE(s.findMetadata(loggedCorrectionsKey(sensor)), nullptr) << name << sensor;
+        }
         // A new user's walk: the board's rotation and level trims were not among them, though
         // the calibration holds only in the frame they give (an int32 and three floats).
         for (const auto& [param, integer] :
@@ -251,6 +257,20 @@ TEST(Ulog, RealLogsMapToSessions) {
     const Session sil =
         ulogSession(readUlog(kShared + "sample_logging_tagged_and_default_params.ulg"));
     EXPECT_EQ(sil.truth.size(), sil.samples.size());  // vehicle_attitude_groundtruth
+}
+
+// PX4's calibration slot 0 need not hold the sensor the log's instance 0 came from (CAL_MAGn_ID
+// says which device a slot holds): a correction in any slot counts.
+TEST(LogCorrections, EveryPx4SlotCounts) {
+    const std::vector<StoredParameter> stored = {{"CAL_MAG0_XOFF", 0.0, false},
+                                                 {"CAL_MAG1_YOFF", 0.3, false},
+                                                 {"CAL_ACC2_ZSCALE", 1.01, false},
+                                                 {"CAL_GYRO0_XOFF", 0.0, false}};
+    EXPECT_EQ(logCorrections(stored, "magnetometer"),
+              std::vector<std::string>{"CAL_MAG1_YOFF=0.3"});
+    EXPECT_EQ(logCorrections(stored, "accelerometer"),
+              std::vector<std::string>{"CAL_ACC2_ZSCALE=1.01"});
+    EXPECT_TRUE(logCorrections(stored, "gyroscope").empty());
 }
 
 // Issue 13, point 4: the IMU's temperature from sensor_gyro (a real board on the bench reads
@@ -344,4 +364,10 @@ TEST(Tlog, RoundTripsThroughTheProjectsMavlinkEncoder) {
     EXPECT_NEAR(eulerFromQuat(s.reference[50]).yaw_rad, 0.5, 1e-6);
     EXPECT_NE(report.notes[0].find("200 frames, 0 rejected, 0 samples lost"), std::string::npos)
         << report.notes[0];
+    // An autopilot sends its IMU corrected, and a telemetry log holds no parameters.
+    for (const char* sensor : {"magnetometer", "accelerometer", "gyroscope"}) {
+        const std::vector<std::string> by = loggedCorrections(s, sensor);
+        ASSERT_EQ(by.size(), 1u) << sensor;
+        EXPECT_NE(by[0].find("a telemetry log does not carry"), std::string::npos) << by[0];
+    }
 }

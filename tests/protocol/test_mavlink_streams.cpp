@@ -107,7 +107,9 @@ TEST(MavlinkStreams, TwoSystemsOnOneLinkGiveTwoSources) {
     ASSERT_EQ(first.samples.size(), 2000u);
     for (const DecodedSample& s : first.samples) {
         ASSERT_NEAR(s.sample.acc_mps2.x(), 111 * kStandardGravity_mps2 / 1000.0, 1e-9);
-        if (s.reference) ASSERT_NEAR(eulerFromQuat(*s.reference).yaw_rad, 0.5, 1e-6);
+        if (s.reference) {
+            ASSERT_NEAR(eulerFromQuat(*s.reference).yaw_rad, 0.5, 1e-6);
+        }
     }
     EXPECT_NEAR(first.samples.back().sample.t_s - first.samples.front().sample.t_s, 19.99, 1e-6);
     EXPECT_EQ(d->stats().samples_lost, 0u);

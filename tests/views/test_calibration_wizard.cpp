@@ -13,6 +13,7 @@
 #include <QtTest>
 #include <algorithm>
 
+#include "ardupilot_log.h"
 #include "imuwb/calib/profile_comparison.h"
 #include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
@@ -318,6 +319,93 @@ class TestCalibrationWizard : public QObject {
         QFile f(header);
         QVERIFY(f.open(QIODevice::ReadOnly));
         QVERIFY(f.readLine().contains("failed its quality gate"));
+    }
+
+    // A flight log's readings were corrected by the board's stored calibration (here
+    // COMPASS_OFS_X=50): the wizard fed by its replay fits the residual on top of it. The CLI's
+    // export refused it; the wizard exported it as the board's calibration without a word. It
+    // now says so, refuses Export and Send, and records it when saving, as calibrate does.
+    void aFitToAReplayedFlightLogIsNotExportedAsTheBoards() {
+        imuwb::sim::SimulationSpec spec;
+        spec.scenario = "tumble";
+        spec.rate_hz = 100.0;
+        spec.seed = 6;
+        const imuwb::test::Bytes bytes = imuwb::test::arduPilotLog(
+            imuwb::sim::simulate(spec).session, {{"COMPASS_OFS_X", 50.0}});
+        QTemporaryDir dir;
+        const QString log = dir.filePath("00000044.BIN");
+        {
+            QFile f(log);
+            QVERIFY(f.open(QIODevice::WriteOnly));
+            QCOMPARE(f.write(reinterpret_cast<const char*>(bytes.data()),
+                             static_cast<qint64>(bytes.size())),
+                     static_cast<qint64>(bytes.size()));
+        }
+        imuwb::device::LiveSession live;
+        imuwb::device::ReplaySession replay;
+        replay.open(log);
+        CalibrationWizard wizard(live, &replay);
+        wizard.show();
+        replay.setSpeed(50.0);
+        replay.play();
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 30000);
+        replay.pause();
+        QVERIFY(wizard.computeResults());
+        const auto& corrected = wizard.result()->fitted_on_corrected_log;
+        QVERIFY(corrected.count("magnetometer") == 1);
+        QCOMPARE(corrected.at("magnetometer"), std::vector<std::string>{"COMPASS_OFS_X=50"});
+        QVERIFY(corrected.count("accelerometer") == 0);  // that step took nothing
+        QLabel* status = nullptr;
+        for (QLabel* l : wizard.findChildren<QLabel*>())
+            if (l->objectName() == "actionStatus") status = l;
+        QVERIFY(status);
+        const QString params = dir.filePath("cal.param");
+        const QString refused = wizard.exportTo("ardupilot", params);
+        QVERIFY2(refused.startsWith("not exported") && refused.contains("COMPASS_OFS_X=50"),
+                 qPrintable(refused));
+        QVERIFY(!QFile::exists(params));
+        wizard.sendToBoard();
+        QVERIFY2(status->text().startsWith("not sent") &&
+                     status->text().contains("fitted to a flight log's readings"),
+                 qPrintable(status->text()));
+        for (QPushButton* b : wizard.findChildren<QPushButton*>())
+            if (b->text().startsWith("Export") || b->text() == "Send to board" ||
+                b->text() == "Save to registry")
+                QVERIFY2(!b->isEnabled() && b->toolTip().startsWith("not the board's calibration"),
+                         qPrintable(b->text() + ": " + b->toolTip()));
+        const QString registry = "sqlite:" + dir.filePath("boards.sqlite");
+        const QString not_saved = wizard.saveToRegistry("B1", registry);
+        QVERIFY2(not_saved.contains("COMPASS_OFS_X=50"), qPrintable(not_saved));
+        QVERIFY(!QFile::exists(dir.filePath("boards.sqlite")));
+        // Saved, the profile says it, so the CLI's export refuses it too.
+        const QString profile = dir.filePath("wizard.json");
+        QCOMPARE(wizard.saveProfile(profile), QString());
+        const auto saved =
+            imuwb::io::logCorrectedSections(imuwb::io::readQualitySection(profile.toStdString()));
+        QVERIFY(saved.count("magnetometer") == 1);
+        QProcess cli;
+        cli.start(IMUWB_CLI,
+                  {"export", profile, "--format", "motioncal", "-o", dir.filePath("p.bin")});
+        QVERIFY(cli.waitForFinished(30000));
+        QCOMPARE(cli.exitCode(), 1);
+        const QString said = cli.readAllStandardError();
+        QVERIFY2(said.contains("was fitted to a flight log's readings"), qPrintable(said));
+        QVERIFY(!QFile::exists(dir.filePath("p.bin")));
+        // Restarted and fed the board's own recording, the step forgets the log: exported.
+        const QString recording = dir.filePath("recording.csv");
+        imuwb::io::writeSessionCsv(imuwb::sim::simulate(spec).session, recording.toStdString());
+        replay.open(recording);
+        wizard.setStep(CalibrationWizard::kMagnetometer);
+        QPushButton* restart = restartButtonOf(wizard, CalibrationWizard::kMagnetometer);
+        QVERIFY(restart);
+        restart->click();
+        replay.play();
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 30000);
+        replay.pause();
+        QVERIFY(wizard.computeResults());
+        QVERIFY(wizard.result()->fitted_on_corrected_log.empty());
+        QCOMPARE(wizard.exportTo("ardupilot", params), QString());
+        QVERIFY(QFile::exists(params));
     }
 
     // Issue 15, point 2 and 7, as measured: with no data the Results page kept Save / Export /

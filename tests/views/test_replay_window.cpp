@@ -666,6 +666,33 @@ class TestReplayWindow : public QObject {
         QVERIFY(gyro->yAxis->range().contains(50.0));
     }
 
+    // A flight log's magnetometer is slower than its IMU: its session holds a reading on one
+    // sample in several and zero between (imu_sample.h). The plot drew the zeros, a comb from 0
+    // to the field on a replayed ArduPilot log; it draws the readings only, each one (thinning
+    // by the IMU's samples would have dropped most of them).
+    void theMagnetometerPlotDrawsReadingsNotTheZerosBetween() {
+        views::SensorPlots sensors;
+        sensors.resize(900, 500);
+        sensors.show();
+        QVERIFY(QTest::qWaitForWindowExposed(&sensors));
+        for (int k = 0; k < 4000; ++k) {  // 10 s at 400 Hz, MAG at 10 Hz
+            ImuSample s;
+            s.t_s = k / 400.0;
+            s.acc_mps2 = Vec3(0, 0, -9.81);
+            if (k % 40 == 0) s.mag_uT = Vec3(20, -5, 40);
+            sensors.append(s);
+        }
+        QCustomPlot* mag = sensors.timePlots()[2];
+        for (int i = 0; i < 3; ++i) {
+            const auto data = mag->graph(i)->data();
+            QCOMPARE(data->size(), 100);
+            for (auto it = data->constBegin(); it != data->constEnd(); ++it)
+                QVERIFY2(it->value != 0.0,
+                         qPrintable(QString("axis %1 at %2 s").arg(i).arg(it->key)));
+        }
+        QCOMPARE(sensors.timePlots()[0]->graph(0)->data()->size(), 2000);  // every other sample
+    }
+
     // Point 1: the plot and dock layout saved and restored under a name, like PlotJuggler's.
     void aNamedLayoutIsRestored() {
         device::LiveSession live;

@@ -48,6 +48,21 @@ const Demo& demo() {
     return d;
 }
 
+// The magnetometer, accelerometer and gyro steps fed the demo's parts in order, the gyro's still
+// recording 40 s.
+struct ThreeSteps {
+    wizard::MagnetometerStep mag;
+    wizard::AccelerometerStep acc;
+    wizard::GyroscopeStep gyro;
+    ThreeSteps() {
+        demo().feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
+        demo().feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
+        gyro.start(40.0);
+        demo().feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
+        gyro.finish();
+    }
+};
+
 }  // namespace
 
 TEST(WizardSteps, MagnetometerStepFinishesDuringTheTumble) {
@@ -68,6 +83,31 @@ TEST(WizardSteps, MagnetometerStepFinishesDuringTheTumble) {
     EXPECT_EQ(mag.hints().size(), 1u);
     ASSERT_TRUE(mag.hardIronSigmaPercent().has_value());
     EXPECT_LE(*mag.hardIronSigmaPercent(), mag.options().hard_iron_sigma_goal_pct);
+}
+
+// Fixed bug: a flight log's magnetometer is slower than its IMU, and its session holds a reading
+// on the first sample at or after it, zero between (imu_sample.h). The step kept the zeros as
+// readings, one in every few, and never finished on a replayed ArduPilot log (10 Hz MAG).
+TEST(WizardSteps, MagnetometerStepSkipsTheSamplesBetweenReadings) {
+    Session slow = demo().sim.session;
+    for (std::size_t k = 0; k < slow.samples.size(); ++k)
+        if (k % 20 != 0) slow.samples[k].mag_uT = Vec3::Zero();
+    wizard::MagnetometerStep mag;
+    wizard_demo::feedInBatches(slow, mag, 0.0, kTumbleEnd, 10, [&] { return mag.done(); });
+    for (const ImuSample& s : mag.samples()) ASSERT_TRUE(s.hasMagnetometerReading()) << s.t_s;
+    EXPECT_TRUE(mag.done()) << (mag.fit() ? mag.fit()->quality.verdict : mag.refusal());
+    double worst = 0.0;
+    for (const Vec3& p : mag.correctedPoints()) worst = std::max(worst, std::abs(p.norm() - 1.0));
+    EXPECT_LT(worst, 0.05);
+    // A board without a magnetometer: nothing is kept, and the step says why.
+    wizard::MagnetometerStep none;
+    std::vector<ImuSample> zeros(50);
+    for (std::size_t k = 0; k < zeros.size(); ++k) zeros[k].t_s = 0.1 * static_cast<double>(k);
+    none.add(zeros);
+    EXPECT_TRUE(none.samples().empty());
+    ASSERT_EQ(none.hints().size(), 1u);
+    EXPECT_NE(none.hints()[0].find("no magnetometer readings: 50 samples"), std::string::npos)
+        << none.hints()[0];
 }
 
 // Fixed bug: the step kept a sample when the field had moved 0.8 uT from the last one kept,
@@ -249,14 +289,8 @@ TEST(WizardSteps, NothingToFitIsRefused) {
 }
 
 TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
-    wizard::MagnetometerStep mag;
-    wizard::AccelerometerStep acc;
-    wizard::GyroscopeStep gyro;
-    demo().feed(mag, 0.0, kTumbleEnd, [&] { return mag.done(); });
-    demo().feed(acc, kPosesBegin, kPosesEnd, [] { return false; });
-    gyro.start(40.0);
-    demo().feed(gyro, kStillBegin, kStillEnd, [&] { return gyro.readyToFit(); });
-    gyro.finish();
+    ThreeSteps steps;
+    auto& [mag, acc, gyro] = steps;
     ASSERT_TRUE(mag.done() && acc.done() && gyro.done());
     const wizard::WizardResult r = wizard::finishCalibration(mag, acc, gyro, {}, "sim board");
     ASSERT_TRUE(r.accelerometer && r.magnetometer && r.gyroscope);
@@ -273,6 +307,49 @@ TEST(WizardSteps, WholeWizardIsWithinTheCalibrationTolerances) {
     EXPECT_LT(c.accel_misalignment_max_err_deg.value(), 0.05);
     EXPECT_LT(c.mag_heading_err_rms_deg.value(), 0.5);
     EXPECT_LT(c.gyro_scale_max_err_pct.value(), 0.5);
+}
+
+// A step fed by a replayed flight log fits what is left on top of the calibration that
+// corrected the log's readings (corrected_readings.h): each section the wizard fits says which
+// of its steps' sources did, and no more. Here the magnetometer and the poses came from a log
+// (COMPASS_OFS_X, INS_ACCOFFS_Y, INS_GYROFFS_Z set), the gyro's still recording from the board.
+TEST(WizardSteps, SectionsFittedToACorrectedLogSayBy) {
+    ThreeSteps steps;
+    auto& [mag, acc, gyro] = steps;
+    Session log;
+    log.setMetadata("source", "ArduPilot DataFlash log");
+    log.setMetadata("magnetometer_logged_corrected_by", "COMPASS_OFS_X=50");
+    log.setMetadata("accelerometer_logged_corrected_by", "INS_ACCOFFS_Y=0.2");
+    log.setMetadata("gyroscope_logged_corrected_by", "INS_GYROFFS_Z=0.003");
+    wizard::StepReadings fed_by;
+    fed_by.magnetometer.note(log);
+    fed_by.accelerometer.note(log);
+    fed_by.accelerometer.note(log);  // every batch notes it: each parameter once
+    const wizard::WizardResult r =
+        wizard::finishCalibration(mag, acc, gyro, {}, "sim board", {}, fed_by);
+    ASSERT_TRUE(r.accelerometer && r.magnetometer && r.gyroscope);
+    using List = std::vector<std::string>;
+    const auto& c = r.fitted_on_corrected_log;
+    EXPECT_EQ(c.at("magnetometer"), List{"COMPASS_OFS_X=50"});
+    EXPECT_EQ(c.at("accelerometer"), List{"INS_ACCOFFS_Y=0.2"});
+    // The gyro's scale and misalignment come from the turns between the log's poses.
+    EXPECT_EQ(c.at("gyroscope"), List{"INS_GYROFFS_Z=0.003"});
+    EXPECT_EQ(c.count("thermal"), 0u);
+    // Fed only by the board's own stream, nothing is said.
+    EXPECT_TRUE(
+        wizard::finishCalibration(mag, acc, gyro, {}, "sim board").fitted_on_corrected_log.empty());
+    // The still recording from the log: the gyro's section, not the thermal one (no step).
+    wizard::StepReadings still_only;
+    still_only.gyroscope.note(log);
+    const auto g = wizard::finishCalibration(mag, acc, gyro, {}, "b", {}, still_only);
+    EXPECT_EQ(g.fitted_on_corrected_log.size(), 1u);
+    EXPECT_EQ(g.fitted_on_corrected_log.at("gyroscope"), List{"INS_GYROFFS_Z=0.003"});
+    // The magnetometer alone from the log: only its section.
+    wizard::StepReadings mag_only;
+    mag_only.magnetometer.note(log);
+    const auto m = wizard::finishCalibration(mag, acc, gyro, {}, "b", {}, mag_only);
+    EXPECT_EQ(m.fitted_on_corrected_log.size(), 1u);
+    EXPECT_EQ(m.fitted_on_corrected_log.count("magnetometer"), 1u);
 }
 
 // Issue 13, point 1, as a new user ran it: the accelerometer step restarted part-way, its poses

@@ -26,6 +26,7 @@
 #include "imuwb/device/demo_board.h"
 #include "imuwb/device/live_session.h"
 #include "imuwb/device/replay_session.h"
+#include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/calibration_exports.h"
 #include "imuwb/io/calibration_json.h"
@@ -114,7 +115,9 @@ CalibrationWizard::CalibrationWizard(device::LiveSession& session, device::Repla
     });
     connect(close, &QPushButton::clicked, this, &QDialog::close);
     connect(&session_, &device::LiveSession::batch, this, &CalibrationWizard::onBatch);
-    if (replay) connect(replay, &device::ReplaySession::played, this, &CalibrationWizard::onBatch);
+    if (replay)
+        connect(replay, &device::ReplaySession::played, this,
+                [this, replay](const device::LiveBatch& b) { collect(b, &replay->session()); });
     connect(&session_, &device::LiveSession::connectionChanged, this,
             &CalibrationWizard::updateControls);
     connect(&session_, &device::LiveSession::calibrationEcho, this,
@@ -180,6 +183,7 @@ QWidget* CalibrationWizard::buildMagnetometerPage() {
     auto* restart = mag_restart_ = new QPushButton("Restart this step", page);
     connect(restart, &QPushButton::clicked, this, [this] {
         magnetometer_.clear();
+        fed_by_.magnetometer.clear();
         dirty_ = true;
     });
     side->addWidget(intro);
@@ -215,6 +219,7 @@ QWidget* CalibrationWizard::buildAccelerometerPage() {
     auto* restart = acc_restart_ = new QPushButton("Restart this step", page);
     connect(restart, &QPushButton::clicked, this, [this] {
         accelerometer_.clear();
+        fed_by_.accelerometer.clear();
         dirty_ = true;
     });
     auto* row = new QHBoxLayout;
@@ -364,27 +369,47 @@ QWidget* CalibrationWizard::buildResultsPage() {
     return page;
 }
 
-void CalibrationWizard::onBatch(const device::LiveBatch& b) {
+void CalibrationWizard::onBatch(const device::LiveBatch& b) { collect(b, nullptr); }
+
+void CalibrationWizard::collect(const device::LiveBatch& b, const Session* replayed) {
     if (results_fit_.isRunning()) return;  // the worker reads the steps
+    // A replayed session's corrections go with a step only when the step took its samples: a
+    // step drops the samples it has seen (a replay played again) and those it does not record.
+    const auto into = [&](auto& step, wizard::CorrectedReadings& fed_by) {
+        const std::vector<ImuSample>& kept = step.samples();
+        const std::size_t before = kept.size();
+        const double last_before = kept.empty() ? 0.0 : kept.back().t_s;
+        step.add(b.raw);
+        const bool took =
+            kept.size() != before || (!kept.empty() && kept.back().t_s != last_before);
+        if (replayed && took) fed_by.note(*replayed);
+    };
     switch (step()) {
         case kMagnetometer:
-            magnetometer_.add(b.raw);
+            into(magnetometer_, fed_by_.magnetometer);
             break;
         case kAccelerometer:
-            accelerometer_.add(b.raw);
+            into(accelerometer_, fed_by_.accelerometer);
             break;
-        case kGyroscope:
+        case kGyroscope: {
             if (gyro_fit_.isRunning()) break;
-            gyroscope_->add(b.raw);
+            // The step starts again by itself when the board moves: what it had is gone.
+            const int restarts = gyroscope_->restarts();
+            into(*gyroscope_, fed_by_.gyroscope);
+            if (gyroscope_->restarts() != restarts) {
+                fed_by_.gyroscope.clear();
+                if (replayed && !gyroscope_->samples().empty()) fed_by_.gyroscope.note(*replayed);
+            }
             if (gyroscope_->readyToFit()) {
                 gyro_status_->setText("fitting the noise model ...");
                 gyro_fit_.setFuture(QtConcurrent::run([step = gyroscope_] { step->finish(); }));
                 updateControls();
             }
             break;
+        }
         case kTemperature:
             if (thermal_fit_.isRunning()) break;
-            temperature_->add(b.raw);
+            into(*temperature_, fed_by_.temperature);
             break;
         case kResults:
             return;
@@ -510,6 +535,7 @@ void CalibrationWizard::refreshAccelerometer() {
 
 void CalibrationWizard::startGyroRecording(double seconds) {
     gyroscope_ = std::make_shared<wizard::GyroscopeStep>();
+    fed_by_.gyroscope.clear();
     gyroscope_->start(seconds);
     allan_->clear();
     gyro_plotted_ = false;
@@ -573,6 +599,7 @@ void CalibrationWizard::refreshGyroscope() {
 
 void CalibrationWizard::startTemperatureRecording() {
     temperature_ = std::make_shared<wizard::TemperatureStep>();
+    fed_by_.temperature.clear();
     temperature_->start();
     thermal_plot_->clear();
     temp_record_->setText("Stop and fit");
@@ -640,10 +667,11 @@ namespace {
 std::optional<wizard::WizardResult> fitSteps(const wizard::MagnetometerStep& m,
                                              const wizard::AccelerometerStep& a,
                                              const wizard::GyroscopeStep& g,
-                                             const wizard::TemperatureStep& t, QString& error) {
+                                             const wizard::TemperatureStep& t,
+                                             const wizard::StepReadings& fed_by, QString& error) {
     try {
-        return wizard::finishCalibration(m, a, g, {}, "calibrated with the imu-workbench wizard",
-                                         t);
+        return wizard::finishCalibration(m, a, g, {}, "calibrated with the imu-workbench wizard", t,
+                                         fed_by);
     } catch (const std::exception& e) {
         error = e.what();
         return std::nullopt;
@@ -658,7 +686,8 @@ bool CalibrationWizard::computeResults() {
     results_after_step_fit_ = false;
     QApplication::setOverrideCursor(Qt::WaitCursor);
     QString error;
-    auto result = fitSteps(magnetometer_, accelerometer_, *gyroscope_, *temperature_, error);
+    auto result =
+        fitSteps(magnetometer_, accelerometer_, *gyroscope_, *temperature_, fed_by_, error);
     if (result) result->profile.board_rotation = session_.boardRotation();
     QApplication::restoreOverrideCursor();
     takeResult(std::move(result), error);
@@ -678,10 +707,10 @@ void CalibrationWizard::startResults() {
     // A snapshot of the steps: what the fit reads cannot change under it.
     results_fit_.setFuture(QtConcurrent::run(
         [magnetometer = magnetometer_, accelerometer = accelerometer_, gyroscope = gyroscope_,
-         temperature = temperature_, rotation = session_.boardRotation()] {
+         temperature = temperature_, fed_by = fed_by_, rotation = session_.boardRotation()] {
             ResultsOutcome outcome;
-            outcome.result =
-                fitSteps(magnetometer, accelerometer, *gyroscope, *temperature, outcome.error);
+            outcome.result = fitSteps(magnetometer, accelerometer, *gyroscope, *temperature, fed_by,
+                                      outcome.error);
             // The steps' samples were turned by the live session's board rotation.
             if (outcome.result) outcome.result->profile.board_rotation = rotation;
             return outcome;
@@ -804,12 +833,22 @@ void CalibrationWizard::updateControls() {
         export_ardupilot_->setToolTip("the profile as ArduPilot INS_/COMPASS_ parameters");
         apply_->setToolTip("the profile corrects the live samples before the filters from now on");
     }
+    // A residual of a replayed log may be saved (loaded, it corrects that log's replay), not
+    // exported, sent or kept in the registry as the board's calibration.
+    if (const QString why = have ? residualRefusal(false) : QString(); !why.isEmpty()) {
+        for (QPushButton* b : {export_header_, export_ardupilot_, save_registry_}) {
+            b->setEnabled(false);
+            b->setToolTip("not the board's calibration: " + why);
+        }
+    }
     const bool live = session_.isOpen();
-    send_->setEnabled(have && live);
-    send_->setToolTip(!have   ? none
-                      : !live ? "no board connected"
-                              : "MotionCal's calibration packet; a MotionCal board echoes it "
-                                "back, which is checked");
+    const QString not_sent = have ? residualRefusal(true) : QString();
+    send_->setEnabled(have && live && not_sent.isEmpty());
+    send_->setToolTip(!have                 ? none
+                      : !not_sent.isEmpty() ? "not the board's calibration: " + not_sent
+                      : !live               ? "no board connected"
+                                            : "MotionCal's calibration packet; a MotionCal board "
+                                              "echoes it back, which is checked");
 }
 
 void CalibrationWizard::takeResult(std::optional<wizard::WizardResult> result,
@@ -929,6 +968,19 @@ void CalibrationWizard::showResults() {
     if (result_->magnetometer && result_->magnetometer->magnetometer)
         notes.insert(notes.begin(), "magnetometer quality: " +
                                         result_->magnetometer->magnetometer->quality.verdict);
+    // First: it changes what the result is.
+    for (auto it = result_->fitted_on_corrected_log.rbegin();
+         it != result_->fitted_on_corrected_log.rend(); ++it) {
+        const std::string by = flightlog::joinedCorrections(it->second);
+        notes.insert(notes.begin(),
+                     it->first +
+                         ": fitted to a replayed flight log's readings, which the board's "
+                         "stored calibration had corrected (" +
+                         by +
+                         "): a residual on top of it, a check of that calibration. Saved, it "
+                         "corrects this log's replay (File > Load calibration profile); it is "
+                         "not exported, sent to the board or kept in the registry");
+    }
     notes_->setText(bullets(notes));
 }
 
@@ -938,7 +990,8 @@ QString CalibrationWizard::saveProfile(const QString& path) {
         return action_status_->text();
     }
     try {
-        io::writeCalibrationProfile(result_->profile, path.toStdString());
+        io::writeCalibrationProfile(result_->profile, path.toStdString(),
+                                    result_->fitted_on_corrected_log);
     } catch (const std::exception& e) {
         action_status_->setText(QString("not saved: ") + e.what());
         return action_status_->text();
@@ -961,6 +1014,10 @@ QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString
         return action_status_->text();
     };
     if (!result_) return refuse("no step has been fitted");
+    // The registry holds each board's calibrations, and its drift compares each with the one
+    // before: a residual is neither.
+    if (const QString why = residualRefusal(false); !why.isEmpty())
+        return refuse("not the board's calibration: " + why);
     if (const auto why = io::boardIdError(id.toStdString()))
         return refuse(QString::fromStdString(*why));
     const QString where =
@@ -1007,8 +1064,18 @@ bool CalibrationWizard::acceptFailedFit(const QString& what) {
     return false;
 }
 
+QString CalibrationWizard::residualRefusal(bool magnetometer_only) const {
+    if (!result_) return {};
+    return QString::fromStdString(io::logResidualRefusal(result_->fitted_on_corrected_log,
+                                                         result_->profile, magnetometer_only));
+}
+
 QString CalibrationWizard::exportTo(const QString& kind, const QString& path) {
     if (!result_) return "nothing to export: no step has been fitted";
+    if (const QString why = residualRefusal(false); !why.isEmpty()) {
+        action_status_->setText("not exported: " + why);
+        return action_status_->text();
+    }
     try {
         const bool header = kind == "header";
         const std::string name = QFileInfo(path).completeBaseName().toStdString();
@@ -1025,7 +1092,12 @@ QString CalibrationWizard::exportTo(const QString& kind, const QString& path) {
 }
 
 void CalibrationWizard::exportAs(const QString& kind) {
-    if (!result_ || !acceptFailedFit("Export")) return;
+    if (!result_) return;
+    if (const QString why = residualRefusal(false); !why.isEmpty()) {
+        action_status_->setText("not exported: " + why);
+        return;
+    }
+    if (!acceptFailedFit("Export")) return;
     const bool header = kind == "header";
     const QString path = QFileDialog::getSaveFileName(
         this, header ? "Export C header" : "Export ArduPilot parameters",
@@ -1035,7 +1107,13 @@ void CalibrationWizard::exportAs(const QString& kind) {
 }
 
 void CalibrationWizard::sendToBoard() {
-    if (!result_ || !acceptFailedFit("Send")) return;
+    if (!result_) return;
+    // MotionCal's packet, as the CLI's send-calibration.
+    if (const QString why = residualRefusal(true); !why.isEmpty()) {
+        action_status_->setText("not sent: " + why);
+        return;
+    }
+    if (!acceptFailedFit("Send")) return;
     try {
         session_.sendCalibration(result_->profile);
         action_status_->setText("sent; waiting for the board's echo ...");

@@ -51,13 +51,21 @@ void SensorPlots::append(const ImuSample& s) {
         for (QCustomPlot* p : plots_)
             for (int i = 0; i < p->graphCount(); ++i)
                 p->graph(i)->addData(last_t_ + 0.5 * kStreamGap_s, qQNaN());
-    } else if (t - last_t_ < 1.0 / kPlotPointsPerSecond) {
-        return;  // thinned to kPlotPointsPerSecond
+        last_mag_t_ = -std::numeric_limits<double>::infinity();
     }
-    const Vec3 values[3] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi), s.mag_uT};
-    for (int k = 0; k < 3; ++k)
-        for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(t, values[k](i));
     if (!std::isfinite(first_t_)) first_t_ = t;
+    // A magnetometer slower than the IMU has a reading on some samples and zero between
+    // (imu_sample.h): its readings are drawn, each thinned to kPlotPointsPerSecond on its own
+    // (thinned with the IMU's samples, most would be dropped).
+    if (s.hasMagnetometerReading() && t - last_mag_t_ >= 1.0 / kPlotPointsPerSecond) {
+        for (int i = 0; i < 3; ++i) plots_[2]->graph(i)->addData(t, s.mag_uT(i));
+        last_mag_t_ = t;
+        dirty_ = true;
+    }
+    if (!new_stream && t - last_t_ < 1.0 / kPlotPointsPerSecond) return;
+    const Vec3 values[2] = {s.acc_mps2, s.gyro_radps * (180.0 / std::numbers::pi)};
+    for (int k = 0; k < 2; ++k)
+        for (int i = 0; i < 3; ++i) plots_[k]->graph(i)->addData(t, values[k](i));
     last_t_ = t;
     dirty_ = true;
 }
@@ -69,7 +77,7 @@ QString SensorPlots::exportWindow(const QString& base) {
 void SensorPlots::clear() {
     for (QCustomPlot* p : plots_)
         for (int i = 0; i < p->graphCount(); ++i) p->graph(i)->data()->clear();
-    last_t_ = first_t_ = -std::numeric_limits<double>::infinity();
+    last_t_ = first_t_ = last_mag_t_ = -std::numeric_limits<double>::infinity();
     offset_s_ = 0.0;
     dirty_ = true;
 }

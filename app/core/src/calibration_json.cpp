@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/io/calibration_json.h"
 
+#include "imuwb/flightlog/flight_log_session.h"
+
 #include <QDateTime>
 #include <cmath>
 
@@ -335,9 +337,8 @@ std::vector<QualityGate> qualityGates(const nlohmann::json& quality) {
     return gates;
 }
 
-std::map<std::string, std::vector<std::string>> logCorrectedSections(
-    const nlohmann::json& quality) {
-    std::map<std::string, std::vector<std::string>> out;
+LogCorrectedSections logCorrectedSections(const nlohmann::json& quality) {
+    LogCorrectedSections out;
     if (!quality.is_object() || !quality.contains(kLogCorrectedKey)) return out;
     const nlohmann::json& sections = quality[kLogCorrectedKey];
     if (!sections.is_object()) return out;
@@ -348,6 +349,34 @@ std::map<std::string, std::vector<std::string>> logCorrectedSections(
                 if (p.is_string()) by.push_back(p.get<std::string>());
     }
     return out;
+}
+
+std::string logResidualRefusal(const LogCorrectedSections& corrected,
+                               const calib::CalibrationProfile& profile, bool magnetometer_only) {
+    for (const auto& [section, present] :
+         {std::pair{"magnetometer", profile.magnetometer.has_value()},
+          std::pair{"accelerometer", profile.accelerometer.has_value() && !magnetometer_only},
+          std::pair{"gyroscope", profile.gyroscope.has_value() && !magnetometer_only},
+          std::pair{"thermal", profile.thermal.has_value() && !magnetometer_only}}) {
+        const auto it = corrected.find(section);
+        if (!present || it == corrected.end()) continue;
+        return std::string("its ") + section +
+               (std::string(section) == "thermal" ? " section" : "") +
+               " was fitted to a flight log's readings that the board's stored calibration had "
+               "already corrected (" +
+               flightlog::joinedCorrections(it->second) +
+               "): it is what is left on top of that calibration, and written to the board it "
+               "would replace it. Calibrate from the board's raw readings (a session recorded "
+               "from the board, or a log taken with that calibration reset)";
+    }
+    return {};
+}
+
+nlohmann::ordered_json calibrationToJson(const calib::CalibrationProfile& profile,
+                                         const LogCorrectedSections& corrected) {
+    nlohmann::ordered_json j = calibrationToJson(profile);
+    if (!corrected.empty()) j["quality"][kLogCorrectedKey] = corrected;
+    return j;
 }
 
 nlohmann::json readQualitySection(const std::string& path) {
@@ -374,11 +403,12 @@ void writeCalibrationJson(const Json& json, const std::string& path) {
     writeFileAtomically(path, json.dump(2) + "\n");
 }
 
-void writeCalibrationProfile(const CalibrationProfile& profile, const std::string& path) {
+void writeCalibrationProfile(const CalibrationProfile& profile, const std::string& path,
+                             const LogCorrectedSections& corrected) {
     const std::string invalid = calib::validationError(profile);
     if (!invalid.empty())
         throw std::invalid_argument("refusing to write an invalid profile: " + invalid);
-    writeCalibrationJson(calibrationToJson(profile), path);
+    writeCalibrationJson(calibrationToJson(profile, corrected), path);
 }
 
 std::string utcNowIso8601() {

@@ -234,6 +234,7 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
     }
     sessionFromSeries(in, s, r);
     if (s.samples.empty()) throw DataflashError("the IMU messages hold no finite sample");
+    recordLoggedCorrections(s, calibrationParameters(log));
     return s;
 }
 

@@ -100,6 +100,7 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report) {
     }
     sessionFromSeries(in, s, r);
     if (s.samples.empty()) throw UlogError("sensor_combined has no finite sample");
+    recordLoggedCorrections(s, calibrationParameters(log));
     return s;
 }
 
@@ -113,49 +114,136 @@ std::vector<StoredParameter> calibrationParameters(const UlogLog& log) {
     return out;
 }
 
-std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
-                                        const std::string& sensor) {
-    // (name, identity value); "#" stands for each of the axes X, Y, Z.
-    using Correction = std::pair<std::string, double>;
-    std::vector<Correction> names;
-    if (sensor == "magnetometer")
-        names = {{"CAL_MAG0_#OFF", 0.0}, {"CAL_MAG0_#SCALE", 1.0}, {"CAL_MAG0_#ODIAG", 0.0},
-                 {"COMPASS_OFS_#", 0.0}, {"COMPASS_DIA_#", 1.0},   {"COMPASS_ODI_#", 0.0},
-                 {"COMPASS_SCALE", 1.0}, {"COMPASS_MOTCT", 0.0},   {"TC_M_ENABLE", 0.0}};
-    else if (sensor == "accelerometer")
-        names = {{"CAL_ACC0_#OFF", 0.0}, {"CAL_ACC0_#SCALE", 1.0},  {"INS_ACCOFFS_#", 0.0},
-                 {"INS_ACCSCAL_#", 1.0}, {"INS_TCAL1_ENABLE", 0.0}, {"TC_A_ENABLE", 0.0}};
-    else if (sensor == "gyroscope")
-        names = {{"CAL_GYRO0_#OFF", 0.0},
-                 {"INS_GYROFFS_#", 0.0},
-                 {"INS_TCAL1_ENABLE", 0.0},
-                 {"TC_G_ENABLE", 0.0}};
-    std::vector<std::string> out;
-    const auto check = [&](const std::string& name, double identity) {
-        const auto it = std::find_if(stored.begin(), stored.end(),
-                                     [&](const StoredParameter& p) { return p.name == name; });
-        if (it == stored.end()) return;
-        // ArduPilot keeps an unset COMPASS_DIA_* (and COMPASS_SCALE) at 0 and reads it as 1.
-        const bool unset_scale =
-            identity == 1.0 && it->value == 0.0 && name.rfind("COMPASS_", 0) == 0;
-        if (std::abs(it->value - identity) <= 1e-6 || unset_scale) return;
-        char text[96];
-        std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), it->value);
-        out.push_back(text);
-    };
-    for (const auto& [pattern, identity] : names) {
-        const std::size_t axis = pattern.find('#');
-        if (axis == std::string::npos) {
-            check(pattern, identity);
-            continue;
-        }
-        for (const char a : {'X', 'Y', 'Z'}) {
-            std::string name = pattern;
-            name[axis] = a;
-            check(name, identity);
-        }
+namespace {
+// The stored parameters that correct a log's readings of `sensor`, each with its identity
+// value. PX4's slot 0 need not be the sensor the log's instance 0 came from (CAL_*n_ID says
+// which device a slot holds), so every slot is taken; ArduPilot's first compass and IMU are
+// the log's instance 0.
+std::vector<std::pair<std::string, double>> correctionParameters(const std::string& sensor) {
+    // "#" stands for each of the axes X, Y, Z, "@" for each of PX4's calibration slots.
+    std::vector<std::pair<std::string, double>> patterns;
+    int px4_slots = 0;
+    if (sensor == "magnetometer") {
+        patterns = {{"CAL_MAG@_#OFF", 0.0}, {"CAL_MAG@_#SCALE", 1.0}, {"CAL_MAG@_#ODIAG", 0.0},
+                    {"COMPASS_OFS_#", 0.0}, {"COMPASS_DIA_#", 1.0},   {"COMPASS_ODI_#", 0.0},
+                    {"COMPASS_SCALE", 1.0}, {"COMPASS_MOTCT", 0.0},   {"TC_M_ENABLE", 0.0}};
+        px4_slots = 4;
+    } else if (sensor == "accelerometer") {
+        patterns = {{"CAL_ACC@_#OFF", 0.0}, {"CAL_ACC@_#SCALE", 1.0},  {"INS_ACCOFFS_#", 0.0},
+                    {"INS_ACCSCAL_#", 1.0}, {"INS_TCAL1_ENABLE", 0.0}, {"TC_A_ENABLE", 0.0}};
+        px4_slots = 3;
+    } else if (sensor == "gyroscope") {
+        patterns = {{"CAL_GYRO@_#OFF", 0.0},
+                    {"INS_GYROFFS_#", 0.0},
+                    {"INS_TCAL1_ENABLE", 0.0},
+                    {"TC_G_ENABLE", 0.0}};
+        px4_slots = 3;
+    }
+    std::vector<std::pair<std::string, double>> out;
+    for (const auto& [pattern, identity] : patterns) {
+        const std::size_t slot = pattern.find('@'), axis = pattern.find('#');
+        for (int n = 0; n < (slot == std::string::npos ? 1 : px4_slots); ++n)
+            for (const char a : std::string(axis == std::string::npos ? "-" : "XYZ")) {
+                std::string name = pattern;
+                if (slot != std::string::npos) name[slot] = static_cast<char>('0' + n);
+                if (axis != std::string::npos) name[axis] = a;
+                out.emplace_back(std::move(name), identity);
+            }
     }
     return out;
+}
+
+const StoredParameter* findStored(const std::vector<StoredParameter>& stored,
+                                  const std::string& name) {
+    const auto it = std::find_if(stored.begin(), stored.end(),
+                                 [&](const StoredParameter& p) { return p.name == name; });
+    return it == stored.end() ? nullptr : &*it;
+}
+}  // namespace
+
+std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
+                                        const std::string& sensor) {
+    std::vector<std::string> out;
+    for (const auto& [name, identity] : correctionParameters(sensor)) {
+        const StoredParameter* p = findStored(stored, name);
+        if (!p) continue;
+        // ArduPilot keeps an unset COMPASS_DIA_* (and COMPASS_SCALE) at 0 and reads it as 1.
+        const bool unset_scale =
+            identity == 1.0 && p->value == 0.0 && name.rfind("COMPASS_", 0) == 0;
+        if (std::abs(p->value - identity) <= 1e-6 || unset_scale) continue;
+        char text[96];
+        std::snprintf(text, sizeof text, "%s=%.6g", name.c_str(), p->value);
+        out.push_back(text);
+    }
+    return out;
+}
+
+namespace {
+constexpr const char* kSensors[] = {"magnetometer", "accelerometer", "gyroscope"};
+constexpr const char* kNoCorrection = "none";
+// A telemetry log holds no parameters, and an autopilot sends its IMU messages corrected
+// (ArduPilot's RAW_IMU, PX4's HIGHRES_IMU).
+constexpr const char* kTelemetryCorrection =
+    "the autopilot's stored calibration (a telemetry log does not carry it)";
+constexpr const char* kNoParameters = "a stored calibration the log does not hold: it has no ";
+}  // namespace
+
+std::string joinedCorrections(const std::vector<std::string>& parameters) {
+    std::string text;
+    for (const std::string& p : parameters) text += (text.empty() ? "" : ", ") + p;
+    return text;
+}
+
+std::string loggedCorrectionsKey(const std::string& sensor) {
+    return sensor + "_logged_corrected_by";
+}
+
+void recordLoggedCorrections(Session& session, const std::vector<StoredParameter>& stored) {
+    for (const char* sensor : kSensors) {
+        const auto names = correctionParameters(sensor);
+        const bool any_stored = std::any_of(names.begin(), names.end(), [&](const auto& n) {
+            return findStored(stored, n.first) != nullptr;
+        });
+        // "none" says the parameters are there and the identity; without them (a log cut
+        // before its PARM messages, a segment extracted from one) nothing says the readings
+        // were not corrected.
+        const std::string by = any_stored ? joinedCorrections(logCorrections(stored, sensor))
+                                          : std::string(kNoParameters) + sensor + " parameters";
+        session.setMetadata(loggedCorrectionsKey(sensor), by.empty() ? kNoCorrection : by);
+    }
+}
+
+std::vector<std::string> loggedCorrections(const Session& session, const std::string& sensor) {
+    if (const std::string* by = session.findMetadata(loggedCorrectionsKey(sensor))) {
+        if (*by == kNoCorrection) return {};
+        if (*by == kTelemetryCorrection || by->rfind(kNoParameters, 0) == 0) return {*by};
+        std::vector<std::string> out;
+        for (std::size_t at = 0; at < by->size();) {
+            const std::size_t comma = std::min(by->find(", ", at), by->size());
+            if (comma > at) out.push_back(by->substr(at, comma - at));
+            at = comma + 2;
+        }
+        return out;
+    }
+    const std::string* source = session.findMetadata("source");
+    if (!source) return {};
+    if (*source == "PX4 ULog" || *source == "ArduPilot DataFlash log")
+        return {"the stored calibration of the " + *source +
+                " it was converted from (the file does not carry it)"};
+    if (source->rfind("MAVLink telemetry log", 0) == 0) return {kTelemetryCorrection};
+    return {};
+}
+
+void mergeCorrections(std::vector<std::string>& into, const std::vector<std::string>& from) {
+    for (const std::string& p : from)
+        if (std::find(into.begin(), into.end(), p) == into.end()) into.push_back(p);
+}
+
+std::vector<std::string> sectionCorrections(const Session& session, const std::string& section) {
+    if (section != "thermal") return loggedCorrections(session, section);
+    std::vector<std::string> by = loggedCorrections(session, "gyroscope");
+    mergeCorrections(by, loggedCorrections(session, "accelerometer"));
+    return by;
 }
 
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
@@ -164,6 +252,8 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
     protocol::DecodedBatch batch;
     Session s;
     s.setMetadata("source", "MAVLink telemetry log " + name);
+    for (const char* sensor : kSensors)
+        s.setMetadata(loggedCorrectionsKey(sensor), kTelemetryCorrection);
     bool any_reference = false;
     auto take = [&] {
         for (const auto& d : batch.samples) {

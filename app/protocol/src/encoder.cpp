@@ -115,7 +115,7 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
     // bit 12 with the temperature [deg C] at 56.
     mv::putF32(imu.payload, 56, s.hasTemperature() ? static_cast<float>(s.temp_C) : 0.0f);
     const std::uint16_t updated = static_cast<std::uint16_t>(
-        0x003F | (s.mag_uT.isZero() ? 0 : 0x01C0) | (s.hasTemperature() ? 0x1000 : 0));
+        0x003F | (s.hasMagnetometerReading() ? 0x01C0 : 0) | (s.hasTemperature() ? 0x1000 : 0));
     mv::putU16(imu.payload, 60, updated);
     append(mv::encode(imu));
     if (w.reference) {
@@ -244,7 +244,7 @@ std::vector<std::uint8_t> ximu3Messages(const WireSample& w) {
     };
     const ImuSample& s = w.sample;
     if (s.hasTemperature()) message('T', {s.temp_C});
-    if (s.mag_uT != Vec3::Zero()) {
+    if (s.hasMagnetometerReading()) {
         const Vec3 m = s.mag_uT / kNormalisedFieldUT;
         message('M', {m.x(), m.y(), m.z()});
     }

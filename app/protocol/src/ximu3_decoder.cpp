@@ -257,7 +257,7 @@ void Ximu3Decoder::dataMessage(char id, std::uint64_t timestamp_us, const double
             // The field arrives at 20 Hz against 400 Hz samples: the check compares each sample
             // with its neighbours, so it sees the last field on every sample, not a field that
             // comes and goes.
-            if (d.sample.mag_uT != Vec3::Zero()) last_field_uT_ = d.sample.mag_uT;
+            if (d.sample.hasMagnetometerReading()) last_field_uT_ = d.sample.mag_uT;
             ImuSample checked = d.sample;
             checked.mag_uT = last_field_uT_;
             flagImplausible(checked);

@@ -89,15 +89,19 @@ void GyroscopeStep::finish() {
     whole.t_begin_s = samples_.front().t_s;
     whole.t_end_s = samples_.back().t_s;
     Vec3 acc = Vec3::Zero(), gyro = Vec3::Zero(), mag = Vec3::Zero();
+    std::size_t readings = 0;  // a slower magnetometer's zeros between readings are none
     for (const ImuSample& s : samples_) {
         acc += s.acc_mps2;
         gyro += s.gyro_radps;
-        mag += s.mag_uT;
+        if (s.hasMagnetometerReading()) {
+            mag += s.mag_uT;
+            ++readings;
+        }
     }
     const double n = static_cast<double>(samples_.size());
     whole.mean_acc_mps2 = acc / n;
     whole.mean_gyro_radps = gyro / n;
-    whole.mean_mag_uT = mag / n;
+    whole.mean_mag_uT = readings > 0 ? Vec3(mag / static_cast<double>(readings)) : Vec3::Zero();
     const double tau0 = recordedSeconds() / (n - 1.0);
     for (int axis = 0; axis < 3; ++axis) {
         std::vector<double> rate;

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/wizard/magnetometer_step.h"
 
+#include "imuwb/wizard/counted.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -14,12 +16,17 @@ void MagnetometerStep::clear() {
     fit_.reset();
     refusal_.clear();
     last_fit_t_ = last_coverage_t_ = -1e300;
+    without_reading_ = 0;
 }
 
 void MagnetometerStep::add(const std::vector<ImuSample>& raw) {
     bool changed = false;
     for (const ImuSample& s : raw) {
         if (!s.mag_uT.allFinite() || !s.acc_mps2.allFinite()) continue;
+        if (!s.hasMagnetometerReading()) {
+            ++without_reading_;
+            continue;
+        }
         if (!kept_.empty() && !(s.t_s > kept_.back().t_s)) continue;  // replayed again
         if (!kept_.empty() && s.t_s - kept_.back().t_s < options_.keep_interval_s) continue;
         kept_.push_back(s);
@@ -114,6 +121,9 @@ bool MagnetometerStep::done() const {
 
 std::vector<std::string> MagnetometerStep::hints() const {
     std::vector<std::string> out;
+    if (kept_.empty() && without_reading_ > 0)
+        return {"no magnetometer readings: " + counted(without_reading_, "sample") +
+                " so far, each with a zero field; a board without a magnetometer skips this step"};
     if (kept_.empty()) return {"turn the board slowly through every orientation"};
     if (done()) return {"coverage and fit are good: go on to the accelerometer"};
     for (const std::string& gap : coverage_.missingAxes("the earth's field")) out.push_back(gap);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/calibration_json.h"
 #include "imuwb/wizard/counted.h"
 
@@ -36,13 +37,18 @@ void noteUnresolvedMisalignment(const calib::GyroScaleFit& fit, std::vector<std:
     notes.push_back(text);
 }
 
+// `section` was fitted to readings `by` had corrected (each parameter once).
+void markCorrected(WizardResult& result, const char* section, const std::vector<std::string>& by) {
+    if (!by.empty()) flightlog::mergeCorrections(result.fitted_on_corrected_log[section], by);
+}
+
 }  // namespace
 
 WizardResult finishCalibration(const MagnetometerStep& magnetometer,
                                const AccelerometerStep& accelerometer,
                                const GyroscopeStep& gyroscope,
                                const calib::CalibrationProfile& base, const std::string& board,
-                               const TemperatureStep& temperature) {
+                               const TemperatureStep& temperature, const StepReadings& fed_by) {
     WizardResult result;
     result.profile = base;
     auto run = [&](const std::vector<ImuSample>& samples, const calib::CalibrationRequest& request,
@@ -94,6 +100,9 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
             request.still_intervals->push_back(p.still);
         result.accelerometer = run(accelerometer.samples(), request, "accelerometer");
         if (result.accelerometer) result.accelerometer->accelerometer = *fit;
+        markCorrected(result, "accelerometer", fed_by.accelerometer.of("accelerometer"));
+        if (result.accelerometer)
+            markCorrected(result, "gyroscope", fed_by.accelerometer.of("gyroscope"));
         char text[160];
         std::snprintf(text, sizeof text, "%d parameters by AICc, residual %.2f mg RMS",
                       fit->quality.parameters, fit->quality.residual_rms_mg);
@@ -108,6 +117,8 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
         calib::CalibrationRequest request;
         request.magnetometer = true;
         result.magnetometer = run(magnetometer.samples(), request, "magnetometer");
+        if (result.magnetometer)
+            markCorrected(result, "magnetometer", fed_by.magnetometer.of("magnetometer"));
     } else {
         result.notes.push_back("magnetometer: step not done, kept from the base profile");
     }
@@ -115,6 +126,7 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
         calib::CalibrationRequest request;
         request.gyroscope = true;
         result.gyroscope = run(gyroscope.samples(), request, "gyro");
+        if (result.gyroscope) markCorrected(result, "gyroscope", fed_by.gyroscope.of("gyroscope"));
         if (!gyroscope.noiseModelForProfile())
             result.notes.push_back(
                 "gyro: the still recording is shorter than ten minutes, so the profile has no "
@@ -129,6 +141,7 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
         result.thermal = *fit;
         result.profile.thermal = fit->calibration;
         addSource(result.profile.source, temperature.samples());
+        markCorrected(result, "thermal", fed_by.temperature.of("thermal"));
         char text[200];
         std::snprintf(text, sizeof text,
                       "temperature: bias against temperature over %.1f to %.1f deg C from %zu "

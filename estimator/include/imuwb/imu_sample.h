@@ -23,6 +23,9 @@ struct ImuSample {
     // The IMU's temperature [deg C], -60 .. 150 where a source reports it; NaN where not.
     double temp_C = std::numeric_limits<double>::quiet_NaN();
     bool hasTemperature() const { return std::isfinite(temp_C); }
+    // A zero field is no reading: a source whose magnetometer is slower than its IMU (a flight
+    // log's, a board's that sends the field every few frames) leaves the samples between zero.
+    bool hasMagnetometerReading() const { return mag_uT != Vec3::Zero(); }
 };
 
 inline constexpr double kMinTemperature_C = -60.0, kMaxTemperature_C = 150.0;

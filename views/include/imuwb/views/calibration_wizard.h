@@ -94,7 +94,9 @@ class CalibrationWizard : public QDialog {
     QString saveToRegistry(const QString& board_id = {}, const QString& location = {});
     void applyToLiveStream();
     // Both ask first when the fit failed its quality gate (failedGate), as the CLI refuses
-    // without --accept-failed; declined, nothing leaves and the page says why.
+    // without --accept-failed; declined, nothing leaves and the page says why. Both refuse a
+    // section fitted to a replayed flight log's corrected readings (residualRefusal), as the
+    // CLI's export does; Save and Save to registry record it (io::kLogCorrectedKey).
     void sendToBoard();
     // Writes the profile as "header" (C) or "ardupilot" parameters to `path`, a failed gate
     // said in its first line; "" on success, else the error, which is also shown.
@@ -119,6 +121,11 @@ class CalibrationWizard : public QDialog {
     QWidget* buildTemperaturePage();
     QWidget* buildResultsPage();
     void onBatch(const device::LiveBatch& batch);
+    // Into the step shown; `replayed`: the session the replay played it from (its corrections
+    // go with the step, corrected_readings.h), null for the live stream.
+    void collect(const device::LiveBatch& batch, const Session* replayed);
+    // Why the result must not leave as the board's calibration (io::logResidualRefusal), or "".
+    QString residualRefusal(bool magnetometer_only) const;
     void refresh();
     void refreshMagnetometer();
     void refreshAccelerometer();
@@ -144,6 +151,8 @@ class CalibrationWizard : public QDialog {
     std::shared_ptr<wizard::TemperatureStep> temperature_ =
         std::make_shared<wizard::TemperatureStep>();
     std::optional<wizard::WizardResult> result_;
+    // The corrections already in the readings each step collected (a replayed flight log's).
+    wizard::StepReadings fed_by_;
     QTimer refresh_;
     bool dirty_ = false;
 

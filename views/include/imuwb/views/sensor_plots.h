@@ -34,6 +34,8 @@ class SensorPlots : public QWidget {
     QTimer timer_;
     double window_s_ = 10.0, last_t_ = -std::numeric_limits<double>::infinity();
     double first_t_ = -std::numeric_limits<double>::infinity();  // of the data since clear()
+    // The last magnetometer point: a slower magnetometer's readings are thinned on their own.
+    double last_mag_t_ = -std::numeric_limits<double>::infinity();
     double offset_s_ = 0.0;  // plot time - stream time (plot_style.h's continuedTime)
     bool paused_ = false, dirty_ = false;
 };

@@ -30,8 +30,11 @@ std::string formatCalibrationJson(const calib::CalibrationProfile& profile);
 calib::CalibrationProfile parseCalibrationJson(std::string_view text, const std::string& name);
 
 calib::CalibrationProfile readCalibrationProfile(const std::string& path);
-// Atomic (atomic_file.h).
-void writeCalibrationProfile(const calib::CalibrationProfile& profile, const std::string& path);
+// Atomic (atomic_file.h); validated first. `corrected` (kLogCorrectedKey below): the sections
+// fitted to a log's corrected readings, recorded in the file's quality section.
+using LogCorrectedSections = std::map<std::string, std::vector<std::string>>;
+void writeCalibrationProfile(const calib::CalibrationProfile& profile, const std::string& path,
+                             const LogCorrectedSections& corrected = {});
 void writeCalibrationJson(const nlohmann::ordered_json& json, const std::string& path);
 
 // The figures of a profile comparison (calib/profile_comparison.h) that both profiles allow,
@@ -69,9 +72,19 @@ std::string failedGates(const std::vector<QualityGate>& gates);
 // is a residual: applied to that log's readings it is right, written as the board's
 // calibration it would replace the stored one.
 inline constexpr const char* kLogCorrectedKey = "fitted_on_corrected_log";
+// LogCorrectedSections: section -> the parameters, as kLogCorrectedKey holds them.
 // The sections of a "quality" section's kLogCorrectedKey, each with its parameters; empty when
 // it has none.
-std::map<std::string, std::vector<std::string>> logCorrectedSections(const nlohmann::json& quality);
+LogCorrectedSections logCorrectedSections(const nlohmann::json& quality);
+// Why `profile` must not be written to a board or exported as its calibration: the first of
+// its sections that `corrected` names, with the parameters and what to do instead; empty when
+// none. `magnetometer_only`: only the magnetometer section is written (MotionCal's packet).
+std::string logResidualRefusal(const LogCorrectedSections& corrected,
+                               const calib::CalibrationProfile& profile,
+                               bool magnetometer_only = false);
+// The profile's JSON with `corrected` recorded in its quality section (none: calibrationToJson).
+nlohmann::ordered_json calibrationToJson(const calib::CalibrationProfile& profile,
+                                         const LogCorrectedSections& corrected);
 
 // The current UTC time as ISO 8601, for created_utc.
 std::string utcNowIso8601();

@@ -66,6 +66,28 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report = null
 std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stored,
                                         const std::string& sensor);
 
+// What corrected a flight log's readings of each sensor goes with its session, so that a fit to
+// them is known for a residual wherever the session goes (a converted session file, a replay
+// in the GUI's wizard): metadata "<sensor>_logged_corrected_by" (loggedCorrectionsKey) is
+// "none" or logCorrections()' "NAME=value" list joined by ", ". The PX4 and ArduPilot sessions
+// carry it for the three sensors (a log without the sensor's parameters, cut before its PARM
+// messages, says so: not "none"); a telemetry log's says the autopilot's stored calibration,
+// which the log does not hold.
+std::string loggedCorrectionsKey(const std::string& sensor);
+// The list as the metadata, the profile's notes and the refusals say it: joined by ", ".
+std::string joinedCorrections(const std::vector<std::string>& parameters);
+void recordLoggedCorrections(Session& session, const std::vector<StoredParameter>& stored);
+// The parameters that corrected `session`'s readings of `sensor`: empty for readings no stored
+// calibration touched (a board's own stream, a log whose parameters are the identity). A
+// session converted from a log by an older workbench has a log's "source" and no key: taken
+// as corrected, by a calibration the file does not carry.
+std::vector<std::string> loggedCorrections(const Session& session, const std::string& sensor);
+// The same for a profile's section: a sensor's, or "thermal", whose curves correct the gyro's
+// bias and the accelerometer's (both sensors' parameters, each once).
+std::vector<std::string> sectionCorrections(const Session& session, const std::string& section);
+// Adds `from`'s parameters that `into` does not hold yet, in order.
+void mergeCorrections(std::vector<std::string>& into, const std::vector<std::string>& from);
+
 // Throws UlogError for a file with no IMU message.
 Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& name,
                     FlightLogReport* report = nullptr);

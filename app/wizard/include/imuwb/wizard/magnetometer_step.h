@@ -68,6 +68,7 @@ class MagnetometerStep {
     std::optional<calib::MagnetometerFit> fit_;
     std::string refusal_;
     double last_fit_t_ = -1e300, last_coverage_t_ = -1e300;
+    std::size_t without_reading_ = 0;  // samples with a zero field (imu_sample.h), not kept
 };
 
 }  // namespace imuwb::wizard

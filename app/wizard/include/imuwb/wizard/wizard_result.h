@@ -9,14 +9,18 @@
 //                          more, the noise model
 //   temperature step    -> the thermal section (gyro bias and accelerometer shift against
 //                          temperature), optional
-// A step that was not done leaves its sections as they are in the base profile.
+// A step that was not done leaves its sections as they are in the base profile. A section
+// fitted to readings a flight log's stored calibration had corrected (corrected_readings.h) is
+// named in fitted_on_corrected_log with the parameters that had.
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "imuwb/calib/calibration_run.h"
 #include "imuwb/wizard/accelerometer_step.h"
+#include "imuwb/wizard/corrected_readings.h"
 #include "imuwb/wizard/gyroscope_step.h"
 #include "imuwb/wizard/magnetometer_step.h"
 #include "imuwb/wizard/temperature_step.h"
@@ -29,6 +33,8 @@ struct WizardResult {
     std::optional<calib::ThermalFit> thermal;
     // What was refused or skipped, for the user.
     std::vector<std::string> notes;
+    // Section -> the stored parameters that corrected its readings (io::kLogCorrectedKey).
+    std::map<std::string, std::vector<std::string>> fitted_on_corrected_log;
 };
 
 // Throws calib::CalibrationRefused when no step has data to fit.
@@ -36,6 +42,7 @@ WizardResult finishCalibration(const MagnetometerStep& magnetometer,
                                const AccelerometerStep& accelerometer,
                                const GyroscopeStep& gyroscope,
                                const calib::CalibrationProfile& base, const std::string& board,
-                               const TemperatureStep& temperature = TemperatureStep{});
+                               const TemperatureStep& temperature = TemperatureStep{},
+                               const StepReadings& fed_by = StepReadings{});
 
 }  // namespace imuwb::wizard
