@@ -373,6 +373,18 @@ class TestCalibrationWizard : public QObject {
                 b->text() == "Save to registry")
                 QVERIFY2(!b->isEnabled() && b->toolTip().startsWith("not the board's calibration"),
                          qPrintable(b->text() + ": " + b->toolTip()));
+        // The Results page fits again on its own: its notes say it first.
+        wizard.setStep(CalibrationWizard::kResults);
+        QLabel* notes = nullptr;
+        QTRY_VERIFY_WITH_TIMEOUT(
+            [&] {
+                for (QLabel* l : wizard.findChildren<QLabel*>())
+                    if (l->text().contains("fitted to a replayed flight log's readings")) notes = l;
+                return notes != nullptr && !wizard.computingResults();
+            }(),
+            30000);
+        QVERIFY2(notes->text().contains("COMPASS_OFS_X=50"), qPrintable(notes->text()));
+        screenshot(&wizard, "wizard-results-residual.png");
         const QString registry = "sqlite:" + dir.filePath("boards.sqlite");
         const QString not_saved = wizard.saveToRegistry("B1", registry);
         QVERIFY2(not_saved.contains("COMPASS_OFS_X=50"), qPrintable(not_saved));
@@ -398,7 +410,10 @@ class TestCalibrationWizard : public QObject {
         wizard.setStep(CalibrationWizard::kMagnetometer);
         QPushButton* restart = restartButtonOf(wizard, CalibrationWizard::kMagnetometer);
         QVERIFY(restart);
+        // Disabled while the Results page's own fit reads the steps.
+        QTRY_VERIFY_WITH_TIMEOUT(restart->isEnabled(), 30000);
         restart->click();
+        QVERIFY(!wizard.magnetometer().done());
         replay.play();
         QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 30000);
         replay.pause();
