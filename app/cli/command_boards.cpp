@@ -148,8 +148,6 @@ int runBoards(const ArgList& argv) {
         ::gethostname(host, sizeof host - 1);
         const std::string bench = args.value("bench", host);
         if (bench.size() > 64) throw UsageError("--bench: at most 64 characters");
-        // The registry holds each board's calibrations: a residual fitted to a log is not one.
-        refuseLogResidual(p[1], io::readCalibrationProfile(p[1]));
         const registry::ProfileRecord r = reg.add(id, text, bench.empty() ? "bench" : bench);
         if (as_json) {
             std::printf("%s\n", recordJson(r, false).dump(2).c_str());

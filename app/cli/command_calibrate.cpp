@@ -201,8 +201,13 @@ void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const
                      commaSeparated(by).c_str());
     }
     if (thermal_moved && corrected.contains("gyroscope")) {
-        std::vector<std::string> by = corrected.value("thermal", std::vector<std::string>{});
-        flightlog::mergeCorrections(by, corrected["gyroscope"].get<std::vector<std::string>>());
+        // Through logCorrectedSections: a base's entry that is not a list of strings is none.
+        const io::LogCorrectedSections known =
+            io::logCorrectedSections(nlohmann::json{{io::kLogCorrectedKey, corrected}});
+        std::vector<std::string> by =
+            known.count("thermal") ? known.at("thermal") : std::vector<std::string>{};
+        flightlog::mergeCorrections(
+            by, known.count("gyroscope") ? known.at("gyroscope") : std::vector<std::string>{});
         corrected["thermal"] = by;
         std::fprintf(stderr,
                      "warning: %s: the kept thermal gyro curve was moved to this residual bias: "

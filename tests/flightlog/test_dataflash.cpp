@@ -490,7 +490,7 @@ TEST(Dataflash, TheSessionSaysWhatCorrectedItsReadings) {
     for (const char* sensor : {"magnetometer", "accelerometer", "gyroscope"}) {
         const std::vector<std::string> by = loggedCorrections(unknown, sensor);
         ASSERT_EQ(by.size(), 1u) << sensor;
-        EXPECT_NE(by[0].find("the log does not hold"), std::string::npos) << by[0];
+        EXPECT_NE(by[0].find("the log holds no"), std::string::npos) << by[0];
     }
 
     Session own;

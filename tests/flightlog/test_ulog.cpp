@@ -265,12 +265,14 @@ TEST(LogCorrections, EveryPx4SlotCounts) {
     const std::vector<StoredParameter> stored = {{"CAL_MAG0_XOFF", 0.0, false},
                                                  {"CAL_MAG1_YOFF", 0.3, false},
                                                  {"CAL_ACC2_ZSCALE", 1.01, false},
-                                                 {"CAL_GYRO0_XOFF", 0.0, false}};
+                                                 {"CAL_GYRO0_XOFF", 0.0, false},
+                                                 {"CAL_GYRO3_ZOFF", -0.01, false}};
     EXPECT_EQ(logCorrections(stored, "magnetometer"),
               std::vector<std::string>{"CAL_MAG1_YOFF=0.3"});
     EXPECT_EQ(logCorrections(stored, "accelerometer"),
               std::vector<std::string>{"CAL_ACC2_ZSCALE=1.01"});
-    EXPECT_TRUE(logCorrections(stored, "gyroscope").empty());
+    EXPECT_EQ(logCorrections(stored, "gyroscope"),
+              std::vector<std::string>{"CAL_GYRO3_ZOFF=-0.01"});
 }
 
 // Issue 13, point 4: the IMU's temperature from sensor_gyro (a real board on the bench reads

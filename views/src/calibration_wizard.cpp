@@ -833,6 +833,11 @@ void CalibrationWizard::updateControls() {
         export_ardupilot_->setToolTip("the profile as ArduPilot INS_/COMPASS_ parameters");
         apply_->setToolTip("the profile corrects the live samples before the filters from now on");
     }
+    if (have && !result_->fitted_on_corrected_log.empty())
+        apply_->setToolTip(
+            "a residual of a replayed log: it corrects readings the board's stored calibration "
+            "has already corrected (an autopilot's own stream), not a board's raw readings; for "
+            "the log's replay, save it and load it (File > Load calibration profile)");
     // A residual of a replayed log may be saved (loaded, it corrects that log's replay), not
     // exported, sent or kept in the registry as the board's calibration.
     if (const QString why = have ? residualRefusal(false) : QString(); !why.isEmpty()) {
@@ -1014,8 +1019,7 @@ QString CalibrationWizard::saveToRegistry(const QString& board_id, const QString
         return action_status_->text();
     };
     if (!result_) return refuse("no step has been fitted");
-    // The registry holds each board's calibrations, and its drift compares each with the one
-    // before: a residual is neither.
+    // The registry would refuse it too (board_registry.h); said before it is opened.
     if (const QString why = residualRefusal(false); !why.isEmpty())
         return refuse("not the board's calibration: " + why);
     if (const auto why = io::boardIdError(id.toStdString()))

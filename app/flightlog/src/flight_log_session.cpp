@@ -131,13 +131,13 @@ std::vector<std::pair<std::string, double>> correctionParameters(const std::stri
     } else if (sensor == "accelerometer") {
         patterns = {{"CAL_ACC@_#OFF", 0.0}, {"CAL_ACC@_#SCALE", 1.0},  {"INS_ACCOFFS_#", 0.0},
                     {"INS_ACCSCAL_#", 1.0}, {"INS_TCAL1_ENABLE", 0.0}, {"TC_A_ENABLE", 0.0}};
-        px4_slots = 3;
+        px4_slots = 4;
     } else if (sensor == "gyroscope") {
         patterns = {{"CAL_GYRO@_#OFF", 0.0},
                     {"INS_GYROFFS_#", 0.0},
                     {"INS_TCAL1_ENABLE", 0.0},
                     {"TC_G_ENABLE", 0.0}};
-        px4_slots = 3;
+        px4_slots = 4;
     }
     std::vector<std::pair<std::string, double>> out;
     for (const auto& [pattern, identity] : patterns) {
@@ -185,7 +185,7 @@ constexpr const char* kNoCorrection = "none";
 // (ArduPilot's RAW_IMU, PX4's HIGHRES_IMU).
 constexpr const char* kTelemetryCorrection =
     "the autopilot's stored calibration (a telemetry log does not carry it)";
-constexpr const char* kNoParameters = "a stored calibration the log does not hold: it has no ";
+constexpr const char* kNoParameters = "taken as corrected: the log holds no ";
 }  // namespace
 
 std::string joinedCorrections(const std::vector<std::string>& parameters) {
@@ -207,8 +207,9 @@ void recordLoggedCorrections(Session& session, const std::vector<StoredParameter
         // "none" says the parameters are there and the identity; without them (a log cut
         // before its PARM messages, a segment extracted from one) nothing says the readings
         // were not corrected.
-        const std::string by = any_stored ? joinedCorrections(logCorrections(stored, sensor))
-                                          : std::string(kNoParameters) + sensor + " parameters";
+        const std::string by =
+            any_stored ? joinedCorrections(logCorrections(stored, sensor))
+                       : std::string(kNoParameters) + sensor + " calibration parameters";
         session.setMetadata(loggedCorrectionsKey(sensor), by.empty() ? kNoCorrection : by);
     }
 }

@@ -166,6 +166,14 @@ ProfileRecord BoardRegistry::add(const std::string& board_id, const std::string&
     const calib::CalibrationProfile profile =
         io::parseCalibrationJson(profile_json, "the profile for " + board_id);
     const nlohmann::json j = nlohmann::json::parse(profile_json);
+    // The registry holds a board's calibrations, and the drift compares each with the one
+    // before: a residual fitted to a flight log's corrected readings is neither.
+    if (const std::string why = io::logResidualRefusal(
+            io::logCorrectedSections(j.contains("quality") ? j["quality"] : nlohmann::json()),
+            profile);
+        !why.empty())
+        throw RegistryError("registry: the profile for " + board_id +
+                            " is not the board's calibration: " + why);
     ProfileRecord r;
     r.board_id = board_id;
     r.saved_utc = io::utcNowIso8601();

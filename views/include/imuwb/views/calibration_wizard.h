@@ -96,7 +96,7 @@ class CalibrationWizard : public QDialog {
     // Both ask first when the fit failed its quality gate (failedGate), as the CLI refuses
     // without --accept-failed; declined, nothing leaves and the page says why. Both refuse a
     // section fitted to a replayed flight log's corrected readings (residualRefusal), as the
-    // CLI's export does; Save and Save to registry record it (io::kLogCorrectedKey).
+    // CLI's export does; Save records it (io::kLogCorrectedKey), Save to registry refuses it.
     void sendToBoard();
     // Writes the profile as "header" (C) or "ardupilot" parameters to `path`, a failed gate
     // said in its first line; "" on success, else the error, which is also shown.

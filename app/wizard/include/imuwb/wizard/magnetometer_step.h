@@ -31,7 +31,8 @@ class MagnetometerStep {
   public:
     explicit MagnetometerStep(const MagnetometerStepOptions& options = {});
     // Raw samples, as decoded (no calibration applied); non-finite ones are skipped, and so
-    // are samples not later than the last one taken (a replay played over again).
+    // are samples not later than the last one taken (a replay played over again) and those
+    // without a reading (a zero field, imu_sample.h: counted for the hints).
     void add(const std::vector<ImuSample>& raw);
     void clear();
 
