@@ -693,6 +693,25 @@ class TestReplayWindow : public QObject {
         QCOMPARE(sensors.timePlots()[0]->graph(0)->data()->size(), 2000);  // every other sample
     }
 
+    // Fixed bug: the sensor plots dropped their old points only when drawn, so in a hidden tab
+    // (the Attitude tab in front) a long replay grew all nine graphs without bound.
+    void hiddenSensorPlotsKeepOnlyAFewWindows() {
+        views::SensorPlots sensors;  // never shown
+        QCustomPlot* acc = sensors.timePlots()[0];
+        for (int k = 0; k < 60 * 200; ++k) {  // 60 s at 200 Hz, the window 10 s
+            ImuSample s;
+            s.t_s = k / 200.0;
+            s.acc_mps2 = Vec3(0, 0, -9.81);
+            s.mag_uT = Vec3(20, 0, 40);
+            sensors.append(s);
+        }
+        QCOMPARE(acc->graph(0)->data()->size(), 60 * 200);  // before a redraw: all of it
+        // Three windows are kept.
+        QTRY_VERIFY_WITH_TIMEOUT(acc->graph(0)->data()->size() <= 30 * 200 + 1, 5000);
+        QVERIFY(acc->graph(0)->data()->size() >= 30 * 200 - 1);
+        QVERIFY(sensors.timePlots()[2]->graph(0)->data()->size() <= 30 * 200 + 1);
+    }
+
     // Point 1: the plot and dock layout saved and restored under a name, like PlotJuggler's.
     void aNamedLayoutIsRestored() {
         device::LiveSession live;

@@ -83,11 +83,15 @@ void SensorPlots::clear() {
 }
 
 void SensorPlots::redraw() {
-    if (!dirty_ || paused_ || !isVisible() || !std::isfinite(last_t_)) return;
-    dirty_ = false;
-    for (QCustomPlot* p : plots_) {
+    if (!dirty_ || paused_ || !std::isfinite(last_t_)) return;
+    // Kept to a little more than the window whether shown or not: in a hidden tab a long
+    // replay grew all nine graphs without bound.
+    for (QCustomPlot* p : plots_)
         for (int i = 0; i < p->graphCount(); ++i)
             p->graph(i)->data()->removeBefore(last_t_ - 3.0 * window_s_);
+    if (!isVisible()) return;  // still dirty: drawn when shown
+    dirty_ = false;
+    for (QCustomPlot* p : plots_) {
         const auto [from, to] = timeWindow(first_t_, last_t_, window_s_);
         p->xAxis->setRange(from, to);
         autoscaleY(p, 0.1, 0.1);
