@@ -182,16 +182,14 @@ std::vector<flightlog::StoredParameter> storedCalibration(const std::string& inp
 void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const Session& session,
                       const std::vector<std::pair<bool, const char*>>& fitted,
                       bool thermal_moved = false) {
-    nlohmann::ordered_json corrected = j["quality"].contains(io::kLogCorrectedKey) &&
-                                               j["quality"][io::kLogCorrectedKey].is_object()
-                                           ? j["quality"][io::kLogCorrectedKey]
-                                           : nlohmann::ordered_json::object();
+    // The base's verdicts as logCorrectedSections reads them (an entry not a list of strings
+    // is none).
+    io::LogCorrectedSections corrected = io::logCorrectedSections(j["quality"]);
     for (const auto& [fitted_here, section] : fitted) {
         if (!fitted_here) continue;
         corrected.erase(section);
-        const std::vector<std::string> by = flightlog::sectionCorrections(session, section);
+        std::vector<std::string> by = flightlog::sectionCorrections(session, section);
         if (by.empty()) continue;
-        corrected[section] = by;
         std::fprintf(stderr,
                      "warning: %s: its %s readings were logged corrected by the board's stored "
                      "calibration (%s): this fit is what is left on top of it, a check of that "
@@ -199,16 +197,10 @@ void markLogResiduals(nlohmann::ordered_json& j, const std::string& input, const
                      input.c_str(),
                      std::string(section) == "thermal" ? "gyroscope and accelerometer" : section,
                      commaSeparated(by).c_str());
+        corrected[section] = std::move(by);
     }
-    if (thermal_moved && corrected.contains("gyroscope")) {
-        // Through logCorrectedSections: a base's entry that is not a list of strings is none.
-        const io::LogCorrectedSections known =
-            io::logCorrectedSections(nlohmann::json{{io::kLogCorrectedKey, corrected}});
-        std::vector<std::string> by =
-            known.count("thermal") ? known.at("thermal") : std::vector<std::string>{};
-        flightlog::mergeCorrections(
-            by, known.count("gyroscope") ? known.at("gyroscope") : std::vector<std::string>{});
-        corrected["thermal"] = by;
+    if (thermal_moved && corrected.count("gyroscope")) {
+        flightlog::mergeCorrections(corrected["thermal"], corrected.at("gyroscope"));
         std::fprintf(stderr,
                      "warning: %s: the kept thermal gyro curve was moved to this residual bias: "
                      "export refuses the thermal section too\n",

@@ -120,29 +120,25 @@ namespace {
 // which device a slot holds), so every slot is taken; ArduPilot's first compass and IMU are
 // the log's instance 0.
 std::vector<std::pair<std::string, double>> correctionParameters(const std::string& sensor) {
-    // "#" stands for each of the axes X, Y, Z, "@" for each of PX4's calibration slots.
+    // "#" stands for each of the axes X, Y, Z, "@" for each of PX4's calibration slots 0..3.
+    constexpr int kPx4Slots = 4;
     std::vector<std::pair<std::string, double>> patterns;
-    int px4_slots = 0;
-    if (sensor == "magnetometer") {
+    if (sensor == "magnetometer")
         patterns = {{"CAL_MAG@_#OFF", 0.0}, {"CAL_MAG@_#SCALE", 1.0}, {"CAL_MAG@_#ODIAG", 0.0},
                     {"COMPASS_OFS_#", 0.0}, {"COMPASS_DIA_#", 1.0},   {"COMPASS_ODI_#", 0.0},
                     {"COMPASS_SCALE", 1.0}, {"COMPASS_MOTCT", 0.0},   {"TC_M_ENABLE", 0.0}};
-        px4_slots = 4;
-    } else if (sensor == "accelerometer") {
+    else if (sensor == "accelerometer")
         patterns = {{"CAL_ACC@_#OFF", 0.0}, {"CAL_ACC@_#SCALE", 1.0},  {"INS_ACCOFFS_#", 0.0},
                     {"INS_ACCSCAL_#", 1.0}, {"INS_TCAL1_ENABLE", 0.0}, {"TC_A_ENABLE", 0.0}};
-        px4_slots = 4;
-    } else if (sensor == "gyroscope") {
+    else if (sensor == "gyroscope")
         patterns = {{"CAL_GYRO@_#OFF", 0.0},
                     {"INS_GYROFFS_#", 0.0},
                     {"INS_TCAL1_ENABLE", 0.0},
                     {"TC_G_ENABLE", 0.0}};
-        px4_slots = 4;
-    }
     std::vector<std::pair<std::string, double>> out;
     for (const auto& [pattern, identity] : patterns) {
         const std::size_t slot = pattern.find('@'), axis = pattern.find('#');
-        for (int n = 0; n < (slot == std::string::npos ? 1 : px4_slots); ++n)
+        for (int n = 0; n < (slot == std::string::npos ? 1 : kPx4Slots); ++n)
             for (const char a : std::string(axis == std::string::npos ? "-" : "XYZ")) {
                 std::string name = pattern;
                 if (slot != std::string::npos) name[slot] = static_cast<char>('0' + n);

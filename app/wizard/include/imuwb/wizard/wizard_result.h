@@ -13,12 +13,12 @@
 // fitted to readings a flight log's stored calibration had corrected (corrected_readings.h) is
 // named in fitted_on_corrected_log with the parameters that had.
 
-#include <map>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "imuwb/calib/calibration_run.h"
+#include "imuwb/io/calibration_json.h"
 #include "imuwb/wizard/accelerometer_step.h"
 #include "imuwb/wizard/corrected_readings.h"
 #include "imuwb/wizard/gyroscope_step.h"
@@ -34,7 +34,7 @@ struct WizardResult {
     // What was refused or skipped, for the user.
     std::vector<std::string> notes;
     // Section -> the stored parameters that corrected its readings (io::kLogCorrectedKey).
-    std::map<std::string, std::vector<std::string>> fitted_on_corrected_log;
+    io::LogCorrectedSections fitted_on_corrected_log;
 };
 
 // Throws calib::CalibrationRefused when no step has data to fit.
