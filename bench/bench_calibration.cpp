@@ -2,15 +2,18 @@
 // The magnetometer fit on 10 000 raw samples of a simulated tumble (target: under 50 ms, fast
 // enough to refit live while samples arrive); the overlapping Allan deviation of 2 h at 1 kHz
 // (7.2 M samples, one axis; target: under 2 s); the gyro scale fit and the magnetometer
-// alignment on the simulator's six-pose and tumble.
+// alignment on the simulator's six-pose and tumble; the gyro's noise model from a 10-minute
+// still record (docs/calibration.md, "Speed").
 // Run: build/bin/bench_calibration --benchmark_repetitions=5
 // --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <random>
 
 #include "imuwb/calib/accelerometer_fit.h"
 #include "imuwb/calib/allan_deviation.h"
+#include "imuwb/calib/gyro_bias_fit.h"
 #include "imuwb/calib/gyro_scale_fit.h"
 #include "imuwb/calib/magnetometer_alignment.h"
 #include "imuwb/calib/magnetometer_fit.h"
@@ -75,6 +78,24 @@ void magnetometerAlignmentTumble(benchmark::State& state) {
 BENCHMARK(magnetometerFit)->Unit(benchmark::kMillisecond);
 BENCHMARK(allanDeviationTwoHoursAt1kHz)->Unit(benchmark::kMillisecond);
 BENCHMARK(gyroScaleFitSixPose)->Unit(benchmark::kMillisecond);
+// The gyro noise of the simulator's 10-minute still recording at 100 Hz, three axes, as
+// `calibrate gyro` fits it (Allan deviation and fit, the Gauss-Markov likelihood with its
+// bootstrapped interval, the autocorrelation cross-check). Its bias wanders with a correlation
+// time of 200-400 s, so the record holds a few of them: where the likelihood works hardest.
+void gyroNoiseTenMinuteStill(benchmark::State& state) {
+    imuwb::sim::SimulationSpec spec;
+    spec.scenario = "static-long";
+    spec.duration_s = 600.0;
+    const auto sim = imuwb::sim::simulate(spec);
+    imuwb::calib::StillInterval whole;
+    whole.last = sim.session.samples.size() - 1;
+    whole.t_end_s = sim.session.samples.back().t_s;
+    for (auto _ : state)
+        benchmark::DoNotOptimize(imuwb::calib::fitGyroBias(sim.session.samples, {whole}));
+    state.counters["samples"] = static_cast<double>(sim.session.samples.size());
+}
+
 BENCHMARK(magnetometerAlignmentTumble)->Unit(benchmark::kMillisecond);
+BENCHMARK(gyroNoiseTenMinuteStill)->Unit(benchmark::kMillisecond);
 
 BENCHMARK_MAIN();

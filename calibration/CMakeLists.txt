@@ -1,6 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # Plain C++ (Eigen; Ceres for the fits): calibration models, profiles and, later, the fits.
 find_package(Ceres 2.1 REQUIRED)
+# The bootstrap's replicates are fitted on every core (src/parallel_for.h).
+find_package(Threads REQUIRED)
 add_library(imuwb_calibration STATIC
   src/calibration_profile.cpp
   src/sphere_coverage.cpp
@@ -24,4 +26,4 @@ add_library(imuwb_calibration STATIC
   src/mounting_alignment.cpp
 )
 target_include_directories(imuwb_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres imuwb_warnings)
+target_link_libraries(imuwb_calibration PUBLIC imuwb_estimator PRIVATE Ceres::ceres Threads::Threads imuwb_warnings)

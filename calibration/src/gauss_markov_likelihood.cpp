@@ -13,6 +13,8 @@
 #include <random>
 #include <string>
 
+#include "parallel_for.h"
+
 namespace imuwb::calib {
 
 namespace {
@@ -134,6 +136,15 @@ std::uint64_t recordSeed(const std::vector<double>& y) {
     return h;
 }
 
+// SplitMix64 (Steele, Lea and Flood, OOPSLA 2014): the seed of replicate r from the record's,
+// so that each replicate has its own stream whichever thread fits it.
+std::uint64_t replicateSeed(std::uint64_t seed, std::uint64_t r) {
+    std::uint64_t z = seed + (r + 1) * 0x9e3779b97f4a7c15ULL;
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
 // The signed root of the likelihood ratio at the true ln beta, r = sign(beta_hat - beta)
 // sqrt(2 (l(beta_hat) - l_profile(beta))), over `replicates` records simulated at `at`: its
 // `level` quantile, interpolated at rank level (n + 1) between the sorted values (Hyndman and
@@ -141,25 +152,35 @@ std::uint64_t recordSeed(const std::vector<double>& y) {
 // 1 - level + 1/n as beyond the k = level n'th value). `log_bias`: the replicates' mean of
 // ln beta_hat - ln beta. `seed` comes from the record (recordSeed): the same record gets the same
 // interval, and two records do not share one set of replicates, whose Monte Carlo error would
-// then be the same in every interval instead of averaging out over records. NaN when too few
-// replicates could be fitted.
+// then be the same in every interval instead of averaging out over records. The replicates are
+// fitted on `threads` threads (parallelFor), each from its own seed: the answer does not depend
+// on how many. NaN when too few replicates could be fitted.
 double bootstrapSignedRoot(std::size_t blocks, double block_s, const double* at, double level,
                            double ln_beta_min, double ln_beta_max, int replicates,
-                           std::uint64_t seed, double* log_bias) {
-    std::mt19937_64 rng(seed);
-    std::vector<double> roots;
-    double log_error_sum = 0.0;
-    for (int r = 0; r < replicates; ++r) {
+                           std::uint64_t seed, int threads, double* log_bias) {
+    struct Replicate {
+        double root = NAN, log_error = NAN;
+    };
+    std::vector<Replicate> fitted(static_cast<std::size_t>(replicates));
+    parallelFor(fitted.size(), threads, [&](std::size_t r) {
+        std::mt19937_64 rng(replicateSeed(seed, r));
         const std::vector<double> y = simulateBlocks(blocks, block_s, at, rng);
         double full[4] = {at[0], at[1], at[2], at[3]};
         const double nll_full = minimise<FullLikelihood, 4>(FullLikelihood{&y, block_s}, full);
         double nuisance[3] = {at[0], at[2], at[3]};
         const double nll_profile =
             minimise<ProfileLikelihood, 3>(ProfileLikelihood{&y, block_s, at[1]}, nuisance);
-        if (!std::isfinite(nll_full) || !std::isfinite(nll_profile)) continue;
+        if (!std::isfinite(nll_full) || !std::isfinite(nll_profile)) return;
         const double ratio = std::max(0.0, 2.0 * (nll_profile - std::min(nll_full, nll_profile)));
-        roots.push_back(std::copysign(std::sqrt(ratio), full[1] - at[1]));
-        log_error_sum += std::clamp(full[1], ln_beta_min, ln_beta_max) - at[1];
+        fitted[r].root = std::copysign(std::sqrt(ratio), full[1] - at[1]);
+        fitted[r].log_error = std::clamp(full[1], ln_beta_min, ln_beta_max) - at[1];
+    });
+    std::vector<double> roots;
+    double log_error_sum = 0.0;
+    for (const Replicate& f : fitted) {
+        if (std::isnan(f.root)) continue;
+        roots.push_back(f.root);
+        log_error_sum += f.log_error;
     }
     *log_bias = 0.0;
     constexpr std::size_t kMinReplicates = 20;
@@ -193,23 +214,20 @@ Eigen::Matrix4d observedInformation(const std::vector<double>& y, double block_s
     return 0.5 * (hessian + hessian.transpose());
 }
 
-}  // namespace
+// The block means of a record, scaled to unit variance about their mean so that every
+// parameter of the fit is of order one.
+struct ScaledBlocks {
+    std::vector<double> y;
+    double block_s = 0.0, mean = 0.0, scale = 1.0;
+    double variance = 0.0, difference_variance = 0.0;  // of the unscaled means
+};
 
-GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate, double dt,
-                                                  double beta_guess, int bootstrap_replicates) {
+ScaledBlocks scaledBlockMeans(const std::vector<double>& rate, double dt, std::size_t per_block) {
     constexpr std::size_t kMinBlocks = 200;
-    const double record_s = dt * static_cast<double>(rate.size());
-    if (!(dt > 0.0) || !std::isfinite(record_s))
-        throw CalibrationRefused("the still record has no valid sample interval");
-    if (bootstrap_replicates < 0 || bootstrap_replicates > 1000)
-        throw CalibrationRefused("bootstrap replicates: " + std::to_string(bootstrap_replicates) +
-                                 " is outside 0..1000");
-    double block_s = record_s / 4000.0;
-    if (beta_guess > 0.0 && std::isfinite(beta_guess))
-        block_s = std::min(block_s, 0.02 / beta_guess);
-    const auto per_block = std::max<std::size_t>(1, static_cast<std::size_t>(block_s / dt));
-    block_s = static_cast<double>(per_block) * dt;
-    std::vector<double> y(rate.size() / per_block);
+    ScaledBlocks b;
+    b.block_s = static_cast<double>(per_block) * dt;
+    std::vector<double>& y = b.y;
+    y.resize(rate.size() / per_block);
     if (y.size() < kMinBlocks)
         throw CalibrationRefused("the still record holds " + std::to_string(y.size()) +
                                  " blocks for the Gauss-Markov likelihood (need " +
@@ -219,44 +237,106 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
         for (std::size_t i = 0; i < per_block; ++i) s += rate[j * per_block + i];
         y[j] = s / static_cast<double>(per_block);
     }
-    // Scaled to unit variance about the mean, so every parameter is of order one.
-    double mean = 0.0, var = 0.0, diff_var = 0.0;
-    for (double v : y) mean += v / static_cast<double>(y.size());
-    for (double v : y) var += (v - mean) * (v - mean) / static_cast<double>(y.size());
+    const auto n = static_cast<double>(y.size());
+    for (double v : y) b.mean += v / n;
+    for (double v : y) b.variance += (v - b.mean) * (v - b.mean) / n;
     for (std::size_t j = 1; j < y.size(); ++j)
-        diff_var += (y[j] - y[j - 1]) * (y[j] - y[j - 1]) / static_cast<double>(y.size() - 1);
+        b.difference_variance += (y[j] - y[j - 1]) * (y[j] - y[j - 1]) / (n - 1.0);
     // Rounding leaves a constant record a variance of order 1e-32 of its square.
-    if (!(var > 1e-20 * (mean * mean + 1e-30)) || !std::isfinite(var))
+    if (!(b.variance > 1e-20 * (b.mean * b.mean + 1e-30)) || !std::isfinite(b.variance))
         throw CalibrationRefused("the still record is constant or not finite: no noise to fit");
-    const double scale = std::sqrt(var);
-    for (double& v : y) v = (v - mean) / scale;
+    b.scale = std::sqrt(b.variance);
+    for (double& v : y) v = (v - b.mean) / b.scale;
+    return b;
+}
 
-    const double ln_beta_min = std::log(0.1 / record_s), ln_beta_max = std::log(0.5 / block_s);
-    double nuisance[3] = {0.0, 0.5 * std::log(std::max(0.25 * diff_var / var, 1e-6)), 0.0};
-    auto profile = [&](double ln_beta, double* start) {
-        return minimise<ProfileLikelihood, 3>(ProfileLikelihood{&y, block_s, ln_beta}, start);
-    };
+// The maximum of the likelihood over ln beta in [ln_beta_min, ln_beta_max]: (ln sigma, ln beta,
+// ln white, mu) in the blocks' scaled units, and the negative log-likelihood there.
+struct MaximumLikelihood {
+    double p[4] = {0.0, 0.0, 0.0, 0.0};
+    double negative_log_likelihood = INFINITY;
+};
+
+double profileLikelihood(const ScaledBlocks& b, double ln_beta, double* nuisance) {
+    return minimise<ProfileLikelihood, 3>(ProfileLikelihood{&b.y, b.block_s, ln_beta}, nuisance);
+}
+
+MaximumLikelihood maximiseLikelihood(const ScaledBlocks& b, double ln_beta_min,
+                                     double ln_beta_max) {
+    double nuisance[3] = {
+        0.0, 0.5 * std::log(std::max(0.25 * b.difference_variance / b.variance, 1e-6)), 0.0};
     // A scan of the profile, warm-started from one point to the next, finds the basin.
     constexpr int kScan = 16;
-    double best = INFINITY, full[4] = {0, 0, 0, 0};
+    MaximumLikelihood best;
+    double* full = best.p;
     for (int i = 0; i < kScan; ++i) {
         const double ln_beta = ln_beta_min + (ln_beta_max - ln_beta_min) * i / (kScan - 1);
-        const double v = profile(ln_beta, nuisance);
-        if (v < best) {
-            best = v;
+        const double v = profileLikelihood(b, ln_beta, nuisance);
+        if (v < best.negative_log_likelihood) {
+            best.negative_log_likelihood = v;
             full[0] = nuisance[0], full[1] = ln_beta, full[2] = nuisance[1], full[3] = nuisance[2];
         }
     }
-    if (!std::isfinite(best))
+    if (!std::isfinite(best.negative_log_likelihood))
         throw CalibrationRefused("the Gauss-Markov likelihood could not be evaluated");
     double refined[4];
     std::copy(full, full + 4, refined);
-    const double refined_nll = minimise<FullLikelihood, 4>(FullLikelihood{&y, block_s}, refined);
-    if (refined_nll < best && refined[1] >= ln_beta_min && refined[1] <= ln_beta_max) {
-        best = refined_nll;
+    const double refined_nll =
+        minimise<FullLikelihood, 4>(FullLikelihood{&b.y, b.block_s}, refined);
+    if (refined_nll < best.negative_log_likelihood && refined[1] >= ln_beta_min &&
+        refined[1] <= ln_beta_max) {
+        best.negative_log_likelihood = refined_nll;
         std::copy(refined, refined + 4, full);
     }
-    const double nll_min = best;
+    return best;
+}
+
+}  // namespace
+
+GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate, double dt,
+                                                  int bootstrap_replicates, int threads) {
+    const double record_s = dt * static_cast<double>(rate.size());
+    if (!(dt > 0.0) || !std::isfinite(record_s))
+        throw CalibrationRefused("the still record has no valid sample interval");
+    if (bootstrap_replicates < 0 || bootstrap_replicates > 1000)
+        throw CalibrationRefused("bootstrap replicates: " + std::to_string(bootstrap_replicates) +
+                                 " is outside 0..1000");
+    if (threads < 0 || threads > kMaxLikelihoodThreads)
+        throw CalibrationRefused("threads: " + std::to_string(threads) + " is outside 0.." +
+                                 std::to_string(kMaxLikelihoodThreads));
+    // The block is as long as 4000 blocks make it, and short against the correlation time the
+    // record itself shows: beta D <= kMaxBlockCorrelation (50 blocks per correlation time, where
+    // averaging loses no information worth the name, header). An estimate beyond it gives the
+    // next, shorter block, until the estimate at that block is within it or a block is one
+    // sample. Not another fit's beta: the Allan fit's, which shortened it before, mimics white
+    // noise on a record of a few correlation times (2.9 and 18 /s against 1/200 to 1/400: one
+    // sample per block, 15 times the work in each of the bootstrap's fits).
+    constexpr double kMaxBlockCorrelation = 0.02;
+    constexpr int kMaxBlockPasses = 4;
+    const double ln_beta_min = std::log(0.1 / record_s);
+    auto per_block = std::max<std::size_t>(1, static_cast<std::size_t>(record_s / 4000.0 / dt));
+    ScaledBlocks blocks;
+    MaximumLikelihood estimate;
+    double ln_beta_max = 0.0;
+    for (int pass = 1;; ++pass) {
+        blocks = scaledBlockMeans(rate, dt, per_block);
+        ln_beta_max = std::log(0.5 / blocks.block_s);
+        estimate = maximiseLikelihood(blocks, ln_beta_min, ln_beta_max);
+        const double beta = std::exp(estimate.p[1]);
+        if (beta * blocks.block_s <= kMaxBlockCorrelation || per_block == 1 ||
+            pass == kMaxBlockPasses)
+            break;
+        per_block = std::min(
+            per_block - 1,
+            std::max<std::size_t>(1, static_cast<std::size_t>(kMaxBlockCorrelation / beta / dt)));
+    }
+    const std::vector<double>& y = blocks.y;
+    const double block_s = blocks.block_s;
+    double* full = estimate.p;
+    const double nll_min = estimate.negative_log_likelihood;
+    auto profile = [&](double ln_beta, double* start) {
+        return profileLikelihood(blocks, ln_beta, start);
+    };
 
     GaussMarkovLikelihoodFit out;
     out.block_s = block_s;
@@ -318,7 +398,7 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
             double bias = 0.0;
             const double root =
                 bootstrapSignedRoot(y.size(), block_s, at, level, ln_beta_min, ln_beta_max,
-                                    bootstrap_replicates, seed + 2 * round + k, &bias);
+                                    bootstrap_replicates, seed + 2 * round + k, threads, &bias);
             if (!std::isfinite(root)) break;  // too few replicates fitted: Wilks' end stands
             if (round == 0) log_bias[k] = bias;
             // On the low side r > 0, on the high side r < 0; a quantile of the other sign puts
@@ -342,9 +422,9 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     out.beta_low_per_s = std::exp(ln_low);
     out.beta_high_per_s = std::exp(ln_high);
     out.beta_sigma_per_s = out.beta_per_s * (ln_high - ln_low) / (2.0 * 1.959963984540054);
-    out.sigma_radps = scale * std::exp(full[0]);
-    out.white_noise_radps_sqrthz = scale * std::exp(full[2]) * std::sqrt(block_s);
-    out.mean_radps = mean + scale * full[3];
+    out.sigma_radps = blocks.scale * std::exp(full[0]);
+    out.white_noise_radps_sqrthz = blocks.scale * std::exp(full[2]) * std::sqrt(block_s);
+    out.mean_radps = blocks.mean + blocks.scale * full[3];
     // sigma's standard deviation from the observed information.
     const Eigen::Matrix4d hessian = observedInformation(y, block_s, full);
     const Eigen::Matrix4d covariance = hessian.inverse();

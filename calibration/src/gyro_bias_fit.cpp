@@ -46,7 +46,7 @@ GyroBiasFit fitGyroBias(const std::vector<ImuSample>& samples,
             models[axis] = fitGyroNoise(overlappingAllanDeviation(x, dt));
             double beta = models[axis].gm_beta_per_s;
             try {
-                likelihood[axis] = fitGaussMarkovLikelihood(x, dt, beta);
+                likelihood[axis] = fitGaussMarkovLikelihood(x, dt);
                 beta = likelihood[axis].beta_per_s;
             } catch (const CalibrationRefused&) {
                 likelihood_ran = false;  // too few blocks: the Allan fit's Gauss-Markov stands

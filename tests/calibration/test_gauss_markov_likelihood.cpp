@@ -126,8 +126,41 @@ TEST(GaussMarkovLikelihood, RefusesTooFewBlocksAndAConstantRecord) {
                  CalibrationRefused);
     std::vector<double> noise(100000);
     for (std::size_t i = 0; i < noise.size(); ++i) noise[i] = 1e-3 * std::sin(0.37 * i * i);
-    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 0.0, -1), CalibrationRefused);
-    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 0.0, 1001), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, -1), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 1001), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 100, -1), CalibrationRefused);
+    EXPECT_THROW(fitGaussMarkovLikelihood(noise, 0.01, 100, kMaxLikelihoodThreads + 1),
+                 CalibrationRefused);
+}
+
+// A short correlation time (beta 0.5 /s, 2 s) in 20 minutes at 50 Hz: the record's 4000 blocks
+// of 0.3 s (beta D = 0.15) blur it, so the block is shortened to what the record's own estimate
+// needs, without a guess from another fit. Wilks' interval (no bootstrap) keeps the test short.
+TEST(GaussMarkovLikelihood, AShortCorrelationTimeShortensTheBlock) {
+    const double beta = 0.5, dt = 0.02;
+    const auto x = gaussMarkovRecord(beta, kSigma, 0.01 * kDeg / std::sqrt(dt), dt, 1200.0, 3);
+    const GaussMarkovLikelihoodFit fit = fitGaussMarkovLikelihood(x, dt, 0);
+    EXPECT_LT(fit.block_s, 1200.0 / 4000.0);
+    EXPECT_LE(fit.beta_mle_per_s * fit.block_s, 0.02 + 1e-12);
+    EXPECT_TRUE(fit.resolved());
+    EXPECT_LE(fit.beta_low_per_s, beta);
+    EXPECT_GE(fit.beta_high_per_s, beta);
+    EXPECT_NEAR(fit.beta_per_s / beta, 1.0, 0.3);
+}
+
+// The bootstrap's replicates are fitted in parallel, each from its own seed: one thread and
+// three give the same interval to the last bit.
+TEST(GaussMarkovLikelihood, TheAnswerDoesNotDependOnTheThreads) {
+    const auto x =
+        gaussMarkovRecord(1.0 / 100.0, kSigma, 0.01 * kDeg / std::sqrt(0.05), 0.05, 1800.0, 11);
+    const GaussMarkovLikelihoodFit one = fitGaussMarkovLikelihood(x, 0.05, 40, 1);
+    const GaussMarkovLikelihoodFit three = fitGaussMarkovLikelihood(x, 0.05, 40, 3);
+    EXPECT_EQ(one.beta_per_s, three.beta_per_s);
+    EXPECT_EQ(one.beta_low_per_s, three.beta_low_per_s);
+    EXPECT_EQ(one.beta_high_per_s, three.beta_high_per_s);
+    EXPECT_EQ(one.likelihood_ratio_threshold_low, three.likelihood_ratio_threshold_low);
+    EXPECT_EQ(one.likelihood_ratio_threshold_high, three.likelihood_ratio_threshold_high);
+    EXPECT_NE(one.likelihood_ratio_threshold_low, 3.841458820694124);  // the bootstrap ran
 }
 
 // The interval is equal-tailed: the truth falls below it as often as above it, 2.5 % each.
@@ -191,7 +224,7 @@ TEST(GaussMarkovLikelihood, TheEstimateSpreadsAsLittleAsAnOracleDoes) {
         std::vector<double> path;
         const std::vector<double> rate = gaussMarkovRecord(
             beta, kSigma, white, kDt, kHours * 3600.0, 7000u + static_cast<unsigned>(r), &path);
-        const double fitted = fitGaussMarkovLikelihood(rate, kDt, 0.0, 0).beta_mle_per_s / beta;
+        const double fitted = fitGaussMarkovLikelihood(rate, kDt, 0).beta_mle_per_s / beta;
         std::vector<double> seen;
         for (std::size_t i = 0; i < path.size(); i += every) seen.push_back(path[i]);
         const double oracle = gaussMarkovBetaOfPath(seen, static_cast<double>(every) * kDt) / beta;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <random>
 
+#include "imuwb/calib/gyro_bias_fit.h"
 #include "imuwb/calib/gyro_noise_fit.h"
 #include "imuwb/sim/simulator.h"
 
@@ -113,4 +114,36 @@ TEST(GyroNoiseFit, ShortRecordGivesBoundedFiniteTerms) {
     EXPECT_LE(m.bias_instability_radps, 100.0 * max_adev * 1.0001);
     EXPECT_LE(m.gm_sigma_radps, 100.0 * max_adev * 1.0001);
     EXPECT_NEAR(m.white_noise_radps_sqrthz / 0.003, 1.0, 0.15);
+}
+
+// Bug: `calibrate gyro` took 23 s on a 10-minute still recording and 4 s on a 40-minute one.
+// The likelihood's block was shortened to 0.02 / beta of the Allan fit, whose Gauss-Markov term
+// on a record of a few correlation times mimics white noise (2.9 and 18 /s on the simulator's
+// x and z, the truth 1/200 to 1/400): one sample per block, 60 000 blocks instead of 4 000, each
+// of them in every one of the bootstrap's hundreds of fits. The block follows the record's own
+// estimate now.
+TEST(GyroBiasFit, TheLikelihoodsBlockFollowsTheRecordNotTheAllanFitsBeta) {
+    sim::SimulationSpec spec;
+    spec.scenario = "static-long";
+    spec.duration_s = 600.0;
+    const auto sim = sim::simulate(spec);
+    StillInterval whole;
+    whole.last = sim.session.samples.size() - 1;
+    whole.t_end_s = sim.session.samples.back().t_s;
+    const GyroBiasFit fit = fitGyroBias(sim.session.samples, {whole});
+    ASSERT_TRUE(fit.noise && fit.gauss_markov);
+    const double default_block_s = whole.t_end_s / 4000.0;
+    bool allan_beta_spurious = false;
+    for (int a = 0; a < 3; ++a) {
+        const GaussMarkovLikelihoodFit& l = (*fit.gauss_markov)[static_cast<std::size_t>(a)];
+        const double allan_beta = (*fit.noise)[static_cast<std::size_t>(a)].gm_beta_per_s;
+        allan_beta_spurious |= allan_beta * default_block_s > 0.02;
+        EXPECT_GE(l.block_s, default_block_s * (1.0 - 1e-9)) << "axis " << a;
+        EXPECT_LE(l.blocks, 4000u) << "axis " << a;
+        // Short against the correlation time the record shows.
+        EXPECT_LT(l.beta_mle_per_s * l.block_s, 0.02) << "axis " << a;
+        EXPECT_LT(l.beta_per_s / sim.sensor.gyro.beta_per_s(a), 10.0) << "axis " << a;
+    }
+    // The case this test is about: the Allan fit's beta would have shortened the block.
+    EXPECT_TRUE(allan_beta_spurious);
 }

@@ -61,15 +61,21 @@ struct GaussMarkovLikelihoodFit {
     bool resolved() const { return beta_low_closed && beta_high_closed; }
 };
 
-// `rate_radps`: one axis of a still record, evenly sampled at dt_s. `beta_guess_per_s` (the
-// Allan fit's, or 0) only shortens the block for a short correlation time; the estimate starts
-// from a scan of the profile likelihood, not from it. Throws CalibrationRefused when the record
-// has fewer than 200 blocks' worth of samples or is constant, or when `bootstrap_replicates` is
-// outside 0..1000. `bootstrap_replicates` (0 = Wilks' threshold and no bias correction) sets how
-// many records are simulated at an end, per calibration round, to calibrate the interval.
+// The most threads fitGaussMarkovLikelihood takes.
+inline constexpr int kMaxLikelihoodThreads = 256;
+
+// `rate_radps`: one axis of a still record, evenly sampled at dt_s. The blocks are 1/4000 of the
+// record, shortened to one fiftieth of the correlation time the record's own estimate shows
+// (gauss_markov_likelihood.cpp); the estimate starts from a scan of the profile likelihood.
+// Throws CalibrationRefused when the record has fewer than 200 blocks' worth of samples or is
+// constant, when `bootstrap_replicates` is outside 0..1000, or `threads` outside
+// 0..kMaxLikelihoodThreads. `bootstrap_replicates` (0 = Wilks' threshold and no bias correction)
+// sets how many records are simulated at an end, per calibration round, to calibrate the
+// interval; they are fitted on `threads` threads (0: one per core), with the same answer on any
+// number.
 GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rate_radps,
-                                                  double dt_s, double beta_guess_per_s = 0.0,
-                                                  int bootstrap_replicates = 100);
+                                                  double dt_s, int bootstrap_replicates = 100,
+                                                  int threads = 0);
 
 // The Cramer-Rao bound on ln beta: the smallest standard deviation of beta / beta_true - 1 an
 // unbiased estimate can have from a still record of `record_s` seconds, read in blocks of
