@@ -126,6 +126,7 @@ int runBoard(const ArgList& argv) {
                      "reference-mounting",
                      "reference-heading-deg",
                      "serial-number",
+                     "autopilot",
                      "boot-s",
                      "print-calibration-every"},
                     {"pty", "no-reference", "wait-for-reader", "timeline"});
@@ -166,6 +167,18 @@ int runBoard(const ArgList& argv) {
         if (protocol != "mavlink" && protocol != "vectornav" && protocol != "ximu3")
             throw UsageError("--serial-number: --protocol " + protocol +
                              " carries no serial number (mavlink, vectornav and ximu3 do)");
+    }
+    // The HEARTBEAT's MAV_AUTOPILOT: an autopilot's stream is corrected by its stored
+    // calibration (Decoder::readingsCorrectedBy), the simulated board's own is raw.
+    std::uint8_t autopilot = 0;
+    if (const auto name = args.value("autopilot")) {
+        if (protocol != "mavlink") throw UsageError("--autopilot needs --protocol mavlink");
+        if (*name == "ardupilot")
+            autopilot = 3;
+        else if (*name == "px4")
+            autopilot = 12;
+        else if (*name != "generic")
+            throw UsageError("--autopilot: generic, ardupilot or px4, not '" + *name + "'");
     }
     // Fails early for an unknown format.
     (void)protocol::encodeSample(protocol, protocol::WireSample{});
@@ -323,6 +336,7 @@ int runBoard(const ArgList& argv) {
         if (reference && !sim.session.truth.empty()) w.reference = sim.session.truth[i];
         w.mavlink_key = key;
         w.serial_number = serial_number;
+        w.mavlink_autopilot = autopilot;
         std::vector<std::uint8_t> bytes = protocol::encodeSample(protocol, w);
         ++frames;
         if (protocol == "motioncal") {

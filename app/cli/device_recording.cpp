@@ -54,6 +54,7 @@ void DeviceRecording::received(const QByteArray& b, qint64 host_ns) {
     for (const auto& s : decoded_)
         recorder_.sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
     decoded_.clear();
+    recorder_.noteReadingsCorrectedBy(pipeline_.readingsCorrectedBy());
     // Written as they arrive: a kill -9 loses at most this read.
     recorder_.flush();
 }
@@ -68,6 +69,7 @@ void DeviceRecording::finish() {
     for (const auto& s : decoded_)
         recorder_.sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
     decoded_.clear();
+    recorder_.noteReadingsCorrectedBy(pipeline_.readingsCorrectedBy());
     recorder_.close();
 }
 

@@ -433,7 +433,8 @@ class TestCli : public QObject {
             const QString exported = dir.filePath(QString("board.") + format);
             const Run e = cli({"export", profile, "--format", format, "-o", exported});
             QCOMPARE(e.code, 1);
-            QVERIFY2(e.err.contains("gyroscope was fitted to a flight log's readings") &&
+            QVERIFY2(e.err.contains("gyroscope was fitted to readings the board's stored "
+                                    "calibration had already corrected") &&
                          e.err.contains("INS_GYROFFS_X=0.0035"),
                      qPrintable(e.err));
             QVERIFY(!QFile::exists(exported));
@@ -478,12 +479,14 @@ class TestCli : public QObject {
                      r.err.contains("COMPASS_OFS_X=50"),
                  qPrintable(r.err));
         expectExportRefused(profile, "motioncal", dir.filePath("p.bin"),
-                            "magnetometer was fitted to a flight log's readings");
+                            "magnetometer was fitted to readings the board's stored calibration "
+                            "had already corrected");
         if (QTest::currentTestFailed()) return;
         r = cli({"send-calibration", profile, "--port", dir.filePath("no-such-port"),
                  "--accept-failed"});
         QCOMPARE(r.code, 1);
-        QVERIFY2(r.err.contains("magnetometer was fitted to a flight log's readings"),
+        QVERIFY2(r.err.contains("magnetometer was fitted to readings the board's stored "
+                                "calibration had already corrected"),
                  qPrintable(r.err));
         // The flag goes with its section: a gyro fitted on top from a raw session keeps the
         // magnetometer's; the magnetometer fitted again from a raw session clears it.
@@ -493,7 +496,7 @@ class TestCli : public QObject {
                  0);
         QCOMPARE(cli({"calibrate", "gyro", raw_still, "-o", profile}).code, 0);
         expectExportRefused(profile, "motioncal", dir.filePath("p.bin"),
-                            "magnetometer was fitted to a flight log");
+                            "magnetometer was fitted to readings the board's stored calibration");
         if (QTest::currentTestFailed()) return;
         r = cli({"calibrate", "mag", raw_tumble, "-o", profile});
         QVERIFY2(r.code == 0, qPrintable(r.err));
@@ -507,8 +510,9 @@ class TestCli : public QObject {
         QVERIFY2(r.err.contains("magnetometer readings were logged corrected") &&
                      r.err.contains("COMPASS_OFS_X=50"),
                  qPrintable(r.err));
-        expectExportRefused(from_csv, "motioncal", dir.filePath("q.bin"),
-                            "was fitted to a flight log's readings");
+        expectExportRefused(
+            from_csv, "motioncal", dir.filePath("q.bin"),
+            "was fitted to readings the board's stored calibration had already corrected");
         if (QTest::currentTestFailed()) return;
         // A log whose stored calibration is the identity corrected nothing: its fit is the
         // board's, converted or not.
@@ -538,8 +542,9 @@ class TestCli : public QObject {
                            static_cast<std::size_t>(legacy.size())));
         r = cli({"calibrate", "mag", legacy_csv, "-o", dir.filePath("legacy.json")});
         QVERIFY2(r.err.contains("it was converted from"), qPrintable(r.err));
-        expectExportRefused(dir.filePath("legacy.json"), "motioncal", dir.filePath("l.bin"),
-                            "was fitted to a flight log's readings");
+        expectExportRefused(
+            dir.filePath("legacy.json"), "motioncal", dir.filePath("l.bin"),
+            "was fitted to readings the board's stored calibration had already corrected");
         if (QTest::currentTestFailed()) return;
         // A MAVLink telemetry log: the autopilot sent its IMU corrected, and the log holds no
         // parameters to say by what.
@@ -567,8 +572,9 @@ class TestCli : public QObject {
         r = cli({"calibrate", "mag", tlog_path, "-o", from_tlog});
         QVERIFY2(QFile::exists(from_tlog), qPrintable(r.err));
         QVERIFY2(r.err.contains("a telemetry log does not carry it"), qPrintable(r.err));
-        expectExportRefused(from_tlog, "ardupilot", dir.filePath("t.param"),
-                            "was fitted to a flight log's readings");
+        expectExportRefused(
+            from_tlog, "ardupilot", dir.filePath("t.param"),
+            "was fitted to readings the board's stored calibration had already corrected");
         if (QTest::currentTestFailed()) return;
         // The thermal curves from a log whose IMU ArduPilot corrected by INS_GYROFFS: written
         // to the board they would take the offsets' place.
@@ -586,7 +592,8 @@ class TestCli : public QObject {
                      r.err.contains("INS_GYROFFS_Z=-0.004"),
                  qPrintable(r.err));
         expectExportRefused(thermal, "px4", dir.filePath("tc.params"),
-                            "its thermal section was fitted to a flight log's readings");
+                            "its thermal section was fitted to readings the board's stored "
+                            "calibration had already corrected");
         if (QTest::currentTestFailed()) return;
         // A board's own thermal curves, then the gyro fitted to the log on top: the kept curve
         // is moved to the residual bias, so it is a residual too.
@@ -619,7 +626,9 @@ class TestCli : public QObject {
         const QString registry = "sqlite:" + dir.filePath("boards.sqlite");
         r = cli({"boards", "add", from_csv, "--board", "B1", "--registry", registry});
         QCOMPARE(r.code, 1);
-        QVERIFY2(r.err.contains("was fitted to a flight log's readings"), qPrintable(r.err));
+        QVERIFY2(r.err.contains(
+                     "was fitted to readings the board's stored calibration had already corrected"),
+                 qPrintable(r.err));
         r = cli({"boards", "list", "--registry", registry});
         QVERIFY2(!r.out.contains("B1"), qPrintable(r.out));
     }

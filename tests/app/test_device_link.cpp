@@ -455,6 +455,60 @@ class TestDeviceLink : public QObject {
     // recorded together into one multi-device session; the manifest holds the alignment, the
     // clock between the devices' own clocks within 1 ms, and evaluate compares with the aligned
     // reference.
+    // A new user's walk: an ArduPilot board recorded over MAVLink, `calibrate gyro` on the
+    // recording and `export`: the profile went out as the board's calibration, though
+    // ArduPilot streams its readings corrected by its stored calibration (a residual, which
+    // written to the board replaces that calibration). The recording says what its HEARTBEAT
+    // said, and export refuses the fit; a generic autopilot's (a board's own firmware) exports.
+    void anAutopilotsCorrectedStreamIsNotTheBoardsCalibration() {
+        QTemporaryDir dir;
+        for (const QString autopilot : {"ardupilot", "generic"}) {
+            const auto board =
+                startBoard({"--pty", "--protocol", "mavlink", "--autopilot", autopilot,
+                            "--scenario", "static", "--rate", "100", "--wait-for-reader"});
+            const QString name = dir.filePath(autopilot);
+            QString err;
+            record(board->path, name, 3.0, {}, &err);
+            board->process.terminate();
+            board->process.waitForFinished(5000);
+            const Session recorded = io::readSessionCsv((name + ".csv").toStdString());
+            const std::string* by = recorded.findMetadata("gyroscope_logged_corrected_by");
+            QProcess cal;
+            cal.start(IMUWB_CLI, {"calibrate", "gyro", name + ".csv", "-o", name + ".json"});
+            QVERIFY(cal.waitForFinished(30000));
+            const QString warned = QString::fromUtf8(cal.readAllStandardError());
+            QVERIFY2(cal.exitCode() == 0, qPrintable(warned));
+            QProcess exp;
+            exp.start(IMUWB_CLI,
+                      {"export", name + ".json", "--format", "c-header", "-o", name + ".h"});
+            QVERIFY(exp.waitForFinished(30000));
+            const QString refused = QString::fromUtf8(exp.readAllStandardError());
+            if (autopilot == "ardupilot") {
+                QVERIFY2(
+                    by && by->find("ArduPilot streams its sensors corrected") != std::string::npos,
+                    by ? by->c_str() : "no gyroscope_logged_corrected_by");
+                QVERIFY2(warned.contains("readings were logged corrected"), qPrintable(warned));
+                QVERIFY2(exp.exitCode() != 0 &&
+                             refused.contains("ArduPilot streams its sensors corrected"),
+                         qPrintable(refused));
+                QVERIFY(!QFile::exists(name + ".h"));
+                // Its raw bytes replayed through the decoders say it as well.
+                QProcess replay;
+                replay.start(IMUWB_CLI, {"replay", name + ".raw", "-o", name + "-replayed.csv"});
+                QVERIFY(replay.waitForFinished(30000));
+                QCOMPARE(replay.exitCode(), 0);
+                const Session replayed = io::readSessionCsv((name + "-replayed.csv").toStdString());
+                const std::string* again =
+                    replayed.findMetadata("magnetometer_logged_corrected_by");
+                QVERIFY(again && *again == *by);
+            } else {
+                QVERIFY2(!by, by ? by->c_str() : "");
+                QVERIFY2(exp.exitCode() == 0, qPrintable(refused));
+                QVERIFY(QFile::exists(name + ".h"));
+            }
+        }
+    }
+
     // A board whose stream says who it is (MAVLink AUTOPILOT_VERSION): the manifest names it.
     void theManifestHoldsTheIdentityAStreamSends() {
         const auto board = startBoard({"--pty", "--protocol", "mavlink", "--serial-number",

@@ -84,6 +84,36 @@ class TestSessionCsv : public QObject {
         QCOMPARE(s.samples[1].t_s, 0.01);
     }
 
+    // A recording learns some of what it is from the stream while it runs (an autopilot's
+    // HEARTBEAT says its readings are corrected, after the first samples): metadata lines
+    // between the rows are read as metadata, a later value replacing the earlier; a malformed one
+    // is refused with its line.
+    void readsMetadataBetweenTheRows() {
+        std::string text =
+            std::string("# board: b\n# source: live\n") + kHeader + "0,0,0,-9.8,0,0,0,20,0,40\n";
+        io::appendSessionCsvMetadata(text, "magnetometer_logged_corrected_by", "first");
+        text += "0.01,0,0,-9.8,0,0,0,20,0,40\n";
+        io::appendSessionCsvMetadata(text, "magnetometer_logged_corrected_by", "the autopilot's");
+        io::appendSessionCsvMetadata(text, "source", "live, then more");
+        const Session s = io::parseSessionCsv(text, "late.csv");
+        QCOMPARE(s.samples.size(), std::size_t(2));
+        QCOMPARE(*s.findMetadata("magnetometer_logged_corrected_by"),
+                 std::string("the autopilot's"));
+        QCOMPARE(*s.findMetadata("source"), std::string("live, then more"));
+        QCOMPARE(*s.findMetadata("board"), std::string("b"));
+        QCOMPARE(s.metadata.size(), std::size_t(3));
+        const auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40\n#nokey\n");
+        QCOMPARE(e.line(), std::size_t(3));
+        QVERIFY(e.reason().find("metadata") != std::string::npos);
+        std::string out;
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                                 io::appendSessionCsvMetadata(out, "a:b", "v"));
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument,
+                                 io::appendSessionCsvMetadata(out, "k", "two\nlines"));
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, io::appendSessionCsvMetadata(out, "", "v"));
+        QVERIFY(out.empty());
+    }
+
     // Measured: a UTF-8 byte order mark gave "unknown column '\ufeff# rate_hz: 100'", CR-only
     // line ends "no header row". Both are read.
     void readsAByteOrderMarkAndCrOnlyLineEnds() {

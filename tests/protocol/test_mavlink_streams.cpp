@@ -462,3 +462,47 @@ TEST(MavlinkStreams, AutopilotVersionGivesTheBoardsIdentity) {
     decodeAll(v1_bytes, {}, &d);
     EXPECT_EQ(d->deviceIdentity(), "mavlink-uid:000000000000002a");
 }
+
+// A new user's walk: an ArduPilot board's MAVLink stream calibrated in the wizard and exported
+// as COMPASS_OFS_*: ArduPilot's RAW_IMU is corrected by its stored calibration, so the fit was
+// a residual, and written to the board it replaced the calibration. The source's own HEARTBEAT
+// says whose stream it is; other senders' say nothing of it.
+TEST(MavlinkStreams, TheSourcesHeartbeatSaysItsReadingsAreCorrected) {
+    auto heartbeat = [](Sender& s, std::uint8_t autopilot) {
+        std::vector<std::uint8_t> p(9, 0);
+        p[4] = 2;  // MAV_TYPE_QUADROTOR
+        p[5] = autopilot;
+        p[8] = 3;
+        return s.frame(mv::kHeartbeat, p);
+    };
+    Sender board, companion, ground;
+    companion.component = 191;
+    ground.system = 255;
+    ground.component = 190;
+    Bytes bytes;
+    append(bytes, heartbeat(ground, 8));     // MAV_AUTOPILOT_INVALID: a ground station
+    append(bytes, heartbeat(companion, 3));  // another component of the vehicle
+    for (int i = 0; i < 60; ++i) append(bytes, board.rawImu(0.01 * i));
+    Decoder* d = nullptr;
+    decodeAll(bytes, {}, &d);
+    EXPECT_EQ(d->readingsCorrectedBy(), "");
+    Bytes generic = bytes;
+    append(generic, heartbeat(board, 0));  // MAV_AUTOPILOT_GENERIC: a board's own firmware
+    decodeAll(generic, {}, &d);
+    EXPECT_EQ(d->readingsCorrectedBy(), "");
+    for (const auto& [autopilot, name] : {std::pair{3, "ArduPilot"}, std::pair{12, "PX4"}}) {
+        Bytes with = bytes;
+        append(with, heartbeat(board, static_cast<std::uint8_t>(autopilot)));
+        decodeAll(with, {}, &d);
+        EXPECT_EQ(d->readingsCorrectedBy(), std::string(kAutopilotCalibration) + " (" + name +
+                                                " streams its sensors corrected)");
+    }
+    // Through the pipeline, as the recorder and the wizard read it.
+    Bytes ardupilot = bytes;
+    append(ardupilot, heartbeat(board, 3));
+    device::LinkPipeline pipeline("mavlink", DecoderOptions{}, false);
+    std::vector<device::StampedSample> out;
+    pipeline.feed(0, ardupilot, out);
+    EXPECT_NE(pipeline.readingsCorrectedBy().find("ArduPilot"), std::string::npos);
+    EXPECT_EQ(pipeline.statistics().readings_corrected_by, pipeline.readingsCorrectedBy());
+}

@@ -366,7 +366,8 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(!QFile::exists(params));
         wizard.sendToBoard();
         QVERIFY2(status->text().startsWith("not sent") &&
-                     status->text().contains("fitted to a flight log's readings"),
+                     status->text().contains(
+                         "fitted to readings the board's stored calibration had already corrected"),
                  qPrintable(status->text()));
         for (QPushButton* b : wizard.findChildren<QPushButton*>())
             if (b->text().startsWith("Export") || b->text() == "Send to board" ||
@@ -379,7 +380,9 @@ class TestCalibrationWizard : public QObject {
         QTRY_VERIFY_WITH_TIMEOUT(
             [&] {
                 for (QLabel* l : wizard.findChildren<QLabel*>())
-                    if (l->text().contains("fitted to a replayed flight log's readings")) notes = l;
+                    if (l->text().contains("fitted to readings the board's stored calibration had "
+                                           "already corrected"))
+                        notes = l;
                 return notes != nullptr && !wizard.computingResults();
             }(),
             30000);
@@ -401,7 +404,9 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(cli.waitForFinished(30000));
         QCOMPARE(cli.exitCode(), 1);
         const QString said = cli.readAllStandardError();
-        QVERIFY2(said.contains("was fitted to a flight log's readings"), qPrintable(said));
+        QVERIFY2(said.contains(
+                     "was fitted to readings the board's stored calibration had already corrected"),
+                 qPrintable(said));
         QVERIFY(!QFile::exists(dir.filePath("p.bin")));
         // Restarted and fed the board's own recording, the step forgets the log: exported.
         const QString recording = dir.filePath("recording.csv");
@@ -421,6 +426,32 @@ class TestCalibrationWizard : public QObject {
         QVERIFY(wizard.result()->fitted_on_corrected_log.empty());
         QCOMPARE(wizard.exportTo("ardupilot", params), QString());
         QVERIFY(QFile::exists(params));
+    }
+
+    // The same for a live stream that says it is corrected: an ArduPilot board over MAVLink
+    // (its HEARTBEAT, Decoder::readingsCorrectedBy). Measured before: the wizard fitted it and
+    // exported the fit as the board's COMPASS_OFS_*, replacing the board's calibration with
+    // what was left on top of it.
+    void aFitToAnAutopilotsLiveStreamIsNotExportedAsTheBoards() {
+        SimulatedBoard board;
+        QVERIFY(board.start("mavlink", {"--autopilot", "ardupilot", "--scenario", "tumble",
+                                        "--sensor", "raw", "--rate", "100", "--speed", "10"}));
+        CalibrationWizard wizard(board.session);
+        wizard.show();
+        QTRY_VERIFY_WITH_TIMEOUT(wizard.magnetometer().done(), 60000);
+        QVERIFY(wizard.computeResults());
+        const auto& corrected = wizard.result()->fitted_on_corrected_log;
+        QVERIFY(corrected.count("magnetometer") == 1);
+        QCOMPARE(corrected.at("magnetometer"),
+                 std::vector<std::string>{board.session.statistics().readings_corrected_by});
+        QVERIFY2(corrected.at("magnetometer").front().find("ArduPilot") != std::string::npos,
+                 corrected.at("magnetometer").front().c_str());
+        QTemporaryDir dir;
+        const QString params = dir.filePath("cal.param");
+        const QString refused = wizard.exportTo("ardupilot", params);
+        QVERIFY2(refused.startsWith("not exported") && refused.contains("ArduPilot streams"),
+                 qPrintable(refused));
+        QVERIFY(!QFile::exists(params));
     }
 
     // Issue 15, point 2 and 7, as measured: with no data the Results page kept Save / Export /

@@ -373,8 +373,16 @@ void CalibrationWizard::onBatch(const device::LiveBatch& b) { collect(b, nullptr
 
 void CalibrationWizard::collect(const device::LiveBatch& b, const Session* replayed) {
     if (results_fit_.isRunning()) return;  // the worker reads the steps
-    // A replayed session's corrections go with a step only when the step took its samples: a
-    // step drops the samples it has seen (a replay played again) and those it does not record.
+    // What corrected the readings: a replayed session's metadata says, and a live stream says it
+    // itself (an autopilot's HEARTBEAT, Decoder::readingsCorrectedBy), as the same metadata.
+    const Session* source = replayed;
+    Session live;
+    if (!source) {
+        live.metadata = flightlog::streamCorrections(session_.statistics().readings_corrected_by);
+        if (!live.metadata.empty()) source = &live;
+    }
+    // The corrections go with a step only when the step took its samples: a step drops the
+    // samples it has seen (a replay played again) and those it does not record.
     const auto into = [&](auto& step, wizard::CorrectedReadings& fed_by) {
         const std::vector<ImuSample>& kept = step.samples();
         const std::size_t before = kept.size();
@@ -382,7 +390,7 @@ void CalibrationWizard::collect(const device::LiveBatch& b, const Session* repla
         step.add(b.raw);
         const bool took =
             kept.size() != before || (!kept.empty() && kept.back().t_s != last_before);
-        if (replayed && took) fed_by.note(*replayed);
+        if (source && took) fed_by.note(*source);
     };
     switch (step()) {
         case kMagnetometer:
@@ -398,7 +406,7 @@ void CalibrationWizard::collect(const device::LiveBatch& b, const Session* repla
             into(*gyroscope_, fed_by_.gyroscope);
             if (gyroscope_->restarts() != restarts) {
                 fed_by_.gyroscope.clear();
-                if (replayed && !gyroscope_->samples().empty()) fed_by_.gyroscope.note(*replayed);
+                if (source && !gyroscope_->samples().empty()) fed_by_.gyroscope.note(*source);
             }
             if (gyroscope_->readyToFit()) {
                 gyro_status_->setText("fitting the noise model ...");
@@ -835,11 +843,11 @@ void CalibrationWizard::updateControls() {
     }
     if (have && !result_->fitted_on_corrected_log.empty())
         apply_->setToolTip(
-            "a residual of a replayed log: it corrects readings the board's stored calibration "
-            "has already corrected (an autopilot's own stream), not a board's raw readings; for "
-            "the log's replay, save it and load it (File > Load calibration profile)");
-    // A residual of a replayed log may be saved (loaded, it corrects that log's replay), not
-    // exported, sent or kept in the registry as the board's calibration.
+            "a residual: it corrects readings the board's stored calibration has already "
+            "corrected (an autopilot's own stream, live or logged), not a board's raw readings; "
+            "for a log's replay, save it and load it (File > Load calibration profile)");
+    // A residual (of a replayed log, of an autopilot's stream) may be saved (loaded, it corrects
+    // such readings), not exported, sent or kept in the registry as the board's calibration.
     if (const QString why = have ? residualRefusal(false) : QString(); !why.isEmpty()) {
         for (QPushButton* b : {export_header_, export_ardupilot_, save_registry_}) {
             b->setEnabled(false);
@@ -979,12 +987,13 @@ void CalibrationWizard::showResults() {
         const std::string by = flightlog::joinedCorrections(it->second);
         notes.insert(notes.begin(),
                      it->first +
-                         ": fitted to a replayed flight log's readings, which the board's "
-                         "stored calibration had corrected (" +
+                         ": fitted to readings the board's stored calibration had already "
+                         "corrected (a replayed flight log's, an autopilot's stream: " +
                          by +
                          "): a residual on top of it, a check of that calibration. Saved, it "
-                         "corrects this log's replay (File > Load calibration profile); it is "
-                         "not exported, sent to the board or kept in the registry");
+                         "corrects such readings (File > Load calibration profile for a log's "
+                         "replay); it is not exported, sent to the board or kept in the "
+                         "registry");
     }
     notes_->setText(bullets(notes));
 }

@@ -362,12 +362,12 @@ std::string logResidualRefusal(const LogCorrectedSections& corrected,
         if (!present || it == corrected.end()) continue;
         return std::string("its ") + section +
                (std::string(section) == "thermal" ? " section" : "") +
-               " was fitted to a flight log's readings that the board's stored calibration had "
-               "already corrected (" +
+               " was fitted to readings the board's stored calibration had already corrected "
+               "(a flight log's, an autopilot's stream: " +
                flightlog::joinedCorrections(it->second) +
                "): it is what is left on top of that calibration, and written to the board it "
                "would replace it. Calibrate from the board's raw readings (a session recorded "
-               "from the board, or a log taken with that calibration reset)";
+               "from a board that streams them, or a log taken with that calibration reset)";
     }
     return {};
 }

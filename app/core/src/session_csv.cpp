@@ -165,17 +165,26 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
         return FileFormatError(name, reader.number(), column, what);
     };
 
+    // "# key: value"; `late`: after the header row, where a recording notes what it learned
+    // from the stream while it ran (a value given again replaces the earlier one).
+    auto readMetadata = [&](std::string_view metadata_line, bool late) {
+        const std::string_view body = trim(metadata_line.substr(1));
+        const std::size_t colon = body.find(':');
+        if (colon == std::string_view::npos || trim(body.substr(0, colon)).empty())
+            throw fail(1, "metadata line must read '# key: value'");
+        std::string key(trim(body.substr(0, colon))), value(trim(body.substr(colon + 1)));
+        if (late)
+            session.setMetadata(key, value);
+        else
+            session.metadata.emplace_back(std::move(key), std::move(value));
+    };
+
     // Metadata, then the header row.
     bool have_header = false;
     while (reader.next(line)) {
         if (trim(line).empty()) continue;
         if (line.front() == '#') {
-            const std::string_view body = trim(line.substr(1));
-            const std::size_t colon = body.find(':');
-            if (colon == std::string_view::npos || trim(body.substr(0, colon)).empty())
-                throw fail(1, "metadata line must read '# key: value'");
-            session.metadata.emplace_back(std::string(trim(body.substr(0, colon))),
-                                          std::string(trim(body.substr(colon + 1))));
+            readMetadata(line, false);
             continue;
         }
         have_header = true;
@@ -234,6 +243,10 @@ Session parseSessionCsv(std::string_view text, const std::string& name) {
     const std::size_t header_line = reader.number();
     while (reader.next(line)) {
         if (trim(line).empty()) continue;
+        if (line.front() == '#') {
+            readMetadata(line, true);
+            continue;
+        }
         splitFields(line, fields, columns);
         if (fields.size() != slot_of_field.size()) {
             throw fail(fields.size() > slot_of_field.size() ? columns[slot_of_field.size()]
@@ -361,14 +374,16 @@ void checkLength(std::size_t have, std::size_t want, const char* what) {
 
 }  // namespace
 
+void appendSessionCsvMetadata(std::string& out, const std::string& key, const std::string& value) {
+    if (key.empty() || key.find_first_of(":\n\r") != std::string::npos ||
+        value.find_first_of("\n\r") != std::string::npos)
+        throw std::invalid_argument("metadata '" + key + "' cannot be written on one line");
+    out += "# " + key + ": " + value + "\n";
+}
+
 std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& c) {
     std::string out;
-    for (const auto& [k, v] : metadata) {
-        if (k.find_first_of(":\n\r") != std::string::npos ||
-            v.find_first_of("\n\r") != std::string::npos)
-            throw std::invalid_argument("metadata '" + k + "' cannot be written on one line");
-        out += "# " + k + ": " + v + "\n";
-    }
+    for (const auto& [k, v] : metadata) appendSessionCsvMetadata(out, k, v);
     bool first = true;
     auto header = [&](int from, int count) {
         for (int i = from; i < from + count; ++i) {

@@ -136,10 +136,15 @@ void LinkPipeline::take(std::int64_t host_ns, std::vector<StampedSample>& out) {
         stats_.source += (stats_.source.empty() ? "" : "; ") + std::to_string(d.references_alone) +
                          " attitudes came without IMU readings and are not kept";
     stats_.device_identity = decoder_->deviceIdentity();
+    stats_.readings_corrected_by = readingsCorrectedBy();
     if (live_ && !batch_.samples.empty()) {
         stats_.latency_ms_last = static_cast<double>(nowNs() - host_ns) * 1e-6;
         stats_.latency_ms_max = std::max(stats_.latency_ms_max, stats_.latency_ms_last);
     }
+}
+
+std::string LinkPipeline::readingsCorrectedBy() const {
+    return decoder_ ? decoder_->readingsCorrectedBy() : std::string();
 }
 
 LinkStatistics LinkPipeline::statistics() const {

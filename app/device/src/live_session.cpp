@@ -145,6 +145,7 @@ void LiveSession::bytes(const QByteArray& b, qint64 host_ns) {
         filters_.process(s.sample, s.reference, out);
     }
     filters_.noteLearned(out);
+    if (recorder_) recorder_->noteReadingsCorrectedBy(pipeline_->readingsCorrectedBy());
     flushRecording();  // as they arrive: a crash loses at most this read (recorder.h)
     emit batch(out);
 }

@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/raw_replay.h"
 
+#include "imuwb/flightlog/flight_log_session.h"
+
 namespace imuwb::device {
 
 Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
@@ -25,6 +27,9 @@ Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
     pipeline.finish(decoded);  // what the decoder held for the reference after it
     take();
     if (!any_reference) session.reference.clear();
+    // What the stream said corrected its readings (an autopilot's HEARTBEAT), as a recording's
+    // CSV says it.
+    session.metadata = flightlog::streamCorrections(pipeline.readingsCorrectedBy());
     return session;
 }
 

@@ -9,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/atomic_file.h"
 #include "imuwb/io/session_csv.h"
 
@@ -105,6 +106,13 @@ void Recorder::sample(const ImuSample& s, const Quat* reference, double host_tim
     io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing, nullptr, nullptr,
                             nullptr, true, &host_time_s);
     ++samples_;
+}
+
+void Recorder::noteReadingsCorrectedBy(const std::string& by) {
+    if (by.empty() || by == corrected_by_) return;
+    corrected_by_ = by;
+    for (const auto& [key, value] : flightlog::streamCorrections(by))
+        io::appendSessionCsvMetadata(csv_buffer_, key, value);
 }
 
 void Recorder::writeAll(int fd, std::string& buffer, const std::string& path) {

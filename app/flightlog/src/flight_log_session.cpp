@@ -179,8 +179,8 @@ constexpr const char* kSensors[] = {"magnetometer", "accelerometer", "gyroscope"
 constexpr const char* kNoCorrection = "none";
 // A telemetry log holds no parameters, and an autopilot sends its IMU messages corrected
 // (ArduPilot's RAW_IMU, PX4's HIGHRES_IMU).
-constexpr const char* kTelemetryCorrection =
-    "the autopilot's stored calibration (a telemetry log does not carry it)";
+const std::string kTelemetryCorrection =
+    std::string(protocol::kAutopilotCalibration) + " (a telemetry log does not carry it)";
 constexpr const char* kNoParameters = "taken as corrected: the log holds no ";
 }  // namespace
 
@@ -213,7 +213,10 @@ void recordLoggedCorrections(Session& session, const std::vector<StoredParameter
 std::vector<std::string> loggedCorrections(const Session& session, const std::string& sensor) {
     if (const std::string* by = session.findMetadata(loggedCorrectionsKey(sensor))) {
         if (*by == kNoCorrection) return {};
-        if (*by == kTelemetryCorrection || by->rfind(kNoParameters, 0) == 0) return {*by};
+        // One sentence, not a list: an autopilot's (a live stream's, a telemetry log's) and a
+        // log's without parameters.
+        if (by->rfind(protocol::kAutopilotCalibration, 0) == 0 || by->rfind(kNoParameters, 0) == 0)
+            return {*by};
         std::vector<std::string> out;
         for (std::size_t at = 0; at < by->size();) {
             const std::size_t comma = std::min(by->find(", ", at), by->size());
@@ -229,6 +232,13 @@ std::vector<std::string> loggedCorrections(const Session& session, const std::st
                 " it was converted from (the file does not carry it)"};
     if (source->rfind("MAVLink telemetry log", 0) == 0) return {kTelemetryCorrection};
     return {};
+}
+
+SessionMetadata streamCorrections(const std::string& by) {
+    SessionMetadata out;
+    if (by.empty()) return out;
+    for (const char* sensor : kSensors) out.emplace_back(loggedCorrectionsKey(sensor), by);
+    return out;
 }
 
 void mergeCorrections(std::vector<std::string>& into, const std::vector<std::string>& from) {

@@ -89,6 +89,7 @@ std::vector<std::uint8_t> mavlinkFrames(const WireSample& w) {
         hb.message = mv::kHeartbeat;
         hb.payload.assign(9, 0);
         hb.payload[4] = 2;  // MAV_TYPE_QUADROTOR
+        hb.payload[5] = w.mavlink_autopilot;
         hb.payload[8] = 3;  // mavlink_version
         hb.sequence = seq;
         append(mv::encode(hb));

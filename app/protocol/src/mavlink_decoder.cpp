@@ -230,6 +230,8 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
         if (r.attitude.coeffs().allFinite()) reference(sender, id, r, out);
     } else if (id == kAutopilotVersion) {
         identity(sender, p);
+    } else if (id == kHeartbeat) {
+        autopilot_[sender] = p[5];  // type at 4, autopilot at 5 (after custom_mode, uint32)
     } else if (id == kAttitudeQuaternion) {
         ReferenceAttitude r;
         r.board_time_s = static_cast<double>(getU32(p, 0)) * 1e-3;
@@ -239,6 +241,22 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
             reference(sender, id, r, out);
         }
     }
+}
+
+std::string MavlinkDecoder::readingsCorrectedBy() const {
+    // MAV_AUTOPILOT (common.xml): 3 ArduPilot, 12 PX4. ArduPilot's RAW_IMU is its SCALED_IMU, the
+    // sensors scaled and corrected by its calibration (ArduPilot/mavlink#423, 2025), as are
+    // PX4's HIGHRES_IMU (sensor_combined) and SCALED_IMU (vehicle_imu). A HEARTBEAT of another
+    // component of the same system (a companion computer, a gimbal) says nothing of the IMU's.
+    constexpr std::uint8_t kArduPilot = 3, kPx4 = 12;
+    if (!source_) return {};
+    const auto it = autopilot_.find(*source_);
+    if (it == autopilot_.end()) return {};
+    if (it->second == kArduPilot)
+        return std::string(kAutopilotCalibration) + " (ArduPilot streams its sensors corrected)";
+    if (it->second == kPx4)
+        return std::string(kAutopilotCalibration) + " (PX4 streams its sensors corrected)";
+    return {};
 }
 
 void MavlinkDecoder::identity(Sender sender, const std::vector<std::uint8_t>& p) {

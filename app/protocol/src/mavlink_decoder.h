@@ -44,6 +44,7 @@ class MavlinkDecoder final : public Decoder {
     void finish(DecodedBatch& out) override;
     std::size_t pending() const override { return choosing_.size() + held_.size(); }
     std::string describe() const override;
+    std::string readingsCorrectedBy() const override;
 
   private:
     using Sender = std::uint16_t;  // system << 8 | component
@@ -77,6 +78,7 @@ class MavlinkDecoder final : public Decoder {
     std::deque<DecodedSample> held_;
     std::optional<bool> clocks_comparable_;
     std::map<Sender, std::map<std::uint32_t, std::uint64_t>> imu_frames_;  // by sender, message
+    std::map<Sender, std::uint8_t> autopilot_;  // HEARTBEAT's MAV_AUTOPILOT, by sender
 };
 
 }  // namespace imuwb::protocol

@@ -2,6 +2,8 @@
 #pragma once
 // Session files: CSV with `# key: value` metadata lines, then a header row naming the columns
 // with SI units in the names, then one row per sample (README.md, "File formats").
+// Metadata lines between the rows are metadata too: a recording notes there what it learned from
+// the stream while it ran (an autopilot's HEARTBEAT: Decoder::readingsCorrectedBy).
 //
 // Required columns: t_s, acc_{x,y,z}_mps2, gyro_{x,y,z}_radps, mag_{x,y,z}_uT.
 // Optional groups (all of a group or none): ref_q{w,x,y,z} (reference attitude, body to NED),
@@ -54,6 +56,10 @@ struct SessionCsvColumns {
     bool host_time = false;    // host_time_s [s]
 };
 std::string sessionCsvHeader(const SessionMetadata& metadata, const SessionCsvColumns& columns);
+// One "# key: value" line, which a reader takes before the header row or between rows (a
+// recording's late metadata). Throws std::invalid_argument for a key that is empty or holds a
+// colon or a line break, or a value with a line break.
+void appendSessionCsvMetadata(std::string& out, const std::string& key, const std::string& value);
 // Throws std::invalid_argument for a sample the reading would refuse: a value not finite or
 // beyond any sensor's range (imu_sample.h).
 void appendSessionCsvRow(std::string& out, const ImuSample& sample, const Quat* reference,

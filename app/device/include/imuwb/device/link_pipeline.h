@@ -36,6 +36,9 @@ struct LinkStatistics {
     std::uint64_t references_not_kept = 0;
     std::string source;           // what the decoder chose and what else it saw (Decoder::describe)
     std::string device_identity;  // from the stream, where it carries one (Decoder::deviceIdentity)
+    // What corrected the readings, where the stream says (Decoder::readingsCorrectedBy): a
+    // fit to them is a residual, not the board's calibration; empty for a raw stream.
+    std::string readings_corrected_by;
     // Disconnections the link reported and came back from, and their total length [s] by the
     // host clock; the bytes dropped while detecting the protocol are in garbage_bytes.
     std::uint64_t outages = 0;
@@ -65,6 +68,9 @@ class LinkPipeline {
     void linkState(bool connected, std::int64_t host_ns);
     // The end of the stream: what the decoder still holds is appended to `out`.
     void finish(std::vector<StampedSample>& out);
+    // What corrected the readings, where the stream says (Decoder::readingsCorrectedBy); empty
+    // while detecting and for a raw stream.
+    std::string readingsCorrectedBy() const;
     // A live pipeline's up to now (nowNs), a replay's up to its last bytes.
     LinkStatistics statistics() const;
     LinkStatistics statistics(std::int64_t now_ns) const;

@@ -12,7 +12,8 @@
 namespace imuwb::device {
 
 // `before_record(host_ns)`, when given, runs before each record is fed (the CLI's real-time
-// pacing). The session's reference column is empty when no sample carried one.
+// pacing). The session's reference column is empty when no sample carried one; its metadata
+// says what corrected the readings where the stream said it (flightlog::streamCorrections).
 Session decodeRawRecording(const RawRecording& raw, LinkPipeline& pipeline,
                            const std::function<void(std::int64_t)>& before_record = {});
 

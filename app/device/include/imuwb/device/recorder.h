@@ -36,6 +36,11 @@ class Recorder {
     void rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> bytes);
     // `host_time_s`: when its read arrived (StampedSample::host_s), the CSV's host_time_s.
     void sample(const ImuSample& sample, const Quat* reference, double host_time_s);
+    // What corrected the readings, as the stream said it (LinkPipeline::readingsCorrectedBy; an
+    // autopilot's HEARTBEAT comes after the first samples): written once, as the CSV's late
+    // metadata (flightlog::streamCorrections), so that a fit to the recording is known for a
+    // residual. Nothing for an empty `by` or one already written.
+    void noteReadingsCorrectedBy(const std::string& by);
     void flush();
     void close();
     // Closes and removes both files when nothing at all was recorded (no read, no sample: a
@@ -57,6 +62,7 @@ class Recorder {
     std::string raw_buffer_, csv_buffer_;
     std::uint64_t samples_ = 0;
     std::uint64_t raw_records_ = 0;
+    std::string corrected_by_;
 };
 
 // BASE, or BASE-2, BASE-3, ... whichever names no recording yet (neither .raw nor .csv), for a

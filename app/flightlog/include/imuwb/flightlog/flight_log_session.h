@@ -85,6 +85,9 @@ std::vector<std::string> loggedCorrections(const Session& session, const std::st
 // The same for a profile's section: a sensor's, or "thermal", whose curves correct the gyro's
 // bias and the accelerometer's (both sensors' parameters, each once).
 std::vector<std::string> sectionCorrections(const Session& session, const std::string& section);
+// The metadata that says a stream's readings of all three sensors were corrected by `by`
+// (protocol::Decoder::readingsCorrectedBy: an autopilot's live stream); none for an empty `by`.
+SessionMetadata streamCorrections(const std::string& by);
 // Adds `from`'s parameters that `into` does not hold yet, in order.
 void mergeCorrections(std::vector<std::string>& into, const std::vector<std::string>& from);
 

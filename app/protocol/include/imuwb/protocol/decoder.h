@@ -70,6 +70,10 @@ struct DecoderStats {
     }
 };
 
+// How an autopilot's correction of its readings is named (Decoder::readingsCorrectedBy), and a
+// telemetry log's (flight_log_session.h): one sentence, which begins with this.
+inline constexpr const char* kAutopilotCalibration = "the autopilot's stored calibration";
+
 // What a user may tell a decoder; each format reads its own fields.
 struct DecoderOptions {
     std::string ascii_columns;  // ascii: a column mapping (ascii_decoder.h)
@@ -115,6 +119,12 @@ class Decoder {
     // uid2), "vectornav:" and the serial number (a reply to reading register 3). Always within
     // the board registry's id range (1 to 64 of A-Z a-z 0-9 . _ - :); empty until one arrives.
     const std::string& deviceIdentity() const { return device_identity_; }
+    // What already corrected the readings, where the stream says so: an autopilot streams its
+    // sensors corrected by its stored calibration (MAVLink: the HEARTBEAT of the IMU's sender
+    // names ArduPilot or PX4), so a fit to them is a residual on top of that calibration, not
+    // the board's (flightlog::loggedCorrections). Empty for readings the stream does not say were
+    // corrected (a board's own raw stream).
+    virtual std::string readingsCorrectedBy() const { return {}; }
 
   protected:
     DecoderStats stats_;
