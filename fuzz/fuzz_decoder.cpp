@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <span>
+#include <string>
 
 #include "imuwb/protocol/decoder.h"
 
@@ -25,6 +26,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto& st = decoder->stats();
     if (out.samples.size() > st.frames_accepted) std::abort();
     if (st.garbage_bytes > size) std::abort();
+    // What the stream says of itself is one line of text the session's metadata can hold.
+    for (const std::string& said : {decoder->readingsCorrectedBy(), decoder->deviceIdentity()})
+        if (said.find_first_of("\r\n") != std::string::npos) std::abort();
     (void)imuwb::protocol::detectProtocol(bytes);
     return 0;
 }

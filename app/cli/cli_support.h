@@ -70,10 +70,10 @@ std::string refuseFailedProfile(const Args& args, const std::string& profile_pat
                                 const std::vector<std::string>& sections = {});
 
 // Throws std::runtime_error (naming the parameters) when a section the output carries (the
-// magnetometer alone with `magnetometer_only`: MotionCal's packet) was fitted to a flight log's
-// readings that the board's stored calibration had already corrected (calibration_json.h,
-// kLogCorrectedKey): it is a residual on top of that calibration, and written to the board it
-// would replace it. No flag takes it.
+// magnetometer alone with `magnetometer_only`: MotionCal's packet) was fitted to readings the
+// board's stored calibration had already corrected (a flight log's, an autopilot's stream)
+// (calibration_json.h, kLogCorrectedKey): it is a residual on top of that calibration, and written
+// to the board it would replace it. No flag takes it.
 void refuseLogResidual(const std::string& profile_path, const calib::CalibrationProfile& profile,
                        bool magnetometer_only = false);
 

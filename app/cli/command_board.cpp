@@ -170,13 +170,13 @@ int runBoard(const ArgList& argv) {
     }
     // The HEARTBEAT's MAV_AUTOPILOT: an autopilot's stream is corrected by its stored
     // calibration (Decoder::readingsCorrectedBy), the simulated board's own is raw.
-    std::uint8_t autopilot = 0;
+    std::uint8_t autopilot = protocol::mavlink::kAutopilotGeneric;
     if (const auto name = args.value("autopilot")) {
         if (protocol != "mavlink") throw UsageError("--autopilot needs --protocol mavlink");
         if (*name == "ardupilot")
-            autopilot = 3;
+            autopilot = protocol::mavlink::kAutopilotArduPilot;
         else if (*name == "px4")
-            autopilot = 12;
+            autopilot = protocol::mavlink::kAutopilotPx4;
         else if (*name != "generic")
             throw UsageError("--autopilot: generic, ardupilot or px4, not '" + *name + "'");
     }

@@ -19,6 +19,9 @@ namespace imuwb::calib {
 
 namespace {
 
+// Wilks' chi^2 with one degree of freedom at 95 %.
+constexpr double kWilks95 = 3.841458820694124;
+
 // g(x) = x - 2 (1 - e^-x) + (1 - e^-2x) / 2 = sum_k (-1)^k (2 - 2^(k-1)) x^k / k!, k >= 3.
 template <class T>
 T blockAverageVarianceTerm(const T& x) {
@@ -162,7 +165,7 @@ double bootstrapSignedRoot(std::size_t blocks, double block_s, const double* at,
         double root = NAN, log_error = NAN;
     };
     std::vector<Replicate> fitted(static_cast<std::size_t>(replicates));
-    parallelFor(fitted.size(), threads, [&](std::size_t r) {
+    parallelFor(fitted.size(), threads, kMaxLikelihoodThreads, [&](std::size_t r) {
         std::mt19937_64 rng(replicateSeed(seed, r));
         const std::vector<double> y = simulateBlocks(blocks, block_s, at, rng);
         double full[4] = {at[0], at[1], at[2], at[3]};
@@ -308,13 +311,19 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     // record itself shows: beta D <= kMaxBlockCorrelation (50 blocks per correlation time, where
     // averaging loses no information worth the name, header). An estimate beyond it gives the
     // next, shorter block, until the estimate at that block is within it or a block is one
-    // sample. Not another fit's beta: the Allan fit's, which shortened it before, mimics white
-    // noise on a record of a few correlation times (2.9 and 18 /s against 1/200 to 1/400: one
-    // sample per block, 15 times the work in each of the bootstrap's fits).
+    // sample, but only when the record shows it: the likelihood at the shortest correlation time
+    // this block resolves, beta = kMaxBlockCorrelation / D, is below the maximum by Wilks' 95 %
+    // threshold (a record of white noise alone has a flat likelihood in beta and its estimate
+    // anywhere, up to the scan's end). At most kMaxBlocks blocks. Not another fit's beta: the
+    // Allan fit's, which shortened it before, mimics white noise on a record of a few
+    // correlation times (2.9 and 18 /s against 1/200 to 1/400: one sample per block, 15 times
+    // the work in each of the bootstrap's fits).
     constexpr double kMaxBlockCorrelation = 0.02;
+    constexpr std::size_t kDefaultBlocks = 4000, kMaxBlocks = 100000;
     constexpr int kMaxBlockPasses = 4;
     const double ln_beta_min = std::log(0.1 / record_s);
-    auto per_block = std::max<std::size_t>(1, static_cast<std::size_t>(record_s / 4000.0 / dt));
+    const std::size_t min_per_block = (rate.size() + kMaxBlocks - 1) / kMaxBlocks;
+    std::size_t per_block = std::max<std::size_t>(1, rate.size() / kDefaultBlocks);
     ScaledBlocks blocks;
     MaximumLikelihood estimate;
     double ln_beta_max = 0.0;
@@ -323,12 +332,16 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
         ln_beta_max = std::log(0.5 / blocks.block_s);
         estimate = maximiseLikelihood(blocks, ln_beta_min, ln_beta_max);
         const double beta = std::exp(estimate.p[1]);
-        if (beta * blocks.block_s <= kMaxBlockCorrelation || per_block == 1 ||
-            pass == kMaxBlockPasses)
-            break;
-        per_block = std::min(
-            per_block - 1,
-            std::max<std::size_t>(1, static_cast<std::size_t>(kMaxBlockCorrelation / beta / dt)));
+        if (beta * blocks.block_s <= kMaxBlockCorrelation || pass == kMaxBlockPasses) break;
+        double nuisance[3] = {estimate.p[0], estimate.p[2], estimate.p[3]};
+        const double at_resolved =
+            profileLikelihood(blocks, std::log(kMaxBlockCorrelation / blocks.block_s), nuisance);
+        if (!(2.0 * (at_resolved - estimate.negative_log_likelihood) > kWilks95)) break;
+        const std::size_t shorter =
+            std::max({std::size_t{1}, min_per_block,
+                      static_cast<std::size_t>(kMaxBlockCorrelation / beta / dt)});
+        if (shorter >= per_block) break;
+        per_block = shorter;
     }
     const std::vector<double>& y = blocks.y;
     const double block_s = blocks.block_s;
@@ -382,17 +395,16 @@ GaussMarkovLikelihoodFit fitGaussMarkovLikelihood(const std::vector<double>& rat
     // again where it moved to until its threshold changes by less than kThresholdSettled, in at
     // most kEndRounds rounds. The replicates at Wilks' ends also give the bias of ln beta,
     // removed from the point estimate.
-    constexpr double kWilks = 3.841458820694124;
     constexpr int kEndRounds = 4;
     constexpr double kThresholdSettled = 0.1;
     const std::uint64_t seed = recordSeed(y);
     bool closed[2] = {false, false};
-    double ends[2], thresholds[2] = {kWilks, kWilks}, log_bias[2] = {0.0, 0.0};
+    double ends[2], thresholds[2] = {kWilks95, kWilks95}, log_bias[2] = {0.0, 0.0};
     for (int k = 0; k < 2; ++k) {
         const double direction = k == 0 ? -1.0 : 1.0;
         const double level = k == 0 ? 0.975 : 0.025;
         double end_nuisance[3];
-        ends[k] = side(direction, 0.5 * kWilks, &closed[k], end_nuisance);
+        ends[k] = side(direction, 0.5 * kWilks95, &closed[k], end_nuisance);
         for (int round = 0; round < kEndRounds && bootstrap_replicates > 0; ++round) {
             const double at[4] = {end_nuisance[0], ends[k], end_nuisance[1], end_nuisance[2]};
             double bias = 0.0;

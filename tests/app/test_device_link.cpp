@@ -450,11 +450,6 @@ class TestDeviceLink : public QObject {
         board->process.waitForFinished(5000);
     }
 
-    // Issue 16, points 1, 3 and 5: the board and a reference device (Xsens MTData2 at 100 Hz,
-    // clock 250 ms ahead and 50 ppm fast, mounted at rpy 3, -2, 10 deg, heading 5 deg off)
-    // recorded together into one multi-device session; the manifest holds the alignment, the
-    // clock between the devices' own clocks within 1 ms, and evaluate compares with the aligned
-    // reference.
     // A new user's walk: an ArduPilot board recorded over MAVLink, `calibrate gyro` on the
     // recording and `export`: the profile went out as the board's calibration, though
     // ArduPilot streams its readings corrected by its stored calibration (a residual, which
@@ -578,6 +573,11 @@ class TestDeviceLink : public QObject {
                  qPrintable(err));
     }
 
+    // Issue 16, points 1, 3 and 5: the board and a reference device (Xsens MTData2 at 100 Hz,
+    // clock 250 ms ahead and 50 ppm fast, mounted at rpy 3, -2, 10 deg, heading 5 deg off)
+    // recorded together into one multi-device session; the manifest holds the alignment, the
+    // clock between the devices' own clocks within 1 ms, and evaluate compares with the aligned
+    // reference.
     void twoDevicesAreRecordedIntoOneSession() {
         const auto board = startBoardWithReference();
         QVERIFY2(board->reference_pty.startsWith("/dev/"), qPrintable(board->reference_pty));

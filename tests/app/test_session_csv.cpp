@@ -102,6 +102,11 @@ class TestSessionCsv : public QObject {
         QCOMPARE(*s.findMetadata("source"), std::string("live, then more"));
         QCOMPARE(*s.findMetadata("board"), std::string("b"));
         QCOMPARE(s.metadata.size(), std::size_t(3));
+        // Written again, the late values go into the header, where any reader takes them.
+        const std::string again = io::formatSessionCsv(s);
+        QVERIFY(again.find("# magnetometer_logged_corrected_by: the autopilot's\n") <
+                again.find("t_s,"));
+        QCOMPARE(io::parseSessionCsv(again, "again.csv").metadata, s.metadata);
         const auto e = parseError(std::string(kHeader) + "0,0,0,-9.8,0,0,0,20,0,40\n#nokey\n");
         QCOMPARE(e.line(), std::size_t(3));
         QVERIFY(e.reason().find("metadata") != std::string::npos);

@@ -148,6 +148,25 @@ TEST(GaussMarkovLikelihood, AShortCorrelationTimeShortensTheBlock) {
     EXPECT_NEAR(fit.beta_per_s / beta, 1.0, 0.3);
 }
 
+// A gyro whose bias hardly wanders (sigma 1/1000 of the white noise's at the block): the
+// likelihood is flat in beta and its estimate anywhere, also where the block would be too long
+// for it. A review of the block's rule: that estimate alone shortened the block to one sample
+// (60 000 blocks, the slowdown the rule removed). The block is shortened only when the record
+// shows the short correlation time, and never to more than 100 000 blocks.
+TEST(GaussMarkovLikelihood, WhiteNoiseAloneKeepsTheBlock) {
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        const auto x = gaussMarkovRecord(1.0 / 200.0, 1e-3 * 0.01 * kDeg / std::sqrt(0.15),
+                                         0.01 * kDeg / std::sqrt(0.01), 0.01, 600.0, seed);
+        const GaussMarkovLikelihoodFit fit = fitGaussMarkovLikelihood(x, 0.01, 0);
+        EXPECT_EQ(fit.blocks, 4000u) << "seed " << seed << ": beta " << fit.beta_mle_per_s;
+    }
+    // A multiple of 4000 samples whose interval times 4000 does not divide evenly in floating
+    // point (97 samples per block, not 96.999...), the correlation time long against the block.
+    const auto x = gaussMarkovRecord(1.0 / 2000.0, kSigma, 0.01 * kDeg / std::sqrt(0.05), 0.05,
+                                     388000 * 0.05 + 0.01, 5);
+    EXPECT_EQ(fitGaussMarkovLikelihood(x, 0.05, 0).blocks, 4000u);
+}
+
 // The bootstrap's replicates are fitted in parallel, each from its own seed: one thread and
 // three give the same interval to the last bit.
 TEST(GaussMarkovLikelihood, TheAnswerDoesNotDependOnTheThreads) {

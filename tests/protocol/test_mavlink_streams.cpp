@@ -470,7 +470,7 @@ TEST(MavlinkStreams, AutopilotVersionGivesTheBoardsIdentity) {
 TEST(MavlinkStreams, TheSourcesHeartbeatSaysItsReadingsAreCorrected) {
     auto heartbeat = [](Sender& s, std::uint8_t autopilot) {
         std::vector<std::uint8_t> p(9, 0);
-        p[4] = 2;  // MAV_TYPE_QUADROTOR
+        p[4] = 2;  // MAV_TYPE_QUADROTOR, after custom_mode (uint32)
         p[5] = autopilot;
         p[8] = 3;
         return s.frame(mv::kHeartbeat, p);
@@ -494,9 +494,15 @@ TEST(MavlinkStreams, TheSourcesHeartbeatSaysItsReadingsAreCorrected) {
         Bytes with = bytes;
         append(with, heartbeat(board, static_cast<std::uint8_t>(autopilot)));
         decodeAll(with, {}, &d);
-        EXPECT_EQ(d->readingsCorrectedBy(), std::string(kAutopilotCalibration) + " (" + name +
-                                                " streams its sensors corrected)");
+        EXPECT_EQ(d->readingsCorrectedBy(), std::string(kAutopilotCalibration) + ": " + name +
+                                                " streams its sensors corrected");
     }
+    // The source's HEARTBEAT before its first IMU frame (autopilots send it from boot on).
+    Bytes first;
+    append(first, heartbeat(board, mv::kAutopilotPx4));
+    for (int i = 0; i < 60; ++i) append(first, board.rawImu(0.01 * i));
+    decodeAll(first, {}, &d);
+    EXPECT_NE(d->readingsCorrectedBy().find("PX4"), std::string::npos);
     // Through the pipeline, as the recorder and the wizard read it.
     Bytes ardupilot = bytes;
     append(ardupilot, heartbeat(board, 3));

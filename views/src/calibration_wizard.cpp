@@ -378,7 +378,7 @@ void CalibrationWizard::collect(const device::LiveBatch& b, const Session* repla
     const Session* source = replayed;
     Session live;
     if (!source) {
-        live.metadata = flightlog::streamCorrections(session_.statistics().readings_corrected_by);
+        live.metadata = flightlog::streamCorrections(session_.readingsCorrectedBy());
         if (!live.metadata.empty()) source = &live;
     }
     // The corrections go with a step only when the step took its samples: a step drops the
@@ -988,7 +988,7 @@ void CalibrationWizard::showResults() {
         notes.insert(notes.begin(),
                      it->first +
                          ": fitted to readings the board's stored calibration had already "
-                         "corrected (a replayed flight log's, an autopilot's stream: " +
+                         "corrected (" +
                          by +
                          "): a residual on top of it, a check of that calibration. Saved, it "
                          "corrects such readings (File > Load calibration profile for a log's "

@@ -670,6 +670,9 @@ void MainWindow::updateStatistics() {
     // The board's identity, where its stream sends one: the id the wizard saves it under.
     if (!s.device_identity.empty())
         source += "; board " + QString::fromStdString(s.device_identity);
+    // Why the wizard takes a fit to this stream for a residual (an autopilot's HEARTBEAT).
+    if (!s.readings_corrected_by.empty())
+        source += "; readings corrected by " + QString::fromStdString(s.readings_corrected_by);
     source_->setText(source);
     // The dock does not follow a wrapped label's height for its width: without a minimum the
     // row kept the one line of "-" and cut the second (measured at 1300 x 850).

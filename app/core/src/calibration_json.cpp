@@ -363,7 +363,7 @@ std::string logResidualRefusal(const LogCorrectedSections& corrected,
         return std::string("its ") + section +
                (std::string(section) == "thermal" ? " section" : "") +
                " was fitted to readings the board's stored calibration had already corrected "
-               "(a flight log's, an autopilot's stream: " +
+               "(" +
                flightlog::joinedCorrections(it->second) +
                "): it is what is left on top of that calibration, and written to the board it "
                "would replace it. Calibrate from the board's raw readings (a session recorded "

@@ -99,6 +99,10 @@ void LiveSession::flushRecording() {
     }
 }
 
+std::string LiveSession::readingsCorrectedBy() const {
+    return pipeline_ ? pipeline_->readingsCorrectedBy() : std::string();
+}
+
 LinkStatistics LiveSession::statistics() const {
     return pipeline_ ? pipeline_->statistics() : LinkStatistics{};
 }

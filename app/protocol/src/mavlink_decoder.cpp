@@ -244,18 +244,17 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
 }
 
 std::string MavlinkDecoder::readingsCorrectedBy() const {
-    // MAV_AUTOPILOT (common.xml): 3 ArduPilot, 12 PX4. ArduPilot's RAW_IMU is its SCALED_IMU, the
-    // sensors scaled and corrected by its calibration (ArduPilot/mavlink#423, 2025), as are
-    // PX4's HIGHRES_IMU (sensor_combined) and SCALED_IMU (vehicle_imu). A HEARTBEAT of another
-    // component of the same system (a companion computer, a gimbal) says nothing of the IMU's.
-    constexpr std::uint8_t kArduPilot = 3, kPx4 = 12;
+    // ArduPilot's RAW_IMU is its SCALED_IMU, the sensors scaled and corrected by its calibration
+    // (ArduPilot/mavlink#423, 2025), as are PX4's HIGHRES_IMU (sensor_combined) and SCALED_IMU
+    // (vehicle_imu). A HEARTBEAT of another component of the same system (a companion computer,
+    // a gimbal) says nothing of the IMU's.
     if (!source_) return {};
     const auto it = autopilot_.find(*source_);
     if (it == autopilot_.end()) return {};
-    if (it->second == kArduPilot)
-        return std::string(kAutopilotCalibration) + " (ArduPilot streams its sensors corrected)";
-    if (it->second == kPx4)
-        return std::string(kAutopilotCalibration) + " (PX4 streams its sensors corrected)";
+    if (it->second == mv::kAutopilotArduPilot)
+        return std::string(kAutopilotCalibration) + ": ArduPilot streams its sensors corrected";
+    if (it->second == mv::kAutopilotPx4)
+        return std::string(kAutopilotCalibration) + ": PX4 streams its sensors corrected";
     return {};
 }
 

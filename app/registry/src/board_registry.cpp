@@ -167,7 +167,8 @@ ProfileRecord BoardRegistry::add(const std::string& board_id, const std::string&
         io::parseCalibrationJson(profile_json, "the profile for " + board_id);
     const nlohmann::json j = nlohmann::json::parse(profile_json);
     // The registry holds a board's calibrations, and the drift compares each with the one
-    // before: a residual fitted to a flight log's corrected readings is neither.
+    // before: a residual fitted to corrected readings (a flight log's, an autopilot's stream)
+    // is neither.
     if (const std::string why = io::logResidualRefusal(
             io::logCorrectedSections(j.contains("quality") ? j["quality"] : nlohmann::json()),
             profile);

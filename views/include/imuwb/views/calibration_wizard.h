@@ -95,7 +95,8 @@ class CalibrationWizard : public QDialog {
     void applyToLiveStream();
     // Both ask first when the fit failed its quality gate (failedGate), as the CLI refuses
     // without --accept-failed; declined, nothing leaves and the page says why. Both refuse a
-    // section fitted to a replayed flight log's corrected readings (residualRefusal), as the
+    // section fitted to corrected readings (a replayed flight log's, an autopilot's live stream:
+    // residualRefusal), as the
     // CLI's export does; Save records it (io::kLogCorrectedKey), Save to registry refuses it.
     void sendToBoard();
     // Writes the profile as "header" (C) or "ardupilot" parameters to `path`, a failed gate
@@ -151,7 +152,8 @@ class CalibrationWizard : public QDialog {
     std::shared_ptr<wizard::TemperatureStep> temperature_ =
         std::make_shared<wizard::TemperatureStep>();
     std::optional<wizard::WizardResult> result_;
-    // The corrections already in the readings each step collected (a replayed flight log's).
+    // The corrections already in the readings each step collected (a replayed flight log's,
+    // an autopilot's live stream's).
     wizard::StepReadings fed_by_;
     QTimer refresh_;
     bool dirty_ = false;

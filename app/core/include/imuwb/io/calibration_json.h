@@ -67,10 +67,10 @@ std::vector<QualityGate> readQualityGates(const std::string& path);
 std::string failedGates(const std::vector<QualityGate>& gates);
 
 // "quality": {"fitted_on_corrected_log": {"magnetometer": ["COMPASS_OFS_X=12", ...], ...}}:
-// the sections calibrate fitted to a flight log's readings that the board's stored calibration
-// had already corrected, with the parameters that had (flightlog::logCorrections). Such a fit
-// is a residual: applied to that log's readings it is right, written as the board's
-// calibration it would replace the stored one.
+// the sections calibrate fitted to readings the board's stored calibration had already
+// corrected (a flight log's, an autopilot's stream), with the parameters that had
+// (flightlog::logCorrections). Such a fit is a residual: applied to that log's readings it is
+// right, written as the board's calibration it would replace the stored one.
 inline constexpr const char* kLogCorrectedKey = "fitted_on_corrected_log";
 // LogCorrectedSections: section -> the parameters, as kLogCorrectedKey holds them.
 // The sections of a "quality" section's kLogCorrectedKey, each with its parameters; empty when

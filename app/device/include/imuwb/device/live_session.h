@@ -38,6 +38,9 @@ class LiveSession : public QObject {
     bool recording() const { return recorder_ != nullptr; }
     std::uint64_t recordedSamples() const { return recorder_ ? recorder_->samples() : 0; }
     LinkStatistics statistics() const;
+    // What corrected the readings, where the stream says (LinkPipeline::readingsCorrectedBy),
+    // without the rest of the statistics: read on every batch.
+    std::string readingsCorrectedBy() const;
     // How the sensor sits on the board (board_rotation.h): every decoded sample is turned into
     // body axes before the recorder, the calibration and the filters see it; a recording says
     // so in its metadata ("board_rotation").

@@ -37,9 +37,10 @@ class Recorder {
     // `host_time_s`: when its read arrived (StampedSample::host_s), the CSV's host_time_s.
     void sample(const ImuSample& sample, const Quat* reference, double host_time_s);
     // What corrected the readings, as the stream said it (LinkPipeline::readingsCorrectedBy; an
-    // autopilot's HEARTBEAT comes after the first samples): written once, as the CSV's late
-    // metadata (flightlog::streamCorrections), so that a fit to the recording is known for a
-    // residual. Nothing for an empty `by` or one already written.
+    // autopilot's HEARTBEAT comes after the first samples): written as the CSV's late metadata
+    // (flightlog::streamCorrections) when it first comes and again when it changes, so that a
+    // fit to the recording is known for a residual. Nothing for an empty `by` or the one written
+    // last.
     void noteReadingsCorrectedBy(const std::string& by);
     void flush();
     void close();

@@ -26,9 +26,9 @@ struct WireSample {
     // $VNRRG,03,<serial> (vectornav) or as a ping response (ximu3); the other formats carry
     // none. Empty: not sent.
     std::string serial_number;
-    // mavlink: the HEARTBEAT's autopilot (MAV_AUTOPILOT: 0 generic, a board's own firmware;
-    // 3 ArduPilot; 12 PX4, whose streams are corrected by their stored calibration).
-    std::uint8_t mavlink_autopilot = 0;
+    // mavlink: the HEARTBEAT's autopilot (mavlink::Autopilot; ArduPilot's and PX4's streams are
+    // corrected by their stored calibration, a generic one's, a board's own firmware, are not).
+    std::uint8_t mavlink_autopilot = mavlink::kAutopilotGeneric;
 };
 
 // Throws std::invalid_argument for an unknown format. mavlink: HIGHRES_IMU and, with a

@@ -28,6 +28,13 @@ enum MessageId : std::uint32_t {
     kAutopilotVersion = 148,
 };
 
+// HEARTBEAT's autopilot (MAV_AUTOPILOT, common.xml), the ones the workbench tells apart.
+enum Autopilot : std::uint8_t {
+    kAutopilotGeneric = 0,  // a board's own firmware
+    kAutopilotArduPilot = 3,
+    kAutopilotPx4 = 12,
+};
+
 struct MessageInfo {
     std::uint32_t id;
     std::uint8_t crc_extra;

@@ -67,7 +67,8 @@ class BoardRegistry {
 
     // `profile_json`: the profile's file as written (calibration_json.h); the board id is
     // `board_id`, refused (RegistryError) outside boardIdError's range, and so is a profile
-    // with a residual fitted to a flight log (io::logResidualRefusal). Returns what was stored.
+    // with a residual fitted to corrected readings (io::logResidualRefusal). Returns what was
+    // stored.
     ProfileRecord add(const std::string& board_id, const std::string& profile_json,
                       const std::string& bench);
     std::vector<BoardSummary> boards();

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // The corrections already in the readings that fed the wizard's steps. A flight log's readings
-// were corrected by the board's stored calibration (flightlog::loggedCorrections), so a step
-// fed by a replayed log fits what is left on top of that calibration: the wizard's result
+// were corrected by the board's stored calibration (flightlog::loggedCorrections), and so are an
+// autopilot's live stream's (flightlog::streamCorrections), so a step fed by them fits what is
+// left on top of that calibration: the wizard's result
 // records it for each section (io::kLogCorrectedKey), and export and send refuse it
 // (io::logResidualRefusal), as the CLI's do.
 
