@@ -373,3 +373,77 @@ TEST(Tlog, RoundTripsThroughTheProjectsMavlinkEncoder) {
         EXPECT_NE(by[0].find("a telemetry log does not carry"), std::string::npos) << by[0];
     }
 }
+
+// A user's walk: Mission Planner's .tlog of an ArduPilot board (it downloads the parameters when
+// it connects) was taken as corrected by an unknown calibration, and one of a board whose
+// calibration is the identity could not be exported at all. PARAM_VALUE in the log says by what.
+TEST(Tlog, TheParametersItCarriesSayWhatCorrectedTheReadings) {
+    namespace mv = protocol::mavlink;
+    auto tlogWith = [](const std::vector<std::pair<std::string, float>>& parameters,
+                       std::uint8_t autopilot, std::uint8_t param_type, std::uint8_t system) {
+        Bytes tlog;
+        std::uint64_t us = 1'700'000'000'000'000ull;
+        std::uint8_t sequence = 0;
+        auto record = [&](mv::Frame f) {
+            f.sequence = sequence++;
+            for (int i = 7; i >= 0; --i) tlog.push_back(static_cast<std::uint8_t>(us >> (8 * i)));
+            const auto bytes = mv::encode(f);
+            tlog.insert(tlog.end(), bytes.begin(), bytes.end());
+            us += 1000;
+        };
+        mv::Frame hb;
+        hb.message = mv::kHeartbeat;
+        hb.payload.assign(9, 0);
+        hb.payload[5] = autopilot;
+        record(hb);
+        for (const auto& [name, value] : parameters) {
+            mv::Frame pv;
+            pv.system = system;
+            pv.message = mv::kParamValue;
+            pv.payload.assign(25, 0);
+            mv::putF32(pv.payload, 0, value);
+            std::copy(name.begin(), name.end(), pv.payload.begin() + 8);
+            pv.payload[24] = param_type;
+            record(pv);
+        }
+        for (int k = 0; k < 60; ++k) {
+            mv::Frame imu;
+            imu.message = mv::kRawImu;
+            mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
+            mv::putI16(imu.payload, 12, -1000);
+            record(imu);
+        }
+        return tlog;
+    };
+    constexpr std::uint8_t kReal32 = 9, kInt32 = 6;
+    const Session offsets = tlogSession(
+        tlogWith({{"COMPASS_OFS_X", 50.0f}, {"INS_ACCOFFS_X", 0.0f}, {"INS_GYROFFS_Z", -0.004f}},
+                 mv::kAutopilotArduPilot, kReal32, 1),
+        "mp.tlog", nullptr);
+    EXPECT_EQ(loggedCorrections(offsets, "magnetometer"),
+              std::vector<std::string>{"COMPASS_OFS_X=50"});
+    EXPECT_TRUE(loggedCorrections(offsets, "accelerometer").empty());
+    EXPECT_EQ(loggedCorrections(offsets, "gyroscope"),
+              std::vector<std::string>{"INS_GYROFFS_Z=-0.004"});
+    // 16 characters fill param_id with no terminator.
+    const Session long_name =
+        tlogSession(tlogWith({{"COMPASS_OFS_XYZW", 1.0f}, {"COMPASS_OFS_Y", 0.0f}},
+                             mv::kAutopilotArduPilot, kReal32, 1),
+                    "long.tlog", nullptr);
+    EXPECT_TRUE(loggedCorrections(long_name, "magnetometer").empty());
+    // PX4 sends an integer's bytes in the float field: TC_G_ENABLE = 1 is not a tiny float.
+    float enabled_bits = 0.0f;
+    const std::int32_t one = 1;
+    std::memcpy(&enabled_bits, &one, sizeof one);
+    const Session px4 =
+        tlogSession(tlogWith({{"TC_G_ENABLE", enabled_bits}}, mv::kAutopilotPx4, kInt32, 1),
+                    "qgc.tlog", nullptr);
+    EXPECT_EQ(loggedCorrections(px4, "gyroscope"), std::vector<std::string>{"TC_G_ENABLE=1"});
+    // Another vehicle's parameters say nothing of this one's: without its own, as before.
+    const Session other =
+        tlogSession(tlogWith({{"COMPASS_OFS_X", 50.0f}}, mv::kAutopilotArduPilot, kReal32, 2),
+                    "two.tlog", nullptr);
+    ASSERT_EQ(loggedCorrections(other, "magnetometer").size(), 1u);
+    EXPECT_NE(loggedCorrections(other, "magnetometer")[0].find("a telemetry log does not carry"),
+              std::string::npos);
+}

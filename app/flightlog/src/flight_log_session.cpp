@@ -177,8 +177,8 @@ std::vector<std::string> logCorrections(const std::vector<StoredParameter>& stor
 namespace {
 constexpr const char* kSensors[] = {"magnetometer", "accelerometer", "gyroscope"};
 constexpr const char* kNoCorrection = "none";
-// A telemetry log holds no parameters, and an autopilot sends its IMU messages corrected
-// (ArduPilot's RAW_IMU, PX4's HIGHRES_IMU).
+// A telemetry log without the parameters' download: an autopilot sends its IMU messages
+// corrected (ArduPilot's RAW_IMU, PX4's HIGHRES_IMU) by a calibration the log does not hold.
 const std::string kTelemetryCorrection =
     std::string(protocol::kAutopilotCalibration) + " (a telemetry log does not carry it)";
 constexpr const char* kNoParameters = "taken as corrected: the log holds no ";
@@ -293,6 +293,14 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
     take();
     if (s.samples.empty())
         throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
+    // A ground station downloads the parameters when it connects, and its log keeps them
+    // (PARAM_VALUE): then they say what corrected the readings, as a flight log's do.
+    if (const auto carried = decoder->parameters(); !carried.empty()) {
+        std::vector<StoredParameter> stored;
+        for (const protocol::StreamParameter& p : carried)
+            stored.push_back({p.name, p.value, p.integer});
+        recordLoggedCorrections(s, stored);
+    }
     if (!any_reference)
         s.reference.clear();
     else

@@ -14,7 +14,7 @@ namespace {
 constexpr MessageInfo kMessages[] = {
     {kHeartbeat, 50, 9, 9},    {kScaledImu, 170, 22, 24},          {kRawImu, 144, 26, 29},
     {kAttitude, 39, 28, 28},   {kAttitudeQuaternion, 246, 32, 48}, {kHighresImu, 93, 62, 63},
-    {kScaledImu2, 76, 22, 24}, {kAutopilotVersion, 178, 60, 78},
+    {kScaledImu2, 76, 22, 24}, {kAutopilotVersion, 178, 60, 78},   {kParamValue, 220, 25, 25},
 };
 
 }  // namespace

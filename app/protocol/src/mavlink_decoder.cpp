@@ -2,6 +2,7 @@
 #include "mavlink_decoder.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -230,6 +231,12 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
         if (r.attitude.coeffs().allFinite()) reference(sender, id, r, out);
     } else if (id == kAutopilotVersion) {
         identity(sender, p);
+    } else if (id == kParamValue) {
+        // param_value (float) at 0, param_count and param_index (u16) at 4 and 6, param_id
+        // (char[16], not terminated when 16 long) at 8, param_type (u8) at 24.
+        std::string name(reinterpret_cast<const char*>(p.data()) + 8, 16);
+        name.resize(std::min(name.find('\0'), name.size()));
+        if (!name.empty()) parameters_[sender][name] = {getU32(p, 0), p[24]};
     } else if (id == kHeartbeat) {
         autopilot_[sender] = p[5];  // type at 4, autopilot at 5 (after custom_mode, uint32)
     } else if (id == kAttitudeQuaternion) {
@@ -256,6 +263,50 @@ std::string MavlinkDecoder::readingsCorrectedBy() const {
     if (it->second == mv::kAutopilotPx4)
         return std::string(kAutopilotCalibration) + ": PX4 streams its sensors corrected";
     return {};
+}
+
+std::vector<StreamParameter> MavlinkDecoder::parameters() const {
+    std::vector<StreamParameter> out;
+    if (!source_) return out;
+    const auto it = parameters_.find(*source_);
+    if (it == parameters_.end()) return out;
+    const auto autopilot = autopilot_.find(*source_);
+    // MAV_PARAM_TYPE 1..8 are integers, 9 REAL32. PX4 puts an integer's bytes into the float
+    // field (MAV_PROTOCOL_CAPABILITY_PARAM_ENCODE_BYTEWISE); ArduPilot sends its value as a
+    // float (C cast), as does a sender that names no autopilot.
+    const bool bytewise = autopilot != autopilot_.end() && autopilot->second == mv::kAutopilotPx4;
+    for (const auto& [name, w] : it->second) {
+        StreamParameter sp;
+        sp.name = name;
+        sp.integer = w.type >= 1 && w.type <= 8;
+        const float as_float = std::bit_cast<float>(w.bits);
+        if (sp.integer && bytewise) {
+            switch (w.type) {
+                case 1:
+                    sp.value = static_cast<std::uint8_t>(w.bits);
+                    break;
+                case 2:
+                    sp.value = static_cast<std::int8_t>(w.bits & 0xFF);
+                    break;
+                case 3:
+                    sp.value = static_cast<std::uint16_t>(w.bits);
+                    break;
+                case 4:
+                    sp.value = static_cast<std::int16_t>(w.bits & 0xFFFF);
+                    break;
+                case 5:
+                    sp.value = w.bits;
+                    break;
+                default:
+                    sp.value = static_cast<std::int32_t>(w.bits);
+                    break;
+            }
+        } else {
+            sp.value = as_float;
+        }
+        out.push_back(std::move(sp));
+    }
+    return out;
 }
 
 void MavlinkDecoder::identity(Sender sender, const std::vector<std::uint8_t>& p) {

@@ -45,6 +45,7 @@ class MavlinkDecoder final : public Decoder {
     std::size_t pending() const override { return choosing_.size() + held_.size(); }
     std::string describe() const override;
     std::string readingsCorrectedBy() const override;
+    std::vector<StreamParameter> parameters() const override;
 
   private:
     using Sender = std::uint16_t;  // system << 8 | component
@@ -79,6 +80,12 @@ class MavlinkDecoder final : public Decoder {
     std::optional<bool> clocks_comparable_;
     std::map<Sender, std::map<std::uint32_t, std::uint64_t>> imu_frames_;  // by sender, message
     std::map<Sender, std::uint8_t> autopilot_;  // HEARTBEAT's MAV_AUTOPILOT, by sender
+    // PARAM_VALUE by sender, then name: the value field's 4 bytes and MAV_PARAM_TYPE.
+    struct WireParameter {
+        std::uint32_t bits = 0;
+        std::uint8_t type = 0;
+    };
+    std::map<Sender, std::map<std::string, WireParameter>> parameters_;
 };
 
 }  // namespace imuwb::protocol

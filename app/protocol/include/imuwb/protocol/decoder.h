@@ -74,6 +74,14 @@ struct DecoderStats {
 // telemetry log's (flight_log_session.h): one sentence, which begins with this.
 inline constexpr const char* kAutopilotCalibration = "the autopilot's stored calibration";
 
+// A parameter of the device as its stream carried it (MAVLink PARAM_VALUE, which a ground
+// station's download brings: a telemetry log holds it).
+struct StreamParameter {
+    std::string name;
+    double value = 0.0;
+    bool integer = false;  // an integer type on the wire; a float otherwise
+};
+
 // What a user may tell a decoder; each format reads its own fields.
 struct DecoderOptions {
     std::string ascii_columns;  // ascii: a column mapping (ascii_decoder.h)
@@ -125,6 +133,9 @@ class Decoder {
     // the board's (flightlog::loggedCorrections). Empty for readings the stream does not say were
     // corrected (a board's own raw stream).
     virtual std::string readingsCorrectedBy() const { return {}; }
+    // The device's parameters the stream carried, the last value of each, by name; empty for a
+    // format that carries none (MAVLink: PARAM_VALUE of the IMU source's system).
+    virtual std::vector<StreamParameter> parameters() const { return {}; }
 
   protected:
     DecoderStats stats_;

@@ -19,6 +19,7 @@ namespace imuwb::protocol::mavlink {
 
 enum MessageId : std::uint32_t {
     kHeartbeat = 0,
+    kParamValue = 22,
     kScaledImu = 26,
     kRawImu = 27,
     kAttitude = 30,
