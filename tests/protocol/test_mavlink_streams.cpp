@@ -9,9 +9,11 @@
 //   frame whose id looked unknown.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <string>
 
 #include "imuwb/device/link_pipeline.h"
 #include "imuwb/protocol/decoder.h"
@@ -511,4 +513,34 @@ TEST(MavlinkStreams, TheSourcesHeartbeatSaysItsReadingsAreCorrected) {
     pipeline.feed(0, ardupilot, out);
     EXPECT_NE(pipeline.readingsCorrectedBy().find("ArduPilot"), std::string::npos);
     EXPECT_EQ(pipeline.statistics().readings_corrected_by, pipeline.readingsCorrectedBy());
+}
+
+// PARAM_VALUE is kept for the source's own sender, the last value of each name, and a stream of
+// ever new names holds at most 10 000 of them.
+TEST(MavlinkStreams, ParametersAreTheSourcesAndBounded) {
+    auto parameter = [](Sender& s, const std::string& name, float value) {
+        std::vector<std::uint8_t> p(25, 0);
+        mv::putF32(p, 0, value);
+        std::copy(name.begin(), name.end(), p.begin() + 8);
+        p[24] = 9;  // MAV_PARAM_TYPE_REAL32
+        return s.frame(mv::kParamValue, p);
+    };
+    Sender board, other;
+    other.system = 2;
+    Bytes bytes;
+    append(bytes, parameter(board, "COMPASS_OFS_X", 10.0f));
+    append(bytes, parameter(other, "COMPASS_OFS_X", 99.0f));
+    append(bytes, parameter(board, "COMPASS_OFS_X", 50.0f));
+    for (int i = 0; i < 60; ++i) append(bytes, board.rawImu(0.01 * i));
+    for (int i = 0; i < 10050; ++i) append(bytes, parameter(board, "P" + std::to_string(i), 1.0f));
+    append(bytes, parameter(board, "COMPASS_OFS_X", 51.0f));
+    Decoder* d = nullptr;
+    decodeAll(bytes, {}, &d);
+    const std::vector<StreamParameter> p = d->parameters();
+    EXPECT_EQ(p.size(), 10000u);
+    const auto ofs = std::find_if(
+        p.begin(), p.end(), [](const StreamParameter& q) { return q.name == "COMPASS_OFS_X"; });
+    ASSERT_NE(ofs, p.end());
+    EXPECT_EQ(ofs->value, 51.0);
+    EXPECT_FALSE(ofs->integer);
 }

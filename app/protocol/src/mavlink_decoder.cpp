@@ -236,7 +236,13 @@ void MavlinkDecoder::message(Sender sender, std::uint32_t id, std::vector<std::u
         // (char[16], not terminated when 16 long) at 8, param_type (u8) at 24.
         std::string name(reinterpret_cast<const char*>(p.data()) + 8, 16);
         name.resize(std::min(name.find('\0'), name.size()));
-        if (!name.empty()) parameters_[sender][name] = {getU32(p, 0), p[24]};
+        // An autopilot has about a thousand; a stream that sends ever new names is not one, and
+        // what it holds stays bounded (the ones it had are still updated).
+        constexpr std::size_t kMaxParametersPerSender = 10000;
+        auto& of_sender = parameters_[sender];
+        if (!name.empty() &&
+            (of_sender.size() < kMaxParametersPerSender || of_sender.count(name) != 0))
+            of_sender[name] = {getU32(p, 0), p[24]};
     } else if (id == kHeartbeat) {
         autopilot_[sender] = p[5];  // type at 4, autopilot at 5 (after custom_mode, uint32)
     } else if (id == kAttitudeQuaternion) {
