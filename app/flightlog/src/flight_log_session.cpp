@@ -295,12 +295,8 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
     // A ground station downloads the parameters when it connects, and its log keeps them
     // (PARAM_VALUE): then they say what corrected the readings, as a flight log's do.
-    if (const auto carried = decoder->parameters(); !carried.empty()) {
-        std::vector<StoredParameter> stored;
-        for (const protocol::StreamParameter& p : carried)
-            stored.push_back({p.name, p.value, p.integer});
+    if (const std::vector<StoredParameter> stored = decoder->parameters(); !stored.empty())
         recordLoggedCorrections(s, stored);
-    }
     if (!any_reference)
         s.reference.clear();
     else

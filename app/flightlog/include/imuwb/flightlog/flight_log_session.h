@@ -28,6 +28,7 @@
 #include "imuwb/flightlog/dataflash.h"
 #include "imuwb/flightlog/ulog.h"
 #include "imuwb/imu_sample.h"
+#include "imuwb/protocol/decoder.h"
 
 namespace imuwb::flightlog {
 
@@ -41,12 +42,9 @@ Session ulogSession(const UlogLog& log, FlightLogReport* report = nullptr);
 
 // The board's stored calibration parameters (CAL_MAG*, CAL_ACC*, CAL_GYRO*, and SENS_BOARD_*:
 // the board's rotation and level trims, the frame the calibration holds in), by name, each
-// with its type as the log states it.
-struct StoredParameter {
-    std::string name;
-    double value = 0.0;
-    bool integer = false;  // int32_t in the log; float otherwise
-};
+// with its type as the log states it (int32_t or float): a device's parameter as a stream
+// carries it too.
+using StoredParameter = protocol::StreamParameter;
 std::vector<StoredParameter> calibrationParameters(const UlogLog& log);
 // ArduPilot's: INS_ACC*, INS_GYR*, INS_TCAL* (offsets, scales, temperature calibration),
 // COMPASS_OFS*, _DIA*, _ODI*, _SCALE*, _ORIENT*, _MOT*, COMPASS_DEC, AHRS_ORIENTATION and

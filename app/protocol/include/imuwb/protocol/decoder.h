@@ -75,11 +75,12 @@ struct DecoderStats {
 inline constexpr const char* kAutopilotCalibration = "the autopilot's stored calibration";
 
 // A parameter of the device as its stream carried it (MAVLink PARAM_VALUE, which a ground
-// station's download brings: a telemetry log holds it).
+// station's download brings: a telemetry log holds it), or as a flight log stored it
+// (flightlog::StoredParameter is this).
 struct StreamParameter {
     std::string name;
     double value = 0.0;
-    bool integer = false;  // an integer type on the wire; a float otherwise
+    bool integer = false;  // an integer type in the log or on the wire; a float otherwise
 };
 
 // What a user may tell a decoder; each format reads its own fields.
