@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 #include <vector>
 
@@ -161,4 +162,114 @@ TEST(SampleClock, AGapInTheStreamStaysAGap) {
     const std::vector<double> t = stampAll(reads);
     EXPECT_NEAR(t[500] - t[499], 2.01, 0.3);
     EXPECT_NEAR(t.back() - t.front(), 11.99, 0.05);
+}
+
+// ---- A stream with the board's own clock ----
+//
+// Measured (test_device_link reconnectsWhenTheBoardComesBack failed 3 runs in 15): a 200 Hz board
+// unplugged after 1.5 s and another plugged in 0.5 s later, which the reader's one-second retry
+// opened when its clock was past 0.5 s. Its clock went back by under a second, which was not
+// taken as a restart: 200 samples were stamped 1 us apart and the 1.05 s outage vanished from
+// the timeline.
+
+namespace {
+
+struct BoardSample {
+    double board_s;
+    double host_s;
+};
+
+// One board's samples at `rate_hz` from its clock `from_s` for `seconds`, each read alone when
+// `latency_s` after it was made; made from host time `host_from_s`.
+void appendBoard(std::vector<BoardSample>& out, double from_s, double seconds, double host_from_s,
+                 double rate_hz = 200.0, double latency_s = 0.002) {
+    const int n = static_cast<int>(std::lround(seconds * rate_hz));
+    for (int k = 0; k < n; ++k)
+        out.push_back({from_s + k / rate_hz, host_from_s + k / rate_hz + latency_s});
+}
+
+// The stamps; the link said it came back (LinkPipeline::linkState) before sample `reopened`.
+std::vector<double> stampBoard(const std::vector<BoardSample>& samples,
+                               std::size_t reopened = SIZE_MAX) {
+    SampleClock clock;
+    std::vector<double> t;
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+        if (k == reopened) clock.linkReopened();
+        t.push_back(clock.stamp(samples[k].board_s, samples[k].host_s, 0, 1));
+    }
+    return t;
+}
+
+// Every step but the one into sample `join` is the board's 5 ms, to `step_tolerance_s` (a double
+// holds 1.7e9 s to 0.2 us); that one is `gap_s`.
+void expectOneGap(const std::vector<double>& t, std::size_t join, double gap_s, double tolerance_s,
+                  double step_tolerance_s = 1e-9) {
+    for (std::size_t k = 1; k < t.size(); ++k)
+        if (k != join) {
+            ASSERT_NEAR(t[k] - t[k - 1], 0.005, step_tolerance_s) << "step into sample " << k;
+        }
+    EXPECT_NEAR(t[join] - t[join - 1], gap_s, tolerance_s);
+}
+
+}  // namespace
+
+TEST(SampleClock, ABoardWhoseClockWentBackByLessThanASecondRestarted) {
+    std::vector<BoardSample> s;
+    appendBoard(s, 0.0, 1.5, 0.0);
+    appendBoard(s, 0.7, 2.0, 2.55);  // the new board ran 0.7 s before the reader opened it
+    for (std::size_t reopened : {std::size_t{300}, SIZE_MAX}) {  // live, and a .raw replay
+        SCOPED_TRACE(reopened);
+        expectOneGap(stampBoard(s, reopened), 300, 2.55 - 1.495, 1e-6);
+    }
+}
+
+// A reconnect says the board may not be the same; its clock just under the last one (a new
+// board read 1.45 s after it started) is a restart, not 10 samples 1 us apart.
+TEST(SampleClock, AfterAReconnectAClockThatDoesNotGoOnIsANewBoards) {
+    for (double new_clock_s : {1.45, 5.0}) {  // just under the old one; ahead, by less than
+        SCOPED_TRACE(new_clock_s);            // the 10 s outage
+        std::vector<BoardSample> s;
+        appendBoard(s, 0.0, 1.5, 0.0);
+        appendBoard(s, new_clock_s, 2.0, 11.5);
+        expectOneGap(stampBoard(s, 300), 300, 11.5 - 1.495, 1e-6);
+    }
+}
+
+// A board that ran on through the outage (a cable pulled between the adapter and a board on its
+// own supply): its clock says how long, to the bit, whatever the host's latency.
+TEST(SampleClock, AfterAReconnectAClockThatGoesOnIsKept) {
+    std::vector<BoardSample> s;
+    appendBoard(s, 0.0, 1.5, 0.0, 200.0, 0.002);
+    appendBoard(s, 2.5, 2.0, 2.5, 200.0, 0.030);  // a slower read after the reconnect
+    expectOneGap(stampBoard(s, 300), 300, 2.5 - 1.495, 1e-9);
+}
+
+// A board clock that leaps ahead of the host's (MAVLink's time_usec is boot time or Unix time:
+// an autopilot switches when it has GPS time; another board with a clock 30 s on): the host says
+// how long it was, not 1.7e9 s.
+TEST(SampleClock, AClockThatLeapsAheadOfTheHostIsANewOne) {
+    for (double leap_to_s : {30.0, 1.7e9}) {
+        SCOPED_TRACE(leap_to_s);
+        std::vector<BoardSample> s;
+        appendBoard(s, 100.0, 1.5, 0.0);
+        appendBoard(s, leap_to_s, 2.0, 1.5);
+        expectOneGap(stampBoard(s), 300, 0.005, 1e-6, 1e-6);
+    }
+}
+
+// Neither rule may take a board's bursts for restarts: one second's 200 samples read at once,
+// the first of each waiting a second, and the clock's jitter of a millisecond back and forth.
+TEST(SampleClock, BurstsAndJitterOfABoardClockAreNoRestart) {
+    std::vector<BoardSample> s;
+    for (int k = 0; k < 2000; ++k) {
+        const double made = 0.005 * k;
+        s.push_back({made, std::floor(made) + 1.0 + 1e-4});
+    }
+    std::vector<double> t = stampBoard(s);
+    for (std::size_t k = 1; k < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 0.005, 1e-9) << k;
+    s.clear();
+    appendBoard(s, 0.0, 3.0, 0.0);
+    for (std::size_t k = 0; k < s.size(); k += 7) s[k].board_s -= 0.008;  // stamped early
+    t = stampBoard(s);
+    EXPECT_NEAR(t.back() - t.front(), s.back().board_s - s.front().board_s, 1e-9);
 }

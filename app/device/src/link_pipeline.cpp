@@ -96,6 +96,7 @@ void LinkPipeline::linkState(bool connected, std::int64_t host_ns) {
         ++stats_.outages;
         stats_.outage_s += static_cast<double>(host_ns - *down_since_ns_) * 1e-9;
         down_since_ns_.reset();
+        clock_.linkReopened();
     }
 }
 

@@ -12,9 +12,11 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     constexpr double kTick = 1e-6;
     double t;
     if (std::isfinite(board_time_s)) {
-        if (!board_origin_) board_origin_ = first_board_time_ = board_time_s;
-        if (board_time_s < last_board_ - 1.0)  // the board restarted: the host says how long ago
+        if (!board_origin_)
+            board_origin_ = first_board_time_ = board_time_s;
+        else if (isNewBoardClock(board_time_s, host_s))  // the host says how long ago
             board_origin_ = board_time_s - (last_ + std::max(host_s - last_host_, interval_s_));
+        reopened_ = false;
         last_board_ = board_time_s;
         t = board_time_s - *board_origin_;
         if (last_ >= 0.0)
@@ -26,6 +28,14 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     last_ = t;
     last_host_ = host_s;
     return t;
+}
+
+bool SampleClock::isNewBoardClock(double board_time_s, double host_s) const {
+    const double board_step = board_time_s - last_board_;
+    const double host_step = host_s - last_host_;
+    const double tolerance = std::max(kMaxBuffering_s, kClockRateTolerance * host_step);
+    return board_step < -kClockJitter_s || board_step > host_step + tolerance ||
+           (reopened_ && std::abs(board_step - host_step) > tolerance);
 }
 
 // The offset of read r from the envelope's line at T: h_r - n_r T, n_r its last sample.

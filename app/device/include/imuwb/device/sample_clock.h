@@ -1,9 +1,21 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // Session time for decoded samples. With a board clock: the board's time since its first
-// sample; when the clock jumps back by more than a second (a board reset, a new board behind the
-// same port after an unplug) the session continues by the host time that passed since the last
-// sample, so an outage stays a gap of its own length in the timeline.
+// sample. When that clock is not the same one any more, the session continues by the host time
+// that passed since the last sample, so an outage stays a gap of its own length in the timeline.
+// It is a new clock when
+//   - it goes back by more than kClockJitter_s (a board reset, a new board behind the port);
+//   - it goes ahead of the host's time since the last sample by more than
+//     max(kMaxBuffering_s, kClockRateTolerance x that time): a board cannot have made samples
+//     later than it handed them over, beyond what a buffer held (MAVLink's time_usec switching
+//     from boot to Unix time, a board with a clock far on);
+//   - after the link came back (linkReopened), it did not go on by the host's time, within
+//     the same tolerance (a board plugged in with a clock just under or a little ahead of the
+//     old one's).
+// A board that ran on through an outage keeps its own clock, and its bursts (a second's samples
+// read at once) are no restart: their clock steps are less than the host's. Measured before:
+// the only rule was a clock back by more than a second; a board unplugged after 1.5 s and
+// another opened when its clock was past 0.5 s had 200 samples 1 us apart and no outage.
 //
 // Without one (MotionCal, VectorNav ASCII, plain ASCII) the times are the board's regular steps,
 // reconstructed from the host's arrival times: a sample cannot have been made after it arrived,
@@ -36,6 +48,8 @@ class SampleClock {
                  std::size_t count_in_read);
     // The board's own clock at the first sample [s]; none for a format without a clock.
     std::optional<double> boardClockAtFirstSample() const { return first_board_time_; }
+    // The link went down and came back: the next sample's clock must go on by the host's time.
+    void linkReopened() { reopened_ = last_ >= 0.0; }
 
   private:
     // The rate's window: long against the arrivals' jitter (a few ms: 0.1 % of T over 4 s).
@@ -51,6 +65,12 @@ class SampleClock {
     static constexpr double kStepMargin = 0.1;
     // USB adapters' latency timers are 1-16 ms, boards' line buffers tens of ms.
     static constexpr double kMaxBuffering_s = 0.25;
+    // A board's timestamps may come a few samples out of order (taken late in a busy loop); a
+    // reset's clock starts at zero, far below the last.
+    static constexpr double kClockJitter_s = 0.1;
+    // Crystals are 50 ppm, ceramic resonators 0.5 %, a trimmed RC oscillator 1 %.
+    static constexpr double kClockRateTolerance = 0.01;
+    bool isNewBoardClock(double board_time_s, double host_s) const;
     double hostStamp(double host_s, std::size_t index, std::size_t count);
     void updateRate(double arrived);
     void updateEnvelope(double arrived);
@@ -61,6 +81,7 @@ class SampleClock {
     double last_board_ = 0.0;
     double interval_s_ = 0.0;  // mean sample interval (board clock)
     double last_host_ = 0.0;   // host time of the last sample stamped
+    bool reopened_ = false;    // the link came back since the last sample
     // Without a board clock: reads within kRateWindow_s (arrival since the first, samples up to
     // and with it).
     std::deque<std::pair<double, std::uint64_t>> reads_;
