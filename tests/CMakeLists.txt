@@ -103,7 +103,7 @@ imuwb_gtest(test_paper_claims integration estimator/test_paper_claims.cpp)
 target_link_libraries(test_paper_claims PRIVATE imuwb_estimator imuwb_simulation)
 
 if(IMUWB_BUILD_APP)
-  find_package(Qt6 6.4 REQUIRED COMPONENTS Test Gui Network)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Test Gui Widgets Network)
   function(imuwb_qtest name label)
     add_executable(${name} ${ARGN})
     target_link_libraries(${name} PRIVATE Qt6::Test imuwb_io imuwb_warnings)
@@ -132,6 +132,9 @@ if(IMUWB_BUILD_APP)
   target_link_libraries(test_attitude_view PRIVATE imuwb_views)
   target_compile_definitions(test_attitude_view PRIVATE
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")
+  imuwb_qtest(test_event_timing gui gui/test_event_timing.cpp ${PROJECT_SOURCE_DIR}/app/gui/event_timing.cpp)
+  target_link_libraries(test_event_timing PRIVATE Qt6::Widgets)
+  target_include_directories(test_event_timing PRIVATE ${PROJECT_SOURCE_DIR}/app/gui)
   imuwb_qtest(test_main_window gui views/test_main_window.cpp)
   target_compile_definitions(test_main_window PRIVATE IMUWB_GUI="$<TARGET_FILE:imuwb_gui>"
                              IMUWB_SCREENSHOT_DIR="${PROJECT_BINARY_DIR}/screenshots")

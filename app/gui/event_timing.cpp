@@ -3,6 +3,7 @@
 
 #include <QEvent>
 #include <QMetaEnum>
+#include <QThread>
 #include <algorithm>
 
 EventTimingApplication::EventTimingApplication(int& argc, char** argv) : QApplication(argc, argv) {
@@ -23,6 +24,11 @@ struct DepthGuard {
 }  // namespace
 
 bool EventTimingApplication::notify(QObject* receiver, QEvent* event) {
+    // Qt calls notify() in the receiver's thread (the serial link's port has one of its own):
+    // those events are not the GUI thread's, and the depth and the lists are the GUI thread's
+    // alone (shared, a worker's event hid the GUI's from the timing, and a lost update of the
+    // depth could stop it for good: test_event_timing).
+    if (QThread::currentThread() != thread()) return QApplication::notify(receiver, event);
     if (!timing_ || depth_ > 0) {
         const DepthGuard nested(depth_);
         return QApplication::notify(receiver, event);

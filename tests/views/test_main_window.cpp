@@ -275,8 +275,9 @@ class TestMainWindow : public QObject {
         const QByteArray text = json.readAll();
         const QJsonObject report = QJsonDocument::fromJson(text).object();
         QVERIFY2(report.value("frames").toInt() > 0, text.constData());
-        // Twice in a loaded ctest run no steady-state event was in the report: the report and
-        // the GUI's stderr say what happened if it comes again.
+        // Three times in loaded ctest runs no steady-state event was in the report: the serial
+        // thread's events shared the GUI thread's nesting depth (test_event_timing). The report
+        // and the GUI's stderr say what happened if it comes again.
         QVERIFY2(report.value("events_timed").toObject().value("steady").toInt() > 0,
                  qPrintable(QString::fromUtf8(text) + err));
         QVERIFY2(!report.value("slowest_events").toArray().isEmpty(),
