@@ -503,3 +503,105 @@ TEST(Dataflash, TheSessionSaysWhatCorrectedItsReadings) {
     EXPECT_NE(assumed.front().find("PX4 ULog it was converted from"), std::string::npos)
         << assumed.front();
 }
+
+// ArduPilot 3.6 on states each column's unit and multiplier (FMTU, with UNIT's labels and
+// MULT's numbers). The reader took MAG as milligauss and IMU as rad/s and m/s/s whatever the
+// log said: a log whose MAG is in centigauss (another logger's, or a layout to come) was read
+// ten times too weak, and one whose gyro is in deg/s 57 times too fast.
+namespace {
+
+struct StatedUnits {
+    std::string mag_units = "s#GGGGGGGGG-s", mag_mults = "F-CCCCCCCCC-F";
+    std::string imu_units = "s#EEEooo--O--zz", imu_mults = "F-000000-0---00";
+};
+
+Bytes copterWithUnits(const StatedUnits& u, bool labels = true) {
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.fmt(69, "UNIT", "QbZ", "TimeUS,Id,Label");
+    w.fmt(70, "MULT", "Qbd", "TimeUS,Id,Mult");
+    w.fmt(71, "FMTU", "QBNN", "TimeUS,FmtType,UnitIds,MultIds");
+    if (labels) {
+        for (const auto& [id, label] : std::vector<std::pair<char, const char*>>{{'-', ""},
+                                                                                 {'s', "s"},
+                                                                                 {'#', "instance"},
+                                                                                 {'E', "rad/s"},
+                                                                                 {'k', "deg/s"},
+                                                                                 {'o', "m/s/s"},
+                                                                                 {'O', "degC"},
+                                                                                 {'G', "Gauss"},
+                                                                                 {'T', "T"},
+                                                                                 {'z', "Hz"}})
+            w.add("UNIT", {0.0, double(id), std::string(label)});
+        for (const auto& [id, mult] : std::vector<std::pair<char, double>>{
+                 {'-', 0.0}, {'0', 1.0}, {'B', 1e-2}, {'C', 1e-3}, {'F', 1e-6}})
+            w.add("MULT", {0.0, double(id), mult});
+    }
+    w.add("FMTU", {0.0, 66.0, u.imu_units, u.imu_mults});
+    w.add("FMTU", {0.0, 67.0, u.mag_units, u.mag_mults});
+    for (int k = 0; k < 800; ++k) {
+        const double t = 1.0 + k / 400.0;
+        imu(w, t, 0, Vec3(0.0, 0.0, 30.0), Vec3(0.0, 0.0, -9.8), 30.0);
+        if (k % 40 == 0) mag(w, t + 0.001, 0, Vec3(18.0, -4.0, 41.0));
+    }
+    return w.bytes();
+}
+
+Vec3 firstReading(const Session& s) {
+    for (const ImuSample& x : s.samples)
+        if (!x.mag_uT.isZero()) return x.mag_uT;
+    return Vec3::Zero();
+}
+
+}  // namespace
+
+TEST(Dataflash, TheUnitsTheLogStatesAreTheOnesRead) {
+    {
+        SCOPED_TRACE("ArduPilot's own: milligauss, rad/s");
+        const Session s = dataflashSession(parseDataflash(copterWithUnits({})));
+        EXPECT_NEAR(firstReading(s).x(), 1.8, 1e-9);
+        EXPECT_NEAR(s.samples.front().gyro_radps.z(), 30.0, 1e-6);
+    }
+    {
+        SCOPED_TRACE("centigauss, deg/s");
+        StatedUnits u;
+        u.mag_mults = "F-BBBBBBBBB-F";
+        u.imu_units = "s#kkkooo--O--zz";
+        FlightLogReport report;
+        const Session s = dataflashSession(parseDataflash(copterWithUnits(u)), &report);
+        EXPECT_NEAR(firstReading(s).x(), 18.0, 1e-9);
+        EXPECT_NEAR(firstReading(s).z(), 41.0, 1e-9);
+        EXPECT_NEAR(s.samples.front().gyro_radps.z(), 30.0 * kDeg, 1e-6);
+        const std::string notes = *s.findMetadata("import");
+        EXPECT_NE(notes.find("MAG.MagX in Gauss x 0.01"), std::string::npos) << notes;
+        EXPECT_NE(notes.find("IMU.GyrX in deg/s"), std::string::npos) << notes;
+    }
+    {
+        SCOPED_TRACE("no UNIT or MULT: ArduPilot's ids, taken as theirs");
+        StatedUnits u;
+        u.mag_mults = "F-BBBBBBBBB-F";
+        const Session s = dataflashSession(parseDataflash(copterWithUnits(u, false)));
+        EXPECT_NEAR(firstReading(s).x(), 18.0, 1e-9);
+    }
+    {
+        SCOPED_TRACE("a magnetometer in a unit it cannot be read in: none, and said");
+        StatedUnits u;
+        u.mag_units = "s#TTTTTTTTT-s";
+        const Session s = dataflashSession(parseDataflash(copterWithUnits(u)));
+        EXPECT_TRUE(firstReading(s).isZero());
+        const std::string notes = *s.findMetadata("import");
+        EXPECT_NE(notes.find("MAG.MagX is in T"), std::string::npos) << notes;
+    }
+    {
+        SCOPED_TRACE("an accelerometer in a unit it cannot be read in: refused");
+        StatedUnits u;
+        u.imu_units = "s#EEEkkk--O--zz";
+        try {
+            dataflashSession(parseDataflash(copterWithUnits(u)));
+            ADD_FAILURE() << "accepted";
+        } catch (const DataflashError& e) {
+            EXPECT_NE(std::string(e.what()).find("IMU.AccX is in deg/s"), std::string::npos)
+                << e.what();
+        }
+    }
+}

@@ -111,6 +111,7 @@ class Parser {
             last_end_ = at;
             const std::string& name = log_.formats[index].name;
             if (name == "PARM") readParameter(m);
+            if (name == "FMTU" || name == "UNIT" || name == "MULT") readUnits(name, m);
             if (name == "MSG") {
                 const std::string t = log_.text(m, "Message");
                 if (!t.empty()) log_.texts.push_back(t);
@@ -215,6 +216,30 @@ class Parser {
         const auto value = DataflashLog::field(f, "Value");
         const std::string name = log_.text(m, "Name");
         if (value && !name.empty()) log_.parameters[name] = log_.value(m, *value);
+    }
+
+    void readUnits(const std::string& name, const DataflashLog::Message& m) {
+        const DataflashFormat& f = log_.format(m);
+        if (name == "FMTU") {
+            const auto type = DataflashLog::field(f, "FmtType");
+            if (type) {
+                const double t = log_.value(m, *type);
+                if (t >= 0.0 && t < 256.0)
+                    log_.column_unit_ids[static_cast<std::uint8_t>(t)] = {log_.text(m, "UnitIds"),
+                                                                          log_.text(m, "MultIds")};
+            }
+            return;
+        }
+        const auto id = DataflashLog::field(f, "Id");
+        if (!id) return;
+        const double v = log_.value(m, *id);
+        if (!(v >= 1.0 && v < 128.0)) return;  // an ASCII character
+        const char c = static_cast<char>(v);
+        if (name == "UNIT") {
+            log_.unit_labels[c] = log_.text(m, "Label");
+        } else if (const auto mult = DataflashLog::field(f, "Mult")) {
+            log_.multipliers[c] = log_.value(m, *mult);
+        }
     }
 
     void define(DataflashFormat f) {
@@ -322,6 +347,38 @@ std::optional<DataflashFieldRef> DataflashLog::timeField(const DataflashFormat& 
         return ms;
     }
     return std::nullopt;
+}
+
+DataflashLog::ColumnUnit DataflashLog::columnUnit(const DataflashFormat& format,
+                                                  const std::string& column) const {
+    ColumnUnit out;
+    const auto ids = column_unit_ids.find(format.type);
+    const auto at = std::find(format.columns.begin(), format.columns.end(), column);
+    if (ids == column_unit_ids.end() || at == format.columns.end()) return out;
+    const auto i = static_cast<std::size_t>(at - format.columns.begin());
+    // ArduPilot's ids for the units and multipliers the sessions read.
+    static const std::map<char, std::string> kUnits = {
+        {'E', "rad/s"}, {'k', "deg/s"}, {'o', "m/s/s"}, {'G', "Gauss"}, {'d', "deg"}};
+    static const std::map<char, double> kMultipliers = {
+        {'-', 0.0},  {'?', 1.0},  {'2', 1e2},  {'1', 1e1},  {'0', 1.0},  {'A', 1e-1}, {'B', 1e-2},
+        {'C', 1e-3}, {'D', 1e-4}, {'E', 1e-5}, {'F', 1e-6}, {'G', 1e-7}, {'I', 1e-9}};
+    const auto lookup = [](const auto& stated, const auto& known, char id) {
+        const auto it = stated.find(id);
+        if (it != stated.end()) return std::optional(it->second);
+        const auto k = known.find(id);
+        return k != known.end() ? std::optional(k->second) : std::nullopt;
+    };
+    if (i < ids->second.first.size())
+        if (const auto unit = lookup(unit_labels, kUnits, ids->second.first[i]);
+            unit && *unit != "UNKNOWN")
+            out.unit = *unit;
+    const char type = i < format.format.size() ? format.format[i] : 'f';
+    const bool scaled_by_format = type == 'c' || type == 'C' || type == 'e' || type == 'E';
+    if (i < ids->second.second.size() && !scaled_by_format)
+        if (const auto mult = lookup(multipliers, kMultipliers, ids->second.second[i]);
+            mult && *mult != 0.0 && std::isfinite(*mult))
+            out.multiplier = *mult;
+    return out;
 }
 
 double DataflashLog::value(const Message& m, const DataflashFieldRef& ref) const {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <numbers>
 #include <optional>
@@ -14,8 +15,46 @@ namespace imuwb::flightlog {
 
 namespace {
 
-// ArduPilot logs the field in milligauss (AP_Compass: MAG.MagX, unit G, multiplier 1e-3).
-constexpr double kUtPerMilligauss = 0.1;
+constexpr double kUtPerGauss = 100.0;
+
+// A quantity's columns in the session's unit. ArduPilot documents the unit and multiplier it
+// logs (AP_InertialSensor: IMU.GyrX rad/s, AccX m/s/s; AP_Compass: MAG.MagX Gauss x 1e-3, i.e.
+// milligauss); a log that states its own (FMTU) is read by them, and one it states that
+// `per_unit` does not hold is refused.
+struct Quantity {
+    std::string unit;                        // ArduPilot's
+    double multiplier = 1.0;                 // ArduPilot's
+    std::map<std::string, double> per_unit;  // the session's unit in one of each unit taken
+};
+
+const Quantity kRate{"rad/s", 1.0, {{"rad/s", 1.0}, {"deg/s", std::numbers::pi / 180.0}}};
+const Quantity kAcceleration{"m/s/s", 1.0, {{"m/s/s", 1.0}, {"m/s^2", 1.0}}};
+const Quantity kField{"Gauss", 1e-3, {{"Gauss", kUtPerGauss}, {"mGauss", 1e-3 * kUtPerGauss}}};
+
+// `column`'s factor into the session's unit in messages of `f`. Where the log's statement
+// differs from ArduPilot's, `notes` gets it once.
+double columnFactor(const DataflashLog& log, const DataflashFormat& f, const std::string& column,
+                    const Quantity& q, std::vector<std::string>& notes) {
+    const DataflashLog::ColumnUnit stated = log.columnUnit(f, column);
+    const std::string unit = stated.unit.empty() ? q.unit : stated.unit;
+    const double multiplier = stated.multiplier.value_or(q.multiplier);
+    const auto per = q.per_unit.find(unit);
+    if (per == q.per_unit.end()) {
+        std::string taken;
+        for (const auto& [u, _] : q.per_unit) taken += (taken.empty() ? "" : ", ") + u;
+        throw DataflashError(
+            f.name + "." + column + " is in " + unit +
+            " (the log's FMTU and UNIT), which is not one this reader takes: " + taken);
+    }
+    if (unit != q.unit || multiplier != q.multiplier) {
+        char note[160];
+        std::snprintf(note, sizeof note,
+                      "%s.%s in %s x %g (the log's FMTU), not ArduPilot's %s x %g", f.name.c_str(),
+                      column.c_str(), unit.c_str(), multiplier, q.unit.c_str(), q.multiplier);
+        if (std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
+    }
+    return per->second * multiplier;
+}
 
 // The messages of one sensor instance: those whose instance column (`I` for a sensor, `C` for
 // an EKF core) is 0, or all of them where the message has no such column (logs before
@@ -57,12 +96,16 @@ std::string instanceList(const Instance& instance) {
 // The columns' values of each message, with its time (TimeUS, or TimeMS in older logs). A
 // message whose format lacks one of them (the type was defined again without it) is skipped
 // and counted; nullopt when no message has them all.
+// Each column's factor in messages of a format (columnFactor), or 1.
+using ColumnFactors = std::function<double(const DataflashFormat&, const std::string& column)>;
+
 std::optional<Series> readSeries(const DataflashLog& log, const Instance& instance,
-                                 const std::vector<std::string>& columns, double scale = 1.0,
-                                 std::size_t* skipped = nullptr) {
+                                 const std::vector<std::string>& columns,
+                                 const ColumnFactors& factor = {}, std::size_t* skipped = nullptr) {
     struct Refs {
         std::optional<DataflashFieldRef> time;  // in seconds
         std::vector<DataflashFieldRef> values;  // empty: a column is missing
+        std::vector<double> factors;
     };
     std::map<std::size_t, Refs> by_format;  // field references, once per format
     Series out;
@@ -79,6 +122,7 @@ std::optional<Series> readSeries(const DataflashLog& log, const Instance& instan
                     break;
                 }
                 refs.values.push_back(*ref);
+                refs.factors.push_back(factor ? factor(f, c) : 1.0);
             }
         }
         if (!refs.time || refs.values.size() != columns.size()) {
@@ -87,7 +131,8 @@ std::optional<Series> readSeries(const DataflashLog& log, const Instance& instan
         }
         std::vector<double> v;
         v.reserve(refs.values.size());
-        for (const DataflashFieldRef& r : refs.values) v.push_back(scale * log.value(*m, r));
+        for (std::size_t i = 0; i < refs.values.size(); ++i)
+            v.push_back(refs.factors[i] * log.value(*m, refs.values[i]));
         out.add(log.value(*m, *refs.time), std::move(v));
     }
     if (out.t_s.empty()) return std::nullopt;
@@ -114,8 +159,9 @@ std::optional<double> ekfDeclination_deg(const DataflashLog& log, std::string& s
 
 // ATT's Roll, Pitch, Yaw [deg] (ArduPilot's attitude, body FRD to NED, Z-Y-X) as quaternions.
 std::optional<Series> attitudeSeries(const DataflashLog& log) {
-    auto euler = readSeries(log, firstInstance(log, "ATT"), {"Roll", "Pitch", "Yaw"},
-                            std::numbers::pi / 180.0);
+    auto euler = readSeries(
+        log, firstInstance(log, "ATT"), {"Roll", "Pitch", "Yaw"},
+        [](const DataflashFormat&, const std::string&) { return std::numbers::pi / 180.0; });
     if (!euler) return std::nullopt;
     for (std::vector<double>& v : euler->values) {
         const Quat q = quatFromEuler({v[0], v[1], v[2]});
@@ -161,8 +207,14 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
     LogSeries in;
     const Instance imu = firstInstance(log, "IMU");
     std::size_t skipped = 0;
-    auto imu_series =
-        readSeries(log, imu, {"GyrX", "GyrY", "GyrZ", "AccX", "AccY", "AccZ"}, 1.0, &skipped);
+    std::vector<std::string> unit_notes;
+    auto imu_series = readSeries(
+        log, imu, {"GyrX", "GyrY", "GyrZ", "AccX", "AccY", "AccZ"},
+        [&](const DataflashFormat& f, const std::string& column) {
+            return columnFactor(log, f, column, column[0] == 'G' ? kRate : kAcceleration,
+                                unit_notes);
+        },
+        &skipped);
     if (!imu_series) {
         if (!imu.seen.empty() && imu.messages.empty())
             throw DataflashError("no IMU message of instance 0 in the log; it has instances " +
@@ -188,16 +240,28 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
         r.notes.push_back(note);
     }
     const Instance mag = firstInstance(log, "MAG");
-    if ((in.mag_uT = readSeries(log, mag, {"MagX", "MagY", "MagZ"}, kUtPerMilligauss))) {
+    std::string mag_refused;
+    try {
+        in.mag_uT = readSeries(log, mag, {"MagX", "MagY", "MagZ"},
+                               [&](const DataflashFormat& f, const std::string& column) {
+                                   return columnFactor(log, f, column, kField, unit_notes);
+                               });
+    } catch (const DataflashError& e) {
+        mag_refused = e.what();  // the gyro and the accelerometer are still of use
+    }
+    if (in.mag_uT) {
         char note[200];
         std::snprintf(note, sizeof note,
-                      "magnetometer: MAG instance 0 of %zu (milligauss), %zu readings, each on "
+                      "magnetometer: MAG instance 0 of %zu, %zu readings, each on "
                       "the first IMU sample at or after it (zero between readings)",
                       mag.seen.size(), in.mag_uT->t_s.size());
         r.notes.push_back(note);
+    } else if (!mag_refused.empty()) {
+        r.notes.push_back("no magnetometer read: " + mag_refused + "; mag is zero");
     } else {
         r.notes.push_back("no magnetometer in the log: mag is zero");
     }
+    r.notes.insert(r.notes.end(), unit_notes.begin(), unit_notes.end());
     // "T" since ArduPilot 4.0, "Temp" before.
     for (const char* column : {"T", "Temp"})
         if (!in.temperature_C && (in.temperature_C = readSeries(log, imu, {column})))

@@ -66,6 +66,21 @@ struct DataflashLog {
     std::uint64_t garbage_bytes = 0;   // skipped between messages (each run is a problem)
     std::uint64_t trailing_bytes = 0;  // after the last whole message (a block's unwritten tail)
     std::vector<UlogProblem> problems;
+    // FMTU (ArduPilot 3.6 on): each type's unit and multiplier ids, one per column; UNIT and
+    // MULT: what the ids stand for.
+    std::map<std::uint8_t, std::pair<std::string, std::string>> column_unit_ids;
+    std::map<char, std::string> unit_labels;
+    std::map<char, double> multipliers;
+
+    // What the log states of a column: its unit's label (empty: not stated, or "UNKNOWN") and
+    // its multiplier (none: not stated, or 0, ArduPilot's "no multiplier"). An id the log's
+    // UNIT or MULT do not define is ArduPilot's (AP_Logger/LogStructure.h). A c, C, e or E
+    // column's multiplier is none: its format already takes the 1/100.
+    struct ColumnUnit {
+        std::string unit;
+        std::optional<double> multiplier;
+    };
+    ColumnUnit columnUnit(const DataflashFormat& format, const std::string& column) const;
 
     const DataflashFormat& format(const Message& m) const { return formats[m.format]; }
     // nullopt when the format has no such column or it is not a number.
