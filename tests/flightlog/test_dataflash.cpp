@@ -605,3 +605,38 @@ TEST(Dataflash, TheUnitsTheLogStatesAreTheOnesRead) {
         }
     }
 }
+
+// After a level calibration ArduPilot reads level while its board is tilted: AHRS_TRIM_X/Y
+// turn its attitude (ATT) from the board's frame, the IMU's, into the vehicle's (AP_AHRS:
+// R_vehicle_to_ned = R_board_to_ned from_euler(x, y, 0)^T; AHRS_TRIM_Z is not used). The
+// reference was ATT as it stands, and a filter on the IMU was scored off by the trim.
+TEST(Dataflash, TheReferenceIsTheBoardsAttitudeNotTheTrimmedVehicles) {
+    const double trim_x = 0.03, trim_y = -0.02;
+    DataflashWriter w;
+    defineArduPilot4(w);
+    w.add("PARM", {0.0, std::string("AHRS_TRIM_X"), trim_x, 0.0});
+    w.add("PARM", {0.0, std::string("AHRS_TRIM_Y"), trim_y, 0.0});
+    w.add("PARM", {0.0, std::string("AHRS_TRIM_Z"), 0.5, 0.0});
+    w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.0, 0.0});
+    w.add("PARM", {0.0, std::string("COMPASS_AUTODEC"), 0.0, 0.0});
+    // The vehicle level, heading 100 deg; the board tilted under it by the trim.
+    const Quat vehicle = quatFromEuler({0.0, 0.0, 100.0 * kDeg});
+    const Quat board = vehicle * quatFromEuler({trim_x, trim_y, 0.0});
+    const Vec3 specific_force = board.conjugate() * Vec3(0.0, 0.0, -9.80665);  // FRD, at rest
+    for (int k = 0; k < 400; ++k) {
+        const double t = 1.0 + k / 400.0;
+        imu(w, t, 0, Vec3::Zero(), specific_force, 30.0);
+        if (k % 40 == 0) att(w, t, eulerFromQuat(vehicle));
+    }
+    FlightLogReport report;
+    const Session s = dataflashSession(parseDataflash(w.bytes()), &report);
+    ASSERT_EQ(s.reference.size(), s.samples.size());
+    const Quat& ref = s.reference[200];
+    EXPECT_LT(orientationError(ref, board).total_rad, 0.01 * kDeg)
+        << "off by " << orientationError(ref, board).total_rad / kDeg << " deg";
+    // What the reference says gravity looks like on the board is what its accelerometer read.
+    const Vec3 predicted = ref.conjugate() * Vec3(0.0, 0.0, -9.80665);
+    EXPECT_LT((predicted - s.samples[200].acc_mps2).norm(), 2e-3);
+    const std::string notes = *s.findMetadata("import");
+    EXPECT_NE(notes.find("AHRS_TRIM_X"), std::string::npos) << notes;
+}

@@ -12,6 +12,8 @@
 #include <random>
 
 #include "imuwb/flightlog/flight_log_session.h"
+#include "imuwb/frames.h"
+#include "imuwb/orientation_error.h"
 #include "imuwb/protocol/mavlink.h"
 
 using namespace imuwb;
@@ -446,4 +448,54 @@ TEST(Tlog, TheParametersItCarriesSayWhatCorrectedTheReadings) {
     ASSERT_EQ(loggedCorrections(other, "magnetometer").size(), 1u);
     EXPECT_NE(loggedCorrections(other, "magnetometer")[0].find("a telemetry log does not carry"),
               std::string::npos);
+}
+
+// ArduPilot's ATTITUDE is the vehicle's, its IMU the board's: AHRS_TRIM_X/Y from the parameters
+// a .tlog carries turn the reference into the board's frame (as a DataFlash log's ATT,
+// Dataflash.TheReferenceIsTheBoardsAttitudeNotTheTrimmedVehicles).
+TEST(Tlog, TheReferenceIsTurnedByTheTrimItsParametersCarry) {
+    namespace mv = protocol::mavlink;
+    Bytes tlog;
+    std::uint64_t us = 1'700'000'000'000'000ull;
+    std::uint8_t sequence = 0;
+    auto record = [&](mv::Frame f) {
+        f.sequence = sequence++;
+        for (int i = 7; i >= 0; --i) tlog.push_back(static_cast<std::uint8_t>(us >> (8 * i)));
+        const auto bytes = mv::encode(f);
+        tlog.insert(tlog.end(), bytes.begin(), bytes.end());
+        us += 1000;
+    };
+    mv::Frame hb;
+    hb.message = mv::kHeartbeat;
+    hb.payload.assign(9, 0);
+    hb.payload[5] = mv::kAutopilotArduPilot;
+    record(hb);
+    mv::Frame pv;
+    pv.message = mv::kParamValue;
+    pv.payload.assign(25, 0);
+    mv::putF32(pv.payload, 0, 0.03f);
+    const std::string name = "AHRS_TRIM_X";
+    std::copy(name.begin(), name.end(), pv.payload.begin() + 8);
+    pv.payload[24] = 9;  // REAL32
+    record(pv);
+    for (int k = 0; k < 60; ++k) {
+        mv::Frame imu;
+        imu.message = mv::kRawImu;
+        mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
+        mv::putI16(imu.payload, 12, -1000);
+        record(imu);
+        mv::Frame att;
+        att.message = mv::kAttitude;
+        mv::putU32(att.payload, 0, static_cast<std::uint32_t>(k * 10));
+        mv::putF32(att.payload, 12, 0.5f);  // yaw; the vehicle level
+        record(att);
+    }
+    FlightLogReport report;
+    const Session s = tlogSession(tlog, "mp.tlog", &report);
+    ASSERT_EQ(s.reference.size(), s.samples.size());
+    const Quat board = quatFromEuler({0.0, 0.0, 0.5}) * quatFromEuler({0.03, 0.0, 0.0});
+    EXPECT_LT(orientationError(s.reference[30], board).total_rad, 1e-6);
+    bool noted = false;
+    for (const std::string& n : report.notes) noted = noted || n.find("AHRS_TRIM_X") != n.npos;
+    EXPECT_TRUE(noted);
 }

@@ -275,6 +275,17 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
             "reference: ATT Roll, Pitch, Yaw (ArduPilot's estimate), slerped onto "
             "the IMU times");
         s.setMetadata("reference", "ArduPilot's attitude (ATT)");
+        const auto parameter = [&](const char* name) {
+            const auto it = log.parameters.find(name);
+            return it == log.parameters.end() ? std::nullopt : std::optional(it->second);
+        };
+        if (const auto trim = ardupilotTrim(parameter("AHRS_TRIM_X"), parameter("AHRS_TRIM_Y"))) {
+            for (std::vector<double>& v : in.reference->values) {
+                const Quat q = Quat(v[0], v[1], v[2], v[3]) * trim->vehicle_to_board;
+                v = {q.w(), q.x(), q.y(), q.z()};
+            }
+            r.notes.push_back(trim->note);
+        }
     }
     // The declination ArduPilot referred its yaw to true north with. With COMPASS_AUTODEC (the
     // default) it is set from the world magnetic model at the first GPS fix and not saved, so

@@ -295,8 +295,18 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
         throw UlogError(name + ": no RAW_IMU, SCALED_IMU or HIGHRES_IMU message");
     // A ground station downloads the parameters when it connects, and its log keeps them
     // (PARAM_VALUE): then they say what corrected the readings, as a flight log's do.
-    if (const std::vector<StoredParameter> stored = decoder->parameters(); !stored.empty())
-        recordLoggedCorrections(s, stored);
+    const std::vector<StoredParameter> stored = decoder->parameters();
+    if (!stored.empty()) recordLoggedCorrections(s, stored);
+    const auto parameter = [&](const char* name) -> std::optional<double> {
+        for (const StoredParameter& p : stored)
+            if (p.name == name) return p.value;
+        return std::nullopt;
+    };
+    const auto trim = any_reference
+                          ? ardupilotTrim(parameter("AHRS_TRIM_X"), parameter("AHRS_TRIM_Y"))
+                          : std::nullopt;
+    if (trim)
+        for (Quat& q : s.reference) q = q * trim->vehicle_to_board;
     if (!any_reference)
         s.reference.clear();
     else
@@ -311,6 +321,7 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
                                 " samples lost by the IMU's clock");
         if (const std::string d = decoder->describe(); !d.empty())
             report->notes.push_back("MAVLink source: " + d);
+        if (trim) report->notes.push_back(trim->note);
     }
     return s;
 }

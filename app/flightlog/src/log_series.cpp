@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "imuwb/attitude_resampling.h"
+#include "imuwb/frames.h"
 
 namespace imuwb::flightlog {
 
@@ -64,6 +65,18 @@ void Series::dropWildEnds() {
         values.erase(values.begin());
         ++out_of_order;
     }
+}
+
+std::optional<BoardFromVehicle> ardupilotTrim(std::optional<double> trim_x_rad,
+                                              std::optional<double> trim_y_rad) {
+    const double x = trim_x_rad.value_or(0.0), y = trim_y_rad.value_or(0.0);
+    if ((x == 0.0 && y == 0.0) || !std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+    char note[200];
+    std::snprintf(note, sizeof note,
+                  "reference: turned from the vehicle's frame into the board's by AHRS_TRIM_X "
+                  "%.4f rad, AHRS_TRIM_Y %.4f rad (the IMU reads the board)",
+                  x, y);
+    return BoardFromVehicle{quatFromEuler({x, y, 0.0}), note};
 }
 
 void sessionFromSeries(const LogSeries& in, Session& s, FlightLogReport& r) {

@@ -42,6 +42,20 @@ struct LogSeries {
     std::string declination_parameter;
 };
 
+// ArduPilot's attitude (ATT, MAVLink ATTITUDE) is the vehicle's, turned from its board's (the
+// IMU's frame, after AHRS_ORIENTATION) by AHRS_TRIM_X/Y [rad], which a level calibration sets:
+// R_vehicle_to_ned = R_board_to_ned R_board_to_vehicle^T, R_board_to_vehicle =
+// from_euler(x, y, 0) (AP_AHRS's _rotation_autopilot_body_to_vehicle_body; AHRS_TRIM_Z is not
+// used). So the board's attitude is q_vehicle q(x, y, 0), which this returns turned by the
+// trim of `parameters` (name -> value), with a note for r.notes; none where the trim is 0 or
+// not there.
+struct BoardFromVehicle {
+    Quat vehicle_to_board;  // right-multiplies the vehicle's attitude
+    std::string note;
+};
+std::optional<BoardFromVehicle> ardupilotTrim(std::optional<double> trim_x_rad,
+                                              std::optional<double> trim_y_rad);
+
 // Fills session's samples, reference and truth and the "import" metadata from the series and
 // r.notes (which it appends to). The session is empty when no IMU sample is usable.
 void sessionFromSeries(const LogSeries& in, Session& session, FlightLogReport& r);
