@@ -530,6 +530,7 @@ Bytes copterWithUnits(const StatedUnits& u, bool labels = true) {
                                                                                  {'o', "m/s/s"},
                                                                                  {'O', "degC"},
                                                                                  {'G', "Gauss"},
+                                                                                 {'u', "mGauss"},
                                                                                  {'T', "T"},
                                                                                  {'z', "Hz"}})
             w.add("UNIT", {0.0, double(id), std::string(label)});
@@ -593,6 +594,43 @@ TEST(Dataflash, TheUnitsTheLogStatesAreTheOnesRead) {
         EXPECT_NE(notes.find("MAG.MagX is in T"), std::string::npos) << notes;
     }
     {
+        SCOPED_TRACE("an FMTU holds for the definition it follows, not the type defined again");
+        DataflashWriter w;
+        defineArduPilot4(w);
+        w.fmt(71, "FMTU", "QBNN", "TimeUS,FmtType,UnitIds,MultIds");
+        w.add("FMTU", {0.0, 67.0, std::string("s#GGGGGGGGG-s"), std::string("F-BBBBBBBBB-F")});
+        w.add("FMTU", {0.0, 68.0, std::string("sddddhhdh-"), std::string("FBBBBBBBB-")});
+        for (int k = 0; k < 400; ++k) {
+            const double t = 1.0 + k / 400.0;
+            imu(w, t, 0, Vec3::Zero(), Vec3(0.0, 0.0, -9.8), 30.0);
+            if (k == 40) mag(w, t + 0.001, 0, Vec3(18.0, -4.0, 41.0));  // centigauss
+            if (k == 100) w.fmt(67, "MAG", "QBfff", "TimeUS,I,MagX,MagY,MagZ");
+            if (k == 200) w.add("MAG", {(t + 0.001) * 1e6, 0.0, 180.0, -40.0, 410.0});  // mG
+        }
+        const DataflashLog log = parseDataflash(w.bytes());
+        const Session s = dataflashSession(log);
+        std::vector<Vec3> readings;
+        for (const ImuSample& x : s.samples)
+            if (!x.mag_uT.isZero()) readings.push_back(x.mag_uT);
+        ASSERT_EQ(readings.size(), 2u);
+        EXPECT_NEAR(readings[0].x(), 18.0, 1e-9);
+        EXPECT_NEAR(readings[1].x(), 18.0, 1e-4);
+        // ATT's c columns already take their 1/100: FMTU's B is not applied again.
+        for (const DataflashFormat& f : log.formats)
+            if (f.name == "ATT") {
+                EXPECT_FALSE(log.columnUnit(f, "Roll").multiplier.has_value());
+                EXPECT_EQ(log.columnUnit(f, "Roll").unit, "deg");
+            }
+    }
+    {
+        SCOPED_TRACE("another unit stated without a multiplier is as stored");
+        StatedUnits u;
+        u.mag_units = "s#uuuuuuuuu-s";  // UNIT labels u mGauss
+        u.mag_mults = "F------------";
+        const Session s = dataflashSession(parseDataflash(copterWithUnits(u)));
+        EXPECT_NEAR(firstReading(s).x(), 1.8, 1e-9);
+    }
+    {
         SCOPED_TRACE("an accelerometer in a unit it cannot be read in: refused");
         StatedUnits u;
         u.imu_units = "s#EEEkkk--O--zz";
@@ -607,22 +645,28 @@ TEST(Dataflash, TheUnitsTheLogStatesAreTheOnesRead) {
 }
 
 // After a level calibration ArduPilot reads level while its board is tilted: AHRS_TRIM_X/Y
-// turn its attitude (ATT) from the board's frame, the IMU's, into the vehicle's (AP_AHRS:
-// R_vehicle_to_ned = R_board_to_ned from_euler(x, y, 0)^T; AHRS_TRIM_Z is not used). The
-// reference was ATT as it stands, and a filter on the IMU was scored off by the trim.
+// turn its attitude (ATT) from the board's frame, the IMU's, into the vehicle's. The reference
+// was ATT as it stands, and a filter on the IMU was scored off by the trim. The trim here is what
+// ArduPilot's level calibration makes of the tilted board's accelerometer
+// (AP_InertialSensor::_calculate_trim: x = atan2(-ay, -az), y = atan2(ax, |(ay, az)|)), not the
+// rotation the reader applies.
 TEST(Dataflash, TheReferenceIsTheBoardsAttitudeNotTheTrimmedVehicles) {
-    const double trim_x = 0.03, trim_y = -0.02;
+    const Quat tilt = quatFromEuler({1.7 * kDeg, -1.1 * kDeg, 0.0});  // the board on the frame
+    const Vec3 level_reading = tilt.conjugate() * Vec3(0.0, 0.0, -9.80665);  // FRD, at rest
+    const double trim_x = std::atan2(-level_reading.y(), -level_reading.z());
+    const double trim_y =
+        std::atan2(level_reading.x(), std::hypot(level_reading.y(), level_reading.z()));
     DataflashWriter w;
     defineArduPilot4(w);
+    w.add("PARM", {0.0, std::string("AHRS_TRIM_X"), 0.0, 0.0});  // before the calibration
     w.add("PARM", {0.0, std::string("AHRS_TRIM_X"), trim_x, 0.0});
     w.add("PARM", {0.0, std::string("AHRS_TRIM_Y"), trim_y, 0.0});
-    w.add("PARM", {0.0, std::string("AHRS_TRIM_Z"), 0.5, 0.0});
     w.add("PARM", {0.0, std::string("COMPASS_DEC"), 0.0, 0.0});
     w.add("PARM", {0.0, std::string("COMPASS_AUTODEC"), 0.0, 0.0});
-    // The vehicle level, heading 100 deg; the board tilted under it by the trim.
+    // The vehicle level, heading 100 deg (ATT reads that), the board tilted on it.
     const Quat vehicle = quatFromEuler({0.0, 0.0, 100.0 * kDeg});
-    const Quat board = vehicle * quatFromEuler({trim_x, trim_y, 0.0});
-    const Vec3 specific_force = board.conjugate() * Vec3(0.0, 0.0, -9.80665);  // FRD, at rest
+    const Quat board = vehicle * tilt;
+    const Vec3 specific_force = board.conjugate() * Vec3(0.0, 0.0, -9.80665);
     for (int k = 0; k < 400; ++k) {
         const double t = 1.0 + k / 400.0;
         imu(w, t, 0, Vec3::Zero(), specific_force, 30.0);
@@ -632,11 +676,12 @@ TEST(Dataflash, TheReferenceIsTheBoardsAttitudeNotTheTrimmedVehicles) {
     const Session s = dataflashSession(parseDataflash(w.bytes()), &report);
     ASSERT_EQ(s.reference.size(), s.samples.size());
     const Quat& ref = s.reference[200];
-    EXPECT_LT(orientationError(ref, board).total_rad, 0.01 * kDeg)
-        << "off by " << orientationError(ref, board).total_rad / kDeg << " deg";
+    EXPECT_LT(orientationError(ref, board).inclination_rad, 0.01 * kDeg)
+        << "off by " << orientationError(ref, board).inclination_rad / kDeg << " deg";
     // What the reference says gravity looks like on the board is what its accelerometer read.
     const Vec3 predicted = ref.conjugate() * Vec3(0.0, 0.0, -9.80665);
     EXPECT_LT((predicted - s.samples[200].acc_mps2).norm(), 2e-3);
     const std::string notes = *s.findMetadata("import");
     EXPECT_NE(notes.find("AHRS_TRIM_X"), std::string::npos) << notes;
+    EXPECT_NE(notes.find("AHRS_TRIM_X changed during the log"), std::string::npos) << notes;
 }

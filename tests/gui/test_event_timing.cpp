@@ -6,6 +6,7 @@
 // depth could leave it raised for good. Measured before: test_main_window's demo reported no
 // steady-state event three times in loaded runs (81 frames drawn, `events_timed.steady` 0).
 #include <QEvent>
+#include <QScopeGuard>
 #include <QSemaphore>
 #include <QThread>
 #include <QtTest>
@@ -57,6 +58,12 @@ class TestEventTiming : public QObject {
         blocking.setObjectName("worker-object");
         blocking.moveToThread(&worker);
         worker.start();
+        // Whatever fails below, the worker is let go and joined (~QThread aborts on a running one).
+        auto release = qScopeGuard([&] {
+            blocking.release.release();
+            worker.quit();
+            worker.wait(5000);
+        });
         QCoreApplication::postEvent(&blocking, new QEvent(QEvent::User));
         QVERIFY(blocking.entered.tryAcquire(1, 5000));  // the worker is inside notify()
         Counting gui;
@@ -65,10 +72,10 @@ class TestEventTiming : public QObject {
         QCoreApplication::postEvent(&gui, new QEvent(QEvent::User));
         QCoreApplication::sendPostedEvents(&gui, QEvent::User);
         QCOMPARE(gui.delivered, 1);
+        release.dismiss();
         blocking.release.release();
         worker.quit();
         QVERIFY(worker.wait(5000));
-        blocking.moveToThread(QThread::currentThread());
         QCOMPARE(app->timedSteady(), timed_before + 1);
         QVERIFY(holds(app->slowest(), "gui-object"));
         QVERIFY2(!holds(app->slowest(), "worker-object"), "another thread's event was timed");

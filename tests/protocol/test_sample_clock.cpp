@@ -273,3 +273,20 @@ TEST(SampleClock, BurstsAndJitterOfABoardClockAreNoRestart) {
     t = stampBoard(s);
     EXPECT_NEAR(t.back() - t.front(), s.back().board_s - s.front().board_s, 1e-9);
 }
+
+// The review of the rules above: within a read the host's time stands still. A 1 Hz board's two
+// lines in one read, and the 50 frames MAVLink's decoder holds while it chooses the IMU message
+// (25 s of a 2 Hz stream, released together), were taken for a clock that leapt ahead and
+// stamped 1 us apart.
+TEST(SampleClock, SamplesSecondsApartInOneReadAreNoNewClock) {
+    SampleClock slow;
+    std::vector<double> t;
+    for (int k = 0; k < 20; ++k)  // two lines a read, every 2 s
+        t.push_back(slow.stamp(k, 2.0 * (k / 2) + 1.01, k % 2, 2));
+    for (std::size_t k = 1; k < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 1.0, 1e-9) << k;
+    SampleClock held;
+    t.clear();
+    for (int k = 0; k < 50; ++k) t.push_back(held.stamp(0.5 * k, 25.01, k, 50));
+    for (int k = 50; k < 60; ++k) t.push_back(held.stamp(0.5 * k, 0.5 * k + 0.01, 0, 1));
+    for (std::size_t k = 1; k < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 0.5, 1e-9) << k;
+}

@@ -12,14 +12,18 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     constexpr double kTick = 1e-6;
     double t;
     if (std::isfinite(board_time_s)) {
-        if (!board_origin_)
+        bool new_clock = false;
+        if (!board_origin_) {
             board_origin_ = first_board_time_ = board_time_s;
-        else if (isNewBoardClock(board_time_s, host_s))  // the host says how long ago
-            board_origin_ = board_time_s - (last_ + std::max(host_s - last_host_, interval_s_));
+        } else if ((new_clock = isNewBoardClock(board_time_s, host_s, index == 0))) {
+            // The host says how long ago; within one read (no host time between), a step.
+            const double step = std::max({host_s - last_host_, interval_s_, kTick});
+            board_origin_ = board_time_s - (last_ + step);
+        }
         reopened_ = false;
         last_board_ = board_time_s;
         t = board_time_s - *board_origin_;
-        if (last_ >= 0.0)
+        if (last_ >= 0.0 && !new_clock)
             interval_s_ = interval_s_ == 0.0 ? t - last_ : 0.95 * interval_s_ + 0.05 * (t - last_);
     } else {
         t = hostStamp(host_s, index, count);
@@ -30,11 +34,14 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     return t;
 }
 
-bool SampleClock::isNewBoardClock(double board_time_s, double host_s) const {
+bool SampleClock::isNewBoardClock(double board_time_s, double host_s, bool first_in_read) const {
     const double board_step = board_time_s - last_board_;
     const double host_step = host_s - last_host_;
     const double tolerance = std::max(kMaxBuffering_s, kClockRateTolerance * host_step);
-    return board_step < -kClockJitter_s || board_step > host_step + tolerance ||
+    // Within a read the host's time stands still, and the samples a decoder held (MAVLink's
+    // first 50 frames while it chooses, a second of detection) come in one: only a read's first
+    // sample is held against the host's time.
+    return board_step < -kClockJitter_s || (first_in_read && board_step > host_step + tolerance) ||
            (reopened_ && std::abs(board_step - host_step) > tolerance);
 }
 

@@ -222,11 +222,16 @@ class Parser {
         const DataflashFormat& f = log_.format(m);
         if (name == "FMTU") {
             const auto type = DataflashLog::field(f, "FmtType");
-            if (type) {
-                const double t = log_.value(m, *type);
-                if (t >= 0.0 && t < 256.0)
-                    log_.column_unit_ids[static_cast<std::uint8_t>(t)] = {log_.text(m, "UnitIds"),
-                                                                          log_.text(m, "MultIds")};
+            if (!type) return;
+            const double t = log_.value(m, *type);
+            if (!(t >= 0.0 && t < 256.0)) return;
+            const auto u = static_cast<std::uint8_t>(t);
+            std::pair ids{log_.text(m, "UnitIds"), log_.text(m, "MultIds")};
+            if (by_type_[u] < 0) {
+                units_before_fmt_[u] = std::move(ids);
+            } else {
+                DataflashFormat& f_of_type = log_.formats[static_cast<std::size_t>(by_type_[u])];
+                std::tie(f_of_type.unit_ids, f_of_type.multiplier_ids) = std::move(ids);
             }
             return;
         }
@@ -250,6 +255,10 @@ class Parser {
                 at += dataflashFieldSize(c);
             }
         }
+        if (const auto early = units_before_fmt_.find(f.type); early != units_before_fmt_.end()) {
+            std::tie(f.unit_ids, f.multiplier_ids) = early->second;
+            units_before_fmt_.erase(early);
+        }
         by_type_[f.type] = static_cast<int>(log_.formats.size());
         skip_length_[f.type] = 0;
         lists_.push_back(&log_.messages[f.name]);  // a map's elements stay where they are
@@ -270,6 +279,8 @@ class Parser {
     std::vector<std::vector<DataflashLog::Message>*> lists_;  // per format: its messages
     // Types with messages but no FMT: (index of their problem, messages seen).
     std::map<std::uint8_t, std::pair<std::size_t, std::size_t>> undefined_;
+    // FMTU of a type no FMT has defined yet: for its first definition.
+    std::map<std::uint8_t, std::pair<std::string, std::string>> units_before_fmt_;
     std::size_t problems_not_kept_ = 0;
     std::size_t whole_ = 0;  // messages read
     // The list the last data message went to, and where that message ended.
@@ -352,9 +363,8 @@ std::optional<DataflashFieldRef> DataflashLog::timeField(const DataflashFormat& 
 DataflashLog::ColumnUnit DataflashLog::columnUnit(const DataflashFormat& format,
                                                   const std::string& column) const {
     ColumnUnit out;
-    const auto ids = column_unit_ids.find(format.type);
     const auto at = std::find(format.columns.begin(), format.columns.end(), column);
-    if (ids == column_unit_ids.end() || at == format.columns.end()) return out;
+    if (at == format.columns.end()) return out;
     const auto i = static_cast<std::size_t>(at - format.columns.begin());
     // ArduPilot's ids for the units and multipliers the sessions read.
     static const std::map<char, std::string> kUnits = {
@@ -368,15 +378,15 @@ DataflashLog::ColumnUnit DataflashLog::columnUnit(const DataflashFormat& format,
         const auto k = known.find(id);
         return k != known.end() ? std::optional(k->second) : std::nullopt;
     };
-    if (i < ids->second.first.size())
-        if (const auto unit = lookup(unit_labels, kUnits, ids->second.first[i]);
+    if (i < format.unit_ids.size())
+        if (const auto unit = lookup(unit_labels, kUnits, format.unit_ids[i]);
             unit && *unit != "UNKNOWN")
             out.unit = *unit;
     const char type = i < format.format.size() ? format.format[i] : 'f';
     const bool scaled_by_format = type == 'c' || type == 'C' || type == 'e' || type == 'E';
-    if (i < ids->second.second.size() && !scaled_by_format)
-        if (const auto mult = lookup(multipliers, kMultipliers, ids->second.second[i]);
-            mult && *mult != 0.0 && std::isfinite(*mult))
+    if (i < format.multiplier_ids.size() && !scaled_by_format)
+        if (const auto mult = lookup(multipliers, kMultipliers, format.multiplier_ids[i]);
+            mult && *mult > 0.0 && std::isfinite(*mult))
             out.multiplier = *mult;
     return out;
 }

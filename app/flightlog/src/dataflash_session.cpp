@@ -37,7 +37,8 @@ double columnFactor(const DataflashLog& log, const DataflashFormat& f, const std
                     const Quantity& q, std::vector<std::string>& notes) {
     const DataflashLog::ColumnUnit stated = log.columnUnit(f, column);
     const std::string unit = stated.unit.empty() ? q.unit : stated.unit;
-    const double multiplier = stated.multiplier.value_or(q.multiplier);
+    // ArduPilot's multiplier goes with its unit: another's, stated without one, is as stored.
+    const double multiplier = stated.multiplier.value_or(unit == q.unit ? q.multiplier : 1.0);
     const auto per = q.per_unit.find(unit);
     if (per == q.per_unit.end()) {
         std::string taken;
@@ -47,11 +48,16 @@ double columnFactor(const DataflashLog& log, const DataflashFormat& f, const std
             " (the log's FMTU and UNIT), which is not one this reader takes: " + taken);
     }
     if (unit != q.unit || multiplier != q.multiplier) {
-        char note[160];
-        std::snprintf(note, sizeof note,
-                      "%s.%s in %s x %g (the log's FMTU), not ArduPilot's %s x %g", f.name.c_str(),
-                      column.c_str(), unit.c_str(), multiplier, q.unit.c_str(), q.multiplier);
-        if (std::find(notes.begin(), notes.end(), note) == notes.end()) notes.push_back(note);
+        // Once for a message's columns alike (MagX..MagZ).
+        char in[120];
+        std::snprintf(in, sizeof in, " in %s x %g (the log's FMTU)", unit.c_str(), multiplier);
+        const bool said = std::any_of(notes.begin(), notes.end(), [&](const std::string& n) {
+            return n.rfind(f.name + ".", 0) == 0 && n.find(in) != std::string::npos;
+        });
+        char ardupilot[80];
+        std::snprintf(ardupilot, sizeof ardupilot, ", not ArduPilot's %s x %g", q.unit.c_str(),
+                      q.multiplier);
+        if (!said) notes.push_back(f.name + "." + column + in + ardupilot);
     }
     return per->second * multiplier;
 }
@@ -93,12 +99,12 @@ std::string instanceList(const Instance& instance) {
     return text;
 }
 
-// The columns' values of each message, with its time (TimeUS, or TimeMS in older logs). A
-// message whose format lacks one of them (the type was defined again without it) is skipped
-// and counted; nullopt when no message has them all.
 // Each column's factor in messages of a format (columnFactor), or 1.
 using ColumnFactors = std::function<double(const DataflashFormat&, const std::string& column)>;
 
+// The columns' values of each message, with its time (TimeUS, or TimeMS in older logs). A
+// message whose format lacks one of them (the type was defined again without it) is skipped
+// and counted; nullopt when no message has them all.
 std::optional<Series> readSeries(const DataflashLog& log, const Instance& instance,
                                  const std::vector<std::string>& columns,
                                  const ColumnFactors& factor = {}, std::size_t* skipped = nullptr) {
@@ -168,6 +174,30 @@ std::optional<Series> attitudeSeries(const DataflashLog& log) {
         v = {q.w(), q.x(), q.y(), q.z()};
     }
     return euler;
+}
+
+// A level calibration in the log's time changes AHRS_TRIM: the ATT before it was the old
+// trim's. Only the last value is applied; this says so, naming the parameters that changed.
+std::string trimChangedDuringTheLog(const DataflashLog& log) {
+    const auto parm = log.messages.find("PARM");
+    if (parm == log.messages.end()) return {};
+    std::map<std::string, std::vector<double>> values;
+    for (const DataflashLog::Message& m : parm->second) {
+        const std::string name = log.text(m, "Name");
+        const auto value = DataflashLog::field(log.format(m), "Value");
+        if (!value || name.rfind("AHRS_TRIM_", 0) != 0) continue;
+        std::vector<double>& seen = values[name];
+        const double v = log.value(m, *value);
+        if (std::find(seen.begin(), seen.end(), v) == seen.end()) seen.push_back(v);
+    }
+    std::string changed;
+    for (const auto& [name, seen] : values)
+        if (seen.size() > 1) changed += (changed.empty() ? "" : ", ") + name;
+    if (changed.empty()) return {};
+    return changed +
+           " changed during the log (a level calibration): the last value is applied "
+           "to the whole reference, and the part before the change is off by the "
+           "difference";
 }
 
 std::string vehicleLine(const DataflashLog& log) {
@@ -275,16 +305,18 @@ Session dataflashSession(const DataflashLog& log, FlightLogReport* report) {
             "reference: ATT Roll, Pitch, Yaw (ArduPilot's estimate), slerped onto "
             "the IMU times");
         s.setMetadata("reference", "ArduPilot's attitude (ATT)");
-        const auto parameter = [&](const char* name) {
+        const auto trim = ardupilotTrim([&](const std::string& name) {
             const auto it = log.parameters.find(name);
             return it == log.parameters.end() ? std::nullopt : std::optional(it->second);
-        };
-        if (const auto trim = ardupilotTrim(parameter("AHRS_TRIM_X"), parameter("AHRS_TRIM_Y"))) {
+        });
+        if (trim) {
             for (std::vector<double>& v : in.reference->values) {
-                const Quat q = Quat(v[0], v[1], v[2], v[3]) * trim->vehicle_to_board;
+                const Quat q = Quat(v[0], v[1], v[2], v[3]) * trim->board_to_vehicle;
                 v = {q.w(), q.x(), q.y(), q.z()};
             }
             r.notes.push_back(trim->note);
+            if (const std::string changed = trimChangedDuringTheLog(log); !changed.empty())
+                r.notes.push_back(changed);
         }
     }
     // The declination ArduPilot referred its yaw to true north with. With COMPASS_AUTODEC (the

@@ -297,16 +297,15 @@ Session tlogSession(const std::vector<std::uint8_t>& bytes, const std::string& n
     // (PARAM_VALUE): then they say what corrected the readings, as a flight log's do.
     const std::vector<StoredParameter> stored = decoder->parameters();
     if (!stored.empty()) recordLoggedCorrections(s, stored);
-    const auto parameter = [&](const char* name) -> std::optional<double> {
+    // ArduPilot's ATTITUDE is the vehicle's, turned by the trim the parameters carry.
+    const auto trim = any_reference ? ardupilotTrim([&](const std::string& name) {
         for (const StoredParameter& p : stored)
-            if (p.name == name) return p.value;
-        return std::nullopt;
-    };
-    const auto trim = any_reference
-                          ? ardupilotTrim(parameter("AHRS_TRIM_X"), parameter("AHRS_TRIM_Y"))
-                          : std::nullopt;
+            if (p.name == name) return std::optional(p.value);
+        return std::optional<double>();
+    })
+                                    : std::nullopt;
     if (trim)
-        for (Quat& q : s.reference) q = q * trim->vehicle_to_board;
+        for (Quat& q : s.reference) q = q * trim->board_to_vehicle;
     if (!any_reference)
         s.reference.clear();
     else

@@ -67,16 +67,18 @@ void Series::dropWildEnds() {
     }
 }
 
-std::optional<BoardFromVehicle> ardupilotTrim(std::optional<double> trim_x_rad,
-                                              std::optional<double> trim_y_rad) {
-    const double x = trim_x_rad.value_or(0.0), y = trim_y_rad.value_or(0.0);
-    if ((x == 0.0 && y == 0.0) || !std::isfinite(x) || !std::isfinite(y)) return std::nullopt;
+std::optional<ArduPilotTrim> ardupilotTrim(
+    const std::function<std::optional<double>(const std::string& name)>& parameter) {
+    const double x = parameter("AHRS_TRIM_X").value_or(0.0),
+                 y = parameter("AHRS_TRIM_Y").value_or(0.0),
+                 z = parameter("AHRS_TRIM_Z").value_or(0.0);
+    if ((x == 0.0 && y == 0.0 && z == 0.0) || !std::isfinite(x + y + z)) return std::nullopt;
     char note[200];
     std::snprintf(note, sizeof note,
                   "reference: turned from the vehicle's frame into the board's by AHRS_TRIM_X "
-                  "%.4f rad, AHRS_TRIM_Y %.4f rad (the IMU reads the board)",
-                  x, y);
-    return BoardFromVehicle{quatFromEuler({x, y, 0.0}), note};
+                  "%.4f, _Y %.4f, _Z %.4f rad (the IMU reads the board)",
+                  x, y, z);
+    return ArduPilotTrim{quatFromEuler({x, y, z}), note};
 }
 
 void sessionFromSeries(const LogSeries& in, Session& s, FlightLogReport& r) {

@@ -5,6 +5,7 @@
 // sample at or after it, the temperature held from reading to reading, the autopilot's attitude
 // slerped onto the samples, and the reference turned from true into magnetic north.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,18 +44,18 @@ struct LogSeries {
 };
 
 // ArduPilot's attitude (ATT, MAVLink ATTITUDE) is the vehicle's, turned from its board's (the
-// IMU's frame, after AHRS_ORIENTATION) by AHRS_TRIM_X/Y [rad], which a level calibration sets:
+// IMU's frame, after AHRS_ORIENTATION) by AHRS_TRIM_X/Y/Z [rad], which a level calibration sets:
 // R_vehicle_to_ned = R_board_to_ned R_board_to_vehicle^T, R_board_to_vehicle =
-// from_euler(x, y, 0) (AP_AHRS's _rotation_autopilot_body_to_vehicle_body; AHRS_TRIM_Z is not
-// used). So the board's attitude is q_vehicle q(x, y, 0), which this returns turned by the
-// trim of `parameters` (name -> value), with a note for r.notes; none where the trim is 0 or
-// not there.
-struct BoardFromVehicle {
-    Quat vehicle_to_board;  // right-multiplies the vehicle's attitude
+// from_euler(x, y, z) (AP_AHRS::update_trim_rotation_matrices; versions before it left z out,
+// which is 0 unless set by hand). So the board's attitude is q_vehicle q(x, y, z). Returns
+// q(x, y, z) and a note for r.notes from `parameter` (name -> value, none where absent); none
+// where the trim is 0 or absent.
+struct ArduPilotTrim {
+    Quat board_to_vehicle;  // right-multiplies the vehicle's attitude
     std::string note;
 };
-std::optional<BoardFromVehicle> ardupilotTrim(std::optional<double> trim_x_rad,
-                                              std::optional<double> trim_y_rad);
+std::optional<ArduPilotTrim> ardupilotTrim(
+    const std::function<std::optional<double>(const std::string& name)>& parameter);
 
 // Fills session's samples, reference and truth and the "import" metadata from the series and
 // r.notes (which it appends to). The session is empty when no IMU sample is usable.

@@ -5,15 +5,19 @@
 // that passed since the last sample, so an outage stays a gap of its own length in the timeline.
 // It is a new clock when
 //   - it goes back by more than kClockJitter_s (a board reset, a new board behind the port);
-//   - it goes ahead of the host's time since the last sample by more than
+//   - a read's first sample goes ahead of the host's time since the last sample by more than
 //     max(kMaxBuffering_s, kClockRateTolerance x that time): a board cannot have made samples
 //     later than it handed them over, beyond what a buffer held (MAVLink's time_usec switching
-//     from boot to Unix time, a board with a clock far on);
+//     from boot to Unix time, a board with a clock far on). Within a read the host's time
+//     stands still: a 1 Hz board's two lines in one read, or the frames a decoder held, are
+//     seconds apart by the board and 0 by the host;
 //   - after the link came back (linkReopened), it did not go on by the host's time, within
 //     the same tolerance (a board plugged in with a clock just under or a little ahead of the
 //     old one's).
-// A board that ran on through an outage keeps its own clock, and its bursts (a second's samples
-// read at once) are no restart: their clock steps are less than the host's. Measured before:
+// A board that ran on through an outage keeps its own clock (re-anchored all the same when the
+// first read after it was late by more than kMaxBuffering_s, which costs that latency), and its
+// bursts (a second's samples read at once) are no restart. A replay of a .raw recording has no
+// link events: it sees the first two rules only. Measured before:
 // the only rule was a clock back by more than a second; a board unplugged after 1.5 s and
 // another opened when its clock was past 0.5 s had 200 samples 1 us apart and no outage.
 //
@@ -70,7 +74,7 @@ class SampleClock {
     static constexpr double kClockJitter_s = 0.1;
     // Crystals are 50 ppm, ceramic resonators 0.5 %, a trimmed RC oscillator 1 %.
     static constexpr double kClockRateTolerance = 0.01;
-    bool isNewBoardClock(double board_time_s, double host_s) const;
+    bool isNewBoardClock(double board_time_s, double host_s, bool first_in_read) const;
     double hostStamp(double host_s, std::size_t index, std::size_t count);
     void updateRate(double arrived);
     void updateEnvelope(double arrived);

@@ -42,6 +42,8 @@ struct DataflashFormat {
     std::string format;  // one character per column
     std::vector<std::string> columns;
     std::vector<int> offsets;  // of each column in the message, after the header
+    // FMTU's (ArduPilot 3.6 on) for this definition: each column's unit and multiplier id.
+    std::string unit_ids, multiplier_ids;
 };
 
 // One number of a message: where it is, how it is stored and by what it is multiplied.
@@ -66,15 +68,14 @@ struct DataflashLog {
     std::uint64_t garbage_bytes = 0;   // skipped between messages (each run is a problem)
     std::uint64_t trailing_bytes = 0;  // after the last whole message (a block's unwritten tail)
     std::vector<UlogProblem> problems;
-    // FMTU (ArduPilot 3.6 on): each type's unit and multiplier ids, one per column; UNIT and
-    // MULT: what the ids stand for.
-    std::map<std::uint8_t, std::pair<std::string, std::string>> column_unit_ids;
+    // UNIT and MULT: what the ids of a format's FMTU stand for.
     std::map<char, std::string> unit_labels;
     std::map<char, double> multipliers;
 
     // What the log states of a column: its unit's label (empty: not stated, or "UNKNOWN") and
-    // its multiplier (none: not stated, or 0, ArduPilot's "no multiplier"). An id the log's
-    // UNIT or MULT do not define is ArduPilot's (AP_Logger/LogStructure.h). A c, C, e or E
+    // its multiplier (none: not stated, or not above 0: ArduPilot's "no multiplier" is 0). An
+    // FMTU holds for the definition of its type it follows (or, before any, the first); an id the
+    // log's UNIT or MULT do not define is ArduPilot's (AP_Logger/LogStructure.h). A c, C, e or E
     // column's multiplier is none: its format already takes the 1/100.
     struct ColumnUnit {
         std::string unit;
