@@ -156,6 +156,50 @@ Bytes fileBytes(const std::string& path) {
 
 const std::string kShared = std::string(IMUWB_SHARED_DIR) + "/datasets/px4-ulog/";
 
+// A ground station's .tlog: each frame after its u64 big-endian arrival time [us], 1 ms apart.
+class TlogWriter {
+  public:
+    void record(protocol::mavlink::Frame f) {
+        f.sequence = sequence_++;
+        for (int i = 7; i >= 0; --i) bytes_.push_back(static_cast<std::uint8_t>(us_ >> (8 * i)));
+        const auto frame = protocol::mavlink::encode(f);
+        bytes_.insert(bytes_.end(), frame.begin(), frame.end());
+        us_ += 1000;
+    }
+    void heartbeat(std::uint8_t autopilot) {
+        protocol::mavlink::Frame hb;
+        hb.message = protocol::mavlink::kHeartbeat;
+        hb.payload.assign(9, 0);
+        hb.payload[5] = autopilot;
+        record(hb);
+    }
+    void parameter(const std::string& name, float value, std::uint8_t param_type,
+                   std::uint8_t system = 1) {
+        protocol::mavlink::Frame pv;
+        pv.system = system;
+        pv.message = protocol::mavlink::kParamValue;
+        pv.payload.assign(25, 0);
+        protocol::mavlink::putF32(pv.payload, 0, value);
+        std::copy(name.begin(), name.end(), pv.payload.begin() + 8);
+        pv.payload[24] = param_type;
+        record(pv);
+    }
+    // RAW_IMU at 100 Hz by the board's clock, the board at rest, sample `k`.
+    void rawImu(int k) {
+        protocol::mavlink::Frame imu;
+        imu.message = protocol::mavlink::kRawImu;
+        protocol::mavlink::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
+        protocol::mavlink::putI16(imu.payload, 12, -1000);
+        record(imu);
+    }
+    const Bytes& bytes() const { return bytes_; }
+
+  private:
+    Bytes bytes_;
+    std::uint64_t us_ = 1'700'000'000'000'000ull;
+    std::uint8_t sequence_ = 0;
+};
+
 }  // namespace
 
 TEST(Ulog, ReadsEveryRecordType) {
@@ -383,39 +427,12 @@ TEST(Tlog, TheParametersItCarriesSayWhatCorrectedTheReadings) {
     namespace mv = protocol::mavlink;
     auto tlogWith = [](const std::vector<std::pair<std::string, float>>& parameters,
                        std::uint8_t autopilot, std::uint8_t param_type, std::uint8_t system) {
-        Bytes tlog;
-        std::uint64_t us = 1'700'000'000'000'000ull;
-        std::uint8_t sequence = 0;
-        auto record = [&](mv::Frame f) {
-            f.sequence = sequence++;
-            for (int i = 7; i >= 0; --i) tlog.push_back(static_cast<std::uint8_t>(us >> (8 * i)));
-            const auto bytes = mv::encode(f);
-            tlog.insert(tlog.end(), bytes.begin(), bytes.end());
-            us += 1000;
-        };
-        mv::Frame hb;
-        hb.message = mv::kHeartbeat;
-        hb.payload.assign(9, 0);
-        hb.payload[5] = autopilot;
-        record(hb);
-        for (const auto& [name, value] : parameters) {
-            mv::Frame pv;
-            pv.system = system;
-            pv.message = mv::kParamValue;
-            pv.payload.assign(25, 0);
-            mv::putF32(pv.payload, 0, value);
-            std::copy(name.begin(), name.end(), pv.payload.begin() + 8);
-            pv.payload[24] = param_type;
-            record(pv);
-        }
-        for (int k = 0; k < 60; ++k) {
-            mv::Frame imu;
-            imu.message = mv::kRawImu;
-            mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
-            mv::putI16(imu.payload, 12, -1000);
-            record(imu);
-        }
-        return tlog;
+        TlogWriter tlog;
+        tlog.heartbeat(autopilot);
+        for (const auto& [name, value] : parameters)
+            tlog.parameter(name, value, param_type, system);
+        for (int k = 0; k < 60; ++k) tlog.rawImu(k);
+        return tlog.bytes();
     };
     constexpr std::uint8_t kReal32 = 9, kInt32 = 6;
     const Session offsets = tlogSession(
@@ -455,43 +472,19 @@ TEST(Tlog, TheParametersItCarriesSayWhatCorrectedTheReadings) {
 // Dataflash.TheReferenceIsTheBoardsAttitudeNotTheTrimmedVehicles).
 TEST(Tlog, TheReferenceIsTurnedByTheTrimItsParametersCarry) {
     namespace mv = protocol::mavlink;
-    Bytes tlog;
-    std::uint64_t us = 1'700'000'000'000'000ull;
-    std::uint8_t sequence = 0;
-    auto record = [&](mv::Frame f) {
-        f.sequence = sequence++;
-        for (int i = 7; i >= 0; --i) tlog.push_back(static_cast<std::uint8_t>(us >> (8 * i)));
-        const auto bytes = mv::encode(f);
-        tlog.insert(tlog.end(), bytes.begin(), bytes.end());
-        us += 1000;
-    };
-    mv::Frame hb;
-    hb.message = mv::kHeartbeat;
-    hb.payload.assign(9, 0);
-    hb.payload[5] = mv::kAutopilotArduPilot;
-    record(hb);
-    mv::Frame pv;
-    pv.message = mv::kParamValue;
-    pv.payload.assign(25, 0);
-    mv::putF32(pv.payload, 0, 0.03f);
-    const std::string name = "AHRS_TRIM_X";
-    std::copy(name.begin(), name.end(), pv.payload.begin() + 8);
-    pv.payload[24] = 9;  // REAL32
-    record(pv);
+    TlogWriter tlog;
+    tlog.heartbeat(mv::kAutopilotArduPilot);
+    tlog.parameter("AHRS_TRIM_X", 0.03f, 9);  // REAL32
     for (int k = 0; k < 60; ++k) {
-        mv::Frame imu;
-        imu.message = mv::kRawImu;
-        mv::putU64(imu.payload, 0, static_cast<std::uint64_t>(k) * 10'000);
-        mv::putI16(imu.payload, 12, -1000);
-        record(imu);
+        tlog.rawImu(k);
         mv::Frame att;
         att.message = mv::kAttitude;
         mv::putU32(att.payload, 0, static_cast<std::uint32_t>(k * 10));
         mv::putF32(att.payload, 12, 0.5f);  // yaw; the vehicle level
-        record(att);
+        tlog.record(att);
     }
     FlightLogReport report;
-    const Session s = tlogSession(tlog, "mp.tlog", &report);
+    const Session s = tlogSession(tlog.bytes(), "mp.tlog", &report);
     ASSERT_EQ(s.reference.size(), s.samples.size());
     const Quat board = quatFromEuler({0.0, 0.0, 0.5}) * quatFromEuler({0.03, 0.0, 0.0});
     EXPECT_LT(orientationError(s.reference[30], board).total_rad, 1e-6);
