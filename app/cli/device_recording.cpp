@@ -1,9 +1,20 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "device_recording.h"
 
+#include <QCoreApplication>
 #include <cstdio>
 
 namespace imuwb::cli {
+
+template <class F>
+void DeviceRecording::writing(F&& f) {
+    try {
+        f();
+    } catch (const device::RecorderError&) {
+        if (QCoreApplication* app = QCoreApplication::instance())
+            QMetaObject::invokeMethod(app, &QCoreApplication::quit, Qt::QueuedConnection);
+    }
+}
 
 DeviceRecording::DeviceRecording(std::string label, const std::string& output_name,
                                  const SessionMetadata& metadata,
@@ -26,7 +37,7 @@ DeviceRecording::DeviceRecording(std::string label, const std::string& output_na
         link_->link(), &device::SerialLink::stateChanged, link_->link(),
         [this](bool connected, const QString& reason) {
             std::lock_guard lock(mutex_);
-            recorder_.flush();
+            writing([&] { recorder_.flush(); });
             ever_connected_ = ever_connected_ || connected;
             pipeline_.linkState(connected, device::LinkPipeline::nowNs());
             // The port closed by finish() is the recording's own end, not the board's going:
@@ -56,7 +67,7 @@ void DeviceRecording::received(const QByteArray& b, qint64 host_ns) {
     decoded_.clear();
     recorder_.noteReadingsCorrectedBy(pipeline_.readingsCorrectedBy());
     // Written as they arrive: a kill -9 loses at most this read.
-    recorder_.flush();
+    writing([&] { recorder_.flush(); });
 }
 
 void DeviceRecording::finish() {
@@ -70,7 +81,7 @@ void DeviceRecording::finish() {
         recorder_.sample(s.sample, s.reference ? &*s.reference : nullptr, s.host_s);
     decoded_.clear();
     recorder_.noteReadingsCorrectedBy(pipeline_.readingsCorrectedBy());
-    recorder_.close();
+    writing([&] { recorder_.close(); });
 }
 
 device::LinkStatistics DeviceRecording::statistics() const {

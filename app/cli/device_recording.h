@@ -40,6 +40,10 @@ class DeviceRecording {
 
   private:
     void received(const QByteArray& bytes, qint64 host_ns);
+    // Runs a recorder call; a write that failed (Recorder::failure) ends the run: the event
+    // loop is asked to quit, so every device stops, and `record` says why.
+    template <class F>
+    void writing(F&& f);
     std::string label_;
     mutable std::mutex mutex_;  // the link's thread feeds; the main thread reads statistics
     device::LinkPipeline pipeline_;

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The device link end to end on real pseudo-terminals: the simulated board (`board`) streams,
 // `record` reads through QSerialPort, and the recordings are read back and replayed.
+#include <sys/resource.h>
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -9,6 +10,7 @@
 #include <QRegularExpression>
 #include <QTemporaryDir>
 #include <QtTest>
+
 #include <csignal>
 
 #include "imuwb/device/recorder.h"
@@ -435,6 +437,44 @@ class TestDeviceLink : public QObject {
             qPrintable(QString("host gap %1 s, outage %2 s").arg(widest_host_step).arg(outage)));
         second->process.kill();
         second->process.waitForFinished();
+    }
+
+    // A full disk (here a file size limit, which fails a write the same way): `record` was
+    // aborted by its own exception thrown through Qt's event loop ("terminate called", exit
+    // 134), and the CSV ended inside a row. It stops, says where and why, and both files end
+    // at whole lines and records.
+    void aFullDiskStopsTheRecordingCleanly() {
+        const auto board = startBoard(
+            {"--protocol", "native", "--rate", "1000", "--duration", "20", "--wait-for-reader"});
+        QTemporaryDir dir;
+        const QString name = dir.filePath("full");
+        QProcess rec;
+        rec.setChildProcessModifier([] {
+            ::signal(SIGXFSZ, SIG_IGN);  // a write past the limit fails with EFBIG
+            const rlimit limit{64 * 1024, 64 * 1024};
+            ::setrlimit(RLIMIT_FSIZE, &limit);
+        });
+        rec.start(IMUWB_CLI, {"record", "--port", board->path, "--seconds", "4", "-o", name});
+        QVERIFY(rec.waitForFinished(30000));
+        const QString err = QString::fromUtf8(rec.readAllStandardError());
+        QCOMPARE(rec.exitStatus(), QProcess::NormalExit);
+        QVERIFY2(rec.exitCode() == 1, qPrintable(QString::number(rec.exitCode()) + " " + err));
+        QVERIFY2(
+            err.contains("full.csv: File too large") || err.contains("full.raw: File too large"),
+            qPrintable(err));
+        QVERIFY2(err.contains("the recording stopped"), qPrintable(err));
+        QVERIFY2(!err.contains("terminate called"), qPrintable(err));
+        QFile csv(name + ".csv");
+        QVERIFY(csv.open(QIODevice::ReadOnly));
+        const QByteArray text = csv.readAll();
+        QVERIFY(text.endsWith('\n'));
+        const Session s = io::readSessionCsv((name + ".csv").toStdString());
+        QVERIFY2(s.samples.size() > 100, qPrintable(QString::number(s.samples.size())));
+        const device::RawRecording raw = device::readRawRecording((name + ".raw").toStdString());
+        QCOMPARE(raw.truncated_tail_bytes, std::size_t{0});
+        QVERIFY(!raw.records.empty());
+        board->process.kill();
+        board->process.waitForFinished();
     }
 
     // --wait-for-reader waited for nothing: poll() returns at once with POLLHUP, and its 1000

@@ -83,8 +83,13 @@ void LiveSession::startRecording(const std::string& name) {
 
 void LiveSession::stopRecording() {
     flush_.stop();
-    if (recorder_) recorder_->close();
-    recorder_.reset();
+    std::unique_ptr<Recorder> recorder = std::move(recorder_);
+    if (!recorder) return;
+    try {
+        recorder->close();
+    } catch (const RecorderError& e) {
+        emit recordingFailed(QString::fromStdString(e.what()));
+    }
 }
 
 void LiveSession::flushRecording() {

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 #include "imuwb/flightlog/flight_log_session.h"
 #include "imuwb/io/atomic_file.h"
@@ -91,6 +92,7 @@ Recorder::~Recorder() {
 }
 
 void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> bytes) {
+    if (!failure_.empty()) return;
     char head[12];
     const auto t = static_cast<std::uint64_t>(host_ns);
     const auto n = static_cast<std::uint32_t>(bytes.size());
@@ -102,6 +104,7 @@ void Recorder::rawBytes(std::int64_t host_ns, std::span<const std::uint8_t> byte
 }
 
 void Recorder::sample(const ImuSample& s, const Quat* reference, double host_time_s) {
+    if (!failure_.empty()) return;
     const Quat missing = missingAttitude();
     io::appendSessionCsvRow(csv_buffer_, s, reference ? reference : &missing, nullptr, nullptr,
                             nullptr, true, &host_time_s);
@@ -109,36 +112,57 @@ void Recorder::sample(const ImuSample& s, const Quat* reference, double host_tim
 }
 
 void Recorder::noteReadingsCorrectedBy(const std::string& by) {
-    if (by.empty() || by == corrected_by_) return;
+    if (by.empty() || by == corrected_by_ || !failure_.empty()) return;
     corrected_by_ = by;
     for (const auto& [key, value] : flightlog::streamCorrections(by))
         io::appendSessionCsvMetadata(csv_buffer_, key, value);
 }
 
-void Recorder::writeAll(int fd, std::string& buffer, const std::string& path) {
+void Recorder::writeAll(int fd, std::string& buffer, const std::string& path, std::uint64_t& size) {
     std::size_t off = 0;
     while (off < buffer.size()) {
         const ssize_t n = ::write(fd, buffer.data() + off, buffer.size() - off);
         if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) throw RecorderError(path + ": " + std::strerror(errno));
+        if (n <= 0) {
+            // A write that returns 0 sets no errno: a disk that took nothing is a full one.
+            const int error = n < 0 ? errno : ENOSPC;
+            failure_ = path + ": " + std::strerror(error);
+            // What this flush wrote ends inside a record or a line: cut it off again.
+            if (off > 0 && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
+                failure_ += " (and it could not be cut back to its last whole line)";
+            buffer.clear();
+            samples_ = samples_written_;
+            raw_records_ = raw_records_written_;
+            throw RecorderError(failure_);
+        }
         off += static_cast<std::size_t>(n);
     }
+    size += buffer.size();
     buffer.clear();
 }
 
 void Recorder::flush() {
-    if (raw_fd_ >= 0) writeAll(raw_fd_, raw_buffer_, raw_path_);
-    if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_);
+    if (!failure_.empty()) return;
+    if (raw_fd_ >= 0) writeAll(raw_fd_, raw_buffer_, raw_path_, raw_size_);
+    raw_records_written_ = raw_records_;
+    if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_, csv_size_);
+    samples_written_ = samples_;
 }
 
 void Recorder::close() {
     if (raw_fd_ < 0) return;
-    flush();
+    std::optional<RecorderError> failed;
+    try {
+        flush();
+    } catch (const RecorderError& e) {
+        failed = e;  // the files are closed all the same
+    }
     ::fsync(raw_fd_);
     ::fsync(csv_fd_);
     ::close(raw_fd_);
     ::close(csv_fd_);
     raw_fd_ = csv_fd_ = -1;
+    if (failed) throw *failed;
 }
 
 void Recorder::removeFiles() {

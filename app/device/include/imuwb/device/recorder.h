@@ -8,7 +8,10 @@
 // Crash-safe: the owner calls flush() after every read it records (and on a timer); a flush
 // writes only whole records and whole lines in one write each, so after a kill -9 both files end
 // at a boundary and at most the last read is lost. No temporary file + rename: a recording grows
-// while it runs.
+// while it runs. A write that fails (a full disk, a file size limit) stops the recording: what
+// that flush had written of a file is cut off again, so both end at a boundary, and nothing more
+// is taken (measured before: the CSV ended inside a row, and `record` was aborted by the
+// exception thrown through Qt's event loop; test_device_link aFullDiskStopsTheRecordingCleanly).
 
 #include <cstdint>
 #include <span>
@@ -42,12 +45,17 @@ class Recorder {
     // fit to the recording is known for a residual. Nothing for an empty `by` or the one written
     // last.
     void noteReadingsCorrectedBy(const std::string& by);
+    // Throws RecorderError for the write that failed, once; after it (failure()) a no-op.
     void flush();
+    // Closes both files; throws RecorderError when the last flush failed.
     void close();
+    // The write that stopped the recording ("NAME.csv: No space left on device"), or empty.
+    const std::string& failure() const { return failure_; }
     // Closes and removes both files when nothing at all was recorded (no read, no sample: a
     // port that never connected), so a failed run leaves no header-only pair; true if removed.
     bool discardIfEmpty();
 
+    // Taken so far; after a failure, those in the CSV.
     std::uint64_t samples() const { return samples_; }
     // No read and no sample recorded (what discardIfEmpty removes).
     bool recordedNothing() const { return raw_records_ == 0 && samples_ == 0; }
@@ -55,7 +63,9 @@ class Recorder {
     const std::string& csvPath() const { return csv_path_; }
 
   private:
-    void writeAll(int fd, std::string& buffer, const std::string& path);
+    // Appends `buffer` to the file whose size is `size`; on a failure cuts the file back to
+    // `size`, keeps the reason in failure_ and throws it.
+    void writeAll(int fd, std::string& buffer, const std::string& path, std::uint64_t& size);
     // Closes both files, unflushed, and removes them (what was made is not a recording).
     void removeFiles();
     std::string raw_path_, csv_path_;
@@ -63,6 +73,9 @@ class Recorder {
     std::string raw_buffer_, csv_buffer_;
     std::uint64_t samples_ = 0;
     std::uint64_t raw_records_ = 0;
+    std::uint64_t raw_size_ = 0, csv_size_ = 0;  // bytes written whole
+    std::uint64_t samples_written_ = 0, raw_records_written_ = 0;
+    std::string failure_;
     std::string corrected_by_;
 };
 
