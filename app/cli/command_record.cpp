@@ -248,9 +248,12 @@ device::SerialSettings serialSettings(const Args& args, const DeviceSpec& d) {
 // Why a device's recording is no recording (never connected, nothing decoded), or nothing.
 std::optional<std::string> failure(const DeviceRecording& r) {
     if (const std::string& write = r.recorder().failure(); !write.empty())
-        return r.label() + ": the recording stopped: " + write + "; the " +
-               std::to_string(r.recorder().samples()) +
-               " samples written before it are kept, both files ending at a whole line";
+        return r.label() + ": the recording stopped: " + write +
+               (r.recorder().samples() == 0
+                    ? ""
+                    : "; the " + std::to_string(r.recorder().samples()) +
+                          " samples written before it are kept, both files ending at a whole "
+                          "line");
     const device::LinkStatistics stats = r.statistics();
     if (!r.everConnected()) {
         const std::string reason = r.lastReason();

@@ -454,6 +454,9 @@ class TestDeviceLink : public QObject {
             const rlimit limit{64 * 1024, 64 * 1024};
             ::setrlimit(RLIMIT_FSIZE, &limit);
         });
+        QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
+        env.insert("LC_ALL", "C");  // strerror's words
+        rec.setProcessEnvironment(env);
         rec.start(IMUWB_CLI, {"record", "--port", board->path, "--seconds", "4", "-o", name});
         QVERIFY(rec.waitForFinished(30000));
         const QString err = QString::fromUtf8(rec.readAllStandardError());
@@ -470,6 +473,16 @@ class TestDeviceLink : public QObject {
         QVERIFY(text.endsWith('\n'));
         const Session s = io::readSessionCsv((name + ".csv").toStdString());
         QVERIFY2(s.samples.size() > 100, qPrintable(QString::number(s.samples.size())));
+        QVERIFY2(err.contains(
+                     QString("the %1 samples written before it are kept").arg(s.samples.size())),
+                 qPrintable(err));
+        // The raw file holds the same reads: its replay is the CSV again.
+        QProcess replay;
+        replay.start(IMUWB_CLI, {"replay", name + ".raw", "-o", name + "-replayed.csv"});
+        QVERIFY(replay.waitForFinished(30000));
+        QCOMPARE(replay.exitCode(), 0);
+        QCOMPARE(io::readSessionCsv((name + "-replayed.csv").toStdString()).samples.size(),
+                 s.samples.size());
         const device::RawRecording raw = device::readRawRecording((name + ".raw").toStdString());
         QCOMPARE(raw.truncated_tail_bytes, std::size_t{0});
         QVERIFY(!raw.records.empty());

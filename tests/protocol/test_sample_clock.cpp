@@ -245,8 +245,8 @@ TEST(SampleClock, AfterAReconnectAClockThatGoesOnIsKept) {
 }
 
 // A board clock that leaps ahead of the host's (MAVLink's time_usec is boot time or Unix time:
-// an autopilot switches when it has GPS time; another board with a clock 30 s on): the host says
-// how long it was, not 1.7e9 s.
+// an autopilot switches when it has GPS time; a clock back to 30 s): the host says how long it
+// was, not 1.7e9 s.
 TEST(SampleClock, AClockThatLeapsAheadOfTheHostIsANewOne) {
     for (double leap_to_s : {30.0, 1.7e9}) {
         SCOPED_TRACE(leap_to_s);
@@ -289,4 +289,36 @@ TEST(SampleClock, SamplesSecondsApartInOneReadAreNoNewClock) {
     for (int k = 0; k < 50; ++k) t.push_back(held.stamp(0.5 * k, 25.01, k, 50));
     for (int k = 50; k < 60; ++k) t.push_back(held.stamp(0.5 * k, 0.5 * k + 0.01, 0, 1));
     for (std::size_t k = 1; k < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 0.5, 1e-9) << k;
+    // But a leap in the middle of a read (time_usec turning Unix at 1 kHz, four frames a read)
+    // is one all the same: the review found it kept, every later stamp 1.7e9 s on.
+    SampleClock fast;
+    t.clear();
+    for (int k = 0; k < 400; ++k) {
+        const double made = k < 202 ? 10.0 + 0.001 * k : 1.7e9 + 0.001 * k;
+        t.push_back(fast.stamp(made, 0.004 * (k / 4) + 0.0041, k % 4, 4));
+    }
+    for (std::size_t k = 1; k < t.size(); ++k)
+        ASSERT_NEAR(t[k] - t[k - 1], 0.001, k == 202 ? 0.01 : 1e-6) << k;
+}
+
+// A board played 4 times faster than real time (the demo's --board-speed 4, a replay at speed)
+// in reads 2-150 ms apart: its clock steps four times the host's, and is still one clock
+// (held against 0.25 s, a 100 ms wait was a new clock; the two-device demo's reference aligned
+// at 10 406 ppm).
+TEST(SampleClock, ABoardPlayedFasterThanRealTimeKeepsItsClock) {
+    SampleClock clock;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> wait(0.002, 0.15);
+    std::vector<double> t;
+    double host = 0.0, board = 0.0;
+    for (int read = 0; read < 300; ++read) {
+        host += wait(rng);
+        const int count = 1 + static_cast<int>(host * 800.0) - static_cast<int>(board * 200.0);
+        for (int i = 0; i < count; ++i) {
+            board += 0.005;
+            t.push_back(clock.stamp(board, host, static_cast<std::size_t>(i),
+                                    static_cast<std::size_t>(count)));
+        }
+    }
+    for (std::size_t k = 1; k < t.size(); ++k) ASSERT_NEAR(t[k] - t[k - 1], 0.005, 1e-9) << k;
 }

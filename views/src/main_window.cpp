@@ -446,7 +446,7 @@ void MainWindow::toggleConnection() {
 
 void MainWindow::toggleRecording() {
     if (session_.recording()) {
-        session_.stopRecording();
+        if (!session_.stopRecording()) return;  // recordingFailed has said why
         record_->setText("Record");
         // The name only: a long path would widen the dock and squeeze the 3-D view.
         recording_->setText("saved " + QFileInfo(record_name_).fileName() + ".raw / .csv");

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "imuwb/device/live_session.h"
 
+#include <QSignalBlocker>
 #include <stdexcept>
 
 #include "imuwb/io/calibration_json.h"
@@ -37,6 +38,7 @@ LiveSession::LiveSession(QObject* parent) : QObject(parent) {
 
 LiveSession::~LiveSession() {
     close();
+    const QSignalBlocker quiet(this);  // nothing to tell a window that is going too
     stopRecording();
 }
 
@@ -81,15 +83,17 @@ void LiveSession::startRecording(const std::string& name) {
     flush_.start();
 }
 
-void LiveSession::stopRecording() {
+bool LiveSession::stopRecording() {
     flush_.stop();
     std::unique_ptr<Recorder> recorder = std::move(recorder_);
-    if (!recorder) return;
+    if (!recorder) return true;
     try {
         recorder->close();
     } catch (const RecorderError& e) {
         emit recordingFailed(QString::fromStdString(e.what()));
+        return false;
     }
+    return true;
 }
 
 void LiveSession::flushRecording() {

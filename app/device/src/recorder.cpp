@@ -128,7 +128,8 @@ void Recorder::writeAll(int fd, std::string& buffer, const std::string& path, st
             const int error = n < 0 ? errno : ENOSPC;
             failure_ = path + ": " + std::strerror(error);
             // What this flush wrote ends inside a record or a line: cut it off again.
-            if (off > 0 && ::ftruncate(fd, static_cast<off_t>(size)) != 0)
+            if (off > 0 && (::ftruncate(fd, static_cast<off_t>(size)) != 0 ||
+                            ::lseek(fd, static_cast<off_t>(size), SEEK_SET) < 0))
                 failure_ += " (and it could not be cut back to its last whole line)";
             buffer.clear();
             samples_ = samples_written_;
@@ -143,9 +144,23 @@ void Recorder::writeAll(int fd, std::string& buffer, const std::string& path, st
 
 void Recorder::flush() {
     if (!failure_.empty()) return;
-    if (raw_fd_ >= 0) writeAll(raw_fd_, raw_buffer_, raw_path_, raw_size_);
-    raw_records_written_ = raw_records_;
-    if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_, csv_size_);
+    const std::uint64_t raw_before = raw_size_, raw_records_before = raw_records_written_;
+    try {
+        if (raw_fd_ >= 0) writeAll(raw_fd_, raw_buffer_, raw_path_, raw_size_);
+        raw_records_written_ = raw_records_;
+        if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_, csv_size_);
+    } catch (const RecorderError&) {
+        csv_buffer_.clear();
+        // The raw file holds no read the CSV has not: the reads of a flush whose rows did not
+        // go down are cut off it again.
+        if (raw_fd_ >= 0 && raw_size_ != raw_before &&
+            ::ftruncate(raw_fd_, static_cast<off_t>(raw_before)) == 0 &&
+            ::lseek(raw_fd_, static_cast<off_t>(raw_before), SEEK_SET) >= 0) {
+            raw_size_ = raw_before;
+            raw_records_ = raw_records_written_ = raw_records_before;
+        }
+        throw;
+    }
     samples_written_ = samples_;
 }
 

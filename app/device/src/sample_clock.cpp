@@ -15,7 +15,7 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
         bool new_clock = false;
         if (!board_origin_) {
             board_origin_ = first_board_time_ = board_time_s;
-        } else if ((new_clock = isNewBoardClock(board_time_s, host_s, index == 0))) {
+        } else if ((new_clock = isNewBoardClock(board_time_s, host_s))) {
             // The host says how long ago; within one read (no host time between), a step.
             const double step = std::max({host_s - last_host_, interval_s_, kTick});
             board_origin_ = board_time_s - (last_ + step);
@@ -34,14 +34,11 @@ double SampleClock::stamp(double board_time_s, double host_s, std::size_t index,
     return t;
 }
 
-bool SampleClock::isNewBoardClock(double board_time_s, double host_s, bool first_in_read) const {
+bool SampleClock::isNewBoardClock(double board_time_s, double host_s) const {
     const double board_step = board_time_s - last_board_;
     const double host_step = host_s - last_host_;
     const double tolerance = std::max(kMaxBuffering_s, kClockRateTolerance * host_step);
-    // Within a read the host's time stands still, and the samples a decoder held (MAVLink's
-    // first 50 frames while it chooses, a second of detection) come in one: only a read's first
-    // sample is held against the host's time.
-    return board_step < -kClockJitter_s || (first_in_read && board_step > host_step + tolerance) ||
+    return board_step < -kClockJitter_s || board_step > host_step + kMaxSampleStep_s ||
            (reopened_ && std::abs(board_step - host_step) > tolerance);
 }
 

@@ -193,6 +193,7 @@ class Parser {
             problem(body, which + ": " + why + "; its messages are skipped");
             by_type_[f.type] = -1;
             skip_length_[f.type] = f.length >= kHeaderSize ? static_cast<std::size_t>(f.length) : 0;
+            units_before_fmt_.erase(f.type);  // it was for this layout, not the next one's
         };
         int size = kHeaderSize;
         for (const char c : f.format) {

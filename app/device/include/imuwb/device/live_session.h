@@ -34,7 +34,8 @@ class LiveSession : public QObject {
     FilterBank& filters() { return filters_; }
     // Records to NAME.raw / NAME.csv from now on; throws RecorderError.
     void startRecording(const std::string& name);
-    void stopRecording();
+    // False when its last write failed (recordingFailed said why).
+    bool stopRecording();
     bool recording() const { return recorder_ != nullptr; }
     std::uint64_t recordedSamples() const { return recorder_ ? recorder_->samples() : 0; }
     LinkStatistics statistics() const;

@@ -5,12 +5,14 @@
 // that passed since the last sample, so an outage stays a gap of its own length in the timeline.
 // It is a new clock when
 //   - it goes back by more than kClockJitter_s (a board reset, a new board behind the port);
-//   - a read's first sample goes ahead of the host's time since the last sample by more than
-//     max(kMaxBuffering_s, kClockRateTolerance x that time): a board cannot have made samples
-//     later than it handed them over, beyond what a buffer held (MAVLink's time_usec switching
-//     from boot to Unix time, a board with a clock far on). Within a read the host's time
-//     stands still: a 1 Hz board's two lines in one read, or the frames a decoder held, are
-//     seconds apart by the board and 0 by the host;
+//   - it goes ahead of the host's time since the last sample by more than kMaxSampleStep_s
+//     (MAVLink's time_usec switching from boot to Unix time, a board with a clock far on). Not
+//     by less: within a read the host's time stands still (a 1 Hz board's two lines in one
+//     read, the frames a decoder held while it chose, are seconds apart by the board and 0 by
+//     the host), and a board played faster than real time (`board --speed 4`, the demo's
+//     --board-speed) steps 4 s a second. Held against max(kMaxBuffering_s, 1 %) of the host's
+//     time, both were taken for new clocks (the review; the two-device demo then aligned its
+//     reference at 10 406 ppm);
 //   - after the link came back (linkReopened), it did not go on by the host's time, within
 //     the same tolerance (a board plugged in with a clock just under or a little ahead of the
 //     old one's).
@@ -74,7 +76,9 @@ class SampleClock {
     static constexpr double kClockJitter_s = 0.1;
     // Crystals are 50 ppm, ceramic resonators 0.5 %, a trimmed RC oscillator 1 %.
     static constexpr double kClockRateTolerance = 0.01;
-    bool isNewBoardClock(double board_time_s, double host_s, bool first_in_read) const;
+    // No IMU makes its samples less often than once a minute.
+    static constexpr double kMaxSampleStep_s = 60.0;
+    bool isNewBoardClock(double board_time_s, double host_s) const;
     double hostStamp(double host_s, std::size_t index, std::size_t count);
     void updateRate(double arrived);
     void updateEnvelope(double arrived);
