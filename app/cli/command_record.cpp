@@ -245,6 +245,14 @@ device::SerialSettings serialSettings(const Args& args, const DeviceSpec& d) {
     return settings;
 }
 
+// The link's statistics, but the samples the CSV holds when a write stopped the recording (the
+// decoder took a read more than went down).
+device::LinkStatistics recordedStatistics(const DeviceRecording& r) {
+    device::LinkStatistics stats = r.statistics();
+    if (!r.recorder().failure().empty()) stats.samples = r.recorder().samples();
+    return stats;
+}
+
 // Why a device's recording is no recording (never connected, nothing decoded), or nothing.
 std::optional<std::string> failure(const DeviceRecording& r) {
     if (const std::string& write = r.recorder().failure(); !write.empty())
@@ -393,7 +401,7 @@ int recordDevices(const Args& args, const std::vector<DeviceSpec>& specs, const 
         const DeviceRecording& r = *recordings[i];
         manifest.devices[i].first_sample_host_s = r.firstSampleHostS();
         manifest.devices[i].device_clock_at_first_sample_s = r.deviceClockAtFirstSample();
-        const device::LinkStatistics stats = r.statistics();
+        const device::LinkStatistics stats = recordedStatistics(r);
         manifest.devices[i].identity = stats.device_identity;
         if (!manifest.devices[i].protocol.empty() && manifest.devices[i].protocol == "auto")
             manifest.devices[i].protocol = stats.protocol.empty() ? "auto" : stats.protocol;
@@ -477,7 +485,7 @@ int runRecord(const ArgList& argv) {
     recording.finish();
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    printStatistics(recording.statistics(), elapsed, args.flag("json"));
+    printStatistics(recordedStatistics(recording), elapsed, args.flag("json"));
     if (const auto why = failure(recording)) {
         const bool removed = recording.discardIfEmpty();
         std::fprintf(stderr, "record: %s%s\n", why->c_str(),

@@ -457,7 +457,8 @@ class TestDeviceLink : public QObject {
         QProcessEnvironment env = QProcessEnvironment::systemEnvironment();
         env.insert("LC_ALL", "C");  // strerror's words
         rec.setProcessEnvironment(env);
-        rec.start(IMUWB_CLI, {"record", "--port", board->path, "--seconds", "4", "-o", name});
+        rec.start(IMUWB_CLI,
+                  {"record", "--port", board->path, "--seconds", "4", "-o", name, "--json"});
         QVERIFY(rec.waitForFinished(30000));
         const QString err = QString::fromUtf8(rec.readAllStandardError());
         QCOMPARE(rec.exitStatus(), QProcess::NormalExit);
@@ -476,6 +477,8 @@ class TestDeviceLink : public QObject {
         QVERIFY2(err.contains(
                      QString("the %1 samples written before it are kept").arg(s.samples.size())),
                  qPrintable(err));
+        const QJsonObject r = QJsonDocument::fromJson(rec.readAllStandardOutput()).object();
+        QCOMPARE(r["samples"].toInt(), static_cast<int>(s.samples.size()));
         // The raw file holds the same reads: its replay is the CSV again.
         QProcess replay;
         replay.start(IMUWB_CLI, {"replay", name + ".raw", "-o", name + "-replayed.csv"});
