@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #pragma once
 // For --measure (docs/gui.md): a QApplication that times every event the GUI thread delivers
-// from its event loop (not the ones sent from inside another event, nor other threads') and keeps the slowest, with the
-// receiver's class and name and the event's type, so that a GUI-thread stall can be traced
-// to what caused it. Start-up (the OpenGL context, VTK's shaders, the first layout) is kept
-// apart from the steady state.
+// from its event loop (not the ones sent from inside another event, nor other threads') and keeps
+// the slowest, with the receiver's class and name and the event's type, so that a GUI-thread stall
+// can be traced to what caused it. Start-up (the OpenGL context, VTK's shaders, the first layout)
+// is kept apart from the steady state.
 
 #include <QApplication>
 #include <QElapsedTimer>

@@ -132,8 +132,6 @@ void Recorder::writeAll(int fd, std::string& buffer, const std::string& path, st
                             ::lseek(fd, static_cast<off_t>(size), SEEK_SET) < 0))
                 failure_ += " (and it could not be cut back to its last whole line)";
             buffer.clear();
-            samples_ = samples_written_;
-            raw_records_ = raw_records_written_;
             throw RecorderError(failure_);
         }
         off += static_cast<std::size_t>(n);
@@ -151,6 +149,8 @@ void Recorder::flush() {
         if (csv_fd_ >= 0) writeAll(csv_fd_, csv_buffer_, csv_path_, csv_size_);
     } catch (const RecorderError&) {
         csv_buffer_.clear();
+        samples_ = samples_written_;
+        raw_records_ = raw_records_written_;
         // The raw file holds no read the CSV has not: the reads of a flush whose rows did not
         // go down are cut off it again.
         if (raw_fd_ >= 0 && raw_size_ != raw_before &&
